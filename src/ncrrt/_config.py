@@ -1,0 +1,12 @@
+"""Compiler options for every kernel, kept in one place."""
+
+from __future__ import annotations
+
+# cache=True writes compiled machine code next to the module (or to NUMBA_CACHE_DIR), so
+# a second process loads it instead of recompiling. error_model="numpy" lets float
+# division by zero give inf instead of raising, as the loop expects.
+JIT = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": False}
+
+# Small functions on the hot path are inlined at numba IR level: a call between compiled
+# functions passes every array as a struct of its fields and costs tens of nanoseconds.
+JIT_INLINE = {**JIT, "inline": "always"}

@@ -1,0 +1,184 @@
+"""The command line: parse, build objects from the registries, call the library.
+
+Exit codes: 0 a path was found, 1 no path within the iteration budget, 2 bad input
+(one line on stderr, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from .errors import InputError
+
+EXIT_FOUND = 0
+EXIT_NO_PATH = 1
+EXIT_BAD_INPUT = 2
+PLOT_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit 2
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _point(text: str, name: str) -> tuple[float, float]:
+    parts = text.replace(" ", "").split(",")
+    try:
+        vals = tuple(float(p) for p in parts)
+    except ValueError:
+        vals = ()
+    if len(vals) != 2 or not all(math.isfinite(v) for v in vals):
+        raise InputError(f"--{name} must be X,Y (two numbers), got {text!r}")
+    return vals  # type: ignore[return-value]
+
+
+def _settings(items: Sequence[str]) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep or not name or not value.strip():
+            raise InputError(f"--set takes NAME=VALUE, got {item!r}")
+        if name in out:
+            raise InputError(f"parameter {name} is set twice")
+        out[name] = value.strip()
+    return out
+
+
+def _check_output(path: Path, force: bool, what: str) -> None:
+    if path.suffix.lower() not in PLOT_SUFFIXES:
+        raise InputError(f"{what} must end in {', '.join(PLOT_SUFFIXES)}, got {path}")
+    if path.exists() and not force:
+        raise InputError(f"{what} {path} exists; pass --force to overwrite it")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"cannot write {what} {path}: folder {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise InputError(f"cannot write {what} {path}: folder {parent} is not writable")
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    p = _Parser(
+        prog="ncrrt",
+        description="Sampling-based path planning in spaces with narrow channels "
+        "(NCRRT and the RRT variants it is compared with).",
+    )
+    p.add_argument("--version", action="version", version=f"ncrrt {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    pl = sub.add_parser(
+        "plan",
+        help="plan one path on an image map",
+        description="Plan one path on an image map (dark = obstacle) and print a one-line "
+        "summary. Without MAP, plans on the built-in demo map. Exit code 0: path found, "
+        "1: none within the iteration budget, 2: bad input.",
+    )
+    pl.add_argument("map", nargs="?", metavar="MAP",
+                    help="image file (PNG, PGM, BMP, JPEG); omit for the built-in demo map")
+    pl.add_argument("--start", metavar="X,Y", help="start point (x right, y down, in pixels)")
+    pl.add_argument("--goal", metavar="X,Y", help="goal point")
+    pl.add_argument("--planner", default="ncrrt", help="planner name (see `ncrrt planners`)")
+    pl.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
+    pl.add_argument("--step", type=float, help="step size epsilon (default 20)")
+    pl.add_argument("--iterations", type=int, help="iteration budget K (default 1500)")
+    pl.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="any planner parameter, e.g. --set alpha=2 (repeatable)")
+    pl.add_argument("--threshold", type=float, default=0.5,
+                    help="grey level below which a pixel is an obstacle (default 0.5)")
+    pl.add_argument("--invert", action="store_true", help="light pixels are obstacles")
+    pl.add_argument("--plot", metavar="FILE", help="draw map, tree and path to FILE (.png/.svg/.pdf)")
+    pl.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
+    pl.add_argument("--json", action="store_true", help="print one JSON object instead")
+
+    ps = sub.add_parser("planners", help="list planners with their parameters and defaults")
+    ps.add_argument("--json", action="store_true", help="print JSON")
+    return p
+
+
+def _cmd_plan(args) -> int:
+    from .core import plan
+    from .demo import DEMO_GOAL, DEMO_START, demo_map
+    from .maps import load_map
+
+    if args.map is None:
+        space = demo_map()
+        start = _point(args.start, "start") if args.start else DEMO_START
+        goal = _point(args.goal, "goal") if args.goal else DEMO_GOAL
+    else:
+        if not args.start or not args.goal:
+            raise InputError("--start and --goal are required with a MAP")
+        start = _point(args.start, "start")
+        goal = _point(args.goal, "goal")
+        space = load_map(args.map, threshold=args.threshold, invert=args.invert)
+    params: dict[str, object] = _settings(args.set)
+    for name, value in (("step", args.step), ("max_iterations", args.iterations)):
+        if value is not None:
+            if name in params:
+                raise InputError(f"parameter {name} is set twice")
+            params[name] = value
+    plot = Path(args.plot) if args.plot else None
+    if plot is not None:
+        _check_output(plot, args.force, "--plot file")
+    result = plan(space, start, goal, planner=args.planner, seed=args.seed, **params)
+    if plot is not None:
+        from .plot import save_plot
+
+        save_plot(space, result, plot)
+    if args.json:
+        print(json.dumps(result.to_dict()))
+    else:
+        print(result.summary())
+    return EXIT_FOUND if result.success else EXIT_NO_PATH
+
+
+def _cmd_planners(args) -> int:
+    from .planners import PARAMETERS, planners
+
+    table = {
+        name: {"description": pl.description, "parameters": pl.parameters()}
+        for name, pl in planners().items()
+    }
+    if args.json:
+        print(json.dumps(table, indent=2))
+        return 0
+    for name, info in table.items():
+        print(f"{name}\n  {info['description']}")
+        for pname, default in info["parameters"].items():
+            sym = PARAMETERS[pname].symbol
+            sym = f" ({sym})" if sym != "-" else ""
+            print(f"    {pname}{sym} = {default}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = _build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return EXIT_BAD_INPUT
+    try:
+        if args.command == "plan":
+            return _cmd_plan(args)
+        return _cmd_planners(args)
+    except InputError as e:
+        print(f"ncrrt {args.command}: error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("ncrrt: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # output piped into a program that stopped reading
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,67 @@
+"""Pictures of a run: the map, the tree (thin), the path (thick), start and goal,
+as in the paper's Figures 2-4 and 6."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .maps import GridMap
+from .result import PlanResult
+
+
+def draw(space, result: PlanResult, ax=None, *, title: str | None = None):
+    """Draw `result` on `space` into a matplotlib Axes (made if not given); returns it."""
+    import matplotlib
+
+    if ax is None:
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=(6, 6), dpi=100)
+    from matplotlib.collections import LineCollection
+
+    nodes, parents = result.nodes, result.parents
+    if isinstance(space, GridMap):
+        lo, hi = space.lo, space.hi
+        ax.imshow(
+            ~space.blocked,
+            cmap="gray",
+            vmin=0,
+            vmax=1,
+            extent=(lo[0], hi[0], hi[1], lo[1]),
+            interpolation="nearest",
+        )
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(hi[1], lo[1])  # y runs down, as in the image
+    else:
+        ax.set_xlim(space.lo[0], space.hi[0])
+        ax.set_ylim(space.lo[1], space.hi[1])
+    if len(nodes) > 1:
+        child = np.arange(1, len(nodes))
+        segs = np.stack([nodes[parents[child], :2], nodes[child, :2]], axis=1)
+        ax.add_collection(LineCollection(segs, colors="tab:green", linewidths=0.6))
+    if result.success:
+        ax.plot(result.path[:, 0], result.path[:, 1], color="tab:red", linewidth=2.5)
+    ax.plot(*result.start[:2], "o", color="tab:blue", markersize=8, label="start")
+    ax.plot(*result.goal[:2], "o", color="orange", markersize=8, label="goal")
+    ax.set_aspect("equal")
+    ax.set_title(title or result.summary().split(";")[0], fontsize=9)
+    return ax
+
+
+def save_plot(space, result: PlanResult, path: str | Path) -> Path:
+    """Draw `result` and write it to `path` (PNG, SVG or PDF by its suffix)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 6), dpi=110)
+    draw(space, result, ax)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path

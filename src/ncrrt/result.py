@@ -1,0 +1,86 @@
+"""What a run returns (SPEC section 4)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+#: Names of the target kinds recorded with ``record_targets=True``.
+TARGET_KINDS = ("uniform", "goal", "zoom", "narrow", "narrow_miss", "custom", "zoom_fallback")
+
+
+@dataclass
+class PlanResult:
+    """The outcome of one planning run.
+
+    success : a path to the goal was found.
+    status : "success", "iteration_budget" (K iterations passed), "sampler_exhausted"
+        (no free point found in 10 million draws) or "aborted" (a validity function raised).
+    path : (m, d) array, start first and goal last; (0, d) when no path was found.
+    length : sum of the path's segment lengths; nan when no path was found.
+    iterations : loop iterations run (one target draw + EXTEND + goal step each).
+    nodes, parents : the tree; ``parents[0] == -1`` and ``parents[i] < i``.
+    time_s : wall time of the compiled planning call alone.
+    counts : collision checks, samples, narrow candidates and more (see `COUNT_NAMES`).
+    seed, planner, params, start, goal : what reproduces the run.
+    targets, target_kinds, cluster : per-iteration trace (only with record_targets=True);
+        ``cluster[k] = (infeasible, probed)`` for narrow draws, ``(node, -1)`` for zoom
+        draws (the tree node nearest the goal, which set the zoom box), (-1, -1) otherwise.
+    """
+
+    success: bool
+    status: str
+    path: np.ndarray
+    length: float
+    iterations: int
+    nodes: np.ndarray
+    parents: np.ndarray
+    time_s: float
+    counts: dict[str, int]
+    seed: int
+    planner: str
+    params: dict[str, Any]
+    start: np.ndarray
+    goal: np.ndarray
+    targets: np.ndarray | None = field(default=None, repr=False)
+    target_kinds: np.ndarray | None = field(default=None, repr=False)
+    cluster: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def tree_size(self) -> int:
+        return int(self.nodes.shape[0])
+
+    def summary(self) -> str:
+        if self.success:
+            head = f"path found: length {self.length:.1f}, {len(self.path)} nodes"
+        else:
+            head = f"no path ({self.status.replace('_', ' ')})"
+        return (
+            f"{self.planner}: {head}; {self.iterations} iterations, tree {self.tree_size} "
+            f"nodes, {self.time_s * 1e3:.2f} ms, seed {self.seed}"
+        )
+
+    def to_dict(self, *, tree: bool = False) -> dict[str, Any]:
+        """A JSON-ready dict (the CLI's --json contract); `tree` adds nodes and parents."""
+        out: dict[str, Any] = {
+            "success": self.success,
+            "status": self.status,
+            "path": self.path.tolist(),
+            "length": None if math.isnan(self.length) else float(self.length),
+            "iterations": self.iterations,
+            "tree_size": self.tree_size,
+            "time_s": self.time_s,
+            "planner": self.planner,
+            "params": dict(self.params),
+            "seed": self.seed,
+            "start": self.start.tolist(),
+            "goal": self.goal.tolist(),
+            "stats": dict(self.counts),
+        }
+        if tree:
+            out["nodes"] = self.nodes.tolist()
+            out["parents"] = self.parents.tolist()
+        return out

@@ -1,0 +1,198 @@
+"""N-dimensional box spaces with a user's point-validity function.
+
+The validity function is either
+
+* a numba-compiled function ``free(q) -> bool`` over one point ``q`` (shape ``(d,)``):
+  it runs inside the compiled loop at full speed; or
+* a plain Python function ``free(points) -> array of bool`` over an ``(m, d)`` array:
+  the loop calls it with every point of a motion or of a cluster at once, through a
+  callback (slower, same results).
+
+A motion is free when every point on it at a spacing of at most `resolution` is free,
+both ends included (SPEC section 1). The box is closed: ``lo <= q <= hi``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import InputError
+
+
+def _is_numba_function(fn) -> bool:
+    try:
+        from numba.core.registry import CPUDispatcher
+    except ImportError:  # pragma: no cover
+        return False
+    return isinstance(fn, CPUDispatcher)
+
+
+@dataclass(eq=False)
+class BoxSpace:
+    """The box ``[lo, hi]`` in d dimensions (d >= 2) with validity function `is_free_fn`.
+
+    Parameters
+    ----------
+    lo, hi : sequences of d floats, ``lo < hi`` on every axis.
+    is_free_fn : the point-validity function (see the module docs), or None for an
+        obstacle-free box.
+    resolution : spacing of the motion check; default 1% of the longest side of the box.
+    """
+
+    lo: Sequence[float]
+    hi: Sequence[float]
+    is_free_fn: Callable | None = None
+    resolution: float | None = None
+    _compiled: object = field(default=None, repr=False)
+    _callback: object = field(default=None, repr=False)
+    _errors: list = field(default_factory=list, repr=False)
+
+    def __post_init__(self) -> None:
+        lo = np.asarray(self.lo, dtype=float).reshape(-1)
+        hi = np.asarray(self.hi, dtype=float).reshape(-1)
+        if lo.shape != hi.shape:
+            raise InputError(f"lo and hi differ in length: {lo.size} and {hi.size}")
+        if lo.size < 2:
+            raise InputError(f"a space needs at least 2 dimensions, got {lo.size}")
+        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+            raise InputError("the bounds lo and hi must be finite")
+        if np.any(hi <= lo):
+            axis = int(np.argmax(hi <= lo))
+            raise InputError(f"hi must exceed lo on every axis; axis {axis}: [{lo[axis]}, {hi[axis]}]")
+        self.lo = lo
+        self.hi = hi
+        if self.resolution is None:
+            self.resolution = 0.01 * float(np.max(hi - lo))
+        if not (math.isfinite(self.resolution) and self.resolution > 0):
+            raise InputError(f"resolution must be a positive number, got {self.resolution}")
+        self.resolution = float(self.resolution)
+        if self.is_free_fn is not None and not callable(self.is_free_fn):
+            raise InputError("is_free_fn must be callable")
+
+    @property
+    def dim(self) -> int:
+        return int(self.lo.size)
+
+    @property
+    def compiled(self) -> bool:
+        """True when the validity function runs inside the compiled loop."""
+        return self.is_free_fn is None or _is_numba_function(self.is_free_fn)
+
+    def describe_bounds(self) -> str:
+        return " x ".join(f"[{a:g}, {b:g}]" for a, b in zip(self.lo, self.hi, strict=True))
+
+    def contains(self, point) -> bool:
+        p = np.asarray(point, dtype=float)
+        return bool(np.all(p >= self.lo) and np.all(p <= self.hi))
+
+    def is_free(self, points) -> np.ndarray | bool:
+        """Point validity of one point (bool) or of an (m, d) array ((m,) bool)."""
+        p = np.asarray(points, dtype=float)
+        single = p.ndim == 1
+        p = np.atleast_2d(p)
+        inside = np.all((p >= self.lo) & (p <= self.hi), axis=1)
+        out = np.zeros(len(p), dtype=bool)
+        fn = self.is_free_fn
+        if fn is None:
+            out = inside
+        elif _is_numba_function(fn):
+            for i in np.nonzero(inside)[0]:
+                out[i] = bool(fn(np.ascontiguousarray(p[i])))
+        else:
+            if inside.any():
+                res = np.asarray(fn(p[inside].copy()), dtype=bool).reshape(-1)
+                out[inside] = res
+        return bool(out[0]) if single else out
+
+    def motion_free(self, a, b) -> bool:
+        """Every point on a-b at spacing <= resolution is free, both ends included."""
+        a = np.asarray(a, dtype=float)
+        b = np.asarray(b, dtype=float)
+        n = max(1, math.ceil(float(np.linalg.norm(b - a)) / self.resolution))
+        t = np.arange(n + 1) / n
+        pts = a[None, :] + (b - a)[None, :] * t[:, None]
+        pts[-1] = b
+        return bool(np.all(self.is_free(pts)))
+
+    # ---- what the compiled loop calls
+    def _check_pointer(self, ip: np.ndarray):
+        """(kind, ctypes pointer) for the loop; keeps the compiled objects alive."""
+        from . import _kernels as K
+
+        if self.is_free_fn is None:
+            if self._compiled is None:
+                self._compiled = _always_free()
+            return K.WORLD_FN, self._compiled[1]
+        if _is_numba_function(self.is_free_fn):
+            if self._compiled is None:
+                self._compiled = _wrap_numba(self.is_free_fn)
+            return K.WORLD_FN, self._compiled[1]
+        self._callback = _wrap_python(self.is_free_fn, self.lo, self.hi, ip, self._errors)
+        return K.WORLD_FN_BATCH, self._callback
+
+
+def _always_free():
+    from numba import cfunc
+
+    from . import _kernels as K
+
+    @cfunc(K.CHECK_SIG)
+    def check(points, m, d, out):
+        for i in range(m):
+            out[i] = 1
+
+    return check, K.CHECK_CTYPE(check.address)
+
+
+def _wrap_numba(fn):
+    """A C-callable wrapper around the user's compiled ``free(q) -> bool``."""
+    from numba import carray, cfunc
+
+    from . import _kernels as K
+
+    @cfunc(K.CHECK_SIG)
+    def check(points, m, d, out):
+        pts = carray(points, (m, d))
+        for i in range(m):
+            out[i] = 1 if fn(pts[i]) else 0
+
+    return check, K.CHECK_CTYPE(check.address)
+
+
+def _wrap_python(fn, lo: np.ndarray, hi: np.ndarray, ip: np.ndarray, errors: list):
+    """A ctypes callback around the user's Python ``free(points) -> bools``.
+
+    Only points inside the box reach the user's function; the others are infeasible.
+    An exception in the user's function is kept, every point is reported infeasible,
+    and the loop is told to stop; `plan` then raises it.
+    """
+    from . import _kernels as K
+
+    def check(points, m, d, out):
+        o = np.ctypeslib.as_array(out, shape=(m,))
+        if ip[K.I_ABORT]:
+            o[:] = 0
+            return
+        try:
+            pts = np.ctypeslib.as_array(points, shape=(m, d))
+            inside = np.all((pts >= lo) & (pts <= hi), axis=1)
+            o[:] = 0
+            if inside.any():
+                sub = pts[inside].copy()
+                res = np.asarray(fn(sub))
+                if res.shape not in ((len(sub),), (len(sub), 1)):
+                    raise InputError(
+                        f"the validity function returned shape {res.shape} for {len(sub)} "
+                        f"points; it must return one bool per row of its (m, d) argument"
+                    )
+                o[inside] = res.reshape(-1).astype(bool)
+        except BaseException as e:  # noqa: BLE001 - handed back to the caller of plan()
+            errors.append(e)
+            ip[K.I_ABORT] = 1
+            o[:] = 0
+
+    return K.CHECK_CTYPE(check)

@@ -1,0 +1,225 @@
+"""Compiled kernels against the plain Python references in reference.py."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import ncrrt
+from ncrrt import _kernels as K
+from ncrrt.core import rng_state
+
+from . import reference as ref
+
+
+def test_xoshiro_matches_reference():
+    s = rng_state(12345)
+    r = ref.Xoshiro(s.copy())
+    for _ in range(1000):
+        assert int(K.next_u64(s)) == r.next_u64()
+    for _ in range(200):
+        assert K.next_double(s) == r.double()
+    for n in (1, 2, 3, 7, 1000, 2**40 + 3):
+        assert int(K.next_below(s, n)) == r.below(n)
+
+
+def test_splitmix_and_ball_points_match_reference():
+    for d in (2, 3, 4, 7):
+        st_ = np.array([987654321], dtype=np.uint64)
+        sm = ref.SplitMix(987654321)
+        out = np.empty(d)
+        c = np.arange(d, dtype=float)
+        for _ in range(50):
+            K.ball_point(st_, c, 2.5, out)
+            expect = ref.ball_point(sm, list(c), 2.5)
+            np.testing.assert_allclose(out, expect, rtol=0, atol=1e-12)
+            assert np.linalg.norm(out - c) <= 2.5 + 1e-12
+
+
+def test_ball_points_are_uniform_in_the_disc():
+    st_ = np.array([7], dtype=np.uint64)
+    out = np.empty(2)
+    r = []
+    for _ in range(20000):
+        K.ball_point(st_, np.zeros(2), 1.0, out)
+        r.append(math.hypot(*out))
+    r = np.array(r)
+    # uniform in a disc: P(r <= 0.5) = 0.25
+    assert abs(np.mean(r <= 0.5) - 0.25) < 0.015
+
+
+grid_st = st.integers(4, 12)
+
+
+@st.composite
+def grid_and_segment(draw, lattice):
+    rows = draw(grid_st)
+    cols = draw(grid_st)
+    cells = draw(st.lists(st.booleans(), min_size=rows * cols, max_size=rows * cols))
+    blocked = np.array(cells, dtype=bool).reshape(rows, cols)
+    if lattice:  # exact corners and grid lines happen on a half-cell lattice
+        xs = st.integers(0, 2 * cols - 1).map(lambda v: v / 2)
+        ys = st.integers(0, 2 * rows - 1).map(lambda v: v / 2)
+    else:
+        xs = st.floats(0, cols, exclude_max=True, allow_nan=False)
+        ys = st.floats(0, rows, exclude_max=True, allow_nan=False)
+    a = (draw(xs), draw(ys))
+    b = (draw(xs), draw(ys))
+    return blocked, a, b
+
+
+def _kernel_free(blocked, a, b):
+    counts = np.zeros(K.N_COUNTS, np.int64)
+    return bool(
+        K.grid_motion_free(blocked.view(np.uint8), np.zeros(2), 1.0, a[0], a[1], b[0], b[1], counts)
+    )
+
+
+@given(grid_and_segment(lattice=True))
+def test_cell_traversal_equals_exact_reference_on_lattice(case):
+    blocked, a, b = case
+    assert _kernel_free(blocked, a, b) == ref.segment_free_exact(blocked, a, b)
+
+
+@given(grid_and_segment(lattice=False))
+def test_cell_traversal_is_sound_on_any_segment(case):
+    blocked, a, b = case
+    # the kernel may only be more careful than the exact answer, never less
+    if _kernel_free(blocked, a, b):
+        assert ref.segment_free_exact(blocked, a, b)
+
+
+def test_cell_traversal_agrees_on_random_segments():
+    rng = np.random.default_rng(0)
+    disagree = 0
+    for _ in range(3000):
+        blocked = rng.random((10, 10)) < 0.3
+        a, b = rng.random(2) * 10, rng.random(2) * 10
+        disagree += _kernel_free(blocked, a, b) != ref.segment_free_exact(blocked, a, b)
+    assert disagree == 0
+
+
+def test_diagonal_between_two_obstacle_cells_is_blocked():
+    blocked = np.zeros((2, 2), dtype=bool)
+    blocked[0, 1] = blocked[1, 0] = True  # a diagonal gap at the corner (1, 1)
+    assert not _kernel_free(blocked, (0.5, 0.5), (1.5, 1.5))
+    m = ncrrt.GridMap(blocked)
+    assert not m.motion_free((0.5, 0.5), (1.5, 1.5))
+
+
+def test_corner_clip_that_sampling_misses_is_caught():
+    blocked = np.zeros((20, 20), dtype=bool)
+    blocked[10, 10] = True
+    a, b = (9.1, 11.0), (11.0, 9.1)  # cuts 0.05 deep into the corner of cell (10, 10)
+    assert not _kernel_free(blocked, a, b)
+    sampled = ref.segment_free_sampled(
+        lambda p: ~blocked[np.floor(p[:, 1]).astype(int), np.floor(p[:, 0]).astype(int)],
+        a, b, 1.0)
+    assert sampled  # a check at spacing 1 clips it
+
+
+@given(
+    st.integers(1, 400),
+    st.integers(2, 7),
+    st.integers(0, 2**32),
+    st.booleans(),
+)
+def test_nearest_neighbour_index_equals_linear_scan(n, d, seed, grid):
+    rng = np.random.default_rng(seed)
+    pts = rng.random((n, d)) * 100
+    if grid:  # many equal coordinates and exact ties
+        pts = np.floor(pts / 25) * 25
+    nn = K.nn_alloc(n + 2, d)
+    for i in range(n):
+        K.nn_insert(*nn, i, pts[i].copy())
+    stack = np.empty((nn[0].shape[0] + 1, 2))
+    for _ in range(20):
+        q = rng.random(d) * 100
+        if grid:
+            q = np.floor(q / 25) * 25
+        got = K.nn_query(*nn, pts, n, q, stack)
+        dd = ((pts - q) ** 2).sum(axis=1)
+        assert got == int(np.argmin(dd))  # argmin: the lowest index among ties
+
+
+@given(st.integers(1, 40), st.floats(0, 0.99), st.integers(0, 2**32))
+def test_early_stopping_cluster_test_gives_the_full_verdict(n, sigma, seed):
+    rng = np.random.default_rng(seed)
+    blocked = (rng.random((30, 30)) < rng.random()).view(np.uint8)
+    x = rng.random(2) * 30
+    lo, hi = np.zeros(2), np.array([30.0, 30.0])
+    out = []
+    for early in (True, False):
+        counts = np.zeros(K.N_COUNTS, np.int64)
+        bad, probed = K.cluster_infeasible(
+            np.uint64(seed), x, 4.0, n, sigma, early, K.WORLD_GRID, blocked, np.zeros(2), 1.0,
+            lo, hi, K.NO_CHECK, np.empty((n, 2)), np.zeros(n + 1, np.uint8), counts)
+        out.append((bad > sigma * n, bad, probed))
+    assert out[0][0] == out[1][0]
+    assert out[1][2] == n and out[0][2] <= n
+    # the full count matches the reference cluster
+    sm = ref.SplitMix(seed)
+    full = sum(not ref.grid_point_free(blocked.astype(bool), ref.ball_point(sm, list(x), 4.0))
+               for _ in range(n))
+    assert out[1][1] == full
+
+
+def test_narrowness_map_matches_brute_force():
+    rng = np.random.default_rng(3)
+    blocked = rng.random((40, 50)) < 0.3
+    m = ncrrt.GridMap(blocked)
+    frac = m.narrowness(5.0)
+    # brute force: supersample the disc around three cell centres
+    g = (np.arange(200) + 0.5) / 200 * 10 - 5
+    X, Y = np.meshgrid(g, g)
+    inside = X**2 + Y**2 <= 25
+    for r, c in ((0, 0), (20, 25), (39, 49)):
+        px, py = c + 0.5 + X[inside], r + 0.5 + Y[inside]
+        expect = 1 - m.is_free(np.stack([px, py], axis=1)).mean()
+        assert frac[r, c] == pytest.approx(expect, abs=0.02)
+
+
+@pytest.mark.parametrize(
+    "planner,special,goal_draw",
+    [
+        ("rrt-basic", None, "none"),
+        ("rrt-goal-bias", None, "point"),
+        ("rrt-goal-zoom", None, "zoom"),
+        ("ncrrt", "cluster", "none"),
+        ("ncrrt-goal-bias", "cluster", "point"),
+    ],
+)
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_compiled_loop_equals_python_reference(planner, special, goal_draw, seed):
+    blocked = np.zeros((60, 60), dtype=bool)
+    blocked[0:45, 28:32] = True
+    blocked[20:23, 28:32] = False  # a narrow slit
+    start, goal = (8.0, 30.0), (52.0, 30.0)
+    r = ncrrt.plan(blocked, start, goal, planner=planner, seed=seed, step=6.0,
+                   max_iterations=300, radius=6.0, record_targets=True) \
+        if special else ncrrt.plan(blocked, start, goal, planner=planner, seed=seed, step=6.0,
+                                   max_iterations=300, record_targets=True)
+    nodes, parents, iters, success, kinds = ref.grow_grid(
+        blocked, start, goal, r.params, rng_state(seed), goal_draw=goal_draw, special=special)
+    assert r.iterations == iters
+    assert r.success == success
+    np.testing.assert_array_equal(r.parents, parents)
+    np.testing.assert_allclose(r.nodes, nodes, rtol=0, atol=1e-9)
+    assert [ncrrt.TARGET_KINDS[k] for k in r.target_kinds] == kinds
+
+
+def test_narrowness_map_loop_equals_python_reference():
+    blocked = np.zeros((60, 60), dtype=bool)
+    blocked[0:45, 28:32] = True
+    blocked[20:23, 28:32] = False
+    m = ncrrt.GridMap(blocked)
+    r = ncrrt.plan(m, (8, 30), (52, 30), planner="ncrrt", seed=4, step=6.0, radius=6.0,
+                   max_iterations=300, narrow_test="map", record_targets=True)
+    cells = np.flatnonzero((m.narrowness(6.0) > 0.4) & ~blocked)
+    assert len(cells) > 0
+    nodes, parents, iters, success, kinds = ref.grow_grid(
+        blocked, (8, 30), (52, 30), r.params, rng_state(4), special="map", narrow_cells=cells)
+    assert r.iterations == iters and r.success == success
+    np.testing.assert_allclose(r.nodes, nodes, rtol=0, atol=1e-9)
