@@ -7,6 +7,7 @@ the RRT loop is written out plainly from SPEC sections 2-3.
 
 from __future__ import annotations
 
+import itertools
 import math
 from fractions import Fraction
 
@@ -108,7 +109,7 @@ def segment_cells(a, b) -> set[tuple[int, int]]:
         if not walk or walk[-1] != c:
             walk.append(c)
     cells = set(walk)
-    for (c1, r1), (c2, r2) in zip(walk, walk[1:], strict=False):
+    for (c1, r1), (c2, r2) in itertools.pairwise(walk):
         if c1 != c2 and r1 != r2:
             cells.add((c1, r2))
             cells.add((c2, r1))
@@ -152,8 +153,9 @@ def nearest(nodes, q) -> int:
     return best
 
 
-def grow_grid(blocked, start, goal, params, state, *, goal_draw="none", special=None,
-              narrow_cells=None):
+def grow_grid(
+    blocked, start, goal, params, state, *, goal_draw="none", special=None, narrow_cells=None
+):
     """The RRT loop on a grid map (cell size 1, origin 0), in plain Python.
 
     Returns (nodes, parents, iterations, success, kinds).
@@ -196,9 +198,7 @@ def grow_grid(blocked, start, goal, params, state, *, goal_draw="none", special=
                 for _ in range(params["narrow_attempts"]):
                     target = random_state()
                     sm = SplitMix(rng.next_u64())
-                    bad = sum(
-                        not free(ball_point(sm, target, params["radius"])) for _ in range(n)
-                    )
+                    bad = sum(not free(ball_point(sm, target, params["radius"])) for _ in range(n))
                     if bad > sigma * n:
                         kind = "narrow"
                         break

@@ -115,8 +115,8 @@ def test_corner_clip_that_sampling_misses_is_caught():
     a, b = (9.1, 11.0), (11.0, 9.1)  # cuts 0.05 deep into the corner of cell (10, 10)
     assert not _kernel_free(blocked, a, b)
     sampled = ref.segment_free_sampled(
-        lambda p: ~blocked[np.floor(p[:, 1]).astype(int), np.floor(p[:, 0]).astype(int)],
-        a, b, 1.0)
+        lambda p: ~blocked[np.floor(p[:, 1]).astype(int), np.floor(p[:, 0]).astype(int)], a, b, 1.0
+    )
     assert sampled  # a check at spacing 1 clips it
 
 
@@ -154,15 +154,32 @@ def test_early_stopping_cluster_test_gives_the_full_verdict(n, sigma, seed):
     for early in (True, False):
         counts = np.zeros(K.N_COUNTS, np.int64)
         bad, probed = K.cluster_infeasible(
-            np.uint64(seed), x, 4.0, n, sigma, early, K.WORLD_GRID, blocked, np.zeros(2), 1.0,
-            lo, hi, K.NO_CHECK, np.empty((n, 2)), np.zeros(n + 1, np.uint8), counts)
+            np.uint64(seed),
+            x,
+            4.0,
+            n,
+            sigma,
+            early,
+            K.WORLD_GRID,
+            blocked,
+            np.zeros(2),
+            1.0,
+            lo,
+            hi,
+            K.NO_CHECK,
+            np.empty((n, 2)),
+            np.zeros(n + 1, np.uint8),
+            counts,
+        )
         out.append((bad > sigma * n, bad, probed))
     assert out[0][0] == out[1][0]
     assert out[1][2] == n and out[0][2] <= n
     # the full count matches the reference cluster
     sm = ref.SplitMix(seed)
-    full = sum(not ref.grid_point_free(blocked.astype(bool), ref.ball_point(sm, list(x), 4.0))
-               for _ in range(n))
+    full = sum(
+        not ref.grid_point_free(blocked.astype(bool), ref.ball_point(sm, list(x), 4.0))
+        for _ in range(n)
+    )
     assert out[1][1] == full
 
 
@@ -197,12 +214,33 @@ def test_compiled_loop_equals_python_reference(planner, special, goal_draw, seed
     blocked[0:45, 28:32] = True
     blocked[20:23, 28:32] = False  # a narrow slit
     start, goal = (8.0, 30.0), (52.0, 30.0)
-    r = ncrrt.plan(blocked, start, goal, planner=planner, seed=seed, step=6.0,
-                   max_iterations=300, radius=6.0, record_targets=True) \
-        if special else ncrrt.plan(blocked, start, goal, planner=planner, seed=seed, step=6.0,
-                                   max_iterations=300, record_targets=True)
+    r = (
+        ncrrt.plan(
+            blocked,
+            start,
+            goal,
+            planner=planner,
+            seed=seed,
+            step=6.0,
+            max_iterations=300,
+            radius=6.0,
+            record_targets=True,
+        )
+        if special
+        else ncrrt.plan(
+            blocked,
+            start,
+            goal,
+            planner=planner,
+            seed=seed,
+            step=6.0,
+            max_iterations=300,
+            record_targets=True,
+        )
+    )
     nodes, parents, iters, success, kinds = ref.grow_grid(
-        blocked, start, goal, r.params, rng_state(seed), goal_draw=goal_draw, special=special)
+        blocked, start, goal, r.params, rng_state(seed), goal_draw=goal_draw, special=special
+    )
     assert r.iterations == iters
     assert r.success == success
     np.testing.assert_array_equal(r.parents, parents)
@@ -215,11 +253,22 @@ def test_narrowness_map_loop_equals_python_reference():
     blocked[0:45, 28:32] = True
     blocked[20:23, 28:32] = False
     m = ncrrt.GridMap(blocked)
-    r = ncrrt.plan(m, (8, 30), (52, 30), planner="ncrrt", seed=4, step=6.0, radius=6.0,
-                   max_iterations=300, narrow_test="map", record_targets=True)
+    r = ncrrt.plan(
+        m,
+        (8, 30),
+        (52, 30),
+        planner="ncrrt",
+        seed=4,
+        step=6.0,
+        radius=6.0,
+        max_iterations=300,
+        narrow_test="map",
+        record_targets=True,
+    )
     cells = np.flatnonzero((m.narrowness(6.0) > 0.4) & ~blocked)
     assert len(cells) > 0
-    nodes, parents, iters, success, kinds = ref.grow_grid(
-        blocked, (8, 30), (52, 30), r.params, rng_state(4), special="map", narrow_cells=cells)
+    nodes, _parents, iters, success, _kinds = ref.grow_grid(
+        blocked, (8, 30), (52, 30), r.params, rng_state(4), special="map", narrow_cells=cells
+    )
     assert r.iterations == iters and r.success == success
     np.testing.assert_allclose(r.nodes, nodes, rtol=0, atol=1e-9)

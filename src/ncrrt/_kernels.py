@@ -113,8 +113,8 @@ I_ABORT = 10  # set by a Python callee that raised; the loop stops at the next c
 N_IPARAMS = 11
 
 MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE gives up
-CORNER_EPS = 1e-9
-NN_BUCKET = 16  # points per leaf of the nearest-neighbour k-d tree  # crossings this close in segment parameter count as a corner
+CORNER_EPS = 1e-9  # crossings this close in segment parameter count as a corner
+NN_BUCKET = 16  # points per leaf of the nearest-neighbour k-d tree
 
 # Signature of a user's point-validity function as the loop calls it:
 #   check(points: float64*, m: int64, d: int64, free_out: uint8*) -> None
@@ -731,8 +731,22 @@ def narrow_state(
         seed = next_u64(s)
         counts[C_NARROW_TRIED] += 1
         bad, probed = cluster_infeasible(
-            seed, out, radius, n, sigma, early, world, blocked, org, inv, lo, hi, check, cbuf,
-            okbuf, counts,
+            seed,
+            out,
+            radius,
+            n,
+            sigma,
+            early,
+            world,
+            blocked,
+            org,
+            inv,
+            lo,
+            hi,
+            check,
+            cbuf,
+            okbuf,
+            counts,
         )
         trace_bad[0] = bad
         trace_bad[1] = probed
@@ -754,8 +768,9 @@ def narrow_from_map(s, narrow_cells, ncols, org, cell, out):
 
 
 @njit(**JIT)
-def zoom_state(s, fp, ip, goal, near_goal, world, blocked, org, inv, lo, hi, check, out, okbuf,
-               counts):
+def zoom_state(
+    s, fp, ip, goal, near_goal, world, blocked, org, inv, lo, hi, check, out, okbuf, counts
+):
     """RRTGoalZoom's biased draw: uniform in the box centred at x_goal whose half-width is
     the largest per-axis distance from x_goal to its nearest tree node. Draws outside the
     space or infeasible are redrawn up to `zoom_attempts` times. Returns the target kind."""
@@ -786,9 +801,26 @@ def zoom_state(s, fp, ip, goal, near_goal, world, blocked, org, inv, lo, hi, che
 # ---------------------------------------------------------------- the loop
 @njit(**JIT)
 def grow(
-    world, blocked, org, inv, lo, hi, check, sampler, narrow_cells,
-    start, goal, fp, ip, s,
-    nodes, parents, counts, trace_t, trace_k, trace_c,
+    world,
+    blocked,
+    org,
+    inv,
+    lo,
+    hi,
+    check,
+    sampler,
+    narrow_cells,
+    start,
+    goal,
+    fp,
+    ip,
+    s,
+    nodes,
+    parents,
+    counts,
+    trace_t,
+    trace_k,
+    trace_c,
 ):
     """The RRT loop of Tables 1 and 4 with a pluggable target draw.
 
@@ -851,8 +883,23 @@ def grow(
         tb[1] = -1
         if special != SPECIAL_NONE and alpha > 0 and k % alpha == 0:
             if special == SPECIAL_NARROW_CLUSTER:
-                got = narrow_state(s, fp, ip, world, blocked, org, inv, lo, hi, check, target,
-                                   cbuf, okbuf, counts, tb)
+                got = narrow_state(
+                    s,
+                    fp,
+                    ip,
+                    world,
+                    blocked,
+                    org,
+                    inv,
+                    lo,
+                    hi,
+                    check,
+                    target,
+                    cbuf,
+                    okbuf,
+                    counts,
+                    tb,
+                )
                 if got < 0:
                     status = STATUS_SAMPLER_EXHAUSTED
                     break
@@ -867,8 +914,16 @@ def grow(
                 else:
                     counts[C_NARROW_MISSED] += 1
                     kind = T_NARROW_MISS
-            elif sampler(k, nodes.ctypes, n_nodes, d, goal.ctypes, nodes[best_goal].ctypes,
-                         s.ctypes, target.ctypes):
+            elif sampler(
+                k,
+                nodes.ctypes,
+                n_nodes,
+                d,
+                goal.ctypes,
+                nodes[best_goal].ctypes,
+                s.ctypes,
+                target.ctypes,
+            ):
                 kind = T_CUSTOM
                 need_uniform = False
         elif goal_bias > 0.0 and next_double(s) < goal_bias:
@@ -877,13 +932,29 @@ def grow(
                     target[j] = goal[j]
                 kind = T_GOAL
             else:
-                kind = zoom_state(s, fp, ip, goal, nodes[best_goal], world, blocked, org, inv,
-                                  lo, hi, check, target, okbuf, counts)
+                kind = zoom_state(
+                    s,
+                    fp,
+                    ip,
+                    goal,
+                    nodes[best_goal],
+                    world,
+                    blocked,
+                    org,
+                    inv,
+                    lo,
+                    hi,
+                    check,
+                    target,
+                    okbuf,
+                    counts,
+                )
                 tb[0] = best_goal  # the trace keeps which node set the zoom box
             need_uniform = kind == T_ZOOM_FALLBACK
         if need_uniform:
-            if not random_state(s, ip, world, blocked, org, inv, lo, hi, check, target, okbuf,
-                                counts):
+            if not random_state(
+                s, ip, world, blocked, org, inv, lo, hi, check, target, okbuf, counts
+            ):
                 status = STATUS_SAMPLER_EXHAUSTED
                 break
         if record:
@@ -918,8 +989,9 @@ def grow(
                 for j in range(d):
                     new[j] = nodes[near, j] + (target[j] - nodes[near, j]) * f
                 rc = ADVANCED
-            if not motion_free(world, blocked, org, inv, lo, hi, check, res, nodes[near], new,
-                               buf, okbuf, counts):
+            if not motion_free(
+                world, blocked, org, inv, lo, hi, check, res, nodes[near], new, buf, okbuf, counts
+            ):
                 counts[C_EXTEND_TRAPPED] += 1
                 continue
             if rc == REACHED:
@@ -947,4 +1019,3 @@ def grow(
         status = STATUS_ABORTED
         goal_node = -1
     return n_nodes, k, status, goal_node
-

@@ -81,20 +81,35 @@ def _build_parser() -> argparse.ArgumentParser:
         "summary. Without MAP, plans on the built-in demo map. Exit code 0: path found, "
         "1: none within the iteration budget, 2: bad input.",
     )
-    pl.add_argument("map", nargs="?", metavar="MAP",
-                    help="image file (PNG, PGM, BMP, JPEG); omit for the built-in demo map")
+    pl.add_argument(
+        "map",
+        nargs="?",
+        metavar="MAP",
+        help="image file (PNG, PGM, BMP, JPEG); omit for the built-in demo map",
+    )
     pl.add_argument("--start", metavar="X,Y", help="start point (x right, y down, in pixels)")
     pl.add_argument("--goal", metavar="X,Y", help="goal point")
     pl.add_argument("--planner", default="ncrrt", help="planner name (see `ncrrt planners`)")
     pl.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
     pl.add_argument("--step", type=float, help="step size epsilon (default 20)")
     pl.add_argument("--iterations", type=int, help="iteration budget K (default 1500)")
-    pl.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                    help="any planner parameter, e.g. --set alpha=2 (repeatable)")
-    pl.add_argument("--threshold", type=float, default=0.5,
-                    help="grey level below which a pixel is an obstacle (default 0.5)")
+    pl.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="any planner parameter, e.g. --set alpha=2 (repeatable)",
+    )
+    pl.add_argument(
+        "--threshold",
+        type=float,
+        default=0.5,
+        help="grey level below which a pixel is an obstacle (default 0.5)",
+    )
     pl.add_argument("--invert", action="store_true", help="light pixels are obstacles")
-    pl.add_argument("--plot", metavar="FILE", help="draw map, tree and path to FILE (.png/.svg/.pdf)")
+    pl.add_argument(
+        "--plot", metavar="FILE", help="draw map, tree and path to FILE (.png/.svg/.pdf)"
+    )
     pl.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     pl.add_argument("--json", action="store_true", help="print one JSON object instead")
 

@@ -227,6 +227,16 @@ def _warm_up(args, fp, ip, nodes, parents, trace_t, trace_k, trace_c) -> None:
         return
     ip0 = ip.copy()
     ip0[K.I_MAX_ITER] = 0
-    K.grow(*args, fp, ip0, rng_state(0), nodes, parents, np.zeros(K.N_COUNTS, np.int64),
-           trace_t, trace_k, trace_c)
+    K.grow(
+        *args,
+        fp,
+        ip0,
+        rng_state(0),
+        nodes,
+        parents,
+        np.zeros(K.N_COUNTS, np.int64),
+        trace_t,
+        trace_k,
+        trace_c,
+    )
     _warm = True

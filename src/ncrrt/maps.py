@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 import os
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -205,23 +204,19 @@ def _read_grey(path: Path, max_pixels: int) -> np.ndarray:
         raise InputError(f"map file not found: {path}")
     if path.is_dir():
         raise InputError(f"map path is a folder, not an image: {path}")
+    saved = Image.MAX_IMAGE_PIXELS
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", Image.DecompressionBombWarning)
-            with Image.open(path) as img:
-                w, h = img.size
-                if w * h > max_pixels:
-                    raise InputError(
-                        f"map image {path} is {w} x {h} = {w * h:,} pixels, over the limit of "
-                        f"{max_pixels:,} (pass max_pixels to load a larger map deliberately)"
-                    )
-                saved = Image.MAX_IMAGE_PIXELS
-                Image.MAX_IMAGE_PIXELS = max(max_pixels, 1)
-                try:
-                    img.load()
-                finally:
-                    Image.MAX_IMAGE_PIXELS = saved
-                return _to_grey(img)
+        # Pillow's own bomb check is replaced by ours (the header is read, not the pixels)
+        Image.MAX_IMAGE_PIXELS = None
+        with Image.open(path) as img:
+            w, h = img.size
+            if w * h > max_pixels:
+                raise InputError(
+                    f"map image {path} is {w} x {h} = {w * h:,} pixels, over the limit of "
+                    f"{max_pixels:,} (pass max_pixels to load a larger map deliberately)"
+                )
+            img.load()
+            return _to_grey(img)
     except InputError:
         raise
     except (Image.DecompressionBombError, Image.DecompressionBombWarning) as e:
@@ -230,6 +225,8 @@ def _read_grey(path: Path, max_pixels: int) -> np.ndarray:
         raise InputError(f"not an image Pillow can read: {path}") from None
     except OSError as e:
         raise InputError(f"cannot read map image {path}: {e}") from None
+    finally:
+        Image.MAX_IMAGE_PIXELS = saved
 
 
 def _to_grey(img) -> np.ndarray:
@@ -243,7 +240,7 @@ def _to_grey(img) -> np.ndarray:
         return np.clip(a / top, 0.0, 1.0)
     if mode == "1":
         return np.asarray(img.convert("L"), dtype=np.float64) / 255.0
-    if "A" in mode or mode == "P" and "transparency" in img.info:
+    if "A" in mode or (mode == "P" and "transparency" in img.info):
         from PIL import Image
 
         rgba = img.convert("RGBA")

@@ -89,53 +89,128 @@ PARAMETERS: Mapping[str, Param] = MappingProxyType(
     {
         p.name: p
         for p in (
-            _p("step", 20.0, float, "epsilon",
-               "Largest edge length: EXTEND moves at most this far toward a target, and the "
-               "goal step runs when the tree is within it of the goal.",
-               lambda v: v > 0, "step > 0"),
-            _p("max_iterations", 1500, int, "K",
-               "Iteration budget; failure is reported when it passes.",
-               lambda v: v >= 1, "max_iterations >= 1"),
-            _p("resolution", None, float, "-",
-               "Spacing of the motion check for spaces with a validity function (default: 1% "
-               "of the longest side). Grid maps are checked exactly and ignore it.",
-               lambda v: v > 0, "resolution > 0"),
-            _p("goal_bias", 0.1, float, "1 - p",
-               "Probability that a non-narrow iteration aims at the goal (RRTGoalBias) or the "
-               "zoom box (RRTGoalZoom). Table 5's p = 0.9 is the uniform probability.",
-               lambda v: 0.0 <= v <= 1.0, "0 <= goal_bias <= 1"),
-            _p("zoom_attempts", 100, int, "-",
-               "Redraws of an infeasible zoom-box sample before a uniform target is used.",
-               lambda v: v >= 1, "zoom_attempts >= 1"),
-            _p("zoom_goal_prob", 0.0, float, "-",
-               "Probability that a zoom draw returns x_goal itself (LaValle's Motion Strategy "
-               "Library uses 0.05; the project's reading is 0).",
-               lambda v: 0.0 <= v <= 1.0, "0 <= zoom_goal_prob <= 1"),
-            _p("alpha", 3, int, "alpha",
-               "Every alpha-th iteration (k mod alpha == 0) aims at a narrow configuration.",
-               lambda v: v >= 1, "alpha >= 1"),
-            _p("radius", 20.0, float, "lambda",
-               "Radius of the neighbourhood probed by the cluster test.",
-               lambda v: v > 0, "radius > 0"),
-            _p("sigma", 0.4, float, "sigma",
-               "A candidate is narrow when MORE than this fraction of its cluster is "
-               "infeasible. Table 5's sigma = 40 is a percentage.",
-               lambda v: 0.0 <= v < 1.0, "0 <= sigma < 1"),
-            _p("cluster_size", 20, int, "-",
-               "Cluster points drawn around each candidate (the paper does not say).",
-               lambda v: v >= 1, "cluster_size >= 1"),
-            _p("narrow_attempts", 100, int, "-",
-               "Candidates NARROW_STATE tries before the last one is used as a uniform target "
-               "and a miss is counted.",
-               lambda v: v >= 1, "narrow_attempts >= 1"),
-            _p("narrow_test", "cluster", str, "-",
-               "'cluster': the paper's test, a random cluster per candidate. 'map' (grid "
-               "maps only): draw narrow targets directly from the exact narrowness map, the "
-               "cluster test's large-cluster limit, computed once per map.",
-               choices=("cluster", "map")),
-            _p("early_stop", True, bool, "-",
-               "Stop probing a cluster once its verdict is certain (same verdicts, fewer "
-               "checks).",),
+            _p(
+                "step",
+                20.0,
+                float,
+                "epsilon",
+                "Largest edge length: EXTEND moves at most this far toward a target, and the "
+                "goal step runs when the tree is within it of the goal.",
+                lambda v: v > 0,
+                "step > 0",
+            ),
+            _p(
+                "max_iterations",
+                1500,
+                int,
+                "K",
+                "Iteration budget; failure is reported when it passes.",
+                lambda v: v >= 1,
+                "max_iterations >= 1",
+            ),
+            _p(
+                "resolution",
+                None,
+                float,
+                "-",
+                "Spacing of the motion check for spaces with a validity function (default: 1% "
+                "of the longest side). Grid maps are checked exactly and ignore it.",
+                lambda v: v > 0,
+                "resolution > 0",
+            ),
+            _p(
+                "goal_bias",
+                0.1,
+                float,
+                "1 - p",
+                "Probability that a non-narrow iteration aims at the goal (RRTGoalBias) or the "
+                "zoom box (RRTGoalZoom). Table 5's p = 0.9 is the uniform probability.",
+                lambda v: 0.0 <= v <= 1.0,
+                "0 <= goal_bias <= 1",
+            ),
+            _p(
+                "zoom_attempts",
+                100,
+                int,
+                "-",
+                "Redraws of an infeasible zoom-box sample before a uniform target is used.",
+                lambda v: v >= 1,
+                "zoom_attempts >= 1",
+            ),
+            _p(
+                "zoom_goal_prob",
+                0.0,
+                float,
+                "-",
+                "Probability that a zoom draw returns x_goal itself (LaValle's Motion Strategy "
+                "Library uses 0.05; the project's reading is 0).",
+                lambda v: 0.0 <= v <= 1.0,
+                "0 <= zoom_goal_prob <= 1",
+            ),
+            _p(
+                "alpha",
+                3,
+                int,
+                "alpha",
+                "Every alpha-th iteration (k mod alpha == 0) aims at a narrow configuration.",
+                lambda v: v >= 1,
+                "alpha >= 1",
+            ),
+            _p(
+                "radius",
+                20.0,
+                float,
+                "lambda",
+                "Radius of the neighbourhood probed by the cluster test.",
+                lambda v: v > 0,
+                "radius > 0",
+            ),
+            _p(
+                "sigma",
+                0.4,
+                float,
+                "sigma",
+                "A candidate is narrow when MORE than this fraction of its cluster is "
+                "infeasible. Table 5's sigma = 40 is a percentage.",
+                lambda v: 0.0 <= v < 1.0,
+                "0 <= sigma < 1",
+            ),
+            _p(
+                "cluster_size",
+                20,
+                int,
+                "-",
+                "Cluster points drawn around each candidate (the paper does not say).",
+                lambda v: v >= 1,
+                "cluster_size >= 1",
+            ),
+            _p(
+                "narrow_attempts",
+                100,
+                int,
+                "-",
+                "Candidates NARROW_STATE tries before the last one is used as a uniform target "
+                "and a miss is counted.",
+                lambda v: v >= 1,
+                "narrow_attempts >= 1",
+            ),
+            _p(
+                "narrow_test",
+                "cluster",
+                str,
+                "-",
+                "'cluster': the paper's test, a random cluster per candidate. 'map' (grid "
+                "maps only): draw narrow targets directly from the exact narrowness map, the "
+                "cluster test's large-cluster limit, computed once per map.",
+                choices=("cluster", "map"),
+            ),
+            _p(
+                "early_stop",
+                True,
+                bool,
+                "-",
+                "Stop probing a cluster once its verdict is certain (same verdicts, fewer checks).",
+            ),
         )
     }
 )
@@ -143,8 +218,15 @@ PARAMETERS: Mapping[str, Param] = MappingProxyType(
 _COMMON = ("step", "max_iterations", "resolution")
 _GOAL = ("goal_bias",)
 _ZOOM = ("goal_bias", "zoom_attempts", "zoom_goal_prob")
-_NARROW = ("alpha", "radius", "sigma", "cluster_size", "narrow_attempts", "narrow_test",
-           "early_stop")
+_NARROW = (
+    "alpha",
+    "radius",
+    "sigma",
+    "cluster_size",
+    "narrow_attempts",
+    "narrow_test",
+    "early_stop",
+)
 
 
 @dataclass(frozen=True)
@@ -167,7 +249,9 @@ class Planner:
     def __post_init__(self) -> None:
         if self.goal_draw not in ("none", "point", "zoom"):
             raise InputError(f"goal_draw must be 'none', 'point' or 'zoom', got {self.goal_draw!r}")
-        if not (self.special is None or self.special == "narrow" or hasattr(self.special, "pointer")):
+        if not (
+            self.special is None or self.special == "narrow" or hasattr(self.special, "pointer")
+        ):
             raise InputError("special must be None, 'narrow' or a TargetSampler")
         unknown = set(self.defaults) - set(self.parameter_names)
         if unknown:
@@ -254,18 +338,28 @@ def planners() -> dict[str, Planner]:
 
 for _pl in (
     Planner("rrt-basic", "RRTBasic (Table 1): uniform targets only."),
-    Planner("rrt-goal-bias",
-            "RRTGoalBias: the target is x_goal with probability goal_bias, else uniform.",
-            goal_draw="point"),
-    Planner("rrt-goal-zoom",
-            "RRTGoalZoom: with probability goal_bias the target is uniform in a box around "
-            "x_goal that shrinks as the tree approaches, else uniform.",
-            goal_draw="zoom"),
-    Planner("ncrrt",
-            "NCRRT (Table 4): every alpha-th target is a narrow configuration, else uniform.",
-            special="narrow", defaults={"goal_bias": 0.0}),
-    Planner("ncrrt-goal-bias",
-            "NCRRT with goal bias on its non-narrow iterations (the paper's future work).",
-            goal_draw="point", special="narrow"),
+    Planner(
+        "rrt-goal-bias",
+        "RRTGoalBias: the target is x_goal with probability goal_bias, else uniform.",
+        goal_draw="point",
+    ),
+    Planner(
+        "rrt-goal-zoom",
+        "RRTGoalZoom: with probability goal_bias the target is uniform in a box around "
+        "x_goal that shrinks as the tree approaches, else uniform.",
+        goal_draw="zoom",
+    ),
+    Planner(
+        "ncrrt",
+        "NCRRT (Table 4): every alpha-th target is a narrow configuration, else uniform.",
+        special="narrow",
+        defaults={"goal_bias": 0.0},
+    ),
+    Planner(
+        "ncrrt-goal-bias",
+        "NCRRT with goal bias on its non-narrow iterations (the paper's future work).",
+        goal_draw="point",
+        special="narrow",
+    ),
 ):
     register_planner(_pl)

@@ -62,7 +62,9 @@ class BoxSpace:
             raise InputError("the bounds lo and hi must be finite")
         if np.any(hi <= lo):
             axis = int(np.argmax(hi <= lo))
-            raise InputError(f"hi must exceed lo on every axis; axis {axis}: [{lo[axis]}, {hi[axis]}]")
+            raise InputError(
+                f"hi must exceed lo on every axis; axis {axis}: [{lo[axis]}, {hi[axis]}]"
+            )
         self.lo = lo
         self.hi = hi
         if self.resolution is None:
@@ -190,7 +192,7 @@ def _wrap_python(fn, lo: np.ndarray, hi: np.ndarray, ip: np.ndarray, errors: lis
                         f"points; it must return one bool per row of its (m, d) argument"
                     )
                 o[inside] = res.reshape(-1).astype(bool)
-        except BaseException as e:  # noqa: BLE001 - handed back to the caller of plan()
+        except BaseException as e:
             errors.append(e)
             ip[K.I_ABORT] = 1
             o[:] = 0
