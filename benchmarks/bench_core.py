@@ -64,8 +64,9 @@ def main() -> None:
     big = np.zeros((2000, 2000), dtype=bool)
     big[0:1800, 990:1010] = True
     t0 = time.perf_counter()
-    r = ncrrt.plan(big, (10, 10), (1990, 10), planner="rrt-basic", seed=0, step=5.0,
-                   max_iterations=100_000)
+    r = ncrrt.plan(
+        big, (10, 10), (1990, 10), planner="rrt-basic", seed=0, step=5.0, max_iterations=100_000
+    )
     wall = time.perf_counter() - t0
     print(
         f"2000 x 2000 map, 100,000 iterations budget: {r.iterations} iterations, tree "

@@ -154,6 +154,7 @@ def test_early_stopping_cluster_test_gives_the_full_verdict(n, sigma, seed):
     for early in (True, False):
         counts = np.zeros(K.N_COUNTS, np.int64)
         bad, probed = K.cluster_infeasible(
+            np.zeros(1, np.uint64),
             np.uint64(seed),
             x,
             4.0,

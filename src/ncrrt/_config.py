@@ -9,4 +9,8 @@ JIT = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": Fals
 
 # Small functions on the hot path are inlined at numba IR level: a call between compiled
 # functions passes every array as a struct of its fields and costs tens of nanoseconds.
-JIT_INLINE = {**JIT, "inline": "always"}
+JIT_INLINE = {**JIT, "inline": "always", "_nrt": False}
+
+# Kernels that allocate nothing are compiled without numba's reference counting: every
+# array variable otherwise costs an atomic increment and decrement per use.
+JIT_NORC = {**JIT, "_nrt": False}

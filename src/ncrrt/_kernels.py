@@ -19,7 +19,7 @@ import math
 import numpy as np
 from numba import cfunc, njit, types
 
-from ._config import JIT, JIT_INLINE
+from ._config import JIT, JIT_INLINE, JIT_NORC
 
 # ---------------------------------------------------------------- codes shared with Python
 # world kinds
@@ -214,7 +214,7 @@ def next_double(s):
     return (next_u64(s) >> _U11) * _DOUBLE_UNIT
 
 
-@njit(**JIT)
+@njit(**JIT_NORC)
 def next_below(s, n):
     """Uniform integer in [0, n) (n >= 1), by Lemire-style rejection on 64 bits."""
     un = np.uint64(n)
@@ -240,7 +240,7 @@ def splitmix_double(st):
     return (splitmix_next(st) >> _U11) * _DOUBLE_UNIT
 
 
-@njit(**JIT)
+@njit(**JIT_NORC)
 def ball_point(st, center, radius, out):
     """A uniform point in the closed ball of `radius` around `center`, from sub-stream `st`.
 
@@ -321,7 +321,7 @@ def nn_alloc(cap, d):
     return nn_i, nn_f, leaf_i, leaf_p, meta
 
 
-@njit(**JIT)
+@njit(**JIT_NORC)
 def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     """Add point `p` with index `i`.
 
@@ -424,7 +424,7 @@ def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     leaf_i[ns, 0] = cr
 
 
-@njit(**JIT)
+@njit(**JIT_NORC)
 def nn_query(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack):
     """Index of the point nearest to `q`; ties go to the lowest index, as a linear scan.
 
@@ -511,7 +511,7 @@ def _cell_free(blocked, c, r):
     return blocked[r, c] == 0
 
 
-@njit(**JIT)
+@njit(**JIT_NORC)
 def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
     """Exact cell traversal: True when every cell the segment a-b passes through is free.
 
@@ -599,7 +599,7 @@ def point_free(world, blocked, org, inv, lo, hi, check, p, okbuf, counts):
     return okbuf[0] != 0
 
 
-@njit(**JIT)
+@njit(**JIT_NORC)
 def motion_free(world, blocked, org, inv, lo, hi, check, res, a, b, buf, okbuf, counts):
     """Motion validity: exact traversal on grids, points at spacing <= res otherwise.
 
@@ -658,39 +658,51 @@ def random_state(s, ip, world, blocked, org, inv, lo, hi, check, out, okbuf, cou
     return False
 
 
-@njit(**JIT)
+@njit(**JIT_NORC)
 def cluster_infeasible(
-    seed, x, radius, n, sigma, early, world, blocked, org, inv, lo, hi, check, cbuf, okbuf, counts
+    sub,
+    seed,
+    x,
+    radius,
+    n,
+    sigma,
+    early,
+    world,
+    blocked,
+    org,
+    inv,
+    lo,
+    hi,
+    check,
+    cbuf,
+    okbuf,
+    counts,
 ):
     """The cluster test of Figure 5 around `x`.
 
-    Draws `n` points uniformly in the radius ball around x (sub-stream seeded by `seed`)
-    and counts the infeasible ones (outside the space counts as infeasible). With
-    `early`, probing stops as soon as the verdict `count > sigma * n` is certain.
-    Returns (infeasible count, points probed). The points drawn are the same whether
-    or not probing stops early, so the verdict is too.
+    Draws `n` points uniformly in the radius ball around x (SplitMix64 sub-stream in
+    `sub`, seeded by `seed`) and counts the infeasible ones (outside the space counts as
+    infeasible). With `early`, probing stops as soon as the verdict `count > sigma * n`
+    is certain. Returns (infeasible count, points probed). The points drawn are the same
+    whether or not probing stops early, so the verdict is too.
     """
     d = x.shape[0]
-    st = np.empty(1, dtype=np.uint64)
-    st[0] = seed
+    sub[0] = seed
     bound = sigma * n
     if world == WORLD_FN_BATCH:
         for i in range(n):
-            ball_point(st, x, radius, cbuf[i])
-        inside = np.empty(n, dtype=np.bool_)
-        for i in range(n):
-            ok = True
-            for j in range(d):
-                if not (cbuf[i, j] >= lo[j] and cbuf[i, j] <= hi[j]):
-                    ok = False
-            inside[i] = ok
+            ball_point(sub, x, radius, cbuf[i])
         counts[C_POINT_CHECKS] += n
         check(cbuf.ctypes, n, d, okbuf.ctypes)
         bad = 0
         probed = 0
         for i in range(n):
             probed += 1
-            if not inside[i] or okbuf[i] == 0:
+            ok = okbuf[i] != 0
+            for j in range(d):
+                if not (cbuf[i, j] >= lo[j] and cbuf[i, j] <= hi[j]):
+                    ok = False
+            if not ok:
                 bad += 1
             if early and (bad > bound or bad + (n - probed) <= bound):
                 break
@@ -700,7 +712,7 @@ def cluster_infeasible(
     probed = 0
     p = cbuf[0]
     for i in range(n):
-        ball_point(st, x, radius, p)
+        ball_point(sub, x, radius, p)
         probed += 1
         if not point_free(world, blocked, org, inv, lo, hi, check, p, okbuf, counts):
             bad += 1
@@ -710,9 +722,9 @@ def cluster_infeasible(
     return bad, probed
 
 
-@njit(**JIT)
+@njit(**JIT_NORC)
 def narrow_state(
-    s, fp, ip, world, blocked, org, inv, lo, hi, check, out, cbuf, okbuf, counts, trace_bad
+    s, sub, fp, ip, world, blocked, org, inv, lo, hi, check, out, cbuf, okbuf, counts, trace_bad
 ):
     """NARROW_STATE: the first of up to `narrow_attempts` free candidates that is narrow.
 
@@ -731,6 +743,7 @@ def narrow_state(
         seed = next_u64(s)
         counts[C_NARROW_TRIED] += 1
         bad, probed = cluster_infeasible(
+            sub,
             seed,
             out,
             radius,
@@ -757,7 +770,7 @@ def narrow_state(
     return 0
 
 
-@njit(**JIT)
+@njit(**JIT_NORC)
 def narrow_from_map(s, narrow_cells, ncols, org, cell, out):
     """Uniform point in a uniformly drawn cell of the narrowness map's narrow set."""
     idx = narrow_cells[next_below(s, narrow_cells.shape[0])]
@@ -767,7 +780,7 @@ def narrow_from_map(s, narrow_cells, ncols, org, cell, out):
     out[1] = org[1] + (r + next_double(s)) * cell
 
 
-@njit(**JIT)
+@njit(**JIT_NORC)
 def zoom_state(
     s, fp, ip, goal, near_goal, world, blocked, org, inv, lo, hi, check, out, okbuf, counts
 ):
@@ -832,7 +845,92 @@ def grow(
     Fills `nodes`/`parents` (root 0 has parent -1) and `counts`; with I_RECORD set, the
     trace arrays get each iteration's target, its kind and its cluster counts.
     Returns (number of nodes, iterations run, status, index of the goal node or -1).
+
+    This wrapper allocates the scratch space; the loop itself (`_grow_loop`) runs
+    without reference counting.
     """
+    d = start.shape[0]
+    ncl = max(ip[I_CLUSTER_SIZE], 1)
+    nbuf = 2
+    if world != WORLD_GRID:
+        nbuf = int(math.ceil(fp[F_STEP] / fp[F_RESOLUTION])) + 2
+    mb = max(nbuf, ncl) + 1
+    buf = np.empty((mb, d))
+    okbuf = np.zeros(mb, dtype=np.uint8)
+    vecs = np.empty((3, d))
+    nn_i, nn_f, leaf_i, leaf_p, meta = nn_alloc(nodes.shape[0], d)
+    stack = np.empty((nn_i.shape[0] + 1, 2))
+    ibuf = np.zeros(2, dtype=np.int64)
+    sub = np.zeros(1, dtype=np.uint64)
+    return _grow_loop(
+        world,
+        blocked,
+        org,
+        inv,
+        lo,
+        hi,
+        check,
+        sampler,
+        narrow_cells,
+        start,
+        goal,
+        fp,
+        ip,
+        s,
+        nodes,
+        parents,
+        counts,
+        trace_t,
+        trace_k,
+        trace_c,
+        buf,
+        okbuf,
+        vecs,
+        nn_i,
+        nn_f,
+        leaf_i,
+        leaf_p,
+        meta,
+        stack,
+        ibuf,
+        sub,
+    )
+
+
+@njit(**JIT_NORC)
+def _grow_loop(
+    world,
+    blocked,
+    org,
+    inv,
+    lo,
+    hi,
+    check,
+    sampler,
+    narrow_cells,
+    start,
+    goal,
+    fp,
+    ip,
+    s,
+    nodes,
+    parents,
+    counts,
+    trace_t,
+    trace_k,
+    trace_c,
+    buf,
+    okbuf,
+    vecs,
+    nn_i,
+    nn_f,
+    leaf_i,
+    leaf_p,
+    meta,
+    stack,
+    tb,
+    sub,
+):
     d = start.shape[0]
     step = fp[F_STEP]
     goal_bias = fp[F_GOAL_BIAS]
@@ -843,22 +941,11 @@ def grow(
     goal_kind = ip[I_GOAL_KIND]
     record = ip[I_RECORD] != 0
     cell = 1.0 / inv
-
-    ncl = max(ip[I_CLUSTER_SIZE], 1)
-    nbuf = 2
-    if world != WORLD_GRID:
-        nbuf = int(math.ceil(step / res)) + 2
-    mb = max(nbuf, ncl) + 1
-    buf = np.empty((mb, d))
-    cbuf = np.empty((ncl, d))
-    okbuf = np.zeros(mb, dtype=np.uint8)
-    target = np.empty(d)
-    new = np.empty(d)
     cap = nodes.shape[0]
-    # nearest-neighbour index: a bucket k-d tree over the tree's nodes
-    nn_i, nn_f, leaf_i, leaf_p, meta = nn_alloc(cap, d)
-    stack = np.empty((nn_i.shape[0] + 1, 2))
-    tb = np.zeros(2, dtype=np.int64)
+    cbuf = buf  # cluster points and motion points never need the buffer at once
+    target = vecs[0]
+    new = vecs[1]
+    src = vecs[2]
 
     for j in range(d):
         nodes[0, j] = start[j]
@@ -885,6 +972,7 @@ def grow(
             if special == SPECIAL_NARROW_CLUSTER:
                 got = narrow_state(
                     s,
+                    sub,
                     fp,
                     ip,
                     world,
@@ -976,7 +1064,10 @@ def grow(
                 near = nn_query(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, target, stack)
             else:
                 near = best_goal  # kept up to date on every insertion
-            dd = sqdist(nodes[near], target)
+            dd = 0.0
+            for j in range(d):  # no array views on the hot path: each costs a refcount
+                src[j] = nodes[near, j]
+                dd += (src[j] - target[j]) ** 2
             if dd == 0.0:
                 counts[C_EXTEND_TRAPPED] += 1
                 continue
@@ -987,10 +1078,10 @@ def grow(
             else:
                 f = step / math.sqrt(dd)
                 for j in range(d):
-                    new[j] = nodes[near, j] + (target[j] - nodes[near, j]) * f
+                    new[j] = src[j] + (target[j] - src[j]) * f
                 rc = ADVANCED
             if not motion_free(
-                world, blocked, org, inv, lo, hi, check, res, nodes[near], new, buf, okbuf, counts
+                world, blocked, org, inv, lo, hi, check, res, src, new, buf, okbuf, counts
             ):
                 counts[C_EXTEND_TRAPPED] += 1
                 continue
