@@ -17,7 +17,9 @@ import ctypes
 import math
 
 import numpy as np
+from llvmlite import ir
 from numba import cfunc, njit, types
+from numba.extending import intrinsic
 
 from ._config import JIT, JIT_INLINE, JIT_NORC
 
@@ -122,8 +124,8 @@ CHECK_SIG = types.void(
     types.CPointer(types.float64), types.int64, types.int64, types.CPointer(types.uint8)
 )
 # Signature of a user's target sampler:
-#   sample(k, nodes*, n_nodes, d, goal*, nearest_goal*, rng_state*, out*) -> bool
-SAMPLER_SIG = types.boolean(
+#   sample(k, nodes*, n_nodes, d, goal*, nearest_goal*, rng_state*, out*) -> int64 (0 / 1)
+SAMPLER_SIG = types.int64(
     types.int64,
     types.CPointer(types.float64),
     types.int64,
@@ -134,10 +136,10 @@ SAMPLER_SIG = types.boolean(
     types.CPointer(types.float64),
 )
 
-
-# The loop receives both as ctypes function pointers of these types: a pointer argument
-# costs the dispatcher ~3 us per call (a cfunc object costs ~30 us), and one compiled
-# loop then serves compiled and Python callees alike.
+# The loop receives both callees as plain integer addresses and calls them through the
+# two intrinsics below: an address costs the dispatcher nothing to type, the compiled
+# loop stays cacheable (no address is baked in), and one compiled loop serves compiled
+# and Python callees alike. Python callees are ctypes callbacks of these types.
 CHECK_CTYPE = ctypes.CFUNCTYPE(
     None,
     ctypes.POINTER(ctypes.c_double),
@@ -145,17 +147,71 @@ CHECK_CTYPE = ctypes.CFUNCTYPE(
     ctypes.c_int64,
     ctypes.POINTER(ctypes.c_uint8),
 )
-SAMPLER_CTYPE = ctypes.CFUNCTYPE(
-    ctypes.c_bool,
-    ctypes.c_int64,
-    ctypes.POINTER(ctypes.c_double),
-    ctypes.c_int64,
-    ctypes.c_int64,
-    ctypes.POINTER(ctypes.c_double),
-    ctypes.POINTER(ctypes.c_double),
-    ctypes.POINTER(ctypes.c_uint64),
-    ctypes.POINTER(ctypes.c_double),
-)
+
+
+def address_of(fn) -> int:
+    """The integer address of a cfunc or ctypes callback, for the loop."""
+    if hasattr(fn, "address"):
+        return int(fn.address)
+    return int(ctypes.cast(fn, ctypes.c_void_p).value)
+
+
+@intrinsic
+def call_check(typingctx, addr, pts, m, d, out):
+    """check(pts, m, d, out) through the function at integer address `addr`."""
+    sig = types.void(types.int64, types.uintp, types.int64, types.int64, types.uintp)
+
+    def codegen(context, builder, signature, args):
+        f64p = ir.DoubleType().as_pointer()
+        u8p = ir.IntType(8).as_pointer()
+        i64 = ir.IntType(64)
+        fnty = ir.FunctionType(ir.VoidType(), [f64p, i64, i64, u8p])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        builder.call(
+            fn,
+            [builder.inttoptr(args[1], f64p), args[2], args[3], builder.inttoptr(args[4], u8p)],
+        )
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def call_sampler(typingctx, addr, k, nodes, n, d, goal, near, rng, out):
+    """sample(k, nodes, n, d, goal, near, rng, out) through the function at `addr`."""
+    sig = types.int64(
+        types.int64,
+        types.int64,
+        types.uintp,
+        types.int64,
+        types.int64,
+        types.uintp,
+        types.uintp,
+        types.uintp,
+        types.uintp,
+    )
+
+    def codegen(context, builder, signature, args):
+        f64p = ir.DoubleType().as_pointer()
+        u64p = ir.IntType(64).as_pointer()
+        i64 = ir.IntType(64)
+        fnty = ir.FunctionType(i64, [i64, f64p, i64, i64, f64p, f64p, u64p, f64p])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        return builder.call(
+            fn,
+            [
+                args[1],
+                builder.inttoptr(args[2], f64p),
+                args[3],
+                args[4],
+                builder.inttoptr(args[5], f64p),
+                builder.inttoptr(args[6], f64p),
+                builder.inttoptr(args[7], u64p),
+                builder.inttoptr(args[8], f64p),
+            ],
+        )
+
+    return sig, codegen
 
 
 @cfunc(CHECK_SIG, cache=True)
@@ -166,11 +222,11 @@ def _no_check(points, m, d, free_out):  # pragma: no cover - never called on gri
 
 @cfunc(SAMPLER_SIG, cache=True)
 def _no_sampler(k, nodes, n_nodes, d, goal, nearest, rng_state, out):  # pragma: no cover
-    return False
+    return 0
 
 
-NO_CHECK = CHECK_CTYPE(_no_check.address)
-NO_SAMPLER = SAMPLER_CTYPE(_no_sampler.address)
+NO_CHECK = address_of(_no_check)
+NO_SAMPLER = address_of(_no_sampler)
 
 
 # ---------------------------------------------------------------- random numbers
@@ -240,7 +296,7 @@ def splitmix_double(st):
     return (splitmix_next(st) >> _U11) * _DOUBLE_UNIT
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INLINE)
 def ball_point(st, center, radius, out):
     """A uniform point in the closed ball of `radius` around `center`, from sub-stream `st`.
 
@@ -595,7 +651,7 @@ def point_free(world, blocked, org, inv, lo, hi, check, p, okbuf, counts):
     for j in range(p.shape[0]):
         if not (p[j] >= lo[j] and p[j] <= hi[j]):
             return False
-    check(p.ctypes, 1, p.shape[0], okbuf.ctypes)
+    call_check(check, p.ctypes.data, 1, p.shape[0], okbuf.ctypes.data)
     return okbuf[0] != 0
 
 
@@ -624,14 +680,14 @@ def motion_free(world, blocked, org, inv, lo, hi, check, res, a, b, buf, okbuf, 
                 buf[i, j] = b[j]
     if world == WORLD_FN_BATCH:
         counts[C_POINT_CHECKS] += m
-        check(buf.ctypes, m, d, okbuf.ctypes)
+        call_check(check, buf.ctypes.data, m, d, okbuf.ctypes.data)
         for i in range(m):
             if okbuf[i] == 0:
                 return False
         return True
     for i in range(m):
         counts[C_POINT_CHECKS] += 1
-        check(buf[i].ctypes, 1, d, okbuf.ctypes)
+        call_check(check, buf[i].ctypes.data, 1, d, okbuf.ctypes.data)
         if okbuf[0] == 0:
             return False
     return True
@@ -658,7 +714,7 @@ def random_state(s, ip, world, blocked, org, inv, lo, hi, check, out, okbuf, cou
     return False
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INLINE)
 def cluster_infeasible(
     sub,
     seed,
@@ -693,7 +749,7 @@ def cluster_infeasible(
         for i in range(n):
             ball_point(sub, x, radius, cbuf[i])
         counts[C_POINT_CHECKS] += n
-        check(cbuf.ctypes, n, d, okbuf.ctypes)
+        call_check(check, cbuf.ctypes.data, n, d, okbuf.ctypes.data)
         bad = 0
         probed = 0
         for i in range(n):
@@ -1002,15 +1058,16 @@ def _grow_loop(
                 else:
                     counts[C_NARROW_MISSED] += 1
                     kind = T_NARROW_MISS
-            elif sampler(
+            elif call_sampler(
+                sampler,
                 k,
-                nodes.ctypes,
+                nodes.ctypes.data,
                 n_nodes,
                 d,
-                goal.ctypes,
-                nodes[best_goal].ctypes,
-                s.ctypes,
-                target.ctypes,
+                goal.ctypes.data,
+                nodes[best_goal].ctypes.data,
+                s.ctypes.data,
+                target.ctypes.data,
             ):
                 kind = T_CUSTOM
                 need_uniform = False

@@ -41,7 +41,7 @@ class TargetSampler:
         return f"TargetSampler({self.name})"
 
     def pointer(self):
-        """The ctypes pointer the loop calls (compiled once per process)."""
+        """The address the loop calls (compiled once per process)."""
         if self._compiled is None:
             self._compiled = _wrap_sampler(self.fn)
         return self._compiled[1]
@@ -52,13 +52,17 @@ def _wrap_sampler(fn):
 
     @cfunc(K.SAMPLER_SIG)
     def sampler(k, nodes, n_nodes, d, goal, nearest, rng_state, out):
-        return fn(
-            k,
-            carray(nodes, (n_nodes, d)),
-            carray(goal, (d,)),
-            carray(nearest, (d,)),
-            carray(rng_state, (4,)),
-            carray(out, (d,)),
+        return (
+            1
+            if fn(
+                k,
+                carray(nodes, (n_nodes, d)),
+                carray(goal, (d,)),
+                carray(nearest, (d,)),
+                carray(rng_state, (4,)),
+                carray(out, (d,)),
+            )
+            else 0
         )
 
-    return sampler, K.SAMPLER_CTYPE(sampler.address)
+    return sampler, K.address_of(sampler)

@@ -122,7 +122,7 @@ class BoxSpace:
 
     # ---- what the compiled loop calls
     def _check_pointer(self, ip: np.ndarray):
-        """(kind, ctypes pointer) for the loop; keeps the compiled objects alive."""
+        """(world kind, callee address) for the loop; keeps the compiled objects alive."""
         from . import _kernels as K
 
         if self.is_free_fn is None:
@@ -134,7 +134,7 @@ class BoxSpace:
                 self._compiled = _wrap_numba(self.is_free_fn)
             return K.WORLD_FN, self._compiled[1]
         self._callback = _wrap_python(self.is_free_fn, self.lo, self.hi, ip, self._errors)
-        return K.WORLD_FN_BATCH, self._callback
+        return K.WORLD_FN_BATCH, K.address_of(self._callback)
 
 
 def _always_free():
@@ -147,7 +147,7 @@ def _always_free():
         for i in range(m):
             out[i] = 1
 
-    return check, K.CHECK_CTYPE(check.address)
+    return check, K.address_of(check)
 
 
 def _wrap_numba(fn):
@@ -162,7 +162,7 @@ def _wrap_numba(fn):
         for i in range(m):
             out[i] = 1 if fn(pts[i]) else 0
 
-    return check, K.CHECK_CTYPE(check.address)
+    return check, K.address_of(check)
 
 
 def _wrap_python(fn, lo: np.ndarray, hi: np.ndarray, ip: np.ndarray, errors: list):
@@ -197,4 +197,4 @@ def _wrap_python(fn, lo: np.ndarray, hi: np.ndarray, ip: np.ndarray, errors: lis
             ip[K.I_ABORT] = 1
             o[:] = 0
 
-    return K.CHECK_CTYPE(check)
+    return K.CHECK_CTYPE(check)  # kept alive by the space; the loop gets its address
