@@ -7,7 +7,6 @@ the RRT loop is written out plainly from SPEC sections 2-3.
 
 from __future__ import annotations
 
-import itertools
 import math
 from fractions import Fraction
 
@@ -87,10 +86,9 @@ def ball_point(sm: SplitMix, center, radius):
 
 # ---------------------------------------------------------------- exact segment cells
 def segment_cells(a, b) -> set[tuple[int, int]]:
-    """Every cell (col, row) holding a point of segment a-b (half-open cells); where the
-    walk along the segment steps from a cell to its diagonal neighbour (through their
-    shared corner), the two other cells touching that corner too. Exact: coordinates
-    are turned into Fractions."""
+    """Every cell (col, row) holding a point of segment a-b (half-open cells), plus all
+    four cells touching any cell corner on the segment when it moves along both axes
+    (SPEC section 1). Exact: coordinates are turned into Fractions."""
     x0, y0, x1, y1 = (Fraction(v) for v in (*a, *b))
     dx, dy = x1 - x0, y1 - y0
     ts = {Fraction(0), Fraction(1)}
@@ -102,17 +100,15 @@ def segment_cells(a, b) -> set[tuple[int, int]]:
                 if 0 <= t <= 1:
                     ts.add(t)
     ts = sorted(ts)
-    probe = sorted(set(ts) | {(ts[i] + ts[i + 1]) / 2 for i in range(len(ts) - 1)})
-    walk = []
+    probe = list(ts) + [(ts[i] + ts[i + 1]) / 2 for i in range(len(ts) - 1)]
+    cells = set()
     for t in probe:
-        c = (math.floor(x0 + dx * t), math.floor(y0 + dy * t))
-        if not walk or walk[-1] != c:
-            walk.append(c)
-    cells = set(walk)
-    for (c1, r1), (c2, r2) in itertools.pairwise(walk):
-        if c1 != c2 and r1 != r2:
-            cells.add((c1, r2))
-            cells.add((c2, r1))
+        x, y = x0 + dx * t, y0 + dy * t
+        cells.add((math.floor(x), math.floor(y)))
+        if dx != 0 and dy != 0 and x.denominator == 1 and y.denominator == 1:
+            for cc in (int(x) - 1, int(x)):
+                for rr in (int(y) - 1, int(y)):
+                    cells.add((cc, rr))
     return cells
 
 

@@ -567,13 +567,26 @@ def _cell_free(blocked, c, r):
     return blocked[r, c] == 0
 
 
+@njit(**JIT_INLINE)
+def _corner_free(blocked, c, r, counts):
+    """The four cells touching corner (c, r) are free."""
+    counts[C_CELLS_CHECKED] += 4
+    return (
+        _cell_free(blocked, c - 1, r - 1)
+        and _cell_free(blocked, c, r - 1)
+        and _cell_free(blocked, c - 1, r)
+        and _cell_free(blocked, c, r)
+    )
+
+
 @njit(**JIT_NORC)
 def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
     """Exact cell traversal: True when every cell the segment a-b passes through is free.
 
-    Where the segment passes through a cell corner while moving along both axes (within
-    CORNER_EPS in segment parameter), the two side cells touching that corner are checked
-    too, so a path never slips diagonally between two obstacle cells.
+    Where the segment passes through a cell corner while moving along both axes (its
+    ends included; inside it, crossings within CORNER_EPS in segment parameter count as
+    a corner), every cell touching that corner counts as passed, so a path never slips
+    diagonally between two obstacle cells (SPEC section 1).
     """
     x0 = (ax - org[0]) * inv
     y0 = (ay - org[1]) * inv
@@ -612,16 +625,22 @@ def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
         sy = 0
         tdy = np.inf
         tmy = np.inf
-    n = abs(ex - cx) + abs(ey - cy)
-    while n > 0:
-        if tmx < tmy - CORNER_EPS:
+    if sx != 0 and sy != 0:  # an end exactly on a corner: all four cells touch it
+        if x0 == cx and y0 == cy and not _corner_free(blocked, cx, cy, counts):
+            return False
+        if x1 == ex and y1 == ey and not _corner_free(blocked, ex, ey, counts):
+            return False
+    nx = abs(ex - cx)  # the walk ends in the end point's cell: these many steps per axis
+    ny = abs(ey - cy)
+    while nx > 0 or ny > 0:
+        if ny == 0 or (nx > 0 and tmx < tmy - CORNER_EPS):
             cx += sx
             tmx += tdx
-            n -= 1
-        elif tmy < tmx - CORNER_EPS:
+            nx -= 1
+        elif nx == 0 or tmy < tmx - CORNER_EPS:
             cy += sy
             tmy += tdy
-            n -= 1
+            ny -= 1
         else:  # through a corner: both side cells touch it
             counts[C_CELLS_CHECKED] += 2
             if not _cell_free(blocked, cx + sx, cy) or not _cell_free(blocked, cx, cy + sy):
@@ -630,13 +649,10 @@ def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
             cy += sy
             tmx += tdx
             tmy += tdy
-            n -= 2
+            nx -= 1
+            ny -= 1
         counts[C_CELLS_CHECKED] += 1
         if not _cell_free(blocked, cx, cy):
-            return False
-    if cx != ex or cy != ey:  # rounding took the walk off the end cell: check it too
-        counts[C_CELLS_CHECKED] += 1
-        if not _cell_free(blocked, ex, ey):
             return False
     return True
 
