@@ -80,20 +80,23 @@ class GridMap:
 
     def cell_of(self, point) -> tuple[int, int]:
         """(col, row) of the cell holding `point` (it may lie outside the grid)."""
-        p = np.asarray(point, dtype=float)
-        c = math.floor((p[0] - self.origin[0]) / self.cell_size)
-        r = math.floor((p[1] - self.origin[1]) / self.cell_size)
+        c = math.floor((float(point[0]) - self.origin[0]) / self.cell_size)
+        r = math.floor((float(point[1]) - self.origin[1]) / self.cell_size)
         return int(c), int(r)
 
     def contains(self, point) -> bool:
-        p = np.asarray(point, dtype=float)
-        lo, hi = self.lo, self.hi
-        return bool(np.all(p >= lo) and np.all(p < hi))
+        c, r = self.cell_of(point)
+        return 0 <= c < self.cols and 0 <= r < self.rows
 
     def is_free(self, points) -> np.ndarray | bool:
         """Point validity for one point (returns bool) or an (m, 2) array (returns (m,))."""
         p = np.asarray(points, dtype=float)
-        single = p.ndim == 1
+        if p.ndim == 1:
+            if not (math.isfinite(p[0]) and math.isfinite(p[1])):
+                return False
+            c, r = self.cell_of(p)
+            return bool(0 <= c < self.cols and 0 <= r < self.rows and not self.blocked[r, c])
+        single = False
         p = np.atleast_2d(p)
         u = np.floor((p[:, 0] - self.origin[0]) / self.cell_size)
         v = np.floor((p[:, 1] - self.origin[1]) / self.cell_size)
