@@ -15,6 +15,7 @@ from .extend import TargetSampler
 from .maps import GridMap, load_map
 from .planners import PARAMETERS, Param, Planner, get_planner, planners, register_planner
 from .result import TARGET_KINDS, PlanResult
+from .scenario import Scenario, load_scenario, scenarios
 from .spaces import BoxSpace
 
 __version__ = "0.1.0"
@@ -28,12 +29,15 @@ __all__ = [
     "Param",
     "PlanResult",
     "Planner",
+    "Scenario",
     "TargetSampler",
     "__version__",
     "demo_map",
     "get_planner",
     "load_map",
+    "load_scenario",
     "plan",
     "planners",
     "register_planner",
+    "scenarios",
 ]

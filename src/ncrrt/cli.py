@@ -87,6 +87,12 @@ def _build_parser() -> argparse.ArgumentParser:
         metavar="MAP",
         help="image file (PNG, PGM, BMP, JPEG); omit for the built-in demo map",
     )
+    pl.add_argument(
+        "--scenario",
+        metavar="NAME",
+        help="plan on a benchmark scenario (see `ncrrt scenarios`) or a scenario JSON file; "
+        "--start and --goal default to the scenario's",
+    )
     pl.add_argument("--start", metavar="X,Y", help="start point (x right, y down, in pixels)")
     pl.add_argument("--goal", metavar="X,Y", help="goal point")
     pl.add_argument("--planner", default="ncrrt", help="planner name (see `ncrrt planners`)")
@@ -115,6 +121,65 @@ def _build_parser() -> argparse.ArgumentParser:
 
     ps = sub.add_parser("planners", help="list planners with their parameters and defaults")
     ps.add_argument("--json", action="store_true", help="print JSON")
+
+    sc = sub.add_parser(
+        "scenarios",
+        help="list the benchmark scenarios",
+        description="List the shipped benchmark scenarios (SPEC section 7).",
+    )
+    sc.add_argument("--picture", metavar="FILE", help="draw all scenarios to FILE (.png/.svg/.pdf)")
+    sc.add_argument("--force", action="store_true", help="overwrite an existing --picture file")
+    sc.add_argument("--json", action="store_true", help="print JSON")
+
+    bn = sub.add_parser(
+        "bench",
+        help="run the paper's experiment into a results database",
+        description="Run every (scenario, planner, trial) into an SQLite database laid out "
+        "as OMPL's benchmark database. Rerunning the same command resumes: only missing "
+        "trials run. Results do not depend on --workers.",
+    )
+    bn.add_argument(
+        "--scenarios",
+        nargs="+",
+        default=None,
+        metavar="NAME",
+        help="scenario names or JSON files (default: the four shipped ones)",
+    )
+    bn.add_argument(
+        "--planners",
+        nargs="+",
+        default=None,
+        metavar="NAME",
+        help="planner names (default: the five built-in planners)",
+    )
+    bn.add_argument("--trials", type=int, default=100, help="trials per scenario and planner")
+    bn.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
+    bn.add_argument("--workers", type=int, default=-1, help="worker processes (-1: all cores)")
+    bn.add_argument("--db", default="results.db", help="SQLite database (default results.db)")
+    bn.add_argument("--name", default="bench", help="experiment name (default bench)")
+    bn.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="PLANNER.PARAM=VALUE",
+        help="a planner parameter, e.g. ncrrt.alpha=2 or *.step=10 (repeatable)",
+    )
+    bn.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="send trials to this dask.distributed scheduler (pip install .[dask])",
+    )
+
+    rp = sub.add_parser(
+        "replay",
+        help="replay one stored run exactly",
+        description="Plan a stored run again from its seed and parameters "
+        "and check that the path is the one stored.",
+    )
+    rp.add_argument("db", metavar="DB")
+    rp.add_argument("run_id", type=int, metavar="RUN_ID")
+    rp.add_argument("--plot", metavar="FILE", help="draw the replayed run to FILE")
+    rp.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     return p
 
 
@@ -123,7 +188,16 @@ def _cmd_plan(args) -> int:
     from .demo import DEMO_GOAL, DEMO_START, demo_map
     from .maps import load_map
 
-    if args.map is None:
+    if args.scenario is not None:
+        if args.map is not None:
+            raise InputError("give either MAP or --scenario, not both")
+        from .scenario import load_scenario
+
+        sc = load_scenario(args.scenario)
+        space = sc.map
+        start = _point(args.start, "start") if args.start else sc.start
+        goal = _point(args.goal, "goal") if args.goal else sc.goal
+    elif args.map is None:
         space = demo_map()
         start = _point(args.start, "start") if args.start else DEMO_START
         goal = _point(args.goal, "goal") if args.goal else DEMO_GOAL
@@ -173,6 +247,83 @@ def _cmd_planners(args) -> int:
     return 0
 
 
+def _cmd_scenarios(args) -> int:
+    from .scenario import scenarios
+
+    table = scenarios()
+    if args.picture:
+        path = Path(args.picture)
+        _check_output(path, args.force, "--picture file")
+        from .plot import save_scenarios
+
+        save_scenarios(list(table.values()), path)
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    n: {
+                        "description": s.description,
+                        "start": s.start,
+                        "goal": s.goal,
+                        "channels": s.channels,
+                        "short_route_length": s.short_route_length,
+                        "long_route_length": s.long_route_length,
+                    }
+                    for n, s in table.items()
+                },
+                indent=2,
+            )
+        )
+        return 0
+    for n, s in table.items():
+        print(
+            f"{n}: start {s.start}, goal {s.goal}, short route {s.short_route_length:.0f}, "
+            f"long route {s.long_route_length:.0f}\n  {s.description}"
+        )
+    return 0
+
+
+def _cmd_bench(args) -> int:
+    from .bench import DEFAULT_PLANNERS, bench
+    from .scenario import SHIPPED
+
+    out = bench(
+        args.db,
+        scenarios=args.scenarios or SHIPPED,
+        planners=args.planners or DEFAULT_PLANNERS,
+        trials=args.trials,
+        seed=args.seed,
+        workers=args.workers,
+        settings=args.set,
+        name=args.name,
+        scheduler=args.scheduler,
+    )
+    print(
+        f"{args.db}: {out['added']} runs added, {out['stored_before']} already stored, "
+        f"{out['wanted']} wanted"
+    )
+    return 0
+
+
+def _cmd_replay(args) -> int:
+    import numpy as np
+
+    from .bench import replay
+
+    plot = Path(args.plot) if args.plot else None
+    if plot is not None:
+        _check_output(plot, args.force, "--plot file")
+    sc, result, stored = replay(args.db, args.run_id)
+    if plot is not None:
+        from .plot import save_plot
+
+        save_plot(sc.map, result, plot)
+    same = result.path.shape == stored.shape and np.array_equal(result.path, stored)
+    print(f"{sc.name}: {result.summary()}")
+    print("replay matches the stored path" if same else "replay DIFFERS from the stored path")
+    return 0 if same else 1
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = _build_parser()
     args = parser.parse_args(argv)
@@ -180,9 +331,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return EXIT_BAD_INPUT
     try:
-        if args.command == "plan":
-            return _cmd_plan(args)
-        return _cmd_planners(args)
+        commands = {
+            "plan": _cmd_plan,
+            "planners": _cmd_planners,
+            "scenarios": _cmd_scenarios,
+            "bench": _cmd_bench,
+            "replay": _cmd_replay,
+        }
+        return commands[args.command](args)
     except InputError as e:
         print(f"ncrrt {args.command}: error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -65,3 +65,41 @@ def save_plot(space, result: PlanResult, path: str | Path) -> Path:
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def save_scenarios(scenarios, path: str | Path) -> Path:
+    """Draw scenarios side by side with start, goal and channel regions (Figure 7)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Rectangle
+
+    n = len(scenarios)
+    fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.4), dpi=110, squeeze=False)
+    for ax, sc in zip(axes[0], scenarios, strict=True):
+        lo, hi = sc.map.lo, sc.map.hi
+        ax.imshow(
+            ~sc.map.blocked,
+            cmap="gray",
+            vmin=0,
+            vmax=1,
+            extent=(lo[0], hi[0], hi[1], lo[1]),
+            interpolation="nearest",
+        )
+        for x0, y0, x1, y1 in sc.channels:
+            ax.add_patch(
+                Rectangle(
+                    (x0, y0), x1 - x0, y1 - y0, facecolor="tab:red", alpha=0.6, edgecolor="tab:red"
+                )
+            )
+        ax.plot(*sc.start, "o", color="tab:blue", markersize=7)
+        ax.plot(*sc.goal, "o", color="gold", markeredgecolor="k", markersize=7)
+        ax.set_title(sc.name, fontsize=9)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
