@@ -39,10 +39,10 @@ SCENARIOS = [
     ),
     (
         "scenario2",
-        "An easier channel (18 px wide, 10 px long) through a thin wall; the long way "
-        "goes round the wall and a baffle that guards the goal.",
-        [(245, 0, 255, 380), (255, 140, 420, 150)],
-        [(245, 250, 255, 268)],
+        "An easier channel (18 px wide, 10 px long) through a thin wall, near the line "
+        "from start to goal; the long way goes round the wall's lower end.",
+        [(245, 0, 255, 460)],
+        [(245, 170, 255, 188)],
         (60.0, 40.0),
         (440.0, 40.0),
     ),

@@ -170,6 +170,30 @@ def _build_parser() -> argparse.ArgumentParser:
         help="send trials to this dask.distributed scheduler (pip install .[dask])",
     )
 
+    rr = sub.add_parser(
+        "report",
+        help="the paper's tables and figures from a results database",
+        description="Write report.md, a self-contained report.html and the PNG figures from "
+        "a results database made by `ncrrt bench`.",
+    )
+    rr.add_argument("db", metavar="DB")
+    rr.add_argument("--out", default="report", metavar="DIR", help="output folder (default report)")
+    rr.add_argument("--name", help="the bench to report (default: the only one)")
+    rr.add_argument("--force", action="store_true", help="overwrite a report already in DIR")
+
+    rq = sub.add_parser(
+        "reproduce",
+        help="bench with the paper's parameters, then report, in one command",
+        description="Run the paper's experiment (4 scenarios x 5 planners, the paper's "
+        "parameters as read in SPEC section 3) and write the report. Without --out, writes "
+        "to ./reproduce, or ./reproduce-2, -3, ... when that holds a report already.",
+    )
+    rq.add_argument("--trials", type=int, default=100, help="trials per scenario and planner")
+    rq.add_argument("--out", metavar="DIR", help="output folder for the database and report")
+    rq.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
+    rq.add_argument("--workers", type=int, default=-1, help="worker processes (-1: all cores)")
+    rq.add_argument("--force", action="store_true", help="overwrite a report already in DIR")
+
     rp = sub.add_parser(
         "replay",
         help="replay one stored run exactly",
@@ -305,6 +329,39 @@ def _cmd_bench(args) -> int:
     return 0
 
 
+def _cmd_report(args) -> int:
+    from .report import write_report
+
+    out = write_report(args.db, args.out, name=args.name, force=args.force)
+    print(f"report written to {out / 'report.md'} and {out / 'report.html'}")
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from .bench import bench
+    from .report import write_report
+
+    if args.out is None:
+        out = Path("reproduce")
+        k = 1
+        while (out / "report.md").exists():
+            k += 1
+            out = Path(f"reproduce-{k}")
+    else:
+        out = Path(args.out)
+        if (out / "report.md").exists() and not args.force:
+            raise InputError(f"{out} already holds a report; pass --force to overwrite it")
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out} exists and is not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    db = out / "results.db"
+    res = bench(db, trials=args.trials, seed=args.seed, workers=args.workers, name="paper")
+    print(f"{db}: {res['added']} runs added, {res['stored_before']} already stored")
+    write_report(db, out, name="paper", force=True)
+    print(f"report written to {out / 'report.md'} and {out / 'report.html'}")
+    return 0
+
+
 def _cmd_replay(args) -> int:
     import numpy as np
 
@@ -337,6 +394,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             "scenarios": _cmd_scenarios,
             "bench": _cmd_bench,
             "replay": _cmd_replay,
+            "report": _cmd_report,
+            "reproduce": _cmd_reproduce,
         }
         return commands[args.command](args)
     except InputError as e:

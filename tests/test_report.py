@@ -1,0 +1,167 @@
+"""The report: numbers recomputed from the database, HTML embedding, histogram bins."""
+
+import base64
+import json
+import math
+import sqlite3
+from html.parser import HTMLParser
+
+import numpy as np
+import pytest
+
+from ncrrt.bench import bench
+from ncrrt.cli import main
+from ncrrt.report import load, write_report
+from ncrrt.stats import bootstrap_mean, fisher_exact, otsu_threshold, wilson
+
+SCEN = ["scenario1", "scenario4"]
+PLAN = ["rrt-basic", "ncrrt", "rrt-goal-bias"]
+
+
+@pytest.fixture(scope="module")
+def small_db(tmp_path_factory):
+    db = tmp_path_factory.mktemp("rep") / "small.db"
+    bench(db, scenarios=SCEN, planners=PLAN, trials=10, workers=1, progress=False)
+    return db
+
+
+def test_fisher_and_wilson_match_known_values():
+    # reference values from scipy.stats (fisher_exact; binomtest(...).proportion_ci wilson)
+    assert fisher_exact(3, 1, 1, 3) == pytest.approx(0.48571428571428565, rel=1e-9)
+    assert fisher_exact(8, 2, 1, 5) == pytest.approx(0.034965034965034975, rel=1e-9)
+    assert fisher_exact(35, 65, 82, 18) == pytest.approx(1.5045669420786668e-11, rel=1e-6)
+    assert fisher_exact(10, 0, 0, 10) == pytest.approx(1.082508822446903e-05, rel=1e-9)
+    assert wilson(7, 20) == pytest.approx((0.1811918241010821, 0.5671457233147637))
+    assert wilson(0, 10) == pytest.approx((0.0, 0.27753279986288926))
+    assert wilson(100, 100) == pytest.approx((0.9630065017930143, 1.0))
+    lo, hi = bootstrap_mean(np.arange(100.0))
+    assert lo < 49.5 < hi and hi - lo < 15
+    assert math.isnan(bootstrap_mean([1.0])[0])
+
+
+def test_otsu_splits_two_groups():
+    v = np.r_[np.full(30, 400.0) + np.arange(30), np.full(70, 900.0) + np.arange(70)]
+    t = otsu_threshold(v, np.histogram_bin_edges(v, 30))
+    assert 430 <= t <= 900
+
+
+def test_table_values_equal_numbers_recomputed_from_the_db(small_db):
+    _, cells = load(small_db)
+    con = sqlite3.connect(small_db)
+    for sc in SCEN:
+        for pl in PLAN:
+            rows = con.execute(
+                "SELECT r.solved, r.solution_length, r.route, r.time FROM runs r "
+                "JOIN experiments e ON e.id = r.experimentid "
+                "JOIN plannerConfigs p ON p.id = r.plannerid WHERE e.name = ? AND p.name = ?",
+                (f"bench/{sc}", pl),
+            ).fetchall()
+            assert len(rows) == 10
+            lengths = [r[1] for r in rows if r[0]]
+            short = sum(1 for r in rows if r[0] and r[2] == 1)
+            s = cells[(sc, pl)].stats
+            assert s["length_mean"] == pytest.approx(np.mean(lengths))
+            assert s["length_sd"] == pytest.approx(np.std(lengths, ddof=1))
+            assert s["short"] == pytest.approx(short / len(lengths))
+            assert s["short_ci"] == pytest.approx(wilson(short, len(lengths)))
+            assert s["time_mean"] == pytest.approx(np.mean([r[3] for r in rows]))
+            assert s["success_rate"] == pytest.approx(len(lengths) / 10)
+            if pl != "rrt-basic":
+                b = cells[(sc, "rrt-basic")].stats
+                assert s["fisher_p"] == pytest.approx(
+                    fisher_exact(
+                        short, len(lengths) - short, b["short_k"], b["short_n"] - b["short_k"]
+                    )
+                )
+    con.close()
+
+
+class _Imgs(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.srcs, self.tables = [], 0
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "img":
+            self.srcs.append(dict(attrs)["src"])
+        if tag == "table":
+            self.tables += 1
+
+
+def test_report_files_html_and_markdown(small_db, tmp_path):
+    out = write_report(small_db, tmp_path / "r")
+    pngs = sorted(p.name for p in out.glob("*.png"))
+    assert {
+        "fig7_scenarios.png",
+        "fig8_hist_scenario1.png",
+        "fig9_hist_scenario4.png",
+        "fig2_4_6_trees.png",
+        "fig5_cluster.png",
+    } <= set(pngs)
+    parser = _Imgs()
+    parser.feed((out / "report.html").read_text())
+    assert parser.tables == 5
+    assert len(parser.srcs) == len(pngs)  # every figure embedded
+    embedded = set()
+    for src in parser.srcs:
+        assert src.startswith("data:image/png;base64,")
+        data = base64.b64decode(src.split(",", 1)[1])
+        assert data[:8] == b"\x89PNG\r\n\x1a\n"
+        embedded.add(data)
+    assert embedded == {(out / p).read_bytes() for p in pngs}
+    md = (out / "report.md").read_text()
+    _, cells = load(small_db)
+    s = cells[("scenario1", "rrt-basic")].stats
+    assert f"{s['length_mean']:.0f} ± {s['length_sd']:.0f}" in md
+    assert "paper 749 ± 256" in md and "paper 0.35" in md and "paper 0.62 s" in md
+    assert "NCRRT took the short route more often than RRTBasic on" in md
+    # what is missing is said, not failed on
+    assert "planner rrt-goal-zoom has no runs in this database" in md
+    assert "scenario scenario2 has no runs in this database" in md
+    with pytest.raises(Exception, match="already holds a report"):
+        write_report(small_db, tmp_path / "r")
+    write_report(small_db, tmp_path / "r", force=True)
+
+
+def test_histogram_bins_are_common_across_planners(small_db, tmp_path, monkeypatch):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.axes import Axes
+
+    from ncrrt.report import figure_histograms
+
+    seen = []
+    real = Axes.hist
+
+    def spy(self, x, bins=None, **kw):
+        seen.append(np.asarray(bins))
+        return real(self, x, bins=bins, **kw)
+
+    monkeypatch.setattr(Axes, "hist", spy)
+    _, cells = load(small_db)
+    edges = figure_histograms(cells, "scenario1", PLAN, tmp_path / "h.png")
+    assert len(seen) == len(PLAN) and len(edges) == 31
+    for b in seen:
+        np.testing.assert_array_equal(b, edges)
+    pooled = np.concatenate([cells[("scenario1", p)].lengths for p in PLAN])
+    assert edges[0] == pooled.min() and edges[-1] == pooled.max()
+
+
+def test_report_cli_and_reproduce(small_db, tmp_path, capsys, monkeypatch):
+    assert main(["report", str(small_db), "--out", str(tmp_path / "c")]) == 0
+    assert main(["report", str(small_db), "--out", str(tmp_path / "c")]) == 2
+    assert "--force" in capsys.readouterr().err
+    assert main(["report", str(tmp_path / "none.db")]) == 2
+    monkeypatch.chdir(tmp_path)
+    assert main(["reproduce", "--trials", "2", "--workers", "1"]) == 0
+    assert main(["reproduce", "--trials", "2", "--workers", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "reproduce-2" in out  # the first report is kept
+    assert (tmp_path / "reproduce" / "report.html").exists()
+    setup = json.loads(
+        sqlite3.connect(tmp_path / "reproduce" / "results.db")
+        .execute("SELECT setup FROM experiments LIMIT 1")
+        .fetchone()[0]
+    )
+    assert setup["planners"]["ncrrt"]["sigma"] == 0.4 and setup["trials"] == 2
