@@ -596,8 +596,9 @@ def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
     cy = int(math.floor(y0))
     ex = int(math.floor(x1))
     ey = int(math.floor(y1))
-    counts[C_CELLS_CHECKED] += 1
-    if not _cell_free(blocked, cx, cy):
+    counts[C_CELLS_CHECKED] += 2
+    # both end cells inside the grid (and free) keep every cell of the walk inside it
+    if not _cell_free(blocked, cx, cy) or not _cell_free(blocked, ex, ey):
         return False
     dx = x1 - x0
     dy = y1 - y0
@@ -632,6 +633,7 @@ def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
             return False
     nx = abs(ex - cx)  # the walk ends in the end point's cell: these many steps per axis
     ny = abs(ey - cy)
+    walked = 0
     while nx > 0 or ny > 0:
         if ny == 0 or (nx > 0 and tmx < tmy - CORNER_EPS):
             cx += sx
@@ -651,9 +653,11 @@ def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
             tmy += tdy
             nx -= 1
             ny -= 1
-        counts[C_CELLS_CHECKED] += 1
-        if not _cell_free(blocked, cx, cy):
+        walked += 1
+        if blocked[cy, cx] != 0:  # inside the grid: between the two end cells
+            counts[C_CELLS_CHECKED] += walked
             return False
+    counts[C_CELLS_CHECKED] += walked
     return True
 
 
