@@ -75,6 +75,8 @@ def test_route_classification_of_planned_paths():
         if route == "short":
             assert all(passes_through(r.path, c) for c in sc.channels)
         assert sc.route_by_length(r.length) in ("short", "long")
+        if r.length < sc.length_threshold:  # shorter than any long-route path can be
+            assert route == "short"
     assert seen == {"short", "long"}
 
 

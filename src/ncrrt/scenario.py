@@ -42,11 +42,14 @@ class Scenario:
 
     @property
     def length_threshold(self) -> float | None:
-        """The paper's way: a path no longer than this is short. Midway between the two
-        reference route lengths (the paper read its threshold off each histogram)."""
-        if self.short_route_length is None or self.long_route_length is None:
+        """The paper's way: a path shorter than this is short. The paper read its
+        threshold off each histogram; stored runs use the shortest length any long-route
+        path can have (the long reference length less its 2.7% grid bound), so a path
+        below it cannot have taken the long route. The report also reads a threshold off
+        each scenario's histogram (Otsu's method)."""
+        if self.long_route_length is None:
             return None
-        return 0.5 * (self.short_route_length + self.long_route_length)
+        return self.long_route_length / 1.027
 
     def route_of(self, path: np.ndarray) -> str | None:
         """ "short" when the path passes through every channel region, else "long";
@@ -60,7 +63,7 @@ class Scenario:
         t = self.length_threshold
         if t is None or not math.isfinite(length):
             return None
-        return "short" if length <= t else "long"
+        return "short" if length < t else "long"
 
 
 def _from_meta(meta: dict, base: Path, name: str, source: str) -> Scenario:
