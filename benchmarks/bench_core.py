@@ -33,6 +33,7 @@ def main() -> None:
         ("rrt-goal-bias", {}),
         ("rrt-goal-zoom", {}),
         ("ncrrt", {}),
+        ("ncrrt", {"early_stop": False}),
         ("ncrrt", {"narrow_test": "map"}),
         ("ncrrt-goal-bias", {}),
         ("ncrrt-goal-bias", {"narrow_test": "map"}),
@@ -51,15 +52,22 @@ def main() -> None:
             iters.append(r.iterations)
             tree.append(r.tree_size)
             ok += r.success
-        label = name + (f" ({kw['narrow_test']})" if kw else "")
+        label = name + "".join(f" ({k}={v})" for k, v in kw.items())
         medians[label] = statistics.median(per_iter) * 1e6
         print(
             f"{label:34s} {medians[label]:8.3f} {statistics.median(iters):6.0f} "
             f"{statistics.median(tree):6.0f} {ok / args.runs:8.2f}"
         )
     base = medians["rrt-basic"]
-    print(f"ratio ncrrt (map) / rrt-basic:     {medians['ncrrt (map)'] / base:.2f}")
-    print(f"ratio ncrrt (cluster) / rrt-basic: {medians['ncrrt'] / base:.2f}")
+    print(
+        f"ratio ncrrt (narrowness map) / rrt-basic:     "
+        f"{medians['ncrrt (narrow_test=map)'] / base:.2f}"
+    )
+    print(f"ratio ncrrt (paper's cluster test) / rrt-basic: {medians['ncrrt'] / base:.2f}")
+    print(
+        f"ratio ncrrt (cluster test, no early stop) / rrt-basic: "
+        f"{medians['ncrrt (early_stop=False)'] / base:.2f}"
+    )
 
     big = np.zeros((2000, 2000), dtype=bool)
     big[0:1800, 990:1010] = True
