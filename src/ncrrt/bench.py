@@ -334,6 +334,8 @@ def bench(
         raise InputError("a bench needs at least one scenario and one planner")
     for sc in scenarios:
         load_scenario(sc)  # unknown names and bad files fail here, before any work
+    # a user's scenario file is recorded by its absolute path, so replay works from anywhere
+    scenarios = [s if s in SHIPPED else str(Path(s).resolve()) for s in map(str, scenarios)]
     planners = list(dict.fromkeys(planners))
     for p in planners:
         get_planner(p)
