@@ -80,7 +80,7 @@ def test_route_classification_of_planned_paths():
     assert seen == {"short", "long"}
 
 
-def test_user_scenario_file(tmp_path):
+def test_user_scenario_file(tmp_path, monkeypatch):
     from PIL import Image
 
     img = np.full((60, 80), 255, np.uint8)
@@ -97,9 +97,10 @@ def test_user_scenario_file(tmp_path):
     r = ncrrt.plan(sc.map, sc.start, sc.goal, planner="ncrrt", seed=0, step=5)
     assert r.success and sc.route_of(r.path) == "short"
     db = tmp_path / "u.db"
+    monkeypatch.chdir(tmp_path)
     out = bench(
         db,
-        scenarios=[str(tmp_path / "s.json")],
+        scenarios=["s.json"],
         planners=["rrt-basic"],
         trials=3,
         workers=1,
@@ -107,6 +108,9 @@ def test_user_scenario_file(tmp_path):
         progress=False,
     )
     assert out["added"] == 3
+    monkeypatch.chdir("/")  # replay finds the relative scenario file from anywhere
+    _, result, stored = replay(db, 2)
+    np.testing.assert_array_equal(result.path, stored)
     (tmp_path / "bad.json").write_text('{"map": "m.png"}')
     with pytest.raises(ncrrt.InputError, match="needs map, start"):
         ncrrt.load_scenario(tmp_path / "bad.json")
