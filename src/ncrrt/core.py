@@ -136,8 +136,7 @@ def plan(
         if p["narrow_test"] == "map":
             if not isinstance(sp, GridMap):
                 raise InputError("narrow_test='map' needs a grid map; use 'cluster' for spaces")
-            frac = sp.narrowness(p["radius"])
-            narrow_cells = np.flatnonzero((frac > p["sigma"]) & ~sp.blocked).astype(np.int64)
+            narrow_cells = sp.narrow_cells(p["radius"], p["sigma"])
             ip[K.I_SPECIAL] = K.SPECIAL_NARROW_MAP
         else:
             ip[K.I_SPECIAL] = K.SPECIAL_NARROW_CLUSTER

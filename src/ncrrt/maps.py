@@ -141,6 +141,16 @@ class GridMap:
             self._narrowness[key] = _narrowness(self.blocked, key / self.cell_size)
         return self._narrowness[key]
 
+    def narrow_cells(self, radius: float, sigma: float) -> np.ndarray:
+        """Flat indices (row * cols + col) of the free cells whose narrowness exceeds
+        `sigma`: where `narrow_test="map"` draws its targets. Kept on the map."""
+        key = ("cells", float(radius), float(sigma))
+        if key not in self._narrowness:
+            frac = self.narrowness(radius)
+            cells = np.flatnonzero((frac > sigma) & ~self.blocked).astype(np.int64)
+            self._narrowness[key] = cells
+        return self._narrowness[key]
+
 
 def _disc_kernel(r: float, sub: int = 8) -> np.ndarray:
     """Area fraction of every cell covered by a disc of radius r (cells) at a cell centre."""
