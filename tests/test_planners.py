@@ -322,3 +322,15 @@ def test_python_validity_errors_are_raised_not_swallowed():
     with pytest.raises(ncrrt.InputError, match=r"start .* obstacle"):
         ncrrt.plan(ncrrt.BoxSpace([0, 0], [1, 1], lambda p: p[:, 0] > 0.5), (0.1, 0.1), (0.9, 0.9))
     del broken
+
+
+def test_a_second_process_loads_the_compiled_loop_from_the_disk_cache(demo):
+    ncrrt.plan(demo, (60, 250), (440, 250), seed=0)  # make sure the cache is written
+    code = (
+        "import ncrrt, ncrrt._kernels as K;"
+        "ncrrt.plan(ncrrt.demo_map(), (60, 250), (440, 250), seed=0);"
+        "s = K.grow.stats; print(sum(s.cache_hits.values()), sum(s.cache_misses.values()))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    hits, misses = map(int, out.stdout.split())
+    assert hits >= 1 and misses == 0
