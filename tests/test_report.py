@@ -121,6 +121,11 @@ def test_report_files_html_and_markdown(small_db, tmp_path):
     with pytest.raises(Exception, match="already holds a report"):
         write_report(small_db, tmp_path / "r")
     write_report(small_db, tmp_path / "r", force=True)
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "fig5_cluster.png").write_bytes(b"mine")
+    with pytest.raises(Exception, match=r"already holds fig5_cluster\.png"):
+        write_report(small_db, tmp_path / "other")
+    assert (tmp_path / "other" / "fig5_cluster.png").read_bytes() == b"mine"
 
 
 def test_histogram_bins_are_common_across_planners(small_db, tmp_path, monkeypatch):

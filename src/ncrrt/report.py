@@ -450,11 +450,20 @@ def write_report(
     log = log or (lambda msg: print(msg, file=sys.stderr) if sys.stderr.isatty() else None)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out} exists and is not a folder")
-    if (out / "report.md").exists() and not force:
-        raise InputError(f"{out} already holds a report; pass --force to overwrite it")
     bench_name, cells = load(db, name)
     scenarios = [s for s in SHIPPED if any(k[0] == s for k in cells)]
     scenarios += sorted({k[0] for k in cells} - set(scenarios))
+    names = [
+        "report.md",
+        "report.html",
+        "fig7_scenarios.png",
+        "fig2_4_6_trees.png",
+        "fig5_cluster.png",
+    ] + [f"fig{8 + i}_hist_{sc}.png" for i, sc in enumerate(scenarios)]
+    there = [n for n in names if (out / n).exists()]
+    if there and not force:
+        what = "a report" if "report.md" in there else ", ".join(there)
+        raise InputError(f"{out} already holds {what}; pass --force to overwrite it")
     planners = [p for p in DEFAULT_PLANNERS if any(k[1] == p for k in cells)]
     planners += sorted({k[1] for k in cells} - set(planners))
     out.mkdir(parents=True, exist_ok=True)
@@ -473,7 +482,7 @@ def write_report(
     )
     for i, sc in enumerate(scenarios):
         log(f"report: drawing the histograms of {sc}")
-        fname = f"fig{8 + i}_hist_{sc}.png"
+        fname = names[5 + i]
         figure_histograms(cells, sc, planners, out / fname)
         figures.append((f"Figure {8 + i}: path-length histograms on {sc}", fname))
     if scenarios:
