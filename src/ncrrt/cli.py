@@ -357,7 +357,8 @@ def _cmd_reproduce(args) -> int:
     db = out / "results.db"
     res = bench(db, trials=args.trials, seed=args.seed, workers=args.workers, name="paper")
     print(f"{db}: {res['added']} runs added, {res['stored_before']} already stored")
-    write_report(db, out, name="paper", force=True)
+    # an automatic folder holds no report, so what figures it has are an interrupted run's
+    write_report(db, out, name="paper", force=args.force or args.out is None)
     print(f"report written to {out / 'report.md'} and {out / 'report.html'}")
     return 0
 
