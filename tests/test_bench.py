@@ -258,7 +258,7 @@ def test_sigkill_then_resume(tmp_path):
         "--db",
         str(db),
         "--trials",
-        "60",
+        "200",
         "--workers",
         "2",
         "--scenarios",
@@ -283,14 +283,14 @@ def test_sigkill_then_resume(tmp_path):
                 break
     os.killpg(p.pid, signal.SIGKILL)
     p.wait()
-    assert 20 <= n < 600, "the bench finished before it could be killed"
+    assert 20 <= n < 2000, "the bench finished before it could be killed"
     con = sqlite3.connect(db)
     killed_at = con.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
     assert killed_at % 10 == 0  # whole chunks only: no half-written chunk
     con.close()
     out = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
-    assert f"{600 - killed_at} runs added, {killed_at} already stored" in out.stdout
+    assert f"{2000 - killed_at} runs added, {killed_at} already stored" in out.stdout
     con = sqlite3.connect(db)
     total, distinct = con.execute(
         "SELECT COUNT(*), COUNT(DISTINCT experimentid || '/' || plannerid || '/' || trial) "
@@ -300,7 +300,7 @@ def test_sigkill_then_resume(tmp_path):
         "SELECT COUNT(*) FROM runs WHERE path IS NULL OR seed IS NULL OR iterations IS NULL"
     ).fetchone()[0]
     con.close()
-    assert total == distinct == 600 and nulls == 0
+    assert total == distinct == 2000 and nulls == 0
 
 
 def test_dask_local_cluster(tmp_path):
