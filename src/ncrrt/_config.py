@@ -7,10 +7,10 @@ from __future__ import annotations
 # division by zero give inf instead of raising, as the loop expects.
 JIT = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": False}
 
-# Small functions on the hot path are inlined at numba IR level: a call between compiled
-# functions passes every array as a struct of its fields and costs tens of nanoseconds.
-JIT_INLINE = {**JIT, "inline": "always", "_nrt": False}
-
 # Kernels that allocate nothing are compiled without numba's reference counting: every
-# array variable otherwise costs an atomic increment and decrement per use.
+# array variable otherwise costs an atomic increment and decrement per use (measured: over
+# half the loop's time before this).
 JIT_NORC = {**JIT, "_nrt": False}
+
+# Small functions on the hot path are also inlined at numba IR level.
+JIT_INLINE = {**JIT_NORC, "inline": "always"}

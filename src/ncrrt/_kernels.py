@@ -2,8 +2,10 @@
 
 Everything here is private. Kernels take arrays and fill preallocated outputs; the
 public modules validate input, allocate, and turn the outputs into a `PlanResult`.
-Every kernel is compiled with the options in `_config.JIT` (cached to disk), and the
-tests compare each one with a plain Python reference.
+Every kernel is compiled with the options in `_config` (cached to disk): the two that
+allocate (`nn_alloc`, `grow`) with numba's reference counting, all others without it
+(`JIT_NORC`, or inlined with `JIT_INLINE`). The tests compare each kernel, and the whole
+loop, with a plain Python reference (tests/reference.py).
 
 Random numbers come from an explicit xoshiro256++ state (four uint64 words) owned by
 the run, never from a global generator. The cluster points of each narrow candidate
