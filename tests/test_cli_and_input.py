@@ -57,38 +57,24 @@ def test_plan_on_an_image_with_plot(tmp_path, capsys):
     img[40:48, 50:60] = 255
     Image.fromarray(img).save(tmp_path / "m.png")
     plot = tmp_path / "tree.png"
+    base = ["plan", str(tmp_path / "m.png"), "--start", "10,50", "--goal", "110,50"]
+    plot_args = ["--plot", str(plot)]
     code, out, err = run(
         capsys,
-        "plan",
-        str(tmp_path / "m.png"),
-        "--start",
-        "10,50",
-        "--goal",
-        "110,50",
+        *base,
         "--planner",
         "rrt-goal-bias",
         "--step",
         "5",
         "--set",
         "goal_bias=0.2",
-        "--plot",
-        str(plot),
+        *plot_args,
     )
     assert code == 0, err
     assert "rrt-goal-bias: path found" in out
     assert Image.open(plot).size[0] > 100
     before = plot.read_bytes()
-    code, _, err = run(
-        capsys,
-        "plan",
-        str(tmp_path / "m.png"),
-        "--start",
-        "10,50",
-        "--goal",
-        "110,50",
-        "--plot",
-        str(plot),
-    )
+    code, _, err = run(capsys, *base, *plot_args)
     assert code == 2 and "exists" in err and "--force" in err
     assert plot.read_bytes() == before  # nothing overwritten
 

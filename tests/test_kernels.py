@@ -199,6 +199,17 @@ def test_narrowness_map_matches_brute_force():
         assert frac[r, c] == pytest.approx(expect, abs=0.02)
 
 
+def slit_map() -> np.ndarray:
+    """A 60 x 60 map: a wall at x in [28, 32) down to y = 45, a 3-cell slit at y = 20."""
+    blocked = np.zeros((60, 60), dtype=bool)
+    blocked[0:45, 28:32] = True
+    blocked[20:23, 28:32] = False
+    return blocked
+
+
+SLIT_START, SLIT_GOAL = (8.0, 30.0), (52.0, 30.0)
+
+
 @pytest.mark.parametrize(
     "planner,special,goal_draw",
     [
@@ -211,36 +222,27 @@ def test_narrowness_map_matches_brute_force():
 )
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_compiled_loop_equals_python_reference(planner, special, goal_draw, seed):
-    blocked = np.zeros((60, 60), dtype=bool)
-    blocked[0:45, 28:32] = True
-    blocked[20:23, 28:32] = False  # a narrow slit
-    start, goal = (8.0, 30.0), (52.0, 30.0)
-    r = (
-        ncrrt.plan(
-            blocked,
-            start,
-            goal,
-            planner=planner,
-            seed=seed,
-            step=6.0,
-            max_iterations=300,
-            radius=6.0,
-            record_targets=True,
-        )
-        if special
-        else ncrrt.plan(
-            blocked,
-            start,
-            goal,
-            planner=planner,
-            seed=seed,
-            step=6.0,
-            max_iterations=300,
-            record_targets=True,
-        )
+    blocked = slit_map()
+    extra = {"radius": 6.0} if special else {}
+    r = ncrrt.plan(
+        blocked,
+        SLIT_START,
+        SLIT_GOAL,
+        planner=planner,
+        seed=seed,
+        step=6.0,
+        max_iterations=300,
+        record_targets=True,
+        **extra,
     )
     nodes, parents, iters, success, kinds = ref.grow_grid(
-        blocked, start, goal, r.params, rng_state(seed), goal_draw=goal_draw, special=special
+        blocked,
+        SLIT_START,
+        SLIT_GOAL,
+        r.params,
+        rng_state(seed),
+        goal_draw=goal_draw,
+        special=special,
     )
     assert r.iterations == iters
     assert r.success == success
@@ -250,14 +252,12 @@ def test_compiled_loop_equals_python_reference(planner, special, goal_draw, seed
 
 
 def test_narrowness_map_loop_equals_python_reference():
-    blocked = np.zeros((60, 60), dtype=bool)
-    blocked[0:45, 28:32] = True
-    blocked[20:23, 28:32] = False
+    blocked = slit_map()
     m = ncrrt.GridMap(blocked)
     r = ncrrt.plan(
         m,
-        (8, 30),
-        (52, 30),
+        SLIT_START,
+        SLIT_GOAL,
         planner="ncrrt",
         seed=4,
         step=6.0,
@@ -269,7 +269,13 @@ def test_narrowness_map_loop_equals_python_reference():
     cells = np.flatnonzero((m.narrowness(6.0) > 0.4) & ~blocked)
     assert len(cells) > 0
     nodes, _parents, iters, success, _kinds = ref.grow_grid(
-        blocked, (8, 30), (52, 30), r.params, rng_state(4), special="map", narrow_cells=cells
+        blocked,
+        SLIT_START,
+        SLIT_GOAL,
+        r.params,
+        rng_state(4),
+        special="map",
+        narrow_cells=cells,
     )
     assert r.iterations == iters and r.success == success
     np.testing.assert_allclose(r.nodes, nodes, rtol=0, atol=1e-9)

@@ -11,28 +11,39 @@ from .maps import GridMap
 from .result import PlanResult
 
 
-def draw(space, result: PlanResult, ax=None, *, title: str | None = None):
-    """Draw `result` on `space` into a matplotlib Axes (made if not given); returns it."""
+def pyplot():
+    """matplotlib.pyplot on the file-only Agg backend (no screen is needed)."""
     import matplotlib
 
-    if ax is None:
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
 
-        _, ax = plt.subplots(figsize=(6, 6), dpi=100)
+    return plt
+
+
+def draw_map(ax, m: GridMap) -> None:
+    """The map in its own coordinates: free white, obstacles black, y running down."""
+    lo, hi = m.lo, m.hi
+    ax.imshow(
+        ~m.blocked,
+        cmap="gray",
+        vmin=0,
+        vmax=1,
+        extent=(lo[0], hi[0], hi[1], lo[1]),
+        interpolation="nearest",
+    )
+
+
+def draw(space, result: PlanResult, ax=None, *, title: str | None = None):
+    """Draw `result` on `space` into a matplotlib Axes (made if not given); returns it."""
+    if ax is None:
+        _, ax = pyplot().subplots(figsize=(6, 6), dpi=100)
     from matplotlib.collections import LineCollection
 
     nodes, parents = result.nodes, result.parents
     if isinstance(space, GridMap):
+        draw_map(ax, space)
         lo, hi = space.lo, space.hi
-        ax.imshow(
-            ~space.blocked,
-            cmap="gray",
-            vmin=0,
-            vmax=1,
-            extent=(lo[0], hi[0], hi[1], lo[1]),
-            interpolation="nearest",
-        )
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(hi[1], lo[1])  # y runs down, as in the image
     else:
@@ -53,11 +64,7 @@ def draw(space, result: PlanResult, ax=None, *, title: str | None = None):
 
 def save_plot(space, result: PlanResult, path: str | Path) -> Path:
     """Draw `result` and write it to `path` (PNG, SVG or PDF by its suffix)."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 6), dpi=110)
     draw(space, result, ax)
     fig.tight_layout()
@@ -69,24 +76,14 @@ def save_plot(space, result: PlanResult, path: str | Path) -> Path:
 
 def save_scenarios(scenarios, path: str | Path) -> Path:
     """Draw scenarios side by side with start, goal and channel regions (Figure 7)."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
     from matplotlib.patches import Rectangle
+
+    plt = pyplot()
 
     n = len(scenarios)
     fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.4), dpi=110, squeeze=False)
     for ax, sc in zip(axes[0], scenarios, strict=True):
-        lo, hi = sc.map.lo, sc.map.hi
-        ax.imshow(
-            ~sc.map.blocked,
-            cmap="gray",
-            vmin=0,
-            vmax=1,
-            extent=(lo[0], hi[0], hi[1], lo[1]),
-            interpolation="nearest",
-        )
+        draw_map(ax, sc.map)
         for x0, y0, x1, y1 in sc.channels:
             ax.add_patch(
                 Rectangle(

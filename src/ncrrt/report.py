@@ -19,8 +19,9 @@ from typing import Any
 
 import numpy as np
 
-from .bench import DEFAULT_PLANNERS, ROUTES, STATUS
+from .bench import DEFAULT_PLANNERS, ROUTES
 from .errors import InputError
+from .plot import draw, draw_map, pyplot, save_scenarios
 from .scenario import SHIPPED, load_scenario
 from .stats import bootstrap_mean, fisher_exact, otsu_threshold, wilson
 
@@ -65,7 +66,6 @@ class Cell:
     solved: int
     lengths: np.ndarray
     routes: list[str]
-    routes_by_length: list[str]
     times: np.ndarray
     iterations: np.ndarray
     checks: np.ndarray
@@ -98,7 +98,7 @@ def load(db: str | Path, name: str | None = None) -> tuple[str, dict[tuple[str, 
                 continue
             sc = meta["scenario"]
             q = con.execute(
-                "SELECT p.name, r.solved, r.solution_length, r.route, r.route_by_length, r.time, "
+                "SELECT p.name, r.solved, r.solution_length, r.route, r.time, "
                 "r.iterations, r.collision_checks FROM runs r "
                 "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.experimentid = ? "
                 "ORDER BY r.trial",
@@ -116,10 +116,9 @@ def load(db: str | Path, name: str | None = None) -> tuple[str, dict[tuple[str, 
                     solved=len(solved),
                     lengths=np.array([r[2] for r in solved], dtype=float),
                     routes=[ROUTES[r[3]] for r in solved],
-                    routes_by_length=[ROUTES[r[4]] for r in solved],
-                    times=np.array([r[5] for r in rs], dtype=float),
-                    iterations=np.array([r[6] for r in rs], dtype=float),
-                    checks=np.array([r[7] for r in rs], dtype=float),
+                    times=np.array([r[4] for r in rs], dtype=float),
+                    iterations=np.array([r[5] for r in rs], dtype=float),
+                    checks=np.array([r[6] for r in rs], dtype=float),
                 )
     except sqlite3.DatabaseError as e:
         raise InputError(f"{path} is not an ncrrt results database: {e}") from None
@@ -286,15 +285,6 @@ def missing(cells, scenarios, planners) -> list[str]:
 
 
 # ---------------------------------------------------------------- figures
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def histogram_edges(cells, scenario, planners, bins: int = 30) -> np.ndarray:
     """Common bin edges for every planner's histogram of one scenario."""
     allv = np.concatenate(
@@ -306,7 +296,7 @@ def histogram_edges(cells, scenario, planners, bins: int = 30) -> np.ndarray:
 
 
 def figure_histograms(cells, scenario, planners, path: Path) -> np.ndarray:
-    plt = _plt()
+    plt = pyplot()
     edges = histogram_edges(cells, scenario, planners)
     fig, axes = plt.subplots(
         len(planners),
@@ -341,9 +331,8 @@ def figure_histograms(cells, scenario, planners, path: Path) -> np.ndarray:
 def figure_trees(db: Path, bench_name: str, scenario: str, planners, path: Path) -> None:
     """Figures 2-4 and 6: each planner's tree on one scenario, replayed from trial 0."""
     from .bench import replay
-    from .plot import draw
 
-    plt = _plt()
+    plt = pyplot()
     con = sqlite3.connect(db)
     ids = {}
     for p in planners:
@@ -375,7 +364,7 @@ def figure_cluster(
     """Figure 5: the cluster test around a point inside a channel."""
     from . import _kernels as K
 
-    plt = _plt()
+    plt = pyplot()
     sc = load_scenario(scenario)
     x0, y0, x1, y1 = sc.channels[0]
     centre = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1)])  # inside the channel
@@ -391,14 +380,7 @@ def figure_cluster(
             break
     fig, ax = plt.subplots(figsize=(4.2, 4.2), dpi=110)
     lo = centre - 2 * radius
-    ax.imshow(
-        ~sc.map.blocked,
-        cmap="gray",
-        vmin=0,
-        vmax=1,
-        extent=(0, sc.map.cols, sc.map.rows, 0),
-        interpolation="nearest",
-    )
+    draw_map(ax, sc.map)
     ax.add_patch(plt.Circle(centre, radius, fill=False, color="tab:blue"))
     ax.plot(*pts[free].T, "o", color="tab:green", markersize=5, label="free")
     ax.plot(*pts[~free].T, "o", color="gold", markeredgecolor="k", markersize=5, label="infeasible")
@@ -470,7 +452,6 @@ def write_report(
     log(f"report: {sum(c.runs for c in cells.values())} runs of bench {bench_name!r}")
 
     figures: list[tuple[str, str]] = []
-    from .plot import save_scenarios
 
     log("report: drawing Figure 7 (scenarios)")
     save_scenarios([load_scenario(s) for s in scenarios], out / "fig7_scenarios.png")
@@ -556,4 +537,4 @@ def write_report(
     return out
 
 
-__all__ = ["PAPER", "STATUS", "load", "tables", "write_report"]
+__all__ = ["PAPER", "load", "tables", "write_report"]
