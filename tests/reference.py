@@ -139,7 +139,9 @@ def grid_point_free(blocked: np.ndarray, p) -> bool:
     return c < blocked.shape[1] and r < blocked.shape[0] and not blocked[r, c]
 
 
-# ---------------------------------------------------------------- the loop
+# ---------------------------------------------------------------- the planners
+# One plain function per sampler and per family, looked up by the names the library's
+# registries use, so every registered planner built from them is covered.
 def nearest(nodes, q) -> int:
     best, bestd = -1, math.inf
     for i, n in enumerate(nodes):
@@ -149,106 +151,157 @@ def nearest(nodes, q) -> int:
     return best
 
 
-def grow_grid(
-    blocked, start, goal, params, state, *, goal_draw="none", special=None, narrow_cells=None
-):
-    """The RRT loop on a grid map (cell size 1, origin 0), in plain Python.
+def dist2(a, b) -> float:
+    return sum((u - v) ** 2 for u, v in zip(a, b, strict=True))
 
-    Returns (nodes, parents, iterations, success, kinds).
-    """
-    rng = Xoshiro(state)
-    rows, cols = blocked.shape
-    lo, hi = [0.0, 0.0], [float(cols), float(rows)]
+
+class GridWorld:
+    """A grid map (cell size 1, origin 0) with exact motion checks."""
+
+    def __init__(self, blocked: np.ndarray) -> None:
+        self.blocked = blocked
+        rows, cols = blocked.shape
+        self.lo, self.hi = [0.0, 0.0], [float(cols), float(rows)]
+
+    def free(self, p) -> bool:
+        return grid_point_free(self.blocked, p)
+
+    def motion_free(self, a, b) -> bool:
+        return segment_free_exact(self.blocked, a, b)
+
+    def random_state(self, rng: Xoshiro):
+        while True:
+            p = [self.lo[j] + (self.hi[j] - self.lo[j]) * rng.double() for j in range(2)]
+            if self.free(p):
+                return p
+
+
+# A reference sampler: f(k, world, nodes, goal, near_goal, rng, params, data) ->
+# (target or None to fall back to the last slot, outcome name, info)
+def ref_uniform(k, world, nodes, goal, near_goal, rng, p, data):
+    return world.random_state(rng), "uniform", (-1, -1)
+
+
+def ref_goal(k, world, nodes, goal, near_goal, rng, p, data):
+    return list(goal), "goal", (-1, -1)
+
+
+def ref_goal_zoom(k, world, nodes, goal, near_goal, rng, p, data):
+    zp = p["zoom_goal_prob"]
+    if zp > 0 and rng.double() < zp:
+        return list(goal), "goal", (near_goal, -1)
+    h = max(abs(g - v) for g, v in zip(goal, nodes[near_goal], strict=True))
+    for _ in range(p["zoom_attempts"]):
+        q = [g - h + 2.0 * h * rng.double() for g in goal]
+        inside = all(world.lo[j] <= q[j] <= world.hi[j] for j in range(len(q)))
+        if inside and world.free(q):
+            return q, "zoom", (near_goal, -1)
+    return None, "zoom_fallback", (near_goal, -1)
+
+
+def ref_narrow_cluster(k, world, nodes, goal, near_goal, rng, p, data):
+    n, sigma = p["cluster_size"], p["sigma"]
+    for _ in range(p["narrow_attempts"]):
+        x = world.random_state(rng)
+        sm = SplitMix(rng.next_u64())
+        bad = sum(not world.free(ball_point(sm, x, p["radius"])) for _ in range(n))
+        if bad > sigma * n:
+            return x, "narrow", (bad, n)
+    return x, "narrow_miss", (bad, n)
+
+
+def ref_narrow_map(k, world, nodes, goal, near_goal, rng, p, data):
+    if len(data) == 0:
+        return None, "narrow_miss", (-1, -1)
+    idx = int(data[rng.below(len(data))])
+    r, c = divmod(idx, world.blocked.shape[1])
+    return [c + rng.double(), r + rng.double()], "narrow", (-1, -1)
+
+
+SAMPLERS = {
+    "uniform": ref_uniform,
+    "goal": ref_goal,
+    "goal-zoom": ref_goal_zoom,
+    "narrow-cluster": ref_narrow_cluster,
+    "narrow-map": ref_narrow_map,
+}
+
+
+def draw_target(world, slots, refs, k, nodes, goal, near_goal, rng, params, data):
+    """(target, slot index, outcome name) as the schedule picks it (schedule.py)."""
+    for i, (slot, _) in enumerate(slots):
+        if slot.every is not None:
+            take = k % params[slot.every] == 0
+        elif slot.prob is not None:
+            take = params[slot.prob] > 0 and rng.double() < params[slot.prob]
+        else:
+            take = True
+        if take:
+            t, name, _ = refs[i](k, world, nodes, goal, near_goal, rng, params, data[i])
+            if t is None:
+                t, _, _ = refs[-1](k, world, nodes, goal, near_goal, rng, params, data[-1])
+            return t, i, name
+    raise AssertionError("the last slot always takes")
+
+
+def extend(world, nodes, parents, near, target, step, goal, best):
+    """EXTEND from node `near`; returns (reached, new best node nearest the goal)."""
+    dd = dist2(nodes[near], target)
+    if dd == 0:
+        return False, best, False
+    if dd <= step * step:
+        new, reached = list(target), True
+    else:
+        f = step / math.sqrt(dd)
+        new = [nodes[near][j] + (target[j] - nodes[near][j]) * f for j in range(len(target))]
+        reached = False
+    if not world.motion_free(nodes[near], new):
+        return False, best, False
+    nodes.append(new)
+    parents.append(near)
+    if dist2(new, goal) < dist2(nodes[best], goal):
+        best = len(nodes) - 1
+    return reached, best, True
+
+
+def family_rrt(world, start, goal, params, rng, slots, refs, data):
+    """The rrt family (SPEC section 2): returns (nodes, parents, iterations, success, kinds)."""
     step = params["step"]
-    K = params["max_iterations"]
-    goal_bias = params.get("goal_bias", 0.0)
-    alpha = params.get("alpha", 0)
     nodes = [list(map(float, start))]
     parents = [-1]
     kinds = []
-
-    def free(p):
-        return grid_point_free(blocked, p)
-
-    def random_state():
-        while True:
-            p = [lo[j] + (hi[j] - lo[j]) * rng.double() for j in range(2)]
-            if free(p):
-                return p
-
-    def dist2(a, b):
-        return sum((u - v) ** 2 for u, v in zip(a, b, strict=True))
-
-    best_goal = 0
-    success = False
+    best = 0
+    if dist2(start, goal) == 0:
+        return np.array(nodes), np.array(parents), 0, True, kinds
     k = 0
-    while k < K:
+    while k < params["max_iterations"]:
         k += 1
-        kind = "uniform"
-        target = None
-        if special is not None and alpha > 0 and k % alpha == 0:
-            if special == "cluster":
-                n = params["cluster_size"]
-                sigma = params["sigma"]
-                kind = "narrow_miss"
-                for _ in range(params["narrow_attempts"]):
-                    target = random_state()
-                    sm = SplitMix(rng.next_u64())
-                    bad = sum(not free(ball_point(sm, target, params["radius"])) for _ in range(n))
-                    if bad > sigma * n:
-                        kind = "narrow"
-                        break
-            else:  # map
-                if len(narrow_cells):
-                    idx = int(narrow_cells[rng.below(len(narrow_cells))])
-                    r, c = divmod(idx, cols)
-                    target = [c + rng.double(), r + rng.double()]
-                    kind = "narrow"
-                else:
-                    kind = "narrow_miss"
-        elif goal_bias > 0 and rng.double() < goal_bias:
-            if goal_draw == "zoom":
-                zp = params.get("zoom_goal_prob", 0.0)
-                if zp > 0 and rng.double() < zp:
-                    target, kind = list(goal), "goal"
-                else:
-                    near = nodes[best_goal]
-                    h = max(abs(g - v) for g, v in zip(goal, near, strict=True))
-                    kind = "zoom_fallback"
-                    for _ in range(params["zoom_attempts"]):
-                        p = [g - h + 2.0 * h * rng.double() for g in goal]
-                        inside = all(lo[j] <= p[j] <= hi[j] for j in range(2))
-                        if inside and free(p):
-                            target, kind = p, "zoom"
-                            break
-            else:
-                target, kind = list(goal), "goal"
-        if target is None:
-            target = random_state()
+        target, _, kind = draw_target(world, slots, refs, k, nodes, goal, best, rng, params, data)
         kinds.append(kind)
-        for phase in (0, 1):
-            if phase == 1:
-                if dist2(nodes[best_goal], goal) > step * step:
-                    break
-                target = list(goal)
-            near = nearest(nodes, target) if phase == 0 else best_goal
-            dd = dist2(nodes[near], target)
-            if dd == 0:
-                continue
-            if dd <= step * step:
-                new, reached = list(target), True
-            else:
-                f = step / math.sqrt(dd)
-                new = [nodes[near][j] + (target[j] - nodes[near][j]) * f for j in range(2)]
-                reached = False
-            if not segment_free_exact(blocked, nodes[near], new):
-                continue
-            nodes.append(new)
-            parents.append(near)
-            if dist2(new, goal) < dist2(nodes[best_goal], goal):
-                best_goal = len(nodes) - 1
-            if phase == 1 and reached:
-                success = True
-        if success:
-            break
-    return np.array(nodes), np.array(parents), k, success, kinds
+        _, best, _ = extend(world, nodes, parents, nearest(nodes, target), target, step, goal, best)
+        if dist2(nodes[best], goal) == 0:  # a node on the goal: success
+            return np.array(nodes), np.array(parents), k, True, kinds
+        if dist2(nodes[best], goal) <= step * step:
+            reached, best, _ = extend(world, nodes, parents, best, list(goal), step, goal, best)
+            if reached:
+                return np.array(nodes), np.array(parents), k, True, kinds
+    return np.array(nodes), np.array(parents), k, False, kinds
+
+
+FAMILIES = {"rrt": family_rrt}
+
+
+def reference_plan(blocked, start, goal, planner, seed, params):
+    """The plain Python run of `planner` (an `ncrrt.Planner`) on a grid (cell size 1):
+    (nodes, parents, iterations, success, kinds). Seeds with numpy's own SeedSequence."""
+    import ncrrt
+
+    world = GridWorld(np.asarray(blocked, dtype=bool))
+    state = np.random.SeedSequence(seed).generate_state(4, dtype=np.uint64)
+    rng = Xoshiro(state)
+    slots = planner.slots(params)
+    refs = [SAMPLERS[s.name] for _, s in slots]
+    space = ncrrt.GridMap(world.blocked)
+    data = [s.prepare(space, params) if s.prepare else [] for _, s in slots]
+    fam = FAMILIES[planner.family.name]
+    return fam(world, list(start), list(goal), params, rng, slots, refs, data)

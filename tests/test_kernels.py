@@ -9,7 +9,11 @@ from hypothesis import strategies as st
 
 import ncrrt
 from ncrrt import _kernels as K
+from ncrrt import codes
+from ncrrt._kernels import nn
+from ncrrt._kernels.world import World
 from ncrrt.core import rng_state
+from ncrrt.samplers.narrow_cluster import cluster_infeasible
 
 from . import reference as ref
 
@@ -131,57 +135,79 @@ def test_nearest_neighbour_index_equals_linear_scan(n, d, seed, grid):
     pts = rng.random((n, d)) * 100
     if grid:  # many equal coordinates and exact ties
         pts = np.floor(pts / 25) * 25
-    nn = K.nn_alloc(n + 2, d)
+    index = nn.nn_alloc(n + 2, d)
     for i in range(n):
-        K.nn_insert(*nn, i, pts[i].copy())
-    stack = np.empty((nn[0].shape[0] + 1, 2))
+        nn.nn_insert(*index, i, pts[i].copy())
+    stack = np.empty((index[0].shape[0] + 1, 2))
     for _ in range(20):
         q = rng.random(d) * 100
         if grid:
             q = np.floor(q / 25) * 25
-        got = K.nn_query(*nn, pts, n, q, stack)
+        got = nn.nn_query(*index, pts, n, q, stack)
         dd = ((pts - q) ** 2).sum(axis=1)
         assert got == int(np.argmin(dd))  # argmin: the lowest index among ties
+
+
+def grid_world(blocked: np.ndarray, rows: int) -> World:
+    """A World over a grid (cell size 1, origin 0) with `rows` scratch rows."""
+    wf = np.array([0.0, 0.0, 1.0, 1.0])
+    h, w = blocked.shape
+    return World(
+        codes.WORLD_GRID,
+        blocked.view(np.uint8),
+        wf[0:2],
+        1.0,
+        np.zeros(2),
+        np.array([float(w), float(h)]),
+        0,
+        1.0,
+        np.empty((rows, 2)),
+        np.zeros(rows, np.uint8),
+        np.zeros(codes.N_COUNTS, np.int64),
+        np.zeros(2, np.int64),
+        np.empty((4, 2)),
+        np.zeros(4, np.uint64),
+        wf,
+    )
 
 
 @given(st.integers(1, 40), st.floats(0, 0.99), st.integers(0, 2**32))
 def test_early_stopping_cluster_test_gives_the_full_verdict(n, sigma, seed):
     rng = np.random.default_rng(seed)
-    blocked = (rng.random((30, 30)) < rng.random()).view(np.uint8)
+    blocked = rng.random((30, 30)) < rng.random()
     x = rng.random(2) * 30
-    lo, hi = np.zeros(2), np.array([30.0, 30.0])
     out = []
     for early in (True, False):
-        counts = np.zeros(K.N_COUNTS, np.int64)
-        bad, probed = K.cluster_infeasible(
-            np.zeros(1, np.uint64),
-            np.uint64(seed),
-            x,
-            4.0,
-            n,
-            sigma,
-            early,
-            K.WORLD_GRID,
-            blocked,
-            np.zeros(2),
-            1.0,
-            lo,
-            hi,
-            K.NO_CHECK,
-            np.empty((n, 2)),
-            np.zeros(n + 1, np.uint8),
-            counts,
-        )
+        world = grid_world(blocked, n + 1)
+        bad, probed = cluster_infeasible(world, np.uint64(seed), x, 4.0, n, sigma, early)
         out.append((bad > sigma * n, bad, probed))
     assert out[0][0] == out[1][0]
     assert out[1][2] == n and out[0][2] <= n
     # the full count matches the reference cluster
     sm = ref.SplitMix(seed)
-    full = sum(
-        not ref.grid_point_free(blocked.astype(bool), ref.ball_point(sm, list(x), 4.0))
-        for _ in range(n)
-    )
+    full = sum(not ref.grid_point_free(blocked, ref.ball_point(sm, list(x), 4.0)) for _ in range(n))
     assert out[1][1] == full
+
+
+@given(st.integers(0, 2**64 - 1))
+def test_seed_kernel_equals_numpy_seed_sequence(seed):
+    st_ = np.empty(4, dtype=np.uint64)
+    from ncrrt._kernels.rng import seed_state
+
+    seed_state(np.uint64(seed), st_)
+    expect = np.random.SeedSequence(seed).generate_state(4, dtype=np.uint64)
+    np.testing.assert_array_equal(st_, expect)
+
+
+def test_seed_kernel_on_edge_seeds():
+    for seed in (0, 1, 2**32 - 1, 2**32, 2**63, 2**64 - 1):
+        np.testing.assert_array_equal(
+            rng_state(seed), np.random.SeedSequence(seed).generate_state(4, dtype=np.uint64)
+        )
+    big = 2**70 + 5  # beyond the kernel: numpy seeds it
+    np.testing.assert_array_equal(
+        rng_state(big), np.random.SeedSequence(big).generate_state(4, dtype=np.uint64)
+    )
 
 
 def test_narrowness_map_matches_brute_force():
@@ -210,20 +236,29 @@ def slit_map() -> np.ndarray:
 SLIT_START, SLIT_GOAL = (8.0, 30.0), (52.0, 30.0)
 
 
-@pytest.mark.parametrize(
-    "planner,special,goal_draw",
-    [
-        ("rrt-basic", None, "none"),
-        ("rrt-goal-bias", None, "point"),
-        ("rrt-goal-zoom", None, "zoom"),
-        ("ncrrt", "cluster", "none"),
-        ("ncrrt-goal-bias", "cluster", "point"),
-    ],
-)
+def _variants():
+    """(planner, extra parameters) for every registered planner the reference covers,
+    and each narrow test for planners that have one."""
+    out = []
+    for name, pl in sorted(ncrrt.planners().items()):
+        extras = [{}]
+        if "narrow_test" in pl.parameter_names:
+            extras = [{"narrow_test": "cluster"}, {"narrow_test": "map"}]
+        for extra in extras:
+            if "radius" in pl.parameter_names:
+                extra = {**extra, "radius": 6.0}
+            p = pl.resolve(extra)
+            if all(s.name in ref.SAMPLERS for _, s in pl.slots(p)):
+                out.append((name, extra))
+    return out
+
+
+@pytest.mark.parametrize("planner,extra", _variants(), ids=lambda v: str(v))
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_compiled_loop_equals_python_reference(planner, special, goal_draw, seed):
+def test_compiled_loop_equals_python_reference(planner, extra, seed):
+    """Every registered planner: the compiled run and the plain Python run give the same
+    tree, iterations, verdict and target kinds."""
     blocked = slit_map()
-    extra = {"radius": 6.0} if special else {}
     r = ncrrt.plan(
         blocked,
         SLIT_START,
@@ -235,47 +270,17 @@ def test_compiled_loop_equals_python_reference(planner, special, goal_draw, seed
         record_targets=True,
         **extra,
     )
-    nodes, parents, iters, success, kinds = ref.grow_grid(
-        blocked,
-        SLIT_START,
-        SLIT_GOAL,
-        r.params,
-        rng_state(seed),
-        goal_draw=goal_draw,
-        special=special,
+    pl = ncrrt.get_planner(planner)
+    nodes, parents, iters, success, kinds = ref.reference_plan(
+        blocked, SLIT_START, SLIT_GOAL, pl, seed, r.params
     )
     assert r.iterations == iters
     assert r.success == success
     np.testing.assert_array_equal(r.parents, parents)
     np.testing.assert_allclose(r.nodes, nodes, rtol=0, atol=1e-9)
-    assert [ncrrt.TARGET_KINDS[k] for k in r.target_kinds] == kinds
+    assert list(r.target_kinds) == kinds
 
 
-def test_narrowness_map_loop_equals_python_reference():
-    blocked = slit_map()
-    m = ncrrt.GridMap(blocked)
-    r = ncrrt.plan(
-        m,
-        SLIT_START,
-        SLIT_GOAL,
-        planner="ncrrt",
-        seed=4,
-        step=6.0,
-        radius=6.0,
-        max_iterations=300,
-        narrow_test="map",
-        record_targets=True,
-    )
-    cells = np.flatnonzero((m.narrowness(6.0) > 0.4) & ~blocked)
-    assert len(cells) > 0
-    nodes, _parents, iters, success, _kinds = ref.grow_grid(
-        blocked,
-        SLIT_START,
-        SLIT_GOAL,
-        r.params,
-        rng_state(4),
-        special="map",
-        narrow_cells=cells,
-    )
-    assert r.iterations == iters and r.success == success
-    np.testing.assert_allclose(r.nodes, nodes, rtol=0, atol=1e-9)
+def test_every_builtin_planner_is_covered_by_the_reference():
+    covered = {name for name, _ in _variants()}
+    assert covered >= {"rrt-basic", "rrt-goal-bias", "rrt-goal-zoom", "ncrrt", "ncrrt-goal-bias"}

@@ -33,7 +33,7 @@ def problems(draw):
     assume(len(free) >= 2)
     i = draw(st.integers(0, len(free) - 1))
     j = draw(st.integers(0, len(free) - 1))
-    f = [draw(st.floats(0, 0.999)) for _ in range(4)]
+    f = [draw(st.floats(0.001, 0.999)) for _ in range(4)]  # off cell corners
     start = (free[i][1] + f[0], free[i][0] + f[1])
     goal = (free[j][1] + f[2], free[j][0] + f[3])
     assume(start != goal)
@@ -120,9 +120,9 @@ def test_goal_bias_frequency(demo):
         )
         kinds.extend(r.target_kinds.tolist())
     n = len(kinds)
-    frac = kinds.count(1) / n
+    frac = kinds.count("goal") / n
     assert abs(frac - 0.3) < 4 * np.sqrt(0.3 * 0.7 / n)
-    assert set(kinds) <= {0, 1}
+    assert set(kinds) <= {"uniform", "goal"}
 
 
 def test_zoom_targets_lie_in_the_zoom_box(demo):
@@ -138,7 +138,7 @@ def test_zoom_targets_lie_in_the_zoom_box(demo):
             record_targets=True,
         )
         for t, kind, (node, _) in zip(r.targets, r.target_kinds, r.cluster, strict=True):
-            if kind != 2:
+            if kind != "zoom":
                 continue
             seen += 1
             h = np.max(np.abs(r.goal - r.nodes[node]))
@@ -161,16 +161,16 @@ def test_narrow_targets_pass_the_cluster_test_on_the_alpha_schedule(demo):
             record_targets=True,
         )
         k = np.arange(1, r.iterations + 1)
-        special = np.isin(r.target_kinds, (3, 4))
+        special = np.isin(r.target_kinds, ("narrow", "narrow_miss"))
         np.testing.assert_array_equal(special, k % alpha == 0)
         n, sigma = r.params["cluster_size"], r.params["sigma"]
-        narrow = r.target_kinds == 3
+        narrow = r.target_kinds == "narrow"
         assert narrow.any()
         bad = r.cluster[narrow, 0]
         assert np.all(bad > sigma * n)
         assert np.all(demo.is_free(r.targets[narrow]))
         assert r.counts["narrow_accepted"] == narrow.sum()
-        assert r.counts["narrow_missed"] == (r.target_kinds == 4).sum()
+        assert r.counts["narrow_missed"] == (r.target_kinds == "narrow_miss").sum()
 
 
 def test_narrowness_map_targets_are_narrow(demo):
@@ -178,7 +178,7 @@ def test_narrowness_map_targets_are_narrow(demo):
         demo, (60, 250), (440, 250), planner="ncrrt", seed=2, narrow_test="map", record_targets=True
     )
     frac = demo.narrowness(20.0)
-    narrow = r.target_kinds == 3
+    narrow = r.target_kinds == "narrow"
     assert narrow.sum() == r.iterations // 3 or narrow.sum() == (r.iterations // 3)
     cols = np.floor(r.targets[narrow, 0]).astype(int)
     rows = np.floor(r.targets[narrow, 1]).astype(int)
@@ -188,23 +188,25 @@ def test_narrowness_map_targets_are_narrow(demo):
 
 def test_ncrrt_without_goal_bias_never_aims_at_the_goal(demo):
     r = ncrrt.plan(demo, (60, 250), (440, 250), planner="ncrrt", seed=0, record_targets=True)
-    assert not np.any(r.target_kinds == 1)
+    assert not np.any(r.target_kinds == "goal")
 
 
 def test_custom_target_sampler_runs_in_the_loop(demo):
-    from ncrrt.extend import TargetSampler, uniform
+    from ncrrt.kernels import FALLBACK, uniform
 
     @numba.njit
-    def right_half(k, tree, goal, nearest, rng, out):
+    def right_half(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
         out[0] = 250.0 + 240.0 * uniform(rng)
         out[1] = 10.0 + 480.0 * uniform(rng)
-        return out[0] < 480.0  # sometimes let the loop draw a uniform target
+        if out[0] < 480.0:
+            return 0
+        return FALLBACK + 1  # sometimes let the loop draw a uniform target
 
-    pl = ncrrt.Planner(
-        "test-right-half", "aims right", special=TargetSampler(right_half), defaults={"alpha": 2}
-    )
+    s = ncrrt.Sampler("test-right-half", right_half, outcomes=("custom", "custom_miss"))
+    pl = ncrrt.Planner("test-right-half", "aims right", special=s, defaults={"alpha": 2})
     r = ncrrt.plan(demo, (60, 250), (440, 250), planner=pl, seed=3, record_targets=True)
-    custom = r.target_kinds == 5
+    custom = r.target_kinds == "custom"
+    assert (r.target_kinds == "custom_miss").any()
     assert custom.any()
     assert np.all(r.targets[custom, 0] >= 250)
     assert np.all((np.arange(1, r.iterations + 1) % 2 == 0)[custom])
@@ -327,9 +329,9 @@ def test_python_validity_errors_are_raised_not_swallowed():
 def test_a_second_process_loads_the_compiled_loop_from_the_disk_cache(demo):
     ncrrt.plan(demo, (60, 250), (440, 250), seed=0)  # make sure the cache is written
     code = (
-        "import ncrrt, ncrrt._kernels as K;"
+        "import ncrrt, ncrrt.families.rrt as F;"
         "ncrrt.plan(ncrrt.demo_map(), (60, 250), (440, 250), seed=0);"
-        "s = K.grow.stats; print(sum(s.cache_hits.values()), sum(s.cache_misses.values()))"
+        "s = F.entry.stats; print(sum(s.cache_hits.values()), sum(s.cache_misses.values()))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     hits, misses = map(int, out.stdout.split())

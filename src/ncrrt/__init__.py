@@ -8,13 +8,16 @@
 
 from __future__ import annotations
 
+from .codes import Status
 from .core import plan
 from .demo import demo_map
 from .errors import InputError
-from .extend import TargetSampler
+from .families import Family, get_family, register_family
 from .maps import GridMap, load_map
-from .planners import PARAMETERS, Param, Planner, get_planner, planners, register_planner
-from .result import TARGET_KINDS, PlanResult
+from .params import Param
+from .planners import PARAMETERS, Planner, Slot, get_planner, planners, register_planner
+from .result import PlanResult
+from .samplers import Sampler, get_sampler, register_sampler
 from .scenario import Scenario, load_scenario, scenarios
 from .spaces import BoxSpace
 
@@ -22,22 +25,28 @@ __version__ = "0.1.0"
 
 __all__ = [
     "PARAMETERS",
-    "TARGET_KINDS",
     "BoxSpace",
+    "Family",
     "GridMap",
     "InputError",
     "Param",
     "PlanResult",
     "Planner",
+    "Sampler",
     "Scenario",
-    "TargetSampler",
+    "Slot",
+    "Status",
     "__version__",
     "demo_map",
+    "get_family",
     "get_planner",
+    "get_sampler",
     "load_map",
     "load_scenario",
     "plan",
     "planners",
+    "register_family",
     "register_planner",
+    "register_sampler",
     "scenarios",
 ]

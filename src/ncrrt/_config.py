@@ -14,3 +14,10 @@ JIT_NORC = {**JIT, "_nrt": False}
 
 # Small functions on the hot path are also inlined at numba IR level.
 JIT_INLINE = {**JIT_NORC, "inline": "always"}
+
+# Code compiled for a user's own family or sampler (a closure over it): not cacheable.
+JIT_UNCACHED = {**JIT, "cache": False}
+
+# Sampler entry points (numba cfuncs): a built-in's is cached on disk, a user's is not.
+CFUNC = {"cache": True, "error_model": "numpy", "boundscheck": False}
+CFUNC_UNCACHED = {**CFUNC, "cache": False}

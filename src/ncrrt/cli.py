@@ -253,19 +253,40 @@ def _cmd_plan(args) -> int:
 
 
 def _cmd_planners(args) -> int:
-    from .planners import PARAMETERS, planners
+    from .planners import planners
 
-    table = {
-        name: {"description": pl.description, "parameters": pl.parameters()}
-        for name, pl in planners().items()
-    }
+    table = {}
+    for name, pl in planners().items():
+        table[name] = {
+            "description": pl.description,
+            "family": pl.family.name,
+            "schedule": [
+                {
+                    "sampler": s.sampler if isinstance(s.sampler, str) else s.sampler.name,
+                    **({"every": s.every} if s.every else {}),
+                    **({"prob": s.prob} if s.prob else {}),
+                }
+                for s in pl.schedule
+            ],
+            "parameters": pl.parameters(),
+        }
     if args.json:
         print(json.dumps(table, indent=2))
         return 0
     for name, info in table.items():
+        pl = planners()[name]
+        rules = []
+        for s in info["schedule"]:
+            when = (
+                f"every {s['every']}-th"
+                if "every" in s
+                else (f"with p = {s['prob']}" if "prob" in s else "else")
+            )
+            rules.append(f"{s['sampler']} ({when})")
         print(f"{name}\n  {info['description']}")
+        print(f"  family {info['family']}; targets: {', '.join(rules)}")
         for pname, default in info["parameters"].items():
-            sym = PARAMETERS[pname].symbol
+            sym = pl.parameter_table[pname].symbol
             sym = f" ({sym})" if sym != "-" else ""
             print(f"    {pname}{sym} = {default}")
     return 0

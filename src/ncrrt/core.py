@@ -1,16 +1,49 @@
-"""`plan`: one planning run, from a map or space to a `PlanResult`."""
+"""`plan`: the one wrapper around every family's loop.
+
+It validates the input, resolves the planner's parameters, seeds the run's random state,
+packs the schedule and the world into arrays, warms the compiled code up, times the
+compiled call alone, and builds the `PlanResult`. Everything a run owns (random state,
+counters, a Python validity callback, its error list) is created here per call, so
+threads and processes can plan on one shared map or space at once.
+"""
 
 from __future__ import annotations
 
 import math
 import os
 import time
+import weakref
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from . import _kernels as K
+from . import codes
+from ._kernels.rng import seed_state
+from ._kernels.run import (
+    L_MAX_ITER,
+    L_RECORD,
+    L_STEP,
+    N_LOOP_F,
+    N_LOOP_I,
+    O_ITERATIONS,
+    O_STATUS,
+)
+from ._kernels.schedule import (
+    N_SLOT,
+    RULE_ALWAYS,
+    RULE_EVERY,
+    RULE_PROB,
+    S_ADDR,
+    S_DATA,
+    S_EVERY,
+    S_FP,
+    S_IP,
+    S_NDATA,
+    S_NFP,
+    S_NIP,
+    S_RULE,
+)
 from .errors import InputError
 from .maps import GridMap, load_map
 from .planners import Planner, get_planner
@@ -19,13 +52,9 @@ from .spaces import BoxSpace
 
 Space = GridMap | BoxSpace
 
-_STATUS = {
-    K.STATUS_SUCCESS: "success",
-    K.STATUS_BUDGET: "iteration_budget",
-    K.STATUS_SAMPLER_EXHAUSTED: "sampler_exhausted",
-    K.STATUS_ABORTED: "aborted",
-}
-_warm = False
+_U64 = 2**64
+_warm: set = set()
+_EMPTY_I = np.zeros(0, dtype=np.int64)
 
 
 def as_space(space: Any) -> Space:
@@ -51,15 +80,25 @@ def resolve_seed(seed: Any) -> int:
 
 
 def rng_state(seed: int) -> np.ndarray:
-    """The loop's four-word xoshiro256++ state for `seed` (via numpy's SeedSequence)."""
-    st = np.random.SeedSequence(seed).generate_state(4, dtype=np.uint64)
+    """The run's four-word xoshiro256++ state for `seed`: numpy's
+    ``SeedSequence(seed).generate_state(4, uint64)`` (a kernel for seeds below 2**64)."""
+    st = np.empty(4, dtype=np.uint64)
+    if seed < _U64:
+        seed_state(np.uint64(seed), st)
+        return st
+    st[:] = np.random.SeedSequence(seed).generate_state(4, dtype=np.uint64)
     if not st.any():  # pragma: no cover - the all-zero state is the one invalid state
         st[0] = 1
     return st
 
 
 def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
-    """`point` as a float array, or an InputError naming `name` and what is wrong."""
+    """`point` as a float array, or an InputError naming `name` and what is wrong.
+
+    On a grid, a point exactly on a cell corner is refused when any of the four cells
+    touching that corner is an obstacle or outside the map: every motion leaving such a
+    point passes that corner (SPEC section 1), so the tree could never leave it.
+    """
     try:
         p = np.asarray(point, dtype=float).reshape(-1)
     except (TypeError, ValueError):
@@ -77,7 +116,110 @@ def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
             c, r = space.cell_of(p)
             raise InputError(f"{name} {shown} is in an obstacle (cell col {c}, row {r})")
         raise InputError(f"{name} {shown} is in an obstacle (the validity function says so)")
+    if isinstance(space, GridMap):
+        u = (p[0] - space.origin[0]) / space.cell_size
+        v = (p[1] - space.origin[1]) / space.cell_size
+        if u == math.floor(u) and v == math.floor(v):
+            c, r = int(u), int(v)
+            for cc, rr in ((c - 1, r - 1), (c, r - 1), (c - 1, r), (c, r)):
+                inside = 0 <= cc < space.cols and 0 <= rr < space.rows
+                if not inside or space.blocked[rr, cc]:
+                    where = "an obstacle" if inside else "outside the map"
+                    raise InputError(
+                        f"{name} {shown} lies on a cell corner that touches {where} (cell col "
+                        f"{cc}, row {rr}); no motion can leave it: move it off the corner"
+                    )
     return p
+
+
+class _Prepared:
+    """A planner's schedule packed into arrays for one set of parameters, with the
+    per-space data of its samplers (weakly keyed by the space)."""
+
+    __slots__ = (
+        "_params",
+        "data",
+        "fp",
+        "ip",
+        "pairs",
+        "sched_f",
+        "sched_i",
+        "scratch",
+        "sfp",
+        "sip",
+    )
+
+    def __init__(self, planner: Planner, p: dict) -> None:
+        self._params = p
+        pairs = planner.slots(p)
+        n = len(pairs)
+        self.pairs = pairs
+        self.sched_i = np.zeros((n, N_SLOT), dtype=np.int64)
+        self.sched_f = np.zeros(n)
+        fps: list[float] = []
+        ips: list[int] = []
+        scratch = 2
+        for i, (slot, s) in enumerate(pairs):
+            row = self.sched_i[i]
+            if slot.every is not None:
+                row[S_RULE] = RULE_EVERY
+                row[S_EVERY] = int(p[slot.every])
+            elif slot.prob is not None:
+                row[S_RULE] = RULE_PROB
+                self.sched_f[i] = float(p[slot.prob])
+            else:
+                row[S_RULE] = RULE_ALWAYS
+            row[S_ADDR] = s.address()
+            f, g = s.pack(p)
+            row[S_FP], row[S_NFP] = len(fps), len(f)
+            row[S_IP], row[S_NIP] = len(ips), len(g)
+            fps += f
+            ips += g
+            if s.scratch is not None:
+                scratch = max(scratch, int(s.scratch(p)))
+        self.sfp = np.array([*fps, 0.0])
+        self.sip = np.array([*ips, 0], dtype=np.int64)
+        self.scratch = scratch
+        self.fp = np.zeros(N_LOOP_F)
+        self.ip = np.zeros(N_LOOP_I, dtype=np.int64)
+        self.fp[L_STEP] = p["step"]
+        self.ip[L_MAX_ITER] = p["max_iterations"]
+        self.data: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+    def data_for(self, space: Space) -> tuple[np.ndarray, np.ndarray]:
+        """(slot table with data offsets, flat data) of the samplers for `space`."""
+        got = self.data.get(space)
+        if got is not None:
+            return got
+        parts = []
+        sched_i = self.sched_i.copy()
+        off = 0
+        for i, (_, s) in enumerate(self.pairs):
+            if s.prepare is None:
+                continue
+            arr = np.ascontiguousarray(s.prepare(space, self._params), dtype=np.int64)
+            sched_i[i, S_DATA] = off
+            sched_i[i, S_NDATA] = arr.size
+            parts.append(arr)
+            off += arr.size
+        data = np.concatenate([*parts, np.zeros(1, dtype=np.int64)])
+        got = (sched_i, data)
+        self.data[space] = got
+        return got
+
+
+_PREPARED: dict = {}
+
+
+def _prepared(planner: Planner, p: dict) -> _Prepared:
+    key = (id(planner), tuple(sorted((k, repr(v)) for k, v in p.items())))
+    got = _PREPARED.get(key)
+    if got is None or got[0] is not planner:
+        got = (planner, _Prepared(planner, p))
+        if len(_PREPARED) > 256:
+            _PREPARED.clear()
+        _PREPARED[key] = got
+    return got[1]
 
 
 def plan(
@@ -97,14 +239,15 @@ def plan(
     space : a `GridMap`, a `BoxSpace`, an image path, or a 2-D boolean array
         (True = obstacle).
     start, goal : points of the space (x, y for maps, in pixels unless the map has a
-        cell size).
+        cell size). ``start == goal`` succeeds at once: a one-point path of length 0,
+        0 iterations, a one-node tree.
     planner : a registered planner name (see `ncrrt.planners()`) or a `Planner`.
     seed : the run's seed; the same seed, parameters and space give an identical result
         in any process. None draws a fresh seed, stored in the result.
-    record_targets : also return every iteration's target and its kind.
+    record_targets : also return every iteration's target, its kind and sampler info.
     **params : planner parameters (``step``, ``max_iterations``, ``goal_bias``, ``alpha``,
-        ``radius``, ``sigma``, ``cluster_size``, ``narrow_attempts``, ...); see
-        `ncrrt.PARAMETERS` for each one's meaning and symbol in the paper.
+        ``radius``, ``sigma``, ``cluster_size``, ...); ``Planner.parameter_table`` gives
+        each one's meaning and symbol in the paper.
     """
     sp = as_space(space)
     pl = get_planner(planner)
@@ -113,99 +256,90 @@ def plan(
     g0 = check_point("goal", goal, sp)
     seed = resolve_seed(seed)
     d = sp.dim
+    prep = _prepared(pl, p)
+    sched_i, sdata = prep.data_for(sp)
 
-    fp = np.zeros(K.N_FPARAMS)
-    ip = np.zeros(K.N_IPARAMS, dtype=np.int64)
-    fp[K.F_STEP] = p["step"]
-    fp[K.F_GOAL_BIAS] = p.get("goal_bias", 0.0)
-    fp[K.F_RADIUS] = p.get("radius", 1.0)
-    fp[K.F_SIGMA] = p.get("sigma", 0.0)
-    fp[K.F_ZOOM_GOAL_PROB] = p.get("zoom_goal_prob", 0.0)
-    ip[K.I_MAX_ITER] = p["max_iterations"]
-    ip[K.I_ALPHA] = p.get("alpha", 0)
-    ip[K.I_CLUSTER_SIZE] = p.get("cluster_size", 1)
-    ip[K.I_NARROW_ATTEMPTS] = p.get("narrow_attempts", 1)
-    ip[K.I_ZOOM_ATTEMPTS] = p.get("zoom_attempts", 1)
-    ip[K.I_GOAL_KIND] = K.GOAL_ZOOM if pl.goal_draw == "zoom" else K.GOAL_POINT
-    ip[K.I_RECORD] = 1 if record_targets else 0
-    ip[K.I_EARLY_STOP] = 1 if p.get("early_stop", True) else 0
-
-    narrow_cells = np.empty(0, dtype=np.int64)
-    sampler = K.NO_SAMPLER
-    if pl.special == "narrow":
-        if p["narrow_test"] == "map":
-            if not isinstance(sp, GridMap):
-                raise InputError("narrow_test='map' needs a grid map; use 'cluster' for spaces")
-            narrow_cells = sp.narrow_cells(p["radius"], p["sigma"])
-            ip[K.I_SPECIAL] = K.SPECIAL_NARROW_MAP
-        else:
-            ip[K.I_SPECIAL] = K.SPECIAL_NARROW_CLUSTER
-    elif pl.special is not None:
-        ip[K.I_SPECIAL] = K.SPECIAL_CUSTOM
-        sampler = pl.special.pointer()
-
+    flags = np.zeros(2, dtype=np.int64)
+    errors: list[BaseException] = []
     if isinstance(sp, GridMap):
-        world = K.WORLD_GRID
+        kind = codes.WORLD_GRID
         blocked = sp.blocked.view(np.uint8)
-        org = sp.lo
-        inv = 1.0 / sp.cell_size
-        check = K.NO_CHECK
-        fp[K.F_RESOLUTION] = sp.cell_size
+        wf = np.array([sp.origin[0], sp.origin[1], 1.0 / sp.cell_size, sp.cell_size])
+        check = 0
+        keep = None
+        nbuf = 2
     else:
         blocked = np.zeros((1, 1), dtype=np.uint8)
-        org = np.zeros(2)
-        inv = 1.0
-        world, check = sp._check_pointer(ip)
-        sp._errors.clear()
         res = p.get("resolution") or sp.resolution
-        fp[K.F_RESOLUTION] = res
+        wf = np.array([0.0, 0.0, 1.0, res])
+        kind, check, keep = sp._callee(flags, errors)
+        nbuf = math.ceil(p["step"] / res) + 2
+    buf_rows = max(nbuf, prep.scratch) + 1
 
-    kmax = int(ip[K.I_MAX_ITER])
+    kmax = int(p["max_iterations"])
     cap = kmax + 2
     nodes = np.empty((cap, d))
     parents = np.empty(cap, dtype=np.int64)
-    counts = np.zeros(K.N_COUNTS, dtype=np.int64)
+    nodes2 = np.empty((1, d))
+    parents2 = np.empty(1, dtype=np.int64)
+    counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
     nt = kmax if record_targets else 0
     trace_t = np.zeros((nt, d))
-    trace_k = np.zeros(nt, dtype=np.int8)
+    trace_k = np.zeros((nt, 2), dtype=np.int64)
     trace_c = np.zeros((nt, 2), dtype=np.int64)
+    ip = prep.ip
+    if record_targets:
+        ip = ip.copy()
+        ip[L_RECORD] = 1
     state = rng_state(seed)
-    args = (world, blocked, org, inv, sp.lo, sp.hi, check, sampler, narrow_cells, s0, g0)
-
-    _warm_up(args, fp, ip, nodes, parents, trace_t, trace_k, trace_c)
+    entry = pl.family.compiled_entry()
+    args = [
+        kind,
+        blocked,
+        wf,
+        sp.lo,
+        sp.hi,
+        check,
+        s0,
+        g0,
+        sched_i,
+        prep.sched_f,
+        prep.sfp,
+        prep.sip,
+        sdata,
+        prep.fp,
+        ip,
+        state,
+        nodes,
+        parents,
+        nodes2,
+        parents2,
+        counts,
+        flags,
+        trace_t,
+        trace_k,
+        trace_c,
+        buf_rows,
+    ]
+    _warm_up(entry, args)
     t0 = time.perf_counter()
-    n, iters, status, goal_node = K.grow(
-        *args, fp, ip, state, nodes, parents, counts, trace_t, trace_k, trace_c
-    )
+    out, path, length, n, _n2 = entry(*args)
     elapsed = time.perf_counter() - t0
+    del keep  # the Python callback lives exactly as long as the compiled call
 
-    if status == K.STATUS_ABORTED and isinstance(sp, BoxSpace) and sp._errors:
-        err = sp._errors[0]
-        sp._errors.clear()
-        raise err
-    nodes = nodes[:n].copy()
-    parents = parents[:n].copy()
-    if goal_node >= 0:
-        idx = []
-        i = goal_node
-        while i >= 0:
-            idx.append(i)
-            i = int(parents[i])
-        path = nodes[idx[::-1]]
-        length = float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
-    else:
-        path = np.empty((0, d))
-        length = math.nan
+    if errors:
+        raise errors[0]
+    status = codes.Status(int(out[O_STATUS]))
     result = PlanResult(
-        success=status == K.STATUS_SUCCESS,
-        status=_STATUS[status],
+        success=status == codes.Status.EXACT_SOLUTION,
+        status=status.label,
         path=path,
-        length=length,
-        iterations=int(iters),
-        nodes=nodes,
-        parents=parents,
+        length=float(length),
+        iterations=int(out[O_ITERATIONS]),
+        nodes=nodes[:n].copy(),
+        parents=parents[:n].copy(),
         time_s=elapsed,
-        counts={name: int(v) for name, v in zip(K.COUNT_NAMES, counts, strict=True)},
+        counts=dict(zip(codes.COUNT_NAMES, counts.tolist(), strict=True)),
         seed=seed,
         planner=pl.name,
         params=p,
@@ -213,29 +347,27 @@ def plan(
         goal=g0,
     )
     if record_targets:
-        result.targets = trace_t[:iters].copy()
-        result.target_kinds = trace_k[:iters].copy()
-        result.cluster = trace_c[:iters].copy()
+        it = result.iterations
+        result.targets = trace_t[:it].copy()
+        names = [[*s.outcomes] for _, s in prep.pairs]
+        result.target_kinds = np.array(
+            [names[a][b] for a, b in trace_k[:it].tolist()], dtype=object
+        )
+        result.target_slots = trace_k[:it, 0].copy()
+        result.cluster = trace_c[:it].copy()
     return result
 
 
-def _warm_up(args, fp, ip, nodes, parents, trace_t, trace_k, trace_c) -> None:
-    """Compile (or load from the disk cache) the loop before the timed call."""
-    global _warm
-    if _warm:
+def _warm_up(entry, args) -> None:
+    """Compile (or load from the disk cache) the family's entry before the timed call:
+    one call with a zero iteration budget."""
+    if entry in _warm:
         return
-    ip0 = ip.copy()
-    ip0[K.I_MAX_ITER] = 0
-    K.grow(
-        *args,
-        fp,
-        ip0,
-        rng_state(0),
-        nodes,
-        parents,
-        np.zeros(K.N_COUNTS, np.int64),
-        trace_t,
-        trace_k,
-        trace_c,
-    )
-    _warm = True
+    a = list(args)
+    ip0 = np.array(a[14], copy=True)
+    ip0[L_MAX_ITER] = 0
+    a[14] = ip0
+    a[15] = a[15].copy()
+    a[20] = np.zeros_like(a[20])
+    entry(*a)
+    _warm.add(entry)

@@ -1,310 +1,233 @@
-"""The planner registry: named configurations of the one RRT loop.
+"""Planners as data: a family (how the tree grows) plus a schedule (which sampler gives
+each iteration's target), with defaults.
 
-The paper's planners differ only in how each iteration's target is drawn (SPEC sections
-2-3). A `Planner` says which draws it uses; its parameters come from one declared table,
-checked when a run starts. Add your own with `register_planner` (see docs/EXTENDING.md).
+The paper's planners differ only in their schedule (SPEC sections 2-3). A planner's
+parameter table is the union of the loop's common parameters, its family's, the
+parameters its schedule names (``alpha``, ``goal_bias``, ...) and its samplers'; each is
+declared once, beside the code that reads it. Add your own with `register_planner` (see
+docs/EXTENDING.md).
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Mapping
+import difflib
+import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
 from .errors import InputError
+from .families import Family, get_family
+from .params import COMMON, SCHEDULE, Param
+from .samplers import Sampler, get_sampler
+
+_TEMPLATE = re.compile(r"\{(\w+)\}")
 
 
 @dataclass(frozen=True)
-class Param:
-    """One planner parameter: its name, default, the paper's symbol and a check."""
+class Slot:
+    """One entry of a schedule.
 
-    name: str
-    default: Any
-    kind: type
-    symbol: str
-    doc: str
-    check: Callable[[Any], bool] = field(default=lambda v: True, repr=False)
-    rule: str = ""
-    choices: tuple = ()
+    sampler : a sampler name (or a `Sampler`); a name may hold ``{param}`` for a choice
+        parameter, e.g. ``"narrow-{narrow_test}"``.
+    every : name of an int parameter: the slot is used on iterations ``k % value == 0``.
+    prob : name of a float parameter: the slot is used with that probability.
+    Neither: the slot is always used; the last slot of a schedule must be such a one,
+    and it is where every other slot falls back.
+    """
 
-    def coerce(self, value: Any) -> Any:
-        """Turn `value` (maybe a command-line string) into this parameter's type, checked."""
-        v = value
-        try:
-            if self.kind is bool:
-                if isinstance(v, str):
-                    low = v.strip().lower()
-                    if low not in ("true", "false", "1", "0", "yes", "no"):
-                        raise ValueError
-                    v = low in ("true", "1", "yes")
-                elif not isinstance(v, bool):
-                    raise ValueError
-            elif self.kind is int:
-                if isinstance(v, bool):
-                    raise ValueError
-                if isinstance(v, str):
-                    v = int(v.strip().replace("_", ""))
-                elif isinstance(v, float):
-                    if not v.is_integer():
-                        raise ValueError
-                    v = int(v)
-                else:
-                    v = int(v)  # numpy integers
-                    if v != value:
-                        raise ValueError
-            elif self.kind is float:
-                if isinstance(v, bool):
-                    raise ValueError
-                v = float(v)
-            elif self.kind is str:
-                v = str(v).strip()
-        except (TypeError, ValueError):
-            raise InputError(
-                f"parameter {self.name} must be {_kind_name(self.kind)}, got {value!r}"
-            ) from None
-        if self.choices and v not in self.choices:
-            raise InputError(
-                f"parameter {self.name} must be one of {', '.join(map(str, self.choices))}, "
-                f"got {value!r}"
-            )
-        if self.kind is float and not math.isfinite(v):
-            raise InputError(f"parameter {self.name} must be finite, got {value!r}")
-        if not self.check(v):
-            raise InputError(f"parameter {self.name} must satisfy {self.rule}, got {value!r}")
-        return v
+    sampler: str | Sampler
+    every: str | None = None
+    prob: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.every is not None and self.prob is not None:
+            raise InputError("a slot is used either every k-th iteration or with a probability")
 
 
-def _kind_name(kind: type) -> str:
-    return {bool: "true or false", int: "an integer", float: "a number", str: "a string"}[kind]
+def _schedule_from(goal_draw: str, special: Any) -> tuple[Slot, ...]:
+    slots = []
+    if special == "narrow":
+        slots.append(Slot("narrow-{narrow_test}", every="alpha"))
+    elif special is not None:
+        slots.append(Slot(special, every="alpha"))
+    if goal_draw == "point":
+        slots.append(Slot("goal", prob="goal_bias"))
+    elif goal_draw == "zoom":
+        slots.append(Slot("goal-zoom", prob="goal_bias"))
+    elif special is not None:
+        slots.append(Slot("goal", prob="goal_bias"))
+    slots.append(Slot("uniform"))
+    return tuple(slots)
 
 
-def _p(name, default, kind, symbol, doc, check=lambda v: True, rule="", choices=()):
-    return Param(name, default, kind, symbol, doc, check, rule, choices)
-
-
-#: Every parameter any built-in planner takes, with the SPEC section 3 defaults.
-PARAMETERS: Mapping[str, Param] = MappingProxyType(
-    {
-        p.name: p
-        for p in (
-            _p(
-                "step",
-                20.0,
-                float,
-                "epsilon",
-                "Largest edge length: EXTEND moves at most this far toward a target, and the "
-                "goal step runs when the tree is within it of the goal.",
-                lambda v: v > 0,
-                "step > 0",
-            ),
-            _p(
-                "max_iterations",
-                1500,
-                int,
-                "K",
-                "Iteration budget; failure is reported when it passes.",
-                lambda v: v >= 1,
-                "max_iterations >= 1",
-            ),
-            _p(
-                "resolution",
-                None,
-                float,
-                "-",
-                "Spacing of the motion check for spaces with a validity function (default: 1% "
-                "of the longest side). Grid maps are checked exactly and ignore it.",
-                lambda v: v > 0,
-                "resolution > 0",
-            ),
-            _p(
-                "goal_bias",
-                0.1,
-                float,
-                "1 - p",
-                "Probability that a non-narrow iteration aims at the goal (RRTGoalBias) or the "
-                "zoom box (RRTGoalZoom). Table 5's p = 0.9 is the uniform probability.",
-                lambda v: 0.0 <= v <= 1.0,
-                "0 <= goal_bias <= 1",
-            ),
-            _p(
-                "zoom_attempts",
-                100,
-                int,
-                "-",
-                "Redraws of an infeasible zoom-box sample before a uniform target is used.",
-                lambda v: v >= 1,
-                "zoom_attempts >= 1",
-            ),
-            _p(
-                "zoom_goal_prob",
-                0.0,
-                float,
-                "-",
-                "Probability that a zoom draw returns x_goal itself (LaValle's Motion Strategy "
-                "Library uses 0.05; the project's reading is 0).",
-                lambda v: 0.0 <= v <= 1.0,
-                "0 <= zoom_goal_prob <= 1",
-            ),
-            _p(
-                "alpha",
-                3,
-                int,
-                "alpha",
-                "Every alpha-th iteration (k mod alpha == 0) aims at a narrow configuration.",
-                lambda v: v >= 1,
-                "alpha >= 1",
-            ),
-            _p(
-                "radius",
-                20.0,
-                float,
-                "lambda",
-                "Radius of the neighbourhood probed by the cluster test.",
-                lambda v: v > 0,
-                "radius > 0",
-            ),
-            _p(
-                "sigma",
-                0.4,
-                float,
-                "sigma",
-                "A candidate is narrow when MORE than this fraction of its cluster is "
-                "infeasible. Table 5's sigma = 40 is a percentage.",
-                lambda v: 0.0 <= v < 1.0,
-                "0 <= sigma < 1",
-            ),
-            _p(
-                "cluster_size",
-                20,
-                int,
-                "-",
-                "Cluster points drawn around each candidate (the paper does not say).",
-                lambda v: v >= 1,
-                "cluster_size >= 1",
-            ),
-            _p(
-                "narrow_attempts",
-                100,
-                int,
-                "-",
-                "Candidates NARROW_STATE tries before the last one is used as a uniform target "
-                "and a miss is counted.",
-                lambda v: v >= 1,
-                "narrow_attempts >= 1",
-            ),
-            _p(
-                "narrow_test",
-                "cluster",
-                str,
-                "-",
-                "'cluster': the paper's test, a random cluster per candidate. 'map' (grid "
-                "maps only): draw narrow targets directly from the exact narrowness map, the "
-                "cluster test's large-cluster limit, computed once per map.",
-                choices=("cluster", "map"),
-            ),
-            _p(
-                "early_stop",
-                True,
-                bool,
-                "-",
-                "Stop probing a cluster once its verdict is certain (same verdicts, fewer checks).",
-            ),
-        )
-    }
-)
-
-_COMMON = ("step", "max_iterations", "resolution")
-_GOAL = ("goal_bias",)
-_ZOOM = ("goal_bias", "zoom_attempts", "zoom_goal_prob")
-_NARROW = (
-    "alpha",
-    "radius",
-    "sigma",
-    "cluster_size",
-    "narrow_attempts",
-    "narrow_test",
-    "early_stop",
-)
-
-
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Planner:
-    """A named configuration of the RRT loop.
+    """A named planner: a family plus a schedule, with defaults.
 
-    goal_draw : "none", "point" (x_goal) or "zoom" (the zoom box): what a goal-biased
-        iteration aims at.
-    special : None, "narrow" (NARROW_STATE), or a `ncrrt.extend.TargetSampler`: what
-        every alpha-th iteration aims at.
-    defaults : parameter defaults that differ from `PARAMETERS`.
+    name, description : what `ncrrt planners` shows.
+    schedule : the `Slot`s, in order; default: uniform targets only.
+    family : a family name or `Family` (default ``"rrt"``).
+    defaults : parameter defaults that differ from the declared ones.
+    goal_draw, special : a shorthand for the paper's schedules, used when `schedule` is
+        empty: ``goal_draw`` "point" (goal) or "zoom" (goal-zoom) with probability
+        ``goal_bias``; ``special`` "narrow" (narrow-{narrow_test}) or a sampler every
+        ``alpha``-th iteration.
     """
 
     name: str
     description: str
+    schedule: tuple[Slot, ...] = ()
+    family: str | Family = "rrt"
+    defaults: Mapping[str, Any] = field(default_factory=dict)
     goal_draw: str = "none"
     special: Any = None
-    defaults: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.goal_draw not in ("none", "point", "zoom"):
             raise InputError(f"goal_draw must be 'none', 'point' or 'zoom', got {self.goal_draw!r}")
-        if not (
-            self.special is None or self.special == "narrow" or hasattr(self.special, "pointer")
-        ):
-            raise InputError("special must be None, 'narrow' or a TargetSampler")
-        unknown = set(self.defaults) - set(self.parameter_names)
+        # the shorthand without goal_draw aims at the goal only when goal_bias is set
+        object.__setattr__(self, "_no_goal_bias", not self.schedule and self.goal_draw == "none")
+        sched = tuple(self.schedule) or _schedule_from(self.goal_draw, self.special)
+        if not sched or any(not isinstance(s, Slot) for s in sched):
+            raise InputError(f"planner {self.name}: a schedule is a non-empty list of Slots")
+        last = sched[-1]
+        if last.every is not None or last.prob is not None:
+            raise InputError(
+                f"planner {self.name}: the last slot of a schedule must be unconditional"
+            )
+        object.__setattr__(self, "schedule", sched)
+        object.__setattr__(self, "family", get_family(self.family))
+        table: dict[str, Param] = {p.name: p for p in COMMON}
+        owners: dict[str, str] = {p.name: "the loop" for p in COMMON}
+        samplers: dict[str, Sampler] = {}
+
+        def add(p: Param, owner: str) -> None:
+            have = table.get(p.name)
+            if (
+                have is not None
+                and have is not p
+                and (have.kind, have.default)
+                != (
+                    p.kind,
+                    p.default,
+                )
+            ):
+                raise InputError(
+                    f"planner {self.name}: parameter {p.name} of {owner} differs from the "
+                    f"one of {owners[p.name]}"
+                )
+            table.setdefault(p.name, p)
+            owners.setdefault(p.name, owner)
+
+        for p in self.family.params:
+            add(p, f"family {self.family.name}")
+        for slot in sched:
+            for ref in (slot.every, slot.prob):
+                if ref is not None:
+                    add(self._schedule_param(ref), "the schedule")
+            for sname in self._expand(slot, add):
+                s = get_sampler(sname) if isinstance(sname, str) else sname
+                samplers[s.name] = s
+                for p in s.params:
+                    add(p, f"sampler {s.name}")
+        object.__setattr__(self, "_table", MappingProxyType(table))
+        object.__setattr__(self, "_samplers", MappingProxyType(samplers))
+        unknown = set(self.defaults) - set(table)
         if unknown:
             raise InputError(
                 f"planner {self.name}: defaults for parameters it does not take: "
                 f"{', '.join(sorted(unknown))}"
             )
+        for k, v in self.defaults.items():
+            if v is not None or table[k].default is not None:
+                table[k].coerce(v)
 
+    def _schedule_param(self, name: str) -> Param:
+        for p in self.family.params:
+            if p.name == name:
+                return p
+        try:
+            return SCHEDULE[name]
+        except KeyError:
+            raise InputError(
+                f"planner {self.name}: the schedule names {name!r}, which is not a schedule "
+                f"parameter ({', '.join(SCHEDULE)})"
+            ) from None
+
+    def _expand(self, slot: Slot, add) -> list[str | Sampler]:
+        if isinstance(slot.sampler, Sampler):
+            return [slot.sampler]
+        refs = _TEMPLATE.findall(slot.sampler)
+        if not refs:
+            return [slot.sampler]
+        if len(refs) > 1:
+            raise InputError(f"planner {self.name}: one {{param}} per sampler name")
+        p = self._schedule_param(refs[0])
+        if not p.choices:
+            raise InputError(f"planner {self.name}: {{{p.name}}} must be a choice parameter")
+        add(p, "the schedule")
+        return [slot.sampler.replace("{" + p.name + "}", str(c)) for c in p.choices]
+
+    # ---- the parameter table
     @property
     def parameter_names(self) -> tuple[str, ...]:
-        names = list(_COMMON)
-        if self.goal_draw == "point":
-            names += _GOAL
-        elif self.goal_draw == "zoom":
-            names += _ZOOM
-        if self.special == "narrow":
-            if "goal_bias" not in names:
-                names += _GOAL
-            names += _NARROW
-        elif self.special is not None:
-            if "goal_bias" not in names:
-                names += _GOAL
-            names += ("alpha",)
-        return tuple(names)
+        return tuple(self._table)
+
+    @property
+    def parameter_table(self) -> Mapping[str, Param]:
+        """Every parameter this planner takes, declared where its code lives."""
+        return self._table
 
     def parameters(self) -> dict[str, Any]:
         """Every parameter this planner takes, with its default."""
         out = {}
-        for n in self.parameter_names:
+        for n, p in self._table.items():
             if n in self.defaults:
                 out[n] = self.defaults[n]
-            elif n == "goal_bias" and self.goal_draw == "none":
+            elif n == "goal_bias" and self._no_goal_bias:
                 out[n] = 0.0
             else:
-                out[n] = PARAMETERS[n].default
+                out[n] = p.default
         return out
 
     def resolve(self, params: Mapping[str, Any]) -> dict[str, Any]:
-        """Defaults overlaid with `params`, each checked; unknown names are refused."""
+        """Defaults overlaid with `params`, each checked; an unknown name is refused with
+        the nearest valid one suggested."""
         names = self.parameter_names
-        unknown = [k for k in params if k not in names]
-        if unknown:
-            raise InputError(
-                f"planner {self.name} has no parameter {unknown[0]!r}; "
-                f"its parameters: {', '.join(names)}"
-            )
+        for k in params:
+            if k not in self._table:
+                near = difflib.get_close_matches(str(k), names, n=1)
+                hint = f"; did you mean {near[0]!r}?" if near else ""
+                raise InputError(
+                    f"planner {self.name} has no parameter {k!r}{hint} "
+                    f"(its parameters: {', '.join(names)})"
+                )
         out = self.parameters()
         for k, v in params.items():
-            if v is None and PARAMETERS[k].default is None:
+            if v is None and self._table[k].default is None:
                 out[k] = None
                 continue
-            out[k] = PARAMETERS[k].coerce(v)
+            out[k] = self._table[k].coerce(v)
         return out
+
+    # ---- what plan() runs
+    def slots(self, params: Mapping[str, Any]) -> list[tuple[Slot, Sampler]]:
+        """The schedule with every sampler name filled in from `params`."""
+        out = []
+        for slot in self.schedule:
+            s = slot.sampler
+            if isinstance(s, str):
+                s = _TEMPLATE.sub(lambda m: str(params[m.group(1)]), s)
+                s = self._samplers[s]
+            out.append((slot, s))
+        return out
+
+
+def _suggest(name: str) -> str:
+    near = difflib.get_close_matches(name, list(_REGISTRY), n=1)
+    return f"; did you mean {near[0]!r}?" if near else ""
 
 
 _REGISTRY: dict[str, Planner] = {}
@@ -321,13 +244,14 @@ def register_planner(planner: Planner, *, replace: bool = False) -> Planner:
 
 
 def get_planner(name: str | Planner) -> Planner:
+    """The planner registered as `name` (a `Planner` is returned as it is)."""
     if isinstance(name, Planner):
         return name
     try:
         return _REGISTRY[name]
-    except KeyError:
+    except (KeyError, TypeError):
         raise InputError(
-            f"unknown planner {name!r}; known planners: {', '.join(_REGISTRY)}"
+            f"unknown planner {name!r}{_suggest(str(name))}; known planners: {', '.join(_REGISTRY)}"
         ) from None
 
 
@@ -363,3 +287,15 @@ for _pl in (
     ),
 ):
     register_planner(_pl)
+
+
+def _all_parameters() -> Mapping[str, Param]:
+    table: dict[str, Param] = {}
+    for pl in _REGISTRY.values():
+        for n, p in pl.parameter_table.items():
+            table.setdefault(n, p)
+    return MappingProxyType(table)
+
+
+#: Every parameter a built-in planner takes (name -> `Param`), with its paper symbol.
+PARAMETERS: Mapping[str, Param] = _all_parameters()

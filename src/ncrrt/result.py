@@ -8,17 +8,15 @@ from typing import Any
 
 import numpy as np
 
-#: Names of the target kinds recorded with ``record_targets=True``.
-TARGET_KINDS = ("uniform", "goal", "zoom", "narrow", "narrow_miss", "custom", "zoom_fallback")
-
 
 @dataclass
 class PlanResult:
     """The outcome of one planning run.
 
     success : a path to the goal was found.
-    status : "success", "iteration_budget" (K iterations passed), "sampler_exhausted"
-        (no free point found in 10 million draws) or "aborted" (a validity function raised).
+    status : `ncrrt.Status` label: "success", "iteration_budget" (K iterations passed),
+        "sampler_exhausted" (no free point found in 10 million draws) or "aborted" (a
+        validity function raised).
     path : (m, d) array, start first and goal last; (0, d) when no path was found.
     length : sum of the path's segment lengths; nan when no path was found.
     iterations : loop iterations run (one target draw + EXTEND + goal step each).
@@ -26,9 +24,12 @@ class PlanResult:
     time_s : wall time of the compiled planning call alone.
     counts : collision checks, samples, narrow candidates and more (see `COUNT_NAMES`).
     seed, planner, params, start, goal : what reproduces the run.
-    targets, target_kinds, cluster : per-iteration trace (only with record_targets=True);
-        ``cluster[k] = (infeasible, probed)`` for narrow draws, ``(node, -1)`` for zoom
-        draws (the tree node nearest the goal, which set the zoom box), (-1, -1) otherwise.
+    targets, target_kinds, target_slots, cluster : per-iteration trace (only with
+        record_targets=True): the target, its kind (the outcome name its sampler
+        declared: "uniform", "goal", "zoom", "narrow", "narrow_miss", ...), the schedule
+        slot that drew it, and what the sampler kept: ``(infeasible, probed)`` for
+        cluster tests, ``(node, -1)`` for zoom draws (the tree node nearest the goal,
+        which set the zoom box), (-1, -1) otherwise.
     """
 
     success: bool
@@ -47,6 +48,7 @@ class PlanResult:
     goal: np.ndarray
     targets: np.ndarray | None = field(default=None, repr=False)
     target_kinds: np.ndarray | None = field(default=None, repr=False)
+    target_slots: np.ndarray | None = field(default=None, repr=False)
     cluster: np.ndarray | None = field(default=None, repr=False)
 
     @property

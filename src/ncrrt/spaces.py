@@ -47,9 +47,7 @@ class BoxSpace:
     hi: Sequence[float]
     is_free_fn: Callable | None = None
     resolution: float | None = None
-    _compiled: object = field(default=None, repr=False)
-    _callback: object = field(default=None, repr=False)
-    _errors: list = field(default_factory=list, repr=False)
+    _compiled: object = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         lo = np.asarray(self.lo, dtype=float).reshape(-1)
@@ -121,62 +119,65 @@ class BoxSpace:
         return bool(np.all(self.is_free(pts)))
 
     # ---- what the compiled loop calls
-    def _check_pointer(self, ip: np.ndarray):
-        """(world kind, callee address) for the loop; keeps the compiled objects alive."""
-        from . import _kernels as K
+    def _callee(self, flags: np.ndarray, errors: list):
+        """(world kind, callee address, object to keep alive during the call).
 
-        if self.is_free_fn is None:
+        A compiled validity function is wrapped once and shared (it holds no state); a
+        Python one gets a new callback per run, bound to that run's `flags` and `errors`,
+        so concurrent runs on one space never share per-run state.
+        """
+        from . import codes
+        from ._kernels.callee import address_of
+
+        if self.is_free_fn is None or _is_numba_function(self.is_free_fn):
             if self._compiled is None:
-                self._compiled = _always_free()
-            return K.WORLD_FN, self._compiled[1]
-        if _is_numba_function(self.is_free_fn):
-            if self._compiled is None:
-                self._compiled = _wrap_numba(self.is_free_fn)
-            return K.WORLD_FN, self._compiled[1]
-        self._callback = _wrap_python(self.is_free_fn, self.lo, self.hi, ip, self._errors)
-        return K.WORLD_FN_BATCH, K.address_of(self._callback)
+                fn = self.is_free_fn
+                self._compiled = _always_free() if fn is None else _wrap_numba(fn)
+            return codes.WORLD_FN, self._compiled[1], self._compiled
+        cb = _wrap_python(self.is_free_fn, self.lo, self.hi, flags, errors)
+        return codes.WORLD_FN_BATCH, address_of(cb), cb
 
 
 def _always_free():
     from numba import cfunc
 
-    from . import _kernels as K
+    from ._kernels.callee import CHECK_SIG, address_of
 
-    @cfunc(K.CHECK_SIG)
+    @cfunc(CHECK_SIG)
     def check(points, m, d, out):
         for i in range(m):
             out[i] = 1
 
-    return check, K.address_of(check)
+    return check, address_of(check)
 
 
 def _wrap_numba(fn):
     """A C-callable wrapper around the user's compiled ``free(q) -> bool``."""
     from numba import carray, cfunc
 
-    from . import _kernels as K
+    from ._kernels.callee import CHECK_SIG, address_of
 
-    @cfunc(K.CHECK_SIG)
+    @cfunc(CHECK_SIG)
     def check(points, m, d, out):
         pts = carray(points, (m, d))
         for i in range(m):
             out[i] = 1 if fn(pts[i]) else 0
 
-    return check, K.address_of(check)
+    return check, address_of(check)
 
 
-def _wrap_python(fn, lo: np.ndarray, hi: np.ndarray, ip: np.ndarray, errors: list):
+def _wrap_python(fn, lo: np.ndarray, hi: np.ndarray, flags: np.ndarray, errors: list):
     """A ctypes callback around the user's Python ``free(points) -> bools``.
 
     Only points inside the box reach the user's function; the others are infeasible.
     An exception in the user's function is kept, every point is reported infeasible,
     and the loop is told to stop; `plan` then raises it.
     """
-    from . import _kernels as K
+    from ._kernels.callee import CHECK_CTYPE
 
     def check(points, m, d, out):
         o = np.ctypeslib.as_array(out, shape=(m,))
-        if ip[K.I_ABORT]:
+        if flags[0]:
             o[:] = 0
             return
         try:
@@ -194,7 +195,7 @@ def _wrap_python(fn, lo: np.ndarray, hi: np.ndarray, ip: np.ndarray, errors: lis
                 o[inside] = res.reshape(-1).astype(bool)
         except BaseException as e:
             errors.append(e)
-            ip[K.I_ABORT] = 1
+            flags[0] = 1  # the loop stops at its next check
             o[:] = 0
 
-    return K.CHECK_CTYPE(check)  # kept alive by the space; the loop gets its address
+    return CHECK_CTYPE(check)  # kept alive by plan() during the call

@@ -1,0 +1,94 @@
+"""Calling compiled functions by integer address.
+
+The loops receive every callee (a user's validity function, each sampler of the
+schedule) as a plain integer address and call it through the intrinsics below: an address
+costs the dispatcher nothing to type, the compiled loops stay cacheable on disk (no
+address is baked in), and one compiled loop serves compiled and Python callees alike.
+"""
+
+from __future__ import annotations
+
+import ctypes
+
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
+
+# A point-validity function as the loops call it:
+#   check(points: float64*, m: int64, d: int64, free_out: uint8*) -> None
+CHECK_SIG = types.void(
+    types.CPointer(types.float64), types.int64, types.int64, types.CPointer(types.uint8)
+)
+CHECK_CTYPE = ctypes.CFUNCTYPE(
+    None,
+    ctypes.POINTER(ctypes.c_double),
+    ctypes.c_int64,
+    ctypes.c_int64,
+    ctypes.POINTER(ctypes.c_uint8),
+)
+# A sampler's entry point: sample(ctx: int64*) -> int64 outcome. `ctx` is the context
+# array of `ncrrt._kernels.world` (addresses and sizes of the world, the tree, the goal,
+# the random state, the sampler's parameters and the output vector).
+SAMPLER_SIG = types.int64(types.CPointer(types.int64))
+
+
+def address_of(fn) -> int:
+    """The integer address of a numba cfunc or a ctypes callback."""
+    if hasattr(fn, "address"):
+        return int(fn.address)
+    return int(ctypes.cast(fn, ctypes.c_void_p).value)
+
+
+@intrinsic
+def call_check(typingctx, addr, pts, m, d, out):
+    """check(pts, m, d, out) through the function at integer address `addr`."""
+    sig = types.void(types.int64, types.uintp, types.int64, types.int64, types.uintp)
+
+    def codegen(context, builder, signature, args):
+        f64p = ir.DoubleType().as_pointer()
+        u8p = ir.IntType(8).as_pointer()
+        i64 = ir.IntType(64)
+        fnty = ir.FunctionType(ir.VoidType(), [f64p, i64, i64, u8p])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        builder.call(
+            fn,
+            [builder.inttoptr(args[1], f64p), args[2], args[3], builder.inttoptr(args[4], u8p)],
+        )
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def call_sampler(typingctx, addr, ctx):
+    """sample(ctx) through the sampler entry at integer address `addr`; its outcome."""
+    sig = types.int64(types.int64, types.uintp)
+
+    def codegen(context, builder, signature, args):
+        i64 = ir.IntType(64)
+        fnty = ir.FunctionType(i64, [i64.as_pointer()])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        return builder.call(fn, [builder.inttoptr(args[1], i64.as_pointer())])
+
+    return sig, codegen
+
+
+def _pointer_intrinsic(elem):
+    @intrinsic
+    def as_pointer(typingctx, addr):
+        sig = types.CPointer(elem)(types.int64)
+
+        def codegen(context, builder, signature, args):
+            return builder.inttoptr(args[0], context.get_value_type(signature.return_type))
+
+        return sig, codegen
+
+    return as_pointer
+
+
+#: ``f64_ptr(addr)``, ``i64_ptr(addr)``, ``u64_ptr(addr)``, ``u8_ptr(addr)``: typed
+#: pointers from integer addresses, for `numba.carray` inside a sampler entry.
+f64_ptr = _pointer_intrinsic(types.float64)
+i64_ptr = _pointer_intrinsic(types.int64)
+u64_ptr = _pointer_intrinsic(types.uint64)
+u8_ptr = _pointer_intrinsic(types.uint8)

@@ -1,0 +1,209 @@
+"""Nearest neighbour: a bucket k-d tree with bounding boxes, grown one point at a time.
+
+The index is five arrays, so a call passes few array structs:
+``nn_i[node] = (split axis or -1 for a leaf, left child, right child, bucket)``,
+``nn_f[node] = (split value, bounding box lo[0..d), bounding box hi[0..d))``,
+``leaf_i[bucket] = (count, point indices...)``, ``leaf_p[bucket, t]`` = coordinates of the
+bucket's t-th point, ``meta = (nodes used, buckets used, fallback to linear scan, points)``.
+Distances are Euclidean (flat axes); a space with wrapping axes brings its own index.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .._config import JIT, JIT_NORC
+
+NN_BUCKET = 16  # points per leaf
+
+NN_AX = 0
+NN_LEFT = 1
+NN_RIGHT = 2
+NN_LEAF = 3
+
+
+@njit(**JIT)
+def nn_alloc(cap, d):
+    """An empty index for up to `cap` points: one leaf (node 0, bucket 0)."""
+    n_leaves = cap // (NN_BUCKET // 4) + 2
+    n_nn = 2 * n_leaves + 1
+    nn_i = np.empty((n_nn, 4), dtype=np.int64)
+    nn_f = np.empty((n_nn, 1 + 2 * d))
+    leaf_i = np.empty((n_leaves, NN_BUCKET + 1), dtype=np.int64)
+    leaf_p = np.empty((n_leaves, NN_BUCKET, d))
+    meta = np.zeros(4, dtype=np.int64)
+    nn_i[0, NN_AX] = -1
+    nn_i[0, NN_LEAF] = 0
+    leaf_i[0, 0] = 0
+    meta[0] = 1
+    meta[1] = 1
+    return nn_i, nn_f, leaf_i, leaf_p, meta
+
+
+@njit(**JIT_NORC)
+def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
+    """Add point `p` with index `i`.
+
+    Every node keeps the bounding box of its points, so queries far from the tree prune
+    whole subtrees. A full bucket splits at the mean of its axis of largest spread, in
+    place (no allocation). A bucket of identical points cannot split; the index then
+    falls back to linear scans (meta[2]).
+    """
+    if meta[2] != 0:
+        return
+    d = p.shape[0]
+    B = leaf_p.shape[1]
+    node = 0
+    first = meta[3] == 0
+    meta[3] += 1
+    while nn_i[node, NN_AX] >= 0:
+        for j in range(d):
+            nn_f[node, 1 + j] = min(nn_f[node, 1 + j], p[j])
+            nn_f[node, 1 + d + j] = max(nn_f[node, 1 + d + j], p[j])
+        if p[nn_i[node, NN_AX]] < nn_f[node, 0]:
+            node = nn_i[node, NN_LEFT]
+        else:
+            node = nn_i[node, NN_RIGHT]
+    slot = nn_i[node, NN_LEAF]
+    c = leaf_i[slot, 0]
+    if c == 0 or first:
+        for j in range(d):
+            nn_f[node, 1 + j] = p[j]
+            nn_f[node, 1 + d + j] = p[j]
+    else:
+        for j in range(d):
+            nn_f[node, 1 + j] = min(nn_f[node, 1 + j], p[j])
+            nn_f[node, 1 + d + j] = max(nn_f[node, 1 + d + j], p[j])
+    if c < B:
+        leaf_i[slot, 1 + c] = i
+        for j in range(d):
+            leaf_p[slot, c, j] = p[j]
+        leaf_i[slot, 0] = c + 1
+        return
+    nl = meta[0]
+    ns = meta[1]
+    ax = 0
+    spread = -1.0
+    for j in range(d):
+        w = nn_f[node, 1 + d + j] - nn_f[node, 1 + j]
+        if w > spread:
+            spread = w
+            ax = j
+    if not (spread > 0.0) or ns >= leaf_i.shape[0] or nl + 2 > nn_i.shape[0]:
+        meta[2] = 1
+        return
+    split = p[ax]
+    for t in range(c):
+        split += leaf_p[slot, t, ax]
+    split /= c + 1
+    if not (split > nn_f[node, 1 + ax]):  # rounding: keep both sides non-empty
+        split = nn_f[node, 1 + d + ax]
+    ln = nl
+    rn = nl + 1
+    meta[0] = nl + 2
+    meta[1] = ns + 1
+    nn_i[node, NN_AX] = ax
+    nn_f[node, 0] = split
+    nn_i[node, NN_LEFT] = ln
+    nn_i[node, NN_RIGHT] = rn
+    nn_i[ln, NN_AX] = -1
+    nn_i[ln, NN_LEAF] = slot
+    nn_i[rn, NN_AX] = -1
+    nn_i[rn, NN_LEAF] = ns
+    cl = 0
+    cr = 0
+    for t in range(c + 1):  # in place: entry t is read before entry cl <= t is written
+        if t < c:
+            idx = leaf_i[slot, 1 + t]
+            v = leaf_p[slot, t, ax]
+        else:
+            idx = i
+            v = p[ax]
+        if v < split:
+            dst = slot
+            k = cl
+            cl += 1
+            tgt = ln
+        else:
+            dst = ns
+            k = cr
+            cr += 1
+            tgt = rn
+        leaf_i[dst, 1 + k] = idx
+        for j in range(d):
+            x = leaf_p[slot, t, j] if t < c else p[j]
+            leaf_p[dst, k, j] = x
+            if k == 0:
+                nn_f[tgt, 1 + j] = x
+                nn_f[tgt, 1 + d + j] = x
+            else:
+                nn_f[tgt, 1 + j] = min(nn_f[tgt, 1 + j], x)
+                nn_f[tgt, 1 + d + j] = max(nn_f[tgt, 1 + d + j], x)
+    leaf_i[slot, 0] = cl
+    leaf_i[ns, 0] = cr
+
+
+@njit(**JIT_NORC)
+def nn_query(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack):
+    """Index of the point nearest to `q`; ties go to the lowest index, as a linear scan.
+
+    `stack` is scratch space: (capacity, 2) floats holding (node, lower bound).
+    """
+    d = q.shape[0]
+    best = -1
+    bestd = np.inf
+    if meta[2] != 0:
+        for i in range(n_nodes):
+            dd = 0.0
+            for j in range(d):
+                u = nodes[i, j] - q[j]
+                dd += u * u
+            if dd < bestd:
+                bestd = dd
+                best = i
+        return best
+    stack[0, 0] = 0.0
+    stack[0, 1] = 0.0
+    top = 1
+    while top > 0:
+        top -= 1
+        if stack[top, 1] > bestd:
+            continue
+        node = int(stack[top, 0])
+        while nn_i[node, NN_AX] >= 0:
+            a = nn_i[node, NN_LEFT]
+            b = nn_i[node, NN_RIGHT]
+            da = 0.0
+            db = 0.0
+            for j in range(d):
+                qj = q[j]
+                ta = max(nn_f[a, 1 + j] - qj, 0.0, qj - nn_f[a, 1 + d + j])
+                tb = max(nn_f[b, 1 + j] - qj, 0.0, qj - nn_f[b, 1 + d + j])
+                da += ta * ta
+                db += tb * tb
+            if db < da:
+                a, b = b, a
+                da, db = db, da
+            if db <= bestd:
+                stack[top, 0] = b
+                stack[top, 1] = db
+                top += 1
+            if da > bestd:
+                node = -1
+                break
+            node = a
+        if node < 0:
+            continue
+        slot = nn_i[node, NN_LEAF]
+        for t in range(leaf_i[slot, 0]):
+            dd = 0.0
+            for j in range(d):
+                u = leaf_p[slot, t, j] - q[j]
+                dd += u * u
+            if dd <= bestd:
+                idx = leaf_i[slot, 1 + t]
+                if dd < bestd or idx < best:
+                    bestd = dd
+                    best = idx
+    return best

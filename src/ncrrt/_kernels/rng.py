@@ -1,0 +1,219 @@
+"""Random numbers owned by the run: xoshiro256++, SplitMix64 sub-streams, ball and normal
+draws, and numpy's SeedSequence seeding written as a kernel.
+
+No global generator exists anywhere: every draw advances an explicit state array.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .._config import JIT_INLINE, JIT_NORC
+
+_U11 = np.uint64(11)
+_DOUBLE_UNIT = 1.0 / 9007199254740992.0  # 2**-53
+_SM_GAMMA = np.uint64(0x9E3779B97F4A7C15)
+_SM_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_SM_M2 = np.uint64(0x94D049BB133111EB)
+
+
+@njit(**JIT_INLINE)
+def _rotl(x, k):
+    return (x << np.uint64(k)) | (x >> np.uint64(64 - k))
+
+
+@njit(**JIT_INLINE)
+def next_u64(s):
+    """xoshiro256++: advance the four-word state `s` (uint64[4]) in place; 64 random bits."""
+    s0 = s[0]
+    s1 = s[1]
+    s2 = s[2]
+    s3 = s[3]
+    result = _rotl(s0 + s3, 23) + s0
+    t = s1 << np.uint64(17)
+    s2 ^= s0
+    s3 ^= s1
+    s1 ^= s2
+    s0 ^= s3
+    s2 ^= t
+    s3 = _rotl(s3, 45)
+    s[0] = s0
+    s[1] = s1
+    s[2] = s2
+    s[3] = s3
+    return result
+
+
+@njit(**JIT_INLINE)
+def next_double(s):
+    """Uniform double in [0, 1) from state `s` (53 random bits)."""
+    return (next_u64(s) >> _U11) * _DOUBLE_UNIT
+
+
+@njit(**JIT_NORC)
+def next_below(s, n):
+    """Uniform integer in [0, n) (n >= 1) from state `s`, by rejection on 64 bits."""
+    un = np.uint64(n)
+    limit = np.uint64(0xFFFFFFFFFFFFFFFF) - (np.uint64(0xFFFFFFFFFFFFFFFF) % un)
+    while True:
+        x = next_u64(s)
+        if x < limit:
+            return np.int64(x % un)
+
+
+@njit(**JIT_INLINE)
+def next_normal(s):
+    """A standard normal draw from state `s` (Box-Muller, one of the pair; two doubles)."""
+    u1 = 1.0 - next_double(s)  # (0, 1]
+    u2 = next_double(s)
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+@njit(**JIT_INLINE)
+def splitmix_next(st):
+    """SplitMix64 on the one-word state `st` (uint64[>=1]): the sub-stream of a cluster."""
+    st[0] += _SM_GAMMA
+    z = st[0]
+    z = (z ^ (z >> np.uint64(30))) * _SM_M1
+    z = (z ^ (z >> np.uint64(27))) * _SM_M2
+    return z ^ (z >> np.uint64(31))
+
+
+@njit(**JIT_INLINE)
+def splitmix_double(st):
+    """Uniform double in [0, 1) from the SplitMix64 state `st`."""
+    return (splitmix_next(st) >> _U11) * _DOUBLE_UNIT
+
+
+@njit(**JIT_INLINE)
+def ball_point(st, center, radius, out):
+    """A uniform point of the closed ball of `radius` around `center` into `out`, drawn
+    from the SplitMix64 state `st`.
+
+    d <= 3: rejection from the enclosing cube (accepts 79% in 2-D, 52% in 3-D).
+    d >= 4: Gaussian direction (Box-Muller) and radius r * u**(1/d).
+    """
+    d = center.shape[0]
+    if d <= 3:
+        while True:
+            ss = 0.0
+            for j in range(d):
+                v = 2.0 * splitmix_double(st) - 1.0
+                out[j] = v
+                ss += v * v
+            if ss <= 1.0:
+                break
+        for j in range(d):
+            out[j] = center[j] + radius * out[j]
+        return
+    ss = 0.0
+    j = 0
+    while j < d:
+        u1 = 1.0 - splitmix_double(st)  # (0, 1]
+        u2 = splitmix_double(st)
+        rr = math.sqrt(-2.0 * math.log(u1))
+        out[j] = rr * math.cos(2.0 * math.pi * u2)
+        if j + 1 < d:
+            out[j + 1] = rr * math.sin(2.0 * math.pi * u2)
+        j += 2
+    for j in range(d):
+        ss += out[j] * out[j]
+    if ss == 0.0:
+        for j in range(d):
+            out[j] = center[j]
+        return
+    scale = radius * splitmix_double(st) ** (1.0 / d) / math.sqrt(ss)
+    for j in range(d):
+        out[j] = center[j] + scale * out[j]
+
+
+# ---------------------------------------------------------------- seeding
+# numpy's SeedSequence (the algorithm documented in numpy.random.SeedSequence: a hash
+# mixing of the entropy words into a pool of four 32-bit words, then a hash of the pool
+# per output word), for one non-negative integer entropy below 2**64 and no spawn key.
+# Written as a kernel because SeedSequence costs about 15 us per run in Python. All
+# arithmetic is on uint64 masked to 32 bits.
+_M32 = np.uint64(0xFFFFFFFF)
+_INIT_A = np.uint64(0x43B0D7E5)
+_MULT_A = np.uint64(0x931E8875)
+_INIT_B = np.uint64(0x8B51F9DD)
+_MULT_B = np.uint64(0x58F38DED)
+_MIX_L = np.uint64(0xCA01F9DD)
+_MIX_R = np.uint64(0x4973F715)
+_XSHIFT = np.uint64(16)
+
+
+@njit(**JIT_INLINE)
+def _hashmix(value, hc):
+    """(hashed value, next hash constant), both 32-bit."""
+    value = (value ^ hc) & _M32
+    hc = (hc * _MULT_A) & _M32
+    value = (value * hc) & _M32
+    value ^= value >> _XSHIFT
+    return value, hc
+
+
+@njit(**JIT_INLINE)
+def _mix(x, y):
+    r = (_MIX_L * x - _MIX_R * y) & _M32
+    r ^= r >> _XSHIFT
+    return r
+
+
+@njit(**JIT_NORC)
+def seed_state(seed, out):
+    """Fill `out` (uint64[4]) exactly as ``SeedSequence(seed).generate_state(4, uint64)``
+    does, for 0 <= seed < 2**64 (`seed` a uint64)."""
+    ent0 = seed & _M32
+    ent1 = seed >> np.uint64(32)
+    two = ent1 != 0
+    hc = _INIT_A
+    p0, hc = _hashmix(ent0, hc)
+    p1, hc = _hashmix(ent1 if two else np.uint64(0), hc)
+    p2, hc = _hashmix(np.uint64(0), hc)
+    p3, hc = _hashmix(np.uint64(0), hc)
+    # every source word mixed into every other destination, in order
+    h, hc = _hashmix(p0, hc)
+    p1 = _mix(p1, h)
+    h, hc = _hashmix(p0, hc)
+    p2 = _mix(p2, h)
+    h, hc = _hashmix(p0, hc)
+    p3 = _mix(p3, h)
+    h, hc = _hashmix(p1, hc)
+    p0 = _mix(p0, h)
+    h, hc = _hashmix(p1, hc)
+    p2 = _mix(p2, h)
+    h, hc = _hashmix(p1, hc)
+    p3 = _mix(p3, h)
+    h, hc = _hashmix(p2, hc)
+    p0 = _mix(p0, h)
+    h, hc = _hashmix(p2, hc)
+    p1 = _mix(p1, h)
+    h, hc = _hashmix(p2, hc)
+    p3 = _mix(p3, h)
+    h, hc = _hashmix(p3, hc)
+    p0 = _mix(p0, h)
+    h, hc = _hashmix(p3, hc)
+    p1 = _mix(p1, h)
+    h, hc = _hashmix(p3, hc)
+    p2 = _mix(p2, h)
+    hb = _INIT_B
+    anyset = False
+    for i in range(4):
+        w = np.uint64(0)
+        for half in range(2):
+            j = 2 * i + half
+            v = p0 if j % 4 == 0 else (p1 if j % 4 == 1 else (p2 if j % 4 == 2 else p3))
+            v = (v ^ hb) & _M32
+            hb = (hb * _MULT_B) & _M32
+            v = (v * hb) & _M32
+            v ^= v >> _XSHIFT
+            w |= v << np.uint64(32 * half)
+        out[i] = w
+        if w != 0:
+            anyset = True
+    if not anyset:  # pragma: no cover - the all-zero state is xoshiro's one invalid state
+        out[0] = np.uint64(1)

@@ -1,0 +1,92 @@
+"""`Family`: how the tree or trees grow.
+
+A family is a compiled loop ``loop(run)`` over a `ncrrt._kernels.run.Run`: it grows
+``run.tree`` (and ``run.tree2`` for two-tree families) from the moves in
+`ncrrt.kernels` (draw_target, extend, goal_step, connect, ...) and reports status,
+iterations and the goal node in ``run.out``. `plan()` does everything around it:
+validation, seeding, allocation, timing and the result.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..params import Param
+
+
+@dataclass(frozen=True, eq=False)
+class Family:
+    """A planner family.
+
+    name : registry name (``rrt``, or your own).
+    description : one line.
+    loop : the numba-compiled ``loop(run)``.
+    entry : a compiled entry point (built-in families ship one, cached on disk); left
+        None, one is compiled for `loop` once per process.
+    params : parameters the family adds to the common ones (step, max_iterations, ...).
+    trees : 1, or 2 for families that also grow ``run.tree2`` from the goal.
+    """
+
+    name: str
+    description: str
+    loop: Callable
+    entry: Callable | None = None
+    params: tuple[Param, ...] = ()
+    trees: int = 1
+    module: str | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        from ..spaces import _is_numba_function
+
+        if not _is_numba_function(self.loop):
+            raise TypeError(f"family {self.name}: loop must be a numba.njit function")
+        if self.trees not in (1, 2):
+            raise ValueError(f"family {self.name}: trees must be 1 or 2, got {self.trees}")
+
+    def compiled_entry(self) -> Callable:
+        """The entry point plan() calls: the shipped one, or one compiled for `loop`."""
+        if self.entry is not None:
+            return self.entry
+        cached = _ENTRIES.get(id(self.loop))
+        if cached is None or cached[0] is not self.loop:
+            cached = (self.loop, _generic_entry(self.loop))
+            _ENTRIES[id(self.loop)] = cached
+        return cached[1]
+
+    def __reduce__(self):
+        # a built-in family travels by module name; a user's by value (numba pickles
+        # its loop), and its entry is compiled again in the receiving process
+        if self.module is not None:
+            return (_builtin_family, (self.module,))
+        return (
+            Family,
+            (self.name, self.description, self.loop, None, self.params, self.trees, None),
+        )
+
+
+_ENTRIES: dict[int, Any] = {}
+
+
+def _builtin_family(module: str) -> Family:
+    import importlib
+
+    return importlib.import_module(module).FAMILY
+
+
+def _generic_entry(loop):
+    from numba import njit
+
+    from .._config import JIT_UNCACHED
+    from .._kernels.run import O_GOAL_NODE, make_run, tree_path
+    from .._kernels.tree import T_N
+
+    @njit(**JIT_UNCACHED)
+    def entry(*args):
+        run = make_run(*args)
+        loop(run)
+        path, length = tree_path(run.tree, run.out[O_GOAL_NODE])
+        return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
+
+    return entry

@@ -1,0 +1,86 @@
+"""rrt: one tree from the start (Tables 1 and 4; SPEC section 2).
+
+Each iteration k = 1..K draws one target from the schedule, EXTENDs the tree toward it,
+then runs the goal step: when the node nearest x_goal is within `step`, EXTEND toward
+x_goal; success on Reached, or as soon as any node lies on x_goal.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from .._config import JIT, JIT_NORC
+from .._kernels.run import (
+    L_MAX_ITER,
+    L_STEP,
+    O_GOAL_NODE,
+    O_ITERATIONS,
+    O_STATUS,
+    make_run,
+    record,
+    tree_path,
+)
+from .._kernels.schedule import draw_target
+from .._kernels.tree import T_N, extend, goal_step, tree_root
+from .._kernels.world import F_ABORT
+from ..codes import CRASH, EXACT_SOLUTION, EXHAUSTED, SAMPLER_EXHAUSTED, TIMEOUT
+from .base import Family
+
+
+@njit(**JIT_NORC)
+def loop(run):
+    """Grow ``run.tree`` from ``run.start``; report in ``run.out``."""
+    world = run.world
+    tree = run.tree
+    goal = run.goal
+    step = run.fp[L_STEP]
+    K = run.ip[L_MAX_ITER]
+    tree_root(tree, run.start, goal)
+    cap = tree.nodes.shape[0]
+    status = TIMEOUT
+    goal_node = -1
+    if tree.fmeta[0] == 0.0:  # start == goal: the one-node path, before any iteration
+        goal_node = 0
+        status = EXACT_SOLUTION
+        K = 0
+    k = 0
+    while k < K:
+        if world.flags[F_ABORT] != 0:
+            break
+        k += 1
+        slot, outcome = draw_target(run, tree, k)
+        if outcome == EXHAUSTED:
+            status = SAMPLER_EXHAUSTED
+            break
+        record(run, k, slot, outcome)
+        extend(world, tree, run.target, step, goal, run.src, run.new)
+        goal_node = goal_step(world, tree, goal, step, run.src, run.new)
+        if goal_node >= 0:
+            status = EXACT_SOLUTION
+            break
+        if tree.meta[T_N] + 2 > cap:  # cannot happen with cap = K + 2; guard anyway
+            break
+    if world.flags[F_ABORT] != 0:
+        status = CRASH
+        goal_node = -1
+    run.out[O_STATUS] = status
+    run.out[O_ITERATIONS] = k
+    run.out[O_GOAL_NODE] = goal_node
+
+
+@njit(**JIT)
+def entry(*args):
+    """make_run(*args), the loop, and the path: (out, path, length, tree size)."""
+    run = make_run(*args)
+    loop(run)
+    path, length = tree_path(run.tree, run.out[O_GOAL_NODE])
+    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
+
+
+FAMILY = Family(
+    "rrt",
+    "One tree grown from the start; a goal step after every EXTEND (the paper's loop).",
+    loop=loop,
+    entry=entry,
+    module=__name__,
+)

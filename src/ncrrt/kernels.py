@@ -1,0 +1,117 @@
+"""What your own samplers and families are written with (all numba-callable).
+
+A sampler (see `ncrrt.Sampler`) and a family's loop (see `ncrrt.Family`) run inside the
+compiled code; they draw random numbers, ask about validity and grow trees only through
+the functions here, so runs stay reproducible from their seed and every check is counted.
+
+Random numbers (``rng`` is the run's state, uint64[4]):
+    uniform(rng) -> float in [0, 1); integer_below(rng, n) -> int in [0, n);
+    normal(rng) -> a standard normal draw.
+The world (``world``: what a sampler receives, ``run.world`` in a loop):
+    point_free(world, p) -> bool; motion_free(world, a, b) -> bool;
+    random_state(world, rng, out) -> bool (a uniform free point, RANDOM_STATE);
+    uniform_in_bounds(world, rng, out); dist2(a, b) -> squared distance;
+    ``world.lo``, ``world.hi`` (bounds), ``world.counts`` (counters, `ncrrt.codes.C_*`),
+    ``world.vecs`` (4 x d scratch), ``world.buf`` / ``world.okbuf`` (scratch rows).
+Trees and moves (``tree`` is ``run.tree`` or ``run.tree2``):
+    draw_target(run, tree, k) -> (slot, outcome) into ``run.target``; record(run, k, slot,
+    outcome); nearest(world, tree, q) -> index; extend(world, tree, target, step, goal,
+    src, new) -> (outcome, index); extend_from(...); goal_step(world, tree, goal, step, src,
+    new) -> index on the goal or -1; connect(...); tree_root(tree, root, goal);
+    tree_add(tree, parent, p, goal) -> index; tree_size(tree).
+Codes: TRAPPED, ADVANCED, REACHED; FALLBACK, EXHAUSTED (what a sampler returns); the
+statuses EXACT_SOLUTION, TIMEOUT, SAMPLER_EXHAUSTED, CRASH; the loop's parameters
+``run.fp[L_STEP]``, ``run.ip[L_MAX_ITER]``; what it reports ``run.out[O_STATUS]``,
+``run.out[O_ITERATIONS]``, ``run.out[O_GOAL_NODE]``.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from ._config import JIT_INLINE
+from ._kernels.rng import next_below as integer_below
+from ._kernels.rng import next_double as uniform
+from ._kernels.rng import next_normal as normal
+from ._kernels.run import L_MAX_ITER, L_STEP, O_GOAL_NODE, O_ITERATIONS, O_STATUS, record
+from ._kernels.schedule import draw_target
+from ._kernels.tree import (
+    T_N,
+    connect,
+    extend,
+    extend_from,
+    goal_step,
+    nearest,
+    tree_add,
+    tree_root,
+)
+from ._kernels.world import (
+    F_ABORT,
+    dist2,
+    motion_free,
+    point_free,
+    random_state,
+    steer,
+    uniform_in_bounds,
+)
+from .codes import (
+    ADVANCED,
+    CRASH,
+    EXACT_SOLUTION,
+    EXHAUSTED,
+    FALLBACK,
+    REACHED,
+    SAMPLER_EXHAUSTED,
+    TIMEOUT,
+    TRAPPED,
+)
+
+
+@njit(**JIT_INLINE)
+def tree_size(tree):
+    """Number of nodes in `tree`."""
+    return tree.meta[T_N]
+
+
+@njit(**JIT_INLINE)
+def aborted(run):
+    """True when a Python validity function failed and the loop must stop."""
+    return run.world.flags[F_ABORT] != 0
+
+
+__all__ = [
+    "ADVANCED",
+    "CRASH",
+    "EXACT_SOLUTION",
+    "EXHAUSTED",
+    "FALLBACK",
+    "L_MAX_ITER",
+    "L_STEP",
+    "O_GOAL_NODE",
+    "O_ITERATIONS",
+    "O_STATUS",
+    "REACHED",
+    "SAMPLER_EXHAUSTED",
+    "TIMEOUT",
+    "TRAPPED",
+    "aborted",
+    "connect",
+    "dist2",
+    "draw_target",
+    "extend",
+    "extend_from",
+    "goal_step",
+    "integer_below",
+    "motion_free",
+    "nearest",
+    "normal",
+    "point_free",
+    "random_state",
+    "record",
+    "steer",
+    "tree_add",
+    "tree_root",
+    "tree_size",
+    "uniform",
+    "uniform_in_bounds",
+]

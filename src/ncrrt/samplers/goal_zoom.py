@@ -1,0 +1,83 @@
+"""goal-zoom: RRTGoalZoom's biased draw (SPEC section 3), uniform in the box centred at
+x_goal whose half-width is the largest per-axis distance from x_goal to the tree node
+nearest it, so the box shrinks as the tree approaches (after LaValle's Motion Strategy
+Library). Draws outside the space or infeasible are redrawn up to `zoom_attempts` times,
+then the target is uniform. With probability `zoom_goal_prob` the target is x_goal."""
+
+from __future__ import annotations
+
+from numba import njit
+
+from .._config import JIT_NORC
+from .._kernels.rng import next_double
+from .._kernels.world import point_free, sampler_args
+from ..codes import C_SAMPLES_DRAWN, C_SAMPLES_REJECTED, C_ZOOM_REDRAWS, FALLBACK
+from ..params import Param
+from .base import Sampler
+
+ZOOM_ATTEMPTS = Param(
+    "zoom_attempts",
+    100,
+    int,
+    "-",
+    "Redraws of an infeasible zoom-box sample before a uniform target is used.",
+    lambda v: v >= 1,
+    "zoom_attempts >= 1",
+)
+ZOOM_GOAL_PROB = Param(
+    "zoom_goal_prob",
+    0.0,
+    float,
+    "-",
+    "Probability that a zoom draw returns x_goal itself (LaValle's Motion Strategy Library "
+    "uses 0.05; the project's reading is 0).",
+    lambda v: 0.0 <= v <= 1.0,
+    "0 <= zoom_goal_prob <= 1",
+)
+ZOOM, GOAL, MISS = 0, 1, 2
+
+
+@njit(**JIT_NORC)
+def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
+    d = goal.shape[0]
+    info[0] = near_goal  # the node that set the zoom box
+    if fp[0] > 0.0 and next_double(rng) < fp[0]:
+        for j in range(d):
+            out[j] = goal[j]
+        return GOAL
+    h = 0.0
+    for j in range(d):
+        t = abs(goal[j] - nodes[near_goal, j])
+        if t > h:
+            h = t
+    lo = world.lo
+    hi = world.hi
+    counts = world.counts
+    for _ in range(ip[0]):
+        inside = True
+        for j in range(d):
+            out[j] = goal[j] - h + 2.0 * h * next_double(rng)
+            if not (out[j] >= lo[j] and out[j] <= hi[j]):
+                inside = False
+        counts[C_SAMPLES_DRAWN] += 1
+        if inside and point_free(world, out):
+            return ZOOM
+        counts[C_SAMPLES_REJECTED] += 1
+        counts[C_ZOOM_REDRAWS] += 1
+    return FALLBACK + MISS
+
+
+def entry(ctx):  # compiled as a disk-cached cfunc when a planner first uses it
+    k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info = sampler_args(ctx)
+    return kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info)
+
+
+SAMPLER = Sampler(
+    "goal-zoom",
+    kernel,
+    "RRTGoalZoom's zoom box around x_goal (SPEC section 3; after LaValle's MSL).",
+    params=(ZOOM_ATTEMPTS, ZOOM_GOAL_PROB),
+    outcomes=("zoom", "goal", "zoom_fallback"),
+    entry=entry,
+    module=__name__,
+)

@@ -1,0 +1,169 @@
+"""narrow-cluster: NARROW_STATE, the paper's cluster test (section III, Figure 5; SPEC
+section 3). Draw a free candidate by RANDOM_STATE and a cluster of `cluster_size` points
+uniformly in the ball of radius `radius` (lambda) around it; the candidate is narrow when
+MORE than a fraction `sigma` of the cluster is infeasible (outside the space counts as
+infeasible). The first narrow candidate of up to `narrow_attempts` is the target; when
+they run out the last candidate is used as an ordinary uniform target and a miss is
+counted.
+
+The cluster points of each candidate come from a SplitMix64 sub-stream seeded by one
+draw of the run's stream, so stopping a cluster early (`early_stop`, same verdicts)
+never shifts the run's stream, and a batch validity function sees the same points.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from .._config import JIT_NORC
+from .._kernels.callee import call_check
+from .._kernels.rng import ball_point, next_u64
+from .._kernels.world import point_free, random_state, sampler_args
+from ..codes import (
+    C_CLUSTER_POINTS,
+    C_NARROW_ACCEPTED,
+    C_NARROW_MISSED,
+    C_NARROW_TRIED,
+    C_POINT_CHECKS,
+    EXHAUSTED,
+    WORLD_FN_BATCH,
+)
+from ..params import Param
+from .base import Sampler
+
+RADIUS = Param(
+    "radius",
+    20.0,
+    float,
+    "lambda",
+    "Radius of the neighbourhood probed by the narrowness test.",
+    lambda v: v > 0,
+    "radius > 0",
+)
+SIGMA = Param(
+    "sigma",
+    0.4,
+    float,
+    "sigma",
+    "A candidate is narrow when MORE than this fraction of its neighbourhood is infeasible. "
+    "Table 5's sigma = 40 is a percentage.",
+    lambda v: 0.0 <= v < 1.0,
+    "0 <= sigma < 1",
+)
+CLUSTER_SIZE = Param(
+    "cluster_size",
+    20,
+    int,
+    "-",
+    "Cluster points drawn around each candidate (the paper does not say).",
+    lambda v: v >= 1,
+    "cluster_size >= 1",
+)
+NARROW_ATTEMPTS = Param(
+    "narrow_attempts",
+    100,
+    int,
+    "-",
+    "Candidates NARROW_STATE tries before the last one is used as a uniform target and a "
+    "miss is counted.",
+    lambda v: v >= 1,
+    "narrow_attempts >= 1",
+)
+EARLY_STOP = Param(
+    "early_stop",
+    True,
+    bool,
+    "-",
+    "Stop probing a cluster once its verdict is certain (same verdicts, fewer checks).",
+)
+NARROW, MISS = 0, 1
+
+
+@njit(**JIT_NORC)
+def cluster_infeasible(world, seed, x, radius, n, sigma, early):
+    """The cluster test of Figure 5 around `x`: (infeasible count, points probed).
+
+    Draws `n` points uniformly in the `radius` ball around x from a SplitMix64 sub-stream
+    seeded by `seed` (in ``world.sub``) and counts the infeasible ones. With `early`,
+    probing stops as soon as the verdict ``count > sigma * n`` is certain; the points
+    drawn are the same either way, so the verdict is too. Batch worlds get all n points
+    in one call.
+    """
+    d = x.shape[0]
+    sub = world.sub
+    sub[0] = seed
+    bound = sigma * n
+    cbuf = world.buf
+    lo = world.lo
+    hi = world.hi
+    if world.kind == WORLD_FN_BATCH:
+        for i in range(n):
+            ball_point(sub, x, radius, cbuf[i])
+        world.counts[C_POINT_CHECKS] += n
+        call_check(world.check, cbuf.ctypes.data, n, d, world.okbuf.ctypes.data)
+        bad = 0
+        probed = 0
+        for i in range(n):
+            probed += 1
+            ok = world.okbuf[i] != 0
+            for j in range(d):
+                if not (cbuf[i, j] >= lo[j] and cbuf[i, j] <= hi[j]):
+                    ok = False
+            if not ok:
+                bad += 1
+            if early and (bad > bound or bad + (n - probed) <= bound):
+                break
+        world.counts[C_CLUSTER_POINTS] += probed
+        return bad, probed
+    bad = 0
+    probed = 0
+    p = cbuf[0]
+    for i in range(n):
+        ball_point(sub, x, radius, p)
+        probed += 1
+        if not point_free(world, p):
+            bad += 1
+        if early and (bad > bound or bad + (n - probed) <= bound):
+            break
+    world.counts[C_CLUSTER_POINTS] += probed
+    return bad, probed
+
+
+@njit(**JIT_NORC)
+def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
+    radius = fp[0]
+    sigma = fp[1]
+    n = ip[0]
+    early = ip[2] != 0
+    counts = world.counts
+    for _ in range(ip[1]):
+        if not random_state(world, rng, out):
+            return EXHAUSTED
+        seed = next_u64(rng)
+        counts[C_NARROW_TRIED] += 1
+        bad, probed = cluster_infeasible(world, seed, out, radius, n, sigma, early)
+        info[0] = bad
+        info[1] = probed
+        if bad > sigma * n:
+            counts[C_NARROW_ACCEPTED] += 1
+            return NARROW
+    counts[C_NARROW_MISSED] += 1
+    return MISS  # the last (free) candidate is the target
+
+
+def entry(ctx):  # compiled as a disk-cached cfunc when a planner first uses it
+    k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info = sampler_args(ctx)
+    return kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info)
+
+
+SAMPLER = Sampler(
+    "narrow-cluster",
+    kernel,
+    "NARROW_STATE: the first free candidate whose random cluster is more than sigma "
+    "infeasible (the paper's section III).",
+    params=(RADIUS, SIGMA, CLUSTER_SIZE, NARROW_ATTEMPTS, EARLY_STOP),
+    outcomes=("narrow", "narrow_miss"),
+    scratch=lambda p: p["cluster_size"] + 1,
+    entry=entry,
+    module=__name__,
+)
