@@ -207,9 +207,11 @@ def test_schema_is_omplish(tmp_path):
         "path",
     } <= cols("runs")
     enums = set(con.execute("SELECT name, value, description FROM enums"))
-    assert ("status", 0, "success") in enums and ("route", 1, "short") in enums
-    settings = json.loads(con.execute("SELECT settings FROM plannerConfigs").fetchone()[0])
-    assert settings["goal_bias"] == 0.1
+    assert ("status", 6, "Exact solution") in enums and ("status", 4, "Timeout") in enums
+    assert ("route", 1, "short") in enums
+    text, js = con.execute("SELECT settings, settings_json FROM plannerConfigs").fetchone()
+    assert json.loads(js)["goal_bias"] == 0.1
+    assert "goal_bias = 0.1\n;" in text and "step = 20.0\n;" in text
     con.close()
 
 

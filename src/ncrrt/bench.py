@@ -1,25 +1,27 @@
 """The paper's experiment at any scale: every (scenario, planner, trial), stored in SQLite.
 
-The database follows OMPL's benchmark layout (tables ``experiments``, ``plannerConfigs``,
-``runs``, ``enums``, ``progress``; OMPL's column names where the measure is the same:
-``time``, ``solved``, ``solution_length``, ``graph_states``, ``status``, ...) so Planner
-Arena can open it, plus our own columns (trial, seed, iterations, route, counts, path).
-One experiment row per (bench name, scenario).
+The database (`ncrrt.db`, which owns the schema and every query) follows OMPL's benchmark
+layout, so Planner Arena can open it, plus our own columns (trial, seed, iterations,
+route, counts, path). One experiment row per (bench name, scenario), its name unique.
 
 Trial t of every scenario and planner uses the seed drawn from the t-th child of
 ``SeedSequence(root)``: seeds do not depend on worker count or order, and planners are
 compared on common random numbers. Each chunk of trials is stored in one transaction
 under a uniqueness constraint, so an interrupted bench (Ctrl-C or SIGKILL) resumes with
-the missing trials only, none stored twice and no half-written row.
+the missing trials only, none stored twice and no half-written row. Two benches of the
+same name on one database at once merge cleanly: each trial is stored once, by whichever
+process stores it first (the same seed gives the same run).
 """
 
 from __future__ import annotations
 
+import difflib
+import itertools
 import json
+import math
 import os
 import platform
 import socket
-import sqlite3
 import sys
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -30,63 +32,16 @@ from typing import Any
 
 import numpy as np
 
-from . import _kernels as K
+from . import db as D
+from .codes import COUNT_NAMES, Status
+from .db import ROUTES
 from .errors import InputError
-from .planners import get_planner
-from .scenario import SHIPPED, load_scenario
+from .planners import Planner, get_planner
+from .scenario import SHIPPED, Scenario, load_scenario
 
 DEFAULT_PLANNERS = ("rrt-basic", "rrt-goal-bias", "rrt-goal-zoom", "ncrrt", "ncrrt-goal-bias")
-STATUS = ("success", "iteration_budget", "sampler_exhausted", "aborted")
-ROUTES = ("none", "short", "long")
-COUNT_COLUMNS = tuple(K.COUNT_NAMES)
+COUNT_COLUMNS = tuple(COUNT_NAMES)
 CHUNK = 10  # trials per task: one transaction each
-
-SCHEMA = f"""
-CREATE TABLE IF NOT EXISTS experiments (
-    id INTEGER PRIMARY KEY AUTOINCREMENT, name VARCHAR(512), totaltime REAL,
-    timelimit REAL, memorylimit REAL, runcount INTEGER, version VARCHAR(128),
-    hostname VARCHAR(1024), cpuinfo TEXT, date DATETIME, seed INTEGER, setup TEXT);
-CREATE TABLE IF NOT EXISTS plannerConfigs (
-    id INTEGER PRIMARY KEY AUTOINCREMENT, name VARCHAR(512) NOT NULL, settings TEXT);
-CREATE TABLE IF NOT EXISTS enums (
-    name VARCHAR(512), value INTEGER, description TEXT, PRIMARY KEY (name, value));
-CREATE TABLE IF NOT EXISTS runs (
-    id INTEGER PRIMARY KEY AUTOINCREMENT,
-    experimentid INTEGER, plannerid INTEGER,
-    time REAL, solved BOOLEAN, approximate_solution BOOLEAN, status ENUM,
-    solution_length REAL, solution_segments INTEGER, graph_states INTEGER,
-    graph_motions INTEGER, iterations INTEGER, collision_checks INTEGER,
-    trial INTEGER, seed INTEGER, route ENUM, route_by_length ENUM,
-    {", ".join(f"{c} INTEGER" for c in COUNT_COLUMNS)},
-    path TEXT,
-    UNIQUE (experimentid, plannerid, trial),
-    FOREIGN KEY (experimentid) REFERENCES experiments(id) ON DELETE CASCADE,
-    FOREIGN KEY (plannerid) REFERENCES plannerConfigs(id) ON DELETE CASCADE);
-CREATE TABLE IF NOT EXISTS progress (
-    runid INTEGER, time REAL, PRIMARY KEY (runid, time),
-    FOREIGN KEY (runid) REFERENCES runs(id) ON DELETE CASCADE);
-"""
-
-RUN_COLUMNS = (
-    "experimentid",
-    "plannerid",
-    "time",
-    "solved",
-    "approximate_solution",
-    "status",
-    "solution_length",
-    "solution_segments",
-    "graph_states",
-    "graph_motions",
-    "iterations",
-    "collision_checks",
-    "trial",
-    "seed",
-    "route",
-    "route_by_length",
-    *COUNT_COLUMNS,
-    "path",
-)
 
 
 def trial_seeds(root: int, trials: int) -> list[int]:
@@ -95,65 +50,136 @@ def trial_seeds(root: int, trials: int) -> list[int]:
     return [int(c.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1)) for c in children]
 
 
+def _nearest(word: str, choices: Iterable[str]) -> str:
+    """ ", did you mean 'x'?" for the closest of `choices`, or nothing."""
+    close = difflib.get_close_matches(word, sorted(set(choices)), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
 def parse_settings(items: Iterable[str], planners: Sequence[str]) -> dict[str, dict[str, Any]]:
-    """``PLANNER.PARAM=VALUE`` items (PLANNER may be ``*``) into per-planner overrides,
-    each checked against that planner's parameter table."""
+    """``PLANNER.PARAM=VALUE`` items into per-planner parameters, each checked against that
+    planner's parameter table. ``*.PARAM`` sets PARAM on every planner of the bench that
+    takes it; a name that no planner of the bench takes is an error, as is a misspelt one
+    (the message names the nearest valid parameter)."""
     out: dict[str, dict[str, Any]] = {p: {} for p in planners}
+    table = {p: get_planner(p).parameter_names for p in planners}
     for item in items:
         key, sep, value = item.partition("=")
         planner, dot, param = key.strip().partition(".")
         if not sep or not dot or not planner or not param or not value.strip():
             raise InputError(f"--set takes PLANNER.PARAM=VALUE (PLANNER may be *), got {item!r}")
-        targets = list(planners) if planner == "*" else [planner]
+        if planner == "*":
+            targets = [p for p in planners if param in table[p]]
+            if not targets:
+                every = [n for names in table.values() for n in names]
+                raise InputError(
+                    f"--set {item}: no planner in this bench ({', '.join(planners)}) takes a "
+                    f"parameter {param!r}{_nearest(param, every)}"
+                )
+        else:
+            if planner not in out:
+                raise InputError(
+                    f"--set {item}: planner {planner!r} is not in this bench"
+                    f"{_nearest(planner, planners)}"
+                )
+            if param not in table[planner]:
+                raise InputError(
+                    f"--set {item}: planner {planner} has no parameter {param!r}"
+                    f"{_nearest(param, table[planner])}; its parameters: "
+                    f"{', '.join(table[planner])}"
+                )
+            targets = [planner]
         for t in targets:
-            if t not in out:
-                raise InputError(f"--set {item}: planner {t!r} is not in this bench")
             if param in out[t]:
                 raise InputError(f"--set {item}: {t}.{param} is set twice")
-            pl = get_planner(t)
-            if param not in pl.parameter_names:
-                if planner == "*":
-                    continue
-                raise InputError(
-                    f"--set {item}: planner {t} has no parameter {param!r}; its parameters: "
-                    f"{', '.join(pl.parameter_names)}"
-                )
             out[t][param] = value.strip()
     return {p: get_planner(p).resolve(kw) for p, kw in out.items()}
 
 
 @dataclass(frozen=True)
 class Task:
-    """A chunk of trials of one (scenario, planner), run in any process."""
+    """A chunk of trials of one (scenario, planner), run in any process.
+
+    `planner` is the `Planner` itself, not its name, so a planner registered at run time
+    (inside ``main()``, say) plans in spawned worker processes and on Dask workers too.
+    """
 
     scenario: str
-    planner: str
+    planner: Planner
     params: Mapping[str, Any]
     trials: tuple[int, ...]
     seeds: tuple[int, ...]
 
 
+def path_checks(sc: Scenario, path: np.ndarray) -> bool:
+    """Exact re-check of a stored path: it starts at the start, ends at the goal, every
+    point is free and every segment passes ``sc.map.motion_free``."""
+    if len(path) == 0:
+        return False
+    if not (np.array_equal(path[0], sc.start) and np.array_equal(path[-1], sc.goal)):
+        return False
+    if not np.all(sc.map.is_free(path)):
+        return False
+    return all(sc.map.motion_free(a, b) for a, b in itertools.pairwise(path))
+
+
+def smoothness(path: np.ndarray) -> float:
+    """OMPL's path smoothness: over each interior vertex, the turning angle (pi less the
+    angle between the two segments) divided by the mean length of the two segments,
+    squared and summed. 0 for a straight path or fewer than three points; a vertex
+    whose two segments are collinear (or of zero length) adds nothing."""
+    if len(path) < 3:
+        return 0.0
+    seg = np.diff(path, axis=0)
+    a = np.linalg.norm(seg[:-1], axis=1)
+    b = np.linalg.norm(seg[1:], axis=1)
+    c = np.linalg.norm(path[2:] - path[:-2], axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cos = (a * a + b * b - c * c) / (2.0 * a * b)
+        turn = math.pi - np.arccos(np.clip(cos, -1.0, 1.0))
+        k = 2.0 * turn / (a + b)
+    keep = (cos > -1.0) & (cos < 1.0)
+    return float(np.sum(k[keep] ** 2))
+
+
 def run_task(task: Task) -> list[dict[str, Any]]:
-    """Plan every trial of `task`; rows without the database ids."""
+    """Plan every trial of `task`; rows of `ncrrt.db.RUN_COLUMNS` without the database
+    ids, keyed by scenario and planner name instead."""
     from .core import plan
 
     sc = load_scenario(task.scenario)
+    clearance = getattr(sc.map, "path_clearance", None)
     rows = []
     for trial, seed in zip(task.trials, task.seeds, strict=True):
         r = plan(sc.map, sc.start, sc.goal, planner=task.planner, seed=seed, **task.params)
         route = sc.route_of(r.path)
         by_len = sc.route_by_length(r.length) if r.success else None
         c = r.counts
+        solved = bool(r.success)
+        correct = path_checks(sc, r.path) if solved else None
+        motions = c["motion_checks"]
         rows.append(
             {
                 "scenario": task.scenario,
-                "planner": task.planner,
+                "planner": task.planner.name,
                 "time": r.time_s,
-                "solved": int(r.success),
-                "approximate_solution": 0,
-                "status": STATUS.index(r.status),
-                "solution_length": r.length if r.success else None,
-                "solution_segments": max(len(r.path) - 1, 0),
+                "memory": None,
+                "status": int(Status.from_label(r.status)),
+                "solved": int(solved),
+                # every tree edge is one motion check that passed
+                "valid_segment_fraction": (
+                    min(1.0, (r.tree_size - 1) / motions) if motions else None
+                ),
+                "approximate_solution": 0,  # ncrrt reports exact solutions only
+                "solution_difference": 0.0 if solved else None,
+                "solution_length": r.length if solved else None,
+                "solution_smoothness": smoothness(r.path) if solved else None,
+                "solution_clearance": (
+                    float(clearance(r.path)) if solved and clearance is not None else None
+                ),
+                "solution_segments": len(r.path) - 1 if solved else None,
+                "correct_solution": None if correct is None else int(correct),
+                "correct_solution_strict": None if correct is None else int(correct),
                 "graph_states": r.tree_size,
                 "graph_motions": r.tree_size - 1,
                 "iterations": r.iterations,
@@ -162,35 +188,11 @@ def run_task(task: Task) -> list[dict[str, Any]]:
                 "seed": seed,
                 "route": ROUTES.index(route or "none"),
                 "route_by_length": ROUTES.index(by_len or "none"),
-                **{k: c[k] for k in COUNT_COLUMNS},
+                **{k: c.get(k) for k in COUNT_COLUMNS},  # NULL: a counter this core lacks
                 "path": json.dumps(r.path.tolist()),
             }
         )
     return rows
-
-
-def connect(db: str | Path) -> sqlite3.Connection:
-    path = Path(db)
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(f"cannot write database {path}: folder {parent} does not exist")
-    if path.exists() and not os.access(path, os.W_OK):
-        raise InputError(f"cannot write database {path}: the file is not writable")
-    if not path.exists() and not os.access(parent, os.W_OK):
-        raise InputError(f"cannot write database {path}: folder {parent} is not writable")
-    try:
-        con = sqlite3.connect(path, timeout=30)
-    except sqlite3.Error as e:
-        raise InputError(f"cannot write database {path}: {e}") from None
-    try:
-        con.executescript(SCHEMA)
-    except sqlite3.DatabaseError as e:
-        con.close()
-        if "unable to open" in str(e) or "readonly" in str(e):
-            raise InputError(f"cannot write database {path}: {e}") from None
-        raise InputError(f"{path} is not a usable SQLite database: {e}") from None
-    con.execute("PRAGMA foreign_keys = ON")
-    return con
 
 
 def _setup(name, scenario, planners_params, trials, root) -> str:
@@ -206,74 +208,37 @@ def _setup(name, scenario, planners_params, trials, root) -> str:
     )
 
 
-def _prepare(con, name, scenarios, planners_params, trials, root):
-    """Experiment and planner ids, creating rows as needed; refuses other settings."""
+def _experiments(name, scenarios, planners_params, trials, root) -> list[dict[str, Any]]:
     from . import __version__
 
-    exp_ids, pl_ids = {}, {}
-    for sc in scenarios:
-        ename = f"{name}/{sc}"
-        setup = _setup(name, sc, planners_params, trials, root)
-        row = con.execute("SELECT id, setup FROM experiments WHERE name = ?", (ename,)).fetchone()
-        if row is not None:
-            if row[1] != setup:
-                raise InputError(
-                    f"the database already holds experiment {ename!r} with other settings; "
-                    f"use another --name or another --db (nothing was changed)"
-                )
-            exp_ids[sc] = row[0]
-            continue
-        cur = con.execute(
-            "INSERT INTO experiments (name, totaltime, timelimit, memorylimit, runcount, "
-            "version, hostname, cpuinfo, date, seed, setup) VALUES (?,?,?,?,?,?,?,?,?,?,?)",
-            (
-                ename,
-                0.0,
-                0.0,
-                0.0,
-                trials,
-                f"ncrrt {__version__}",
-                socket.gethostname(),
-                platform.processor() or platform.machine(),
-                datetime.now(UTC).isoformat(),
-                root,
-                setup,
-            ),
-        )
-        exp_ids[sc] = cur.lastrowid
-    for p, params in planners_params.items():
-        settings = json.dumps(params, sort_keys=True)
-        row = con.execute(
-            "SELECT id FROM plannerConfigs WHERE name = ? AND settings = ?", (p, settings)
-        ).fetchone()
-        if row is None:
-            row = (
-                con.execute(
-                    "INSERT INTO plannerConfigs (name, settings) VALUES (?, ?)", (p, settings)
-                ).lastrowid,
-            )
-        pl_ids[p] = row[0]
-    for ename, values in (("status", STATUS), ("route", ROUTES), ("route_by_length", ROUTES)):
-        for i, v in enumerate(values):
-            con.execute("INSERT OR IGNORE INTO enums VALUES (?, ?, ?)", (ename, i, v))
-    con.commit()
-    return exp_ids, pl_ids
+    return [
+        {
+            "name": f"{name}/{sc}",
+            "bench": name,
+            "scenario": sc,
+            "setup": _setup(name, sc, planners_params, trials, root),
+            "totaltime": 0.0,
+            "timelimit": 0.0,
+            "memorylimit": 0.0,
+            "runcount": trials,
+            "version": f"ncrrt {__version__}",
+            "hostname": socket.gethostname(),
+            "cpuinfo": platform.processor() or platform.machine(),
+            "date": datetime.now(UTC).isoformat(),
+            "seed": root,
+        }
+        for sc in scenarios
+    ]
 
 
-def _store(con, rows, exp_ids, pl_ids) -> int:
-    values = []
+def _with_ids(rows, exp_ids, pl_ids) -> list[dict[str, Any]]:
+    out = []
     for r in rows:
         r = dict(r)
         r["experimentid"] = exp_ids[r.pop("scenario")]
         r["plannerid"] = pl_ids[r.pop("planner")]
-        values.append(tuple(r[c] for c in RUN_COLUMNS))
-    with con:  # one transaction: all rows of the chunk or none
-        cur = con.executemany(
-            f"INSERT OR IGNORE INTO runs ({', '.join(RUN_COLUMNS)}) "
-            f"VALUES ({', '.join('?' * len(RUN_COLUMNS))})",
-            values,
-        )
-    return cur.rowcount
+        out.append(r)
+    return out
 
 
 class Progress:
@@ -340,31 +305,28 @@ def bench(
     for p in planners:
         get_planner(p)
     params = parse_settings(settings, planners)
-    con = connect(db)
+    con = D.open_for_writing(db)
     try:
-        exp_ids, pl_ids = _prepare(con, name, scenarios, params, trials, seed)
+        exps = _experiments(name, scenarios, params, trials, seed)
+        exp_ids, pl_ids = D.prepare(con, exps, params)
         seeds = trial_seeds(seed, trials)
         tasks, stored = [], 0
         for sc in scenarios:
             for p in planners:
-                have = {
-                    t
-                    for (t,) in con.execute(
-                        "SELECT trial FROM runs WHERE experimentid = ? AND plannerid = ?",
-                        (exp_ids[sc], pl_ids[p]),
-                    )
-                }
+                have = D.stored_trials(con, exp_ids[sc], pl_ids[p])
                 stored += len(have)
                 missing = [t for t in range(trials) if t not in have]
                 for i in range(0, len(missing), CHUNK):
                     part = tuple(missing[i : i + CHUNK])
-                    tasks.append(Task(sc, p, params[p], part, tuple(seeds[t] for t in part)))
+                    tasks.append(
+                        Task(sc, get_planner(p), params[p], part, tuple(seeds[t] for t in part))
+                    )
         total = len(scenarios) * len(planners) * trials
         bar = Progress(total, stored) if progress else None
         added = 0
         t0 = time.perf_counter()
         for rows in _execute(tasks, workers, scheduler):
-            added += _store(con, rows, exp_ids, pl_ids)
+            added += D.store_runs(con, _with_ids(rows, exp_ids, pl_ids))
             if bar:
                 bar.add(len(rows))
             if on_chunk:
@@ -372,12 +334,8 @@ def bench(
         if bar:
             bar.close()
         elapsed = time.perf_counter() - t0
-        with con:
-            for sc in scenarios:
-                con.execute(
-                    "UPDATE experiments SET totaltime = totaltime + ? WHERE id = ?",
-                    (elapsed / len(scenarios), exp_ids[sc]),
-                )
+        D.add_total_time(con, exp_ids.values(), elapsed / len(scenarios))
+        # a trial another bench of the same name stored meanwhile is kept, not doubled
         return {"wanted": total, "stored_before": stored, "added": added}
     finally:
         con.close()
@@ -428,25 +386,15 @@ def replay(db: str | Path, run_id: int):
     """Plan stored run `run_id` again; returns (scenario, result, stored path)."""
     from .core import plan
 
-    path = Path(db)
-    if not path.exists():
-        raise InputError(f"database not found: {path}")
-    con = sqlite3.connect(path)
+    con = D.open_for_reading(db)
     try:
-        row = con.execute(
-            "SELECT r.seed, r.path, e.setup, p.name, p.settings FROM runs r "
-            "JOIN experiments e ON e.id = r.experimentid "
-            "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.id = ?",
-            (run_id,),
-        ).fetchone()
-    except sqlite3.DatabaseError as e:
-        raise InputError(f"{path} is not an ncrrt results database: {e}") from None
+        row = D.run_for_replay(con, run_id)
     finally:
         con.close()
     if row is None:
-        raise InputError(f"no run with id {run_id} in {path}")
-    seed, stored_path, setup, planner, settings = row
-    sc = load_scenario(json.loads(setup)["scenario"])
-    params = json.loads(settings)
-    result = plan(sc.map, sc.start, sc.goal, planner=planner, seed=seed, **params)
-    return sc, result, np.array(json.loads(stored_path), dtype=float).reshape(-1, 2)
+        raise InputError(f"no run with id {run_id} in {db}")
+    sc = load_scenario(row["scenario"])
+    result = plan(
+        sc.map, sc.start, sc.goal, planner=row["planner"], seed=row["seed"], **row["settings"]
+    )
+    return sc, result, np.array(row["path"], dtype=float).reshape(-1, 2)

@@ -9,18 +9,22 @@ from __future__ import annotations
 
 import base64
 import html
-import json
 import math
-import sqlite3
+import os
+import re
+import shutil
 import sys
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from . import db as D
 from .bench import DEFAULT_PLANNERS, ROUTES
 from .errors import InputError
+from .planners import PARAMETERS
 from .plot import draw, draw_map, pyplot, save_scenarios
 from .scenario import SHIPPED, load_scenario
 from .stats import bootstrap_mean, fisher_exact, otsu_threshold, wilson
@@ -75,12 +79,10 @@ class Cell:
 def load(db: str | Path, name: str | None = None) -> tuple[str, dict[tuple[str, str], Cell]]:
     """The runs of bench `name` (the only one when None), grouped by scenario and planner."""
     path = Path(db)
-    if not path.exists():
-        raise InputError(f"database not found: {path}")
-    con = sqlite3.connect(path)
+    con = D.open_for_reading(path)
     try:
-        exps = con.execute("SELECT id, name, setup FROM experiments").fetchall()
-        benches = sorted({json.loads(s).get("bench", n.split("/")[0]) for _, n, s in exps})
+        exps = D.experiments(con)
+        benches = sorted({e["bench"] for e in exps})
         if not benches:
             raise InputError(f"{path} holds no experiments")
         if name is None:
@@ -91,21 +93,17 @@ def load(db: str | Path, name: str | None = None) -> tuple[str, dict[tuple[str, 
             name = benches[0]
         elif name not in benches:
             raise InputError(f"{path} has no bench named {name!r}; it has {', '.join(benches)}")
+        mine = [e for e in exps if e["bench"] == name]
+        if D.count_runs(con, [e["id"] for e in mine]) == 0:
+            raise InputError(
+                f"bench {name!r} in {path} holds no runs yet (was it stopped early?); "
+                "run `ncrrt bench` again to add them"
+            )
         cells: dict[tuple[str, str], Cell] = {}
-        for eid, _, setup in exps:
-            meta = json.loads(setup)
-            if meta.get("bench") != name:
-                continue
-            sc = meta["scenario"]
-            q = con.execute(
-                "SELECT p.name, r.solved, r.solution_length, r.route, r.time, "
-                "r.iterations, r.collision_checks FROM runs r "
-                "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.experimentid = ? "
-                "ORDER BY r.trial",
-                (eid,),
-            ).fetchall()
+        for e in mine:
+            sc = e["scenario"]
             by: dict[str, list] = {}
-            for row in q:
+            for row in D.report_rows(con, e["id"]):
                 by.setdefault(row[0], []).append(row)
             for planner, rs in by.items():
                 solved = [r for r in rs if r[1]]
@@ -120,8 +118,6 @@ def load(db: str | Path, name: str | None = None) -> tuple[str, dict[tuple[str, 
                     iterations=np.array([r[5] for r in rs], dtype=float),
                     checks=np.array([r[6] for r in rs], dtype=float),
                 )
-    except sqlite3.DatabaseError as e:
-        raise InputError(f"{path} is not an ncrrt results database: {e}") from None
     finally:
         con.close()
     for c in cells.values():
@@ -333,18 +329,16 @@ def figure_trees(db: Path, bench_name: str, scenario: str, planners, path: Path)
     from .bench import replay
 
     plt = pyplot()
-    con = sqlite3.connect(db)
-    ids = {}
-    for p in planners:
-        row = con.execute(
-            "SELECT r.id FROM runs r JOIN experiments e ON e.id = r.experimentid "
-            "JOIN plannerConfigs c ON c.id = r.plannerid WHERE e.name = ? AND c.name = ? "
-            "ORDER BY r.trial LIMIT 1",
-            (f"{bench_name}/{scenario}", p),
-        ).fetchone()
-        if row:
-            ids[p] = row[0]
-    con.close()
+    con = D.open_for_reading(db)
+    try:
+        exp = [e for e in D.experiments(con) if e["name"] == f"{bench_name}/{scenario}"]
+        ids = {}
+        for p in planners:
+            rid = D.first_run(con, exp[0]["id"], p) if exp else None
+            if rid is not None:
+                ids[p] = rid
+    finally:
+        con.close()
     fig, axes = plt.subplots(
         1, max(len(ids), 1), figsize=(3.3 * max(len(ids), 1), 3.6), dpi=100, squeeze=False
     )
@@ -356,6 +350,25 @@ def figure_trees(db: Path, bench_name: str, scenario: str, planners, path: Path)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
+
+
+def cluster_settings(db: str | Path, bench_name: str) -> dict[str, Any]:
+    """Radius, sigma and cluster size the bench's NCRRT ran with (from the stored planner
+    settings: ``ncrrt`` first, else another planner that runs the cluster test, else the
+    defaults), and which planner they came from."""
+    con = D.open_for_reading(db)
+    try:
+        ids = [e["id"] for e in D.experiments(con) if e["bench"] == bench_name]
+        stored = D.planner_settings(con, ids)
+    finally:
+        con.close()
+    keys = ("radius", "sigma", "cluster_size")
+    order = ["ncrrt", *sorted(p for p in stored if p != "ncrrt")]
+    for p in order:
+        s = stored.get(p, {})
+        if all(k in s for k in keys):
+            return {**{k: s[k] for k in keys}, "planner": p}
+    return {**{k: PARAMETERS[k].default for k in keys}, "planner": None}
 
 
 def figure_cluster(
@@ -426,7 +439,12 @@ TABLE_TITLES = {
 def write_report(
     db: str | Path, out: str | Path, *, name: str | None = None, force: bool = False, log=None
 ) -> Path:
-    """Write report.md, report.html and the figures into folder `out`; returns it."""
+    """Write report.md, report.html and the figures into folder `out`; returns it.
+
+    The report is written into a temporary folder beside `out` and moved into place when
+    complete, so a failure leaves nothing behind. Files of `out` that the report does not
+    write are left alone; the ones it writes are refused unless `force`.
+    """
     db = Path(db)
     out = Path(out)
     log = log or (lambda msg: print(msg, file=sys.stderr) if sys.stderr.isatty() else None)
@@ -441,20 +459,80 @@ def write_report(
         "fig7_scenarios.png",
         "fig2_4_6_trees.png",
         "fig5_cluster.png",
-    ] + [f"fig{8 + i}_hist_{sc}.png" for i, sc in enumerate(scenarios)]
+    ] + [f"fig{8 + i}_hist_{slug}.png" for i, slug in enumerate(_slugs(scenarios))]
     there = [n for n in names if (out / n).exists()]
     if there and not force:
         what = "a report" if "report.md" in there else ", ".join(there)
         raise InputError(f"{out} already holds {what}; pass --force to overwrite it")
     planners = [p for p in DEFAULT_PLANNERS if any(k[1] == p for k in cells)]
     planners += sorted({k[1] for k in cells} - set(planners))
-    out.mkdir(parents=True, exist_ok=True)
+    parent = out.parent if str(out.parent) else Path(".")
+    made = [d for d in (parent, *parent.parents) if not d.exists()]  # folders we create
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        work = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=parent))
+        mask = os.umask(0)
+        os.umask(mask)
+        work.chmod(0o777 & ~mask)  # the permissions a plain mkdir would give
+    except OSError as e:
+        _remove_empty(made)
+        raise InputError(f"cannot write report into {out}: {e.strerror or e}") from None
+    try:
+        _write(work, db, bench_name, cells, scenarios, planners, names, log)
+        _move_into_place(work, out, names)
+    except BaseException:
+        shutil.rmtree(work, ignore_errors=True)
+        _remove_empty(made)
+        raise
+    log(f"report: wrote {out / 'report.md'} and {out / 'report.html'}")
+    return out
+
+
+def _slugs(scenarios: list[str]) -> list[str]:
+    """A safe, distinct file-name part for each scenario: its name, or a user file's stem,
+    reduced to letters, digits, ``-`` and ``_``."""
+    out: list[str] = []
+    for sc in scenarios:
+        base = re.sub(r"[^A-Za-z0-9_-]+", "_", Path(sc).stem if sc not in SHIPPED else sc)
+        base = base.strip("_") or "scenario"
+        slug, k = base, 1
+        while slug in out:
+            k += 1
+            slug = f"{base}-{k}"
+        out.append(slug)
+    return out
+
+
+def _remove_empty(folders: list[Path]) -> None:
+    for d in folders:  # innermost first; a folder that holds anything stays
+        try:
+            d.rmdir()
+        except OSError:
+            return
+
+
+def _move_into_place(work: Path, out: Path, names: list[str]) -> None:
+    """Move the finished report from `work` to `out`: a rename when `out` does not exist,
+    else file by file (each an atomic replace), then remove `work`."""
+    if not out.exists():
+        try:
+            os.rename(work, out)
+            return
+        except OSError:
+            out.mkdir(parents=True, exist_ok=True)  # lost a race, or another file system
+    for n in names:
+        os.replace(work / n, out / n)
+    work.rmdir()
+
+
+def _write(work, db, bench_name, cells, scenarios, planners, names, log) -> None:
+    """Draw every figure and write report.md and report.html into folder `work`."""
     log(f"report: {sum(c.runs for c in cells.values())} runs of bench {bench_name!r}")
 
     figures: list[tuple[str, str]] = []
 
     log("report: drawing Figure 7 (scenarios)")
-    save_scenarios([load_scenario(s) for s in scenarios], out / "fig7_scenarios.png")
+    save_scenarios([load_scenario(s) for s in scenarios], work / "fig7_scenarios.png")
     figures.append(
         (
             "Figure 7: the scenarios, with start (blue), goal (yellow) and channel regions (red)",
@@ -464,11 +542,11 @@ def write_report(
     for i, sc in enumerate(scenarios):
         log(f"report: drawing the histograms of {sc}")
         fname = names[5 + i]
-        figure_histograms(cells, sc, planners, out / fname)
+        figure_histograms(cells, sc, planners, work / fname)
         figures.append((f"Figure {8 + i}: path-length histograms on {sc}", fname))
     if scenarios:
         log("report: replaying stored seeds for Figures 2-4 and 6")
-        figure_trees(db, bench_name, scenarios[0], planners, out / "fig2_4_6_trees.png")
+        figure_trees(db, bench_name, scenarios[0], planners, work / "fig2_4_6_trees.png")
         figures.append(
             (
                 f"Figures 2-4 and 6: each planner's tree on {scenarios[0]}, "
@@ -476,9 +554,17 @@ def write_report(
                 "fig2_4_6_trees.png",
             )
         )
-    figure_cluster(out / "fig5_cluster.png")
+    cl = cluster_settings(db, bench_name)
+    figure_cluster(
+        work / "fig5_cluster.png", radius=cl["radius"], sigma=cl["sigma"], n=cl["cluster_size"]
+    )
     figures.append(
-        ("Figure 5: the cluster test around one point at a channel's mouth", "fig5_cluster.png")
+        (
+            "Figure 5: the cluster test around one point at a channel's mouth "
+            f"(radius {cl['radius']:g}, sigma {cl['sigma']:g}, cluster of {cl['cluster_size']}"
+            + (f", as {cl['planner']} ran in this bench)" if cl["planner"] else ", defaults)"),
+            "fig5_cluster.png",
+        )
     )
 
     tabs = tables(cells, scenarios, planners)
@@ -502,7 +588,7 @@ def write_report(
         md += [f"## {TABLE_TITLES[key]}", "", _md_table(tabs[key]), ""]
     md += ["## Figures", ""]
     md += [f"### {title}\n\n![{title}]({fname})\n" for title, fname in figures]
-    (out / "report.md").write_text("\n".join(md))
+    (work / "report.md").write_text("\n".join(md))
 
     parts = [
         f"<h1>NCRRT reproduction report: bench {html.escape(bench_name)}</h1>",
@@ -518,7 +604,7 @@ def write_report(
         parts.append(f"<h2>{html.escape(TABLE_TITLES[key])}</h2>{_html_table(tabs[key])}")
     parts.append("<h2>Figures</h2>")
     for title, fname in figures:
-        data = base64.b64encode((out / fname).read_bytes()).decode()
+        data = base64.b64encode((work / fname).read_bytes()).decode()
         parts.append(
             f'<figure><img alt="{html.escape(title)}" '
             f'src="data:image/png;base64,{data}"><figcaption>{html.escape(title)}'
@@ -529,12 +615,10 @@ def write_report(
         "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;"
         "padding:3px 6px}img{max-width:100%}"
     )
-    (out / "report.html").write_text(
+    (work / "report.html").write_text(
         '<!DOCTYPE html><html><head><meta charset="utf-8"><title>NCRRT report</title>'
         f"<style>{style}</style></head><body>" + "".join(parts) + "</body></html>"
     )
-    log(f"report: wrote {out / 'report.md'} and {out / 'report.html'}")
-    return out
 
 
 __all__ = ["PAPER", "load", "tables", "write_report"]

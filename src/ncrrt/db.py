@@ -1,0 +1,462 @@
+"""The results database: its schema and every query ncrrt makes of it.
+
+The layout is OMPL's benchmark database (the tables ``experiments``, ``plannerConfigs``,
+``runs``, ``progress`` and ``enums`` and the views ``bestPlannerConfigs`` and
+``bestPlannerConfigsPerExperiment``, with OMPL's column names and its ``PlannerStatus``
+numbering), so Planner Arena and OMPL's scripts read it. ncrrt adds columns of its own:
+``experiments.bench`` and ``.scenario``; ``plannerConfigs.settings_json`` (the exact,
+typed parameters that replay needs, beside OMPL's ``key = value`` text in ``settings``);
+and on ``runs`` the trial, seed, iterations, routes, counters and the path.
+
+A file is ours when its header says so: ``PRAGMA application_id`` is `APPLICATION_ID` and
+``PRAGMA user_version`` is `SCHEMA_VERSION`. Any other non-empty SQLite file is refused
+before anything is written to it. `bench`, `replay` and the report call the functions
+here; nothing else in ncrrt writes SQL.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sqlite3
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from .codes import COUNT_NAMES, Status
+from .errors import InputError
+
+APPLICATION_ID = 0x6E637274  # "ncrt"
+SCHEMA_VERSION = 1
+ROUTES = ("none", "short", "long")
+LOCK_TIMEOUT_S = 30.0
+
+#: OMPL's standard run columns (ompl::tools::Benchmark, geometric planners), in OMPL's
+#: types; the ones ncrrt cannot measure stay NULL.
+OMPL_RUN_COLUMNS = (
+    ("time", "REAL"),
+    ("memory", "REAL"),
+    ("status", "ENUM"),
+    ("solved", "BOOLEAN"),
+    ("valid_segment_fraction", "REAL"),
+    ("approximate_solution", "BOOLEAN"),
+    ("solution_difference", "REAL"),
+    ("solution_length", "REAL"),
+    ("solution_smoothness", "REAL"),
+    ("solution_clearance", "REAL"),
+    ("solution_segments", "INTEGER"),
+    ("correct_solution", "BOOLEAN"),
+    ("correct_solution_strict", "BOOLEAN"),
+    ("simplification_time", "REAL"),
+    ("simplified_solution_length", "REAL"),
+    ("simplified_solution_smoothness", "REAL"),
+    ("simplified_solution_clearance", "REAL"),
+    ("simplified_solution_segments", "INTEGER"),
+    ("simplified_correct_solution", "BOOLEAN"),
+    ("simplified_correct_solution_strict", "BOOLEAN"),
+    ("graph_states", "INTEGER"),
+    ("graph_motions", "INTEGER"),
+)
+#: ncrrt's own run columns.
+NCRRT_RUN_COLUMNS = (
+    ("iterations", "INTEGER"),
+    ("collision_checks", "INTEGER"),
+    ("trial", "INTEGER NOT NULL"),
+    ("seed", "INTEGER NOT NULL"),
+    ("route", "ENUM"),
+    ("route_by_length", "ENUM"),
+    *((c, "INTEGER") for c in COUNT_NAMES),
+    ("path", "TEXT"),
+)
+#: The columns a stored run fills (besides its id), in insertion order.
+RUN_COLUMNS = (
+    "experimentid",
+    "plannerid",
+    *(c for c, _ in OMPL_RUN_COLUMNS),
+    *(c for c, _ in NCRRT_RUN_COLUMNS),
+)
+
+_COLUMNS_SQL = ",\n    ".join(f"{c} {t}" for c, t in (*OMPL_RUN_COLUMNS, *NCRRT_RUN_COLUMNS))
+
+# One row per (planner config, experiment): the mean of solved and of the total time
+# (planning plus simplification). The views keep, per planner name, the config that
+# solved most often, the faster one on a tie.
+_PER_CONFIG = """
+SELECT r.plannerid AS plannerid, p.name AS plannerName, r.experimentid AS experimentid,
+       AVG(r.solved) AS avg_solved,
+       AVG(r.time + COALESCE(r.simplification_time, 0)) AS avg_total_time
+FROM runs r JOIN plannerConfigs p ON p.id = r.plannerid
+GROUP BY r.plannerid, r.experimentid"""
+_PER_CONFIG_ALL = """
+SELECT r.plannerid AS plannerid, p.name AS plannerName,
+       AVG(r.solved) AS avg_solved,
+       AVG(r.time + COALESCE(r.simplification_time, 0)) AS avg_total_time
+FROM runs r JOIN plannerConfigs p ON p.id = r.plannerid
+GROUP BY r.plannerid"""
+
+SCHEMA = (
+    """CREATE TABLE experiments (
+    id INTEGER PRIMARY KEY AUTOINCREMENT, name VARCHAR(512) NOT NULL UNIQUE,
+    totaltime REAL, timelimit REAL, memorylimit REAL, runcount INTEGER,
+    version VARCHAR(128), hostname VARCHAR(1024), cpuinfo TEXT, date DATETIME,
+    seed INTEGER, setup TEXT, bench TEXT NOT NULL, scenario TEXT NOT NULL)""",
+    """CREATE TABLE plannerConfigs (
+    id INTEGER PRIMARY KEY AUTOINCREMENT, name VARCHAR(512) NOT NULL, settings TEXT,
+    settings_json TEXT NOT NULL, UNIQUE (name, settings_json))""",
+    """CREATE TABLE enums (
+    name VARCHAR(512), value INTEGER, description TEXT, PRIMARY KEY (name, value))""",
+    f"""CREATE TABLE runs (
+    id INTEGER PRIMARY KEY AUTOINCREMENT, experimentid INTEGER NOT NULL,
+    plannerid INTEGER NOT NULL,
+    {_COLUMNS_SQL},
+    UNIQUE (experimentid, plannerid, trial),
+    FOREIGN KEY (experimentid) REFERENCES experiments(id) ON DELETE CASCADE,
+    FOREIGN KEY (plannerid) REFERENCES plannerConfigs(id) ON DELETE CASCADE)""",
+    """CREATE TABLE progress (
+    runid INTEGER, time REAL, PRIMARY KEY (runid, time),
+    FOREIGN KEY (runid) REFERENCES runs(id) ON DELETE CASCADE)""",
+    f"""CREATE VIEW bestPlannerConfigsPerExperiment AS
+SELECT plannerid, experimentid, avg_solved, avg_total_time FROM (
+  SELECT *, ROW_NUMBER() OVER (PARTITION BY plannerName, experimentid
+                               ORDER BY avg_solved DESC, avg_total_time ASC) AS rank
+  FROM ({_PER_CONFIG})) WHERE rank = 1""",
+    f"""CREATE VIEW bestPlannerConfigs AS
+SELECT plannerid, avg_solved, avg_total_time FROM (
+  SELECT *, ROW_NUMBER() OVER (PARTITION BY plannerName
+                               ORDER BY avg_solved DESC, avg_total_time ASC) AS rank
+  FROM ({_PER_CONFIG_ALL})) WHERE rank = 1""",
+)
+
+
+# ---------------------------------------------------------------- opening
+def _check_file(path: Path) -> None:
+    if path.is_dir():
+        raise InputError(f"{path} is a folder, not a results database")
+
+
+def _state(con: sqlite3.Connection) -> tuple[int, int, int]:
+    """(application_id, user_version, number of schema objects) of an open file."""
+    app = con.execute("PRAGMA application_id").fetchone()[0]
+    ver = con.execute("PRAGMA user_version").fetchone()[0]
+    n = con.execute("SELECT COUNT(*) FROM sqlite_master").fetchone()[0]
+    return int(app), int(ver), int(n)
+
+
+def _refuse_foreign(path: Path, app: int, ver: int, n: int) -> None:
+    if app == APPLICATION_ID and ver != SCHEMA_VERSION:
+        raise InputError(
+            f"{path} is an ncrrt results database of schema version {ver}; this ncrrt "
+            f"reads version {SCHEMA_VERSION} (nothing was changed)"
+        )
+    if app != APPLICATION_ID and (n or app or ver):
+        raise InputError(
+            f"{path} is an SQLite database that ncrrt did not make; use another --db "
+            "(nothing was changed)"
+        )
+
+
+def open_for_writing(db: str | Path) -> sqlite3.Connection:
+    """A connection to results database `db`, created with our schema when new or empty.
+
+    A file that is not ours (another program's SQLite file, an older layout, not SQLite
+    at all) is refused with an `InputError` before anything is written to it.
+    """
+    path = Path(db)
+    _check_file(path)
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"cannot write database {path}: folder {parent} does not exist")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise InputError(f"cannot write database {path}: the file is not writable")
+    if not path.exists() and not os.access(parent, os.W_OK):
+        raise InputError(f"cannot write database {path}: folder {parent} is not writable")
+    try:
+        con = sqlite3.connect(path, timeout=LOCK_TIMEOUT_S, isolation_level=None)
+    except sqlite3.Error as e:
+        raise InputError(f"cannot write database {path}: {e}") from None
+    try:
+        _refuse_foreign(path, *_state(con))
+        if _state(con)[0] != APPLICATION_ID:
+            con.execute("BEGIN IMMEDIATE")
+            try:
+                app, ver, n = _state(con)  # another process may have created it meanwhile
+                _refuse_foreign(path, app, ver, n)
+                if app != APPLICATION_ID:
+                    for stmt in SCHEMA:
+                        con.execute(stmt)
+                    _fill_enums(con)
+                    con.execute(f"PRAGMA application_id = {APPLICATION_ID}")
+                    con.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+                con.execute("COMMIT")
+            except BaseException:
+                con.execute("ROLLBACK")
+                raise
+        con.execute("PRAGMA foreign_keys = ON")
+    except InputError:
+        con.close()
+        raise
+    except sqlite3.DatabaseError as e:
+        con.close()
+        if "unable to open" in str(e) or "readonly" in str(e):
+            raise InputError(f"cannot write database {path}: {e}") from None
+        if "locked" in str(e) or "busy" in str(e):
+            raise InputError(f"database {path} is locked by another process: {e}") from None
+        raise InputError(f"{path} is not a usable SQLite database: {e}") from None
+    return con
+
+
+def open_for_reading(db: str | Path) -> sqlite3.Connection:
+    """A read-only connection to results database `db`; `InputError` unless it is ours."""
+    path = Path(db)
+    if not path.exists():
+        raise InputError(f"database not found: {path}")
+    _check_file(path)
+    try:
+        con = sqlite3.connect(
+            f"{path.resolve().as_uri()}?mode=ro", uri=True, timeout=LOCK_TIMEOUT_S
+        )
+    except sqlite3.Error as e:
+        raise InputError(f"cannot read database {path}: {e}") from None
+    try:
+        app, ver, n = _state(con)
+        _refuse_foreign(path, app, ver, n)
+        if app != APPLICATION_ID:
+            raise InputError(f"{path} is empty: it holds no ncrrt results")
+    except InputError:
+        con.close()
+        raise
+    except sqlite3.DatabaseError as e:
+        con.close()
+        raise InputError(f"{path} is not an ncrrt results database: {e}") from None
+    return con
+
+
+def _fill_enums(con: sqlite3.Connection) -> None:
+    rows = [("status", int(s), s.description) for s in Status]
+    for name in ("route", "route_by_length"):
+        rows += [(name, i, v) for i, v in enumerate(ROUTES)]
+    con.executemany("INSERT OR IGNORE INTO enums (name, value, description) VALUES (?,?,?)", rows)
+
+
+# ---------------------------------------------------------------- settings
+def ompl_settings(params: Mapping[str, Any]) -> str:
+    """Planner settings as OMPL's text: one ``key = value`` line per parameter, each line
+    closed by ``;``, the way ompl_benchmark_statistics stores a planner's properties."""
+    return "".join(f"{k} = {_text(params[k])}\n;" for k in sorted(params))
+
+
+def _text(v: Any) -> str:
+    if isinstance(v, bool):
+        return "1" if v else "0"
+    if v is None:
+        return ""
+    return str(v)
+
+
+# ---------------------------------------------------------------- writing a bench
+def prepare(
+    con: sqlite3.Connection,
+    experiments: Sequence[Mapping[str, Any]],
+    planners: Mapping[str, Mapping[str, Any]],
+) -> tuple[dict[str, int], dict[str, int]]:
+    """Experiment ids by scenario and planner-config ids by planner name, creating rows as
+    needed, in one transaction. Each experiment is a mapping with ``name`` (unique in the
+    database), ``scenario``, ``bench``, ``setup`` (JSON) and OMPL's other experiment
+    fields. An experiment of that name with another setup is refused, nothing changed."""
+    con.execute("BEGIN IMMEDIATE")  # one writer at a time: no two rows of one name
+    try:
+        exp_ids: dict[str, int] = {}
+        for e in experiments:
+            row = con.execute(
+                "SELECT id, setup FROM experiments WHERE name = ?", (e["name"],)
+            ).fetchone()
+            if row is not None:
+                if row[1] != e["setup"]:
+                    raise InputError(
+                        f"the database already holds experiment {e['name']!r} with other "
+                        "settings; use another --name or another --db (nothing was changed)"
+                    )
+                exp_ids[e["scenario"]] = int(row[0])
+                continue
+            cols = (
+                "name",
+                "totaltime",
+                "timelimit",
+                "memorylimit",
+                "runcount",
+                "version",
+                "hostname",
+                "cpuinfo",
+                "date",
+                "seed",
+                "setup",
+                "bench",
+                "scenario",
+            )
+            cur = con.execute(
+                f"INSERT INTO experiments ({', '.join(cols)}) "
+                f"VALUES ({', '.join('?' * len(cols))})",
+                tuple(e.get(c) for c in cols),
+            )
+            exp_ids[e["scenario"]] = int(cur.lastrowid)
+        pl_ids: dict[str, int] = {}
+        for name, params in planners.items():
+            js = json.dumps(dict(params), sort_keys=True)
+            con.execute(
+                "INSERT OR IGNORE INTO plannerConfigs (name, settings, settings_json) "
+                "VALUES (?, ?, ?)",
+                (name, ompl_settings(params), js),
+            )
+            pl_ids[name] = int(
+                con.execute(
+                    "SELECT id FROM plannerConfigs WHERE name = ? AND settings_json = ?",
+                    (name, js),
+                ).fetchone()[0]
+            )
+        con.execute("COMMIT")
+    except BaseException:
+        con.execute("ROLLBACK")
+        raise
+    return exp_ids, pl_ids
+
+
+def stored_trials(con: sqlite3.Connection, experiment_id: int, planner_id: int) -> set[int]:
+    """The trials of one (experiment, planner config) already stored."""
+    return {
+        int(t)
+        for (t,) in con.execute(
+            "SELECT trial FROM runs WHERE experimentid = ? AND plannerid = ?",
+            (experiment_id, planner_id),
+        )
+    }
+
+
+def store_runs(con: sqlite3.Connection, rows: Iterable[Mapping[str, Any]]) -> int:
+    """Store runs (mappings of `RUN_COLUMNS`) in one transaction: all or none. A trial
+    already stored, by this process or another one, is kept and the new copy dropped
+    (the same seed gives the same run). Returns how many rows were added."""
+    values = [tuple(r.get(c) for c in RUN_COLUMNS) for r in rows]
+    con.execute("BEGIN IMMEDIATE")
+    try:
+        before = con.total_changes
+        con.executemany(
+            f"INSERT OR IGNORE INTO runs ({', '.join(RUN_COLUMNS)}) "
+            f"VALUES ({', '.join('?' * len(RUN_COLUMNS))})",
+            values,
+        )
+        added = con.total_changes - before
+        con.execute("COMMIT")
+    except BaseException:
+        con.execute("ROLLBACK")
+        raise
+    return added
+
+
+def add_total_time(con: sqlite3.Connection, experiment_ids: Iterable[int], seconds: float) -> None:
+    """Add `seconds` to the ``totaltime`` of each experiment."""
+    con.execute("BEGIN IMMEDIATE")
+    try:
+        con.executemany(
+            "UPDATE experiments SET totaltime = totaltime + ? WHERE id = ?",
+            [(seconds, i) for i in experiment_ids],
+        )
+        con.execute("COMMIT")
+    except BaseException:
+        con.execute("ROLLBACK")
+        raise
+
+
+# ---------------------------------------------------------------- reading
+def experiments(con: sqlite3.Connection) -> list[dict[str, Any]]:
+    """Every experiment: id, name, bench, scenario, setup (parsed)."""
+    return [
+        {"id": i, "name": n, "bench": b, "scenario": s, "setup": json.loads(setup)}
+        for i, n, b, s, setup in con.execute(
+            "SELECT id, name, bench, scenario, setup FROM experiments ORDER BY id"
+        )
+    ]
+
+
+def count_runs(con: sqlite3.Connection, experiment_ids: Iterable[int]) -> int:
+    """How many runs the experiments hold."""
+    ids = list(experiment_ids)
+    if not ids:
+        return 0
+    return int(
+        con.execute(
+            f"SELECT COUNT(*) FROM runs WHERE experimentid IN ({', '.join('?' * len(ids))})",
+            ids,
+        ).fetchone()[0]
+    )
+
+
+def report_rows(con: sqlite3.Connection, experiment_id: int) -> list[tuple]:
+    """(planner, solved, solution_length, route, time, iterations, collision_checks) of
+    every run of one experiment, by trial."""
+    return con.execute(
+        "SELECT p.name, r.solved, r.solution_length, r.route, r.time, "
+        "r.iterations, r.collision_checks FROM runs r "
+        "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.experimentid = ? "
+        "ORDER BY p.name, r.trial",
+        (experiment_id,),
+    ).fetchall()
+
+
+def first_run(con: sqlite3.Connection, experiment_id: int, planner: str) -> int | None:
+    """Id of the lowest stored trial of `planner` in one experiment."""
+    row = con.execute(
+        "SELECT r.id FROM runs r JOIN plannerConfigs c ON c.id = r.plannerid "
+        "WHERE r.experimentid = ? AND c.name = ? ORDER BY r.trial LIMIT 1",
+        (experiment_id, planner),
+    ).fetchone()
+    return None if row is None else int(row[0])
+
+
+def planner_settings(con: sqlite3.Connection, experiment_ids: Iterable[int]) -> dict[str, dict]:
+    """Exact settings (typed, from ``settings_json``) of each planner with runs in the
+    experiments, by planner name."""
+    ids = list(experiment_ids)
+    if not ids:
+        return {}
+    return {
+        name: json.loads(js)
+        for name, js in con.execute(
+            "SELECT DISTINCT p.name, p.settings_json FROM plannerConfigs p "
+            "JOIN runs r ON r.plannerid = p.id "
+            f"WHERE r.experimentid IN ({', '.join('?' * len(ids))}) ORDER BY p.id",
+            ids,
+        )
+    }
+
+
+def run_for_replay(con: sqlite3.Connection, run_id: int) -> dict[str, Any] | None:
+    """Seed, stored path, scenario, planner name and exact settings of one run."""
+    if not 0 <= run_id < 2**63:
+        return None
+    row = con.execute(
+        "SELECT r.seed, r.path, e.scenario, p.name, p.settings_json FROM runs r "
+        "JOIN experiments e ON e.id = r.experimentid "
+        "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.id = ?",
+        (run_id,),
+    ).fetchone()
+    if row is None:
+        return None
+    seed, path, scenario, planner, js = row
+    return {
+        "seed": int(seed),
+        "path": json.loads(path),
+        "scenario": scenario,
+        "planner": planner,
+        "settings": json.loads(js),
+    }
+
+
+__all__ = [
+    "APPLICATION_ID",
+    "RUN_COLUMNS",
+    "SCHEMA_VERSION",
+    "open_for_reading",
+    "open_for_writing",
+    "prepare",
+    "store_runs",
+]
