@@ -170,3 +170,91 @@ def test_report_cli_and_reproduce(small_db, tmp_path, capsys, monkeypatch):
         .fetchone()[0]
     )
     assert setup["planners"]["ncrrt"]["sigma"] == 0.4 and setup["trials"] == 2
+
+
+def _user_scenario(folder):
+    from PIL import Image
+
+    img = np.full((60, 80), 255, np.uint8)
+    img[:, 38:42] = 0
+    img[28:33, 38:42] = 255
+    Image.fromarray(img).save(folder / "m.png")
+    path = folder / "my scenario.v2.json"  # spaces and dots: nothing a file name may not hold
+    path.write_text(
+        json.dumps(
+            {"map": "m.png", "start": [5, 10], "goal": [75, 10], "channels": [[38, 28, 42, 33]]}
+        )
+    )
+    return path.resolve()
+
+
+def test_report_of_a_user_scenario_given_by_absolute_path(tmp_path, capsys):
+    sc = _user_scenario(tmp_path)
+    db = tmp_path / "u.db"
+    bench(
+        db,
+        scenarios=[str(sc), "scenario4"],
+        planners=["rrt-basic", "ncrrt"],
+        trials=3,
+        workers=1,
+        settings=["*.step=5", "*.max_iterations=400"],
+        progress=False,
+    )
+    assert main(["report", str(db), "--out", str(tmp_path / "rep")]) == 0
+    names = {p.name for p in (tmp_path / "rep").iterdir()}
+    assert {"fig8_hist_scenario4.png", "fig9_hist_my_scenario_v2.png", "report.md"} <= names
+    assert "](fig9_hist_my_scenario_v2.png)" in (tmp_path / "rep" / "report.md").read_text()
+    assert not [p for p in tmp_path.iterdir() if ".partial-" in p.name]
+
+
+def test_a_failed_report_leaves_nothing_behind(small_db, tmp_path, monkeypatch):
+    import ncrrt.report as R
+
+    def boom(*a, **k):
+        raise RuntimeError("disk on fire")
+
+    monkeypatch.setattr(R, "figure_trees", boom)
+    out = tmp_path / "deep" / "r"
+    with pytest.raises(RuntimeError, match="disk on fire"):
+        write_report(small_db, out)
+    assert list(tmp_path.iterdir()) == []  # not even the folders it would have made
+    (tmp_path / "kept").mkdir()
+    (tmp_path / "kept" / "notes.txt").write_text("mine")
+    with pytest.raises(RuntimeError):
+        write_report(small_db, tmp_path / "kept", force=True)
+    assert [p.name for p in (tmp_path / "kept").iterdir()] == ["notes.txt"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["kept"]
+    monkeypatch.undo()
+    write_report(small_db, out)  # the rerun needs no --force
+    assert (out / "report.html").exists() and (out / "fig5_cluster.png").exists()
+    write_report(small_db, tmp_path / "kept")  # beside the user's file, which stays
+    assert (tmp_path / "kept" / "notes.txt").read_text() == "mine"
+    assert (tmp_path / "kept" / "report.md").exists()
+
+
+def test_figure5_uses_the_bench_settings(tmp_path, monkeypatch):
+    import ncrrt.report as R
+
+    db = tmp_path / "f5.db"
+    bench(
+        db,
+        scenarios=["scenario1"],
+        planners=["rrt-basic", "ncrrt"],
+        trials=2,
+        workers=1,
+        settings=["ncrrt.radius=15", "ncrrt.sigma=0.3", "ncrrt.cluster_size=12"],
+        progress=False,
+    )
+    seen = {}
+    real = R.figure_cluster
+
+    def spy(path, **kw):
+        seen.update(kw)
+        return real(path, **kw)
+
+    monkeypatch.setattr(R, "figure_cluster", spy)
+    out = write_report(db, tmp_path / "r")
+    assert seen == {"radius": 15.0, "sigma": 0.3, "n": 12}
+    md = (out / "report.md").read_text()
+    assert "radius 15, sigma 0.3, cluster of 12, as ncrrt ran in this bench" in md
+    assert R.cluster_settings(db, "bench")["planner"] == "ncrrt"

@@ -315,7 +315,10 @@ def figure_histograms(cells, scenario, planners, path: Path) -> np.ndarray:
                 label=["short route", "long route"],
             )
         ax.set_ylabel(p, fontsize=8)
-    axes[0, 0].legend(fontsize=7, loc="upper right")
+    for ax in axes[:, 0]:  # the legend on the first panel that has bars
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7, loc="upper right")
+            break
     axes[-1, 0].set_xlabel("path length (px)")
     fig.suptitle(f"{scenario}: path lengths, 30 common bins", fontsize=10)
     fig.tight_layout()
