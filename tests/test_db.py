@@ -171,7 +171,7 @@ def _foreign(path: Path) -> bytes:
 def test_a_foreign_sqlite_file_is_refused_untouched(tmp_path, capsys):
     db = tmp_path / "theirs.db"
     before = _foreign(db)
-    with pytest.raises(ncrrt.InputError, match="did not make"):
+    with pytest.raises(ncrrt.InputError, match="ncrrt did not make"):
         bench(db, trials=1, **ONE)
     assert db.read_bytes() == before
     assert main(["bench", "--db", str(db), "--trials", "1", "--scenarios", "scenario4"]) == 2
@@ -388,3 +388,22 @@ def test_replay_of_a_run_reads_exact_settings(one_db):
     _, result, stored = replay(one_db, rid)
     np.testing.assert_array_equal(result.path, stored)
     assert isinstance(result.params["cluster_size"], int)
+
+
+def test_a_locked_database_is_one_clear_line(tmp_path, monkeypatch, capsys):
+    db = tmp_path / "l.db"
+    bench(db, trials=1, **ONE)
+    before = db.read_bytes()
+    holder = sqlite3.connect(db, isolation_level=None)
+    holder.execute("BEGIN EXCLUSIVE")
+    monkeypatch.setattr(D, "LOCK_TIMEOUT_S", 0.2)
+    try:
+        with pytest.raises(ncrrt.InputError, match=r"l\.db is locked by another process"):
+            bench(db, trials=2, name="more", **ONE)
+        argv = ["bench", "--db", str(db), "--trials", "1", "--scenarios", "scenario4"]
+        assert main(argv) == 2
+        assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    finally:
+        holder.execute("ROLLBACK")
+        holder.close()
+    assert db.read_bytes() == before

@@ -353,7 +353,10 @@ def _cmd_reproduce(args) -> int:
             raise InputError(f"{out} already holds a report; pass --force to overwrite it")
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out} exists and is not a folder")
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise InputError(f"cannot make folder {out}: {e.strerror or e}") from None
     db = out / "results.db"
     res = bench(db, trials=args.trials, seed=args.seed, workers=args.workers, name="paper")
     print(f"{db}: {res['added']} runs added, {res['stored_before']} already stored")

@@ -19,7 +19,8 @@ from __future__ import annotations
 import json
 import os
 import sqlite3
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import Any
 
@@ -129,6 +130,46 @@ SELECT plannerid, avg_solved, avg_total_time FROM (
 
 
 # ---------------------------------------------------------------- opening
+def _environment_error(where: str, e: sqlite3.Error) -> InputError:
+    """One clear line for what SQLite says when the file cannot be written."""
+    text = str(e)
+    if "locked" in text or "busy" in text:
+        return InputError(
+            f"database {where} is locked by another process (waited {LOCK_TIMEOUT_S:g} s)"
+        )
+    if "full" in text:
+        return InputError(f"cannot write database {where}: the disk is full")
+    if "readonly" in text or "unable to open" in text or "disk I/O" in text:
+        return InputError(f"cannot write database {where}: {text}")
+    return InputError(f"database {where}: {text}")
+
+
+def _name(con: sqlite3.Connection) -> str:
+    try:
+        return str(con.execute("PRAGMA database_list").fetchone()[2])
+    except sqlite3.Error:
+        return "?"
+
+
+@contextmanager
+def _transaction(con: sqlite3.Connection) -> Iterator[None]:
+    """BEGIN IMMEDIATE ... COMMIT (ROLLBACK on any error), SQLite's environment errors
+    (locked, read-only, disk full) as one-line `InputError`s."""
+    try:
+        con.execute("BEGIN IMMEDIATE")
+    except sqlite3.OperationalError as e:
+        raise _environment_error(_name(con), e) from None
+    try:
+        yield
+        con.execute("COMMIT")
+    except BaseException as e:
+        with suppress(sqlite3.Error):  # SQLite may have rolled back already (disk full)
+            con.execute("ROLLBACK")
+        if isinstance(e, sqlite3.OperationalError):
+            raise _environment_error(_name(con), e) from None
+        raise
+
+
 def _check_file(path: Path) -> None:
     if path.is_dir():
         raise InputError(f"{path} is a folder, not a results database")
@@ -142,16 +183,19 @@ def _state(con: sqlite3.Connection) -> tuple[int, int, int]:
     return int(app), int(ver), int(n)
 
 
-def _refuse_foreign(path: Path, app: int, ver: int, n: int) -> None:
+def _refuse_foreign(path: Path, app: int, ver: int, n: int, *, writing: bool = False) -> None:
+    untouched = " (nothing was changed)" if writing else ""
     if app == APPLICATION_ID and ver != SCHEMA_VERSION:
         raise InputError(
             f"{path} is an ncrrt results database of schema version {ver}; this ncrrt "
-            f"reads version {SCHEMA_VERSION} (nothing was changed)"
+            f"reads version {SCHEMA_VERSION}{untouched}"
         )
     if app != APPLICATION_ID and (n or app or ver):
         raise InputError(
-            f"{path} is an SQLite database that ncrrt did not make; use another --db "
-            "(nothing was changed)"
+            f"{path} is an SQLite database that ncrrt did not make (it lacks ncrrt's "
+            f"schema marker, as do databases of ncrrt before schema {SCHEMA_VERSION}); "
+            f"{'use another --db' if writing else 'give a database made by ncrrt bench'}"
+            f"{untouched}"
         )
 
 
@@ -175,32 +219,25 @@ def open_for_writing(db: str | Path) -> sqlite3.Connection:
     except sqlite3.Error as e:
         raise InputError(f"cannot write database {path}: {e}") from None
     try:
-        _refuse_foreign(path, *_state(con))
+        _refuse_foreign(path, *_state(con), writing=True)
         if _state(con)[0] != APPLICATION_ID:
-            con.execute("BEGIN IMMEDIATE")
-            try:
+            with _transaction(con):
                 app, ver, n = _state(con)  # another process may have created it meanwhile
-                _refuse_foreign(path, app, ver, n)
+                _refuse_foreign(path, app, ver, n, writing=True)
                 if app != APPLICATION_ID:
                     for stmt in SCHEMA:
                         con.execute(stmt)
                     _fill_enums(con)
                     con.execute(f"PRAGMA application_id = {APPLICATION_ID}")
                     con.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
-                con.execute("COMMIT")
-            except BaseException:
-                con.execute("ROLLBACK")
-                raise
         con.execute("PRAGMA foreign_keys = ON")
     except InputError:
         con.close()
         raise
     except sqlite3.DatabaseError as e:
         con.close()
-        if "unable to open" in str(e) or "readonly" in str(e):
-            raise InputError(f"cannot write database {path}: {e}") from None
-        if "locked" in str(e) or "busy" in str(e):
-            raise InputError(f"database {path} is locked by another process: {e}") from None
+        if isinstance(e, sqlite3.OperationalError):
+            raise _environment_error(str(path), e) from None
         raise InputError(f"{path} is not a usable SQLite database: {e}") from None
     return con
 
@@ -254,6 +291,23 @@ def _text(v: Any) -> str:
 
 
 # ---------------------------------------------------------------- writing a bench
+_EXPERIMENT_COLUMNS = (
+    "name",
+    "totaltime",
+    "timelimit",
+    "memorylimit",
+    "runcount",
+    "version",
+    "hostname",
+    "cpuinfo",
+    "date",
+    "seed",
+    "setup",
+    "bench",
+    "scenario",
+)
+
+
 def prepare(
     con: sqlite3.Connection,
     experiments: Sequence[Mapping[str, Any]],
@@ -263,9 +317,9 @@ def prepare(
     needed, in one transaction. Each experiment is a mapping with ``name`` (unique in the
     database), ``scenario``, ``bench``, ``setup`` (JSON) and OMPL's other experiment
     fields. An experiment of that name with another setup is refused, nothing changed."""
-    con.execute("BEGIN IMMEDIATE")  # one writer at a time: no two rows of one name
-    try:
-        exp_ids: dict[str, int] = {}
+    exp_ids: dict[str, int] = {}
+    pl_ids: dict[str, int] = {}
+    with _transaction(con):  # one writer at a time: no two rows of one name
         for e in experiments:
             row = con.execute(
                 "SELECT id, setup FROM experiments WHERE name = ?", (e["name"],)
@@ -278,28 +332,12 @@ def prepare(
                     )
                 exp_ids[e["scenario"]] = int(row[0])
                 continue
-            cols = (
-                "name",
-                "totaltime",
-                "timelimit",
-                "memorylimit",
-                "runcount",
-                "version",
-                "hostname",
-                "cpuinfo",
-                "date",
-                "seed",
-                "setup",
-                "bench",
-                "scenario",
-            )
             cur = con.execute(
-                f"INSERT INTO experiments ({', '.join(cols)}) "
-                f"VALUES ({', '.join('?' * len(cols))})",
-                tuple(e.get(c) for c in cols),
+                f"INSERT INTO experiments ({', '.join(_EXPERIMENT_COLUMNS)}) "
+                f"VALUES ({', '.join('?' * len(_EXPERIMENT_COLUMNS))})",
+                tuple(e.get(c) for c in _EXPERIMENT_COLUMNS),
             )
             exp_ids[e["scenario"]] = int(cur.lastrowid)
-        pl_ids: dict[str, int] = {}
         for name, params in planners.items():
             js = json.dumps(dict(params), sort_keys=True)
             con.execute(
@@ -313,10 +351,6 @@ def prepare(
                     (name, js),
                 ).fetchone()[0]
             )
-        con.execute("COMMIT")
-    except BaseException:
-        con.execute("ROLLBACK")
-        raise
     return exp_ids, pl_ids
 
 
@@ -336,8 +370,7 @@ def store_runs(con: sqlite3.Connection, rows: Iterable[Mapping[str, Any]]) -> in
     already stored, by this process or another one, is kept and the new copy dropped
     (the same seed gives the same run). Returns how many rows were added."""
     values = [tuple(r.get(c) for c in RUN_COLUMNS) for r in rows]
-    con.execute("BEGIN IMMEDIATE")
-    try:
+    with _transaction(con):
         before = con.total_changes
         con.executemany(
             f"INSERT OR IGNORE INTO runs ({', '.join(RUN_COLUMNS)}) "
@@ -345,25 +378,16 @@ def store_runs(con: sqlite3.Connection, rows: Iterable[Mapping[str, Any]]) -> in
             values,
         )
         added = con.total_changes - before
-        con.execute("COMMIT")
-    except BaseException:
-        con.execute("ROLLBACK")
-        raise
     return added
 
 
 def add_total_time(con: sqlite3.Connection, experiment_ids: Iterable[int], seconds: float) -> None:
     """Add `seconds` to the ``totaltime`` of each experiment."""
-    con.execute("BEGIN IMMEDIATE")
-    try:
+    with _transaction(con):
         con.executemany(
             "UPDATE experiments SET totaltime = totaltime + ? WHERE id = ?",
             [(seconds, i) for i in experiment_ids],
         )
-        con.execute("COMMIT")
-    except BaseException:
-        con.execute("ROLLBACK")
-        raise
 
 
 # ---------------------------------------------------------------- reading
