@@ -407,3 +407,24 @@ def test_a_locked_database_is_one_clear_line(tmp_path, monkeypatch, capsys):
         holder.execute("ROLLBACK")
         holder.close()
     assert db.read_bytes() == before
+
+
+def test_reading_a_database_whose_writer_died_mid_transaction(tmp_path):
+    from ncrrt.report import load
+
+    db = tmp_path / "k.db"
+    bench(db, trials=6, **ONE)
+    kill = (
+        "import os, sqlite3\n"
+        f"c = sqlite3.connect({str(db)!r}, isolation_level=None)\n"
+        "c.execute('PRAGMA cache_size = 1')\n"
+        "c.execute('BEGIN')\n"
+        "c.execute('UPDATE runs SET path = zeroblob(20000)')\n"
+        "os._exit(9)\n"
+    )
+    subprocess.run([sys.executable, "-c", kill], check=False, timeout=60)
+    assert (tmp_path / "k.db-journal").exists()  # a hot journal, as SIGKILL leaves it
+    _, cells = load(db)
+    assert sum(c.runs for c in cells.values()) == 12
+    _, result, stored = replay(db, 1)
+    np.testing.assert_array_equal(result.path, stored)

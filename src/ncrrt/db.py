@@ -243,15 +243,17 @@ def open_for_writing(db: str | Path) -> sqlite3.Connection:
 
 
 def open_for_reading(db: str | Path) -> sqlite3.Connection:
-    """A read-only connection to results database `db`; `InputError` unless it is ours."""
+    """A connection to results database `db` that makes no writes of its own
+    (``query_only``); `InputError` unless the file is ours. (Not SQLite's read-only mode:
+    that cannot read a database whose last writer was killed mid-transaction, since
+    SQLite must first roll its journal back.)"""
     path = Path(db)
     if not path.exists():
         raise InputError(f"database not found: {path}")
     _check_file(path)
     try:
-        con = sqlite3.connect(
-            f"{path.resolve().as_uri()}?mode=ro", uri=True, timeout=LOCK_TIMEOUT_S
-        )
+        con = sqlite3.connect(path, timeout=LOCK_TIMEOUT_S)
+        con.execute("PRAGMA query_only = ON")
     except sqlite3.Error as e:
         raise InputError(f"cannot read database {path}: {e}") from None
     try:
@@ -262,6 +264,9 @@ def open_for_reading(db: str | Path) -> sqlite3.Connection:
     except InputError:
         con.close()
         raise
+    except sqlite3.OperationalError as e:
+        con.close()
+        raise _environment_error(str(path), e) from None
     except sqlite3.DatabaseError as e:
         con.close()
         raise InputError(f"{path} is not an ncrrt results database: {e}") from None
