@@ -170,6 +170,22 @@ class Planner:
         add(p, "the schedule")
         return [slot.sampler.replace("{" + p.name + "}", str(c)) for c in p.choices]
 
+    def __reduce__(self):
+        # travels with its samplers, so a planner (and samplers) registered at run time
+        # in one process work in a worker process or on a Dask worker
+        fields = {
+            "name": self.name,
+            "description": self.description,
+            "schedule": self.schedule,
+            "family": self.family,
+            "defaults": dict(self.defaults),
+            "goal_draw": self.goal_draw,
+            "special": self.special,
+        }
+        if self._no_goal_bias:
+            fields["schedule"] = ()
+        return (_rebuild_planner, (fields, dict(self._samplers)))
+
     # ---- the parameter table
     @property
     def parameter_names(self) -> tuple[str, ...]:
@@ -223,6 +239,16 @@ class Planner:
                 s = self._samplers[s]
             out.append((slot, s))
         return out
+
+
+def _rebuild_planner(fields: dict, samplers: dict) -> Planner:
+    from .samplers import _REGISTRY as SAMPLERS
+    from .samplers import _BUILTIN
+
+    for name, s in samplers.items():
+        if name not in SAMPLERS and name not in _BUILTIN:
+            SAMPLERS[name] = s
+    return Planner(**fields)
 
 
 def _suggest(name: str) -> str:
