@@ -1,52 +1,58 @@
-"""The statistics of the report: intervals and Fisher's exact test, in plain numpy."""
+"""The statistics of the report: intervals and Fisher's exact test, from scipy.stats.
+
+The signatures are the report's; the numbers are scipy's (`fisher_exact`,
+`binomtest(...).proportion_ci(method="wilson")`, `bootstrap`).
+"""
 
 from __future__ import annotations
 
+import inspect
 import math
 
 import numpy as np
+from scipy import special
+from scipy import stats as st
+
+# scipy >= 1.15 takes `rng`; older releases take `random_state` (both accept a Generator)
+_RNG_KW = "rng" if "rng" in inspect.signature(st.bootstrap).parameters else "random_state"
 
 
 def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
-    """95% Wilson score interval of a proportion k / n ((nan, nan) when n == 0)."""
+    """Wilson score interval of a proportion k / n at the two-sided level of the normal
+    quantile `z` (95% by default); (nan, nan) when n == 0."""
     if n == 0:
         return (math.nan, math.nan)
-    p = k / n
-    den = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / den
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    level = float(special.erf(z / math.sqrt(2.0)))
+    ci = st.binomtest(int(k), int(n)).proportion_ci(confidence_level=level, method="wilson")
+    return (max(0.0, float(ci.low)), min(1.0, float(ci.high)))
 
 
 def bootstrap_mean(x, *, reps: int = 2000, seed: int = 0) -> tuple[float, float]:
-    """95% percentile bootstrap interval of the mean (fixed seed: the report is
-    reproducible). (nan, nan) for fewer than two values."""
+    """95% percentile bootstrap interval of the mean with `reps` resamples (fixed seed:
+    the report is reproducible). (nan, nan) for fewer than two values."""
     x = np.asarray(x, dtype=float)
     if len(x) < 2:
         return (math.nan, math.nan)
-    rng = np.random.default_rng(seed)
-    means = x[rng.integers(0, len(x), size=(reps, len(x)))].mean(axis=1)
-    lo, hi = np.percentile(means, [2.5, 97.5])
-    return (float(lo), float(hi))
+    if np.all(x == x[0]):  # every resample has the same mean
+        return (float(x[0]), float(x[0]))
+    res = st.bootstrap(
+        (x,),
+        np.mean,
+        n_resamples=reps,
+        confidence_level=0.95,
+        method="percentile",
+        vectorized=True,
+        **{_RNG_KW: np.random.default_rng(seed)},
+    )
+    ci = res.confidence_interval
+    return (float(ci.low), float(ci.high))
 
 
 def fisher_exact(a: int, b: int, c: int, d: int) -> float:
     """Two-sided p-value of Fisher's exact test on the table [[a, b], [c, d]]: the sum
     of the probabilities of every table with the same margins that is no more likely
-    than the observed one."""
-    r1, r2, c1 = a + b, c + d, a + c
-    n = r1 + r2
-    denom = math.comb(n, c1)
-    if denom == 0:
-        return 1.0
-
-    def prob(x: int) -> float:
-        return math.comb(r1, x) * math.comb(r2, c1 - x) / denom
-
-    observed = prob(a)
-    lo, hi = max(0, c1 - r2), min(r1, c1)
-    p = sum(q for x in range(lo, hi + 1) if (q := prob(x)) <= observed * (1 + 1e-7))
-    return min(1.0, p)
+    than the observed one (scipy.stats.fisher_exact)."""
+    return float(min(1.0, st.fisher_exact([[a, b], [c, d]], alternative="two-sided").pvalue))
 
 
 def otsu_threshold(values, edges) -> float:
