@@ -1,9 +1,14 @@
-"""Occupancy-grid maps: load an image or take a boolean array.
+"""Occupancy-grid maps: load an image, a ROS map or a MovingAI map, or take a boolean array.
 
 Coordinates (SPEC section 1): x runs right along columns, y runs down along rows, and
 cell (col, row) covers [col, col+1) x [row, row+1) in cell units. With `cell_size` and
 `origin` the map works in world units: cell (col, row) covers
 [ox + col*s, ox + (col+1)*s) x [oy + row*s, oy + (row+1)*s).
+
+A ROS map has y up with `origin` at its lower-left pixel. It is stored flipped vertically
+(``blocked[0]`` is the image's bottom row), so the rule above holds in world coordinates
+and ``y_up`` is True; `to_pixel` and `pixel_center` convert to and from the image's own
+(col, row), row 0 at the top of the file.
 """
 
 from __future__ import annotations
@@ -24,22 +29,36 @@ MAX_PIXELS = 100_000_000
 
 @dataclass(eq=False)
 class GridMap:
-    """A 2-D occupancy grid. ``blocked[row, col]`` is True where the cell is an obstacle."""
+    """A 2-D occupancy grid. ``blocked[row, col]`` is True where the cell is an obstacle.
+
+    `blocked` must be a boolean array (True = obstacle); any other dtype is refused, since
+    a uint8 image (255 = free) and a 0/1 flag array (1 = obstacle) cannot be told apart.
+    Say which: ``GridMap(a != 0)``, or ``load_map(a, threshold=0.5)`` for grey levels.
+    `y_up` says the rows run up in the world (a ROS map, stored flipped); `units` names
+    the world unit ("px" for images, "cells" for MovingAI, "m" for ROS). An inflated map
+    (`inflate`) keeps its `robot_radius` and the map it came from in `base`.
+    """
 
     blocked: np.ndarray
     cell_size: float = 1.0
     origin: tuple[float, float] = (0.0, 0.0)
     source: str | None = None
-    _narrowness: dict = field(default_factory=dict, repr=False)
+    y_up: bool = False
+    units: str = "px"
+    robot_radius: float = 0.0
+    base: GridMap | None = field(default=None, repr=False)
+    _narrowness: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self) -> None:
         b = np.asarray(self.blocked)
         if b.ndim != 2 or b.shape[0] < 1 or b.shape[1] < 1:
             raise InputError(f"a map must be a non-empty 2-D array, got shape {b.shape}")
         if b.dtype != np.bool_:
-            if not np.issubdtype(b.dtype, np.number):
-                raise InputError(f"a map array must be boolean (True = obstacle), got {b.dtype}")
-            b = b != 0
+            raise InputError(
+                f"a map array must be boolean (True = obstacle), got {b.dtype}: pass "
+                "`a != 0` if non-zero means obstacle, or load_map(a, threshold=0.5) to read "
+                "grey levels (0 = black = obstacle, 255 = white = free)"
+            )
         self.blocked = np.ascontiguousarray(b)
         self.blocked.setflags(write=False)
         if not (math.isfinite(self.cell_size) and self.cell_size > 0):
@@ -83,6 +102,99 @@ class GridMap:
         c = math.floor((float(point[0]) - self.origin[0]) / self.cell_size)
         r = math.floor((float(point[1]) - self.origin[1]) / self.cell_size)
         return int(c), int(r)
+
+    def cell_center(self, col, row):
+        """World (x, y) of the centre of stored cell (col, row); arrays give arrays."""
+        s, (ox, oy) = self.cell_size, self.origin
+        x = ox + (np.asarray(col, dtype=float) + 0.5) * s
+        y = oy + (np.asarray(row, dtype=float) + 0.5) * s
+        return (float(x), float(y)) if x.ndim == 0 else (x, y)
+
+    def to_pixel(self, point):
+        """(col, row) of the image pixel holding `point`, row 0 at the top of the source
+        image (for a y-up map, stored row r is image row rows-1-r). `point` may be one
+        (x, y) (ints returned) or an (m, 2) array (int arrays returned)."""
+        p = np.asarray(point, dtype=float)
+        c = np.floor((p[..., 0] - self.origin[0]) / self.cell_size).astype(np.int64)
+        r = np.floor((p[..., 1] - self.origin[1]) / self.cell_size).astype(np.int64)
+        if self.y_up:
+            r = self.rows - 1 - r
+        return (int(c), int(r)) if c.ndim == 0 else (c, r)
+
+    def pixel_center(self, col, row):
+        """World (x, y) of the centre of image pixel (col, row), row 0 at the top of the
+        source image: the inverse of `to_pixel` up to the pixel's extent."""
+        row = np.asarray(row)
+        return self.cell_center(col, self.rows - 1 - row if self.y_up else row)
+
+    def inflate(self, robot_radius: float) -> GridMap:
+        """A new map in which a disc robot of radius `robot_radius` (world units) fits.
+
+        A cell becomes blocked when some point of it (a closed square) is closer than
+        `robot_radius` to an obstacle cell (a closed square) or to the outside of the map.
+        So every point of every free cell keeps a clearance of at least `robot_radius`:
+        a robot whose centre stays in free cells never touches an obstacle. Radius 0
+        gives an equal copy. The result keeps this map as `base`.
+        """
+        from .clearance import inflate_blocked
+
+        r = float(robot_radius)
+        if not (math.isfinite(r) and r >= 0):
+            raise InputError(f"robot_radius must be a non-negative number, got {robot_radius}")
+        blocked = inflate_blocked(self.blocked, r / self.cell_size)
+        base = self.base if self.base is not None else self
+        return GridMap(
+            blocked,
+            cell_size=self.cell_size,
+            origin=self.origin,
+            source=self.source,
+            y_up=self.y_up,
+            units=self.units,
+            robot_radius=self.robot_radius + r,
+            base=base,
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"GridMap({self.cols} x {self.rows} cells, cell_size={self.cell_size:g} "
+            f"{self.units}, origin={self.origin}, y_up={self.y_up}, "
+            f"robot_radius={self.robot_radius:g}, source={self.source!r})"
+        )
+
+    def suggested_params(self, planner=None) -> dict:
+        """Planner parameters that fit this map: {} for plain images (pixels, so the
+        paper's step 20 and radius 20 stay), else {"step": s, "radius": s} in world units.
+        With `planner` (a name or Planner), only the parameters that planner takes.
+
+        Rule: s = 2 x the median clearance of the free cells (distance from a free cell's
+        centre to the nearest blocked cell's centre or the outside of the map, computed by
+        a Euclidean distance transform), clipped to [2 cells, map diagonal / 20]. In a
+        corridor of width w this gives a step of about w / 2, in open space a longer
+        one; an inflated map's clearances include the robot's radius.
+        """
+        if self.units == "px":
+            return {}
+        key = ("suggested",)
+        if key not in self._narrowness:
+            from scipy import ndimage
+
+            free = ~self.blocked
+            if not free.any():
+                return {}
+            padded = np.pad(free, 1, constant_values=False)
+            dist = ndimage.distance_transform_edt(padded)[1:-1, 1:-1][free]
+            clear = float(np.median(dist)) * self.cell_size
+            diag = math.hypot(*(self.hi - self.lo))
+            step = min(max(2.0 * clear, 2.0 * self.cell_size), diag / 20.0)
+            step = float(f"{step:.3g}")
+            self._narrowness[key] = {"step": step, "radius": step}
+        out = dict(self._narrowness[key])
+        if planner is not None:
+            from .planners import get_planner
+
+            takes = get_planner(planner).parameters()
+            out = {k: v for k, v in out.items() if k in takes}
+        return out
 
     def contains(self, point) -> bool:
         c, r = self.cell_of(point)
@@ -181,82 +293,63 @@ def _narrowness(blocked: np.ndarray, r: float) -> np.ndarray:
 def load_map(
     source,
     *,
-    threshold: float = 0.5,
+    threshold: float | None = None,
     invert: bool = False,
     cell_size: float = 1.0,
     origin: tuple[float, float] = (0.0, 0.0),
     max_pixels: int = MAX_PIXELS,
+    unknown_free: bool = False,
+    robot_radius: float = 0.0,
 ) -> GridMap:
-    """Load an occupancy grid from an image file (PNG, PGM, BMP, JPEG; grey or colour)
-    or take a 2-D array (True / non-zero = obstacle).
+    """Load an occupancy grid; the loader is chosen by the file's suffix.
 
-    A pixel is an obstacle when its grey level (0 = black, 1 = white; colour images are
-    converted to luminance, transparent pixels count as white) is below `threshold`.
-    With ``invert=True`` light pixels are obstacles instead.
+    - ``.yaml`` / ``.yml``: a ROS map_server / nav2 map (`ncrrt.formats.ros`): world units
+      (metres), y up. Unknown space is blocked unless ``unknown_free=True``.
+    - ``.map``: a MovingAI map (`ncrrt.formats.movingai`): cells, y down.
+    - anything else: an image (`ncrrt.formats.image`, PNG, PGM, BMP, JPEG): a pixel is an
+      obstacle when its grey level (0 = black, 1 = white) is below `threshold` (default
+      0.5), or at or above it with ``invert=True``; `cell_size` and `origin` set units.
+    - a 2-D array: a boolean array is taken as is (True = obstacle; ``invert=True``: True
+      = free). Any other array is refused unless `threshold` is given, and then read as
+      grey levels: uint8 / 255, uint16 / 65535, floats as they are (they must lie in
+      [0, 1]). This is the rule that keeps a 255 = free image from being read inverted.
+
+    ``robot_radius`` (world units) inflates the obstacles (`GridMap.inflate`). Every
+    problem with the input is an `InputError` naming the file and what is wrong.
     """
     if isinstance(source, GridMap):
-        return source
-    if not (0.0 < float(threshold) <= 1.0):
+        return source.inflate(robot_radius) if robot_radius else source
+    from .formats import image as fimage
+
+    if threshold is not None and not (0.0 < float(threshold) <= 1.0):
         raise InputError(f"threshold must be in (0, 1], got {threshold}")
     if isinstance(source, np.ndarray) or (
         not isinstance(source, (str, os.PathLike)) and hasattr(source, "__array__")
     ):
-        return GridMap(np.asarray(source), cell_size=cell_size, origin=origin)
-    if not isinstance(source, (str, os.PathLike)):
-        raise InputError(f"a map must be an image path or a 2-D array, got {type(source).__name__}")
-    path = Path(source)
-    grey = _read_grey(path, max_pixels)
-    blocked = grey >= threshold if invert else grey < threshold
-    return GridMap(blocked, cell_size=cell_size, origin=origin, source=str(path))
+        blocked = fimage.array_blocked(np.asarray(source), threshold, invert)
+        m = GridMap(blocked, cell_size=cell_size, origin=origin)
+    elif isinstance(source, (str, os.PathLike)):
+        path = Path(source)
+        suffix = path.suffix.lower()
+        image_args = threshold is not None or invert or cell_size != 1.0
+        if suffix in (".yaml", ".yml", ".map") and (image_args or tuple(origin) != (0, 0)):
+            raise InputError(
+                f"{path}: threshold, invert, cell_size and origin are for images; "
+                f"a {suffix} map file carries its own"
+            )
+        if unknown_free and suffix not in (".yaml", ".yml"):
+            raise InputError(f"{path}: unknown_free is for ROS maps (.yaml), which mark unknown")
+        if suffix in (".yaml", ".yml"):
+            from .formats.ros import load_ros
 
+            m = load_ros(path, unknown_free=unknown_free, max_pixels=max_pixels)
+        elif suffix == ".map":
+            from .formats.movingai import load_movingai
 
-def _read_grey(path: Path, max_pixels: int) -> np.ndarray:
-    from PIL import Image, UnidentifiedImageError
-
-    if not path.exists():
-        raise InputError(f"map file not found: {path}")
-    if path.is_dir():
-        raise InputError(f"map path is a folder, not an image: {path}")
-    saved = Image.MAX_IMAGE_PIXELS
-    try:
-        # Pillow's own bomb check is replaced by ours (the header is read, not the pixels)
-        Image.MAX_IMAGE_PIXELS = None
-        with Image.open(path) as img:
-            w, h = img.size
-            if w * h > max_pixels:
-                raise InputError(
-                    f"map image {path} is {w} x {h} = {w * h:,} pixels, over the limit of "
-                    f"{max_pixels:,} (pass max_pixels to load a larger map deliberately)"
-                )
-            img.load()
-            return _to_grey(img)
-    except InputError:
-        raise
-    except (Image.DecompressionBombError, Image.DecompressionBombWarning) as e:
-        raise InputError(f"map image {path} refused as a decompression bomb: {e}") from None
-    except UnidentifiedImageError:
-        raise InputError(f"not an image Pillow can read: {path}") from None
-    except OSError as e:
-        raise InputError(f"cannot read map image {path}: {e}") from None
-    finally:
-        Image.MAX_IMAGE_PIXELS = saved
-
-
-def _to_grey(img) -> np.ndarray:
-    """Grey levels in [0, 1] (0 = black)."""
-    mode = img.mode
-    if mode in ("I;16", "I;16B", "I;16L", "I;16N"):
-        return np.asarray(img, dtype=np.float64) / 65535.0
-    if mode in ("I", "F"):
-        a = np.asarray(img, dtype=np.float64)
-        top = 255.0 if a.max(initial=0) <= 255 else (65535.0 if a.max() <= 65535 else a.max())
-        return np.clip(a / top, 0.0, 1.0)
-    if mode == "1":
-        return np.asarray(img.convert("L"), dtype=np.float64) / 255.0
-    if "A" in mode or (mode == "P" and "transparency" in img.info):
-        from PIL import Image
-
-        rgba = img.convert("RGBA")
-        white = Image.new("RGBA", rgba.size, (255, 255, 255, 255))
-        img = Image.alpha_composite(white, rgba)
-    return np.asarray(img.convert("L"), dtype=np.float64) / 255.0
+            m = load_movingai(path)
+        else:
+            t = 0.5 if threshold is None else float(threshold)
+            m = fimage.load_image(path, t, invert, cell_size, origin, max_pixels)
+    else:
+        raise InputError(f"a map must be a map file or a 2-D array, got {type(source).__name__}")
+    return m.inflate(robot_radius) if robot_radius else m
