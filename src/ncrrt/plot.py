@@ -22,16 +22,28 @@ def pyplot():
 
 
 def draw_map(ax, m: GridMap) -> None:
-    """The map in its own coordinates: free white, obstacles black, y running down."""
+    """The map in its own coordinates: free white, obstacles black. A pixel map has y
+    running down, as in the image; a y-up map (ROS) has y running up, so it looks as its
+    image does, with axes in its units (metres). An inflated map shows the cells the
+    robot's radius added in grey."""
     lo, hi = m.lo, m.hi
+    shade = np.where(m.blocked, 0.0, 1.0)
+    if m.base is not None:
+        shade[m.blocked & ~m.base.blocked] = 0.6
     ax.imshow(
-        ~m.blocked,
+        shade,
         cmap="gray",
         vmin=0,
         vmax=1,
-        extent=(lo[0], hi[0], hi[1], lo[1]),
+        origin="lower",  # row 0 at y = lo[1]
+        extent=(lo[0], hi[0], lo[1], hi[1]),
         interpolation="nearest",
     )
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim((lo[1], hi[1]) if m.y_up else (hi[1], lo[1]))
+    if m.units != "px":
+        ax.set_xlabel(f"x [{m.units}]")
+        ax.set_ylabel(f"y [{m.units}]")
 
 
 def draw(space, result: PlanResult, ax=None, *, title: str | None = None):
@@ -43,9 +55,6 @@ def draw(space, result: PlanResult, ax=None, *, title: str | None = None):
     nodes, parents = result.nodes, result.parents
     if isinstance(space, GridMap):
         draw_map(ax, space)
-        lo, hi = space.lo, space.hi
-        ax.set_xlim(lo[0], hi[0])
-        ax.set_ylim(hi[1], lo[1])  # y runs down, as in the image
     else:
         ax.set_xlim(space.lo[0], space.hi[0])
         ax.set_ylim(space.lo[1], space.hi[1])
