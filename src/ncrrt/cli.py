@@ -63,6 +63,28 @@ def _check_output(path: Path, force: bool, what: str) -> None:
         raise InputError(f"cannot write {what} {path}: folder {parent} is not writable")
 
 
+def _image_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--threshold",
+        type=float,
+        default=None,
+        help="images: grey level below which a pixel is an obstacle (default 0.5)",
+    )
+    p.add_argument("--invert", action="store_true", help="images: light pixels are obstacles")
+
+
+def _load(args):
+    from .maps import load_map
+
+    return load_map(
+        args.map,
+        threshold=args.threshold,
+        invert=args.invert,
+        unknown_free=args.unknown_free,
+        robot_radius=args.robot_radius,
+    )
+
+
 def _build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -76,16 +98,19 @@ def _build_parser() -> argparse.ArgumentParser:
 
     pl = sub.add_parser(
         "plan",
-        help="plan one path on an image map",
-        description="Plan one path on an image map (dark = obstacle) and print a one-line "
-        "summary. Without MAP, plans on the built-in demo map. Exit code 0: path found, "
-        "1: none within the iteration budget, 2: bad input.",
+        help="plan one path on a map",
+        description="Plan one path on a map and print a one-line summary. MAP is an image "
+        "(dark = obstacle; pixels, y down), a ROS map .yaml (metres, y up) or a MovingAI "
+        ".map (cells, y down); points are in the map's units. On ROS and MovingAI maps "
+        "step and radius default to the map's suggested values (`ncrrt info`). Without "
+        "MAP, plans on the built-in demo map. Exit code 0: path found, 1: none within the "
+        "iteration budget, 2: bad input.",
     )
     pl.add_argument(
         "map",
         nargs="?",
         metavar="MAP",
-        help="image file (PNG, PGM, BMP, JPEG); omit for the built-in demo map",
+        help="image (PNG, PGM, BMP, JPEG), ROS .yaml or MovingAI .map; omit for the demo map",
     )
     pl.add_argument(
         "--scenario",
@@ -93,8 +118,20 @@ def _build_parser() -> argparse.ArgumentParser:
         help="plan on a benchmark scenario (see `ncrrt scenarios`) or a scenario JSON file; "
         "--start and --goal default to the scenario's",
     )
-    pl.add_argument("--start", metavar="X,Y", help="start point (x right, y down, in pixels)")
+    pl.add_argument("--start", metavar="X,Y", help="start point, in the map's units")
     pl.add_argument("--goal", metavar="X,Y", help="goal point")
+    pl.add_argument(
+        "--scen", metavar="FILE", help="MovingAI .scen file: plan its query --query N on MAP"
+    )
+    pl.add_argument("--query", type=int, metavar="N", help="query of --scen, counted from 0")
+    pl.add_argument(
+        "--robot-radius",
+        type=float,
+        default=0.0,
+        metavar="R",
+        help="inflate obstacles by a disc robot's radius, in the map's units",
+    )
+    pl.add_argument("--unknown-free", action="store_true", help="ROS maps: unknown space is free")
     pl.add_argument("--planner", default="ncrrt", help="planner name (see `ncrrt planners`)")
     pl.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
     pl.add_argument("--step", type=float, help="step size epsilon (default 20)")
@@ -106,18 +143,24 @@ def _build_parser() -> argparse.ArgumentParser:
         metavar="NAME=VALUE",
         help="any planner parameter, e.g. --set alpha=2 (repeatable)",
     )
-    pl.add_argument(
-        "--threshold",
-        type=float,
-        default=0.5,
-        help="grey level below which a pixel is an obstacle (default 0.5)",
-    )
-    pl.add_argument("--invert", action="store_true", help="light pixels are obstacles")
+    _image_options(pl)
     pl.add_argument(
         "--plot", metavar="FILE", help="draw map, tree and path to FILE (.png/.svg/.pdf)"
     )
     pl.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     pl.add_argument("--json", action="store_true", help="print one JSON object instead")
+
+    inf = sub.add_parser(
+        "info",
+        help="size, resolution, origin, free fraction and components of a map",
+        description="Describe a map: size, resolution, origin, free fraction, the free "
+        "components (4-connected: cells sharing an edge) and the suggested step.",
+    )
+    inf.add_argument("map", metavar="MAP", help="image, ROS .yaml or MovingAI .map")
+    inf.add_argument("--robot-radius", type=float, default=0.0, metavar="R")
+    inf.add_argument("--unknown-free", action="store_true", help="ROS maps: unknown is free")
+    _image_options(inf)
+    inf.add_argument("--json", action="store_true", help="print JSON")
 
     ps = sub.add_parser("planners", help="list planners with their parameters and defaults")
     ps.add_argument("--json", action="store_true", help="print JSON")
@@ -208,35 +251,59 @@ def _build_parser() -> argparse.ArgumentParser:
 
 
 def _cmd_plan(args) -> int:
+    from .clearance import path_clearance
     from .core import plan
     from .demo import DEMO_GOAL, DEMO_START, demo_map
-    from .maps import load_map
+    from .maps import GridMap
 
+    if args.map is None and (
+        args.scen or args.unknown_free or args.threshold is not None or args.invert
+    ):
+        raise InputError("--scen, --unknown-free, --threshold and --invert need a MAP")
     if args.scenario is not None:
         if args.map is not None:
             raise InputError("give either MAP or --scenario, not both")
         from .scenario import load_scenario
 
         sc = load_scenario(args.scenario)
-        space = sc.map
+        space = sc.map.inflate(args.robot_radius) if args.robot_radius else sc.map
         start = _point(args.start, "start") if args.start else sc.start
         goal = _point(args.goal, "goal") if args.goal else sc.goal
     elif args.map is None:
-        space = demo_map()
+        space = demo_map().inflate(args.robot_radius) if args.robot_radius else demo_map()
         start = _point(args.start, "start") if args.start else DEMO_START
         goal = _point(args.goal, "goal") if args.goal else DEMO_GOAL
+    elif args.scen is not None:
+        from .formats.movingai import check_query, read_scen
+
+        if args.start or args.goal:
+            raise InputError("give either --scen with --query or --start and --goal")
+        if args.query is None:
+            raise InputError("--scen needs --query N (counted from 0)")
+        queries = read_scen(args.scen)
+        if not 0 <= args.query < len(queries):
+            raise InputError(
+                f"--query {args.query}: {args.scen} has queries 0 to {len(queries) - 1}"
+            )
+        q = queries[args.query]
+        space = _load(args)
+        check_query(q, space, args.scen)
+        start, goal = q.start, q.goal
     else:
+        if args.query is not None:
+            raise InputError("--query needs --scen FILE")
         if not args.start or not args.goal:
             raise InputError("--start and --goal are required with a MAP")
         start = _point(args.start, "start")
         goal = _point(args.goal, "goal")
-        space = load_map(args.map, threshold=args.threshold, invert=args.invert)
+        space = _load(args)
     params: dict[str, object] = _settings(args.set)
     for name, value in (("step", args.step), ("max_iterations", args.iterations)):
         if value is not None:
             if name in params:
                 raise InputError(f"parameter {name} is set twice")
             params[name] = value
+    params = {**space.suggested_params(args.planner), **params}
     plot = Path(args.plot) if args.plot else None
     if plot is not None:
         _check_output(plot, args.force, "--plot file")
@@ -245,11 +312,41 @@ def _cmd_plan(args) -> int:
         from .plot import save_plot
 
         save_plot(space, result, plot)
+    clear = None
+    if isinstance(space, GridMap) and result.success:
+        clear = path_clearance(space, result.path)
     if args.json:
-        print(json.dumps(result.to_dict()))
+        d = result.to_dict()
+        d["clearance"] = clear
+        print(json.dumps(d))
     else:
-        print(result.summary())
+        extra = f"; clearance {clear:.4g} {space.units}" if clear is not None else ""
+        print(result.summary() + extra)
     return EXIT_FOUND if result.success else EXIT_NO_PATH
+
+
+def _cmd_info(args) -> int:
+    info = _load(args).info()
+    if args.json:
+        print(json.dumps(info, indent=2))
+        return 0
+    u = info["units"]
+    w, h = info["cols"] * info["cell_size"], info["rows"] * info["cell_size"]
+    ox, oy = info["origin"]
+    sug = ", ".join(f"{k} {v:g}" for k, v in info["suggested_params"].items())
+    print(
+        f"{info['source']}: {info['cols']} x {info['rows']} cells of {info['cell_size']:g} "
+        f"{u} ({w:g} x {h:g} {u}), origin ({ox:g}, {oy:g}), y {'up' if info['y_up'] else 'down'}"
+    )
+    if info["robot_radius"]:
+        print(f"inflated by a robot radius of {info['robot_radius']:g} {u}")
+    print(
+        f"free: {100 * info['free_fraction']:.1f}% of cells, in {info['components']} "
+        f"component(s) (4-connected); the largest holds "
+        f"{100 * info['largest_component']:.1f}% of the free cells"
+    )
+    print(f"suggested: {sug or 'the paper defaults (pixel map)'}")
+    return 0
 
 
 def _cmd_planners(args) -> int:
@@ -391,6 +488,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         commands = {
             "plan": _cmd_plan,
+            "info": _cmd_info,
             "planners": _cmd_planners,
             "scenarios": _cmd_scenarios,
             "bench": _cmd_bench,

@@ -161,6 +161,34 @@ class GridMap:
             f"robot_radius={self.robot_radius:g}, source={self.source!r})"
         )
 
+    def info(self) -> dict:
+        """Size, resolution, origin, units, free fraction and free components.
+
+        Components are 4-connected (cells sharing an edge): the planner never passes
+        between two cells that touch only at a corner, so these are the regions a path
+        can join. ``largest_component`` is the largest one's share of the free cells.
+        """
+        from scipy import ndimage
+
+        labels, n = ndimage.label(~self.blocked)
+        sizes = np.bincount(labels.ravel())[1:]
+        free = int(sizes.sum())
+        return {
+            "source": self.source,
+            "cols": self.cols,
+            "rows": self.rows,
+            "cell_size": self.cell_size,
+            "units": self.units,
+            "origin": list(self.origin),
+            "y_up": self.y_up,
+            "bounds": [self.lo.tolist(), self.hi.tolist()],
+            "robot_radius": self.robot_radius,
+            "free_fraction": self.free_fraction,
+            "components": int(n),
+            "largest_component": float(sizes.max() / free) if n else 0.0,
+            "suggested_params": self.suggested_params(),
+        }
+
     def suggested_params(self, planner=None) -> dict:
         """Planner parameters that fit this map: {} for plain images (pixels, so the
         paper's step 20 and radius 20 stay), else {"step": s, "radius": s} in world units.
