@@ -334,6 +334,7 @@ def test_path_clearance_known_values():
     assert C.path_clearance(m, [(2.5, 5.5), (8.5, 5.5)]) == 0.0  # through the obstacle
     assert C.path_clearance(m, [(3.5, 3.0), (7.5, 3.0)]) == pytest.approx(2.0)
     assert C.path_clearance(m, [(-1.0, 5.0)]) == 0.0  # outside the map
+    assert m.inflate(0.5).path_clearance([(4.5, 4.0)]) == pytest.approx(math.hypot(0.5, 1.0))
 
 
 def test_inflated_map_keeps_the_robot_clear():

@@ -189,6 +189,14 @@ class GridMap:
             "suggested_params": self.suggested_params(),
         }
 
+    def path_clearance(self, path) -> float:
+        """Least distance (world units) from the polyline `path` to an obstacle cell or
+        the outside of the map, measured on the map before inflation; see
+        `ncrrt.clearance.path_clearance`."""
+        from .clearance import path_clearance
+
+        return path_clearance(self, path)
+
     def suggested_params(self, planner=None) -> dict:
         """Planner parameters that fit this map: {} for plain images (pixels, so the
         paper's step 20 and radius 20 stay), else {"step": s, "radius": s} in world units.

@@ -48,7 +48,10 @@ def load_movingai(path: Path) -> GridMap:
         elif key in ("free", "obstacle") and value:
             (free if key == "free" else blocked).update(value.replace(" ", ""))
         else:
-            raise InputError(f"{path}, line {i}: unknown MovingAI header line {line!r}")
+            raise InputError(
+                f"{path}, line {i}: {line!r} is not a MovingAI header line (type, height, "
+                "width, free, obstacle), and no 'map' line came before it"
+            )
     if i == len(lines):
         raise InputError(f"{path}: no 'map' line; not a MovingAI .map file")
     if free & blocked:
