@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -32,21 +33,21 @@ PLANNERS = ("rrt-basic", "rrt-goal-bias", "ncrrt")
 
 
 # ---------------------------------------------------------------- maps
-def ros_image(h: int, w: int, rng) -> np.ndarray:
+def ros_image(h: int, w: int, rng, room: int = 100, door: int = 20) -> np.ndarray:
     """A map_saver-style grey image: unknown (205) outside, free (254) inside, walls (0)
-    on a grid of rooms with doors, and scattered furniture."""
+    on a grid of `room`-pixel rooms with a `door`-pixel door in every wall, and scattered
+    furniture. At 0.05 m a pixel: 5 m rooms, 1 m doors."""
     img = np.full((h, w), 205, np.uint8)
     m = max(4, h // 40)
     img[m:-m, m:-m] = 254
-    room = max(40, h // 12)
     for y in range(m, h - m, room):
         img[y : y + 2, m:-m] = 0
-        for x in range(m + room // 2, w - m, room):
-            img[y : y + 2, x : x + room // 4] = 254  # a door in every room's wall
+        for x in range(m + room // 2 - door // 2, w - m, room):
+            img[y : y + 2, x : x + door] = 254  # a door in every room's wall
     for x in range(m, w - m, room):
         img[m:-m, x : x + 2] = 0
-        for y in range(m + room // 2, h - m, room):
-            img[y : y + room // 4, x : x + 2] = 254
+        for y in range(m + room // 2 - door // 2, h - m, room):
+            img[y : y + door, x : x + 2] = 254
     for _ in range((h * w) // 20000):
         y, x = rng.integers(m, h - m - 10), rng.integers(m, w - m - 10)
         img[y : y + rng.integers(2, 10), x : x + rng.integers(2, 10)] = 0
@@ -84,8 +85,9 @@ def rooms_grid(n: int, room: int, rng) -> np.ndarray:
         b[:, k] = True
     for k in range(room, n, room + 1):
         for s in range(0, n, room + 1):
-            b[k, s + rng.integers(0, room)] = False
-            b[s + rng.integers(0, room), k] = False
+            d = min(n - 1, s + int(rng.integers(0, room)))
+            b[k, d] = False
+            b[d, k] = False
     return b
 
 
@@ -120,12 +122,13 @@ def maze_grid(rooms: int, width: int, rng) -> np.ndarray:
 
 
 def warehouse_grid(h: int, w: int) -> np.ndarray:
-    """Shelves 2 cells deep and 20 long, aisles 6 wide, a cross aisle every 3 shelves."""
+    """Shelf rows 4 cells deep and 200 long, aisles 12 wide between them, cross aisles
+    40 wide between the blocks of rows."""
     b = np.zeros((h, w), bool)
     b[0, :] = b[-1, :] = b[:, 0] = b[:, -1] = True
-    for y in range(8, h - 8, 8):
-        for x in range(10, w - 30, 28):
-            b[y : y + 2, x : x + 20] = True
+    for y in range(40, h - 40, 16):
+        for x in range(40, w - 240, 240):
+            b[y : y + 4, x : x + 200] = True
     return b
 
 
@@ -141,10 +144,30 @@ def queries(m: ncrrt.GridMap, n: int, rng):
 
 
 # ---------------------------------------------------------------- the two measurements
+FIRST_LOAD = """
+import time, ncrrt
+t = time.perf_counter()
+ncrrt.load_map({path!r}, robot_radius=0.2)
+print(time.perf_counter() - t)
+"""
+
+
 def bench_load(folder: Path, repeats: int = 5) -> None:
     rng = np.random.default_rng(0)
     y = write_ros(folder, ros_image(4000, 4000, rng), 0.05, "big")
-    ncrrt.load_map(y, robot_radius=0.2)  # warm the page cache and imports
+    first = []
+    for _ in range(3):  # the first load in a fresh process (imports not counted)
+        out = subprocess.run(
+            [sys.executable, "-c", FIRST_LOAD.format(path=str(y))],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        first.append(float(out.stdout.strip()))
+    print(
+        f"4000 x 4000 ROS map (0.05 m), robot_radius 0.2 m, first load in a fresh process: "
+        f"median {statistics.median(first):.3f} s over {len(first)} processes"
+    )
     for r in (0.0, 0.2, 0.5):
         times = []
         for _ in range(repeats):
@@ -174,7 +197,7 @@ def bench_success(folder: Path, n_queries: int) -> None:
         "warehouse-1674-1006 (.map)": ncrrt.load_map(
             write_movingai(folder, warehouse_grid(1006, 1674), "wh")
         ),
-        "office 20 x 15 m, r 0.2 (.yaml)": ncrrt.load_map(
+        "office 20 x 15 m, r 0.2 m (.yaml)": ncrrt.load_map(
             write_ros(folder, ros_image(300, 400, rng), 0.05, "office"), robot_radius=0.2
         ),
     }

@@ -32,8 +32,9 @@ def inflate_blocked(blocked: np.ndarray, r: float) -> np.ndarray:
         return b.copy()
     from scipy import ndimage
 
-    padded = np.pad(b, 1, constant_values=True)  # the outside ring
-    dil = ndimage.binary_dilation(padded, np.ones((3, 3), bool))[1:-1, 1:-1]
+    p = np.pad(b, 1, constant_values=True)  # the outside ring
+    rows = p[:-2] | p[1:-1] | p[2:]
+    dil = rows[:, :-2] | rows[:, 1:-1] | rows[:, 2:]  # the 3 x 3 dilation, cropped
     if math.ceil(r) <= _ROW_PASS_MAX:
         return _within_rows(dil, r)
     return ndimage.distance_transform_edt(~dil) < r
@@ -44,8 +45,9 @@ def _within_rows(d: np.ndarray, r: float) -> np.ndarray:
     (centre to centre): the distance along each row to the nearest True cell, then one
     comparison per row offset dy, |dy| < r."""
     h, w = d.shape
-    big = np.int32(2**30)
-    idx = np.arange(w, dtype=np.int32)
+    small = w < 16000  # int16 halves the memory traffic; g <= w + big stays in range
+    big = 2**14 if small else 2**30
+    idx = np.arange(w, dtype=np.int16 if small else np.int32)
     left = np.where(d, idx, -big)
     np.maximum.accumulate(left, axis=1, out=left)
     right = np.where(d, idx, big)[:, ::-1]
