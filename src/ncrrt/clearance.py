@@ -6,10 +6,15 @@ from __future__ import annotations
 
 import itertools
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import InputError
+
+if TYPE_CHECKING:
+    from .maps import GridMap
 
 #: Up to this radius (in cells) the inflation runs as row distances plus one pass per
 #: row offset; above it, as one scipy.ndimage.distance_transform_edt. Both are exact and
@@ -69,7 +74,7 @@ def _within_rows(d: np.ndarray, r: float) -> np.ndarray:
     return out
 
 
-def path_clearance(m, path) -> float:
+def path_clearance(m: GridMap, path: ArrayLike) -> float:
     """Minimum Euclidean distance (world units) from any point of the polyline `path`
     to any blocked cell of `m` (closed squares) or to the outside of the map; 0 when the
     path touches one. Exact up to floating point. For an inflated map it is measured to

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import InputError
 
@@ -103,14 +104,14 @@ class GridMap:
         r = math.floor((float(point[1]) - self.origin[1]) / self.cell_size)
         return int(c), int(r)
 
-    def cell_center(self, col, row):
+    def cell_center(self, col: ArrayLike, row: ArrayLike) -> tuple:
         """World (x, y) of the centre of stored cell (col, row); arrays give arrays."""
         s, (ox, oy) = self.cell_size, self.origin
         x = ox + (np.asarray(col, dtype=float) + 0.5) * s
         y = oy + (np.asarray(row, dtype=float) + 0.5) * s
         return (float(x), float(y)) if x.ndim == 0 else (x, y)
 
-    def to_pixel(self, point):
+    def to_pixel(self, point: ArrayLike) -> tuple:
         """(col, row) of the image pixel holding `point`, row 0 at the top of the source
         image (for a y-up map, stored row r is image row rows-1-r). `point` may be one
         (x, y) (ints returned) or an (m, 2) array (int arrays returned)."""
@@ -121,7 +122,7 @@ class GridMap:
             r = self.rows - 1 - r
         return (int(c), int(r)) if c.ndim == 0 else (c, r)
 
-    def pixel_center(self, col, row):
+    def pixel_center(self, col: ArrayLike, row: ArrayLike) -> tuple:
         """World (x, y) of the centre of image pixel (col, row), row 0 at the top of the
         source image: the inverse of `to_pixel` up to the pixel's extent."""
         row = np.asarray(row)
@@ -189,7 +190,7 @@ class GridMap:
             "suggested_params": self.suggested_params(),
         }
 
-    def path_clearance(self, path) -> float:
+    def path_clearance(self, path: ArrayLike) -> float:
         """Least distance (world units) from the polyline `path` to an obstacle cell or
         the outside of the map, measured on the map before inflation; see
         `ncrrt.clearance.path_clearance`."""

@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import InputError
 from ..maps import GridMap
+
+if TYPE_CHECKING:
+    from PIL import Image
 
 
 def load_image(
@@ -54,7 +59,7 @@ def array_blocked(a: np.ndarray, threshold: float | None, invert: bool) -> np.nd
 
 
 @contextmanager
-def open_image(path: Path, max_pixels: int):
+def open_image(path: Path, max_pixels: int) -> Iterator[Image.Image]:
     """The loaded Pillow image at `path`, or an InputError naming the file: not found, a
     folder, over `max_pixels` (checked from the header, before decoding), unreadable."""
     from PIL import Image, UnidentifiedImageError

@@ -47,7 +47,9 @@ def load_ros(path: Path, *, unknown_free: bool = False, max_pixels: int) -> Grid
     )
 
 
-def classify(levels: np.ndarray, alpha: np.ndarray | None, meta: dict):
+def classify(
+    levels: np.ndarray, alpha: np.ndarray | None, meta: dict
+) -> tuple[np.ndarray, np.ndarray]:
     """(free, occupied) boolean arrays, in image orientation, by the rules above.
     uint8 levels go through a 256-entry table made by the same rule (fast on big maps)."""
     if levels.dtype == np.uint8:
