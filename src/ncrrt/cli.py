@@ -134,7 +134,11 @@ def _build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--unknown-free", action="store_true", help="ROS maps: unknown space is free")
     pl.add_argument("--planner", default="ncrrt", help="planner name (see `ncrrt planners`)")
     pl.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
-    pl.add_argument("--step", type=float, help="step size epsilon (default 20)")
+    pl.add_argument(
+        "--step",
+        type=float,
+        help="step size epsilon (default 20; on ROS and MovingAI maps the suggested step)",
+    )
     pl.add_argument("--iterations", type=int, help="iteration budget K (default 1500)")
     pl.add_argument(
         "--set",
@@ -157,7 +161,9 @@ def _build_parser() -> argparse.ArgumentParser:
         "components (4-connected: cells sharing an edge) and the suggested step.",
     )
     inf.add_argument("map", metavar="MAP", help="image, ROS .yaml or MovingAI .map")
-    inf.add_argument("--robot-radius", type=float, default=0.0, metavar="R")
+    inf.add_argument(
+        "--robot-radius", type=float, default=0.0, metavar="R", help="inflate first (map units)"
+    )
     inf.add_argument("--unknown-free", action="store_true", help="ROS maps: unknown is free")
     _image_options(inf)
     inf.add_argument("--json", action="store_true", help="print JSON")
