@@ -149,8 +149,12 @@ def test_planners_listing(capsys):
     assert d["rrt-basic"]["parameters"] == {
         "step": 20.0,
         "max_iterations": 1500,
+        "max_checks": 0,
+        "max_time": 0.0,
         "resolution": None,
     }
+    assert d["ncrrt"]["family"] == "rrt"
+    assert d["ncrrt"]["schedule"][0] == {"sampler": "narrow-{narrow_test}", "every": "alpha"}
     code, out, _ = run(capsys, "planners")
     assert "alpha (alpha) = 3" in out and "sigma (sigma) = 0.4" in out
 

@@ -17,7 +17,7 @@ UNKNOWN = 0
 INVALID_START = 1
 INVALID_GOAL = 2
 UNRECOGNIZED_GOAL_TYPE = 3
-TIMEOUT = 4  # the budget ran out (iterations, collision checks or time)
+TIMEOUT = 4  # a budget ran out (iterations, collision checks or time: stop_reason says)
 APPROXIMATE_SOLUTION = 5
 EXACT_SOLUTION = 6
 CRASH = 7  # a user's validity function or sampler raised
@@ -62,7 +62,7 @@ _LABELS = {
     Status.INVALID_START: "invalid_start",
     Status.INVALID_GOAL: "invalid_goal",
     Status.UNRECOGNIZED_GOAL_TYPE: "unrecognized_goal_type",
-    Status.TIMEOUT: "iteration_budget",
+    Status.TIMEOUT: "budget",
     Status.APPROXIMATE_SOLUTION: "approximate",
     Status.EXACT_SOLUTION: "success",
     Status.CRASH: "aborted",

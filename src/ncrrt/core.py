@@ -19,15 +19,23 @@ from typing import Any
 import numpy as np
 
 from . import codes
+from ._kernels.callee import clock_address
 from ._kernels.rng import seed_state
 from ._kernels.run import (
+    F_PROGRESS,
+    F_STOP,
+    L_CLOCK,
+    L_CLOCK_ID,
+    L_MAX_CHECKS,
     L_MAX_ITER,
+    L_MAX_TIME,
     L_RECORD,
     L_STEP,
     N_LOOP_F,
     N_LOOP_I,
     O_ITERATIONS,
     O_STATUS,
+    O_STOP,
 )
 from ._kernels.schedule import (
     N_SLOT,
@@ -46,6 +54,7 @@ from ._kernels.schedule import (
 )
 from .errors import InputError
 from .maps import GridMap, load_map
+from .params import OPEN_ITERATIONS
 from .planners import Planner, get_planner
 from .result import PlanResult
 from .spaces import BoxSpace
@@ -54,7 +63,31 @@ Space = GridMap | BoxSpace
 
 _U64 = 2**64
 _warm: set = set()
-_EMPTY_I = np.zeros(0, dtype=np.int64)
+_CLOCK = clock_address()
+_STOPS = (None, "iterations", "collision_checks", "time", "interrupted", "crash")
+
+
+class RunControl:
+    """Watch and stop a running `plan` from another thread.
+
+    Pass it as ``plan(..., control=c)`` (the CLI runs the plan in a thread and calls
+    ``c.stop()`` on Ctrl-C): the loop looks at the stop flag every 256 iterations and
+    ends with status "interrupted"; ``c.iterations`` is the iteration it last reported.
+    """
+
+    def __init__(self) -> None:
+        self.flags = np.zeros(4, dtype=np.int64)
+
+    def stop(self) -> None:
+        self.flags[F_STOP] = 1
+
+    @property
+    def stopped(self) -> bool:
+        return bool(self.flags[F_STOP])
+
+    @property
+    def iterations(self) -> int:
+        return int(self.flags[F_PROGRESS])
 
 
 def as_space(space: Any) -> Space:
@@ -183,7 +216,12 @@ class _Prepared:
         self.fp = np.zeros(N_LOOP_F)
         self.ip = np.zeros(N_LOOP_I, dtype=np.int64)
         self.fp[L_STEP] = p["step"]
+        self.fp[L_MAX_TIME] = p["max_time"]
         self.ip[L_MAX_ITER] = p["max_iterations"]
+        self.ip[L_MAX_CHECKS] = p["max_checks"]
+        self.ip[L_CLOCK], self.ip[L_CLOCK_ID] = _CLOCK
+        if p["max_time"] > 0 and not _CLOCK[0]:  # pragma: no cover - platform
+            raise InputError("max_time needs clock_gettime, which this platform lacks")
         self.data: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
     def data_for(self, space: Space) -> tuple[np.ndarray, np.ndarray]:
@@ -230,6 +268,7 @@ def plan(
     seed: int | None = 0,
     *,
     record_targets: bool = False,
+    control: RunControl | None = None,
     **params: Any,
 ) -> PlanResult:
     """Plan one path from `start` to `goal`.
@@ -245,13 +284,20 @@ def plan(
     seed : the run's seed; the same seed, parameters and space give an identical result
         in any process. None draws a fresh seed, stored in the result.
     record_targets : also return every iteration's target, its kind and sampler info.
-    **params : planner parameters (``step``, ``max_iterations``, ``goal_bias``, ``alpha``,
-        ``radius``, ``sigma``, ``cluster_size``, ...); ``Planner.parameter_table`` gives
-        each one's meaning and symbol in the paper.
+    control : a `RunControl` to watch or stop the run from another thread.
+    **params : planner parameters (``step``, ``max_iterations``, ``max_checks``,
+        ``max_time``, ``goal_bias``, ``alpha``, ``radius``, ``sigma``, ``cluster_size``,
+        ...); ``Planner.parameter_table`` gives each one's meaning and symbol in the
+        paper. A map in world units (ROS, MovingAI) supplies its
+        `GridMap.suggested_params` for what is not given.
     """
     sp = as_space(space)
     pl = get_planner(planner)
+    if isinstance(sp, GridMap) and sp.units != "px":
+        params = {**sp.suggested_params(pl), **params}
     p = pl.resolve(params)
+    if "max_iterations" not in params and (p["max_checks"] > 0 or p["max_time"] > 0):
+        p["max_iterations"] = OPEN_ITERATIONS
     s0 = check_point("start", start, sp)
     g0 = check_point("goal", goal, sp)
     seed = resolve_seed(seed)
@@ -259,7 +305,11 @@ def plan(
     prep = _prepared(pl, p)
     sched_i, sdata = prep.data_for(sp)
 
-    flags = np.zeros(2, dtype=np.int64)
+    if control is not None:
+        flags = control.flags
+        flags[0] = flags[F_PROGRESS] = 0
+    else:
+        flags = np.zeros(4, dtype=np.int64)
     errors: list[BaseException] = []
     if isinstance(sp, GridMap):
         kind = codes.WORLD_GRID
@@ -277,7 +327,7 @@ def plan(
     buf_rows = max(nbuf, prep.scratch) + 1
 
     kmax = int(p["max_iterations"])
-    cap = kmax + 2
+    cap = pl.family.capacity(p)
     nodes = np.empty((cap, d))
     parents = np.empty(cap, dtype=np.int64)
     nodes2 = np.empty((1, d))
@@ -330,6 +380,7 @@ def plan(
     if errors:
         raise errors[0]
     status = codes.Status(int(out[O_STATUS]))
+    stop = None if status == codes.Status.EXACT_SOLUTION else _STOPS[int(out[O_STOP])]
     result = PlanResult(
         success=status == codes.Status.EXACT_SOLUTION,
         status=status.label,
@@ -345,6 +396,8 @@ def plan(
         params=p,
         start=s0,
         goal=g0,
+        stop_reason=stop,
+        space=sp,
     )
     if record_targets:
         it = result.iterations
@@ -360,7 +413,7 @@ def plan(
 
 def _warm_up(entry, args) -> None:
     """Compile (or load from the disk cache) the family's entry before the timed call:
-    one call with a zero iteration budget."""
+    one call with a zero iteration budget on two-node arrays (same types)."""
     if entry in _warm:
         return
     a = list(args)
@@ -368,6 +421,11 @@ def _warm_up(entry, args) -> None:
     ip0[L_MAX_ITER] = 0
     a[14] = ip0
     a[15] = a[15].copy()
+    for i in (16, 17, 18, 19):  # nodes, parents, nodes2, parents2
+        a[i] = np.empty_like(a[i][:2]) if a[i].shape[0] >= 2 else np.empty_like(a[i])
     a[20] = np.zeros_like(a[20])
+    a[21] = np.zeros_like(a[21])
+    for i in (22, 23, 24):
+        a[i] = a[i][:0].copy()
     entry(*a)
     _warm.add(entry)

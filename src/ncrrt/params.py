@@ -137,7 +137,30 @@ NARROW_TEST = Param(
     "the cluster test's large-cluster limit, computed once per map (sampler narrow-map).",
     choices=("cluster", "map"),
 )
+MAX_CHECKS = Param(
+    "max_checks",
+    0,
+    int,
+    "-",
+    "Collision-check budget (point checks + motion checks, cluster and other probes "
+    "included); 0 for none. The run stops before the first iteration that would start at "
+    "or past it. Without an explicit max_iterations the iteration budget is then 10**6.",
+    lambda v: 0 <= v <= 10**12,
+    "0 <= max_checks <= 10**12",
+)
+MAX_TIME = Param(
+    "max_time",
+    0.0,
+    float,
+    "-",
+    "Planning-time budget in seconds (looked at every 256 iterations); 0 for none. Without "
+    "an explicit max_iterations the iteration budget is then 10**6.",
+    lambda v: 0.0 <= v <= 1e7,
+    "0 <= max_time <= 1e7",
+)
 #: Parameters of the loop itself, shared by every family.
-COMMON = (STEP, MAX_ITERATIONS, RESOLUTION)
+COMMON = (STEP, MAX_ITERATIONS, MAX_CHECKS, MAX_TIME, RESOLUTION)
+#: The iteration budget when only a check or time budget is given.
+OPEN_ITERATIONS = 10**6
 #: Parameters a schedule may refer to, by name.
 SCHEDULE = {p.name: p for p in (GOAL_BIAS, ALPHA, NARROW_TEST)}

@@ -242,8 +242,8 @@ class Planner:
 
 
 def _rebuild_planner(fields: dict, samplers: dict) -> Planner:
-    from .samplers import _REGISTRY as SAMPLERS
     from .samplers import _BUILTIN
+    from .samplers import _REGISTRY as SAMPLERS
 
     for name, s in samplers.items():
         if name not in SAMPLERS and name not in _BUILTIN:

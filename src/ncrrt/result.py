@@ -14,9 +14,9 @@ class PlanResult:
     """The outcome of one planning run.
 
     success : a path to the goal was found.
-    status : `ncrrt.Status` label: "success", "iteration_budget" (K iterations passed),
-        "sampler_exhausted" (no free point found in 10 million draws) or "aborted" (a
-        validity function raised).
+    status : `ncrrt.Status` label: "success", "budget" (the iteration, check or time
+        budget ran out), "sampler_exhausted" (no free point found in 10 million draws),
+        "aborted" (a validity function raised) or "interrupted".
     path : (m, d) array, start first and goal last; (0, d) when no path was found.
     length : sum of the path's segment lengths; nan when no path was found.
     iterations : loop iterations run (one target draw + EXTEND + goal step each).
@@ -24,6 +24,10 @@ class PlanResult:
     time_s : wall time of the compiled planning call alone.
     counts : collision checks, samples, narrow candidates and more (see `COUNT_NAMES`).
     seed, planner, params, start, goal : what reproduces the run.
+    stop_reason : why an unsuccessful run stopped: "iterations", "collision_checks",
+        "time" (a budget ran out), "interrupted", "crash"; None on success.
+    clearance : least distance from the path to an obstacle on a grid map, in its units
+        (computed on first use; nan without a path or for other spaces).
     targets, target_kinds, target_slots, cluster : per-iteration trace (only with
         record_targets=True): the target, its kind (the outcome name its sampler
         declared: "uniform", "goal", "zoom", "narrow", "narrow_miss", ...), the schedule
@@ -49,6 +53,18 @@ class PlanResult:
     targets: np.ndarray | None = field(default=None, repr=False)
     target_kinds: np.ndarray | None = field(default=None, repr=False)
     target_slots: np.ndarray | None = field(default=None, repr=False)
+    stop_reason: str | None = None
+    space: Any = field(default=None, repr=False, compare=False)
+    _clearance: float | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def clearance(self) -> float:
+        if self._clearance is None:
+            fn = getattr(self.space, "path_clearance", None)
+            ok = self.success and fn is not None and len(self.path) > 0
+            self._clearance = float(fn(self.path)) if ok else math.nan
+        return self._clearance
+
     cluster: np.ndarray | None = field(default=None, repr=False)
 
     @property
@@ -81,6 +97,7 @@ class PlanResult:
             "start": self.start.tolist(),
             "goal": self.goal.tolist(),
             "stats": dict(self.counts),
+            "stop_reason": self.stop_reason,
         }
         if tree:
             out["nodes"] = self.nodes.tolist()

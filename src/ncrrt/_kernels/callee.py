@@ -92,3 +92,30 @@ f64_ptr = _pointer_intrinsic(types.float64)
 i64_ptr = _pointer_intrinsic(types.int64)
 u64_ptr = _pointer_intrinsic(types.uint64)
 u8_ptr = _pointer_intrinsic(types.uint8)
+
+
+@intrinsic
+def call_clock(typingctx, addr, clock_id, ts):
+    """clock_gettime(clock_id, ts) through the libc function at integer address `addr`;
+    `ts` is the address of two int64 words (seconds, nanoseconds)."""
+    sig = types.int32(types.int64, types.int32, types.uintp)
+
+    def codegen(context, builder, signature, args):
+        i32 = ir.IntType(32)
+        i64p = ir.IntType(64).as_pointer()
+        fnty = ir.FunctionType(i32, [i32, i64p])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        return builder.call(fn, [args[1], builder.inttoptr(args[2], i64p)])
+
+    return sig, codegen
+
+
+def clock_address() -> tuple[int, int]:
+    """(address of libc's clock_gettime, CLOCK_MONOTONIC), or (0, 0) where there is none."""
+    import time
+
+    try:
+        fn = ctypes.CDLL(None).clock_gettime
+        return int(ctypes.cast(fn, ctypes.c_void_p).value), int(time.CLOCK_MONOTONIC)
+    except (AttributeError, OSError):  # pragma: no cover - not on this platform
+        return 0, 0

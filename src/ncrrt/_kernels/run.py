@@ -13,7 +13,9 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from .._config import JIT, JIT_INLINE
+from .._config import JIT, JIT_INLINE, JIT_NORC
+from ..codes import ABORT, C_MOTION_CHECKS, C_POINT_CHECKS, CRASH, TIMEOUT
+from .callee import call_clock
 from .tree import make_tree
 from .world import X_LEN, World, fill_context
 
@@ -27,19 +29,36 @@ from .world import X_LEN, World, fill_context
 Run = namedtuple(
     "Run",
     "world tree tree2 start goal rng ctx sched_i sched_f sfp sip sdata fp ip "
-    "trace_t trace_k trace_c target new src info out",
+    "trace_t trace_k trace_c target new src info out ts",
 )
 # loop parameters
-L_STEP = 0  # fp
-L_MAX_ITER = 0  # ip
-L_RECORD = 1
+L_STEP = 0  # fp: EXTEND's step
+L_MAX_TIME = 1  # fp: seconds of planning, 0 for no limit
+L_MAX_ITER = 0  # ip: iteration budget K
+L_RECORD = 1  # ip: keep the trace
+L_MAX_CHECKS = 2  # ip: collision-check budget (point + motion checks), 0 for no limit
+L_CLOCK = 3  # ip: address of clock_gettime (0: none)
+L_CLOCK_ID = 4  # ip: its CLOCK_MONOTONIC
 N_LOOP_F = 2
-N_LOOP_I = 4
+N_LOOP_I = 6
+# flags shared with the caller (int64[4]); the loop reads and writes them while it runs
+F_STOP = 1  # set by the caller (Ctrl-C): stop at the next check
+F_PROGRESS = 2  # the loop writes the iteration it is at, every CHECK_EVERY iterations
+CHECK_EVERY = 256  # iterations between looks at the clock and the stop flag
+# why a loop stopped (budget_stop), kept in out[O_STOP]
+STOP_NONE = 0
+STOP_ITERATIONS = 1
+STOP_CHECKS = 2
+STOP_TIME = 3
+STOP_INTERRUPTED = 4
+STOP_CRASH = 5
 # what the loop reports in run.out
 O_STATUS = 0
 O_ITERATIONS = 1
 O_GOAL_NODE = 2  # index of the node on the goal in tree, or -1
 O_JOIN = 3  # two-tree families: index in tree2 of the node joined to O_GOAL_NODE
+O_STOP = 4  # STOP_*: which budget ended the run
+N_OUT = 5
 
 
 @njit(**JIT)
@@ -99,9 +118,10 @@ def make_run(
     ctx = np.zeros(X_LEN, dtype=np.int64)
     scratch = np.empty((3, d))
     info = np.full(2, -1, dtype=np.int64)
-    out = np.zeros(4, dtype=np.int64)
-    out[2] = -1
-    out[3] = -1
+    out = np.zeros(N_OUT, dtype=np.int64)
+    out[O_GOAL_NODE] = -1
+    out[O_JOIN] = -1
+    ts = np.zeros(4, dtype=np.int64)  # (seconds, nanoseconds) scratch; deadline in ns
     target = scratch[0]
     fill_context(ctx, world, nodes, goal, rng, target, info)
     return Run(
@@ -127,7 +147,59 @@ def make_run(
         scratch[2],
         info,
         out,
+        ts,
     )
+
+
+@njit(**JIT_NORC)
+def _now_ns(run):
+    if run.ip[L_CLOCK] == 0:
+        return 0
+    call_clock(run.ip[L_CLOCK], np.int32(run.ip[L_CLOCK_ID]), run.ts.ctypes.data)
+    return run.ts[0] * 1_000_000_000 + run.ts[1]
+
+
+@njit(**JIT_NORC)
+def budget_start(run):
+    """Note the start time; call once before a family's first iteration."""
+    if run.fp[L_MAX_TIME] > 0.0:
+        run.ts[2] = _now_ns(run) + np.int64(run.fp[L_MAX_TIME] * 1e9)
+
+
+@njit(**JIT_NORC)
+def budget_stop(run, k):
+    """0 while iteration k + 1 may start; else why not (STOP_*), also kept in
+    ``run.out[O_STOP]``. Iterations and collision checks are looked at every iteration,
+    the stop flag and the clock every CHECK_EVERY iterations."""
+    world = run.world
+    why = STOP_NONE
+    if world.flags[0] != 0:
+        why = STOP_CRASH
+    elif k >= run.ip[L_MAX_ITER]:
+        why = STOP_ITERATIONS
+    elif run.ip[L_MAX_CHECKS] > 0 and (
+        world.counts[C_POINT_CHECKS] + world.counts[C_MOTION_CHECKS] >= run.ip[L_MAX_CHECKS]
+    ):
+        why = STOP_CHECKS
+    elif k % CHECK_EVERY == 0:
+        world.flags[F_PROGRESS] = k
+        if world.flags[F_STOP] != 0:
+            why = STOP_INTERRUPTED
+        elif run.fp[L_MAX_TIME] > 0.0 and _now_ns(run) >= run.ts[2]:
+            why = STOP_TIME
+    run.out[O_STOP] = why
+    return why
+
+
+@njit(**JIT_INLINE)
+def stop_status(why):
+    """The run status for a stop reason: TIMEOUT for a budget, ABORT when interrupted,
+    CRASH when a Python callee failed."""
+    if why == STOP_INTERRUPTED:
+        return ABORT
+    if why == STOP_CRASH:
+        return CRASH
+    return TIMEOUT
 
 
 @njit(**JIT_INLINE)

@@ -60,8 +60,11 @@ def tree_root(tree, root, goal):
 
 @njit(**JIT_NORC)
 def tree_add(tree, parent, p, goal):
-    """Append node `p` with parent index `parent`; returns its index."""
+    """Append node `p` with parent index `parent`; returns its index, or -1 (nothing
+    added) when the tree is full."""
     i = tree.meta[T_N]
+    if i >= tree.nodes.shape[0]:
+        return -1
     for j in range(p.shape[0]):
         tree.nodes[i, j] = p[j]
     tree.parents[i] = parent
@@ -108,11 +111,15 @@ def extend_from(world, tree, near, target, step, goal, src, new):
     if not motion_free(world, src, new):
         world.counts[C_EXTEND_TRAPPED] += 1
         return TRAPPED, -1
+    i = tree_add(tree, near, new, goal)
+    if i < 0:  # the tree is full
+        world.counts[C_EXTEND_TRAPPED] += 1
+        return TRAPPED, -1
     if rc == REACHED:
         world.counts[C_EXTEND_REACHED] += 1
     else:
         world.counts[C_EXTEND_ADVANCED] += 1
-    return rc, tree_add(tree, near, new, goal)
+    return rc, i
 
 
 @njit(**JIT_NORC)

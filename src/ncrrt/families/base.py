@@ -27,6 +27,9 @@ class Family:
         None, one is compiled for `loop` once per process.
     params : parameters the family adds to the common ones (step, max_iterations, ...).
     trees : 1, or 2 for families that also grow ``run.tree2`` from the goal.
+    max_nodes : ``max_nodes(params) -> int``, the node capacity of each tree (default
+        max_iterations + 2: one EXTEND and one goal step per iteration). A full tree
+        refuses new nodes (EXTEND is then Trapped).
     """
 
     name: str
@@ -35,6 +38,7 @@ class Family:
     entry: Callable | None = None
     params: tuple[Param, ...] = ()
     trees: int = 1
+    max_nodes: Callable[[dict], int] | None = field(default=None, repr=False)
     module: str | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
@@ -44,6 +48,12 @@ class Family:
             raise TypeError(f"family {self.name}: loop must be a numba.njit function")
         if self.trees not in (1, 2):
             raise ValueError(f"family {self.name}: trees must be 1 or 2, got {self.trees}")
+
+    def capacity(self, params: dict) -> int:
+        """Node capacity of each tree for a run with `params`."""
+        if self.max_nodes is not None:
+            return max(2, int(self.max_nodes(params)))
+        return int(params["max_iterations"]) + 2
 
     def compiled_entry(self) -> Callable:
         """The entry point plan() calls: the shipped one, or one compiled for `loop`."""
@@ -62,7 +72,16 @@ class Family:
             return (_builtin_family, (self.module,))
         return (
             Family,
-            (self.name, self.description, self.loop, None, self.params, self.trees, None),
+            (
+                self.name,
+                self.description,
+                self.loop,
+                None,
+                self.params,
+                self.trees,
+                self.max_nodes,
+                None,
+            ),
         )
 
 

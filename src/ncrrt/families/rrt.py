@@ -11,13 +11,16 @@ from numba import njit
 
 from .._config import JIT, JIT_NORC
 from .._kernels.run import (
-    L_MAX_ITER,
     L_STEP,
     O_GOAL_NODE,
     O_ITERATIONS,
     O_STATUS,
+    STOP_NONE,
+    budget_start,
+    budget_stop,
     make_run,
     record,
+    stop_status,
     tree_path,
 )
 from .._kernels.schedule import draw_target
@@ -34,18 +37,19 @@ def loop(run):
     tree = run.tree
     goal = run.goal
     step = run.fp[L_STEP]
-    K = run.ip[L_MAX_ITER]
     tree_root(tree, run.start, goal)
     cap = tree.nodes.shape[0]
     status = TIMEOUT
     goal_node = -1
+    k = 0
+    budget_start(run)
     if tree.fmeta[0] == 0.0:  # start == goal: the one-node path, before any iteration
         goal_node = 0
         status = EXACT_SOLUTION
-        K = 0
-    k = 0
-    while k < K:
-        if world.flags[F_ABORT] != 0:
+    while goal_node < 0:
+        why = budget_stop(run, k)
+        if why != STOP_NONE:
+            status = stop_status(why)
             break
         k += 1
         slot, outcome = draw_target(run, tree, k)
@@ -57,8 +61,7 @@ def loop(run):
         goal_node = goal_step(world, tree, goal, step, run.src, run.new)
         if goal_node >= 0:
             status = EXACT_SOLUTION
-            break
-        if tree.meta[T_N] + 2 > cap:  # cannot happen with cap = K + 2; guard anyway
+        elif tree.meta[T_N] + 2 > cap:  # cannot happen with cap = K + 2; guard anyway
             break
     if world.flags[F_ABORT] != 0:
         status = CRASH
