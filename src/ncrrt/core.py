@@ -65,6 +65,7 @@ _U64 = 2**64
 _warm: set = set()
 _CLOCK = clock_address()
 _STOPS = (None, "iterations", "collision_checks", "time", "interrupted", "crash")
+_LABELS = {int(s): s.label for s in codes.Status}
 
 
 class RunControl:
@@ -132,6 +133,23 @@ def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
     touching that corner is an obstacle or outside the map: every motion leaving such a
     point passes that corner (SPEC section 1), so the tree could never leave it.
     """
+    if isinstance(space, GridMap):  # the common case, without building messages
+        try:
+            p = np.array(point, dtype=float)
+        except (TypeError, ValueError):
+            p = None
+        if p is not None and p.shape == (2,):
+            s_, (ox, oy) = space.cell_size, space.origin
+            u = (float(p[0]) - ox) / s_
+            v = (float(p[1]) - oy) / s_
+            b = space.blocked
+            rows, cols = b.shape
+            if 0.0 <= u < cols and 0.0 <= v < rows and not b[int(v), int(u)]:
+                c, r = int(u), int(v)
+                if not (u == c and v == r):
+                    return p
+                if c > 0 and r > 0 and not (b[r - 1, c - 1] or b[r - 1, c] or b[r, c - 1]):
+                    return p  # on a corner whose four cells are free
     try:
         p = np.asarray(point, dtype=float).reshape(-1)
     except (TypeError, ValueError):
@@ -163,6 +181,36 @@ def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
                         f"{cc}, row {rr}); no motion can leave it: move it off the corner"
                     )
     return p
+
+
+_GRID_WORLD: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_DUMMIES: dict = {}
+
+
+def _grid_world(sp: GridMap) -> tuple:
+    """(blocked as uint8, wf, lo, hi) of a grid, kept per map (a map's grid is read-only)."""
+    key = (sp.cell_size, sp.origin)
+    got = _GRID_WORLD.get(sp)
+    if got is None or got[0] != key:
+        wf = np.array([sp.origin[0], sp.origin[1], 1.0 / sp.cell_size, sp.cell_size])
+        got = (key, (sp.blocked.view(np.uint8), wf, sp.lo, sp.hi))
+        _GRID_WORLD[sp] = got
+    return got[1]
+
+
+def _dummies(d: int) -> tuple:
+    """Arrays a run passes but never writes (no trace, no second tree), shared."""
+    got = _DUMMIES.get(d)
+    if got is None:
+        got = (
+            np.empty((1, d)),
+            np.empty(1, dtype=np.int64),
+            np.zeros((0, d)),
+            np.zeros((0, 2), dtype=np.int64),
+            np.zeros((0, 2), dtype=np.int64),
+        )
+        _DUMMIES[d] = got
+    return got
 
 
 class _Prepared:
@@ -249,15 +297,25 @@ class _Prepared:
 _PREPARED: dict = {}
 
 
-def _prepared(planner: Planner, p: dict) -> _Prepared:
-    key = (id(planner), tuple(sorted((k, repr(v)) for k, v in p.items())))
-    got = _PREPARED.get(key)
-    if got is None or got[0] is not planner:
-        got = (planner, _Prepared(planner, p))
+def _prepared(planner: Planner, params: dict) -> tuple[dict, _Prepared]:
+    """The resolved parameters and the packed schedule for the user's `params`, kept for
+    repeated calls with the same planner and parameters."""
+    try:
+        key = (id(planner), tuple(params.items()))
+        got = _PREPARED.get(key)
+    except TypeError:  # an unhashable value: resolve it (and refuse it) the slow way
+        key, got = None, None
+    if got is not None and got[0] is planner:
+        return dict(got[1]), got[2]
+    p = planner.resolve(params)
+    if "max_iterations" not in params and (p["max_checks"] > 0 or p["max_time"] > 0):
+        p["max_iterations"] = OPEN_ITERATIONS
+    prep = _Prepared(planner, p)
+    if key is not None:
         if len(_PREPARED) > 256:
             _PREPARED.clear()
-        _PREPARED[key] = got
-    return got[1]
+        _PREPARED[key] = (planner, dict(p), prep)
+    return p, prep
 
 
 def plan(
@@ -293,16 +351,14 @@ def plan(
     """
     sp = as_space(space)
     pl = get_planner(planner)
-    if isinstance(sp, GridMap) and sp.units != "px":
+    grid = isinstance(sp, GridMap)
+    if grid and sp.units != "px":
         params = {**sp.suggested_params(pl), **params}
-    p = pl.resolve(params)
-    if "max_iterations" not in params and (p["max_checks"] > 0 or p["max_time"] > 0):
-        p["max_iterations"] = OPEN_ITERATIONS
+    p, prep = _prepared(pl, params)
     s0 = check_point("start", start, sp)
     g0 = check_point("goal", goal, sp)
     seed = resolve_seed(seed)
     d = sp.dim
-    prep = _prepared(pl, p)
     sched_i, sdata = prep.data_for(sp)
 
     if control is not None:
@@ -311,10 +367,9 @@ def plan(
     else:
         flags = np.zeros(4, dtype=np.int64)
     errors: list[BaseException] = []
-    if isinstance(sp, GridMap):
+    if grid:
         kind = codes.WORLD_GRID
-        blocked = sp.blocked.view(np.uint8)
-        wf = np.array([sp.origin[0], sp.origin[1], 1.0 / sp.cell_size, sp.cell_size])
+        blocked, wf, lo, hi = _grid_world(sp)
         check = 0
         keep = None
         nbuf = 2
@@ -322,6 +377,7 @@ def plan(
         blocked = np.zeros((1, 1), dtype=np.uint8)
         res = p.get("resolution") or sp.resolution
         wf = np.array([0.0, 0.0, 1.0, res])
+        lo, hi = sp.lo, sp.hi
         kind, check, keep = sp._callee(flags, errors)
         nbuf = math.ceil(p["step"] / res) + 2
     buf_rows = max(nbuf, prep.scratch) + 1
@@ -330,15 +386,13 @@ def plan(
     cap = pl.family.capacity(p)
     nodes = np.empty((cap, d))
     parents = np.empty(cap, dtype=np.int64)
-    nodes2 = np.empty((1, d))
-    parents2 = np.empty(1, dtype=np.int64)
+    nodes2, parents2, trace_t, trace_k, trace_c = _dummies(d)
     counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
-    nt = kmax if record_targets else 0
-    trace_t = np.zeros((nt, d))
-    trace_k = np.zeros((nt, 2), dtype=np.int64)
-    trace_c = np.zeros((nt, 2), dtype=np.int64)
     ip = prep.ip
     if record_targets:
+        trace_t = np.zeros((kmax, d))
+        trace_k = np.zeros((kmax, 2), dtype=np.int64)
+        trace_c = np.zeros((kmax, 2), dtype=np.int64)
         ip = ip.copy()
         ip[L_RECORD] = 1
     state = rng_state(seed)
@@ -347,8 +401,8 @@ def plan(
         kind,
         blocked,
         wf,
-        sp.lo,
-        sp.hi,
+        lo,
+        hi,
         check,
         s0,
         g0,
@@ -379,11 +433,11 @@ def plan(
 
     if errors:
         raise errors[0]
-    status = codes.Status(int(out[O_STATUS]))
-    stop = None if status == codes.Status.EXACT_SOLUTION else _STOPS[int(out[O_STOP])]
+    status = int(out[O_STATUS])
+    success = status == codes.EXACT_SOLUTION
     result = PlanResult(
-        success=status == codes.Status.EXACT_SOLUTION,
-        status=status.label,
+        success=success,
+        status=_LABELS[status],
         path=path,
         length=float(length),
         iterations=int(out[O_ITERATIONS]),
@@ -396,7 +450,7 @@ def plan(
         params=p,
         start=s0,
         goal=g0,
-        stop_reason=stop,
+        stop_reason=None if success else _STOPS[int(out[O_STOP])],
         space=sp,
     )
     if record_targets:

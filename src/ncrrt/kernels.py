@@ -19,6 +19,9 @@ Trees and moves (``tree`` is ``run.tree`` or ``run.tree2``):
     src, new) -> (outcome, index); extend_from(...); goal_step(world, tree, goal, step, src,
     new) -> index on the goal or -1; connect(...); tree_root(tree, root, goal);
     tree_add(tree, parent, p, goal) -> index; tree_size(tree).
+Budgets (iterations, collision checks, time, the stop flag) as one predicate:
+    budget_start(run) once; budget_stop(run, k) -> 0 or a stop reason before each
+    iteration; stop_status(reason) -> the run status to report.
 Codes: TRAPPED, ADVANCED, REACHED; FALLBACK, EXHAUSTED (what a sampler returns); the
 statuses EXACT_SOLUTION, TIMEOUT, SAMPLER_EXHAUSTED, CRASH; the loop's parameters
 ``run.fp[L_STEP]``, ``run.ip[L_MAX_ITER]``; what it reports ``run.out[O_STATUS]``,
@@ -33,7 +36,17 @@ from ._config import JIT_INLINE
 from ._kernels.rng import next_below as integer_below
 from ._kernels.rng import next_double as uniform
 from ._kernels.rng import next_normal as normal
-from ._kernels.run import L_MAX_ITER, L_STEP, O_GOAL_NODE, O_ITERATIONS, O_STATUS, record
+from ._kernels.run import (
+    L_MAX_ITER,
+    L_STEP,
+    O_GOAL_NODE,
+    O_ITERATIONS,
+    O_STATUS,
+    budget_start,
+    budget_stop,
+    record,
+    stop_status,
+)
 from ._kernels.schedule import draw_target
 from ._kernels.tree import (
     T_N,
@@ -95,6 +108,8 @@ __all__ = [
     "TIMEOUT",
     "TRAPPED",
     "aborted",
+    "budget_start",
+    "budget_stop",
     "connect",
     "dist2",
     "draw_target",
@@ -109,6 +124,7 @@ __all__ = [
     "random_state",
     "record",
     "steer",
+    "stop_status",
     "tree_add",
     "tree_root",
     "tree_size",

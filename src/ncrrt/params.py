@@ -8,6 +8,7 @@ table is the union of its family's, its schedule's and its samplers' (see planne
 from __future__ import annotations
 
 import math
+import pickle
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -27,6 +28,18 @@ class Param:
     check: Callable[[Any], bool] = field(default=lambda v: True, repr=False)
     rule: str = ""
     choices: tuple = ()
+
+    def __reduce__(self):
+        # A check written as a lambda cannot be pickled. Values are checked where a run
+        # is set up (the bench's parent process), so a copy sent to a worker may go
+        # without it; the rule text stays.
+        check = self.check
+        try:
+            pickle.dumps(check)
+        except (pickle.PicklingError, AttributeError, TypeError):
+            check = _anything
+        fields = (self.name, self.default, self.kind, self.symbol, self.doc, check)
+        return (Param, (*fields, self.rule, self.choices))
 
     def coerce(self, value: Any) -> Any:
         """Turn `value` (maybe a command-line string) into this parameter's type, checked."""
@@ -73,6 +86,10 @@ class Param:
         if not self.check(v):
             raise InputError(f"parameter {self.name} must satisfy {self.rule}, got {value!r}")
         return v
+
+
+def _anything(value: Any) -> bool:
+    return True
 
 
 def _kind_name(kind: type) -> str:

@@ -1,0 +1,78 @@
+"""Call overhead and cold start of `plan()` (issue 7, items 9 and 10).
+
+Run by hand: python benchmarks/bench_overhead.py [--calls 1000] [--no-cold]
+
+1. Call overhead: the wall time of a `plan()` call minus the compiled call's own time
+   (`PlanResult.time_s`), median over `--calls` calls, for a one-iteration plan on the demo
+   map (grid) with rrt-basic, ncrrt and ncrrt with the narrowness map; then the ratio of
+   wall time to `time_s` for typical plans on the shipped scenarios (paper's parameters).
+2. Cold start: `ncrrt plan` in a fresh process with an empty numba cache (a new
+   NUMBA_CACHE_DIR, so nothing compiled is on disk), once per planner, and once warm.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import ncrrt
+
+
+def overhead(calls: int) -> None:
+    m = ncrrt.demo_map()
+    start, goal = (60.0, 250.0), (440.0, 250.0)
+    print(f"call overhead: wall - time_s, median of {calls} calls (demo map, 1 iteration)")
+    for name, kw in (("rrt-basic", {}), ("ncrrt", {}), ("ncrrt", {"narrow_test": "map"})):
+        ncrrt.plan(m, start, goal, planner=name, seed=0, max_iterations=1, **kw)  # warm
+        extra = []
+        for seed in range(calls):
+            t0 = time.perf_counter()
+            r = ncrrt.plan(m, start, goal, planner=name, seed=seed, max_iterations=1, **kw)
+            extra.append(time.perf_counter() - t0 - r.time_s)
+        label = name + "".join(f" ({k}={v})" for k, v in kw.items())
+        print(f"  {label:28s} {statistics.median(extra) * 1e6:8.1f} us outside the loop")
+    print("wall / time_s on the shipped scenarios, median of 200 plans (paper's parameters)")
+    for sc_name in ("scenario1", "scenario2", "scenario3", "scenario4"):
+        sc = ncrrt.load_scenario(sc_name)
+        for name in ("rrt-basic", "ncrrt"):
+            ratios = []
+            for seed in range(200):
+                t0 = time.perf_counter()
+                r = ncrrt.plan(sc.map, sc.start, sc.goal, planner=name, seed=seed)
+                ratios.append((time.perf_counter() - t0) / r.time_s)
+            print(f"  {sc_name} {name:10s} {statistics.median(ratios):6.2f}")
+
+
+def cold(planners: list[str]) -> None:
+    print("cold start: `ncrrt plan --planner P` in a fresh process, empty numba cache")
+    for name in planners:
+        with tempfile.TemporaryDirectory() as cache:
+            env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+            cmd = [sys.executable, "-m", "ncrrt.cli", "plan", "--planner", name]
+            t0 = time.perf_counter()
+            subprocess.run(cmd, env=env, check=False, capture_output=True)
+            first = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            subprocess.run(cmd, env=env, check=False, capture_output=True)
+            warm = time.perf_counter() - t0
+        print(f"  {name:18s} cold {first:6.1f} s   warm {warm:5.2f} s")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--calls", type=int, default=1000)
+    ap.add_argument("--no-cold", action="store_true", help="skip the cold-start runs")
+    ap.add_argument("--planners", default="rrt-basic,ncrrt,rrt-goal-zoom")
+    args = ap.parse_args()
+    overhead(args.calls)
+    if not args.no_cold:
+        cold(args.planners.split(","))
+
+
+if __name__ == "__main__":
+    main()
