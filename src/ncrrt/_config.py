@@ -21,3 +21,7 @@ JIT_UNCACHED = {**JIT, "cache": False}
 # Sampler entry points (numba cfuncs): a built-in's is cached on disk, a user's is not.
 CFUNC = {"cache": True, "error_model": "numpy", "boundscheck": False}
 CFUNC_UNCACHED = {**CFUNC, "cache": False}
+
+# Kernels called only from other compiled code (never from Python) skip the CPython and
+# C wrappers numba would otherwise generate for each: less code to compile at a cold start.
+JIT_INNER = {**JIT_NORC, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}

@@ -13,7 +13,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from .._config import JIT, JIT_INLINE, JIT_NORC
+from .._config import JIT, JIT_INLINE
 from ..codes import ABORT, C_MOTION_CHECKS, C_POINT_CHECKS, CRASH, TIMEOUT
 from .callee import call_clock
 from .tree import make_tree
@@ -151,7 +151,7 @@ def make_run(
     )
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INLINE)
 def _now_ns(run):
     if run.ip[L_CLOCK] == 0:
         return 0
@@ -159,14 +159,14 @@ def _now_ns(run):
     return run.ts[0] * 1_000_000_000 + run.ts[1]
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INLINE)
 def budget_start(run):
     """Note the start time; call once before a family's first iteration."""
     if run.fp[L_MAX_TIME] > 0.0:
         run.ts[2] = _now_ns(run) + np.int64(run.fp[L_MAX_TIME] * 1e9)
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INLINE)
 def budget_stop(run, k):
     """0 while iteration k + 1 may start; else why not (STOP_*), also kept in
     ``run.out[O_STOP]``. Iterations and collision checks are looked at every iteration,

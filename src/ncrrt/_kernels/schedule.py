@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from .._config import JIT_NORC
+from .._config import JIT_INLINE
 from ..codes import EXHAUSTED, FALLBACK
 from .callee import call_sampler
 from .rng import next_double
@@ -33,7 +33,7 @@ S_NDATA = 8
 N_SLOT = 9
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INLINE)
 def call_slot(ctx, sched_i, sfp, sip, sdata, slot):
     """Run slot `slot`'s sampler on context `ctx` (its parameters set first)."""
     ctx[X_FP] = sfp.ctypes.data + 8 * sched_i[slot, S_FP]
@@ -45,7 +45,7 @@ def call_slot(ctx, sched_i, sfp, sip, sdata, slot):
     return call_sampler(sched_i[slot, S_ADDR], ctx.ctypes.data)
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INLINE)
 def draw_target(run, tree, k):
     """Draw iteration `k`'s target into ``run.target`` for growing `tree`.
 

@@ -13,7 +13,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from .._config import JIT, JIT_INLINE, JIT_NORC
+from .._config import JIT, JIT_INLINE
 from ..codes import (
     ADVANCED,
     C_EXTEND_ADVANCED,
@@ -46,7 +46,7 @@ def make_tree(nodes, parents):
     return Tree(nodes, parents, meta, fmeta, nn_i, nn_f, leaf_i, leaf_p, nn_meta, stack)
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INLINE)
 def tree_root(tree, root, goal):
     """Start `tree` with the single node `root`; `goal` is what `T_BEST` tracks."""
     for j in range(root.shape[0]):
@@ -58,7 +58,7 @@ def tree_root(tree, root, goal):
     tree.fmeta[0] = dist2(root, goal)
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INLINE)
 def tree_add(tree, parent, p, goal):
     """Append node `p` with parent index `parent`; returns its index, or -1 (nothing
     added) when the tree is full."""
@@ -94,7 +94,7 @@ def nearest(world, tree, q):
     )
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INLINE)
 def extend_from(world, tree, near, target, step, goal, src, new):
     """EXTEND from node `near` toward `target` (SPEC section 2): steer by `step`, check the
     motion, add the node. `src` and `new` are d-vector scratch. Returns (outcome, index of
@@ -122,14 +122,14 @@ def extend_from(world, tree, near, target, step, goal, src, new):
     return rc, i
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INLINE)
 def extend(world, tree, target, step, goal, src, new):
     """EXTEND toward `target` from its nearest tree node; (outcome, new index or -1)."""
     near = nearest(world, tree, target)
     return extend_from(world, tree, near, target, step, goal, src, new)
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INLINE)
 def goal_step(world, tree, goal, step, src, new):
     """The goal step after every EXTEND (SPEC section 2): when the node nearest `goal` is
     within `step`, EXTEND toward the goal. Returns the index of the node on the goal (a
@@ -144,7 +144,7 @@ def goal_step(world, tree, goal, step, src, new):
     return -1
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INLINE)
 def connect(world, tree, target, step, goal, src, new):
     """CONNECT (Kuffner and LaValle 2000): EXTEND toward `target` until it is reached or
     the tree is trapped. Returns (last outcome, index of the last node added or -1)."""

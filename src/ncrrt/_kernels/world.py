@@ -17,7 +17,7 @@ from collections import namedtuple
 
 from numba import carray, njit
 
-from .._config import JIT_INLINE, JIT_NORC
+from .._config import JIT_INLINE
 from ..codes import (
     ADVANCED,
     C_MOTION_CHECKS,
@@ -96,7 +96,7 @@ def point_free(world, p):
     return world.okbuf[0] != 0
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INLINE)
 def motion_free(world, a, b):
     """True when the motion a-b is valid: exact traversal on grids; points at spacing
     <= world.res otherwise, every point a + (b - a) i / n, i = 0..n, n = ceil(|b - a| /

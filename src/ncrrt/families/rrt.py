@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from .._config import JIT, JIT_NORC
+from .._config import JIT, JIT_INNER
 from .._kernels.run import (
     L_STEP,
     O_GOAL_NODE,
@@ -30,7 +30,7 @@ from ..codes import CRASH, EXACT_SOLUTION, EXHAUSTED, SAMPLER_EXHAUSTED, TIMEOUT
 from .base import Family
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INNER)
 def loop(run):
     """Grow ``run.tree`` from ``run.start``; report in ``run.out``."""
     world = run.world
