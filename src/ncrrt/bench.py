@@ -11,6 +11,14 @@ under a uniqueness constraint, so an interrupted bench (Ctrl-C or SIGKILL) resum
 the missing trials only, none stored twice and no half-written row. Two benches of the
 same name on one database at once merge cleanly: each trial is stored once, by whichever
 process stores it first (the same seed gives the same run).
+
+A query scenario (a map with many start/goal pairs: a MovingAI .scen, a list, random
+reachable pairs; see `ncrrt.scenario`) runs every query with `trials` seeds: trial
+q * trials + k is query q (in the scenario's order) with the seed of that trial number,
+so every planner meets the same (query, seed) pairs. Each run stores its query's index,
+bucket and optimal length. On maps with world units or cells (ROS, MovingAI) a planner's
+step and radius default to the map's `GridMap.suggested_params`, as in ``ncrrt plan``;
+``--set`` overrides them.
 """
 
 from __future__ import annotations
@@ -61,6 +69,13 @@ def parse_settings(items: Iterable[str], planners: Sequence[str]) -> dict[str, d
     planner's parameter table. ``*.PARAM`` sets PARAM on every planner of the bench that
     takes it; a name that no planner of the bench takes is an error, as is a misspelt one
     (the message names the nearest valid parameter)."""
+    out = user_settings(items, planners)
+    return {p: get_planner(p).resolve(kw) for p, kw in out.items()}
+
+
+def user_settings(items: Iterable[str], planners: Sequence[str]) -> dict[str, dict[str, str]]:
+    """What `parse_settings` checks, before the defaults are filled in: per planner, only
+    the parameters the items set (values as the text gave them)."""
     out: dict[str, dict[str, Any]] = {p: {} for p in planners}
     table = {p: get_planner(p).parameter_names for p in planners}
     for item in items:
@@ -93,7 +108,7 @@ def parse_settings(items: Iterable[str], planners: Sequence[str]) -> dict[str, d
             if param in out[t]:
                 raise InputError(f"--set {item}: {t}.{param} is set twice")
             out[t][param] = value.strip()
-    return {p: get_planner(p).resolve(kw) for p, kw in out.items()}
+    return out
 
 
 @dataclass(frozen=True)
@@ -109,14 +124,19 @@ class Task:
     params: Mapping[str, Any]
     trials: tuple[int, ...]
     seeds: tuple[int, ...]
+    #: query index of each trial, for a query scenario; empty otherwise
+    queries: tuple[int, ...] = ()
 
 
-def path_checks(sc: Scenario, path: np.ndarray) -> bool:
-    """Exact re-check of a stored path: it starts at the start, ends at the goal, every
-    point is free and every segment passes ``sc.map.motion_free``."""
+def path_checks(sc: Scenario, path: np.ndarray, start=None, goal=None) -> bool:
+    """Exact re-check of a stored path: it starts at the start, ends at the goal (the
+    scenario's unless given), every point is free and every segment passes
+    ``sc.map.motion_free``."""
     if len(path) == 0:
         return False
-    if not (np.array_equal(path[0], sc.start) and np.array_equal(path[-1], sc.goal)):
+    start = sc.start if start is None else start
+    goal = sc.goal if goal is None else goal
+    if not (np.array_equal(path[0], start) and np.array_equal(path[-1], goal)):
         return False
     if not np.all(sc.map.is_free(path)):
         return False
@@ -150,13 +170,15 @@ def run_task(task: Task) -> list[dict[str, Any]]:
     sc = load_scenario(task.scenario)
     clearance = getattr(sc.map, "path_clearance", None)
     rows = []
-    for trial, seed in zip(task.trials, task.seeds, strict=True):
-        r = plan(sc.map, sc.start, sc.goal, planner=task.planner, seed=seed, **task.params)
+    queries = task.queries or (None,) * len(task.trials)
+    for trial, seed, qi in zip(task.trials, task.seeds, queries, strict=True):
+        start, goal = (sc.start, sc.goal) if qi is None else _ends(sc.query(qi))
+        r = plan(sc.map, start, goal, planner=task.planner, seed=seed, **task.params)
         route = sc.route_of(r.path)
         by_len = sc.route_by_length(r.length) if r.success else None
         c = r.counts
         solved = bool(r.success)
-        correct = path_checks(sc, r.path) if solved else None
+        correct = path_checks(sc, r.path, start, goal) if solved else None
         motions = c["motion_checks"]
         rows.append(
             {
@@ -190,25 +212,74 @@ def run_task(task: Task) -> list[dict[str, Any]]:
                 "route_by_length": ROUTES.index(by_len or "none"),
                 **{k: c.get(k) for k in COUNT_COLUMNS},  # NULL: a counter this core lacks
                 "path": json.dumps(r.path.tolist()),
+                "query_index": qi,
             }
         )
     return rows
 
 
-def _setup(name, scenario, planners_params, trials, root) -> str:
-    return json.dumps(
-        {
-            "bench": name,
-            "scenario": scenario,
-            "planners": {p: planners_params[p] for p in sorted(planners_params)},
-            "trials": trials,
-            "root_seed": root,
-        },
-        sort_keys=True,
-    )
+def _ends(q) -> tuple[tuple[float, float], tuple[float, float]]:
+    return q.start, q.goal
+
+
+def scen_scenario(
+    scen: str | Path,
+    *,
+    map: str | Path | None = None,
+    queries: int | None = None,
+    buckets: Sequence[int] | None = None,
+    robot_radius: float = 0.0,
+) -> str:
+    """The scenario key (an inline JSON scenario, paths absolute) of the queries of
+    MovingAI file `scen`: every query, those of `buckets`, and of those `queries` evenly
+    spread through the file. The map is the one the .scen names (relative to its folder)
+    unless `map` is given. Checked here: a bad file is an `InputError` now."""
+    meta: dict[str, Any] = {"scen": str(Path(scen).resolve())}
+    if map is not None:
+        meta["map"] = str(Path(map).resolve())
+    if queries is not None:
+        meta["max_queries"] = queries
+    if buckets is not None:
+        meta["buckets"] = sorted(set(buckets))
+    if robot_radius:
+        meta["robot_radius"] = robot_radius
+    key = json.dumps(meta, sort_keys=True)
+    load_scenario(key)
+    return key
+
+
+def random_scenario(
+    map: str | Path, count: int, seed: int = 0, *, robot_radius: float = 0.0
+) -> str:
+    """The scenario key of `count` random reachable start/goal pairs on `map`, drawn
+    from `seed` (`ncrrt.scenario.random_queries`)."""
+    meta: dict[str, Any] = {
+        "map": str(Path(map).resolve()),
+        "random_queries": {"count": count, "seed": seed},
+    }
+    if robot_radius:
+        meta["robot_radius"] = robot_radius
+    key = json.dumps(meta, sort_keys=True)
+    load_scenario(key)
+    return key
+
+
+def _setup(name, scenario, planners_params, trials, root, queries=0) -> str:
+    setup = {
+        "bench": name,
+        "scenario": scenario,
+        "planners": {p: planners_params[p] for p in sorted(planners_params)},
+        "trials": trials,
+        "root_seed": root,
+    }
+    if queries:  # a query bench: `trials` seeds for each of `queries` queries
+        setup["queries"] = queries
+    return json.dumps(setup, sort_keys=True)
 
 
 def _experiments(name, scenarios, planners_params, trials, root) -> list[dict[str, Any]]:
+    """One experiment row per scenario; `planners_params` maps each scenario to its
+    planners' parameters."""
     from . import __version__
 
     return [
@@ -216,11 +287,13 @@ def _experiments(name, scenarios, planners_params, trials, root) -> list[dict[st
             "name": f"{name}/{sc}",
             "bench": name,
             "scenario": sc,
-            "setup": _setup(name, sc, planners_params, trials, root),
+            "setup": _setup(
+                name, sc, planners_params[sc], trials, root, len(load_scenario(sc).queries)
+            ),
             "totaltime": 0.0,
             "timelimit": 0.0,
             "memorylimit": 0.0,
-            "runcount": trials,
+            "runcount": trials * max(1, len(load_scenario(sc).queries)),
             "version": f"ncrrt {__version__}",
             "hostname": socket.gethostname(),
             "cpuinfo": platform.processor() or platform.machine(),
@@ -232,13 +305,28 @@ def _experiments(name, scenarios, planners_params, trials, root) -> list[dict[st
 
 
 def _with_ids(rows, exp_ids, pl_ids) -> list[dict[str, Any]]:
+    """Rows keyed by database ids; a query run also gets its query's bucket and optimum
+    (computed here, in the bench's process, once per query)."""
     out = []
     for r in rows:
         r = dict(r)
-        r["experimentid"] = exp_ids[r.pop("scenario")]
-        r["plannerid"] = pl_ids[r.pop("planner")]
+        sc = r.pop("scenario")
+        r["experimentid"] = exp_ids[sc]
+        r["plannerid"] = pl_ids[(sc, r.pop("planner"))]
+        if r.get("query_index") is not None:
+            s = load_scenario(sc)
+            r["query_bucket"], r["optimal_length"] = s.optimum(s.query(r["query_index"]))
         out.append(r)
     return out
+
+
+def scenario_params(sc: str, planners: Sequence[str], user: Mapping[str, Mapping]) -> dict:
+    """Each planner's parameters on scenario `sc`: its defaults, then the map's suggested
+    step and radius (maps in world units or cells), then what the user set."""
+    m = load_scenario(sc).map
+    return {
+        p: get_planner(p).resolve({**m.suggested_params(p), **user.get(p, {})}) for p in planners
+    }
 
 
 class Progress:
@@ -300,28 +388,47 @@ def bench(
     for sc in scenarios:
         load_scenario(sc)  # unknown names and bad files fail here, before any work
     # a user's scenario file is recorded by its absolute path, so replay works from anywhere
-    scenarios = [s if s in SHIPPED else str(Path(s).resolve()) for s in map(str, scenarios)]
+    scenarios = [
+        s if s in SHIPPED or s.startswith("{") else str(Path(s).resolve())
+        for s in map(str, scenarios)
+    ]
     planners = list(dict.fromkeys(planners))
     for p in planners:
         get_planner(p)
-    params = parse_settings(settings, planners)
+    user = user_settings(settings, planners)
+    params = {sc: scenario_params(sc, planners, user) for sc in scenarios}
     con = D.open_for_writing(db)
     try:
         exps = _experiments(name, scenarios, params, trials, seed)
-        exp_ids, pl_ids = D.prepare(con, exps, params)
-        seeds = trial_seeds(seed, trials)
-        tasks, stored = [], 0
+        exp_ids: dict[str, int] = {}
+        pl_ids: dict[tuple[str, str], int] = {}
+        for sc, e in zip(scenarios, exps, strict=True):
+            ids, pls = D.prepare(con, [e], params[sc])
+            exp_ids.update(ids)
+            pl_ids.update({(sc, p): i for p, i in pls.items()})
+        tasks, stored, total = [], 0, 0
         for sc in scenarios:
+            queries = [q.index for q in load_scenario(sc).queries]
+            n = trials * max(1, len(queries))  # trial q * trials + k: query q, seed k
+            seeds = trial_seeds(seed, n)
+            total += n * len(planners)
             for p in planners:
-                have = D.stored_trials(con, exp_ids[sc], pl_ids[p])
+                have = D.stored_trials(con, exp_ids[sc], pl_ids[(sc, p)])
                 stored += len(have)
-                missing = [t for t in range(trials) if t not in have]
+                missing = [t for t in range(n) if t not in have]
                 for i in range(0, len(missing), CHUNK):
                     part = tuple(missing[i : i + CHUNK])
+                    qs = tuple(queries[t // trials] for t in part) if queries else ()
                     tasks.append(
-                        Task(sc, get_planner(p), params[p], part, tuple(seeds[t] for t in part))
+                        Task(
+                            sc,
+                            get_planner(p),
+                            params[sc][p],
+                            part,
+                            tuple(seeds[t] for t in part),
+                            qs,
+                        )
                     )
-        total = len(scenarios) * len(planners) * trials
         bar = Progress(total, stored) if progress else None
         added = 0
         t0 = time.perf_counter()
@@ -394,7 +501,7 @@ def replay(db: str | Path, run_id: int):
     if row is None:
         raise InputError(f"no run with id {run_id} in {db}")
     sc = load_scenario(row["scenario"])
-    result = plan(
-        sc.map, sc.start, sc.goal, planner=row["planner"], seed=row["seed"], **row["settings"]
-    )
+    q = row.get("query")
+    start, goal = (sc.start, sc.goal) if q is None else _ends(sc.query(q))
+    result = plan(sc.map, start, goal, planner=row["planner"], seed=row["seed"], **row["settings"])
     return sc, result, np.array(row["path"], dtype=float).reshape(-1, 2)

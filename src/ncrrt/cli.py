@@ -201,7 +201,39 @@ def _build_parser() -> argparse.ArgumentParser:
         metavar="NAME",
         help="planner names (default: the five built-in planners)",
     )
-    bn.add_argument("--trials", type=int, default=100, help="trials per scenario and planner")
+    bn.add_argument(
+        "--scen",
+        metavar="FILE",
+        help="bench the queries of a MovingAI .scen file (its map: the one its rows name, "
+        "relative to the .scen's folder, or --map); each (query, seed) is a trial",
+    )
+    bn.add_argument("--map", metavar="MAP", help="the map of --scen or --random-queries")
+    bn.add_argument(
+        "--queries", type=int, metavar="N", help="--scen: N queries evenly spread over the file"
+    )
+    bn.add_argument(
+        "--buckets", metavar="B1,B2,...", help="--scen: only the queries of these buckets"
+    )
+    bn.add_argument(
+        "--random-queries",
+        type=int,
+        metavar="N",
+        help="bench N random start/goal pairs of --map (one free component each), drawn "
+        "from --seed",
+    )
+    bn.add_argument(
+        "--robot-radius",
+        type=float,
+        default=0.0,
+        metavar="R",
+        help="--scen / --random-queries: inflate the map by a disc robot's radius",
+    )
+    bn.add_argument(
+        "--trials",
+        type=int,
+        default=100,
+        help="trials per scenario and planner (with queries: seeds per query)",
+    )
     bn.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
     bn.add_argument("--workers", type=int, default=-1, help="worker processes (-1: all cores)")
     bn.add_argument("--db", default="results.db", help="SQLite database (default results.db)")
@@ -431,13 +463,59 @@ def _cmd_scenarios(args) -> int:
     return 0
 
 
+def _query_scenarios(args) -> list[str]:
+    """The scenario keys that --scen / --random-queries ask for ([] when neither)."""
+    from .bench import random_scenario, scen_scenario
+
+    if args.scen is not None and args.random_queries is not None:
+        raise InputError("give either --scen or --random-queries, not both")
+    if args.scen is None and (args.queries is not None or args.buckets is not None):
+        raise InputError("--queries and --buckets select queries of --scen FILE")
+    if args.queries is not None and args.queries < 1:
+        raise InputError(f"--queries must be a positive integer, got {args.queries}")
+    if not (math.isfinite(args.robot_radius) and args.robot_radius >= 0):
+        raise InputError(f"--robot-radius must be a number >= 0, got {args.robot_radius}")
+    if args.scen is not None:
+        buckets = None
+        if args.buckets is not None:
+            try:
+                buckets = [int(b) for b in args.buckets.split(",")]
+            except ValueError:
+                buckets = [-1]
+            if any(b < 0 for b in buckets):
+                raise InputError(f"--buckets takes B1,B2,... (integers >= 0), got {args.buckets!r}")
+        return [
+            scen_scenario(
+                args.scen,
+                map=args.map,
+                queries=args.queries,
+                buckets=buckets,
+                robot_radius=args.robot_radius,
+            )
+        ]
+    if args.random_queries is not None:
+        if args.map is None:
+            raise InputError("--random-queries needs --map MAP")
+        if args.random_queries < 1:
+            raise InputError(f"--random-queries must be positive, got {args.random_queries}")
+        return [
+            random_scenario(
+                args.map, args.random_queries, args.seed, robot_radius=args.robot_radius
+            )
+        ]
+    if args.map is not None or args.robot_radius:
+        raise InputError("--map and --robot-radius go with --scen or --random-queries")
+    return []
+
+
 def _cmd_bench(args) -> int:
     from .bench import DEFAULT_PLANNERS, bench
     from .scenario import SHIPPED
 
+    queries = _query_scenarios(args)
     out = bench(
         args.db,
-        scenarios=args.scenarios or SHIPPED,
+        scenarios=[*queries, *(args.scenarios or [])] or SHIPPED,
         planners=args.planners or DEFAULT_PLANNERS,
         trials=args.trials,
         seed=args.seed,

@@ -6,7 +6,8 @@ The layout is OMPL's benchmark database (the tables ``experiments``, ``plannerCo
 numbering), so Planner Arena and OMPL's scripts read it. ncrrt adds columns of its own:
 ``experiments.bench`` and ``.scenario``; ``plannerConfigs.settings_json`` (the exact,
 typed parameters that replay needs, beside OMPL's ``key = value`` text in ``settings``);
-and on ``runs`` the trial, seed, iterations, routes, counters and the path.
+and on ``runs`` the trial, seed, iterations, routes, counters and the path, and for a
+bench over queries (``ncrrt bench --scen``) the query's index, bucket and optimal length.
 
 A file is ours when its header says so: ``PRAGMA application_id`` is `APPLICATION_ID` and
 ``PRAGMA user_version`` is `SCHEMA_VERSION`. Any other non-empty SQLite file is refused
@@ -28,7 +29,7 @@ from .codes import COUNT_NAMES, Status
 from .errors import InputError
 
 APPLICATION_ID = 0x6E637274  # "ncrt"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2  # 2: runs.query_index, query_bucket, optimal_length
 ROUTES = ("none", "short", "long")
 LOCK_TIMEOUT_S = 30.0
 
@@ -68,6 +69,9 @@ NCRRT_RUN_COLUMNS = (
     ("route_by_length", "ENUM"),
     *((c, "INTEGER") for c in COUNT_NAMES),
     ("path", "TEXT"),
+    ("query_index", "INTEGER"),  # NULL outside query benches
+    ("query_bucket", "INTEGER"),
+    ("optimal_length", "REAL"),
 )
 #: The columns a stored run fills (besides its id), in insertion order.
 RUN_COLUMNS = (
@@ -188,7 +192,9 @@ def _refuse_foreign(path: Path, app: int, ver: int, n: int, *, writing: bool = F
     if app == APPLICATION_ID and ver != SCHEMA_VERSION:
         raise InputError(
             f"{path} is an ncrrt results database of schema version {ver}; this ncrrt "
-            f"reads version {SCHEMA_VERSION}{untouched}"
+            f"reads version {SCHEMA_VERSION} only"
+            + (" (made by an older ncrrt: bench into a new --db)" if ver < SCHEMA_VERSION else "")
+            + untouched
         )
     if app != APPLICATION_ID and (n or app or ver):
         raise InputError(
@@ -431,6 +437,18 @@ def report_rows(con: sqlite3.Connection, experiment_id: int) -> list[tuple]:
     ).fetchall()
 
 
+def query_rows(con: sqlite3.Connection, experiment_id: int) -> list[tuple]:
+    """(planner, solved, solution_length, time, solution_clearance, query_index,
+    query_bucket, optimal_length) of every run of one experiment, by planner and trial."""
+    return con.execute(
+        "SELECT p.name, r.solved, r.solution_length, r.time, r.solution_clearance, "
+        "r.query_index, r.query_bucket, r.optimal_length FROM runs r "
+        "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.experimentid = ? "
+        "ORDER BY p.name, r.trial",
+        (experiment_id,),
+    ).fetchall()
+
+
 def first_run(con: sqlite3.Connection, experiment_id: int, planner: str) -> int | None:
     """Id of the lowest stored trial of `planner` in one experiment."""
     row = con.execute(
@@ -459,24 +477,26 @@ def planner_settings(con: sqlite3.Connection, experiment_ids: Iterable[int]) -> 
 
 
 def run_for_replay(con: sqlite3.Connection, run_id: int) -> dict[str, Any] | None:
-    """Seed, stored path, scenario, planner name and exact settings of one run."""
+    """Seed, stored path, scenario, planner name, exact settings and query index (None
+    outside query benches) of one run."""
     if not 0 <= run_id < 2**63:
         return None
     row = con.execute(
-        "SELECT r.seed, r.path, e.scenario, p.name, p.settings_json FROM runs r "
+        "SELECT r.seed, r.path, e.scenario, p.name, p.settings_json, r.query_index FROM runs r "
         "JOIN experiments e ON e.id = r.experimentid "
         "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.id = ?",
         (run_id,),
     ).fetchone()
     if row is None:
         return None
-    seed, path, scenario, planner, js = row
+    seed, path, scenario, planner, js, query = row
     return {
         "seed": int(seed),
         "path": json.loads(path),
         "scenario": scenario,
         "planner": planner,
         "settings": json.loads(js),
+        "query": None if query is None else int(query),
     }
 
 

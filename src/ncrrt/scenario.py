@@ -1,4 +1,5 @@
-"""Benchmark scenarios: a map, a start, a goal, the channel regions of the short route.
+"""Benchmark scenarios: a map, a start, a goal, the channel regions of the short route;
+or a map and many queries (start/goal pairs).
 
 The four scenarios of the paper's experiment ship with the package (drawn by
 scripts/make_scenarios.py, SPEC section 7). A user's scenario is a JSON file::
@@ -6,7 +7,23 @@ scripts/make_scenarios.py, SPEC section 7). A user's scenario is a JSON file::
     {"map": "my_map.png", "start": [x, y], "goal": [x, y],
      "channels": [[x0, y0, x1, y1], ...], "description": "..."}
 
-with the map path relative to the JSON file; channels are optional.
+with the map path relative to the JSON file; channels are optional. A *query scenario*
+replaces start and goal with one of these sources of queries (points in the map's
+units; a bench runs every query with every seed):
+
+- ``"queries": [[sx, sy, gx, gy], ...]``: the pairs themselves;
+- ``"scen": "file.scen"``: a MovingAI query file, planned from cell centres. Its map is
+  the one each row names, relative to the .scen's folder, unless ``"map"`` is given;
+  ``"buckets": [b, ...]`` keeps the queries of those buckets and ``"max_queries": n``
+  keeps n of them evenly spread through the file (file order);
+- ``"random_queries": {"count": n, "seed": s}``: n pairs of free cell centres in one
+  free component (4-connected, `scipy.ndimage.label`), drawn from the seed: start and
+  goal at least a tenth of the map's diagonal apart.
+
+Optional ``"robot_radius"`` inflates the map and ``"unknown_free"`` reads a ROS map's
+unknown space as free. A .scen row gives its bucket and optimal length; for the other
+sources the optimum is `ncrrt.routes.shortest_route`'s (16-connected, at most 2.7%
+above the any-angle optimum) and the bucket MovingAI's rule, floor(optimum in cells / 4).
 """
 
 from __future__ import annotations
@@ -24,6 +41,20 @@ from .maps import GridMap, load_map
 from .routes import passes_through
 
 SHIPPED = ("scenario1", "scenario2", "scenario3", "scenario4")
+QUERY_SOURCES = ("queries", "scen", "random_queries")
+
+
+@dataclass(frozen=True)
+class Query:
+    """One start/goal pair of a query scenario, in the map's units. `index` is the row of
+    the .scen file (counted from 0) or the position in the list; `bucket` and
+    `optimal_length` are the .scen's, or None until `Scenario.optimum` computes them."""
+
+    index: int
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    bucket: int | None = None
+    optimal_length: float | None = None
 
 
 @dataclass(eq=False)
@@ -39,6 +70,37 @@ class Scenario:
     short_route_length: float | None = None
     long_route_length: float | None = None
     source: str | None = None
+    queries: list[Query] = field(default_factory=list)
+    query_source: str | None = None
+    _optima: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def is_query_scenario(self) -> bool:
+        """True for a map with a list of queries rather than one start and goal."""
+        return bool(self.queries)
+
+    def query(self, index: int) -> Query:
+        """The query of `index` (its .scen row or list position)."""
+        for q in self.queries:
+            if q.index == index:
+                return q
+        raise InputError(f"scenario {self.name} has no query {index}")
+
+    def optimum(self, q: Query) -> tuple[int | None, float | None]:
+        """(bucket, optimal length) of query `q`: the .scen's, else computed by
+        `ncrrt.routes.shortest_route` (None, None when no route joins them)."""
+        if q.optimal_length is not None:
+            return q.bucket, q.optimal_length
+        key = (q.start, q.goal)
+        if key not in self._optima:
+            from .routes import shortest_route
+
+            length, _ = shortest_route(self.map, q.start, q.goal)
+            if math.isfinite(length):
+                self._optima[key] = (int(length / self.map.cell_size // 4), length)
+            else:
+                self._optima[key] = (None, None)
+        return self._optima[key]
 
     @property
     def length_threshold(self) -> float | None:
@@ -66,7 +128,21 @@ class Scenario:
         return "short" if length < t else "long"
 
 
+def _map_of(meta: dict, map_path: Path, source: str) -> GridMap:
+    radius = meta.get("robot_radius", 0.0)
+    unknown = meta.get("unknown_free", False)
+    if not isinstance(radius, (int, float)) or isinstance(radius, bool) or radius < 0:
+        raise InputError(f"scenario {source}: robot_radius must be a number >= 0")
+    if not isinstance(unknown, bool):
+        raise InputError(f"scenario {source}: unknown_free must be true or false")
+    kw = {"unknown_free": True} if unknown else {}
+    return load_map(map_path, robot_radius=float(radius), **kw)
+
+
 def _from_meta(meta: dict, base: Path, name: str, source: str) -> Scenario:
+    kinds = [k for k in QUERY_SOURCES if k in meta]
+    if kinds:
+        return _query_scenario(meta, base, name, source, kinds)
     try:
         map_path = base / meta["map"]
         start = tuple(float(v) for v in meta["start"])
@@ -84,7 +160,7 @@ def _from_meta(meta: dict, base: Path, name: str, source: str) -> Scenario:
         channels.append(tuple(float(v) for v in c))
     return Scenario(
         name=str(meta.get("name", name)),
-        map=load_map(map_path),
+        map=_map_of(meta, map_path, source),
         start=start,  # type: ignore[arg-type]
         goal=goal,  # type: ignore[arg-type]
         channels=channels,  # type: ignore[arg-type]
@@ -95,6 +171,150 @@ def _from_meta(meta: dict, base: Path, name: str, source: str) -> Scenario:
     )
 
 
+def _query_scenario(meta: dict, base: Path, name: str, source: str, kinds: list[str]) -> Scenario:
+    """A map with queries: from a list, a MovingAI .scen or random reachable pairs."""
+    if len(kinds) > 1:
+        raise InputError(f"scenario {source}: give one of {', '.join(kinds)}, not several")
+    if "start" in meta or "goal" in meta or "channels" in meta:
+        raise InputError(f"scenario {source}: {kinds[0]} replaces start, goal and channels")
+    kind = kinds[0]
+    if kind != "scen" and ("buckets" in meta or "max_queries" in meta):
+        raise InputError(f"scenario {source}: buckets and max_queries select .scen queries")
+    if kind == "scen":
+        from .formats.movingai import check_query, read_scen
+
+        scen = base / str(meta["scen"])
+        rows = _select(read_scen(scen), meta, source)
+        if "map" in meta:
+            map_path = base / str(meta["map"])
+        else:
+            names = {q.map for q in rows}
+            if len(names) > 1:
+                raise InputError(
+                    f"{scen}: the chosen queries name several maps ({', '.join(sorted(names))}); "
+                    "give the map (--map)"
+                )
+            map_path = scen.parent / names.pop()
+        m = _map_of(meta, map_path, source)
+        for q in rows:
+            check_query(q, m, scen)
+        queries = [Query(q.index, q.start, q.goal, q.bucket, q.optimal_length) for q in rows]
+        label = name if "name" in meta else scen.stem.removesuffix(".map")
+    else:
+        if "map" not in meta:
+            raise InputError(f"scenario {source}: a query scenario needs its map")
+        m = _map_of(meta, base / str(meta["map"]), source)
+        label = name if "name" in meta else Path(str(meta["map"])).stem
+        if kind == "queries":
+            queries = _listed(meta["queries"], m, source)
+        else:
+            queries = _random(meta["random_queries"], m, source)
+    return Scenario(
+        name=str(meta.get("name", label)),
+        map=m,
+        start=queries[0].start,
+        goal=queries[0].goal,
+        description=str(meta.get("description", "")),
+        source=source,
+        queries=queries,
+        query_source=kind,
+    )
+
+
+def _select(rows: list, meta: dict, source: str) -> list:
+    """The .scen rows `meta` keeps: its buckets, then `max_queries` evenly spread."""
+    buckets = meta.get("buckets")
+    if buckets is not None:
+        if not isinstance(buckets, list) or not all(
+            isinstance(b, int) and not isinstance(b, bool) and b >= 0 for b in buckets
+        ):
+            raise InputError(f"scenario {source}: buckets must be a list of integers >= 0")
+        have = sorted({q.bucket for q in rows})
+        absent = [b for b in buckets if b not in have]
+        if absent:
+            raise InputError(
+                f"scenario {source}: no queries in bucket(s) {', '.join(map(str, absent))}; "
+                f"the .scen has buckets {have[0]} to {have[-1]}"
+            )
+        rows = [q for q in rows if q.bucket in set(buckets)]
+    n = meta.get("max_queries")
+    if n is not None:
+        if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+            raise InputError(f"scenario {source}: max_queries must be a positive integer")
+        if n < len(rows):
+            pick = np.linspace(0, len(rows) - 1, n).round().astype(int)
+            rows = [rows[i] for i in pick]
+    return rows
+
+
+def _listed(items, m: GridMap, source: str) -> list[Query]:
+    if not isinstance(items, list) or not items:
+        raise InputError(f"scenario {source}: queries must be a non-empty list")
+    out = []
+    for i, q in enumerate(items):
+        try:
+            vals = [float(v) for v in q]
+        except (TypeError, ValueError):
+            vals = []
+        if len(vals) != 4 or not all(math.isfinite(v) for v in vals):
+            raise InputError(f"scenario {source}: query {i} must be [sx, sy, gx, gy], got {q}")
+        start, goal = (vals[0], vals[1]), (vals[2], vals[3])
+        for what, p in (("start", start), ("goal", goal)):
+            if not m.is_free(p):
+                raise InputError(f"scenario {source}: query {i}: {what} {p} is not free")
+        out.append(Query(i, start, goal))
+    return out
+
+
+def random_queries(m: GridMap, count: int, seed: int) -> list[Query]:
+    """`count` start/goal pairs of free cell centres, each pair in one free component
+    (4-connected, as `GridMap.info` counts them), at least a tenth of the map's diagonal
+    apart, drawn by ``numpy.random.default_rng(seed)``: the same seed, the same pairs."""
+    from scipy import ndimage
+
+    labels, n = ndimage.label(~m.blocked)
+    free = np.flatnonzero(labels.ravel())
+    if n == 0 or len(free) < 2:
+        raise InputError(f"{m.source}: too few free cells for random queries")
+    by_label = np.argsort(labels.ravel()[free], kind="stable")
+    sizes = np.bincount(labels.ravel()[free], minlength=n + 1)
+    starts = np.concatenate([[0], np.cumsum(sizes[1:])])
+    sorted_free = free[by_label]
+    rng = np.random.default_rng(seed)
+    apart = 0.1 * math.hypot(*(m.hi - m.lo))
+    out: list[Query] = []
+    tries = 0
+    while len(out) < count:
+        tries += 1
+        if tries > 1000 * count:
+            raise InputError(
+                f"{m.source}: cannot find {count} pairs of free points {apart:g} {m.units} "
+                "apart in one component"
+            )
+        a = int(rng.choice(free))
+        lab = int(labels.ravel()[a])
+        lo = starts[lab - 1]
+        b = int(sorted_free[lo + rng.integers(sizes[lab])])
+        pa = m.cell_center(a % m.cols, a // m.cols)
+        pb = m.cell_center(b % m.cols, b // m.cols)
+        if math.dist(pa, pb) >= apart:
+            out.append(Query(len(out), pa, pb))
+    return out
+
+
+def _random(spec, m: GridMap, source: str) -> list[Query]:
+    ok = isinstance(spec, dict) and set(spec) <= {"count", "seed"}
+    count, seed = (spec.get("count"), spec.get("seed", 0)) if ok else (None, None)
+    for v in (count, seed):
+        if not isinstance(v, int) or isinstance(v, bool) or v < 0:
+            ok = False
+    if not ok or count < 1:
+        raise InputError(
+            f'scenario {source}: random_queries must be {{"count": n >= 1, "seed": s >= 0}}'
+        )
+    return random_queries(m, count, seed)
+
+
 _CACHE: dict[str, Scenario] = {}
 
 
@@ -103,7 +323,13 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     key = str(name_or_path)
     if key in _CACHE:
         return _CACHE[key]
-    if key in SHIPPED:
+    if key.startswith("{"):  # an inline scenario (a bench's --scen): paths absolute
+        try:
+            meta = json.loads(key)
+        except json.JSONDecodeError as e:
+            raise InputError(f"bad inline scenario {key!r}: {e}") from None
+        sc = _from_meta(meta, Path("/"), "queries", key)
+    elif key in SHIPPED:
         folder = resources.files("ncrrt") / "scenarios"
         with resources.as_file(folder) as base:
             meta = json.loads((base / f"{key}.json").read_text())
