@@ -1,8 +1,15 @@
-"""The paper's tables and figures from a results database, beside the paper's numbers.
+"""The paper's tables and figures from a results database, beside the paper's numbers;
+or, for a bench over queries, a generic report.
 
 `write_report(db, out)` writes report.md, a self-contained report.html (figures embedded)
 and the PNG figures. Every number is computed from the database; the sentences that
 compare our results with the paper's claims are computed too.
+
+A bench whose stored setup holds queries (``ncrrt bench --scen``, ``--random-queries``,
+a scenario JSON with queries) gets the generic report instead: per map and planner the
+success rate (95% Wilson interval), path length over the optimum (median and quartiles,
+5% and 95% quantiles), time (median) and clearance where stored, a table and a plot of
+length over the optimum by bucket.
 """
 
 from __future__ import annotations
@@ -81,24 +88,7 @@ def load(db: str | Path, name: str | None = None) -> tuple[str, dict[tuple[str, 
     path = Path(db)
     con = D.open_for_reading(path)
     try:
-        exps = D.experiments(con)
-        benches = sorted({e["bench"] for e in exps})
-        if not benches:
-            raise InputError(f"{path} holds no experiments")
-        if name is None:
-            if len(benches) > 1:
-                raise InputError(
-                    f"{path} holds several benches ({', '.join(benches)}); choose one with --name"
-                )
-            name = benches[0]
-        elif name not in benches:
-            raise InputError(f"{path} has no bench named {name!r}; it has {', '.join(benches)}")
-        mine = [e for e in exps if e["bench"] == name]
-        if D.count_runs(con, [e["id"] for e in mine]) == 0:
-            raise InputError(
-                f"bench {name!r} in {path} holds no runs yet (was it stopped early?); "
-                "run `ncrrt bench` again to add them"
-            )
+        name, mine = _bench(con, path, name)
         cells: dict[tuple[str, str], Cell] = {}
         for e in mine:
             sc = e["scenario"]
@@ -139,6 +129,30 @@ def load(db: str | Path, name: str | None = None) -> tuple[str, dict[tuple[str, 
             k0, n0 = base.stats["short_k"], base.stats["short_n"]
             c.stats["fisher_p"] = fisher_exact(k1, n1 - k1, k0, n0 - k0)
     return name, cells
+
+
+def _bench(con, path: Path, name: str | None) -> tuple[str, list[dict[str, Any]]]:
+    """The bench to report (`name`, or the only one) and its experiments; an InputError
+    when there is none, several and no name, or no runs."""
+    exps = D.experiments(con)
+    benches = sorted({e["bench"] for e in exps})
+    if not benches:
+        raise InputError(f"{path} holds no experiments")
+    if name is None:
+        if len(benches) > 1:
+            raise InputError(
+                f"{path} holds several benches ({', '.join(benches)}); choose one with --name"
+            )
+        name = benches[0]
+    elif name not in benches:
+        raise InputError(f"{path} has no bench named {name!r}; it has {', '.join(benches)}")
+    mine = [e for e in exps if e["bench"] == name]
+    if D.count_runs(con, [e["id"] for e in mine]) == 0:
+        raise InputError(
+            f"bench {name!r} in {path} holds no runs yet (was it stopped early?); "
+            "run `ncrrt bench` again to add them"
+        )
+    return name, mine
 
 
 def _statistics(c: Cell) -> None:
@@ -453,6 +467,16 @@ def write_report(
     log = log or (lambda msg: print(msg, file=sys.stderr) if sys.stderr.isatty() else None)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out} exists and is not a folder")
+    generic = load_generic(db, name)
+    if generic is not None:
+        bench_name, gcells, maps = generic
+        names = ["report.md", "report.html"]
+        names += [f"fig_length_by_bucket_{slug}.png" for slug in _slugs(list(maps.values()))]
+
+        def draw(work: Path) -> None:
+            _write_generic(work, db, bench_name, gcells, maps, names, log)
+
+        return _write_into(out, names, force, draw, log)
     bench_name, cells = load(db, name)
     scenarios = [s for s in SHIPPED if any(k[0] == s for k in cells)]
     scenarios += sorted({k[0] for k in cells} - set(scenarios))
@@ -463,12 +487,22 @@ def write_report(
         "fig2_4_6_trees.png",
         "fig5_cluster.png",
     ] + [f"fig{8 + i}_hist_{slug}.png" for i, slug in enumerate(_slugs(scenarios))]
+    planners = [p for p in DEFAULT_PLANNERS if any(k[1] == p for k in cells)]
+    planners += sorted({k[1] for k in cells} - set(planners))
+
+    def draw(work: Path) -> None:
+        _write(work, db, bench_name, cells, scenarios, planners, names, log)
+
+    return _write_into(out, names, force, draw, log)
+
+
+def _write_into(out: Path, names: list[str], force: bool, draw, log) -> Path:
+    """Run `draw(work)` on a temporary folder beside `out`, then move files `names` into
+    `out`; on any failure nothing is left behind. Refuses to overwrite unless `force`."""
     there = [n for n in names if (out / n).exists()]
     if there and not force:
         what = "a report" if "report.md" in there else ", ".join(there)
         raise InputError(f"{out} already holds {what}; pass --force to overwrite it")
-    planners = [p for p in DEFAULT_PLANNERS if any(k[1] == p for k in cells)]
-    planners += sorted({k[1] for k in cells} - set(planners))
     parent = out.parent if str(out.parent) else Path(".")
     made = [d for d in (parent, *parent.parents) if not d.exists()]  # folders we create
     try:
@@ -481,7 +515,7 @@ def write_report(
         _remove_empty(made)
         raise InputError(f"cannot write report into {out}: {e.strerror or e}") from None
     try:
-        _write(work, db, bench_name, cells, scenarios, planners, names, log)
+        draw(work)
         _move_into_place(work, out, names)
     except BaseException:
         shutil.rmtree(work, ignore_errors=True)
@@ -607,21 +641,273 @@ def _write(work, db, bench_name, cells, scenarios, planners, names, log) -> None
         parts.append(f"<h2>{html.escape(TABLE_TITLES[key])}</h2>{_html_table(tabs[key])}")
     parts.append("<h2>Figures</h2>")
     for title, fname in figures:
-        data = base64.b64encode((work / fname).read_bytes()).decode()
-        parts.append(
-            f'<figure><img alt="{html.escape(title)}" '
-            f'src="data:image/png;base64,{data}"><figcaption>{html.escape(title)}'
-            "</figcaption></figure>"
-        )
+        parts.append(_html_figure(work, title, fname))
+    (work / "report.html").write_text(_html_page("NCRRT report", parts))
+
+
+def _html_figure(work: Path, title: str, fname: str) -> str:
+    """A figure of folder `work` as an <figure> with the PNG embedded."""
+    data = base64.b64encode((work / fname).read_bytes()).decode()
+    return (
+        f'<figure><img alt="{html.escape(title)}" '
+        f'src="data:image/png;base64,{data}"><figcaption>{html.escape(title)}'
+        "</figcaption></figure>"
+    )
+
+
+def _html_page(title: str, parts: list[str]) -> str:
+    """A self-contained HTML page of `parts`."""
     style = (
         "body{font-family:sans-serif;max-width:1100px;margin:2em auto}"
         "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;"
         "padding:3px 6px}img{max-width:100%}"
     )
-    (work / "report.html").write_text(
-        '<!DOCTYPE html><html><head><meta charset="utf-8"><title>NCRRT report</title>'
+    return (
+        f'<!DOCTYPE html><html><head><meta charset="utf-8"><title>{html.escape(title)}</title>'
         f"<style>{style}</style></head><body>" + "".join(parts) + "</body></html>"
     )
 
 
-__all__ = ["PAPER", "load", "tables", "write_report"]
+# ---------------------------------------------------------------- the generic report
+@dataclass
+class QueryCell:
+    """The runs of one (scenario, planner) of a query bench, one entry per run."""
+
+    scenario: str
+    planner: str
+    solved: np.ndarray  # bool
+    lengths: np.ndarray  # nan when not solved
+    times: np.ndarray
+    clearance: np.ndarray  # nan when not solved or not stored
+    query: np.ndarray  # -1 outside query scenarios
+    bucket: np.ndarray  # -1 when unknown
+    optimum: np.ndarray  # nan when unknown
+
+    @property
+    def ratio(self) -> np.ndarray:
+        """Path length over the optimum, for solved runs with a known optimum."""
+        keep = self.solved & np.isfinite(self.optimum) & (self.optimum > 0)
+        return self.lengths[keep] / self.optimum[keep]
+
+
+def load_generic(
+    db: str | Path, name: str | None = None
+) -> tuple[str, dict[tuple[str, str], QueryCell], dict[str, str]] | None:
+    """The runs of bench `name` grouped by scenario and planner, and each scenario's
+    display name, when its stored setup says it is a bench over queries; else None (the
+    paper's report)."""
+    path = Path(db)
+    con = D.open_for_reading(path)
+    try:
+        name, mine = _bench(con, path, name)
+        if not any(e["setup"].get("queries") for e in mine):
+            return None
+        cells: dict[tuple[str, str], QueryCell] = {}
+        for e in mine:
+            by: dict[str, list] = {}
+            for row in D.query_rows(con, e["id"]):
+                by.setdefault(row[0], []).append(row)
+            for planner, rs in by.items():
+                col = list(zip(*rs, strict=True))
+
+                def num(i, missing=math.nan, col=col):
+                    return np.array([missing if v is None else v for v in col[i]], dtype=float)
+
+                cells[(e["scenario"], planner)] = QueryCell(
+                    scenario=e["scenario"],
+                    planner=planner,
+                    solved=np.array(col[1], dtype=bool),
+                    lengths=num(2),
+                    times=num(3),
+                    clearance=num(4),
+                    query=num(5, -1).astype(int),
+                    bucket=num(6, -1).astype(int),
+                    optimum=num(7),
+                )
+    finally:
+        con.close()
+    maps = {e["scenario"]: _display_name(e["scenario"]) for e in mine}
+    return name, cells, maps
+
+
+def _display_name(key: str) -> str:
+    try:
+        return load_scenario(key).name
+    except InputError:  # the map or .scen moved since the bench: the key still names it
+        return key if len(key) < 60 else key[:57] + "..."
+
+
+def _units(key: str) -> str:
+    try:
+        return load_scenario(key).map.units
+    except InputError:
+        return "?"
+
+
+def _q(x: np.ndarray, q: float) -> float:
+    return float(np.quantile(x, q)) if len(x) else math.nan
+
+
+def generic_tables(
+    cells: dict[tuple[str, str], QueryCell], maps: dict[str, str]
+) -> dict[str, list[list[str]]]:
+    """The generic report's tables as rows of strings (header first): ``summary`` per map
+    and planner, ``buckets`` the median length over the optimum per map, bucket and
+    planner."""
+    summary = [
+        [
+            "map",
+            "planner",
+            "runs",
+            "success [95% Wilson]",
+            "length / optimum: median [25%, 75%] (5%-95%), n",
+            "time median (ms)",
+            "clearance median (min)",
+        ]
+    ]
+    planners = _planner_order(cells)
+    for sc, label in maps.items():
+        for p in planners:
+            c = cells.get((sc, p))
+            if c is None:
+                continue
+            n, k = len(c.solved), int(c.solved.sum())
+            lo, hi = wilson(k, n)
+            r = c.ratio
+            if len(r):
+                ratio = (
+                    f"{_q(r, 0.5):.3f} [{_q(r, 0.25):.3f}, {_q(r, 0.75):.3f}] "
+                    f"({_q(r, 0.05):.3f}-{_q(r, 0.95):.3f}), n={len(r)}"
+                )
+            else:
+                ratio = "optimum unknown" if k else "no paths"
+            cl = c.clearance[c.solved & np.isfinite(c.clearance)]
+            clear = f"{_q(cl, 0.5):.3g} ({cl.min():.3g})" if len(cl) else "-"
+            summary.append(
+                [
+                    label,
+                    p,
+                    str(n),
+                    f"{k / n:.3f} [{lo:.3f}, {hi:.3f}]" if n else "-",
+                    ratio,
+                    f"{1e3 * _q(c.times, 0.5):.2f}",
+                    clear,
+                ]
+            )
+    buckets = [["map", "bucket", "queries", *planners]]
+    for sc, label in maps.items():
+        group = [cells[(sc, p)] for p in planners if (sc, p) in cells]
+        known = sorted({int(b) for c in group for b in c.bucket if b >= 0})
+        for b in known:
+            nq = len({int(q) for c in group for q in c.query[c.bucket == b]})
+            row = [label, str(b), str(nq)]
+            for p in planners:
+                c = cells.get((sc, p))
+                if c is None:
+                    row.append("-")
+                    continue
+                sel = c.bucket == b
+                keep = sel & c.solved & np.isfinite(c.optimum) & (c.optimum > 0)
+                r = c.lengths[keep] / c.optimum[keep]
+                row.append(
+                    f"{_q(r, 0.5):.3f} ({int(c.solved[sel].sum())}/{int(sel.sum())} solved)"
+                    if len(r)
+                    else f"- ({int(c.solved[sel].sum())}/{int(sel.sum())} solved)"
+                )
+            buckets.append(row)
+    return {"summary": summary, "buckets": buckets}
+
+
+def _planner_order(cells) -> list[str]:
+    names = {k[1] for k in cells}
+    return [p for p in DEFAULT_PLANNERS if p in names] + sorted(names - set(DEFAULT_PLANNERS))
+
+
+def figure_length_by_bucket(cells, scenario: str, label: str, path: Path) -> None:
+    """Median path length over the optimum by bucket, one line per planner, the bars
+    spanning the 25% and 75% quantiles."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6, 3.6), dpi=100)
+    planners = [p for p in _planner_order(cells) if (scenario, p) in cells]
+    width = 0.6 / max(len(planners), 1)
+    drawn = False
+    for i, p in enumerate(planners):
+        c = cells[(scenario, p)]
+        keep = c.solved & np.isfinite(c.optimum) & (c.optimum > 0) & (c.bucket >= 0)
+        xs, med, lo, hi = [], [], [], []
+        for b in sorted(set(c.bucket[keep].tolist())):
+            r = c.lengths[keep & (c.bucket == b)] / c.optimum[keep & (c.bucket == b)]
+            xs.append(b + (i - (len(planners) - 1) / 2) * width)
+            med.append(_q(r, 0.5))
+            lo.append(_q(r, 0.5) - _q(r, 0.25))
+            hi.append(_q(r, 0.75) - _q(r, 0.5))
+        if xs:
+            ax.errorbar(xs, med, yerr=[lo, hi], fmt="o-", ms=4, capsize=2, label=p)
+            drawn = True
+    ax.axhline(1.0, color="k", lw=0.6, ls=":")
+    ax.set_xlabel("bucket (MovingAI: floor(optimal length / 4 cells))")
+    ax.set_ylabel("path length / optimum")
+    ax.set_title(f"{label}: length over the optimum by bucket (median, 25%-75%)", fontsize=9)
+    if drawn:
+        ax.legend(fontsize=7)
+    else:
+        ax.text(0.5, 0.5, "no solved run with a known optimum", ha="center", transform=ax.transAxes)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+GENERIC_TITLES = {
+    "summary": "Per map and planner: success, path length over the optimum, time, clearance",
+    "buckets": "Median path length over the optimum by bucket (solved / runs)",
+}
+
+
+def _write_generic(work, db, bench_name, cells, maps, names, log) -> None:
+    """Draw the by-bucket figures and write the generic report.md and report.html."""
+    runs = sum(len(c.solved) for c in cells.values())
+    log(f"report: {runs} runs of bench {bench_name!r} (a bench over queries)")
+    figures = []
+    for (sc, label), fname in zip(maps.items(), names[2:], strict=True):
+        figure_length_by_bucket(cells, sc, label, work / fname)
+        figures.append((f"{label}: path length over the optimum by bucket", fname))
+    tabs = generic_tables(cells, maps)
+    notes = []
+    for sc, label in maps.items():
+        nq = len({int(q) for (s, _), c in cells.items() if s == sc for q in c.query})
+        notes.append(f"{label}: {nq} queries; lengths and clearance in {_units(sc)}")
+    intro = (
+        f"Database `{db}`; {runs} runs, each a (query, seed) pair, every planner on the same "
+        "queries and seeds. Success over all runs (95% Wilson interval); path length over the "
+        "optimum over solved runs with a known optimum: a .scen's optimal length (8-connected, "
+        "so an any-angle path may come out below 1), else the shortest 16-connected route "
+        "(at most 2.7% above the any-angle optimum). Time: median planning time of all runs. "
+        "Clearance: least distance from the path to an obstacle, median over solved runs "
+        "(least of all in brackets)."
+    )
+    md = [
+        f"# ncrrt benchmark report: bench `{bench_name}`",
+        "",
+        intro,
+        "",
+        *[f"- {n}" for n in notes],
+        "",
+    ]
+    for key in ("summary", "buckets"):
+        md += [f"## {GENERIC_TITLES[key]}", "", _md_table(tabs[key]), ""]
+    md += ["## Figures", ""]
+    md += [f"### {title}\n\n![{title}]({fname})\n" for title, fname in figures]
+    (work / "report.md").write_text("\n".join(md))
+    parts = [
+        f"<h1>ncrrt benchmark report: bench {html.escape(bench_name)}</h1>",
+        f"<p>{html.escape(intro)}</p>",
+        "<ul>" + "".join(f"<li>{html.escape(n)}</li>" for n in notes) + "</ul>",
+    ]
+    for key in ("summary", "buckets"):
+        parts.append(f"<h2>{html.escape(GENERIC_TITLES[key])}</h2>{_html_table(tabs[key])}")
+    parts.append("<h2>Figures</h2>")
+    parts += [_html_figure(work, title, fname) for title, fname in figures]
+    (work / "report.html").write_text(_html_page("ncrrt benchmark report", parts))
+
+
+__all__ = ["PAPER", "generic_tables", "load", "load_generic", "tables", "write_report"]
