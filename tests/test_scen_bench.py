@@ -268,7 +268,7 @@ def test_ros_random_bench_stores_optimum_and_clearance(tmp_path, capsys):
     for _, qi, bucket, opt, solved, clear in got:
         want_len, _ = shortest_route(sc.map, sc.query(qi).start, sc.query(qi).goal)
         assert opt == pytest.approx(want_len)
-        assert bucket == int(want_len / 0.1 // 4)
+        assert bucket == int(10 * want_len / np.hypot(3.0, 2.0))
         if solved:
             assert clear >= 0.05 - 1e-9  # the robot's radius is kept
     # a second bench of the same command resumes with nothing to do
@@ -287,7 +287,7 @@ def test_scenario_json_with_a_query_list(tmp_path):
     assert sc.is_query_scenario and sc.name == "office"
     assert [q.goal for q in sc.queries] == [(2.5, 0.5), (1.0, 1.0)]
     bucket, opt = sc.optimum(sc.queries[0])
-    assert bucket == int(opt / 0.1 // 4)
+    assert bucket == int(10 * opt / np.hypot(3.0, 2.0))
     assert opt == pytest.approx(shortest_route(sc.map, (0.5, 0.5), (2.5, 0.5))[0])
     db = tmp_path / "j.db"
     out = bench(

@@ -845,7 +845,7 @@ def figure_length_by_bucket(cells, scenario: str, label: str, path: Path) -> Non
             ax.errorbar(xs, med, yerr=[lo, hi], fmt="o-", ms=4, capsize=2, label=p)
             drawn = True
     ax.axhline(1.0, color="k", lw=0.6, ls=":")
-    ax.set_xlabel("bucket (MovingAI: floor(optimal length / 4 cells))")
+    ax.set_xlabel("bucket (.scen: floor(optimal / 4 cells); else floor(10 x optimum / diagonal))")
     ax.set_ylabel("path length / optimum")
     ax.set_title(f"{label}: length over the optimum by bucket (median, 25%-75%)", fontsize=9)
     if drawn:
@@ -883,7 +883,8 @@ def _write_generic(work, db, bench_name, cells, maps, names, log) -> None:
         "so an any-angle path may come out below 1), else the shortest 16-connected route "
         "(at most 2.7% above the any-angle optimum). Time: median planning time of all runs. "
         "Clearance: least distance from the path to an obstacle, median over solved runs "
-        "(least of all in brackets)."
+        "(least of all in brackets). Buckets: a .scen's own (floor(optimal / 4 cells)), "
+        "else floor(10 x optimum / the map's diagonal)."
     )
     md = [
         f"# ncrrt benchmark report: bench `{bench_name}`",

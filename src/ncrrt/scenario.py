@@ -23,7 +23,8 @@ units; a bench runs every query with every seed):
 Optional ``"robot_radius"`` inflates the map and ``"unknown_free"`` reads a ROS map's
 unknown space as free. A .scen row gives its bucket and optimal length; for the other
 sources the optimum is `ncrrt.routes.shortest_route`'s (16-connected, at most 2.7%
-above the any-angle optimum) and the bucket MovingAI's rule, floor(optimum in cells / 4).
+above the any-angle optimum) and the bucket the optimum in tenths of the map's diagonal,
+floor(10 x optimum / diagonal), so buckets mean the same on maps of any size or unit.
 """
 
 from __future__ import annotations
@@ -88,7 +89,8 @@ class Scenario:
 
     def optimum(self, q: Query) -> tuple[int | None, float | None]:
         """(bucket, optimal length) of query `q`: the .scen's, else computed by
-        `ncrrt.routes.shortest_route` (None, None when no route joins them)."""
+        `ncrrt.routes.shortest_route`, with bucket floor(10 x optimum / the map's
+        diagonal) (None, None when no route joins them)."""
         if q.optimal_length is not None:
             return q.bucket, q.optimal_length
         key = (q.start, q.goal)
@@ -97,7 +99,8 @@ class Scenario:
 
             length, _ = shortest_route(self.map, q.start, q.goal)
             if math.isfinite(length):
-                self._optima[key] = (int(length / self.map.cell_size // 4), length)
+                diag = math.hypot(*(self.map.hi - self.map.lo))
+                self._optima[key] = (math.floor(10.0 * length / diag), length)
             else:
                 self._optima[key] = (None, None)
         return self._optima[key]
