@@ -200,6 +200,7 @@ BAD_SCEN = [
     ("version 1\n0\trooms.map\t16\t10\t1\t1\t40\t1\t3\n", "outside the 16 x 10 map"),
     ("version 1\n0\trooms.map\t8\t10\t1\t1\t4\t1\t3\n", "is for a 8 x 10 map"),
     ("version 1\n", "no queries"),
+    ("version 1\n0\trooms.map\t16\t10\t7\t3\t4\t1\t3\n", "query 0: start cell (7, 3) is blocked"),
 ]
 
 

@@ -201,6 +201,13 @@ def _query_scenario(meta: dict, base: Path, name: str, source: str, kinds: list[
         m = _map_of(meta, map_path, source)
         for q in rows:
             check_query(q, m, scen)
+            for what, p in (("start", q.start), ("goal", q.goal)):
+                if not m.is_free(p):
+                    inflated = f" (inflated by {m.robot_radius:g})" if m.robot_radius else ""
+                    raise InputError(
+                        f"{scen}: query {q.index}: {what} cell {tuple(int(v) for v in p)} is "
+                        f"blocked on {m.source}{inflated}"
+                    )
         queries = [Query(q.index, q.start, q.goal, q.bucket, q.optimal_length) for q in rows]
         label = name if "name" in meta else scen.stem.removesuffix(".map")
     else:
