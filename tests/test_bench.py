@@ -349,7 +349,7 @@ def test_unwritable_database(tmp_path, capsys):
         for target in ("/proc/self/r.db", str(ro / "r.db")):
             if target.startswith(str(ro)) and os.access(ro, os.W_OK):
                 continue  # root writes anywhere on a normal file system
-            assert main(["bench", "--db", target, "--trials", "1"]) == 2
+            assert main(["bench", "--db", target, "--trials", "1"]) == 3
             err = capsys.readouterr().err
             assert "cannot write database" in err and len(err.strip().splitlines()) == 1
     finally:

@@ -398,10 +398,10 @@ def test_a_locked_database_is_one_clear_line(tmp_path, monkeypatch, capsys):
     holder.execute("BEGIN EXCLUSIVE")
     monkeypatch.setattr(D, "LOCK_TIMEOUT_S", 0.2)
     try:
-        with pytest.raises(ncrrt.InputError, match=r"l\.db is locked by another process"):
+        with pytest.raises(ncrrt.EnvironmentProblem, match=r"l\.db is locked by another process"):
             bench(db, trials=2, name="more", **ONE)
         argv = ["bench", "--db", str(db), "--trials", "1", "--scenarios", "scenario4"]
-        assert main(argv) == 2
+        assert main(argv) == 3  # the environment, not the input
         assert len(capsys.readouterr().err.strip().splitlines()) == 1
     finally:
         holder.execute("ROLLBACK")

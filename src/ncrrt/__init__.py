@@ -11,7 +11,7 @@ from __future__ import annotations
 from .codes import Status
 from .core import plan
 from .demo import demo_map
-from .errors import InputError
+from .errors import EnvironmentProblem, InputError
 from .families import Family, get_family, register_family
 from .maps import GridMap, load_map
 from .params import Param
@@ -26,6 +26,7 @@ __version__ = "0.1.0"
 __all__ = [
     "PARAMETERS",
     "BoxSpace",
+    "EnvironmentProblem",
     "Family",
     "GridMap",
     "InputError",

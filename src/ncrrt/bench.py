@@ -21,8 +21,11 @@ import json
 import math
 import os
 import platform
+import re
+import signal
 import socket
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -33,9 +36,10 @@ from typing import Any
 import numpy as np
 
 from . import db as D
+from . import limits
 from .codes import COUNT_NAMES, Status
 from .db import ROUTES
-from .errors import InputError
+from .errors import EnvironmentProblem, InputError
 from .planners import Planner, get_planner
 from .scenario import SHIPPED, Scenario, load_scenario
 
@@ -287,14 +291,23 @@ def bench(
     scheduler: str | None = None,
     progress: bool = True,
     on_chunk: Callable[[int], None] | None = None,
+    force_workers: bool = False,
 ) -> dict[str, int]:
     """Run every missing (scenario, planner, trial) into `db`. Returns counts of runs
-    wanted, already stored and added. `workers`: 1 serial, -1 all cores, n processes;
-    `scheduler`: a dask.distributed address instead of local processes."""
-    if not isinstance(trials, int) or trials < 1:
+    wanted, already stored and added. `workers`: 1 serial, -1 all cores, n processes
+    (at most the number of cores unless `force_workers`); `scheduler`: a
+    dask.distributed address instead of local processes. Every run is checked against
+    `ncrrt.limits` before the first one starts."""
+    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
         raise InputError(f"trials must be a positive integer, got {trials!r}")
-    if not isinstance(seed, int) or seed < 0:
-        raise InputError(f"seed must be a non-negative integer, got {seed!r}")
+    if trials > limits.MAX_TRIALS:
+        raise InputError(f"trials must be at most {limits.MAX_TRIALS:_}, got {trials:_}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise InputError(f"seed must be an integer from 0 to 2**63 - 1, got {seed!r}")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers == 0 or workers < -1:
+        raise InputError(f"workers must be -1 (all cores) or a positive integer, got {workers}")
+    if scheduler is not None:
+        _check_scheduler(scheduler)
     if not scenarios or not planners:
         raise InputError("a bench needs at least one scenario and one planner")
     for sc in scenarios:
@@ -305,6 +318,13 @@ def bench(
     for p in planners:
         get_planner(p)
     params = parse_settings(settings, planners)
+    for sc in scenarios:
+        for p in planners:
+            try:
+                limits.check_run(load_scenario(sc).map, get_planner(p), params[p])
+            except InputError as e:
+                raise InputError(f"{p} on {Path(sc).name}: {e}") from None
+    workers = limits.effective_workers(workers, force_workers)
     con = D.open_for_writing(db)
     try:
         exps = _experiments(name, scenarios, params, trials, seed)
@@ -325,14 +345,18 @@ def bench(
         bar = Progress(total, stored) if progress else None
         added = 0
         t0 = time.perf_counter()
-        for rows in _execute(tasks, workers, scheduler):
-            added += D.store_runs(con, _with_ids(rows, exp_ids, pl_ids))
+        chunks = _execute(tasks, workers, scheduler)
+        try:
+            for rows in chunks:
+                added += D.store_runs(con, _with_ids(rows, exp_ids, pl_ids))
+                if bar:
+                    bar.add(len(rows))
+                if on_chunk:
+                    on_chunk(added)
+        finally:
+            chunks.close()  # workers end now, on an error too
             if bar:
-                bar.add(len(rows))
-            if on_chunk:
-                on_chunk(added)
-        if bar:
-            bar.close()
+                bar.close()
         elapsed = time.perf_counter() - t0
         D.add_total_time(con, exp_ids.values(), elapsed / len(scenarios))
         # a trial another bench of the same name stored meanwhile is kept, not doubled
@@ -341,17 +365,55 @@ def bench(
         con.close()
 
 
+_SCHEDULER = re.compile(r"(tcp|tls|ucx|ws|wss|inproc)://[^\s/:]+(:[0-9]{1,5})?/?")
+
+
+def _check_scheduler(scheduler: str) -> None:
+    """A dask scheduler address of the form PROTOCOL://HOST[:PORT], with dask installed."""
+    if not isinstance(scheduler, str) or not _SCHEDULER.fullmatch(scheduler.strip()):
+        raise InputError(
+            f"--scheduler must be an address such as tcp://HOST:PORT, got {scheduler!r}"
+        )
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise InputError("--scheduler needs dask: pip install 'ncrrt[dask]'") from None
+
+
+def _worker_init(parent: int) -> None:
+    """Set up a worker process: the parent handles Ctrl-C (the worker ignores SIGINT), and
+    the worker exits as soon as its parent is gone, however the parent died: the kernel
+    kills it (Linux, PR_SET_PDEATHSIG), and a thread checks the parent twice a second
+    (elsewhere, and between compiled calls)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no prctl
+            pass
+    if os.getppid() != parent:  # the parent died before the line above
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+
+
+def _watch_parent(parent: int) -> None:
+    while True:
+        time.sleep(0.5)
+        if os.getppid() != parent:
+            os._exit(1)
+
+
 def _execute(tasks: list[Task], workers: int, scheduler: str | None):
     if not tasks:
         return
     if scheduler:
-        try:
-            from distributed import Client, as_completed
-        except ImportError:
-            raise InputError("--scheduler needs dask: pip install 'ncrrt[dask]'") from None
+        from distributed import Client, as_completed
+
         try:
             client = Client(scheduler, timeout=10)
-        except OSError as e:
+        except (OSError, ValueError, TypeError) as e:
             raise InputError(f"cannot reach the dask scheduler at {scheduler}: {e}") from None
         try:
             futures = client.map(run_task, tasks, pure=False)
@@ -360,26 +422,56 @@ def _execute(tasks: list[Task], workers: int, scheduler: str | None):
         finally:
             client.close()
         return
-    if workers == 0 or workers < -1:
-        raise InputError(f"workers must be -1 (all cores) or a positive integer, got {workers}")
-    n = (os.cpu_count() or 1) if workers == -1 else workers
+    n = limits.effective_workers(workers, force=True)
     if n == 1 or len(tasks) == 1:
         for t in tasks:
             yield run_task(t)
         return
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
 
     ctx = mp.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as ex:
-        futures = [ex.submit(run_task, t) for t in tasks]
+    ex = ProcessPoolExecutor(
+        max_workers=min(n, len(tasks)),
+        mp_context=ctx,
+        initializer=_worker_init,
+        initargs=(os.getpid(),),
+    )
+    try:
+        # workers start while the submits run: with SIGINT ignored here they inherit
+        # that, so a Ctrl-C even while they start up reaches the parent alone
+        main = threading.current_thread() is threading.main_thread()
+        old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
         try:
-            for fut in as_completed(futures):
-                yield fut.result()
-        except BaseException:
-            for f in futures:
-                f.cancel()
-            raise
+            futures = [ex.submit(run_task, t) for t in tasks]
+        finally:
+            if main:
+                signal.signal(signal.SIGINT, old)
+        for fut in as_completed(futures):
+            yield fut.result()
+    except BrokenProcessPool:
+        _stop(ex)
+        raise EnvironmentProblem(
+            "a worker process died (killed, or out of memory); the runs stored so far are "
+            "kept, rerun the same command to resume"
+        ) from None
+    except BaseException:  # Ctrl-C, SIGTERM, an error storing a chunk
+        _stop(ex)
+        raise
+    ex.shutdown(wait=True)
+
+
+def _stop(ex) -> None:
+    """Shut the pool down at once: pending chunks cancelled, running workers ended (a
+    chunk in flight is simply run again on resume)."""
+    procs = list(getattr(ex, "_processes", {}).values())  # no public way to end them
+    ex.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in procs:
+        proc.join(5)
 
 
 def replay(db: str | Path, run_id: int):

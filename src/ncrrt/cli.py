@@ -1,30 +1,61 @@
 """The command line: parse, build objects from the registries, call the library.
 
-Exit codes: 0 a path was found, 1 no path within the iteration budget, 2 bad input
-(one line on stderr, no traceback).
+Exit codes: 0 done (a path was found), 1 no path within the iteration budget (or a
+replay that differs), 2 bad input, 3 a problem of the environment (disk full,
+permissions, a locked database, out of memory), 130 interrupted (Ctrl-C or SIGTERM),
+4 an internal error (a bug). Codes 2, 3 and 4 print one line on stderr and no
+traceback; ``ncrrt --debug ...`` shows the traceback too.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import math
 import os
+import signal
 import sys
+import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
-from .errors import InputError
+from .errors import EnvironmentProblem, InputError
 
 EXIT_FOUND = 0
 EXIT_NO_PATH = 1
 EXIT_BAD_INPUT = 2
+EXIT_ENVIRONMENT = 3
+EXIT_INTERNAL = 4
+EXIT_INTERRUPTED = 130
 PLOT_SUFFIXES = (".png", ".svg", ".pdf")
+#: OSError numbers that mean the input names something wrong (exit 2); others are 3.
+_INPUT_ERRNOS = {errno.ENOENT, errno.ENOTDIR, errno.EISDIR, errno.ENAMETOOLONG, errno.EINVAL}
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # one line, exit 2
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _count(text: str) -> int:
+    """An integer given as digits or in scientific notation with an integral value
+    (``1e6``); argparse turns the ValueError into one line."""
+    t = text.strip().replace("_", "")
+    try:
+        return int(t)
+    except ValueError:
+        pass
+    try:
+        v = float(t)
+    except ValueError:
+        raise ValueError(text) from None
+    if not (math.isfinite(v) and v.is_integer()):
+        raise ValueError(text)
+    return int(v)
+
+
+_count.__name__ = "int"  # argparse names the type in its message: "invalid int value"
 
 
 def _point(text: str, name: str) -> tuple[float, float]:
@@ -73,6 +104,34 @@ def _image_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--invert", action="store_true", help="images: light pixels are obstacles")
 
 
+def _worker_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--workers",
+        type=_count,
+        default=-1,
+        help="worker processes (-1: all cores; more than the cores are capped unless "
+        "--force-workers)",
+    )
+    p.add_argument(
+        "--force-workers",
+        action="store_true",
+        help="start --workers processes even when that is more than the cores",
+    )
+
+
+def _note_workers(args) -> None:
+    from .limits import effective_workers
+
+    if args.workers > 0 and not args.force_workers:
+        n = effective_workers(args.workers)
+        if n < args.workers:
+            print(
+                f"ncrrt {args.command}: note: --workers {args.workers} capped at the {n} "
+                "cores (pass --force-workers to start more)",
+                file=sys.stderr,
+            )
+
+
 def _load(args):
     from .maps import load_map
 
@@ -94,6 +153,11 @@ def _build_parser() -> argparse.ArgumentParser:
         "(NCRRT and the RRT variants it is compared with).",
     )
     p.add_argument("--version", action="version", version=f"ncrrt {__version__}")
+    p.add_argument(
+        "--debug",
+        action="store_true",
+        help="on an error, also print the Python traceback (for bug reports)",
+    )
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     pl = sub.add_parser(
@@ -133,13 +197,13 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     pl.add_argument("--unknown-free", action="store_true", help="ROS maps: unknown space is free")
     pl.add_argument("--planner", default="ncrrt", help="planner name (see `ncrrt planners`)")
-    pl.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
+    pl.add_argument("--seed", type=_count, default=0, help="seed of the run (default 0)")
     pl.add_argument(
         "--step",
         type=float,
         help="step size epsilon (default 20; on ROS and MovingAI maps the suggested step)",
     )
-    pl.add_argument("--iterations", type=int, help="iteration budget K (default 1500)")
+    pl.add_argument("--iterations", type=_count, help="iteration budget K (default 1500)")
     pl.add_argument(
         "--set",
         action="append",
@@ -201,9 +265,9 @@ def _build_parser() -> argparse.ArgumentParser:
         metavar="NAME",
         help="planner names (default: the five built-in planners)",
     )
-    bn.add_argument("--trials", type=int, default=100, help="trials per scenario and planner")
-    bn.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
-    bn.add_argument("--workers", type=int, default=-1, help="worker processes (-1: all cores)")
+    bn.add_argument("--trials", type=_count, default=100, help="trials per scenario and planner")
+    bn.add_argument("--seed", type=_count, default=0, help="root seed (default 0)")
+    _worker_options(bn)
     bn.add_argument("--db", default="results.db", help="SQLite database (default results.db)")
     bn.add_argument("--name", default="bench", help="experiment name (default bench)")
     bn.add_argument(
@@ -237,10 +301,10 @@ def _build_parser() -> argparse.ArgumentParser:
         "parameters as read in SPEC section 3) and write the report. Without --out, writes "
         "to ./reproduce, or ./reproduce-2, -3, ... when that holds a report already.",
     )
-    rq.add_argument("--trials", type=int, default=100, help="trials per scenario and planner")
+    rq.add_argument("--trials", type=_count, default=100, help="trials per scenario and planner")
     rq.add_argument("--out", metavar="DIR", help="output folder for the database and report")
-    rq.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
-    rq.add_argument("--workers", type=int, default=-1, help="worker processes (-1: all cores)")
+    rq.add_argument("--seed", type=_count, default=0, help="root seed (default 0)")
+    _worker_options(rq)
     rq.add_argument("--force", action="store_true", help="overwrite a report already in DIR")
 
     rp = sub.add_parser(
@@ -250,7 +314,7 @@ def _build_parser() -> argparse.ArgumentParser:
         "and check that the path is the one stored.",
     )
     rp.add_argument("db", metavar="DB")
-    rp.add_argument("run_id", type=int, metavar="RUN_ID")
+    rp.add_argument("run_id", type=_count, metavar="RUN_ID")
     rp.add_argument("--plot", metavar="FILE", help="draw the replayed run to FILE")
     rp.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
     return p
@@ -312,7 +376,10 @@ def _cmd_plan(args) -> int:
     params = {**space.suggested_params(args.planner), **params}
     plot = Path(args.plot) if args.plot else None
     if plot is not None:
+        from .limits import check_plot
+
         _check_output(plot, args.force, "--plot file")
+        check_plot(space)
     result = plan(space, start, goal, planner=args.planner, seed=args.seed, **params)
     if plot is not None:
         from .plot import save_plot
@@ -435,6 +502,7 @@ def _cmd_bench(args) -> int:
     from .bench import DEFAULT_PLANNERS, bench
     from .scenario import SHIPPED
 
+    _note_workers(args)
     out = bench(
         args.db,
         scenarios=args.scenarios or SHIPPED,
@@ -445,6 +513,7 @@ def _cmd_bench(args) -> int:
         settings=args.set,
         name=args.name,
         scheduler=args.scheduler,
+        force_workers=args.force_workers,
     )
     print(
         f"{args.db}: {out['added']} runs added, {out['stored_before']} already stored, "
@@ -480,9 +549,17 @@ def _cmd_reproduce(args) -> int:
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
-        raise InputError(f"cannot make folder {out}: {e.strerror or e}") from None
+        raise EnvironmentProblem(f"cannot make folder {out}: {e.strerror or e}") from None
     db = out / "results.db"
-    res = bench(db, trials=args.trials, seed=args.seed, workers=args.workers, name="paper")
+    _note_workers(args)
+    res = bench(
+        db,
+        trials=args.trials,
+        seed=args.seed,
+        workers=args.workers,
+        name="paper",
+        force_workers=args.force_workers,
+    )
     print(f"{db}: {res['added']} runs added, {res['stored_before']} already stored")
     # an automatic folder holds no report, so what figures it has are an interrupted run's
     write_report(db, out, name="paper", force=args.force or args.out is None)
@@ -509,34 +586,87 @@ def _cmd_replay(args) -> int:
     return 0 if same else 1
 
 
+def _one_line(e: BaseException) -> str:
+    return " ".join(str(e).split()) or type(e).__name__
+
+
+def _on_sigterm(signum, frame):  # SIGTERM stops a bench the way Ctrl-C does
+    raise KeyboardInterrupt
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line on `argv` (default: sys.argv[1:]); returns the exit code."""
     parser = _build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return EXIT_BAD_INPUT
+    debug = args.debug or os.environ.get("NCRRT_DEBUG", "") not in ("", "0")
+    old_term = None
+    if args.command in ("bench", "reproduce"):
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            old_term = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
-        commands = {
-            "plan": _cmd_plan,
-            "info": _cmd_info,
-            "planners": _cmd_planners,
-            "scenarios": _cmd_scenarios,
-            "bench": _cmd_bench,
-            "replay": _cmd_replay,
-            "report": _cmd_report,
-            "reproduce": _cmd_reproduce,
-        }
-        return commands[args.command](args)
-    except InputError as e:
-        print(f"ncrrt {args.command}: error: {e}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("ncrrt: interrupted", file=sys.stderr)
-        return 130
+        return _run(args)
     except BrokenPipeError:  # output piped into a program that stopped reading
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
+    except (Exception, KeyboardInterrupt) as e:
+        code, line = _classify(e, args.command)
+        if debug:
+            traceback.print_exception(e)
+        print(line, file=sys.stderr)
+        return code
+    finally:
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
+
+
+def _classify(e: BaseException, command: str) -> tuple[int, str]:
+    """(exit code, the one line for stderr) of an exception that ended `command`."""
+    where = f"ncrrt {command}"
+    if isinstance(e, InputError):
+        return EXIT_BAD_INPUT, f"{where}: error: {_one_line(e)}"
+    if isinstance(e, EnvironmentProblem):
+        return EXIT_ENVIRONMENT, f"{where}: error: {_one_line(e)}"
+    if isinstance(e, KeyboardInterrupt):
+        kept = " (the runs stored so far are kept; rerun the same command to resume)"
+        return (
+            EXIT_INTERRUPTED,
+            f"{where}: interrupted{kept if command in ('bench', 'reproduce') else ''}",
+        )
+    if isinstance(e, MemoryError):
+        return EXIT_ENVIRONMENT, f"{where}: error: out of memory (the limits are in the README)"
+    if isinstance(e, OSError):
+        code = EXIT_BAD_INPUT if e.errno in _INPUT_ERRNOS else EXIT_ENVIRONMENT
+        name = f" {e.filename}" if e.filename else ""
+        return code, f"{where}: error: cannot use{name}: {e.strerror or _one_line(e)}"
+    from .db import as_environment_problem
+
+    env = as_environment_problem(e)
+    if env is not None:
+        return EXIT_ENVIRONMENT, f"{where}: error: {_one_line(env)}"
+    return EXIT_INTERNAL, (
+        f"{where}: internal error: {type(e).__name__}: {_one_line(e)} "
+        "(rerun with --debug for the traceback, and please report it)"
+    )
+
+
+def _run(args) -> int:
+    commands = {
+        "plan": _cmd_plan,
+        "info": _cmd_info,
+        "planners": _cmd_planners,
+        "scenarios": _cmd_scenarios,
+        "bench": _cmd_bench,
+        "replay": _cmd_replay,
+        "report": _cmd_report,
+        "reproduce": _cmd_reproduce,
+    }
+    return commands[args.command](args)
 
 
 if __name__ == "__main__":  # pragma: no cover

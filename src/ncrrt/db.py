@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from .codes import COUNT_NAMES, Status
-from .errors import InputError
+from .errors import EnvironmentProblem, InputError
 
 APPLICATION_ID = 0x6E637274  # "ncrt"
 SCHEMA_VERSION = 1
@@ -130,18 +130,29 @@ SELECT plannerid, avg_solved, avg_total_time FROM (
 
 
 # ---------------------------------------------------------------- opening
-def _environment_error(where: str, e: sqlite3.Error) -> InputError:
-    """One clear line for what SQLite says when the file cannot be written."""
-    text = str(e)
+def _environment_error(where: str, e: sqlite3.Error) -> EnvironmentProblem | InputError:
+    """One clear line for what SQLite says when the file cannot be written: a problem of
+    the environment (locked, read-only, disk full: `EnvironmentProblem`) or, for anything
+    else, of the file (`InputError`)."""
+    text = " ".join(str(e).split())
     if "locked" in text or "busy" in text:
-        return InputError(
+        return EnvironmentProblem(
             f"database {where} is locked by another process (waited {LOCK_TIMEOUT_S:g} s)"
         )
     if "full" in text:
-        return InputError(f"cannot write database {where}: the disk is full")
+        return EnvironmentProblem(f"cannot write database {where}: the disk is full")
     if "readonly" in text or "unable to open" in text or "disk I/O" in text:
-        return InputError(f"cannot write database {where}: {text}")
+        return EnvironmentProblem(f"cannot write database {where}: {text}")
     return InputError(f"database {where}: {text}")
+
+
+def as_environment_problem(e: BaseException) -> EnvironmentProblem | None:
+    """An SQLite error that escaped the functions here (a query of a locked database,
+    say) as an `EnvironmentProblem` when it is one, else None."""
+    if isinstance(e, sqlite3.OperationalError):
+        got = _environment_error("(results database)", e)
+        return got if isinstance(got, EnvironmentProblem) else None
+    return None
 
 
 def _name(con: sqlite3.Connection) -> str:
@@ -154,7 +165,7 @@ def _name(con: sqlite3.Connection) -> str:
 @contextmanager
 def _transaction(con: sqlite3.Connection) -> Iterator[None]:
     """BEGIN IMMEDIATE ... COMMIT (ROLLBACK on any error), SQLite's environment errors
-    (locked, read-only, disk full) as one-line `InputError`s."""
+    (locked, read-only, disk full) as one-line `EnvironmentProblem`s."""
     try:
         con.execute("BEGIN IMMEDIATE")
     except sqlite3.OperationalError as e:
@@ -211,13 +222,13 @@ def open_for_writing(db: str | Path) -> sqlite3.Connection:
     if not parent.is_dir():
         raise InputError(f"cannot write database {path}: folder {parent} does not exist")
     if path.exists() and not os.access(path, os.W_OK):
-        raise InputError(f"cannot write database {path}: the file is not writable")
-    if not path.exists() and not os.access(parent, os.W_OK):
-        raise InputError(f"cannot write database {path}: folder {parent} is not writable")
+        raise EnvironmentProblem(f"cannot write database {path}: the file is not writable")
+    if not os.access(parent, os.W_OK):  # SQLite writes its journal beside the file
+        raise EnvironmentProblem(f"cannot write database {path}: folder {parent} is not writable")
     try:
         con = sqlite3.connect(path, timeout=LOCK_TIMEOUT_S, isolation_level=None)
     except sqlite3.Error as e:
-        raise InputError(f"cannot write database {path}: {e}") from None
+        raise EnvironmentProblem(f"cannot write database {path}: {e}") from None
     try:
         _refuse_foreign(path, *_state(con), writing=True)
         if _state(con)[0] != APPLICATION_ID:
@@ -231,7 +242,7 @@ def open_for_writing(db: str | Path) -> sqlite3.Connection:
                     con.execute(f"PRAGMA application_id = {APPLICATION_ID}")
                     con.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
         con.execute("PRAGMA foreign_keys = ON")
-    except InputError:
+    except (InputError, EnvironmentProblem):
         con.close()
         raise
     except sqlite3.DatabaseError as e:
@@ -255,13 +266,13 @@ def open_for_reading(db: str | Path) -> sqlite3.Connection:
         con = sqlite3.connect(path, timeout=LOCK_TIMEOUT_S)
         con.execute("PRAGMA query_only = ON")
     except sqlite3.Error as e:
-        raise InputError(f"cannot read database {path}: {e}") from None
+        raise EnvironmentProblem(f"cannot read database {path}: {e}") from None
     try:
         app, ver, n = _state(con)
         _refuse_foreign(path, app, ver, n)
         if app != APPLICATION_ID:
             raise InputError(f"{path} is empty: it holds no ncrrt results")
-    except InputError:
+    except (InputError, EnvironmentProblem):
         con.close()
         raise
     except sqlite3.OperationalError as e:

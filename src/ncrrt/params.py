@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .errors import InputError
+from .limits import MAX_INT
+from .limits import MAX_ITERATIONS as _MAX_K
 
 
 @dataclass(frozen=True)
@@ -68,6 +70,8 @@ class Param:
                 f"parameter {self.name} must be one of {', '.join(map(str, self.choices))}, "
                 f"got {value!r}"
             )
+        if self.kind is int and not -MAX_INT <= v <= MAX_INT:
+            raise InputError(f"parameter {self.name} must be at most 2**62 in size, got {value!r}")
         if self.kind is float and not math.isfinite(v):
             raise InputError(f"parameter {self.name} must be finite, got {value!r}")
         if not self.check(v):
@@ -95,8 +99,8 @@ MAX_ITERATIONS = Param(
     int,
     "K",
     "Iteration budget; failure is reported when it passes.",
-    lambda v: v >= 1,
-    "max_iterations >= 1",
+    lambda v: 1 <= v <= _MAX_K,
+    f"1 <= max_iterations <= {_MAX_K:_}",
 )
 RESOLUTION = Param(
     "resolution",
@@ -124,7 +128,7 @@ ALPHA = Param(
     int,
     "alpha",
     "Every alpha-th iteration (k mod alpha == 0) aims at a special (narrow) target.",
-    lambda v: v >= 1,
+    lambda v: 1 <= v <= MAX_INT,
     "alpha >= 1",
 )
 NARROW_TEST = Param(

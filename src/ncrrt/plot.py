@@ -21,22 +21,41 @@ def pyplot():
     return plt
 
 
+#: A map is drawn with at most this many cells per side; a larger one is reduced first
+#: (each block shows its darkest cell, so no obstacle disappears from the picture).
+MAX_PICTURE_CELLS = 2048
+
+
+def _reduce(shade: np.ndarray, most: int) -> np.ndarray:
+    """`shade` (uint8 grey levels) with blocks of k x k cells merged into their darkest
+    one, k the least that leaves at most `most` cells per side; as it is if small."""
+    k = -(-max(shade.shape) // most)
+    if k <= 1:
+        return shade
+    rows, cols = -(-shade.shape[0] // k), -(-shade.shape[1] // k)
+    out = np.full((rows * k, cols * k), 255, dtype=np.uint8)
+    out[: shade.shape[0], : shade.shape[1]] = shade
+    return out.reshape(rows, k, cols, k).min(axis=(1, 3))
+
+
 def draw_map(ax, m: GridMap) -> None:
     """The map in its own coordinates: free white, obstacles black. A pixel map has y
     running down, as in the image; a y-up map (ROS) has y running up, so it looks as its
     image does, with axes in its units (metres). An inflated map shows the cells the
     robot's radius added in grey."""
     lo, hi = m.lo, m.hi
-    shade = np.where(m.blocked, 0.0, 1.0)
+    shade = np.where(m.blocked, np.uint8(0), np.uint8(255))
     if m.base is not None:
-        shade[m.blocked & ~m.base.blocked] = 0.6
+        shade[m.blocked & ~m.base.blocked] = 153
+    small = _reduce(shade, MAX_PICTURE_CELLS)
+    k = m.cell_size * (-(-max(shade.shape) // MAX_PICTURE_CELLS) if small is not shade else 1)
     ax.imshow(
-        shade,
+        small,
         cmap="gray",
         vmin=0,
-        vmax=1,
+        vmax=255,
         origin="lower",  # row 0 at y = lo[1]
-        extent=(lo[0], hi[0], lo[1], hi[1]),
+        extent=(lo[0], lo[0] + k * small.shape[1], lo[1], lo[1] + k * small.shape[0]),
         interpolation="nearest",
     )
     ax.set_xlim(lo[0], hi[0])
@@ -77,9 +96,34 @@ def save_plot(space, result: PlanResult, path: str | Path) -> Path:
     fig, ax = plt.subplots(figsize=(6, 6), dpi=110)
     draw(space, result, ax)
     fig.tight_layout()
+    return savefig(fig, path)
+
+
+def savefig(fig, path: str | Path) -> Path:
+    """Write `fig` to `path` through a temporary file beside it, moved into place when
+    complete: a failed write (disk full, say) leaves no partial picture. Closes `fig`."""
+    import os
+    import tempfile
+
     path = Path(path)
-    fig.savefig(path)
-    plt.close(fig)
+    try:
+        fd, tmp = tempfile.mkstemp(
+            prefix=f".{path.stem}.",
+            suffix=path.suffix,
+            dir=path.parent if str(path.parent) else ".",
+        )
+        os.close(fd)
+        mask = os.umask(0)
+        os.umask(mask)
+        try:
+            os.chmod(tmp, 0o666 & ~mask)  # the permissions a plain write would give
+            fig.savefig(tmp, format=path.suffix.lstrip(".").lower() or None)
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+    finally:
+        pyplot().close(fig)
     return path
 
 
@@ -105,7 +149,4 @@ def save_scenarios(scenarios, path: str | Path) -> Path:
         ax.set_xticks([])
         ax.set_yticks([])
     fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return savefig(fig, path)

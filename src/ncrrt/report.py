@@ -23,7 +23,7 @@ import numpy as np
 
 from . import db as D
 from .bench import DEFAULT_PLANNERS, ROUTES
-from .errors import InputError
+from .errors import EnvironmentProblem, InputError
 from .planners import PARAMETERS
 from .plot import draw, draw_map, pyplot, save_scenarios
 from .scenario import SHIPPED, load_scenario
@@ -479,7 +479,7 @@ def write_report(
         work.chmod(0o777 & ~mask)  # the permissions a plain mkdir would give
     except OSError as e:
         _remove_empty(made)
-        raise InputError(f"cannot write report into {out}: {e.strerror or e}") from None
+        raise EnvironmentProblem(f"cannot write report into {out}: {e.strerror or e}") from None
     try:
         _write(work, db, bench_name, cells, scenarios, planners, names, log)
         _move_into_place(work, out, names)

@@ -66,22 +66,51 @@ class Scenario:
         return "short" if length < t else "long"
 
 
-def _from_meta(meta: dict, base: Path, name: str, source: str) -> Scenario:
+def _numbers(value: object, n: int, what: str, source: str) -> tuple[float, ...]:
+    """`value` as `n` finite numbers, or an InputError naming `what`."""
+    ok = isinstance(value, (list, tuple)) and len(value) == n
+    ok = ok and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
     try:
-        map_path = base / meta["map"]
-        start = tuple(float(v) for v in meta["start"])
-        goal = tuple(float(v) for v in meta["goal"])
-    except (KeyError, TypeError, ValueError) as e:
+        out = tuple(float(v) for v in value) if ok else ()  # type: ignore[union-attr]
+    except OverflowError:
+        ok, out = False, ()
+    if not ok or not all(math.isfinite(v) for v in out):
+        shown = json.dumps(value)[:60] if _jsonable(value) else repr(value)[:60]
+        raise InputError(f"scenario {source}: {what} must be {n} finite numbers, got {shown}")
+    return out
+
+
+def _jsonable(value: object) -> bool:
+    try:
+        json.dumps(value)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+def _from_meta(meta: dict, base: Path, name: str, source: str) -> Scenario:
+    if not all(k in meta for k in ("map", "start", "goal")) or not isinstance(meta["map"], str):
         raise InputError(
-            f"scenario {source}: needs map, start [x, y] and goal [x, y] ({e})"
-        ) from None
-    if len(start) != 2 or len(goal) != 2:
-        raise InputError(f"scenario {source}: start and goal must be [x, y]")
-    channels = []
-    for c in meta.get("channels", []):
-        if len(c) != 4:
-            raise InputError(f"scenario {source}: a channel is [x0, y0, x1, y1], got {c}")
-        channels.append(tuple(float(v) for v in c))
+            f"scenario {source}: needs map, start [x, y] and goal [x, y] (map: a file name)"
+        )
+    map_path = base / meta["map"]
+    start = _numbers(meta.get("start"), 2, "start [x, y]", source)
+    goal = _numbers(meta.get("goal"), 2, "goal [x, y]", source)
+    chans = meta.get("channels", [])
+    if not isinstance(chans, list):
+        raise InputError(f"scenario {source}: channels must be a list of [x0, y0, x1, y1]")
+    channels = [_numbers(c, 4, "a channel [x0, y0, x1, y1]", source) for c in chans]
+    lengths = {}
+    for key in ("short_route_length", "long_route_length"):
+        v = meta.get(key)
+        if v is not None:
+            v = _numbers([v], 1, key, source)[0]
+            if v <= 0:
+                raise InputError(f"scenario {source}: {key} must be > 0, got {v:g}")
+        lengths[key] = v
+    for key in ("name", "description"):
+        if key in meta and not isinstance(meta[key], str):
+            raise InputError(f"scenario {source}: {key} must be a string")
     return Scenario(
         name=str(meta.get("name", name)),
         map=load_map(map_path),
@@ -89,8 +118,8 @@ def _from_meta(meta: dict, base: Path, name: str, source: str) -> Scenario:
         goal=goal,  # type: ignore[arg-type]
         channels=channels,  # type: ignore[arg-type]
         description=str(meta.get("description", "")),
-        short_route_length=meta.get("short_route_length"),
-        long_route_length=meta.get("long_route_length"),
+        short_route_length=lengths["short_route_length"],
+        long_route_length=lengths["long_route_length"],
         source=source,
     )
 
@@ -114,9 +143,13 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
             raise InputError(
                 f"unknown scenario {key!r}: not one of {', '.join(SHIPPED)} and no such file"
             )
+        if path.is_dir():
+            raise InputError(f"scenario {key!r} is a folder, not a scenario JSON file")
         try:
-            meta = json.loads(path.read_text())
-        except (OSError, json.JSONDecodeError) as e:
+            meta = json.loads(path.read_text(encoding="utf-8"))
+        except UnicodeDecodeError:
+            raise InputError(f"scenario file {path} is not UTF-8 text") from None
+        except (OSError, ValueError, RecursionError) as e:  # ValueError: bad JSON
             raise InputError(f"cannot read scenario file {path}: {e}") from None
         if not isinstance(meta, dict):
             raise InputError(f"scenario file {path} must hold a JSON object")

@@ -12,6 +12,7 @@ from .._config import JIT_NORC
 from .._kernels.rng import next_double
 from .._kernels.world import point_free, sampler_args
 from ..codes import C_SAMPLES_DRAWN, C_SAMPLES_REJECTED, C_ZOOM_REDRAWS, FALLBACK
+from ..limits import MAX_ATTEMPTS
 from ..params import Param
 from .base import Sampler
 
@@ -21,8 +22,8 @@ ZOOM_ATTEMPTS = Param(
     int,
     "-",
     "Redraws of an infeasible zoom-box sample before a uniform target is used.",
-    lambda v: v >= 1,
-    "zoom_attempts >= 1",
+    lambda v: 1 <= v <= MAX_ATTEMPTS,
+    f"1 <= zoom_attempts <= {MAX_ATTEMPTS:_}",
 )
 ZOOM_GOAL_PROB = Param(
     "zoom_goal_prob",

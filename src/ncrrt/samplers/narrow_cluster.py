@@ -28,6 +28,7 @@ from ..codes import (
     EXHAUSTED,
     WORLD_FN_BATCH,
 )
+from ..limits import MAX_ATTEMPTS
 from ..params import Param
 from .base import Sampler
 
@@ -56,8 +57,8 @@ CLUSTER_SIZE = Param(
     int,
     "-",
     "Cluster points drawn around each candidate (the paper does not say).",
-    lambda v: v >= 1,
-    "cluster_size >= 1",
+    lambda v: 1 <= v <= MAX_ATTEMPTS,
+    f"1 <= cluster_size <= {MAX_ATTEMPTS:_}",
 )
 NARROW_ATTEMPTS = Param(
     "narrow_attempts",
@@ -66,8 +67,8 @@ NARROW_ATTEMPTS = Param(
     "-",
     "Candidates NARROW_STATE tries before the last one is used as a uniform target and a "
     "miss is counted.",
-    lambda v: v >= 1,
-    "narrow_attempts >= 1",
+    lambda v: 1 <= v <= MAX_ATTEMPTS,
+    f"1 <= narrow_attempts <= {MAX_ATTEMPTS:_}",
 )
 EARLY_STOP = Param(
     "early_stop",
