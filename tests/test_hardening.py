@@ -4,7 +4,6 @@ Every test that could crash or hang the interpreter runs its work in a subproces
 timeout, so a segfault fails the test instead of killing pytest.
 """
 
-import inspect
 import os
 import signal
 import sqlite3
@@ -63,23 +62,6 @@ def ncrrt_cli(*argv, timeout=120, **kw):
         env=ENV,
         **kw,
     )
-
-
-@pytest.fixture
-def wired(monkeypatch):
-    """`ncrrt.plan` with `limits.check_run` called after the parameters are resolved, as
-    the core does once it is wired in (until then this wrapper stands in for it)."""
-    if "check_run" in inspect.getsource(ncrrt.core.plan):
-        return
-    real = ncrrt.core.plan
-
-    def plan(space, start, goal, planner="ncrrt", seed=0, *, record_targets=False, **params):
-        sp = ncrrt.core.as_space(space)
-        pl = ncrrt.get_planner(planner)
-        limits.check_run(sp, pl, pl.resolve(params), record_targets=record_targets)
-        return real(sp, start, goal, planner, seed, record_targets=record_targets, **params)
-
-    monkeypatch.setattr(ncrrt.core, "plan", plan)
 
 
 # ---------------------------------------------------------------- item 1: no segfault
