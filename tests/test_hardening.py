@@ -654,3 +654,35 @@ def test_guarantees_are_documented():
     section = readme.split("## Guarantees", 1)[1].split("\n## ", 1)[0]
     for word in ("130", "NCRRT_MEMORY_LIMIT", "--force-workers", "--debug", "corner", "SIGKILL"):
         assert word in section, word
+
+
+def test_large_maps_are_reduced_before_drawing_and_keep_every_obstacle():
+    from ncrrt.plot import MAX_PICTURE_CELLS, _reduce, draw_map, pyplot
+
+    shade = np.full((3000, 7000), 255, np.uint8)
+    shade[1234, 5678] = 0  # one obstacle cell
+    shade[10:20, 10:20] = 153  # inflated cells
+    small = _reduce(shade, MAX_PICTURE_CELLS)
+    assert max(small.shape) <= MAX_PICTURE_CELLS
+    k = -(-7000 // MAX_PICTURE_CELLS)
+    assert small[1234 // k, 5678 // k] == 0 and (small == 0).sum() == 1
+    assert small[10 // k, 10 // k] == 153
+    assert _reduce(shade[:100, :100], MAX_PICTURE_CELLS) is not None
+    assert _reduce(shade[:100, :100], MAX_PICTURE_CELLS).shape == (100, 100)
+    b = np.zeros((3000, 7000), dtype=bool)
+    b[1234, 5678] = True
+    fig, ax = pyplot().subplots()
+    draw_map(ax, ncrrt.load_map(b))
+    img = ax.get_images()[0]
+    assert max(img.get_array().shape) <= MAX_PICTURE_CELLS
+    assert img.get_extent()[1] >= 7000 and ax.get_xlim() == (0.0, 7000.0)
+    pyplot().close(fig)
+
+
+def test_plot_into_a_read_only_folder_is_exit_3(tmp_path, capsys, monkeypatch):
+    import ncrrt.cli as C
+
+    real_access = os.access
+    monkeypatch.setattr(C.os, "access", lambda p, m: False if m == os.W_OK else real_access(p, m))
+    code, out, err = cli(capsys, "plan", "--plot", str(tmp_path / "p.png"))
+    assert code == 3 and "is not writable" in err and one_line(err) and out == ""

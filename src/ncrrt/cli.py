@@ -91,7 +91,7 @@ def _check_output(path: Path, force: bool, what: str) -> None:
     if not parent.is_dir():
         raise InputError(f"cannot write {what} {path}: folder {parent} does not exist")
     if not os.access(parent, os.W_OK):
-        raise InputError(f"cannot write {what} {path}: folder {parent} is not writable")
+        raise EnvironmentProblem(f"cannot write {what} {path}: folder {parent} is not writable")
 
 
 def _image_options(p: argparse.ArgumentParser) -> None:
