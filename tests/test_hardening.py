@@ -686,3 +686,27 @@ def test_plot_into_a_read_only_folder_is_exit_3(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(C.os, "access", lambda p, m: False if m == os.W_OK else real_access(p, m))
     code, out, err = cli(capsys, "plan", "--plot", str(tmp_path / "p.png"))
     assert code == 3 and "is not writable" in err and one_line(err) and out == ""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_a_worker_killed_by_the_system_is_one_line_and_exit_3(tmp_path):
+    p, db = _start_bench(tmp_path)
+    kids = []
+    try:
+        kids = _wait_workers(p)
+        time.sleep(0.5)
+        worker = next(k for k in kids if "spawn_main" in _cmdline(k))
+        os.kill(worker, signal.SIGKILL)  # as the out-of-memory killer would
+        _, err = p.communicate(timeout=60)
+        assert p.returncode == 3, err
+        assert one_line(err) and "a worker process died" in err, err
+        con = sqlite3.connect(db)
+        n = con.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
+        con.close()
+        assert n % 10 == 0 and n < 400
+    finally:
+        for k in kids:
+            if _alive(k):
+                os.kill(k, signal.SIGKILL)
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
