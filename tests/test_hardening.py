@@ -493,8 +493,9 @@ def test_internal_errors_are_one_line_and_debug_shows_the_traceback(capsys, monk
     code, _, err = cli(capsys, "planners")
     assert code == 4 and one_line(err)
     assert "internal error: RuntimeError: unexpected state" in err and "--debug" in err
-    code, _, err = cli(capsys, "--debug", "planners")
-    assert code == 4 and "Traceback" in err and "RuntimeError" in err
+    for argv in (["--debug", "planners"], ["planners", "--debug"]):
+        code, _, err = cli(capsys, *argv)
+        assert code == 4 and "Traceback" in err and "RuntimeError" in err
 
     def oom(args):
         raise MemoryError

@@ -317,6 +317,10 @@ def _build_parser() -> argparse.ArgumentParser:
     rp.add_argument("run_id", type=_count, metavar="RUN_ID")
     rp.add_argument("--plot", metavar="FILE", help="draw the replayed run to FILE")
     rp.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
+    for command in sub.choices.values():  # --debug also after the command's name
+        command.add_argument(
+            "--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS
+        )
     return p
 
 
