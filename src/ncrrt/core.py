@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from . import codes
+from . import codes, limits
 from ._kernels.callee import clock_address
 from ._kernels.rng import seed_state
 from ._kernels.run import (
@@ -219,6 +219,7 @@ class _Prepared:
 
     __slots__ = (
         "_params",
+        "checked",
         "data",
         "fp",
         "ip",
@@ -271,6 +272,15 @@ class _Prepared:
         if p["max_time"] > 0 and not _CLOCK[0]:  # pragma: no cover - platform
             raise InputError("max_time needs clock_gettime, which this platform lacks")
         self.data: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+        self.checked: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+    def check(self, planner: Planner, space: Space, record_targets: bool) -> None:
+        """`limits.check_run` for this space, once per space and trace setting."""
+        seen = self.checked.get(space)
+        if seen is not None and record_targets in seen:
+            return
+        limits.check_run(space, planner, self._params, record_targets=record_targets)
+        self.checked.setdefault(space, set()).add(record_targets)
 
     def data_for(self, space: Space) -> tuple[np.ndarray, np.ndarray]:
         """(slot table with data offsets, flat data) of the samplers for `space`."""
@@ -355,6 +365,7 @@ def plan(
     if grid and sp.units != "px":
         params = {**sp.suggested_params(pl), **params}
     p, prep = _prepared(pl, params)
+    prep.check(pl, sp, record_targets)  # limits.check_run: what the run may cost
     s0 = check_point("start", start, sp)
     g0 = check_point("goal", goal, sp)
     seed = resolve_seed(seed)

@@ -30,7 +30,7 @@ import numpy as np
 
 from . import db as D
 from .bench import DEFAULT_PLANNERS, ROUTES
-from .errors import InputError
+from .errors import EnvironmentProblem, InputError
 from .planners import PARAMETERS
 from .plot import draw, draw_map, pyplot, save_scenarios
 from .scenario import SHIPPED, load_scenario
@@ -513,7 +513,7 @@ def _write_into(out: Path, names: list[str], force: bool, draw, log) -> Path:
         work.chmod(0o777 & ~mask)  # the permissions a plain mkdir would give
     except OSError as e:
         _remove_empty(made)
-        raise InputError(f"cannot write report into {out}: {e.strerror or e}") from None
+        raise EnvironmentProblem(f"cannot write report into {out}: {e.strerror or e}") from None
     try:
         draw(work)
         _move_into_place(work, out, names)
