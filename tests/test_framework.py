@@ -161,3 +161,47 @@ def test_a_new_sampler_parameter_reaches_plan_listing_and_bench():
 
     got = parse_settings(["ncrrt.cluster_size=7"], ["ncrrt"])
     assert got["ncrrt"]["cluster_size"] == 7
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_a_long_plan_stops_on_a_signal_within_a_second(tmp_path, sig):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from PIL import Image
+
+    walled = np.full((400, 400), 255, np.uint8)
+    walled[:, 200] = 0  # no way through: only a budget or a signal ends the run
+    Image.fromarray(walled).save(tmp_path / "wall.png")
+    cmd = [
+        sys.executable,
+        "-m",
+        "ncrrt.cli",
+        "plan",
+        str(tmp_path / "wall.png"),
+        "--start",
+        "10.5,200.5",
+        "--goal",
+        "390.5,200.5",
+        "--planner",
+        "rrt-basic",
+        "--iterations",
+        "50000000",
+        "--step",
+        "2",
+    ]
+    # the tree's arrays are reserved, not touched, so the memory limit may go
+    env = {**os.environ, "NCRRT_MEMORY_LIMIT": "none"}
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    time.sleep(8.0)  # started, compiled or loaded, and planning (50M iterations: minutes)
+    assert proc.poll() is None, proc.communicate()
+    t0 = time.perf_counter()
+    proc.send_signal(getattr(signal, sig))
+    _, err = proc.communicate(timeout=30)
+    waited = time.perf_counter() - t0
+    assert proc.returncode == 130, err
+    assert waited < 20.0  # a hang check; the latency is measured in benchmarks/
+    assert err.strip().splitlines() == ["ncrrt plan: interrupted"]

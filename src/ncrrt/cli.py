@@ -205,6 +205,12 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     pl.add_argument("--iterations", type=_count, help="iteration budget K (default 1500)")
     pl.add_argument(
+        "--max-time", type=float, metavar="SECONDS", help="planning-time budget (default none)"
+    )
+    pl.add_argument(
+        "--max-checks", type=_count, metavar="N", help="collision-check budget (default none)"
+    )
+    pl.add_argument(
         "--set",
         action="append",
         default=[],
@@ -357,7 +363,6 @@ def _build_parser() -> argparse.ArgumentParser:
 
 
 def _cmd_plan(args) -> int:
-    from .clearance import path_clearance
     from .core import plan
     from .demo import DEMO_GOAL, DEMO_START, demo_map
     from .maps import GridMap
@@ -404,26 +409,36 @@ def _cmd_plan(args) -> int:
         goal = _point(args.goal, "goal")
         space = _load(args)
     params: dict[str, object] = _settings(args.set)
-    for name, value in (("step", args.step), ("max_iterations", args.iterations)):
+    for name, value in (
+        ("step", args.step),
+        ("max_iterations", args.iterations),
+        ("max_time", args.max_time),
+        ("max_checks", args.max_checks),
+    ):
         if value is not None:
             if name in params:
                 raise InputError(f"parameter {name} is set twice")
             params[name] = value
-    params = {**space.suggested_params(args.planner), **params}
     plot = Path(args.plot) if args.plot else None
     if plot is not None:
         from .limits import check_plot
 
         _check_output(plot, args.force, "--plot file")
         check_plot(space)
-    result = plan(space, start, goal, planner=args.planner, seed=args.seed, **params)
+    result = _interruptible(
+        lambda control: plan(
+            space, start, goal, planner=args.planner, seed=args.seed, control=control, **params
+        )
+    )
+    if result.status == "interrupted":
+        raise KeyboardInterrupt
     if plot is not None:
         from .plot import save_plot
 
         save_plot(space, result, plot)
     clear = None
     if isinstance(space, GridMap) and result.success:
-        clear = path_clearance(space, result.path)
+        clear = result.clearance
     if args.json:
         d = result.to_dict()
         d["clearance"] = clear
@@ -456,6 +471,47 @@ def _cmd_info(args) -> int:
     )
     print(f"suggested: {sug or 'the paper defaults (pixel map)'}")
     return 0
+
+
+def _interruptible(run):
+    """`run(control)` in a worker thread, so Ctrl-C (or SIGTERM) in the main thread stops
+    the compiled loop at its next check (every 256 iterations) instead of being ignored
+    until it ends; on a terminal, a plan that takes over a second shows its iterations."""
+    import threading
+    import time
+
+    from .core import RunControl
+
+    control = RunControl()
+    box: dict = {}
+
+    def work() -> None:
+        try:
+            box["result"] = run(control)
+        except BaseException as e:  # re-raised in the main thread
+            box["error"] = e
+
+    t = threading.Thread(target=work, name="ncrrt-plan", daemon=True)
+    t0 = time.perf_counter()
+    shown = False
+    t.start()
+    try:
+        while t.is_alive():
+            t.join(0.1)
+            if sys.stderr.isatty() and time.perf_counter() - t0 > 1.0 and t.is_alive():
+                sys.stderr.write(f"\r  planning: iteration {control.iterations:,} ")
+                sys.stderr.flush()
+                shown = True
+    except KeyboardInterrupt:
+        control.stop()
+        t.join(5.0)
+        raise
+    finally:
+        if shown:
+            sys.stderr.write("\n")
+    if "error" in box:
+        raise box["error"]
+    return box["result"]
 
 
 def _cmd_planners(args) -> int:
@@ -685,7 +741,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     debug = args.debug or os.environ.get("NCRRT_DEBUG", "") not in ("", "0")
     old_term = None
-    if args.command in ("bench", "reproduce"):
+    if args.command in ("bench", "reproduce", "plan"):
         import threading
 
         if threading.current_thread() is threading.main_thread():
