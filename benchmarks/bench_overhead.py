@@ -8,6 +8,7 @@ Run by hand: python benchmarks/bench_overhead.py [--calls 1000] [--no-cold]
    wall time to `time_s` for typical plans on the shipped scenarios (paper's parameters).
 2. Cold start: `ncrrt plan` in a fresh process with an empty numba cache (a new
    NUMBA_CACHE_DIR, so nothing compiled is on disk), once per planner, and once warm.
+3. Ctrl-C: how long `ncrrt plan` takes to exit (code 130) after SIGINT in a long plan.
 """
 
 from __future__ import annotations
@@ -63,6 +64,48 @@ def cold(planners: list[str]) -> None:
         print(f"  {name:18s} cold {first:6.1f} s   warm {warm:5.2f} s")
 
 
+def interrupt_latency(repeats: int = 3) -> None:
+    import signal
+
+    import numpy as np
+    from PIL import Image
+
+    print("Ctrl-C: seconds from SIGINT to exit 130 in a long plan (50M-iteration budget)")
+    with tempfile.TemporaryDirectory() as tmp:
+        walled = np.full((400, 400), 255, np.uint8)
+        walled[:, 200] = 0
+        png = os.path.join(tmp, "wall.png")
+        Image.fromarray(walled).save(png)
+        cmd = [
+            sys.executable,
+            "-m",
+            "ncrrt.cli",
+            "plan",
+            png,
+            "--start",
+            "10.5,200.5",
+            "--goal",
+            "390.5,200.5",
+            "--planner",
+            "rrt-basic",
+            "--iterations",
+            "50000000",
+            "--step",
+            "2",
+        ]
+        env = {**os.environ, "NCRRT_MEMORY_LIMIT": "none"}
+        waits = []
+        for _ in range(repeats):
+            proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            time.sleep(5.0)
+            t0 = time.perf_counter()
+            proc.send_signal(signal.SIGINT)
+            proc.communicate(timeout=60)
+            waits.append(time.perf_counter() - t0)
+            assert proc.returncode == 130
+        print(f"  median {statistics.median(waits):.2f} s over {repeats} (process exit included)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--calls", type=int, default=1000)
@@ -70,6 +113,7 @@ def main() -> None:
     ap.add_argument("--planners", default="rrt-basic,ncrrt,rrt-goal-zoom")
     args = ap.parse_args()
     overhead(args.calls)
+    interrupt_latency()
     if not args.no_cold:
         cold(args.planners.split(","))
 
