@@ -1,8 +1,9 @@
 """Speed of the planning core (issue 2, item 9). Run by hand: python benchmarks/bench_core.py
 
 Prints, for each planner on a 500 x 500 map with the paper's parameters, the median over
-seeded runs of planning time per iteration, and the ratio of NCRRT (both narrow tests)
-to rrt-basic measured in the same run. Then a 100,000-iteration run on a 2000 x 2000 map.
+seeded runs of planning time per iteration, and the ratio of NCRRT (both narrow tests),
+RRT-Connect and dynamic-domain RRT to rrt-basic measured in the same run (issue 8 asks
+RRT-Connect for at most 1.5x). Then a 100,000-iteration run on a 2000 x 2000 map.
 The map: a wall with one narrow slit on the short route, as the paper's scenarios have.
 Timings are the compiled call alone (PlanResult.time_s); the compile cache is warmed first.
 """
@@ -37,6 +38,10 @@ def main() -> None:
         ("ncrrt", {"narrow_test": "map"}),
         ("ncrrt-goal-bias", {}),
         ("ncrrt-goal-bias", {"narrow_test": "map"}),
+        ("rrt-connect", {}),
+        ("ncrrt-connect", {}),
+        ("rrt-dd", {}),
+        ("ncrrt-dd", {}),
     ]
     m.narrowness(20.0)  # computed once per map, outside the timed calls
     for name, kw in configs:  # warm the compile cache
@@ -68,6 +73,9 @@ def main() -> None:
         f"ratio ncrrt (cluster test, no early stop) / rrt-basic: "
         f"{medians['ncrrt (early_stop=False)'] / base:.2f}"
     )
+    # one iteration of rrt-connect is one EXTEND plus a whole CONNECT (target: <= 1.5x)
+    print(f"ratio rrt-connect / rrt-basic (per iteration): {medians['rrt-connect'] / base:.2f}")
+    print(f"ratio rrt-dd / rrt-basic (per iteration):      {medians['rrt-dd'] / base:.2f}")
 
     big = np.zeros((2000, 2000), dtype=bool)
     big[0:1800, 990:1010] = True

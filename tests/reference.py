@@ -288,7 +288,130 @@ def family_rrt(world, start, goal, params, rng, slots, refs, data):
     return np.array(nodes), np.array(parents), k, False, kinds
 
 
-FAMILIES = {"rrt": family_rrt}
+def family_dd(world, start, goal, params, rng, slots, refs, data):
+    """The rrt-dd family (dynamic domains, Yershova et al. 2005): as family_rrt, with a
+    target farther than r(nearest node) rejected; r is infinite for a new node and set to
+    dd_radius_steps x step when an EXTEND from the node adds nothing."""
+    step = params["step"]
+    big_r = params["dd_radius_steps"] * step
+    nodes = [list(map(float, start))]
+    parents = [-1]
+    radius = [math.inf]
+    kinds = []
+    best = 0
+    if dist2(start, goal) == 0:
+        return np.array(nodes), np.array(parents), 0, True, kinds
+    k = 0
+    while k < params["max_iterations"]:
+        k += 1
+        target, _, kind = draw_target(world, slots, refs, k, nodes, goal, best, rng, params, data)
+        kinds.append(kind)
+        near = nearest(nodes, target)
+        if math.sqrt(dist2(nodes[near], target)) <= radius[near]:
+            _, best, added = extend(world, nodes, parents, near, target, step, goal, best)
+            if added:
+                radius.append(math.inf)
+            else:
+                radius[near] = big_r
+        if dist2(nodes[best], goal) == 0:
+            return np.array(nodes), np.array(parents), k, True, kinds
+        if dist2(nodes[best], goal) <= step * step:
+            reached, best, added = extend(world, nodes, parents, best, list(goal), step, goal, best)
+            if added:
+                radius.append(math.inf)
+            if reached:
+                return np.array(nodes), np.array(parents), k, True, kinds
+    return np.array(nodes), np.array(parents), k, False, kinds
+
+
+class _Tree:
+    """One tree of family_connect: nodes, parents, the node nearest `aim` (the other
+    tree's root), and its capacity."""
+
+    def __init__(self, root, aim, cap) -> None:
+        self.nodes = [list(map(float, root))]
+        self.parents = [-1]
+        self.aim = list(aim)
+        self.best = 0
+        self.cap = cap
+
+    def extend_from(self, world, near, target, step):
+        """EXTEND from `near`: (reached, index of the new node or -1)."""
+        if len(self.nodes) >= self.cap:
+            return False, -1
+        reached, self.best, added = extend(
+            world, self.nodes, self.parents, near, target, step, self.aim, self.best
+        )
+        return reached, (len(self.nodes) - 1 if added else -1)
+
+    def connect(self, world, target, step):
+        """CONNECT: (reached, index of the node on `target` or -1)."""
+        near = nearest(self.nodes, target)
+        if dist2(self.nodes[near], target) == 0:
+            return True, near
+        while True:
+            reached, i = self.extend_from(world, near, target, step)
+            if i < 0:
+                return False, -1
+            if reached:
+                return True, i
+            near = nearest(self.nodes, target)
+
+
+def family_connect(world, start, goal, params, rng, slots, refs, data):
+    """The rrt-connect family (Kuffner and LaValle 2000): returns (nodes, parents,
+    iterations, success, kinds, nodes2, parents2, path); the path runs start ... joint
+    ... goal, or is empty."""
+    import ncrrt
+
+    step = params["step"]
+    cap = ncrrt.get_family("rrt-connect").capacity(params)
+    ts = _Tree(start, goal, cap)
+    tg = _Tree(goal, start, cap)
+    kinds = []
+
+    def done(k, success, a=-1, b=-1):
+        path = []
+        if success:
+            i = a
+            while i >= 0:
+                path.insert(0, ts.nodes[i])
+                i = ts.parents[i]
+            i = tg.parents[b]
+            while i >= 0:
+                path.append(tg.nodes[i])
+                i = tg.parents[i]
+        return (
+            np.array(ts.nodes),
+            np.array(ts.parents),
+            k,
+            success,
+            kinds,
+            np.array(tg.nodes),
+            np.array(tg.parents),
+            np.array(path).reshape(-1, len(start)),
+        )
+
+    if dist2(start, goal) == 0:
+        return done(0, True, 0, 0)
+    ta, tb = ts, tg
+    k = 0
+    while k < params["max_iterations"]:
+        k += 1
+        target, _, kind = draw_target(
+            world, slots, refs, k, ta.nodes, ta.aim, ta.best, rng, params, data
+        )
+        kinds.append(kind)
+        _, i = ta.extend_from(world, nearest(ta.nodes, target), target, step)
+        if i >= 0:
+            reached, m = tb.connect(world, list(ta.nodes[i]), step)
+            if reached:
+                return done(k, True, i, m) if ta is ts else done(k, True, m, i)
+        ta, tb = tb, ta
+    return done(k, False)
+
+
+FAMILIES = {"rrt": family_rrt, "rrt-dd": family_dd, "rrt-connect": family_connect}
 
 
 def reference_plan(blocked, start, goal, planner, seed, params):

@@ -248,7 +248,9 @@ def _variants():
             if "radius" in pl.parameter_names:
                 extra = {**extra, "radius": 6.0}
             p = pl.resolve(extra)
-            if all(s.name in ref.SAMPLERS for _, s in pl.slots(p)):
+            if pl.family.name in ref.FAMILIES and all(
+                s.name in ref.SAMPLERS for _, s in pl.slots(p)
+            ):
                 out.append((name, extra))
     return out
 
@@ -271,7 +273,7 @@ def test_compiled_loop_equals_python_reference(planner, extra, seed):
         **extra,
     )
     pl = ncrrt.get_planner(planner)
-    nodes, parents, iters, success, kinds = ref.reference_plan(
+    nodes, parents, iters, success, kinds, *tree2 = ref.reference_plan(
         blocked, SLIT_START, SLIT_GOAL, pl, seed, r.params
     )
     assert r.iterations == iters
@@ -279,8 +281,14 @@ def test_compiled_loop_equals_python_reference(planner, extra, seed):
     np.testing.assert_array_equal(r.parents, parents)
     np.testing.assert_allclose(r.nodes, nodes, rtol=0, atol=1e-9)
     assert list(r.target_kinds) == kinds
+    if tree2:  # two-tree families: the goal tree and the joined path
+        nodes2, parents2, path = tree2
+        np.testing.assert_array_equal(r.parents2, parents2)
+        np.testing.assert_allclose(r.nodes2, nodes2, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(r.path, path, rtol=0, atol=1e-9)
 
 
 def test_every_builtin_planner_is_covered_by_the_reference():
     covered = {name for name, _ in _variants()}
     assert covered >= {"rrt-basic", "rrt-goal-bias", "rrt-goal-zoom", "ncrrt", "ncrrt-goal-bias"}
+    assert covered >= {"rrt-connect", "ncrrt-connect", "rrt-dd", "ncrrt-dd"}

@@ -105,7 +105,8 @@ C_NN_QUERIES = 13
 C_SPECIAL_TRIED = 14  # candidates drawn by other special samplers (bridge, gaussian, ...)
 C_SPECIAL_ACCEPTED = 15
 C_SPECIAL_MISSED = 16
-N_COUNTS = 17
+C_DD_REJECTED = 17  # targets outside their nearest node's dynamic domain (rrt-dd)
+N_COUNTS = 18
 #: Names of the counters, in kernel order (``PlanResult.counts`` keys, database columns).
 COUNT_NAMES = (
     "point_checks",
@@ -125,6 +126,7 @@ COUNT_NAMES = (
     "special_tried",
     "special_accepted",
     "special_missed",
+    "dd_rejected",
 )
 assert len(COUNT_NAMES) == N_COUNTS
 

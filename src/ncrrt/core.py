@@ -213,8 +213,11 @@ class _Prepared:
         self.sfp = np.array([*fps, 0.0])
         self.sip = np.array([*ips, 0], dtype=np.int64)
         self.scratch = scratch
-        self.fp = np.zeros(N_LOOP_F)
-        self.ip = np.zeros(N_LOOP_I, dtype=np.int64)
+        fam_f, fam_i = planner.family.pack(p)  # the family's own, after the loop's
+        self.fp = np.zeros(N_LOOP_F + len(fam_f))
+        self.ip = np.zeros(N_LOOP_I + len(fam_i), dtype=np.int64)
+        self.fp[N_LOOP_F:] = fam_f
+        self.ip[N_LOOP_I:] = fam_i
         self.fp[L_STEP] = p["step"]
         self.fp[L_MAX_TIME] = p["max_time"]
         self.ip[L_MAX_ITER] = p["max_iterations"]
@@ -330,8 +333,9 @@ def plan(
     cap = pl.family.capacity(p)
     nodes = np.empty((cap, d))
     parents = np.empty(cap, dtype=np.int64)
-    nodes2 = np.empty((1, d))
-    parents2 = np.empty(1, dtype=np.int64)
+    two = pl.family.trees == 2
+    nodes2 = np.empty((cap if two else 1, d))
+    parents2 = np.empty(cap if two else 1, dtype=np.int64)
     counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
     nt = kmax if record_targets else 0
     trace_t = np.zeros((nt, d))
@@ -373,7 +377,7 @@ def plan(
     ]
     _warm_up(entry, args)
     t0 = time.perf_counter()
-    out, path, length, n, _n2 = entry(*args)
+    out, path, length, n, n2 = entry(*args)
     elapsed = time.perf_counter() - t0
     del keep  # the Python callback lives exactly as long as the compiled call
 
@@ -389,6 +393,8 @@ def plan(
         iterations=int(out[O_ITERATIONS]),
         nodes=nodes[:n].copy(),
         parents=parents[:n].copy(),
+        nodes2=nodes2[: n2 if two else 0].copy(),
+        parents2=parents2[: n2 if two else 0].copy(),
         time_s=elapsed,
         counts=dict(zip(codes.COUNT_NAMES, counts.tolist(), strict=True)),
         seed=seed,

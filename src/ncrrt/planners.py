@@ -311,6 +311,34 @@ for _pl in (
         goal_draw="point",
         special="narrow",
     ),
+    Planner(
+        "rrt-connect",
+        "RRT-Connect (Kuffner and LaValle 2000): trees from start and goal, uniform "
+        "targets; one EXTENDs, the other CONNECTs to the new node, then they swap.",
+        family="rrt-connect",
+    ),
+    Planner(
+        "ncrrt-connect",
+        "RRT-Connect with NCRRT's schedule: every alpha-th target a narrow configuration, "
+        "else uniform.",
+        family="rrt-connect",
+        special="narrow",
+        defaults={"goal_bias": 0.0},
+    ),
+    Planner(
+        "rrt-dd",
+        "Dynamic-domain RRT (Yershova et al. 2005): uniform targets, each rejected when "
+        "outside its nearest node's domain (R = dd_radius_steps x step once blocked).",
+        family="rrt-dd",
+    ),
+    Planner(
+        "ncrrt-dd",
+        "Dynamic-domain RRT with NCRRT's schedule: every alpha-th target a narrow "
+        "configuration, else uniform.",
+        family="rrt-dd",
+        special="narrow",
+        defaults={"goal_bias": 0.0},
+    ),
 ):
     register_planner(_pl)
 

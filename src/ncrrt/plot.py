@@ -1,5 +1,6 @@
-"""Pictures of a run: the map, the tree (thin), the path (thick), start and goal,
-as in the paper's Figures 2-4 and 6."""
+"""Pictures of a run: the map, the tree (thin; both trees, in two colours, for
+two-tree families), the path (thick), start and goal, as in the paper's Figures 2-4
+and 6."""
 
 from __future__ import annotations
 
@@ -58,10 +59,15 @@ def draw(space, result: PlanResult, ax=None, *, title: str | None = None):
     else:
         ax.set_xlim(space.lo[0], space.hi[0])
         ax.set_ylim(space.lo[1], space.hi[1])
-    if len(nodes) > 1:
-        child = np.arange(1, len(nodes))
-        segs = np.stack([nodes[parents[child], :2], nodes[child, :2]], axis=1)
-        ax.add_collection(LineCollection(segs, colors="tab:green", linewidths=0.6))
+    # the start tree in green; a two-tree family's goal tree (rooted at the goal) in purple
+    for tn, tp, colour in (
+        (nodes, parents, "tab:green"),
+        (result.nodes2, result.parents2, "tab:purple"),
+    ):
+        if len(tn) > 1:
+            child = np.arange(1, len(tn))
+            segs = np.stack([tn[tp[child], :2], tn[child, :2]], axis=1)
+            ax.add_collection(LineCollection(segs, colors=colour, linewidths=0.6))
     if result.success:
         ax.plot(result.path[:, 0], result.path[:, 1], color="tab:red", linewidth=2.5)
     ax.plot(*result.start[:2], "o", color="tab:blue", markersize=8, label="start")

@@ -20,7 +20,10 @@ class PlanResult:
     path : (m, d) array, start first and goal last; (0, d) when no path was found.
     length : sum of the path's segment lengths; nan when no path was found.
     iterations : loop iterations run (one target draw + EXTEND + goal step each).
-    nodes, parents : the tree; ``parents[0] == -1`` and ``parents[i] < i``.
+    nodes, parents : the tree (from the start); ``parents[0] == -1`` and
+        ``parents[i] < i``.
+    nodes2, parents2 : the goal tree of two-tree families (rrt-connect; rooted at the
+        goal, same layout); empty for one-tree families.
     time_s : wall time of the compiled planning call alone.
     counts : collision checks, samples, narrow candidates and more (see `COUNT_NAMES`).
     seed, planner, params, start, goal : what reproduces the run.
@@ -50,6 +53,8 @@ class PlanResult:
     params: dict[str, Any]
     start: np.ndarray
     goal: np.ndarray
+    nodes2: np.ndarray = field(default_factory=lambda: np.empty((0, 2)), repr=False)
+    parents2: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64), repr=False)
     targets: np.ndarray | None = field(default=None, repr=False)
     target_kinds: np.ndarray | None = field(default=None, repr=False)
     target_slots: np.ndarray | None = field(default=None, repr=False)
@@ -69,7 +74,8 @@ class PlanResult:
 
     @property
     def tree_size(self) -> int:
-        return int(self.nodes.shape[0])
+        """Nodes in the tree, or in both trees of a two-tree family."""
+        return int(self.nodes.shape[0] + self.nodes2.shape[0])
 
     def summary(self) -> str:
         if self.success:
@@ -82,7 +88,8 @@ class PlanResult:
         )
 
     def to_dict(self, *, tree: bool = False) -> dict[str, Any]:
-        """A JSON-ready dict (the CLI's --json contract); `tree` adds nodes and parents."""
+        """A JSON-ready dict (the CLI's --json contract); `tree` adds nodes and parents,
+        and nodes2 and parents2 (the goal tree; empty lists for one-tree families)."""
         out: dict[str, Any] = {
             "success": self.success,
             "status": self.status,
@@ -102,4 +109,6 @@ class PlanResult:
         if tree:
             out["nodes"] = self.nodes.tolist()
             out["parents"] = self.parents.tolist()
+            out["nodes2"] = self.nodes2.tolist()
+            out["parents2"] = self.parents2.tolist()
         return out

@@ -41,6 +41,9 @@ L_CLOCK = 3  # ip: address of clock_gettime (0: none)
 L_CLOCK_ID = 4  # ip: its CLOCK_MONOTONIC
 N_LOOP_F = 2
 N_LOOP_I = 6
+# a family's own parameters follow the loop's, in the order the family declares them
+# (`Family.pack`): its float ones at fp[N_LOOP_F + i], its int and bool ones at
+# ip[N_LOOP_I + i]
 # flags shared with the caller (int64[4]); the loop reads and writes them while it runs
 F_STOP = 1  # set by the caller (Ctrl-C): stop at the next check
 F_PROGRESS = 2  # the loop writes the iteration it is at, every CHECK_EVERY iterations
@@ -236,6 +239,42 @@ def tree_path(tree, node):
         return path, np.nan
     length = 0.0
     for r in range(1, m):
+        s = 0.0
+        for j in range(d):
+            t = path[r, j] - path[r - 1, j]
+            s += t * t
+        length += math.sqrt(s)
+    return path, length
+
+
+@njit(**JIT)
+def joined_path(tree, a, tree2, b):
+    """The path of a two-tree run and its length: root of `tree` (the start) to its node
+    `a`, then node `b` of `tree2` (the same point, kept once) up to the root of `tree2`
+    (the goal). An empty (0, d) path and nan for a = -1."""
+    d = tree.nodes.shape[1]
+    if a < 0 or b < 0:
+        return np.empty((0, d)), np.nan
+    head, _ = tree_path(tree, a)
+    m2 = 0
+    i = tree2.parents[b]
+    while i >= 0:
+        m2 += 1
+        i = tree2.parents[i]
+    m1 = head.shape[0]
+    path = np.empty((m1 + m2, d))
+    for r in range(m1):
+        for j in range(d):
+            path[r, j] = head[r, j]
+    i = tree2.parents[b]
+    r = m1
+    while i >= 0:
+        for j in range(d):
+            path[r, j] = tree2.nodes[i, j]
+        r += 1
+        i = tree2.parents[i]
+    length = 0.0
+    for r in range(1, m1 + m2):
         s = 0.0
         for j in range(d):
             t = path[r, j] - path[r - 1, j]

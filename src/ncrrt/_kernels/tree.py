@@ -15,7 +15,6 @@ from numba import njit
 
 from .._config import JIT, JIT_INLINE, JIT_NORC
 from ..codes import (
-    ADVANCED,
     C_EXTEND_ADVANCED,
     C_EXTEND_REACHED,
     C_EXTEND_TRAPPED,
@@ -29,8 +28,10 @@ from .world import dist2, motion_free, steer
 #: nodes: float64[cap, d]; parents: int64[cap] (the root's is -1); meta: int64[4] =
 #: (nodes used, index of the node nearest the goal, -, -); fmeta: float64[2] = (squared
 #: distance of that node to the goal, -); nn_*: the k-d index (see nn.py); stack: its
-#: query scratch.
-Tree = namedtuple("Tree", "nodes parents meta fmeta nn_i nn_f leaf_i leaf_p nn_meta stack")
+#: query scratch; val: float64[cap], one number per node that a family owns (the
+#: dynamic-domain radius of rrt-dd; a path cost for RRT*). `tree_root` and `tree_add` do
+#: not touch `val`: a family that uses it writes ``val[i]`` for each node it adds.
+Tree = namedtuple("Tree", "nodes parents meta fmeta nn_i nn_f leaf_i leaf_p nn_meta stack val")
 T_N = 0
 T_BEST = 1
 
@@ -43,7 +44,8 @@ def make_tree(nodes, parents):
     stack = np.empty((nn_i.shape[0] + 1, 2))
     meta = np.zeros(4, dtype=np.int64)
     fmeta = np.zeros(2)
-    return Tree(nodes, parents, meta, fmeta, nn_i, nn_f, leaf_i, leaf_p, nn_meta, stack)
+    val = np.empty(nodes.shape[0])
+    return Tree(nodes, parents, meta, fmeta, nn_i, nn_f, leaf_i, leaf_p, nn_meta, stack, val)
 
 
 @njit(**JIT_NORC)
@@ -146,12 +148,24 @@ def goal_step(world, tree, goal, step, src, new):
 
 @njit(**JIT_NORC)
 def connect(world, tree, target, step, goal, src, new):
-    """CONNECT (Kuffner and LaValle 2000): EXTEND toward `target` until it is reached or
-    the tree is trapped. Returns (last outcome, index of the last node added or -1)."""
+    """CONNECT (Kuffner and LaValle 2000): EXTEND `tree` toward `target` (each step from
+    the node nearest `target`) until it is reached or the tree is trapped. `goal` is what
+    the tree's `T_BEST` tracks; `src`, `new` are d-vector scratch (neither may be
+    `target`). Returns (REACHED, index of the node on `target`) -- a node already on
+    `target` counts, with nothing added -- or (TRAPPED, index of the last node added or
+    -1): a motion was blocked or the tree is full."""
+    near = nearest(world, tree, target)
+    dd = 0.0
+    for j in range(target.shape[0]):
+        dd += (tree.nodes[near, j] - target[j]) ** 2
+    if dd == 0.0:
+        return REACHED, near
     last = -1
     while True:
-        rc, i = extend(world, tree, target, step, goal, src, new)
-        if i >= 0:
-            last = i
-        if rc != ADVANCED or tree.meta[T_N] + 1 >= tree.nodes.shape[0]:
-            return rc, last
+        rc, i = extend_from(world, tree, near, target, step, goal, src, new)
+        if rc == REACHED:
+            return REACHED, i
+        if rc == TRAPPED:
+            return TRAPPED, last
+        last = i
+        near = nearest(world, tree, target)

@@ -26,7 +26,11 @@ class Family:
     entry : a compiled entry point (built-in families ship one, cached on disk); left
         None, one is compiled for `loop` once per process.
     params : parameters the family adds to the common ones (step, max_iterations, ...).
-    trees : 1, or 2 for families that also grow ``run.tree2`` from the goal.
+        The loop reads them at ``run.fp[N_LOOP_F + i]`` (float ones) and
+        ``run.ip[N_LOOP_I + i]`` (int and bool ones), in the order declared here.
+    trees : 1, or 2 for families that also grow ``run.tree2`` from the goal; plan() then
+        gives tree2 the same capacity as tree, and the entry point returns the joined
+        path (``run.out[O_GOAL_NODE]`` in tree, ``run.out[O_JOIN]`` in tree2).
     max_nodes : ``max_nodes(params) -> int``, the node capacity of each tree (default
         max_iterations + 2: one EXTEND and one goal step per iteration). A full tree
         refuses new nodes (EXTEND is then Trapped).
@@ -55,13 +59,24 @@ class Family:
             return max(2, int(self.max_nodes(params)))
         return int(params["max_iterations"]) + 2
 
+    def pack(self, params: dict) -> tuple[list[float], list[int]]:
+        """This family's own parameters as the loop reads them: (floats, ints)."""
+        fs: list[float] = []
+        ints: list[int] = []
+        for p in self.params:
+            if p.kind is float:
+                fs.append(float(params[p.name]))
+            elif p.kind in (int, bool):
+                ints.append(int(params[p.name]))
+        return fs, ints
+
     def compiled_entry(self) -> Callable:
         """The entry point plan() calls: the shipped one, or one compiled for `loop`."""
         if self.entry is not None:
             return self.entry
         cached = _ENTRIES.get(id(self.loop))
         if cached is None or cached[0] is not self.loop:
-            cached = (self.loop, _generic_entry(self.loop))
+            cached = (self.loop, _generic_entry(self.loop, self.trees))
             _ENTRIES[id(self.loop)] = cached
         return cached[1]
 
@@ -94,12 +109,23 @@ def _builtin_family(module: str) -> Family:
     return importlib.import_module(module).FAMILY
 
 
-def _generic_entry(loop):
+def _generic_entry(loop, trees: int = 1):
     from numba import njit
 
     from .._config import JIT_UNCACHED
-    from .._kernels.run import O_GOAL_NODE, make_run, tree_path
+    from .._kernels.run import O_GOAL_NODE, O_JOIN, joined_path, make_run, tree_path
     from .._kernels.tree import T_N
+
+    if trees == 2:
+
+        @njit(**JIT_UNCACHED)
+        def entry2(*args):
+            run = make_run(*args)
+            loop(run)
+            path, length = joined_path(run.tree, run.out[O_GOAL_NODE], run.tree2, run.out[O_JOIN])
+            return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
+
+        return entry2
 
     @njit(**JIT_UNCACHED)
     def entry(*args):

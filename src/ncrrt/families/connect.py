@@ -1,0 +1,161 @@
+"""rrt-connect: two trees, one from the start and one from the goal, grown toward each
+other (Kuffner and LaValle 2000, "RRT-Connect"; MSL's RRTConCon).
+
+``run.tree`` is rooted at x_start, ``run.tree2`` at x_goal. Each iteration k = 1..K:
+
+1. draw a target from the schedule for tree A (the tree whose turn it is);
+2. EXTEND tree A toward it (one step, from its nearest node);
+3. if a node q_new was added, CONNECT tree B toward q_new: EXTEND from B's node nearest
+   q_new again and again until q_new is reached or B is trapped;
+4. success when CONNECT reaches q_new (a node of B already on q_new counts); else swap
+   A and B.
+
+Tree A is the start tree on odd iterations, the goal tree on even ones.
+
+What the samplers see: when growing a tree, its "goal" is the other tree's root (x_goal
+for the start tree, x_start for the goal tree) and ``near_goal`` is the node of the tree
+being grown nearest that root, so goal-bias and goal-zoom slots aim each tree at the
+other one's root. There is no goal step: CONNECT replaces it. ``start == goal``
+succeeds before any iteration with a one-point path (each tree holds its root).
+
+The result: ``nodes``/``parents`` is the start tree, ``nodes2``/``parents2`` the goal
+tree; the path runs start ... joint (a node of both trees, kept once) ... goal.
+
+Node capacity: one iteration may add many nodes (CONNECT), so each tree holds
+``tree_capacity`` nodes, by default 4 (K + 2) (at most K + 2 + 250,000). A full tree
+refuses new nodes: its EXTENDs and CONNECTs are Trapped, and the run goes on to its budget.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from .._config import JIT, JIT_NORC
+from .._kernels.run import (
+    L_STEP,
+    O_GOAL_NODE,
+    O_ITERATIONS,
+    O_JOIN,
+    O_STATUS,
+    STOP_NONE,
+    budget_start,
+    budget_stop,
+    joined_path,
+    make_run,
+    record,
+    stop_status,
+)
+from .._kernels.schedule import draw_target
+from .._kernels.tree import T_N, connect, extend, tree_root
+from .._kernels.world import F_ABORT, X_GOAL
+from ..codes import CRASH, EXACT_SOLUTION, EXHAUSTED, REACHED, SAMPLER_EXHAUSTED, TIMEOUT
+from ..params import Param
+from .base import Family
+
+TREE_CAPACITY = Param(
+    "tree_capacity",
+    0,
+    int,
+    "-",
+    "Nodes each tree of a two-tree planner can hold (CONNECT adds many per iteration); "
+    "0: 4 (max_iterations + 2), at most max_iterations + 250,002. A full tree stops growing.",
+    lambda v: v == 0 or v >= 2,
+    "tree_capacity == 0 or tree_capacity >= 2",
+)
+
+
+def max_nodes(params: dict) -> int:
+    """Each tree's capacity for a run with `params` (see TREE_CAPACITY)."""
+    cap = int(params.get("tree_capacity", 0))
+    if cap > 0:
+        return cap
+    k2 = int(params["max_iterations"]) + 2
+    return min(4 * k2, k2 + 250_000)
+
+
+@njit(**JIT_NORC)
+def loop(run):
+    """Grow ``run.tree`` from ``run.start`` and ``run.tree2`` from ``run.goal`` toward
+    each other; report status, iterations and the joint (``run.out[O_GOAL_NODE]`` in
+    tree, ``run.out[O_JOIN]`` in tree2)."""
+    world = run.world
+    ctx = run.ctx
+    step = run.fp[L_STEP]
+    tree_root(run.tree, run.start, run.goal)
+    tree_root(run.tree2, run.goal, run.start)
+    ta = run.tree  # the tree extended this iteration
+    tb = run.tree2  # the tree connected toward its new node
+    ga = run.goal  # the other tree's root: what ta's samplers aim at
+    gb = run.start
+    a_is_start = True
+    status = TIMEOUT
+    joint = -1
+    join2 = -1
+    k = 0
+    budget_start(run)
+    if run.tree.fmeta[0] == 0.0:  # start == goal: one point, before any iteration
+        joint = 0
+        join2 = 0
+        status = EXACT_SOLUTION
+    while joint < 0:
+        why = budget_stop(run, k)
+        if why != STOP_NONE:
+            status = stop_status(why)
+            break
+        k += 1
+        ctx[X_GOAL] = ga.ctypes.data
+        slot, outcome = draw_target(run, ta, k)
+        if outcome == EXHAUSTED:
+            status = SAMPLER_EXHAUSTED
+            break
+        record(run, k, slot, outcome)
+        rc, i = extend(world, ta, run.target, step, ga, run.src, run.new)
+        if i >= 0:
+            q = run.target  # the target is spent: it now holds q_new, CONNECT's goal
+            for j in range(q.shape[0]):
+                q[j] = ta.nodes[i, j]
+            rc, m = connect(world, tb, q, step, gb, run.src, run.new)
+            if rc == REACHED:
+                status = EXACT_SOLUTION
+                if a_is_start:
+                    joint = i
+                    join2 = m
+                else:
+                    joint = m
+                    join2 = i
+                break
+        ta, tb = tb, ta
+        ga, gb = gb, ga
+        a_is_start = not a_is_start
+    ctx[X_GOAL] = run.goal.ctypes.data
+    if world.flags[F_ABORT] != 0:
+        status = CRASH
+        joint = -1
+        join2 = -1
+    run.out[O_STATUS] = status
+    run.out[O_ITERATIONS] = k
+    run.out[O_GOAL_NODE] = joint
+    run.out[O_JOIN] = join2
+
+
+@njit(**JIT)
+def entry(*args):
+    """make_run(*args), the loop and the joined path: (out, path, length, tree size,
+    tree2 size)."""
+    run = make_run(*args)
+    loop(run)
+    path, length = joined_path(run.tree, run.out[O_GOAL_NODE], run.tree2, run.out[O_JOIN])
+    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
+
+
+FAMILY = Family(
+    "rrt-connect",
+    "Two trees, from start and goal: EXTEND one toward the target, CONNECT the other "
+    "toward the new node, swap (Kuffner and LaValle 2000).",
+    loop=loop,
+    entry=entry,
+    params=(TREE_CAPACITY,),
+    trees=2,
+    max_nodes=max_nodes,
+    module=__name__,
+)

@@ -1,0 +1,131 @@
+"""rrt-dd: dynamic-domain RRT (Yershova, Jaillet, Simeon and LaValle 2005).
+
+The rrt loop with a sampling domain per node. Each node q has a radius r(q), infinite
+when it is added (``tree.val`` holds r(q) squared). Each iteration k = 1..K draws a target from the
+schedule and finds its nearest node q_near; when the target is farther than r(q_near)
+it is rejected: the iteration counts, nothing is extended, and the ``dd_rejected``
+counter goes up. Otherwise EXTEND runs from q_near, and when it adds no node (the motion
+is blocked) r(q_near) becomes R = ``dd_radius_steps`` x step. The goal step then runs as
+in rrt; it neither reads nor sets radii (it is not a sampled extension).
+
+So nodes that have hit an obstacle stop pulling far-away targets (the Voronoi bias
+toward walls), while nodes at the frontier of free space keep an unbounded domain.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from .._config import JIT, JIT_NORC
+from .._kernels.run import (
+    L_STEP,
+    N_LOOP_F,
+    O_GOAL_NODE,
+    O_ITERATIONS,
+    O_STATUS,
+    STOP_NONE,
+    budget_start,
+    budget_stop,
+    make_run,
+    record,
+    stop_status,
+    tree_path,
+)
+from .._kernels.schedule import draw_target
+from .._kernels.tree import T_N, extend_from, goal_step, nearest, tree_root
+from .._kernels.world import F_ABORT
+from ..codes import C_DD_REJECTED, CRASH, EXACT_SOLUTION, EXHAUSTED, SAMPLER_EXHAUSTED, TIMEOUT
+from ..params import Param
+from .base import Family
+
+DD_RADIUS_STEPS = Param(
+    "dd_radius_steps",
+    4.0,
+    float,
+    "R / epsilon",
+    "Dynamic-domain radius R as a multiple of step: a node whose EXTEND was blocked only "
+    "takes targets within R of it (Yershova et al. 2005).",
+    lambda v: v > 0,
+    "dd_radius_steps > 0",
+)
+
+
+@njit(**JIT_NORC)
+def loop(run):
+    """Grow ``run.tree`` from ``run.start`` with dynamic domains; report in ``run.out``.
+    Reads R / step at ``run.fp[N_LOOP_F]``; per-node radii live in ``run.tree.val``."""
+    world = run.world
+    tree = run.tree
+    goal = run.goal
+    step = run.fp[L_STEP]
+    big_r = run.fp[N_LOOP_F] * step
+    r2 = tree.val  # squared radius of each node's domain (inf: unbounded)
+    inf = float("inf")
+    tree_root(tree, run.start, goal)
+    r2[0] = inf
+    cap = tree.nodes.shape[0]
+    status = TIMEOUT
+    goal_node = -1
+    k = 0
+    budget_start(run)
+    if tree.fmeta[0] == 0.0:  # start == goal: the one-node path, before any iteration
+        goal_node = 0
+        status = EXACT_SOLUTION
+    target = run.target
+    while goal_node < 0:
+        why = budget_stop(run, k)
+        if why != STOP_NONE:
+            status = stop_status(why)
+            break
+        k += 1
+        slot, outcome = draw_target(run, tree, k)
+        if outcome == EXHAUSTED:
+            status = SAMPLER_EXHAUSTED
+            break
+        record(run, k, slot, outcome)
+        near = nearest(world, tree, target)
+        dd = 0.0
+        for j in range(target.shape[0]):
+            dd += (tree.nodes[near, j] - target[j]) ** 2
+        if dd > r2[near]:
+            world.counts[C_DD_REJECTED] += 1
+        else:
+            _, i = extend_from(world, tree, near, target, step, goal, run.src, run.new)
+            if i >= 0:
+                r2[i] = inf
+            else:
+                r2[near] = big_r * big_r
+        n0 = tree.meta[T_N]
+        goal_node = goal_step(world, tree, goal, step, run.src, run.new)
+        if tree.meta[T_N] > n0:
+            r2[n0] = inf
+        if goal_node >= 0:
+            status = EXACT_SOLUTION
+        elif tree.meta[T_N] + 2 > cap:  # cannot happen with cap = K + 2; guard anyway
+            break
+    if world.flags[F_ABORT] != 0:
+        status = CRASH
+        goal_node = -1
+    run.out[O_STATUS] = status
+    run.out[O_ITERATIONS] = k
+    run.out[O_GOAL_NODE] = goal_node
+
+
+@njit(**JIT)
+def entry(*args):
+    """make_run(*args), the loop, and the path: (out, path, length, tree size)."""
+    run = make_run(*args)
+    loop(run)
+    path, length = tree_path(run.tree, run.out[O_GOAL_NODE])
+    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
+
+
+FAMILY = Family(
+    "rrt-dd",
+    "One tree from the start; a target farther than its nearest node's dynamic domain "
+    "is rejected (Yershova et al. 2005); a goal step after every EXTEND.",
+    loop=loop,
+    entry=entry,
+    params=(DD_RADIUS_STEPS,),
+    module=__name__,
+)
