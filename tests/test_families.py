@@ -185,7 +185,7 @@ def test_full_trees_stop_growing_safely():
     )
     assert not r.success and r.stop_reason == "iterations" and r.iterations == 400
     assert len(r.nodes) == 12 and len(r.nodes2) == 12
-    assert ncrrt.get_family("rrt-connect").capacity({"max_iterations": 1500}) == 6008
+    assert ncrrt.get_family("rrt-connect").capacity({"max_iterations": 1500}) == 3004
 
 
 def test_dd_with_an_unbounded_domain_is_rrt():

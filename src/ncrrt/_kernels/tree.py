@@ -153,7 +153,12 @@ def connect(world, tree, target, step, goal, src, new):
     the tree's `T_BEST` tracks; `src`, `new` are d-vector scratch (neither may be
     `target`). Returns (REACHED, index of the node on `target`) -- a node already on
     `target` counts, with nothing added -- or (TRAPPED, index of the last node added or
-    -1): a motion was blocked or the tree is full."""
+    -1): a motion was blocked or the tree is full.
+
+    One nearest-neighbour query, for the first step only: every later step starts from
+    the node just added, which is then the nearest to `target` (it lies `step` closer
+    than the previous nearest, and every other node is at least as far as that one), so
+    the tree is the one repeated EXTENDs would grow."""
     near = nearest(world, tree, target)
     dd = 0.0
     for j in range(target.shape[0]):
@@ -168,4 +173,4 @@ def connect(world, tree, target, step, goal, src, new):
         if rc == TRAPPED:
             return TRAPPED, last
         last = i
-        near = nearest(world, tree, target)
+        near = i

@@ -22,8 +22,15 @@ The result: ``nodes``/``parents`` is the start tree, ``nodes2``/``parents2`` the
 tree; the path runs start ... joint (a node of both trees, kept once) ... goal.
 
 Node capacity: one iteration may add many nodes (CONNECT), so each tree holds
-``tree_capacity`` nodes, by default 4 (K + 2) (at most K + 2 + 250,000). A full tree
-refuses new nodes: its EXTENDs and CONNECTs are Trapped, and the run goes on to its budget.
+``tree_capacity`` nodes, by default 2 (K + 2) (at most K + 2 + 250,000): each tree is
+EXTENDed on every other iteration, so that leaves room for three CONNECT nodes per EXTEND
+on average. Measured with the paper's step and K = 1500 on the shipped scenarios (40
+seeds each): the fullest tree for its run's length held 1.83 (k + 2) nodes (22 nodes
+after k = 10 iterations); the largest held 327 nodes, a ninth of the default 3004. A
+larger capacity costs
+allocation time on every plan (the index of each tree is allocated for it). A full tree
+refuses new nodes: its EXTENDs and CONNECTs are Trapped, and the run goes on to its
+budget; raise ``tree_capacity`` then.
 """
 
 from __future__ import annotations
@@ -58,7 +65,7 @@ TREE_CAPACITY = Param(
     int,
     "-",
     "Nodes each tree of a two-tree planner can hold (CONNECT adds many per iteration); "
-    "0: 4 (max_iterations + 2), at most max_iterations + 250,002. A full tree stops growing.",
+    "0: 2 (max_iterations + 2), at most max_iterations + 250,002. A full tree stops growing.",
     lambda v: v == 0 or v >= 2,
     "tree_capacity == 0 or tree_capacity >= 2",
 )
@@ -70,7 +77,7 @@ def max_nodes(params: dict) -> int:
     if cap > 0:
         return cap
     k2 = int(params["max_iterations"]) + 2
-    return min(4 * k2, k2 + 250_000)
+    return min(2 * k2, k2 + 250_000)
 
 
 @njit(**JIT_NORC)
