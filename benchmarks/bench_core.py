@@ -5,7 +5,8 @@ seeded runs of planning time per iteration, and the ratio of NCRRT (both narrow 
 RRT-Connect and dynamic-domain RRT to rrt-basic measured in the same run (issue 8 asks
 RRT-Connect for at most 1.5x). Then a 100,000-iteration run on a 2000 x 2000 map.
 The map: a wall with one narrow slit on the short route, as the paper's scenarios have.
-Timings are the compiled call alone (PlanResult.time_s); the compile cache is warmed first.
+Timings are the compiled call alone (PlanResult.time_s), the least of --repeat runs of
+each seed; the compile cache is warmed first.
 """
 
 from __future__ import annotations
@@ -27,6 +28,9 @@ def bench_map() -> tuple[np.ndarray, tuple, tuple]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--runs", type=int, default=200, help="seeded runs per planner (>= 100)")
+    ap.add_argument(
+        "--repeat", type=int, default=3, help="timed runs per seed; the least counts (>= 1)"
+    )
     args = ap.parse_args()
     m, start, goal = bench_map()
     configs = [
@@ -46,22 +50,41 @@ def main() -> None:
     m.narrowness(20.0)  # computed once per map, outside the timed calls
     for name, kw in configs:  # warm the compile cache
         ncrrt.plan(m, start, goal, planner=name, seed=0, **kw)
-    print(f"map 500 x 500 (demo), {args.runs} seeded runs per planner, paper's parameters")
-    print(f"{'planner':34s} {'us/iter':>8s} {'iters':>6s} {'tree':>6s} {'success':>8s}")
+    print(
+        f"map 500 x 500 (demo), {args.runs} seeded runs per planner (least of {args.repeat} "
+        f"per seed), paper's parameters"
+    )
+    print(
+        f"{'planner':34s} {'us/iter':>8s} {'us/plan':>8s} {'iters':>6s} {'tree':>6s} "
+        f"{'success':>8s}"
+    )
+    # the planners take turns on each seed, so load from other processes on a shared
+    # machine falls on all of them alike; each seed's time is the least of --repeat
+    # identical runs (the same seed gives the same tree), which filters out that load
+    runs: dict[int, list] = {i: [] for i in range(len(configs))}
+    times: dict[int, list] = {i: [] for i in range(len(configs))}
+    for seed in range(args.runs):
+        for i, (name, kw) in enumerate(configs):
+            rs = [
+                ncrrt.plan(m, start, goal, planner=name, seed=seed, **kw)
+                for _ in range(args.repeat)
+            ]
+            runs[i].append(rs[0])
+            times[i].append(min(r.time_s for r in rs))
     medians = {}
-    for name, kw in configs:
-        per_iter, iters, tree, ok = [], [], [], 0
-        for seed in range(args.runs):
-            r = ncrrt.plan(m, start, goal, planner=name, seed=seed, **kw)
-            per_iter.append(r.time_s / r.iterations)
-            iters.append(r.iterations)
-            tree.append(r.tree_size)
-            ok += r.success
+    per_plan = {}
+    for i, (name, kw) in enumerate(configs):
+        rs = runs[i]
         label = name + "".join(f" ({k}={v})" for k, v in kw.items())
-        medians[label] = statistics.median(per_iter) * 1e6
+        medians[label] = (
+            statistics.median(t / r.iterations for t, r in zip(times[i], rs, strict=True)) * 1e6
+        )
+        per_plan[label] = statistics.median(times[i]) * 1e6
         print(
-            f"{label:34s} {medians[label]:8.3f} {statistics.median(iters):6.0f} "
-            f"{statistics.median(tree):6.0f} {ok / args.runs:8.2f}"
+            f"{label:34s} {medians[label]:8.3f} {per_plan[label]:8.1f} "
+            f"{statistics.median(r.iterations for r in rs):6.0f} "
+            f"{statistics.median(r.tree_size for r in rs):6.0f} "
+            f"{sum(r.success for r in rs) / args.runs:8.2f}"
         )
     base = medians["rrt-basic"]
     print(
@@ -74,8 +97,12 @@ def main() -> None:
         f"{medians['ncrrt (early_stop=False)'] / base:.2f}"
     )
     # one iteration of rrt-connect is one EXTEND plus a whole CONNECT (target: <= 1.5x)
-    print(f"ratio rrt-connect / rrt-basic (per iteration): {medians['rrt-connect'] / base:.2f}")
-    print(f"ratio rrt-dd / rrt-basic (per iteration):      {medians['rrt-dd'] / base:.2f}")
+    pb = per_plan["rrt-basic"]
+    for name in ("rrt-connect", "rrt-dd"):
+        print(
+            f"ratio {name} / rrt-basic: per iteration {medians[name] / base:.2f}, "
+            f"per plan {per_plan[name] / pb:.2f}"
+        )
 
     big = np.zeros((2000, 2000), dtype=bool)
     big[0:1800, 990:1010] = True
