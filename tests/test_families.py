@@ -237,3 +237,30 @@ def test_result_dict_and_plot_carry_both_trees(tmp_path):
     assert sum(len(c.get_segments()) for c in trees) == len(r.nodes) + len(r.nodes2) - 2
     pyplot().close(fig)
     assert math.isfinite(r.length)
+
+
+@pytest.mark.parametrize("planner", ["rrt-dd", "ncrrt-dd"])
+def test_dd_with_a_small_domain_equals_the_reference(planner):
+    """R = 2 steps on the slit map: many rejections, the same tree as the reference."""
+    blocked = slit_map()
+    pl = ncrrt.get_planner(planner)
+    rejected = 0
+    for seed in range(3):
+        r = ncrrt.plan(
+            blocked,
+            SLIT_START,
+            SLIT_GOAL,
+            planner=pl,
+            seed=seed,
+            step=6.0,
+            dd_radius_steps=2.0,
+            record_targets=True,
+        )
+        nodes, parents, iters, success, kinds = ref.reference_plan(
+            blocked, SLIT_START, SLIT_GOAL, pl, seed, r.params
+        )
+        assert (r.iterations, r.success, list(r.target_kinds)) == (iters, success, kinds)
+        np.testing.assert_array_equal(r.parents, parents)
+        np.testing.assert_allclose(r.nodes, nodes, rtol=0, atol=1e-9)
+        rejected += r.counts["dd_rejected"]
+    assert rejected > 0

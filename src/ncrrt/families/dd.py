@@ -10,6 +10,14 @@ in rrt; it neither reads nor sets radii (it is not a sampled extension).
 
 So nodes that have hit an obstacle stop pulling far-away targets (the Voronoi bias
 toward walls), while nodes at the frontier of free space keep an unbounded domain.
+
+The default R = 8 steps was measured with ``python benchmarks/sweep_dd.py --seeds 200
+--values 4,6,8,12`` (and ``--seeds 100`` over 1, 2, 4, 8, 16) on the shipped scenarios
+at the paper's step and K = 1500: at R = 8 success is within 0.01 of rrt-basic's or
+above on all four, and the median plan time no higher; R <= 2 loses success on
+scenario 4 (0.74-0.83 against 0.93) and R >= 12 hardly differs from rrt-basic on maps of
+this size (a few hundred pixels). On these maps dynamic domains change little, and on
+scenario 3 they lower the short-route fraction (0.00-0.01 against 0.09).
 """
 
 from __future__ import annotations
@@ -40,7 +48,7 @@ from .base import Family
 
 DD_RADIUS_STEPS = Param(
     "dd_radius_steps",
-    4.0,
+    8.0,
     float,
     "R / epsilon",
     "Dynamic-domain radius R as a multiple of step: a node whose EXTEND was blocked only "
