@@ -223,6 +223,7 @@ def test_result_dict_and_plot_carry_both_trees(tmp_path):
     d = r.to_dict(tree=True)
     assert len(d["nodes2"]) == len(r.nodes2) > 1 and d["parents2"][0] == -1
     assert d["tree_size"] == len(r.nodes) + len(r.nodes2)
+    assert r.tree_motions == len(r.nodes) + len(r.nodes2) - 2
     assert (
         ncrrt.plan(m, SLIT_START, SLIT_GOAL, planner="rrt-basic").to_dict(tree=True)["nodes2"] == []
     )
@@ -264,3 +265,19 @@ def test_dd_with_a_small_domain_equals_the_reference(planner):
         np.testing.assert_allclose(r.nodes, nodes, rtol=0, atol=1e-9)
         rejected += r.counts["dd_rejected"]
     assert rejected > 0
+
+
+def test_a_users_two_tree_family_gets_the_joined_path():
+    """A Family with trees=2 and no entry of its own: plan() sizes tree2 and the generic
+    entry joins the two trees' paths, as the built-in rrt-connect entry does."""
+    from ncrrt.families import connect
+
+    fam = ncrrt.Family("t-two-trees", "test", loop=connect.loop, trees=2, max_nodes=lambda p: 900)
+    pl = Planner("t-two-trees", "test", family=fam)
+    m = ncrrt.GridMap(slit_map())
+    a = ncrrt.plan(m, SLIT_START, SLIT_GOAL, planner=pl, seed=3, step=6.0)
+    b = ncrrt.plan(m, SLIT_START, SLIT_GOAL, planner="rrt-connect", seed=3, step=6.0)
+    np.testing.assert_array_equal(a.path, b.path)
+    np.testing.assert_array_equal(a.nodes2, b.nodes2)
+    assert a.length == b.length
+    check_path(m, a, 6.0)

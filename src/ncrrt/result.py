@@ -77,6 +77,11 @@ class PlanResult:
         """Nodes in the tree, or in both trees of a two-tree family."""
         return int(self.nodes.shape[0] + self.nodes2.shape[0])
 
+    @property
+    def tree_motions(self) -> int:
+        """Edges in the tree, or in both trees (each tree's root has no parent)."""
+        return sum(max(0, int(n.shape[0]) - 1) for n in (self.nodes, self.nodes2))
+
     def summary(self) -> str:
         if self.success:
             head = f"path found: length {self.length:.1f}, {len(self.path)} nodes"
