@@ -10,7 +10,9 @@ other (Kuffner and LaValle 2000, "RRT-Connect"; MSL's RRTConCon).
 4. success when CONNECT reaches q_new (a node of B already on q_new counts); else swap
    A and B.
 
-Tree A is the start tree on odd iterations, the goal tree on even ones.
+Tree A is the start tree on odd iterations, the goal tree on even ones. Budgets are
+rrt's (`budget_stop` before every iteration): a collision-check budget may be overrun by
+the checks of the last iteration's CONNECT.
 
 What the samplers see: when growing a tree, its "goal" is the other tree's root (x_goal
 for the start tree, x_start for the goal tree) and ``near_goal`` is the node of the tree
