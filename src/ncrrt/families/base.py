@@ -74,10 +74,11 @@ class Family:
         """The entry point plan() calls: the shipped one, or one compiled for `loop`."""
         if self.entry is not None:
             return self.entry
-        cached = _ENTRIES.get(id(self.loop))
+        key = (id(self.loop), self.trees)
+        cached = _ENTRIES.get(key)
         if cached is None or cached[0] is not self.loop:
             cached = (self.loop, _generic_entry(self.loop, self.trees))
-            _ENTRIES[id(self.loop)] = cached
+            _ENTRIES[key] = cached
         return cached[1]
 
     def __reduce__(self):
@@ -100,7 +101,7 @@ class Family:
         )
 
 
-_ENTRIES: dict[int, Any] = {}
+_ENTRIES: dict[tuple[int, int], Any] = {}
 
 
 def _builtin_family(module: str) -> Family:
