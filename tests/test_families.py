@@ -281,3 +281,28 @@ def test_a_users_two_tree_family_gets_the_joined_path():
     np.testing.assert_array_equal(a.nodes2, b.nodes2)
     assert a.length == b.length
     check_path(m, a, 6.0)
+
+
+@pytest.mark.parametrize("planner", ["rrt-connect", "rrt-dd"])
+def test_random_maps_equal_the_reference(planner):
+    """Cluttered random maps (many Trapped EXTENDs and short CONNECTs): the compiled
+    trees are the reference's, seed for seed."""
+    rng = np.random.default_rng(5)
+    pl = ncrrt.get_planner(planner)
+    for trial in range(6):
+        blocked = rng.random((40, 40)) < 0.25
+        free = np.argwhere(~blocked)
+        (r0, c0), (r1, c1) = free[rng.choice(len(free), 2, replace=False)]
+        start, goal = (c0 + 0.5, r0 + 0.5), (c1 + 0.5, r1 + 0.5)
+        kw = {"step": 3.0, "max_iterations": 200}
+        if planner == "rrt-dd":
+            kw["dd_radius_steps"] = 2.0
+        r = ncrrt.plan(blocked, start, goal, planner=pl, seed=trial, record_targets=True, **kw)
+        got = ref.reference_plan(blocked, start, goal, pl, trial, r.params)
+        assert (r.iterations, r.success) == (got[2], got[3])
+        np.testing.assert_array_equal(r.parents, got[1])
+        np.testing.assert_allclose(r.nodes, got[0], rtol=0, atol=1e-9)
+        if pl.family.trees == 2:
+            np.testing.assert_array_equal(r.parents2, got[6])
+            np.testing.assert_allclose(r.nodes2, got[5], rtol=0, atol=1e-9)
+            np.testing.assert_allclose(r.path, got[7], rtol=0, atol=1e-9)
