@@ -39,7 +39,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from .._config import JIT, JIT_NORC
+from .._config import JIT, JIT_INLINE, JIT_NORC
 from .._kernels.run import (
     L_STEP,
     O_GOAL_NODE,
@@ -82,21 +82,37 @@ def max_nodes(params: dict) -> int:
     return min(2 * k2, k2 + 250_000)
 
 
+@njit(**JIT_INLINE)
+def _turn(run, ta, tb, ga, gb, k):
+    """Iteration `k` with tree `ta` EXTENDed (its samplers aim at `ga`, the root of `tb`)
+    and `tb` CONNECTed toward the new node. Returns (status, node of ta, node of tb):
+    EXACT_SOLUTION with the joint, SAMPLER_EXHAUSTED, or -1 to go on. Inlined twice in
+    the loop, once per role of the trees, so the trees are never swapped."""
+    run.ctx[X_GOAL] = ga.ctypes.data
+    slot, outcome = draw_target(run, ta, k)
+    if outcome == EXHAUSTED:
+        return SAMPLER_EXHAUSTED, -1, -1
+    record(run, k, slot, outcome)
+    step = run.fp[L_STEP]
+    _, i = extend(run.world, ta, run.target, step, ga, run.src, run.new)
+    if i >= 0:
+        q = run.target  # the target is spent: it now holds q_new, CONNECT's goal
+        for j in range(q.shape[0]):
+            q[j] = ta.nodes[i, j]
+        rc, m = connect(run.world, tb, q, step, gb, run.src, run.new)
+        if rc == REACHED:
+            return EXACT_SOLUTION, i, m
+    return -1, -1, -1
+
+
 @njit(**JIT_NORC)
 def loop(run):
     """Grow ``run.tree`` from ``run.start`` and ``run.tree2`` from ``run.goal`` toward
     each other; report status, iterations and the joint (``run.out[O_GOAL_NODE]`` in
-    tree, ``run.out[O_JOIN]`` in tree2)."""
+    tree, ``run.out[O_JOIN]`` in tree2). Odd iterations extend the start tree."""
     world = run.world
-    ctx = run.ctx
-    step = run.fp[L_STEP]
     tree_root(run.tree, run.start, run.goal)
     tree_root(run.tree2, run.goal, run.start)
-    ta = run.tree  # the tree extended this iteration
-    tb = run.tree2  # the tree connected toward its new node
-    ga = run.goal  # the other tree's root: what ta's samplers aim at
-    gb = run.start
-    a_is_start = True
     status = TIMEOUT
     joint = -1
     join2 = -1
@@ -112,31 +128,17 @@ def loop(run):
             status = stop_status(why)
             break
         k += 1
-        ctx[X_GOAL] = ga.ctypes.data
-        slot, outcome = draw_target(run, ta, k)
-        if outcome == EXHAUSTED:
-            status = SAMPLER_EXHAUSTED
+        if k % 2 == 1:
+            st, i, m = _turn(run, run.tree, run.tree2, run.goal, run.start, k)
+        else:
+            st, m, i = _turn(run, run.tree2, run.tree, run.start, run.goal, k)
+        if st >= 0:
+            status = st
+            if st == EXACT_SOLUTION:
+                joint = i
+                join2 = m
             break
-        record(run, k, slot, outcome)
-        rc, i = extend(world, ta, run.target, step, ga, run.src, run.new)
-        if i >= 0:
-            q = run.target  # the target is spent: it now holds q_new, CONNECT's goal
-            for j in range(q.shape[0]):
-                q[j] = ta.nodes[i, j]
-            rc, m = connect(world, tb, q, step, gb, run.src, run.new)
-            if rc == REACHED:
-                status = EXACT_SOLUTION
-                if a_is_start:
-                    joint = i
-                    join2 = m
-                else:
-                    joint = m
-                    join2 = i
-                break
-        ta, tb = tb, ta
-        ga, gb = gb, ga
-        a_is_start = not a_is_start
-    ctx[X_GOAL] = run.goal.ctypes.data
+    run.ctx[X_GOAL] = run.goal.ctypes.data
     if world.flags[F_ABORT] != 0:
         status = CRASH
         joint = -1
