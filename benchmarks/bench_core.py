@@ -98,9 +98,27 @@ def main() -> None:
     )
     # one iteration of rrt-connect is one EXTEND plus a whole CONNECT (target: <= 1.5x)
     pb = per_plan["rrt-basic"]
+    # the per-call cost (a plan with start == goal: no iteration) weighs more on the
+    # per-iteration figure of a planner that needs fewer iterations; net of it, the ratio
+    # is that of the loops alone
+    net = {}
+    for name in ("rrt-basic", "rrt-connect", "rrt-dd"):
+        i = next(j for j, (n, kw) in enumerate(configs) if n == name and not kw)
+        fixed = statistics.median(
+            min(
+                ncrrt.plan(m, start, start, planner=name, seed=seed).time_s
+                for _ in range(args.repeat)
+            )
+            for seed in range(50)
+        )
+        net[name] = statistics.median(
+            (t - fixed) / r.iterations for t, r in zip(times[i], runs[i], strict=True)
+        )
+        print(f"{name}: per call (start == goal) {fixed * 1e6:.2f} us")
     for name in ("rrt-connect", "rrt-dd"):
         print(
             f"ratio {name} / rrt-basic: per iteration {medians[name] / base:.2f}, "
+            f"net of the per-call cost {net[name] / net['rrt-basic']:.2f}, "
             f"per plan {per_plan[name] / pb:.2f}"
         )
 
