@@ -262,8 +262,11 @@ class _Prepared:
         self.sfp = np.array([*fps, 0.0])
         self.sip = np.array([*ips, 0], dtype=np.int64)
         self.scratch = scratch
-        self.fp = np.zeros(N_LOOP_F)
-        self.ip = np.zeros(N_LOOP_I, dtype=np.int64)
+        fam_f, fam_i = planner.family.pack(p)  # the family's own, after the loop's
+        self.fp = np.zeros(N_LOOP_F + len(fam_f))
+        self.ip = np.zeros(N_LOOP_I + len(fam_i), dtype=np.int64)
+        self.fp[N_LOOP_F:] = fam_f
+        self.ip[N_LOOP_I:] = fam_i
         self.fp[L_STEP] = p["step"]
         self.fp[L_MAX_TIME] = p["max_time"]
         self.ip[L_MAX_ITER] = p["max_iterations"]
@@ -398,6 +401,10 @@ def plan(
     nodes = np.empty((cap, d))
     parents = np.empty(cap, dtype=np.int64)
     nodes2, parents2, trace_t, trace_k, trace_c = _dummies(d)
+    two = pl.family.trees == 2
+    if two:
+        nodes2 = np.empty((cap, d))
+        parents2 = np.empty(cap, dtype=np.int64)
     counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
     ip = prep.ip
     if record_targets:
@@ -438,7 +445,7 @@ def plan(
     ]
     _warm_up(entry, args)
     t0 = time.perf_counter()
-    out, path, length, n, _n2 = entry(*args)
+    out, path, length, n, n2 = entry(*args)
     elapsed = time.perf_counter() - t0
     del keep  # the Python callback lives exactly as long as the compiled call
 
@@ -454,6 +461,8 @@ def plan(
         iterations=int(out[O_ITERATIONS]),
         nodes=nodes[:n].copy(),
         parents=parents[:n].copy(),
+        nodes2=nodes2[: n2 if two else 0].copy(),
+        parents2=parents2[: n2 if two else 0].copy(),
         time_s=elapsed,
         counts=dict(zip(codes.COUNT_NAMES, counts.tolist(), strict=True)),
         seed=seed,
