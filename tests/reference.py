@@ -218,12 +218,136 @@ def ref_narrow_map(k, world, nodes, goal, near_goal, rng, p, data):
     return [c + rng.double(), r + rng.double()], "narrow", (-1, -1)
 
 
+def normal(rng: Xoshiro) -> float:
+    """Box-Muller, one of the pair (the kernels' next_normal)."""
+    u1 = 1.0 - rng.double()
+    u2 = rng.double()
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+def uniform_in_bounds(world, rng: Xoshiro):
+    return [world.lo[j] + (world.hi[j] - world.lo[j]) * rng.double() for j in range(len(world.lo))]
+
+
+def ref_bridge(k, world, nodes, goal, near_goal, rng, p, data):
+    """Hsu et al. 2003: q1 and q2 ~ N(q1, sigma^2 I) infeasible, the midpoint free."""
+    s = p["bridge_sigma"]
+    for a in range(p["bridge_attempts"]):
+        q1 = uniform_in_bounds(world, rng)
+        if world.free(q1):
+            continue
+        q2 = [v + s * normal(rng) for v in q1]
+        if world.free(q2):
+            continue
+        m = [0.5 * (u + v) for u, v in zip(q1, q2, strict=True)]
+        if world.free(m):
+            return m, "bridge", (a + 1, -1)
+    return None, "bridge_miss", (p["bridge_attempts"], -1)
+
+
+def ref_gaussian(k, world, nodes, goal, near_goal, rng, p, data):
+    """Boor et al. 1999: of q1 uniform and q2 ~ N(q1, sigma^2 I), the free one when
+    exactly one is free."""
+    s = p["gaussian_sigma"]
+    for a in range(p["gaussian_attempts"]):
+        q1 = uniform_in_bounds(world, rng)
+        q2 = [v + s * normal(rng) for v in q1]
+        f1, f2 = world.free(q1), world.free(q2)
+        if f1 != f2:
+            return (q1 if f1 else q2), "gaussian", (a + 1, 1 if f1 else 2)
+    return None, "gaussian_miss", (p["gaussian_attempts"], -1)
+
+
+def ref_obstacle_based(k, world, nodes, goal, near_goal, rng, p, data):
+    """OMPL's ObstacleBasedValidStateSampler: an infeasible point, then a free one, then
+    the last free point walking from the free one toward the infeasible one."""
+    n_att = p["obstacle_attempts"]
+    bad = good = None
+    for _ in range(n_att):
+        q = uniform_in_bounds(world, rng)
+        if not world.free(q):
+            bad = q
+            break
+    if bad is not None:
+        for _ in range(n_att):
+            q = uniform_in_bounds(world, rng)
+            if world.free(q):
+                good = q
+                break
+    if good is None:
+        return None, "obstacle_miss", (-1, -1)
+    ext = 0.0
+    length = 0.0
+    for j in range(len(good)):
+        ext += (world.hi[j] - world.lo[j]) ** 2
+        length += (bad[j] - good[j]) ** 2
+    n = math.ceil(math.sqrt(length) / (p["obstacle_resolution"] * math.sqrt(ext)))
+    out, last = list(good), 0
+    for i in range(1, n):
+        f = i / n
+        q = [g + (b - g) * f for g, b in zip(good, bad, strict=True)]
+        if not world.free(q):
+            break
+        out, last = q, i
+    return out, "obstacle", (last, n)
+
+
+def ref_goal_zoom_msl(k, world, nodes, goal, near_goal, rng, p, data):
+    """MSL's RRTGoalZoom::ChooseState: one draw picks goal, zoom box or uniform."""
+    rv = rng.double()
+    if rv < p["msl_goal_prob"]:
+        return list(goal), "goal", (near_goal, -1)
+    if rv < p["msl_goal_prob"] + p["msl_zoom_prob"]:
+        h = max(abs(g - v) for g, v in zip(goal, nodes[near_goal], strict=True))
+        zf = p["msl_zoom_factor"]
+        z = [world.lo[j] + goal[j] - h + 2.0 * rng.double() * zf * h for j in range(len(goal))]
+        return z, "zoom", (near_goal, -1)
+    return world.random_state(rng), "uniform", (near_goal, -1)
+
+
+def ref_bridge_map(k, world, nodes, goal, near_goal, rng, p, data):
+    if len(data) == 0:
+        return None, "bridge_miss", (-1, -1)
+    idx = int(data[rng.below(len(data))])
+    r, c = divmod(idx, world.blocked.shape[1])
+    return [c + rng.double(), r + rng.double()], "bridge", (idx, -1)
+
+
+def bridge_cells_brute(blocked: np.ndarray, reach: float) -> set[tuple[int, int]]:
+    """(row, col) of every free cell whose centre is the midpoint of two blocked (or
+    outside) cell centres at most `reach` cells from it: a scan over all offsets."""
+    rows, cols = blocked.shape
+
+    def bad(r, c):
+        return not (0 <= r < rows and 0 <= c < cols) or bool(blocked[r, c])
+
+    R = int(reach)
+    out = set()
+    for r in range(rows):
+        for c in range(cols):
+            if blocked[r, c]:
+                continue
+            if any(
+                bad(r + dy, c + dx) and bad(r - dy, c - dx)
+                for dy in range(-R, R + 1)
+                for dx in range(-R, R + 1)
+                if 0 < dx * dx + dy * dy <= reach * reach
+            ):
+                out.add((r, c))
+    return out
+
+
 SAMPLERS = {
     "uniform": ref_uniform,
     "goal": ref_goal,
     "goal-zoom": ref_goal_zoom,
     "narrow-cluster": ref_narrow_cluster,
     "narrow-map": ref_narrow_map,
+    "bridge": ref_bridge,
+    "gaussian": ref_gaussian,
+    "obstacle-based": ref_obstacle_based,
+    "goal-zoom-msl": ref_goal_zoom_msl,
+    "bridge-map": ref_bridge_map,
 }
 
 

@@ -311,6 +311,41 @@ for _pl in (
         goal_draw="point",
         special="narrow",
     ),
+    Planner(
+        "bridge-rrt",
+        "RRT with bridge-test targets (Hsu et al. 2003) every alpha-th iteration, else uniform.",
+        special="bridge",
+        defaults={"alpha": 2},
+    ),
+    Planner(
+        "gaussian-rrt",
+        "RRT with Gaussian-sampling targets (Boor et al. 1999) every alpha-th iteration, "
+        "else uniform.",
+        special="gaussian",
+        defaults={"alpha": 2},
+    ),
+    Planner(
+        "obstacle-rrt",
+        "RRT with obstacle-based targets (OMPL's ObstacleBasedValidStateSampler) every "
+        "alpha-th iteration, else uniform.",
+        special="obstacle-based",
+        defaults={"alpha": 2},
+    ),
+    Planner(
+        "rrt-goal-zoom-msl",
+        "RRTGoalZoom as MSL's source has it: goal 0.05, zoom box [g - d, g + 3d] 0.5, "
+        "else uniform.",
+        schedule=(Slot("goal-zoom-msl"),),
+    ),
+    Planner(
+        "ncrrt-bridge",
+        "The project's own: every alpha-th target from the exact bridge map of the grid "
+        "(the bridge test elsewhere), else the goal with probability goal_bias, else "
+        "uniform.",
+        goal_draw="point",
+        special="bridge-map",
+        defaults={"alpha": 2, "bridge_reach": 0.5},
+    ),
 ):
     register_planner(_pl)
 

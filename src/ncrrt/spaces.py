@@ -132,36 +132,58 @@ class BoxSpace:
         if self.is_free_fn is None or _is_numba_function(self.is_free_fn):
             if self._compiled is None:
                 fn = self.is_free_fn
-                self._compiled = _always_free() if fn is None else _wrap_numba(fn)
+                self._compiled = (
+                    _always_free(self.lo, self.hi)
+                    if fn is None
+                    else _wrap_numba(fn, self.lo, self.hi)
+                )
             return codes.WORLD_FN, self._compiled[1], self._compiled
         cb = _wrap_python(self.is_free_fn, self.lo, self.hi, flags, errors)
         return codes.WORLD_FN_BATCH, address_of(cb), cb
 
 
-def _always_free():
-    from numba import cfunc
-
-    from ._kernels.callee import CHECK_SIG, address_of
-
-    @cfunc(CHECK_SIG)
-    def check(points, m, d, out):
-        for i in range(m):
-            out[i] = 1
-
-    return check, address_of(check)
-
-
-def _wrap_numba(fn):
-    """A C-callable wrapper around the user's compiled ``free(q) -> bool``."""
+def _always_free(lo: np.ndarray, hi: np.ndarray):
+    """Every point of the box is free; points outside it are not (a motion toward a
+    target outside the box, e.g. MSL's unclipped zoom box, must stop at its edge)."""
     from numba import carray, cfunc
 
     from ._kernels.callee import CHECK_SIG, address_of
+
+    lo = lo.copy()
+    hi = hi.copy()
 
     @cfunc(CHECK_SIG)
     def check(points, m, d, out):
         pts = carray(points, (m, d))
         for i in range(m):
-            out[i] = 1 if fn(pts[i]) else 0
+            ok = 1
+            for j in range(d):
+                if not (pts[i, j] >= lo[j] and pts[i, j] <= hi[j]):
+                    ok = 0
+            out[i] = ok
+
+    return check, address_of(check)
+
+
+def _wrap_numba(fn, lo: np.ndarray, hi: np.ndarray):
+    """A C-callable wrapper around the user's compiled ``free(q) -> bool``. As for a
+    Python function, only points inside the box reach it; the others are infeasible."""
+    from numba import carray, cfunc
+
+    from ._kernels.callee import CHECK_SIG, address_of
+
+    lo = lo.copy()
+    hi = hi.copy()
+
+    @cfunc(CHECK_SIG)
+    def check(points, m, d, out):
+        pts = carray(points, (m, d))
+        for i in range(m):
+            inside = True
+            for j in range(d):
+                if not (pts[i, j] >= lo[j] and pts[i, j] <= hi[j]):
+                    inside = False
+            out[i] = 1 if inside and fn(pts[i]) else 0
 
     return check, address_of(check)
 

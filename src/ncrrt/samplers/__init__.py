@@ -21,6 +21,11 @@ _BUILTIN = {
     "goal-zoom": "goal_zoom",
     "narrow-cluster": "narrow_cluster",
     "narrow-map": "narrow_map",
+    "bridge": "bridge",
+    "gaussian": "gaussian",
+    "obstacle-based": "obstacle_based",
+    "goal-zoom-msl": "goal_zoom_msl",
+    "bridge-map": "bridge_map",
 }
 _REGISTRY: dict[str, Sampler] = {}
 

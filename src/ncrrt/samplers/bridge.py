@@ -1,0 +1,84 @@
+"""bridge: the bridge test (Hsu, Jiang, Reif, Sun, "The bridge test for sampling narrow
+passages with probabilistic roadmap planners", ICRA 2003). Draw q1 uniformly in the
+bounds; it must be infeasible. Draw q2 ~ N(q1, bridge_sigma^2 I); it must be infeasible
+too (outside the space counts as infeasible). When the midpoint of q1 and q2 is free it
+is the target: a free point between two obstacle points, which is what a narrow passage
+looks like. Up to `bridge_attempts` pairs are tried; then the miss is counted and the
+target is uniform. Every point probed is a counted point check; each pair tried counts
+in ``special_tried``."""
+
+from __future__ import annotations
+
+from numba import njit
+
+from .._config import JIT_NORC
+from .._kernels.rng import next_normal
+from .._kernels.world import point_free, sampler_args, uniform_in_bounds
+from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK
+from ..params import Param
+from .base import Sampler
+
+BRIDGE_SIGMA = Param(
+    "bridge_sigma",
+    10.0,
+    float,
+    "sigma (Hsu et al.)",
+    "Standard deviation of q2 around q1 in the bridge test (map units), per axis. "
+    "Measured on the shipped scenarios (docs/SAMPLERS.md).",
+    lambda v: v > 0,
+    "bridge_sigma > 0",
+)
+BRIDGE_ATTEMPTS = Param(
+    "bridge_attempts",
+    1000,
+    int,
+    "-",
+    "Pairs (q1, q2) the bridge test tries before the target is uniform and a miss is counted.",
+    lambda v: v >= 1,
+    "bridge_attempts >= 1",
+)
+BRIDGE, MISS = 0, 1
+
+
+@njit(**JIT_NORC)
+def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
+    sigma = fp[0]
+    d = out.shape[0]
+    q1 = world.vecs[0]
+    q2 = world.vecs[1]
+    counts = world.counts
+    for a in range(ip[0]):
+        counts[C_SPECIAL_TRIED] += 1
+        uniform_in_bounds(world, rng, q1)
+        if point_free(world, q1):
+            continue
+        for j in range(d):
+            q2[j] = q1[j] + sigma * next_normal(rng)
+        if point_free(world, q2):
+            continue
+        for j in range(d):
+            out[j] = 0.5 * (q1[j] + q2[j])
+        if point_free(world, out):
+            counts[C_SPECIAL_ACCEPTED] += 1
+            info[0] = a + 1
+            return BRIDGE
+    counts[C_SPECIAL_MISSED] += 1
+    info[0] = ip[0]
+    return FALLBACK + MISS
+
+
+def entry(ctx):  # compiled as a disk-cached cfunc when a planner first uses it
+    k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info = sampler_args(ctx)
+    return kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info)
+
+
+SAMPLER = Sampler(
+    "bridge",
+    kernel,
+    "The bridge test: the free midpoint of two infeasible points, the second Gaussian "
+    "around the first (Hsu, Jiang, Reif, Sun 2003).",
+    params=(BRIDGE_SIGMA, BRIDGE_ATTEMPTS),
+    outcomes=("bridge", "bridge_miss"),
+    entry=entry,
+    module=__name__,
+)

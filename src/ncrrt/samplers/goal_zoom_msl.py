@@ -1,0 +1,90 @@
+"""goal-zoom-msl: RRTGoalZoom's draw exactly as LaValle's Motion Strategy Library writes
+it (MSL, src/msl/rrt.cpp, RRTGoalZoom::ChooseState; SPEC section 3, the option). One
+uniform draw rv decides: rv < GoalProb (0.05) gives x_goal; rv < GoalProb + ZoomProb
+(0.5) gives the zoom point, every coordinate z_i = lo_i + g_i - d + 2 r ZoomFactor d with
+r ~ U[0, 1], ZoomFactor 2 and d = max_i |g_i - best_i| (best = the tree node nearest the
+goal): with lo = 0 the box [g - d, g + 3d], asymmetric, shifted by the lower bound and
+neither clipped nor checked (MSL does not check it; EXTEND toward it checks the motion);
+otherwise the target is uniform (the project's RANDOM_STATE, drawn here: the sampler is a
+whole schedule on its own)."""
+
+from __future__ import annotations
+
+from numba import njit
+
+from .._config import JIT_NORC
+from .._kernels.rng import next_double
+from .._kernels.world import random_state, sampler_args
+from ..codes import EXHAUSTED
+from ..params import Param
+from .base import Sampler
+
+MSL_GOAL_PROB = Param(
+    "msl_goal_prob",
+    0.05,
+    float,
+    "GoalProb",
+    "MSL RRTGoalZoom: probability that the target is x_goal.",
+    lambda v: 0.0 <= v <= 1.0,
+    "0 <= msl_goal_prob <= 1",
+)
+MSL_ZOOM_PROB = Param(
+    "msl_zoom_prob",
+    0.5,
+    float,
+    "ZoomProb",
+    "MSL RRTGoalZoom: probability that the target is drawn from the zoom box.",
+    lambda v: 0.0 <= v <= 1.0,
+    "0 <= msl_zoom_prob <= 1",
+)
+MSL_ZOOM_FACTOR = Param(
+    "msl_zoom_factor",
+    2.0,
+    float,
+    "ZoomFactor",
+    "MSL RRTGoalZoom: the zoom box spans [g - d, g + (2 ZoomFactor - 1) d] per axis.",
+    lambda v: v > 0.0,
+    "msl_zoom_factor > 0",
+)
+GOAL, ZOOM, UNIFORM = 0, 1, 2
+
+
+@njit(**JIT_NORC)
+def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
+    d = goal.shape[0]
+    info[0] = near_goal
+    rv = next_double(rng)
+    if rv < fp[0]:
+        for j in range(d):
+            out[j] = goal[j]
+        return GOAL
+    if rv < fp[0] + fp[1]:
+        h = 0.0
+        for j in range(d):
+            t = abs(goal[j] - nodes[near_goal, j])
+            if t > h:
+                h = t
+        for j in range(d):
+            r = next_double(rng)
+            out[j] = world.lo[j] + goal[j] - h + 2.0 * r * fp[2] * h
+        return ZOOM
+    if random_state(world, rng, out):
+        return UNIFORM
+    return EXHAUSTED
+
+
+def entry(ctx):  # compiled as a disk-cached cfunc when a planner first uses it
+    k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info = sampler_args(ctx)
+    return kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info)
+
+
+SAMPLER = Sampler(
+    "goal-zoom-msl",
+    kernel,
+    "RRTGoalZoom as MSL's source writes it: goal 0.05, zoom box [g - d, g + 3d] 0.5, "
+    "else uniform (LaValle's Motion Strategy Library).",
+    params=(MSL_GOAL_PROB, MSL_ZOOM_PROB, MSL_ZOOM_FACTOR),
+    outcomes=("goal", "zoom", "uniform"),
+    entry=entry,
+    module=__name__,
+)

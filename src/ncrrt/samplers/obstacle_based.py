@@ -1,0 +1,114 @@
+"""obstacle-based: OMPL's ObstacleBasedValidStateSampler (after Amato et al., OBPRM,
+WAFR 1998), read from OMPL's documentation and source: draw uniform points in the bounds
+until one is infeasible (at most `obstacle_attempts`), then uniform points until one is
+free (at most `obstacle_attempts` again), then walk the segment from the free point
+toward the infeasible one and return the last free point before the first infeasible
+one. The walk checks the points at j / n of the segment, j = 1..n-1, with
+n = ceil(length / (obstacle_resolution * extent)) and extent the diagonal of the bounds,
+as OMPL's discrete motion validator does with its longest valid segment fraction (0.01
+by default). When either search runs out, the miss is counted and the target is
+uniform. Every point probed is a counted point check; each uniform draw counts in
+``special_tried``."""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from .._config import JIT_NORC
+from .._kernels.world import point_free, sampler_args, uniform_in_bounds
+from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK
+from ..params import Param
+from .base import Sampler
+
+OBSTACLE_ATTEMPTS = Param(
+    "obstacle_attempts",
+    100,
+    int,
+    "-",
+    "Uniform draws for each of the two searches (an infeasible point, then a free one); "
+    "OMPL's default number of attempts is 100.",
+    lambda v: v >= 1,
+    "obstacle_attempts >= 1",
+)
+OBSTACLE_RESOLUTION = Param(
+    "obstacle_resolution",
+    0.01,
+    float,
+    "-",
+    "Spacing of the walk from the free point toward the infeasible one, as a fraction of "
+    "the diagonal of the bounds (OMPL's longest valid segment fraction, default 0.01).",
+    lambda v: 0.0 < v <= 1.0,
+    "0 < obstacle_resolution <= 1",
+)
+OBSTACLE, MISS = 0, 1
+
+
+@njit(**JIT_NORC)
+def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
+    d = out.shape[0]
+    bad = world.vecs[0]
+    good = world.vecs[1]
+    counts = world.counts
+    attempts = ip[0]
+    found = False
+    for _ in range(attempts):
+        counts[C_SPECIAL_TRIED] += 1
+        uniform_in_bounds(world, rng, bad)
+        if not point_free(world, bad):
+            found = True
+            break
+    if found:
+        found = False
+        for _ in range(attempts):
+            counts[C_SPECIAL_TRIED] += 1
+            uniform_in_bounds(world, rng, good)
+            if point_free(world, good):
+                found = True
+                break
+    if not found:
+        counts[C_SPECIAL_MISSED] += 1
+        return FALLBACK + MISS
+    ext = 0.0
+    length = 0.0
+    for j in range(d):
+        t = world.hi[j] - world.lo[j]
+        ext += t * t
+        t = bad[j] - good[j]
+        length += t * t
+    n = int(math.ceil(math.sqrt(length) / (fp[0] * math.sqrt(ext))))
+    for j in range(d):
+        out[j] = good[j]
+    last = 0
+    p = world.vecs[2]
+    for i in range(1, n):
+        f = i / n
+        for j in range(d):
+            p[j] = good[j] + (bad[j] - good[j]) * f
+        if not point_free(world, p):
+            break
+        last = i
+        for j in range(d):
+            out[j] = p[j]
+    counts[C_SPECIAL_ACCEPTED] += 1
+    info[0] = last
+    info[1] = n
+    return OBSTACLE
+
+
+def entry(ctx):  # compiled as a disk-cached cfunc when a planner first uses it
+    k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info = sampler_args(ctx)
+    return kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info)
+
+
+SAMPLER = Sampler(
+    "obstacle-based",
+    kernel,
+    "Obstacle-based sampling: the last free point on the segment from a free point "
+    "toward an infeasible one (OMPL's ObstacleBasedValidStateSampler; Amato et al. 1998).",
+    params=(OBSTACLE_ATTEMPTS, OBSTACLE_RESOLUTION),
+    outcomes=("obstacle", "obstacle_miss"),
+    entry=entry,
+    module=__name__,
+)
