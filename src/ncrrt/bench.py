@@ -40,8 +40,23 @@ from .planners import Planner, get_planner
 from .scenario import SHIPPED, Scenario, load_scenario
 
 DEFAULT_PLANNERS = ("rrt-basic", "rrt-goal-bias", "rrt-goal-zoom", "ncrrt", "ncrrt-goal-bias")
+#: Named planner sets for ``ncrrt bench --suite``: the paper's five, and every built-in
+#: planner (the narrow-passage samplers and the project's own beside them).
+SUITES = ("paper", "narrow")
 COUNT_COLUMNS = tuple(COUNT_NAMES)
 CHUNK = 10  # trials per task: one transaction each
+
+
+def suite_planners(suite: str) -> tuple[str, ...]:
+    """The planners of a named suite (`SUITES`): "paper" the paper's five, "narrow"
+    every built-in planner."""
+    from .planners import BUILTIN
+
+    if suite == "paper":
+        return DEFAULT_PLANNERS
+    if suite == "narrow":
+        return BUILTIN
+    raise InputError(f"unknown suite {suite!r}; suites: {', '.join(SUITES)}")
 
 
 def trial_seeds(root: int, trials: int) -> list[int]:

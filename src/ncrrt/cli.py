@@ -194,12 +194,19 @@ def _build_parser() -> argparse.ArgumentParser:
         metavar="NAME",
         help="scenario names or JSON files (default: the four shipped ones)",
     )
-    bn.add_argument(
+    which = bn.add_mutually_exclusive_group()
+    which.add_argument(
         "--planners",
         nargs="+",
         default=None,
         metavar="NAME",
-        help="planner names (default: the five built-in planners)",
+        help="planner names (default: the paper's five planners)",
+    )
+    which.add_argument(
+        "--suite",
+        choices=("paper", "narrow"),
+        help="a named planner set: 'paper' (the paper's five) or 'narrow' (every built-in "
+        "planner: the narrow-passage samplers and ncrrt-bridge beside the paper's)",
     )
     bn.add_argument("--trials", type=int, default=100, help="trials per scenario and planner")
     bn.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
@@ -234,7 +241,9 @@ def _build_parser() -> argparse.ArgumentParser:
         "reproduce",
         help="bench with the paper's parameters, then report, in one command",
         description="Run the paper's experiment (4 scenarios x 5 planners, the paper's "
-        "parameters as read in SPEC section 3) and write the report. Without --out, writes "
+        "parameters as read in SPEC section 3) and write the report, then a 'beyond the "
+        "paper' section: every built-in planner at K = 1500 and at an equal collision-check "
+        "budget (skip it with --paper-only). Without --out, writes "
         "to ./reproduce, or ./reproduce-2, -3, ... when that holds a report already.",
     )
     rq.add_argument("--trials", type=int, default=100, help="trials per scenario and planner")
@@ -242,6 +251,11 @@ def _build_parser() -> argparse.ArgumentParser:
     rq.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
     rq.add_argument("--workers", type=int, default=-1, help="worker processes (-1: all cores)")
     rq.add_argument("--force", action="store_true", help="overwrite a report already in DIR")
+    rq.add_argument(
+        "--paper-only",
+        action="store_true",
+        help="skip the 'beyond the paper' section (every built-in planner, equal check budgets)",
+    )
 
     rp = sub.add_parser(
         "replay",
@@ -432,13 +446,14 @@ def _cmd_scenarios(args) -> int:
 
 
 def _cmd_bench(args) -> int:
-    from .bench import DEFAULT_PLANNERS, bench
+    from .bench import DEFAULT_PLANNERS, bench, suite_planners
     from .scenario import SHIPPED
 
+    planners = args.planners or (suite_planners(args.suite) if args.suite else DEFAULT_PLANNERS)
     out = bench(
         args.db,
         scenarios=args.scenarios or SHIPPED,
-        planners=args.planners or DEFAULT_PLANNERS,
+        planners=planners,
         trials=args.trials,
         seed=args.seed,
         workers=args.workers,
@@ -486,6 +501,12 @@ def _cmd_reproduce(args) -> int:
     print(f"{db}: {res['added']} runs added, {res['stored_before']} already stored")
     # an automatic folder holds no report, so what figures it has are an interrupted run's
     write_report(db, out, name="paper", force=args.force or args.out is None)
+    if not args.paper_only:
+        from .beyond import add_section, run_beyond
+
+        extra = run_beyond(db, trials=args.trials, seed=args.seed, workers=args.workers)
+        print(f"{db}: {extra['added']} runs added beyond the paper")
+        add_section(db, out, seed=args.seed)
     print(f"report written to {out / 'report.md'} and {out / 'report.html'}")
     return 0
 

@@ -349,6 +349,9 @@ for _pl in (
 ):
     register_planner(_pl)
 
+#: The built-in planners, in registry order (what ``ncrrt bench --suite narrow`` runs).
+BUILTIN: tuple[str, ...] = tuple(_REGISTRY)
+
 
 def _all_parameters() -> Mapping[str, Param]:
     table: dict[str, Param] = {}

@@ -20,7 +20,7 @@ from .base import Sampler
 
 BRIDGE_SIGMA = Param(
     "bridge_sigma",
-    10.0,
+    20.0,
     float,
     "sigma (Hsu et al.)",
     "Standard deviation of q2 around q1 in the bridge test (map units), per axis. "

@@ -1,0 +1,83 @@
+"""`bench --suite` and the "beyond the paper" section of `ncrrt reproduce`."""
+
+import json
+import sqlite3
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import ncrrt
+from ncrrt.bench import DEFAULT_PLANNERS, suite_planners
+from ncrrt.beyond import _inside, check_budgets, extra_planners, special_targets
+from ncrrt.cli import main
+from ncrrt.planners import BUILTIN
+
+
+def test_suites():
+    assert suite_planners("paper") == DEFAULT_PLANNERS
+    narrow = suite_planners("narrow")
+    assert narrow == BUILTIN and set(DEFAULT_PLANNERS) < set(narrow)
+    for p in ("bridge-rrt", "gaussian-rrt", "obstacle-rrt", "rrt-goal-zoom-msl", "ncrrt-bridge"):
+        assert p in narrow and p in extra_planners()
+    assert not set(extra_planners()) & set(DEFAULT_PLANNERS)
+    with pytest.raises(ncrrt.InputError, match="unknown suite"):
+        suite_planners("nope")
+
+
+def test_bench_suite_narrow_runs_every_builtin_planner(tmp_path, capsys):
+    db = tmp_path / "s.db"
+    argv = ["bench", "--suite", "narrow", "--scenarios", "scenario1", "--trials", "1"]
+    assert main([*argv, "--workers", "1", "--db", str(db)]) == 0
+    names = {r[0] for r in sqlite3.connect(db).execute("SELECT name FROM plannerConfigs")}
+    assert names == set(BUILTIN)
+    bad = ["bench", "--suite", "narrow", "--planners", "ncrrt", "--db", str(db)]
+    with pytest.raises(SystemExit) as e:
+        main(bad)
+    assert e.value.code == 2
+    assert "not allowed with" in capsys.readouterr().err
+
+
+def test_special_targets_drop_uniform_goal_and_misses():
+    r = SimpleNamespace(
+        target_kinds=np.array(["uniform", "bridge", "goal", "bridge_miss", "narrow", "zoom"]),
+        targets=np.arange(12.0).reshape(6, 2),
+    )
+    np.testing.assert_array_equal(special_targets(r), [[2, 3], [8, 9], [10, 11]])
+    pts = np.array([[1.0, 1.0], [5.0, 5.0], [2.0, 0.0]])
+    assert list(_inside(pts, [(0, 0, 2, 2)])) == [True, False, True]
+
+
+def test_reproduce_writes_the_section(tmp_path, capsys):
+    out = tmp_path / "rep"
+    assert main(["reproduce", "--trials", "2", "--workers", "1", "--out", str(out)]) == 0
+    md = (out / "report.md").read_text()
+    assert "## Beyond the paper" in md and md.index("## Beyond") > md.index("Table 6")
+    for sc in ("scenario1", "scenario2", "scenario3", "scenario4"):
+        assert f"### {sc}, K = 1500" in md and f"### {sc}, equal budget of" in md
+    for p in BUILTIN:
+        assert f"| {p} |" in md
+    assert "Fisher p vs NCRRT" in md
+    for fig in ("beyond_targets.png", "beyond_table7.png"):
+        assert (out / fig).stat().st_size > 1000
+    assert (out / "report.html").read_text().count("data:image/png;base64") >= 7
+    # the budget is the most checks any NCRRT run used, per scenario, and the checks
+    # benches ran every planner with it
+    db = out / "results.db"
+    con = sqlite3.connect(db)
+    rows = con.execute(
+        "SELECT e.name, MAX(r.collision_checks) FROM runs r JOIN experiments e ON "
+        "e.id = r.experimentid JOIN plannerConfigs p ON p.id = r.plannerid "
+        "WHERE p.name = 'ncrrt' AND e.name LIKE 'paper/%' GROUP BY e.name"
+    ).fetchall()
+    budgets = check_budgets(db)
+    assert {n.split("/")[1]: v for n, v in rows} == budgets
+    for sc, n in budgets.items():
+        assert f"{sc}, equal budget of {n} collision checks" in md
+        setup = json.loads(
+            con.execute(
+                "SELECT setup FROM experiments WHERE name = ?", (f"checks-{sc}/{sc}",)
+            ).fetchone()[0]
+        )
+        assert {v["max_checks"] for v in setup["planners"].values()} == {n}
+        assert set(setup["planners"]) == set(BUILTIN)
