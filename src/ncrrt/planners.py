@@ -329,7 +329,7 @@ for _pl in (
         "RRT with obstacle-based targets (OMPL's ObstacleBasedValidStateSampler) every "
         "alpha-th iteration, else uniform.",
         special="obstacle-based",
-        defaults={"alpha": 2},
+        defaults={"alpha": 3},
     ),
     Planner(
         "rrt-goal-zoom-msl",
