@@ -86,11 +86,13 @@ def make_map(seed: int) -> Scenario:
         )
 
 
-def evaluate(planners, maps: int, trials: int, first: int = 0, **params):
-    """{planner: (successes, runs, short, times, worst short fraction)} over the maps."""
+def evaluate(planners, maps: int, trials: int, first: int = 0, per_map=None, **params):
+    """{planner: (successes, runs, short, times, worst short fraction)} over the maps;
+    `per_map(scenario, {planner: (successes, short)})` is called after each map."""
     out = {p: [0, 0, 0, [], 1.0] for p in planners}
     for m in range(first, first + maps):
         sc = make_map(m)
+        mine = {}
         for p in planners:
             ok = short = 0
             for seed in range(trials):
@@ -103,6 +105,9 @@ def evaluate(planners, maps: int, trials: int, first: int = 0, **params):
             out[p][1] += trials
             out[p][2] += short
             out[p][4] = min(out[p][4], short / ok if ok else 0.0)
+            mine[p] = (ok, short)
+        if per_map is not None:
+            per_map(sc, mine)
     return out
 
 
@@ -112,8 +117,21 @@ def main() -> None:
     ap.add_argument("--maps", type=int, default=20)
     ap.add_argument("--first", type=int, default=0, help="seed of the first map")
     ap.add_argument("--trials", type=int, default=20, help="seeded runs per planner and map")
+    ap.add_argument("--per-map", action="store_true", help="also print each map's row")
     args = ap.parse_args()
-    res = evaluate(args.planners, args.maps, args.trials, args.first)
+
+    def row(sc, got):
+        cells = ", ".join(f"{p} {k}/{ok}" for p, (ok, k) in got.items())
+        print(
+            f"{sc.name}: {sc.description}; channels {sc.channels}; "
+            f"short {sc.short_route_length:.0f} / long {sc.long_route_length:.0f} px; "
+            f"short routes of successes: {cells}",
+            flush=True,
+        )
+
+    res = evaluate(
+        args.planners, args.maps, args.trials, args.first, per_map=row if args.per_map else None
+    )
     print(
         f"{args.maps} maps (seeds {args.first}..{args.first + args.maps - 1}), "
         f"{args.trials} runs each"
