@@ -28,6 +28,7 @@ PLANNERS = (
     "rrt-connect",
     "ncrrt-connect",
     "bridge-connect",
+    "ncrrt-bridge-connect",
 )
 
 
