@@ -80,4 +80,5 @@ def test_reproduce_writes_the_section(tmp_path, capsys):
             ).fetchone()[0]
         )
         assert {v["max_checks"] for v in setup["planners"].values()} == {n}
+        assert {v["max_iterations"] for v in setup["planners"].values()} == {10**6}
         assert set(setup["planners"]) == set(BUILTIN)

@@ -6,7 +6,8 @@ iteration budget and at an equal collision-check budget (issue 8, item 7).
 from the ``paper`` bench, same seeds) and ``checks-SCENARIO`` (every built-in planner
 with ``max_checks`` set to the most collision checks any NCRRT run used on that
 scenario in the ``paper`` bench, so NCRRT is not held back and every other planner gets
-the same number of checks). `add_section` appends the "Beyond the paper" section to a
+the same number of checks, however many iterations they take; the iteration budget is
+then 10**6). `add_section` appends the "Beyond the paper" section to a
 written report: per-scenario tables, Fisher's test of every planner against NCRRT, a
 figure of where each planner's special targets land (replayed seeds), a Table 7 picture
 with the paper's values marked, and findings computed from the data.
@@ -33,6 +34,7 @@ from .stats import fisher_exact
 #: the planner of the project's own design (issue 8, item 6) and what it must reach
 OWN = "ncrrt-bridge"
 OWN_SHORT, OWN_SUCCESS = 0.9, 0.95
+OPEN_ITERATIONS = 10**6  # at the check budget the iterations do not bind
 REPLAY_SEEDS = 5  # seeds replayed per planner and scenario for the targets figure
 #: target kinds that are not special: the uniform draw, the goal, and every miss
 PLAIN_KINDS = ("uniform", "goal")
@@ -87,7 +89,7 @@ def run_beyond(
             trials=trials,
             seed=seed,
             workers=workers,
-            settings=[f"*.max_checks={n}"],
+            settings=[f"*.max_checks={n}", f"*.max_iterations={OPEN_ITERATIONS}"],
             name=f"checks-{sc}",
             progress=progress,
         )
