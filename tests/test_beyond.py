@@ -57,7 +57,7 @@ def test_reproduce_writes_the_section(tmp_path, capsys):
         assert f"### {sc}, K = 1500" in md and f"### {sc}, equal budget of" in md
     for p in BUILTIN:
         assert f"| {p} |" in md
-    assert "Fisher p vs NCRRT" in md
+    assert "Fisher p vs NCRRT" in md and "Where NCRRT loses: at K = 1500" in md
     for fig in ("beyond_targets.png", "beyond_table7.png"):
         assert (out / fig).stat().st_size > 1000
     assert (out / "report.html").read_text().count("data:image/png;base64") >= 7

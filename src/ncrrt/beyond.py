@@ -18,6 +18,7 @@ from __future__ import annotations
 import base64
 import html
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -125,7 +126,7 @@ def _order(cells) -> list[str]:
     )
 
 
-def scenario_table(cells: dict, scenario: str, planners) -> list[list[str]]:
+def scenario_table(cells: dict, scenario: str, planners: Sequence[str]) -> list[list[str]]:
     """One scenario's table: rows of strings, header first."""
     rows = [
         [
@@ -198,6 +199,26 @@ def findings(k1500: dict, checks: dict, budgets: dict, fractions: dict) -> list[
                 f"significantly worse: {', '.join(worse) or 'none'}. Best: {best.planner} "
                 f"({best.stats['short']:.2f})."
             )
+    beats = None
+    for sc in scen:
+        base = k1500.get((sc, "ncrrt"))
+        if base is None:
+            continue
+        here = {
+            p
+            for (s2, p), c in k1500.items()
+            if s2 == sc
+            and c.stats["short"] > base.stats["short"]
+            and c.stats.get("fisher_ncrrt", 1.0) < 0.05
+        }
+        beats = here if beats is None else beats & here
+    if beats is not None:
+        out.append(
+            "Where NCRRT loses: at K = 1500, "
+            + (", ".join(sorted(beats)) if beats else "no planner")
+            + f" took the short route significantly more often than NCRRT on every one of "
+            f"the {len(scen)} scenarios."
+        )
     own = [k1500.get((sc, OWN)) for sc in scen]
     if all(c is not None for c in own) and own:
         short = [c.stats["short"] for c in own]
@@ -244,7 +265,7 @@ def findings(k1500: dict, checks: dict, budgets: dict, fractions: dict) -> list[
 
 
 # ---------------------------------------------------------------- figures
-def special_targets(result) -> np.ndarray:
+def special_targets(result: Any) -> np.ndarray:
     """The targets of a recorded run that its special samplers drew (not uniform, not
     the goal, not a miss that fell back)."""
     kinds = np.asarray(result.target_kinds, dtype=object)
@@ -270,7 +291,7 @@ def _inside(points: np.ndarray, rects) -> np.ndarray:
 
 
 def replay_targets(
-    db: Path, scenarios, planners, *, seed: int = 0, seeds: int = REPLAY_SEEDS
+    scenarios: Sequence[str], planners: Sequence[str], *, seed: int = 0, seeds: int = REPLAY_SEEDS
 ) -> dict[tuple[str, str], np.ndarray]:
     """Special targets of the first `seeds` trials of each planner (default settings,
     K = 1500: the ``paper`` and ``narrow`` benches' settings), by (scenario, planner)."""
@@ -288,7 +309,9 @@ def replay_targets(
     return out
 
 
-def figure_targets(targets: dict, scenarios, path: Path) -> dict[tuple[str, str], tuple]:
+def figure_targets(
+    targets: dict, scenarios: Sequence[str], path: Path
+) -> dict[tuple[str, str], tuple[int, int]]:
     """Scatter of each planner's special targets on each map, channel regions outlined;
     returns (inside, total) per (scenario, planner)."""
     plt = pyplot()
@@ -328,7 +351,7 @@ def figure_targets(targets: dict, scenarios, path: Path) -> dict[tuple[str, str]
     return fr
 
 
-def figure_table7(cells: dict, scenarios, path: Path) -> None:
+def figure_table7(cells: dict, scenarios: Sequence[str], path: Path) -> None:
     """Per scenario, each planner's short-route fraction with its Wilson interval, and the
     paper's Table 7 value (red x) beside the paper's planners."""
     plt = pyplot()
@@ -381,7 +404,7 @@ def add_section(
     special = [
         p for p in planners if p not in ("rrt-basic", "rrt-goal-bias")
     ]  # planners whose schedule has a special draw
-    targets = replay_targets(db, scenarios, special, seed=seed)
+    targets = replay_targets(scenarios, special, seed=seed)
     fractions = figure_targets(targets, scenarios, out / FIGURES[0])
     figure_table7(k1500, scenarios, out / FIGURES[1])
     words = findings(k1500, checks, budgets, fractions)
