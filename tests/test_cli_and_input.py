@@ -152,6 +152,7 @@ def test_planners_listing(capsys):
         "max_checks": 0,
         "max_time": 0.0,
         "resolution": None,
+        "goal_tolerance": 0.0,
     }
     assert d["ncrrt"]["family"] == "rrt"
     assert d["ncrrt"]["schedule"][0] == {"sampler": "narrow-{narrow_test}", "every": "alpha"}

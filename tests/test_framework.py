@@ -25,7 +25,8 @@ def test_a_node_on_the_goal_succeeds_at_once(demo):
 def test_start_equal_to_goal_succeeds_with_one_point(demo, planner):
     r = ncrrt.plan(demo, (60, 250), (60, 250), planner=planner, seed=0)
     assert r.success and r.status == "success"
-    assert r.iterations == 0 and r.tree_size == 1 and r.length == 0.0
+    trees = ncrrt.get_planner(planner).family.trees  # a two-tree family: both roots
+    assert r.iterations == 0 and r.tree_size == trees and r.length == 0.0
     np.testing.assert_array_equal(r.path, [[60.0, 250.0]])
 
 

@@ -26,13 +26,17 @@ from ._kernels.run import (
     F_STOP,
     L_CLOCK,
     L_CLOCK_ID,
+    L_GOAL_FN,
+    L_GOAL_KIND,
     L_MAX_CHECKS,
     L_MAX_ITER,
     L_MAX_TIME,
     L_RECORD,
+    L_RESUME,
     L_STEP,
     N_LOOP_F,
     N_LOOP_I,
+    O_GOAL_NODE,
     O_ITERATIONS,
     O_STATUS,
     O_STOP,
@@ -52,7 +56,9 @@ from ._kernels.schedule import (
     S_NIP,
     S_RULE,
 )
+from ._kernels.tree import GOAL_POINT
 from .errors import InputError
+from .goals import Box, Disc, Predicate, ResolvedGoal, resolve_goal
 from .maps import GridMap, load_map
 from .params import OPEN_ITERATIONS
 from .planners import Planner, get_planner
@@ -66,6 +72,9 @@ _warm: set = set()
 _CLOCK = clock_address()
 _STOPS = (None, "iterations", "collision_checks", "time", "interrupted", "crash")
 _LABELS = {int(s): s.label for s in codes.Status}
+_REGIONS: dict = {}
+#: Families whose loop can continue a previous result's tree (``plan(resume=...)``).
+RESUMABLE = frozenset({"rrt", "rrt-star"})
 
 
 class RunControl:
@@ -330,6 +339,9 @@ def plan(
     *,
     record_targets: bool = False,
     control: RunControl | None = None,
+    approximate: bool = False,
+    simplify: bool | dict = False,
+    resume: PlanResult | None = None,
     **params: Any,
 ) -> PlanResult:
     """Plan one path from `start` to `goal`.
@@ -346,6 +358,20 @@ def plan(
         in any process. None draws a fresh seed, stored in the result.
     record_targets : also return every iteration's target, its kind and sampler info.
     control : a `RunControl` to watch or stop the run from another thread.
+    approximate : when no node reaches the goal, report the path to the tree node nearest
+        it as the result (status "approximate", ``success`` still False). Off by
+        default: the paper's planners report failure ("budget"). Either way a failed run
+        fills ``approx_goal_distance`` and ``approx_path``.
+    simplify : also simplify a found path (`ncrrt.simplify`; True, or a dict of its
+        options): ``simplified_path``, ``simplified_length`` and ``simplification_time``
+        join the raw ``path`` and ``length``, which stay as planned.
+    resume : a previous result of the same planner family, space and start: grow its tree
+        further (continue solving; families in `RESUMABLE`). The random stream continues
+        where that run left it, so a chain of resumed runs is reproducible from the first
+        seed; ``seed`` is then ignored. Budgets count this call's iterations only.
+    goal : a point, or a region: `ncrrt.goals.Box`, `Disc` or `Predicate` (see
+        `ncrrt.goals` for where the path ends); ``goal_tolerance`` (a parameter) makes a
+        point goal a disc.
     **params : planner parameters (``step``, ``max_iterations``, ``max_checks``,
         ``max_time``, ``goal_bias``, ``alpha``, ``radius``, ``sigma``, ``cluster_size``,
         ...); ``Planner.parameter_table`` gives each one's meaning and symbol in the
@@ -359,9 +385,27 @@ def plan(
         params = {**sp.suggested_params(pl), **params}
     p, prep = _prepared(pl, params)
     s0 = check_point("start", start, sp)
-    g0 = check_point("goal", goal, sp)
-    seed = resolve_seed(seed)
     d = sp.dim
+    tol = p.get("goal_tolerance", 0.0)
+    rg: ResolvedGoal | None = None
+    if tol == 0.0 and not isinstance(goal, (Box, Disc, Predicate)):
+        g0 = check_point("goal", goal, sp)
+        region = _REGIONS.get(d)
+        if region is None:
+            region = _REGIONS.setdefault(d, np.zeros(1 + 2 * d))
+    else:
+        rg = resolve_goal(goal, d, float(tol), lambda n, q: check_point(n, q, sp))
+        g0, region = rg.point, rg.region
+        if rg.kind == GOAL_POINT:
+            rg = None
+        elif pl.family.trees == 2:
+            raise InputError(
+                f"planner {pl.name}: family {pl.family.name} roots its second tree at the "
+                "goal point; goal tolerances and regions need a one-tree family"
+            )
+    seed = resolve_seed(seed) if resume is None else resume.seed
+    if resume is not None:
+        _check_resume(resume, pl, sp, s0)
     sched_i, sdata = prep.data_for(sp)
 
     if control is not None:
@@ -387,6 +431,8 @@ def plan(
 
     kmax = int(p["max_iterations"])
     cap = pl.family.capacity(p)
+    n0 = 0 if resume is None else len(resume.nodes)
+    cap += n0
     nodes = np.empty((cap, d))
     parents = np.empty(cap, dtype=np.int64)
     nodes2, parents2, trace_t, trace_k, trace_c = _dummies(d)
@@ -396,13 +442,22 @@ def plan(
         parents2 = np.empty(cap, dtype=np.int64)
     counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
     ip = prep.ip
+    if rg is not None or n0:
+        ip = ip.copy()
+        if rg is not None:
+            ip[L_GOAL_KIND] = rg.kind
+            ip[L_GOAL_FN] = rg.fn
+        ip[L_RESUME] = n0
+    if n0:
+        nodes[:n0] = resume.nodes
+        parents[:n0] = resume.parents
     if record_targets:
         trace_t = np.zeros((kmax, d))
         trace_k = np.zeros((kmax, 2), dtype=np.int64)
         trace_c = np.zeros((kmax, 2), dtype=np.int64)
         ip = ip.copy()
         ip[L_RECORD] = 1
-    state = rng_state(seed)
+    state = rng_state(seed) if resume is None else resume.rng_state.copy()
     entry = pl.family.compiled_entry()
     args = [
         kind,
@@ -431,11 +486,13 @@ def plan(
         trace_k,
         trace_c,
         buf_rows,
+        region,
     ]
     _warm_up(entry, args)
     t0 = time.perf_counter()
-    out, path, length, n, n2 = entry(*args)
+    res = entry(*args)
     elapsed = time.perf_counter() - t0
+    out, path, length, n, n2 = res[:5]
     del keep  # the Python callback lives exactly as long as the compiled call
 
     if errors:
@@ -461,7 +518,13 @@ def plan(
         goal=g0,
         stop_reason=None if success else _STOPS[int(out[O_STOP])],
         space=sp,
+        goal_node=int(out[O_GOAL_NODE]),
+        rng_state=state,
     )
+    if len(res) > 5:  # an anytime family's trace of best costs: (time s, iteration, cost)
+        result.progress = res[5]
+    if not success and n > 0:
+        _approximate(result, rg, approximate and status == codes.TIMEOUT)
     if record_targets:
         it = result.iterations
         result.targets = trace_t[:it].copy()
@@ -471,7 +534,58 @@ def plan(
         )
         result.target_slots = trace_k[:it, 0].copy()
         result.cluster = trace_c[:it].copy()
+    if simplify and success:
+        from .simplify import simplify as _simplify
+
+        opts = simplify if isinstance(simplify, dict) else {}
+        t1 = time.perf_counter()
+        sp_path = _simplify(result.path, sp, **opts)
+        result.simplification_time = time.perf_counter() - t1
+        result.simplified_path = sp_path
+        result.simplified_length = path_length(sp_path)
     return result
+
+
+def path_length(path: np.ndarray) -> float:
+    """Sum of the segment lengths of `path` (nan for an empty path)."""
+    if len(path) == 0:
+        return math.nan
+    return float(np.sqrt((np.diff(path, axis=0) ** 2).sum(axis=1)).sum())
+
+
+def _approximate(result: PlanResult, rg: ResolvedGoal | None, report: bool) -> None:
+    """Fill the approximate solution of a failed run: the tree node nearest the goal,
+    its distance to it and (with `report`) the path to it as the result's path."""
+    nodes = result.nodes
+    dist = rg.distance(nodes) if rg is not None else np.sqrt(((nodes - result.goal) ** 2).sum(1))
+    i = int(np.argmin(dist))  # ties: the lowest index
+    result.approx_node = i
+    result.approx_goal_distance = float(dist[i])
+    if report:
+        result.status = codes.Status.APPROXIMATE_SOLUTION.label
+        result.path = result.approx_path
+        result.length = path_length(result.path) if len(result.path) > 1 else 0.0
+
+
+def _check_resume(prev: Any, pl: Planner, sp: Space, s0: np.ndarray) -> None:
+    if not isinstance(prev, PlanResult):
+        raise InputError(f"resume takes a PlanResult, got {type(prev).__name__}")
+    if pl.family.name not in RESUMABLE:
+        raise InputError(
+            f"planner {pl.name}: family {pl.family.name} cannot resume a tree "
+            f"(families that can: {', '.join(sorted(RESUMABLE))})"
+        )
+    if get_planner(prev.planner).family is not pl.family:
+        raise InputError(
+            f"resume: the previous result was planned by {prev.planner} (family "
+            f"{get_planner(prev.planner).family.name}), not family {pl.family.name}"
+        )
+    if prev.space is not sp:
+        raise InputError("resume: plan on the same space object as the previous result")
+    if not np.array_equal(prev.start, s0):
+        raise InputError("resume: the start differs from the previous result's")
+    if prev.rng_state is None or len(prev.nodes) == 0:
+        raise InputError("resume: the previous result holds no tree")
 
 
 def _warm_up(entry, args) -> None:
@@ -482,6 +596,7 @@ def _warm_up(entry, args) -> None:
     a = list(args)
     ip0 = np.array(a[14], copy=True)
     ip0[L_MAX_ITER] = 0
+    ip0[L_RESUME] = 0  # the two-row stand-in arrays hold no previous tree
     a[14] = ip0
     a[15] = a[15].copy()
     for i in (16, 17, 18, 19):  # nodes, parents, nodes2, parents2

@@ -175,8 +175,18 @@ MAX_TIME = Param(
     lambda v: 0.0 <= v <= 1e7,
     "0 <= max_time <= 1e7",
 )
+GOAL_TOLERANCE = Param(
+    "goal_tolerance",
+    0.0,
+    float,
+    "-",
+    "Distance from the goal (in the space's metric) within which a node counts as "
+    "reaching it (OMPL's goal threshold); 0 keeps the exact goal point (the paper's).",
+    lambda v: v >= 0.0,
+    "goal_tolerance >= 0",
+)
 #: Parameters of the loop itself, shared by every family.
-COMMON = (STEP, MAX_ITERATIONS, MAX_CHECKS, MAX_TIME, RESOLUTION)
+COMMON = (STEP, MAX_ITERATIONS, MAX_CHECKS, MAX_TIME, RESOLUTION, GOAL_TOLERANCE)
 #: The iteration budget when only a check or time budget is given.
 OPEN_ITERATIONS = 10**6
 #: Parameters a schedule may refer to, by name.

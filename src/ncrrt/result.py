@@ -15,13 +15,18 @@ class PlanResult:
 
     success : a path to the goal was found.
     status : `ncrrt.Status` label: "success", "budget" (the iteration, check or time
-        budget ran out), "sampler_exhausted" (no free point found in 10 million draws),
+        budget ran out), "approximate" (the budget ran out and ``plan(approximate=True)``
+        asked for the path to the node nearest the goal; never a success),
+        "sampler_exhausted" (no free point found in 10 million draws),
         "aborted" (a validity function raised) or "interrupted".
-    path : (m, d) array, start first and goal last; (0, d) when no path was found.
+    path : (m, d) array, start first and goal last (for a goal region: the node that
+        satisfied it, see `ncrrt.goals`); (0, d) when no path was found; the path to
+        the node nearest the goal for status "approximate".
     length : sum of the path's segment lengths; nan when no path was found.
     iterations : loop iterations run (one target draw + EXTEND + goal step each).
     nodes, parents : the tree (from the start); ``parents[0] == -1`` and
-        ``parents[i] < i``.
+        ``parents[i] < i`` (except for rrt-star, whose rewiring re-links nodes to later
+        ones).
     nodes2, parents2 : the goal tree of two-tree families (rrt-connect; rooted at the
         goal, same layout); empty for one-tree families.
     time_s : wall time of the compiled planning call alone.
@@ -31,6 +36,14 @@ class PlanResult:
         "time" (a budget ran out), "interrupted", "crash"; None on success.
     clearance : least distance from the path to an obstacle on a grid map, in its units
         (computed on first use; nan without a path or for other spaces).
+    goal_node : index in `nodes` of the node that satisfied the goal (-1: none).
+    approx_node, approx_goal_distance, approx_path : for a failed run, the tree node
+        nearest the goal, its distance to the goal (region) and the path to it.
+    simplified_path, simplified_length, simplification_time : ``plan(simplify=...)``'s
+        simplified copy of `path` (`ncrrt.simplify`), its length and the seconds it took.
+    progress : an anytime family's (rrt-star) best cost over the run: rows (seconds since
+        the start, iteration, cost), one per improvement (`best_cost`).
+    rng_state : the run's random state where it ended (``plan(resume=...)`` continues it).
     targets, target_kinds, target_slots, cluster : per-iteration trace (only with
         record_targets=True): the target, its kind (the outcome name its sampler
         declared: "uniform", "goal", "zoom", "narrow", "narrow_miss", ...), the schedule
@@ -60,6 +73,14 @@ class PlanResult:
     target_slots: np.ndarray | None = field(default=None, repr=False)
     stop_reason: str | None = None
     space: Any = field(default=None, repr=False, compare=False)
+    goal_node: int = -1
+    approx_node: int = -1
+    approx_goal_distance: float = math.nan
+    simplified_path: np.ndarray | None = field(default=None, repr=False)
+    simplified_length: float = math.nan
+    simplification_time: float = math.nan
+    progress: np.ndarray | None = field(default=None, repr=False)
+    rng_state: np.ndarray | None = field(default=None, repr=False, compare=False)
     _clearance: float | None = field(default=None, repr=False, compare=False)
 
     @property
@@ -71,6 +92,25 @@ class PlanResult:
         return self._clearance
 
     cluster: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def approx_path(self) -> np.ndarray:
+        """Tree path from the start to `approx_node` (the node nearest the goal of a failed
+        run); empty when there is none."""
+        i = self.approx_node
+        if i < 0:
+            return np.empty((0, self.nodes.shape[1] if self.nodes.ndim == 2 else 2))
+        chain = []
+        while i >= 0:
+            chain.append(i)
+            i = int(self.parents[i])
+        return self.nodes[chain[::-1]].copy()
+
+    @property
+    def best_cost(self) -> np.ndarray:
+        """An anytime family's trace of its best solution cost: rows (time in seconds
+        since the run started, iteration, cost), one per improvement; (0, 3) otherwise."""
+        return np.empty((0, 3)) if self.progress is None else self.progress
 
     @property
     def tree_size(self) -> int:
@@ -106,6 +146,12 @@ class PlanResult:
             "stats": dict(self.counts),
             "stop_reason": self.stop_reason,
         }
+        if not math.isnan(self.approx_goal_distance):
+            out["approx_goal_distance"] = self.approx_goal_distance
+        if self.simplified_path is not None:
+            out["simplified_path"] = self.simplified_path.tolist()
+            out["simplified_length"] = self.simplified_length
+            out["simplification_time"] = self.simplification_time
         if tree:
             out["nodes"] = self.nodes.tolist()
             out["parents"] = self.parents.tolist()

@@ -16,7 +16,15 @@ from numba import njit
 from .._config import JIT, JIT_INLINE
 from ..codes import ABORT, C_MOTION_CHECKS, C_POINT_CHECKS, CRASH, TIMEOUT
 from .callee import call_clock
-from .tree import make_tree
+from .tree import (
+    GOAL_BALL,
+    GOAL_POINT,
+    goal_region_step,
+    in_goal,
+    make_tree,
+    tree_resume,
+    tree_root,
+)
 from .world import X_LEN, World, fill_context
 
 #: world: the World; tree, tree2: the trees (tree2 is a one-node stub for one-tree
@@ -25,11 +33,12 @@ from .world import X_LEN, World, fill_context
 #: parameters (L_* below); trace_t, trace_k, trace_c: per-iteration target, (slot,
 #: outcome) and sampler info (only with ip[L_RECORD]); target, new, src: d-vector
 #: scratch; info: int64[2] what the last sampler kept; out: int64[4] what the loop
-#: reports (O_* below).
+#: reports (O_* below); ts: clock scratch; region: float64[1 + 2d], the goal region
+#: (squared tolerance, box lo, box hi; see `tree.in_goal`).
 Run = namedtuple(
     "Run",
     "world tree tree2 start goal rng ctx sched_i sched_f sfp sip sdata fp ip "
-    "trace_t trace_k trace_c target new src info out ts",
+    "trace_t trace_k trace_c target new src info out ts region",
 )
 # loop parameters
 L_STEP = 0  # fp: EXTEND's step
@@ -39,8 +48,11 @@ L_RECORD = 1  # ip: keep the trace
 L_MAX_CHECKS = 2  # ip: collision-check budget (point + motion checks), 0 for no limit
 L_CLOCK = 3  # ip: address of clock_gettime (0: none)
 L_CLOCK_ID = 4  # ip: its CLOCK_MONOTONIC
+L_GOAL_KIND = 5  # ip: GOAL_* of tree.py (0: the exact goal point)
+L_GOAL_FN = 6  # ip: address of a goal predicate (GOAL_FN)
+L_RESUME = 7  # ip: nodes of a previous run's tree already in nodes/parents (0: none)
 N_LOOP_F = 2
-N_LOOP_I = 6
+N_LOOP_I = 8
 # a family's own parameters follow the loop's, in the order the family declares them
 # (`Family.pack`): its float ones at fp[N_LOOP_F + i], its int and bool ones at
 # ip[N_LOOP_I + i]
@@ -92,6 +104,7 @@ def make_run(
     trace_k,
     trace_c,
     buf_rows,
+    region,
 ):
     """Allocate a run's scratch space and index, and bundle everything into a `Run`."""
     d = start.shape[0]
@@ -151,6 +164,7 @@ def make_run(
         info,
         out,
         ts,
+        region,
     )
 
 
@@ -281,3 +295,49 @@ def joined_path(tree, a, tree2, b):
             s += t * t
         length += math.sqrt(s)
     return path, length
+
+
+@njit(**JIT_INLINE)
+def tree_start(run, tree, root):
+    """Root `tree` at `root`, or, when ``run.ip[L_RESUME]`` > 0, take the previous run's
+    tree the caller wrote into its arrays (continue solving)."""
+    n0 = run.ip[L_RESUME]
+    if n0 > 0:
+        tree_resume(tree, n0, run.goal)
+    else:
+        tree_root(tree, root, run.goal)
+
+
+@njit(**JIT_INLINE)
+def reach_goal(run, tree):
+    """The goal step of ``run``'s goal (a point, a tolerance, a box or a predicate; see
+    `tree.goal_region_step`) after an EXTEND of `tree`: the index of the node that
+    satisfies the goal, or -1."""
+    return goal_region_step(
+        run.world,
+        tree,
+        run.goal,
+        run.region,
+        run.ip[L_GOAL_KIND],
+        run.ip[L_GOAL_FN],
+        run.fp[L_STEP],
+        run.src,
+        run.new,
+    )
+
+
+@njit(**JIT_INLINE)
+def goal_node_in_tree(run, tree):
+    """A node of `tree` that satisfies the goal, without a goal step, or -1: the node on
+    the goal point, the nearest one for a ball, the first by index for a box or a
+    predicate. Families call it before the first iteration (start == goal, a start inside
+    the goal region, a resumed tree that reached it)."""
+    kind = run.ip[L_GOAL_KIND]
+    if kind == GOAL_POINT:
+        return tree.meta[1] if tree.fmeta[0] == 0.0 else -1
+    if kind == GOAL_BALL:
+        return tree.meta[1] if tree.fmeta[0] <= run.region[0] else -1
+    for i in range(tree.meta[0]):
+        if in_goal(run.world, run.goal, run.region, kind, run.ip[L_GOAL_FN], tree.nodes[i]):
+            return i
+    return -1

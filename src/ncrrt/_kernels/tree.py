@@ -22,6 +22,7 @@ from ..codes import (
     REACHED,
     TRAPPED,
 )
+from .callee import call_check
 from .nn import nn_alloc, nn_insert, nn_query
 from .world import dist2, motion_free, steer
 
@@ -144,6 +145,71 @@ def goal_step(world, tree, goal, step, src, new):
     if rc == REACHED:
         return i
     return -1
+
+
+# goal kinds (``run.ip[L_GOAL_KIND]``); the region's numbers are in ``run.region``
+GOAL_POINT = 0  # the exact goal point (goal_step as it is)
+GOAL_BALL = 1  # within region[0] ** 0.5 of the goal point (goal_tolerance, a disc)
+GOAL_BOX = 2  # within region[0] ** 0.5 of the box region[1:1+d] x region[1+d:1+2d]
+GOAL_FN = 3  # a compiled predicate of a point, at address ``run.ip[L_GOAL_FN]``
+T_CHECKED = 2  # meta: nodes already tested against a box or predicate goal
+
+
+@njit(**JIT_INLINE)
+def in_goal(world, goal, region, kind, fn, p):
+    """True when point `p` satisfies the goal: `kind` a GOAL_* code, `goal` the goal
+    point, `region` = (squared tolerance, box lo[d], box hi[d]), `fn` the address of a
+    predicate (GOAL_FN; called like a validity check, its answer in ``world.okbuf[0]``)."""
+    d = p.shape[0]
+    if kind == GOAL_POINT:
+        return dist2(p, goal) == 0.0
+    if kind == GOAL_BALL:
+        return dist2(p, goal) <= region[0]
+    if kind == GOAL_BOX:
+        s = 0.0
+        for j in range(d):
+            t = max(region[1 + j] - p[j], 0.0, p[j] - region[1 + d + j])
+            s += t * t
+        return s <= region[0]
+    call_check(fn, p.ctypes.data, 1, d, world.okbuf.ctypes.data)
+    return world.okbuf[0] != 0
+
+
+@njit(**JIT_INLINE)
+def goal_region_step(world, tree, goal, region, kind, fn, step, src, new):
+    """The goal step for any goal kind. GOAL_POINT: exactly `goal_step`. Otherwise,
+    first a node already in the goal region (GOAL_BALL: the node nearest the goal point;
+    GOAL_BOX, GOAL_FN: the first node, by index, added since the last call), then the
+    goal step toward the goal point (which lies in the region). Returns the index of the
+    node that satisfies the goal, or -1. Arguments as in `in_goal` and `goal_step`."""
+    if kind == GOAL_BALL:
+        if tree.fmeta[0] <= region[0]:
+            return tree.meta[T_BEST]
+    elif kind != GOAL_POINT:
+        n = tree.meta[T_N]
+        for i in range(tree.meta[T_CHECKED], n):
+            if in_goal(world, goal, region, kind, fn, tree.nodes[i]):
+                tree.meta[T_CHECKED] = i + 1
+                return i
+        tree.meta[T_CHECKED] = n
+    return goal_step(world, tree, goal, step, src, new)
+
+
+@njit(**JIT_INLINE)
+def tree_resume(tree, n, goal):
+    """Take the first `n` rows of ``tree.nodes`` / ``tree.parents`` (a previous run's
+    tree, written by the caller) as the tree: index them and find the node nearest
+    `goal` (ties: the lowest index, as `tree_add`)."""
+    for i in range(n):
+        nn_insert(tree.nn_i, tree.nn_f, tree.leaf_i, tree.leaf_p, tree.nn_meta, i, tree.nodes[i])
+    tree.meta[T_N] = n
+    tree.meta[T_BEST] = 0
+    tree.fmeta[0] = dist2(tree.nodes[0], goal)
+    for i in range(1, n):
+        gd = dist2(tree.nodes[i], goal)
+        if gd < tree.fmeta[0]:
+            tree.fmeta[0] = gd
+            tree.meta[T_BEST] = i
 
 
 @njit(**JIT_INLINE)

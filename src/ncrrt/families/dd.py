@@ -26,13 +26,15 @@ from .._kernels.run import (
     STOP_NONE,
     budget_start,
     budget_stop,
+    goal_node_in_tree,
     make_run,
+    reach_goal,
     record,
     stop_status,
     tree_path,
 )
 from .._kernels.schedule import draw_target
-from .._kernels.tree import T_N, extend_from, goal_step, nearest, tree_root
+from .._kernels.tree import T_N, extend_from, nearest, tree_root
 from .._kernels.world import F_ABORT
 from ..codes import C_DD_REJECTED, CRASH, EXACT_SOLUTION, EXHAUSTED, SAMPLER_EXHAUSTED, TIMEOUT
 from ..params import Param
@@ -68,8 +70,8 @@ def loop(run):
     goal_node = -1
     k = 0
     budget_start(run)
-    if tree.fmeta[0] == 0.0:  # start == goal: the one-node path, before any iteration
-        goal_node = 0
+    goal_node = goal_node_in_tree(run, tree)  # start == goal, or the start in the region
+    if goal_node >= 0:
         status = EXACT_SOLUTION
     target = run.target
     while goal_node < 0:
@@ -96,7 +98,7 @@ def loop(run):
             else:
                 r2[near] = big_r * big_r
         n0 = tree.meta[T_N]
-        goal_node = goal_step(world, tree, goal, step, run.src, run.new)
+        goal_node = reach_goal(run, tree)
         if tree.meta[T_N] > n0:
             r2[n0] = inf
         if goal_node >= 0:

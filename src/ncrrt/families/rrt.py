@@ -18,13 +18,16 @@ from .._kernels.run import (
     STOP_NONE,
     budget_start,
     budget_stop,
+    goal_node_in_tree,
     make_run,
+    reach_goal,
     record,
     stop_status,
     tree_path,
+    tree_start,
 )
 from .._kernels.schedule import draw_target
-from .._kernels.tree import T_N, extend, goal_step, tree_root
+from .._kernels.tree import T_N, extend
 from .._kernels.world import F_ABORT
 from ..codes import CRASH, EXACT_SOLUTION, EXHAUSTED, SAMPLER_EXHAUSTED, TIMEOUT
 from .base import Family
@@ -37,14 +40,14 @@ def loop(run):
     tree = run.tree
     goal = run.goal
     step = run.fp[L_STEP]
-    tree_root(tree, run.start, goal)
+    tree_start(run, tree, run.start)
     cap = tree.nodes.shape[0]
     status = TIMEOUT
     goal_node = -1
     k = 0
     budget_start(run)
-    if tree.fmeta[0] == 0.0:  # start == goal: the one-node path, before any iteration
-        goal_node = 0
+    goal_node = goal_node_in_tree(run, tree)  # start == goal, or the start in the region
+    if goal_node >= 0:
         status = EXACT_SOLUTION
     while goal_node < 0:
         why = budget_stop(run, k)
@@ -58,7 +61,7 @@ def loop(run):
             break
         record(run, k, slot, outcome)
         extend(world, tree, run.target, step, goal, run.src, run.new)
-        goal_node = goal_step(world, tree, goal, step, run.src, run.new)
+        goal_node = reach_goal(run, tree)
         if goal_node >= 0:
             status = EXACT_SOLUTION
         elif tree.meta[T_N] + 2 > cap:  # cannot happen with cap = K + 2; guard anyway
