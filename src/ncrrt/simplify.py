@@ -1,0 +1,284 @@
+"""Path simplification: vertex reduction, random shortcutting and smoothing.
+
+`simplify` shortens a path the way OMPL's ``PathSimplifier`` does, with one guarantee
+more: every motion it produces goes through the space's own motion check, the one the
+planner uses (exact cell traversal on grid maps, points at the space's resolution for a
+`BoxSpace`), so a simplified path is exactly as valid as a raw one. The start and the
+end of the path never move. It is seeded: the same path, space, options and seed give the
+same result in any process.
+
+The three moves, in order:
+
+* **vertex reduction**: from each kept vertex, skip ahead to the farthest later vertex
+  that the straight motion from it reaches before the first blocked one;
+* **random shortcutting** (`shortcuts` attempts): two random points along the path,
+  each anywhere on a segment; when the straight motion between them is free and shorter
+  than the path between them, it replaces that part (the three new motions -- vertex to
+  first point, first to second point, second point to vertex -- are all checked);
+* **smoothing** (``smooth=True``, `smooth_rounds` rounds): subdivide every segment at its
+  midpoint, then move each interior vertex halfway toward the midpoint of its two
+  neighbours when both new motions are free (a B-spline-like averaging; the local
+  length never grows, by convexity).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from . import codes
+from ._config import JIT
+from ._kernels.rng import next_double
+from ._kernels.world import World, motion_free
+from .errors import InputError
+
+__all__ = ["simplify"]
+
+
+@njit(**JIT)
+def _world(kind, blocked, wf, lo, hi, check, buf_rows, counts, flags):
+    """A `World` for motion checks outside a run: grid (`blocked`, `wf` = origin x, y,
+    1 / cell size, resolution) or a validity function at address `check`."""
+    d = lo.shape[0]
+    return World(
+        kind,
+        blocked,
+        wf[0:2],
+        wf[2],
+        lo,
+        hi,
+        check,
+        wf[3],
+        np.empty((buf_rows, d)),
+        np.zeros(buf_rows, dtype=np.uint8),
+        counts,
+        flags,
+        np.empty((4, d)),
+        np.zeros(4, dtype=np.uint64),
+        wf,
+    )
+
+
+@njit(**JIT)
+def _seg_len(a, b):
+    s = 0.0
+    for j in range(a.shape[0]):
+        t = a[j] - b[j]
+        s += t * t
+    return math.sqrt(s)
+
+
+@njit(**JIT)
+def _reduce(world, p):
+    """Vertex reduction: the kept vertices of `p` (m, d) as a new array."""
+    m = p.shape[0]
+    keep = np.zeros(m, dtype=np.bool_)
+    keep[0] = True
+    i = 0
+    while i < m - 1:
+        j = i + 1
+        while j + 1 < m and motion_free(world, p[i], p[j + 1]):
+            j += 1
+        keep[j] = True
+        i = j
+    return p[keep].copy()
+
+
+@njit(**JIT)
+def _shortcut(world, p, rng, attempts):
+    """`attempts` random shortcuts of `p`; returns the new path."""
+    d = p.shape[1]
+    a = np.empty(d)
+    b = np.empty(d)
+    for _ in range(attempts):
+        m = p.shape[0]
+        if m < 3:
+            break
+        cum = np.zeros(m)
+        for i in range(1, m):
+            cum[i] = cum[i - 1] + _seg_len(p[i - 1], p[i])
+        total = cum[m - 1]
+        s1 = next_double(rng) * total
+        s2 = next_double(rng) * total
+        if s2 < s1:
+            s1, s2 = s2, s1
+        i = 0
+        while i < m - 2 and cum[i + 1] <= s1:
+            i += 1
+        j = i
+        while j < m - 2 and cum[j + 1] <= s2:
+            j += 1
+        if i == j:
+            continue
+        li = cum[i + 1] - cum[i]
+        lj = cum[j + 1] - cum[j]
+        ti = (s1 - cum[i]) / li if li > 0.0 else 0.0
+        tj = (s2 - cum[j]) / lj if lj > 0.0 else 0.0
+        for k in range(d):
+            a[k] = p[i, k] + (p[i + 1, k] - p[i, k]) * ti
+            b[k] = p[j, k] + (p[j + 1, k] - p[j, k]) * tj
+        if _seg_len(a, b) >= (s2 - s1) * (1.0 - 1e-12):
+            continue
+        # the new motions: p[i] -> a -> b -> p[j + 1]
+        if not motion_free(world, p[i], a):
+            continue
+        if not motion_free(world, a, b):
+            continue
+        if not motion_free(world, b, p[j + 1]):
+            continue
+        skip_a = ti == 0.0
+        skip_b = tj == 1.0
+        n_new = (i + 1) + (0 if skip_a else 1) + (0 if skip_b else 1) + (m - j - 1)
+        q = np.empty((n_new, d))
+        r = 0
+        for t in range(i + 1):
+            q[r] = p[t]
+            r += 1
+        if not skip_a:
+            q[r] = a
+            r += 1
+        if not skip_b:
+            q[r] = b
+            r += 1
+        for t in range(j + 1, m):
+            q[r] = p[t]
+            r += 1
+        p = q
+    return p
+
+
+@njit(**JIT)
+def _smooth(world, p, rounds):
+    """`rounds` of subdivision and averaging of interior vertices; the new path."""
+    d = p.shape[1]
+    t = np.empty(d)
+    for _ in range(rounds):
+        m = p.shape[0]
+        q = np.empty((2 * m - 1, d))
+        r = 0
+        for i in range(m - 1):
+            q[r] = p[i]
+            r += 1
+            for k in range(d):
+                t[k] = 0.5 * (p[i, k] + p[i + 1, k])
+            if motion_free(world, p[i], t) and motion_free(world, t, p[i + 1]):
+                q[r] = t
+                r += 1
+        q[r] = p[m - 1]
+        r += 1
+        p = q[:r].copy()
+        for i in range(1, p.shape[0] - 1):
+            for k in range(d):
+                t[k] = 0.25 * (p[i - 1, k] + 2.0 * p[i, k] + p[i + 1, k])
+            if motion_free(world, p[i - 1], t) and motion_free(world, t, p[i + 1]):
+                p[i] = t
+    return p
+
+
+@njit(**JIT)
+def simplify_kernel(
+    kind, blocked, wf, lo, hi, check, buf_rows, counts, flags, path, rng, attempts, reduce, rounds
+):
+    """Simplify `path` (m, d) in the world given as in `_world`: vertex reduction when
+    `reduce`, `attempts` random shortcuts drawn from `rng` (uint64[4]), `rounds` smoothing
+    rounds (0: none). `counts` (int64[N_COUNTS]) gets the checks made."""
+    world = _world(kind, blocked, wf, lo, hi, check, buf_rows, counts, flags)
+    p = path.copy()
+    if p.shape[0] < 3:
+        return p
+    if reduce:
+        p = _reduce(world, p)
+    p = _shortcut(world, p, rng, attempts)
+    if reduce:
+        p = _reduce(world, p)
+    if rounds > 0:
+        p = _smooth(world, p, rounds)
+    return p
+
+
+def simplify(
+    result_or_path: Any,
+    space: Any = None,
+    *,
+    seed: int = 0,
+    shortcuts: int = 100,
+    vertex_reduction: bool = True,
+    smooth: bool = False,
+    smooth_rounds: int = 3,
+    resolution: float | None = None,
+) -> np.ndarray:
+    """A shorter path with the same ends, every new motion checked exactly.
+
+    result_or_path : a `PlanResult` (its path; its space unless `space` is given) or an
+        (m, d) array of points.
+    space : a `GridMap` or `BoxSpace` (needed with a bare path).
+    seed : seeds the shortcut draws; the same seed gives the same path.
+    shortcuts : random shortcut attempts (0: none).
+    vertex_reduction : drop vertices that a straight free motion can skip.
+    smooth : also smooth (subdivide, then average interior vertices), `smooth_rounds`
+        times.
+    resolution : motion-check spacing for a `BoxSpace` (default: the space's own).
+    """
+    from .core import as_space, resolve_seed, rng_state
+    from .maps import GridMap
+    from .result import PlanResult
+
+    if isinstance(result_or_path, PlanResult):
+        path = result_or_path.path
+        space = result_or_path.space if space is None else space
+    else:
+        path = result_or_path
+    if space is None:
+        raise InputError("simplify needs the space the path lives in")
+    sp = as_space(space)
+    try:
+        p = np.ascontiguousarray(path, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("simplify takes a PlanResult or an (m, d) array of points") from None
+    if p.ndim != 2 or (len(p) and p.shape[1] != sp.dim):
+        raise InputError(f"the path must be an (m, {sp.dim}) array, got shape {p.shape}")
+    for name, v in (("shortcuts", shortcuts), ("smooth_rounds", smooth_rounds)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
+            raise InputError(f"{name} must be a non-negative integer, got {v!r}")
+    if len(p) < 3:
+        return p.copy()
+    state = rng_state(resolve_seed(seed))
+    counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
+    flags = np.zeros(4, dtype=np.int64)
+    errors: list[BaseException] = []
+    total = float(np.sqrt((np.diff(p, axis=0) ** 2).sum(axis=1)).sum())
+    if isinstance(sp, GridMap):
+        from .core import _grid_world
+
+        blocked, wf, lo, hi = _grid_world(sp)
+        kind, check, keep, rows = codes.WORLD_GRID, 0, None, 2
+    else:
+        res = float(resolution or sp.resolution)
+        blocked = np.zeros((1, 1), dtype=np.uint8)
+        wf = np.array([0.0, 0.0, 1.0, res])
+        lo, hi = sp.lo, sp.hi
+        kind, check, keep = sp._callee(flags, errors)
+        rows = math.ceil(total / res) + 3
+    out = simplify_kernel(
+        kind,
+        blocked,
+        wf,
+        lo,
+        hi,
+        check,
+        rows,
+        counts,
+        flags,
+        p,
+        state,
+        int(shortcuts),
+        bool(vertex_reduction),
+        int(smooth_rounds) if smooth else 0,
+    )
+    del keep
+    if errors:
+        raise errors[0]
+    return out
