@@ -411,7 +411,107 @@ def family_connect(world, start, goal, params, rng, slots, refs, data):
     return done(k, False)
 
 
-FAMILIES = {"rrt": family_rrt, "rrt-dd": family_dd, "rrt-connect": family_connect}
+def _star_insert(world, tree, target, step, goal, gamma, k_rrt, mode):
+    """One RRT* insertion (families/rrt_star.py) into `tree` = dict of nodes, parents,
+    cost, best; returns the new index or -1."""
+    nodes, parents, cost = tree["nodes"], tree["parents"], tree["cost"]
+    d = len(target)
+    x_near = nearest(nodes, target)
+    src = nodes[x_near]
+    dd = dist2(src, target)
+    if dd == 0:
+        return -1
+    if dd <= step * step:
+        new = list(target)
+    else:
+        f = step / math.sqrt(dd)
+        new = [src[j] + (target[j] - src[j]) * f for j in range(d)]
+    if not world.motion_free(src, new):
+        return -1
+    n = len(nodes)
+    if mode == "radius":
+        r = min(gamma * (math.log(n) / n) ** (1.0 / d), step)
+        near = [i for i in range(n) if dist2(nodes[i], new) <= r * r]
+    else:
+        kk = max(1, math.ceil(k_rrt * math.log(n)))
+        near = sorted(sorted(range(n), key=lambda i: (dist2(nodes[i], new), i))[:kk])
+    parent = x_near
+    c_min = cost[x_near] + math.sqrt(dist2(nodes[x_near], new))
+    for x in near:
+        if x == x_near:
+            continue
+        c = cost[x] + math.sqrt(dist2(nodes[x], new))
+        if c < c_min and world.motion_free(nodes[x], new):
+            c_min, parent = c, x
+    nodes.append(new)
+    parents.append(parent)
+    cost.append(c_min)
+    i = len(nodes) - 1
+    if dist2(new, goal) < dist2(nodes[tree["best"]], goal):
+        tree["best"] = i
+    for x in near:
+        if x == parent:
+            continue
+        c = c_min + math.sqrt(dist2(nodes[i], nodes[x]))
+        if c < cost[x] and world.motion_free(nodes[i], nodes[x]):
+            parents[x] = i
+            cost[x] = c
+            todo = [x]  # the subtree's costs, parents before children
+            while todo:
+                u = todo.pop()
+                for v in range(len(nodes)):
+                    if parents[v] == u:
+                        cost[v] = cost[u] + math.sqrt(dist2(nodes[u], nodes[v]))
+                        todo.append(v)
+    return i
+
+
+def family_rrt_star(world, start, goal, params, rng, slots, refs, data):
+    """The rrt-star family (Karaman and Frazzoli 2011, as families/rrt_star.py documents
+    it): returns (nodes, parents, iterations, success, kinds)."""
+    step = params["step"]
+    d = len(start)
+    gamma, k_rrt, mode = params["gamma"], params["k_rrt"], params["rewire"]
+    if gamma == 0.0:
+        free = float(np.count_nonzero(~world.blocked)) * 1.0 * 1.0
+        zeta = math.pi  # the unit disc: reference worlds are 2-D grids
+        gamma = 1.1 * (2.0 * (1.0 + 1.0 / d)) ** (1.0 / d) * (free / zeta) ** (1.0 / d)
+    if k_rrt == 0.0:
+        k_rrt = 1.1 * math.e * (1.0 + 1.0 / d)
+    tree = {"nodes": [list(map(float, start))], "parents": [-1], "cost": [0.0], "best": 0}
+    goals = [0] if dist2(start, goal) == 0 else []
+    kinds = []
+    best, best_node = math.inf, -1
+    k = 0
+    while True:
+        for g in goals:
+            if tree["cost"][g] < best:
+                best, best_node = tree["cost"][g], g
+        if best == 0.0 or k >= params["max_iterations"]:
+            break
+        k += 1
+        nodes = tree["nodes"]
+        target, _, kind = draw_target(
+            world, slots, refs, k, nodes, goal, tree["best"], rng, params, data
+        )
+        kinds.append(kind)
+        i = _star_insert(world, tree, target, step, goal, gamma, k_rrt, mode)
+        if i >= 0 and dist2(tree["nodes"][i], goal) == 0:
+            goals.append(i)
+        gd = dist2(tree["nodes"][tree["best"]], goal)
+        if 0 < gd <= step * step:
+            i = _star_insert(world, tree, list(goal), step, goal, gamma, k_rrt, mode)
+            if i >= 0 and dist2(tree["nodes"][i], goal) == 0:
+                goals.append(i)
+    return np.array(tree["nodes"]), np.array(tree["parents"]), k, best_node >= 0, kinds
+
+
+FAMILIES = {
+    "rrt": family_rrt,
+    "rrt-dd": family_dd,
+    "rrt-connect": family_connect,
+    "rrt-star": family_rrt_star,
+}
 
 
 def reference_plan(blocked, start, goal, planner, seed, params):

@@ -43,7 +43,14 @@ def problems(draw):
 def check_result(space_free, motion_free, r, start, goal, step):
     parents = r.parents
     assert parents[0] == -1
-    assert np.all(parents[1:] < np.arange(1, len(parents)))  # a tree: parents come first
+    if ncrrt.get_planner(r.planner).family.name == "rrt-star":  # rewired: any order
+        for i in range(len(parents)):  # every node reaches the root, no cycle
+            j, hops = i, 0
+            while j > 0 and hops <= len(parents):
+                j, hops = int(parents[j]), hops + 1
+            assert j == 0
+    else:
+        assert np.all(parents[1:] < np.arange(1, len(parents)))  # a tree: parents come first
     assert np.all(parents[1:] >= 0)
     np.testing.assert_array_equal(r.nodes[0], start)
     assert np.all(space_free(r.nodes))

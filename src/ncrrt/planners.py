@@ -339,6 +339,21 @@ for _pl in (
         special="narrow",
         defaults={"goal_bias": 0.0},
     ),
+    Planner(
+        "rrt-star",
+        "RRT* (Karaman and Frazzoli 2011): uniform targets, goal bias; choose-parent and "
+        "rewire, anytime (runs its whole budget, improving the path).",
+        family="rrt-star",
+        goal_draw="point",
+    ),
+    Planner(
+        "ncrrt-star",
+        "RRT* with NCRRT's schedule: every alpha-th target a narrow configuration, goal bias "
+        "on the others.",
+        family="rrt-star",
+        goal_draw="point",
+        special="narrow",
+    ),
 ):
     register_planner(_pl)
 

@@ -9,7 +9,7 @@ from .base import Family
 
 __all__ = ["Family", "families", "get_family", "register_family"]
 
-_BUILTIN = {"rrt": "rrt", "rrt-connect": "connect", "rrt-dd": "dd"}
+_BUILTIN = {"rrt": "rrt", "rrt-connect": "connect", "rrt-dd": "dd", "rrt-star": "rrt_star"}
 _REGISTRY: dict[str, Family] = {}
 
 

@@ -68,6 +68,8 @@ class Family:
                 fs.append(float(params[p.name]))
             elif p.kind in (int, bool):
                 ints.append(int(params[p.name]))
+            elif p.choices:  # a choice: its index among the choices, with the ints
+                ints.append(p.choices.index(params[p.name]))
         return fs, ints
 
     def compiled_entry(self) -> Callable:

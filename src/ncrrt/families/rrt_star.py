@@ -1,0 +1,396 @@
+"""rrt-star: RRT* (Karaman and Frazzoli 2011), anytime and asymptotically optimal.
+
+Each iteration k = 1..K draws a target from the schedule and inserts toward it:
+
+1. steer from the nearest node x_near by at most ``step`` to x_new; stop if the motion
+   x_near-x_new is blocked (no node);
+2. the near set: ``rewire="radius"``: every node within r_n = min(gamma (log n / n)^(1/d),
+   step) of x_new, n the nodes in the tree; ``rewire="k"``: the k = ceil(k_rrt log n)
+   nodes nearest x_new (ties: the lower index); found by a linear scan of the tree;
+3. choose-parent: x_new joins the node of {x_near} + near set (in index order, x_near
+   first) that gives it the least cost (path length from the start) over a free motion;
+4. rewire: every near node (index order) whose cost drops when reached through x_new,
+   over a free motion, takes x_new as its parent; its subtree's costs are updated.
+
+Then the goal step: while no node lies on the goal point, when the node nearest it is
+within ``step``, insert toward the goal point the same way. Every node that satisfies
+the goal (`ncrrt.goals`) is a solution; the best cost is the least cost among them,
+checked after every iteration, and each improvement is kept in a trace (seconds since
+the start, iteration, cost) that `plan` returns as ``PlanResult.progress``. The run does
+not stop at its first solution: only a budget (max_iterations, max_checks, max_time, the
+stop flag) ends it, or a solution of cost 0 (start == goal: 0 iterations, one node). Its
+path is the best solution's. Rewiring re-links nodes to later ones, so unlike the other
+families ``parents[i] < i`` does not hold; the parent links still form one tree.
+
+gamma = 0 (default) uses 1.1 gamma*, gamma* = (2 (1 + 1/d))^(1/d) (mu(X_free) / zeta_d)^(1/d)
+(mu(X_free): the free cells' area on a grid, the box's volume for a `BoxSpace`; zeta_d the
+unit ball's volume); k_rrt = 0 uses 1.1 e (1 + 1/d) (OMPL's rewire factor 1.1).
+``tree.val`` holds each node's cost. A resumed tree (``plan(resume=...)``) gets its costs
+recomputed from its parent links.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .._config import JIT
+from .._kernels.run import (
+    L_GOAL_FN,
+    L_GOAL_KIND,
+    L_STEP,
+    N_LOOP_F,
+    N_LOOP_I,
+    O_GOAL_NODE,
+    O_ITERATIONS,
+    O_STATUS,
+    STOP_NONE,
+    _now_ns,
+    budget_start,
+    budget_stop,
+    make_run,
+    record,
+    stop_status,
+    tree_path,
+    tree_start,
+)
+from .._kernels.schedule import draw_target
+from .._kernels.tree import T_N, in_goal, nearest, tree_add
+from .._kernels.world import F_ABORT, dist2, motion_free, steer
+from ..codes import (
+    ABORT,
+    C_EXTEND_ADVANCED,
+    C_EXTEND_REACHED,
+    C_EXTEND_TRAPPED,
+    CRASH,
+    EXACT_SOLUTION,
+    EXHAUSTED,
+    REACHED,
+    SAMPLER_EXHAUSTED,
+    TIMEOUT,
+    WORLD_GRID,
+)
+from ..params import Param
+from .base import Family
+
+REWIRE = Param(
+    "rewire",
+    "radius",
+    str,
+    "-",
+    "RRT*'s near set: 'radius' (every node within r_n = min(gamma (log n / n)^(1/d), "
+    "step)) or 'k' (the ceil(k_rrt log n) nearest nodes).",
+    choices=("radius", "k"),
+)
+GAMMA = Param(
+    "gamma",
+    0.0,
+    float,
+    "gamma",
+    "RRT*'s radius constant; 0: 1.1 times Karaman and Frazzoli's gamma* for the free "
+    "space's measure.",
+    lambda v: v >= 0.0,
+    "gamma >= 0",
+)
+K_RRT = Param(
+    "k_rrt",
+    0.0,
+    float,
+    "k_RRT",
+    "RRT*'s k-nearest constant (rewire='k'); 0: 1.1 e (1 + 1/d).",
+    lambda v: v >= 0.0,
+    "k_rrt >= 0",
+)
+
+
+@njit(**JIT)
+def free_measure(world):
+    """mu(X_free): the free cells' area on a grid, the box's volume otherwise."""
+    if world.kind == WORLD_GRID:
+        free = 0
+        b = world.blocked
+        for r in range(b.shape[0]):
+            for c in range(b.shape[1]):
+                if b[r, c] == 0:
+                    free += 1
+        cell = world.wf[3]
+        return free * cell * cell
+    v = 1.0
+    for j in range(world.lo.shape[0]):
+        v *= world.hi[j] - world.lo[j]
+    return v
+
+
+@njit(**JIT)
+def unit_ball(d):
+    """zeta_d, the volume of the unit ball in d dimensions."""
+    z = 1.0 if d % 2 == 0 else 2.0
+    j = 2 if d % 2 == 0 else 3
+    while j <= d:
+        z *= 2.0 * math.pi / j
+        j += 2
+    return z
+
+
+@njit(**JIT)
+def _link(first, nxt, i, parent):
+    nxt[i] = first[parent]
+    first[parent] = i
+
+
+@njit(**JIT)
+def _unlink(first, nxt, i, parent):
+    c = first[parent]
+    if c == i:
+        first[parent] = nxt[i]
+        return
+    while c >= 0:
+        if nxt[c] == i:
+            nxt[c] = nxt[i]
+            return
+        c = nxt[c]
+
+
+@njit(**JIT)
+def _propagate(tree, cost, first, nxt, stack, root):
+    """cost[v] = cost[parent v] + |v - parent v| for every node below `root`."""
+    top = 0
+    c = first[root]
+    while c >= 0:
+        stack[top] = c
+        top += 1
+        c = nxt[c]
+    while top > 0:
+        top -= 1
+        v = stack[top]
+        p = tree.parents[v]
+        cost[v] = cost[p] + math.sqrt(dist2(tree.nodes[p], tree.nodes[v]))
+        c = first[v]
+        while c >= 0:
+            stack[top] = c
+            top += 1
+            c = nxt[c]
+
+
+@njit(**JIT)
+def _near_set(tree, q, n, radius_mode, r2, kk, near, near_d):
+    """Indices of the near set of `q` among the first `n` nodes into `near` (radius mode:
+    index order; k mode: by distance, ties by index); returns its size."""
+    m = 0
+    if radius_mode:
+        for i in range(n):
+            dd = dist2(tree.nodes[i], q)
+            if dd <= r2:
+                near[m] = i
+                m += 1
+        return m
+    for i in range(n):
+        dd = dist2(tree.nodes[i], q)
+        if m == kk and dd >= near_d[m - 1]:
+            continue
+        pos = m if m < kk else kk - 1
+        while pos > 0 and near_d[pos - 1] > dd:
+            near[pos] = near[pos - 1]
+            near_d[pos] = near_d[pos - 1]
+            pos -= 1
+        near[pos] = i
+        near_d[pos] = dd
+        if m < kk:
+            m += 1
+    # choose-parent and rewire see the k nearest in index order, like the radius mode
+    for a in range(1, m):
+        v = near[a]
+        b = a
+        while b > 0 and near[b - 1] > v:
+            near[b] = near[b - 1]
+            b -= 1
+        near[b] = v
+    return m
+
+
+@njit(**JIT)
+def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode):
+    """One RRT* insertion toward `target`: (index of the new node or -1, REACHED when it
+    lies on `target`)."""
+    world = run.world
+    step = run.fp[L_STEP]
+    src = run.src
+    new = run.new
+    d = target.shape[0]
+    x_near = nearest(world, tree, target)
+    dd = 0.0
+    for j in range(d):
+        src[j] = tree.nodes[x_near, j]
+        dd += (src[j] - target[j]) ** 2
+    if dd == 0.0:
+        world.counts[C_EXTEND_TRAPPED] += 1
+        return -1, 0
+    rc = steer(src, target, dd, step, new)
+    if not motion_free(world, src, new):
+        world.counts[C_EXTEND_TRAPPED] += 1
+        return -1, 0
+    n = tree.meta[T_N]
+    if n >= tree.nodes.shape[0]:
+        world.counts[C_EXTEND_TRAPPED] += 1
+        return -1, 0
+    if mode == 0:
+        r = gamma * (math.log(n) / n) ** (1.0 / d)
+        if r > step:
+            r = step
+        m = _near_set(tree, new, n, True, r * r, 0, near, near_d)
+    else:
+        kk = int(math.ceil(k_rrt * math.log(n)))
+        if kk < 1:
+            kk = 1
+        m = _near_set(tree, new, n, False, 0.0, kk, near, near_d)
+    parent = x_near
+    c_min = cost[x_near] + math.sqrt(dist2(tree.nodes[x_near], new))
+    for a in range(m):
+        x = near[a]
+        if x == x_near:
+            continue
+        c = cost[x] + math.sqrt(dist2(tree.nodes[x], new))
+        if c < c_min and motion_free(world, tree.nodes[x], new):
+            c_min = c
+            parent = x
+    i = tree_add(tree, parent, new, run.goal)
+    cost[i] = c_min
+    first[i] = -1
+    _link(first, nxt, i, parent)
+    if rc == REACHED:
+        world.counts[C_EXTEND_REACHED] += 1
+    else:
+        world.counts[C_EXTEND_ADVANCED] += 1
+    for a in range(m):
+        x = near[a]
+        if x == parent:
+            continue
+        c = c_min + math.sqrt(dist2(tree.nodes[i], tree.nodes[x]))
+        if c < cost[x] and motion_free(world, tree.nodes[i], tree.nodes[x]):
+            _unlink(first, nxt, x, tree.parents[x])
+            tree.parents[x] = i
+            _link(first, nxt, x, i)
+            cost[x] = c
+            _propagate(tree, cost, first, nxt, stack, x)
+    return i, rc
+
+
+@njit(**JIT)
+def loop(run):
+    """Grow ``run.tree`` by RRT* until a budget ends the run; report in ``run.out`` and
+    return the best-cost trace, float64[m, 3] = (seconds, iteration, cost)."""
+    world = run.world
+    tree = run.tree
+    goal = run.goal
+    step = run.fp[L_STEP]
+    d = goal.shape[0]
+    cap = tree.nodes.shape[0]
+    gkind = run.ip[L_GOAL_KIND]
+    gfn = run.ip[L_GOAL_FN]
+    gamma = run.fp[N_LOOP_F]
+    k_rrt = run.fp[N_LOOP_F + 1]
+    mode = run.ip[N_LOOP_I]
+    if gamma == 0.0:
+        gamma = (
+            1.1
+            * (2.0 * (1.0 + 1.0 / d)) ** (1.0 / d)
+            * (free_measure(world) / unit_ball(d)) ** (1.0 / d)
+        )
+    if k_rrt == 0.0:
+        k_rrt = 1.1 * math.e * (1.0 + 1.0 / d)
+    cost = tree.val
+    first = np.full(cap, -1, dtype=np.int64)
+    nxt = np.full(cap, -1, dtype=np.int64)
+    stack = np.empty(cap, dtype=np.int64)
+    near = np.empty(cap, dtype=np.int64)
+    near_d = np.empty(cap)
+    goals = np.empty(cap, dtype=np.int64)
+    trace = np.empty((64, 3))
+    nt = 0
+    tree_start(run, tree, run.start)
+    n = tree.meta[T_N]
+    for i in range(n - 1, 0, -1):  # children lists (a resumed tree's links go anywhere)
+        _link(first, nxt, i, tree.parents[i])
+    cost[0] = 0.0
+    _propagate(tree, cost, first, nxt, stack, 0)
+    n_goals = 0
+    for i in range(n):
+        if in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
+            goals[n_goals] = i
+            n_goals += 1
+    t0 = _now_ns(run)
+    budget_start(run)
+    best = np.inf
+    best_node = -1
+    status = TIMEOUT
+    k = 0
+    while True:
+        for a in range(n_goals):  # costs change as the tree is rewired
+            g = goals[a]
+            if cost[g] < best:
+                best = cost[g]
+                best_node = g
+        if best_node >= 0 and (nt == 0 or best < trace[nt - 1, 2]):
+            if nt == trace.shape[0]:
+                bigger = np.empty((2 * nt, 3))
+                bigger[:nt] = trace[:nt]
+                trace = bigger
+            trace[nt, 0] = (_now_ns(run) - t0) * 1e-9
+            trace[nt, 1] = k
+            trace[nt, 2] = best
+            nt += 1
+        if best == 0.0:  # start == goal: nothing left to improve
+            break
+        why = budget_stop(run, k)
+        if why != STOP_NONE:
+            status = stop_status(why)
+            break
+        k += 1
+        slot, outcome = draw_target(run, tree, k)
+        if outcome == EXHAUSTED:
+            status = SAMPLER_EXHAUSTED
+            break
+        record(run, k, slot, outcome)
+        i, _ = insert(
+            run, tree, run.target, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode
+        )
+        if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
+            goals[n_goals] = i
+            n_goals += 1
+        if 0.0 < tree.fmeta[0] <= step * step:  # the goal step: no node on the goal yet
+            i, _ = insert(
+                run, tree, goal, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode
+            )
+            if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
+                goals[n_goals] = i
+                n_goals += 1
+    if best_node >= 0 and status in (TIMEOUT, ABORT):
+        status = EXACT_SOLUTION
+    if world.flags[F_ABORT] != 0:
+        status = CRASH
+        best_node = -1
+    run.out[O_STATUS] = status
+    run.out[O_ITERATIONS] = k
+    run.out[O_GOAL_NODE] = best_node if status == EXACT_SOLUTION else -1
+    return trace[:nt].copy()
+
+
+@njit(**JIT)
+def entry(*args):
+    """make_run(*args), the loop, the best path: (out, path, length, tree size, 0, trace)."""
+    run = make_run(*args)
+    trace = loop(run)
+    path, length = tree_path(run.tree, run.out[O_GOAL_NODE])
+    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace
+
+
+FAMILY = Family(
+    "rrt-star",
+    "RRT* (Karaman and Frazzoli 2011): choose-parent and rewire; anytime, runs its budget.",
+    loop=loop,
+    entry=entry,
+    params=(REWIRE, GAMMA, K_RRT),
+    module=__name__,
+)
