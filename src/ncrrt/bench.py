@@ -126,17 +126,29 @@ class Task:
     seeds: tuple[int, ...]
     #: query index of each trial, for a query scenario; empty otherwise
     queries: tuple[int, ...] = ()
+    #: also simplify each found path (`ncrrt.simplify`, seeded by the trial's seed)
+    simplify: bool = False
+    #: report the path to the node nearest the goal of a failed run (never solved)
+    approximate: bool = False
 
 
-def path_checks(sc: Scenario, path: np.ndarray, start=None, goal=None) -> bool:
+def path_checks(
+    sc: Scenario, path: np.ndarray, start=None, goal=None, tolerance: float = 0.0
+) -> bool:
     """Exact re-check of a stored path: it starts at the start, ends at the goal (the
-    scenario's unless given), every point is free and every segment passes
-    ``sc.map.motion_free``."""
+    scenario's unless given; within `tolerance` of it for a goal tolerance), every point
+    is free and every segment passes ``sc.map.motion_free``."""
     if len(path) == 0:
         return False
     start = sc.start if start is None else start
     goal = sc.goal if goal is None else goal
-    if not (np.array_equal(path[0], start) and np.array_equal(path[-1], goal)):
+    if not np.array_equal(path[0], start):
+        return False
+    end = np.asarray(path[-1], dtype=float)
+    if tolerance > 0:
+        if float(np.sqrt(((end - np.asarray(goal, dtype=float)) ** 2).sum())) > tolerance:
+            return False
+    elif not np.array_equal(end, goal):
         return False
     if not np.all(sc.map.is_free(path)):
         return False
@@ -173,12 +185,25 @@ def run_task(task: Task) -> list[dict[str, Any]]:
     queries = task.queries or (None,) * len(task.trials)
     for trial, seed, qi in zip(task.trials, task.seeds, queries, strict=True):
         start, goal = (sc.start, sc.goal) if qi is None else _ends(sc.query(qi))
-        r = plan(sc.map, start, goal, planner=task.planner, seed=seed, **task.params)
-        route = sc.route_of(r.path)
-        by_len = sc.route_by_length(r.length) if r.success else None
+        r = plan(
+            sc.map,
+            start,
+            goal,
+            planner=task.planner,
+            seed=seed,
+            approximate=task.approximate,
+            simplify={"seed": seed} if task.simplify else False,
+            **task.params,
+        )
         c = r.counts
         solved = bool(r.success)
-        correct = path_checks(sc, r.path, start, goal) if solved else None
+        approx = r.status == Status.APPROXIMATE_SOLUTION.label  # never counted as solved
+        route = sc.route_of(r.path) if solved else None
+        by_len = sc.route_by_length(r.length) if solved else None
+        tol = float(task.params.get("goal_tolerance", 0.0) or 0.0)
+        correct = path_checks(sc, r.path, start, goal, tol) if solved else None
+        simp = r.simplified_path if solved else None
+        s_correct = path_checks(sc, simp, start, goal, tol) if simp is not None else None
         motions = c["motion_checks"]
         rows.append(
             {
@@ -192,9 +217,11 @@ def run_task(task: Task) -> list[dict[str, Any]]:
                 "valid_segment_fraction": (
                     min(1.0, (r.tree_size - 1) / motions) if motions else None
                 ),
-                "approximate_solution": 0,  # ncrrt reports exact solutions only
-                "solution_difference": 0.0 if solved else None,
-                "solution_length": r.length if solved else None,
+                "approximate_solution": int(approx),
+                # OMPL's distance from the solution's end to the goal: 0 for an exact one,
+                # the nearest node's distance for a failed run (approximate or not)
+                "solution_difference": 0.0 if solved else _finite(r.approx_goal_distance),
+                "solution_length": r.length if solved or approx else None,
                 "solution_smoothness": smoothness(r.path) if solved else None,
                 "solution_clearance": (
                     float(clearance(r.path)) if solved and clearance is not None else None
@@ -202,6 +229,17 @@ def run_task(task: Task) -> list[dict[str, Any]]:
                 "solution_segments": len(r.path) - 1 if solved else None,
                 "correct_solution": None if correct is None else int(correct),
                 "correct_solution_strict": None if correct is None else int(correct),
+                "simplification_time": r.simplification_time if simp is not None else None,
+                "simplified_solution_length": r.simplified_length if simp is not None else None,
+                "simplified_solution_smoothness": smoothness(simp) if simp is not None else None,
+                "simplified_solution_clearance": (
+                    float(clearance(simp)) if simp is not None and clearance is not None else None
+                ),
+                "simplified_solution_segments": len(simp) - 1 if simp is not None else None,
+                "simplified_correct_solution": None if s_correct is None else int(s_correct),
+                "simplified_correct_solution_strict": (
+                    None if s_correct is None else int(s_correct)
+                ),
                 "graph_states": r.tree_size,
                 "graph_motions": r.tree_size - 1,
                 "iterations": r.iterations,
@@ -213,9 +251,14 @@ def run_task(task: Task) -> list[dict[str, Any]]:
                 **{k: c.get(k) for k in COUNT_COLUMNS},  # NULL: a counter this core lacks
                 "path": json.dumps(r.path.tolist()),
                 "query_index": qi,
+                "progress": None if r.progress is None else r.progress.tolist(),
             }
         )
     return rows
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
 
 
 def _ends(q) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -264,7 +307,7 @@ def random_scenario(
     return key
 
 
-def _setup(name, scenario, planners_params, trials, root, queries=0) -> str:
+def _setup(name, scenario, planners_params, trials, root, queries=0, extra=None) -> str:
     setup = {
         "bench": name,
         "scenario": scenario,
@@ -274,10 +317,13 @@ def _setup(name, scenario, planners_params, trials, root, queries=0) -> str:
     }
     if queries:  # a query bench: `trials` seeds for each of `queries` queries
         setup["queries"] = queries
+    setup.update(extra or {})  # simplify / approximate, only when on
     return json.dumps(setup, sort_keys=True)
 
 
-def _experiments(name, scenarios, planners_params, trials, root) -> list[dict[str, Any]]:
+def _experiments(
+    name, scenarios, planners_params, trials, root, extra=None
+) -> list[dict[str, Any]]:
     """One experiment row per scenario; `planners_params` maps each scenario to its
     planners' parameters."""
     from . import __version__
@@ -288,7 +334,13 @@ def _experiments(name, scenarios, planners_params, trials, root) -> list[dict[st
             "bench": name,
             "scenario": sc,
             "setup": _setup(
-                name, sc, planners_params[sc], trials, root, len(load_scenario(sc).queries)
+                name,
+                sc,
+                planners_params[sc],
+                trials,
+                root,
+                len(load_scenario(sc).queries),
+                extra,
             ),
             "totaltime": 0.0,
             "timelimit": 0.0,
@@ -375,10 +427,15 @@ def bench(
     scheduler: str | None = None,
     progress: bool = True,
     on_chunk: Callable[[int], None] | None = None,
+    simplify: bool = False,
+    approximate: bool = False,
 ) -> dict[str, int]:
     """Run every missing (scenario, planner, trial) into `db`. Returns counts of runs
     wanted, already stored and added. `workers`: 1 serial, -1 all cores, n processes;
-    `scheduler`: a dask.distributed address instead of local processes."""
+    `scheduler`: a dask.distributed address instead of local processes. `simplify`:
+    also simplify each found path (OMPL's simplified_* columns beside the raw ones);
+    `approximate`: store a failed run's path to the node nearest the goal, flagged
+    ``approximate_solution`` (status 5, never solved)."""
     if not isinstance(trials, int) or trials < 1:
         raise InputError(f"trials must be a positive integer, got {trials!r}")
     if not isinstance(seed, int) or seed < 0:
@@ -399,7 +456,8 @@ def bench(
     params = {sc: scenario_params(sc, planners, user) for sc in scenarios}
     con = D.open_for_writing(db)
     try:
-        exps = _experiments(name, scenarios, params, trials, seed)
+        extra = {k: True for k, v in (("simplify", simplify), ("approximate", approximate)) if v}
+        exps = _experiments(name, scenarios, params, trials, seed, extra)
         exp_ids: dict[str, int] = {}
         pl_ids: dict[tuple[str, str], int] = {}
         for sc, e in zip(scenarios, exps, strict=True):
@@ -427,6 +485,8 @@ def bench(
                             part,
                             tuple(seeds[t] for t in part),
                             qs,
+                            bool(simplify),
+                            bool(approximate),
                         )
                     )
         bar = Progress(total, stored) if progress else None

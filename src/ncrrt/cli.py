@@ -141,6 +141,22 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     pl.add_argument("--iterations", type=int, help="iteration budget K (default 1500)")
     pl.add_argument(
+        "--goal-tolerance",
+        type=float,
+        metavar="D",
+        help="succeed on reaching within D of the goal, in the map's units (default 0: exact)",
+    )
+    pl.add_argument(
+        "--simplify",
+        action="store_true",
+        help="also simplify the path (shortcuts and vertex reduction, exactly checked)",
+    )
+    pl.add_argument(
+        "--approximate",
+        action="store_true",
+        help="without a path, report the one to the tree node nearest the goal",
+    )
+    pl.add_argument(
         "--set",
         action="append",
         default=[],
@@ -250,6 +266,16 @@ def _build_parser() -> argparse.ArgumentParser:
         metavar="tcp://HOST:PORT",
         help="send trials to this dask.distributed scheduler (pip install .[dask])",
     )
+    bn.add_argument(
+        "--simplify",
+        action="store_true",
+        help="also simplify every found path (OMPL's simplified_* columns)",
+    )
+    bn.add_argument(
+        "--approximate",
+        action="store_true",
+        help="store a failed run's path to the node nearest the goal (never solved)",
+    )
 
     rr = sub.add_parser(
         "report",
@@ -336,7 +362,11 @@ def _cmd_plan(args) -> int:
         goal = _point(args.goal, "goal")
         space = _load(args)
     params: dict[str, object] = _settings(args.set)
-    for name, value in (("step", args.step), ("max_iterations", args.iterations)):
+    for name, value in (
+        ("step", args.step),
+        ("max_iterations", args.iterations),
+        ("goal_tolerance", args.goal_tolerance),
+    ):
         if value is not None:
             if name in params:
                 raise InputError(f"parameter {name} is set twice")
@@ -345,7 +375,16 @@ def _cmd_plan(args) -> int:
     plot = Path(args.plot) if args.plot else None
     if plot is not None:
         _check_output(plot, args.force, "--plot file")
-    result = plan(space, start, goal, planner=args.planner, seed=args.seed, **params)
+    result = plan(
+        space,
+        start,
+        goal,
+        planner=args.planner,
+        seed=args.seed,
+        simplify=args.simplify,
+        approximate=args.approximate,
+        **params,
+    )
     if plot is not None:
         from .plot import save_plot
 
@@ -359,6 +398,14 @@ def _cmd_plan(args) -> int:
         print(json.dumps(d))
     else:
         extra = f"; clearance {clear:.4g} {space.units}" if clear is not None else ""
+        if result.simplified_path is not None:
+            extra += (
+                f"; simplified length {result.simplified_length:.1f} "
+                f"({len(result.simplified_path)} points, "
+                f"{result.simplification_time * 1e3:.2f} ms)"
+            )
+        if not result.success and result.approx_node >= 0:
+            extra += f"; nearest node {result.approx_goal_distance:.4g} from the goal"
         print(result.summary() + extra)
     return EXIT_FOUND if result.success else EXIT_NO_PATH
 
@@ -523,6 +570,8 @@ def _cmd_bench(args) -> int:
         settings=args.set,
         name=args.name,
         scheduler=args.scheduler,
+        simplify=args.simplify,
+        approximate=args.approximate,
     )
     print(
         f"{args.db}: {out['added']} runs added, {out['stored_before']} already stored, "

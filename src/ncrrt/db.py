@@ -29,7 +29,7 @@ from .codes import COUNT_NAMES, Status
 from .errors import InputError
 
 APPLICATION_ID = 0x6E637274  # "ncrt"
-SCHEMA_VERSION = 2  # 2: runs.query_index, query_bucket, optimal_length
+SCHEMA_VERSION = 3  # 2: runs.query_index, query_bucket, optimal_length; 3: progress costs
 ROUTES = ("none", "short", "long")
 LOCK_TIMEOUT_S = 30.0
 
@@ -118,7 +118,7 @@ SCHEMA = (
     FOREIGN KEY (experimentid) REFERENCES experiments(id) ON DELETE CASCADE,
     FOREIGN KEY (plannerid) REFERENCES plannerConfigs(id) ON DELETE CASCADE)""",
     """CREATE TABLE progress (
-    runid INTEGER, time REAL, PRIMARY KEY (runid, time),
+    runid INTEGER, time REAL, iterations INTEGER, best_cost REAL, PRIMARY KEY (runid, time),
     FOREIGN KEY (runid) REFERENCES runs(id) ON DELETE CASCADE)""",
     f"""CREATE VIEW bestPlannerConfigsPerExperiment AS
 SELECT plannerid, experimentid, avg_solved, avg_total_time FROM (
@@ -379,17 +379,41 @@ def stored_trials(con: sqlite3.Connection, experiment_id: int, planner_id: int) 
 def store_runs(con: sqlite3.Connection, rows: Iterable[Mapping[str, Any]]) -> int:
     """Store runs (mappings of `RUN_COLUMNS`) in one transaction: all or none. A trial
     already stored, by this process or another one, is kept and the new copy dropped
-    (the same seed gives the same run). Returns how many rows were added."""
-    values = [tuple(r.get(c) for c in RUN_COLUMNS) for r in rows]
+    (the same seed gives the same run). A row's optional ``progress`` (rows of (time,
+    iterations, best cost): an anytime planner's improvements) goes to the ``progress``
+    table under the new run's id, as OMPL's benchmark stores planner progress properties.
+    Returns how many runs were added."""
+    rows = list(rows)
+    insert = (
+        f"INSERT OR IGNORE INTO runs ({', '.join(RUN_COLUMNS)}) "
+        f"VALUES ({', '.join('?' * len(RUN_COLUMNS))})"
+    )
     with _transaction(con):
-        before = con.total_changes
-        con.executemany(
-            f"INSERT OR IGNORE INTO runs ({', '.join(RUN_COLUMNS)}) "
-            f"VALUES ({', '.join('?' * len(RUN_COLUMNS))})",
-            values,
-        )
-        added = con.total_changes - before
+        if not any(r.get("progress") for r in rows):
+            before = con.total_changes
+            con.executemany(insert, [tuple(r.get(c) for c in RUN_COLUMNS) for r in rows])
+            return con.total_changes - before
+        added = 0
+        for r in rows:
+            cur = con.execute(insert, tuple(r.get(c) for c in RUN_COLUMNS))
+            if cur.rowcount != 1:
+                continue
+            added += 1
+            prog = r.get("progress") or ()
+            con.executemany(
+                "INSERT OR REPLACE INTO progress (runid, time, iterations, best_cost) "
+                "VALUES (?, ?, ?, ?)",
+                [(cur.lastrowid, float(t), int(k), float(c)) for t, k, c in prog],
+            )
     return added
+
+
+def progress_rows(con: sqlite3.Connection, run_id: int) -> list[tuple[float, int, float]]:
+    """(time, iterations, best cost) of one run's progress, by time."""
+    return con.execute(
+        "SELECT time, iterations, best_cost FROM progress WHERE runid = ? ORDER BY time",
+        (run_id,),
+    ).fetchall()
 
 
 def add_total_time(con: sqlite3.Connection, experiment_ids: Iterable[int], seconds: float) -> None:
@@ -439,10 +463,12 @@ def report_rows(con: sqlite3.Connection, experiment_id: int) -> list[tuple]:
 
 def query_rows(con: sqlite3.Connection, experiment_id: int) -> list[tuple]:
     """(planner, solved, solution_length, time, solution_clearance, query_index,
-    query_bucket, optimal_length) of every run of one experiment, by planner and trial."""
+    query_bucket, optimal_length, simplified_solution_length) of every run of one
+    experiment, by planner and trial."""
     return con.execute(
         "SELECT p.name, r.solved, r.solution_length, r.time, r.solution_clearance, "
-        "r.query_index, r.query_bucket, r.optimal_length FROM runs r "
+        "r.query_index, r.query_bucket, r.optimal_length, r.simplified_solution_length "
+        "FROM runs r "
         "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.experimentid = ? "
         "ORDER BY p.name, r.trial",
         (experiment_id,),
@@ -507,5 +533,6 @@ __all__ = [
     "open_for_reading",
     "open_for_writing",
     "prepare",
+    "progress_rows",
     "store_runs",
 ]

@@ -682,12 +682,23 @@ class QueryCell:
     query: np.ndarray  # -1 outside query scenarios
     bucket: np.ndarray  # -1 when unknown
     optimum: np.ndarray  # nan when unknown
+    #: simplified path length (``bench --simplify``); nan when not simplified
+    simplified: np.ndarray = field(default_factory=lambda: np.empty(0))
 
     @property
     def ratio(self) -> np.ndarray:
         """Path length over the optimum, for solved runs with a known optimum."""
         keep = self.solved & np.isfinite(self.optimum) & (self.optimum > 0)
         return self.lengths[keep] / self.optimum[keep]
+
+    @property
+    def simplified_ratio(self) -> np.ndarray:
+        """Simplified path length over the optimum, where both are known."""
+        if len(self.simplified) != len(self.solved):
+            return np.empty(0)
+        keep = self.solved & np.isfinite(self.optimum) & (self.optimum > 0)
+        keep &= np.isfinite(self.simplified)
+        return self.simplified[keep] / self.optimum[keep]
 
 
 def load_generic(
@@ -723,6 +734,7 @@ def load_generic(
                     query=num(5, -1).astype(int),
                     bucket=num(6, -1).astype(int),
                     optimum=num(7),
+                    simplified=num(8),
                 )
     finally:
         con.close()
@@ -766,6 +778,9 @@ def generic_tables(
         ]
     ]
     planners = _planner_order(cells)
+    simplified = any(np.isfinite(c.simplified).any() for c in cells.values())
+    if simplified:  # bench --simplify: the simplified lengths beside the raw ones
+        summary[0].insert(5, "simplified / optimum: median [25%, 75%], n")
     for sc, label in maps.items():
         for p in planners:
             c = cells.get((sc, p))
@@ -783,17 +798,24 @@ def generic_tables(
                 ratio = "optimum unknown" if k else "no paths"
             cl = c.clearance[c.solved & np.isfinite(c.clearance)]
             clear = f"{_q(cl, 0.5):.3g} ({cl.min():.3g})" if len(cl) else "-"
-            summary.append(
-                [
-                    label,
-                    p,
-                    str(n),
-                    f"{k / n:.3f} [{lo:.3f}, {hi:.3f}]" if n else "-",
-                    ratio,
-                    f"{1e3 * _q(c.times, 0.5):.2f}",
-                    clear,
-                ]
-            )
+            row = [
+                label,
+                p,
+                str(n),
+                f"{k / n:.3f} [{lo:.3f}, {hi:.3f}]" if n else "-",
+                ratio,
+                f"{1e3 * _q(c.times, 0.5):.2f}",
+                clear,
+            ]
+            if simplified:
+                sr = c.simplified_ratio
+                row.insert(
+                    5,
+                    f"{_q(sr, 0.5):.3f} [{_q(sr, 0.25):.3f}, {_q(sr, 0.75):.3f}], n={len(sr)}"
+                    if len(sr)
+                    else "-",
+                )
+            summary.append(row)
     buckets = [["map", "bucket", "queries", *planners]]
     for sc, label in maps.items():
         group = [cells[(sc, p)] for p in planners if (sc, p) in cells]
