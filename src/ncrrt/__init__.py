@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+from . import goals
 from .codes import Status
 from .core import plan
 from .demo import demo_map
@@ -19,6 +20,8 @@ from .planners import PARAMETERS, Planner, Slot, get_planner, planners, register
 from .result import PlanResult
 from .samplers import Sampler, get_sampler, register_sampler
 from .scenario import Scenario, load_scenario, scenarios
+from .session import Session
+from .simplify import simplify
 from .spaces import BoxSpace
 
 __version__ = "0.1.0"
@@ -34,6 +37,7 @@ __all__ = [
     "Planner",
     "Sampler",
     "Scenario",
+    "Session",
     "Slot",
     "Status",
     "__version__",
@@ -41,6 +45,7 @@ __all__ = [
     "get_family",
     "get_planner",
     "get_sampler",
+    "goals",
     "load_map",
     "load_scenario",
     "plan",
@@ -49,4 +54,5 @@ __all__ = [
     "register_planner",
     "register_sampler",
     "scenarios",
+    "simplify",
 ]
