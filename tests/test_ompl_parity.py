@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from numba import njit
 
 import ncrrt
-from ncrrt.bench import bench
+from ncrrt.bench import bench, scen_scenario
 from ncrrt.goals import Box, Disc, Predicate
 
 from . import reference as ref
@@ -394,3 +394,54 @@ def _outside_circles(pts: np.ndarray) -> np.ndarray:
     """The circles' own test in numpy (not the planner's function): rows outside all."""
     d2 = ((pts[:, None, :] - CIRCLES[None, :, :2]) ** 2).sum(axis=2)
     return np.all(d2 > CIRCLES[None, :, 2] ** 2, axis=1)
+
+
+# ---------------------------------------------------------------- budgets, CLI, report
+def test_rrt_star_stops_on_time_and_on_checks(demo):
+    r = ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=0, max_time=0.05)
+    assert r.iterations < 10**6 and r.time_s < 2.0  # loaded machines: generous
+    c = ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=0, max_checks=3000)
+    checks = c.counts["point_checks"] + c.counts["motion_checks"]
+    assert checks >= 3000 and c.iterations < 10**6
+
+
+def test_cli_plan_simplify_goal_tolerance_and_approximate(capsys):
+    import json
+
+    from ncrrt.cli import main
+
+    code = main(
+        ["plan", "--planner", "rrt-goal-bias", "--simplify", "--goal-tolerance", "5", "--json"]
+    )
+    d = json.loads(capsys.readouterr().out)
+    assert code == 0 and d["params"]["goal_tolerance"] == 5.0
+    assert d["simplified_length"] < d["length"] and d["simplified_path"][0] == d["path"][0]
+    code = main(["plan", "--planner", "rrt-basic", "--iterations", "20", "--approximate"])
+    out = capsys.readouterr().out
+    assert code == 1 and "approximate" in out and "from the goal" in out
+
+
+def test_generic_report_shows_simplified_lengths(tmp_path):
+    from ncrrt.report import generic_tables, load_generic
+
+    from .test_scen_bench import write_movingai
+
+    scen = write_movingai(tmp_path / "maps")
+    db = tmp_path / "g.db"
+    key = scen_scenario(scen)
+    bench(
+        db,
+        scenarios=[key],
+        planners=["rrt-basic"],
+        trials=1,
+        workers=1,
+        progress=False,
+        simplify=True,
+        name="g",
+    )
+    _, cells, maps = load_generic(db, "g")
+    tab = generic_tables(cells, maps)["summary"]
+    assert tab[0][5].startswith("simplified / optimum")
+    assert tab[1][5] != "-"
+    raw = float(tab[1][4].split()[0])
+    assert float(tab[1][5].split()[0]) <= raw

@@ -74,7 +74,7 @@ _STOPS = (None, "iterations", "collision_checks", "time", "interrupted", "crash"
 _LABELS = {int(s): s.label for s in codes.Status}
 _REGIONS: dict = {}
 #: Families whose loop can continue a previous result's tree (``plan(resume=...)``).
-RESUMABLE = frozenset({"rrt", "rrt-star"})
+RESUMABLE = {"rrt", "rrt-star"}
 
 
 class RunControl:

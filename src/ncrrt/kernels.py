@@ -17,8 +17,15 @@ Trees and moves (``tree`` is ``run.tree`` or ``run.tree2``):
     draw_target(run, tree, k) -> (slot, outcome) into ``run.target``; record(run, k, slot,
     outcome); nearest(world, tree, q) -> index; extend(world, tree, target, step, goal,
     src, new) -> (outcome, index); extend_from(...); goal_step(world, tree, goal, step, src,
-    new) -> index on the goal or -1; connect(...); tree_root(tree, root, goal);
+    new) -> index on the exact goal point or -1; connect(...); tree_root(tree, root, goal);
     tree_add(tree, parent, p, goal) -> index; tree_size(tree).
+Goals (a point, a tolerance, a box, a disc or a predicate; see `ncrrt.goals`):
+    reach_goal(run, tree) -> the goal step for the run's goal: index of the node that
+    satisfies it, or -1 (use it instead of goal_step so your family takes goal regions);
+    goal_node_in_tree(run, tree) -> a node already satisfying it (before the first
+    iteration: start == goal, a start in the region), or -1; in_goal(world, goal,
+    run.region, kind, fn, p) -> bool; tree_start(run, tree, root): tree_root, or the
+    previous tree when ``plan(resume=...)`` continues one.
 Budgets (iterations, collision checks, time, the stop flag) as one predicate:
     budget_start(run) once; budget_stop(run, k) -> 0 or a stop reason before each
     iteration; stop_status(reason) -> the run status to report.
@@ -37,6 +44,8 @@ from ._kernels.rng import next_below as integer_below
 from ._kernels.rng import next_double as uniform
 from ._kernels.rng import next_normal as normal
 from ._kernels.run import (
+    L_GOAL_FN,
+    L_GOAL_KIND,
     L_MAX_ITER,
     L_STEP,
     O_GOAL_NODE,
@@ -44,8 +53,11 @@ from ._kernels.run import (
     O_STATUS,
     budget_start,
     budget_stop,
+    goal_node_in_tree,
+    reach_goal,
     record,
     stop_status,
+    tree_start,
 )
 from ._kernels.schedule import draw_target
 from ._kernels.tree import (
@@ -54,6 +66,7 @@ from ._kernels.tree import (
     extend,
     extend_from,
     goal_step,
+    in_goal,
     nearest,
     tree_add,
     tree_root,
@@ -98,6 +111,8 @@ __all__ = [
     "EXACT_SOLUTION",
     "EXHAUSTED",
     "FALLBACK",
+    "L_GOAL_FN",
+    "L_GOAL_KIND",
     "L_MAX_ITER",
     "L_STEP",
     "O_GOAL_NODE",
@@ -115,19 +130,23 @@ __all__ = [
     "draw_target",
     "extend",
     "extend_from",
+    "goal_node_in_tree",
     "goal_step",
+    "in_goal",
     "integer_below",
     "motion_free",
     "nearest",
     "normal",
     "point_free",
     "random_state",
+    "reach_goal",
     "record",
     "steer",
     "stop_status",
     "tree_add",
     "tree_root",
     "tree_size",
+    "tree_start",
     "uniform",
     "uniform_in_bounds",
 ]

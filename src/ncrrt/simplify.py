@@ -10,11 +10,13 @@ same result in any process.
 The three moves, in order:
 
 * **vertex reduction**: from each kept vertex, skip ahead to the farthest later vertex
-  that the straight motion from it reaches before the first blocked one;
+  that a straight free motion reaches (tried from the path's end backward);
 * **random shortcutting** (`shortcuts` attempts): two random points along the path,
   each anywhere on a segment; when the straight motion between them is free and shorter
   than the path between them, it replaces that part (the three new motions -- vertex to
   first point, first to second point, second point to vertex -- are all checked);
+  shortcuts and vertex reduction repeat, up to `MAX_ROUNDS` times, while the path
+  shortens;
 * **smoothing** (``smooth=True``, `smooth_rounds` rounds): subdivide every segment at its
   midpoint, then move each interior vertex halfway toward the midpoint of its two
   neighbours when both new motions are free (a B-spline-like averaging; the local
@@ -36,6 +38,8 @@ from ._kernels.world import World, motion_free
 from .errors import InputError
 
 __all__ = ["simplify"]
+
+MAX_ROUNDS = 5  # rounds of `shortcuts` attempts plus vertex reduction, while it helps
 
 
 @njit(**JIT)
@@ -73,18 +77,27 @@ def _seg_len(a, b):
 
 @njit(**JIT)
 def _reduce(world, p):
-    """Vertex reduction: the kept vertices of `p` (m, d) as a new array."""
+    """Vertex reduction: from each kept vertex, the farthest later vertex a free motion
+    reaches (tried from the end backward); the kept vertices of `p` (m, d)."""
     m = p.shape[0]
     keep = np.zeros(m, dtype=np.bool_)
     keep[0] = True
     i = 0
     while i < m - 1:
-        j = i + 1
-        while j + 1 < m and motion_free(world, p[i], p[j + 1]):
-            j += 1
+        j = m - 1
+        while j > i + 1 and not motion_free(world, p[i], p[j]):
+            j -= 1
         keep[j] = True
         i = j
     return p[keep].copy()
+
+
+@njit(**JIT)
+def _path_length(p):
+    s = 0.0
+    for i in range(1, p.shape[0]):
+        s += _seg_len(p[i - 1], p[i])
+    return s
 
 
 @njit(**JIT)
@@ -191,9 +204,13 @@ def simplify_kernel(
         return p
     if reduce:
         p = _reduce(world, p)
-    p = _shortcut(world, p, rng, attempts)
-    if reduce:
-        p = _reduce(world, p)
+    for _ in range(MAX_ROUNDS):  # shortcut and reduce again while the path shortens
+        before = _path_length(p)
+        p = _shortcut(world, p, rng, attempts)
+        if reduce:
+            p = _reduce(world, p)
+        if not _path_length(p) < before * (1.0 - 1e-9) or attempts == 0:
+            break
     if rounds > 0:
         p = _smooth(world, p, rounds)
     return p
