@@ -358,8 +358,9 @@ def plan(
         in any process. None draws a fresh seed, stored in the result.
     record_targets : also return every iteration's target, its kind and sampler info.
     control : a `RunControl` to watch or stop the run from another thread.
-    approximate : when no node reaches the goal, report the path to the tree node nearest
-        it as the result (status "approximate", ``success`` still False). Off by
+    approximate : when the budget runs out before a node reaches the goal, report the
+        path to the tree node nearest it as the result (status "approximate", OMPL's
+        APPROXIMATE_SOLUTION; ``success`` still False). Off by
         default: the paper's planners report failure ("budget"). Either way a failed run
         fills ``approx_goal_distance`` and ``approx_path``.
     simplify : also simplify a found path (`ncrrt.simplify`; True, or a dict of its
