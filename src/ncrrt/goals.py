@@ -15,6 +15,9 @@ bit. Every goal region has a goal point inside it: what goal-bias and goal-zoom 
 aim at and what the goal step extends toward (a box's centre unless given; a disc's
 centre; a predicate's `point`).
 
+Two-tree families (rrt-connect) root their second tree at the goal point and join the
+trees there, so they take the exact goal only (`plan` refuses a tolerance or a region).
+
 Approximate solutions (OMPL's notion) measure the distance from a node to the goal: to
 the region for a tolerance, a disc or a box, to the goal point for a predicate.
 """

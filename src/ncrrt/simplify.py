@@ -68,6 +68,7 @@ def _world(kind, blocked, wf, lo, hi, check, buf_rows, counts, flags):
 
 @njit(**JIT)
 def _seg_len(a, b):
+    """Euclidean distance between points `a` and `b`."""
     s = 0.0
     for j in range(a.shape[0]):
         t = a[j] - b[j]
@@ -94,6 +95,7 @@ def _reduce(world, p):
 
 @njit(**JIT)
 def _path_length(p):
+    """Sum of the segment lengths of path `p` (m, d)."""
     s = 0.0
     for i in range(1, p.shape[0]):
         s += _seg_len(p[i - 1], p[i])
@@ -102,7 +104,8 @@ def _path_length(p):
 
 @njit(**JIT)
 def _shortcut(world, p, rng, attempts):
-    """`attempts` random shortcuts of `p`; returns the new path."""
+    """`attempts` random shortcuts of path `p` (m, d) in `world`, the two points drawn
+    from random state `rng` (uint64[4]); returns the new path."""
     d = p.shape[1]
     a = np.empty(d)
     b = np.empty(d)
@@ -165,7 +168,8 @@ def _shortcut(world, p, rng, attempts):
 
 @njit(**JIT)
 def _smooth(world, p, rounds):
-    """`rounds` of subdivision and averaging of interior vertices; the new path."""
+    """`rounds` of subdivision and averaging of the interior vertices of path `p` (m, d)
+    in `world` (every new motion checked); returns the new path."""
     d = p.shape[1]
     t = np.empty(d)
     for _ in range(rounds):

@@ -136,12 +136,14 @@ def unit_ball(d):
 
 @njit(**JIT)
 def _link(first, nxt, i, parent):
+    """Make node `i` the first child of `parent` in the children lists."""
     nxt[i] = first[parent]
     first[parent] = i
 
 
 @njit(**JIT)
 def _unlink(first, nxt, i, parent):
+    """Take node `i` out of `parent`'s children list."""
     c = first[parent]
     if c == i:
         first[parent] = nxt[i]
@@ -155,7 +157,8 @@ def _unlink(first, nxt, i, parent):
 
 @njit(**JIT)
 def _propagate(tree, cost, first, nxt, stack, root):
-    """cost[v] = cost[parent v] + |v - parent v| for every node below `root`."""
+    """cost[v] = cost[parent v] + |v - parent v| for every node of `tree` below `root`,
+    parents first; `first`, `nxt` are the children lists, `stack` int64 scratch."""
     top = 0
     c = first[root]
     while c >= 0:
@@ -176,8 +179,10 @@ def _propagate(tree, cost, first, nxt, stack, root):
 
 @njit(**JIT)
 def _near_set(tree, q, n, radius_mode, r2, kk, near, near_d):
-    """Indices of the near set of `q` among the first `n` nodes into `near` (radius mode:
-    index order; k mode: by distance, ties by index); returns its size."""
+    """The near set of point `q` among the first `n` nodes of `tree`, written to `near`
+    in index order: with `radius_mode` every node within squared distance `r2`, else the
+    `kk` nearest (ties: the lower index; `near_d` holds their squared distances while
+    they are selected). Returns its size."""
     m = 0
     if radius_mode:
         for i in range(n):
@@ -212,8 +217,14 @@ def _near_set(tree, q, n, radius_mode, r2, kk, near, near_d):
 
 @njit(**JIT)
 def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode):
-    """One RRT* insertion toward `target`: (index of the new node or -1, REACHED when it
-    lies on `target`)."""
+    """One RRT* insertion into `tree` toward `target` (steps 1-4 of the module docs).
+
+    `run`: the run (world, step, scratch ``src``/``new``, goal); `cost`: float64[cap],
+    each node's path cost (``tree.val``); `first`, `nxt`: int64[cap] children lists
+    (first child, next sibling; -1 ends); `stack`: int64[cap] scratch for the subtree
+    cost update; `near`, `near_d`: int64[cap], float64[cap] scratch for the near set;
+    `gamma`, `k_rrt`: the resolved constants; `mode`: 0 radius, 1 k-nearest. Returns
+    (index of the new node or -1, REACHED when it lies on `target` else ADVANCED / 0)."""
     world = run.world
     step = run.fp[L_STEP]
     src = run.src
