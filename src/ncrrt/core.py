@@ -524,8 +524,10 @@ def plan(
     )
     if len(res) > 5:  # an anytime family's trace of best costs: (time s, iteration, cost)
         result.progress = res[5]
-    if not success and n > 0:
-        _approximate(result, rg, approximate and status == codes.TIMEOUT)
+    if rg is not None:
+        result._goal_region = rg
+    if approximate and status == codes.TIMEOUT and n > 0:
+        _approximate(result)
     if record_targets:
         it = result.iterations
         result.targets = trace_t[:it].copy()
@@ -554,18 +556,12 @@ def path_length(path: np.ndarray) -> float:
     return float(np.sqrt((np.diff(path, axis=0) ** 2).sum(axis=1)).sum())
 
 
-def _approximate(result: PlanResult, rg: ResolvedGoal | None, report: bool) -> None:
-    """Fill the approximate solution of a failed run: the tree node nearest the goal,
-    its distance to it and (with `report`) the path to it as the result's path."""
-    nodes = result.nodes
-    dist = rg.distance(nodes) if rg is not None else np.sqrt(((nodes - result.goal) ** 2).sum(1))
-    i = int(np.argmin(dist))  # ties: the lowest index
-    result.approx_node = i
-    result.approx_goal_distance = float(dist[i])
-    if report:
-        result.status = codes.Status.APPROXIMATE_SOLUTION.label
-        result.path = result.approx_path
-        result.length = path_length(result.path) if len(result.path) > 1 else 0.0
+def _approximate(result: PlanResult) -> None:
+    """Report a failed run's approximate solution: the path to the tree node nearest the
+    goal becomes the result's path, status "approximate" (success stays False)."""
+    result.status = codes.Status.APPROXIMATE_SOLUTION.label
+    result.path = result.approx_path
+    result.length = path_length(result.path) if len(result.path) > 1 else 0.0
 
 
 def _check_resume(prev: Any, pl: Planner, sp: Space, s0: np.ndarray) -> None:

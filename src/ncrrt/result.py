@@ -38,7 +38,8 @@ class PlanResult:
         (computed on first use; nan without a path or for other spaces).
     goal_node : index in `nodes` of the node that satisfied the goal (-1: none).
     approx_node, approx_goal_distance, approx_path : for a failed run, the tree node
-        nearest the goal, its distance to the goal (region) and the path to it.
+        nearest the goal, its distance to the goal (region) and the path to it
+        (computed on first use).
     simplified_path, simplified_length, simplification_time : ``plan(simplify=...)``'s
         simplified copy of `path` (`ncrrt.simplify`), its length and the seconds it took.
     progress : an anytime family's (rrt-star) best cost over the run: rows (seconds since
@@ -74,14 +75,38 @@ class PlanResult:
     stop_reason: str | None = None
     space: Any = field(default=None, repr=False, compare=False)
     goal_node: int = -1
-    approx_node: int = -1
-    approx_goal_distance: float = math.nan
     simplified_path: np.ndarray | None = field(default=None, repr=False)
     simplified_length: float = math.nan
     simplification_time: float = math.nan
     progress: np.ndarray | None = field(default=None, repr=False)
     rng_state: np.ndarray | None = field(default=None, repr=False, compare=False)
     _clearance: float | None = field(default=None, repr=False, compare=False)
+    #: the goal's distance function (a `ncrrt.goals.ResolvedGoal`, or None: the point)
+    _goal_region: Any = field(default=None, repr=False, compare=False)
+    _approx: tuple[int, float] | None = field(default=None, repr=False, compare=False)
+
+    def _nearest_to_goal(self) -> tuple[int, float]:
+        if self._approx is None:
+            if self.success or self.nodes.shape[0] == 0:
+                self._approx = (-1, math.nan)
+            else:
+                if self._goal_region is not None:
+                    dist = self._goal_region.distance(self.nodes)
+                else:
+                    dist = np.sqrt(((self.nodes - self.goal) ** 2).sum(axis=1))
+                i = int(np.argmin(dist))  # ties: the lowest index
+                self._approx = (i, float(dist[i]))
+        return self._approx
+
+    @property
+    def approx_node(self) -> int:
+        """Index of the tree node nearest the goal of a failed run (-1 on success)."""
+        return self._nearest_to_goal()[0]
+
+    @property
+    def approx_goal_distance(self) -> float:
+        """Distance from `approx_node` to the goal (its region); nan on success."""
+        return self._nearest_to_goal()[1]
 
     @property
     def clearance(self) -> float:
