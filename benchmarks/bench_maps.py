@@ -181,7 +181,7 @@ def bench_load(folder: Path, repeats: int = 5) -> None:
         )
 
 
-def bench_success(folder: Path, n_queries: int) -> None:
+def bench_success(folder: Path, n_queries: int, planners=PLANNERS) -> None:
     rng = np.random.default_rng(1)
     maps = {
         "random-32-32-10 (.map)": ncrrt.load_map(
@@ -207,7 +207,7 @@ def bench_success(folder: Path, n_queries: int) -> None:
     for name, m in maps.items():
         qs = queries(m, n_queries, np.random.default_rng(2))
         sug = m.suggested_params()
-        for planner in PLANNERS:
+        for planner in planners:
             runs = [
                 ncrrt.plan(
                     m,
@@ -241,12 +241,15 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--load", action="store_true", help="only the load timing")
     ap.add_argument("--queries", type=int, default=50, help="queries per map (default 50)")
+    ap.add_argument("--planners", default=",".join(PLANNERS), help="comma-separated planners")
+    ap.add_argument("--no-load", action="store_true", help="skip the load timing")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as d:
         folder = Path(d)
-        bench_load(folder)
+        if not args.no_load:
+            bench_load(folder)
         if not args.load:
-            bench_success(folder, args.queries)
+            bench_success(folder, args.queries, args.planners.split(","))
     return 0
 
 

@@ -211,6 +211,22 @@ def _build_parser() -> argparse.ArgumentParser:
         "--max-checks", type=_count, metavar="N", help="collision-check budget (default none)"
     )
     pl.add_argument(
+        "--goal-tolerance",
+        type=float,
+        metavar="D",
+        help="succeed on reaching within D of the goal, in the map's units (default 0: exact)",
+    )
+    pl.add_argument(
+        "--simplify",
+        action="store_true",
+        help="also simplify the path (shortcuts and vertex reduction, exactly checked)",
+    )
+    pl.add_argument(
+        "--approximate",
+        action="store_true",
+        help="without a path, report the one to the tree node nearest the goal",
+    )
+    pl.add_argument(
         "--set",
         action="append",
         default=[],
@@ -327,6 +343,16 @@ def _build_parser() -> argparse.ArgumentParser:
         metavar="tcp://HOST:PORT",
         help="send trials to this dask.distributed scheduler (pip install .[dask])",
     )
+    bn.add_argument(
+        "--simplify",
+        action="store_true",
+        help="also simplify every found path (OMPL's simplified_* columns)",
+    )
+    bn.add_argument(
+        "--approximate",
+        action="store_true",
+        help="store a failed run's path to the node nearest the goal (never solved)",
+    )
 
     rr = sub.add_parser(
         "report",
@@ -428,6 +454,7 @@ def _cmd_plan(args) -> int:
         ("max_iterations", args.iterations),
         ("max_time", args.max_time),
         ("max_checks", args.max_checks),
+        ("goal_tolerance", args.goal_tolerance),
     ):
         if value is not None:
             if name in params:
@@ -441,7 +468,15 @@ def _cmd_plan(args) -> int:
         check_plot(space)
     result = _interruptible(
         lambda control: plan(
-            space, start, goal, planner=args.planner, seed=args.seed, control=control, **params
+            space,
+            start,
+            goal,
+            planner=args.planner,
+            seed=args.seed,
+            control=control,
+            simplify=args.simplify,
+            approximate=args.approximate,
+            **params,
         )
     )
     if result.status == "interrupted":
@@ -459,6 +494,14 @@ def _cmd_plan(args) -> int:
         print(json.dumps(d))
     else:
         extra = f"; clearance {clear:.4g} {space.units}" if clear is not None else ""
+        if result.simplified_path is not None:
+            extra += (
+                f"; simplified length {result.simplified_length:.1f} "
+                f"({len(result.simplified_path)} points, "
+                f"{result.simplification_time * 1e3:.2f} ms)"
+            )
+        if not result.success and result.approx_node >= 0:
+            extra += f"; nearest node {result.approx_goal_distance:.4g} from the goal"
         print(result.summary() + extra)
     return EXIT_FOUND if result.success else EXIT_NO_PATH
 
@@ -667,6 +710,8 @@ def _cmd_bench(args) -> int:
         name=args.name,
         scheduler=args.scheduler,
         force_workers=args.force_workers,
+        simplify=args.simplify,
+        approximate=args.approximate,
     )
     print(
         f"{args.db}: {out['added']} runs added, {out['stored_before']} already stored, "
