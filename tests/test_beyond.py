@@ -17,7 +17,9 @@ from ncrrt.planners import BUILTIN
 def test_suites():
     assert suite_planners("paper") == DEFAULT_PLANNERS
     narrow = suite_planners("narrow")
-    assert narrow == BUILTIN and set(DEFAULT_PLANNERS) < set(narrow)
+    assert set(narrow) <= set(BUILTIN) and set(DEFAULT_PLANNERS) < set(narrow)
+    # every built-in planner that stops at its first path; the anytime RRT* ones do not
+    assert set(BUILTIN) - set(narrow) == {"rrt-star", "ncrrt-star"}
     for p in ("bridge-rrt", "gaussian-rrt", "obstacle-rrt", "rrt-goal-zoom-msl", "ncrrt-bridge"):
         assert p in narrow and p in extra_planners()
     assert not set(extra_planners()) & set(DEFAULT_PLANNERS)
@@ -30,7 +32,7 @@ def test_bench_suite_narrow_runs_every_builtin_planner(tmp_path, capsys):
     argv = ["bench", "--suite", "narrow", "--scenarios", "scenario1", "--trials", "1"]
     assert main([*argv, "--workers", "1", "--db", str(db)]) == 0
     names = {r[0] for r in sqlite3.connect(db).execute("SELECT name FROM plannerConfigs")}
-    assert names == set(BUILTIN)
+    assert names == set(suite_planners("narrow"))
     bad = ["bench", "--suite", "narrow", "--planners", "ncrrt", "--db", str(db)]
     with pytest.raises(SystemExit) as e:
         main(bad)
@@ -55,7 +57,7 @@ def test_reproduce_writes_the_section(tmp_path, capsys):
     assert "## Beyond the paper" in md and md.index("## Beyond") > md.index("Table 6")
     for sc in ("scenario1", "scenario2", "scenario3", "scenario4"):
         assert f"### {sc}, K = 1500" in md and f"### {sc}, equal budget of" in md
-    for p in BUILTIN:
+    for p in suite_planners("narrow"):
         assert f"| {p} |" in md
     assert "Fisher p vs NCRRT" in md and "Where NCRRT loses: at K = 1500" in md
     for fig in ("beyond_targets.png", "beyond_table7.png"):
@@ -81,4 +83,4 @@ def test_reproduce_writes_the_section(tmp_path, capsys):
         )
         assert {v["max_checks"] for v in setup["planners"].values()} == {n}
         assert {v["max_iterations"] for v in setup["planners"].values()} == {10**6}
-        assert set(setup["planners"]) == set(BUILTIN)
+        assert set(setup["planners"]) == set(suite_planners("narrow"))

@@ -164,7 +164,8 @@ def resolve_goal(goal: Any, d: int, tolerance: float, check_point: Callable) -> 
             raise InputError("the goal point of a Predicate goal must satisfy the predicate")
         keep = _WRAPPED.get(goal)
         if keep is None:
-            keep = _wrap_numba(goal.fn)
+            unbounded = np.full(len(point), np.inf)  # nodes are inside the space already
+            keep = _wrap_numba(goal.fn, -unbounded, unbounded)
             _WRAPPED[goal] = keep
         fn_addr = int(keep[1])
         kind = GOAL_FN
