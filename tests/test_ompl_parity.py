@@ -150,13 +150,13 @@ def test_approximate_never_counts_as_solved_in_the_bench(tmp_path):
     )
     con = sqlite3.connect(db)
     rows = con.execute(
-        "SELECT status, solved, approximate_solution, solution_difference, solution_length "
-        "FROM runs"
+        "SELECT status, solved, approximate_solution, solution_difference, solution_length, "
+        "approx_goal_distance FROM runs"
     ).fetchall()
     assert len(rows) == 3
-    for status, solved, approx, diff, length in rows:
+    for status, solved, approx, diff, length, approx_dist in rows:
         assert (status, solved, approx) == (5, 0, 1)
-        assert diff > 0 and length is not None
+        assert diff > 0 and length is not None and approx_dist == diff
     best = con.execute("SELECT avg_solved FROM bestPlannerConfigs").fetchall()
     assert best == [(0.0,)]
 

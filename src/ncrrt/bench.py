@@ -241,6 +241,7 @@ def run_task(task: Task) -> list[dict[str, Any]]:
                 # OMPL's distance from the solution's end to the goal: 0 for an exact one,
                 # the nearest node's distance for a failed run (approximate or not)
                 "solution_difference": 0.0 if solved else _finite(r.approx_goal_distance),
+                "approx_goal_distance": None if solved else _finite(r.approx_goal_distance),
                 "solution_length": r.length if solved or approx else None,
                 "solution_smoothness": smoothness(r.path) if solved else None,
                 "solution_clearance": (

@@ -72,6 +72,9 @@ NCRRT_RUN_COLUMNS = (
     ("query_index", "INTEGER"),  # NULL outside query benches
     ("query_bucket", "INTEGER"),
     ("optimal_length", "REAL"),
+    # the distance from a failed run's nearest node to the goal, under the name OMPL's
+    # users ask for (the same number as OMPL's solution_difference; NULL when solved)
+    ("approx_goal_distance", "REAL"),
 )
 #: The columns a stored run fills (besides its id), in insertion order.
 RUN_COLUMNS = (
