@@ -11,7 +11,7 @@ import ncrrt
 from ncrrt import _kernels as K
 from ncrrt import codes
 from ncrrt._kernels import nn
-from ncrrt._kernels.world import World
+from ncrrt._kernels.world import make_world
 from ncrrt.core import rng_state
 from ncrrt.samplers.narrow_cluster import cluster_infeasible
 
@@ -143,31 +143,26 @@ def test_nearest_neighbour_index_equals_linear_scan(n, d, seed, grid):
         q = rng.random(d) * 100
         if grid:
             q = np.floor(q / 25) * 25
-        got = nn.nn_query(*index, pts, n, q, stack)
+        got = nn.nn_query(*index, pts, n, q, stack, np.zeros(0))
         dd = ((pts - q) ** 2).sum(axis=1)
         assert got == int(np.argmin(dd))  # argmin: the lowest index among ties
 
 
-def grid_world(blocked: np.ndarray, rows: int) -> World:
+def grid_world(blocked: np.ndarray, rows: int):
     """A World over a grid (cell size 1, origin 0) with `rows` scratch rows."""
-    wf = np.array([0.0, 0.0, 1.0, 1.0])
+    wf = np.array([0.0, 0.0, 1.0, 1.0, 0.0])
     h, w = blocked.shape
-    return World(
+    return make_world(
         codes.WORLD_GRID,
         blocked.view(np.uint8),
-        wf[0:2],
-        1.0,
+        wf,
         np.zeros(2),
         np.array([float(w), float(h)]),
         0,
-        1.0,
-        np.empty((rows, 2)),
-        np.zeros(rows, np.uint8),
         np.zeros(codes.N_COUNTS, np.int64),
         np.zeros(2, np.int64),
-        np.empty((4, 2)),
-        np.zeros(4, np.uint64),
-        wf,
+        rows,
+        2,
     )
 
 

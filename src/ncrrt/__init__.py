@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from .codes import Status
 from .core import plan
+from .cspace import ArmSpace, Disc, FootprintSpace
 from .demo import demo_map
 from .errors import InputError
 from .families import Family, get_family, register_family
@@ -25,8 +26,11 @@ __version__ = "0.1.0"
 
 __all__ = [
     "PARAMETERS",
+    "ArmSpace",
     "BoxSpace",
+    "Disc",
     "Family",
+    "FootprintSpace",
     "GridMap",
     "InputError",
     "Param",

@@ -139,3 +139,5 @@ EXHAUSTED = -1
 WORLD_GRID = 0  # occupancy grid, checked inline
 WORLD_FN = 1  # user function, called one point at a time (compiled callee)
 WORLD_FN_BATCH = 2  # user function, called with every point of a motion or cluster at once
+WORLD_ARM = 3  # planar n-link arm, checked inline (ncrrt._kernels.cspace)
+WORLD_FOOTPRINT = 4  # rigid polygon footprint in SE(2) on a grid, checked inline

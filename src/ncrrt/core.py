@@ -57,9 +57,10 @@ from .maps import GridMap, load_map
 from .params import OPEN_ITERATIONS
 from .planners import Planner, get_planner
 from .result import PlanResult
+from .cspace import ArmSpace, FootprintSpace
 from .spaces import BoxSpace
 
-Space = GridMap | BoxSpace
+Space = GridMap | BoxSpace | ArmSpace | FootprintSpace
 
 _U64 = 2**64
 _warm: set = set()
@@ -93,7 +94,7 @@ class RunControl:
 
 def as_space(space: Any) -> Space:
     """A `GridMap` or `BoxSpace` from a map, a space, an image path or a boolean array."""
-    if isinstance(space, (GridMap, BoxSpace)):
+    if isinstance(space, (GridMap, BoxSpace, ArmSpace, FootprintSpace)):
         return space
     if isinstance(space, (str, os.PathLike, np.ndarray)):
         return load_map(space)
@@ -192,7 +193,7 @@ def _grid_world(sp: GridMap) -> tuple:
     key = (sp.cell_size, sp.origin)
     got = _GRID_WORLD.get(sp)
     if got is None or got[0] != key:
-        wf = np.array([sp.origin[0], sp.origin[1], 1.0 / sp.cell_size, sp.cell_size])
+        wf = np.array([sp.origin[0], sp.origin[1], 1.0 / sp.cell_size, sp.cell_size, 0.0])
         got = (key, (sp.blocked.view(np.uint8), wf, sp.lo, sp.hi))
         _GRID_WORLD[sp] = got
     return got[1]
@@ -352,7 +353,8 @@ def plan(
     sp = as_space(space)
     pl = get_planner(planner)
     grid = isinstance(sp, GridMap)
-    if grid and sp.units != "px":
+    cspace = isinstance(sp, (ArmSpace, FootprintSpace))
+    if (grid and sp.units != "px") or cspace:
         params = {**sp.suggested_params(pl), **params}
     p, prep = _prepared(pl, params)
     s0 = check_point("start", start, sp)
@@ -373,12 +375,17 @@ def plan(
         check = 0
         keep = None
         nbuf = 2
+    elif cspace:
+        kind, blocked, wf, lo, hi = sp._world()
+        check = 0
+        keep = None
+        nbuf = 2
     else:
         blocked = np.zeros((1, 1), dtype=np.uint8)
         res = p.get("resolution") or sp.resolution
-        wf = np.array([0.0, 0.0, 1.0, res])
-        lo, hi = sp.lo, sp.hi
         kind, check, keep = sp._callee(flags, errors)
+        wf = np.array([0.0, 0.0, 1.0, res, *sp._periods(), float(keep[1][0])])
+        lo, hi = sp.lo, sp.hi
         nbuf = math.ceil(p["step"] / res) + 2
     buf_rows = max(nbuf, prep.scratch) + 1
 

@@ -10,7 +10,9 @@ Random numbers (``rng`` is the run's state, uint64[4]):
 The world (``world``: what a sampler receives, ``run.world`` in a loop):
     point_free(world, p) -> bool; motion_free(world, a, b) -> bool;
     random_state(world, rng, out) -> bool (a uniform free point, RANDOM_STATE);
-    uniform_in_bounds(world, rng, out); dist2(a, b) -> squared distance;
+    uniform_in_bounds(world, rng, out); dist2(world, a, b) -> squared distance (the
+    shortest way round on wrapped axes); steer(world, src, target, dd, step, out);
+    wrap_point(world, p) (wrapped axes back into range, in place);
     ``world.lo``, ``world.hi`` (bounds), ``world.counts`` (counters, `ncrrt.codes.C_*`),
     ``world.vecs`` (4 x d scratch), ``world.buf`` / ``world.okbuf`` (scratch rows).
 Trees and moves (``tree`` is ``run.tree`` or ``run.tree2``):
@@ -66,6 +68,7 @@ from ._kernels.world import (
     random_state,
     steer,
     uniform_in_bounds,
+    wrap_point,
 )
 from .codes import (
     ADVANCED,
@@ -130,4 +133,5 @@ __all__ = [
     "tree_size",
     "uniform",
     "uniform_in_bounds",
+    "wrap_point",
 ]

@@ -72,10 +72,14 @@ def draw(space, result: PlanResult, ax=None, *, title: str | None = None):
 
 
 def save_plot(space, result: PlanResult, path: str | Path) -> Path:
-    """Draw `result` and write it to `path` (PNG, SVG or PDF by its suffix)."""
+    """Draw `result` and write it to `path` (PNG, SVG or PDF by its suffix). An arm is
+    drawn as a strobe of the path, a footprint swept along it (`draw_cspace`)."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 6), dpi=110)
-    draw(space, result, ax)
+    if hasattr(space, "route_points"):
+        draw_cspace(space, result, ax)
+    else:
+        draw(space, result, ax)
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path)
@@ -104,6 +108,87 @@ def save_scenarios(scenarios, path: str | Path) -> Path:
         ax.set_title(sc.name, fontsize=9)
         ax.set_xticks([])
         ax.set_yticks([])
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+# ---------------------------------------------------------------- configuration spaces
+def draw_workspace(ax, space, channels=()) -> None:
+    """An arm's or a footprint's workspace: obstacles (polygons, discs, the grid map) and
+    the channel rectangles of a scenario."""
+    from matplotlib.patches import Circle, Polygon, Rectangle
+
+    if space.grid is not None:
+        draw_map(ax, space.grid)
+    for poly in space.polygons:
+        ax.add_patch(Polygon(poly, closed=True, facecolor="0.25", edgecolor="k"))
+    for d in space.discs:
+        ax.add_patch(Circle((d.x, d.y), d.r, facecolor="0.25", edgecolor="k"))
+    for x0, y0, x1, y1 in channels:
+        ax.add_patch(
+            Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor="tab:red", alpha=0.5, zorder=3)
+        )
+    if space.grid is None:
+        reach = float(np.sum(space.links))
+        bx, by = space.base
+        ax.set_xlim(bx - reach * 1.05, bx + reach * 1.05)
+        ax.set_ylim(by - reach * 1.05, by + reach * 1.05)
+    ax.set_aspect("equal")
+
+
+def draw_robot(ax, space, q, color, alpha=1.0, lw=1.5, zorder=4) -> None:
+    """The arm (links and joints) or the footprint outline at configuration q."""
+    from matplotlib.patches import Polygon
+
+    if hasattr(space, "joint_points"):
+        p = space.joint_points(q)
+        ax.plot(p[:, 0], p[:, 1], "-", color=color, alpha=alpha, lw=lw, zorder=zorder)
+        ax.plot(p[:-1, 0], p[:-1, 1], "o", color=color, alpha=alpha, ms=2.5, zorder=zorder)
+    else:
+        ax.add_patch(
+            Polygon(space.outline(q), closed=True, fill=False, edgecolor=color, alpha=alpha,
+                    lw=lw, zorder=zorder)
+        )
+
+
+def draw_cspace(space, result: PlanResult, ax=None, *, strobe: int = 24, channels=(),
+                title: str | None = None):
+    """A C-space run in its workspace: the arm at `strobe` configurations evenly spaced
+    (by the space's distance) along the path, or the footprint swept along it, from blue
+    (start) to red (goal); the tip's or centre's trace; start and goal drawn bold."""
+    if ax is None:
+        _, ax = pyplot().subplots(figsize=(6, 6), dpi=100)
+    import matplotlib
+
+    draw_workspace(ax, space, channels)
+    cmap = matplotlib.colormaps["coolwarm"]
+    if result.success and len(result.path) > 1:
+        dense = space.densify(result.path, space.path_length(result.path) / 2000 + 1e-12)
+        seg = np.array([space.distance(a, b) for a, b in zip(dense[:-1], dense[1:], strict=True)])
+        s = np.concatenate([[0.0], np.cumsum(seg)])
+        picks = np.searchsorted(s, np.linspace(0.0, s[-1], strobe))
+        for k, i in enumerate(np.clip(picks, 0, len(dense) - 1)):
+            draw_robot(ax, space, dense[i], cmap(k / max(1, strobe - 1)), alpha=0.55, lw=1.0)
+        trace = np.array([space.reference_point(q) for q in dense])
+        ax.plot(trace[:, 0], trace[:, 1], "-", color="k", lw=0.8, zorder=5)
+    draw_robot(ax, space, result.start, "tab:blue", lw=2.5, zorder=6)
+    draw_robot(ax, space, result.goal, "tab:red", lw=2.5, zorder=6)
+    ax.set_title(title or result.summary().split(";")[0], fontsize=9)
+    return ax
+
+
+def save_cspace_scenario(sc, path: str | Path) -> Path:
+    """A C-space scenario's picture: workspace, channel regions, start (blue) and goal
+    (red) configurations."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5, 5), dpi=110)
+    draw_workspace(ax, sc.map, sc.channels)
+    draw_robot(ax, sc.map, np.asarray(sc.start), "tab:blue", lw=2.5)
+    draw_robot(ax, sc.map, np.asarray(sc.goal), "tab:red", lw=2.5)
+    ax.set_title(f"{sc.name}: {sc.description[:60]}...", fontsize=7)
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path)

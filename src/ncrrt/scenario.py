@@ -1,6 +1,11 @@
 """Benchmark scenarios: a map, a start, a goal, the channel regions of the short route;
 or a map and many queries (start/goal pairs).
 
+C-space scenarios (``"kind": "arm"`` or ``"footprint"``, see `CSPACE` and
+scripts/make_cspace_scenarios.py) give a space instead of a map: `Scenario.map` is then
+an `ArmSpace` or `FootprintSpace`, start and goal are configurations, and channels are
+workspace rectangles the arm's tip or the footprint's centre must pass (`route_of`).
+
 The four scenarios of the paper's experiment ship with the package (drawn by
 scripts/make_scenarios.py, SPEC section 7). A user's scenario is a JSON file::
 
@@ -34,6 +39,7 @@ import math
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -42,6 +48,8 @@ from .maps import GridMap, load_map
 from .routes import passes_through
 
 SHIPPED = ("scenario1", "scenario2", "scenario3", "scenario4")
+#: Configuration-space scenarios (scripts/make_cspace_scenarios.py): arms and a piano.
+CSPACE = ("arm-slot-2", "arm-slot-4", "arm-gap-7", "piano-door")
 QUERY_SOURCES = ("queries", "scen", "random_queries")
 
 
@@ -118,10 +126,13 @@ class Scenario:
 
     def route_of(self, path: np.ndarray) -> str | None:
         """ "short" when the path passes through every channel region, else "long";
-        None for no path or a scenario without channels (SPEC section 5)."""
+        None for no path or a scenario without channels (SPEC section 5). In a C-space
+        scenario the channels are workspace rectangles and the path followed is the
+        space's `route_points` (the arm's tip, the footprint's reference point)."""
         if len(path) == 0 or not self.channels:
             return None
-        return "short" if all(passes_through(path, c) for c in self.channels) else "long"
+        pts = self.map.route_points(path) if hasattr(self.map, "route_points") else path
+        return "short" if all(passes_through(pts, c) for c in self.channels) else "long"
 
     def route_by_length(self, length: float) -> str | None:
         """The paper's classification, by the length threshold."""
@@ -142,7 +153,51 @@ def _map_of(meta: dict, map_path: Path, source: str) -> GridMap:
     return load_map(map_path, robot_radius=float(radius), **kw)
 
 
+def _cspace_scenario(meta: dict, base: Path, name: str, source: str) -> Scenario:
+    """An arm (``"kind": "arm"``: links, base, joints, polygons, discs, optional map) or a
+    footprint (``"kind": "footprint"``: map, cell_size, footprint) scenario."""
+    from .cspace import ArmSpace, Disc, FootprintSpace
+
+    try:
+        kind = meta["kind"]
+        start = tuple(float(v) for v in meta["start"])
+        goal = tuple(float(v) for v in meta["goal"])
+        if kind == "arm":
+            obstacles: list = [*meta.get("polygons", [])]
+            obstacles += [Disc(*map(float, d)) for d in meta.get("discs", [])]
+            if "map" in meta:
+                obstacles.append(
+                    load_map(base / meta["map"], cell_size=float(meta.get("cell_size", 1.0)))
+                )
+            space: Any = ArmSpace(meta["links"], meta.get("base", (0.0, 0.0)),
+                                  meta.get("joints", "wrap"), obstacles)
+        elif kind == "footprint":
+            m = load_map(base / meta["map"], cell_size=float(meta.get("cell_size", 1.0)))
+            space = FootprintSpace(m, meta["footprint"])
+        else:
+            raise InputError(f"scenario {source}: kind must be arm or footprint, got {kind!r}")
+    except (KeyError, TypeError, ValueError) as e:
+        raise InputError(f"scenario {source}: a C-space scenario needs kind, start, goal and "
+                         f"its space ({e})") from None
+    if len(start) != space.dim or len(goal) != space.dim:
+        raise InputError(f"scenario {source}: start and goal need {space.dim} coordinates")
+    channels = [tuple(float(v) for v in c) for c in meta.get("channels", [])]
+    if any(len(c) != 4 for c in channels):
+        raise InputError(f"scenario {source}: a channel is [x0, y0, x1, y1]")
+    return Scenario(
+        name=str(meta.get("name", name)),
+        map=space,  # type: ignore[arg-type]
+        start=start,  # type: ignore[arg-type]
+        goal=goal,  # type: ignore[arg-type]
+        channels=channels,  # type: ignore[arg-type]
+        description=str(meta.get("description", "")),
+        source=source,
+    )
+
+
 def _from_meta(meta: dict, base: Path, name: str, source: str) -> Scenario:
+    if "kind" in meta:
+        return _cspace_scenario(meta, base, name, source)
     kinds = [k for k in QUERY_SOURCES if k in meta]
     if kinds:
         return _query_scenario(meta, base, name, source, kinds)
@@ -339,7 +394,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         except json.JSONDecodeError as e:
             raise InputError(f"bad inline scenario {key!r}: {e}") from None
         sc = _from_meta(meta, Path("/"), "queries", key)
-    elif key in SHIPPED:
+    elif key in SHIPPED or key in CSPACE:
         folder = resources.files("ncrrt") / "scenarios"
         with resources.as_file(folder) as base:
             meta = json.loads((base / f"{key}.json").read_text())
@@ -348,7 +403,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         path = Path(key)
         if not path.exists():
             raise InputError(
-                f"unknown scenario {key!r}: not one of {', '.join(SHIPPED)} and no such file"
+                f"unknown scenario {key!r}: not one of {', '.join(SHIPPED + CSPACE)} and no "
+                "such file"
             )
         try:
             meta = json.loads(path.read_text())

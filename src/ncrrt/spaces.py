@@ -9,7 +9,16 @@ The validity function is either
   callback (slower, same results).
 
 A motion is free when every point on it at a spacing of at most `resolution` is free,
-both ends included (SPEC section 1). The box is closed: ``lo <= q <= hi``.
+both ends included (SPEC section 1). The box is closed: ``lo <= q <= hi``. This is the
+resolution rule: it guarantees nothing between the sampled points, so an obstacle
+thinner than `resolution` can be crossed; grow obstacles by the resolution (as
+examples/boxes_3d.py does) or give an exact ``motion_free_fn(a, b) -> bool`` (numba or
+Python), which then decides every motion, as OMPL's MotionValidator does.
+
+Axes may wrap: ``wrap=[False, True, ...]`` makes an axis circular with period
+``hi - lo`` (a revolute joint: lo = -pi, hi = pi). Distances, steering, motion
+interpolation and nearest neighbours then go the shortest way round, and points are
+kept in [lo, hi).
 """
 
 from __future__ import annotations
@@ -41,13 +50,20 @@ class BoxSpace:
     is_free_fn : the point-validity function (see the module docs), or None for an
         obstacle-free box.
     resolution : spacing of the motion check; default 1% of the longest side of the box.
+    wrap : per axis, True for a circular axis of period ``hi - lo``; default all flat.
+    motion_free_fn : an exact motion check ``motion_free_fn(a, b) -> bool`` (a
+        ``numba.njit`` function, or plain Python, called once per motion); it replaces the
+        resolution rule for every motion of a run.
     """
 
     lo: Sequence[float]
     hi: Sequence[float]
     is_free_fn: Callable | None = None
     resolution: float | None = None
+    wrap: Sequence[bool] | None = None
+    motion_free_fn: Callable | None = None
     _compiled: object = field(default=None, init=False, repr=False)
+    _compiled_motion: object = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         lo = np.asarray(self.lo, dtype=float).reshape(-1)
@@ -72,6 +88,39 @@ class BoxSpace:
         self.resolution = float(self.resolution)
         if self.is_free_fn is not None and not callable(self.is_free_fn):
             raise InputError("is_free_fn must be callable")
+        if self.motion_free_fn is not None and not callable(self.motion_free_fn):
+            raise InputError("motion_free_fn must be callable")
+        wrap = [False] * lo.size if self.wrap is None else [bool(w) for w in self.wrap]
+        if len(wrap) != lo.size:
+            raise InputError(f"wrap has {len(wrap)} entries; the space has {lo.size} axes")
+        self.wrap = tuple(wrap)
+        self.period = np.where(np.array(wrap, dtype=bool), hi - lo, 0.0)
+
+    def _periods(self) -> list[float]:
+        """[nper, period..., motion address] as `plan` packs them into the world's wf
+        (nper = 0 for a flat space, else d)."""
+        head = [0.0] if not any(self.wrap) else [float(self.dim), *self.period.tolist()]
+        return head
+
+    def canonical(self, points) -> np.ndarray:
+        """`points` with wrapped axes brought into [lo, hi)."""
+        p = np.array(points, dtype=float)
+        if any(self.wrap):
+            w = self.period > 0
+            p[..., w] = self.lo[w] + np.mod(p[..., w] - self.lo[w], self.period[w])
+        return p
+
+    def delta(self, a, b) -> np.ndarray:
+        """b - a, the shortest way round on wrapped axes."""
+        t = np.asarray(b, dtype=float) - np.asarray(a, dtype=float)
+        if any(self.wrap):
+            w = self.period > 0
+            t[..., w] -= self.period[w] * np.floor(t[..., w] / self.period[w] + 0.5)
+        return t
+
+    def distance(self, a, b) -> float:
+        """The space's distance (Euclidean, the shortest way round on wrapped axes)."""
+        return float(np.linalg.norm(self.delta(a, b)))
 
     @property
     def dim(self) -> int:
@@ -86,12 +135,12 @@ class BoxSpace:
         return " x ".join(f"[{a:g}, {b:g}]" for a, b in zip(self.lo, self.hi, strict=True))
 
     def contains(self, point) -> bool:
-        p = np.asarray(point, dtype=float)
+        p = self.canonical(point)
         return bool(np.all(p >= self.lo) and np.all(p <= self.hi))
 
     def is_free(self, points) -> np.ndarray | bool:
         """Point validity of one point (bool) or of an (m, d) array ((m,) bool)."""
-        p = np.asarray(points, dtype=float)
+        p = self.canonical(points)
         single = p.ndim == 1
         p = np.atleast_2d(p)
         inside = np.all((p >= self.lo) & (p <= self.hi), axis=1)
@@ -109,12 +158,16 @@ class BoxSpace:
         return bool(out[0]) if single else out
 
     def motion_free(self, a, b) -> bool:
-        """Every point on a-b at spacing <= resolution is free, both ends included."""
+        """The user's `motion_free_fn` when given, else: every point on a-b at spacing <=
+        resolution is free, both ends included (the shortest way round on wrapped axes)."""
         a = np.asarray(a, dtype=float)
         b = np.asarray(b, dtype=float)
-        n = max(1, math.ceil(float(np.linalg.norm(b - a)) / self.resolution))
+        if self.motion_free_fn is not None:
+            return bool(self.motion_free_fn(np.ascontiguousarray(a), np.ascontiguousarray(b)))
+        u = self.delta(a, b)
+        n = max(1, math.ceil(float(np.linalg.norm(u)) / self.resolution))
         t = np.arange(n + 1) / n
-        pts = a[None, :] + (b - a)[None, :] * t[:, None]
+        pts = self.canonical(a[None, :] + u[None, :] * t[:, None])
         pts[-1] = b
         return bool(np.all(self.is_free(pts)))
 
@@ -133,9 +186,25 @@ class BoxSpace:
             if self._compiled is None:
                 fn = self.is_free_fn
                 self._compiled = _always_free() if fn is None else _wrap_numba(fn)
-            return codes.WORLD_FN, self._compiled[1], self._compiled
-        cb = _wrap_python(self.is_free_fn, self.lo, self.hi, flags, errors)
-        return codes.WORLD_FN_BATCH, address_of(cb), cb
+            kind, addr, keep = codes.WORLD_FN, self._compiled[1], self._compiled
+        else:
+            cb = _wrap_python(self.is_free_fn, self.lo, self.hi, flags, errors)
+            kind, addr, keep = codes.WORLD_FN_BATCH, address_of(cb), cb
+        return kind, addr, (keep, self._motion_callee(flags, errors))
+
+    def _motion_callee(self, flags: np.ndarray, errors: list):
+        """(address of the user's motion validator or 0, object to keep alive)."""
+        fn = self.motion_free_fn
+        if fn is None:
+            return 0, None
+        from ._kernels.callee import address_of
+
+        if _is_numba_function(fn):
+            if self._compiled_motion is None:
+                self._compiled_motion = _wrap_numba_motion(fn)
+            return self._compiled_motion[1], self._compiled_motion
+        cb = _wrap_python_motion(fn, flags, errors)
+        return address_of(cb), cb
 
 
 def _always_free():
@@ -199,3 +268,36 @@ def _wrap_python(fn, lo: np.ndarray, hi: np.ndarray, flags: np.ndarray, errors: 
             o[:] = 0
 
     return CHECK_CTYPE(check)  # kept alive by plan() during the call
+
+
+def _wrap_numba_motion(fn):
+    """A C-callable wrapper around the user's compiled ``motion_free(a, b) -> bool``."""
+    from numba import carray, cfunc
+
+    from ._kernels.callee import MOTION_SIG, address_of
+
+    @cfunc(MOTION_SIG)
+    def motion(a, b, d):
+        return 1 if fn(carray(a, (d,)), carray(b, (d,))) else 0
+
+    return motion, address_of(motion)
+
+
+def _wrap_python_motion(fn, flags: np.ndarray, errors: list):
+    """A ctypes callback around the user's Python ``motion_free(a, b) -> bool``; an
+    exception is kept, the motion reported blocked and the loop told to stop."""
+    from ._kernels.callee import MOTION_CTYPE
+
+    def motion(a, b, d):
+        if flags[0]:
+            return 0
+        try:
+            pa = np.ctypeslib.as_array(a, shape=(d,)).copy()
+            pb = np.ctypeslib.as_array(b, shape=(d,)).copy()
+            return 1 if fn(pa, pb) else 0
+        except BaseException as e:
+            errors.append(e)
+            flags[0] = 1
+            return 0
+
+    return MOTION_CTYPE(motion)

@@ -26,6 +26,12 @@ CHECK_CTYPE = ctypes.CFUNCTYPE(
     ctypes.c_int64,
     ctypes.POINTER(ctypes.c_uint8),
 )
+# A user's motion validator as the loops call it:
+#   motion(a: float64*, b: float64*, d: int64) -> int64 (nonzero: the motion a-b is free)
+MOTION_SIG = types.int64(types.CPointer(types.float64), types.CPointer(types.float64), types.int64)
+MOTION_CTYPE = ctypes.CFUNCTYPE(
+    ctypes.c_int64, ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_double), ctypes.c_int64
+)
 # A sampler's entry point: sample(ctx: int64*) -> int64 outcome. `ctx` is the context
 # array of `ncrrt._kernels.world` (addresses and sizes of the world, the tree, the goal,
 # the random state, the sampler's parameters and the output vector).
@@ -55,6 +61,23 @@ def call_check(typingctx, addr, pts, m, d, out):
             [builder.inttoptr(args[1], f64p), args[2], args[3], builder.inttoptr(args[4], u8p)],
         )
         return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def call_motion(typingctx, addr, a, b, d):
+    """motion(a, b, d) through the function at integer address `addr`; its int64 result."""
+    sig = types.int64(types.int64, types.uintp, types.uintp, types.int64)
+
+    def codegen(context, builder, signature, args):
+        f64p = ir.DoubleType().as_pointer()
+        i64 = ir.IntType(64)
+        fnty = ir.FunctionType(i64, [f64p, f64p, i64])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        return builder.call(
+            fn, [builder.inttoptr(args[1], f64p), builder.inttoptr(args[2], f64p), args[3]]
+        )
 
     return sig, codegen
 

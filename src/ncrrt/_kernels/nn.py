@@ -5,15 +5,20 @@ The index is five arrays, so a call passes few array structs:
 ``nn_f[node] = (split value, bounding box lo[0..d), bounding box hi[0..d))``,
 ``leaf_i[bucket] = (count, point indices...)``, ``leaf_p[bucket, t]`` = coordinates of the
 bucket's t-th point, ``meta = (nodes used, buckets used, fallback to linear scan, points)``.
-Distances are Euclidean (flat axes); a space with wrapping axes brings its own index.
+Distances are Euclidean on flat axes and the shortest way round on circular ones (the
+query's `period`, as in `ncrrt._kernels.world.pdist2`). Points are stored in canonical
+coordinates, so a box [a, b] on a circular axis is an arc, and its lower bound is the
+circular distance from the query to the nearer end of that arc (0 inside it).
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
-from .._config import JIT, JIT_NORC
+from .._config import JIT, JIT_INLINE, JIT_NORC
 
 NN_BUCKET = 16  # points per leaf
 
@@ -145,11 +150,15 @@ def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
 
 
 @njit(**JIT_NORC)
-def nn_query(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack):
+def nn_query(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period):
     """Index of the point nearest to `q`; ties go to the lowest index, as a linear scan.
 
-    `stack` is scratch space: (capacity, 2) floats holding (node, lower bound).
+    `stack` is scratch space: (capacity, 2) floats holding (node, lower bound); `period`
+    the axis periods (empty: flat; see the module docs).
     """
+    if period.shape[0] != 0:
+        return _nn_query_wrapped(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack,
+                                 period)
     d = q.shape[0]
     best = -1
     bestd = np.inf
@@ -200,6 +209,86 @@ def nn_query(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack):
             dd = 0.0
             for j in range(d):
                 u = leaf_p[slot, t, j] - q[j]
+                dd += u * u
+            if dd <= bestd:
+                idx = leaf_i[slot, 1 + t]
+                if dd < bestd or idx < best:
+                    bestd = dd
+                    best = idx
+    return best
+
+
+@njit(**JIT_INLINE)
+def _axis_d(t, per):
+    if per > 0.0:
+        return abs(t - per * math.floor(t / per + 0.5))
+    return abs(t)
+
+
+@njit(**JIT_INLINE)
+def _arc_bound(qj, a, b, per):
+    """Distance from qj to the interval [a, b] of an axis (circular when per > 0)."""
+    if per <= 0.0:
+        return max(a - qj, 0.0, qj - b)
+    u = qj - a
+    u = u - per * math.floor(u / per)  # how far past a, going up, in [0, per)
+    if u <= b - a:
+        return 0.0
+    return max(0.0, min(u - (b - a), per - u))
+
+
+@njit(**JIT_NORC)
+def _nn_query_wrapped(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period):
+    """`nn_query` on a space with circular axes."""
+    d = q.shape[0]
+    best = -1
+    bestd = np.inf
+    if meta[2] != 0:
+        for i in range(n_nodes):
+            dd = 0.0
+            for j in range(d):
+                u = _axis_d(nodes[i, j] - q[j], period[j])
+                dd += u * u
+            if dd < bestd:
+                bestd = dd
+                best = i
+        return best
+    stack[0, 0] = 0.0
+    stack[0, 1] = 0.0
+    top = 1
+    while top > 0:
+        top -= 1
+        if stack[top, 1] > bestd:
+            continue
+        node = int(stack[top, 0])
+        while nn_i[node, NN_AX] >= 0:
+            a = nn_i[node, NN_LEFT]
+            b = nn_i[node, NN_RIGHT]
+            da = 0.0
+            db = 0.0
+            for j in range(d):
+                ta = _arc_bound(q[j], nn_f[a, 1 + j], nn_f[a, 1 + d + j], period[j])
+                tb = _arc_bound(q[j], nn_f[b, 1 + j], nn_f[b, 1 + d + j], period[j])
+                da += ta * ta
+                db += tb * tb
+            if db < da:
+                a, b = b, a
+                da, db = db, da
+            if db <= bestd:
+                stack[top, 0] = b
+                stack[top, 1] = db
+                top += 1
+            if da > bestd:
+                node = -1
+                break
+            node = a
+        if node < 0:
+            continue
+        slot = nn_i[node, NN_LEAF]
+        for t in range(leaf_i[slot, 0]):
+            dd = 0.0
+            for j in range(d):
+                u = _axis_d(leaf_p[slot, t, j] - q[j], period[j])
                 dd += u * u
             if dd <= bestd:
                 idx = leaf_i[slot, 1 + t]

@@ -17,7 +17,7 @@ from .._config import JIT, JIT_INLINE
 from ..codes import ABORT, C_MOTION_CHECKS, C_POINT_CHECKS, CRASH, TIMEOUT
 from .callee import call_clock
 from .tree import make_tree
-from .world import X_LEN, World, fill_context
+from .world import X_LEN, fill_context, make_world, pdist2
 
 #: world: the World; tree, tree2: the trees (tree2 is a one-node stub for one-tree
 #: families); start, goal: float64[d]; rng: uint64[4]; ctx: the sampler context;
@@ -92,29 +92,9 @@ def make_run(
 ):
     """Allocate a run's scratch space and index, and bundle everything into a `Run`."""
     d = start.shape[0]
-    buf = np.empty((buf_rows, d))
-    okbuf = np.zeros(buf_rows, dtype=np.uint8)
-    vecs = np.empty((4, d))
-    sub = np.zeros(4, dtype=np.uint64)
-    world = World(
-        kind,
-        blocked,
-        wf[0:2],
-        wf[2],
-        lo,
-        hi,
-        check,
-        wf[3],
-        buf,
-        okbuf,
-        counts,
-        flags,
-        vecs,
-        sub,
-        wf,
-    )
-    tree = make_tree(nodes, parents)
-    tree2 = make_tree(nodes2, parents2)
+    world = make_world(kind, blocked, wf, lo, hi, check, counts, flags, buf_rows, d)
+    tree = make_tree(nodes, parents, world.period)
+    tree2 = make_tree(nodes2, parents2, world.period)
     ctx = np.zeros(X_LEN, dtype=np.int64)
     scratch = np.empty((3, d))
     info = np.full(2, -1, dtype=np.int64)
@@ -236,9 +216,5 @@ def tree_path(tree, node):
         return path, np.nan
     length = 0.0
     for r in range(1, m):
-        s = 0.0
-        for j in range(d):
-            t = path[r, j] - path[r - 1, j]
-            s += t * t
-        length += math.sqrt(s)
+        length += math.sqrt(pdist2(tree.period, path[r], path[r - 1]))
     return path, length

@@ -24,26 +24,29 @@ from ..codes import (
     TRAPPED,
 )
 from .nn import nn_alloc, nn_insert, nn_query
-from .world import dist2, motion_free, steer
+from .world import motion_free, pdist2, steer
 
 #: nodes: float64[cap, d]; parents: int64[cap] (the root's is -1); meta: int64[4] =
 #: (nodes used, index of the node nearest the goal, -, -); fmeta: float64[2] = (squared
 #: distance of that node to the goal, -); nn_*: the k-d index (see nn.py); stack: its
-#: query scratch.
-Tree = namedtuple("Tree", "nodes parents meta fmeta nn_i nn_f leaf_i leaf_p nn_meta stack")
+#: query scratch; period: the space's axis periods (empty: flat; see world.py).
+Tree = namedtuple(
+    "Tree", "nodes parents meta fmeta nn_i nn_f leaf_i leaf_p nn_meta stack period"
+)
 T_N = 0
 T_BEST = 1
 
 
 @njit(**JIT)
-def make_tree(nodes, parents):
-    """A Tree over the output arrays `nodes` and `parents`, with its index allocated."""
+def make_tree(nodes, parents, period):
+    """A Tree over the output arrays `nodes` and `parents`, with its index allocated, in a
+    space with axis periods `period` (``world.period``)."""
     d = nodes.shape[1]
     nn_i, nn_f, leaf_i, leaf_p, nn_meta = nn_alloc(nodes.shape[0], d)
     stack = np.empty((nn_i.shape[0] + 1, 2))
     meta = np.zeros(4, dtype=np.int64)
     fmeta = np.zeros(2)
-    return Tree(nodes, parents, meta, fmeta, nn_i, nn_f, leaf_i, leaf_p, nn_meta, stack)
+    return Tree(nodes, parents, meta, fmeta, nn_i, nn_f, leaf_i, leaf_p, nn_meta, stack, period)
 
 
 @njit(**JIT_INLINE)
@@ -55,7 +58,7 @@ def tree_root(tree, root, goal):
     nn_insert(tree.nn_i, tree.nn_f, tree.leaf_i, tree.leaf_p, tree.nn_meta, 0, root)
     tree.meta[T_N] = 1
     tree.meta[T_BEST] = 0
-    tree.fmeta[0] = dist2(root, goal)
+    tree.fmeta[0] = pdist2(tree.period, root, goal)
 
 
 @njit(**JIT_INLINE)
@@ -70,7 +73,7 @@ def tree_add(tree, parent, p, goal):
     tree.parents[i] = parent
     nn_insert(tree.nn_i, tree.nn_f, tree.leaf_i, tree.leaf_p, tree.nn_meta, i, p)
     tree.meta[T_N] = i + 1
-    gd = dist2(p, goal)
+    gd = pdist2(tree.period, p, goal)
     if gd < tree.fmeta[0]:
         tree.fmeta[0] = gd
         tree.meta[T_BEST] = i
@@ -91,6 +94,7 @@ def nearest(world, tree, q):
         tree.meta[T_N],
         q,
         tree.stack,
+        tree.period,
     )
 
 
@@ -100,14 +104,13 @@ def extend_from(world, tree, near, target, step, goal, src, new):
     motion, add the node. `src` and `new` are d-vector scratch. Returns (outcome, index of
     the new node or -1). A target at distance 0 from `near` is TRAPPED (no duplicate)."""
     d = target.shape[0]
-    dd = 0.0
     for j in range(d):  # no array views on the hot path
         src[j] = tree.nodes[near, j]
-        dd += (src[j] - target[j]) ** 2
+    dd = pdist2(tree.period, src, target)
     if dd == 0.0:
         world.counts[C_EXTEND_TRAPPED] += 1
         return TRAPPED, -1
-    rc = steer(src, target, dd, step, new)
+    rc = steer(world, src, target, dd, step, new)
     if not motion_free(world, src, new):
         world.counts[C_EXTEND_TRAPPED] += 1
         return TRAPPED, -1

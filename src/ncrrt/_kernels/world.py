@@ -6,6 +6,18 @@ through the kernels here: `point_free`, `motion_free`, `dist2`, `steer`,
 `uniform_in_bounds`, `random_state`. A space with other axes (wrapping joints) changes
 these kernels, not the loops or the samplers.
 
+Axes with topology: ``world.period`` is empty for a flat space (every kernel then runs the
+flat code, bit for bit as before) or holds one period per axis, 0 for a bounded real
+axis and P > 0 for a circular one (SO(2): P = 2 pi), whose canonical range is
+[lo, lo + P) with ``hi = lo + P``. Distances and steering take the shortest way round;
+`wrap_point` brings any point back into the canonical range.
+
+World data: ``world.wf`` is ``(org x, org y, inv, res, nper, period[nper], data...)``;
+``world_data(world)`` is the tail a world kind reads its arrays from (arm links,
+footprint polygon, obstacles: see `ncrrt._kernels.cspace`). ``world.blocked`` is the
+occupancy grid (grids; arms and footprints on a grid map, stacked with their clearance
+field).
+
 A sampler entry point receives one int64 context array (`ctx`, layout `X_*` below) and
 rebuilds the world from it with `sampler_args`.
 """
@@ -15,9 +27,10 @@ from __future__ import annotations
 import math
 from collections import namedtuple
 
+import numpy as np
 from numba import carray, njit
 
-from .._config import JIT_INLINE
+from .._config import JIT, JIT_INLINE, JIT_NORC
 from ..codes import (
     ADVANCED,
     C_MOTION_CHECKS,
@@ -25,11 +38,14 @@ from ..codes import (
     C_SAMPLES_DRAWN,
     C_SAMPLES_REJECTED,
     REACHED,
+    WORLD_ARM,
+    WORLD_FN,
     WORLD_FN_BATCH,
     WORLD_GRID,
 )
-from .callee import call_check, f64_ptr, i64_ptr, u8_ptr, u64_ptr
+from .callee import call_check, call_motion, f64_ptr, i64_ptr, u8_ptr, u64_ptr
 from .collision import grid_motion_free, grid_point_free
+from .cspace import cspace_motion_free, cspace_point_free
 from .rng import next_double
 
 MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE gives up
@@ -40,12 +56,19 @@ MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE 
 #: buf: float64[m, d] and okbuf: uint8[m], scratch for motion and cluster points;
 #: counts: int64[N_COUNTS]; flags: int64[2] (flags[0] != 0: a Python callee failed, stop);
 #: vecs: float64[4, d] scratch a sampler may use; sub: uint64[4] scratch random state.
-#: wf: float64[4] = (org x, org y, inv, res), the array org, inv and res come from.
+#: wf: float64[5 + nper + ...] = (org x, org y, inv, res, nper, period, data), the array
+#: org, inv, res and period come from; period: float64[nper], nper = 0 (flat) or d;
+#: pool: float64[POOL, d] and poolok: uint8[POOL], the candidate block of RANDOM_STATE in
+#: function worlds; pmeta: int64[2] = (next pool row, rows filled).
 World = namedtuple(
     "World",
-    "kind blocked org inv lo hi check res buf okbuf counts flags vecs sub wf",
+    "kind blocked org inv lo hi check res buf okbuf counts flags vecs sub wf period "
+    "pool poolok pmeta",
 )
 F_ABORT = 0
+W_NPER = 4  # wf[W_NPER]: number of periods (0 or d); wf[W_PERIOD:W_PERIOD + nper] them
+W_PERIOD = 5
+POOL = 128  # RANDOM_STATE candidates drawn and checked as one block in function worlds
 
 # ---------------------------------------------------------------- sampler context layout
 X_K = 0  # iteration number
@@ -80,15 +103,25 @@ X_OUT = 28
 X_INFO = 29  # int64[2]: what the trace keeps of the draw
 X_NCOUNTS = 30
 X_CAP = 31  # rows of the nodes array
-X_LEN = 32
+X_NWF = 32  # length of wf
+X_POOL = 33
+X_POOLOK = 34
+X_PMETA = 35
+X_LEN = 36
 
 
 @njit(**JIT_INLINE)
 def point_free(world, p):
-    """True when point `p` is valid in `world` (one point check counted)."""
+    """True when point `p` is valid in `world` (one point check counted). On wrapped axes
+    `p` is first brought into the canonical range, in place (`wrap_point`)."""
     world.counts[C_POINT_CHECKS] += 1
     if world.kind == WORLD_GRID:
         return grid_point_free(world.blocked, world.org, world.inv, p[0], p[1])
+    if world.period.shape[0] != 0:
+        wrap_point(world, p)
+    if world.kind >= WORLD_ARM:
+        return cspace_point_free(world.kind, world_data(world), world.blocked, world.org,
+                                 world.inv, world.lo, world.hi, world.period, p, world.counts)
     for j in range(p.shape[0]):
         if not (p[j] >= world.lo[j] and p[j] <= world.hi[j]):
             return False
@@ -98,17 +131,28 @@ def point_free(world, p):
 
 @njit(**JIT_INLINE)
 def motion_free(world, a, b):
-    """True when the motion a-b is valid: exact traversal on grids; points at spacing
+    """True when the motion a-b is valid: exact traversal on grids; the certified
+    clearance rule for arms and footprints (`ncrrt._kernels.cspace`); points at spacing
     <= world.res otherwise, every point a + (b - a) i / n, i = 0..n, n = ceil(|b - a| /
-    res), both ends included. Batch worlds send all n + 1 points in one call."""
+    res), both ends included (b - a the shortest way round on wrapped axes). Batch
+    worlds send all n + 1 points in one call. A function world with the user's own
+    ``motion_free(a, b)`` (its address in the world data) asks it instead."""
     counts = world.counts
     counts[C_MOTION_CHECKS] += 1
     if world.kind == WORLD_GRID:
         return grid_motion_free(world.blocked, world.org, world.inv, a[0], a[1], b[0], b[1], counts)
+    if world.kind >= WORLD_ARM:
+        return cspace_motion_free(world.kind, world_data(world), world.blocked, world.org,
+                                  world.inv, world.lo, world.hi, world.period, a, b,
+                                  world.buf[world.buf.shape[0] - 1], counts)
+    d = a.shape[0]
+    data = world_data(world)
+    if data.shape[0] != 0 and data[0] != 0.0:  # the user's own motion validator
+        return call_motion(np.int64(data[0]), a.ctypes.data, b.ctypes.data, d) != 0
     buf = world.buf
     okbuf = world.okbuf
-    d = a.shape[0]
-    length = math.sqrt(dist2(a, b))
+    per = world.period
+    length = math.sqrt(dist2(world, a, b))
     nseg = int(math.ceil(length / world.res))
     if nseg < 1:
         nseg = 1
@@ -116,7 +160,11 @@ def motion_free(world, a, b):
     for i in range(m):
         t = i / nseg
         for j in range(d):
-            buf[i, j] = a[j] + (b[j] - a[j]) * t
+            if per.shape[0] != 0 and per[j] > 0.0:
+                buf[i, j] = wrap_coord(a[j] + wrap_delta(b[j] - a[j], per[j]) * t,
+                                       world.lo[j], per[j])
+            else:
+                buf[i, j] = a[j] + (b[j] - a[j]) * t
         if i == nseg:
             for j in range(d):
                 buf[i, j] = b[j]
@@ -137,29 +185,86 @@ def motion_free(world, a, b):
 
 # ---------------------------------------------------------------- the space's metric
 @njit(**JIT_INLINE)
-def dist2(a, b):
-    """Squared distance between points `a` and `b` (Euclidean, flat axes)."""
+def wrap_delta(t, per):
+    """The difference `t` on a circle of period `per` > 0, taken the shortest way round:
+    in [-per / 2, per / 2]."""
+    return t - per * math.floor(t / per + 0.5)
+
+
+@njit(**JIT_INLINE)
+def wrap_coord(x, lo, per):
+    """Coordinate `x` of a circular axis of period `per` brought into [lo, lo + per]."""
+    t = x - lo
+    if t >= 0.0 and t < per:
+        return x
+    return lo + (t - per * math.floor(t / per))
+
+
+@njit(**JIT_INLINE)
+def wrap_point(world, p):
+    """Bring `p` into the canonical range on every wrapped axis, in place."""
+    per = world.period
+    if per.shape[0] == 0:
+        return
+    for j in range(p.shape[0]):
+        if per[j] > 0.0:
+            p[j] = wrap_coord(p[j], world.lo[j], per[j])
+
+
+@njit(**JIT_INLINE)
+def pdist2(period, a, b):
+    """Squared distance between `a` and `b` with the axis periods `period` (empty: flat,
+    Euclidean; else per axis, 0 flat, P > 0 circular: the shortest way round)."""
     s = 0.0
+    if period.shape[0] == 0:
+        for j in range(a.shape[0]):
+            t = a[j] - b[j]
+            s += t * t
+        return s
     for j in range(a.shape[0]):
         t = a[j] - b[j]
+        if period[j] > 0.0:
+            t = wrap_delta(t, period[j])
         s += t * t
     return s
 
 
 @njit(**JIT_INLINE)
-def steer(src, target, dd, step, out):
-    """EXTEND's new point: `target` when its squared distance `dd` from `src` is within
-    `step`, else the point at distance `step` from `src` toward it. Writes `out`;
-    returns REACHED or ADVANCED."""
+def dist2(world, a, b):
+    """Squared distance between points `a` and `b` of `world`'s space (Euclidean on flat
+    axes, the shortest way round on circular ones)."""
+    return pdist2(world.period, a, b)
+
+
+@njit(**JIT_INLINE)
+def psteer(period, lo, src, target, dd, step, out):
+    """`steer` with the axis periods `period` and lower bounds `lo` (see `pdist2`)."""
     d = src.shape[0]
     if dd <= step * step:
         for j in range(d):
             out[j] = target[j]
         return REACHED
     f = step / math.sqrt(dd)
+    if period.shape[0] == 0:
+        for j in range(d):
+            out[j] = src[j] + (target[j] - src[j]) * f
+        return ADVANCED
     for j in range(d):
-        out[j] = src[j] + (target[j] - src[j]) * f
+        if period[j] > 0.0:
+            t = wrap_delta(target[j] - src[j], period[j])
+            out[j] = wrap_coord(src[j] + t * f, lo[j], period[j])
+        else:
+            out[j] = src[j] + (target[j] - src[j]) * f
     return ADVANCED
+
+
+@njit(**JIT_INLINE)
+def steer(world, src, target, dd, step, out):
+    """EXTEND's new point: `target` when its squared distance `dd` from `src` is within
+    `step`, else the point at distance `step` from `src` toward it (the shortest way round
+    on circular axes, the result wrapped into range). Writes `out`; returns REACHED or
+    ADVANCED."""
+    return psteer(world.period, world.lo, src, target, dd, step, out)
 
 
 @njit(**JIT_INLINE)
@@ -177,10 +282,53 @@ def random_state(world, s, out):
     free point into `out` and returns True; False when MAX_REJECTIONS draws in a row
     were infeasible or a Python callee failed."""
     counts = world.counts
+    if world.kind == WORLD_FN or world.kind == WORLD_FN_BATCH:
+        return _pool_state(world, s, out)
     for _ in range(MAX_REJECTIONS):
         uniform_in_bounds(world, s, out)
         counts[C_SAMPLES_DRAWN] += 1
         if point_free(world, out):
+            return True
+        counts[C_SAMPLES_REJECTED] += 1
+        if world.flags[F_ABORT] != 0:
+            return False
+    return False
+
+
+@njit(**JIT_NORC)
+def _pool_state(world, s, out):
+    """RANDOM_STATE of function worlds: candidates are drawn from `s` POOL at a time (the
+    block's points in order, axis by axis) and handed out in that order, so a batch
+    validity function checks a whole block in one call and a per-point one (checked as
+    each candidate is reached) sees exactly the same points: the same tree either way."""
+    counts = world.counts
+    pool = world.pool
+    ok = world.poolok
+    pm = world.pmeta
+    d = out.shape[0]
+    for _ in range(MAX_REJECTIONS):
+        if pm[0] >= pm[1]:
+            m = pool.shape[0]
+            for i in range(m):
+                uniform_in_bounds(world, s, pool[i])
+            if world.kind == WORLD_FN_BATCH:
+                counts[C_POINT_CHECKS] += m
+                call_check(world.check, pool.ctypes.data, m, d, ok.ctypes.data)
+            else:
+                for i in range(m):
+                    ok[i] = 2  # not checked yet
+            pm[0] = 0
+            pm[1] = m
+        i = pm[0]
+        pm[0] = i + 1
+        for j in range(d):
+            out[j] = pool[i, j]
+        counts[C_SAMPLES_DRAWN] += 1
+        if ok[i] == 2:
+            free = point_free(world, out)
+        else:
+            free = ok[i] != 0
+        if free:
             return True
         counts[C_SAMPLES_REJECTED] += 1
         if world.flags[F_ABORT] != 0:
@@ -199,6 +347,10 @@ def fill_context(ctx, world, nodes, goal, rng, out, info):
     ctx[X_COLS] = world.blocked.shape[1]
     ctx[X_BLOCKED] = world.blocked.ctypes.data
     ctx[X_WF] = world.wf.ctypes.data
+    ctx[X_NWF] = world.wf.shape[0]
+    ctx[X_POOL] = world.pool.ctypes.data
+    ctx[X_POOLOK] = world.poolok.ctypes.data
+    ctx[X_PMETA] = world.pmeta.ctypes.data
     ctx[X_LO] = world.lo.ctypes.data
     ctx[X_HI] = world.hi.ctypes.data
     ctx[X_CHECK] = world.check
@@ -229,7 +381,8 @@ def sampler_args(ctx_ptr):
     """
     c = carray(ctx_ptr, (X_LEN,))
     d = c[X_D]
-    wf = carray(f64_ptr(c[X_WF]), (4,))
+    wf = carray(f64_ptr(c[X_WF]), (c[X_NWF],))
+    nper = int(wf[W_NPER])
     world = World(
         c[X_KIND],
         carray(u8_ptr(c[X_BLOCKED]), (c[X_ROWS], c[X_COLS])),
@@ -246,6 +399,10 @@ def sampler_args(ctx_ptr):
         carray(f64_ptr(c[X_VECS]), (4, d)),
         carray(u64_ptr(c[X_SUB]), (4,)),
         wf,
+        wf[W_PERIOD : W_PERIOD + nper],
+        carray(f64_ptr(c[X_POOL]), (POOL, d)),
+        carray(u8_ptr(c[X_POOLOK]), (POOL,)),
+        carray(i64_ptr(c[X_PMETA]), (2,)),
     )
     nodes = carray(f64_ptr(c[X_NODES]), (c[X_N], d))
     near_goal = c[X_NEAR_GOAL]
@@ -257,3 +414,38 @@ def sampler_args(ctx_ptr):
     out = carray(f64_ptr(c[X_OUT]), (d,))
     info = carray(i64_ptr(c[X_INFO]), (2,))
     return c[X_K], world, nodes, goal, near_goal, rng, fp, ip, data, out, info
+
+
+@njit(**JIT_INLINE)
+def world_data(world):
+    """The world kind's own data: the tail of ``world.wf`` after the periods."""
+    return world.wf[W_PERIOD + int(world.wf[W_NPER]) :]
+
+
+@njit(**JIT)
+def make_world(kind, blocked, wf, lo, hi, check, counts, flags, buf_rows, d):
+    """The `World` of a run, its scratch space allocated: `kind`, `blocked`, `wf`, `lo`,
+    `hi`, `check` as `plan` packs them, `counts` and `flags` the run's, `buf_rows` rows of
+    motion and cluster scratch, `d` the dimension."""
+    nper = int(wf[W_NPER])
+    return World(
+        kind,
+        blocked,
+        wf[0:2],
+        wf[2],
+        lo,
+        hi,
+        check,
+        wf[3],
+        np.empty((buf_rows, d)),
+        np.zeros(buf_rows, dtype=np.uint8),
+        counts,
+        flags,
+        np.empty((4, d)),
+        np.zeros(4, dtype=np.uint64),
+        wf,
+        wf[W_PERIOD : W_PERIOD + nper],
+        np.empty((POOL, d)),
+        np.zeros(POOL, dtype=np.uint8),
+        np.zeros(2, dtype=np.int64),
+    )

@@ -2,7 +2,8 @@
 section 3). Draw a free candidate by RANDOM_STATE and a cluster of `cluster_size` points
 uniformly in the ball of radius `radius` (lambda) around it; the candidate is narrow when
 MORE than a fraction `sigma` of the cluster is infeasible (outside the space counts as
-infeasible). The first narrow candidate of up to `narrow_attempts` is the target; when
+infeasible; on wrapped axes a cluster point is taken the shortest way round, never
+outside). The first narrow candidate of up to `narrow_attempts` is the target; when
 they run out the last candidate is used as an ordinary uniform target and a miss is
 counted.
 
@@ -18,7 +19,7 @@ from numba import njit
 from .._config import JIT_NORC
 from .._kernels.callee import call_check
 from .._kernels.rng import ball_point, next_u64
-from .._kernels.world import point_free, random_state, sampler_args
+from .._kernels.world import point_free, random_state, sampler_args, wrap_point
 from ..codes import (
     C_CLUSTER_POINTS,
     C_NARROW_ACCEPTED,
@@ -99,6 +100,7 @@ def cluster_infeasible(world, seed, x, radius, n, sigma, early):
     if world.kind == WORLD_FN_BATCH:
         for i in range(n):
             ball_point(sub, x, radius, cbuf[i])
+            wrap_point(world, cbuf[i])
         world.counts[C_POINT_CHECKS] += n
         call_check(world.check, cbuf.ctypes.data, n, d, world.okbuf.ctypes.data)
         bad = 0
@@ -120,6 +122,7 @@ def cluster_infeasible(world, seed, x, radius, n, sigma, early):
     p = cbuf[0]
     for i in range(n):
         ball_point(sub, x, radius, p)
+        wrap_point(world, p)
         probed += 1
         if not point_free(world, p):
             bad += 1
