@@ -320,8 +320,8 @@ def test_python_batch_validity_gives_the_numba_tree():
     fast = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], free, resolution=0.01)
     slow = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], free_py, resolution=0.01)
     for planner, extra in (("rrt-basic", {}), ("ncrrt", {"radius": 0.05})):
-        a = ncrrt.plan(fast, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner=planner, seed=4, step=0.05, **extra)
-        b = ncrrt.plan(slow, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner=planner, seed=4, step=0.05, **extra)
+        a = ncrrt.plan(fast, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner=planner, seed=4, step=0.05, max_iterations=20000, **extra)
+        b = ncrrt.plan(slow, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner=planner, seed=4, step=0.05, max_iterations=20000, **extra)
         assert a.success and np.array_equal(a.nodes, b.nodes)
         assert np.array_equal(a.path, b.path)
     assert max(calls) >= 128  # whole blocks of candidates in one call

@@ -30,7 +30,7 @@ import numpy as np
 from numba import njit
 
 from ._config import JIT
-from ._kernels.cspace import cspace_motion_free, cspace_point_free, robot_check
+from ._kernels.cspace import cspace_motion_free, cspace_point_free, robot_clearance, robot_hits
 from .codes import N_COUNTS
 from .errors import InputError
 from .maps import GridMap, load_map
@@ -167,6 +167,13 @@ class _CSpace:
         head[K.H_OFF_DISCS] = off
         parts.append(discs.ravel())
         off += discs.size
+        boxes = np.array(
+            [[p[:, 0].min(), p[:, 1].min(), p[:, 0].max(), p[:, 1].max()] for p in self.polygons],
+            dtype=float,
+        ).reshape(-1, 4)
+        head[K.H_OFF_PBOX] = off
+        parts.append(boxes.ravel())
+        off += boxes.size
         if g is not None:
             head[K.H_GRID] = 1
             head[K.H_ROWS], head[K.H_COLS] = g.rows, g.cols
@@ -444,4 +451,6 @@ def _motion_free(kind, data, blocked, org, inv, lo, hi, period, a, b):
 @njit(**JIT)
 def _clearance(kind, data, blocked, org, inv, q):
     counts = np.zeros(N_COUNTS, dtype=np.int64)
-    return robot_check(kind, data, blocked, org, inv, q, True, counts)
+    if robot_hits(kind, data, blocked, org, inv, q, counts):
+        return -1.0
+    return robot_clearance(kind, data, org, inv, q, np.inf)

@@ -8,7 +8,8 @@ H_* header below, then the robot, then the obstacles:
   L_{n-1} (the distance from joint j to the tip can be no more than R_j);
 * footprint (d = 3, (x, y, theta)): ``n`` vertices (x, y) in the body frame;
 * obstacles: polygon edges (x0, y0, x1, y1) at H_OFF_EDGES, polygons (first edge,
-  edge count) at H_OFF_POLYS, discs (x, y, r) at H_OFF_DISCS; with a grid map
+  edge count) at H_OFF_POLYS and their bounding boxes at H_OFF_PBOX, discs (x, y, r)
+  at H_OFF_DISCS; with a grid map
   (``blocked``), its clearance field (rows x cols: a lower bound on the distance from any
   point of the cell to a blocked cell or the outside of the map) at H_OFF_FIELD and the
   per-row prefix counts of blocked cells (rows x (cols + 1)) at H_OFF_PRE.
@@ -57,7 +58,8 @@ H_OFF_POLYS = 13
 H_OFF_DISCS = 14
 H_OFF_FIELD = 15
 H_OFF_PRE = 16
-HEADER = 17
+H_OFF_PBOX = 17  # per polygon its bounding box (x0, y0, x1, y1)
+HEADER = 18
 STEP_SAFETY = 0.999  # fraction of the clearance a certified step may use
 
 
@@ -199,41 +201,76 @@ def grid_seg_clearance(data, org, inv, ax, ay, bx, by):
 
 
 # ---------------------------------------------------------------- one segment of the robot
+@njit(**JIT_INLINE)
+def _box_gap(ax, ay, bx, by, k, data):
+    """Distance between the bounding box of segment a-b and polygon box k of `data`."""
+    gx = max(data[k] - max(ax, bx), 0.0, min(ax, bx) - data[k + 2])
+    gy = max(data[k + 1] - max(ay, by), 0.0, min(ay, by) - data[k + 3])
+    return math.sqrt(gx * gx + gy * gy)
+
+
 @njit(**JIT_NORC)
-def _seg_check(data, blocked, org, inv, ax, ay, bx, by, want, counts):
-    """Collision (-1.0) or, when `want`, the clearance lower bound of segment a-b against
-    every obstacle (1.0 when not `want` and free)."""
-    best = math.inf
-    ne = int(data[H_NE])
-    if ne > 0:
-        off = int(data[H_OFF_EDGES])
-        for e in range(ne):
-            k = off + 4 * e
-            if want:
-                t = seg_seg_dist(ax, ay, bx, by, data[k], data[k + 1], data[k + 2], data[k + 3])
-                if t <= 0.0:
-                    return -1.0
-                best = min(best, t)
-            elif seg_seg_touch(ax, ay, bx, by, data[k], data[k + 1], data[k + 2], data[k + 3]):
-                return -1.0
-        offp = int(data[H_OFF_POLYS])
-        for i in range(int(data[H_NP])):
-            if point_in_poly(data, int(data[offp + 2 * i]), int(data[offp + 2 * i + 1]), ax, ay):
-                return -1.0
-    nd = int(data[H_ND])
+def _seg_hits(data, blocked, org, inv, ax, ay, bx, by, counts):
+    """True when segment a-b meets an obstacle (polygons, discs, the grid), exactly."""
+    offb = int(data[H_OFF_PBOX])
+    offp = int(data[H_OFF_POLYS])
+    offe = int(data[H_OFF_EDGES])
+    for i in range(int(data[H_NP])):
+        kb = offb + 4 * i
+        if _box_gap(ax, ay, bx, by, kb, data) > 0.0:
+            continue
+        e0 = int(data[offp + 2 * i])
+        ne = int(data[offp + 2 * i + 1])
+        for e in range(e0, e0 + ne):
+            k = offe + 4 * e
+            if seg_seg_touch(ax, ay, bx, by, data[k], data[k + 1], data[k + 2], data[k + 3]):
+                return True
+        if point_in_poly(data, e0, ne, ax, ay):
+            return True
     offd = int(data[H_OFF_DISCS])
-    for i in range(nd):
+    for i in range(int(data[H_ND])):
         k = offd + 3 * i
-        t = point_seg_dist(data[k], data[k + 1], ax, ay, bx, by) - data[k + 2]
-        if t <= 0.0:
-            return -1.0
-        best = min(best, t)
+        if point_seg_dist(data[k], data[k + 1], ax, ay, bx, by) <= data[k + 2]:
+            return True
     if data[H_GRID] != 0.0:
         if not grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
-            return -1.0
-        if want:
-            best = min(best, grid_seg_clearance(data, org, inv, ax, ay, bx, by))
-    return best if want else 1.0
+            return True
+    return False
+
+
+@njit(**JIT_NORC)
+def _seg_clearance(data, org, inv, ax, ay, bx, by, cap):
+    """A lower bound on the distance from segment a-b to every obstacle, or `cap` when
+    that is smaller (obstacles whose bounding box lies `cap` or more away are skipped).
+    0 when the segment meets one (touches it, lies inside a polygon, passes a blocked
+    cell): so a result above 0 also proves the segment free."""
+    best = cap
+    offb = int(data[H_OFF_PBOX])
+    offp = int(data[H_OFF_POLYS])
+    offe = int(data[H_OFF_EDGES])
+    for i in range(int(data[H_NP])):
+        kb = offb + 4 * i
+        gap = _box_gap(ax, ay, bx, by, kb, data)
+        if gap >= best:
+            continue
+        e0 = int(data[offp + 2 * i])
+        ne = int(data[offp + 2 * i + 1])
+        if gap == 0.0 and point_in_poly(data, e0, ne, ax, ay):
+            return 0.0
+        for e in range(e0, e0 + ne):
+            k = offe + 4 * e
+            t = seg_seg_dist(ax, ay, bx, by, data[k], data[k + 1], data[k + 2], data[k + 3])
+            if t < best:
+                best = t
+    offd = int(data[H_OFF_DISCS])
+    for i in range(int(data[H_ND])):
+        k = offd + 3 * i
+        t = point_seg_dist(data[k], data[k + 1], ax, ay, bx, by) - data[k + 2]
+        if t < best:
+            best = max(t, 0.0)
+    if data[H_GRID] != 0.0:
+        best = min(best, grid_seg_clearance(data, org, inv, ax, ay, bx, by))
+    return best
 
 
 @njit(**JIT_NORC)
@@ -299,12 +336,18 @@ def _interior_blocked(data, blocked, org, inv, q):
     return False
 
 
+@njit(**JIT_INLINE)
+def _vertex(data, i, q, c, s):
+    """Footprint vertex i at configuration q (c, s = cos, sin of its heading)."""
+    vx = data[HEADER + 2 * i]
+    vy = data[HEADER + 2 * i + 1]
+    return q[0] + c * vx - s * vy, q[1] + s * vx + c * vy
+
+
 @njit(**JIT_NORC)
-def robot_check(kind, data, blocked, org, inv, q, want, counts):
-    """Configuration `q` of the robot of `data`: -1.0 in collision, else (with `want`) a
-    lower bound on its workspace clearance, or 1.0 (free) without `want`."""
+def robot_hits(kind, data, blocked, org, inv, q, counts):
+    """True when the robot of `data` at configuration `q` meets an obstacle (exact)."""
     n = int(data[H_N])
-    best = math.inf
     if kind == WORLD_ARM:
         x = data[H_BX]
         y = data[H_BY]
@@ -314,39 +357,104 @@ def robot_check(kind, data, blocked, org, inv, q, want, counts):
             ll = data[HEADER + i]
             nx = x + ll * math.cos(phi)
             ny = y + ll * math.sin(phi)
-            t = _seg_check(data, blocked, org, inv, x, y, nx, ny, want, counts)
-            if t < 0.0:
-                return -1.0
-            best = min(best, t)
+            if _seg_hits(data, blocked, org, inv, x, y, nx, ny, counts):
+                return True
             x = nx
             y = ny
-        return best if want else 1.0
+        return False
     c = math.cos(q[2])
     s = math.sin(q[2])
     for i in range(n):
-        j = (i + 1) % n
-        ax = data[HEADER + 2 * i]
-        ay = data[HEADER + 2 * i + 1]
-        bx = data[HEADER + 2 * j]
-        by = data[HEADER + 2 * j + 1]
-        t = _seg_check(
-            data,
-            blocked,
-            org,
-            inv,
-            q[0] + c * ax - s * ay,
-            q[1] + s * ax + c * ay,
-            q[0] + c * bx - s * by,
-            q[1] + s * bx + c * by,
-            want,
-            counts,
-        )
-        if t < 0.0:
-            return -1.0
-        best = min(best, t)
-    if data[H_GRID] != 0.0 and _interior_blocked(data, blocked, org, inv, q):
-        return -1.0
-    return best if want else 1.0
+        ax, ay = _vertex(data, i, q, c, s)
+        bx, by = _vertex(data, (i + 1) % n, q, c, s)
+        if _seg_hits(data, blocked, org, inv, ax, ay, bx, by, counts):
+            return True
+    return data[H_GRID] != 0.0 and _interior_blocked(data, blocked, org, inv, q)
+
+
+@njit(**JIT_NORC)
+def robot_clearance(kind, data, org, inv, q, cap):
+    """A lower bound on the workspace clearance of the robot at a FREE configuration `q`
+    (the distance from its links or edges to every obstacle), or `cap` if smaller. With
+    the robot free, obstacles lie outside it, so its boundary segments decide."""
+    n = int(data[H_N])
+    best = cap
+    if kind == WORLD_ARM:
+        x = data[H_BX]
+        y = data[H_BY]
+        phi = 0.0
+        for i in range(n):
+            phi += q[i]
+            ll = data[HEADER + i]
+            nx = x + ll * math.cos(phi)
+            ny = y + ll * math.sin(phi)
+            best = _seg_clearance(data, org, inv, x, y, nx, ny, best)
+            x = nx
+            y = ny
+        return best
+    c = math.cos(q[2])
+    s = math.sin(q[2])
+    for i in range(n):
+        ax, ay = _vertex(data, i, q, c, s)
+        bx, by = _vertex(data, (i + 1) % n, q, c, s)
+        best = _seg_clearance(data, org, inv, ax, ay, bx, by, best)
+    return best
+
+
+@njit(**JIT_NORC)
+def _arm_motion_free(data, org, inv, period, a, b, e, counts):
+    """The certified check of the arm's motion a -> b, link by link. Link i at the
+    configuration of time t with clearance c_i (0 when it meets an obstacle) stays free
+    until t + c_i / M_i, where M_i = M_(i-1) + L_i (|delta_0| + ... + |delta_i|) bounds how
+    far a point of link i moves per unit t (a sum of link-radius terms). `e` (n floats of
+    scratch) holds each link's certified time; the link certified least far is checked
+    again there, until every link is certified to t = 1. False when a link comes within
+    H_MINC of an obstacle or the steps run out. One point check is counted per n link
+    evaluations."""
+    n = int(data[H_N])
+    minc = data[H_MINC]
+    for i in range(n):
+        e[i] = -1.0  # not yet checked at t = 0
+    evals = 0
+    ok = False
+    for _ in range(int(data[H_MAXSTEPS]) * n):
+        # the link certified least far, and the time to check it at
+        k = 0
+        for i in range(1, n):
+            if e[i] < e[k]:
+                k = i
+        t = max(e[k], 0.0)
+        if t >= 1.0:
+            ok = True
+            break
+        x = data[H_BX]
+        y = data[H_BY]
+        phi = 0.0
+        srate = 0.0
+        m = 0.0
+        nx = x
+        ny = y
+        for i in range(k + 1):
+            u = b[i] - a[i]
+            if period.shape[0] != 0 and period[i] > 0.0:
+                u = u - period[i] * math.floor(u / period[i] + 0.5)
+            srate += abs(u)
+            ll = data[HEADER + i]
+            m += ll * srate
+            phi += a[i] + t * u
+            nx = x + ll * math.cos(phi)
+            ny = y + ll * math.sin(phi)
+            if i < k:
+                x = nx
+                y = ny
+        evals += 1
+        cap = (1.0 - t) * m / STEP_SAFETY + 2.0 * minc
+        c = _seg_clearance(data, org, inv, x, y, nx, ny, cap)
+        if c <= minc:
+            break
+        e[k] = t + (STEP_SAFETY * c / m if m > 0.0 else 1.0)
+    counts[C_POINT_CHECKS] += (evals + n - 1) // n
+    return ok
 
 
 @njit(**JIT_NORC)
@@ -367,7 +475,7 @@ def cspace_point_free(kind, data, blocked, org, inv, lo, hi, period, p, counts):
     bounds; `period`: axis periods (empty or d); `counts`: the run's counters."""
     if not _in_limits(lo, hi, period, p):
         return False
-    return robot_check(kind, data, blocked, org, inv, p, False, counts) >= 0.0
+    return not robot_hits(kind, data, blocked, org, inv, p, counts)
 
 
 @njit(**JIT_NORC)
@@ -410,21 +518,30 @@ def interpolate(period, lo, a, b, t, out):
 @njit(**JIT_NORC)
 def cspace_motion_free(kind, data, blocked, org, inv, lo, hi, period, a, b, q, counts):
     """The certified motion check of a-b (module docs); `q` is d-vector scratch, the other
-    arguments as in `cspace_point_free`. Each clearance evaluation counts a point check."""
+    arguments as in `cspace_point_free`. `a` is checked exactly; from then on every step
+    is certified by the clearance of the configuration it starts from. Each clearance
+    evaluation counts a point check."""
     if not (_in_limits(lo, hi, period, a) and _in_limits(lo, hi, period, b)):
         return False
-    m = motion_rate(kind, data, period, a, b)
+    if kind == WORLD_ARM:  # its clearances also prove each configuration free
+        return _arm_motion_free(data, org, inv, period, a, b, q, counts)
+    counts[C_POINT_CHECKS] += 1
+    if robot_hits(kind, data, blocked, org, inv, a, counts):
+        return False
     minc = data[H_MINC]
+    m = motion_rate(kind, data, period, a, b)
     t = 0.0
+    for j in range(a.shape[0]):
+        q[j] = a[j]
     for _ in range(int(data[H_MAXSTEPS])):
-        interpolate(period, lo, a, b, t, q)
         counts[C_POINT_CHECKS] += 1
-        c = robot_check(kind, data, blocked, org, inv, q, True, counts)
-        if c <= minc:
-            return False
         if m <= 0.0:
             return True
+        c = robot_clearance(kind, data, org, inv, q, (1.0 - t) * m / STEP_SAFETY + minc)
+        if c <= minc:
+            return False
         t += STEP_SAFETY * c / m
         if t >= 1.0:
             return True
+        interpolate(period, lo, a, b, t, q)
     return False

@@ -207,9 +207,16 @@ def nn_query(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period)
         slot = nn_i[node, NN_LEAF]
         for t in range(leaf_i[slot, 0]):
             dd = 0.0
-            for j in range(d):
-                u = leaf_p[slot, t, j] - q[j]
-                dd += u * u
+            if d <= 3:
+                for j in range(d):
+                    u = leaf_p[slot, t, j] - q[j]
+                    dd += u * u
+            else:  # partial sums only grow: stop once past the best (same answer)
+                for j in range(d):
+                    u = leaf_p[slot, t, j] - q[j]
+                    dd += u * u
+                    if dd > bestd:
+                        break
             if dd <= bestd:
                 idx = leaf_i[slot, 1 + t]
                 if dd < bestd or idx < best:
@@ -220,9 +227,11 @@ def nn_query(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period)
 
 @njit(**JIT_INLINE)
 def _axis_d(t, per):
-    if per > 0.0:
-        return abs(t - per * math.floor(t / per + 0.5))
-    return abs(t)
+    """|t| on a flat axis (per = 0), the shortest way round on a circular one."""
+    u = abs(t)
+    if per > 0.0 and u > 0.5 * per:
+        return abs(u - per * math.floor(u / per + 0.5))
+    return u
 
 
 @njit(**JIT_INLINE)
@@ -290,6 +299,8 @@ def _nn_query_wrapped(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack
             for j in range(d):
                 u = _axis_d(leaf_p[slot, t, j] - q[j], period[j])
                 dd += u * u
+                if dd > bestd:
+                    break
             if dd <= bestd:
                 idx = leaf_i[slot, 1 + t]
                 if dd < bestd or idx < best:

@@ -1,0 +1,71 @@
+"""Speed of the C-space worlds (issue 11). Run by hand: python benchmarks/bench_cspace.py
+
+1. Per-iteration time (median over seeded runs of PlanResult.time_s / iterations) of
+   rrt-basic on each C-space scenario, against rrt-basic on scenario1, measured in the
+   same process; the ratio is what the issue bounds (7-link arm: at most 10x).
+2. Batch Python validity on examples/boxes_3d.py: per-iteration time of a plain-Python
+   validity function over (m, 3) arrays against the numba one (same trees), for
+   rrt-basic and ncrrt.
+
+Timings are the compiled call alone; the compile cache is warmed first by one plan.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import statistics
+from pathlib import Path
+
+import ncrrt
+from ncrrt.scenario import CSPACE
+
+
+def per_iteration(space, start, goal, planner: str, runs: int, **params) -> tuple[float, float]:
+    """(median microseconds per iteration, success fraction) over `runs` seeds."""
+    ncrrt.plan(space, start, goal, planner=planner, seed=10_000, **params)  # warm
+    per, ok = [], 0
+    for seed in range(runs):
+        r = ncrrt.plan(space, start, goal, planner=planner, seed=seed, **params)
+        per.append(r.time_s / max(1, r.iterations) * 1e6)
+        ok += r.success
+    return statistics.median(per), ok / runs
+
+
+def boxes_example():
+    path = Path(__file__).resolve().parent.parent / "examples" / "boxes_3d.py"
+    spec = importlib.util.spec_from_file_location("boxes_3d", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--runs", type=int, default=20, help="seeded runs per measurement")
+    ap.add_argument("--iterations", type=int, default=5000, help="iteration budget per run")
+    args = ap.parse_args()
+    k = args.iterations
+    s1 = ncrrt.load_scenario("scenario1")
+    base, _ = per_iteration(s1.map, s1.start, s1.goal, "rrt-basic", args.runs, max_iterations=k)
+    print(f"rrt-basic on scenario1: {base:.3f} us/iteration ({args.runs} runs, K={k})")
+    print(f"{'scenario':<12} {'us/iteration':>12} {'x scenario1':>12} {'success':>8}")
+    for name in CSPACE:
+        sc = ncrrt.load_scenario(name)
+        t, ok = per_iteration(sc.map, sc.start, sc.goal, "rrt-basic", args.runs, max_iterations=k)
+        print(f"{name:<12} {t:12.3f} {t / base:12.1f} {ok:8.2f}")
+
+    mod = boxes_example()
+    start, goal = (0.1, 0.5, 0.5), (0.9, 0.5, 0.5)
+    fast = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], mod.free, resolution=mod.RES)
+    slow = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], mod.free_python, resolution=mod.RES)
+    print("batch Python validity, examples/boxes_3d.py (step 0.05, K=20000):")
+    for planner, extra in (("rrt-basic", {}), ("ncrrt", {"radius": 0.05})):
+        p = {"step": 0.05, "max_iterations": 20000, **extra}
+        tf, _ = per_iteration(fast, start, goal, planner, args.runs, **p)
+        ts, _ = per_iteration(slow, start, goal, planner, args.runs, **p)
+        print(f"  {planner:<10} numba {tf:8.2f} us/it, python {ts:8.2f} us/it: {ts / tf:6.1f}x")
+
+
+if __name__ == "__main__":
+    main()
