@@ -6,8 +6,8 @@ Run: PYTHONPATH=src python scripts/make_cspace_scenarios.py
   wall that lies beyond the reach of its first link. The wall has a narrow slot; the
   short route threads the tip through it, the long ones fold the arm until its tip
   passes inside the wall's inner end, or swing it round the back.
-* arm-gap-7: a 7-link arm reaches through the one narrow gap of a wall in front of it
-  and folds into the pocket behind (a goal configuration has its links through one gap,
+* arm-gap-7: a 7-link arm pokes its last link through the one narrow gap of a wall in
+  front of it (a goal configuration has its links through one gap,
   so this one has a single route: the classification counts it as short).
 * piano-door: a 2.0 m x 0.6 m rectangle on a 12 m x 8 m floor plan (0.05 m cells)
   crosses from one room to the other: through a 1.0 m door level with start and goal
@@ -77,20 +77,19 @@ def arm_gap_7() -> dict:
         "name": "arm-gap-7",
         "kind": "arm",
         "description": "7-link arm (0.3 each, joints limited to +-2.6 rad) reaches from a "
-        "curl on its left through a 0.16-wide gap in a wall at x = 0.9-1.0 and folds its "
-        "last links into the pocket behind it (back wall at x = 1.9); the gap is the only "
+        "curl on its left to poke its last link through a 0.40-wide gap in a wall at "
+        "x = 1.55-1.65 (the tip at (1.75, 0)) (back wall at x = 1.9); the gap is the only "
         "way, so every path takes the narrow route",
         "links": [0.3] * 7,
         "base": [0.0, 0.0],
         "joints": [[-2.6, 2.6]] * 7,
         "polygons": [
-            rect(0.9, -2.5, 1.0, -0.08),
-            rect(0.9, 0.08, 1.0, 2.5),
-            rect(1.9, -1.0, 2.0, 1.2),
+            rect(1.55, -2.5, 1.65, -0.2),
+            rect(1.55, 0.2, 1.65, 2.5),
         ],
         "start": [2.0, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6],
-        "goal": [0.0, 0.0, 0.0, 0.5, 0.6, 0.6, 0.6],
-        "channels": [[0.9, -0.08, 1.0, 0.08]],
+        "goal": [0.6365, 0.0, 0.0, -1.273, 0.0, 0.0, 0.6365],
+        "channels": [[1.55, -0.2, 1.65, 0.2]],
     }
 
 

@@ -1,6 +1,7 @@
 """Axes with topology, the arm and footprint worlds, certified motion checks, batch
 Python validity: each against a plain Python reference or brute force."""
 
+import itertools
 import math
 
 import numpy as np
@@ -94,7 +95,7 @@ def test_boxspace_plans_across_the_wrap():
     assert r.success
     assert np.all(sp.is_free(r.path))
     assert r.length < 2.0  # the short way, through the wrap (the direct one is blocked)
-    assert all(sp.motion_free(a, b) for a, b in zip(r.path[:-1], r.path[1:], strict=True))
+    assert all(sp.motion_free(a, b) for a, b in itertools.pairwise(r.path))
 
 
 def test_user_motion_validator_numba_and_python_agree():
@@ -116,7 +117,7 @@ def test_user_motion_validator_numba_and_python_agree():
     a = ncrrt.plan(fast, (0.1, 0.1), (0.9, 0.1), planner="rrt-basic", seed=2, step=0.1)
     b = ncrrt.plan(slow, (0.1, 0.1), (0.9, 0.1), planner="rrt-basic", seed=2, step=0.1)
     assert a.success and np.array_equal(a.nodes, b.nodes)
-    assert all(seg_free(p, q) for p, q in zip(a.path[:-1], a.path[1:], strict=True))
+    assert all(seg_free(p, q) for p, q in itertools.pairwise(a.path))
 
 
 def test_user_motion_validator_error_is_raised():
@@ -277,7 +278,7 @@ def test_arm_plan_path_is_free_by_the_fine_recheck():
     r = ncrrt.plan(sc.map, sc.start, sc.goal, planner="rrt-basic", seed=1, max_iterations=20000)
     assert r.success
     pts = r.path
-    assert all(fine_recheck(sc.map, a, b) for a, b in zip(pts[:-1], pts[1:], strict=True))
+    assert all(fine_recheck(sc.map, a, b) for a, b in itertools.pairwise(pts))
     assert sc.route_of(r.path) in ("short", "long")
 
 
@@ -288,7 +289,9 @@ def test_arm_grid_obstacles_match_polygon_obstacles():
     b[50:60, 50:60] = True  # x, y in [0.5, 1.0] with origin (-2, -2) and cell 0.05
     m = ncrrt.GridMap(b, cell_size=0.05, origin=(-2.0, -2.0))
     grid = ncrrt.ArmSpace([0.9, 0.8], (0.0, 0.0), "wrap", m)
-    poly = ncrrt.ArmSpace([0.9, 0.8], (0.0, 0.0), "wrap", [[(0.5, 0.5), (1.0, 0.5), (1.0, 1.0), (0.5, 1.0)]])
+    poly = ncrrt.ArmSpace(
+        [0.9, 0.8], (0.0, 0.0), "wrap", [[(0.5, 0.5), (1.0, 0.5), (1.0, 1.0), (0.5, 1.0)]]
+    )
     rng = np.random.default_rng(1)
     qs = rng.uniform(-math.pi, math.pi, (300, 2))
     g, p = grid.is_free(qs), poly.is_free(qs)
@@ -320,11 +323,66 @@ def test_python_batch_validity_gives_the_numba_tree():
     fast = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], free, resolution=0.01)
     slow = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], free_py, resolution=0.01)
     for planner, extra in (("rrt-basic", {}), ("ncrrt", {"radius": 0.05})):
-        a = ncrrt.plan(fast, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner=planner, seed=4, step=0.05, max_iterations=20000, **extra)
-        b = ncrrt.plan(slow, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner=planner, seed=4, step=0.05, max_iterations=20000, **extra)
+        a = ncrrt.plan(
+            fast,
+            (0.1, 0.5, 0.5),
+            (0.9, 0.5, 0.5),
+            planner=planner,
+            seed=4,
+            step=0.05,
+            max_iterations=20000,
+            **extra,
+        )
+        b = ncrrt.plan(
+            slow,
+            (0.1, 0.5, 0.5),
+            (0.9, 0.5, 0.5),
+            planner=planner,
+            seed=4,
+            step=0.05,
+            max_iterations=20000,
+            **extra,
+        )
         assert a.success and np.array_equal(a.nodes, b.nodes)
         assert np.array_equal(a.path, b.path)
     assert max(calls) >= 128  # whole blocks of candidates in one call
     c = ncrrt.plan(slow, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner="rrt-basic", seed=4, step=0.05)
     d = ncrrt.plan(slow, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner="rrt-basic", seed=4, step=0.05)
     assert np.array_equal(c.nodes, d.nodes)
+
+
+# ---------------------------------------------------------------- scenarios, CLI, bench
+def test_cli_plans_a_cspace_scenario_and_draws_the_strobe(tmp_path, capsys):
+    from ncrrt.cli import main
+
+    out = tmp_path / "arm.png"
+    assert main(["plan", "--scenario", "arm-slot-2", "--plot", str(out), "--seed", "1"]) == 0
+    assert out.stat().st_size > 10_000
+    assert "path found" in capsys.readouterr().out
+
+
+def test_bench_runs_cspace_scenarios_and_rechecks_paths(tmp_path):
+    import sqlite3
+
+    from ncrrt.bench import bench
+
+    db = tmp_path / "c.db"
+    bench(
+        db,
+        scenarios=["arm-slot-2", "piano-door"],
+        planners=["rrt-goal-zoom"],
+        trials=2,
+        workers=1,
+        progress=False,
+    )
+    con = sqlite3.connect(db)
+    rows = con.execute("select solved, correct_solution_strict, route from runs").fetchall()
+    assert len(rows) == 4
+    assert all(s == 0 or (c == 1 and r in (1, 2)) for s, c, r in rows)
+
+
+@pytest.mark.parametrize("name", ["arm-slot-2", "arm-slot-4", "arm-gap-7", "piano-door"])
+def test_shipped_cspace_scenarios_load_with_free_ends(name):
+    sc = ncrrt.load_scenario(name)
+    assert sc.map.is_free(sc.start) and sc.map.is_free(sc.goal)
+    assert sc.channels and sc.route_of(np.array([sc.start, sc.start])) == "long"

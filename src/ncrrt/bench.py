@@ -45,7 +45,7 @@ from .codes import COUNT_NAMES, Status
 from .db import ROUTES
 from .errors import InputError
 from .planners import Planner, get_planner
-from .scenario import SHIPPED, Scenario, load_scenario
+from .scenario import CSPACE, SHIPPED, Scenario, load_scenario
 
 DEFAULT_PLANNERS = ("rrt-basic", "rrt-goal-bias", "rrt-goal-zoom", "ncrrt", "ncrrt-goal-bias")
 COUNT_COLUMNS = tuple(COUNT_NAMES)
@@ -389,7 +389,7 @@ def bench(
         load_scenario(sc)  # unknown names and bad files fail here, before any work
     # a user's scenario file is recorded by its absolute path, so replay works from anywhere
     scenarios = [
-        s if s in SHIPPED or s.startswith("{") else str(Path(s).resolve())
+        s if s in SHIPPED or s in CSPACE or s.startswith("{") else str(Path(s).resolve())
         for s in map(str, scenarios)
     ]
     planners = list(dict.fromkeys(planners))

@@ -52,12 +52,12 @@ from ._kernels.schedule import (
     S_NIP,
     S_RULE,
 )
+from .cspace import ArmSpace, FootprintSpace
 from .errors import InputError
 from .maps import GridMap, load_map
 from .params import OPEN_ITERATIONS
 from .planners import Planner, get_planner
 from .result import PlanResult
-from .cspace import ArmSpace, FootprintSpace
 from .spaces import BoxSpace
 
 Space = GridMap | BoxSpace | ArmSpace | FootprintSpace
@@ -359,6 +359,8 @@ def plan(
     p, prep = _prepared(pl, params)
     s0 = check_point("start", start, sp)
     g0 = check_point("goal", goal, sp)
+    if not grid and any(sp.wrap):  # wrapped axes: into [lo, hi), as every node is kept
+        s0, g0 = sp.canonical(s0), sp.canonical(g0)
     seed = resolve_seed(seed)
     d = sp.dim
     sched_i, sdata = prep.data_for(sp)

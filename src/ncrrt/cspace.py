@@ -21,6 +21,7 @@ other (no self-collision). A motion that comes closer to an obstacle than
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -112,7 +113,9 @@ class _CSpace:
         """`points` with wrapped axes brought into [lo, hi)."""
         p = np.array(points, dtype=float)
         w = self.period > 0
-        p[..., w] = self.lo[w] + np.mod(p[..., w] - self.lo[w], self.period[w])
+        x, lo, hi = p[..., w], self.lo[w], self.hi[w]
+        inside = (x >= lo) & (x < hi)  # in range already: kept bit for bit
+        p[..., w] = np.where(inside, x, lo + np.mod(x - lo, self.period[w]))
         return p
 
     def delta(self, a, b) -> np.ndarray:
@@ -209,8 +212,15 @@ class _CSpace:
         if p.shape[1] != self.dim:
             raise InputError(f"configurations have {self.dim} coordinates, got {p.shape[1]}")
         out = _points_free(
-            self.kind, self._data, self._blocked, self._org, self._inv, self.lo, self.hi,
-            self._per, np.ascontiguousarray(p),
+            self.kind,
+            self._data,
+            self._blocked,
+            self._org,
+            self._inv,
+            self.lo,
+            self.hi,
+            self._per,
+            np.ascontiguousarray(p),
         )
         return bool(out[0]) if np.ndim(points) == 1 else out
 
@@ -220,8 +230,16 @@ class _CSpace:
         b = np.ascontiguousarray(self.canonical(b))
         return bool(
             _motion_free(
-                self.kind, self._data, self._blocked, self._org, self._inv, self.lo, self.hi,
-                self._per, a, b,
+                self.kind,
+                self._data,
+                self._blocked,
+                self._org,
+                self._inv,
+                self.lo,
+                self.hi,
+                self._per,
+                a,
+                b,
             )
         )
 
@@ -245,14 +263,14 @@ class _CSpace:
         if len(path) < 2:
             return path.copy()
         parts = [path[:1]]
-        for a, b in zip(path[:-1], path[1:], strict=True):
+        for a, b in itertools.pairwise(path):
             n = max(1, math.ceil(self.distance(a, b) / spacing))
             parts.append(self.interpolate(a, b, n)[1:])
         return np.concatenate(parts)
 
     def path_length(self, path) -> float:
         path = np.asarray(path, dtype=float)
-        return float(sum(self.distance(a, b) for a, b in zip(path[:-1], path[1:], strict=True)))
+        return float(sum(self.distance(a, b) for a, b in itertools.pairwise(path)))
 
     def route_points(self, path) -> np.ndarray:
         """Workspace points a route classification follows along `path`: the arm's tip or

@@ -3,6 +3,7 @@ as in the paper's Figures 2-4 and 6."""
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 import numpy as np
@@ -149,13 +150,21 @@ def draw_robot(ax, space, q, color, alpha=1.0, lw=1.5, zorder=4) -> None:
         ax.plot(p[:-1, 0], p[:-1, 1], "o", color=color, alpha=alpha, ms=2.5, zorder=zorder)
     else:
         ax.add_patch(
-            Polygon(space.outline(q), closed=True, fill=False, edgecolor=color, alpha=alpha,
-                    lw=lw, zorder=zorder)
+            Polygon(
+                space.outline(q),
+                closed=True,
+                fill=False,
+                edgecolor=color,
+                alpha=alpha,
+                lw=lw,
+                zorder=zorder,
+            )
         )
 
 
-def draw_cspace(space, result: PlanResult, ax=None, *, strobe: int = 24, channels=(),
-                title: str | None = None):
+def draw_cspace(
+    space, result: PlanResult, ax=None, *, strobe: int = 24, channels=(), title: str | None = None
+):
     """A C-space run in its workspace: the arm at `strobe` configurations evenly spaced
     (by the space's distance) along the path, or the footprint swept along it, from blue
     (start) to red (goal); the tip's or centre's trace; start and goal drawn bold."""
@@ -167,7 +176,7 @@ def draw_cspace(space, result: PlanResult, ax=None, *, strobe: int = 24, channel
     cmap = matplotlib.colormaps["coolwarm"]
     if result.success and len(result.path) > 1:
         dense = space.densify(result.path, space.path_length(result.path) / 2000 + 1e-12)
-        seg = np.array([space.distance(a, b) for a, b in zip(dense[:-1], dense[1:], strict=True)])
+        seg = np.array([space.distance(a, b) for a, b in itertools.pairwise(dense)])
         s = np.concatenate([[0.0], np.cumsum(seg)])
         picks = np.searchsorted(s, np.linspace(0.0, s[-1], strobe))
         for k, i in enumerate(np.clip(picks, 0, len(dense) - 1)):

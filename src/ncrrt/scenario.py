@@ -169,16 +169,18 @@ def _cspace_scenario(meta: dict, base: Path, name: str, source: str) -> Scenario
                 obstacles.append(
                     load_map(base / meta["map"], cell_size=float(meta.get("cell_size", 1.0)))
                 )
-            space: Any = ArmSpace(meta["links"], meta.get("base", (0.0, 0.0)),
-                                  meta.get("joints", "wrap"), obstacles)
+            space: Any = ArmSpace(
+                meta["links"], meta.get("base", (0.0, 0.0)), meta.get("joints", "wrap"), obstacles
+            )
         elif kind == "footprint":
             m = load_map(base / meta["map"], cell_size=float(meta.get("cell_size", 1.0)))
             space = FootprintSpace(m, meta["footprint"])
         else:
             raise InputError(f"scenario {source}: kind must be arm or footprint, got {kind!r}")
     except (KeyError, TypeError, ValueError) as e:
-        raise InputError(f"scenario {source}: a C-space scenario needs kind, start, goal and "
-                         f"its space ({e})") from None
+        raise InputError(
+            f"scenario {source}: a C-space scenario needs kind, start, goal and its space ({e})"
+        ) from None
     if len(start) != space.dim or len(goal) != space.dim:
         raise InputError(f"scenario {source}: start and goal need {space.dim} coordinates")
     channels = [tuple(float(v) for v in c) for c in meta.get("channels", [])]

@@ -107,7 +107,9 @@ class BoxSpace:
         p = np.array(points, dtype=float)
         if any(self.wrap):
             w = self.period > 0
-            p[..., w] = self.lo[w] + np.mod(p[..., w] - self.lo[w], self.period[w])
+            x, lo, hi = p[..., w], self.lo[w], self.hi[w]
+            inside = (x >= lo) & (x < hi)  # in range already: kept bit for bit
+            p[..., w] = np.where(inside, x, lo + np.mod(x - lo, self.period[w]))
         return p
 
     def delta(self, a, b) -> np.ndarray:
@@ -240,17 +242,40 @@ def _wrap_python(fn, lo: np.ndarray, hi: np.ndarray, flags: np.ndarray, errors: 
 
     Only points inside the box reach the user's function; the others are infeasible.
     An exception in the user's function is kept, every point is reported infeasible,
-    and the loop is told to stop; `plan` then raises it.
+    and the loop is told to stop; `plan` then raises it. The loop passes a few fixed
+    buffers (motion points, cluster, candidate block), so the numpy views of each
+    (address, rows) are made once per run.
     """
-    from ._kernels.callee import CHECK_CTYPE
+    import ctypes
+
+    from ._kernels.callee import CHECK_CTYPE_ADDR
+
+    views: dict = {}
+    f64p = ctypes.POINTER(ctypes.c_double)
+    u8p = ctypes.POINTER(ctypes.c_uint8)
 
     def check(points, m, d, out):
-        o = np.ctypeslib.as_array(out, shape=(m,))
+        got = views.get((points, out, m))
+        if got is None:
+            got = (
+                np.ctypeslib.as_array(ctypes.cast(points, f64p), shape=(m, d)),
+                np.ctypeslib.as_array(ctypes.cast(out, u8p), shape=(m,)),
+            )
+            views[(points, out, m)] = got
+        pts, o = got
         if flags[0]:
             o[:] = 0
             return
         try:
-            pts = np.ctypeslib.as_array(points, shape=(m, d))
+            if (pts >= lo).all() and (pts <= hi).all():
+                res = np.asarray(fn(pts.copy()))
+                if res.shape not in ((m,), (m, 1)):
+                    raise InputError(
+                        f"the validity function returned shape {res.shape} for {m} "
+                        f"points; it must return one bool per row of its (m, d) argument"
+                    )
+                o[:] = res.reshape(-1).astype(bool)
+                return
             inside = np.all((pts >= lo) & (pts <= hi), axis=1)
             o[:] = 0
             if inside.any():
@@ -267,7 +292,7 @@ def _wrap_python(fn, lo: np.ndarray, hi: np.ndarray, flags: np.ndarray, errors: 
             flags[0] = 1  # the loop stops at its next check
             o[:] = 0
 
-    return CHECK_CTYPE(check)  # kept alive by plan() during the call
+    return CHECK_CTYPE_ADDR(check)  # kept alive by plan() during the call
 
 
 def _wrap_numba_motion(fn):

@@ -26,6 +26,11 @@ CHECK_CTYPE = ctypes.CFUNCTYPE(
     ctypes.c_int64,
     ctypes.POINTER(ctypes.c_uint8),
 )
+# The same function type with plain integer addresses, so a Python callback receives ints
+# (cheaper than ctypes pointer objects) and keys its cached numpy views by them.
+CHECK_CTYPE_ADDR = ctypes.CFUNCTYPE(
+    None, ctypes.c_void_p, ctypes.c_int64, ctypes.c_int64, ctypes.c_void_p
+)
 # A user's motion validator as the loops call it:
 #   motion(a: float64*, b: float64*, d: int64) -> int64 (nonzero: the motion a-b is free)
 MOTION_SIG = types.int64(types.CPointer(types.float64), types.CPointer(types.float64), types.int64)

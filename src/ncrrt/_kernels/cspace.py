@@ -91,9 +91,7 @@ def seg_seg_touch(ax, ay, bx, by, cx, cy, dx, dy):
         return True
     if o3 == 0 and _on_seg(cx, cy, dx, dy, ax, ay):
         return True
-    if o4 == 0 and _on_seg(cx, cy, dx, dy, bx, by):
-        return True
-    return False
+    return o4 == 0 and _on_seg(cx, cy, dx, dy, bx, by)
 
 
 @njit(**JIT_INLINE)
@@ -326,7 +324,10 @@ def _interior_blocked(data, blocked, org, inv, q):
             if inside:
                 ca = max(0, int(math.ceil(xstart - 0.5)))
                 cb = min(cols - 1, int(math.floor(nxt - 0.5)))
-                if cb >= ca and data[pre + r * (cols + 1) + cb + 1] > data[pre + r * (cols + 1) + ca]:
+                if (
+                    cb >= ca
+                    and data[pre + r * (cols + 1) + cb + 1] > data[pre + r * (cols + 1) + ca]
+                ):
                     return True
             else:
                 xstart = nxt

@@ -157,8 +157,7 @@ def nn_query(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period)
     the axis periods (empty: flat; see the module docs).
     """
     if period.shape[0] != 0:
-        return _nn_query_wrapped(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack,
-                                 period)
+        return _nn_query_wrapped(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period)
     d = q.shape[0]
     best = -1
     bestd = np.inf

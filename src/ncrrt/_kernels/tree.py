@@ -30,9 +30,7 @@ from .world import motion_free, pdist2, steer
 #: (nodes used, index of the node nearest the goal, -, -); fmeta: float64[2] = (squared
 #: distance of that node to the goal, -); nn_*: the k-d index (see nn.py); stack: its
 #: query scratch; period: the space's axis periods (empty: flat; see world.py).
-Tree = namedtuple(
-    "Tree", "nodes parents meta fmeta nn_i nn_f leaf_i leaf_p nn_meta stack period"
-)
+Tree = namedtuple("Tree", "nodes parents meta fmeta nn_i nn_f leaf_i leaf_p nn_meta stack period")
 T_N = 0
 T_BEST = 1
 

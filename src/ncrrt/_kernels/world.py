@@ -120,8 +120,18 @@ def point_free(world, p):
     if world.period.shape[0] != 0:
         wrap_point(world, p)
     if world.kind >= WORLD_ARM:
-        return cspace_point_free(world.kind, world_data(world), world.blocked, world.org,
-                                 world.inv, world.lo, world.hi, world.period, p, world.counts)
+        return cspace_point_free(
+            world.kind,
+            world_data(world),
+            world.blocked,
+            world.org,
+            world.inv,
+            world.lo,
+            world.hi,
+            world.period,
+            p,
+            world.counts,
+        )
     for j in range(p.shape[0]):
         if not (p[j] >= world.lo[j] and p[j] <= world.hi[j]):
             return False
@@ -142,9 +152,20 @@ def motion_free(world, a, b):
     if world.kind == WORLD_GRID:
         return grid_motion_free(world.blocked, world.org, world.inv, a[0], a[1], b[0], b[1], counts)
     if world.kind >= WORLD_ARM:
-        return cspace_motion_free(world.kind, world_data(world), world.blocked, world.org,
-                                  world.inv, world.lo, world.hi, world.period, a, b,
-                                  world.buf[world.buf.shape[0] - 1], counts)
+        return cspace_motion_free(
+            world.kind,
+            world_data(world),
+            world.blocked,
+            world.org,
+            world.inv,
+            world.lo,
+            world.hi,
+            world.period,
+            a,
+            b,
+            world.buf[world.buf.shape[0] - 1],
+            counts,
+        )
     d = a.shape[0]
     data = world_data(world)
     if data.shape[0] != 0 and data[0] != 0.0:  # the user's own motion validator
@@ -161,8 +182,9 @@ def motion_free(world, a, b):
         t = i / nseg
         for j in range(d):
             if per.shape[0] != 0 and per[j] > 0.0:
-                buf[i, j] = wrap_coord(a[j] + wrap_delta(b[j] - a[j], per[j]) * t,
-                                       world.lo[j], per[j])
+                buf[i, j] = wrap_coord(
+                    a[j] + wrap_delta(b[j] - a[j], per[j]) * t, world.lo[j], per[j]
+                )
             else:
                 buf[i, j] = a[j] + (b[j] - a[j]) * t
         if i == nseg:
