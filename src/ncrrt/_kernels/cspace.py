@@ -414,9 +414,30 @@ def _arm_motion_free(data, org, inv, period, a, b, e, counts):
     evaluations."""
     n = int(data[H_N])
     minc = data[H_MINC]
+    # t = 0: every link once, the kinematics walked once from the base
+    x = data[H_BX]
+    y = data[H_BY]
+    phi = 0.0
+    srate = 0.0
+    m = 0.0
     for i in range(n):
-        e[i] = -1.0  # not yet checked at t = 0
-    evals = 0
+        u = b[i] - a[i]
+        if period.shape[0] != 0 and period[i] > 0.0:
+            u = u - period[i] * math.floor(u / period[i] + 0.5)
+        srate += abs(u)
+        ll = data[HEADER + i]
+        m += ll * srate
+        phi += a[i]
+        nx = x + ll * math.cos(phi)
+        ny = y + ll * math.sin(phi)
+        c = _seg_clearance(data, org, inv, x, y, nx, ny, m / STEP_SAFETY + 2.0 * minc)
+        if c <= minc:
+            counts[C_POINT_CHECKS] += 1
+            return False
+        e[i] = STEP_SAFETY * c / m if m > 0.0 else 1.0
+        x = nx
+        y = ny
+    evals = n
     ok = False
     for _ in range(int(data[H_MAXSTEPS]) * n):
         # the link certified least far, and the time to check it at
