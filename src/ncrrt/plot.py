@@ -51,6 +51,8 @@ def draw(space, result: PlanResult, ax=None, *, title: str | None = None):
     """Draw `result` on `space` into a matplotlib Axes (made if not given); returns it."""
     if ax is None:
         _, ax = pyplot().subplots(figsize=(6, 6), dpi=100)
+    if hasattr(space, "route_points"):  # an arm or a footprint: in its workspace
+        return draw_cspace(space, result, ax, title=title)
     from matplotlib.collections import LineCollection
 
     nodes, parents = result.nodes, result.parents
@@ -97,6 +99,14 @@ def save_scenarios(scenarios, path: str | Path) -> Path:
     n = len(scenarios)
     fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.4), dpi=110, squeeze=False)
     for ax, sc in zip(axes[0], scenarios, strict=True):
+        if hasattr(sc.map, "route_points"):  # a C-space scenario: its workspace
+            draw_workspace(ax, sc.map, sc.channels)
+            draw_robot(ax, sc.map, np.asarray(sc.start), "tab:blue", lw=2.0)
+            draw_robot(ax, sc.map, np.asarray(sc.goal), "tab:red", lw=2.0)
+            ax.set_title(sc.name, fontsize=9)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            continue
         draw_map(ax, sc.map)
         for x0, y0, x1, y1 in sc.channels:
             ax.add_patch(
