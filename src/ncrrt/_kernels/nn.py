@@ -184,12 +184,26 @@ def nn_query(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period)
             b = nn_i[node, NN_RIGHT]
             da = 0.0
             db = 0.0
-            for j in range(d):
-                qj = q[j]
-                ta = max(nn_f[a, 1 + j] - qj, 0.0, qj - nn_f[a, 1 + d + j])
-                tb = max(nn_f[b, 1 + j] - qj, 0.0, qj - nn_f[b, 1 + d + j])
-                da += ta * ta
-                db += tb * tb
+            if d <= 3:
+                for j in range(d):
+                    qj = q[j]
+                    ta = max(nn_f[a, 1 + j] - qj, 0.0, qj - nn_f[a, 1 + d + j])
+                    tb = max(nn_f[b, 1 + j] - qj, 0.0, qj - nn_f[b, 1 + d + j])
+                    da += ta * ta
+                    db += tb * tb
+            else:  # a bound past the best prunes its child whatever its exact value
+                for j in range(d):
+                    qj = q[j]
+                    ta = max(nn_f[a, 1 + j] - qj, 0.0, qj - nn_f[a, 1 + d + j])
+                    da += ta * ta
+                    if da > bestd:
+                        break
+                for j in range(d):
+                    qj = q[j]
+                    tb = max(nn_f[b, 1 + j] - qj, 0.0, qj - nn_f[b, 1 + d + j])
+                    db += tb * tb
+                    if db > bestd:
+                        break
             if db < da:
                 a, b = b, a
                 da, db = db, da
