@@ -2,7 +2,8 @@
 
 1. Per-iteration time (median over seeded runs of PlanResult.time_s / iterations) of
    rrt-basic on each C-space scenario, against rrt-basic on scenario1, measured in the
-   same process; the ratio is what the issue bounds (7-link arm: at most 10x).
+   same process with the runs interleaved; the ratio is what the issue bounds (7-link
+   arm: at most 10x).
 2. Batch Python validity on examples/boxes_3d.py: per-iteration time of a plain-Python
    validity function over (m, 3) arrays against the numba one (same trees), for
    rrt-basic and ncrrt.
@@ -46,14 +47,27 @@ def main() -> None:
     ap.add_argument("--iterations", type=int, default=5000, help="iteration budget per run")
     args = ap.parse_args()
     k = args.iterations
-    s1 = ncrrt.load_scenario("scenario1")
-    base, _ = per_iteration(s1.map, s1.start, s1.goal, "rrt-basic", args.runs, max_iterations=k)
-    print(f"rrt-basic on scenario1: {base:.3f} us/iteration ({args.runs} runs, K={k})")
+    # interleaved: run r of every problem back to back, so a change in the machine's load
+    # falls on all of them alike
+    problems = [("scenario1", ncrrt.load_scenario("scenario1"))]
+    problems += [(n, ncrrt.load_scenario(n)) for n in CSPACE]
+    per: dict[str, list[float]] = {n: [] for n, _ in problems}
+    ok: dict[str, int] = dict.fromkeys(per, 0)
+    for _, sc in problems:  # warm
+        ncrrt.plan(sc.map, sc.start, sc.goal, planner="rrt-basic", seed=10_000, max_iterations=k)
+    for seed in range(args.runs):
+        for n, sc in problems:
+            r = ncrrt.plan(
+                sc.map, sc.start, sc.goal, planner="rrt-basic", seed=seed, max_iterations=k
+            )
+            per[n].append(r.time_s / max(1, r.iterations) * 1e6)
+            ok[n] += r.success
+    base = statistics.median(per["scenario1"])
+    print(f"rrt-basic, {args.runs} interleaved runs each, K={k}")
     print(f"{'scenario':<12} {'us/iteration':>12} {'x scenario1':>12} {'success':>8}")
-    for name in CSPACE:
-        sc = ncrrt.load_scenario(name)
-        t, ok = per_iteration(sc.map, sc.start, sc.goal, "rrt-basic", args.runs, max_iterations=k)
-        print(f"{name:<12} {t:12.3f} {t / base:12.1f} {ok:8.2f}")
+    for n, _ in problems:
+        t = statistics.median(per[n])
+        print(f"{n:<12} {t:12.3f} {t / base:12.1f} {ok[n] / args.runs:8.2f}")
 
     mod = boxes_example()
     start, goal = (0.1, 0.5, 0.5), (0.9, 0.5, 0.5)
