@@ -218,12 +218,136 @@ def ref_narrow_map(k, world, nodes, goal, near_goal, rng, p, data):
     return [c + rng.double(), r + rng.double()], "narrow", (-1, -1)
 
 
+def normal(rng: Xoshiro) -> float:
+    """Box-Muller, one of the pair (the kernels' next_normal)."""
+    u1 = 1.0 - rng.double()
+    u2 = rng.double()
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+def uniform_in_bounds(world, rng: Xoshiro):
+    return [world.lo[j] + (world.hi[j] - world.lo[j]) * rng.double() for j in range(len(world.lo))]
+
+
+def ref_bridge(k, world, nodes, goal, near_goal, rng, p, data):
+    """Hsu et al. 2003: q1 and q2 ~ N(q1, sigma^2 I) infeasible, the midpoint free."""
+    s = p["bridge_sigma"]
+    for a in range(p["bridge_attempts"]):
+        q1 = uniform_in_bounds(world, rng)
+        if world.free(q1):
+            continue
+        q2 = [v + s * normal(rng) for v in q1]
+        if world.free(q2):
+            continue
+        m = [0.5 * (u + v) for u, v in zip(q1, q2, strict=True)]
+        if world.free(m):
+            return m, "bridge", (a + 1, -1)
+    return None, "bridge_miss", (p["bridge_attempts"], -1)
+
+
+def ref_gaussian(k, world, nodes, goal, near_goal, rng, p, data):
+    """Boor et al. 1999: of q1 uniform and q2 ~ N(q1, sigma^2 I), the free one when
+    exactly one is free."""
+    s = p["gaussian_sigma"]
+    for a in range(p["gaussian_attempts"]):
+        q1 = uniform_in_bounds(world, rng)
+        q2 = [v + s * normal(rng) for v in q1]
+        f1, f2 = world.free(q1), world.free(q2)
+        if f1 != f2:
+            return (q1 if f1 else q2), "gaussian", (a + 1, 1 if f1 else 2)
+    return None, "gaussian_miss", (p["gaussian_attempts"], -1)
+
+
+def ref_obstacle_based(k, world, nodes, goal, near_goal, rng, p, data):
+    """OMPL's ObstacleBasedValidStateSampler: an infeasible point, then a free one, then
+    the last free point walking from the free one toward the infeasible one."""
+    n_att = p["obstacle_attempts"]
+    bad = good = None
+    for _ in range(n_att):
+        q = uniform_in_bounds(world, rng)
+        if not world.free(q):
+            bad = q
+            break
+    if bad is not None:
+        for _ in range(n_att):
+            q = uniform_in_bounds(world, rng)
+            if world.free(q):
+                good = q
+                break
+    if good is None:
+        return None, "obstacle_miss", (-1, -1)
+    ext = 0.0
+    length = 0.0
+    for j in range(len(good)):
+        ext += (world.hi[j] - world.lo[j]) ** 2
+        length += (bad[j] - good[j]) ** 2
+    n = math.ceil(math.sqrt(length) / (p["obstacle_resolution"] * math.sqrt(ext)))
+    out, last = list(good), 0
+    for i in range(1, n):
+        f = i / n
+        q = [g + (b - g) * f for g, b in zip(good, bad, strict=True)]
+        if not world.free(q):
+            break
+        out, last = q, i
+    return out, "obstacle", (last, n)
+
+
+def ref_goal_zoom_msl(k, world, nodes, goal, near_goal, rng, p, data):
+    """MSL's RRTGoalZoom::ChooseState: one draw picks goal, zoom box or uniform."""
+    rv = rng.double()
+    if rv < p["msl_goal_prob"]:
+        return list(goal), "goal", (near_goal, -1)
+    if rv < p["msl_goal_prob"] + p["msl_zoom_prob"]:
+        h = max(abs(g - v) for g, v in zip(goal, nodes[near_goal], strict=True))
+        zf = p["msl_zoom_factor"]
+        z = [world.lo[j] + goal[j] - h + 2.0 * rng.double() * zf * h for j in range(len(goal))]
+        return z, "zoom", (near_goal, -1)
+    return world.random_state(rng), "uniform", (near_goal, -1)
+
+
+def ref_bridge_map(k, world, nodes, goal, near_goal, rng, p, data):
+    if len(data) == 0:
+        return None, "bridge_miss", (-1, -1)
+    idx = int(data[rng.below(len(data))])
+    r, c = divmod(idx, world.blocked.shape[1])
+    return [c + rng.double(), r + rng.double()], "bridge", (idx, -1)
+
+
+def bridge_cells_brute(blocked: np.ndarray, reach: float) -> set[tuple[int, int]]:
+    """(row, col) of every free cell whose centre is the midpoint of two blocked (or
+    outside) cell centres at most `reach` cells from it: a scan over all offsets."""
+    rows, cols = blocked.shape
+
+    def bad(r, c):
+        return not (0 <= r < rows and 0 <= c < cols) or bool(blocked[r, c])
+
+    R = int(reach)
+    out = set()
+    for r in range(rows):
+        for c in range(cols):
+            if blocked[r, c]:
+                continue
+            if any(
+                bad(r + dy, c + dx) and bad(r - dy, c - dx)
+                for dy in range(-R, R + 1)
+                for dx in range(-R, R + 1)
+                if 0 < dx * dx + dy * dy <= reach * reach
+            ):
+                out.add((r, c))
+    return out
+
+
 SAMPLERS = {
     "uniform": ref_uniform,
     "goal": ref_goal,
     "goal-zoom": ref_goal_zoom,
     "narrow-cluster": ref_narrow_cluster,
     "narrow-map": ref_narrow_map,
+    "bridge": ref_bridge,
+    "gaussian": ref_gaussian,
+    "obstacle-based": ref_obstacle_based,
+    "goal-zoom-msl": ref_goal_zoom_msl,
+    "bridge-map": ref_bridge_map,
 }
 
 
@@ -288,7 +412,230 @@ def family_rrt(world, start, goal, params, rng, slots, refs, data):
     return np.array(nodes), np.array(parents), k, False, kinds
 
 
-FAMILIES = {"rrt": family_rrt}
+def family_dd(world, start, goal, params, rng, slots, refs, data):
+    """The rrt-dd family (dynamic domains, Yershova et al. 2005): as family_rrt, with a
+    target farther than r(nearest node) rejected; r is infinite for a new node and set to
+    dd_radius_steps x step when an EXTEND from the node adds nothing."""
+    step = params["step"]
+    big_r = params["dd_radius_steps"] * step
+    nodes = [list(map(float, start))]
+    parents = [-1]
+    radius = [math.inf]
+    kinds = []
+    best = 0
+    if dist2(start, goal) == 0:
+        return np.array(nodes), np.array(parents), 0, True, kinds
+    k = 0
+    while k < params["max_iterations"]:
+        k += 1
+        target, _, kind = draw_target(world, slots, refs, k, nodes, goal, best, rng, params, data)
+        kinds.append(kind)
+        near = nearest(nodes, target)
+        if math.sqrt(dist2(nodes[near], target)) <= radius[near]:
+            _, best, added = extend(world, nodes, parents, near, target, step, goal, best)
+            if added:
+                radius.append(math.inf)
+            else:
+                radius[near] = big_r
+        if dist2(nodes[best], goal) == 0:
+            return np.array(nodes), np.array(parents), k, True, kinds
+        if dist2(nodes[best], goal) <= step * step:
+            reached, best, added = extend(world, nodes, parents, best, list(goal), step, goal, best)
+            if added:
+                radius.append(math.inf)
+            if reached:
+                return np.array(nodes), np.array(parents), k, True, kinds
+    return np.array(nodes), np.array(parents), k, False, kinds
+
+
+class _Tree:
+    """One tree of family_connect: nodes, parents, the node nearest `aim` (the other
+    tree's root), and its capacity."""
+
+    def __init__(self, root, aim, cap) -> None:
+        self.nodes = [list(map(float, root))]
+        self.parents = [-1]
+        self.aim = list(aim)
+        self.best = 0
+        self.cap = cap
+
+    def extend_from(self, world, near, target, step):
+        """EXTEND from `near`: (reached, index of the new node or -1)."""
+        if len(self.nodes) >= self.cap:
+            return False, -1
+        reached, self.best, added = extend(
+            world, self.nodes, self.parents, near, target, step, self.aim, self.best
+        )
+        return reached, (len(self.nodes) - 1 if added else -1)
+
+    def connect(self, world, target, step):
+        """CONNECT: (reached, index of the node on `target` or -1)."""
+        near = nearest(self.nodes, target)
+        if dist2(self.nodes[near], target) == 0:
+            return True, near
+        while True:
+            reached, i = self.extend_from(world, near, target, step)
+            if i < 0:
+                return False, -1
+            if reached:
+                return True, i
+            near = nearest(self.nodes, target)
+
+
+def family_connect(world, start, goal, params, rng, slots, refs, data):
+    """The rrt-connect family (Kuffner and LaValle 2000): returns (nodes, parents,
+    iterations, success, kinds, nodes2, parents2, path); the path runs start ... joint
+    ... goal, or is empty."""
+    import ncrrt
+
+    step = params["step"]
+    cap = ncrrt.get_family("rrt-connect").capacity(params)
+    ts = _Tree(start, goal, cap)
+    tg = _Tree(goal, start, cap)
+    kinds = []
+
+    def done(k, success, a=-1, b=-1):
+        path = []
+        if success:
+            i = a
+            while i >= 0:
+                path.insert(0, ts.nodes[i])
+                i = ts.parents[i]
+            i = tg.parents[b]
+            while i >= 0:
+                path.append(tg.nodes[i])
+                i = tg.parents[i]
+        return (
+            np.array(ts.nodes),
+            np.array(ts.parents),
+            k,
+            success,
+            kinds,
+            np.array(tg.nodes),
+            np.array(tg.parents),
+            np.array(path).reshape(-1, len(start)),
+        )
+
+    if dist2(start, goal) == 0:
+        return done(0, True, 0, 0)
+    ta, tb = ts, tg
+    k = 0
+    while k < params["max_iterations"]:
+        k += 1
+        target, _, kind = draw_target(
+            world, slots, refs, k, ta.nodes, ta.aim, ta.best, rng, params, data
+        )
+        kinds.append(kind)
+        _, i = ta.extend_from(world, nearest(ta.nodes, target), target, step)
+        if i >= 0:
+            reached, m = tb.connect(world, list(ta.nodes[i]), step)
+            if reached:
+                return done(k, True, i, m) if ta is ts else done(k, True, m, i)
+        ta, tb = tb, ta
+    return done(k, False)
+
+
+def _star_insert(world, tree, target, step, goal, gamma, k_rrt, mode):
+    """One RRT* insertion (families/rrt_star.py) into `tree` = dict of nodes, parents,
+    cost, best; returns the new index or -1."""
+    nodes, parents, cost = tree["nodes"], tree["parents"], tree["cost"]
+    d = len(target)
+    x_near = nearest(nodes, target)
+    src = nodes[x_near]
+    dd = dist2(src, target)
+    if dd == 0:
+        return -1
+    if dd <= step * step:
+        new = list(target)
+    else:
+        f = step / math.sqrt(dd)
+        new = [src[j] + (target[j] - src[j]) * f for j in range(d)]
+    if not world.motion_free(src, new):
+        return -1
+    n = len(nodes)
+    if mode == "radius":
+        r = min(gamma * (math.log(n) / n) ** (1.0 / d), step)
+        near = [i for i in range(n) if dist2(nodes[i], new) <= r * r]
+    else:
+        kk = max(1, math.ceil(k_rrt * math.log(n)))
+        near = sorted(sorted(range(n), key=lambda i: (dist2(nodes[i], new), i))[:kk])
+    parent = x_near
+    c_min = cost[x_near] + math.sqrt(dist2(nodes[x_near], new))
+    for x in near:
+        if x == x_near:
+            continue
+        c = cost[x] + math.sqrt(dist2(nodes[x], new))
+        if c < c_min and world.motion_free(nodes[x], new):
+            c_min, parent = c, x
+    nodes.append(new)
+    parents.append(parent)
+    cost.append(c_min)
+    i = len(nodes) - 1
+    if dist2(new, goal) < dist2(nodes[tree["best"]], goal):
+        tree["best"] = i
+    for x in near:
+        if x == parent:
+            continue
+        c = c_min + math.sqrt(dist2(nodes[i], nodes[x]))
+        if c < cost[x] and world.motion_free(nodes[i], nodes[x]):
+            parents[x] = i
+            cost[x] = c
+            todo = [x]  # the subtree's costs, parents before children
+            while todo:
+                u = todo.pop()
+                for v in range(len(nodes)):
+                    if parents[v] == u:
+                        cost[v] = cost[u] + math.sqrt(dist2(nodes[u], nodes[v]))
+                        todo.append(v)
+    return i
+
+
+def family_rrt_star(world, start, goal, params, rng, slots, refs, data):
+    """The rrt-star family (Karaman and Frazzoli 2011, as families/rrt_star.py documents
+    it): returns (nodes, parents, iterations, success, kinds)."""
+    step = params["step"]
+    d = len(start)
+    gamma, k_rrt, mode = params["gamma"], params["k_rrt"], params["rewire"]
+    if gamma == 0.0:
+        free = float(np.count_nonzero(~world.blocked)) * 1.0 * 1.0
+        zeta = math.pi  # the unit disc: reference worlds are 2-D grids
+        gamma = 1.1 * (2.0 * (1.0 + 1.0 / d)) ** (1.0 / d) * (free / zeta) ** (1.0 / d)
+    if k_rrt == 0.0:
+        k_rrt = 1.1 * math.e * (1.0 + 1.0 / d)
+    tree = {"nodes": [list(map(float, start))], "parents": [-1], "cost": [0.0], "best": 0}
+    goals = [0] if dist2(start, goal) == 0 else []
+    kinds = []
+    best, best_node = math.inf, -1
+    k = 0
+    while True:
+        for g in goals:
+            if tree["cost"][g] < best:
+                best, best_node = tree["cost"][g], g
+        if best == 0.0 or k >= params["max_iterations"]:
+            break
+        k += 1
+        nodes = tree["nodes"]
+        target, _, kind = draw_target(
+            world, slots, refs, k, nodes, goal, tree["best"], rng, params, data
+        )
+        kinds.append(kind)
+        i = _star_insert(world, tree, target, step, goal, gamma, k_rrt, mode)
+        if i >= 0 and dist2(tree["nodes"][i], goal) == 0:
+            goals.append(i)
+        gd = dist2(tree["nodes"][tree["best"]], goal)
+        if 0 < gd <= step * step:
+            i = _star_insert(world, tree, list(goal), step, goal, gamma, k_rrt, mode)
+            if i >= 0 and dist2(tree["nodes"][i], goal) == 0:
+                goals.append(i)
+    return np.array(tree["nodes"]), np.array(tree["parents"]), k, best_node >= 0, kinds
+
+
+FAMILIES = {
+    "rrt": family_rrt,
+    "rrt-dd": family_dd,
+    "rrt-connect": family_connect,
+    "rrt-star": family_rrt_star,
+}
 
 
 def reference_plan(blocked, start, goal, planner, seed, params):

@@ -92,7 +92,10 @@ def test_plan_on_an_image_with_plot(tmp_path, capsys):
         (["plan", "--start", "a,b"], "--start must be X,Y"),
         (["plan", "--step", "0"], "step must satisfy step > 0"),
         (["plan", "--step", "-1"], "step must satisfy step > 0"),
-        (["plan", "--iterations", "0"], "max_iterations must satisfy max_iterations >= 1"),
+        (
+            ["plan", "--iterations", "0"],
+            "max_iterations must satisfy 1 <= max_iterations <= 100_000_000",
+        ),
         (["plan", "--planner", "rrt-basic", "--set", "goal_bias=0.5"], "no parameter 'goal_bias'"),
         (["plan", "--planner", "rrt-goal-bias", "--set", "goal_bias=1.5"], "0 <= goal_bias <= 1"),
         (["plan", "--planner", "rrt-goal-bias", "--set", "goal_bias=-0.1"], "0 <= goal_bias <= 1"),
@@ -101,8 +104,8 @@ def test_plan_on_an_image_with_plot(tmp_path, capsys):
         (["plan", "--set", "sigma=1"], "0 <= sigma < 1"),
         (["plan", "--set", "sigma=-0.1"], "0 <= sigma < 1"),
         (["plan", "--set", "radius=0"], "radius > 0"),
-        (["plan", "--set", "cluster_size=0"], "cluster_size >= 1"),
-        (["plan", "--set", "narrow_attempts=0"], "narrow_attempts >= 1"),
+        (["plan", "--set", "cluster_size=0"], "1 <= cluster_size <= 1_000_000"),
+        (["plan", "--set", "narrow_attempts=0"], "1 <= narrow_attempts <= 1_000_000"),
         (["plan", "--set", "narrow_test=exact"], "one of cluster, map"),
         (["plan", "--set", "step=nan"], "must be finite"),
         (["plan", "--set", "alpha"], "--set takes NAME=VALUE"),
@@ -152,6 +155,7 @@ def test_planners_listing(capsys):
         "max_checks": 0,
         "max_time": 0.0,
         "resolution": None,
+        "goal_tolerance": 0.0,
     }
     assert d["ncrrt"]["family"] == "rrt"
     assert d["ncrrt"]["schedule"][0] == {"sampler": "narrow-{narrow_test}", "every": "alpha"}

@@ -4,6 +4,7 @@ Python validity: each against a plain Python reference or brute force."""
 import itertools
 import math
 
+import numba
 import numpy as np
 import pytest
 from hypothesis import given
@@ -386,3 +387,29 @@ def test_shipped_cspace_scenarios_load_with_free_ends(name):
     sc = ncrrt.load_scenario(name)
     assert sc.map.is_free(sc.start) and sc.map.is_free(sc.goal)
     assert sc.channels and sc.route_of(np.array([sc.start, sc.start])) == "long"
+
+
+@pytest.mark.parametrize(
+    "planner", ["rrt-connect", "rrt-dd", "rrt-star", "bridge-rrt", "gaussian-rrt", "obstacle-rrt"]
+)
+def test_main_families_and_samplers_on_wrapped_axes(planner):
+    """The two-tree, dynamic-domain and RRT* families and the bridge, Gaussian and
+    obstacle-based samplers on a torus: nodes in range, every motion free, and the
+    simplified path too."""
+
+    @numba.njit
+    def free(q):
+        return not (abs(q[0]) < 0.2 and abs(q[1]) > 0.3)
+
+    sp = ncrrt.BoxSpace([-math.pi, -math.pi], [math.pi, math.pi], free, wrap=[True, True])
+    kw = {"bridge_sigma": 0.3} if planner == "bridge-rrt" else {}
+    kw.update({"gaussian_sigma": 0.3} if planner == "gaussian-rrt" else {})
+    r = ncrrt.plan(sp, (-1.5, 2.0), (1.5, 2.0), planner=planner, seed=3, step=0.3, **kw)
+    assert r.success
+    assert np.all(r.nodes >= sp.lo) and np.all(r.nodes < sp.hi)
+    for a, b in itertools.pairwise(r.path):
+        assert sp.motion_free(a, b)
+    assert r.length == pytest.approx(sum(sp.distance(a, b) for a, b in itertools.pairwise(r.path)))
+    simp = ncrrt.simplify(r)
+    for a, b in itertools.pairwise(simp):
+        assert sp.motion_free(a, b)

@@ -8,11 +8,12 @@
 
 from __future__ import annotations
 
+from . import goals
 from .codes import Status
 from .core import plan
 from .cspace import ArmSpace, Disc, FootprintSpace
 from .demo import demo_map
-from .errors import InputError
+from .errors import EnvironmentProblem, InputError
 from .families import Family, get_family, register_family
 from .maps import GridMap, load_map
 from .params import Param
@@ -20,6 +21,8 @@ from .planners import PARAMETERS, Planner, Slot, get_planner, planners, register
 from .result import PlanResult
 from .samplers import Sampler, get_sampler, register_sampler
 from .scenario import Scenario, load_scenario, scenarios
+from .session import Session
+from .simplify import simplify
 from .spaces import BoxSpace
 
 __version__ = "0.1.0"
@@ -29,6 +32,7 @@ __all__ = [
     "ArmSpace",
     "BoxSpace",
     "Disc",
+    "EnvironmentProblem",
     "Family",
     "FootprintSpace",
     "GridMap",
@@ -38,6 +42,7 @@ __all__ = [
     "Planner",
     "Sampler",
     "Scenario",
+    "Session",
     "Slot",
     "Status",
     "__version__",
@@ -45,6 +50,7 @@ __all__ = [
     "get_family",
     "get_planner",
     "get_sampler",
+    "goals",
     "load_map",
     "load_scenario",
     "plan",
@@ -53,4 +59,5 @@ __all__ = [
     "register_planner",
     "register_sampler",
     "scenarios",
+    "simplify",
 ]

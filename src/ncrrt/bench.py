@@ -29,8 +29,11 @@ import json
 import math
 import os
 import platform
+import re
+import signal
 import socket
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -41,15 +44,32 @@ from typing import Any
 import numpy as np
 
 from . import db as D
+from . import limits
 from .codes import COUNT_NAMES, Status
 from .db import ROUTES
-from .errors import InputError
+from .errors import EnvironmentProblem, InputError
 from .planners import Planner, get_planner
 from .scenario import CSPACE, SHIPPED, Scenario, load_scenario
 
 DEFAULT_PLANNERS = ("rrt-basic", "rrt-goal-bias", "rrt-goal-zoom", "ncrrt", "ncrrt-goal-bias")
+#: Named planner sets for ``ncrrt bench --suite``: the paper's five, and every built-in
+#: planner (the narrow-passage samplers and the project's own beside them).
+SUITES = ("paper", "narrow")
 COUNT_COLUMNS = tuple(COUNT_NAMES)
 CHUNK = 10  # trials per task: one transaction each
+
+
+def suite_planners(suite: str) -> tuple[str, ...]:
+    """The planners of a named suite (`SUITES`): "paper" the paper's five, "narrow"
+    every built-in planner that stops at its first path. The anytime RRT* planners run
+    their whole budget by design (compare them with benchmarks/bench_ompl.py)."""
+    from .planners import BUILTIN
+
+    if suite == "paper":
+        return DEFAULT_PLANNERS
+    if suite == "narrow":
+        return tuple(p for p in BUILTIN if get_planner(p).family.name != "rrt-star")
+    raise InputError(f"unknown suite {suite!r}; suites: {', '.join(SUITES)}")
 
 
 def trial_seeds(root: int, trials: int) -> list[int]:
@@ -126,17 +146,29 @@ class Task:
     seeds: tuple[int, ...]
     #: query index of each trial, for a query scenario; empty otherwise
     queries: tuple[int, ...] = ()
+    #: also simplify each found path (`ncrrt.simplify`, seeded by the trial's seed)
+    simplify: bool = False
+    #: report the path to the node nearest the goal of a failed run (never solved)
+    approximate: bool = False
 
 
-def path_checks(sc: Scenario, path: np.ndarray, start=None, goal=None) -> bool:
+def path_checks(
+    sc: Scenario, path: np.ndarray, start=None, goal=None, tolerance: float = 0.0
+) -> bool:
     """Exact re-check of a stored path: it starts at the start, ends at the goal (the
-    scenario's unless given), every point is free and every segment passes
-    ``sc.map.motion_free``."""
+    scenario's unless given; within `tolerance` of it for a goal tolerance), every point
+    is free and every segment passes ``sc.map.motion_free``."""
     if len(path) == 0:
         return False
     start = sc.start if start is None else start
     goal = sc.goal if goal is None else goal
-    if not (np.array_equal(path[0], start) and np.array_equal(path[-1], goal)):
+    if not np.array_equal(path[0], start):
+        return False
+    end = np.asarray(path[-1], dtype=float)
+    if tolerance > 0:
+        if float(np.sqrt(((end - np.asarray(goal, dtype=float)) ** 2).sum())) > tolerance:
+            return False
+    elif not np.array_equal(end, goal):
         return False
     if not np.all(sc.map.is_free(path)):
         return False
@@ -173,12 +205,25 @@ def run_task(task: Task) -> list[dict[str, Any]]:
     queries = task.queries or (None,) * len(task.trials)
     for trial, seed, qi in zip(task.trials, task.seeds, queries, strict=True):
         start, goal = (sc.start, sc.goal) if qi is None else _ends(sc.query(qi))
-        r = plan(sc.map, start, goal, planner=task.planner, seed=seed, **task.params)
-        route = sc.route_of(r.path)
-        by_len = sc.route_by_length(r.length) if r.success else None
+        r = plan(
+            sc.map,
+            start,
+            goal,
+            planner=task.planner,
+            seed=seed,
+            approximate=task.approximate,
+            simplify={"seed": seed} if task.simplify else False,
+            **task.params,
+        )
         c = r.counts
         solved = bool(r.success)
-        correct = path_checks(sc, r.path, start, goal) if solved else None
+        approx = r.status == Status.APPROXIMATE_SOLUTION.label  # never counted as solved
+        route = sc.route_of(r.path) if solved else None
+        by_len = sc.route_by_length(r.length) if solved else None
+        tol = float(task.params.get("goal_tolerance", 0.0) or 0.0)
+        correct = path_checks(sc, r.path, start, goal, tol) if solved else None
+        simp = r.simplified_path if solved else None
+        s_correct = path_checks(sc, simp, start, goal, tol) if simp is not None else None
         motions = c["motion_checks"]
         rows.append(
             {
@@ -192,9 +237,11 @@ def run_task(task: Task) -> list[dict[str, Any]]:
                 "valid_segment_fraction": (
                     min(1.0, (r.tree_size - 1) / motions) if motions else None
                 ),
-                "approximate_solution": 0,  # ncrrt reports exact solutions only
-                "solution_difference": 0.0 if solved else None,
-                "solution_length": r.length if solved else None,
+                "approximate_solution": int(approx),
+                # OMPL's distance from the solution's end to the goal: 0 for an exact one,
+                # the nearest node's distance for a failed run (approximate or not)
+                "solution_difference": 0.0 if solved else _finite(r.approx_goal_distance),
+                "solution_length": r.length if solved or approx else None,
                 "solution_smoothness": smoothness(r.path) if solved else None,
                 "solution_clearance": (
                     float(clearance(r.path)) if solved and clearance is not None else None
@@ -202,6 +249,17 @@ def run_task(task: Task) -> list[dict[str, Any]]:
                 "solution_segments": len(r.path) - 1 if solved else None,
                 "correct_solution": None if correct is None else int(correct),
                 "correct_solution_strict": None if correct is None else int(correct),
+                "simplification_time": r.simplification_time if simp is not None else None,
+                "simplified_solution_length": r.simplified_length if simp is not None else None,
+                "simplified_solution_smoothness": smoothness(simp) if simp is not None else None,
+                "simplified_solution_clearance": (
+                    float(clearance(simp)) if simp is not None and clearance is not None else None
+                ),
+                "simplified_solution_segments": len(simp) - 1 if simp is not None else None,
+                "simplified_correct_solution": None if s_correct is None else int(s_correct),
+                "simplified_correct_solution_strict": (
+                    None if s_correct is None else int(s_correct)
+                ),
                 "graph_states": r.tree_size,
                 "graph_motions": r.tree_size - 1,
                 "iterations": r.iterations,
@@ -213,9 +271,14 @@ def run_task(task: Task) -> list[dict[str, Any]]:
                 **{k: c.get(k) for k in COUNT_COLUMNS},  # NULL: a counter this core lacks
                 "path": json.dumps(r.path.tolist()),
                 "query_index": qi,
+                "progress": None if r.progress is None else r.progress.tolist(),
             }
         )
     return rows
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
 
 
 def _ends(q) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -264,7 +327,7 @@ def random_scenario(
     return key
 
 
-def _setup(name, scenario, planners_params, trials, root, queries=0) -> str:
+def _setup(name, scenario, planners_params, trials, root, queries=0, extra=None) -> str:
     setup = {
         "bench": name,
         "scenario": scenario,
@@ -274,10 +337,13 @@ def _setup(name, scenario, planners_params, trials, root, queries=0) -> str:
     }
     if queries:  # a query bench: `trials` seeds for each of `queries` queries
         setup["queries"] = queries
+    setup.update(extra or {})  # simplify / approximate, only when on
     return json.dumps(setup, sort_keys=True)
 
 
-def _experiments(name, scenarios, planners_params, trials, root) -> list[dict[str, Any]]:
+def _experiments(
+    name, scenarios, planners_params, trials, root, extra=None
+) -> list[dict[str, Any]]:
     """One experiment row per scenario; `planners_params` maps each scenario to its
     planners' parameters."""
     from . import __version__
@@ -288,7 +354,13 @@ def _experiments(name, scenarios, planners_params, trials, root) -> list[dict[st
             "bench": name,
             "scenario": sc,
             "setup": _setup(
-                name, sc, planners_params[sc], trials, root, len(load_scenario(sc).queries)
+                name,
+                sc,
+                planners_params[sc],
+                trials,
+                root,
+                len(load_scenario(sc).queries),
+                extra,
             ),
             "totaltime": 0.0,
             "timelimit": 0.0,
@@ -375,14 +447,28 @@ def bench(
     scheduler: str | None = None,
     progress: bool = True,
     on_chunk: Callable[[int], None] | None = None,
+    force_workers: bool = False,
+    simplify: bool = False,
+    approximate: bool = False,
 ) -> dict[str, int]:
     """Run every missing (scenario, planner, trial) into `db`. Returns counts of runs
-    wanted, already stored and added. `workers`: 1 serial, -1 all cores, n processes;
-    `scheduler`: a dask.distributed address instead of local processes."""
-    if not isinstance(trials, int) or trials < 1:
+    wanted, already stored and added. `workers`: 1 serial, -1 all cores, n processes
+    (at most the number of cores unless `force_workers`); `scheduler`: a
+    dask.distributed address instead of local processes. Every run is checked against
+    `ncrrt.limits` before the first one starts. `simplify`: also simplify each found
+    path (OMPL's simplified_* columns beside the raw ones); `approximate`: store a failed
+    run's path to the node nearest the goal, flagged ``approximate_solution`` (status 5,
+    never solved)."""
+    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
         raise InputError(f"trials must be a positive integer, got {trials!r}")
-    if not isinstance(seed, int) or seed < 0:
-        raise InputError(f"seed must be a non-negative integer, got {seed!r}")
+    if trials > limits.MAX_TRIALS:
+        raise InputError(f"trials must be at most {limits.MAX_TRIALS:_}, got {trials:_}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise InputError(f"seed must be an integer from 0 to 2**63 - 1, got {seed!r}")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers == 0 or workers < -1:
+        raise InputError(f"workers must be -1 (all cores) or a positive integer, got {workers}")
+    if scheduler is not None:
+        _check_scheduler(scheduler)
     if not scenarios or not planners:
         raise InputError("a bench needs at least one scenario and one planner")
     for sc in scenarios:
@@ -397,9 +483,17 @@ def bench(
         get_planner(p)
     user = user_settings(settings, planners)
     params = {sc: scenario_params(sc, planners, user) for sc in scenarios}
+    for sc in scenarios:
+        for p in planners:
+            try:
+                limits.check_run(load_scenario(sc).map, get_planner(p), params[sc][p])
+            except InputError as e:
+                raise InputError(f"{p} on {Path(sc).name}: {e}") from None
+    workers = limits.effective_workers(workers, force_workers)
     con = D.open_for_writing(db)
     try:
-        exps = _experiments(name, scenarios, params, trials, seed)
+        extra = {k: True for k, v in (("simplify", simplify), ("approximate", approximate)) if v}
+        exps = _experiments(name, scenarios, params, trials, seed, extra)
         exp_ids: dict[str, int] = {}
         pl_ids: dict[tuple[str, str], int] = {}
         for sc, e in zip(scenarios, exps, strict=True):
@@ -427,19 +521,25 @@ def bench(
                             part,
                             tuple(seeds[t] for t in part),
                             qs,
+                            bool(simplify),
+                            bool(approximate),
                         )
                     )
         bar = Progress(total, stored) if progress else None
         added = 0
         t0 = time.perf_counter()
-        for rows in _execute(tasks, workers, scheduler):
-            added += D.store_runs(con, _with_ids(rows, exp_ids, pl_ids))
+        chunks = _execute(tasks, workers, scheduler)
+        try:
+            for rows in chunks:
+                added += D.store_runs(con, _with_ids(rows, exp_ids, pl_ids))
+                if bar:
+                    bar.add(len(rows))
+                if on_chunk:
+                    on_chunk(added)
+        finally:
+            chunks.close()  # workers end now, on an error too
             if bar:
-                bar.add(len(rows))
-            if on_chunk:
-                on_chunk(added)
-        if bar:
-            bar.close()
+                bar.close()
         elapsed = time.perf_counter() - t0
         D.add_total_time(con, exp_ids.values(), elapsed / len(scenarios))
         # a trial another bench of the same name stored meanwhile is kept, not doubled
@@ -448,17 +548,55 @@ def bench(
         con.close()
 
 
+_SCHEDULER = re.compile(r"(tcp|tls|ucx|ws|wss|inproc)://[^\s/:]+(:[0-9]{1,5})?/?")
+
+
+def _check_scheduler(scheduler: str) -> None:
+    """A dask scheduler address of the form PROTOCOL://HOST[:PORT], with dask installed."""
+    if not isinstance(scheduler, str) or not _SCHEDULER.fullmatch(scheduler.strip()):
+        raise InputError(
+            f"--scheduler must be an address such as tcp://HOST:PORT, got {scheduler!r}"
+        )
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise InputError("--scheduler needs dask: pip install 'ncrrt[dask]'") from None
+
+
+def _worker_init(parent: int) -> None:
+    """Set up a worker process: the parent handles Ctrl-C (the worker ignores SIGINT), and
+    the worker exits as soon as its parent is gone, however the parent died: the kernel
+    kills it (Linux, PR_SET_PDEATHSIG), and a thread checks the parent twice a second
+    (elsewhere, and between compiled calls)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no prctl
+            pass
+    if os.getppid() != parent:  # the parent died before the line above
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+
+
+def _watch_parent(parent: int) -> None:
+    while True:
+        time.sleep(0.5)
+        if os.getppid() != parent:
+            os._exit(1)
+
+
 def _execute(tasks: list[Task], workers: int, scheduler: str | None):
     if not tasks:
         return
     if scheduler:
-        try:
-            from distributed import Client, as_completed
-        except ImportError:
-            raise InputError("--scheduler needs dask: pip install 'ncrrt[dask]'") from None
+        from distributed import Client, as_completed
+
         try:
             client = Client(scheduler, timeout=10)
-        except OSError as e:
+        except (OSError, ValueError, TypeError) as e:
             raise InputError(f"cannot reach the dask scheduler at {scheduler}: {e}") from None
         try:
             futures = client.map(run_task, tasks, pure=False)
@@ -467,26 +605,56 @@ def _execute(tasks: list[Task], workers: int, scheduler: str | None):
         finally:
             client.close()
         return
-    if workers == 0 or workers < -1:
-        raise InputError(f"workers must be -1 (all cores) or a positive integer, got {workers}")
-    n = (os.cpu_count() or 1) if workers == -1 else workers
+    n = limits.effective_workers(workers, force=True)
     if n == 1 or len(tasks) == 1:
         for t in tasks:
             yield run_task(t)
         return
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
 
     ctx = mp.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as ex:
-        futures = [ex.submit(run_task, t) for t in tasks]
+    ex = ProcessPoolExecutor(
+        max_workers=min(n, len(tasks)),
+        mp_context=ctx,
+        initializer=_worker_init,
+        initargs=(os.getpid(),),
+    )
+    try:
+        # workers start while the submits run: with SIGINT ignored here they inherit
+        # that, so a Ctrl-C even while they start up reaches the parent alone
+        main = threading.current_thread() is threading.main_thread()
+        old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
         try:
-            for fut in as_completed(futures):
-                yield fut.result()
-        except BaseException:
-            for f in futures:
-                f.cancel()
-            raise
+            futures = [ex.submit(run_task, t) for t in tasks]
+        finally:
+            if main:
+                signal.signal(signal.SIGINT, old)
+        for fut in as_completed(futures):
+            yield fut.result()
+    except BrokenProcessPool:
+        _stop(ex)
+        raise EnvironmentProblem(
+            "a worker process died (killed, or out of memory); the runs stored so far are "
+            "kept, rerun the same command to resume"
+        ) from None
+    except BaseException:  # Ctrl-C, SIGTERM, an error storing a chunk
+        _stop(ex)
+        raise
+    ex.shutdown(wait=True)
+
+
+def _stop(ex) -> None:
+    """Shut the pool down at once: pending chunks cancelled, running workers ended (a
+    chunk in flight is simply run again on resume)."""
+    procs = list(getattr(ex, "_processes", {}).values())  # no public way to end them
+    ex.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in procs:
+        proc.join(5)
 
 
 def replay(db: str | Path, run_id: int):

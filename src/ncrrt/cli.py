@@ -1,30 +1,61 @@
 """The command line: parse, build objects from the registries, call the library.
 
-Exit codes: 0 a path was found, 1 no path within the iteration budget, 2 bad input
-(one line on stderr, no traceback).
+Exit codes: 0 done (a path was found), 1 no path within the iteration budget (or a
+replay that differs), 2 bad input, 3 a problem of the environment (disk full,
+permissions, a locked database, out of memory), 130 interrupted (Ctrl-C or SIGTERM),
+4 an internal error (a bug). Codes 2, 3 and 4 print one line on stderr and no
+traceback; ``ncrrt --debug ...`` shows the traceback too.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import math
 import os
+import signal
 import sys
+import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
-from .errors import InputError
+from .errors import EnvironmentProblem, InputError
 
 EXIT_FOUND = 0
 EXIT_NO_PATH = 1
 EXIT_BAD_INPUT = 2
+EXIT_ENVIRONMENT = 3
+EXIT_INTERNAL = 4
+EXIT_INTERRUPTED = 130
 PLOT_SUFFIXES = (".png", ".svg", ".pdf")
+#: OSError numbers that mean the input names something wrong (exit 2); others are 3.
+_INPUT_ERRNOS = {errno.ENOENT, errno.ENOTDIR, errno.EISDIR, errno.ENAMETOOLONG, errno.EINVAL}
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # one line, exit 2
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _count(text: str) -> int:
+    """An integer given as digits or in scientific notation with an integral value
+    (``1e6``); argparse turns the ValueError into one line."""
+    t = text.strip().replace("_", "")
+    try:
+        return int(t)
+    except ValueError:
+        pass
+    try:
+        v = float(t)
+    except ValueError:
+        raise ValueError(text) from None
+    if not (math.isfinite(v) and v.is_integer()):
+        raise ValueError(text)
+    return int(v)
+
+
+_count.__name__ = "int"  # argparse names the type in its message: "invalid int value"
 
 
 def _point(text: str, name: str) -> tuple[float, float]:
@@ -60,7 +91,7 @@ def _check_output(path: Path, force: bool, what: str) -> None:
     if not parent.is_dir():
         raise InputError(f"cannot write {what} {path}: folder {parent} does not exist")
     if not os.access(parent, os.W_OK):
-        raise InputError(f"cannot write {what} {path}: folder {parent} is not writable")
+        raise EnvironmentProblem(f"cannot write {what} {path}: folder {parent} is not writable")
 
 
 def _image_options(p: argparse.ArgumentParser) -> None:
@@ -71,6 +102,34 @@ def _image_options(p: argparse.ArgumentParser) -> None:
         help="images: grey level below which a pixel is an obstacle (default 0.5)",
     )
     p.add_argument("--invert", action="store_true", help="images: light pixels are obstacles")
+
+
+def _worker_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--workers",
+        type=_count,
+        default=-1,
+        help="worker processes (-1: all cores; more than the cores are capped unless "
+        "--force-workers)",
+    )
+    p.add_argument(
+        "--force-workers",
+        action="store_true",
+        help="start --workers processes even when that is more than the cores",
+    )
+
+
+def _note_workers(args) -> None:
+    from .limits import effective_workers
+
+    if args.workers > 0 and not args.force_workers:
+        n = effective_workers(args.workers)
+        if n < args.workers:
+            print(
+                f"ncrrt {args.command}: note: --workers {args.workers} capped at the {n} "
+                "cores (pass --force-workers to start more)",
+                file=sys.stderr,
+            )
 
 
 def _load(args):
@@ -94,6 +153,11 @@ def _build_parser() -> argparse.ArgumentParser:
         "(NCRRT and the RRT variants it is compared with).",
     )
     p.add_argument("--version", action="version", version=f"ncrrt {__version__}")
+    p.add_argument(
+        "--debug",
+        action="store_true",
+        help="on an error, also print the Python traceback (for bug reports)",
+    )
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     pl = sub.add_parser(
@@ -133,13 +197,35 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     pl.add_argument("--unknown-free", action="store_true", help="ROS maps: unknown space is free")
     pl.add_argument("--planner", default="ncrrt", help="planner name (see `ncrrt planners`)")
-    pl.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
+    pl.add_argument("--seed", type=_count, default=0, help="seed of the run (default 0)")
     pl.add_argument(
         "--step",
         type=float,
         help="step size epsilon (default 20; on ROS and MovingAI maps the suggested step)",
     )
-    pl.add_argument("--iterations", type=int, help="iteration budget K (default 1500)")
+    pl.add_argument("--iterations", type=_count, help="iteration budget K (default 1500)")
+    pl.add_argument(
+        "--max-time", type=float, metavar="SECONDS", help="planning-time budget (default none)"
+    )
+    pl.add_argument(
+        "--max-checks", type=_count, metavar="N", help="collision-check budget (default none)"
+    )
+    pl.add_argument(
+        "--goal-tolerance",
+        type=float,
+        metavar="D",
+        help="succeed on reaching within D of the goal, in the map's units (default 0: exact)",
+    )
+    pl.add_argument(
+        "--simplify",
+        action="store_true",
+        help="also simplify the path (shortcuts and vertex reduction, exactly checked)",
+    )
+    pl.add_argument(
+        "--approximate",
+        action="store_true",
+        help="without a path, report the one to the tree node nearest the goal",
+    )
     pl.add_argument(
         "--set",
         action="append",
@@ -194,12 +280,19 @@ def _build_parser() -> argparse.ArgumentParser:
         metavar="NAME",
         help="scenario names or JSON files (default: the four shipped ones)",
     )
-    bn.add_argument(
+    which = bn.add_mutually_exclusive_group()
+    which.add_argument(
         "--planners",
         nargs="+",
         default=None,
         metavar="NAME",
-        help="planner names (default: the five built-in planners)",
+        help="planner names (default: the paper's five planners)",
+    )
+    which.add_argument(
+        "--suite",
+        choices=("paper", "narrow"),
+        help="a named planner set: 'paper' (the paper's five) or 'narrow' (every built-in "
+        "planner: the narrow-passage samplers and ncrrt-bridge beside the paper's)",
     )
     bn.add_argument(
         "--scen",
@@ -230,12 +323,12 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     bn.add_argument(
         "--trials",
-        type=int,
+        type=_count,
         default=100,
         help="trials per scenario and planner (with queries: seeds per query)",
     )
-    bn.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
-    bn.add_argument("--workers", type=int, default=-1, help="worker processes (-1: all cores)")
+    bn.add_argument("--seed", type=_count, default=0, help="root seed (default 0)")
+    _worker_options(bn)
     bn.add_argument("--db", default="results.db", help="SQLite database (default results.db)")
     bn.add_argument("--name", default="bench", help="experiment name (default bench)")
     bn.add_argument(
@@ -249,6 +342,16 @@ def _build_parser() -> argparse.ArgumentParser:
         "--scheduler",
         metavar="tcp://HOST:PORT",
         help="send trials to this dask.distributed scheduler (pip install .[dask])",
+    )
+    bn.add_argument(
+        "--simplify",
+        action="store_true",
+        help="also simplify every found path (OMPL's simplified_* columns)",
+    )
+    bn.add_argument(
+        "--approximate",
+        action="store_true",
+        help="store a failed run's path to the node nearest the goal (never solved)",
     )
 
     rr = sub.add_parser(
@@ -266,14 +369,21 @@ def _build_parser() -> argparse.ArgumentParser:
         "reproduce",
         help="bench with the paper's parameters, then report, in one command",
         description="Run the paper's experiment (4 scenarios x 5 planners, the paper's "
-        "parameters as read in SPEC section 3) and write the report. Without --out, writes "
+        "parameters as read in SPEC section 3) and write the report, then a 'beyond the "
+        "paper' section: every built-in planner at K = 1500 and at an equal collision-check "
+        "budget (skip it with --paper-only). Without --out, writes "
         "to ./reproduce, or ./reproduce-2, -3, ... when that holds a report already.",
     )
-    rq.add_argument("--trials", type=int, default=100, help="trials per scenario and planner")
+    rq.add_argument("--trials", type=_count, default=100, help="trials per scenario and planner")
     rq.add_argument("--out", metavar="DIR", help="output folder for the database and report")
-    rq.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
-    rq.add_argument("--workers", type=int, default=-1, help="worker processes (-1: all cores)")
+    rq.add_argument("--seed", type=_count, default=0, help="root seed (default 0)")
+    _worker_options(rq)
     rq.add_argument("--force", action="store_true", help="overwrite a report already in DIR")
+    rq.add_argument(
+        "--paper-only",
+        action="store_true",
+        help="skip the 'beyond the paper' section (every built-in planner, equal check budgets)",
+    )
 
     rp = sub.add_parser(
         "replay",
@@ -282,14 +392,17 @@ def _build_parser() -> argparse.ArgumentParser:
         "and check that the path is the one stored.",
     )
     rp.add_argument("db", metavar="DB")
-    rp.add_argument("run_id", type=int, metavar="RUN_ID")
+    rp.add_argument("run_id", type=_count, metavar="RUN_ID")
     rp.add_argument("--plot", metavar="FILE", help="draw the replayed run to FILE")
     rp.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
+    for command in sub.choices.values():  # --debug also after the command's name
+        command.add_argument(
+            "--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS
+        )
     return p
 
 
 def _cmd_plan(args) -> int:
-    from .clearance import path_clearance
     from .core import plan
     from .demo import DEMO_GOAL, DEMO_START, demo_map
     from .maps import GridMap
@@ -336,29 +449,59 @@ def _cmd_plan(args) -> int:
         goal = _point(args.goal, "goal")
         space = _load(args)
     params: dict[str, object] = _settings(args.set)
-    for name, value in (("step", args.step), ("max_iterations", args.iterations)):
+    for name, value in (
+        ("step", args.step),
+        ("max_iterations", args.iterations),
+        ("max_time", args.max_time),
+        ("max_checks", args.max_checks),
+        ("goal_tolerance", args.goal_tolerance),
+    ):
         if value is not None:
             if name in params:
                 raise InputError(f"parameter {name} is set twice")
             params[name] = value
-    params = {**space.suggested_params(args.planner), **params}
     plot = Path(args.plot) if args.plot else None
     if plot is not None:
+        from .limits import check_plot
+
         _check_output(plot, args.force, "--plot file")
-    result = plan(space, start, goal, planner=args.planner, seed=args.seed, **params)
+        check_plot(space)
+    result = _interruptible(
+        lambda control: plan(
+            space,
+            start,
+            goal,
+            planner=args.planner,
+            seed=args.seed,
+            control=control,
+            simplify=args.simplify,
+            approximate=args.approximate,
+            **params,
+        )
+    )
+    if result.status == "interrupted":
+        raise KeyboardInterrupt
     if plot is not None:
         from .plot import save_plot
 
         save_plot(space, result, plot)
     clear = None
     if isinstance(space, GridMap) and result.success:
-        clear = path_clearance(space, result.path)
+        clear = result.clearance
     if args.json:
         d = result.to_dict()
         d["clearance"] = clear
         print(json.dumps(d))
     else:
         extra = f"; clearance {clear:.4g} {space.units}" if clear is not None else ""
+        if result.simplified_path is not None:
+            extra += (
+                f"; simplified length {result.simplified_length:.1f} "
+                f"({len(result.simplified_path)} points, "
+                f"{result.simplification_time * 1e3:.2f} ms)"
+            )
+        if not result.success and result.approx_node >= 0:
+            extra += f"; nearest node {result.approx_goal_distance:.4g} from the goal"
         print(result.summary() + extra)
     return EXIT_FOUND if result.success else EXIT_NO_PATH
 
@@ -385,6 +528,47 @@ def _cmd_info(args) -> int:
     )
     print(f"suggested: {sug or 'the paper defaults (pixel map)'}")
     return 0
+
+
+def _interruptible(run):
+    """`run(control)` in a worker thread, so Ctrl-C (or SIGTERM) in the main thread stops
+    the compiled loop at its next check (every 256 iterations) instead of being ignored
+    until it ends; on a terminal, a plan that takes over a second shows its iterations."""
+    import threading
+    import time
+
+    from .core import RunControl
+
+    control = RunControl()
+    box: dict = {}
+
+    def work() -> None:
+        try:
+            box["result"] = run(control)
+        except BaseException as e:  # re-raised in the main thread
+            box["error"] = e
+
+    t = threading.Thread(target=work, name="ncrrt-plan", daemon=True)
+    t0 = time.perf_counter()
+    shown = False
+    t.start()
+    try:
+        while t.is_alive():
+            t.join(0.1)
+            if sys.stderr.isatty() and time.perf_counter() - t0 > 1.0 and t.is_alive():
+                sys.stderr.write(f"\r  planning: iteration {control.iterations:,} ")
+                sys.stderr.flush()
+                shown = True
+    except KeyboardInterrupt:
+        control.stop()
+        t.join(5.0)
+        raise
+    finally:
+        if shown:
+            sys.stderr.write("\n")
+    if "error" in box:
+        raise box["error"]
+    return box["result"]
 
 
 def _cmd_planners(args) -> int:
@@ -509,20 +693,25 @@ def _query_scenarios(args) -> list[str]:
 
 
 def _cmd_bench(args) -> int:
-    from .bench import DEFAULT_PLANNERS, bench
+    from .bench import DEFAULT_PLANNERS, bench, suite_planners
     from .scenario import SHIPPED
 
+    _note_workers(args)
     queries = _query_scenarios(args)
+    planners = args.planners or (suite_planners(args.suite) if args.suite else DEFAULT_PLANNERS)
     out = bench(
         args.db,
         scenarios=[*queries, *(args.scenarios or [])] or SHIPPED,
-        planners=args.planners or DEFAULT_PLANNERS,
+        planners=planners,
         trials=args.trials,
         seed=args.seed,
         workers=args.workers,
         settings=args.set,
         name=args.name,
         scheduler=args.scheduler,
+        force_workers=args.force_workers,
+        simplify=args.simplify,
+        approximate=args.approximate,
     )
     print(
         f"{args.db}: {out['added']} runs added, {out['stored_before']} already stored, "
@@ -558,12 +747,26 @@ def _cmd_reproduce(args) -> int:
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
-        raise InputError(f"cannot make folder {out}: {e.strerror or e}") from None
+        raise EnvironmentProblem(f"cannot make folder {out}: {e.strerror or e}") from None
     db = out / "results.db"
-    res = bench(db, trials=args.trials, seed=args.seed, workers=args.workers, name="paper")
+    _note_workers(args)
+    res = bench(
+        db,
+        trials=args.trials,
+        seed=args.seed,
+        workers=args.workers,
+        name="paper",
+        force_workers=args.force_workers,
+    )
     print(f"{db}: {res['added']} runs added, {res['stored_before']} already stored")
     # an automatic folder holds no report, so what figures it has are an interrupted run's
     write_report(db, out, name="paper", force=args.force or args.out is None)
+    if not args.paper_only:
+        from .beyond import add_section, run_beyond
+
+        extra = run_beyond(db, trials=args.trials, seed=args.seed, workers=args.workers)
+        print(f"{db}: {extra['added']} runs added beyond the paper")
+        add_section(db, out, seed=args.seed)
     print(f"report written to {out / 'report.md'} and {out / 'report.html'}")
     return 0
 
@@ -587,34 +790,87 @@ def _cmd_replay(args) -> int:
     return 0 if same else 1
 
 
+def _one_line(e: BaseException) -> str:
+    return " ".join(str(e).split()) or type(e).__name__
+
+
+def _on_sigterm(signum, frame):  # SIGTERM stops a bench the way Ctrl-C does
+    raise KeyboardInterrupt
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line on `argv` (default: sys.argv[1:]); returns the exit code."""
     parser = _build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return EXIT_BAD_INPUT
+    debug = args.debug or os.environ.get("NCRRT_DEBUG", "") not in ("", "0")
+    old_term = None
+    if args.command in ("bench", "reproduce", "plan"):
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            old_term = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
-        commands = {
-            "plan": _cmd_plan,
-            "info": _cmd_info,
-            "planners": _cmd_planners,
-            "scenarios": _cmd_scenarios,
-            "bench": _cmd_bench,
-            "replay": _cmd_replay,
-            "report": _cmd_report,
-            "reproduce": _cmd_reproduce,
-        }
-        return commands[args.command](args)
-    except InputError as e:
-        print(f"ncrrt {args.command}: error: {e}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("ncrrt: interrupted", file=sys.stderr)
-        return 130
+        return _run(args)
     except BrokenPipeError:  # output piped into a program that stopped reading
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
+    except (Exception, KeyboardInterrupt) as e:
+        code, line = _classify(e, args.command)
+        if debug:
+            traceback.print_exception(e)
+        print(line, file=sys.stderr)
+        return code
+    finally:
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
+
+
+def _classify(e: BaseException, command: str) -> tuple[int, str]:
+    """(exit code, the one line for stderr) of an exception that ended `command`."""
+    where = f"ncrrt {command}"
+    if isinstance(e, InputError):
+        return EXIT_BAD_INPUT, f"{where}: error: {_one_line(e)}"
+    if isinstance(e, EnvironmentProblem):
+        return EXIT_ENVIRONMENT, f"{where}: error: {_one_line(e)}"
+    if isinstance(e, KeyboardInterrupt):
+        kept = " (the runs stored so far are kept; rerun the same command to resume)"
+        return (
+            EXIT_INTERRUPTED,
+            f"{where}: interrupted{kept if command in ('bench', 'reproduce') else ''}",
+        )
+    if isinstance(e, MemoryError):
+        return EXIT_ENVIRONMENT, f"{where}: error: out of memory (the limits are in the README)"
+    if isinstance(e, OSError):
+        code = EXIT_BAD_INPUT if e.errno in _INPUT_ERRNOS else EXIT_ENVIRONMENT
+        name = f" {e.filename}" if e.filename else ""
+        return code, f"{where}: error: cannot use{name}: {e.strerror or _one_line(e)}"
+    from .db import as_environment_problem
+
+    env = as_environment_problem(e)
+    if env is not None:
+        return EXIT_ENVIRONMENT, f"{where}: error: {_one_line(env)}"
+    return EXIT_INTERNAL, (
+        f"{where}: internal error: {type(e).__name__}: {_one_line(e)} "
+        "(rerun with --debug for the traceback, and please report it)"
+    )
+
+
+def _run(args) -> int:
+    commands = {
+        "plan": _cmd_plan,
+        "info": _cmd_info,
+        "planners": _cmd_planners,
+        "scenarios": _cmd_scenarios,
+        "bench": _cmd_bench,
+        "replay": _cmd_replay,
+        "report": _cmd_report,
+        "reproduce": _cmd_reproduce,
+    }
+    return commands[args.command](args)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -26,10 +26,10 @@ from pathlib import Path
 from typing import Any
 
 from .codes import COUNT_NAMES, Status
-from .errors import InputError
+from .errors import EnvironmentProblem, InputError
 
 APPLICATION_ID = 0x6E637274  # "ncrt"
-SCHEMA_VERSION = 2  # 2: runs.query_index, query_bucket, optimal_length
+SCHEMA_VERSION = 3  # 2: runs.query_index, query_bucket, optimal_length; 3: progress costs
 ROUTES = ("none", "short", "long")
 LOCK_TIMEOUT_S = 30.0
 
@@ -118,7 +118,7 @@ SCHEMA = (
     FOREIGN KEY (experimentid) REFERENCES experiments(id) ON DELETE CASCADE,
     FOREIGN KEY (plannerid) REFERENCES plannerConfigs(id) ON DELETE CASCADE)""",
     """CREATE TABLE progress (
-    runid INTEGER, time REAL, PRIMARY KEY (runid, time),
+    runid INTEGER, time REAL, iterations INTEGER, best_cost REAL, PRIMARY KEY (runid, time),
     FOREIGN KEY (runid) REFERENCES runs(id) ON DELETE CASCADE)""",
     f"""CREATE VIEW bestPlannerConfigsPerExperiment AS
 SELECT plannerid, experimentid, avg_solved, avg_total_time FROM (
@@ -134,18 +134,29 @@ SELECT plannerid, avg_solved, avg_total_time FROM (
 
 
 # ---------------------------------------------------------------- opening
-def _environment_error(where: str, e: sqlite3.Error) -> InputError:
-    """One clear line for what SQLite says when the file cannot be written."""
-    text = str(e)
+def _environment_error(where: str, e: sqlite3.Error) -> EnvironmentProblem | InputError:
+    """One clear line for what SQLite says when the file cannot be written: a problem of
+    the environment (locked, read-only, disk full: `EnvironmentProblem`) or, for anything
+    else, of the file (`InputError`)."""
+    text = " ".join(str(e).split())
     if "locked" in text or "busy" in text:
-        return InputError(
+        return EnvironmentProblem(
             f"database {where} is locked by another process (waited {LOCK_TIMEOUT_S:g} s)"
         )
     if "full" in text:
-        return InputError(f"cannot write database {where}: the disk is full")
+        return EnvironmentProblem(f"cannot write database {where}: the disk is full")
     if "readonly" in text or "unable to open" in text or "disk I/O" in text:
-        return InputError(f"cannot write database {where}: {text}")
+        return EnvironmentProblem(f"cannot write database {where}: {text}")
     return InputError(f"database {where}: {text}")
+
+
+def as_environment_problem(e: BaseException) -> EnvironmentProblem | None:
+    """An SQLite error that escaped the functions here (a query of a locked database,
+    say) as an `EnvironmentProblem` when it is one, else None."""
+    if isinstance(e, sqlite3.OperationalError):
+        got = _environment_error("(results database)", e)
+        return got if isinstance(got, EnvironmentProblem) else None
+    return None
 
 
 def _name(con: sqlite3.Connection) -> str:
@@ -158,7 +169,7 @@ def _name(con: sqlite3.Connection) -> str:
 @contextmanager
 def _transaction(con: sqlite3.Connection) -> Iterator[None]:
     """BEGIN IMMEDIATE ... COMMIT (ROLLBACK on any error), SQLite's environment errors
-    (locked, read-only, disk full) as one-line `InputError`s."""
+    (locked, read-only, disk full) as one-line `EnvironmentProblem`s."""
     try:
         con.execute("BEGIN IMMEDIATE")
     except sqlite3.OperationalError as e:
@@ -217,13 +228,13 @@ def open_for_writing(db: str | Path) -> sqlite3.Connection:
     if not parent.is_dir():
         raise InputError(f"cannot write database {path}: folder {parent} does not exist")
     if path.exists() and not os.access(path, os.W_OK):
-        raise InputError(f"cannot write database {path}: the file is not writable")
-    if not path.exists() and not os.access(parent, os.W_OK):
-        raise InputError(f"cannot write database {path}: folder {parent} is not writable")
+        raise EnvironmentProblem(f"cannot write database {path}: the file is not writable")
+    if not os.access(parent, os.W_OK):  # SQLite writes its journal beside the file
+        raise EnvironmentProblem(f"cannot write database {path}: folder {parent} is not writable")
     try:
         con = sqlite3.connect(path, timeout=LOCK_TIMEOUT_S, isolation_level=None)
     except sqlite3.Error as e:
-        raise InputError(f"cannot write database {path}: {e}") from None
+        raise EnvironmentProblem(f"cannot write database {path}: {e}") from None
     try:
         _refuse_foreign(path, *_state(con), writing=True)
         if _state(con)[0] != APPLICATION_ID:
@@ -237,7 +248,7 @@ def open_for_writing(db: str | Path) -> sqlite3.Connection:
                     con.execute(f"PRAGMA application_id = {APPLICATION_ID}")
                     con.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
         con.execute("PRAGMA foreign_keys = ON")
-    except InputError:
+    except (InputError, EnvironmentProblem):
         con.close()
         raise
     except sqlite3.DatabaseError as e:
@@ -261,13 +272,13 @@ def open_for_reading(db: str | Path) -> sqlite3.Connection:
         con = sqlite3.connect(path, timeout=LOCK_TIMEOUT_S)
         con.execute("PRAGMA query_only = ON")
     except sqlite3.Error as e:
-        raise InputError(f"cannot read database {path}: {e}") from None
+        raise EnvironmentProblem(f"cannot read database {path}: {e}") from None
     try:
         app, ver, n = _state(con)
         _refuse_foreign(path, app, ver, n)
         if app != APPLICATION_ID:
             raise InputError(f"{path} is empty: it holds no ncrrt results")
-    except InputError:
+    except (InputError, EnvironmentProblem):
         con.close()
         raise
     except sqlite3.OperationalError as e:
@@ -379,17 +390,41 @@ def stored_trials(con: sqlite3.Connection, experiment_id: int, planner_id: int) 
 def store_runs(con: sqlite3.Connection, rows: Iterable[Mapping[str, Any]]) -> int:
     """Store runs (mappings of `RUN_COLUMNS`) in one transaction: all or none. A trial
     already stored, by this process or another one, is kept and the new copy dropped
-    (the same seed gives the same run). Returns how many rows were added."""
-    values = [tuple(r.get(c) for c in RUN_COLUMNS) for r in rows]
+    (the same seed gives the same run). A row's optional ``progress`` (rows of (time,
+    iterations, best cost): an anytime planner's improvements) goes to the ``progress``
+    table under the new run's id, as OMPL's benchmark stores planner progress properties.
+    Returns how many runs were added."""
+    rows = list(rows)
+    insert = (
+        f"INSERT OR IGNORE INTO runs ({', '.join(RUN_COLUMNS)}) "
+        f"VALUES ({', '.join('?' * len(RUN_COLUMNS))})"
+    )
     with _transaction(con):
-        before = con.total_changes
-        con.executemany(
-            f"INSERT OR IGNORE INTO runs ({', '.join(RUN_COLUMNS)}) "
-            f"VALUES ({', '.join('?' * len(RUN_COLUMNS))})",
-            values,
-        )
-        added = con.total_changes - before
+        if not any(r.get("progress") for r in rows):
+            before = con.total_changes
+            con.executemany(insert, [tuple(r.get(c) for c in RUN_COLUMNS) for r in rows])
+            return con.total_changes - before
+        added = 0
+        for r in rows:
+            cur = con.execute(insert, tuple(r.get(c) for c in RUN_COLUMNS))
+            if cur.rowcount != 1:
+                continue
+            added += 1
+            prog = r.get("progress") or ()
+            con.executemany(
+                "INSERT OR REPLACE INTO progress (runid, time, iterations, best_cost) "
+                "VALUES (?, ?, ?, ?)",
+                [(cur.lastrowid, float(t), int(k), float(c)) for t, k, c in prog],
+            )
     return added
+
+
+def progress_rows(con: sqlite3.Connection, run_id: int) -> list[tuple[float, int, float]]:
+    """(time, iterations, best cost) of one run's progress, by time."""
+    return con.execute(
+        "SELECT time, iterations, best_cost FROM progress WHERE runid = ? ORDER BY time",
+        (run_id,),
+    ).fetchall()
 
 
 def add_total_time(con: sqlite3.Connection, experiment_ids: Iterable[int], seconds: float) -> None:
@@ -439,10 +474,12 @@ def report_rows(con: sqlite3.Connection, experiment_id: int) -> list[tuple]:
 
 def query_rows(con: sqlite3.Connection, experiment_id: int) -> list[tuple]:
     """(planner, solved, solution_length, time, solution_clearance, query_index,
-    query_bucket, optimal_length) of every run of one experiment, by planner and trial."""
+    query_bucket, optimal_length, simplified_solution_length) of every run of one
+    experiment, by planner and trial."""
     return con.execute(
         "SELECT p.name, r.solved, r.solution_length, r.time, r.solution_clearance, "
-        "r.query_index, r.query_bucket, r.optimal_length FROM runs r "
+        "r.query_index, r.query_bucket, r.optimal_length, r.simplified_solution_length "
+        "FROM runs r "
         "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.experimentid = ? "
         "ORDER BY p.name, r.trial",
         (experiment_id,),
@@ -507,5 +544,6 @@ __all__ = [
     "open_for_reading",
     "open_for_writing",
     "prepare",
+    "progress_rows",
     "store_runs",
 ]

@@ -311,8 +311,107 @@ for _pl in (
         goal_draw="point",
         special="narrow",
     ),
+    Planner(
+        "rrt-connect",
+        "RRT-Connect (Kuffner and LaValle 2000): trees from start and goal, uniform "
+        "targets; one EXTENDs, the other CONNECTs to the new node, then they swap.",
+        family="rrt-connect",
+    ),
+    Planner(
+        "ncrrt-connect",
+        "RRT-Connect with NCRRT's schedule: every alpha-th target a narrow configuration, "
+        "else uniform.",
+        family="rrt-connect",
+        special="narrow",
+        defaults={"goal_bias": 0.0},
+    ),
+    Planner(
+        "rrt-dd",
+        "Dynamic-domain RRT (Yershova et al. 2005): uniform targets, each rejected when "
+        "outside its nearest node's domain (R = dd_radius_steps x step once blocked).",
+        family="rrt-dd",
+    ),
+    Planner(
+        "ncrrt-dd",
+        "Dynamic-domain RRT with NCRRT's schedule: every alpha-th target a narrow "
+        "configuration, else uniform.",
+        family="rrt-dd",
+        special="narrow",
+        defaults={"goal_bias": 0.0},
+    ),
+    Planner(
+        "bridge-rrt",
+        "RRT with bridge-test targets (Hsu et al. 2003) every alpha-th iteration, else uniform.",
+        special="bridge",
+        defaults={"alpha": 2},
+    ),
+    Planner(
+        "gaussian-rrt",
+        "RRT with Gaussian-sampling targets (Boor et al. 1999) every alpha-th iteration, "
+        "else uniform.",
+        special="gaussian",
+        defaults={"alpha": 2},
+    ),
+    Planner(
+        "obstacle-rrt",
+        "RRT with obstacle-based targets (OMPL's ObstacleBasedValidStateSampler) every "
+        "alpha-th iteration, else uniform.",
+        special="obstacle-based",
+        defaults={"alpha": 3},
+    ),
+    Planner(
+        "rrt-goal-zoom-msl",
+        "RRTGoalZoom as MSL's source has it: goal 0.05, zoom box [g - d, g + 3d] 0.5, "
+        "else uniform.",
+        schedule=(Slot("goal-zoom-msl"),),
+    ),
+    Planner(
+        "ncrrt-bridge",
+        "The project's own: every alpha-th target from the exact bridge map of the grid "
+        "(the bridge test elsewhere), else the goal with probability goal_bias, else "
+        "uniform.",
+        goal_draw="point",
+        special="bridge-map",
+        defaults={"alpha": 2, "bridge_reach": 0.5},
+    ),
+    Planner(
+        "bridge-connect",
+        "RRT-Connect with bridge-test targets (Hsu et al. 2003) every alpha-th iteration, "
+        "else uniform.",
+        family="rrt-connect",
+        special="bridge",
+        defaults={"alpha": 2},
+    ),
+    Planner(
+        "ncrrt-bridge-connect",
+        "RRT-Connect with ncrrt-bridge's schedule: every alpha-th target from the exact "
+        "bridge map (the bridge test elsewhere), else the goal with probability goal_bias, "
+        "else uniform.",
+        family="rrt-connect",
+        goal_draw="point",
+        special="bridge-map",
+        defaults={"alpha": 2, "bridge_reach": 0.5},
+    ),
+    Planner(
+        "rrt-star",
+        "RRT* (Karaman and Frazzoli 2011): uniform targets, goal bias; choose-parent and "
+        "rewire, anytime (runs its whole budget, improving the path).",
+        family="rrt-star",
+        goal_draw="point",
+    ),
+    Planner(
+        "ncrrt-star",
+        "RRT* with NCRRT's schedule: every alpha-th target a narrow configuration, goal bias "
+        "on the others.",
+        family="rrt-star",
+        goal_draw="point",
+        special="narrow",
+    ),
 ):
     register_planner(_pl)
+
+#: The built-in planners, in registry order (what ``ncrrt bench --suite narrow`` runs).
+BUILTIN: tuple[str, ...] = tuple(_REGISTRY)
 
 
 def _all_parameters() -> Mapping[str, Param]:

@@ -15,12 +15,20 @@ class PlanResult:
 
     success : a path to the goal was found.
     status : `ncrrt.Status` label: "success", "budget" (the iteration, check or time
-        budget ran out), "sampler_exhausted" (no free point found in 10 million draws),
+        budget ran out), "approximate" (the budget ran out and ``plan(approximate=True)``
+        asked for the path to the node nearest the goal; never a success),
+        "sampler_exhausted" (no free point found in 10 million draws),
         "aborted" (a validity function raised) or "interrupted".
-    path : (m, d) array, start first and goal last; (0, d) when no path was found.
+    path : (m, d) array, start first and goal last (for a goal region: the node that
+        satisfied it, see `ncrrt.goals`); (0, d) when no path was found; the path to
+        the node nearest the goal for status "approximate".
     length : sum of the path's segment lengths; nan when no path was found.
     iterations : loop iterations run (one target draw + EXTEND + goal step each).
-    nodes, parents : the tree; ``parents[0] == -1`` and ``parents[i] < i``.
+    nodes, parents : the tree (from the start); ``parents[0] == -1`` and
+        ``parents[i] < i`` (except for rrt-star, whose rewiring re-links nodes to later
+        ones).
+    nodes2, parents2 : the goal tree of two-tree families (rrt-connect; rooted at the
+        goal, same layout); empty for one-tree families.
     time_s : wall time of the compiled planning call alone.
     counts : collision checks, samples, narrow candidates and more (see `COUNT_NAMES`).
     seed, planner, params, start, goal : what reproduces the run.
@@ -28,6 +36,15 @@ class PlanResult:
         "time" (a budget ran out), "interrupted", "crash"; None on success.
     clearance : least distance from the path to an obstacle on a grid map, in its units
         (computed on first use; nan without a path or for other spaces).
+    goal_node : index in `nodes` of the node that satisfied the goal (-1: none).
+    approx_node, approx_goal_distance, approx_path : for a failed run, the tree node
+        nearest the goal, its distance to the goal (region) and the path to it
+        (computed on first use).
+    simplified_path, simplified_length, simplification_time : ``plan(simplify=...)``'s
+        simplified copy of `path` (`ncrrt.simplify`), its length and the seconds it took.
+    progress : an anytime family's (rrt-star) best cost over the run: rows (seconds since
+        the start, iteration, cost), one per improvement (`best_cost`).
+    rng_state : the run's random state where it ended (``plan(resume=...)`` continues it).
     targets, target_kinds, target_slots, cluster : per-iteration trace (only with
         record_targets=True): the target, its kind (the outcome name its sampler
         declared: "uniform", "goal", "zoom", "narrow", "narrow_miss", ...), the schedule
@@ -50,12 +67,46 @@ class PlanResult:
     params: dict[str, Any]
     start: np.ndarray
     goal: np.ndarray
+    nodes2: np.ndarray = field(default_factory=lambda: np.empty((0, 2)), repr=False)
+    parents2: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64), repr=False)
     targets: np.ndarray | None = field(default=None, repr=False)
     target_kinds: np.ndarray | None = field(default=None, repr=False)
     target_slots: np.ndarray | None = field(default=None, repr=False)
     stop_reason: str | None = None
     space: Any = field(default=None, repr=False, compare=False)
+    goal_node: int = -1
+    simplified_path: np.ndarray | None = field(default=None, repr=False)
+    simplified_length: float = math.nan
+    simplification_time: float = math.nan
+    progress: np.ndarray | None = field(default=None, repr=False)
+    rng_state: np.ndarray | None = field(default=None, repr=False, compare=False)
     _clearance: float | None = field(default=None, repr=False, compare=False)
+    #: the goal's distance function (a `ncrrt.goals.ResolvedGoal`, or None: the point)
+    _goal_region: Any = field(default=None, repr=False, compare=False)
+    _approx: tuple[int, float] | None = field(default=None, repr=False, compare=False)
+
+    def _nearest_to_goal(self) -> tuple[int, float]:
+        if self._approx is None:
+            if self.success or self.nodes.shape[0] == 0:
+                self._approx = (-1, math.nan)
+            else:
+                if self._goal_region is not None:
+                    dist = self._goal_region.distance(self.nodes)
+                else:
+                    dist = np.sqrt(((self.nodes - self.goal) ** 2).sum(axis=1))
+                i = int(np.argmin(dist))  # ties: the lowest index
+                self._approx = (i, float(dist[i]))
+        return self._approx
+
+    @property
+    def approx_node(self) -> int:
+        """Index of the tree node nearest the goal of a failed run (-1 on success)."""
+        return self._nearest_to_goal()[0]
+
+    @property
+    def approx_goal_distance(self) -> float:
+        """Distance from `approx_node` to the goal (its region); nan on success."""
+        return self._nearest_to_goal()[1]
 
     @property
     def clearance(self) -> float:
@@ -68,8 +119,33 @@ class PlanResult:
     cluster: np.ndarray | None = field(default=None, repr=False)
 
     @property
+    def approx_path(self) -> np.ndarray:
+        """Tree path from the start to `approx_node` (the node nearest the goal of a failed
+        run); empty when there is none."""
+        i = self.approx_node
+        if i < 0:
+            return np.empty((0, self.nodes.shape[1] if self.nodes.ndim == 2 else 2))
+        chain = []
+        while i >= 0:
+            chain.append(i)
+            i = int(self.parents[i])
+        return self.nodes[chain[::-1]].copy()
+
+    @property
+    def best_cost(self) -> np.ndarray:
+        """An anytime family's trace of its best solution cost: rows (time in seconds
+        since the run started, iteration, cost), one per improvement; (0, 3) otherwise."""
+        return np.empty((0, 3)) if self.progress is None else self.progress
+
+    @property
     def tree_size(self) -> int:
-        return int(self.nodes.shape[0])
+        """Nodes in the tree, or in both trees of a two-tree family."""
+        return int(self.nodes.shape[0] + self.nodes2.shape[0])
+
+    @property
+    def tree_motions(self) -> int:
+        """Edges in the tree, or in both trees (each tree's root has no parent)."""
+        return sum(max(0, int(n.shape[0]) - 1) for n in (self.nodes, self.nodes2))
 
     def summary(self) -> str:
         if self.success:
@@ -82,7 +158,8 @@ class PlanResult:
         )
 
     def to_dict(self, *, tree: bool = False) -> dict[str, Any]:
-        """A JSON-ready dict (the CLI's --json contract); `tree` adds nodes and parents."""
+        """A JSON-ready dict (the CLI's --json contract); `tree` adds nodes and parents,
+        and nodes2 and parents2 (the goal tree; empty lists for one-tree families)."""
         out: dict[str, Any] = {
             "success": self.success,
             "status": self.status,
@@ -99,7 +176,15 @@ class PlanResult:
             "stats": dict(self.counts),
             "stop_reason": self.stop_reason,
         }
+        if not math.isnan(self.approx_goal_distance):
+            out["approx_goal_distance"] = self.approx_goal_distance
+        if self.simplified_path is not None:
+            out["simplified_path"] = self.simplified_path.tolist()
+            out["simplified_length"] = self.simplified_length
+            out["simplification_time"] = self.simplification_time
         if tree:
             out["nodes"] = self.nodes.tolist()
             out["parents"] = self.parents.tolist()
+            out["nodes2"] = self.nodes2.tolist()
+            out["parents2"] = self.parents2.tolist()
         return out

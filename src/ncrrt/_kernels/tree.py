@@ -15,7 +15,6 @@ from numba import njit
 
 from .._config import JIT, JIT_INLINE
 from ..codes import (
-    ADVANCED,
     C_EXTEND_ADVANCED,
     C_EXTEND_REACHED,
     C_EXTEND_TRAPPED,
@@ -23,14 +22,20 @@ from ..codes import (
     REACHED,
     TRAPPED,
 )
+from .callee import call_check
 from .nn import nn_alloc, nn_insert, nn_query
-from .world import motion_free, pdist2, steer
+from .world import dist2, motion_free, pdist2, steer
 
 #: nodes: float64[cap, d]; parents: int64[cap] (the root's is -1); meta: int64[4] =
 #: (nodes used, index of the node nearest the goal, -, -); fmeta: float64[2] = (squared
 #: distance of that node to the goal, -); nn_*: the k-d index (see nn.py); stack: its
-#: query scratch; period: the space's axis periods (empty: flat; see world.py).
-Tree = namedtuple("Tree", "nodes parents meta fmeta nn_i nn_f leaf_i leaf_p nn_meta stack period")
+#: query scratch; val: float64[cap], one number per node that a family owns (the
+#: dynamic-domain radius of rrt-dd; a path cost for RRT*). `tree_root` and `tree_add` do
+#: not touch `val`: a family that uses it writes ``val[i]`` for each node it adds;
+#: period: the space's axis periods (empty: flat; see world.py).
+Tree = namedtuple(
+    "Tree", "nodes parents meta fmeta nn_i nn_f leaf_i leaf_p nn_meta stack val period"
+)
 T_N = 0
 T_BEST = 1
 
@@ -44,7 +49,10 @@ def make_tree(nodes, parents, period):
     stack = np.empty((nn_i.shape[0] + 1, 2))
     meta = np.zeros(4, dtype=np.int64)
     fmeta = np.zeros(2)
-    return Tree(nodes, parents, meta, fmeta, nn_i, nn_f, leaf_i, leaf_p, nn_meta, stack, period)
+    val = np.empty(nodes.shape[0])
+    return Tree(
+        nodes, parents, meta, fmeta, nn_i, nn_f, leaf_i, leaf_p, nn_meta, stack, val, period
+    )
 
 
 @njit(**JIT_INLINE)
@@ -145,14 +153,93 @@ def goal_step(world, tree, goal, step, src, new):
     return -1
 
 
+# goal kinds (``run.ip[L_GOAL_KIND]``); the region's numbers are in ``run.region``
+GOAL_POINT = 0  # the exact goal point (goal_step as it is)
+GOAL_BALL = 1  # within region[0] ** 0.5 of the goal point (goal_tolerance, a disc)
+GOAL_BOX = 2  # within region[0] ** 0.5 of the box region[1:1+d] x region[1+d:1+2d]
+GOAL_FN = 3  # a compiled predicate of a point, at address ``run.ip[L_GOAL_FN]``
+T_CHECKED = 2  # meta: nodes already tested against a box or predicate goal
+
+
+@njit(**JIT_INLINE)
+def in_goal(world, goal, region, kind, fn, p):
+    """True when point `p` satisfies the goal: `kind` a GOAL_* code, `goal` the goal
+    point, `region` = (squared tolerance, box lo[d], box hi[d]), `fn` the address of a
+    predicate (GOAL_FN; called like a validity check, its answer in ``world.okbuf[0]``)."""
+    d = p.shape[0]
+    if kind == GOAL_POINT:
+        return dist2(world, p, goal) == 0.0
+    if kind == GOAL_BALL:
+        return dist2(world, p, goal) <= region[0]
+    if kind == GOAL_BOX:
+        s = 0.0
+        for j in range(d):
+            t = max(region[1 + j] - p[j], 0.0, p[j] - region[1 + d + j])
+            s += t * t
+        return s <= region[0]
+    call_check(fn, p.ctypes.data, 1, d, world.okbuf.ctypes.data)
+    return world.okbuf[0] != 0
+
+
+@njit(**JIT_INLINE)
+def goal_region_step(world, tree, goal, region, kind, fn, step, src, new):
+    """The goal step for any goal kind. GOAL_POINT: exactly `goal_step`. Otherwise,
+    first a node already in the goal region (GOAL_BALL: the node nearest the goal point;
+    GOAL_BOX, GOAL_FN: the first node, by index, added since the last call), then the
+    goal step toward the goal point (which lies in the region). Returns the index of the
+    node that satisfies the goal, or -1. Arguments as in `in_goal` and `goal_step`."""
+    if kind == GOAL_BALL:
+        if tree.fmeta[0] <= region[0]:
+            return tree.meta[T_BEST]
+    elif kind != GOAL_POINT:
+        n = tree.meta[T_N]
+        for i in range(tree.meta[T_CHECKED], n):
+            if in_goal(world, goal, region, kind, fn, tree.nodes[i]):
+                tree.meta[T_CHECKED] = i + 1
+                return i
+        tree.meta[T_CHECKED] = n
+    return goal_step(world, tree, goal, step, src, new)
+
+
+@njit(**JIT_INLINE)
+def tree_resume(tree, n, goal):
+    """Take the first `n` rows of ``tree.nodes`` / ``tree.parents`` (a previous run's
+    tree, written by the caller) as the tree: index them and find the node nearest
+    `goal` (ties: the lowest index, as `tree_add`)."""
+    for i in range(n):
+        nn_insert(tree.nn_i, tree.nn_f, tree.leaf_i, tree.leaf_p, tree.nn_meta, i, tree.nodes[i])
+    tree.meta[T_N] = n
+    tree.meta[T_BEST] = 0
+    tree.fmeta[0] = pdist2(tree.period, tree.nodes[0], goal)
+    for i in range(1, n):
+        gd = pdist2(tree.period, tree.nodes[i], goal)
+        if gd < tree.fmeta[0]:
+            tree.fmeta[0] = gd
+            tree.meta[T_BEST] = i
+
+
 @njit(**JIT_INLINE)
 def connect(world, tree, target, step, goal, src, new):
-    """CONNECT (Kuffner and LaValle 2000): EXTEND toward `target` until it is reached or
-    the tree is trapped. Returns (last outcome, index of the last node added or -1)."""
+    """CONNECT (Kuffner and LaValle 2000): EXTEND `tree` toward `target` (each step from
+    the node nearest `target`) until it is reached or the tree is trapped. `goal` is what
+    the tree's `T_BEST` tracks; `src`, `new` are d-vector scratch (neither may be
+    `target`). Returns (REACHED, index of the node on `target`) -- a node already on
+    `target` counts, with nothing added -- or (TRAPPED, index of the last node added or
+    -1): a motion was blocked or the tree is full.
+
+    One nearest-neighbour query, for the first step only: every later step starts from
+    the node just added, which is then the nearest to `target` (it lies `step` closer
+    than the previous nearest, and every other node is at least as far as that one), so
+    the tree is the one repeated EXTENDs would grow."""
+    near = nearest(world, tree, target)
+    if pdist2(tree.period, tree.nodes[near], target) == 0.0:
+        return REACHED, near
     last = -1
     while True:
-        rc, i = extend(world, tree, target, step, goal, src, new)
-        if i >= 0:
-            last = i
-        if rc != ADVANCED or tree.meta[T_N] + 1 >= tree.nodes.shape[0]:
-            return rc, last
+        rc, i = extend_from(world, tree, near, target, step, goal, src, new)
+        if rc == REACHED:
+            return REACHED, i
+        if rc == TRAPPED:
+            return TRAPPED, last
+        last = i
+        near = i
