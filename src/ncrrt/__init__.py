@@ -11,6 +11,7 @@ from __future__ import annotations
 from . import goals
 from .codes import Status
 from .core import plan
+from .cspace import ArmSpace, Disc, FootprintSpace
 from .demo import demo_map
 from .errors import EnvironmentProblem, InputError
 from .families import Family, get_family, register_family
@@ -28,9 +29,12 @@ __version__ = "0.1.0"
 
 __all__ = [
     "PARAMETERS",
+    "ArmSpace",
     "BoxSpace",
+    "Disc",
     "EnvironmentProblem",
     "Family",
+    "FootprintSpace",
     "GridMap",
     "InputError",
     "Param",

@@ -57,6 +57,7 @@ from ._kernels.schedule import (
     S_RULE,
 )
 from ._kernels.tree import GOAL_POINT
+from .cspace import ArmSpace, FootprintSpace
 from .errors import InputError
 from .goals import Box, Disc, Predicate, ResolvedGoal, resolve_goal
 from .maps import GridMap, load_map
@@ -65,7 +66,7 @@ from .planners import Planner, get_planner
 from .result import PlanResult
 from .spaces import BoxSpace
 
-Space = GridMap | BoxSpace
+Space = GridMap | BoxSpace | ArmSpace | FootprintSpace
 
 _U64 = 2**64
 _warm: set = set()
@@ -102,7 +103,7 @@ class RunControl:
 
 def as_space(space: Any) -> Space:
     """A `GridMap` or `BoxSpace` from a map, a space, an image path or a boolean array."""
-    if isinstance(space, (GridMap, BoxSpace)):
+    if isinstance(space, (GridMap, BoxSpace, ArmSpace, FootprintSpace)):
         return space
     if isinstance(space, (str, os.PathLike, np.ndarray)):
         return load_map(space)
@@ -201,7 +202,7 @@ def _grid_world(sp: GridMap) -> tuple:
     key = (sp.cell_size, sp.origin)
     got = _GRID_WORLD.get(sp)
     if got is None or got[0] != key:
-        wf = np.array([sp.origin[0], sp.origin[1], 1.0 / sp.cell_size, sp.cell_size])
+        wf = np.array([sp.origin[0], sp.origin[1], 1.0 / sp.cell_size, sp.cell_size, 0.0])
         got = (key, (sp.blocked.view(np.uint8), wf, sp.lo, sp.hi))
         _GRID_WORLD[sp] = got
     return got[1]
@@ -392,7 +393,8 @@ def plan(
     sp = as_space(space)
     pl = get_planner(planner)
     grid = isinstance(sp, GridMap)
-    if grid and sp.units != "px":
+    cspace = isinstance(sp, (ArmSpace, FootprintSpace))
+    if (grid and sp.units != "px") or cspace:
         params = {**sp.suggested_params(pl), **params}
     p, prep = _prepared(pl, params)
     prep.check(pl, sp, record_targets)  # limits.check_run: what the run may cost
@@ -415,6 +417,8 @@ def plan(
                 f"planner {pl.name}: family {pl.family.name} roots its second tree at the "
                 "goal point; goal tolerances and regions need a one-tree family"
             )
+    if not grid and any(sp.wrap):  # wrapped axes: into [lo, hi), as every node is kept
+        s0, g0 = sp.canonical(s0), sp.canonical(g0)
     seed = resolve_seed(seed) if resume is None else resume.seed
     if resume is not None:
         _check_resume(resume, pl, sp, s0)
@@ -432,12 +436,17 @@ def plan(
         check = 0
         keep = None
         nbuf = 2
+    elif cspace:
+        kind, blocked, wf, lo, hi = sp._world()
+        check = 0
+        keep = None
+        nbuf = 2
     else:
         blocked = np.zeros((1, 1), dtype=np.uint8)
         res = p.get("resolution") or sp.resolution
-        wf = np.array([0.0, 0.0, 1.0, res])
-        lo, hi = sp.lo, sp.hi
         kind, check, keep = sp._callee(flags, errors)
+        wf = np.array([0.0, 0.0, 1.0, res, *sp._periods(), float(keep[1][0])])
+        lo, hi = sp.lo, sp.hi
         nbuf = math.ceil(p["step"] / res) + 2
     buf_rows = max(nbuf, prep.scratch) + 1
 
@@ -556,14 +565,18 @@ def plan(
         sp_path = _simplify(result.path, sp, **opts)
         result.simplification_time = time.perf_counter() - t1
         result.simplified_path = sp_path
-        result.simplified_length = path_length(sp_path)
+        result.simplified_length = path_length(sp_path, sp)
     return result
 
 
-def path_length(path: np.ndarray) -> float:
-    """Sum of the segment lengths of `path` (nan for an empty path)."""
+def path_length(path: np.ndarray, space: Any = None) -> float:
+    """Sum of the segment lengths of `path` (nan for an empty path), in `space`'s metric
+    when it has wrapped axes (the shortest way round)."""
     if len(path) == 0:
         return math.nan
+    if space is not None and any(getattr(space, "wrap", ())):
+        d = space.delta(path[:-1], path[1:])
+        return float(np.sqrt((d**2).sum(axis=1)).sum())
     return float(np.sqrt((np.diff(path, axis=0) ** 2).sum(axis=1)).sum())
 
 
@@ -572,7 +585,7 @@ def _approximate(result: PlanResult) -> None:
     goal becomes the result's path, status "approximate" (success stays False)."""
     result.status = codes.Status.APPROXIMATE_SOLUTION.label
     result.path = result.approx_path
-    result.length = path_length(result.path) if len(result.path) > 1 else 0.0
+    result.length = path_length(result.path, result.space) if len(result.path) > 1 else 0.0
 
 
 def _check_resume(prev: Any, pl: Planner, sp: Space, s0: np.ndarray) -> None:

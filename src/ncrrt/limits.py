@@ -130,7 +130,7 @@ def estimate_memory(
     cap = float(params["max_iterations"]) + 2.0
     parts: dict[str, float] = {"tree": cap * (64.0 * d + 80.0)}
     rows = 2.0
-    if not isinstance(space, GridMap):
+    if not isinstance(space, GridMap) and hasattr(space, "resolution"):  # not arm, footprint
         res = params.get("resolution") or space.resolution
         rows = max(rows, math.ceil(min(float(params["step"]) / float(res), 1e300)) + 2.0)
     pairs = planner.slots(params)

@@ -34,7 +34,7 @@ from numba import njit
 from . import codes
 from ._config import JIT
 from ._kernels.rng import next_double
-from ._kernels.world import World, motion_free
+from ._kernels.world import dist2, make_world, motion_free, wrap_coord, wrap_delta
 from .errors import InputError
 
 __all__ = ["simplify"]
@@ -44,36 +44,42 @@ MAX_ROUNDS = 5  # rounds of `shortcuts` attempts plus vertex reduction, while it
 
 @njit(**JIT)
 def _world(kind, blocked, wf, lo, hi, check, buf_rows, counts, flags):
-    """A `World` for motion checks outside a run: grid (`blocked`, `wf` = origin x, y,
-    1 / cell size, resolution) or a validity function at address `check`."""
-    d = lo.shape[0]
-    return World(
-        kind,
-        blocked,
-        wf[0:2],
-        wf[2],
-        lo,
-        hi,
-        check,
-        wf[3],
-        np.empty((buf_rows, d)),
-        np.zeros(buf_rows, dtype=np.uint8),
-        counts,
-        flags,
-        np.empty((4, d)),
-        np.zeros(4, dtype=np.uint64),
-        wf,
-    )
+    """A `World` for motion checks outside a run: `kind`, `blocked`, `wf`, `lo`, `hi`,
+    `check` as `plan` packs them (grid, validity function, arm or footprint; wrapped
+    axes from the periods in `wf`)."""
+    return make_world(kind, blocked, wf, lo, hi, check, counts, flags, buf_rows, lo.shape[0])
 
 
 @njit(**JIT)
-def _seg_len(a, b):
-    """Euclidean distance between points `a` and `b`."""
-    s = 0.0
-    for j in range(a.shape[0]):
-        t = a[j] - b[j]
-        s += t * t
-    return math.sqrt(s)
+def _seg_len(world, a, b):
+    """The space's distance between points `a` and `b` (Euclidean; the shortest way
+    round on wrapped axes)."""
+    return math.sqrt(dist2(world, a, b))
+
+
+@njit(**JIT)
+def _lerp(world, a, b, t, out):
+    """The point a fraction `t` of the way from `a` to `b` into `out` (the shortest way
+    round on wrapped axes, wrapped into range)."""
+    per = world.period
+    for k in range(a.shape[0]):
+        if per.shape[0] != 0 and per[k] > 0.0:
+            out[k] = wrap_coord(a[k] + wrap_delta(b[k] - a[k], per[k]) * t, world.lo[k], per[k])
+        else:
+            out[k] = a[k] + (b[k] - a[k]) * t
+
+
+@njit(**JIT)
+def _average(world, a, b, c, out):
+    """(a + 2 b + c) / 4 into `out`; on wrapped axes taken about `b` the shortest way
+    round, wrapped into range."""
+    per = world.period
+    for k in range(b.shape[0]):
+        if per.shape[0] != 0 and per[k] > 0.0:
+            u = wrap_delta(a[k] - b[k], per[k]) + wrap_delta(c[k] - b[k], per[k])
+            out[k] = wrap_coord(b[k] + 0.25 * u, world.lo[k], per[k])
+        else:
+            out[k] = 0.25 * (a[k] + 2.0 * b[k] + c[k])
 
 
 @njit(**JIT)
@@ -94,11 +100,11 @@ def _reduce(world, p):
 
 
 @njit(**JIT)
-def _path_length(p):
+def _path_length(world, p):
     """Sum of the segment lengths of path `p` (m, d)."""
     s = 0.0
     for i in range(1, p.shape[0]):
-        s += _seg_len(p[i - 1], p[i])
+        s += _seg_len(world, p[i - 1], p[i])
     return s
 
 
@@ -115,7 +121,7 @@ def _shortcut(world, p, rng, attempts):
             break
         cum = np.zeros(m)
         for i in range(1, m):
-            cum[i] = cum[i - 1] + _seg_len(p[i - 1], p[i])
+            cum[i] = cum[i - 1] + _seg_len(world, p[i - 1], p[i])
         total = cum[m - 1]
         s1 = next_double(rng) * total
         s2 = next_double(rng) * total
@@ -133,10 +139,9 @@ def _shortcut(world, p, rng, attempts):
         lj = cum[j + 1] - cum[j]
         ti = (s1 - cum[i]) / li if li > 0.0 else 0.0
         tj = (s2 - cum[j]) / lj if lj > 0.0 else 0.0
-        for k in range(d):
-            a[k] = p[i, k] + (p[i + 1, k] - p[i, k]) * ti
-            b[k] = p[j, k] + (p[j + 1, k] - p[j, k]) * tj
-        if _seg_len(a, b) >= (s2 - s1) * (1.0 - 1e-12):
+        _lerp(world, p[i], p[i + 1], ti, a)
+        _lerp(world, p[j], p[j + 1], tj, b)
+        if _seg_len(world, a, b) >= (s2 - s1) * (1.0 - 1e-12):
             continue
         # the new motions: p[i] -> a -> b -> p[j + 1]
         if not motion_free(world, p[i], a):
@@ -179,8 +184,11 @@ def _smooth(world, p, rounds):
         for i in range(m - 1):
             q[r] = p[i]
             r += 1
-            for k in range(d):
-                t[k] = 0.5 * (p[i, k] + p[i + 1, k])
+            if world.period.shape[0] == 0:
+                for k in range(d):
+                    t[k] = 0.5 * (p[i, k] + p[i + 1, k])
+            else:
+                _lerp(world, p[i], p[i + 1], 0.5, t)
             if motion_free(world, p[i], t) and motion_free(world, t, p[i + 1]):
                 q[r] = t
                 r += 1
@@ -188,8 +196,7 @@ def _smooth(world, p, rounds):
         r += 1
         p = q[:r].copy()
         for i in range(1, p.shape[0] - 1):
-            for k in range(d):
-                t[k] = 0.25 * (p[i - 1, k] + 2.0 * p[i, k] + p[i + 1, k])
+            _average(world, p[i - 1], p[i], p[i + 1], t)
             if motion_free(world, p[i - 1], t) and motion_free(world, t, p[i + 1]):
                 p[i] = t
     return p
@@ -209,11 +216,11 @@ def simplify_kernel(
     if reduce:
         p = _reduce(world, p)
     for _ in range(MAX_ROUNDS):  # shortcut and reduce again while the path shortens
-        before = _path_length(p)
+        before = _path_length(world, p)
         p = _shortcut(world, p, rng, attempts)
         if reduce:
             p = _reduce(world, p)
-        if not _path_length(p) < before * (1.0 - 1e-9) or attempts == 0:
+        if not _path_length(world, p) < before * (1.0 - 1e-9) or attempts == 0:
             break
     if rounds > 0:
         p = _smooth(world, p, rounds)
@@ -244,6 +251,7 @@ def simplify(
     resolution : motion-check spacing for a `BoxSpace` (default: the space's own).
     """
     from .core import as_space, resolve_seed, rng_state
+    from .cspace import ArmSpace, FootprintSpace
     from .maps import GridMap
     from .result import PlanResult
 
@@ -276,12 +284,15 @@ def simplify(
 
         blocked, wf, lo, hi = _grid_world(sp)
         kind, check, keep, rows = codes.WORLD_GRID, 0, None, 2
+    elif isinstance(sp, (ArmSpace, FootprintSpace)):
+        kind, blocked, wf, lo, hi = sp._world()
+        check, keep, rows = 0, None, 3
     else:
         res = float(resolution or sp.resolution)
         blocked = np.zeros((1, 1), dtype=np.uint8)
-        wf = np.array([0.0, 0.0, 1.0, res])
-        lo, hi = sp.lo, sp.hi
         kind, check, keep = sp._callee(flags, errors)
+        wf = np.array([0.0, 0.0, 1.0, res, *sp._periods(), float(keep[1][0])])
+        lo, hi = sp.lo, sp.hi
         rows = math.ceil(total / res) + 3
     out = simplify_kernel(
         kind,

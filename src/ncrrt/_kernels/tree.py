@@ -24,29 +24,35 @@ from ..codes import (
 )
 from .callee import call_check
 from .nn import nn_alloc, nn_insert, nn_query
-from .world import dist2, motion_free, steer
+from .world import dist2, motion_free, pdist2, steer
 
 #: nodes: float64[cap, d]; parents: int64[cap] (the root's is -1); meta: int64[4] =
 #: (nodes used, index of the node nearest the goal, -, -); fmeta: float64[2] = (squared
 #: distance of that node to the goal, -); nn_*: the k-d index (see nn.py); stack: its
 #: query scratch; val: float64[cap], one number per node that a family owns (the
 #: dynamic-domain radius of rrt-dd; a path cost for RRT*). `tree_root` and `tree_add` do
-#: not touch `val`: a family that uses it writes ``val[i]`` for each node it adds.
-Tree = namedtuple("Tree", "nodes parents meta fmeta nn_i nn_f leaf_i leaf_p nn_meta stack val")
+#: not touch `val`: a family that uses it writes ``val[i]`` for each node it adds;
+#: period: the space's axis periods (empty: flat; see world.py).
+Tree = namedtuple(
+    "Tree", "nodes parents meta fmeta nn_i nn_f leaf_i leaf_p nn_meta stack val period"
+)
 T_N = 0
 T_BEST = 1
 
 
 @njit(**JIT)
-def make_tree(nodes, parents):
-    """A Tree over the output arrays `nodes` and `parents`, with its index allocated."""
+def make_tree(nodes, parents, period):
+    """A Tree over the output arrays `nodes` and `parents`, with its index allocated, in a
+    space with axis periods `period` (``world.period``)."""
     d = nodes.shape[1]
     nn_i, nn_f, leaf_i, leaf_p, nn_meta = nn_alloc(nodes.shape[0], d)
     stack = np.empty((nn_i.shape[0] + 1, 2))
     meta = np.zeros(4, dtype=np.int64)
     fmeta = np.zeros(2)
     val = np.empty(nodes.shape[0])
-    return Tree(nodes, parents, meta, fmeta, nn_i, nn_f, leaf_i, leaf_p, nn_meta, stack, val)
+    return Tree(
+        nodes, parents, meta, fmeta, nn_i, nn_f, leaf_i, leaf_p, nn_meta, stack, val, period
+    )
 
 
 @njit(**JIT_INLINE)
@@ -58,7 +64,7 @@ def tree_root(tree, root, goal):
     nn_insert(tree.nn_i, tree.nn_f, tree.leaf_i, tree.leaf_p, tree.nn_meta, 0, root)
     tree.meta[T_N] = 1
     tree.meta[T_BEST] = 0
-    tree.fmeta[0] = dist2(root, goal)
+    tree.fmeta[0] = pdist2(tree.period, root, goal)
 
 
 @njit(**JIT_INLINE)
@@ -73,7 +79,7 @@ def tree_add(tree, parent, p, goal):
     tree.parents[i] = parent
     nn_insert(tree.nn_i, tree.nn_f, tree.leaf_i, tree.leaf_p, tree.nn_meta, i, p)
     tree.meta[T_N] = i + 1
-    gd = dist2(p, goal)
+    gd = pdist2(tree.period, p, goal)
     if gd < tree.fmeta[0]:
         tree.fmeta[0] = gd
         tree.meta[T_BEST] = i
@@ -94,6 +100,7 @@ def nearest(world, tree, q):
         tree.meta[T_N],
         q,
         tree.stack,
+        tree.period,
     )
 
 
@@ -103,14 +110,13 @@ def extend_from(world, tree, near, target, step, goal, src, new):
     motion, add the node. `src` and `new` are d-vector scratch. Returns (outcome, index of
     the new node or -1). A target at distance 0 from `near` is TRAPPED (no duplicate)."""
     d = target.shape[0]
-    dd = 0.0
     for j in range(d):  # no array views on the hot path
         src[j] = tree.nodes[near, j]
-        dd += (src[j] - target[j]) ** 2
+    dd = pdist2(tree.period, src, target)
     if dd == 0.0:
         world.counts[C_EXTEND_TRAPPED] += 1
         return TRAPPED, -1
-    rc = steer(src, target, dd, step, new)
+    rc = steer(world, src, target, dd, step, new)
     if not motion_free(world, src, new):
         world.counts[C_EXTEND_TRAPPED] += 1
         return TRAPPED, -1
@@ -162,9 +168,9 @@ def in_goal(world, goal, region, kind, fn, p):
     predicate (GOAL_FN; called like a validity check, its answer in ``world.okbuf[0]``)."""
     d = p.shape[0]
     if kind == GOAL_POINT:
-        return dist2(p, goal) == 0.0
+        return dist2(world, p, goal) == 0.0
     if kind == GOAL_BALL:
-        return dist2(p, goal) <= region[0]
+        return dist2(world, p, goal) <= region[0]
     if kind == GOAL_BOX:
         s = 0.0
         for j in range(d):
@@ -204,9 +210,9 @@ def tree_resume(tree, n, goal):
         nn_insert(tree.nn_i, tree.nn_f, tree.leaf_i, tree.leaf_p, tree.nn_meta, i, tree.nodes[i])
     tree.meta[T_N] = n
     tree.meta[T_BEST] = 0
-    tree.fmeta[0] = dist2(tree.nodes[0], goal)
+    tree.fmeta[0] = pdist2(tree.period, tree.nodes[0], goal)
     for i in range(1, n):
-        gd = dist2(tree.nodes[i], goal)
+        gd = pdist2(tree.period, tree.nodes[i], goal)
         if gd < tree.fmeta[0]:
             tree.fmeta[0] = gd
             tree.meta[T_BEST] = i
@@ -226,10 +232,7 @@ def connect(world, tree, target, step, goal, src, new):
     than the previous nearest, and every other node is at least as far as that one), so
     the tree is the one repeated EXTENDs would grow."""
     near = nearest(world, tree, target)
-    dd = 0.0
-    for j in range(target.shape[0]):
-        dd += (tree.nodes[near, j] - target[j]) ** 2
-    if dd == 0.0:
+    if pdist2(tree.period, tree.nodes[near], target) == 0.0:
         return REACHED, near
     last = -1
     while True:

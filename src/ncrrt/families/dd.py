@@ -43,7 +43,7 @@ from .._kernels.run import (
 )
 from .._kernels.schedule import draw_target
 from .._kernels.tree import T_N, extend_from, nearest, tree_root
-from .._kernels.world import F_ABORT
+from .._kernels.world import F_ABORT, pdist2
 from ..codes import C_DD_REJECTED, CRASH, EXACT_SOLUTION, EXHAUSTED, SAMPLER_EXHAUSTED, TIMEOUT
 from ..params import Param
 from .base import Family
@@ -94,9 +94,7 @@ def loop(run):
             break
         record(run, k, slot, outcome)
         near = nearest(world, tree, target)
-        dd = 0.0
-        for j in range(target.shape[0]):
-            dd += (tree.nodes[near, j] - target[j]) ** 2
+        dd = pdist2(tree.period, tree.nodes[near], target)
         if dd > r2[near]:
             world.counts[C_DD_REJECTED] += 1
         else:

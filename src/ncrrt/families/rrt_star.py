@@ -58,7 +58,7 @@ from .._kernels.run import (
 )
 from .._kernels.schedule import draw_target
 from .._kernels.tree import T_N, in_goal, nearest, tree_add
-from .._kernels.world import F_ABORT, dist2, motion_free, steer
+from .._kernels.world import F_ABORT, motion_free, pdist2, steer
 from ..codes import (
     ABORT,
     C_EXTEND_ADVANCED,
@@ -169,7 +169,7 @@ def _propagate(tree, cost, first, nxt, stack, root):
         top -= 1
         v = stack[top]
         p = tree.parents[v]
-        cost[v] = cost[p] + math.sqrt(dist2(tree.nodes[p], tree.nodes[v]))
+        cost[v] = cost[p] + math.sqrt(pdist2(tree.period, tree.nodes[p], tree.nodes[v]))
         c = first[v]
         while c >= 0:
             stack[top] = c
@@ -186,13 +186,13 @@ def _near_set(tree, q, n, radius_mode, r2, kk, near, near_d):
     m = 0
     if radius_mode:
         for i in range(n):
-            dd = dist2(tree.nodes[i], q)
+            dd = pdist2(tree.period, tree.nodes[i], q)
             if dd <= r2:
                 near[m] = i
                 m += 1
         return m
     for i in range(n):
-        dd = dist2(tree.nodes[i], q)
+        dd = pdist2(tree.period, tree.nodes[i], q)
         if m == kk and dd >= near_d[m - 1]:
             continue
         pos = m if m < kk else kk - 1
@@ -231,14 +231,13 @@ def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rr
     new = run.new
     d = target.shape[0]
     x_near = nearest(world, tree, target)
-    dd = 0.0
     for j in range(d):
         src[j] = tree.nodes[x_near, j]
-        dd += (src[j] - target[j]) ** 2
+    dd = pdist2(tree.period, src, target)
     if dd == 0.0:
         world.counts[C_EXTEND_TRAPPED] += 1
         return -1, 0
-    rc = steer(src, target, dd, step, new)
+    rc = steer(world, src, target, dd, step, new)
     if not motion_free(world, src, new):
         world.counts[C_EXTEND_TRAPPED] += 1
         return -1, 0
@@ -257,12 +256,12 @@ def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rr
             kk = 1
         m = _near_set(tree, new, n, False, 0.0, kk, near, near_d)
     parent = x_near
-    c_min = cost[x_near] + math.sqrt(dist2(tree.nodes[x_near], new))
+    c_min = cost[x_near] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
     for a in range(m):
         x = near[a]
         if x == x_near:
             continue
-        c = cost[x] + math.sqrt(dist2(tree.nodes[x], new))
+        c = cost[x] + math.sqrt(pdist2(tree.period, tree.nodes[x], new))
         if c < c_min and motion_free(world, tree.nodes[x], new):
             c_min = c
             parent = x
@@ -278,7 +277,7 @@ def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rr
         x = near[a]
         if x == parent:
             continue
-        c = c_min + math.sqrt(dist2(tree.nodes[i], tree.nodes[x]))
+        c = c_min + math.sqrt(pdist2(tree.period, tree.nodes[i], tree.nodes[x]))
         if c < cost[x] and motion_free(world, tree.nodes[i], tree.nodes[x]):
             _unlink(first, nxt, x, tree.parents[x])
             tree.parents[x] = i

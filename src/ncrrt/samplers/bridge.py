@@ -13,7 +13,14 @@ from numba import njit
 
 from .._config import JIT_NORC
 from .._kernels.rng import next_normal
-from .._kernels.world import point_free, sampler_args, uniform_in_bounds
+from .._kernels.world import (
+    point_free,
+    sampler_args,
+    uniform_in_bounds,
+    wrap_coord,
+    wrap_delta,
+    wrap_point,
+)
 from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK
 from ..params import Param
 from .base import Sampler
@@ -54,10 +61,16 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
             continue
         for j in range(d):
             q2[j] = q1[j] + sigma * next_normal(rng)
+        wrap_point(world, q2)  # wrapped axes: back into range (flat: no-op)
         if point_free(world, q2):
             continue
+        per = world.period
         for j in range(d):
-            out[j] = 0.5 * (q1[j] + q2[j])
+            if per.shape[0] != 0 and per[j] > 0.0:  # the midpoint the shortest way round
+                t = 0.5 * wrap_delta(q2[j] - q1[j], per[j])
+                out[j] = wrap_coord(q1[j] + t, world.lo[j], per[j])
+            else:
+                out[j] = 0.5 * (q1[j] + q2[j])
         if point_free(world, out):
             counts[C_SPECIAL_ACCEPTED] += 1
             info[0] = a + 1

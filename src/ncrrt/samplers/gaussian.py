@@ -12,7 +12,7 @@ from numba import njit
 
 from .._config import JIT_NORC
 from .._kernels.rng import next_normal
-from .._kernels.world import point_free, sampler_args, uniform_in_bounds
+from .._kernels.world import point_free, sampler_args, uniform_in_bounds, wrap_point
 from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK
 from ..params import Param
 from .base import Sampler
@@ -51,6 +51,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
         uniform_in_bounds(world, rng, q1)
         for j in range(d):
             q2[j] = q1[j] + sigma * next_normal(rng)
+        wrap_point(world, q2)  # wrapped axes: back into range (flat: no-op)
         f1 = point_free(world, q1)
         f2 = point_free(world, q2)
         if f1 != f2:

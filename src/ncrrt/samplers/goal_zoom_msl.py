@@ -14,7 +14,7 @@ from numba import njit
 
 from .._config import JIT_NORC
 from .._kernels.rng import next_double
-from .._kernels.world import random_state, sampler_args
+from .._kernels.world import random_state, sampler_args, wrap_point
 from ..codes import EXHAUSTED
 from ..params import Param
 from .base import Sampler
@@ -67,6 +67,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
         for j in range(d):
             r = next_double(rng)
             out[j] = world.lo[j] + goal[j] - h + 2.0 * r * fp[2] * h
+        wrap_point(world, out)  # wrapped axes: back into range (flat: no-op)
         return ZOOM
     if random_state(world, rng, out):
         return UNIFORM

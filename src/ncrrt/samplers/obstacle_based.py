@@ -17,7 +17,14 @@ import math
 from numba import njit
 
 from .._config import JIT_NORC
-from .._kernels.world import point_free, sampler_args, uniform_in_bounds
+from .._kernels.world import (
+    dist2,
+    point_free,
+    sampler_args,
+    uniform_in_bounds,
+    wrap_coord,
+    wrap_delta,
+)
 from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK
 from ..params import Param
 from .base import Sampler
@@ -71,12 +78,11 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
         counts[C_SPECIAL_MISSED] += 1
         return FALLBACK + MISS
     ext = 0.0
-    length = 0.0
     for j in range(d):
         t = world.hi[j] - world.lo[j]
         ext += t * t
-        t = bad[j] - good[j]
-        length += t * t
+    length = dist2(world, bad, good)  # the shortest way round on wrapped axes
+    per = world.period
     n = int(math.ceil(math.sqrt(length) / (fp[0] * math.sqrt(ext))))
     for j in range(d):
         out[j] = good[j]
@@ -85,7 +91,11 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     for i in range(1, n):
         f = i / n
         for j in range(d):
-            p[j] = good[j] + (bad[j] - good[j]) * f
+            if per.shape[0] != 0 and per[j] > 0.0:
+                t = wrap_delta(bad[j] - good[j], per[j]) * f
+                p[j] = wrap_coord(good[j] + t, world.lo[j], per[j])
+            else:
+                p[j] = good[j] + (bad[j] - good[j]) * f
         if not point_free(world, p):
             break
         last = i
