@@ -10,10 +10,21 @@ The validity function is either
 
 A motion is free when every point on it at a spacing of at most `resolution` is free,
 both ends included (SPEC section 1). The box is closed: ``lo <= q <= hi``. This is the
-resolution rule: it guarantees nothing between the sampled points, so an obstacle
-thinner than `resolution` can be crossed; grow obstacles by the resolution (as
-examples/boxes_3d.py does) or give an exact ``motion_free_fn(a, b) -> bool`` (numba or
-Python), which then decides every motion, as OMPL's MotionValidator does.
+resolution rule. The default `resolution` is `DEFAULT_RESOLUTION` (0.001) times the
+longest side of the box, chosen from benchmarks/bench_box_resolution.py. With an exact
+point test and closed obstacles the rule guarantees that:
+
+* every part of a returned motion inside an obstacle is shorter than `resolution`, so
+  a wall at least `resolution` thick (measured across it) is never crossed;
+* every point of a returned path is within ``resolution / 2`` of a point the validity
+  function called free, so obstacles grown by ``resolution / 2`` (as
+  examples/boxes_3d.py does, by the whole resolution) make paths exact.
+
+It does not guarantee that a path misses thinner obstacles, nor corners: a motion may
+cut a corner by a chord shorter than `resolution` (in that bench, 2.9% of paths at the
+default touched an obstacle, none crossed a wall). Nor does it hold for a validity
+function that is not exact. For an exact answer give ``motion_free_fn(a, b) -> bool``
+(numba or Python), which then decides every motion, as OMPL's MotionValidator does.
 
 Axes may wrap: ``wrap=[False, True, ...]`` makes an axis circular with period
 ``hi - lo`` (a revolute joint: lo = -pi, hi = pi). Distances, steering, motion
@@ -30,6 +41,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import InputError
+
+#: Default motion-check spacing, as a fraction of the box's longest side, chosen by the
+#: criterion of benchmarks/bench_box_resolution.py: no candidate kept the share of paths
+#: that touch an obstacle at or below 1%, so the criterion takes its finest candidate.
+DEFAULT_RESOLUTION = 0.001
 
 
 def _is_numba_function(fn) -> bool:
@@ -49,7 +65,10 @@ class BoxSpace:
     lo, hi : sequences of d floats, ``lo < hi`` on every axis.
     is_free_fn : the point-validity function (see the module docs), or None for an
         obstacle-free box.
-    resolution : spacing of the motion check; default 1% of the longest side of the box.
+    resolution : largest spacing of the points a motion is checked at; default
+        ``DEFAULT_RESOLUTION`` (0.001) times the longest side of the box. A wall at least
+        this thick is never crossed; corners can be cut by a chord shorter than it, and
+        thinner obstacles crossed (see the module docs).
     wrap : per axis, True for a circular axis of period ``hi - lo``; default all flat.
     motion_free_fn : an exact motion check ``motion_free_fn(a, b) -> bool`` (a
         ``numba.njit`` function, or plain Python, called once per motion); it replaces the
@@ -82,7 +101,7 @@ class BoxSpace:
         self.lo = lo
         self.hi = hi
         if self.resolution is None:
-            self.resolution = 0.01 * float(np.max(hi - lo))
+            self.resolution = DEFAULT_RESOLUTION * float(np.max(hi - lo))
         if not (math.isfinite(self.resolution) and self.resolution > 0):
             raise InputError(f"resolution must be a positive number, got {self.resolution}")
         self.resolution = float(self.resolution)
