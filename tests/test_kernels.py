@@ -159,6 +159,7 @@ def grid_world(blocked: np.ndarray, rows: int):
         np.zeros(2),
         np.array([float(w), float(h)]),
         0,
+        0,
         np.zeros(codes.N_COUNTS, np.int64),
         np.zeros(2, np.int64),
         rows,

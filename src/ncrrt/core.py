@@ -10,7 +10,6 @@ threads and processes can plan on one shared map or space at once.
 from __future__ import annotations
 
 import math
-import os
 import time
 import weakref
 from collections.abc import Sequence
@@ -20,7 +19,7 @@ import numpy as np
 
 from . import codes, limits
 from ._kernels.callee import clock_address
-from ._kernels.rng import seed_state
+from ._kernels.kinds import entry_address
 from ._kernels.run import (
     F_PROGRESS,
     F_STOP,
@@ -60,15 +59,13 @@ from ._kernels.tree import GOAL_POINT
 from .cspace import ArmSpace, FootprintSpace
 from .errors import InputError
 from .goals import Box, Disc, Predicate, ResolvedGoal, resolve_goal
-from .maps import GridMap, load_map
+from .maps import GridMap
 from .params import OPEN_ITERATIONS
 from .planners import Planner, get_planner
 from .result import PlanResult
-from .spaces import BoxSpace
+from .runargs import Space, as_space, resolve_seed, rng_state
+from .runargs import grid_world as _grid_world
 
-Space = GridMap | BoxSpace | ArmSpace | FootprintSpace
-
-_U64 = 2**64
 _warm: set = set()
 _CLOCK = clock_address()
 _STOPS = (None, "iterations", "collision_checks", "time", "interrupted", "crash")
@@ -99,41 +96,6 @@ class RunControl:
     @property
     def iterations(self) -> int:
         return int(self.flags[F_PROGRESS])
-
-
-def as_space(space: Any) -> Space:
-    """A `GridMap` or `BoxSpace` from a map, a space, an image path or a boolean array."""
-    if isinstance(space, (GridMap, BoxSpace, ArmSpace, FootprintSpace)):
-        return space
-    if isinstance(space, (str, os.PathLike, np.ndarray)):
-        return load_map(space)
-    raise InputError(
-        f"expected a GridMap, a BoxSpace, an image path or a 2-D array, got {type(space).__name__}"
-    )
-
-
-def resolve_seed(seed: Any) -> int:
-    """A non-negative int seed; None draws a fresh one (stored in the result)."""
-    if seed is None:
-        return int(np.random.SeedSequence().entropy)
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
-        raise InputError(f"seed must be a non-negative integer or None, got {seed!r}")
-    if seed < 0:
-        raise InputError(f"seed must be non-negative, got {seed}")
-    return int(seed)
-
-
-def rng_state(seed: int) -> np.ndarray:
-    """The run's four-word xoshiro256++ state for `seed`: numpy's
-    ``SeedSequence(seed).generate_state(4, uint64)`` (a kernel for seeds below 2**64)."""
-    st = np.empty(4, dtype=np.uint64)
-    if seed < _U64:
-        seed_state(np.uint64(seed), st)
-        return st
-    st[:] = np.random.SeedSequence(seed).generate_state(4, dtype=np.uint64)
-    if not st.any():  # pragma: no cover - the all-zero state is the one invalid state
-        st[0] = 1
-    return st
 
 
 def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
@@ -193,19 +155,7 @@ def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
     return p
 
 
-_GRID_WORLD: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 _DUMMIES: dict = {}
-
-
-def _grid_world(sp: GridMap) -> tuple:
-    """(blocked as uint8, wf, lo, hi) of a grid, kept per map (a map's grid is read-only)."""
-    key = (sp.cell_size, sp.origin)
-    got = _GRID_WORLD.get(sp)
-    if got is None or got[0] != key:
-        wf = np.array([sp.origin[0], sp.origin[1], 1.0 / sp.cell_size, sp.cell_size, 0.0])
-        got = (key, (sp.blocked.view(np.uint8), wf, sp.lo, sp.hi))
-        _GRID_WORLD[sp] = got
-    return got[1]
 
 
 def _dummies(d: int) -> tuple:
@@ -487,6 +437,7 @@ def plan(
         lo,
         hi,
         check,
+        entry_address(kind),
         s0,
         g0,
         sched_i,
@@ -615,16 +566,16 @@ def _warm_up(entry, args) -> None:
     if entry in _warm:
         return
     a = list(args)
-    ip0 = np.array(a[14], copy=True)
+    ip0 = np.array(a[15], copy=True)
     ip0[L_MAX_ITER] = 0
     ip0[L_RESUME] = 0  # the two-row stand-in arrays hold no previous tree
-    a[14] = ip0
-    a[15] = a[15].copy()
-    for i in (16, 17, 18, 19):  # nodes, parents, nodes2, parents2
+    a[15] = ip0
+    a[16] = a[16].copy()
+    for i in (17, 18, 19, 20):  # nodes, parents, nodes2, parents2
         a[i] = np.empty_like(a[i][:2]) if a[i].shape[0] >= 2 else np.empty_like(a[i])
-    a[20] = np.zeros_like(a[20])
     a[21] = np.zeros_like(a[21])
-    for i in (22, 23, 24):
+    a[22] = np.zeros_like(a[22])
+    for i in (23, 24, 25):
         a[i] = a[i][:0].copy()
     entry(*a)
     _warm.add(entry)

@@ -33,9 +33,11 @@ from numba import njit
 
 from . import codes
 from ._config import JIT
+from ._kernels.kinds import entry_address
 from ._kernels.rng import next_double
 from ._kernels.world import dist2, make_world, motion_free, wrap_coord, wrap_delta
 from .errors import InputError
+from .runargs import as_space, grid_world, resolve_seed, rng_state
 
 __all__ = ["simplify"]
 
@@ -43,11 +45,11 @@ MAX_ROUNDS = 5  # rounds of `shortcuts` attempts plus vertex reduction, while it
 
 
 @njit(**JIT)
-def _world(kind, blocked, wf, lo, hi, check, buf_rows, counts, flags):
+def _world(kind, blocked, wf, lo, hi, check, kaddr, buf_rows, counts, flags):
     """A `World` for motion checks outside a run: `kind`, `blocked`, `wf`, `lo`, `hi`,
     `check` as `plan` packs them (grid, validity function, arm or footprint; wrapped
     axes from the periods in `wf`)."""
-    return make_world(kind, blocked, wf, lo, hi, check, counts, flags, buf_rows, lo.shape[0])
+    return make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows, lo.shape[0])
 
 
 @njit(**JIT)
@@ -209,7 +211,7 @@ def simplify_kernel(
     """Simplify `path` (m, d) in the world given as in `_world`: vertex reduction when
     `reduce`, `attempts` random shortcuts drawn from `rng` (uint64[4]), `rounds` smoothing
     rounds (0: none). `counts` (int64[N_COUNTS]) gets the checks made."""
-    world = _world(kind, blocked, wf, lo, hi, check, buf_rows, counts, flags)
+    world = _world(kind, blocked, wf, lo, hi, check, entry_address(kind), buf_rows, counts, flags)
     p = path.copy()
     if p.shape[0] < 3:
         return p
@@ -250,7 +252,6 @@ def simplify(
         times.
     resolution : motion-check spacing for a `BoxSpace` (default: the space's own).
     """
-    from .core import as_space, resolve_seed, rng_state
     from .cspace import ArmSpace, FootprintSpace
     from .maps import GridMap
     from .result import PlanResult
@@ -280,9 +281,7 @@ def simplify(
     errors: list[BaseException] = []
     total = float(np.sqrt((np.diff(p, axis=0) ** 2).sum(axis=1)).sum())
     if isinstance(sp, GridMap):
-        from .core import _grid_world
-
-        blocked, wf, lo, hi = _grid_world(sp)
+        blocked, wf, lo, hi = grid_world(sp)
         kind, check, keep, rows = codes.WORLD_GRID, 0, None, 2
     elif isinstance(sp, (ArmSpace, FootprintSpace)):
         kind, blocked, wf, lo, hi = sp._world()

@@ -37,6 +37,9 @@ MOTION_SIG = types.int64(types.CPointer(types.float64), types.CPointer(types.flo
 MOTION_CTYPE = ctypes.CFUNCTYPE(
     ctypes.c_int64, ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_double), ctypes.c_int64
 )
+# A world kind's entry (`ncrrt._kernels.kinds`): kind(wctx: int64*, op: int64, a: int64,
+# b: int64) -> int64, `a` and `b` the addresses of its float64 arguments.
+KIND_SIG = types.int64(types.CPointer(types.int64), types.int64, types.int64, types.int64)
 # A sampler's entry point: sample(ctx: int64*) -> int64 outcome. `ctx` is the context
 # array of `ncrrt._kernels.world` (addresses and sizes of the world, the tree, the goal,
 # the random state, the sampler's parameters and the output vector).
@@ -83,6 +86,21 @@ def call_motion(typingctx, addr, a, b, d):
         return builder.call(
             fn, [builder.inttoptr(args[1], f64p), builder.inttoptr(args[2], f64p), args[3]]
         )
+
+    return sig, codegen
+
+
+@intrinsic
+def call_kind(typingctx, addr, wctx, op, a, b):
+    """kind(wctx, op, a, b) through the world kind's entry at integer address `addr`."""
+    sig = types.int64(types.int64, types.uintp, types.int64, types.uintp, types.uintp)
+
+    def codegen(context, builder, signature, args):
+        i64 = ir.IntType(64)
+        fnty = ir.FunctionType(i64, [i64.as_pointer(), i64, i64, i64])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        wctx = builder.inttoptr(args[1], i64.as_pointer())
+        return builder.call(fn, [wctx, args[2], args[3], args[4]])
 
     return sig, codegen
 

@@ -13,8 +13,8 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from .._config import JIT, JIT_INLINE
-from ..codes import ABORT, C_MOTION_CHECKS, C_POINT_CHECKS, CRASH, TIMEOUT
+from .._config import JIT, JIT_INLINE, JIT_INNER
+from ..codes import ABORT, C_MOTION_CHECKS, C_POINT_CHECKS, CRASH, EXACT_SOLUTION, TIMEOUT
 from .callee import call_clock
 from .tree import (
     GOAL_BALL,
@@ -25,7 +25,7 @@ from .tree import (
     tree_resume,
     tree_root,
 )
-from .world import X_LEN, fill_context, make_world, pdist2
+from .world import fill_context, make_world, pdist2
 
 #: world: the World; tree, tree2: the trees (tree2 is a one-node stub for one-tree
 #: families); start, goal: float64[d]; rng: uint64[4]; ctx: the sampler context;
@@ -84,6 +84,7 @@ def make_run(
     lo,
     hi,
     check,
+    kaddr,
     start,
     goal,
     sched_i,
@@ -108,10 +109,10 @@ def make_run(
 ):
     """Allocate a run's scratch space and index, and bundle everything into a `Run`."""
     d = start.shape[0]
-    world = make_world(kind, blocked, wf, lo, hi, check, counts, flags, buf_rows, d)
+    world = make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows, d)
     tree = make_tree(nodes, parents, world.period)
     tree2 = make_tree(nodes2, parents2, world.period)
-    ctx = np.zeros(X_LEN, dtype=np.int64)
+    ctx = world.wctx  # the sampler context starts with the world's part
     scratch = np.empty((3, d))
     info = np.full(2, -1, dtype=np.int64)
     out = np.zeros(N_OUT, dtype=np.int64)
@@ -156,7 +157,7 @@ def _now_ns(run):
     return run.ts[0] * 1_000_000_000 + run.ts[1]
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_INNER)
 def budget_start(run):
     """Note the start time; call once before a family's first iteration."""
     if run.fp[L_MAX_TIME] > 0.0:
@@ -188,7 +189,7 @@ def budget_stop(run, k):
     return why
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_INNER)
 def stop_status(why):
     """The run status for a stop reason: TIMEOUT for a budget, ABORT when interrupted,
     CRASH when a Python callee failed."""
@@ -269,7 +270,7 @@ def joined_path(tree, a, tree2, b):
     return path, length
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_INNER)
 def tree_start(run, tree, root):
     """Root `tree` at `root`, or, when ``run.ip[L_RESUME]`` > 0, take the previous run's
     tree the caller wrote into its arrays (continue solving)."""
@@ -298,7 +299,7 @@ def reach_goal(run, tree):
     )
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_INNER)
 def goal_node_in_tree(run, tree):
     """A node of `tree` that satisfies the goal, without a goal step, or -1: the node on
     the goal point, the nearest one for a ball, the first by index for a box or a
@@ -313,3 +314,30 @@ def goal_node_in_tree(run, tree):
         if in_goal(run.world, run.goal, run.region, kind, run.ip[L_GOAL_FN], tree.nodes[i]):
             return i
     return -1
+
+
+@njit(**JIT_INNER)
+def loop_begin(run, tree):
+    """A one-tree loop's start: root `tree` at ``run.start`` (or resume, `tree_start`),
+    start the clock, and return (status, goal node): (EXACT_SOLUTION, its index) when a
+    node already satisfies the goal (start == goal, a start inside the goal region),
+    else (TIMEOUT, -1)."""
+    tree_start(run, tree, run.start)
+    budget_start(run)
+    goal_node = goal_node_in_tree(run, tree)
+    return (EXACT_SOLUTION if goal_node >= 0 else TIMEOUT), goal_node
+
+
+@njit(**JIT_INNER)
+def loop_end(run, status, k, goal_node, join):
+    """Report a loop's end in ``run.out``: `status`, `k` iterations, the goal node and,
+    for two-tree families, the `join` node of tree2 (-1 otherwise). A failed Python
+    callee turns any status into CRASH, with no path."""
+    if run.world.flags[0] != 0:  # F_ABORT: a Python callee failed
+        status = CRASH
+        goal_node = -1
+        join = -1
+    run.out[O_STATUS] = status
+    run.out[O_ITERATIONS] = k
+    run.out[O_GOAL_NODE] = goal_node
+    run.out[O_JOIN] = join

@@ -13,7 +13,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from .._config import JIT, JIT_INLINE
+from .._config import JIT, JIT_INLINE, JIT_INNER
 from ..codes import (
     C_EXTEND_ADVANCED,
     C_EXTEND_REACHED,
@@ -55,7 +55,7 @@ def make_tree(nodes, parents, period):
     )
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_INNER)
 def tree_root(tree, root, goal):
     """Start `tree` with the single node `root`; `goal` is what `T_BEST` tracks."""
     for j in range(root.shape[0]):
@@ -147,6 +147,13 @@ def goal_step(world, tree, goal, step, src, new):
         return tree.meta[T_BEST]
     if tree.fmeta[0] > step * step:
         return -1
+    return _extend_to_goal(world, tree, goal, step, src, new)
+
+
+@njit(**JIT_INNER)
+def _extend_to_goal(world, tree, goal, step, src, new):
+    """The goal step's EXTEND toward `goal` from the node nearest it: the new node's
+    index when it reached the goal, else -1. Not inlined: it runs only near the goal."""
     rc, i = extend_from(world, tree, tree.meta[T_BEST], goal, step, goal, src, new)
     if rc == REACHED:
         return i
@@ -192,16 +199,26 @@ def goal_region_step(world, tree, goal, region, kind, fn, step, src, new):
         if tree.fmeta[0] <= region[0]:
             return tree.meta[T_BEST]
     elif kind != GOAL_POINT:
-        n = tree.meta[T_N]
-        for i in range(tree.meta[T_CHECKED], n):
-            if in_goal(world, goal, region, kind, fn, tree.nodes[i]):
-                tree.meta[T_CHECKED] = i + 1
-                return i
-        tree.meta[T_CHECKED] = n
+        i = _new_node_in_goal(world, tree, goal, region, kind, fn)
+        if i >= 0:
+            return i
     return goal_step(world, tree, goal, step, src, new)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_INNER)
+def _new_node_in_goal(world, tree, goal, region, kind, fn):
+    """The first node added since the last call that lies in a box or predicate goal,
+    or -1 (`goal_region_step`)."""
+    n = tree.meta[T_N]
+    for i in range(tree.meta[T_CHECKED], n):
+        if in_goal(world, goal, region, kind, fn, tree.nodes[i]):
+            tree.meta[T_CHECKED] = i + 1
+            return i
+    tree.meta[T_CHECKED] = n
+    return -1
+
+
+@njit(**JIT_INNER)
 def tree_resume(tree, n, goal):
     """Take the first `n` rows of ``tree.nodes`` / ``tree.parents`` (a previous run's
     tree, written by the caller) as the tree: index them and find the node nearest

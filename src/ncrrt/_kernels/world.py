@@ -30,7 +30,7 @@ from collections import namedtuple
 import numpy as np
 from numba import carray, njit
 
-from .._config import JIT, JIT_INLINE, JIT_NORC
+from .._config import JIT, JIT_INLINE
 from ..codes import (
     ADVANCED,
     C_MOTION_CHECKS,
@@ -38,15 +38,13 @@ from ..codes import (
     C_SAMPLES_DRAWN,
     C_SAMPLES_REJECTED,
     REACHED,
-    WORLD_ARM,
     WORLD_FN,
     WORLD_FN_BATCH,
     WORLD_GRID,
 )
-from .callee import call_check, call_motion, f64_ptr, i64_ptr, u8_ptr, u64_ptr
+from .callee import call_kind, f64_ptr, i64_ptr, u8_ptr, u64_ptr
 from .collision import grid_motion_free, grid_point_free
-from .cspace import cspace_motion_free, cspace_point_free
-from .rng import next_double
+from .rng import next_double, next_normal
 
 MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE gives up
 
@@ -60,10 +58,12 @@ MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE 
 #: org, inv, res and period come from; period: float64[nper], nper = 0 (flat) or d;
 #: pool: float64[POOL, d] and poolok: uint8[POOL], the candidate block of RANDOM_STATE in
 #: function worlds; pmeta: int64[2] = (next pool row, rows filled).
+#: kaddr: address of the world kind's entry (`ncrrt._kernels.kinds`; 0 for grids, which
+#: are checked inline); wctx: int64[X_LEN], the context the entry rebuilds this world from.
 World = namedtuple(
     "World",
     "kind blocked org inv lo hi check res buf okbuf counts flags vecs sub wf period "
-    "pool poolok pmeta",
+    "pool poolok pmeta kaddr wctx",
 )
 F_ABORT = 0
 W_NPER = 4  # wf[W_NPER]: number of periods (0 or d); wf[W_PERIOD:W_PERIOD + nper] them
@@ -107,102 +107,42 @@ X_NWF = 32  # length of wf
 X_POOL = 33
 X_POOLOK = 34
 X_PMETA = 35
-X_LEN = 36
+X_KADDR = 36  # address of the world kind's entry (0: a grid)
+X_LEN = 37
+
+# what a world kind's entry is asked (`ncrrt._kernels.kinds`)
+OP_POINT = 0  # point_free(a)
+OP_MOTION = 1  # motion_free(a, b)
+OP_RANDOM = 2  # random_state: a free point into a, from the random state at b
 
 
 @njit(**JIT_INLINE)
 def point_free(world, p):
     """True when point `p` is valid in `world` (one point check counted). On wrapped axes
-    `p` is first brought into the canonical range, in place (`wrap_point`)."""
+    `p` is first brought into the canonical range, in place (`wrap_point`). Grids are
+    checked inline; other kinds through their entry (`ncrrt._kernels.kinds`), compiled
+    only when a run uses them."""
     world.counts[C_POINT_CHECKS] += 1
     if world.kind == WORLD_GRID:
         return grid_point_free(world.blocked, world.org, world.inv, p[0], p[1])
     if world.period.shape[0] != 0:
         wrap_point(world, p)
-    if world.kind >= WORLD_ARM:
-        return cspace_point_free(
-            world.kind,
-            world_data(world),
-            world.blocked,
-            world.org,
-            world.inv,
-            world.lo,
-            world.hi,
-            world.period,
-            p,
-            world.counts,
-        )
-    for j in range(p.shape[0]):
-        if not (p[j] >= world.lo[j] and p[j] <= world.hi[j]):
-            return False
-    call_check(world.check, p.ctypes.data, 1, p.shape[0], world.okbuf.ctypes.data)
-    return world.okbuf[0] != 0
+    return call_kind(world.kaddr, world.wctx.ctypes.data, OP_POINT, p.ctypes.data, 0) != 0
 
 
 @njit(**JIT_INLINE)
 def motion_free(world, a, b):
     """True when the motion a-b is valid: exact traversal on grids; the certified
     clearance rule for arms and footprints (`ncrrt._kernels.cspace`); points at spacing
-    <= world.res otherwise, every point a + (b - a) i / n, i = 0..n, n = ceil(|b - a| /
-    res), both ends included (b - a the shortest way round on wrapped axes). Batch
-    worlds send all n + 1 points in one call. A function world with the user's own
-    ``motion_free(a, b)`` (its address in the world data) asks it instead."""
+    <= world.res otherwise (`ncrrt._kernels.kinds.fn_motion_free`), or the user's own
+    ``motion_free(a, b)``."""
     counts = world.counts
     counts[C_MOTION_CHECKS] += 1
     if world.kind == WORLD_GRID:
         return grid_motion_free(world.blocked, world.org, world.inv, a[0], a[1], b[0], b[1], counts)
-    if world.kind >= WORLD_ARM:
-        return cspace_motion_free(
-            world.kind,
-            world_data(world),
-            world.blocked,
-            world.org,
-            world.inv,
-            world.lo,
-            world.hi,
-            world.period,
-            a,
-            b,
-            world.buf[world.buf.shape[0] - 1],
-            counts,
-        )
-    d = a.shape[0]
-    data = world_data(world)
-    if data.shape[0] != 0 and data[0] != 0.0:  # the user's own motion validator
-        return call_motion(np.int64(data[0]), a.ctypes.data, b.ctypes.data, d) != 0
-    buf = world.buf
-    okbuf = world.okbuf
-    per = world.period
-    length = math.sqrt(dist2(world, a, b))
-    nseg = int(math.ceil(length / world.res))
-    if nseg < 1:
-        nseg = 1
-    m = nseg + 1
-    for i in range(m):
-        t = i / nseg
-        for j in range(d):
-            if per.shape[0] != 0 and per[j] > 0.0:
-                buf[i, j] = wrap_coord(
-                    a[j] + wrap_delta(b[j] - a[j], per[j]) * t, world.lo[j], per[j]
-                )
-            else:
-                buf[i, j] = a[j] + (b[j] - a[j]) * t
-        if i == nseg:
-            for j in range(d):
-                buf[i, j] = b[j]
-    if world.kind == WORLD_FN_BATCH:
-        counts[C_POINT_CHECKS] += m
-        call_check(world.check, buf.ctypes.data, m, d, okbuf.ctypes.data)
-        for i in range(m):
-            if okbuf[i] == 0:
-                return False
-        return True
-    for i in range(m):
-        counts[C_POINT_CHECKS] += 1
-        call_check(world.check, buf[i].ctypes.data, 1, d, okbuf.ctypes.data)
-        if okbuf[0] == 0:
-            return False
-    return True
+    return (
+        call_kind(world.kaddr, world.wctx.ctypes.data, OP_MOTION, a.ctypes.data, b.ctypes.data) != 0
+    )
 
 
 # ---------------------------------------------------------------- the space's metric
@@ -290,6 +230,28 @@ def steer(world, src, target, dd, step, out):
 
 
 @njit(**JIT_INLINE)
+def lerp(world, a, b, t, out):
+    """a + (b - a) t into `out`: the shortest way round, wrapped into range, on circular
+    axes."""
+    per = world.period
+    for j in range(a.shape[0]):
+        if per.shape[0] != 0 and per[j] > 0.0:
+            out[j] = wrap_coord(a[j] + wrap_delta(b[j] - a[j], per[j]) * t, world.lo[j], per[j])
+        else:
+            out[j] = a[j] + (b[j] - a[j]) * t
+
+
+@njit(**JIT_INLINE)
+def gaussian_partner(world, s, q, sigma, out):
+    """`q` plus an isotropic Gaussian offset of standard deviation `sigma` per axis, from
+    random state `s`, into `out` (wrapped into range on circular axes): the second point
+    of the bridge test and of Gaussian sampling."""
+    for j in range(q.shape[0]):
+        out[j] = q[j] + sigma * next_normal(s)
+    wrap_point(world, out)
+
+
+@njit(**JIT_INLINE)
 def uniform_in_bounds(world, s, out):
     """A uniform point of the bounding box into `out`, from random state `s`."""
     lo = world.lo
@@ -305,7 +267,12 @@ def random_state(world, s, out):
     were infeasible or a Python callee failed."""
     counts = world.counts
     if world.kind == WORLD_FN or world.kind == WORLD_FN_BATCH:
-        return _pool_state(world, s, out)
+        return (
+            call_kind(
+                world.kaddr, world.wctx.ctypes.data, OP_RANDOM, out.ctypes.data, s.ctypes.data
+            )
+            != 0
+        )
     for _ in range(MAX_REJECTIONS):
         uniform_in_bounds(world, s, out)
         counts[C_SAMPLES_DRAWN] += 1
@@ -317,51 +284,22 @@ def random_state(world, s, out):
     return False
 
 
-@njit(**JIT_NORC)
-def _pool_state(world, s, out):
-    """RANDOM_STATE of function worlds: candidates are drawn from `s` POOL at a time (the
-    block's points in order, axis by axis) and handed out in that order, so a batch
-    validity function checks a whole block in one call and a per-point one (checked as
-    each candidate is reached) sees exactly the same points: the same tree either way."""
-    counts = world.counts
-    pool = world.pool
-    ok = world.poolok
-    pm = world.pmeta
-    d = out.shape[0]
-    for _ in range(MAX_REJECTIONS):
-        if pm[0] >= pm[1]:
-            m = pool.shape[0]
-            for i in range(m):
-                uniform_in_bounds(world, s, pool[i])
-            if world.kind == WORLD_FN_BATCH:
-                counts[C_POINT_CHECKS] += m
-                call_check(world.check, pool.ctypes.data, m, d, ok.ctypes.data)
-            else:
-                for i in range(m):
-                    ok[i] = 2  # not checked yet
-            pm[0] = 0
-            pm[1] = m
-        i = pm[0]
-        pm[0] = i + 1
-        for j in range(d):
-            out[j] = pool[i, j]
-        counts[C_SAMPLES_DRAWN] += 1
-        if ok[i] == 2:
-            free = point_free(world, out)
-        else:
-            free = ok[i] != 0
-        if free:
-            return True
-        counts[C_SAMPLES_REJECTED] += 1
-        if world.flags[F_ABORT] != 0:
-            return False
-    return False
-
-
 # ---------------------------------------------------------------- sampler context
 @njit(**JIT_INLINE)
 def fill_context(ctx, world, nodes, goal, rng, out, info):
     """Write the addresses and sizes of the run's arrays into `ctx` (once per run)."""
+    fill_world(ctx, world)
+    ctx[X_NODES] = nodes.ctypes.data
+    ctx[X_CAP] = nodes.shape[0]
+    ctx[X_GOAL] = goal.ctypes.data
+    ctx[X_RNG] = rng.ctypes.data
+    ctx[X_OUT] = out.ctypes.data
+    ctx[X_INFO] = info.ctypes.data
+
+
+@njit(**JIT_INLINE)
+def fill_world(ctx, world):
+    """Write the addresses and sizes of `world`'s arrays into `ctx`."""
     d = world.lo.shape[0]
     ctx[X_KIND] = world.kind
     ctx[X_D] = d
@@ -384,12 +322,7 @@ def fill_context(ctx, world, nodes, goal, rng, out, info):
     ctx[X_FLAGS] = world.flags.ctypes.data
     ctx[X_VECS] = world.vecs.ctypes.data
     ctx[X_SUB] = world.sub.ctypes.data
-    ctx[X_NODES] = nodes.ctypes.data
-    ctx[X_CAP] = nodes.shape[0]
-    ctx[X_GOAL] = goal.ctypes.data
-    ctx[X_RNG] = rng.ctypes.data
-    ctx[X_OUT] = out.ctypes.data
-    ctx[X_INFO] = info.ctypes.data
+    ctx[X_KADDR] = world.kaddr
 
 
 @njit(**JIT_INLINE)
@@ -402,6 +335,23 @@ def sampler_args(ctx_ptr):
     (int64, maybe empty).
     """
     c = carray(ctx_ptr, (X_LEN,))
+    d = c[X_D]
+    world = world_from_ctx(c)
+    nodes = carray(f64_ptr(c[X_NODES]), (c[X_N], d))
+    near_goal = c[X_NEAR_GOAL]
+    goal = carray(f64_ptr(c[X_GOAL]), (d,))
+    rng = carray(u64_ptr(c[X_RNG]), (4,))
+    fp = carray(f64_ptr(c[X_FP]), (c[X_NFP],))
+    ip = carray(i64_ptr(c[X_IP]), (c[X_NIP],))
+    data = carray(i64_ptr(c[X_DATA]), (c[X_NDATA],))
+    out = carray(f64_ptr(c[X_OUT]), (d,))
+    info = carray(i64_ptr(c[X_INFO]), (2,))
+    return c[X_K], world, nodes, goal, near_goal, rng, fp, ip, data, out, info
+
+
+@njit(**JIT_INLINE)
+def world_from_ctx(c):
+    """The `World` whose arrays context `c` (int64[X_LEN], `fill_world`) points at."""
     d = c[X_D]
     wf = carray(f64_ptr(c[X_WF]), (c[X_NWF],))
     nper = int(wf[W_NPER])
@@ -425,17 +375,10 @@ def sampler_args(ctx_ptr):
         carray(f64_ptr(c[X_POOL]), (POOL, d)),
         carray(u8_ptr(c[X_POOLOK]), (POOL,)),
         carray(i64_ptr(c[X_PMETA]), (2,)),
+        c[X_KADDR],
+        c,
     )
-    nodes = carray(f64_ptr(c[X_NODES]), (c[X_N], d))
-    near_goal = c[X_NEAR_GOAL]
-    goal = carray(f64_ptr(c[X_GOAL]), (d,))
-    rng = carray(u64_ptr(c[X_RNG]), (4,))
-    fp = carray(f64_ptr(c[X_FP]), (c[X_NFP],))
-    ip = carray(i64_ptr(c[X_IP]), (c[X_NIP],))
-    data = carray(i64_ptr(c[X_DATA]), (c[X_NDATA],))
-    out = carray(f64_ptr(c[X_OUT]), (d,))
-    info = carray(i64_ptr(c[X_INFO]), (2,))
-    return c[X_K], world, nodes, goal, near_goal, rng, fp, ip, data, out, info
+    return world
 
 
 @njit(**JIT_INLINE)
@@ -445,12 +388,13 @@ def world_data(world):
 
 
 @njit(**JIT)
-def make_world(kind, blocked, wf, lo, hi, check, counts, flags, buf_rows, d):
+def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows, d):
     """The `World` of a run, its scratch space allocated: `kind`, `blocked`, `wf`, `lo`,
-    `hi`, `check` as `plan` packs them, `counts` and `flags` the run's, `buf_rows` rows of
-    motion and cluster scratch, `d` the dimension."""
+    `hi`, `check` as `plan` packs them, `kaddr` the kind's entry (`kinds.entry_address`),
+    `counts` and `flags` the run's, `buf_rows` rows of motion and cluster scratch, `d` the
+    dimension."""
     nper = int(wf[W_NPER])
-    return World(
+    world = World(
         kind,
         blocked,
         wf[0:2],
@@ -470,4 +414,8 @@ def make_world(kind, blocked, wf, lo, hi, check, counts, flags, buf_rows, d):
         np.empty((POOL, d)),
         np.zeros(POOL, dtype=np.uint8),
         np.zeros(2, dtype=np.int64),
+        kaddr,
+        np.zeros(X_LEN, dtype=np.int64),
     )
+    fill_world(world.wctx, world)
+    return world

@@ -43,21 +43,20 @@ from .._config import JIT, JIT_INLINE, JIT_NORC
 from .._kernels.run import (
     L_STEP,
     O_GOAL_NODE,
-    O_ITERATIONS,
     O_JOIN,
-    O_STATUS,
     STOP_NONE,
     budget_start,
     budget_stop,
     joined_path,
+    loop_end,
     make_run,
     record,
     stop_status,
 )
 from .._kernels.schedule import draw_target
 from .._kernels.tree import T_N, connect, extend, tree_root
-from .._kernels.world import F_ABORT, X_GOAL
-from ..codes import CRASH, EXACT_SOLUTION, EXHAUSTED, REACHED, SAMPLER_EXHAUSTED, TIMEOUT
+from .._kernels.world import X_GOAL
+from ..codes import EXACT_SOLUTION, EXHAUSTED, REACHED, SAMPLER_EXHAUSTED, TIMEOUT
 from ..params import Param
 from .base import Family
 
@@ -110,7 +109,6 @@ def loop(run):
     """Grow ``run.tree`` from ``run.start`` and ``run.tree2`` from ``run.goal`` toward
     each other; report status, iterations and the joint (``run.out[O_GOAL_NODE]`` in
     tree, ``run.out[O_JOIN]`` in tree2). Odd iterations extend the start tree."""
-    world = run.world
     tree_root(run.tree, run.start, run.goal)
     tree_root(run.tree2, run.goal, run.start)
     status = TIMEOUT
@@ -139,14 +137,7 @@ def loop(run):
                 join2 = m
             break
     run.ctx[X_GOAL] = run.goal.ctypes.data
-    if world.flags[F_ABORT] != 0:
-        status = CRASH
-        joint = -1
-        join2 = -1
-    run.out[O_STATUS] = status
-    run.out[O_ITERATIONS] = k
-    run.out[O_GOAL_NODE] = joint
-    run.out[O_JOIN] = join2
+    loop_end(run, status, k, joint, join2)
 
 
 @njit(**JIT)

@@ -29,12 +29,10 @@ from .._kernels.run import (
     L_STEP,
     N_LOOP_F,
     O_GOAL_NODE,
-    O_ITERATIONS,
-    O_STATUS,
     STOP_NONE,
-    budget_start,
     budget_stop,
-    goal_node_in_tree,
+    loop_begin,
+    loop_end,
     make_run,
     reach_goal,
     record,
@@ -42,9 +40,9 @@ from .._kernels.run import (
     tree_path,
 )
 from .._kernels.schedule import draw_target
-from .._kernels.tree import T_N, extend_from, nearest, tree_root
-from .._kernels.world import F_ABORT, pdist2
-from ..codes import C_DD_REJECTED, CRASH, EXACT_SOLUTION, EXHAUSTED, SAMPLER_EXHAUSTED, TIMEOUT
+from .._kernels.tree import T_N, extend_from, nearest
+from .._kernels.world import pdist2
+from ..codes import C_DD_REJECTED, EXACT_SOLUTION, EXHAUSTED, SAMPLER_EXHAUSTED
 from ..params import Param
 from .base import Family
 
@@ -71,16 +69,10 @@ def loop(run):
     big_r = run.fp[N_LOOP_F] * step
     r2 = tree.val  # squared radius of each node's domain (inf: unbounded)
     inf = float("inf")
-    tree_root(tree, run.start, goal)
-    r2[0] = inf
     cap = tree.nodes.shape[0]
-    status = TIMEOUT
-    goal_node = -1
+    status, goal_node = loop_begin(run, tree)  # start == goal, or the start in the region
+    r2[0] = inf
     k = 0
-    budget_start(run)
-    goal_node = goal_node_in_tree(run, tree)  # start == goal, or the start in the region
-    if goal_node >= 0:
-        status = EXACT_SOLUTION
     target = run.target
     while goal_node < 0:
         why = budget_stop(run, k)
@@ -111,12 +103,7 @@ def loop(run):
             status = EXACT_SOLUTION
         elif tree.meta[T_N] + 2 > cap:  # cannot happen with cap = K + 2; guard anyway
             break
-    if world.flags[F_ABORT] != 0:
-        status = CRASH
-        goal_node = -1
-    run.out[O_STATUS] = status
-    run.out[O_ITERATIONS] = k
-    run.out[O_GOAL_NODE] = goal_node
+    loop_end(run, status, k, goal_node, -1)
 
 
 @njit(**JIT)

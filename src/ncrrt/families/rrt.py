@@ -13,23 +13,19 @@ from .._config import JIT, JIT_INNER
 from .._kernels.run import (
     L_STEP,
     O_GOAL_NODE,
-    O_ITERATIONS,
-    O_STATUS,
     STOP_NONE,
-    budget_start,
     budget_stop,
-    goal_node_in_tree,
+    loop_begin,
+    loop_end,
     make_run,
     reach_goal,
     record,
     stop_status,
     tree_path,
-    tree_start,
 )
 from .._kernels.schedule import draw_target
 from .._kernels.tree import T_N, extend
-from .._kernels.world import F_ABORT
-from ..codes import CRASH, EXACT_SOLUTION, EXHAUSTED, SAMPLER_EXHAUSTED, TIMEOUT
+from ..codes import EXACT_SOLUTION, EXHAUSTED, SAMPLER_EXHAUSTED
 from .base import Family
 
 
@@ -40,15 +36,9 @@ def loop(run):
     tree = run.tree
     goal = run.goal
     step = run.fp[L_STEP]
-    tree_start(run, tree, run.start)
     cap = tree.nodes.shape[0]
-    status = TIMEOUT
-    goal_node = -1
+    status, goal_node = loop_begin(run, tree)  # start == goal, or the start in the region
     k = 0
-    budget_start(run)
-    goal_node = goal_node_in_tree(run, tree)  # start == goal, or the start in the region
-    if goal_node >= 0:
-        status = EXACT_SOLUTION
     while goal_node < 0:
         why = budget_stop(run, k)
         if why != STOP_NONE:
@@ -66,12 +56,7 @@ def loop(run):
             status = EXACT_SOLUTION
         elif tree.meta[T_N] + 2 > cap:  # cannot happen with cap = K + 2; guard anyway
             break
-    if world.flags[F_ABORT] != 0:
-        status = CRASH
-        goal_node = -1
-    run.out[O_STATUS] = status
-    run.out[O_ITERATIONS] = k
-    run.out[O_GOAL_NODE] = goal_node
+    loop_end(run, status, k, goal_node, -1)
 
 
 @njit(**JIT)

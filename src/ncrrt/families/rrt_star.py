@@ -44,12 +44,11 @@ from .._kernels.run import (
     N_LOOP_F,
     N_LOOP_I,
     O_GOAL_NODE,
-    O_ITERATIONS,
-    O_STATUS,
     STOP_NONE,
     _now_ns,
     budget_start,
     budget_stop,
+    loop_end,
     make_run,
     record,
     stop_status,
@@ -58,13 +57,12 @@ from .._kernels.run import (
 )
 from .._kernels.schedule import draw_target
 from .._kernels.tree import T_N, in_goal, nearest, tree_add
-from .._kernels.world import F_ABORT, motion_free, pdist2, steer
+from .._kernels.world import motion_free, pdist2, steer
 from ..codes import (
     ABORT,
     C_EXTEND_ADVANCED,
     C_EXTEND_REACHED,
     C_EXTEND_TRAPPED,
-    CRASH,
     EXACT_SOLUTION,
     EXHAUSTED,
     REACHED,
@@ -378,12 +376,7 @@ def loop(run):
                 n_goals += 1
     if best_node >= 0 and status in (TIMEOUT, ABORT):
         status = EXACT_SOLUTION
-    if world.flags[F_ABORT] != 0:
-        status = CRASH
-        best_node = -1
-    run.out[O_STATUS] = status
-    run.out[O_ITERATIONS] = k
-    run.out[O_GOAL_NODE] = best_node if status == EXACT_SOLUTION else -1
+    loop_end(run, status, k, best_node if status == EXACT_SOLUTION else -1, -1)
     return trace[:nt].copy()
 
 

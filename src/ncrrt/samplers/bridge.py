@@ -12,14 +12,13 @@ from __future__ import annotations
 from numba import njit
 
 from .._config import JIT_NORC
-from .._kernels.rng import next_normal
 from .._kernels.world import (
+    gaussian_partner,
     point_free,
     sampler_args,
     uniform_in_bounds,
     wrap_coord,
     wrap_delta,
-    wrap_point,
 )
 from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK
 from ..params import Param
@@ -59,9 +58,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
         uniform_in_bounds(world, rng, q1)
         if point_free(world, q1):
             continue
-        for j in range(d):
-            q2[j] = q1[j] + sigma * next_normal(rng)
-        wrap_point(world, q2)  # wrapped axes: back into range (flat: no-op)
+        gaussian_partner(world, rng, q1, sigma, q2)
         if point_free(world, q2):
             continue
         per = world.period

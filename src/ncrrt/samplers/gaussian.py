@@ -11,8 +11,7 @@ from __future__ import annotations
 from numba import njit
 
 from .._config import JIT_NORC
-from .._kernels.rng import next_normal
-from .._kernels.world import point_free, sampler_args, uniform_in_bounds, wrap_point
+from .._kernels.world import gaussian_partner, point_free, sampler_args, uniform_in_bounds
 from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK
 from ..params import Param
 from .base import Sampler
@@ -49,9 +48,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     for a in range(ip[0]):
         counts[C_SPECIAL_TRIED] += 1
         uniform_in_bounds(world, rng, q1)
-        for j in range(d):
-            q2[j] = q1[j] + sigma * next_normal(rng)
-        wrap_point(world, q2)  # wrapped axes: back into range (flat: no-op)
+        gaussian_partner(world, rng, q1, sigma, q2)
         f1 = point_free(world, q1)
         f2 = point_free(world, q2)
         if f1 != f2:

@@ -19,11 +19,10 @@ from numba import njit
 from .._config import JIT_NORC
 from .._kernels.world import (
     dist2,
+    lerp,
     point_free,
     sampler_args,
     uniform_in_bounds,
-    wrap_coord,
-    wrap_delta,
 )
 from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK
 from ..params import Param
@@ -82,20 +81,13 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
         t = world.hi[j] - world.lo[j]
         ext += t * t
     length = dist2(world, bad, good)  # the shortest way round on wrapped axes
-    per = world.period
     n = int(math.ceil(math.sqrt(length) / (fp[0] * math.sqrt(ext))))
     for j in range(d):
         out[j] = good[j]
     last = 0
     p = world.vecs[2]
     for i in range(1, n):
-        f = i / n
-        for j in range(d):
-            if per.shape[0] != 0 and per[j] > 0.0:
-                t = wrap_delta(bad[j] - good[j], per[j]) * f
-                p[j] = wrap_coord(good[j] + t, world.lo[j], per[j])
-            else:
-                p[j] = good[j] + (bad[j] - good[j]) * f
+        lerp(world, good, bad, i / n, p)
         if not point_free(world, p):
             break
         last = i
