@@ -196,7 +196,11 @@ def _build_parser() -> argparse.ArgumentParser:
         help="inflate obstacles by a disc robot's radius, in the map's units",
     )
     pl.add_argument("--unknown-free", action="store_true", help="ROS maps: unknown space is free")
-    pl.add_argument("--planner", default="ncrrt", help="planner name (see `ncrrt planners`)")
+    pl.add_argument(
+        "--planner",
+        help="planner name (see `ncrrt planners`); default: rrt-connect on ROS and MovingAI "
+        "maps (with a point goal), else ncrrt, the paper's",
+    )
     pl.add_argument("--seed", type=_count, default=0, help="seed of the run (default 0)")
     pl.add_argument(
         "--step",
@@ -527,6 +531,7 @@ def _cmd_info(args) -> int:
         f"{100 * info['largest_component']:.1f}% of the free cells"
     )
     print(f"suggested: {sug or 'the paper defaults (pixel map)'}")
+    print(f"default planner: {info['default_planner']}")
     return 0
 
 

@@ -58,6 +58,7 @@ from ._kernels.schedule import (
 )
 from ._kernels.tree import GOAL_POINT
 from .cspace import ArmSpace, FootprintSpace
+from .defaults import default_planner
 from .errors import InputError
 from .goals import Box, Disc, Predicate, ResolvedGoal, resolve_goal
 from .maps import GridMap, load_map
@@ -345,7 +346,7 @@ def plan(
     space: Any,
     start: Sequence[float],
     goal: Sequence[float],
-    planner: str | Planner = "ncrrt",
+    planner: str | Planner | None = None,
     seed: int | None = 0,
     *,
     record_targets: bool = False,
@@ -364,7 +365,9 @@ def plan(
     start, goal : points of the space (x, y for maps, in pixels unless the map has a
         cell size). ``start == goal`` succeeds at once: a one-point path of length 0,
         0 iterations, a one-node tree.
-    planner : a registered planner name (see `ncrrt.planners()`) or a `Planner`.
+    planner : a registered planner name (see `ncrrt.planners()`) or a `Planner`. None
+        (the default): `ncrrt.defaults.default_planner`, the paper's "ncrrt" except on
+        a ROS or MovingAI map with a point goal, where it is "rrt-connect".
     seed : the run's seed; the same seed, parameters and space give an identical result
         in any process. None draws a fresh seed, stored in the result.
     record_targets : also return every iteration's target, its kind and sampler info.
@@ -391,6 +394,8 @@ def plan(
         `GridMap.suggested_params` for what is not given.
     """
     sp = as_space(space)
+    if planner is None:
+        planner = default_planner(sp, goal, params.get("goal_tolerance", 0.0))
     pl = get_planner(planner)
     grid = isinstance(sp, GridMap)
     cspace = isinstance(sp, (ArmSpace, FootprintSpace))

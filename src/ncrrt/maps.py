@@ -163,13 +163,16 @@ class GridMap:
         )
 
     def info(self) -> dict:
-        """Size, resolution, origin, units, free fraction and free components.
+        """Size, resolution, origin, units, free fraction, free components, the suggested
+        parameters and the planner `plan` runs on this map when none is named.
 
         Components are 4-connected (cells sharing an edge): the planner never passes
         between two cells that touch only at a corner, so these are the regions a path
         can join. ``largest_component`` is the largest one's share of the free cells.
         """
         from scipy import ndimage
+
+        from .defaults import default_planner
 
         labels, n = ndimage.label(~self.blocked)
         sizes = np.bincount(labels.ravel())[1:]
@@ -188,6 +191,7 @@ class GridMap:
             "components": int(n),
             "largest_component": float(sizes.max() / free) if n else 0.0,
             "suggested_params": self.suggested_params(),
+            "default_planner": default_planner(self),
         }
 
     def path_clearance(self, path: ArrayLike) -> float:
