@@ -1,15 +1,25 @@
 """Real-map benchmarks: loading a large ROS map with inflation, and how often the
-suggested defaults (`GridMap.suggested_params`) succeed within K = 5000 iterations.
+defaults succeed within K = 5000 iterations.
 
-    python benchmarks/bench_maps.py            # both parts (a few minutes on 2 cores)
+    python benchmarks/bench_maps.py            # both parts (several minutes on 2 cores)
     python benchmarks/bench_maps.py --load     # only the 4000 x 4000 load timing
-    python benchmarks/bench_maps.py --queries 20
+    python benchmarks/bench_maps.py --no-load --queries 50 --planners ncrrt,rrt-basic
+    python benchmarks/bench_maps.py --no-load --maps held-out --planners ""
 
-Every map is made here from a seed: a 4000 x 4000 map_saver-style ROS map (walls,
-rooms, unknown outside), small MovingAI-style grids (random blocks as the MAPF
+"The defaults" is `ncrrt.plan(map, start, goal, seed=i, max_iterations=5000)` with
+nothing else: the planner `ncrrt.defaults.default_planner` picks and the map's
+`GridMap.suggested_params`. Each planner of --planners runs beside it with the map's
+suggested step and radius. Success is given with its 95% Wilson interval.
+
+Every map is made here from a seed. The tuning maps (`tuning_maps`, the ones the
+defaults were chosen on): small MovingAI-style grids (random blocks as the MAPF
 random-32-32 maps, rooms, a perfect maze), a warehouse grid of shelves, and a ROS office
-in metres with a robot radius. Queries are random pairs of cell centres in the largest
-free component (4-connected), from a seed.
+in metres with a robot radius. The held-out maps (`held_out_maps`) were never used to
+choose anything: other seeds, sizes, corridor and door widths, densities, resolutions
+and robot radii, and scripts/make_real_map_demos.py's demo maps (its rooms .map is
+queried by its own .scen). Random queries are pairs of cell centres in the largest free
+component (4-connected), from a seed. The 4000 x 4000 map_saver-style ROS map (walls,
+rooms, unknown outside) is for the load timing.
 """
 
 from __future__ import annotations
@@ -27,6 +37,8 @@ from PIL import Image
 from scipy import ndimage
 
 import ncrrt
+from ncrrt.formats.movingai import read_scen
+from ncrrt.stats import wilson
 
 K = 5000
 PLANNERS = ("rrt-basic", "rrt-goal-bias", "ncrrt")
@@ -121,14 +133,16 @@ def maze_grid(rooms: int, width: int, rng) -> np.ndarray:
     return b
 
 
-def warehouse_grid(h: int, w: int) -> np.ndarray:
-    """Shelf rows 4 cells deep and 200 long, aisles 12 wide between them, cross aisles
-    40 wide between the blocks of rows."""
+def warehouse_grid(
+    h: int, w: int, shelf: int = 4, aisle: int = 12, length: int = 200
+) -> np.ndarray:
+    """Shelf rows `shelf` cells deep and `length` long, aisles `aisle` wide between them,
+    cross aisles 40 wide between the blocks of rows."""
     b = np.zeros((h, w), bool)
     b[0, :] = b[-1, :] = b[:, 0] = b[:, -1] = True
-    for y in range(40, h - 40, 16):
-        for x in range(40, w - 240, 240):
-            b[y : y + 4, x : x + 200] = True
+    for y in range(40, h - 40, shelf + aisle):
+        for x in range(40, w - length - 40, length + 40):
+            b[y : y + shelf, x : x + length] = True
     return b
 
 
@@ -140,6 +154,60 @@ def queries(m: ncrrt.GridMap, n: int, rng):
     for _ in range(n):
         (r0, c0), (r1, c1) = cells[rng.choice(len(cells), 2, replace=False)]
         out.append((m.cell_center(c0, r0), m.cell_center(c1, r1)))
+    return out
+
+
+def tuning_maps(folder: Path) -> dict:
+    """The maps the defaults were chosen on (`ncrrt.defaults`): name -> (map, queries or
+    None for random ones)."""
+    rng = np.random.default_rng(1)
+    return {
+        "random-32-32-10 (.map)": ncrrt.load_map(
+            write_movingai(folder, random_grid(32, 0.10, rng), "r10")
+        ),
+        "random-32-32-20 (.map)": ncrrt.load_map(
+            write_movingai(folder, random_grid(32, 0.20, rng), "r20")
+        ),
+        "room-64-64-8 (.map)": ncrrt.load_map(
+            write_movingai(folder, rooms_grid(64, 8, rng), "room")
+        ),
+        "maze-32-32-2 (.map)": ncrrt.load_map(write_movingai(folder, maze_grid(10, 2, rng), "mz")),
+        "warehouse-1674-1006 (.map)": ncrrt.load_map(
+            write_movingai(folder, warehouse_grid(1006, 1674), "wh")
+        ),
+        "office 20 x 15 m, r 0.2 m (.yaml)": ncrrt.load_map(
+            write_ros(folder, ros_image(300, 400, rng), 0.05, "office"), robot_radius=0.2
+        ),
+    }
+
+
+def held_out_maps(folder: Path) -> dict:
+    """Maps never looked at while choosing the defaults: other seeds, sizes, corridor and
+    door widths, densities, resolutions and robot radii, and the demo maps of
+    scripts/make_real_map_demos.py (the rooms .map with its own .scen queries)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
+    import make_real_map_demos as demos
+
+    rng = np.random.default_rng(3)
+    mai = {
+        "random-64-64-15": random_grid(64, 0.15, rng),
+        "random-64-64-25": random_grid(64, 0.25, rng),
+        "room-48-48-5": rooms_grid(48, 5, rng),
+        "room-96-96-15": rooms_grid(96, 15, rng),
+        "maze-25-25-1": maze_grid(12, 1, rng),
+        "maze-33-33-3": maze_grid(8, 3, rng),
+        "maze-31-31-4": maze_grid(6, 4, rng),
+        "warehouse-900-600-aisle-8": warehouse_grid(600, 900, shelf=3, aisle=8, length=120),
+    }
+    out = {f"{k} (.map)": ncrrt.load_map(write_movingai(folder, b, k)) for k, b in mai.items()}
+    m, scen = demos.write_movingai(folder)
+    qs = [(q.start, q.goal) for q in read_scen(scen)]
+    out["demo rooms64 + its .scen (.map)"] = (ncrrt.load_map(m), qs)
+    y = demos.write_ros(folder)
+    out["demo office, r 0.2 m (.yaml)"] = ncrrt.load_map(y, robot_radius=0.2)
+    out["demo office, r 0.3 m (.yaml)"] = ncrrt.load_map(y, robot_radius=0.3)
+    big = write_ros(folder, ros_image(400, 600, rng, room=60, door=12), 0.1, "floor")
+    out["floor 60 x 40 m at 0.1 m, r 0.25 m (.yaml)"] = ncrrt.load_map(big, robot_radius=0.25)
     return out
 
 
@@ -181,32 +249,32 @@ def bench_load(folder: Path, repeats: int = 5) -> None:
         )
 
 
-def bench_success(folder: Path, n_queries: int, planners=PLANNERS) -> None:
-    rng = np.random.default_rng(1)
-    maps = {
-        "random-32-32-10 (.map)": ncrrt.load_map(
-            write_movingai(folder, random_grid(32, 0.10, rng), "r10")
-        ),
-        "random-32-32-20 (.map)": ncrrt.load_map(
-            write_movingai(folder, random_grid(32, 0.20, rng), "r20")
-        ),
-        "room-64-64-8 (.map)": ncrrt.load_map(
-            write_movingai(folder, rooms_grid(64, 8, rng), "room")
-        ),
-        "maze-32-32-2 (.map)": ncrrt.load_map(write_movingai(folder, maze_grid(10, 2, rng), "mz")),
-        "warehouse-1674-1006 (.map)": ncrrt.load_map(
-            write_movingai(folder, warehouse_grid(1006, 1674), "wh")
-        ),
-        "office 20 x 15 m, r 0.2 m (.yaml)": ncrrt.load_map(
-            write_ros(folder, ros_image(300, 400, rng), 0.05, "office"), robot_radius=0.2
-        ),
-    }
-    print(f"\nsuccess within K = {K} with the suggested step and radius ({n_queries} queries)")
-    print("| map | cells | suggested | planner | success | median iterations | median ms |")
+def _row(name, m, label, runs) -> str:
+    ok = sum(r.success for r in runs)
+    lo, hi = wilson(ok, len(runs))
+    its = statistics.median(r.iterations for r in runs)
+    ms = 1000 * statistics.median(r.time_s for r in runs)
+    step = runs[0].params.get("step")
+    return (
+        f"| {name} | {m.cols} x {m.rows} | {label} | {step:g} | {ok}/{len(runs)} = "
+        f"{100 * ok / len(runs):.0f}% [{100 * lo:.0f}, {100 * hi:.0f}] | {its:.0f} | {ms:.2f} |"
+    )
+
+
+def bench_success(maps: dict, n_queries: int, planners=PLANNERS) -> None:
+    """Per map: the library's defaults (`plan` with no planner and no parameters but
+    max_iterations = K), then each of `planners` with the map's suggested step and
+    radius. Success with its 95% Wilson interval."""
+    print(f"\nsuccess within K = {K} ({n_queries} random queries per map unless a .scen's)")
+    print(
+        "| map | cells | configuration | step | success [95% Wilson] | median iterations "
+        "| median ms |"
+    )
     print("|---|---|---|---|---|---|---|")
     for name, m in maps.items():
-        qs = queries(m, n_queries, np.random.default_rng(2))
-        sug = m.suggested_params()
+        m, qs = m if isinstance(m, tuple) else (m, queries(m, n_queries, np.random.default_rng(2)))
+        runs = [ncrrt.plan(m, s, g, seed=i, max_iterations=K) for i, (s, g) in enumerate(qs)]
+        print(_row(name, m, f"**default: {runs[0].planner}**", runs), flush=True)
         for planner in planners:
             runs = [
                 ncrrt.plan(
@@ -220,21 +288,7 @@ def bench_success(folder: Path, n_queries: int, planners=PLANNERS) -> None:
                 )
                 for i, (s, g) in enumerate(qs)
             ]
-            ok = sum(r.success for r in runs)
-            its = statistics.median(r.iterations for r in runs)
-            ms = 1000 * statistics.median(r.time_s for r in runs)
-            print(
-                f"| {name} | {m.cols} x {m.rows} | step {sug['step']:g} | {planner} | "
-                f"{100 * ok / len(runs):.0f}% | {its:.0f} | {ms:.2f} |"
-            )
-        base = [
-            ncrrt.plan(m, s, g, planner="rrt-basic", seed=i, step=20).success
-            for i, (s, g) in enumerate(qs)
-        ]
-        print(
-            f"| {name} | | paper: step 20, K 1500 | rrt-basic | "
-            f"{100 * sum(base) / len(base):.0f}% | | |"
-        )
+            print(_row(name, m, planner, runs), flush=True)
 
 
 def main(argv=None) -> int:
@@ -243,13 +297,25 @@ def main(argv=None) -> int:
     ap.add_argument("--queries", type=int, default=50, help="queries per map (default 50)")
     ap.add_argument("--planners", default=",".join(PLANNERS), help="comma-separated planners")
     ap.add_argument("--no-load", action="store_true", help="skip the load timing")
+    ap.add_argument(
+        "--maps",
+        choices=("tuning", "held-out", "all"),
+        default="all",
+        help="the maps the defaults were chosen on, the held-out ones, or both (default)",
+    )
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as d:
         folder = Path(d)
         if not args.no_load:
             bench_load(folder)
         if not args.load:
-            bench_success(folder, args.queries, args.planners.split(","))
+            planners = [p for p in args.planners.split(",") if p]
+            if args.maps in ("tuning", "all"):
+                print("\nmaps the defaults were chosen on")
+                bench_success(tuning_maps(folder), args.queries, planners)
+            if args.maps in ("held-out", "all"):
+                print("\nheld-out maps (not used to choose the defaults)")
+                bench_success(held_out_maps(folder), args.queries, planners)
     return 0
 
 

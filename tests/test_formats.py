@@ -404,9 +404,8 @@ def test_movingai_plan_passes_a_character_check(tmp_path):
     rows = [r[:9] + "@" + r[10:] if 0 < i < 11 else r for i, r in enumerate(rows)]
     p = write_map(tmp_path, rows)
     m = ncrrt.load_map(p)
-    r = ncrrt.plan(
-        m, (2.5, 6.5), (17.5, 6.5), seed=0, max_iterations=5000, **m.suggested_params("ncrrt")
-    )
+    r = ncrrt.plan(m, (2.5, 6.5), (17.5, 6.5), seed=0, max_iterations=5000)
+    assert r.planner == "rrt-connect" and r.params["step"] == m.suggested_params()["step"]
 
     def cell_free(q):
         c, rr = math.floor(q[0]), math.floor(q[1])
@@ -445,6 +444,70 @@ def test_suggested_defaults_succeed_with_k_5000(tmp_path, fmt):
         )
         assert ok >= 10 * 0.95, (planner, ok)
     assert ncrrt.demo_map().suggested_params() == {}  # pixel maps keep the paper's values
+
+
+def test_default_planner_fits_the_map(tmp_path):
+    from ncrrt.defaults import MAP_PLANNER, PAPER_PLANNER, default_planner
+    from ncrrt.goals import Disc
+
+    assert (MAP_PLANNER, PAPER_PLANNER) == ("rrt-connect", "ncrrt")
+    mai = ncrrt.load_map(write_map(tmp_path, ["......", ".@@@@.", "......"]))
+    ros = ncrrt.load_map(write_ros(tmp_path, office_image(), res=0.05), robot_radius=0.1)
+    for m in (mai, ros):
+        assert default_planner(m) == "rrt-connect" and m.info()["default_planner"] == MAP_PLANNER
+        # a goal region cannot root a tree: the paper's one-tree planner stays
+        assert default_planner(m, goal_tolerance=0.5) == "ncrrt"
+        assert default_planner(m, Disc((1.0, 1.0), 0.5)) == "ncrrt"
+    r = ncrrt.plan(mai, (0.5, 0.5), (5.5, 2.5), seed=1, max_iterations=5000)
+    assert r.success and r.planner == "rrt-connect"
+    assert r.params["step"] == mai.suggested_params()["step"]
+    r = ncrrt.plan(mai, (0.5, 0.5), (5.5, 2.5), seed=1, max_iterations=5000, goal_tolerance=0.5)
+    assert r.success and r.planner == "ncrrt"
+    named = ncrrt.plan(mai, (0.5, 0.5), (5.5, 2.5), planner="rrt-basic", max_iterations=5000)
+    assert named.planner == "rrt-basic"  # a named planner always wins
+    # pixel maps (images, arrays, the paper's scenarios) keep the paper's planner and values
+    demo = ncrrt.demo_map()
+    assert default_planner(demo) == "ncrrt" and demo.info()["default_planner"] == "ncrrt"
+    r = ncrrt.plan(demo, (60, 250), (440, 250), seed=1)
+    assert r.planner == "ncrrt" and r.params["step"] == 20.0 and r.params["radius"] == 20.0
+    assert default_planner(ncrrt.BoxSpace([0, 0], [1, 1], lambda p: True)) == "ncrrt"
+
+
+def aisles_map(tmp_path):
+    """A 400 x 240 MovingAI warehouse: shelf rows 3 cells deep and 150 long, aisles 6
+    wide between them, 25-cell cross aisles."""
+    b = np.zeros((240, 400), bool)
+    for y in range(25, 215, 9):
+        for x in range(25, 226, 175):
+            b[y : y + 3, x : x + 150] = True
+    return ncrrt.load_map(write_map(tmp_path, ["".join("@" if v else "." for v in r) for r in b]))
+
+
+def test_map_defaults_succeed_where_the_paper_planner_does_not(tmp_path):
+    # Queries from aisle to aisle (cells with a shelf within 6 cells above and below):
+    # the defaults (rrt-connect, the suggested step) reach 95% with K = 5000; the
+    # paper's one-tree planner with the same step does not.
+    m = aisles_map(tmp_path)
+    B = m.blocked
+    aisle = [
+        (c, r)
+        for r in range(1, 239)
+        for c in range(400)
+        if not B[r, c] and B[max(0, r - 6) : r, c].any() and B[r + 1 : r + 7, c].any()
+    ]
+    rng = np.random.default_rng(5)
+    pairs = []
+    for _ in range(20):
+        (c0, r0), (c1, r1) = (aisle[i] for i in rng.choice(len(aisle), 2, replace=False))
+        pairs.append((m.cell_center(c0, r0), m.cell_center(c1, r1)))
+    runs = [ncrrt.plan(m, s, g, seed=i, max_iterations=5000) for i, (s, g) in enumerate(pairs)]
+    assert {r.planner for r in runs} == {"rrt-connect"}
+    assert sum(r.success for r in runs) >= 19
+    paper = sum(
+        ncrrt.plan(m, s, g, planner="ncrrt", seed=i, max_iterations=5000).success
+        for i, (s, g) in enumerate(pairs)
+    )
+    assert paper < 19, paper
 
 
 # ---------------------------------------------------------------- plot
@@ -502,7 +565,7 @@ def test_cli_plan_scen_query_and_info(tmp_path, capsys):
     assert main(["info", str(p)]) == 0
     out = capsys.readouterr().out
     assert "6 x 4 cells of 1 cells" in out and "1 component(s) (4-connected)" in out
-    assert "free: 83.3%" in out
+    assert "free: 83.3%" in out and "default planner: rrt-connect" in out
     b = write_map(tmp_path, ["..@...", "..@...", "@@@...", "......"], name="b.map")
     assert main(["info", str(b), "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
