@@ -209,9 +209,11 @@ class GridMap:
 
         Rule: s = 2 x the median clearance of the free cells (distance from a free cell's
         centre to the nearest blocked cell's centre or the outside of the map, computed by
-        a Euclidean distance transform), clipped to [2 cells, map diagonal / 20]. In a
-        corridor of width w this gives a step of about w / 2, in open space a longer
-        one; an inflated map's clearances include the robot's radius.
+        a Euclidean distance transform), clipped to [2 cells, map diagonal / 20]. Across a
+        corridor w cells wide the clearances run 1, 2, ..., 2, 1, so a map of such
+        corridors gets a step of about w / 2 + 1 cells; open space gives a longer one.
+        On an inflated map the clearances are what is left for the robot's centre.
+        Which planner runs by default on such a map: `ncrrt.defaults`.
         """
         if self.units == "px":
             return {}
