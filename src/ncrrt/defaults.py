@@ -18,7 +18,8 @@ where their EXTENDs are Trapped. A tree rooted at the goal grows out of the conf
 region from the inside, and each CONNECT needs only a free straight line from one tree's
 node to the other tree's new node. Measured with
 ``benchmarks/bench_maps.py`` (K = 5000, 50 queries per map): on a 1674 x 1006
-warehouse grid NCRRT succeeds on 24% of the queries and RRT-Connect on all of them.
+warehouse grid NCRRT succeeds on 12 queries and RRT-Connect on all 50; the README's
+table has every map, held-out ones included.
 
 A goal that is a region (``goal_tolerance``, `ncrrt.goals.Box`, `Disc`, `Predicate`)
 cannot root a tree, so such a query keeps the paper's planner. Naming a planner
