@@ -163,13 +163,16 @@ class GridMap:
         )
 
     def info(self) -> dict:
-        """Size, resolution, origin, units, free fraction and free components.
+        """Size, resolution, origin, units, free fraction, free components, the suggested
+        parameters and the planner `plan` runs on this map when none is named.
 
         Components are 4-connected (cells sharing an edge): the planner never passes
         between two cells that touch only at a corner, so these are the regions a path
         can join. ``largest_component`` is the largest one's share of the free cells.
         """
         from scipy import ndimage
+
+        from .defaults import default_planner
 
         labels, n = ndimage.label(~self.blocked)
         sizes = np.bincount(labels.ravel())[1:]
@@ -188,6 +191,7 @@ class GridMap:
             "components": int(n),
             "largest_component": float(sizes.max() / free) if n else 0.0,
             "suggested_params": self.suggested_params(),
+            "default_planner": default_planner(self),
         }
 
     def path_clearance(self, path: ArrayLike) -> float:
@@ -205,9 +209,11 @@ class GridMap:
 
         Rule: s = 2 x the median clearance of the free cells (distance from a free cell's
         centre to the nearest blocked cell's centre or the outside of the map, computed by
-        a Euclidean distance transform), clipped to [2 cells, map diagonal / 20]. In a
-        corridor of width w this gives a step of about w / 2, in open space a longer
-        one; an inflated map's clearances include the robot's radius.
+        a Euclidean distance transform), clipped to [2 cells, map diagonal / 20]. Across a
+        corridor w cells wide the clearances run 1, 2, ..., 2, 1, so a map of such
+        corridors gets a step of about w / 2 + 1 cells; open space gives a longer one.
+        On an inflated map the clearances are what is left for the robot's centre.
+        Which planner runs by default on such a map: `ncrrt.defaults`.
         """
         if self.units == "px":
             return {}
