@@ -25,3 +25,7 @@ CFUNC_UNCACHED = {**CFUNC, "cache": False}
 # Kernels called only from other compiled code (never from Python) skip the CPython and
 # C wrappers numba would otherwise generate for each: less code to compile at a cold start.
 JIT_INNER = {**JIT_NORC, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+
+# Leaf helpers of scalars and small arrays: compiled once each and left to LLVM to inline
+# (numba IR inlining copies the callee's IR at every call site, a large share of compile).
+JIT_LEAF = {**JIT_NORC}

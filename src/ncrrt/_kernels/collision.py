@@ -13,13 +13,13 @@ import math
 import numpy as np
 from numba import njit
 
-from .._config import JIT_INLINE, JIT_NORC
+from .._config import JIT_LEAF, JIT_NORC
 from ..codes import C_CELLS_CHECKED
 
 CORNER_EPS = 1e-9  # crossings this close in segment parameter count as a corner
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_LEAF)
 def grid_point_free(blocked, org, inv, x, y):
     """True when (x, y) lies in a free cell of `blocked` (uint8[rows, cols], 1 = obstacle)
     with origin `org` and inverse cell size `inv`."""
@@ -31,14 +31,14 @@ def grid_point_free(blocked, org, inv, x, y):
     return blocked[int(v), int(u)] == 0
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_LEAF)
 def _cell_free(blocked, c, r):
     if c < 0 or r < 0 or c >= blocked.shape[1] or r >= blocked.shape[0]:
         return False
     return blocked[r, c] == 0
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_LEAF)
 def _corner_free(blocked, c, r, counts):
     """The four cells touching corner (c, r) are free."""
     counts[C_CELLS_CHECKED] += 4

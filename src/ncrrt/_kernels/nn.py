@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .._config import JIT, JIT_INLINE, JIT_NORC
+from .._config import JIT, JIT_LEAF, JIT_NORC
 
 NN_BUCKET = 16  # points per leaf
 
@@ -238,7 +238,7 @@ def nn_query(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period)
     return best
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_LEAF)
 def _axis_d(t, per):
     """|t| on a flat axis (per = 0), the shortest way round on a circular one."""
     u = abs(t)
@@ -247,7 +247,7 @@ def _axis_d(t, per):
     return u
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_LEAF)
 def _arc_bound(qj, a, b, per):
     """Distance from qj to the interval [a, b] of an axis (circular when per > 0)."""
     if per <= 0.0:

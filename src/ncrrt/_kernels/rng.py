@@ -11,7 +11,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .._config import JIT_INLINE, JIT_NORC
+from .._config import JIT_INLINE, JIT_LEAF, JIT_NORC
 
 _U11 = np.uint64(11)
 _DOUBLE_UNIT = 1.0 / 9007199254740992.0  # 2**-53
@@ -64,7 +64,7 @@ def next_below(s, n):
             return np.int64(x % un)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_LEAF)
 def next_normal(s):
     """A standard normal draw from state `s` (Box-Muller, one of the pair; two doubles)."""
     u1 = 1.0 - next_double(s)  # (0, 1]
@@ -72,7 +72,7 @@ def next_normal(s):
     return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_LEAF)
 def splitmix_next(st):
     """SplitMix64 on the one-word state `st` (uint64[>=1]): the sub-stream of a cluster."""
     st[0] += _SM_GAMMA
@@ -82,7 +82,7 @@ def splitmix_next(st):
     return z ^ (z >> np.uint64(31))
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_LEAF)
 def splitmix_double(st):
     """Uniform double in [0, 1) from the SplitMix64 state `st`."""
     return (splitmix_next(st) >> _U11) * _DOUBLE_UNIT
@@ -146,7 +146,7 @@ _MIX_R = np.uint64(0x4973F715)
 _XSHIFT = np.uint64(16)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_LEAF)
 def _hashmix(value, hc):
     """(hashed value, next hash constant), both 32-bit."""
     value = (value ^ hc) & _M32
@@ -156,7 +156,7 @@ def _hashmix(value, hc):
     return value, hc
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_LEAF)
 def _mix(x, y):
     r = (_MIX_L * x - _MIX_R * y) & _M32
     r ^= r >> _XSHIFT

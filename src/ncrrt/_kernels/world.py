@@ -30,7 +30,7 @@ from collections import namedtuple
 import numpy as np
 from numba import carray, njit
 
-from .._config import JIT, JIT_INLINE
+from .._config import JIT, JIT_INLINE, JIT_LEAF
 from ..codes import (
     ADVANCED,
     C_MOTION_CHECKS,
@@ -146,14 +146,14 @@ def motion_free(world, a, b):
 
 
 # ---------------------------------------------------------------- the space's metric
-@njit(**JIT_INLINE)
+@njit(**JIT_LEAF)
 def wrap_delta(t, per):
     """The difference `t` on a circle of period `per` > 0, taken the shortest way round:
     in [-per / 2, per / 2]."""
     return t - per * math.floor(t / per + 0.5)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_LEAF)
 def wrap_coord(x, lo, per):
     """Coordinate `x` of a circular axis of period `per` brought into [lo, lo + per]."""
     t = x - lo
