@@ -2,21 +2,31 @@
 
 Run: PYTHONPATH=src python scripts/make_cspace_scenarios.py
 
-* arm-slot-2, arm-slot-4: a 2- and a 4-link arm must swing its tip across a thin radial
-  wall that lies beyond the reach of its first link. The wall has a narrow slot; the
-  short route threads the tip through it, the long ones fold the arm until its tip
-  passes inside the wall's inner end, or swing it round the back.
+* arm-slot-2, arm-slot-4: a 2- and a 4-link arm on a wrapping base joint, its other
+  joints limited to +-2.3 rad, moves from below to above a wall that lies on the x axis
+  from just beyond its first link(s) to beyond its reach. Two routes: the short one
+  turns joint 0 the short way (about 2 rad), which only works with the arm curled so
+  that it slips through the slot between the wall's inner end and the upper arm (a
+  narrow passage in C-space: the elbow near its limit); the long one swings joint 0
+  round the back (about 4.3 rad), wide open. (A slot *in* such a wall cannot be used:
+  a chain rooted on the wall's line that threads a slot in it stays threaded, so the
+  passage is at the wall's end.) Route: the elbow (joint 1, `route_joint`) passes the
+  channel at (L0, 0), which only the short way does.
 * arm-gap-7: a 7-link arm pokes its last link through the one narrow gap of a wall in
   front of it (a goal configuration has its links through one gap,
-  so this one has a single route: the classification counts it as short).
+  so this one has a single route: the classification counts it as short). Budget
+  10,000 iterations (the scenario's `params`); two-tree planners solve it in a few
+  hundred, one-tree goal-biased ones rarely.
 * piano-door: a 2.0 m x 0.6 m rectangle on a 12 m x 8 m floor plan (0.05 m cells)
   crosses from one room to the other: through a 1.0 m door level with start and goal
   (shorter than the piano: it must turn to pass; the short, narrow route) or through a
   1.8 m door at the far end of the wall (the long route).
 
 Route classification (as S1-S4's channel regions, SPEC section 5): a path takes the
-short route when the workspace point that follows it (the arm's tip, the piano's centre,
-at densely interpolated configurations) passes through every channel rectangle.
+short route when the workspace point that follows it (the arm's `route_joint`, else its
+tip; the piano's centre; at densely interpolated configurations) passes through every
+channel rectangle. A scenario's `params` (iteration budgets) are what `plan` and `bench`
+use unless told otherwise (`suggested_params`).
 """
 
 from __future__ import annotations
@@ -38,16 +48,18 @@ def arm_slot_2() -> dict:
     return {
         "name": "arm-slot-2",
         "kind": "arm",
-        "description": "2-link arm (1.0, 0.8) swings its tip across a radial wall through "
-        "a 0.10-wide slot at radius 1.35-1.45; long routes fold under the wall or go round "
-        "the back",
+        "description": "2-link arm (1.0, 0.8; elbow limited to +-2.3 rad) moves from below "
+        "to above a wall on the x axis (x = 1.05-2.2): short route, fold the forearm to "
+        "slip through the slot between the wall's end and the upper arm (a 0.19 rad wide "
+        "passage at the elbow's limit); long route, swing round the back",
         "links": [1.0, 0.8],
         "base": [0.0, 0.0],
-        "joints": "wrap",
-        "polygons": [rect(1.1, -0.05, 1.35, 0.05), rect(1.45, -0.05, 2.2, 0.05)],
-        "start": [-0.6, 0.0],
-        "goal": [0.6, 0.0],
-        "channels": [[1.35, -0.05, 1.45, 0.05]],
+        "joints": [None, [-2.3, 2.3]],
+        "polygons": [rect(1.05, -0.05, 2.2, 0.05)],
+        "start": [-1.0, 1.6],
+        "goal": [1.0, 1.6],
+        "route_joint": 1,
+        "channels": [[0.97, -0.02, 1.03, 0.02]],
     }
 
 
@@ -55,20 +67,19 @@ def arm_slot_4() -> dict:
     return {
         "name": "arm-slot-4",
         "kind": "arm",
-        "description": "4-link arm (0.5, 0.45, 0.4, 0.35) swings its tip across a radial "
-        "wall through a 0.08-wide slot at radius 1.30-1.38; long routes fold under the wall "
-        "or go round the back",
+        "description": "4-link arm (0.5, 0.45, 0.4, 0.35; joints 1-3 limited to +-2.3 rad) "
+        "moves from below to above a wall on the x axis (x = 0.95-2.0): short route, curl "
+        "links 1-3 to slip through the slot between the wall's end and the first link; "
+        "long route, swing round the back",
         "links": [0.5, 0.45, 0.4, 0.35],
         "base": [0.0, 0.0],
-        "joints": "wrap",
-        "polygons": [
-            rect(0.95, -0.05, 1.30, 0.05),
-            rect(1.38, -0.05, 2.0, 0.05),
-            rect(-0.25, 0.9, 0.25, 1.1),  # a post above the base: less room to swing
-        ],
-        "start": [-0.7, 0.0, 0.0, 0.0],
-        "goal": [0.7, 0.0, 0.0, 0.0],
-        "channels": [[1.30, -0.05, 1.38, 0.05]],
+        "joints": [None, [-2.3, 2.3], [-2.3, 2.3], [-2.3, 2.3]],
+        "polygons": [rect(0.95, -0.05, 2.0, 0.05)],
+        "start": [-1.6, 1.2, 0.8, 0.6],
+        "goal": [1.0, 1.2, 0.8, 0.6],
+        "route_joint": 1,
+        "channels": [[0.47, -0.02, 0.53, 0.02]],
+        "params": {"max_iterations": 5000},
     }
 
 
@@ -90,6 +101,7 @@ def arm_gap_7() -> dict:
         "start": [2.0, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6],
         "goal": [0.6365, 0.0, 0.0, -1.273, 0.0, 0.0, 0.6365],
         "channels": [[1.55, -0.2, 1.65, 0.2]],
+        "params": {"max_iterations": 10000},
     }
 
 

@@ -97,6 +97,7 @@ class _CSpace:
     polygons: list[np.ndarray]
     discs: list[Disc]
     min_clearance: float
+    suggested: dict  # parameters a scenario suggests (its iteration budget, ...)
 
     @property
     def dim(self) -> int:
@@ -317,6 +318,8 @@ class ArmSpace(_CSpace):
         `GridMap`, in one sequence (or a lone GridMap).
     min_clearance : motions closer than this to an obstacle are rejected; default
         1e-6 x the arm's reach.
+    route_joint : the arm point a route classification follows (`route_points`): 0 the
+        base, i joint i, n (default) the tip.
     """
 
     def __init__(
@@ -327,6 +330,7 @@ class ArmSpace(_CSpace):
         obstacles: Any = None,
         *,
         min_clearance: float | None = None,
+        route_joint: int | None = None,
     ) -> None:
         from .codes import WORLD_ARM
 
@@ -350,7 +354,10 @@ class ArmSpace(_CSpace):
                 if not (math.isfinite(a) and math.isfinite(b) and a < b):
                     raise InputError(f"joint {j}: limits must be finite with lo < hi, got {lim}")
                 lo[j], hi[j] = a, b
-        self.kind = WORLD_ARM
+        self.route_joint = n if route_joint is None else int(route_joint)
+        if not 0 <= self.route_joint <= n:
+            raise InputError(f"route_joint must be 0..{n}, got {route_joint}")
+        self.kind, self.suggested = WORLD_ARM, {}
         self.links = lengths
         self.base = (bx, by)
         self.lo, self.hi, self.period = lo, hi, per
@@ -374,11 +381,12 @@ class ArmSpace(_CSpace):
         return np.vstack([self.base, self.base + np.cumsum(steps, axis=0)])
 
     def reference_point(self, q) -> np.ndarray:
-        return self.joint_points(q)[-1]
+        return self.joint_points(q)[self.route_joint]
 
     def suggested_params(self, planner=None) -> dict:
-        """step 0.25 rad and cluster radius 0.25 rad (joint space), for any planner."""
-        return _only({"step": 0.25, "radius": 0.25}, planner)
+        """step 0.25 rad and cluster radius 0.25 rad (joint space), for any planner, then
+        `suggested` (a scenario's own, e.g. its iteration budget)."""
+        return _only({"step": 0.25, "radius": 0.25, **self.suggested}, planner)
 
 
 class FootprintSpace(_CSpace):
@@ -406,7 +414,7 @@ class FootprintSpace(_CSpace):
                 raise InputError("a rectangle footprint needs length and width > 0")
             fp = np.array([[L / 2, W / 2], [-L / 2, W / 2], [-L / 2, -W / 2], [L / 2, -W / 2]])
         fp = _polygon(fp, "footprint")
-        self.kind = WORLD_FOOTPRINT
+        self.kind, self.suggested = WORLD_FOOTPRINT, {}
         self.map = g
         self.grid = g
         self.footprint = fp
@@ -435,10 +443,10 @@ class FootprintSpace(_CSpace):
         """The map's suggested step and radius (world units), else (pixel maps) half the
         footprint's radius, at least 2 cells, for both."""
         got = self.map.suggested_params(planner)
-        if got:
-            return got
-        s = float(f"{max(2.0 * self.map.cell_size, self.radius / 2):.3g}")
-        return _only({"step": s, "radius": s}, planner)
+        if not got:
+            s = float(f"{max(2.0 * self.map.cell_size, self.radius / 2):.3g}")
+            got = {"step": s, "radius": s}
+        return _only({**got, **self.suggested}, planner)
 
 
 def _only(params: dict, planner) -> dict:

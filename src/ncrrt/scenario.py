@@ -170,7 +170,11 @@ def _cspace_scenario(meta: dict, base: Path, name: str, source: str) -> Scenario
                     load_map(base / meta["map"], cell_size=float(meta.get("cell_size", 1.0)))
                 )
             space: Any = ArmSpace(
-                meta["links"], meta.get("base", (0.0, 0.0)), meta.get("joints", "wrap"), obstacles
+                meta["links"],
+                meta.get("base", (0.0, 0.0)),
+                meta.get("joints", "wrap"),
+                obstacles,
+                route_joint=meta.get("route_joint"),
             )
         elif kind == "footprint":
             m = load_map(base / meta["map"], cell_size=float(meta.get("cell_size", 1.0)))
@@ -183,6 +187,10 @@ def _cspace_scenario(meta: dict, base: Path, name: str, source: str) -> Scenario
         ) from None
     if len(start) != space.dim or len(goal) != space.dim:
         raise InputError(f"scenario {source}: start and goal need {space.dim} coordinates")
+    params = meta.get("params", {})
+    if not isinstance(params, dict):
+        raise InputError(f"scenario {source}: params must be an object of parameter values")
+    space.suggested = dict(params)
     channels = [tuple(float(v) for v in c) for c in meta.get("channels", [])]
     if any(len(c) != 4 for c in channels):
         raise InputError(f"scenario {source}: a channel is [x0, y0, x1, y1]")
