@@ -1,9 +1,10 @@
 """Speed of the C-space worlds (issue 11). Run by hand: python benchmarks/bench_cspace.py
 
-1. Per-iteration time (median over seeded runs of PlanResult.time_s / iterations) of
-   rrt-basic on each C-space scenario, against rrt-basic on scenario1, measured in the
-   same process with the runs interleaved; the ratio is what the issue bounds (7-link
-   arm: at most 10x).
+1. Per-iteration time (PlanResult.time_s / iterations) of rrt-basic on each C-space
+   scenario against rrt-basic on scenario1, in one process with the runs interleaved
+   (seed r of every problem back to back). The figure reported, and bounded by the issue
+   (7-link arm: at most 10x), is the median over seeds of the per-seed ratio, so a change
+   in the machine's load falls on both sides of each ratio.
 2. Batch Python validity on examples/boxes_3d.py: per-iteration time of a plain-Python
    validity function over (m, 3) arrays against the numba one (same trees), for
    rrt-basic and ncrrt.
@@ -20,17 +21,6 @@ from pathlib import Path
 
 import ncrrt
 from ncrrt.scenario import CSPACE
-
-
-def per_iteration(space, start, goal, planner: str, runs: int, **params) -> tuple[float, float]:
-    """(median microseconds per iteration, success fraction) over `runs` seeds."""
-    ncrrt.plan(space, start, goal, planner=planner, seed=10_000, **params)  # warm
-    per, ok = [], 0
-    for seed in range(runs):
-        r = ncrrt.plan(space, start, goal, planner=planner, seed=seed, **params)
-        per.append(r.time_s / max(1, r.iterations) * 1e6)
-        ok += r.success
-    return statistics.median(per), ok / runs
 
 
 def boxes_example():
@@ -62,23 +52,35 @@ def main() -> None:
             )
             per[n].append(r.time_s / max(1, r.iterations) * 1e6)
             ok[n] += r.success
-    base = statistics.median(per["scenario1"])
+    base = per["scenario1"]
     print(f"rrt-basic, {args.runs} interleaved runs each, K={k}")
     print(f"{'scenario':<12} {'us/iteration':>12} {'x scenario1':>12} {'success':>8}")
     for n, _ in problems:
+        ratio = statistics.median(a / b for a, b in zip(per[n], base, strict=True))
         t = statistics.median(per[n])
-        print(f"{n:<12} {t:12.3f} {t / base:12.1f} {ok[n] / args.runs:8.2f}")
+        print(f"{n:<12} {t:12.3f} {ratio:12.1f} {ok[n] / args.runs:8.2f}")
+    print("x scenario1: the median over seeds of the interleaved per-seed ratio")
 
     mod = boxes_example()
     start, goal = (0.1, 0.5, 0.5), (0.9, 0.5, 0.5)
     fast = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], mod.free, resolution=mod.RES)
     slow = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], mod.free_python, resolution=mod.RES)
-    print("batch Python validity, examples/boxes_3d.py (step 0.05, K=20000):")
+    print("batch Python validity, examples/boxes_3d.py (step 0.05, K=20000), interleaved:")
     for planner, extra in (("rrt-basic", {}), ("ncrrt", {"radius": 0.05})):
         p = {"step": 0.05, "max_iterations": 20000, **extra}
-        tf, _ = per_iteration(fast, start, goal, planner, args.runs, **p)
-        ts, _ = per_iteration(slow, start, goal, planner, args.runs, **p)
-        print(f"  {planner:<10} numba {tf:8.2f} us/it, python {ts:8.2f} us/it: {ts / tf:6.1f}x")
+        for sp in (fast, slow):  # warm
+            ncrrt.plan(sp, start, goal, planner=planner, seed=10_000, **p)
+        tf, ts = [], []
+        for seed in range(args.runs):
+            a = ncrrt.plan(fast, start, goal, planner=planner, seed=seed, **p)
+            b = ncrrt.plan(slow, start, goal, planner=planner, seed=seed, **p)
+            tf.append(a.time_s / max(1, a.iterations) * 1e6)
+            ts.append(b.time_s / max(1, b.iterations) * 1e6)
+        ratio = statistics.median(y / x for x, y in zip(tf, ts, strict=True))
+        print(
+            f"  {planner:<10} numba {statistics.median(tf):8.2f} us/it, python "
+            f"{statistics.median(ts):8.2f} us/it: {ratio:6.1f}x (median per-seed ratio)"
+        )
 
 
 if __name__ == "__main__":

@@ -413,3 +413,97 @@ def test_main_families_and_samplers_on_wrapped_axes(planner):
     simp = ncrrt.simplify(r)
     for a, b in itertools.pairwise(simp):
         assert sp.motion_free(a, b)
+
+
+# ---------------------------------------------------------------- goals and zoom on wrapped axes
+def _brute_box_distance(p, lo, hi, period):
+    """Distance to the box, trying every copy of it shifted by a period on circular axes."""
+    shifts = [(-1, 0, 1) if w > 0 else (0,) for w in period]
+    best = np.inf
+    for k in itertools.product(*shifts):
+        off = np.array(k) * period
+        gap = np.maximum(np.maximum(lo + off - p, 0.0), p - hi - off)
+        best = min(best, float(np.sqrt((gap * gap).sum())))
+    return best
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_box_goal_distance_on_wrapped_axes_equals_brute_force(seed):
+    from ncrrt.goals import Box, resolve_goal
+
+    rng = np.random.default_rng(seed)
+    period = np.array([2 * math.pi, 0.0, 2 * math.pi])
+    lo = np.array([rng.uniform(-math.pi, math.pi), -0.5, rng.uniform(-math.pi, math.pi)])
+    hi = lo + np.array([rng.uniform(0, 2.5), 1.0, rng.uniform(0, 2.5)])  # may pass pi
+    point = lo + (hi - lo) / 2
+    point[[0, 2]] = (point[[0, 2]] + math.pi) % (2 * math.pi) - math.pi
+    rg = resolve_goal(Box(lo, hi, point), 3, 0.0, lambda n, q: np.asarray(q, float), period)
+    pts = rng.uniform([-math.pi, -2, -math.pi], [math.pi, 2, math.pi], (400, 3))
+    want = np.array([_brute_box_distance(p, lo, hi, period) for p in pts])
+    assert np.allclose(rg.distance(pts), want)
+    assert all(rg.satisfied(p) == (w == 0.0) for p, w in zip(pts, want, strict=True))
+
+
+def test_box_goal_across_the_wrap_stops_at_the_first_node_inside():
+    """A goal box on the far side of +-pi: the run ends at the first node (by index) that
+    the brute-force distance puts inside it, and the approximate distance is wrapped."""
+
+    @numba.njit
+    def free(q):
+        return True
+
+    sp = ncrrt.BoxSpace([-math.pi, -1.0], [math.pi, 1.0], free, wrap=[True, False])
+    box = ncrrt.goals.Box([2.9, -0.2], [3.4, 0.2], [3.0, 0.0])  # the arc 2.9 .. -2.88
+    r = ncrrt.plan(sp, (-2.5, 0.0), box, planner="rrt-basic", seed=2, step=0.2)
+    assert r.success
+    period = np.array([2 * math.pi, 0.0])
+    inside = [
+        _brute_box_distance(q, np.array([2.9, -0.2]), np.array([3.4, 0.2]), period) == 0
+        for q in r.nodes
+    ]
+    assert np.any(inside) and int(np.argmax(inside)) == r.goal_node
+    assert r.nodes[r.goal_node][0] < 0 or r.nodes[r.goal_node][0] >= 2.9
+    f = ncrrt.plan(
+        sp, (-2.5, 0.0), (3.0, 0.0), planner="rrt-basic", seed=2, step=0.01, max_iterations=3
+    )
+    assert not f.success
+    want = min(
+        np.linalg.norm(ncrrt.goals.wrapped_delta(q, np.array([3.0, 0.0]), period)) for q in f.nodes
+    )
+    assert f.approx_goal_distance == pytest.approx(want)
+    assert f.approx_goal_distance < 1.0  # the flat distance would be 5.5
+
+
+@pytest.mark.parametrize("planner", ["rrt-goal-zoom", "rrt-goal-zoom-msl"])
+def test_goal_zoom_box_is_wrap_aware(planner):
+    """Every zoom draw lies within the half-width the brute-force wrapped distance gives
+    (goal to the node that set the box), measured the shortest way round."""
+
+    @numba.njit
+    def free(q):
+        return not (abs(q[0]) < 0.3 and abs(q[1]) < 2.0)
+
+    sp = ncrrt.BoxSpace([-math.pi, -math.pi], [math.pi, math.pi], free, wrap=[True, True])
+    goal = np.array([3.0, 0.0])
+    r = ncrrt.plan(
+        sp,
+        (-3.0, 1.0),
+        goal,
+        planner=planner,
+        seed=5,
+        step=0.05,
+        max_iterations=400,
+        record_targets=True,
+    )
+    zoom = [i for i, k in enumerate(r.target_kinds) if k == "zoom"]
+    assert len(zoom) >= 3
+    per = np.array([2 * math.pi, 2 * math.pi])
+    factor = 2.0 if planner.endswith("msl") else 1.0
+    for i in zoom:
+        node = r.nodes[r.cluster[i][0]]
+        h = max(abs(t) for t in ncrrt.goals.wrapped_delta(goal, node, per))
+        assert h < 1.0  # the tree starts 0.28 away across the wrap
+        t = r.targets[i]
+        assert np.all(t >= sp.lo) and np.all(t < sp.hi)
+        if factor == 1.0:
+            assert np.all(np.abs(ncrrt.goals.wrapped_delta(t, goal, per)) <= h + 1e-9)

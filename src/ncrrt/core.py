@@ -408,7 +408,8 @@ def plan(
         if region is None:
             region = _REGIONS.setdefault(d, np.zeros(1 + 2 * d))
     else:
-        rg = resolve_goal(goal, d, float(tol), lambda n, q: check_point(n, q, sp))
+        per = getattr(sp, "period", None)
+        rg = resolve_goal(goal, d, float(tol), lambda n, q: check_point(n, q, sp), per)
         g0, region = rg.point, rg.region
         if rg.kind == GOAL_POINT:
             rg = None

@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 import weakref
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -85,21 +85,20 @@ class ResolvedGoal:
     keep: Any
     tolerance: float
     spec: Any
+    #: the space's axis periods (0: a flat axis); empty: every axis flat
+    period: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def distance(self, points: np.ndarray) -> np.ndarray:
         """Distance of each row of `points` to the goal (0 inside the region); to the goal
-        point for a predicate."""
+        point for a predicate. The shortest way round on circular axes."""
         p = np.atleast_2d(np.asarray(points, dtype=float))
         d = p.shape[1]
         if self.kind == GOAL_BOX:
-            lo = self.region[1 : 1 + d]
-            hi = self.region[1 + d : 1 + 2 * d]
-            gap = np.maximum(np.maximum(lo - p, 0.0), p - hi)
+            gap = box_gaps(p, self.region[1 : 1 + d], self.region[1 + d : 1 + 2 * d], self.period)
             dist = np.sqrt((gap * gap).sum(axis=1)) - self.tolerance
-        elif self.kind == GOAL_FN:
-            dist = np.sqrt(((p - self.point) ** 2).sum(axis=1))
         else:
-            dist = np.sqrt(((p - self.point) ** 2).sum(axis=1)) - self.tolerance
+            dist = np.linalg.norm(wrapped_delta(p, self.point, self.period), axis=-1)
+            dist = dist if self.kind == GOAL_FN else dist - self.tolerance
         return np.maximum(dist, 0.0)
 
     def satisfied(self, q: Sequence[float]) -> bool:
@@ -111,11 +110,33 @@ class ResolvedGoal:
             return bool(self.spec.fn(np.ascontiguousarray(q)))
         d = q.size
         if self.kind == GOAL_BALL:
-            return float(((q - self.point) ** 2).sum()) <= self.region[0]
-        lo = self.region[1 : 1 + d]
-        hi = self.region[1 + d : 1 + 2 * d]
-        gap = np.maximum(np.maximum(lo - q, 0.0), q - hi)
+            t = wrapped_delta(q, self.point, self.period)
+            return float((t * t).sum()) <= self.region[0]
+        gap = box_gaps(q[None, :], self.region[1 : 1 + d], self.region[1 + d :], self.period)
         return float((gap * gap).sum()) <= self.region[0]
+
+
+def wrapped_delta(p: np.ndarray, q: np.ndarray, period: np.ndarray) -> np.ndarray:
+    """p - q per axis, the shortest way round where `period` > 0 (empty: all flat)."""
+    t = np.asarray(p, dtype=float) - np.asarray(q, dtype=float)
+    if period.size and np.any(period > 0):
+        w = period > 0
+        t[..., w] -= period[w] * np.floor(t[..., w] / period[w] + 0.5)
+    return t
+
+
+def box_gaps(p: np.ndarray, lo: np.ndarray, hi: np.ndarray, period: np.ndarray) -> np.ndarray:
+    """Per row of `p` and axis, the distance to the box side [lo, hi]: on a circular axis
+    (`period` > 0) to the arc from lo up to hi, the shorter way (as the kernels'
+    `arc_gap`)."""
+    gap = np.maximum(np.maximum(lo - p, 0.0), p - hi)
+    if period.size and np.any(period > 0):
+        w = period > 0
+        per, width = period[w], (hi - lo)[w]
+        u = np.mod(p[:, w] - lo[w], per)
+        arc = np.where(u <= width, 0.0, np.minimum(u - width, per - u))
+        gap[:, w] = np.where(width >= per, 0.0, arc)
+    return gap
 
 
 def _vector(name: str, v: Any, d: int) -> np.ndarray:
@@ -128,9 +149,14 @@ def _vector(name: str, v: Any, d: int) -> np.ndarray:
     return a
 
 
-def resolve_goal(goal: Any, d: int, tolerance: float, check_point: Callable) -> ResolvedGoal:
+def resolve_goal(
+    goal: Any, d: int, tolerance: float, check_point: Callable, period: Any = None
+) -> ResolvedGoal:
     """The kernels' form of `goal` (a point or a `Box`, `Disc`, `Predicate`) with
-    `tolerance`; `check_point(name, p)` validates the goal point against the space."""
+    `tolerance`; `check_point(name, p)` validates the goal point against the space;
+    `period`: the space's axis periods (None: flat). On a circular axis a Box's side
+    [lo, hi] is the arc from lo up to hi (it may pass the axis's end)."""
+    per = np.zeros(0) if period is None else np.asarray(period, dtype=float).reshape(-1)
     if not (math.isfinite(tolerance) and tolerance >= 0.0):
         raise InputError(f"goal_tolerance must be a non-negative number, got {tolerance!r}")
     region = np.zeros(1 + 2 * d)
@@ -148,7 +174,7 @@ def resolve_goal(goal: Any, d: int, tolerance: float, check_point: Callable) -> 
             raise InputError("a Box goal needs lo <= hi on every axis")
         centre = (lo + hi) / 2 if goal.point is None else goal.point
         point = check_point("goal", centre)
-        if np.any(point < lo) or np.any(point > hi):
+        if np.any(box_gaps(np.asarray(point, dtype=float)[None, :], lo, hi, per) > 0):
             raise InputError("the goal point of a Box goal must lie inside the box")
         region[1 : 1 + d], region[1 + d :] = lo, hi
         kind = GOAL_BOX
@@ -173,4 +199,4 @@ def resolve_goal(goal: Any, d: int, tolerance: float, check_point: Callable) -> 
         point = check_point("goal", goal)
         kind = GOAL_BALL if tolerance > 0 else GOAL_POINT
     region[0] = tolerance * tolerance
-    return ResolvedGoal(point, kind, region, fn_addr, keep, float(tolerance), goal)
+    return ResolvedGoal(point, kind, region, fn_addr, keep, float(tolerance), goal, per)

@@ -92,8 +92,11 @@ class PlanResult:
             else:
                 if self._goal_region is not None:
                     dist = self._goal_region.distance(self.nodes)
-                else:
-                    dist = np.sqrt(((self.nodes - self.goal) ** 2).sum(axis=1))
+                else:  # the shortest way round on circular axes
+                    from .goals import wrapped_delta
+
+                    per = np.asarray(getattr(self.space, "period", np.zeros(0)), dtype=float)
+                    dist = np.linalg.norm(wrapped_delta(self.nodes, self.goal, per), axis=1)
                 i = int(np.argmin(dist))  # ties: the lowest index
                 self._approx = (i, float(dist[i]))
         return self._approx

@@ -24,7 +24,7 @@ from ..codes import (
 )
 from .callee import call_check
 from .nn import nn_alloc, nn_insert, nn_query
-from .world import dist2, motion_free, pdist2, steer
+from .world import arc_gap, dist2, motion_free, pdist2, steer
 
 #: nodes: float64[cap, d]; parents: int64[cap] (the root's is -1); meta: int64[4] =
 #: (nodes used, index of the node nearest the goal, -, -); fmeta: float64[2] = (squared
@@ -171,10 +171,14 @@ def in_goal(world, goal, region, kind, fn, p):
         return dist2(world, p, goal) == 0.0
     if kind == GOAL_BALL:
         return dist2(world, p, goal) <= region[0]
-    if kind == GOAL_BOX:
+    if kind == GOAL_BOX:  # on circular axes the box side is an arc (`arc_gap`)
+        per = world.period
         s = 0.0
         for j in range(d):
-            t = max(region[1 + j] - p[j], 0.0, p[j] - region[1 + d + j])
+            if per.shape[0] != 0 and per[j] > 0.0:
+                t = arc_gap(p[j], region[1 + j], region[1 + d + j], per[j])
+            else:
+                t = max(region[1 + j] - p[j], 0.0, p[j] - region[1 + d + j])
             s += t * t
         return s <= region[0]
     call_check(fn, p.ctypes.data, 1, d, world.okbuf.ctypes.data)

@@ -223,6 +223,21 @@ def wrap_coord(x, lo, per):
 
 
 @njit(**JIT_INLINE)
+def arc_gap(x, lo, hi, per):
+    """Distance from coordinate `x` of a circular axis of period `per` to the arc that
+    runs from `lo` up to `hi` (lo <= hi; the whole circle when hi - lo >= per): 0 on it,
+    else the shorter way to its nearer end."""
+    w = hi - lo
+    if w >= per:
+        return 0.0
+    u = x - lo
+    u = u - per * math.floor(u / per)
+    if u <= w:
+        return 0.0
+    return min(u - w, per - u)
+
+
+@njit(**JIT_INLINE)
 def wrap_point(world, p):
     """Bring `p` into the canonical range on every wrapped axis, in place."""
     per = world.period

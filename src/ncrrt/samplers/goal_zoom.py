@@ -2,7 +2,11 @@
 x_goal whose half-width is the largest per-axis distance from x_goal to the tree node
 nearest it, so the box shrinks as the tree approaches (after LaValle's Motion Strategy
 Library). Draws outside the space or infeasible are redrawn up to `zoom_attempts` times,
-then the target is uniform. With probability `zoom_goal_prob` the target is x_goal."""
+then the target is uniform. With probability `zoom_goal_prob` the target is x_goal.
+
+On a circular axis the distance is taken the shortest way round and a draw past the
+axis's end wraps into range (the box is an arc around x_goal), so it is never rejected
+for lying outside."""
 
 from __future__ import annotations
 
@@ -10,7 +14,7 @@ from numba import njit
 
 from .._config import JIT_NORC
 from .._kernels.rng import next_double
-from .._kernels.world import point_free, sampler_args
+from .._kernels.world import point_free, sampler_args, wrap_coord, wrap_delta
 from ..codes import C_SAMPLES_DRAWN, C_SAMPLES_REJECTED, C_ZOOM_REDRAWS, FALLBACK
 from ..limits import MAX_ATTEMPTS
 from ..params import Param
@@ -46,11 +50,8 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
         for j in range(d):
             out[j] = goal[j]
         return GOAL
-    h = 0.0
-    for j in range(d):
-        t = abs(goal[j] - nodes[near_goal, j])
-        if t > h:
-            h = t
+    per = world.period
+    h = zoom_half_width(per, goal, nodes, near_goal)
     lo = world.lo
     hi = world.hi
     counts = world.counts
@@ -58,7 +59,9 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
         inside = True
         for j in range(d):
             out[j] = goal[j] - h + 2.0 * h * next_double(rng)
-            if not (out[j] >= lo[j] and out[j] <= hi[j]):
+            if per.shape[0] != 0 and per[j] > 0.0:
+                out[j] = wrap_coord(out[j], lo[j], per[j])
+            elif not (out[j] >= lo[j] and out[j] <= hi[j]):
                 inside = False
         counts[C_SAMPLES_DRAWN] += 1
         if inside and point_free(world, out):
@@ -66,6 +69,21 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
         counts[C_SAMPLES_REJECTED] += 1
         counts[C_ZOOM_REDRAWS] += 1
     return FALLBACK + MISS
+
+
+@njit(**JIT_NORC)
+def zoom_half_width(period, goal, nodes, near):
+    """The zoom box's half-width: the largest per-axis distance from `goal` to node
+    `near`, the shortest way round on circular axes (`period`: empty or per axis)."""
+    h = 0.0
+    for j in range(goal.shape[0]):
+        t = goal[j] - nodes[near, j]
+        if period.shape[0] != 0 and period[j] > 0.0:
+            t = wrap_delta(t, period[j])
+        t = abs(t)
+        if t > h:
+            h = t
+    return h
 
 
 def entry(ctx):  # compiled as a disk-cached cfunc when a planner first uses it

@@ -3,8 +3,9 @@ it (MSL, src/msl/rrt.cpp, RRTGoalZoom::ChooseState; SPEC section 3, the option).
 uniform draw rv decides: rv < GoalProb (0.05) gives x_goal; rv < GoalProb + ZoomProb
 (0.5) gives the zoom point, every coordinate z_i = lo_i + g_i - d + 2 r ZoomFactor d with
 r ~ U[0, 1], ZoomFactor 2 and d = max_i |g_i - best_i| (best = the tree node nearest the
-goal): with lo = 0 the box [g - d, g + 3d], asymmetric, shifted by the lower bound and
-neither clipped nor checked (MSL does not check it; EXTEND toward it checks the motion);
+goal; the shortest way round on circular axes): with lo = 0 the box [g - d, g + 3d],
+asymmetric, shifted by the lower bound and neither clipped nor checked (MSL does not
+check it; EXTEND toward it checks the motion);
 otherwise the target is uniform (the project's RANDOM_STATE, drawn here: the sampler is a
 whole schedule on its own)."""
 
@@ -18,6 +19,7 @@ from .._kernels.world import random_state, sampler_args, wrap_point
 from ..codes import EXHAUSTED
 from ..params import Param
 from .base import Sampler
+from .goal_zoom import zoom_half_width
 
 MSL_GOAL_PROB = Param(
     "msl_goal_prob",
@@ -59,11 +61,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
             out[j] = goal[j]
         return GOAL
     if rv < fp[0] + fp[1]:
-        h = 0.0
-        for j in range(d):
-            t = abs(goal[j] - nodes[near_goal, j])
-            if t > h:
-                h = t
+        h = zoom_half_width(world.period, goal, nodes, near_goal)  # shortest way round
         for j in range(d):
             r = next_double(rng)
             out[j] = world.lo[j] + goal[j] - h + 2.0 * r * fp[2] * h
