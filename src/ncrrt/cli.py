@@ -470,6 +470,11 @@ def _cmd_plan(args) -> int:
 
         _check_output(plot, args.force, "--plot file")
         check_plot(space)
+    # Compile (or load) the planner's code first, in the main thread: numba compiles
+    # faster there than in the worker thread, and Ctrl-C interrupts it at once.
+    plan(
+        space, start, goal, planner=args.planner, seed=args.seed, **{**params, "max_iterations": 1}
+    )
     result = _interruptible(
         lambda control: plan(
             space,
