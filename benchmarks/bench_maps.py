@@ -284,7 +284,7 @@ def bench_success(maps: dict, n_queries: int, planners=PLANNERS) -> None:
                     planner=planner,
                     seed=i,
                     max_iterations=K,
-                    **m.suggested_params(planner),
+                    **m.suggested_params(ncrrt.get_planner(planner).parameters()),
                 )
                 for i, (s, g) in enumerate(qs)
             ]

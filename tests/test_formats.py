@@ -385,7 +385,7 @@ def test_ros_plan_in_world_units_passes_an_image_check(tmp_path):
     y = write_ros(tmp_path, img, res=0.05, ox=-3.0, oy=1.0)
     m = ncrrt.load_map(y, robot_radius=0.1)
     start, goal = (-2.0, 2.0), (3.5, 5.0)
-    params = m.suggested_params("ncrrt")
+    params = m.suggested_params(ncrrt.get_planner("ncrrt").parameters())
     r = ncrrt.plan(m, start, goal, planner="ncrrt", seed=3, max_iterations=5000, **params)
     assert r.success and r.path[0].tolist() == list(start) and r.path[-1].tolist() == list(goal)
     H = img.shape[0]
@@ -437,7 +437,7 @@ def test_suggested_defaults_succeed_with_k_5000(tmp_path, fmt):
         m = ncrrt.load_map(write_ros(tmp_path, office_image(), res=0.05), robot_radius=0.1)
     pairs = random_free_pairs(m, 10, rng)
     for planner in ("rrt-basic", "ncrrt"):
-        params = m.suggested_params(planner)
+        params = m.suggested_params(ncrrt.get_planner(planner).parameters())
         ok = sum(
             ncrrt.plan(m, s, g, planner=planner, seed=i, max_iterations=5000, **params).success
             for i, (s, g) in enumerate(pairs)
@@ -454,7 +454,7 @@ def test_default_planner_fits_the_map(tmp_path):
     mai = ncrrt.load_map(write_map(tmp_path, ["......", ".@@@@.", "......"]))
     ros = ncrrt.load_map(write_ros(tmp_path, office_image(), res=0.05), robot_radius=0.1)
     for m in (mai, ros):
-        assert default_planner(m) == "rrt-connect" and m.info()["default_planner"] == MAP_PLANNER
+        assert default_planner(m) == "rrt-connect"
         # a goal region cannot root a tree: the paper's one-tree planner stays
         assert default_planner(m, goal_tolerance=0.5) == "ncrrt"
         assert default_planner(m, Disc((1.0, 1.0), 0.5)) == "ncrrt"
@@ -467,7 +467,7 @@ def test_default_planner_fits_the_map(tmp_path):
     assert named.planner == "rrt-basic"  # a named planner always wins
     # pixel maps (images, arrays, the paper's scenarios) keep the paper's planner and values
     demo = ncrrt.demo_map()
-    assert default_planner(demo) == "ncrrt" and demo.info()["default_planner"] == "ncrrt"
+    assert default_planner(demo) == "ncrrt"
     r = ncrrt.plan(demo, (60, 250), (440, 250), seed=1)
     assert r.planner == "ncrrt" and r.params["step"] == 20.0 and r.params["radius"] == 20.0
     assert default_planner(ncrrt.BoxSpace([0, 0], [1, 1], lambda p: True)) == "ncrrt"

@@ -15,7 +15,8 @@ from .cspace import ArmSpace, Disc, FootprintSpace
 from .demo import demo_map
 from .errors import EnvironmentProblem, InputError
 from .families import Family, get_family, register_family
-from .maps import GridMap, load_map
+from .formats import load_map
+from .maps import GridMap
 from .params import Param
 from .planners import PARAMETERS, Planner, Slot, get_planner, planners, register_planner
 from .result import PlanResult

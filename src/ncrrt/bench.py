@@ -398,7 +398,10 @@ def scenario_params(sc: str, planners: Sequence[str], user: Mapping[str, Mapping
     step and radius (maps in world units or cells), then what the user set."""
     m = load_scenario(sc).map
     return {
-        p: get_planner(p).resolve({**m.suggested_params(p), **user.get(p, {})}) for p in planners
+        p: get_planner(p).resolve(
+            {**m.suggested_params(get_planner(p).parameters()), **user.get(p, {})}
+        )
+        for p in planners
     }
 
 

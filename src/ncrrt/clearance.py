@@ -6,15 +6,12 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .errors import InputError
-
-if TYPE_CHECKING:
-    from .maps import GridMap
 
 #: Up to this radius (in cells) the inflation runs as row distances plus one pass per
 #: row offset; above it, as one scipy.ndimage.distance_transform_edt. Both are exact and
@@ -74,14 +71,12 @@ def _within_rows(d: np.ndarray, r: float) -> np.ndarray:
     return out
 
 
-def path_clearance(m: GridMap, path: ArrayLike) -> float:
+def path_clearance(m: Any, path: ArrayLike) -> float:
     """Minimum Euclidean distance (world units) from any point of the polyline `path`
     to any blocked cell of `m` (closed squares) or to the outside of the map; 0 when the
     path touches one. Exact up to floating point. For an inflated map it is measured to
     the obstacles of the map it came from (`m.base`)."""
-    from .maps import GridMap
-
-    if not isinstance(m, GridMap):
+    if not (hasattr(m, "blocked") and hasattr(m, "cell_size") and hasattr(m, "base")):
         raise InputError(f"path_clearance needs a GridMap, got {type(m).__name__}")
     m = m.base if m.base is not None else m
     p = np.asarray(path, dtype=float).reshape(-1, 2)

@@ -133,7 +133,7 @@ def _note_workers(args) -> None:
 
 
 def _load(args):
-    from .maps import load_map
+    from .formats import load_map
 
     return load_map(
         args.map,
@@ -516,7 +516,10 @@ def _cmd_plan(args) -> int:
 
 
 def _cmd_info(args) -> int:
-    info = _load(args).info()
+    from .defaults import default_planner
+
+    m = _load(args)
+    info = {**m.info(), "default_planner": default_planner(m)}
     if args.json:
         print(json.dumps(info, indent=2))
         return 0

@@ -350,7 +350,7 @@ def plan(
     grid = isinstance(sp, GridMap)
     cspace = isinstance(sp, (ArmSpace, FootprintSpace))
     if (grid and sp.units != "px") or cspace:
-        params = {**sp.suggested_params(pl), **params}
+        params = {**sp.suggested_params(pl.parameters()), **params}
     p, prep = _prepared(pl, params)
     prep.check(pl, sp, record_targets)  # limits.check_run: what the run may cost
     s0 = check_point("start", start, sp)

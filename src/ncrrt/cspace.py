@@ -34,7 +34,8 @@ from ._config import JIT
 from ._kernels.cspace import cspace_motion_free, cspace_point_free, robot_clearance, robot_hits
 from .codes import N_COUNTS
 from .errors import InputError
-from .maps import GridMap, load_map
+from .formats import load_map
+from .maps import GridMap, _only
 
 TWO_PI = 2.0 * math.pi
 FIELD_WINDOW = 16  # cells searched around each cell for the grid clearance field
@@ -383,10 +384,11 @@ class ArmSpace(_CSpace):
     def reference_point(self, q) -> np.ndarray:
         return self.joint_points(q)[self.route_joint]
 
-    def suggested_params(self, planner=None) -> dict:
+    def suggested_params(self, takes=None) -> dict:
         """step 0.25 rad and cluster radius 0.25 rad (joint space), for any planner, then
-        `suggested` (a scenario's own, e.g. its iteration budget)."""
-        return _only({"step": 0.25, "radius": 0.25, **self.suggested}, planner)
+        `suggested` (a scenario's own, e.g. its iteration budget); with `takes` (parameter
+        names), only those."""
+        return _only({"step": 0.25, "radius": 0.25, **self.suggested}, takes)
 
 
 class FootprintSpace(_CSpace):
@@ -439,23 +441,14 @@ class FootprintSpace(_CSpace):
     def reference_point(self, q) -> np.ndarray:
         return np.asarray(q[:2], dtype=float)
 
-    def suggested_params(self, planner=None) -> dict:
+    def suggested_params(self, takes=None) -> dict:
         """The map's suggested step and radius (world units), else (pixel maps) half the
-        footprint's radius, at least 2 cells, for both."""
-        got = self.map.suggested_params(planner)
+        footprint's radius, at least 2 cells, for both; with `takes`, only those."""
+        got = self.map.suggested_params(takes)
         if not got:
             s = float(f"{max(2.0 * self.map.cell_size, self.radius / 2):.3g}")
             got = {"step": s, "radius": s}
-        return _only({**got, **self.suggested}, planner)
-
-
-def _only(params: dict, planner) -> dict:
-    if planner is None:
-        return params
-    from .planners import get_planner
-
-    names = set(get_planner(planner).parameter_names)
-    return {k: v for k, v in params.items() if k in names}
+        return _only({**got, **self.suggested}, takes)
 
 
 @njit(**JIT)

@@ -14,9 +14,7 @@ and ``y_up`` is True; `to_pixel` and `pixel_center` convert to and from the imag
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -163,16 +161,14 @@ class GridMap:
         )
 
     def info(self) -> dict:
-        """Size, resolution, origin, units, free fraction, free components, the suggested
-        parameters and the planner `plan` runs on this map when none is named.
+        """Size, resolution, origin, units, free fraction, free components and the
+        suggested parameters (`ncrrt info` adds the default planner, `ncrrt.defaults`).
 
         Components are 4-connected (cells sharing an edge): the planner never passes
         between two cells that touch only at a corner, so these are the regions a path
         can join. ``largest_component`` is the largest one's share of the free cells.
         """
         from scipy import ndimage
-
-        from .defaults import default_planner
 
         labels, n = ndimage.label(~self.blocked)
         sizes = np.bincount(labels.ravel())[1:]
@@ -191,7 +187,6 @@ class GridMap:
             "components": int(n),
             "largest_component": float(sizes.max() / free) if n else 0.0,
             "suggested_params": self.suggested_params(),
-            "default_planner": default_planner(self),
         }
 
     def path_clearance(self, path: ArrayLike) -> float:
@@ -202,10 +197,11 @@ class GridMap:
 
         return path_clearance(self, path)
 
-    def suggested_params(self, planner=None) -> dict:
+    def suggested_params(self, takes=None) -> dict:
         """Planner parameters that fit this map: {} for plain images (pixels, so the
         paper's step 20 and radius 20 stay), else {"step": s, "radius": s} in world units.
-        With `planner` (a name or Planner), only the parameters that planner takes.
+        With `takes` (parameter names, e.g. ``get_planner(name).parameters()``), only
+        those.
 
         Rule: s = 2 x the median clearance of the free cells (distance from a free cell's
         centre to the nearest blocked cell's centre or the outside of the map, computed by
@@ -231,13 +227,7 @@ class GridMap:
             step = min(max(2.0 * clear, 2.0 * self.cell_size), diag / 20.0)
             step = float(f"{step:.3g}")
             self._narrowness[key] = {"step": step, "radius": step}
-        out = dict(self._narrowness[key])
-        if planner is not None:
-            from .planners import get_planner
-
-            takes = get_planner(planner).parameters()
-            out = {k: v for k, v in out.items() if k in takes}
-        return out
+        return _only(dict(self._narrowness[key]), takes)
 
     def contains(self, point) -> bool:
         c, r = self.cell_of(point)
@@ -307,6 +297,19 @@ class GridMap:
         return self._narrowness[key]
 
 
+def _only(params: dict, takes) -> dict:
+    """`params` restricted to the names in `takes` (None: all of them)."""
+    if takes is None:
+        return params
+    if isinstance(takes, str):
+        raise InputError(
+            f"suggested_params takes parameter names, got the string {takes!r}; for a "
+            "planner pass ncrrt.get_planner(name).parameters()"
+        )
+    names = set(takes)
+    return {k: v for k, v in params.items() if k in names}
+
+
 def _disc_kernel(r: float, sub: int = 8) -> np.ndarray:
     """Area fraction of every cell covered by a disc of radius r (cells) at a cell centre."""
     R = int(math.ceil(r + 0.5))
@@ -331,68 +334,3 @@ def _narrowness(blocked: np.ndarray, r: float) -> np.ndarray:
     full = conv[2 * R : 2 * R + H, 2 * R : 2 * R + W]
     frac = full / ker.sum()
     return np.clip(frac, 0.0, 1.0)
-
-
-def load_map(
-    source,
-    *,
-    threshold: float | None = None,
-    invert: bool = False,
-    cell_size: float = 1.0,
-    origin: tuple[float, float] = (0.0, 0.0),
-    max_pixels: int = MAX_PIXELS,
-    unknown_free: bool = False,
-    robot_radius: float = 0.0,
-) -> GridMap:
-    """Load an occupancy grid; the loader is chosen by the file's suffix.
-
-    - ``.yaml`` / ``.yml``: a ROS map_server / nav2 map (`ncrrt.formats.ros`): world units
-      (metres), y up. Unknown space is blocked unless ``unknown_free=True``.
-    - ``.map``: a MovingAI map (`ncrrt.formats.movingai`): cells, y down.
-    - anything else: an image (`ncrrt.formats.image`, PNG, PGM, BMP, JPEG): a pixel is an
-      obstacle when its grey level (0 = black, 1 = white) is below `threshold` (default
-      0.5), or at or above it with ``invert=True``; `cell_size` and `origin` set units.
-    - a 2-D array: a boolean array is taken as is (True = obstacle; ``invert=True``: True
-      = free). Any other array is refused unless `threshold` is given, and then read as
-      grey levels: uint8 / 255, uint16 / 65535, floats as they are (they must lie in
-      [0, 1]). This is the rule that keeps a 255 = free image from being read inverted.
-
-    ``robot_radius`` (world units) inflates the obstacles (`GridMap.inflate`). Every
-    problem with the input is an `InputError` naming the file and what is wrong.
-    """
-    if isinstance(source, GridMap):
-        return source.inflate(robot_radius) if robot_radius else source
-    from .formats import image as fimage
-
-    if threshold is not None and not (0.0 < float(threshold) <= 1.0):
-        raise InputError(f"threshold must be in (0, 1], got {threshold}")
-    if isinstance(source, np.ndarray) or (
-        not isinstance(source, (str, os.PathLike)) and hasattr(source, "__array__")
-    ):
-        blocked = fimage.array_blocked(np.asarray(source), threshold, invert)
-        m = GridMap(blocked, cell_size=cell_size, origin=origin)
-    elif isinstance(source, (str, os.PathLike)):
-        path = Path(source)
-        suffix = path.suffix.lower()
-        image_args = threshold is not None or invert or cell_size != 1.0
-        if suffix in (".yaml", ".yml", ".map") and (image_args or tuple(origin) != (0, 0)):
-            raise InputError(
-                f"{path}: threshold, invert, cell_size and origin are for images; "
-                f"a {suffix} map file carries its own"
-            )
-        if unknown_free and suffix not in (".yaml", ".yml"):
-            raise InputError(f"{path}: unknown_free is for ROS maps (.yaml), which mark unknown")
-        if suffix in (".yaml", ".yml"):
-            from .formats.ros import load_ros
-
-            m = load_ros(path, unknown_free=unknown_free, max_pixels=max_pixels)
-        elif suffix == ".map":
-            from .formats.movingai import load_movingai
-
-            m = load_movingai(path)
-        else:
-            t = 0.5 if threshold is None else float(threshold)
-            m = fimage.load_image(path, t, invert, cell_size, origin, max_pixels)
-    else:
-        raise InputError(f"a map must be a map file or a 2-D array, got {type(source).__name__}")
-    return m.inflate(robot_radius) if robot_radius else m

@@ -13,7 +13,8 @@ import numpy as np
 from ._kernels.rng import seed_state
 from .cspace import ArmSpace, FootprintSpace
 from .errors import InputError
-from .maps import GridMap, load_map
+from .formats import load_map
+from .maps import GridMap
 from .spaces import BoxSpace
 
 Space = GridMap | BoxSpace | ArmSpace | FootprintSpace

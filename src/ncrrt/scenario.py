@@ -44,7 +44,8 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
-from .maps import GridMap, load_map
+from .formats import load_map
+from .maps import GridMap
 from .routes import passes_through
 
 SHIPPED = ("scenario1", "scenario2", "scenario3", "scenario4")
