@@ -31,6 +31,11 @@ Goals (a point, a tolerance, a box, a disc or a predicate; see `ncrrt.goals`):
 Budgets (iterations, collision checks, time, the stop flag) as one predicate:
     budget_start(run) once; budget_stop(run, k) -> 0 or a stop reason before each
     iteration; stop_status(reason) -> the run status to report.
+A loop's frame: loop_begin(run, tree) -> (status, goal node) roots the tree (tree_start),
+    starts the clock and looks for a node already on the goal; next_target(run, tree, k)
+    -> (k + 1, -1) with the iteration's target in ``run.target``, or (k, status) when
+    the run ends there (a budget, an exhausted sampler); loop_end(run, status, k, goal
+    node, join) reports it all in ``run.out`` (join: tree2's node, -1 for one tree).
 Codes: TRAPPED, ADVANCED, REACHED; FALLBACK, EXHAUSTED (what a sampler returns); the
 statuses EXACT_SOLUTION, TIMEOUT, SAMPLER_EXHAUSTED, CRASH; the loop's parameters
 ``run.fp[L_STEP]``, ``run.ip[L_MAX_ITER]``; what it reports ``run.out[O_STATUS]``,
@@ -56,6 +61,9 @@ from ._kernels.run import (
     budget_start,
     budget_stop,
     goal_node_in_tree,
+    loop_begin,
+    loop_end,
+    next_target,
     reach_goal,
     record,
     stop_status,
@@ -137,8 +145,11 @@ __all__ = [
     "goal_step",
     "in_goal",
     "integer_below",
+    "loop_begin",
+    "loop_end",
     "motion_free",
     "nearest",
+    "next_target",
     "normal",
     "point_free",
     "random_state",

@@ -20,6 +20,7 @@ from typing import Any
 from .errors import InputError
 from .families import Family, get_family
 from .params import COMMON, SCHEDULE, Param
+from .registry import Registry
 from .samplers import Sampler, get_sampler
 
 _TEMPLATE = re.compile(r"\{(\w+)\}")
@@ -242,48 +243,30 @@ class Planner:
 
 
 def _rebuild_planner(fields: dict, samplers: dict) -> Planner:
-    from .samplers import _BUILTIN
-    from .samplers import _REGISTRY as SAMPLERS
+    from .samplers import _SAMPLERS
 
     for name, s in samplers.items():
-        if name not in SAMPLERS and name not in _BUILTIN:
-            SAMPLERS[name] = s
+        if name not in _SAMPLERS.parts and name not in _SAMPLERS.builtin:
+            _SAMPLERS.parts[name] = s
     return Planner(**fields)
 
 
-def _suggest(name: str) -> str:
-    near = difflib.get_close_matches(name, list(_REGISTRY), n=1)
-    return f"; did you mean {near[0]!r}?" if near else ""
-
-
-_REGISTRY: dict[str, Planner] = {}
+_PLANNERS: Registry[Planner] = Registry("planner", Planner)
 
 
 def register_planner(planner: Planner, *, replace: bool = False) -> Planner:
     """Add `planner` to the registry so `plan(..., planner=name)` and the CLI find it."""
-    if not isinstance(planner, Planner):
-        raise InputError("register_planner takes a Planner")
-    if planner.name in _REGISTRY and not replace:
-        raise InputError(f"a planner named {planner.name!r} exists; pass replace=True")
-    _REGISTRY[planner.name] = planner
-    return planner
+    return _PLANNERS.register(planner, replace=replace)
 
 
 def get_planner(name: str | Planner) -> Planner:
     """The planner registered as `name` (a `Planner` is returned as it is)."""
-    if isinstance(name, Planner):
-        return name
-    try:
-        return _REGISTRY[name]
-    except (KeyError, TypeError):
-        raise InputError(
-            f"unknown planner {name!r}{_suggest(str(name))}; known planners: {', '.join(_REGISTRY)}"
-        ) from None
+    return _PLANNERS.get(name)
 
 
 def planners() -> dict[str, Planner]:
     """The registered planners by name (a copy)."""
-    return dict(_REGISTRY)
+    return _PLANNERS.all()
 
 
 for _pl in (
@@ -411,12 +394,12 @@ for _pl in (
     register_planner(_pl)
 
 #: The built-in planners, in registry order (what ``ncrrt bench --suite narrow`` runs).
-BUILTIN: tuple[str, ...] = tuple(_REGISTRY)
+BUILTIN: tuple[str, ...] = tuple(_PLANNERS.parts)
 
 
 def _all_parameters() -> Mapping[str, Param]:
     table: dict[str, Param] = {}
-    for pl in _REGISTRY.values():
+    for pl in _PLANNERS.parts.values():
         for n, p in pl.parameter_table.items():
             table.setdefault(n, p)
     return MappingProxyType(table)

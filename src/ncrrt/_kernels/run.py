@@ -14,8 +14,18 @@ import numpy as np
 from numba import njit
 
 from .._config import JIT, JIT_INLINE, JIT_INNER
-from ..codes import ABORT, C_MOTION_CHECKS, C_POINT_CHECKS, CRASH, EXACT_SOLUTION, TIMEOUT
+from ..codes import (
+    ABORT,
+    C_MOTION_CHECKS,
+    C_POINT_CHECKS,
+    CRASH,
+    EXACT_SOLUTION,
+    EXHAUSTED,
+    SAMPLER_EXHAUSTED,
+    TIMEOUT,
+)
 from .callee import call_clock
+from .schedule import draw_target
 from .tree import (
     GOAL_BALL,
     GOAL_POINT,
@@ -212,6 +222,22 @@ def record(run, k, slot, outcome):
     run.trace_k[i, 1] = outcome
     run.trace_c[i, 0] = run.info[0]
     run.trace_c[i, 1] = run.info[1]
+
+
+@njit(**JIT_INLINE)
+def next_target(run, tree, k):
+    """Begin iteration k + 1 of a loop that grows `tree`: (k + 1, -1) with its target
+    drawn into ``run.target`` (and kept in the trace), or (k, status) when the run ends
+    here instead: a budget (`budget_stop`) or an exhausted sampler."""
+    why = budget_stop(run, k)
+    if why != STOP_NONE:
+        return k, stop_status(why)
+    k += 1
+    slot, outcome = draw_target(run, tree, k)
+    if outcome == EXHAUSTED:
+        return k, SAMPLER_EXHAUSTED
+    record(run, k, slot, outcome)
+    return k, -1
 
 
 @njit(**JIT)

@@ -29,20 +29,16 @@ from .._kernels.run import (
     L_STEP,
     N_LOOP_F,
     O_GOAL_NODE,
-    STOP_NONE,
-    budget_stop,
     loop_begin,
     loop_end,
     make_run,
+    next_target,
     reach_goal,
-    record,
-    stop_status,
     tree_path,
 )
-from .._kernels.schedule import draw_target
 from .._kernels.tree import T_N, extend_from, nearest
 from .._kernels.world import pdist2
-from ..codes import C_DD_REJECTED, EXACT_SOLUTION, EXHAUSTED, SAMPLER_EXHAUSTED
+from ..codes import C_DD_REJECTED, EXACT_SOLUTION
 from ..params import Param
 from .base import Family
 
@@ -75,16 +71,10 @@ def loop(run):
     k = 0
     target = run.target
     while goal_node < 0:
-        why = budget_stop(run, k)
-        if why != STOP_NONE:
-            status = stop_status(why)
+        k, stop = next_target(run, tree, k)
+        if stop >= 0:
+            status = stop
             break
-        k += 1
-        slot, outcome = draw_target(run, tree, k)
-        if outcome == EXHAUSTED:
-            status = SAMPLER_EXHAUSTED
-            break
-        record(run, k, slot, outcome)
         near = nearest(world, tree, target)
         dd = pdist2(tree.period, tree.nodes[near], target)
         if dd > r2[near]:

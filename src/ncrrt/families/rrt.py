@@ -13,19 +13,15 @@ from .._config import JIT, JIT_INNER
 from .._kernels.run import (
     L_STEP,
     O_GOAL_NODE,
-    STOP_NONE,
-    budget_stop,
     loop_begin,
     loop_end,
     make_run,
+    next_target,
     reach_goal,
-    record,
-    stop_status,
     tree_path,
 )
-from .._kernels.schedule import draw_target
 from .._kernels.tree import T_N, extend
-from ..codes import EXACT_SOLUTION, EXHAUSTED, SAMPLER_EXHAUSTED
+from ..codes import EXACT_SOLUTION
 from .base import Family
 
 
@@ -40,16 +36,10 @@ def loop(run):
     status, goal_node = loop_begin(run, tree)  # start == goal, or the start in the region
     k = 0
     while goal_node < 0:
-        why = budget_stop(run, k)
-        if why != STOP_NONE:
-            status = stop_status(why)
+        k, stop = next_target(run, tree, k)
+        if stop >= 0:
+            status = stop
             break
-        k += 1
-        slot, outcome = draw_target(run, tree, k)
-        if outcome == EXHAUSTED:
-            status = SAMPLER_EXHAUSTED
-            break
-        record(run, k, slot, outcome)
         extend(world, tree, run.target, step, goal, run.src, run.new)
         goal_node = reach_goal(run, tree)
         if goal_node >= 0:

@@ -44,18 +44,14 @@ from .._kernels.run import (
     N_LOOP_F,
     N_LOOP_I,
     O_GOAL_NODE,
-    STOP_NONE,
     _now_ns,
     budget_start,
-    budget_stop,
     loop_end,
     make_run,
-    record,
-    stop_status,
+    next_target,
     tree_path,
     tree_start,
 )
-from .._kernels.schedule import draw_target
 from .._kernels.tree import T_N, in_goal, nearest, tree_add
 from .._kernels.world import motion_free, pdist2, steer
 from ..codes import (
@@ -64,9 +60,7 @@ from ..codes import (
     C_EXTEND_REACHED,
     C_EXTEND_TRAPPED,
     EXACT_SOLUTION,
-    EXHAUSTED,
     REACHED,
-    SAMPLER_EXHAUSTED,
     TIMEOUT,
     WORLD_GRID,
 )
@@ -351,16 +345,10 @@ def loop(run):
             nt += 1
         if best == 0.0:  # start == goal: nothing left to improve
             break
-        why = budget_stop(run, k)
-        if why != STOP_NONE:
-            status = stop_status(why)
+        k, stop = next_target(run, tree, k)
+        if stop >= 0:
+            status = stop
             break
-        k += 1
-        slot, outcome = draw_target(run, tree, k)
-        if outcome == EXHAUSTED:
-            status = SAMPLER_EXHAUSTED
-            break
-        record(run, k, slot, outcome)
         i, _ = insert(
             run, tree, run.target, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode
         )
