@@ -35,7 +35,8 @@ A loop's frame: loop_begin(run, tree) -> (status, goal node) roots the tree (tre
     starts the clock and looks for a node already on the goal; next_target(run, tree, k)
     -> (k + 1, -1) with the iteration's target in ``run.target``, or (k, status) when
     the run ends there (a budget, an exhausted sampler); loop_end(run, status, k, goal
-    node, join) reports it all in ``run.out`` (join: tree2's node, -1 for one tree).
+    node, join) reports it all in ``run.out`` (a goal node >= 0 is success; join: tree2's
+    node, -1 for one tree).
 Codes: TRAPPED, ADVANCED, REACHED; FALLBACK, EXHAUSTED (what a sampler returns); the
 statuses EXACT_SOLUTION, TIMEOUT, SAMPLER_EXHAUSTED, CRASH; the loop's parameters
 ``run.fp[L_STEP]``, ``run.ip[L_MAX_ITER]``; what it reports ``run.out[O_STATUS]``,

@@ -206,12 +206,26 @@ def _smooth(world, p, rounds):
 
 @njit(**JIT)
 def simplify_kernel(
-    kind, blocked, wf, lo, hi, check, buf_rows, counts, flags, path, rng, attempts, reduce, rounds
+    kind,
+    blocked,
+    wf,
+    lo,
+    hi,
+    check,
+    kaddr,
+    buf_rows,
+    counts,
+    flags,
+    path,
+    rng,
+    attempts,
+    reduce,
+    rounds,
 ):
     """Simplify `path` (m, d) in the world given as in `_world`: vertex reduction when
     `reduce`, `attempts` random shortcuts drawn from `rng` (uint64[4]), `rounds` smoothing
     rounds (0: none). `counts` (int64[N_COUNTS]) gets the checks made."""
-    world = _world(kind, blocked, wf, lo, hi, check, entry_address(kind), buf_rows, counts, flags)
+    world = _world(kind, blocked, wf, lo, hi, check, kaddr, buf_rows, counts, flags)
     p = path.copy()
     if p.shape[0] < 3:
         return p
@@ -300,6 +314,7 @@ def simplify(
         lo,
         hi,
         check,
+        entry_address(kind),
         rows,
         counts,
         flags,

@@ -356,9 +356,12 @@ def loop_begin(run, tree):
 
 @njit(**JIT_INNER)
 def loop_end(run, status, k, goal_node, join):
-    """Report a loop's end in ``run.out``: `status`, `k` iterations, the goal node and,
-    for two-tree families, the `join` node of tree2 (-1 otherwise). A failed Python
-    callee turns any status into CRASH, with no path."""
+    """Report a loop's end in ``run.out``: `status` (EXACT_SOLUTION whenever there is a
+    goal node), `k` iterations, the goal node and, for two-tree families, the `join` node
+    of tree2 (-1 otherwise). A failed Python callee turns any status into CRASH, with no
+    path."""
+    if goal_node >= 0:
+        status = EXACT_SOLUTION
     if run.world.flags[0] != 0:  # F_ABORT: a Python callee failed
         status = CRASH
         goal_node = -1
