@@ -110,6 +110,9 @@ def test_report_files_html_and_markdown(small_db, tmp_path):
         embedded.add(data)
     assert embedded == {(out / p).read_bytes() for p in pngs}
     md = (out / "report.md").read_text()
+    # a bench of the paper's scenarios only: the paper's layout, no generic section
+    assert "## Table 6" in md and "## Table 7" in md and "## Table 8" in md
+    assert "generic report" not in md and not [p for p in pngs if p.startswith("fig_")]
     _, cells = load(small_db)
     s = cells[("scenario1", "rrt-basic")].stats
     assert f"{s['length_mean']:.0f} ± {s['length_sd']:.0f}" in md
@@ -182,10 +185,40 @@ def _user_scenario(folder):
     path = folder / "my scenario.v2.json"  # spaces and dots: nothing a file name may not hold
     path.write_text(
         json.dumps(
-            {"map": "m.png", "start": [5, 10], "goal": [75, 10], "channels": [[38, 28, 42, 33]]}
+            {
+                "map": "m.png",
+                "start": [5, 10],
+                "goal": [75, 10],
+                "channels": [[38, 28, 42, 33]],
+                "short_route_length": USER_REFERENCE,
+            }
         )
     )
     return path.resolve()
+
+
+USER_REFERENCE = 80.6  # (5, 10) -> the gap (40, 30) -> (75, 10)
+
+
+def _runs(db, scenario_key):
+    """(planner, solved, solution_length, route) of every run on one scenario, straight
+    from the database."""
+    con = sqlite3.connect(db)
+    try:
+        return con.execute(
+            "SELECT p.name, r.solved, r.solution_length, r.route FROM runs r "
+            "JOIN experiments e ON e.id = r.experimentid "
+            "JOIN plannerConfigs p ON p.id = r.plannerid WHERE e.scenario = ?",
+            (scenario_key,),
+        ).fetchall()
+    finally:
+        con.close()
+
+
+def _row(md, scenario, planner):
+    """The cells of the generic scenario table's row of (scenario, planner)."""
+    line = next(x for x in md.splitlines() if x.startswith(f"| {scenario} | {planner} |"))
+    return [c.strip() for c in line.strip("|").split("|")]
 
 
 def test_report_of_a_user_scenario_given_by_absolute_path(tmp_path, capsys):
@@ -202,8 +235,32 @@ def test_report_of_a_user_scenario_given_by_absolute_path(tmp_path, capsys):
     )
     assert main(["report", str(db), "--out", str(tmp_path / "rep")]) == 0
     names = {p.name for p in (tmp_path / "rep").iterdir()}
-    assert {"fig8_hist_scenario4.png", "fig9_hist_my_scenario_v2.png", "report.md"} <= names
-    assert "](fig9_hist_my_scenario_v2.png)" in (tmp_path / "rep" / "report.md").read_text()
+    # a mixed bench: the paper's tables over scenario4, the generic section over the rest
+    assert {"fig8_hist_scenario4.png", "fig_lengths_my_scenario_v2.png", "report.md"} <= names
+    assert "fig9_hist_my_scenario_v2.png" not in names
+    md = (tmp_path / "rep" / "report.md").read_text()
+    assert "](fig_lengths_my_scenario_v2.png)" in md and "](fig_success_route.png)" in md
+    table6 = md.split("## Table 6", 1)[1].split("\n\n", 2)[1]
+    assert table6.splitlines()[0] == "| planner | scenario4 |"
+    assert "## Other scenarios: the generic report" in md
+    generic = md.split("## Other scenarios: the generic report", 1)[1]
+    assert "length / short-route reference" in generic
+    for planner in ("rrt-basic", "ncrrt"):
+        rows = [r for r in _runs(db, str(sc)) if r[0] == planner]
+        lengths = [r[2] for r in rows if r[1]]
+        cells = _row(generic, "my scenario.v2", planner)
+        k = len(lengths)
+        assert cells[2] == "3" and cells[3].endswith(f"({k}/3)")
+        if lengths:  # the median over the scenario's reference length
+            r = np.array(lengths) / USER_REFERENCE
+            assert cells[6].startswith(f"{np.median(r):.3f} [{np.quantile(r, 0.25):.3f}, ")
+        else:
+            assert cells[6] == "no paths"
+    html = (tmp_path / "rep" / "report.html").read_text()
+    parser = _Imgs()
+    parser.feed(html)
+    assert parser.tables == 6  # the paper's five and the generic scenario table
+    assert len(parser.srcs) == len([n for n in names if n.endswith(".png")])
     assert not [p for p in tmp_path.iterdir() if ".partial-" in p.name]
 
 
@@ -258,3 +315,100 @@ def test_figure5_uses_the_bench_settings(tmp_path, monkeypatch):
     md = (out / "report.md").read_text()
     assert "radius 15, sigma 0.3, cluster of 12, as ncrrt ran in this bench" in md
     assert R.cluster_settings(db, "bench")["planner"] == "ncrrt"
+
+
+CSPACE_SCEN = ["arm-slot-2", "piano-door"]
+CSPACE_PLAN = ["rrt-connect", "ncrrt"]
+
+
+@pytest.fixture(scope="module")
+def cspace_db(tmp_path_factory):
+    db = tmp_path_factory.mktemp("cs") / "cspace.db"
+    bench(
+        db,
+        scenarios=CSPACE_SCEN,
+        planners=CSPACE_PLAN,
+        trials=3,
+        workers=1,
+        settings=["*.max_iterations=1500"],
+        progress=False,
+    )
+    return db
+
+
+def test_cspace_bench_gets_the_generic_report(cspace_db, tmp_path):
+    from ncrrt.report import load_generic, scenario_table
+
+    assert main(["report", str(cspace_db), "--out", str(tmp_path / "r")]) == 0
+    out = tmp_path / "r"
+    md = (out / "report.md").read_text()
+    assert "Table 6" not in md and "has no runs in this database" not in md
+    assert "scenario1" not in md
+    head = next(x for x in md.splitlines() if x.startswith("| scenario | planner |"))
+    assert "success [95% Wilson]" in head and "short route [95% Wilson]" in head
+    assert "reference" not in head  # no C-space scenario gives a reference length
+    pngs = {p.name for p in out.glob("*.png")}
+    assert pngs == {
+        "fig_success_route.png",
+        "fig_lengths_arm-slot-2.png",
+        "fig_lengths_piano-door.png",
+    }
+    parser = _Imgs()
+    parser.feed((out / "report.html").read_text())
+    assert parser.tables == 1 and len(parser.srcs) == 3
+    short_code = 1  # ncrrt.db.ROUTES.index("short")
+    for sc in CSPACE_SCEN:
+        for planner in CSPACE_PLAN:
+            rows = [r for r in _runs(cspace_db, sc) if r[0] == planner]
+            n = len(rows)
+            k = sum(1 for r in rows if r[1])
+            classified = sum(1 for r in rows if r[1] and r[3] in (1, 2))
+            short = sum(1 for r in rows if r[1] and r[3] == short_code)
+            assert n == 3 and classified == k  # every solved path is classified
+            cells = _row(md, sc, planner)
+            assert cells[2] == str(n)
+            lo, hi = wilson(k, n)
+            assert cells[3] == f"{k / n:.3f} [{lo:.3f}, {hi:.3f}] ({k}/{n})"
+            if k:
+                lo, hi = wilson(short, k)
+                assert cells[4] == f"{short / k:.3f} [{lo:.3f}, {hi:.3f}] ({short}/{k})"
+                med = np.median([r[2] for r in rows if r[1]])
+                assert cells[5].startswith(f"{med:#.4g} [") and cells[5].endswith(f"n={k}")
+            else:
+                assert cells[4] == "no paths" and cells[5] == "no paths"
+    # the table of the API is the one in the file
+    _, cells, maps = load_generic(cspace_db)
+    assert list(maps) == CSPACE_SCEN
+    table = scenario_table(cells, maps)
+    assert len(table) == 1 + len(CSPACE_SCEN) * len(CSPACE_PLAN)
+    assert all("| " + " | ".join(r) + " |" in md for r in table[1:])
+
+
+def test_scenario_table_counts_short_routes_of_solved_runs_only():
+    from ncrrt.report import QueryCell, scenario_table
+
+    def cell(solved, route):
+        n = len(solved)
+        return QueryCell(
+            scenario="s",
+            planner="p",
+            solved=np.array(solved, dtype=bool),
+            lengths=np.where(solved, np.arange(1.0, n + 1), np.nan),
+            times=np.full(n, 0.002),
+            clearance=np.full(n, np.nan),
+            query=np.full(n, -1),
+            bucket=np.full(n, -1),
+            optimum=np.full(n, np.nan),
+            route=np.array(route),
+        )
+
+    # 5 runs, 4 solved: 3 short, 1 long
+    row = scenario_table({("s", "p"): cell([1, 1, 1, 1, 0], [1, 1, 2, 1, 0])}, {"s": "s"})[1]
+    lo, hi = wilson(3, 4)
+    assert row[3].endswith("(4/5)") and row[4] == f"0.750 [{lo:.3f}, {hi:.3f}] (3/4)"
+    assert row[5] == "2.500 [1.750, 3.250], n=4" and row[-1] == "2.00"
+    # solved but no route classification (a scenario without channels)
+    row = scenario_table({("s", "p"): cell([1, 0], [0, 0])}, {"s": "s"})[1]
+    assert row[4] == "no route classification"
+    row = scenario_table({("s", "p"): cell([0, 0], [0, 0])}, {"s": "s"})[1]
+    assert row[4] == "no paths" and row[5] == "no paths"

@@ -477,12 +477,14 @@ def report_rows(con: sqlite3.Connection, experiment_id: int) -> list[tuple]:
 
 def query_rows(con: sqlite3.Connection, experiment_id: int) -> list[tuple]:
     """(planner, solved, solution_length, time, solution_clearance, query_index,
-    query_bucket, optimal_length, simplified_solution_length) of every run of one
-    experiment, by planner and trial."""
+    query_bucket, optimal_length, simplified_solution_length, route) of every run of one
+    experiment, by planner and trial: what the generic report reads (query_index, bucket
+    and optimum are NULL outside query benches; route is the `ROUTES` index, 0 for an
+    unsolved run or a scenario without a route classification)."""
     return con.execute(
         "SELECT p.name, r.solved, r.solution_length, r.time, r.solution_clearance, "
-        "r.query_index, r.query_bucket, r.optimal_length, r.simplified_solution_length "
-        "FROM runs r "
+        "r.query_index, r.query_bucket, r.optimal_length, r.simplified_solution_length, "
+        "r.route FROM runs r "
         "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.experimentid = ? "
         "ORDER BY p.name, r.trial",
         (experiment_id,),

@@ -1,15 +1,30 @@
 """The paper's tables and figures from a results database, beside the paper's numbers;
-or, for a bench over queries, a generic report.
+or, for any other bench, a generic report.
 
 `write_report(db, out)` writes report.md, a self-contained report.html (figures embedded)
 and the PNG figures. Every number is computed from the database; the sentences that
 compare our results with the paper's claims are computed too.
 
-A bench whose stored setup holds queries (``ncrrt bench --scen``, ``--random-queries``,
-a scenario JSON with queries) gets the generic report instead: per map and planner the
-success rate (95% Wilson interval), path length over the optimum (median and quartiles,
-5% and 95% quantiles), time (median) and clearance where stored, a table and a plot of
-length over the optimum by bucket.
+Which report is chosen by what the bench holds, experiment by experiment:
+
+- the paper's four shipped scenarios (scenario1..scenario4) get the paper's layout:
+  Tables 6-8 beside the paper's numbers, findings, Figures 2-9 (`load`, `tables`);
+- every other experiment gets the generic report (`load_generic`, `generic_tables`):
+  a bench over queries (``ncrrt bench --scen``, ``--random-queries``, a scenario JSON
+  with queries): per map and planner the success rate (95% Wilson interval), path
+  length over the optimum (median and quartiles, 5% and 95% quantiles), time (median)
+  and clearance where stored, a table and a plot of length over the optimum by bucket;
+  a scenario with one start and goal (the C-space scenarios arm-slot-2, arm-slot-4,
+  arm-gap-7, piano-door, or a user's scenario JSON): per scenario and planner the
+  runs, success (95% Wilson interval), the fraction of solved runs that took the short
+  (narrow) route (95% Wilson interval) where the scenario classifies routes, path
+  length median and quartiles (and over the scenario's short-route reference length
+  where it gives one), median time; a bar chart of success and short-route fraction
+  and each scenario's path-length histograms, stacked by route.
+
+A bench of only paper scenarios gets the paper's report, a bench without them the
+generic one, and a mixed bench the paper's report over the paper's scenarios followed by
+the generic report's section over the rest.
 """
 
 from __future__ import annotations
@@ -22,6 +37,7 @@ import re
 import shutil
 import sys
 import tempfile
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -31,6 +47,7 @@ import numpy as np
 from . import db as D
 from .bench import DEFAULT_PLANNERS, ROUTES
 from .errors import EnvironmentProblem, InputError
+from .maps import GridMap
 from .planners import PARAMETERS
 from .plot import draw, draw_map, pyplot, save_scenarios
 from .scenario import SHIPPED, load_scenario
@@ -83,12 +100,17 @@ class Cell:
     stats: dict[str, Any] = field(default_factory=dict)
 
 
-def load(db: str | Path, name: str | None = None) -> tuple[str, dict[tuple[str, str], Cell]]:
-    """The runs of bench `name` (the only one when None), grouped by scenario and planner."""
+def load(
+    db: str | Path, name: str | None = None, scenarios: Sequence[str] | None = None
+) -> tuple[str, dict[tuple[str, str], Cell]]:
+    """The runs of bench `name` (the only one when None), grouped by scenario and planner;
+    only those of `scenarios` when given."""
     path = Path(db)
     con = D.open_for_reading(path)
     try:
         name, mine = _bench(con, path, name)
+        if scenarios is not None:
+            mine = [e for e in mine if e["scenario"] in scenarios]
         cells: dict[tuple[str, str], Cell] = {}
         for e in mine:
             sc = e["scenario"]
@@ -306,39 +328,62 @@ def histogram_edges(cells, scenario, planners, bins: int = 30) -> np.ndarray:
 
 
 def figure_histograms(cells, scenario, planners, path: Path) -> np.ndarray:
-    plt = pyplot()
+    """Figures 8-11: each planner's path lengths on one scenario, 30 bins common to every
+    planner, stacked by route; returns the bin edges."""
     edges = histogram_edges(cells, scenario, planners)
+    series = {}
+    for p in planners:
+        c = cells.get((scenario, p))
+        series[p] = (c.lengths, list(c.routes)) if c is not None else (np.zeros(0), [])
+    _route_histograms(
+        series, edges, f"{scenario}: path lengths, 30 common bins", "path length (px)", path
+    )
+    return edges
+
+
+def _route_histograms(
+    series: dict[str, tuple[np.ndarray, list[str]]],
+    edges: np.ndarray,
+    title: str,
+    xlabel: str,
+    path: Path,
+    reference: float | None = None,
+) -> None:
+    """One panel per planner (`series`: planner -> (path lengths, their routes "short",
+    "long" or "none")), histograms on `edges` stacked by route; a dotted line at the
+    `reference` length when given."""
+    plt = pyplot()
     fig, axes = plt.subplots(
-        len(planners),
+        len(series),
         1,
-        figsize=(6, 1.6 * len(planners) + 0.6),
+        figsize=(6, 1.6 * len(series) + 0.6),
         dpi=100,
         sharex=True,
         squeeze=False,
     )
-    for ax, p in zip(axes[:, 0], planners, strict=True):
-        c = cells.get((scenario, p))
-        if c is not None and len(c.lengths):
-            short = c.lengths[np.array(c.routes) == "short"]
-            long = c.lengths[np.array(c.routes) != "short"]
-            ax.hist(
-                [short, long],
-                bins=edges,
-                stacked=True,
-                color=["tab:green", "tab:gray"],
-                label=["short route", "long route"],
-            )
+    unclassified = any(r not in ("short", "long") for _, rs in series.values() for r in rs)
+    for ax, (p, (lengths, routes)) in zip(axes[:, 0], series.items(), strict=True):
+        if len(lengths):
+            r = np.array(routes)
+            parts = [lengths[r == "short"], lengths[r == "long"]]
+            colours, labels = ["tab:green", "tab:gray"], ["short route", "long route"]
+            if unclassified:
+                parts.append(lengths[(r != "short") & (r != "long")])
+                colours.append("tab:blue")
+                labels.append("no route classification")
+            ax.hist(parts, bins=edges, stacked=True, color=colours, label=labels)
+        if reference is not None:
+            ax.axvline(reference, color="k", lw=0.8, ls=":")
         ax.set_ylabel(p, fontsize=8)
     for ax in axes[:, 0]:  # the legend on the first panel that has bars
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7, loc="upper right")
             break
-    axes[-1, 0].set_xlabel("path length (px)")
-    fig.suptitle(f"{scenario}: path lengths, 30 common bins", fontsize=10)
+    axes[-1, 0].set_xlabel(xlabel)
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
-    return edges
 
 
 def figure_trees(db: Path, bench_name: str, scenario: str, planners, path: Path) -> None:
@@ -467,19 +512,21 @@ def write_report(
     log = log or (lambda msg: print(msg, file=sys.stderr) if sys.stderr.isatty() else None)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out} exists and is not a folder")
-    generic = load_generic(db, name)
+    generic = load_generic(db, name)  # the experiments outside the paper's scenarios
+    bench_name, cells = load(db, name, scenarios=SHIPPED)
+    gfigures: list[tuple[str, str, Callable[[Path], None]]] = []
     if generic is not None:
         bench_name, gcells, maps = generic
-        names = ["report.md", "report.html"]
-        names += [f"fig_length_by_bucket_{slug}.png" for slug in _slugs(list(maps.values()))]
+        gfigures = _generic_figures(gcells, maps)
+    if not cells:  # no paper scenario: the generic report alone
+        assert generic is not None  # _bench: the bench holds runs
+        names = ["report.md", "report.html", *(f for f, _, _ in gfigures)]
 
         def draw(work: Path) -> None:
-            _write_generic(work, db, bench_name, gcells, maps, names, log)
+            _write_generic(work, db, bench_name, gcells, maps, gfigures, log)
 
         return _write_into(out, names, force, draw, log)
-    bench_name, cells = load(db, name)
     scenarios = [s for s in SHIPPED if any(k[0] == s for k in cells)]
-    scenarios += sorted({k[0] for k in cells} - set(scenarios))
     names = [
         "report.md",
         "report.html",
@@ -487,11 +534,15 @@ def write_report(
         "fig2_4_6_trees.png",
         "fig5_cluster.png",
     ] + [f"fig{8 + i}_hist_{slug}.png" for i, slug in enumerate(_slugs(scenarios))]
+    names += [f for f, _, _ in gfigures]
     planners = [p for p in DEFAULT_PLANNERS if any(k[1] == p for k in cells)]
     planners += sorted({k[1] for k in cells} - set(planners))
 
     def draw(work: Path) -> None:
-        _write(work, db, bench_name, cells, scenarios, planners, names, log)
+        extra = None
+        if generic is not None:  # a mixed bench: the generic section for the rest
+            extra = _generic_sections(work, db, gcells, maps, gfigures, log)
+        _write(work, db, bench_name, cells, scenarios, planners, names, log, extra)
 
     return _write_into(out, names, force, draw, log)
 
@@ -562,8 +613,10 @@ def _move_into_place(work: Path, out: Path, names: list[str]) -> None:
     work.rmdir()
 
 
-def _write(work, db, bench_name, cells, scenarios, planners, names, log) -> None:
-    """Draw every figure and write report.md and report.html into folder `work`."""
+def _write(work, db, bench_name, cells, scenarios, planners, names, log, extra=None) -> None:
+    """Draw every figure and write report.md and report.html into folder `work`; `extra`
+    (markdown lines, HTML parts) is the generic section of a mixed bench's other
+    scenarios, appended at the end."""
     log(f"report: {sum(c.runs for c in cells.values())} runs of bench {bench_name!r}")
 
     figures: list[tuple[str, str]] = []
@@ -625,6 +678,13 @@ def _write(work, db, bench_name, cells, scenarios, planners, names, log) -> None
         md += [f"## {TABLE_TITLES[key]}", "", _md_table(tabs[key]), ""]
     md += ["## Figures", ""]
     md += [f"### {title}\n\n![{title}]({fname})\n" for title, fname in figures]
+    other = (
+        "## Other scenarios: the generic report\n\nThis bench also holds scenarios other "
+        "than the paper's four; the tables and figures above cover the paper's scenarios "
+        "only, the generic report's below the rest."
+    )
+    if extra is not None:
+        md += [other, "", *extra[0]]
     (work / "report.md").write_text("\n".join(md))
 
     parts = [
@@ -642,6 +702,9 @@ def _write(work, db, bench_name, cells, scenarios, planners, names, log) -> None
     parts.append("<h2>Figures</h2>")
     for title, fname in figures:
         parts.append(_html_figure(work, title, fname))
+    if extra is not None:
+        head, text = other.split("\n\n", 1)
+        parts += [f"<h2>{html.escape(head[3:])}</h2><p>{html.escape(text)}</p>", *extra[1]]
     (work / "report.html").write_text(_html_page("NCRRT report", parts))
 
 
@@ -684,6 +747,23 @@ class QueryCell:
     optimum: np.ndarray  # nan when unknown
     #: simplified path length (``bench --simplify``); nan when not simplified
     simplified: np.ndarray = field(default_factory=lambda: np.empty(0))
+    #: route as the `ncrrt.db.ROUTES` index: 1 short, 2 long, 0 unsolved or unclassified
+    route: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=int))
+
+    @property
+    def is_query(self) -> bool:
+        """True for the runs of a bench over queries (else one start and goal)."""
+        return bool((self.query >= 0).any())
+
+    @property
+    def short_route(self) -> tuple[int, int]:
+        """(solved runs that took the short route, solved runs with a route
+        classification)."""
+        if len(self.route) != len(self.solved):
+            return 0, 0
+        classified = self.solved & (self.route > 0)
+        short = classified & (self.route == ROUTES.index("short"))
+        return int(short.sum()), int(classified.sum())
 
     @property
     def ratio(self) -> np.ndarray:
@@ -704,17 +784,19 @@ class QueryCell:
 def load_generic(
     db: str | Path, name: str | None = None
 ) -> tuple[str, dict[tuple[str, str], QueryCell], dict[str, str]] | None:
-    """The runs of bench `name` grouped by scenario and planner, and each scenario's
-    display name, when its stored setup says it is a bench over queries; else None (the
-    paper's report)."""
+    """The runs of bench `name` outside the paper's four scenarios (a bench over queries,
+    a C-space or a user's scenario) grouped by scenario and planner, and each scenario's
+    display name; None when it has no such runs (the paper's report). A scenario with one
+    start and goal gets its short-route reference length as every run's optimum, where
+    it gives one."""
     path = Path(db)
     con = D.open_for_reading(path)
     try:
         name, mine = _bench(con, path, name)
-        if not any(e["setup"].get("queries") for e in mine):
-            return None
+        mine = [e for e in mine if e["scenario"] not in SHIPPED]
         cells: dict[tuple[str, str], QueryCell] = {}
         for e in mine:
+            reference = None if e["setup"].get("queries") else _reference(e["scenario"])
             by: dict[str, list] = {}
             for row in D.query_rows(con, e["id"]):
                 by.setdefault(row[0], []).append(row)
@@ -724,6 +806,9 @@ def load_generic(
                 def num(i, missing=math.nan, col=col):
                     return np.array([missing if v is None else v for v in col[i]], dtype=float)
 
+                optimum = num(7)
+                if reference is not None:
+                    optimum[np.isnan(optimum)] = reference
                 cells[(e["scenario"], planner)] = QueryCell(
                     scenario=e["scenario"],
                     planner=planner,
@@ -733,13 +818,26 @@ def load_generic(
                     clearance=num(4),
                     query=num(5, -1).astype(int),
                     bucket=num(6, -1).astype(int),
-                    optimum=num(7),
+                    optimum=optimum,
                     simplified=num(8),
+                    route=num(9, 0).astype(int),
                 )
     finally:
         con.close()
-    maps = {e["scenario"]: _display_name(e["scenario"]) for e in mine}
+    if not cells:
+        return None
+    have = {k[0] for k in cells}  # an experiment without runs has nothing to show
+    maps = {e["scenario"]: _display_name(e["scenario"]) for e in mine if e["scenario"] in have}
     return name, cells, maps
+
+
+def _reference(key: str) -> float | None:
+    """A scenario's short-route reference length, None when it gives none (or its file
+    moved since the bench)."""
+    try:
+        return load_scenario(key).short_route_length
+    except InputError:
+        return None
 
 
 def _display_name(key: str) -> str:
@@ -756,6 +854,36 @@ def _units(key: str) -> str:
         return "?"
 
 
+def _space_note(key: str) -> str:
+    """What a scenario's lengths are measured in."""
+    from .cspace import ArmSpace, FootprintSpace
+
+    try:
+        space = load_scenario(key).map
+    except InputError:
+        return "lengths in the scenario's units (its file has moved since the bench)"
+    if isinstance(space, GridMap):
+        return f"a grid map, lengths in {space.units}"
+    if isinstance(space, ArmSpace):
+        return (
+            f"a {space.dim}-joint arm, lengths in joint space (Euclidean over the joint "
+            "angles, radians, a wrapping joint the shortest way round)"
+        )
+    if isinstance(space, FootprintSpace):
+        m = space.map
+        unit = m.units if m.cell_size == 1.0 else f"world units (cells of {m.cell_size:g})"
+        return (
+            f"a footprint in SE(2), lengths Euclidean over (x, y, heading): x and y in {unit}, "
+            "the heading in radians the shortest way round"
+        )
+    return f"a {getattr(space, 'dim', '?')}-D space, lengths in its own distance"
+
+
+def _g(x: float) -> str:
+    """A length to four significant figures (whole numbers from 1,000)."""
+    return f"{x:#.4g}" if abs(x) < 1e3 else f"{x:.0f}"
+
+
 def _q(x: np.ndarray, q: float) -> float:
     return float(np.quantile(x, q)) if len(x) else math.nan
 
@@ -763,9 +891,78 @@ def _q(x: np.ndarray, q: float) -> float:
 def generic_tables(
     cells: dict[tuple[str, str], QueryCell], maps: dict[str, str]
 ) -> dict[str, list[list[str]]]:
-    """The generic report's tables as rows of strings (header first): ``summary`` per map
-    and planner, ``buckets`` the median length over the optimum per map, bucket and
-    planner."""
+    """The generic report's tables as rows of strings (header first): for benches over
+    queries ``summary`` per map and planner and ``buckets`` the median length over the
+    optimum per map, bucket and planner; for scenarios with one start and goal
+    ``scenarios`` per scenario and planner (`scenario_table`). A table with no rows for
+    this bench is its header alone."""
+    out = _query_tables({k: c for k, c in cells.items() if c.is_query}, maps)
+    out["scenarios"] = scenario_table({k: c for k, c in cells.items() if not c.is_query}, maps)
+    return out
+
+
+def scenario_table(
+    cells: dict[tuple[str, str], QueryCell], maps: dict[str, str]
+) -> list[list[str]]:
+    """Per scenario and planner: runs; success (95% Wilson interval, solved / runs); the
+    short-route fraction of solved runs (95% Wilson interval, short / classified solved
+    runs) where the scenario classifies routes; path length median [25%, 75%] over
+    solved runs; the same over the short-route reference length (a column only when
+    some scenario gives one); median time of all runs."""
+    refs = any(np.isfinite(c.optimum).any() for c in cells.values())
+    head = [
+        "scenario",
+        "planner",
+        "runs",
+        "success [95% Wilson] (solved/runs)",
+        "short route [95% Wilson] (short/solved)",
+        "length median [25%, 75%], n",
+    ]
+    if refs:
+        head.append("length / short-route reference: median [25%, 75%]")
+    head.append("time median (ms)")
+    rows = [head]
+    for sc, label in maps.items():
+        for p in _planner_order(cells):
+            c = cells.get((sc, p))
+            if c is None:
+                continue
+            n, k = len(c.solved), int(c.solved.sum())
+            lo, hi = wilson(k, n)
+            s, m = c.short_route
+            if m:
+                slo, shi = wilson(s, m)
+                short = f"{s / m:.3f} [{slo:.3f}, {shi:.3f}] ({s}/{m})"
+            else:
+                short = "no paths" if k == 0 else "no route classification"
+            length = c.lengths[c.solved]
+            row = [
+                label,
+                p,
+                str(n),
+                f"{k / n:.3f} [{lo:.3f}, {hi:.3f}] ({k}/{n})" if n else "-",
+                short,
+                f"{_g(_q(length, 0.5))} [{_g(_q(length, 0.25))}, {_g(_q(length, 0.75))}], "
+                f"n={len(length)}"
+                if len(length)
+                else "no paths",
+            ]
+            if refs:
+                r = c.ratio
+                row.append(
+                    f"{_q(r, 0.5):.3f} [{_q(r, 0.25):.3f}, {_q(r, 0.75):.3f}]"
+                    if len(r)
+                    else ("no reference" if k else "no paths")
+                )
+            row.append(f"{1e3 * _q(c.times, 0.5):.2f}")
+            rows.append(row)
+    return rows
+
+
+def _query_tables(
+    cells: dict[tuple[str, str], QueryCell], maps: dict[str, str]
+) -> dict[str, list[list[str]]]:
+    """``summary`` and ``buckets`` of `generic_tables` (query benches)."""
     summary = [
         [
             "map",
@@ -879,58 +1076,203 @@ def figure_length_by_bucket(cells, scenario: str, label: str, path: Path) -> Non
     plt.close(fig)
 
 
+def figure_success_route(cells, maps: dict[str, str], path: Path) -> None:
+    """Success and the short-route fraction of solved runs per scenario and planner,
+    bars with their 95% Wilson intervals (scenarios with one start and goal)."""
+    plt = pyplot()
+    planners = _planner_order(cells)
+    scen = list(maps)
+    fig, axes = plt.subplots(
+        1, 2, figsize=(max(6.0, 1.6 * len(scen) + 3.0), 3.8), dpi=100, squeeze=False
+    )
+    width = 0.8 / max(len(planners), 1)
+    for ax, what in zip(axes[0], ("success", "short route / solved"), strict=True):
+        for i, p in enumerate(planners):
+            xs, ys, lo, hi = [], [], [], []
+            for j, sc in enumerate(scen):
+                c = cells.get((sc, p))
+                if c is None:
+                    continue
+                k, n = (int(c.solved.sum()), len(c.solved)) if what == "success" else c.short_route
+                if n == 0:
+                    continue
+                a, b = wilson(k, n)
+                xs.append(j + (i - (len(planners) - 1) / 2) * width)
+                ys.append(k / n)
+                lo.append(k / n - a)
+                hi.append(b - k / n)
+            if xs:
+                ax.bar(xs, ys, width, yerr=[lo, hi], capsize=2, label=p)
+        ax.set_xticks(range(len(scen)))
+        ax.set_xticklabels([maps[sc] for sc in scen], fontsize=8, rotation=15)
+        ax.set_ylim(0, 1.05)
+        ax.set_title(f"{what} (95% Wilson interval)", fontsize=9)
+    if axes[0, 0].get_legend_handles_labels()[0]:
+        axes[0, 0].legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def figure_scenario_lengths(cells, scenario: str, label: str, path: Path) -> np.ndarray:
+    """Each planner's path lengths on one scenario with one start and goal: 30 bins
+    common to every planner, stacked by route, a dotted line at the short-route
+    reference length where the scenario gives one; returns the bin edges."""
+    planners = [p for p in _planner_order(cells) if (scenario, p) in cells]
+    series = {}
+    for p in planners:
+        c = cells[(scenario, p)]
+        series[p] = (c.lengths[c.solved], [ROUTES[int(r)] for r in c.route[c.solved]])
+    pooled = np.concatenate([v[0] for v in series.values()] or [np.zeros(0)])
+    edges = np.histogram_bin_edges(pooled, bins=30) if len(pooled) else np.linspace(0, 1, 31)
+    refs = [c.optimum[0] for p in planners if len((c := cells[(scenario, p)]).optimum)]
+    ref = refs[0] if refs and math.isfinite(refs[0]) else None
+    _route_histograms(
+        series,
+        edges,
+        f"{label}: path lengths, 30 common bins"
+        + (f" (dotted: short-route reference {_g(ref)})" if ref is not None else ""),
+        "path length",
+        path,
+        reference=ref,
+    )
+    return edges
+
+
+def _generic_figures(cells, maps: dict[str, str]) -> list[tuple[str, str, Callable]]:
+    """The generic report's figures as (file name, title, draw(path)): per map of a query
+    bench its length over the optimum by bucket; for scenarios with one start and goal
+    the success / short-route bar chart and each scenario's length histograms."""
+    out: list[tuple[str, str, Callable]] = []
+    query = {sc for (sc, _), c in cells.items() if c.is_query}
+    single = {sc: label for sc, label in maps.items() if sc not in query}
+    if single:
+        sub = {k: c for k, c in cells.items() if k[0] in single}
+        out.append(
+            (
+                "fig_success_route.png",
+                "Success and short-route fraction of solved runs per scenario and planner",
+                lambda path, sub=sub: figure_success_route(sub, single, path),
+            )
+        )
+    # file names: a query scenario's display name (its key is inline JSON), else as in
+    # the paper's report the scenario's key (a name, or a user file's stem)
+    slugs = _slugs([label if sc in query else sc for sc, label in maps.items()])
+    for (sc, label), slug in zip(maps.items(), slugs, strict=True):
+        if sc in query:
+            out.append(
+                (
+                    f"fig_length_by_bucket_{slug}.png",
+                    f"{label}: path length over the optimum by bucket",
+                    lambda path, sc=sc, label=label: figure_length_by_bucket(
+                        cells, sc, label, path
+                    ),
+                )
+            )
+        else:
+            out.append(
+                (
+                    f"fig_lengths_{slug}.png",
+                    f"{label}: path-length histograms by planner, stacked by route",
+                    lambda path, sc=sc, label=label: figure_scenario_lengths(
+                        cells, sc, label, path
+                    ),
+                )
+            )
+    return out
+
+
 GENERIC_TITLES = {
     "summary": "Per map and planner: success, path length over the optimum, time, clearance",
     "buckets": "Median path length over the optimum by bucket (solved / runs)",
+    "scenarios": "Per scenario and planner: success, short-route fraction, path length, time",
 }
 
+_QUERY_INTRO = (
+    "Queries: each run a (query, seed) pair, every planner on the same queries and seeds. "
+    "Success over all runs (95% Wilson interval); path length over the optimum over solved "
+    "runs with a known optimum: a .scen's optimal length (8-connected, so an any-angle path "
+    "may come out below 1), else the shortest 16-connected route (at most 2.7% above the "
+    "any-angle optimum). Time: median planning time of all runs. Clearance: least distance "
+    "from the path to an obstacle, median over solved runs (least of all in brackets). "
+    "Buckets: a .scen's own (floor(optimal / 4 cells)), else floor(10 x optimum / the map's "
+    "diagonal)."
+)
+_SCENARIO_INTRO = (
+    "Scenarios with one start and goal: every planner with the same trial seeds. Success "
+    "over all runs (95% Wilson interval, solved / runs). Short route: the fraction of "
+    "solved runs whose path took the scenario's short (narrow) route, by its route "
+    "classification (the path, or in a C-space the arm's route point or the footprint's "
+    "centre, passes through every channel region of the scenario), with its 95% Wilson "
+    "interval (short / solved runs). Path length: median and quartiles over solved runs, "
+    "over the scenario's short-route reference length too where it gives one. Time: "
+    "median planning time of all runs."
+)
 
-def _write_generic(work, db, bench_name, cells, maps, names, log) -> None:
-    """Draw the by-bucket figures and write the generic report.md and report.html."""
-    runs = sum(len(c.solved) for c in cells.values())
-    log(f"report: {runs} runs of bench {bench_name!r} (a bench over queries)")
-    figures = []
-    for (sc, label), fname in zip(maps.items(), names[2:], strict=True):
-        figure_length_by_bucket(cells, sc, label, work / fname)
-        figures.append((f"{label}: path length over the optimum by bucket", fname))
+
+def _generic_sections(work, db, cells, maps, figures, log) -> tuple[list[str], list[str]]:
+    """Draw `figures` (`_generic_figures`) into `work`; the generic report's body as
+    markdown lines and HTML parts."""
+    for fname, title, draw_it in figures:
+        log(f"report: drawing {title}")
+        draw_it(work / fname)
     tabs = generic_tables(cells, maps)
-    notes = []
+    query = {sc for (sc, _), c in cells.items() if c.is_query}
+    intro, notes = [], []
+    if query:
+        intro.append(_QUERY_INTRO)
+    if set(maps) - query:
+        intro.append(_SCENARIO_INTRO)
     for sc, label in maps.items():
-        nq = len({int(q) for (s, _), c in cells.items() if s == sc for q in c.query})
-        notes.append(f"{label}: {nq} queries; lengths and clearance in {_units(sc)}")
-    intro = (
-        f"Database `{db}`; {runs} runs, each a (query, seed) pair, every planner on the same "
-        "queries and seeds. Success over all runs (95% Wilson interval); path length over the "
-        "optimum over solved runs with a known optimum: a .scen's optimal length (8-connected, "
-        "so an any-angle path may come out below 1), else the shortest 16-connected route "
-        "(at most 2.7% above the any-angle optimum). Time: median planning time of all runs. "
-        "Clearance: least distance from the path to an obstacle, median over solved runs "
-        "(least of all in brackets). Buckets: a .scen's own (floor(optimal / 4 cells)), "
-        "else floor(10 x optimum / the map's diagonal)."
-    )
-    md = [
-        f"# ncrrt benchmark report: bench `{bench_name}`",
-        "",
-        intro,
-        "",
-        *[f"- {n}" for n in notes],
-        "",
-    ]
-    for key in ("summary", "buckets"):
+        group = [c for (s, _), c in cells.items() if s == sc]
+        if sc in query:
+            nq = len({int(q) for c in group for q in c.query})
+            notes.append(f"{label}: {nq} queries; lengths and clearance in {_units(sc)}")
+        else:
+            trials = sorted({len(c.solved) for c in group})
+            many = f"{trials[0]}" if len(trials) == 1 else f"{trials[0]}-{trials[-1]}"
+            ref = _reference(sc)
+            notes.append(
+                f"{label}: {many} trials per planner; {_space_note(sc)}; "
+                + (f"short-route reference length {_g(ref)}" if ref else "no reference length")
+            )
+    keys = [k for k in ("summary", "buckets", "scenarios") if len(tabs[k]) > 1]
+    md = [*(f"{t}\n" for t in intro), *[f"- {n}" for n in notes], ""]
+    for key in keys:
         md += [f"## {GENERIC_TITLES[key]}", "", _md_table(tabs[key]), ""]
     md += ["## Figures", ""]
-    md += [f"### {title}\n\n![{title}]({fname})\n" for title, fname in figures]
+    md += [f"### {title}\n\n![{title}]({fname})\n" for fname, title, _ in figures]
+    parts = [f"<p>{html.escape(t)}</p>" for t in intro]
+    parts.append("<ul>" + "".join(f"<li>{html.escape(n)}</li>" for n in notes) + "</ul>")
+    for key in keys:
+        parts.append(f"<h2>{html.escape(GENERIC_TITLES[key])}</h2>{_html_table(tabs[key])}")
+    parts.append("<h2>Figures</h2>")
+    parts += [_html_figure(work, title, fname) for fname, title, _ in figures]
+    return md, parts
+
+
+def _write_generic(work, db, bench_name, cells, maps, figures, log) -> None:
+    """Draw the generic report's figures and write its report.md and report.html."""
+    runs = sum(len(c.solved) for c in cells.values())
+    log(f"report: {runs} runs of bench {bench_name!r} (the generic report)")
+    md, parts = _generic_sections(work, db, cells, maps, figures, log)
+    head = f"Database `{db}`; {runs} runs."
+    md = [f"# ncrrt benchmark report: bench `{bench_name}`", "", head, "", *md]
     (work / "report.md").write_text("\n".join(md))
     parts = [
         f"<h1>ncrrt benchmark report: bench {html.escape(bench_name)}</h1>",
-        f"<p>{html.escape(intro)}</p>",
-        "<ul>" + "".join(f"<li>{html.escape(n)}</li>" for n in notes) + "</ul>",
+        f"<p>{html.escape(head)}</p>",
+        *parts,
     ]
-    for key in ("summary", "buckets"):
-        parts.append(f"<h2>{html.escape(GENERIC_TITLES[key])}</h2>{_html_table(tabs[key])}")
-    parts.append("<h2>Figures</h2>")
-    parts += [_html_figure(work, title, fname) for title, fname in figures]
     (work / "report.html").write_text(_html_page("ncrrt benchmark report", parts))
 
 
-__all__ = ["PAPER", "generic_tables", "load", "load_generic", "tables", "write_report"]
+__all__ = [
+    "PAPER",
+    "generic_tables",
+    "load",
+    "load_generic",
+    "scenario_table",
+    "tables",
+    "write_report",
+]
