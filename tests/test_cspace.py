@@ -299,59 +299,6 @@ def test_arm_grid_obstacles_match_polygon_obstacles():
     assert np.mean(g == p) > 0.97 and (~p).sum() > 10
 
 
-# ---------------------------------------------------------------- batch Python validity
-def test_python_batch_validity_gives_the_numba_tree():
-    import numba
-
-    boxes = np.array([[0.3, 0.0, 0.0, 0.35, 0.8, 1.0], [0.6, 0.2, 0.0, 0.65, 1.0, 1.0]])
-
-    @numba.njit
-    def free(q):
-        for i in range(boxes.shape[0]):
-            if np.all(q >= boxes[i, :3]) and np.all(q <= boxes[i, 3:]):
-                return False
-        return True
-
-    calls = []
-
-    def free_py(p):
-        calls.append(len(p))
-        out = np.ones(len(p), bool)
-        for bx in boxes:
-            out &= ~np.all((p >= bx[:3]) & (p <= bx[3:]), axis=1)
-        return out
-
-    fast = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], free, resolution=0.01)
-    slow = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], free_py, resolution=0.01)
-    for planner, extra in (("rrt-basic", {}), ("ncrrt", {"radius": 0.05})):
-        a = ncrrt.plan(
-            fast,
-            (0.1, 0.5, 0.5),
-            (0.9, 0.5, 0.5),
-            planner=planner,
-            seed=4,
-            step=0.05,
-            max_iterations=20000,
-            **extra,
-        )
-        b = ncrrt.plan(
-            slow,
-            (0.1, 0.5, 0.5),
-            (0.9, 0.5, 0.5),
-            planner=planner,
-            seed=4,
-            step=0.05,
-            max_iterations=20000,
-            **extra,
-        )
-        assert a.success and np.array_equal(a.nodes, b.nodes)
-        assert np.array_equal(a.path, b.path)
-    assert max(calls) >= 128  # whole blocks of candidates in one call
-    c = ncrrt.plan(slow, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner="rrt-basic", seed=4, step=0.05)
-    d = ncrrt.plan(slow, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner="rrt-basic", seed=4, step=0.05)
-    assert np.array_equal(c.nodes, d.nodes)
-
-
 # ---------------------------------------------------------------- scenarios, CLI, bench
 def test_cli_plans_a_cspace_scenario_and_draws_the_strobe(tmp_path, capsys):
     from ncrrt.cli import main

@@ -19,7 +19,7 @@ import numpy as np
 
 from . import codes, limits
 from ._kernels.callee import clock_address
-from ._kernels.kinds import entry_address
+from ._kernels.kinds import AHEAD, entry_address
 from ._kernels.run import (
     F_PROGRESS,
     F_STOP,
@@ -401,9 +401,12 @@ def plan(
         blocked = np.zeros((1, 1), dtype=np.uint8)
         res = p.get("resolution") or sp.resolution
         kind, check, keep = sp._callee(flags, errors)
-        wf = np.array([0.0, 0.0, 1.0, res, *sp._periods(), float(keep[1][0])])
+        # the world data: the user's motion validator (address or 0), EXTEND's step
+        wf = np.array([0.0, 0.0, 1.0, res, *sp._periods(), float(keep[1][0]), p["step"]])
         lo, hi = sp.lo, sp.hi
         nbuf = math.ceil(p["step"] / res) + 2
+        if kind == codes.WORLD_FN_BATCH:  # room for the motions checked ahead
+            nbuf *= AHEAD + 1
     buf_rows = max(nbuf, prep.scratch) + 1
 
     kmax = int(p["max_iterations"])

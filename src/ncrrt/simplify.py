@@ -304,7 +304,7 @@ def simplify(
         res = float(resolution or sp.resolution)
         blocked = np.zeros((1, 1), dtype=np.uint8)
         kind, check, keep = sp._callee(flags, errors)
-        wf = np.array([0.0, 0.0, 1.0, res, *sp._periods(), float(keep[1][0])])
+        wf = np.array([0.0, 0.0, 1.0, res, *sp._periods(), float(keep[1][0]), 0.0])  # no step
         lo, hi = sp.lo, sp.hi
         rows = math.ceil(total / res) + 3
     out = simplify_kernel(

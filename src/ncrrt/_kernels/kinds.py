@@ -16,7 +16,7 @@ import math
 import numpy as np
 from numba import carray, cfunc, njit
 
-from .._config import CFUNC, JIT_NORC
+from .._config import CFUNC, JIT, JIT_NORC
 from ..codes import (
     C_POINT_CHECKS,
     C_SAMPLES_DRAWN,
@@ -33,12 +33,18 @@ from .world import (
     OP_MOTION,
     OP_POINT,
     X_LEN,
+    X_N,
+    X_NODES,
     dist2,
     lerp,
+    pdist2,
+    psteer,
     uniform_in_bounds,
     world_data,
     world_from_ctx,
 )
+
+AHEAD = 32  # candidates whose motions a batch world checks ahead (batch_motion_free)
 
 
 # ---------------------------------------------------------------- validity functions
@@ -54,42 +60,170 @@ def fn_point_free(world, p):
 
 
 @njit(**JIT_NORC)
+def motion_points(world, a, b, buf, r0):
+    """Write the check points of motion a-b into rows r0.. of `buf`: a + (b - a) i / n,
+    i = 0..n, n = ceil(|b - a| / res) (at least 1), both ends included (b - a the
+    shortest way round on wrapped axes, `b` itself last). Returns n + 1, or 0 when they
+    do not fit."""
+    n = int(math.ceil(math.sqrt(dist2(world, a, b)) / world.res))
+    if n < 1:
+        n = 1
+    if r0 + n + 1 > buf.shape[0]:
+        return 0
+    for i in range(n):
+        lerp(world, a, b, i / n, buf[r0 + i])
+    for j in range(a.shape[0]):
+        buf[r0 + n, j] = b[j]
+    return n + 1
+
+
+@njit(**JIT)
 def fn_motion_free(world, a, b):
     """The motion a-b in a function world: the user's own ``motion_free(a, b)`` when the
-    world data holds its address, else points at spacing <= world.res, every point
-    a + (b - a) i / n, i = 0..n, n = ceil(|b - a| / res), both ends included (b - a the
-    shortest way round on wrapped axes). Batch worlds send all n + 1 points in one
-    call."""
-    counts = world.counts
+    world data holds its address, else the points of `motion_points`, every one of them
+    free. A batch world checks them in one call (`batch_motion_free`)."""
     d = a.shape[0]
     data = world_data(world)
     if data.shape[0] != 0 and data[0] != 0.0:  # the user's own motion validator
         return call_motion(np.int64(data[0]), a.ctypes.data, b.ctypes.data, d) != 0
+    if world.kind == WORLD_FN_BATCH:
+        return batch_motion_free(world, a, b)
+    return _motion_in_pieces(world, a, b)
+
+
+@njit(**JIT_NORC)
+def _motion_in_pieces(world, a, b):
+    """The points of `motion_points` on a-b, checked as many at a time as ``world.buf``
+    holds (one at a time for a per-point function): for any motion length."""
+    counts = world.counts
     buf = world.buf
     okbuf = world.okbuf
-    length = math.sqrt(dist2(world, a, b))
-    nseg = int(math.ceil(length / world.res))
-    if nseg < 1:
-        nseg = 1
-    m = nseg + 1
-    for i in range(m):
-        lerp(world, a, b, i / nseg, buf[i])
-        if i == nseg:
-            for j in range(d):
-                buf[i, j] = b[j]
-    if world.kind == WORLD_FN_BATCH:
+    d = a.shape[0]
+    n = motion_count(world, a, b) - 1
+    per = buf.shape[0] if world.kind == WORLD_FN_BATCH else 1
+    i0 = 0
+    while i0 <= n:
+        m = min(per, n + 1 - i0)
+        for r in range(m):
+            i = i0 + r
+            if i == n:
+                for j in range(d):
+                    buf[r, j] = b[j]
+            else:
+                lerp(world, a, b, i / n, buf[r])
         counts[C_POINT_CHECKS] += m
         call_check(world.check, buf.ctypes.data, m, d, okbuf.ctypes.data)
-        for i in range(m):
-            if okbuf[i] == 0:
-                return False
-        return True
-    for i in range(m):
-        counts[C_POINT_CHECKS] += 1
-        call_check(world.check, buf[i].ctypes.data, 1, d, okbuf.ctypes.data)
-        if okbuf[0] == 0:
+        if not _all_free(okbuf, 0, m):
+            return False
+        i0 += m
+    return True
+
+
+@njit(**JIT_NORC)
+def _same_motion(spec_row, a, b):
+    d = a.shape[0]
+    for j in range(d):
+        if spec_row[j] != a[j] or spec_row[d + j] != b[j]:
             return False
     return True
+
+
+@njit(**JIT_NORC)
+def _all_free(okbuf, r0, m):
+    for i in range(r0, r0 + m):
+        if okbuf[i] == 0:
+            return False
+    return True
+
+
+@njit(**JIT)
+def batch_motion_free(world, a, b):
+    """The motion a-b in a batch world, checked ahead.
+
+    A Python function costs most per call, not per point, so each call also checks the
+    motions the next iterations would make toward the next free candidates of the
+    RANDOM_STATE block (up to AHEAD of them): from the tree node nearest each candidate
+    now, steered by the run's step. When a later iteration's motion toward that
+    candidate is exactly such a motion (its nearest node did not change), its verdict is
+    taken from there. A verdict is a pure function of the motion's points, so the tree is
+    the one a per-point function gives; the points counted (``point_checks``) are those
+    of the motions the run asked, so budgets stop where they would. The function sees
+    the motions checked ahead as extra points in the same call."""
+    counts = world.counts
+    spec = world.spec
+    specok = world.specok
+    pm = world.pmeta
+    row = pm[0] - 1  # the candidate handed out last: this iteration's target, if any
+    if row >= 0 and row < pm[1] and specok[row] != 2 and _same_motion(spec[row], a, b):
+        counts[C_POINT_CHECKS] += motion_count(world, a, b)
+        free = specok[row] == 1
+        specok[row] = 2
+        return free
+    buf = world.buf
+    okbuf = world.okbuf
+    d = a.shape[0]
+    m = motion_points(world, a, b, buf, 0)
+    if m == 0:  # longer than the scratch rows (a rewiring motion, a shortcut)
+        return _motion_in_pieces(world, a, b)
+    rows = _check_ahead(world, m)
+    counts[C_POINT_CHECKS] += m
+    call_check(world.check, buf.ctypes.data, rows, d, okbuf.ctypes.data)
+    r = m
+    for j in range(pm[0], min(pm[0] + AHEAD, pm[1])):
+        if specok[j] == 3:  # checked ahead in this call: its points follow in order
+            mj = motion_count(world, spec[j, :d], spec[j, d:])
+            specok[j] = 1 if _all_free(okbuf, r, mj) else 0
+            r += mj
+    return _all_free(okbuf, 0, m)
+
+
+@njit(**JIT_NORC)
+def motion_count(world, a, b):
+    """How many points `motion_points` checks on a-b."""
+    n = int(math.ceil(math.sqrt(dist2(world, a, b)) / world.res))
+    return (n if n >= 1 else 1) + 1
+
+
+@njit(**JIT)  # numba reference counting: it views the tree through carray
+def _check_ahead(world, m):
+    """Write the motions toward the next free candidates of the block (`batch_motion_free`)
+    after row `m` of ``world.buf``, mark them (3: in this call) and return the rows used."""
+    data = world_data(world)
+    step = data[1] if data.shape[0] > 1 else 0.0
+    c = world.wctx
+    n = c[X_N]
+    if step <= 0.0 or n <= 0 or c[X_NODES] == 0:
+        return m
+    d = world.lo.shape[0]
+    nodes = carray(f64_ptr(c[X_NODES]), (n, d))
+    pool = world.pool
+    ok = world.poolok
+    spec = world.spec
+    specok = world.specok
+    pm = world.pmeta
+    rows = m
+    for j in range(pm[0], min(pm[0] + AHEAD, pm[1])):
+        if ok[j] == 0 or specok[j] != 2:  # a blocked candidate is never a target
+            continue
+        t = pool[j]
+        near = 0
+        best = pdist2(world.period, nodes[0], t)
+        for i in range(1, n):
+            dd = pdist2(world.period, nodes[i], t)
+            if dd < best:
+                best = dd
+                near = i
+        if best == 0.0:
+            continue
+        for q in range(d):
+            spec[j, q] = nodes[near, q]
+        psteer(world.period, world.lo, spec[j, :d], t, best, step, spec[j, d:])
+        mj = motion_points(world, spec[j, :d], spec[j, d:], world.buf, rows)
+        if mj == 0:
+            break
+        specok[j] = 3
+        rows += mj
+    return rows
 
 
 @njit(**JIT_NORC)
@@ -116,6 +250,8 @@ def pool_state(world, s, out):
                     ok[i] = 2  # not checked yet
             pm[0] = 0
             pm[1] = m
+            for i in range(m):
+                world.specok[i] = 2  # a new block: nothing checked ahead
         i = pm[0]
         pm[0] = i + 1
         for j in range(d):

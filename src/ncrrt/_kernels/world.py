@@ -59,11 +59,14 @@ MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE 
 #: pool: float64[POOL, d] and poolok: uint8[POOL], the candidate block of RANDOM_STATE in
 #: function worlds; pmeta: int64[2] = (next pool row, rows filled).
 #: kaddr: address of the world kind's entry (`ncrrt._kernels.kinds`; 0 for grids, which
-#: are checked inline); wctx: int64[X_LEN], the context the entry rebuilds this world from.
+#: are checked inline); wctx: int64[X_LEN], the context the entry rebuilds this world from;
+#: spec: float64[POOL, 2d] and specok: uint8[POOL], the motions checked ahead for the
+#: candidate block (batch worlds, `kinds.fn_motion_free`): per row the motion's ends and
+#: its verdict (2: none).
 World = namedtuple(
     "World",
     "kind blocked org inv lo hi check res buf okbuf counts flags vecs sub wf period "
-    "pool poolok pmeta kaddr wctx",
+    "pool poolok pmeta kaddr wctx spec specok",
 )
 F_ABORT = 0
 W_NPER = 4  # wf[W_NPER]: number of periods (0 or d); wf[W_PERIOD:W_PERIOD + nper] them
@@ -108,7 +111,9 @@ X_POOL = 33
 X_POOLOK = 34
 X_PMETA = 35
 X_KADDR = 36  # address of the world kind's entry (0: a grid)
-X_LEN = 37
+X_SPEC = 37
+X_SPECOK = 38
+X_LEN = 39
 
 # what a world kind's entry is asked (`ncrrt._kernels.kinds`)
 OP_POINT = 0  # point_free(a)
@@ -338,6 +343,8 @@ def fill_world(ctx, world):
     ctx[X_VECS] = world.vecs.ctypes.data
     ctx[X_SUB] = world.sub.ctypes.data
     ctx[X_KADDR] = world.kaddr
+    ctx[X_SPEC] = world.spec.ctypes.data
+    ctx[X_SPECOK] = world.specok.ctypes.data
 
 
 @njit(**JIT_INLINE)
@@ -392,6 +399,8 @@ def world_from_ctx(c):
         carray(i64_ptr(c[X_PMETA]), (2,)),
         c[X_KADDR],
         c,
+        carray(f64_ptr(c[X_SPEC]), (POOL, 2 * d)),
+        carray(u8_ptr(c[X_SPECOK]), (POOL,)),
     )
     return world
 
@@ -431,6 +440,8 @@ def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows,
         np.zeros(2, dtype=np.int64),
         kaddr,
         np.zeros(X_LEN, dtype=np.int64),
+        np.zeros((POOL, 2 * d)),
+        np.full(POOL, 2, dtype=np.uint8),
     )
     fill_world(world.wctx, world)
     return world
