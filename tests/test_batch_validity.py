@@ -99,6 +99,37 @@ def test_motions_checked_ahead_cut_the_calls_and_keep_the_tree():
                 assert calls[0] < 0.4 * b.iterations, (planner, calls[0], b.iterations)
 
 
+def test_clusters_checked_ahead_keep_the_tree_and_the_counts():
+    import numba
+
+    @numba.njit
+    def free(q):
+        for i in range(BOXES.shape[0]):
+            if np.all(q >= BOXES[i, :3]) and np.all(q <= BOXES[i, 3:]):
+                return False
+        return True
+
+    calls = [0]
+
+    def counted(p):
+        calls[0] += 1
+        return boxes_free_py(p)
+
+    fast = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], free, resolution=0.01)
+    slow = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], counted, resolution=0.01)
+    for early in (True, False):
+        kw = {"planner": "ncrrt", "seed": 5, "step": 0.05, "radius": 0.05}
+        kw.update(max_iterations=20000, early_stop=early)
+        a = ncrrt.plan(fast, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), **kw)
+        calls[0] = 0
+        b = ncrrt.plan(slow, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), **kw, record_targets=True)
+        assert a.success and np.array_equal(a.nodes, b.nodes)
+        for name in ("narrow_tried", "narrow_accepted", "narrow_missed", "cluster_points"):
+            assert a.counts[name] == b.counts[name], name
+        # without the clusters checked ahead, every candidate would cost a call of its own
+        assert calls[0] < b.counts["narrow_tried"] / 2, (calls[0], b.counts["narrow_tried"])
+
+
 def test_a_motion_longer_than_the_scratch_is_checked_whole():
     """rrt-star rewires over motions longer than a step: a batch world checks them in
     pieces, every point, so a thin wall is never crossed."""

@@ -252,6 +252,7 @@ def pool_state(world, s, out):
             pm[1] = m
             for i in range(m):
                 world.specok[i] = 2  # a new block: nothing checked ahead
+                world.ahead[i, 0] = 0
         i = pm[0]
         pm[0] = i + 1
         for j in range(d):

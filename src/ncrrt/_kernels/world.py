@@ -62,11 +62,12 @@ MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE 
 #: are checked inline); wctx: int64[X_LEN], the context the entry rebuilds this world from;
 #: spec: float64[POOL, 2d] and specok: uint8[POOL], the motions checked ahead for the
 #: candidate block (batch worlds, `kinds.fn_motion_free`): per row the motion's ends and
-#: its verdict (2: none).
+#: its verdict (2: none); ahead: int64[POOL, 4], the cluster tests checked ahead for the
+#: block's candidates (`samplers.narrow_cluster`): per row (1 if set, seed, bad, probed).
 World = namedtuple(
     "World",
     "kind blocked org inv lo hi check res buf okbuf counts flags vecs sub wf period "
-    "pool poolok pmeta kaddr wctx spec specok",
+    "pool poolok pmeta kaddr wctx spec specok ahead",
 )
 F_ABORT = 0
 W_NPER = 4  # wf[W_NPER]: number of periods (0 or d); wf[W_PERIOD:W_PERIOD + nper] them
@@ -113,7 +114,8 @@ X_PMETA = 35
 X_KADDR = 36  # address of the world kind's entry (0: a grid)
 X_SPEC = 37
 X_SPECOK = 38
-X_LEN = 39
+X_AHEAD = 39
+X_LEN = 40
 
 # what a world kind's entry is asked (`ncrrt._kernels.kinds`)
 OP_POINT = 0  # point_free(a)
@@ -345,6 +347,7 @@ def fill_world(ctx, world):
     ctx[X_KADDR] = world.kaddr
     ctx[X_SPEC] = world.spec.ctypes.data
     ctx[X_SPECOK] = world.specok.ctypes.data
+    ctx[X_AHEAD] = world.ahead.ctypes.data
 
 
 @njit(**JIT_INLINE)
@@ -401,6 +404,7 @@ def world_from_ctx(c):
         c,
         carray(f64_ptr(c[X_SPEC]), (POOL, 2 * d)),
         carray(u8_ptr(c[X_SPECOK]), (POOL,)),
+        carray(i64_ptr(c[X_AHEAD]), (POOL, 4)),
     )
     return world
 
@@ -442,6 +446,7 @@ def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows,
         np.zeros(X_LEN, dtype=np.int64),
         np.zeros((POOL, 2 * d)),
         np.full(POOL, 2, dtype=np.uint8),
+        np.zeros((POOL, 4), dtype=np.int64),
     )
     fill_world(world.wctx, world)
     return world

@@ -9,11 +9,14 @@ counted.
 
 The cluster points of each candidate come from a SplitMix64 sub-stream seeded by one
 draw of the run's stream, so stopping a cluster early (`early_stop`, same verdicts)
-never shifts the run's stream, and a batch validity function sees the same points.
+never shifts the run's stream, and a batch validity function gets the same points, in
+one call per cluster; it also gets the clusters of the next candidates, checked ahead
+(`clusters_ahead`), whose verdicts later attempts take: the same tree in fewer calls.
 """
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 from .._config import JIT_NORC
@@ -134,18 +137,109 @@ def cluster_infeasible(world, seed, x, radius, n, sigma, early):
 
 
 @njit(**JIT_NORC)
+def _verdict(world, r0, n, sigma, early):
+    """(infeasible count, points probed) of the cluster in rows r0.. of ``world.buf``,
+    checked in ``world.okbuf``: as `cluster_infeasible` counts them."""
+    lo = world.lo
+    hi = world.hi
+    cbuf = world.buf
+    bound = sigma * n
+    bad = 0
+    probed = 0
+    for i in range(r0, r0 + n):
+        probed += 1
+        ok = world.okbuf[i] != 0
+        for j in range(lo.shape[0]):
+            if not (cbuf[i, j] >= lo[j] and cbuf[i, j] <= hi[j]):
+                ok = False
+        if not ok:
+            bad += 1
+        if early and (bad > bound or bad + (n - probed) <= bound):
+            break
+    return bad, probed
+
+
+@njit(**JIT_NORC)
+def clusters_ahead(world, rng, seed, x, radius, n, sigma, early, left):
+    """The cluster test of candidate `x` (its sub-stream `seed`) in a batch world, with
+    the tests of the next candidates checked ahead in the same call.
+
+    The next candidates are the block's next free rows (`random_state` hands them out in
+    order) and their seeds the next draws of `rng` (one per candidate, as this sampler
+    draws them), up to `left` - 1 of them and as many clusters as ``world.buf`` holds. A
+    later attempt whose row and seed are those takes its verdict; the counts are those of
+    one call per cluster. Returns (infeasible count, points probed)."""
+    counts = world.counts
+    ahead = world.ahead
+    pm = world.pmeta
+    ok = world.poolok
+    row = pm[0] - 1  # the candidate just handed out
+    s64 = np.int64(seed)
+    if row >= 0 and ahead[row, 0] == 1 and ahead[row, 1] == s64:
+        ahead[row, 0] = 0
+        counts[C_POINT_CHECKS] += n
+        counts[C_CLUSTER_POINTS] += ahead[row, 3]
+        return ahead[row, 2], ahead[row, 3]
+    d = x.shape[0]
+    cbuf = world.buf
+    sub = world.sub
+    fits = (cbuf.shape[0] - 1) // n
+    r0, r1, r2, r3 = rng[0], rng[1], rng[2], rng[3]  # drawn ahead below, then put back
+    sub[0] = seed
+    for i in range(n):
+        ball_point(sub, x, radius, cbuf[i])
+        wrap_point(world, cbuf[i])
+    rows = n
+    j = row + 1
+    got = 1
+    while got < left and got < fits and j < pm[1]:
+        if ok[j] == 0:  # a blocked candidate: random_state passes over it
+            j += 1
+            continue
+        sj = next_u64(rng)
+        ahead[j, 0] = 2  # in this call
+        ahead[j, 1] = np.int64(sj)
+        sub[0] = sj
+        for i in range(n):
+            ball_point(sub, world.pool[j], radius, cbuf[rows + i])
+            wrap_point(world, cbuf[rows + i])
+        rows += n
+        got += 1
+        j += 1
+    rng[0], rng[1], rng[2], rng[3] = r0, r1, r2, r3
+    counts[C_POINT_CHECKS] += n
+    call_check(world.check, cbuf.ctypes.data, rows, d, world.okbuf.ctypes.data)
+    r = n
+    for j in range(row + 1, pm[1]):
+        if ahead[j, 0] == 2:
+            bj, pj = _verdict(world, r, n, sigma, early)
+            ahead[j, 0] = 1
+            ahead[j, 2] = bj
+            ahead[j, 3] = pj
+            r += n
+    bad, probed = _verdict(world, 0, n, sigma, early)
+    counts[C_CLUSTER_POINTS] += probed
+    return bad, probed
+
+
+@njit(**JIT_NORC)
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     radius = fp[0]
     sigma = fp[1]
     n = ip[0]
     early = ip[2] != 0
     counts = world.counts
+    left = ip[1]  # attempts left, this one included
     for _ in range(ip[1]):
         if not random_state(world, rng, out):
             return EXHAUSTED
         seed = next_u64(rng)
         counts[C_NARROW_TRIED] += 1
-        bad, probed = cluster_infeasible(world, seed, out, radius, n, sigma, early)
+        if world.kind == WORLD_FN_BATCH:
+            bad, probed = clusters_ahead(world, rng, seed, out, radius, n, sigma, early, left)
+        else:
+            bad, probed = cluster_infeasible(world, seed, out, radius, n, sigma, early)
+        left -= 1
         info[0] = bad
         info[1] = probed
         if bad > sigma * n:
