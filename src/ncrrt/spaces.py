@@ -284,8 +284,8 @@ def _wrap_python(fn, lo: np.ndarray, hi: np.ndarray, flags: np.ndarray, errors: 
     Only points inside the box reach the user's function; the others are infeasible.
     An exception in the user's function is kept, every point is reported infeasible,
     and the loop is told to stop; `plan` then raises it. The loop passes a few fixed
-    buffers (motion points, cluster, candidate block), so the numpy views of each
-    (address, rows) are made once per run.
+    buffers (motion points, cluster, candidate block), so the numpy views of each are
+    made once per run (at the most rows asked so far) and sliced.
     """
     import ctypes
 
@@ -296,14 +296,14 @@ def _wrap_python(fn, lo: np.ndarray, hi: np.ndarray, flags: np.ndarray, errors: 
     u8p = ctypes.POINTER(ctypes.c_uint8)
 
     def check(points, m, d, out):
-        got = views.get((points, out, m))
-        if got is None:
+        got = views.get((points, out))
+        if got is None or len(got[1]) < m:  # the widest view of each buffer so far
             got = (
                 np.ctypeslib.as_array(ctypes.cast(points, f64p), shape=(m, d)),
                 np.ctypeslib.as_array(ctypes.cast(out, u8p), shape=(m,)),
             )
-            views[(points, out, m)] = got
-        pts, o = got
+            views[(points, out)] = got
+        pts, o = got[0][:m], got[1][:m]
         if flags[0]:
             o[:] = 0
             return
