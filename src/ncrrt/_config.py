@@ -29,3 +29,76 @@ JIT_INNER = {**JIT_NORC, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 # Leaf helpers of scalars and small arrays: compiled once each and left to LLVM to inline
 # (numba IR inlining copies the callee's IR at every call site, a large share of compile).
 JIT_LEAF = {**JIT_NORC}
+
+
+def _cache_dirs(src_dir: str) -> list[str]:
+    """Where numba may keep the disk cache of the kernels in `src_dir`: beside the
+    sources (__pycache__), under NUMBA_CACHE_DIR, or in the user's cache folder, as
+    numba's own cache locators choose."""
+    import os
+
+    dirs = [os.path.join(src_dir, "__pycache__")]
+    try:
+        from numba.core import config
+        from numba.core.caching import _CacheLocator
+        from numba.misc.appdirs import AppDirs
+
+        sub = _CacheLocator.get_suitable_cache_subpath(os.path.join(src_dir, "x.py"))
+        if config.CACHE_DIR:
+            dirs.append(os.path.join(os.path.abspath(config.CACHE_DIR), sub))
+        dirs.append(os.path.join(AppDirs(appname="numba", appauthor=False).user_cache_dir, sub))
+    except Exception:  # pragma: no cover - another numba layout: the in-tree cache only
+        pass
+    return dirs
+
+
+def fresh_cache(root: str | None = None) -> None:
+    """Drop the package's cached machine code when any of its sources changed.
+
+    Numba's disk cache notices a change to a function's own file only, not to a kernel
+    it calls in another module (a struct gains a field, a callee changes): the stale
+    code would run, or crash. So a stamp of every source file (path, size, mtime) is
+    kept beside each cache folder, and a folder whose stamp differs loses its .nbi/.nbc
+    files (upgrades and edits alike). Only sources that use numba count. Folders we
+    cannot write are left alone. `root`: the package folder (this one by default).
+    """
+    import hashlib
+    import os
+
+    root = root or os.path.dirname(os.path.abspath(__file__))
+    h = hashlib.sha1()
+    src_dirs = []
+    for dirpath, dirnames, filenames in os.walk(root):
+        dirnames[:] = sorted(d for d in dirnames if d != "__pycache__")
+        src_dirs.append(dirpath)
+        for f in sorted(filenames):
+            path = os.path.join(dirpath, f)
+            if f.endswith(".py"):
+                with open(path, "rb") as fh:
+                    if b"numba" not in fh.read():
+                        continue
+                st = os.stat(path)
+                h.update(f"{path}:{st.st_size}:{st.st_mtime_ns};".encode())
+    stamp = h.hexdigest()
+    for src in src_dirs:
+        for cache in _cache_dirs(src):
+            mark = os.path.join(cache, "ncrrt-sources.stamp")
+            try:
+                if not os.path.isdir(cache):
+                    continue
+                with open(mark) as fh:
+                    if fh.read() == stamp:
+                        continue
+            except OSError:
+                pass
+            try:
+                for f in os.listdir(cache):
+                    if f.endswith((".nbi", ".nbc")):
+                        os.remove(os.path.join(cache, f))
+                with open(mark, "w") as fh:
+                    fh.write(stamp)
+            except OSError:
+                continue
+
+
+fresh_cache()
