@@ -206,13 +206,22 @@ def _check_ahead(world, m):
         if ok[j] == 0 or specok[j] != 2:  # a blocked candidate is never a target
             continue
         t = pool[j]
-        near = 0
-        best = pdist2(world.period, nodes[0], t)
-        for i in range(1, n):
+        # the nearest node, scanning only the nodes added since this row's last scan of
+        # the same tree (nodes never move; ties keep the lowest index)
+        near_memo = world.ahead[j]
+        if near_memo[6] != c[X_NODES] or near_memo[5] > n:
+            near_memo[4] = 0
+            near_memo[5] = 1
+            near_memo[6] = c[X_NODES]
+        near = near_memo[4]
+        best = pdist2(world.period, nodes[near], t)
+        for i in range(near_memo[5], n):
             dd = pdist2(world.period, nodes[i], t)
             if dd < best:
                 best = dd
                 near = i
+        near_memo[4] = near
+        near_memo[5] = n
         if best == 0.0:
             continue
         for q in range(d):
@@ -253,6 +262,7 @@ def pool_state(world, s, out):
             for i in range(m):
                 world.specok[i] = 2  # a new block: nothing checked ahead
                 world.ahead[i, 0] = 0
+                world.ahead[i, 6] = 0  # and no nearest-node scan
         i = pm[0]
         pm[0] = i + 1
         for j in range(d):

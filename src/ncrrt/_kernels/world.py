@@ -62,8 +62,10 @@ MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE 
 #: are checked inline); wctx: int64[X_LEN], the context the entry rebuilds this world from;
 #: spec: float64[POOL, 2d] and specok: uint8[POOL], the motions checked ahead for the
 #: candidate block (batch worlds, `kinds.fn_motion_free`): per row the motion's ends and
-#: its verdict (2: none); ahead: int64[POOL, 4], the cluster tests checked ahead for the
-#: block's candidates (`samplers.narrow_cluster`): per row (1 if set, seed, bad, probed).
+#: its verdict (2: none); ahead: int64[POOL, AHEAD_COLS], per row of the block: the
+#: cluster test checked ahead (`samplers.narrow_cluster`: 1 if set, seed, bad, probed)
+#: and the nearest-node scan of the motions checked ahead (`kinds`: nearest node, nodes
+#: scanned, the tree's address).
 World = namedtuple(
     "World",
     "kind blocked org inv lo hi check res buf okbuf counts flags vecs sub wf period "
@@ -116,6 +118,7 @@ X_SPEC = 37
 X_SPECOK = 38
 X_AHEAD = 39
 X_LEN = 40
+AHEAD_COLS = 7
 
 # what a world kind's entry is asked (`ncrrt._kernels.kinds`)
 OP_POINT = 0  # point_free(a)
@@ -404,7 +407,7 @@ def world_from_ctx(c):
         c,
         carray(f64_ptr(c[X_SPEC]), (POOL, 2 * d)),
         carray(u8_ptr(c[X_SPECOK]), (POOL,)),
-        carray(i64_ptr(c[X_AHEAD]), (POOL, 4)),
+        carray(i64_ptr(c[X_AHEAD]), (POOL, AHEAD_COLS)),
     )
     return world
 
@@ -446,7 +449,7 @@ def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows,
         np.zeros(X_LEN, dtype=np.int64),
         np.zeros((POOL, 2 * d)),
         np.full(POOL, 2, dtype=np.uint8),
-        np.zeros((POOL, 4), dtype=np.int64),
+        np.zeros((POOL, AHEAD_COLS), dtype=np.int64),
     )
     fill_world(world.wctx, world)
     return world
