@@ -64,7 +64,7 @@ from .maps import GridMap
 from .params import OPEN_ITERATIONS
 from .planners import Planner, get_planner
 from .result import PlanResult
-from .runargs import Space, as_space, resolve_seed, rng_state
+from .runargs import NO_GRID, Space, as_space, resolve_seed, rng_state
 from .runargs import grid_world as _grid_world
 
 _warm: set = set()
@@ -398,7 +398,7 @@ def plan(
         keep = None
         nbuf = 2
     else:
-        blocked = np.zeros((1, 1), dtype=np.uint8)
+        blocked = NO_GRID
         res = p.get("resolution") or sp.resolution
         kind, check, keep = sp._callee(flags, errors)
         # the world data: the user's motion validator (address or 0), EXTEND's step
@@ -572,7 +572,8 @@ def _check_resume(prev: Any, pl: Planner, sp: Space, s0: np.ndarray) -> None:
 def _warm_up(entry, args) -> None:
     """Compile (or load from the disk cache) the family's entry before the timed call:
     one call with a zero iteration budget on two-node arrays (same types)."""
-    if entry in _warm:
+    key = (entry, args[1].flags.writeable)  # a grid's array type is part of the signature
+    if key in _warm:
         return
     a = list(args)
     ip0 = np.array(a[15], copy=True)
@@ -587,4 +588,4 @@ def _warm_up(entry, args) -> None:
     for i in (23, 24, 25):
         a[i] = a[i][:0].copy()
     entry(*a)
-    _warm.add(entry)
+    _warm.add(key)

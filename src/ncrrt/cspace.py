@@ -196,6 +196,7 @@ class _CSpace:
         else:
             self._blocked = np.zeros((1, 1), dtype=np.uint8)
             org, inv = (0.0, 0.0), 1.0
+        self._blocked.flags.writeable = False  # one array type for every world
         per = self.period if np.any(self.period > 0) else np.zeros(0)
         self._wf = np.concatenate([[org[0], org[1], inv, 0.0, float(per.size)], per, *parts])
         self._data = self._wf[5 + per.size :]

@@ -20,6 +20,11 @@ from .spaces import BoxSpace
 Space = GridMap | BoxSpace | ArmSpace | FootprintSpace
 _U64 = 2**64
 
+#: The grid of a world without one (a validity function), read-only like every world's
+#: grid: the compiled entries see one array type, so each compiles once.
+NO_GRID = np.zeros((1, 1), dtype=np.uint8)
+NO_GRID.flags.writeable = False
+
 
 def as_space(space: Any) -> Space:
     """A `GridMap` or `BoxSpace` from a map, a space, an image path or a boolean array."""
@@ -65,6 +70,8 @@ def grid_world(sp: GridMap) -> tuple:
     got = _GRID_WORLD.get(sp)
     if got is None or got[0] != key:
         wf = np.array([sp.origin[0], sp.origin[1], 1.0 / sp.cell_size, sp.cell_size, 0.0])
-        got = (key, (sp.blocked.view(np.uint8), wf, sp.lo, sp.hi))
+        blocked = sp.blocked.view(np.uint8)
+        blocked.flags.writeable = False  # as every world's grid (NO_GRID)
+        got = (key, (blocked, wf, sp.lo, sp.hi))
         _GRID_WORLD[sp] = got
     return got[1]

@@ -37,7 +37,7 @@ from ._kernels.kinds import entry_address
 from ._kernels.rng import next_double
 from ._kernels.world import dist2, make_world, motion_free, wrap_coord, wrap_delta
 from .errors import InputError
-from .runargs import as_space, grid_world, resolve_seed, rng_state
+from .runargs import NO_GRID, as_space, grid_world, resolve_seed, rng_state
 
 __all__ = ["simplify"]
 
@@ -302,7 +302,7 @@ def simplify(
         check, keep, rows = 0, None, 3
     else:
         res = float(resolution or sp.resolution)
-        blocked = np.zeros((1, 1), dtype=np.uint8)
+        blocked = NO_GRID
         kind, check, keep = sp._callee(flags, errors)
         wf = np.array([0.0, 0.0, 1.0, res, *sp._periods(), float(keep[1][0]), 0.0])  # no step
         lo, hi = sp.lo, sp.hi
