@@ -65,9 +65,7 @@ def motion_points(world, a, b, buf, r0):
     i = 0..n, n = ceil(|b - a| / res) (at least 1), both ends included (b - a the
     shortest way round on wrapped axes, `b` itself last). Returns n + 1, or 0 when they
     do not fit."""
-    n = int(math.ceil(math.sqrt(dist2(world, a, b)) / world.res))
-    if n < 1:
-        n = 1
+    n = motion_count(world, a, b) - 1
     if r0 + n + 1 > buf.shape[0]:
         return 0
     for i in range(n):

@@ -44,7 +44,7 @@ from ..codes import (
 )
 from .callee import call_kind, f64_ptr, i64_ptr, u8_ptr, u64_ptr
 from .collision import grid_motion_free, grid_point_free
-from .rng import next_double, next_normal
+from .rng import next_below, next_double, next_normal
 
 MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE gives up
 
@@ -283,6 +283,20 @@ def uniform_in_bounds(world, s, out):
     hi = world.hi
     for j in range(lo.shape[0]):
         out[j] = lo[j] + (hi[j] - lo[j]) * next_double(s)
+
+
+@njit(**JIT_INLINE)
+def uniform_in_cells(world, cells, s, out):
+    """A uniform point of one of the grid cells `cells` (flat indices, row-major; one
+    drawn uniformly) into `out`, from random state `s`; returns the cell's index."""
+    idx = cells[next_below(s, cells.shape[0])]
+    ncols = world.blocked.shape[1]
+    r = idx // ncols
+    c = idx - r * ncols
+    cell = 1.0 / world.inv
+    out[0] = world.org[0] + (c + next_double(s)) * cell
+    out[1] = world.org[1] + (r + next_double(s)) * cell
+    return idx
 
 
 @njit(**JIT_INLINE)

@@ -91,36 +91,13 @@ def cluster_infeasible(world, seed, x, radius, n, sigma, early):
     Draws `n` points uniformly in the `radius` ball around x from a SplitMix64 sub-stream
     seeded by `seed` (in ``world.sub``) and counts the infeasible ones. With `early`,
     probing stops as soon as the verdict ``count > sigma * n`` is certain; the points
-    drawn are the same either way, so the verdict is too. Batch worlds get all n points
-    in one call.
+    drawn are the same either way, so the verdict is too. (Batch worlds run
+    `clusters_ahead` instead.)
     """
-    d = x.shape[0]
     sub = world.sub
     sub[0] = seed
     bound = sigma * n
     cbuf = world.buf
-    lo = world.lo
-    hi = world.hi
-    if world.kind == WORLD_FN_BATCH:
-        for i in range(n):
-            ball_point(sub, x, radius, cbuf[i])
-            wrap_point(world, cbuf[i])
-        world.counts[C_POINT_CHECKS] += n
-        call_check(world.check, cbuf.ctypes.data, n, d, world.okbuf.ctypes.data)
-        bad = 0
-        probed = 0
-        for i in range(n):
-            probed += 1
-            ok = world.okbuf[i] != 0
-            for j in range(d):
-                if not (cbuf[i, j] >= lo[j] and cbuf[i, j] <= hi[j]):
-                    ok = False
-            if not ok:
-                bad += 1
-            if early and (bad > bound or bad + (n - probed) <= bound):
-                break
-        world.counts[C_CLUSTER_POINTS] += probed
-        return bad, probed
     bad = 0
     probed = 0
     p = cbuf[0]

@@ -9,8 +9,7 @@ from __future__ import annotations
 from numba import njit
 
 from .._config import JIT_NORC
-from .._kernels.rng import next_below, next_double
-from .._kernels.world import sampler_args
+from .._kernels.world import sampler_args, uniform_in_cells
 from ..codes import C_NARROW_ACCEPTED, C_NARROW_MISSED, FALLBACK
 from ..errors import InputError
 from .base import Sampler
@@ -24,13 +23,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     if data.shape[0] == 0:
         world.counts[C_NARROW_MISSED] += 1
         return FALLBACK + MISS
-    idx = data[next_below(rng, data.shape[0])]
-    ncols = world.blocked.shape[1]
-    r = idx // ncols
-    c = idx - r * ncols
-    cell = 1.0 / world.inv
-    out[0] = world.org[0] + (c + next_double(rng)) * cell
-    out[1] = world.org[1] + (r + next_double(rng)) * cell
+    uniform_in_cells(world, data, rng, out)
     world.counts[C_NARROW_ACCEPTED] += 1
     return NARROW
 
