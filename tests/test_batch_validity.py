@@ -16,10 +16,12 @@ def boxes_free_py(p):
     return out
 
 
-def test_python_batch_validity_gives_the_numba_tree():
+def boxes_spaces():
+    """(the boxes with a numba validity function, with a counting Python one, the sizes
+    of the Python function's calls)."""
     import numba
 
-    boxes = np.array([[0.3, 0.0, 0.0, 0.35, 0.8, 1.0], [0.6, 0.2, 0.0, 0.65, 1.0, 1.0]])
+    boxes = BOXES
 
     @numba.njit
     def free(q):
@@ -28,106 +30,62 @@ def test_python_batch_validity_gives_the_numba_tree():
                 return False
         return True
 
-    calls = []
+    calls: list[int] = []
 
-    def free_py(p):
+    def counted(p):
         calls.append(len(p))
-        out = np.ones(len(p), bool)
-        for bx in boxes:
-            out &= ~np.all((p >= bx[:3]) & (p <= bx[3:]), axis=1)
-        return out
+        return boxes_free_py(p)
 
     fast = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], free, resolution=0.01)
-    slow = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], free_py, resolution=0.01)
+    slow = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], counted, resolution=0.01)
+    return fast, slow, calls
+
+
+START, GOAL = (0.1, 0.5, 0.5), (0.9, 0.5, 0.5)
+
+
+def test_python_batch_validity_gives_the_numba_tree():
+    fast, slow, calls = boxes_spaces()
     for planner, extra in (("rrt-basic", {}), ("ncrrt", {"radius": 0.05})):
-        a = ncrrt.plan(
-            fast,
-            (0.1, 0.5, 0.5),
-            (0.9, 0.5, 0.5),
-            planner=planner,
-            seed=4,
-            step=0.05,
-            max_iterations=20000,
-            **extra,
-        )
-        b = ncrrt.plan(
-            slow,
-            (0.1, 0.5, 0.5),
-            (0.9, 0.5, 0.5),
-            planner=planner,
-            seed=4,
-            step=0.05,
-            max_iterations=20000,
-            **extra,
-        )
+        kw = {"planner": planner, "seed": 4, "step": 0.05, "max_iterations": 20000, **extra}
+        a = ncrrt.plan(fast, START, GOAL, **kw)
+        b = ncrrt.plan(slow, START, GOAL, **kw)
         assert a.success and np.array_equal(a.nodes, b.nodes)
         assert np.array_equal(a.path, b.path)
     assert max(calls) >= 128  # whole blocks of candidates in one call
-    c = ncrrt.plan(slow, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner="rrt-basic", seed=4, step=0.05)
-    d = ncrrt.plan(slow, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner="rrt-basic", seed=4, step=0.05)
+    c = ncrrt.plan(slow, START, GOAL, planner="rrt-basic", seed=4, step=0.05)
+    d = ncrrt.plan(slow, START, GOAL, planner="rrt-basic", seed=4, step=0.05)
     assert np.array_equal(c.nodes, d.nodes)
 
 
 def test_motions_checked_ahead_cut_the_calls_and_keep_the_tree():
-    import numba
-
-    @numba.njit
-    def free(q):
-        for i in range(BOXES.shape[0]):
-            if np.all(q >= BOXES[i, :3]) and np.all(q <= BOXES[i, 3:]):
-                return False
-        return True
-
-    calls = [0]
-
-    def counted(p):
-        calls[0] += 1
-        return boxes_free_py(p)
-
-    fast = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], free, resolution=0.01)
-    slow = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], counted, resolution=0.01)
+    fast, slow, calls = boxes_spaces()
     for planner in ("rrt-basic", "rrt-goal-bias", "rrt-connect", "rrt-dd"):
         for seed in (1, 2):
             kw = {"planner": planner, "seed": seed, "step": 0.05, "max_iterations": 20000}
-            a = ncrrt.plan(fast, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), **kw)
-            calls[0] = 0
-            b = ncrrt.plan(slow, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), **kw)
+            a = ncrrt.plan(fast, START, GOAL, **kw)
+            calls.clear()
+            b = ncrrt.plan(slow, START, GOAL, **kw)
             assert a.success and np.array_equal(a.nodes, b.nodes), (planner, seed)
             assert np.array_equal(a.nodes2, b.nodes2)
             if planner in ("rrt-basic", "rrt-goal-bias"):
                 # one tree: most motions were checked ahead, in the call of an earlier one
-                assert calls[0] < 0.4 * b.iterations, (planner, calls[0], b.iterations)
+                assert len(calls) < 0.4 * b.iterations, (planner, len(calls), b.iterations)
 
 
 def test_clusters_checked_ahead_keep_the_tree_and_the_counts():
-    import numba
-
-    @numba.njit
-    def free(q):
-        for i in range(BOXES.shape[0]):
-            if np.all(q >= BOXES[i, :3]) and np.all(q <= BOXES[i, 3:]):
-                return False
-        return True
-
-    calls = [0]
-
-    def counted(p):
-        calls[0] += 1
-        return boxes_free_py(p)
-
-    fast = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], free, resolution=0.01)
-    slow = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], counted, resolution=0.01)
+    fast, slow, calls = boxes_spaces()
     for early in (True, False):
         kw = {"planner": "ncrrt", "seed": 5, "step": 0.05, "radius": 0.05}
         kw.update(max_iterations=20000, early_stop=early)
-        a = ncrrt.plan(fast, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), **kw)
-        calls[0] = 0
-        b = ncrrt.plan(slow, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), **kw, record_targets=True)
+        a = ncrrt.plan(fast, START, GOAL, **kw)
+        calls.clear()
+        b = ncrrt.plan(slow, START, GOAL, **kw, record_targets=True)
         assert a.success and np.array_equal(a.nodes, b.nodes)
         for name in ("narrow_tried", "narrow_accepted", "narrow_missed", "cluster_points"):
             assert a.counts[name] == b.counts[name], name
         # without the clusters checked ahead, every candidate would cost a call of its own
-        assert calls[0] < b.counts["narrow_tried"] / 2, (calls[0], b.counts["narrow_tried"])
+        assert len(calls) < b.counts["narrow_tried"] / 2, (len(calls), b.counts["narrow_tried"])
 
 
 def test_a_motion_longer_than_the_scratch_is_checked_whole():
