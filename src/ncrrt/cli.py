@@ -18,7 +18,9 @@ import signal
 import sys
 import traceback
 from collections.abc import Sequence
+from contextlib import contextmanager, suppress
 from pathlib import Path
+from typing import TextIO
 
 from .errors import EnvironmentProblem, InputError
 
@@ -472,9 +474,15 @@ def _cmd_plan(args) -> int:
         check_plot(space)
     # Compile (or load) the planner's code first, in the main thread: numba compiles
     # faster there than in the worker thread, and Ctrl-C interrupts it at once.
-    plan(
-        space, start, goal, planner=args.planner, seed=args.seed, **{**params, "max_iterations": 1}
-    )
+    with notice_if_slow(COMPILE_NOTICE):
+        plan(
+            space,
+            start,
+            goal,
+            planner=args.planner,
+            seed=args.seed,
+            **{**params, "max_iterations": 1},
+        )
     result = _interruptible(
         lambda control: plan(
             space,
@@ -801,6 +809,41 @@ def _cmd_replay(args) -> int:
     print(f"{sc.name}: {result.summary()}")
     print("replay matches the stored path" if same else "replay DIFFERS from the stored path")
     return 0 if same else 1
+
+
+COMPILE_NOTICE = (
+    "ncrrt: compiling the planner (the first run of a planner takes up to a minute; "
+    "the compiled code is cached on disk, so later runs start at once)"
+)
+
+
+@contextmanager
+def notice_if_slow(message: str, after: float = 2.0, stream: TextIO | None = None):
+    """Write `message` (one line) on `stream` (default stderr) once, if the block is still
+    running `after` seconds after it began, and only when `stream` is a terminal: a
+    first run's silent compile otherwise looks like a hang, and scripts, pipes and tests
+    see nothing."""
+    stream = sys.stderr if stream is None else stream
+    try:
+        tty = stream.isatty()
+    except (AttributeError, ValueError):  # a closed or file-like stream
+        tty = False
+    if not tty:
+        yield
+        return
+    import threading
+
+    def say() -> None:
+        with suppress(OSError, ValueError):  # the stream closed meanwhile
+            print(message, file=stream, flush=True)
+
+    timer = threading.Timer(after, say)
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()
 
 
 def _one_line(e: BaseException) -> str:
