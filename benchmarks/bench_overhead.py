@@ -8,6 +8,7 @@ Run by hand: python benchmarks/bench_overhead.py [--calls 1000] [--no-cold]
    wall time to `time_s` for typical plans on the shipped scenarios (paper's parameters).
 2. Cold start: `ncrrt plan` in a fresh process with an empty numba cache (a new
    NUMBA_CACHE_DIR, so nothing compiled is on disk), once per planner, and once warm.
+   Wall time and the process's CPU time (the steadier figure when the machine is shared).
 3. Ctrl-C: how long `ncrrt plan` takes to exit (code 130) after SIGINT in a long plan.
 """
 
@@ -55,13 +56,22 @@ def cold(planners: list[str]) -> None:
         with tempfile.TemporaryDirectory() as cache:
             env = {**os.environ, "NUMBA_CACHE_DIR": cache}
             cmd = [sys.executable, "-m", "ncrrt.cli", "plan", "--planner", name]
-            t0 = time.perf_counter()
+            c0, t0 = _child_cpu(), time.perf_counter()
             subprocess.run(cmd, env=env, check=False, capture_output=True)
-            first = time.perf_counter() - t0
+            first, first_cpu = time.perf_counter() - t0, _child_cpu() - c0
             t0 = time.perf_counter()
             subprocess.run(cmd, env=env, check=False, capture_output=True)
             warm = time.perf_counter() - t0
-        print(f"  {name:18s} cold {first:6.1f} s   warm {warm:5.2f} s")
+        print(f"  {name:18s} cold {first:6.1f} s (cpu {first_cpu:5.1f} s)   warm {warm:5.2f} s")
+
+
+def _child_cpu() -> float:
+    """CPU seconds (user + system) of the finished child processes: steadier than wall
+    time on a shared machine."""
+    import resource
+
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
 
 
 def interrupt_latency(repeats: int = 3) -> None:

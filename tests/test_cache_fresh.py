@@ -15,7 +15,9 @@ def test_a_changed_source_drops_the_cached_code(tmp_path):
     (pkg / "plain.py").write_text("x = 1\n")  # no numba: does not count
     cached = pkg / "__pycache__" / "k.f-1.py311.nbi"
     cached.write_text("stale")
-    fresh_cache(str(pkg))  # no stamp yet: whatever is there may be stale
+    st = os.stat(src)
+    os.utime(cached, ns=(st.st_atime_ns, st.st_mtime_ns - 10**9))  # older than the source
+    fresh_cache(str(pkg))  # no stamp yet: a file older than the sources may be stale
     assert not cached.exists()
     cached.write_text("fresh")
     fresh_cache(str(pkg))
@@ -28,6 +30,61 @@ def test_a_changed_source_drops_the_cached_code(tmp_path):
     os.utime(src, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))
     fresh_cache(str(pkg))
     assert not cached.exists()
+
+
+def test_a_cache_folder_made_during_a_first_run_is_kept(tmp_path):
+    # The first run's import finds no cache folder (so writes no stamp); numba then makes
+    # the folder and compiles into it. The second run must load that code, not drop it.
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    src = pkg / "k.py"
+    src.write_text("import numba\n")
+    fresh_cache(str(pkg))  # first run: no __pycache__ yet
+    (pkg / "__pycache__").mkdir()
+    cached = pkg / "__pycache__" / "k.f-1.py311.nbi"
+    cached.write_text("compiled by the first run")
+    st = os.stat(src)
+    os.utime(cached, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))
+    fresh_cache(str(pkg))  # second run
+    assert cached.exists()
+    assert (pkg / "__pycache__" / "ncrrt-sources.stamp").exists()
+    fresh_cache(str(pkg))
+    assert cached.exists()
+
+
+def test_a_second_process_loads_the_first_ones_code(tmp_path):
+    """End to end, in fresh processes sharing an empty NUMBA_CACHE_DIR (its folder does
+    not exist when the first one imports): the second process compiles nothing, by
+    numba's own counters. A small package stands in for ncrrt (same guard)."""
+    import subprocess
+    import sys
+
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text(
+        "import os\nfrom ncrrt._config import fresh_cache\n"
+        "fresh_cache(os.path.dirname(os.path.abspath(__file__)))\n"
+    )
+    (pkg / "k.py").write_text(
+        "from numba import njit\n\n@njit(cache=True)\ndef f(x):\n    return x + 1\n"
+    )
+    code = (
+        "import pkg.k\npkg.k.f(1)\n"
+        "s = pkg.k.f.stats\nprint(sum(s.cache_misses.values()), sum(s.cache_hits.values()))\n"
+    )
+    env = {
+        **os.environ,
+        "NUMBA_CACHE_DIR": str(tmp_path / "cache"),
+        "PYTHONPATH": os.pathsep.join([str(tmp_path), *sys.path]),
+    }
+    runs = []
+    for _ in range(3):
+        out = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300
+        )
+        assert out.returncode == 0, out.stderr
+        runs.append(tuple(int(v) for v in out.stdout.split()[-2:]))
+    assert runs == [(1, 0), (0, 1), (0, 1)]
 
 
 def test_every_world_kind_shares_one_compiled_entry():

@@ -59,14 +59,17 @@ def fresh_cache(root: str | None = None) -> None:
     it calls in another module (a struct gains a field, a callee changes): the stale
     code would run, or crash. So a stamp of every source file (path, size, mtime) is
     kept beside each cache folder, and a folder whose stamp differs loses its .nbi/.nbc
-    files (upgrades and edits alike). Only sources that use numba count. Folders we
-    cannot write are left alone. `root`: the package folder (this one by default).
+    files (upgrades and edits alike). A folder without a stamp (numba made it after the
+    last check, during a first run) keeps the files written since the newest source
+    changed and loses older ones. Only sources that use numba count. Folders we cannot
+    write are left alone. `root`: the package folder (this one by default).
     """
     import hashlib
     import os
 
     root = root or os.path.dirname(os.path.abspath(__file__))
     h = hashlib.sha1()
+    newest = 0  # mtime (ns) of the newest numba source
     src_dirs = []
     for dirpath, dirnames, filenames in os.walk(root):
         dirnames[:] = sorted(d for d in dirnames if d != "__pycache__")
@@ -78,23 +81,28 @@ def fresh_cache(root: str | None = None) -> None:
                     if b"numba" not in fh.read():
                         continue
                 st = os.stat(path)
+                newest = max(newest, st.st_mtime_ns)
                 h.update(f"{path}:{st.st_size}:{st.st_mtime_ns};".encode())
     stamp = h.hexdigest()
     for src in src_dirs:
         for cache in _cache_dirs(src):
             mark = os.path.join(cache, "ncrrt-sources.stamp")
+            if not os.path.isdir(cache):
+                continue
             try:
-                if not os.path.isdir(cache):
-                    continue
                 with open(mark) as fh:
-                    if fh.read() == stamp:
-                        continue
+                    old = fh.read()
             except OSError:
-                pass
+                old = None
+            if old == stamp:
+                continue
             try:
                 for f in os.listdir(cache):
                     if f.endswith((".nbi", ".nbc")):
-                        os.remove(os.path.join(cache, f))
+                        path = os.path.join(cache, f)
+                        if old is None and os.stat(path).st_mtime_ns >= newest:
+                            continue  # compiled from the current sources
+                        os.remove(path)
                 with open(mark, "w") as fh:
                     fh.write(stamp)
             except OSError:
