@@ -19,6 +19,7 @@ import numpy as np
 
 from . import codes, limits
 from ._kernels.callee import clock_address
+from ._kernels.goal_scan import scan_address
 from ._kernels.kinds import AHEAD, entry_address
 from ._kernels.run import (
     F_PROGRESS,
@@ -27,6 +28,7 @@ from ._kernels.run import (
     L_CLOCK_ID,
     L_GOAL_FN,
     L_GOAL_KIND,
+    L_GOAL_SCAN,
     L_MAX_CHECKS,
     L_MAX_ITER,
     L_MAX_TIME,
@@ -55,7 +57,7 @@ from ._kernels.schedule import (
     S_NIP,
     S_RULE,
 )
-from ._kernels.tree import GOAL_POINT
+from ._kernels.tree import GOAL_BOX, GOAL_FN, GOAL_POINT
 from .cspace import ArmSpace, FootprintSpace
 from .defaults import default_planner
 from .errors import InputError
@@ -427,6 +429,8 @@ def plan(
         if rg is not None:
             ip[L_GOAL_KIND] = rg.kind
             ip[L_GOAL_FN] = rg.fn
+            if rg.kind in (GOAL_BOX, GOAL_FN):
+                ip[L_GOAL_SCAN] = scan_address()
         ip[L_RESUME] = n0
     if n0:
         nodes[:n0] = resume.nodes

@@ -40,6 +40,18 @@ MOTION_CTYPE = ctypes.CFUNCTYPE(
 # A world kind's entry (`ncrrt._kernels.kinds`): kind(wctx: int64*, op: int64, a: int64,
 # b: int64) -> int64, `a` and `b` the addresses of its float64 arguments.
 KIND_SIG = types.int64(types.CPointer(types.int64), types.int64, types.int64, types.int64)
+# The goal scan (`ncrrt._kernels.goal_scan`): scan(wctx: int64*, nodes: float64*, i0,
+# n, goal: float64*, region: float64*, fn) -> int64, the first of nodes i0..n-1 in a box
+# or predicate goal, or -1.
+SCAN_SIG = types.int64(
+    types.CPointer(types.int64),
+    types.CPointer(types.float64),
+    types.int64,
+    types.int64,
+    types.CPointer(types.float64),
+    types.CPointer(types.float64),
+    types.int64,
+)
 # A sampler's entry point: sample(ctx: int64*) -> int64 outcome. `ctx` is the context
 # array of `ncrrt._kernels.world` (addresses and sizes of the world, the tree, the goal,
 # the random state, the sampler's parameters and the output vector).
@@ -101,6 +113,40 @@ def call_kind(typingctx, addr, wctx, op, a, b):
         fn = builder.inttoptr(args[0], fnty.as_pointer())
         wctx = builder.inttoptr(args[1], i64.as_pointer())
         return builder.call(fn, [wctx, args[2], args[3], args[4]])
+
+    return sig, codegen
+
+
+@intrinsic
+def call_scan(typingctx, addr, wctx, nodes, i0, n, goal, region, fn):
+    """scan(wctx, nodes, i0, n, goal, region, fn) through the goal scan at integer address
+    `addr` (pointers given as integer addresses); its int64 result."""
+    sig = types.int64(
+        types.int64,
+        types.uintp,
+        types.uintp,
+        types.int64,
+        types.int64,
+        types.uintp,
+        types.uintp,
+        types.int64,
+    )
+
+    def codegen(context, builder, signature, args):
+        i64 = ir.IntType(64)
+        f64p = ir.DoubleType().as_pointer()
+        fnty = ir.FunctionType(i64, [i64.as_pointer(), f64p, i64, i64, f64p, f64p, i64])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        call_args = [
+            builder.inttoptr(args[1], i64.as_pointer()),
+            builder.inttoptr(args[2], f64p),
+            args[3],
+            args[4],
+            builder.inttoptr(args[5], f64p),
+            builder.inttoptr(args[6], f64p),
+            args[7],
+        ]
+        return builder.call(fn, call_args)
 
     return sig, codegen
 

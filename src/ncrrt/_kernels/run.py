@@ -30,8 +30,8 @@ from .tree import (
     GOAL_BALL,
     GOAL_POINT,
     goal_region_step,
-    in_goal,
     make_tree,
+    scan_goal,
     tree_resume,
     tree_root,
 )
@@ -61,8 +61,9 @@ L_CLOCK_ID = 4  # ip: its CLOCK_MONOTONIC
 L_GOAL_KIND = 5  # ip: GOAL_* of tree.py (0: the exact goal point)
 L_GOAL_FN = 6  # ip: address of a goal predicate (GOAL_FN)
 L_RESUME = 7  # ip: nodes of a previous run's tree already in nodes/parents (0: none)
+L_GOAL_SCAN = 8  # ip: address of the goal scan (GOAL_BOX, GOAL_FN; `goal_scan.py`)
 N_LOOP_F = 2
-N_LOOP_I = 8
+N_LOOP_I = 9
 # a family's own parameters follow the loop's, in the order the family declares them
 # (`Family.pack`): its float ones at fp[N_LOOP_F + i], its int and bool ones at
 # ip[N_LOOP_I + i]
@@ -319,6 +320,7 @@ def reach_goal(run, tree):
         run.region,
         run.ip[L_GOAL_KIND],
         run.ip[L_GOAL_FN],
+        run.ip[L_GOAL_SCAN],
         run.fp[L_STEP],
         run.src,
         run.new,
@@ -336,10 +338,8 @@ def goal_node_in_tree(run, tree):
         return tree.meta[1] if tree.fmeta[0] == 0.0 else -1
     if kind == GOAL_BALL:
         return tree.meta[1] if tree.fmeta[0] <= run.region[0] else -1
-    for i in range(tree.meta[0]):
-        if in_goal(run.world, run.goal, run.region, kind, run.ip[L_GOAL_FN], tree.nodes[i]):
-            return i
-    return -1
+    fn = run.ip[L_GOAL_FN]
+    return scan_goal(run.world, tree, 0, run.goal, run.region, fn, run.ip[L_GOAL_SCAN])
 
 
 @njit(**JIT_INNER)

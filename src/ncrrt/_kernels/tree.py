@@ -22,7 +22,7 @@ from ..codes import (
     REACHED,
     TRAPPED,
 )
-from .callee import call_check
+from .callee import call_check, call_scan
 from .nn import nn_alloc, nn_insert, nn_query
 from .world import arc_gap, dist2, motion_free, pdist2, steer
 
@@ -193,33 +193,45 @@ def in_goal(world, goal, region, kind, fn, p):
 
 
 @njit(**JIT_INLINE)
-def goal_region_step(world, tree, goal, region, kind, fn, step, src, new):
+def goal_region_step(world, tree, goal, region, kind, fn, scan, step, src, new):
     """The goal step for any goal kind. GOAL_POINT: exactly `goal_step`. Otherwise,
     first a node already in the goal region (GOAL_BALL: the node nearest the goal point;
-    GOAL_BOX, GOAL_FN: the first node, by index, added since the last call), then the
-    goal step toward the goal point (which lies in the region). Returns the index of the
-    node that satisfies the goal, or -1. Arguments as in `in_goal` and `goal_step`."""
+    GOAL_BOX, GOAL_FN: the first node, by index, added since the last call, found by
+    the goal scan at address `scan`), then the goal step toward the goal point (which
+    lies in the region). Returns the index of the node that satisfies the goal, or -1.
+    Arguments as in `in_goal` and `goal_step`."""
     if kind == GOAL_BALL:
         if tree.fmeta[0] <= region[0]:
             return tree.meta[T_BEST]
     elif kind != GOAL_POINT:
-        i = _new_node_in_goal(world, tree, goal, region, kind, fn)
+        i0 = tree.meta[T_CHECKED]
+        tree.meta[T_CHECKED] = tree.meta[T_N]
+        i = scan_goal(world, tree, i0, goal, region, fn, scan)
         if i >= 0:
+            tree.meta[T_CHECKED] = i + 1
             return i
     return goal_step(world, tree, goal, step, src, new)
 
 
-@njit(**JIT_INNER)
-def _new_node_in_goal(world, tree, goal, region, kind, fn):
-    """The first node added since the last call that lies in a box or predicate goal,
-    or -1 (`goal_region_step`)."""
+@njit(**JIT_INLINE)
+def scan_goal(world, tree, i0, goal, region, fn, scan):
+    """The first of the tree's nodes i0, i0 + 1, ... in a box goal (`fn` 0) or a
+    predicate goal (`fn` the predicate's address), or -1. The scan is the compiled
+    function at address `scan` (`ncrrt._kernels.goal_scan`), compiled only for runs
+    with such a goal, so a run toward a point compiles none of it."""
     n = tree.meta[T_N]
-    for i in range(tree.meta[T_CHECKED], n):
-        if in_goal(world, goal, region, kind, fn, tree.nodes[i]):
-            tree.meta[T_CHECKED] = i + 1
-            return i
-    tree.meta[T_CHECKED] = n
-    return -1
+    if i0 >= n:
+        return -1
+    return call_scan(
+        scan,
+        world.wctx.ctypes.data,
+        tree.nodes.ctypes.data,
+        i0,
+        n,
+        goal.ctypes.data,
+        region.ctypes.data,
+        fn,
+    )
 
 
 @njit(**JIT_INNER)
