@@ -211,6 +211,30 @@ def held_out_maps(folder: Path) -> dict:
     return out
 
 
+def fresh_maps(folder: Path) -> dict:
+    """A third set, drawn for issue 9's step 4 (benchmarks/bench_map_defaults.py) after
+    both sets above had been looked at: new seeds, sizes, corridor and door widths, another
+    density, a larger warehouse with narrower aisles and two more ROS floors. Written
+    down before any candidate ran and run once, at the end, with the chosen default."""
+    rng = np.random.default_rng(20261214)
+    mai = {
+        "random-48-48-30": random_grid(48, 0.30, rng),
+        "room-80-80-9": rooms_grid(80, 9, rng),
+        "room-120-120-19": rooms_grid(120, 19, rng),
+        "maze-29-29-1": maze_grid(14, 1, rng),
+        "maze-41-41-1": maze_grid(20, 1, rng),
+        "maze-37-37-2": maze_grid(12, 2, rng),
+        "maze-41-41-3": maze_grid(10, 3, rng),
+        "warehouse-1200-800-aisle-6": warehouse_grid(800, 1200, shelf=5, aisle=6, length=150),
+    }
+    out = {f"{k} (.map)": ncrrt.load_map(write_movingai(folder, b, k)) for k, b in mai.items()}
+    y = write_ros(folder, ros_image(500, 700, rng, room=80, door=16), 0.05, "floor2")
+    out["floor 35 x 25 m at 0.05 m, r 0.2 m (.yaml)"] = ncrrt.load_map(y, robot_radius=0.2)
+    y = write_ros(folder, ros_image(300, 300, rng, room=50, door=10), 0.1, "floor3")
+    out["floor 30 x 30 m at 0.1 m, r 0.3 m (.yaml)"] = ncrrt.load_map(y, robot_radius=0.3)
+    return out
+
+
 # ---------------------------------------------------------------- the two measurements
 FIRST_LOAD = """
 import time, ncrrt

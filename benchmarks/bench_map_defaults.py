@@ -1,0 +1,206 @@
+"""Issue 9, step 4: is there a principled default that succeeds on >= 95% of queries
+with K = 5000 on every world-unit map? Pre-registered below, before any candidate ran.
+
+    python benchmarks/bench_map_defaults.py --maps tuning     # the candidates (choose)
+    python benchmarks/bench_map_defaults.py --maps fresh --configs CHOSEN,baseline  # once
+
+PRE-REGISTRATION (written 2026-12-14 05:05 UTC, before the first run of this script)
+
+Maps. `tuning`: the 18 maps of bench_maps.py (`tuning_maps` and `held_out_maps`). Both
+sets have been looked at (the held-out one last session), so both are tuning maps here.
+`fresh`: bench_maps.py's `fresh_maps` (new seeds, sizes, corridor and door widths, a
+denser random grid, a larger warehouse with 6-cell aisles, two more ROS floors), written
+before any candidate ran and run once, at the end, with the chosen default (and the
+current default beside it for comparison). Queries: bench_maps.py's (50 random pairs
+in the largest free component, seed 2; the demo rooms map's own 20 .scen queries);
+trial i has seed i. K = 5000 (`max_iterations`), nothing else limited.
+
+Candidates: a planner x a step rule, nothing fitted to these maps.
+Planners (each with its registered defaults; what an iteration counts is unchanged):
+  connect     rrt-connect (Kuffner and LaValle 2000), the current default;
+  dd-connect  rrt-dd-connect: RRT-Connect with a dynamic domain per node in each tree
+              (Yershova et al. 2005), R = 8 steps (rrt-dd's default, measured on the
+              paper's scenarios, not here). A rejected target counts as one iteration,
+              exactly as in rrt-dd (the iteration is spent, nothing grows);
+  bridge      ncrrt-bridge-connect: RRT-Connect with the exact bridge map of the grid
+              every 2nd iteration (a bridge test / narrowness slot inside the
+              bidirectional planner), goal bias 0.1, else uniform;
+  narrow      ncrrt-connect with narrow_test=map: RRT-Connect with NCRRT's narrowness
+              map every 3rd iteration (alpha 3, sigma 0.4, radius = step), else uniform.
+Step rules (the narrow radius is the step in both, as now):
+  median      the current GridMap.suggested_params: 2 x the median clearance c of the
+              free cells (cell centre to the nearest blocked cell's centre),
+              clipped to [2 cells, diagonal / 20];
+  face        the same rule with the clearance measured to the obstacle's face (c - 0.5
+              cells, the free radius around the median cell centre) and the lower clip
+              at the map's resolution: 2 (c - 1/2 cell), clipped to [1 cell,
+              diagonal / 20]. Rationale (first principles, not a fit): a corridor w
+              cells wide has centre clearances up to about (w + 1) / 2 and free
+              half-width w / 2, so the current rule gives a step of about w + 1 cells,
+              wider than the corridor, and every EXTEND that is not along the corridor
+              is Trapped (74% on the 1-cell maze); the face rule gives a step of w.
+Not run, with the reason: sampling targets only in free cells (uniform_in_cells) draws
+exactly the distribution the uniform sampler already draws (uniform in the bounds,
+infeasible draws redrawn within the same iteration), so it cannot change success at a
+given K, only the stream.
+
+Prediction, written down before the run: dynamic domains cannot raise success at equal
+K here. EXTEND is all-or-nothing (a blocked motion adds no node), so for a given tree
+and target a rejection either replaces a Trapped EXTEND (no change) or an EXTEND that
+would have grown the tree; its gain is time (a rejected target costs no motion check).
+
+Criterion. A candidate passes when its success is >= 95% (point estimate: >= 48 of 50,
+>= 19 of 20 .scen queries) on every tuning map; 95% Wilson intervals are reported.
+Among candidates that pass, the chosen default has the lowest median over maps of its
+median ms per plan (time measured on a shared 2-core machine, so a difference under 20%
+counts as a tie, and a tie goes to the one with fewer changes from the current default:
+the current step rule first, then rrt-connect). If none passes everywhere, the default
+changes only to a candidate that passes on more maps than the current one and is not
+below it by more than 2 queries of 50 on any map; otherwise it stays as it is, and the
+docs say so with the numbers. A candidate whose median ms per iteration differs from
+rrt-connect's by more than 1.5x on a map is compared at equal time too: rrt-connect
+with max_time = that candidate's median time on that map (K unlimited up to 10**6).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy import ndimage
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import bench_maps
+
+import ncrrt
+from ncrrt.stats import wilson
+
+K = 5000
+PLANNERS = {
+    "connect": ("rrt-connect", {}),
+    "dd-connect": ("rrt-dd-connect", {}),
+    "bridge": ("ncrrt-bridge-connect", {}),
+    "narrow": ("ncrrt-connect", {"narrow_test": "map"}),
+}
+RULES = ("median", "face")
+
+
+def ensure_registered() -> None:
+    """rrt-dd-connect as a planner, when this checkout does not register it yet."""
+    if "rrt-dd-connect" in ncrrt.planners():
+        return
+    from ncrrt.families import register_family
+    from ncrrt.families.dd_connect import FAMILY
+
+    register_family(FAMILY, replace=True)
+    ncrrt.register_planner(
+        ncrrt.Planner("rrt-dd-connect", "RRT-Connect with dynamic domains", family=FAMILY.name)
+    )
+
+
+def face_step(m: ncrrt.GridMap) -> float:
+    """The `face` rule of the pre-registration: 2 (c - 1/2 cell), clipped to
+    [1 cell, diagonal / 20], c the median centre-to-centre clearance of the free cells."""
+    free = ~m.blocked
+    dist = ndimage.distance_transform_edt(np.pad(free, 1, constant_values=False))[1:-1, 1:-1]
+    c = float(np.median(dist[free]))
+    diag = math.hypot(*(m.hi - m.lo))
+    step = min(max(2.0 * (c - 0.5) * m.cell_size, m.cell_size), diag / 20.0)
+    return float(f"{step:.3g}")
+
+
+def params_for(m: ncrrt.GridMap, planner: str, rule: str) -> dict:
+    takes = ncrrt.get_planner(planner).parameters()
+    p = m.suggested_params(takes)
+    if rule == "face":
+        s = face_step(m)
+        p = {k: s for k in p}
+    return p
+
+
+def run_config(m, qs, planner: str, extra: dict, rule: str, **kw):
+    p = {**params_for(m, planner, rule), **extra}
+    return [
+        ncrrt.plan(m, s, g, planner=planner, seed=i, **{"max_iterations": K, **p, **kw})
+        for i, (s, g) in enumerate(qs)
+    ]
+
+
+def summarize(runs) -> dict:
+    ok = sum(r.success for r in runs)
+    lo, hi = wilson(ok, len(runs))
+    its = [r.iterations for r in runs]
+    ms = [1000 * r.time_s for r in runs]
+    per_it = [1000 * r.time_s / max(1, r.iterations) for r in runs]
+    return {
+        "ok": ok,
+        "n": len(runs),
+        "lo": lo,
+        "hi": hi,
+        "its": statistics.median(its),
+        "ms": statistics.median(ms),
+        "us_it": 1000 * statistics.median(per_it),
+        "step": runs[0].params.get("step"),
+    }
+
+
+def row(name, cfg, s) -> str:
+    return (
+        f"| {name} | {cfg} | {s['step']:g} | {s['ok']}/{s['n']} = {100 * s['ok'] / s['n']:.0f}% "
+        f"[{100 * s['lo']:.0f}, {100 * s['hi']:.0f}] | {s['its']:.0f} | {s['ms']:.2f} | "
+        f"{s['us_it']:.2f} |"
+    )
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--maps", choices=("tuning", "fresh"), default="tuning")
+    ap.add_argument("--configs", default="", help="PLANNER/RULE,... (default: all)")
+    ap.add_argument("--only", default="", help="substring of the map names to run")
+    ap.add_argument("--queries", type=int, default=50)
+    args = ap.parse_args(argv)
+    ensure_registered()
+    configs = [c for c in args.configs.split(",") if c] or [
+        f"{p}/{r}" for p in PLANNERS for r in RULES
+    ]
+    with tempfile.TemporaryDirectory() as d:
+        folder = Path(d)
+        if args.maps == "tuning":
+            maps = {**bench_maps.tuning_maps(folder), **bench_maps.held_out_maps(folder)}
+        else:
+            maps = bench_maps.fresh_maps(folder)
+        print(f"K = {K}, maps: {args.maps}, configs: {', '.join(configs)}")
+        print(
+            "| map | planner/step rule | step | success [95% Wilson] | median iterations "
+            "| median ms | median us/iteration |"
+        )
+        print("|---|---|---|---|---|---|---|")
+        passes = {c: 0 for c in configs}
+        t0 = time.perf_counter()
+        for name, m in maps.items():
+            if args.only and args.only not in name:
+                continue
+            m, qs = (
+                m
+                if isinstance(m, tuple)
+                else (m, bench_maps.queries(m, args.queries, np.random.default_rng(2)))
+            )
+            for cfg in configs:
+                key, rule = cfg.split("/")
+                planner, extra = PLANNERS[key]
+                s = summarize(run_config(m, qs, planner, extra, rule))
+                passes[cfg] += s["ok"] >= math.ceil(0.95 * s["n"])
+                print(row(name, cfg, s), flush=True)
+        print(f"\nmaps passed (>= 95%): {passes}  ({time.perf_counter() - t0:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
