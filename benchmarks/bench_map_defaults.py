@@ -60,6 +60,30 @@ below it by more than 2 queries of 50 on any map; otherwise it stays as it is, a
 docs say so with the numbers. A candidate whose median ms per iteration differs from
 rrt-connect's by more than 1.5x on a map is compared at equal time too: rrt-connect
 with max_time = that candidate's median time on that map (K unlimited up to 10**6).
+
+ROUND 1 RESULT (benchmarks/results_map_defaults_round1.txt): no candidate passes on
+every tuning map (passed: connect/median 14 of 18, bridge/median 14, bridge/face 14,
+connect/face 13, dd-connect 13 and 13, narrow/median 13, narrow/face 12). No candidate
+passes on more maps than the current default, so by the rule above it stays. The
+1-cell maze stays at 42-48% for all eight, the 2-cell maze at 64-86%.
+
+ROUND 2 PRE-REGISTRATION (written 2026-12-14 05:20 UTC, after round 1, before the first
+run of these two). Round 1's planners all keep EXTEND all-or-nothing: a blocked motion
+adds nothing, so on the mazes three EXTENDs in four grow nothing (74% Trapped). The
+textbook EXTEND does not fail at an obstacle; it stops there (LaValle 2006, Planning
+Algorithms, section 5.5: the edge travels up to the obstacle boundary), and Yershova et
+al.'s dynamic domains were proposed for exactly such trees, whose boundary nodes pile up
+against walls. Two candidates, with the current step rule (round 1 gave the face rule
+no gain, and the tie rule prefers the current one):
+  stop-connect     rrt-connect-stop: RRT-Connect whose EXTEND (in CONNECT too) adds the
+                   stopping configuration of a blocked motion, found by 10 halvings
+                   (families/connect_stop.py);
+  stop-dd-connect  the same with dynamic domains (R = 8 steps, rrt-dd's default); a
+                   node whose sampled EXTEND was blocked is a boundary node.
+What an iteration counts is unchanged (one target draw; a rejected one counts as in
+rrt-dd). The criterion, the maps, the queries and the equal-time rule are round 1's;
+the baseline is connect/median as measured in round 1 (the same seeds, rerun beside
+them). If both pass, the faster by the round-1 time rule is chosen.
 """
 
 from __future__ import annotations
@@ -88,21 +112,21 @@ PLANNERS = {
     "dd-connect": ("rrt-dd-connect", {}),
     "bridge": ("ncrrt-bridge-connect", {}),
     "narrow": ("ncrrt-connect", {"narrow_test": "map"}),
+    "stop-connect": ("rrt-connect-stop", {}),
+    "stop-dd-connect": ("rrt-dd-connect-stop", {}),
 }
 RULES = ("median", "face")
 
 
 def ensure_registered() -> None:
-    """rrt-dd-connect as a planner, when this checkout does not register it yet."""
-    if "rrt-dd-connect" in ncrrt.planners():
-        return
-    from ncrrt.families import register_family
-    from ncrrt.families.dd_connect import FAMILY
+    """The candidate planners this checkout does not register (yet)."""
+    from ncrrt.families import connect_stop, dd_connect, register_family
 
-    register_family(FAMILY, replace=True)
-    ncrrt.register_planner(
-        ncrrt.Planner("rrt-dd-connect", "RRT-Connect with dynamic domains", family=FAMILY.name)
-    )
+    have = ncrrt.planners()
+    for fam in (dd_connect.FAMILY, connect_stop.FAMILY, connect_stop.FAMILY_DD):
+        if fam.name not in have:
+            register_family(fam, replace=True)
+            ncrrt.register_planner(ncrrt.Planner(fam.name, fam.description, family=fam.name))
 
 
 def face_step(m: ncrrt.GridMap) -> float:
