@@ -77,13 +77,35 @@ against walls. Two candidates, with the current step rule (round 1 gave the face
 no gain, and the tie rule prefers the current one):
   stop-connect     rrt-connect-stop: RRT-Connect whose EXTEND (in CONNECT too) adds the
                    stopping configuration of a blocked motion, found by 10 halvings
-                   (families/connect_stop.py);
+                   (map_default_candidates.py);
   stop-dd-connect  the same with dynamic domains (R = 8 steps, rrt-dd's default); a
                    node whose sampled EXTEND was blocked is a boundary node.
 What an iteration counts is unchanged (one target draw; a rejected one counts as in
 rrt-dd). The criterion, the maps, the queries and the equal-time rule are round 1's;
 the baseline is connect/median as measured in round 1 (the same seeds, rerun beside
 them). If both pass, the faster by the round-1 time rule is chosen.
+
+ROUND 2 RESULT (benchmarks/results_map_defaults_round2.txt): both fail, and are worse
+than rrt-connect nearly everywhere (8 maps of 18 pass, against 14; the 1-cell maze 36%,
+rooms-96 34-36%, the 60 x 40 m floor 28-34%). The stopping configurations pile nodes
+against the walls; they become the nearest nodes of later targets and CONNECT's goals.
+
+ROUND 3 PRE-REGISTRATION (written 2026-12-14 05:27 UTC, after round 2, before the first
+run of this one). One candidate from the literature on mazes and bug traps: RRT-Blossom
+(Kalisiak and van de Panne 2006), whose node, once chosen, is expanded in every
+direction the robot can move, keeping only the new nodes that do not regress (a new
+node is kept when its nearest tree node is the one it grew from); a local flood fill
+inside the RRT. In the bidirectional planner:
+  blossom-connect  each iteration draws one target for tree A (one iteration, as now);
+                   q_near = A's node nearest it; EXTEND toward the target exactly as
+                   rrt-connect does; then from q_near one motion of length `step` in
+                   each of the 8 directions of the grid's 8-neighbourhood (0, 45, ...,
+                   315 degrees), each added when free and not regressing; tree B then
+                   CONNECTs toward every node A gained this iteration, in order, until
+                   one CONNECT reaches its node. Each tree holds up to 10 (K + 2) nodes.
+The current step rule; the criterion, maps, queries and equal-time rule are round 1's
+(its per-iteration cost is expected to be several times rrt-connect's, so the equal-time
+comparison will be made and reported beside it).
 """
 
 from __future__ import annotations
@@ -114,16 +136,19 @@ PLANNERS = {
     "narrow": ("ncrrt-connect", {"narrow_test": "map"}),
     "stop-connect": ("rrt-connect-stop", {}),
     "stop-dd-connect": ("rrt-dd-connect-stop", {}),
+    "blossom-connect": ("rrt-blossom-connect", {}),
 }
 RULES = ("median", "face")
 
 
 def ensure_registered() -> None:
     """The candidate planners this checkout does not register (yet)."""
-    from ncrrt.families import connect_stop, dd_connect, register_family
+    import map_default_candidates as c
+
+    from ncrrt.families import register_family
 
     have = ncrrt.planners()
-    for fam in (dd_connect.FAMILY, connect_stop.FAMILY, connect_stop.FAMILY_DD):
+    for fam in (c.DD_CONNECT, c.CONNECT_STOP, c.DD_CONNECT_STOP, c.BLOSSOM_CONNECT):
         if fam.name not in have:
             register_family(fam, replace=True)
             ncrrt.register_planner(ncrrt.Planner(fam.name, fam.description, family=fam.name))
