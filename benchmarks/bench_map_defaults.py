@@ -214,6 +214,13 @@ def main(argv=None) -> int:
     ap.add_argument("--configs", default="", help="PLANNER/RULE,... (default: all)")
     ap.add_argument("--only", default="", help="substring of the map names to run")
     ap.add_argument("--queries", type=int, default=50)
+    ap.add_argument(
+        "--equal-time",
+        default="",
+        metavar="PLANNER/RULE",
+        help="after each map's configs, rrt-connect (current rule) with max_time = this "
+        "config's median time on the map and K up to 10**6",
+    )
     args = ap.parse_args(argv)
     ensure_registered()
     configs = [c for c in args.configs.split(",") if c] or [
@@ -247,6 +254,15 @@ def main(argv=None) -> int:
                 s = summarize(run_config(m, qs, planner, extra, rule))
                 passes[cfg] += s["ok"] >= math.ceil(0.95 * s["n"])
                 print(row(name, cfg, s), flush=True)
+                if cfg == args.equal_time:
+                    t = s["ms"] / 1000.0
+                    runs = run_config(
+                        m, qs, "rrt-connect", {}, "median", max_time=t, max_iterations=10**6
+                    )
+                    e = summarize(runs)
+                    label = f"connect/median at max_time {1000 * t:.2f} ms"
+                    passes.setdefault(label, 0)
+                    print(row(name, label, e), flush=True)
         print(f"\nmaps passed (>= 95%): {passes}  ({time.perf_counter() - t0:.0f} s)")
     return 0
 

@@ -323,9 +323,10 @@ def main(argv=None) -> int:
     ap.add_argument("--no-load", action="store_true", help="skip the load timing")
     ap.add_argument(
         "--maps",
-        choices=("tuning", "held-out", "all"),
+        choices=("tuning", "held-out", "all", "fresh"),
         default="all",
-        help="the maps the defaults were chosen on, the held-out ones, or both (default)",
+        help="the first two sets (both seen while choosing the defaults), both of them "
+        "(default), or the fresh set (run once, after the choice)",
     )
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as d:
@@ -335,11 +336,14 @@ def main(argv=None) -> int:
         if not args.load:
             planners = [p for p in args.planners.split(",") if p]
             if args.maps in ("tuning", "all"):
-                print("\nmaps the defaults were chosen on")
+                print("\nthe first map set (seen while choosing the defaults)")
                 bench_success(tuning_maps(folder), args.queries, planners)
             if args.maps in ("held-out", "all"):
-                print("\nheld-out maps (not used to choose the defaults)")
+                print("\nthe second map set (held out at first, seen since: a tuning set now)")
                 bench_success(held_out_maps(folder), args.queries, planners)
+            if args.maps == "fresh":
+                print("\nthe fresh maps (drawn before the choice, run once after it)")
+                bench_success(fresh_maps(folder), args.queries, planners)
     return 0
 
 

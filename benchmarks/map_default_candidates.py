@@ -36,10 +36,22 @@ without obstacles it grows rrt-connect's trees exactly.
 ``DD_CONNECT_STOP`` (rrt-dd-connect-stop): the same with dynamic domains: a node whose
 sampled EXTEND was blocked (whether or not a stopping configuration was added) takes only
 targets within R = ``dd_radius_steps`` x step; a rejected target counts as one iteration.
+
+``BLOSSOM_CONNECT`` (rrt-blossom-connect): RRT-Blossom (Kalisiak and van de Panne 2006)
+inside RRT-Connect, for 2-D grid maps. Each iteration draws one target for tree A and
+EXTENDs A toward it exactly as rrt-connect does, from q_near, A's node nearest the
+target; then q_near blossoms: one motion of length ``step`` in each of the 8 directions
+of the grid's 8-neighbourhood, each new node kept when the motion is free and q_near is
+its nearest tree node (no regression); tree B then CONNECTs toward every node A gained
+this iteration, in order, until one CONNECT reaches its node. Each tree holds up to
+10 (K + 2) nodes (``tree_capacity`` overrides it).
 """
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 from numba import njit
 
 from ncrrt._config import JIT_UNCACHED
@@ -374,4 +386,108 @@ DD_CONNECT_STOP = Family(
     params=(DD_RADIUS_STEPS, TREE_CAPACITY),
     trees=2,
     max_nodes=max_nodes,
+)
+
+
+# ---------------------------------------------------------------- RRT-Blossom in RRT-Connect
+#: The 8 directions of the grid's 8-neighbourhood (unit vectors, 0, 45, ..., 315 degrees).
+BLOSSOM_DIRS = np.array(
+    [[math.cos(a * math.pi / 4), math.sin(a * math.pi / 4)] for a in range(8)], np.float64
+)
+
+
+def _blossom_nodes(params: dict) -> int:
+    cap = int(params.get("tree_capacity", 0))
+    return cap if cap > 0 else 10 * (int(params["max_iterations"]) + 2)
+
+
+@njit(**JIT_INLINE)
+def _blossom_turn(run, ta, tb, ga, gb, k):
+    """Iteration `k`: rrt-connect's EXTEND of `ta`, then the blossom of its q_near (one
+    `step` in each of BLOSSOM_DIRS, kept when free and not regressing), then CONNECTs of
+    `tb` toward every node `ta` gained. Returns (status, node of ta, node of tb)."""
+    run.ctx[X_GOAL] = ga.ctypes.data
+    slot, outcome = draw_target(run, ta, k)
+    if outcome == EXHAUSTED:
+        return SAMPLER_EXHAUSTED, -1, -1
+    record(run, k, slot, outcome)
+    world = run.world
+    step = run.fp[L_STEP]
+    target = run.target
+    src = run.src
+    p = world.vecs[0]
+    n0 = ta.meta[T_N]
+    near = nearest(world, ta, target)
+    extend_from(world, ta, near, target, step, ga, src, run.new)
+    for r in range(BLOSSOM_DIRS.shape[0]):
+        for j in range(2):
+            src[j] = ta.nodes[near, j]
+            p[j] = src[j] + step * BLOSSOM_DIRS[r, j]
+        if nearest(world, ta, p) != near:  # regression: p is nearer another node
+            continue
+        if not motion_free(world, src, p):
+            continue
+        if tree_add(ta, near, p, ga) < 0:  # the tree is full
+            break
+    for i in range(n0, ta.meta[T_N]):
+        for j in range(target.shape[0]):
+            target[j] = ta.nodes[i, j]
+        rc, m = connect(world, tb, target, step, gb, src, run.new)
+        if rc == REACHED:
+            return EXACT_SOLUTION, i, m
+    return -1, -1, -1
+
+
+@njit(**JIT_NORC)
+def blossom_loop(run):
+    """rrt-connect's loop with RRT-Blossom's expansion of each q_near."""
+    tree_root(run.tree, run.start, run.goal)
+    tree_root(run.tree2, run.goal, run.start)
+    status = TIMEOUT
+    joint = -1
+    join2 = -1
+    k = 0
+    budget_start(run)
+    if run.tree.fmeta[0] == 0.0:  # start == goal: one point, before any iteration
+        joint = 0
+        join2 = 0
+        status = EXACT_SOLUTION
+    while joint < 0:
+        why = budget_stop(run, k)
+        if why != STOP_NONE:
+            status = stop_status(why)
+            break
+        k += 1
+        if k % 2 == 1:
+            st, i, m = _blossom_turn(run, run.tree, run.tree2, run.goal, run.start, k)
+        else:
+            st, m, i = _blossom_turn(run, run.tree2, run.tree, run.start, run.goal, k)
+        if st >= 0:
+            status = st
+            if st == EXACT_SOLUTION:
+                joint = i
+                join2 = m
+            break
+    run.ctx[X_GOAL] = run.goal.ctypes.data
+    loop_end(run, status, k, joint, join2)
+
+
+@njit(**JIT)
+def blossom_entry(*args):
+    """make_run(*args), the blossom loop and the joined path."""
+    run = make_run(*args)
+    blossom_loop(run)
+    path, length = joined_path(run.tree, run.out[O_GOAL_NODE], run.tree2, run.out[O_JOIN])
+    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
+
+
+BLOSSOM_CONNECT = Family(
+    "rrt-blossom-connect",
+    "RRT-Connect whose q_near also blossoms: one step in each of 8 directions, kept when "
+    "free and not regressing (Kalisiak and van de Panne 2006); grid maps (2-D) only.",
+    loop=blossom_loop,
+    entry=blossom_entry,
+    params=(TREE_CAPACITY,),
+    trees=2,
+    max_nodes=_blossom_nodes,
 )

@@ -630,11 +630,92 @@ def family_rrt_star(world, start, goal, params, rng, slots, refs, data):
     return np.array(tree["nodes"]), np.array(tree["parents"]), k, best_node >= 0, kinds
 
 
+def _blossom(world, tree, near, step):
+    """The blossom of node `near` (families/blossom_connect.py, 2-D grids): one `step`
+    along each of the 8 neighbourhood directions in base-3 order, kept when inside the
+    bounds, not regressing (its nearest node is `near`) and free."""
+    src = list(tree.nodes[near])
+    for r in range(9):
+        u = [float((r // 3**j) % 3 - 1) for j in range(2)]
+        norm2 = u[0] * u[0] + u[1] * u[1]
+        if norm2 == 0:
+            continue
+        f = step / math.sqrt(norm2)
+        p = [src[j] + f * u[j] for j in range(2)]
+        if any(p[j] < world.lo[j] or p[j] > world.hi[j] for j in range(2)):
+            continue
+        if nearest(tree.nodes, p) != near or not world.motion_free(src, p):
+            continue
+        if len(tree.nodes) >= tree.cap:
+            return
+        tree.nodes.append(p)
+        tree.parents.append(near)
+        if dist2(p, tree.aim) < dist2(tree.nodes[tree.best], tree.aim):
+            tree.best = len(tree.nodes) - 1
+
+
+def family_blossom_connect(world, start, goal, params, rng, slots, refs, data):
+    """The rrt-blossom-connect family (RRT-Blossom, Kalisiak and van de Panne 2006, in
+    RRT-Connect): rrt-connect's EXTEND, then the blossom of its q_near, then a CONNECT of
+    the other tree toward every node gained. Returns as family_connect."""
+    import ncrrt
+
+    step = params["step"]
+    cap = ncrrt.get_family("rrt-blossom-connect").capacity(params)
+    ts = _Tree(start, goal, cap)
+    tg = _Tree(goal, start, cap)
+    kinds = []
+
+    def done(k, success, a=-1, b=-1):
+        path = []
+        if success:
+            i = a
+            while i >= 0:
+                path.insert(0, ts.nodes[i])
+                i = ts.parents[i]
+            i = tg.parents[b]
+            while i >= 0:
+                path.append(tg.nodes[i])
+                i = tg.parents[i]
+        return (
+            np.array(ts.nodes),
+            np.array(ts.parents),
+            k,
+            success,
+            kinds,
+            np.array(tg.nodes),
+            np.array(tg.parents),
+            np.array(path).reshape(-1, len(start)),
+        )
+
+    if dist2(start, goal) == 0:
+        return done(0, True, 0, 0)
+    ta, tb = ts, tg
+    k = 0
+    while k < params["max_iterations"]:
+        k += 1
+        target, _, kind = draw_target(
+            world, slots, refs, k, ta.nodes, ta.aim, ta.best, rng, params, data
+        )
+        kinds.append(kind)
+        n0 = len(ta.nodes)
+        near = nearest(ta.nodes, target)
+        ta.extend_from(world, near, target, step)
+        _blossom(world, ta, near, step)
+        for i in range(n0, len(ta.nodes)):
+            reached, m = tb.connect(world, list(ta.nodes[i]), step)
+            if reached:
+                return done(k, True, i, m) if ta is ts else done(k, True, m, i)
+        ta, tb = tb, ta
+    return done(k, False)
+
+
 FAMILIES = {
     "rrt": family_rrt,
     "rrt-dd": family_dd,
     "rrt-connect": family_connect,
     "rrt-star": family_rrt_star,
+    "rrt-blossom-connect": family_blossom_connect,
 }
 
 

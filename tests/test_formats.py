@@ -405,7 +405,7 @@ def test_movingai_plan_passes_a_character_check(tmp_path):
     p = write_map(tmp_path, rows)
     m = ncrrt.load_map(p)
     r = ncrrt.plan(m, (2.5, 6.5), (17.5, 6.5), seed=0, max_iterations=5000)
-    assert r.planner == "rrt-connect" and r.params["step"] == m.suggested_params()["step"]
+    assert r.planner == "rrt-blossom-connect" and r.params["step"] == m.suggested_params()["step"]
 
     def cell_free(q):
         c, rr = math.floor(q[0]), math.floor(q[1])
@@ -450,16 +450,16 @@ def test_default_planner_fits_the_map(tmp_path):
     from ncrrt.defaults import MAP_PLANNER, PAPER_PLANNER, default_planner
     from ncrrt.goals import Disc
 
-    assert (MAP_PLANNER, PAPER_PLANNER) == ("rrt-connect", "ncrrt")
+    assert (MAP_PLANNER, PAPER_PLANNER) == ("rrt-blossom-connect", "ncrrt")
     mai = ncrrt.load_map(write_map(tmp_path, ["......", ".@@@@.", "......"]))
     ros = ncrrt.load_map(write_ros(tmp_path, office_image(), res=0.05), robot_radius=0.1)
     for m in (mai, ros):
-        assert default_planner(m) == "rrt-connect"
+        assert default_planner(m) == "rrt-blossom-connect"
         # a goal region cannot root a tree: the paper's one-tree planner stays
         assert default_planner(m, goal_tolerance=0.5) == "ncrrt"
         assert default_planner(m, Disc((1.0, 1.0), 0.5)) == "ncrrt"
     r = ncrrt.plan(mai, (0.5, 0.5), (5.5, 2.5), seed=1, max_iterations=5000)
-    assert r.success and r.planner == "rrt-connect"
+    assert r.success and r.planner == "rrt-blossom-connect"
     assert r.params["step"] == mai.suggested_params()["step"]
     r = ncrrt.plan(mai, (0.5, 0.5), (5.5, 2.5), seed=1, max_iterations=5000, goal_tolerance=0.5)
     assert r.success and r.planner == "ncrrt"
@@ -485,7 +485,7 @@ def aisles_map(tmp_path):
 
 def test_map_defaults_succeed_where_the_paper_planner_does_not(tmp_path):
     # Queries from aisle to aisle (cells with a shelf within 6 cells above and below):
-    # the defaults (rrt-connect, the suggested step) reach 95% with K = 5000; the
+    # the defaults (rrt-blossom-connect, the suggested step) reach 95% with K = 5000; the
     # paper's one-tree planner with the same step does not.
     m = aisles_map(tmp_path)
     B = m.blocked
@@ -501,7 +501,7 @@ def test_map_defaults_succeed_where_the_paper_planner_does_not(tmp_path):
         (c0, r0), (c1, r1) = (aisle[i] for i in rng.choice(len(aisle), 2, replace=False))
         pairs.append((m.cell_center(c0, r0), m.cell_center(c1, r1)))
     runs = [ncrrt.plan(m, s, g, seed=i, max_iterations=5000) for i, (s, g) in enumerate(pairs)]
-    assert {r.planner for r in runs} == {"rrt-connect"}
+    assert {r.planner for r in runs} == {"rrt-blossom-connect"}
     assert sum(r.success for r in runs) >= 19
     paper = sum(
         ncrrt.plan(m, s, g, planner="ncrrt", seed=i, max_iterations=5000).success
@@ -565,7 +565,7 @@ def test_cli_plan_scen_query_and_info(tmp_path, capsys):
     assert main(["info", str(p)]) == 0
     out = capsys.readouterr().out
     assert "6 x 4 cells of 1 cells" in out and "1 component(s) (4-connected)" in out
-    assert "free: 83.3%" in out and "default planner: rrt-connect" in out
+    assert "free: 83.3%" in out and "default planner: rrt-blossom-connect" in out
     b = write_map(tmp_path, ["..@...", "..@...", "@@@...", "......"], name="b.map")
     assert main(["info", str(b), "--json"]) == 0
     d = json.loads(capsys.readouterr().out)

@@ -198,8 +198,8 @@ def _build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--unknown-free", action="store_true", help="ROS maps: unknown space is free")
     pl.add_argument(
         "--planner",
-        help="planner name (see `ncrrt planners`); default: rrt-connect on ROS and MovingAI "
-        "maps (with a point goal), else ncrrt, the paper's",
+        help="planner name (see `ncrrt planners`); default: rrt-blossom-connect on ROS and "
+        "MovingAI maps (with a point goal), else ncrrt, the paper's",
     )
     pl.add_argument("--seed", type=_count, default=0, help="seed of the run (default 0)")
     pl.add_argument(

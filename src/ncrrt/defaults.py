@@ -34,7 +34,7 @@ from typing import Any
 #: world units.
 PAPER_PLANNER = "ncrrt"
 #: The default planner on ROS and MovingAI maps (world units) with a point goal.
-MAP_PLANNER = "rrt-connect"
+MAP_PLANNER = "rrt-blossom-connect"
 
 
 def world_units(space: Any) -> bool:

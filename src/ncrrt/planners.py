@@ -269,6 +269,11 @@ def planners() -> dict[str, Planner]:
     return _PLANNERS.all()
 
 
+_BLOSSOM_DOC = (
+    "RRT-Connect whose EXTENDed node also blossoms (Kalisiak and van de Panne 2006): one "
+    "step along each grid-neighbourhood direction, kept when free and not regressing; "
+    "uniform targets. The default on ROS and MovingAI maps."
+)
 for _pl in (
     Planner("rrt-basic", "RRTBasic (Table 1): uniform targets only."),
     Planner(
@@ -390,6 +395,7 @@ for _pl in (
         goal_draw="point",
         special="narrow",
     ),
+    Planner("rrt-blossom-connect", _BLOSSOM_DOC, family="rrt-blossom-connect"),
 ):
     register_planner(_pl)
 

@@ -8,6 +8,7 @@ from .base import Family
 __all__ = ["Family", "families", "get_family", "register_family"]
 
 _BUILTIN = {"rrt": "rrt", "rrt-connect": "connect", "rrt-dd": "dd", "rrt-star": "rrt_star"}
+_BUILTIN["rrt-blossom-connect"] = "blossom_connect"
 _FAMILIES: Registry[Family] = Registry(
     "family", Family, __name__, "FAMILY", _BUILTIN, plural="families"
 )

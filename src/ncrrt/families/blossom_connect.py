@@ -1,0 +1,210 @@
+"""rrt-blossom-connect: RRT-Connect whose EXTENDed node also blossoms (RRT-Blossom,
+Kalisiak and van de Panne 2006: a chosen node is expanded in every direction the robot
+can move, keeping only the new nodes that do not regress, a local flood fill inside
+the RRT). The default planner on ROS and MovingAI maps (`ncrrt.defaults`).
+
+``run.tree`` is rooted at x_start, ``run.tree2`` at x_goal (as in rrt-connect,
+``families/connect.py``). Each iteration k = 1..K, for tree A (the start tree on odd
+iterations, the goal tree on even ones) and the other tree B:
+
+1. draw one target from the schedule for tree A (its samplers aim at B's root);
+2. q_near = A's node nearest the target; EXTEND from q_near toward the target exactly
+   as rrt-connect does (one ``step``, all or nothing);
+3. the blossom of q_near: one motion of length ``step`` from q_near along each
+   direction of the d-dimensional grid neighbourhood (the 3^d - 1 vectors with
+   components in {-1, 0, 1}, normalised, in base-3 order: component j of direction r
+   is (r // 3^j) % 3 - 1; 8 directions in 2-D) when d <= 3, else along the 2d axis
+   directions (+e_0, -e_0, +e_1, ...). A direction's point is skipped when it leaves
+   the bounds on an axis that does not wrap (wrapped axes are brought into range), when
+   its nearest tree node is not q_near (it would regress into the tree: Kalisiak and
+   van de Panne's test), or when the motion is not free; otherwise it is added;
+4. tree B CONNECTs toward every node A gained in steps 2-3, in order; success when one
+   CONNECT reaches its node (the path joins there); else swap A and B.
+
+What an iteration counts is rrt-connect's: one target draw (the blossom and the
+CONNECTs are part of that iteration, as CONNECT's many steps are in rrt-connect). An
+iteration does more work: up to 3^d - 1 more nearest-node queries and motion checks.
+
+Arguments (beyond the common ones): ``tree_capacity``, the nodes each tree can hold;
+0 (the default) gives 10 (K + 2), at most K + 2 + 2,000,000 (one EXTEND, eight blossom
+nodes and CONNECTs per iteration). A full tree refuses new nodes.
+
+Measured as the default on 18 ROS and MovingAI maps (benchmarks/bench_map_defaults.py,
+K = 5000, 50 queries per map): 95% or more on 16 of them, where rrt-connect reaches 95%
+on 14; not on a perfect maze with 1-cell corridors (66%) and on 15-cell rooms joined by
+1-cell doors (90%).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from .._config import JIT, JIT_INLINE, JIT_NORC
+from .._kernels.run import (
+    L_STEP,
+    O_GOAL_NODE,
+    O_JOIN,
+    STOP_NONE,
+    budget_start,
+    budget_stop,
+    joined_path,
+    loop_end,
+    make_run,
+    record,
+    stop_status,
+)
+from .._kernels.schedule import draw_target
+from .._kernels.tree import T_N, connect, extend_from, nearest, tree_add, tree_root
+from .._kernels.world import X_GOAL, motion_free, wrap_point
+from ..codes import EXACT_SOLUTION, EXHAUSTED, REACHED, SAMPLER_EXHAUSTED, TIMEOUT
+from ..params import Param
+from .base import Family
+
+TREE_CAPACITY = Param(
+    "tree_capacity",
+    0,
+    int,
+    "-",
+    "Nodes each tree of a two-tree planner can hold (CONNECT adds many per iteration); "
+    "0: 2 (max_iterations + 2) for rrt-connect, 10 (max_iterations + 2) for "
+    "rrt-blossom-connect, each at most max_iterations + 2 + its cap. A full tree stops "
+    "growing.",
+    lambda v: v == 0 or v >= 2,
+    "tree_capacity == 0 or tree_capacity >= 2",
+)
+
+
+def max_nodes(params: dict) -> int:
+    """Each tree's capacity for a run with `params` (see the module docs)."""
+    cap = int(params.get("tree_capacity", 0))
+    if cap > 0:
+        return cap
+    k2 = int(params["max_iterations"]) + 2
+    return min(10 * k2, k2 + 2_000_000)
+
+
+@njit(**JIT_INLINE)
+def _blossom(world, tree, near, step, goal, src, p, u):
+    """Step 3 of the module docs: the blossom of node `near` into `tree`. `src`, `p` and
+    `u` are d-vector scratch."""
+    d = p.shape[0]
+    per = world.period
+    cube = d <= 3
+    n = 3**d if cube else 2 * d
+    for r in range(n):
+        norm2 = 0.0
+        if cube:
+            code = r
+            for j in range(d):
+                u[j] = float(code % 3 - 1)
+                code //= 3
+                norm2 += u[j] * u[j]
+            if norm2 == 0.0:
+                continue
+        else:
+            for j in range(d):
+                u[j] = 0.0
+            u[r // 2] = 1.0 if r % 2 == 0 else -1.0
+            norm2 = 1.0
+        f = step / math.sqrt(norm2)
+        inside = True
+        for j in range(d):
+            src[j] = tree.nodes[near, j]
+            p[j] = src[j] + f * u[j]
+            if (per.shape[0] == 0 or per[j] <= 0.0) and (p[j] < world.lo[j] or p[j] > world.hi[j]):
+                inside = False
+        if not inside:
+            continue
+        wrap_point(world, p)
+        if nearest(world, tree, p) != near:  # it would regress into the tree
+            continue
+        if not motion_free(world, src, p):
+            continue
+        if tree_add(tree, near, p, goal) < 0:  # the tree is full
+            return
+
+
+@njit(**JIT_INLINE)
+def _turn(run, ta, tb, ga, gb, k):
+    """Iteration `k` for tree `ta` (its samplers aim at `ga`, the root of `tb`): steps
+    1-4 of the module docs. Returns (status, node of ta, node of tb): EXACT_SOLUTION with
+    the joint, SAMPLER_EXHAUSTED, or -1 to go on. Inlined twice in the loop."""
+    run.ctx[X_GOAL] = ga.ctypes.data
+    slot, outcome = draw_target(run, ta, k)
+    if outcome == EXHAUSTED:
+        return SAMPLER_EXHAUSTED, -1, -1
+    record(run, k, slot, outcome)
+    world = run.world
+    step = run.fp[L_STEP]
+    target = run.target
+    n0 = ta.meta[T_N]
+    near = nearest(world, ta, target)
+    extend_from(world, ta, near, target, step, ga, run.src, run.new)
+    _blossom(world, ta, near, step, ga, run.src, world.vecs[0], world.vecs[1])
+    for i in range(n0, ta.meta[T_N]):
+        for j in range(target.shape[0]):  # the target is spent: it holds A's new node
+            target[j] = ta.nodes[i, j]
+        rc, m = connect(world, tb, target, step, gb, run.src, run.new)
+        if rc == REACHED:
+            return EXACT_SOLUTION, i, m
+    return -1, -1, -1
+
+
+@njit(**JIT_NORC)
+def loop(run):
+    """Grow ``run.tree`` from ``run.start`` and ``run.tree2`` from ``run.goal`` toward
+    each other, blossoming each EXTENDed node; report as rrt-connect's loop does."""
+    tree_root(run.tree, run.start, run.goal)
+    tree_root(run.tree2, run.goal, run.start)
+    status = TIMEOUT
+    joint = -1
+    join2 = -1
+    k = 0
+    budget_start(run)
+    if run.tree.fmeta[0] == 0.0:  # start == goal: one point, before any iteration
+        joint = 0
+        join2 = 0
+        status = EXACT_SOLUTION
+    while joint < 0:
+        why = budget_stop(run, k)
+        if why != STOP_NONE:
+            status = stop_status(why)
+            break
+        k += 1
+        if k % 2 == 1:
+            st, i, m = _turn(run, run.tree, run.tree2, run.goal, run.start, k)
+        else:
+            st, m, i = _turn(run, run.tree2, run.tree, run.start, run.goal, k)
+        if st >= 0:
+            status = st
+            if st == EXACT_SOLUTION:
+                joint = i
+                join2 = m
+            break
+    run.ctx[X_GOAL] = run.goal.ctypes.data
+    loop_end(run, status, k, joint, join2)
+
+
+@njit(**JIT)
+def entry(*args):
+    """make_run(*args), the loop and the joined path: (out, path, length, tree size,
+    tree2 size)."""
+    run = make_run(*args)
+    loop(run)
+    path, length = joined_path(run.tree, run.out[O_GOAL_NODE], run.tree2, run.out[O_JOIN])
+    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
+
+
+FAMILY = Family(
+    "rrt-blossom-connect",
+    "RRT-Connect whose EXTENDed node also blossoms: one step along each grid-neighbourhood "
+    "direction, kept when free and not regressing (Kalisiak and van de Panne 2006).",
+    loop=loop,
+    entry=entry,
+    params=(TREE_CAPACITY,),
+    trees=2,
+    max_nodes=max_nodes,
+    module=__name__,
+)
