@@ -1,8 +1,11 @@
 """Issue 9, step 4: is there a principled default that succeeds on >= 95% of queries
 with K = 5000 on every world-unit map? Pre-registered below, before any candidate ran.
 
-    python benchmarks/bench_map_defaults.py --maps tuning     # the candidates (choose)
-    python benchmarks/bench_map_defaults.py --maps fresh --configs CHOSEN,baseline  # once
+    python benchmarks/bench_map_defaults.py --maps tuning     # rounds 1 and 2 (all configs)
+    python benchmarks/bench_map_defaults.py --configs connect/median,blossom-connect/median
+    python benchmarks/bench_map_defaults.py --configs blossom-connect/median \
+        --equal-time blossom-connect/median                   # round 3 at equal time
+    python benchmarks/bench_maps.py --no-load --maps fresh --planners rrt-connect,ncrrt,rrt-basic
 
 PRE-REGISTRATION (written 2026-12-14 05:05 UTC, before the first run of this script)
 
@@ -106,6 +109,25 @@ inside the RRT. In the bidirectional planner:
 The current step rule; the criterion, maps, queries and equal-time rule are round 1's
 (its per-iteration cost is expected to be several times rrt-connect's, so the equal-time
 comparison will be made and reported beside it).
+
+ROUND 3 RESULT (benchmarks/results_map_defaults_round3.txt, _round3_equal_time.txt):
+blossom-connect passes on 16 of the 18 maps (rrt-connect 14); below 95% on maze-25-25-1
+(33 of 50, rrt-connect 24) and room-96-96-15 (45, rrt-connect 42). It is nowhere more
+than 1 query below rrt-connect (49 against 50 on random-64-64-25 and the demo office at
+r 0.3 m). Its time per iteration is 3-5 times rrt-connect's; rrt-connect given its
+median time per map (max_time, the clock read every 256 iterations) succeeds no more
+often on any map (on the two failing maps 44 and 29 of 50). So by the rule of round 1
+(more maps passed, nowhere more than 2 queries below) it becomes the default:
+``rrt-blossom-connect`` (src/ncrrt/families/blossom_connect.py; the same algorithm with
+the 8 directions in base-3 order, measured again with bench_maps.py:
+results_bench_maps_tuning.txt, 16 of 18 again, room-96-96-15 at 43 of 50). It does not
+meet the issue's ">= 95% on every map".
+
+FRESH MAPS, run once after the choice (results_bench_maps_fresh.txt, bench_maps.py
+--maps fresh): the default reaches 95% on 4 of 10 (rrt-connect on 3): random-48-48-30,
+room-80-80-9, the warehouse and the 35 x 25 m floor. Below: room-120-120-19 72%
+(rrt-connect 48%), maze-29-29-1 56% (36%), maze-41-41-1 18% (12%), maze-37-37-2 94%
+(54%), maze-41-41-3 92% (68%), the 30 x 30 m floor at r 0.3 m 90% (90%).
 """
 
 from __future__ import annotations

@@ -5,19 +5,23 @@ defaults succeed within K = 5000 iterations.
     python benchmarks/bench_maps.py --load     # only the 4000 x 4000 load timing
     python benchmarks/bench_maps.py --no-load --queries 50 --planners ncrrt,rrt-basic
     python benchmarks/bench_maps.py --no-load --maps held-out --planners ""
+    python benchmarks/bench_maps.py --no-load --maps fresh --planners rrt-connect
 
 "The defaults" is `ncrrt.plan(map, start, goal, seed=i, max_iterations=5000)` with
 nothing else: the planner `ncrrt.defaults.default_planner` picks and the map's
 `GridMap.suggested_params`. Each planner of --planners runs beside it with the map's
 suggested step and radius. Success is given with its 95% Wilson interval.
 
-Every map is made here from a seed. The tuning maps (`tuning_maps`, the ones the
-defaults were chosen on): small MovingAI-style grids (random blocks as the MAPF
-random-32-32 maps, rooms, a perfect maze), a warehouse grid of shelves, and a ROS office
-in metres with a robot radius. The held-out maps (`held_out_maps`) were never used to
-choose anything: other seeds, sizes, corridor and door widths, densities, resolutions
-and robot radii, and scripts/make_real_map_demos.py's demo maps (its rooms .map is
-queried by its own .scen). Random queries are pairs of cell centres in the largest free
+Every map is made here from a seed, in three sets. `tuning_maps`, the first: small
+MovingAI-style grids (random blocks as the MAPF random-32-32 maps, rooms, a perfect
+maze), a warehouse grid of shelves, and a ROS office in metres with a robot radius; the
+defaults were first chosen on it. `held_out_maps`, the second: other seeds, sizes,
+corridor and door widths, densities, resolutions and robot radii, and
+scripts/make_real_map_demos.py's demo maps (its rooms .map is queried by its own .scen).
+It was held out at first but has been looked at since, so both sets are tuning maps
+now: benchmarks/bench_map_defaults.py chose the default planner on the 18 maps of the
+two. `fresh_maps`, the third, was drawn before that choice and run once after it
+(`--maps fresh`). Random queries are pairs of cell centres in the largest free
 component (4-connected), from a seed. The 4000 x 4000 map_saver-style ROS map (walls,
 rooms, unknown outside) is for the load timing.
 """
@@ -158,8 +162,8 @@ def queries(m: ncrrt.GridMap, n: int, rng):
 
 
 def tuning_maps(folder: Path) -> dict:
-    """The maps the defaults were chosen on (`ncrrt.defaults`): name -> (map, queries or
-    None for random ones)."""
+    """The first map set, the one the defaults were first chosen on (`ncrrt.defaults`):
+    name -> map."""
     rng = np.random.default_rng(1)
     return {
         "random-32-32-10 (.map)": ncrrt.load_map(
@@ -182,9 +186,10 @@ def tuning_maps(folder: Path) -> dict:
 
 
 def held_out_maps(folder: Path) -> dict:
-    """Maps never looked at while choosing the defaults: other seeds, sizes, corridor and
-    door widths, densities, resolutions and robot radii, and the demo maps of
-    scripts/make_real_map_demos.py (the rooms .map with its own .scen queries)."""
+    """The second map set: other seeds, sizes, corridor and door widths, densities,
+    resolutions and robot radii, and the demo maps of scripts/make_real_map_demos.py (the
+    rooms .map with its own .scen queries), as name -> map or (map, queries). Held out at
+    first, looked at since: a tuning set for benchmarks/bench_map_defaults.py."""
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
     import make_real_map_demos as demos
 
