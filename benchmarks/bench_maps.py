@@ -5,19 +5,23 @@ defaults succeed within K = 5000 iterations.
     python benchmarks/bench_maps.py --load     # only the 4000 x 4000 load timing
     python benchmarks/bench_maps.py --no-load --queries 50 --planners ncrrt,rrt-basic
     python benchmarks/bench_maps.py --no-load --maps held-out --planners ""
+    python benchmarks/bench_maps.py --no-load --maps fresh --planners rrt-connect
 
 "The defaults" is `ncrrt.plan(map, start, goal, seed=i, max_iterations=5000)` with
 nothing else: the planner `ncrrt.defaults.default_planner` picks and the map's
 `GridMap.suggested_params`. Each planner of --planners runs beside it with the map's
 suggested step and radius. Success is given with its 95% Wilson interval.
 
-Every map is made here from a seed. The tuning maps (`tuning_maps`, the ones the
-defaults were chosen on): small MovingAI-style grids (random blocks as the MAPF
-random-32-32 maps, rooms, a perfect maze), a warehouse grid of shelves, and a ROS office
-in metres with a robot radius. The held-out maps (`held_out_maps`) were never used to
-choose anything: other seeds, sizes, corridor and door widths, densities, resolutions
-and robot radii, and scripts/make_real_map_demos.py's demo maps (its rooms .map is
-queried by its own .scen). Random queries are pairs of cell centres in the largest free
+Every map is made here from a seed, in three sets. `tuning_maps`, the first: small
+MovingAI-style grids (random blocks as the MAPF random-32-32 maps, rooms, a perfect
+maze), a warehouse grid of shelves, and a ROS office in metres with a robot radius; the
+defaults were first chosen on it. `held_out_maps`, the second: other seeds, sizes,
+corridor and door widths, densities, resolutions and robot radii, and
+scripts/make_real_map_demos.py's demo maps (its rooms .map is queried by its own .scen).
+It was held out at first but has been looked at since, so both sets are tuning maps
+now: benchmarks/bench_map_defaults.py chose the default planner on the 18 maps of the
+two. `fresh_maps`, the third, was drawn before that choice and run once after it
+(`--maps fresh`). Random queries are pairs of cell centres in the largest free
 component (4-connected), from a seed. The 4000 x 4000 map_saver-style ROS map (walls,
 rooms, unknown outside) is for the load timing.
 """
@@ -158,8 +162,8 @@ def queries(m: ncrrt.GridMap, n: int, rng):
 
 
 def tuning_maps(folder: Path) -> dict:
-    """The maps the defaults were chosen on (`ncrrt.defaults`): name -> (map, queries or
-    None for random ones)."""
+    """The first map set, the one the defaults were first chosen on (`ncrrt.defaults`):
+    name -> map."""
     rng = np.random.default_rng(1)
     return {
         "random-32-32-10 (.map)": ncrrt.load_map(
@@ -182,9 +186,10 @@ def tuning_maps(folder: Path) -> dict:
 
 
 def held_out_maps(folder: Path) -> dict:
-    """Maps never looked at while choosing the defaults: other seeds, sizes, corridor and
-    door widths, densities, resolutions and robot radii, and the demo maps of
-    scripts/make_real_map_demos.py (the rooms .map with its own .scen queries)."""
+    """The second map set: other seeds, sizes, corridor and door widths, densities,
+    resolutions and robot radii, and the demo maps of scripts/make_real_map_demos.py (the
+    rooms .map with its own .scen queries), as name -> map or (map, queries). Held out at
+    first, looked at since: a tuning set for benchmarks/bench_map_defaults.py."""
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
     import make_real_map_demos as demos
 
@@ -208,6 +213,30 @@ def held_out_maps(folder: Path) -> dict:
     out["demo office, r 0.3 m (.yaml)"] = ncrrt.load_map(y, robot_radius=0.3)
     big = write_ros(folder, ros_image(400, 600, rng, room=60, door=12), 0.1, "floor")
     out["floor 60 x 40 m at 0.1 m, r 0.25 m (.yaml)"] = ncrrt.load_map(big, robot_radius=0.25)
+    return out
+
+
+def fresh_maps(folder: Path) -> dict:
+    """A third set, drawn for issue 9's step 4 (benchmarks/bench_map_defaults.py) after
+    both sets above had been looked at: new seeds, sizes, corridor and door widths, another
+    density, a larger warehouse with narrower aisles and two more ROS floors. Written
+    down before any candidate ran and run once, at the end, with the chosen default."""
+    rng = np.random.default_rng(20261214)
+    mai = {
+        "random-48-48-30": random_grid(48, 0.30, rng),
+        "room-80-80-9": rooms_grid(80, 9, rng),
+        "room-120-120-19": rooms_grid(120, 19, rng),
+        "maze-29-29-1": maze_grid(14, 1, rng),
+        "maze-41-41-1": maze_grid(20, 1, rng),
+        "maze-37-37-2": maze_grid(12, 2, rng),
+        "maze-41-41-3": maze_grid(10, 3, rng),
+        "warehouse-1200-800-aisle-6": warehouse_grid(800, 1200, shelf=5, aisle=6, length=150),
+    }
+    out = {f"{k} (.map)": ncrrt.load_map(write_movingai(folder, b, k)) for k, b in mai.items()}
+    y = write_ros(folder, ros_image(500, 700, rng, room=80, door=16), 0.05, "floor2")
+    out["floor 35 x 25 m at 0.05 m, r 0.2 m (.yaml)"] = ncrrt.load_map(y, robot_radius=0.2)
+    y = write_ros(folder, ros_image(300, 300, rng, room=50, door=10), 0.1, "floor3")
+    out["floor 30 x 30 m at 0.1 m, r 0.3 m (.yaml)"] = ncrrt.load_map(y, robot_radius=0.3)
     return out
 
 
@@ -299,9 +328,10 @@ def main(argv=None) -> int:
     ap.add_argument("--no-load", action="store_true", help="skip the load timing")
     ap.add_argument(
         "--maps",
-        choices=("tuning", "held-out", "all"),
+        choices=("tuning", "held-out", "all", "fresh"),
         default="all",
-        help="the maps the defaults were chosen on, the held-out ones, or both (default)",
+        help="the first two sets (both seen while choosing the defaults), both of them "
+        "(default), or the fresh set (run once, after the choice)",
     )
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as d:
@@ -311,11 +341,14 @@ def main(argv=None) -> int:
         if not args.load:
             planners = [p for p in args.planners.split(",") if p]
             if args.maps in ("tuning", "all"):
-                print("\nmaps the defaults were chosen on")
+                print("\nthe first map set (seen while choosing the defaults)")
                 bench_success(tuning_maps(folder), args.queries, planners)
             if args.maps in ("held-out", "all"):
-                print("\nheld-out maps (not used to choose the defaults)")
+                print("\nthe second map set (held out at first, seen since: a tuning set now)")
                 bench_success(held_out_maps(folder), args.queries, planners)
+            if args.maps == "fresh":
+                print("\nthe fresh maps (drawn before the choice, run once after it)")
+                bench_success(fresh_maps(folder), args.queries, planners)
     return 0
 
 
