@@ -319,7 +319,7 @@ def plan(
         0 iterations, a one-node tree.
     planner : a registered planner name (see `ncrrt.planners()`) or a `Planner`. None
         (the default): `ncrrt.defaults.default_planner`, the paper's "ncrrt" except on
-        a ROS or MovingAI map with a point goal, where it is "rrt-connect".
+        a ROS or MovingAI map with a point goal, where it is "rrt-blossom-connect".
     seed : the run's seed; the same seed, parameters and space give an identical result
         in any process. None draws a fresh seed, stored in the result.
     record_targets : also return every iteration's target, its kind and sampler info.

@@ -29,10 +29,10 @@ Arguments (beyond the common ones): ``tree_capacity``, the nodes each tree can h
 0 (the default) gives 10 (K + 2), at most K + 2 + 2,000,000 (one EXTEND, eight blossom
 nodes and CONNECTs per iteration). A full tree refuses new nodes.
 
-Measured as the default on 18 ROS and MovingAI maps (benchmarks/bench_map_defaults.py,
-K = 5000, 50 queries per map): 95% or more on 16 of them, where rrt-connect reaches 95%
-on 14; not on a perfect maze with 1-cell corridors (66%) and on 15-cell rooms joined by
-1-cell doors (90%).
+Measured as the default on 18 ROS and MovingAI maps (benchmarks/bench_maps.py, K = 5000,
+50 queries per map; the README's table): 95% or more on 16 of them, where rrt-connect
+reaches 95% on 14; not on a perfect maze with 1-cell corridors (66%) and on 15-cell
+rooms joined by 1-cell doors (86%). On 10 fresh maps, run once, 95% on 4 of them.
 """
 
 from __future__ import annotations
