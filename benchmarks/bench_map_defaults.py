@@ -128,6 +128,27 @@ FRESH MAPS, run once after the choice (results_bench_maps_fresh.txt, bench_maps.
 room-80-80-9, the warehouse and the 35 x 25 m floor. Below: room-120-120-19 72%
 (rrt-connect 48%), maze-29-29-1 56% (36%), maze-41-41-1 18% (12%), maze-37-37-2 94%
 (54%), maze-41-41-3 92% (68%), the 30 x 30 m floor at r 0.3 m 90% (90%).
+
+ROUND 4 PRE-REGISTRATION (written 2026-12-14 05:47 UTC, after round 3 and the fresh
+maps, before the first run of this one). One candidate: blossom-connect/face, the
+shipped default with round 1's face step rule. Mechanism, stated before the run: the
+blossom moves `step` along the grid's 8 directions from the node chosen; queries start
+and end at cell centres, so an axis move of a whole number of cells lands on cell
+centres again. The median rule gives 1.77 cells on the 1-cell maze (about w + 1 cells
+for w-wide corridors): its axis moves leave the cell-centre lattice, and at a turn the
+corridor is hit only where that lattice happens to fall inside it. The face rule gives
+w cells (1 on the 1-cell maze): the flood fill follows the corridors cell by cell.
+(Round 1 tested the face rule with rrt-connect only, whose EXTENDs do not move along
+the grid's directions.)
+Criterion: adopted when it passes (>= 95%) on more of the 18 tuning maps than
+blossom-connect/median (16, round 3's rerun beside it with the same seeds) and is
+nowhere more than 2 queries of 50 below it; it then changes `GridMap.suggested_params`
+(step and radius) for world-unit maps. Time is reported; the planner is the same, so no
+equal-time run. The fresh maps have been seen (round 3) and are reported as seen.
+A second fresh set, `fresh2_maps` in bench_maps.py (seed 20261215: a 20% random grid,
+11-cell rooms and 23-cell rooms with 1-cell doors, 1-, 2- and 3-cell mazes of other
+sizes, a warehouse with 4-cell aisles, two more ROS floors), written now, is run once
+after the decision, with both configurations, and reported whatever it shows.
 """
 
 from __future__ import annotations
@@ -232,7 +253,7 @@ def row(name, cfg, s) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--maps", choices=("tuning", "fresh"), default="tuning")
+    ap.add_argument("--maps", choices=("tuning", "fresh", "fresh2"), default="tuning")
     ap.add_argument("--configs", default="", help="PLANNER/RULE,... (default: all)")
     ap.add_argument("--only", default="", help="substring of the map names to run")
     ap.add_argument("--queries", type=int, default=50)
@@ -252,8 +273,10 @@ def main(argv=None) -> int:
         folder = Path(d)
         if args.maps == "tuning":
             maps = {**bench_maps.tuning_maps(folder), **bench_maps.held_out_maps(folder)}
-        else:
+        elif args.maps == "fresh":
             maps = bench_maps.fresh_maps(folder)
+        else:
+            maps = bench_maps.fresh2_maps(folder)
         print(f"K = {K}, maps: {args.maps}, configs: {', '.join(configs)}")
         print(
             "| map | planner/step rule | step | success [95% Wilson] | median iterations "

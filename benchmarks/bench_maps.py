@@ -240,6 +240,28 @@ def fresh_maps(folder: Path) -> dict:
     return out
 
 
+def fresh2_maps(folder: Path) -> dict:
+    """A fourth set, drawn for round 4 of bench_map_defaults.py after the third had been
+    looked at (round 3): new seed and sizes. Written down before round 4 ran and run
+    once, after its decision."""
+    rng = np.random.default_rng(20261215)
+    mai = {
+        "random-56-56-20": random_grid(56, 0.20, rng),
+        "room-72-72-11": rooms_grid(72, 11, rng),
+        "room-100-100-23": rooms_grid(100, 23, rng),
+        "maze-33-33-1": maze_grid(16, 1, rng),
+        "maze-46-46-2": maze_grid(15, 2, rng),
+        "maze-45-45-3": maze_grid(11, 3, rng),
+        "warehouse-900-600-aisle-4": warehouse_grid(600, 900, shelf=4, aisle=4, length=100),
+    }
+    out = {f"{k} (.map)": ncrrt.load_map(write_movingai(folder, b, k)) for k, b in mai.items()}
+    y = write_ros(folder, ros_image(400, 600, rng, room=60, door=12), 0.05, "floor4")
+    out["floor 30 x 20 m at 0.05 m, r 0.15 m (.yaml)"] = ncrrt.load_map(y, robot_radius=0.15)
+    y = write_ros(folder, ros_image(250, 350, rng, room=40, door=8), 0.1, "floor5")
+    out["floor 35 x 25 m at 0.1 m, r 0.25 m (.yaml)"] = ncrrt.load_map(y, robot_radius=0.25)
+    return out
+
+
 # ---------------------------------------------------------------- the two measurements
 FIRST_LOAD = """
 import time, ncrrt
@@ -328,10 +350,11 @@ def main(argv=None) -> int:
     ap.add_argument("--no-load", action="store_true", help="skip the load timing")
     ap.add_argument(
         "--maps",
-        choices=("tuning", "held-out", "all", "fresh"),
+        choices=("tuning", "held-out", "all", "fresh", "fresh2"),
         default="all",
         help="the first two sets (both seen while choosing the defaults), both of them "
-        "(default), or the fresh set (run once, after the choice)",
+        "(default), the fresh set (run once after round 3's choice, seen since) or the "
+        "second fresh set (run once after round 4's decision)",
     )
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as d:
@@ -349,6 +372,9 @@ def main(argv=None) -> int:
             if args.maps == "fresh":
                 print("\nthe fresh maps (drawn before the choice, run once after it)")
                 bench_success(fresh_maps(folder), args.queries, planners)
+            if args.maps == "fresh2":
+                print("\nthe second fresh maps (drawn before round 4, run once after it)")
+                bench_success(fresh2_maps(folder), args.queries, planners)
     return 0
 
 
