@@ -149,6 +149,17 @@ A second fresh set, `fresh2_maps` in bench_maps.py (seed 20261215: a 20% random 
 11-cell rooms and 23-cell rooms with 1-cell doors, 1-, 2- and 3-cell mazes of other
 sizes, a warehouse with 4-cell aisles, two more ROS floors), written now, is run once
 after the decision, with both configurations, and reported whatever it shows.
+
+ROUND 4 RESULT (benchmarks/results_map_defaults_round4.txt): blossom-connect/face
+passes on 16 of the 18 tuning maps, as blossom-connect/median does (16), so by the
+criterion it is not adopted and the step rule stays. It gains room-96-96-15 (48 of 50
+against 43) and loses maze-32-32-2 (47 against 50); the 1-cell maze goes from 33 to 36
+of 50 only, so the mechanism written above explains little of the maze's failures.
+SECOND FRESH SET, run once after the decision (results_map_defaults_round4_fresh2.txt,
+rrt-connect beside them): 95% on 5 of 9 maps with the default (blossom-connect/median),
+4 with the face rule, 2 with rrt-connect. Below 95% with the default: the 1- and 2-cell
+mazes (36%, 52%), 23-cell rooms with 1-cell doors (88%) and a 35 x 25 m floor at 0.1 m
+whose 0.8 m doors a 0.25 m robot narrows to 0.3 m (58%).
 """
 
 from __future__ import annotations
