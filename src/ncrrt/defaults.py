@@ -34,13 +34,13 @@ of 1-cell corridors (66%) and on 15-cell rooms joined by 1-cell doors (86%). On 
 maps drawn before the choice and run once after it, it reaches 95% on 4 (rrt-connect on
 3): larger 1-cell mazes (18-56%), 19-cell rooms with 1-cell doors (72%), 2- and 3-cell
 mazes (92-94%) and a floor whose doors a 0.3 m robot narrows to 0.4 m (90%) stay below.
-No candidate measured did better there within K = 5000. A fourth round (the blossom
-with the face step rule) passed on 16 of the 18 too and was not adopted; on a second
-fresh set, run once after it, the default reaches 95% on 5 of 9 maps (rrt-connect on 2). Per iteration it costs about
-4 times rrt-connect's time (more nearest-node queries and motion checks; median plan
-times stay under 6 ms on these maps). At equal time (rrt-connect given the candidate's
-median time per map; the clock is read every 256 iterations) it succeeded as often or
-more on each of the 18 maps.
+No candidate measured did better there within K = 5000. A fourth round (the blossom with
+the face step rule) passed on 16 of the 18 too and was not adopted; on a second fresh
+set, run once after it, the default reaches 95% on 5 of 9 maps (rrt-connect on 2). Per
+iteration it costs about 4 times rrt-connect's time (more nearest-node queries and
+motion checks; median plan times stay under 6 ms on these maps). At equal time (rrt-
+connect given the candidate's median time per map; the clock is read every 256
+iterations) it succeeded as often or more on each of the 18 maps.
 
 A goal that is a region (``goal_tolerance``, `ncrrt.goals.Box`, `Disc`, `Predicate`)
 cannot root a tree, so such a query keeps the paper's planner. Naming a planner
