@@ -38,8 +38,8 @@ No candidate measured did better there within K = 5000. A fourth round (the blos
 the face step rule) passed on 16 of the 18 too and was not adopted; on a second fresh
 set, run once after it, the default reaches 95% on 5 of 9 maps (rrt-connect on 2). Per
 iteration it costs about 4 times rrt-connect's time (more nearest-node queries and
-motion checks; median plan times stay under 6 ms on these maps). At equal time (rrt-
-connect given the candidate's median time per map; the clock is read every 256
+motion checks; median plan times stay under 6 ms on these maps). At equal time
+(rrt-connect given the candidate's median time per map; the clock is read every 256
 iterations) it succeeded as often or more on each of the 18 maps.
 
 A goal that is a region (``goal_tolerance``, `ncrrt.goals.Box`, `Disc`, `Predicate`)
