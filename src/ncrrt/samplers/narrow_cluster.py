@@ -17,12 +17,21 @@ one call per cluster; it also gets the clusters of the next candidates, checked 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import carray, cfunc, njit, types
+from numba.extending import intrinsic
 
-from .._config import JIT_NORC
+from .._config import CFUNC, JIT_NORC
 from .._kernels.callee import call_check
 from .._kernels.rng import ball_point, next_u64
-from .._kernels.world import point_free, random_state, sampler_args, wrap_point
+from .._kernels.world import (
+    X_LEN,
+    point_free,
+    random_state,
+    sampler_args,
+    world_from_ctx,
+    wrap_point,
+)
 from ..codes import (
     C_CLUSTER_POINTS,
     C_NARROW_ACCEPTED,
@@ -199,6 +208,104 @@ def clusters_ahead(world, rng, seed, x, radius, n, sigma, early, left):
     return bad, probed
 
 
+# ---------------------------------------------------------------- batch worlds, by address
+# `clusters_ahead` serves batch (Python) validity functions only, so it sits behind a
+# cfunc compiled the first time a plan on such a space uses this sampler (`prepare`
+# gives the kernel its address); a plan on a grid or with a compiled function compiles
+# none of it.
+AHEAD_SIG = types.void(
+    types.CPointer(types.int64),  # the world context
+    types.CPointer(types.uint64),  # rng
+    types.uint64,  # the candidate's sub-stream seed
+    types.CPointer(types.float64),  # the candidate
+    types.float64,  # radius
+    types.int64,  # cluster size
+    types.float64,  # sigma
+    types.int64,  # early stop (0 or 1)
+    types.int64,  # attempts left
+    types.CPointer(types.int64),  # out: (infeasible count, points probed)
+)
+
+
+def _ahead_entry(wctx, rng_p, seed, x_p, radius, n, sigma, early, left, out_p):
+    world = world_from_ctx(carray(wctx, (X_LEN,)))
+    x = carray(x_p, (world.lo.shape[0],))
+    out = carray(out_p, (2,))
+    bad, probed = clusters_ahead(
+        world, carray(rng_p, (4,)), seed, x, radius, n, sigma, early != 0, left
+    )
+    out[0] = bad
+    out[1] = probed
+
+
+@intrinsic
+def _call_ahead(typingctx, addr, wctx, rng, seed, x, radius, n, sigma, early, left, out):
+    """`_ahead_entry` through its address; pointers given as integer addresses."""
+    sig = types.void(
+        types.int64,
+        types.uintp,
+        types.uintp,
+        types.uint64,
+        types.uintp,
+        types.float64,
+        types.int64,
+        types.float64,
+        types.int64,
+        types.int64,
+        types.uintp,
+    )
+
+    def codegen(context, builder, signature, args):
+        i64 = ir.IntType(64)
+        f64 = ir.DoubleType()
+        i64p = i64.as_pointer()
+        f64p = f64.as_pointer()
+        fnty = ir.FunctionType(
+            ir.VoidType(), [i64p, i64p, i64, f64p, f64, i64, f64, i64, i64, i64p]
+        )
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        call_args = [
+            builder.inttoptr(args[1], i64p),
+            builder.inttoptr(args[2], i64p),
+            args[3],
+            builder.inttoptr(args[4], f64p),
+            args[5],
+            args[6],
+            args[7],
+            args[8],
+            args[9],
+            builder.inttoptr(args[10], i64p),
+        ]
+        builder.call(fn, call_args)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+_AHEAD: list = []
+
+
+def ahead_address() -> int:
+    """The address of `_ahead_entry`, compiled (or loaded from the disk cache) on first
+    use."""
+    if not _AHEAD:
+        _AHEAD.append(cfunc(AHEAD_SIG, **CFUNC)(_ahead_entry))
+    return int(_AHEAD[0].address)
+
+
+def prepare(space, params):
+    """data[0]: the address of the checked-ahead cluster test for a space whose validity
+    function is a Python one (a batch world), else 0."""
+    from ..spaces import BoxSpace, _is_numba_function
+
+    batch = (
+        isinstance(space, BoxSpace)
+        and space.is_free_fn is not None
+        and not _is_numba_function(space.is_free_fn)
+    )
+    return np.array([ahead_address() if batch else 0], dtype=np.int64)
+
+
 @njit(**JIT_NORC)
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     radius = fp[0]
@@ -213,7 +320,20 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
         seed = next_u64(rng)
         counts[C_NARROW_TRIED] += 1
         if world.kind == WORLD_FN_BATCH:
-            bad, probed = clusters_ahead(world, rng, seed, out, radius, n, sigma, early, left)
+            _call_ahead(
+                data[0],
+                world.wctx.ctypes.data,
+                rng.ctypes.data,
+                seed,
+                out.ctypes.data,
+                radius,
+                n,
+                sigma,
+                ip[2],
+                left,
+                info.ctypes.data,
+            )
+            bad, probed = info[0], info[1]
         else:
             bad, probed = cluster_infeasible(world, seed, out, radius, n, sigma, early)
         left -= 1
@@ -239,6 +359,7 @@ SAMPLER = Sampler(
     params=(RADIUS, SIGMA, CLUSTER_SIZE, NARROW_ATTEMPTS, EARLY_STOP),
     outcomes=("narrow", "narrow_miss"),
     scratch=lambda p: p["cluster_size"] + 1,
+    prepare=prepare,
     entry=entry,
     module=__name__,
 )
