@@ -36,7 +36,9 @@ A loop's frame: loop_begin(run, tree) -> (status, goal node) roots the tree (tre
     -> (k + 1, -1) with the iteration's target in ``run.target``, or (k, status) when
     the run ends there (a budget, an exhausted sampler); loop_end(run, status, k, goal
     node, join) reports it all in ``run.out`` (a goal node >= 0 is success; join: tree2's
-    node, -1 for one tree).
+    node, -1 for one tree). Two trees: two_tree_begin(run) -> (status, joint, join2)
+    roots ``run.tree`` at the start and ``run.tree2`` at the goal (start == goal: joined
+    at once); two_tree_end(run, status, k, joint, join2) reports.
 Codes: TRAPPED, ADVANCED, REACHED; FALLBACK, EXHAUSTED (what a sampler returns); the
 statuses EXACT_SOLUTION, TIMEOUT, SAMPLER_EXHAUSTED, CRASH; the loop's parameters
 ``run.fp[L_STEP]``, ``run.ip[L_MAX_ITER]``; what it reports ``run.out[O_STATUS]``,
@@ -69,6 +71,8 @@ from ._kernels.run import (
     record,
     stop_status,
     tree_start,
+    two_tree_begin,
+    two_tree_end,
 )
 from ._kernels.schedule import draw_target
 from ._kernels.tree import (
@@ -162,6 +166,8 @@ __all__ = [
     "tree_root",
     "tree_size",
     "tree_start",
+    "two_tree_begin",
+    "two_tree_end",
     "uniform",
     "uniform_in_bounds",
     "wrap_point",

@@ -35,7 +35,7 @@ from .tree import (
     tree_resume,
     tree_root,
 )
-from .world import fill_context, make_world, pdist2
+from .world import X_GOAL, fill_context, make_world, pdist2
 
 #: world: the World; tree, tree2: the trees (tree2 is a one-node stub for one-tree
 #: families); start, goal: float64[d]; rng: uint64[4]; ctx: the sampler context;
@@ -352,6 +352,27 @@ def loop_begin(run, tree):
     budget_start(run)
     goal_node = goal_node_in_tree(run, tree)
     return (EXACT_SOLUTION if goal_node >= 0 else TIMEOUT), goal_node
+
+
+@njit(**JIT_INLINE)
+def two_tree_begin(run):
+    """A two-tree loop's start: root ``run.tree`` at the start and ``run.tree2`` at the
+    goal, start the clock, and return (status, joint, join2): (EXACT_SOLUTION, 0, 0)
+    when start == goal (one point, before any iteration), else (TIMEOUT, -1, -1)."""
+    tree_root(run.tree, run.start, run.goal)
+    tree_root(run.tree2, run.goal, run.start)
+    budget_start(run)
+    if run.tree.fmeta[0] == 0.0:
+        return EXACT_SOLUTION, 0, 0
+    return TIMEOUT, -1, -1
+
+
+@njit(**JIT_INLINE)
+def two_tree_end(run, status, k, joint, join2):
+    """A two-tree loop's end: the samplers' goal back to x_goal, then `loop_end` with
+    the joint (the node of ``run.tree``) and join2 (the node of ``run.tree2``)."""
+    run.ctx[X_GOAL] = run.goal.ctypes.data
+    loop_end(run, status, k, joint, join2)
 
 
 @njit(**JIT_INNER)

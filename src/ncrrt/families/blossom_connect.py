@@ -47,18 +47,18 @@ from .._kernels.run import (
     O_GOAL_NODE,
     O_JOIN,
     STOP_NONE,
-    budget_start,
     budget_stop,
     joined_path,
-    loop_end,
     make_run,
     record,
     stop_status,
+    two_tree_begin,
+    two_tree_end,
 )
 from .._kernels.schedule import draw_target
-from .._kernels.tree import T_N, connect, extend_from, nearest, tree_add, tree_root
+from .._kernels.tree import T_N, connect, extend_from, nearest, tree_add
 from .._kernels.world import X_GOAL, motion_free, wrap_point
-from ..codes import EXACT_SOLUTION, EXHAUSTED, REACHED, SAMPLER_EXHAUSTED, TIMEOUT
+from ..codes import EXACT_SOLUTION, EXHAUSTED, REACHED, SAMPLER_EXHAUSTED
 from ..params import Param
 from .base import Family
 
@@ -67,10 +67,8 @@ TREE_CAPACITY = Param(
     0,
     int,
     "-",
-    "Nodes each tree of a two-tree planner can hold (CONNECT adds many per iteration); "
-    "0: 2 (max_iterations + 2) for rrt-connect, 10 (max_iterations + 2) for "
-    "rrt-blossom-connect, each at most max_iterations + 2 + its cap. A full tree stops "
-    "growing.",
+    "Nodes each tree can hold (a blossom and CONNECT add many per iteration); 0: 10 "
+    "(max_iterations + 2), at most max_iterations + 2,000,002. A full tree stops growing.",
     lambda v: v == 0 or v >= 2,
     "tree_capacity == 0 or tree_capacity >= 2",
 )
@@ -156,17 +154,8 @@ def _turn(run, ta, tb, ga, gb, k):
 def loop(run):
     """Grow ``run.tree`` from ``run.start`` and ``run.tree2`` from ``run.goal`` toward
     each other, blossoming each EXTENDed node; report as rrt-connect's loop does."""
-    tree_root(run.tree, run.start, run.goal)
-    tree_root(run.tree2, run.goal, run.start)
-    status = TIMEOUT
-    joint = -1
-    join2 = -1
+    status, joint, join2 = two_tree_begin(run)
     k = 0
-    budget_start(run)
-    if run.tree.fmeta[0] == 0.0:  # start == goal: one point, before any iteration
-        joint = 0
-        join2 = 0
-        status = EXACT_SOLUTION
     while joint < 0:
         why = budget_stop(run, k)
         if why != STOP_NONE:
@@ -183,8 +172,7 @@ def loop(run):
                 joint = i
                 join2 = m
             break
-    run.ctx[X_GOAL] = run.goal.ctypes.data
-    loop_end(run, status, k, joint, join2)
+    two_tree_end(run, status, k, joint, join2)
 
 
 @njit(**JIT)

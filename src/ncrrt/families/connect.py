@@ -45,18 +45,18 @@ from .._kernels.run import (
     O_GOAL_NODE,
     O_JOIN,
     STOP_NONE,
-    budget_start,
     budget_stop,
     joined_path,
-    loop_end,
     make_run,
     record,
     stop_status,
+    two_tree_begin,
+    two_tree_end,
 )
 from .._kernels.schedule import draw_target
-from .._kernels.tree import T_N, connect, extend, tree_root
+from .._kernels.tree import T_N, connect, extend
 from .._kernels.world import X_GOAL
-from ..codes import EXACT_SOLUTION, EXHAUSTED, REACHED, SAMPLER_EXHAUSTED, TIMEOUT
+from ..codes import EXACT_SOLUTION, EXHAUSTED, REACHED, SAMPLER_EXHAUSTED
 from ..params import Param
 from .base import Family
 
@@ -65,8 +65,8 @@ TREE_CAPACITY = Param(
     0,
     int,
     "-",
-    "Nodes each tree of a two-tree planner can hold (CONNECT adds many per iteration); "
-    "0: 2 (max_iterations + 2), at most max_iterations + 250,002. A full tree stops growing.",
+    "Nodes each tree can hold (CONNECT adds many per iteration); 0: 2 (max_iterations + "
+    "2), at most max_iterations + 250,002. A full tree stops growing.",
     lambda v: v == 0 or v >= 2,
     "tree_capacity == 0 or tree_capacity >= 2",
 )
@@ -109,17 +109,8 @@ def loop(run):
     """Grow ``run.tree`` from ``run.start`` and ``run.tree2`` from ``run.goal`` toward
     each other; report status, iterations and the joint (``run.out[O_GOAL_NODE]`` in
     tree, ``run.out[O_JOIN]`` in tree2). Odd iterations extend the start tree."""
-    tree_root(run.tree, run.start, run.goal)
-    tree_root(run.tree2, run.goal, run.start)
-    status = TIMEOUT
-    joint = -1
-    join2 = -1
+    status, joint, join2 = two_tree_begin(run)
     k = 0
-    budget_start(run)
-    if run.tree.fmeta[0] == 0.0:  # start == goal: one point, before any iteration
-        joint = 0
-        join2 = 0
-        status = EXACT_SOLUTION
     while joint < 0:
         why = budget_stop(run, k)
         if why != STOP_NONE:
@@ -136,8 +127,7 @@ def loop(run):
                 joint = i
                 join2 = m
             break
-    run.ctx[X_GOAL] = run.goal.ctypes.data
-    loop_end(run, status, k, joint, join2)
+    two_tree_end(run, status, k, joint, join2)
 
 
 @njit(**JIT)
