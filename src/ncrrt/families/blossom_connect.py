@@ -59,28 +59,10 @@ from .._kernels.schedule import draw_target
 from .._kernels.tree import T_N, connect, extend_from, nearest, tree_add
 from .._kernels.world import X_GOAL, motion_free, wrap_point
 from ..codes import EXACT_SOLUTION, EXHAUSTED, REACHED, SAMPLER_EXHAUSTED
-from ..params import Param
 from .base import Family
+from .connect import tree_capacity
 
-TREE_CAPACITY = Param(
-    "tree_capacity",
-    0,
-    int,
-    "-",
-    "Nodes each tree can hold (a blossom and CONNECT add many per iteration); 0: 10 "
-    "(max_iterations + 2), at most max_iterations + 2,000,002. A full tree stops growing.",
-    lambda v: v == 0 or v >= 2,
-    "tree_capacity == 0 or tree_capacity >= 2",
-)
-
-
-def max_nodes(params: dict) -> int:
-    """Each tree's capacity for a run with `params` (see the module docs)."""
-    cap = int(params.get("tree_capacity", 0))
-    if cap > 0:
-        return cap
-    k2 = int(params["max_iterations"]) + 2
-    return min(10 * k2, k2 + 2_000_000)
+TREE_CAPACITY, max_nodes = tree_capacity(10, 2_000_000, "a blossom and CONNECT")
 
 
 @njit(**JIT_INLINE)

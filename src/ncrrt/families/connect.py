@@ -37,6 +37,8 @@ budget; raise ``tree_capacity`` then.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from numba import njit
 
 from .._config import JIT, JIT_INLINE, JIT_NORC
@@ -60,25 +62,42 @@ from ..codes import EXACT_SOLUTION, EXHAUSTED, REACHED, SAMPLER_EXHAUSTED
 from ..params import Param
 from .base import Family
 
-TREE_CAPACITY = Param(
-    "tree_capacity",
-    0,
-    int,
-    "-",
-    "Nodes each tree can hold (CONNECT adds many per iteration); 0: 2 (max_iterations + "
-    "2), at most max_iterations + 250,002. A full tree stops growing.",
-    lambda v: v == 0 or v >= 2,
-    "tree_capacity == 0 or tree_capacity >= 2",
-)
+
+@dataclass(frozen=True)
+class MaxNodes:
+    """A two-tree family's ``max_nodes``: ``tree_capacity`` when set, else `factor`
+    (max_iterations + 2) nodes per tree, at most max_iterations + 2 + `most`. (A class,
+    not a closure, so a family that uses it pickles to bench workers.)"""
+
+    factor: int
+    most: int
+
+    def __call__(self, params: dict) -> int:
+        cap = int(params.get("tree_capacity", 0))
+        if cap > 0:
+            return cap
+        k2 = int(params["max_iterations"]) + 2
+        return min(self.factor * k2, k2 + self.most)
 
 
-def max_nodes(params: dict) -> int:
-    """Each tree's capacity for a run with `params` (see TREE_CAPACITY)."""
-    cap = int(params.get("tree_capacity", 0))
-    if cap > 0:
-        return cap
-    k2 = int(params["max_iterations"]) + 2
-    return min(2 * k2, k2 + 250_000)
+def tree_capacity(factor: int, most: int, why: str) -> tuple[Param, MaxNodes]:
+    """A two-tree family's ``tree_capacity`` parameter and its ``max_nodes`` (`MaxNodes`);
+    `why` says what adds several nodes per iteration."""
+    param = Param(
+        "tree_capacity",
+        0,
+        int,
+        "-",
+        f"Nodes each tree can hold ({why} add many per iteration); 0: {factor} "
+        f"(max_iterations + 2), at most max_iterations + {most + 2:,}. A full tree stops "
+        "growing.",
+        lambda v: v == 0 or v >= 2,
+        "tree_capacity == 0 or tree_capacity >= 2",
+    )
+    return param, MaxNodes(factor, most)
+
+
+TREE_CAPACITY, max_nodes = tree_capacity(2, 250_000, "CONNECT's steps")
 
 
 @njit(**JIT_INLINE)
