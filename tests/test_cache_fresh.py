@@ -104,3 +104,28 @@ def test_every_world_kind_shares_one_compiled_entry():
     box = ncrrt.BoxSpace([0, 0], [1, 1], lambda p: np.ones(len(p), bool))
     ncrrt.plan(box, (0.1, 0.1), (0.9, 0.9), planner="rrt-connect", seed=1, step=0.1)
     assert len(entry.signatures) == 1, entry.signatures
+
+
+def test_a_grid_plan_toward_a_point_compiles_no_region_or_batch_code():
+    """In a fresh process: ncrrt on a grid with a point goal never asks for the goal scan
+    (box and predicate goals) or the batch cluster test (Python validity functions);
+    a box goal and a Python function do."""
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np, ncrrt\n"
+        "from ncrrt._kernels import goal_scan\n"
+        "from ncrrt.samplers import narrow_cluster as nc\n"
+        "m = ncrrt.demo_map()\n"
+        "ncrrt.plan(m, (60, 250), (440, 250), planner='ncrrt', seed=0)\n"
+        "print(len(goal_scan._COMPILED), len(nc._AHEAD))\n"
+        "box = ncrrt.goals.Box((400, 200), (480, 300))\n"
+        "ncrrt.plan(m, (60, 250), box, planner='ncrrt', seed=0)\n"
+        "sp = ncrrt.BoxSpace([0, 0], [1, 1], lambda p: np.ones(len(np.atleast_2d(p)), bool))\n"
+        "ncrrt.plan(sp, (0.1, 0.1), (0.9, 0.9), planner='ncrrt', seed=0, step=0.1, radius=0.1)\n"
+        "print(len(goal_scan._COMPILED), len(nc._AHEAD))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=900)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["0", "0", "1", "1"]
