@@ -110,7 +110,7 @@ def _blossom(world, tree, near, step, goal, src, p, u):
 def _turn(run, ta, tb, ga, gb, k):
     """Iteration `k` for tree `ta` (its samplers aim at `ga`, the root of `tb`): steps
     1-4 of the module docs. Returns (status, node of ta, node of tb): EXACT_SOLUTION with
-    the joint, SAMPLER_EXHAUSTED, or -1 to go on. Inlined twice in the loop."""
+    the joint, SAMPLER_EXHAUSTED, or -1 to go on. Inlined once (as rrt-connect's)."""
     run.ctx[X_GOAL] = ga.ctypes.data
     slot, outcome = draw_target(run, ta, k)
     if outcome == EXHAUSTED:
@@ -144,10 +144,11 @@ def loop(run):
             status = stop_status(why)
             break
         k += 1
-        if k % 2 == 1:
-            st, i, m = _turn(run, run.tree, run.tree2, run.goal, run.start, k)
-        else:
-            st, m, i = _turn(run, run.tree2, run.tree, run.start, run.goal, k)
+        odd = k % 2 == 1  # odd iterations extend the start tree
+        ta, tb = (run.tree, run.tree2) if odd else (run.tree2, run.tree)
+        ga, gb = (run.goal, run.start) if odd else (run.start, run.goal)
+        st, a, b = _turn(run, ta, tb, ga, gb, k)  # one copy of the turn for both roles
+        i, m = (a, b) if odd else (b, a)
         if st >= 0:
             status = st
             if st == EXACT_SOLUTION:
