@@ -24,6 +24,9 @@ Trees and moves (``tree`` is ``run.tree`` or ``run.tree2``):
 Goals (a point, a tolerance, a box, a disc or a predicate; see `ncrrt.goals`):
     reach_goal(run, tree) -> the goal step for the run's goal: index of the node that
     satisfies it, or -1 (use it instead of goal_step so your family takes goal regions);
+    reach_goal_check(run, tree) -> (node, extend): the same without its EXTEND, for a
+    loop that EXTENDs from ``tree.meta[T_BEST]`` toward ``run.goal`` itself (as rrt's
+    does, so its loop compiles one copy of EXTEND) when `extend` is True;
     goal_node_in_tree(run, tree) -> a node already satisfying it (before the first
     iteration: start == goal, a start in the region), or -1; in_goal(world, goal,
     run.region, kind, fn, p) -> bool; tree_start(run, tree, root): tree_root, or the
@@ -68,6 +71,7 @@ from ._kernels.run import (
     loop_end,
     next_target,
     reach_goal,
+    reach_goal_check,
     record,
     stop_status,
     tree_start,
@@ -76,6 +80,7 @@ from ._kernels.run import (
 )
 from ._kernels.schedule import draw_target
 from ._kernels.tree import (
+    T_BEST,
     T_N,
     connect,
     extend,
@@ -159,6 +164,7 @@ __all__ = [
     "point_free",
     "random_state",
     "reach_goal",
+    "reach_goal_check",
     "record",
     "steer",
     "stop_status",

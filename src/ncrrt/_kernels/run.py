@@ -29,6 +29,7 @@ from .schedule import draw_target
 from .tree import (
     GOAL_BALL,
     GOAL_POINT,
+    goal_region_check,
     goal_region_step,
     make_tree,
     scan_goal,
@@ -324,6 +325,24 @@ def reach_goal(run, tree):
         run.fp[L_STEP],
         run.src,
         run.new,
+    )
+
+
+@njit(**JIT_INLINE)
+def reach_goal_check(run, tree):
+    """`reach_goal` up to its EXTEND (`tree.goal_region_check`): (node, False) when a node
+    satisfies the goal; (-1, True) when the goal step EXTENDs from the node nearest the
+    goal (``tree.meta[T_BEST]``) toward ``run.goal``, success when Reached; else
+    (-1, False)."""
+    return goal_region_check(
+        run.world,
+        tree,
+        run.goal,
+        run.region,
+        run.ip[L_GOAL_KIND],
+        run.ip[L_GOAL_FN],
+        run.ip[L_GOAL_SCAN],
+        run.fp[L_STEP],
     )
 
 

@@ -200,17 +200,31 @@ def goal_region_step(world, tree, goal, region, kind, fn, scan, step, src, new):
     the goal scan at address `scan`), then the goal step toward the goal point (which
     lies in the region). Returns the index of the node that satisfies the goal, or -1.
     Arguments as in `in_goal` and `goal_step`."""
+    node, go = goal_region_check(world, tree, goal, region, kind, fn, scan, step)
+    if go:
+        return _extend_to_goal(world, tree, goal, step, src, new)
+    return node
+
+
+@njit(**JIT_INLINE)
+def goal_region_check(world, tree, goal, region, kind, fn, scan, step):
+    """`goal_region_step` up to its EXTEND: (node, False) when a node satisfies the goal;
+    (-1, True) when the goal step EXTENDs from the node nearest the goal
+    (``tree.meta[T_BEST]``) toward `goal`, the run succeeding when that is Reached;
+    else (-1, False). For a loop that makes that EXTEND at its own EXTEND's call site."""
     if kind == GOAL_BALL:
         if tree.fmeta[0] <= region[0]:
-            return tree.meta[T_BEST]
+            return tree.meta[T_BEST], False
     elif kind != GOAL_POINT:
         i0 = tree.meta[T_CHECKED]
         tree.meta[T_CHECKED] = tree.meta[T_N]
         i = scan_goal(world, tree, i0, goal, region, fn, scan)
         if i >= 0:
             tree.meta[T_CHECKED] = i + 1
-            return i
-    return goal_step(world, tree, goal, step, src, new)
+            return i, False
+    if tree.fmeta[0] == 0.0:
+        return tree.meta[T_BEST], False
+    return -1, tree.fmeta[0] <= step * step
 
 
 @njit(**JIT_INLINE)

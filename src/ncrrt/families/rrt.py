@@ -17,11 +17,11 @@ from .._kernels.run import (
     loop_end,
     make_run,
     next_target,
-    reach_goal,
+    reach_goal_check,
     tree_path,
 )
-from .._kernels.tree import T_N, extend
-from ..codes import EXACT_SOLUTION
+from .._kernels.tree import T_BEST, T_N, extend_from, nearest
+from ..codes import EXACT_SOLUTION, REACHED
 from .base import Family
 
 
@@ -40,8 +40,21 @@ def loop(run):
         if stop >= 0:
             status = stop
             break
-        extend(world, tree, run.target, step, goal, run.src, run.new)
-        goal_node = reach_goal(run, tree)
+        # EXTEND toward the target, then the goal step (`reach_goal`), whose EXTEND
+        # toward x_goal runs at the same call site: one compiled copy of EXTEND
+        target = run.target
+        near = nearest(world, tree, target)
+        goal_phase = False
+        while True:
+            rc, i = extend_from(world, tree, near, target, step, goal, run.src, run.new)
+            if goal_phase:
+                goal_node = i if rc == REACHED else -1
+                break
+            goal_node, goal_phase = reach_goal_check(run, tree)
+            if not goal_phase:
+                break
+            near = tree.meta[T_BEST]
+            target = goal
         if goal_node >= 0:
             status = EXACT_SOLUTION
         elif tree.meta[T_N] + 2 > cap:  # cannot happen with cap = K + 2; guard anyway
