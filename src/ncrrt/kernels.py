@@ -143,6 +143,7 @@ __all__ = [
     "SAMPLER_EXHAUSTED",
     "TIMEOUT",
     "TRAPPED",
+    "T_BEST",
     "aborted",
     "budget_start",
     "budget_stop",
