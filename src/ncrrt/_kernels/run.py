@@ -169,7 +169,7 @@ def _now_ns(run):
     return run.ts[0] * 1_000_000_000 + run.ts[1]
 
 
-@njit(**JIT_INNER)
+@njit(**JIT_INLINE)
 def budget_start(run):
     """Note the start time; call once before a family's first iteration."""
     if run.fp[L_MAX_TIME] > 0.0:
@@ -298,7 +298,7 @@ def joined_path(tree, a, tree2, b):
     return path, length
 
 
-@njit(**JIT_INNER)
+@njit(**JIT_INLINE)
 def tree_start(run, tree, root):
     """Root `tree` at `root`, or, when ``run.ip[L_RESUME]`` > 0, take the previous run's
     tree the caller wrote into its arrays (continue solving)."""
@@ -346,7 +346,7 @@ def reach_goal_check(run, tree):
     )
 
 
-@njit(**JIT_INNER)
+@njit(**JIT_INLINE)
 def goal_node_in_tree(run, tree):
     """A node of `tree` that satisfies the goal, without a goal step, or -1: the node on
     the goal point, the nearest one for a ball, the first by index for a box or a
