@@ -482,14 +482,16 @@ class _Tree:
             near = nearest(self.nodes, target)
 
 
-def family_connect(world, start, goal, params, rng, slots, refs, data):
-    """The rrt-connect family (Kuffner and LaValle 2000): returns (nodes, parents,
-    iterations, success, kinds, nodes2, parents2, path); the path runs start ... joint
-    ... goal, or is empty."""
+def _two_tree(family, grow, world, start, goal, params, rng, slots, refs, data):
+    """A two-tree family (rrt-connect's loop, `family` its registry name): each iteration
+    draws tree A's target, ``grow(world, A, target, step)`` gives A's new nodes, and tree
+    B CONNECTs toward each in turn; A and B swap. Returns (nodes, parents, iterations,
+    success, kinds, nodes2, parents2, path); the path runs start ... joint ... goal, or
+    is empty."""
     import ncrrt
 
     step = params["step"]
-    cap = ncrrt.get_family("rrt-connect").capacity(params)
+    cap = ncrrt.get_family(family).capacity(params)
     ts = _Tree(start, goal, cap)
     tg = _Tree(goal, start, cap)
     kinds = []
@@ -526,13 +528,25 @@ def family_connect(world, start, goal, params, rng, slots, refs, data):
             world, slots, refs, k, ta.nodes, ta.aim, ta.best, rng, params, data
         )
         kinds.append(kind)
-        _, i = ta.extend_from(world, nearest(ta.nodes, target), target, step)
-        if i >= 0:
+        for i in grow(world, ta, target, step):
             reached, m = tb.connect(world, list(ta.nodes[i]), step)
             if reached:
                 return done(k, True, i, m) if ta is ts else done(k, True, m, i)
         ta, tb = tb, ta
     return done(k, False)
+
+
+def _connect_grow(world, tree, target, step):
+    """rrt-connect's EXTEND toward the target: the new node, if any."""
+    _, i = tree.extend_from(world, nearest(tree.nodes, target), target, step)
+    return [i] if i >= 0 else []
+
+
+def family_connect(world, start, goal, params, rng, slots, refs, data):
+    """The rrt-connect family (Kuffner and LaValle 2000); returns as `_two_tree`."""
+    return _two_tree(
+        "rrt-connect", _connect_grow, world, start, goal, params, rng, slots, refs, data
+    )
 
 
 def _star_insert(world, tree, target, step, goal, gamma, k_rrt, mode):
@@ -654,60 +668,22 @@ def _blossom(world, tree, near, step):
             tree.best = len(tree.nodes) - 1
 
 
+def _blossom_grow(world, tree, target, step):
+    """rrt-connect's EXTEND, then the blossom of its q_near: every node gained."""
+    n0 = len(tree.nodes)
+    near = nearest(tree.nodes, target)
+    tree.extend_from(world, near, target, step)
+    _blossom(world, tree, near, step)
+    return range(n0, len(tree.nodes))
+
+
 def family_blossom_connect(world, start, goal, params, rng, slots, refs, data):
     """The rrt-blossom-connect family (RRT-Blossom, Kalisiak and van de Panne 2006, in
     RRT-Connect): rrt-connect's EXTEND, then the blossom of its q_near, then a CONNECT of
-    the other tree toward every node gained. Returns as family_connect."""
-    import ncrrt
-
-    step = params["step"]
-    cap = ncrrt.get_family("rrt-blossom-connect").capacity(params)
-    ts = _Tree(start, goal, cap)
-    tg = _Tree(goal, start, cap)
-    kinds = []
-
-    def done(k, success, a=-1, b=-1):
-        path = []
-        if success:
-            i = a
-            while i >= 0:
-                path.insert(0, ts.nodes[i])
-                i = ts.parents[i]
-            i = tg.parents[b]
-            while i >= 0:
-                path.append(tg.nodes[i])
-                i = tg.parents[i]
-        return (
-            np.array(ts.nodes),
-            np.array(ts.parents),
-            k,
-            success,
-            kinds,
-            np.array(tg.nodes),
-            np.array(tg.parents),
-            np.array(path).reshape(-1, len(start)),
-        )
-
-    if dist2(start, goal) == 0:
-        return done(0, True, 0, 0)
-    ta, tb = ts, tg
-    k = 0
-    while k < params["max_iterations"]:
-        k += 1
-        target, _, kind = draw_target(
-            world, slots, refs, k, ta.nodes, ta.aim, ta.best, rng, params, data
-        )
-        kinds.append(kind)
-        n0 = len(ta.nodes)
-        near = nearest(ta.nodes, target)
-        ta.extend_from(world, near, target, step)
-        _blossom(world, ta, near, step)
-        for i in range(n0, len(ta.nodes)):
-            reached, m = tb.connect(world, list(ta.nodes[i]), step)
-            if reached:
-                return done(k, True, i, m) if ta is ts else done(k, True, m, i)
-        ta, tb = tb, ta
-    return done(k, False)
+    the other tree toward every node gained. Returns as `_two_tree`."""
+    return _two_tree(
+        "rrt-blossom-connect", _blossom_grow, world, start, goal, params, rng, slots, refs, data
+    )
 
 
 FAMILIES = {
