@@ -29,8 +29,8 @@ from .schedule import draw_target
 from .tree import (
     GOAL_BALL,
     GOAL_POINT,
+    extend_to_goal,
     goal_region_check,
-    goal_region_step,
     make_tree,
     scan_goal,
     tree_resume,
@@ -312,20 +312,12 @@ def tree_start(run, tree, root):
 @njit(**JIT_INLINE)
 def reach_goal(run, tree):
     """The goal step of ``run``'s goal (a point, a tolerance, a box or a predicate; see
-    `tree.goal_region_step`) after an EXTEND of `tree`: the index of the node that
+    `tree.goal_region_check`) after an EXTEND of `tree`: the index of the node that
     satisfies the goal, or -1."""
-    return goal_region_step(
-        run.world,
-        tree,
-        run.goal,
-        run.region,
-        run.ip[L_GOAL_KIND],
-        run.ip[L_GOAL_FN],
-        run.ip[L_GOAL_SCAN],
-        run.fp[L_STEP],
-        run.src,
-        run.new,
-    )
+    node, go = reach_goal_check(run, tree)
+    if go:
+        return extend_to_goal(run.world, tree, run.goal, run.fp[L_STEP], run.src, run.new)
+    return node
 
 
 @njit(**JIT_INLINE)

@@ -147,11 +147,11 @@ def goal_step(world, tree, goal, step, src, new):
         return tree.meta[T_BEST]
     if tree.fmeta[0] > step * step:
         return -1
-    return _extend_to_goal(world, tree, goal, step, src, new)
+    return extend_to_goal(world, tree, goal, step, src, new)
 
 
 @njit(**JIT_INNER)
-def _extend_to_goal(world, tree, goal, step, src, new):
+def extend_to_goal(world, tree, goal, step, src, new):
     """The goal step's EXTEND toward `goal` from the node nearest it: the new node's
     index when it reached the goal, else -1. Not inlined: it runs only near the goal."""
     rc, i = extend_from(world, tree, tree.meta[T_BEST], goal, step, goal, src, new)
@@ -193,22 +193,13 @@ def in_goal(world, goal, region, kind, fn, p):
 
 
 @njit(**JIT_INLINE)
-def goal_region_step(world, tree, goal, region, kind, fn, scan, step, src, new):
-    """The goal step for any goal kind. GOAL_POINT: exactly `goal_step`. Otherwise,
-    first a node already in the goal region (GOAL_BALL: the node nearest the goal point;
-    GOAL_BOX, GOAL_FN: the first node, by index, added since the last call, found by
-    the goal scan at address `scan`), then the goal step toward the goal point (which
-    lies in the region). Returns the index of the node that satisfies the goal, or -1.
-    Arguments as in `in_goal` and `goal_step`."""
-    node, go = goal_region_check(world, tree, goal, region, kind, fn, scan, step)
-    if go:
-        return _extend_to_goal(world, tree, goal, step, src, new)
-    return node
-
-
-@njit(**JIT_INLINE)
 def goal_region_check(world, tree, goal, region, kind, fn, scan, step):
-    """`goal_region_step` up to its EXTEND: (node, False) when a node satisfies the goal;
+    """The goal step for any goal kind up to its EXTEND (`extend_to_goal` makes that).
+    GOAL_POINT: `goal_step`'s test. Otherwise, first a node already in the goal region
+    (GOAL_BALL: the node nearest the goal point; GOAL_BOX, GOAL_FN: the first node, by
+    index, added since the last call, found by the goal scan at address `scan`), then the
+    goal step toward the goal point (which lies in the region). Arguments as in `in_goal`
+    and `goal_step`. Returns (node, False) when a node satisfies the goal;
     (-1, True) when the goal step EXTENDs from the node nearest the goal
     (``tree.meta[T_BEST]``) toward `goal`, the run succeeding when that is Reached;
     else (-1, False). For a loop that makes that EXTEND at its own EXTEND's call site."""
