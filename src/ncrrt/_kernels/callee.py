@@ -117,38 +117,41 @@ def call_kind(typingctx, addr, wctx, op, a, b):
     return sig, codegen
 
 
-@intrinsic
-def call_scan(typingctx, addr, wctx, nodes, i0, n, goal, region, fn):
-    """scan(wctx, nodes, i0, n, goal, region, fn) through the goal scan at integer address
-    `addr` (pointers given as integer addresses); its int64 result."""
-    sig = types.int64(
-        types.int64,
-        types.uintp,
-        types.uintp,
-        types.int64,
-        types.int64,
-        types.uintp,
-        types.uintp,
-        types.int64,
-    )
+def address_call(sig):
+    """An intrinsic ``call(addr, args)`` that calls the C function at integer address
+    `addr`, whose numba signature is `sig` (a cfunc's), with the tuple `args`: one
+    value per parameter, an integer address for each pointer parameter. Returns what
+    the function returns (nothing for void)."""
+    void = sig.return_type == types.void
 
-    def codegen(context, builder, signature, args):
-        i64 = ir.IntType(64)
-        f64p = ir.DoubleType().as_pointer()
-        fnty = ir.FunctionType(i64, [i64.as_pointer(), f64p, i64, i64, f64p, f64p, i64])
-        fn = builder.inttoptr(args[0], fnty.as_pointer())
-        call_args = [
-            builder.inttoptr(args[1], i64.as_pointer()),
-            builder.inttoptr(args[2], f64p),
-            args[3],
-            args[4],
-            builder.inttoptr(args[5], f64p),
-            builder.inttoptr(args[6], f64p),
-            args[7],
-        ]
-        return builder.call(fn, call_args)
+    @intrinsic
+    def call(typingctx, addr, args):
+        def codegen(context, builder, signature, llargs):
+            params = [context.get_value_type(t) for t in sig.args]
+            ret = (
+                ir.VoidType()
+                if sig.return_type == types.void
+                else context.get_value_type(sig.return_type)
+            )
+            fn = builder.inttoptr(llargs[0], ir.FunctionType(ret, params).as_pointer())
+            values = []
+            for j, t in enumerate(sig.args):
+                v = builder.extract_value(llargs[1], j)
+                if isinstance(t, types.CPointer):
+                    v = builder.inttoptr(v, params[j])
+                else:
+                    v = context.cast(builder, v, args[j], t)
+                values.append(v)
+            got = builder.call(fn, values)
+            return context.get_dummy_value() if void else got
 
-    return sig, codegen
+        return sig.return_type(addr, args), codegen
+
+    return call
+
+
+#: ``call_scan(addr, (wctx, nodes, i0, n, goal, region, fn))``: the goal scan (SCAN_SIG).
+call_scan = address_call(SCAN_SIG)
 
 
 @intrinsic

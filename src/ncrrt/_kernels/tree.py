@@ -229,13 +229,15 @@ def scan_goal(world, tree, i0, goal, region, fn, scan):
         return -1
     return call_scan(
         scan,
-        world.wctx.ctypes.data,
-        tree.nodes.ctypes.data,
-        i0,
-        n,
-        goal.ctypes.data,
-        region.ctypes.data,
-        fn,
+        (
+            world.wctx.ctypes.data,
+            tree.nodes.ctypes.data,
+            i0,
+            n,
+            goal.ctypes.data,
+            region.ctypes.data,
+            fn,
+        ),
     )
 
 

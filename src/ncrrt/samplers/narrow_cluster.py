@@ -17,12 +17,10 @@ one call per cluster; it also gets the clusters of the next candidates, checked 
 from __future__ import annotations
 
 import numpy as np
-from llvmlite import ir
 from numba import carray, cfunc, njit, types
-from numba.extending import intrinsic
 
 from .._config import CFUNC, JIT_NORC
-from .._kernels.callee import call_check
+from .._kernels.callee import address_call, call_check
 from .._kernels.rng import ball_point, next_u64
 from .._kernels.world import (
     X_LEN,
@@ -238,48 +236,8 @@ def _ahead_entry(wctx, rng_p, seed, x_p, radius, n, sigma, early, left, out_p):
     out[1] = probed
 
 
-@intrinsic
-def _call_ahead(typingctx, addr, wctx, rng, seed, x, radius, n, sigma, early, left, out):
-    """`_ahead_entry` through its address; pointers given as integer addresses."""
-    sig = types.void(
-        types.int64,
-        types.uintp,
-        types.uintp,
-        types.uint64,
-        types.uintp,
-        types.float64,
-        types.int64,
-        types.float64,
-        types.int64,
-        types.int64,
-        types.uintp,
-    )
-
-    def codegen(context, builder, signature, args):
-        i64 = ir.IntType(64)
-        f64 = ir.DoubleType()
-        i64p = i64.as_pointer()
-        f64p = f64.as_pointer()
-        fnty = ir.FunctionType(
-            ir.VoidType(), [i64p, i64p, i64, f64p, f64, i64, f64, i64, i64, i64p]
-        )
-        fn = builder.inttoptr(args[0], fnty.as_pointer())
-        call_args = [
-            builder.inttoptr(args[1], i64p),
-            builder.inttoptr(args[2], i64p),
-            args[3],
-            builder.inttoptr(args[4], f64p),
-            args[5],
-            args[6],
-            args[7],
-            args[8],
-            args[9],
-            builder.inttoptr(args[10], i64p),
-        ]
-        builder.call(fn, call_args)
-        return context.get_dummy_value()
-
-    return sig, codegen
+#: ``_call_ahead(addr, (wctx, rng, seed, x, radius, n, sigma, early, left, out))``
+_call_ahead = address_call(AHEAD_SIG)
 
 
 _AHEAD: list = []
@@ -322,16 +280,18 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
         if world.kind == WORLD_FN_BATCH:
             _call_ahead(
                 data[0],
-                world.wctx.ctypes.data,
-                rng.ctypes.data,
-                seed,
-                out.ctypes.data,
-                radius,
-                n,
-                sigma,
-                ip[2],
-                left,
-                info.ctypes.data,
+                (
+                    world.wctx.ctypes.data,
+                    rng.ctypes.data,
+                    seed,
+                    out.ctypes.data,
+                    radius,
+                    n,
+                    sigma,
+                    ip[2],
+                    left,
+                    info.ctypes.data,
+                ),
             )
             bad, probed = info[0], info[1]
         else:
