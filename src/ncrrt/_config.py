@@ -1,6 +1,18 @@
-"""Compiler options for every kernel, kept in one place."""
+"""Compiler options for every kernel, and where their compiled code is kept.
+
+The compiled code of ncrrt's kernels goes to one folder per user and numba version:
+``NCRRT_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/ncrrt`` (``~/.cache/ncrrt``). Its
+sub-folders follow the package's own layout, not the path it is installed at, and numba
+stamps sources by their content, so a second virtual environment, a clean clone or CI on
+the same machine with the same version loads what the first compiled. ``NUMBA_CACHE_DIR``
+set by the user takes precedence (numba's own rule). Where no folder can be written,
+the kernels are compiled in memory for each process, and ncrrt says so once.
+"""
 
 from __future__ import annotations
+
+import os
+import warnings
 
 # cache=True writes compiled machine code next to the module (or to NUMBA_CACHE_DIR), so
 # a second process loads it instead of recompiling. error_model="numpy" lets float
@@ -13,7 +25,11 @@ JIT = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": Fals
 JIT_NORC = {**JIT, "_nrt": False}
 
 # Small functions on the hot path are also inlined at numba IR level.
-JIT_INLINE = {**JIT_NORC, "inline": "always"}
+JIT_INLINE = {**JIT_NORC, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+JIT_IR_INLINE = {**JIT_NORC, "inline": "always"}
+
+# Functions that allocate (the run's records), inlined into the entry that calls them.
+JIT_INLINE_NRT = {**JIT, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 
 # Code compiled for a user's own family or sampler (a closure over it): not cacheable.
 JIT_UNCACHED = {**JIT, "cache": False}
@@ -21,6 +37,10 @@ JIT_UNCACHED = {**JIT, "cache": False}
 # Sampler entry points (numba cfuncs): a built-in's is cached on disk, a user's is not.
 CFUNC = {"cache": True, "error_model": "numpy", "boundscheck": False}
 CFUNC_UNCACHED = {**CFUNC, "cache": False}
+
+# Moves (`ncrrt._kernels.link`): cfuncs compiled once per run type, cached on disk, run
+# without reference counting like the loops that call them.
+CFUNC_MOVE = {**CFUNC, "_nrt": False}
 
 # Kernels called only from other compiled code (never from Python) skip the CPython and
 # C wrappers numba would otherwise generate for each: less code to compile at a cold start.
@@ -31,13 +51,102 @@ JIT_INNER = {**JIT_NORC, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 JIT_LEAF = {**JIT_NORC}
 
 
-def _cache_dirs(src_dir: str) -> list[str]:
-    """Where numba may keep the disk cache of the kernels in `src_dir`: beside the
-    sources (__pycache__), under NUMBA_CACHE_DIR, or in the user's cache folder, as
-    numba's own cache locators choose."""
-    import os
+class CacheWarning(UserWarning):
+    """No folder for ncrrt's compiled code could be written: kernels are compiled again
+    in every process."""
 
-    dirs = [os.path.join(src_dir, "__pycache__")]
+
+PKG_ROOT = os.path.dirname(os.path.abspath(__file__))
+
+
+def cache_root() -> str | None:
+    """The folder ncrrt keeps its compiled code in (per user; `NCRRT_CACHE_DIR`), or None
+    when the user set NUMBA_CACHE_DIR, which then holds it as numba decides."""
+    env = os.environ.get("NCRRT_CACHE_DIR")
+    if env:
+        return os.path.abspath(os.path.expanduser(env))
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return None
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "ncrrt")
+
+
+def _versioned_root() -> str | None:
+    root = cache_root()
+    if root is None:
+        return None
+    import numba
+
+    return os.path.join(root, f"numba-{numba.__version__}")
+
+
+def _install_locator() -> bool:
+    """Put ncrrt's cache locator first in numba's list, and tell whether any locator can
+    write the kernels' cache (else caching is turned off here, and a warning says so)."""
+    from numba.core import caching
+
+    root = _versioned_root()
+
+    class PackageLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLocator):
+        """The kernels of this package under `root`, in sub-folders by their path
+        inside the package."""
+
+        def __init__(self, py_func, py_file):
+            self._py_file = py_file
+            self._lineno = py_func.__code__.co_firstlineno
+            rel = os.path.relpath(os.path.dirname(os.path.abspath(py_file)), PKG_ROOT)
+            self._cache_path = os.path.join(root, "ncrrt", rel)
+
+        def get_cache_path(self):
+            return self._cache_path
+
+        @classmethod
+        def from_function(cls, py_func, py_file):
+            if root is None or not os.path.abspath(py_file).startswith(PKG_ROOT + os.sep):
+                return None
+            return super().from_function(py_func, py_file)
+
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+    classes = impl._locator_classes
+    if not any(getattr(c, "__name__", "") == "PackageLocator" for c in classes):
+        classes.insert(0, PackageLocator)
+
+    def probe():
+        pass
+
+    for cls in classes:
+        try:
+            if cls.from_function(probe, __file__) is not None:
+                return True
+        except Exception:  # pragma: no cover - a locator of another numba
+            continue
+    return False
+
+
+CACHE_WRITABLE = _install_locator()
+if not CACHE_WRITABLE:
+    for _opts in (JIT, JIT_NORC, JIT_INLINE, JIT_IR_INLINE, JIT_INLINE_NRT, CFUNC, CFUNC_MOVE):
+        _opts["cache"] = False
+    JIT_INNER["cache"] = False
+    JIT_LEAF["cache"] = False
+    warnings.warn(
+        f"ncrrt: no folder for compiled code can be written (tried {cache_root()!s}, the "
+        "package folder and numba's user cache): the kernels are compiled again in every "
+        "process. Set NCRRT_CACHE_DIR to a writable folder to keep them.",
+        CacheWarning,
+        stacklevel=2,
+    )
+
+
+def _cache_dirs(src_dir: str, pkg_root: str) -> list[str]:
+    """Where numba may keep the disk cache of the kernels in `src_dir`: ncrrt's own
+    folder (`cache_root`), beside the sources (__pycache__), under NUMBA_CACHE_DIR, or in
+    numba's user cache folder, as the locators choose."""
+    dirs = []
+    root = _versioned_root()
+    if root is not None:
+        dirs.append(os.path.join(root, "ncrrt", os.path.relpath(src_dir, pkg_root)))
+    dirs.append(os.path.join(src_dir, "__pycache__"))
     try:
         from numba.core import config
         from numba.core.caching import _CacheLocator
@@ -57,17 +166,18 @@ def fresh_cache(root: str | None = None) -> None:
 
     Numba's disk cache notices a change to a function's own file only, not to a kernel
     it calls in another module (a struct gains a field, a callee changes): the stale
-    code would run, or crash. So a stamp of every source file (path, size, mtime) is
-    kept beside each cache folder, and a folder whose stamp differs loses its .nbi/.nbc
-    files (upgrades and edits alike). A folder without a stamp (numba made it after the
+    code would run, or crash. So a stamp of every source file's content (its path inside
+    the package and a hash of its bytes) is kept beside each cache folder, and a folder
+    whose stamp differs loses its .nbi/.nbc files (upgrades and edits alike). The stamp
+    does not depend on where the package is installed, so clones and environments with
+    the same sources share the cache. A folder without a stamp (numba made it after the
     last check, during a first run) keeps the files written since the newest source
     changed and loses older ones. Only sources that use numba count. Folders we cannot
     write are left alone. `root`: the package folder (this one by default).
     """
     import hashlib
-    import os
 
-    root = root or os.path.dirname(os.path.abspath(__file__))
+    root = root or PKG_ROOT
     h = hashlib.sha1()
     newest = 0  # mtime (ns) of the newest numba source
     src_dirs = []
@@ -78,14 +188,15 @@ def fresh_cache(root: str | None = None) -> None:
             path = os.path.join(dirpath, f)
             if f.endswith(".py"):
                 with open(path, "rb") as fh:
-                    if b"numba" not in fh.read():
-                        continue
-                st = os.stat(path)
-                newest = max(newest, st.st_mtime_ns)
-                h.update(f"{path}:{st.st_size}:{st.st_mtime_ns};".encode())
+                    data = fh.read()
+                if b"numba" not in data:
+                    continue
+                newest = max(newest, os.stat(path).st_mtime_ns)
+                rel = os.path.relpath(path, root)
+                h.update(f"{rel}:{hashlib.sha1(data).hexdigest()};".encode())
     stamp = h.hexdigest()
     for src in src_dirs:
-        for cache in _cache_dirs(src):
+        for cache in _cache_dirs(src, root):
             mark = os.path.join(cache, "ncrrt-sources.stamp")
             if not os.path.isdir(cache):
                 continue

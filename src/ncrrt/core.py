@@ -423,9 +423,8 @@ def plan(
         nodes2 = np.empty((cap, d))
         parents2 = np.empty(cap, dtype=np.int64)
     counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
-    ip = prep.ip
+    ip = prep.ip.copy()  # the entry writes this run's loop and move addresses into it
     if rg is not None or n0:
-        ip = ip.copy()
         if rg is not None:
             ip[L_GOAL_KIND] = rg.kind
             ip[L_GOAL_FN] = rg.fn
@@ -439,7 +438,6 @@ def plan(
         trace_t = np.zeros((kmax, d))
         trace_k = np.zeros((kmax, 2), dtype=np.int64)
         trace_c = np.zeros((kmax, 2), dtype=np.int64)
-        ip = ip.copy()
         ip[L_RECORD] = 1
     state = rng_state(seed) if resume is None else resume.rng_state.copy()
     entry = pl.family.compiled_entry()

@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .._config import JIT, JIT_LEAF, JIT_NORC
+from .._config import JIT_INLINE, JIT_INLINE_NRT, JIT_LEAF, JIT_NORC
 
 NN_BUCKET = 16  # points per leaf
 
@@ -28,7 +28,7 @@ NN_RIGHT = 2
 NN_LEAF = 3
 
 
-@njit(**JIT)
+@njit(**JIT_INLINE_NRT)
 def nn_alloc(cap, d):
     """An empty index for up to `cap` points: one leaf (node 0, bucket 0)."""
     n_leaves = cap // (NN_BUCKET // 4) + 2
@@ -46,7 +46,7 @@ def nn_alloc(cap, d):
     return nn_i, nn_f, leaf_i, leaf_p, meta
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INLINE)
 def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     """Add point `p` with index `i`.
 
@@ -157,7 +157,13 @@ def nn_query(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period)
     the axis periods (empty: flat; see the module docs).
     """
     if period.shape[0] != 0:
-        return _nn_query_wrapped(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period)
+        return nn_query_wrapped(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period)
+    return nn_query_flat(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack)
+
+
+@njit(**JIT_INLINE)
+def nn_query_flat(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack):
+    """`nn_query` in a flat space (no circular axes)."""
     d = q.shape[0]
     best = -1
     bestd = np.inf
@@ -259,8 +265,8 @@ def _arc_bound(qj, a, b, per):
     return max(0.0, min(u - (b - a), per - u))
 
 
-@njit(**JIT_NORC)
-def _nn_query_wrapped(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period):
+@njit(**JIT_INLINE)
+def nn_query_wrapped(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period):
     """`nn_query` on a space with circular axes."""
     d = q.shape[0]
     best = -1

@@ -11,9 +11,9 @@ import math
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
+from numba import cfunc, njit, types
 
-from .._config import JIT, JIT_INLINE, JIT_INNER
+from .._config import CFUNC_MOVE, JIT, JIT_INLINE, JIT_INLINE_NRT, JIT_INNER, JIT_IR_INLINE
 from ..codes import (
     ABORT,
     C_MOTION_CHECKS,
@@ -24,7 +24,8 @@ from ..codes import (
     SAMPLER_EXHAUSTED,
     TIMEOUT,
 )
-from .callee import call_clock
+from .callee import address_call, call_clock
+from .link import MOVES, deref, handle
 from .schedule import draw_target
 from .tree import (
     GOAL_BALL,
@@ -36,7 +37,19 @@ from .tree import (
     tree_resume,
     tree_root,
 )
-from .world import X_GOAL, fill_context, make_world, pdist2
+from .world import (
+    LK_LOOP_BEGIN,
+    LK_NN_INSERT,
+    LK_RUN,
+    LK_SELF,
+    LK_TREE_ADD,
+    LK_TWO_BEGIN,
+    N_MOVES,
+    X_GOAL,
+    fill_context,
+    make_world,
+    pdist2,
+)
 
 #: world: the World; tree, tree2: the trees (tree2 is a one-node stub for one-tree
 #: families); start, goal: float64[d]; rng: uint64[4]; ctx: the sampler context;
@@ -63,8 +76,10 @@ L_GOAL_KIND = 5  # ip: GOAL_* of tree.py (0: the exact goal point)
 L_GOAL_FN = 6  # ip: address of a goal predicate (GOAL_FN)
 L_RESUME = 7  # ip: nodes of a previous run's tree already in nodes/parents (0: none)
 L_GOAL_SCAN = 8  # ip: address of the goal scan (GOAL_BOX, GOAL_FN; `goal_scan.py`)
+L_LOOP = 9  # ip: address of the family's loop (`families.base.Family.loop_address`)
+L_MOVES = 10  # ip: the N_MOVES move addresses (`link.MOVES`), in the world's LK_* order
 N_LOOP_F = 2
-N_LOOP_I = 9
+N_LOOP_I = L_MOVES + N_MOVES
 # a family's own parameters follow the loop's, in the order the family declares them
 # (`Family.pack`): its float ones at fp[N_LOOP_F + i], its int and bool ones at
 # ip[N_LOOP_I + i]
@@ -88,7 +103,7 @@ O_STOP = 4  # STOP_*: which budget ended the run
 N_OUT = 5
 
 
-@njit(**JIT)
+@njit(**JIT_INLINE_NRT)
 def make_run(
     kind,
     blocked,
@@ -121,7 +136,8 @@ def make_run(
 ):
     """Allocate a run's scratch space and index, and bundle everything into a `Run`."""
     d = start.shape[0]
-    world = make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows, d)
+    moves = ip[L_MOVES : L_MOVES + N_MOVES]
+    world = make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows, d, moves)
     tree = make_tree(nodes, parents, world.period)
     tree2 = make_tree(nodes2, parents2, world.period)
     ctx = world.wctx  # the sampler context starts with the world's part
@@ -201,7 +217,7 @@ def budget_stop(run, k):
     return why
 
 
-@njit(**JIT_INNER)
+@njit(**JIT_INLINE)
 def stop_status(why):
     """The run status for a stop reason: TIMEOUT for a budget, ABORT when interrupted,
     CRASH when a Python callee failed."""
@@ -242,7 +258,7 @@ def next_target(run, tree, k):
     return k, -1
 
 
-@njit(**JIT)
+@njit(**JIT_INLINE_NRT)
 def tree_path(tree, node):
     """The tree path from the root to `node` (start first) and its length, summed from the
     start; an empty (0, d) path and nan for node -1."""
@@ -266,7 +282,7 @@ def tree_path(tree, node):
     return path, length
 
 
-@njit(**JIT)
+@njit(**JIT_INLINE_NRT)
 def joined_path(tree, a, tree2, b):
     """The path of a two-tree run and its length: root of `tree` (the start) to its node
     `a`, then node `b` of `tree2` (the same point, kept once) up to the root of `tree2`
@@ -353,12 +369,8 @@ def goal_node_in_tree(run, tree):
     return scan_goal(run.world, tree, 0, run.goal, run.region, fn, run.ip[L_GOAL_SCAN])
 
 
-@njit(**JIT_INNER)
-def loop_begin(run, tree):
-    """A one-tree loop's start: root `tree` at ``run.start`` (or resume, `tree_start`),
-    start the clock, and return (status, goal node): (EXACT_SOLUTION, its index) when a
-    node already satisfies the goal (start == goal, a start inside the goal region),
-    else (TIMEOUT, -1)."""
+@njit(**JIT_INLINE)
+def _loop_begin(run, tree):
     tree_start(run, tree, run.start)
     budget_start(run)
     goal_node = goal_node_in_tree(run, tree)
@@ -366,10 +378,7 @@ def loop_begin(run, tree):
 
 
 @njit(**JIT_INLINE)
-def two_tree_begin(run):
-    """A two-tree loop's start: root ``run.tree`` at the start and ``run.tree2`` at the
-    goal, start the clock, and return (status, joint, join2): (EXACT_SOLUTION, 0, 0)
-    when start == goal (one point, before any iteration), else (TIMEOUT, -1, -1)."""
+def _two_tree_begin(run):
     tree_root(run.tree, run.start, run.goal)
     tree_root(run.tree2, run.goal, run.start)
     budget_start(run)
@@ -386,7 +395,7 @@ def two_tree_end(run, status, k, joint, join2):
     loop_end(run, status, k, joint, join2)
 
 
-@njit(**JIT_INNER)
+@njit(**JIT_INLINE)
 def loop_end(run, status, k, goal_node, join):
     """Report a loop's end in ``run.out``: `status` (EXACT_SOLUTION whenever there is a
     goal node), `k` iterations, the goal node and, for two-tree families, the `join` node
@@ -402,3 +411,216 @@ def loop_end(run, status, k, goal_node, join):
     run.out[O_ITERATIONS] = k
     run.out[O_GOAL_NODE] = goal_node
     run.out[O_JOIN] = join
+
+
+# ---------------------------------------------------------------- the frame's moves
+_BEGIN_SIG = types.int64(types.int64, types.int64)
+_call_begin = address_call(_BEGIN_SIG)
+#: A family's compiled loop, as `Family.loop_address` makes it: loop(run handle).
+LOOP_SIG = types.void(types.int64)
+_call_loop = address_call(LOOP_SIG)
+
+
+def _loop_begin_move(run_type):
+    @cfunc(_BEGIN_SIG, **CFUNC_MOVE)
+    def loop_begin_move(rh, which):
+        run = deref(rh, run_type)
+        status, node = _loop_begin(run, run.tree if which == 0 else run.tree2)
+        return (node + 1) * 16 + status
+
+    return loop_begin_move
+
+
+def _two_tree_begin_move(run_type):
+    @cfunc(_BEGIN_SIG, **CFUNC_MOVE)
+    def two_tree_begin_move(rh, _which):
+        status, _, _ = _two_tree_begin(deref(rh, run_type))
+        return status
+
+    return two_tree_begin_move
+
+
+MOVES.register(LK_LOOP_BEGIN, _loop_begin_move)
+MOVES.register(LK_TWO_BEGIN, _two_tree_begin_move)
+
+
+@njit(**JIT_INLINE)
+def loop_begin(run, tree):
+    """A one-tree loop's start: root `tree` (``run.tree``) at ``run.start`` (or resume,
+    `tree_start`), start the clock, and return (status, goal node): (EXACT_SOLUTION, its
+    index) when a node already satisfies the goal (start == goal, a start inside the
+    goal region), else (TIMEOUT, -1)."""
+    which = 0 if tree.hself[0] == run.tree.hself[0] else 1
+    r = _call_begin(run.world.link[LK_LOOP_BEGIN], (run.world.link[LK_RUN], which))
+    return r & 15, (r >> 4) - 1
+
+
+@njit(**JIT_INLINE)
+def two_tree_begin(run):
+    """A two-tree loop's start: root ``run.tree`` at the start and ``run.tree2`` at the
+    goal, start the clock, and return (status, joint, join2): (EXACT_SOLUTION, 0, 0)
+    when start == goal (one point, before any iteration), else (TIMEOUT, -1, -1)."""
+    status = _call_begin(run.world.link[LK_TWO_BEGIN], (run.world.link[LK_RUN], 0))
+    if status == EXACT_SOLUTION:
+        return status, 0, 0
+    return status, -1, -1
+
+
+@njit(**JIT_IR_INLINE)
+def bind(run):
+    """Give the moves the run's records: the handles of the world, the run and both
+    trees, and each tree the address of `tree_add`. Inlined into the entry, whose frame
+    holds the copies the handles point at while the loop runs."""
+    link = run.world.link
+    link[LK_SELF] = handle(run.world)
+    link[LK_RUN] = handle(run)
+    run.tree.hself[0] = handle(run.tree)
+    run.tree.hself[1] = link[LK_TREE_ADD]
+    run.tree.hself[2] = link[LK_NN_INSERT]
+    run.tree2.hself[0] = handle(run.tree2)
+    run.tree2.hself[1] = link[LK_TREE_ADD]
+    run.tree2.hself[2] = link[LK_NN_INSERT]
+
+
+@njit(**JIT_INNER)
+def run_loop(run):
+    """Bind the run's records (`bind`) and run the family's loop at ``ip[L_LOOP]``; the
+    handles point into this frame, which lasts as long as the loop. Compiled without
+    reference counting: the entry owns every array."""
+    bind(run)
+    _call_loop(run.ip[L_LOOP], (run.world.link[LK_RUN],))
+
+
+@njit(**JIT)
+def entry1(
+    kind,
+    blocked,
+    wf,
+    lo,
+    hi,
+    check,
+    kaddr,
+    start,
+    goal,
+    sched_i,
+    sched_f,
+    sfp,
+    sip,
+    sdata,
+    fp,
+    ip,
+    rng,
+    nodes,
+    parents,
+    nodes2,
+    parents2,
+    counts,
+    flags,
+    trace_t,
+    trace_k,
+    trace_c,
+    buf_rows,
+    region,
+):
+    """The entry of every one-tree family: make_run(*args), bind, the family's loop (at
+    ``ip[L_LOOP]``), the path: (out, path, length, tree size, tree2 size)."""
+    run = make_run(
+        kind,
+        blocked,
+        wf,
+        lo,
+        hi,
+        check,
+        kaddr,
+        start,
+        goal,
+        sched_i,
+        sched_f,
+        sfp,
+        sip,
+        sdata,
+        fp,
+        ip,
+        rng,
+        nodes,
+        parents,
+        nodes2,
+        parents2,
+        counts,
+        flags,
+        trace_t,
+        trace_k,
+        trace_c,
+        buf_rows,
+        region,
+    )
+    run_loop(run)
+    path, length = tree_path(run.tree, run.out[O_GOAL_NODE])
+    return run.out, path, length, run.tree.meta[0], run.tree2.meta[0]
+
+
+@njit(**JIT)
+def entry2(
+    kind,
+    blocked,
+    wf,
+    lo,
+    hi,
+    check,
+    kaddr,
+    start,
+    goal,
+    sched_i,
+    sched_f,
+    sfp,
+    sip,
+    sdata,
+    fp,
+    ip,
+    rng,
+    nodes,
+    parents,
+    nodes2,
+    parents2,
+    counts,
+    flags,
+    trace_t,
+    trace_k,
+    trace_c,
+    buf_rows,
+    region,
+):
+    """The entry of every two-tree family: as `entry1`, with the joined path."""
+    run = make_run(
+        kind,
+        blocked,
+        wf,
+        lo,
+        hi,
+        check,
+        kaddr,
+        start,
+        goal,
+        sched_i,
+        sched_f,
+        sfp,
+        sip,
+        sdata,
+        fp,
+        ip,
+        rng,
+        nodes,
+        parents,
+        nodes2,
+        parents2,
+        counts,
+        flags,
+        trace_t,
+        trace_k,
+        trace_c,
+        buf_rows,
+        region,
+    )
+    run_loop(run)
+    path, length = joined_path(run.tree, run.out[O_GOAL_NODE], run.tree2, run.out[O_JOIN])
+    return run.out, path, length, run.tree.meta[0], run.tree2.meta[0]

@@ -11,9 +11,9 @@ from __future__ import annotations
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
+from numba import cfunc, njit, types
 
-from .._config import JIT, JIT_INLINE, JIT_INNER
+from .._config import CFUNC_MOVE, JIT_INLINE, JIT_INLINE_NRT
 from ..codes import (
     C_EXTEND_ADVANCED,
     C_EXTEND_REACHED,
@@ -22,9 +22,23 @@ from ..codes import (
     REACHED,
     TRAPPED,
 )
-from .callee import call_check, call_scan
-from .nn import nn_alloc, nn_insert, nn_query
-from .world import arc_gap, dist2, motion_free, pdist2, steer
+from .callee import address_call, call_check, call_scan
+from .link import MOVES, deref, vec
+from .nn import nn_alloc, nn_insert, nn_query_flat, nn_query_wrapped
+from .world import (
+    LK_CONNECT,
+    LK_EXTEND,
+    LK_NEAREST,
+    LK_NN_INSERT,
+    LK_NN_WRAPPED,
+    LK_SELF,
+    LK_TREE_ADD,
+    arc_gap,
+    dist2,
+    motion_free,
+    pdist2,
+    steer,
+)
 
 #: nodes: float64[cap, d]; parents: int64[cap] (the root's is -1); meta: int64[4] =
 #: (nodes used, index of the node nearest the goal, -, -); fmeta: float64[2] = (squared
@@ -32,15 +46,17 @@ from .world import arc_gap, dist2, motion_free, pdist2, steer
 #: query scratch; val: float64[cap], one number per node that a family owns (the
 #: dynamic-domain radius of rrt-dd; a path cost for RRT*). `tree_root` and `tree_add` do
 #: not touch `val`: a family that uses it writes ``val[i]`` for each node it adds;
-#: period: the space's axis periods (empty: flat; see world.py).
+#: period: the space's axis periods (empty: flat; see world.py); hself: int64[3], the
+#: tree's handle (`link.handle`) by which moves are given the tree, and the addresses of
+#: the `tree_add` and `tree_nn_insert` moves (set by the entry, `run.bind`).
 Tree = namedtuple(
-    "Tree", "nodes parents meta fmeta nn_i nn_f leaf_i leaf_p nn_meta stack val period"
+    "Tree", "nodes parents meta fmeta nn_i nn_f leaf_i leaf_p nn_meta stack val period hself"
 )
 T_N = 0
 T_BEST = 1
 
 
-@njit(**JIT)
+@njit(**JIT_INLINE_NRT)
 def make_tree(nodes, parents, period):
     """A Tree over the output arrays `nodes` and `parents`, with its index allocated, in a
     space with axis periods `period` (``world.period``)."""
@@ -50,34 +66,33 @@ def make_tree(nodes, parents, period):
     meta = np.zeros(4, dtype=np.int64)
     fmeta = np.zeros(2)
     val = np.empty(nodes.shape[0])
+    hself = np.zeros(3, dtype=np.int64)
     return Tree(
-        nodes, parents, meta, fmeta, nn_i, nn_f, leaf_i, leaf_p, nn_meta, stack, val, period
+        nodes, parents, meta, fmeta, nn_i, nn_f, leaf_i, leaf_p, nn_meta, stack, val, period, hself
     )
 
 
-@njit(**JIT_INNER)
+@njit(**JIT_INLINE)
 def tree_root(tree, root, goal):
     """Start `tree` with the single node `root`; `goal` is what `T_BEST` tracks."""
     for j in range(root.shape[0]):
         tree.nodes[0, j] = root[j]
     tree.parents[0] = -1
-    nn_insert(tree.nn_i, tree.nn_f, tree.leaf_i, tree.leaf_p, tree.nn_meta, 0, root)
+    tree_nn_insert(tree, 0, root)
     tree.meta[T_N] = 1
     tree.meta[T_BEST] = 0
     tree.fmeta[0] = pdist2(tree.period, root, goal)
 
 
 @njit(**JIT_INLINE)
-def tree_add(tree, parent, p, goal):
-    """Append node `p` with parent index `parent`; returns its index, or -1 (nothing
-    added) when the tree is full."""
+def _tree_add(tree, parent, p, goal):
     i = tree.meta[T_N]
     if i >= tree.nodes.shape[0]:
         return -1
     for j in range(p.shape[0]):
         tree.nodes[i, j] = p[j]
     tree.parents[i] = parent
-    nn_insert(tree.nn_i, tree.nn_f, tree.leaf_i, tree.leaf_p, tree.nn_meta, i, p)
+    tree_nn_insert(tree, i, p)
     tree.meta[T_N] = i + 1
     gd = pdist2(tree.period, p, goal)
     if gd < tree.fmeta[0]:
@@ -87,10 +102,11 @@ def tree_add(tree, parent, p, goal):
 
 
 @njit(**JIT_INLINE)
-def nearest(world, tree, q):
-    """Index of the tree node nearest to `q` (ties: the lowest index); one query counted."""
+def _nearest(world, tree, q):
     world.counts[C_NN_QUERIES] += 1
-    return nn_query(
+    if tree.period.shape[0] != 0:  # circular axes: compiled only for a space that has them
+        return _call_nn_wrapped(world.link[LK_NN_WRAPPED], (tree.hself[0], q.ctypes.data, 0))
+    return nn_query_flat(
         tree.nn_i,
         tree.nn_f,
         tree.leaf_i,
@@ -100,15 +116,11 @@ def nearest(world, tree, q):
         tree.meta[T_N],
         q,
         tree.stack,
-        tree.period,
     )
 
 
 @njit(**JIT_INLINE)
-def extend_from(world, tree, near, target, step, goal, src, new):
-    """EXTEND from node `near` toward `target` (SPEC section 2): steer by `step`, check the
-    motion, add the node. `src` and `new` are d-vector scratch. Returns (outcome, index of
-    the new node or -1). A target at distance 0 from `near` is TRAPPED (no duplicate)."""
+def _extend_from(world, tree, near, target, step, goal, src, new):
     d = target.shape[0]
     for j in range(d):  # no array views on the hot path
         src[j] = tree.nodes[near, j]
@@ -120,7 +132,7 @@ def extend_from(world, tree, near, target, step, goal, src, new):
     if not motion_free(world, src, new):
         world.counts[C_EXTEND_TRAPPED] += 1
         return TRAPPED, -1
-    i = tree_add(tree, near, new, goal)
+    i = _tree_add(tree, near, new, goal)
     if i < 0:  # the tree is full
         world.counts[C_EXTEND_TRAPPED] += 1
         return TRAPPED, -1
@@ -150,7 +162,7 @@ def goal_step(world, tree, goal, step, src, new):
     return extend_to_goal(world, tree, goal, step, src, new)
 
 
-@njit(**JIT_INNER)
+@njit(**JIT_INLINE)
 def extend_to_goal(world, tree, goal, step, src, new):
     """The goal step's EXTEND toward `goal` from the node nearest it: the new node's
     index when it reached the goal, else -1. Not inlined: it runs only near the goal."""
@@ -241,13 +253,13 @@ def scan_goal(world, tree, i0, goal, region, fn, scan):
     )
 
 
-@njit(**JIT_INNER)
+@njit(**JIT_INLINE)
 def tree_resume(tree, n, goal):
     """Take the first `n` rows of ``tree.nodes`` / ``tree.parents`` (a previous run's
     tree, written by the caller) as the tree: index them and find the node nearest
     `goal` (ties: the lowest index, as `tree_add`)."""
     for i in range(n):
-        nn_insert(tree.nn_i, tree.nn_f, tree.leaf_i, tree.leaf_p, tree.nn_meta, i, tree.nodes[i])
+        tree_nn_insert(tree, i, tree.nodes[i])
     tree.meta[T_N] = n
     tree.meta[T_BEST] = 0
     tree.fmeta[0] = pdist2(tree.period, tree.nodes[0], goal)
@@ -259,7 +271,7 @@ def tree_resume(tree, n, goal):
 
 
 @njit(**JIT_INLINE)
-def connect(world, tree, target, step, goal, src, new):
+def _connect(world, tree, target, step, goal, src, new):
     """CONNECT (Kuffner and LaValle 2000): EXTEND `tree` toward `target` (each step from
     the node nearest `target`) until it is reached or the tree is trapped. `goal` is what
     the tree's `T_BEST` tracks; `src`, `new` are d-vector scratch (neither may be
@@ -270,7 +282,7 @@ def connect(world, tree, target, step, goal, src, new):
     One nearest-neighbour query, for the first step only: every later step starts from
     the node just added, which is then the nearest to `target` (it lies `step` closer
     than the previous nearest, and every other node is at least as far as that one), so
-    the tree is the one repeated EXTENDs would grow."""
+    the tree is the one repeated EXTENDs would grow. (The body of `connect`.)"""
     near = nearest(world, tree, target)
     if pdist2(tree.period, tree.nodes[near], target) == 0.0:
         return REACHED, near
@@ -283,3 +295,196 @@ def connect(world, tree, target, step, goal, src, new):
             return TRAPPED, last
         last = i
         near = i
+
+
+# ---------------------------------------------------------------- the moves, by address
+# Each move below is compiled once per run type as a cfunc (`link.MOVES`), and the public
+# function of its name calls it through the address in ``world.link``: a loop that
+# EXTENDs compiles the call, not EXTEND. Outcomes and indices come back packed in one
+# int64, ``(index + 1) * 4 + outcome``.
+_F64P = types.int64  # a float64 vector's address (`link.vec`)
+NEAREST_SIG = types.int64(types.int64, types.int64, _F64P)
+EXTEND_SIG = types.int64(
+    types.int64, types.int64, types.int64, _F64P, types.float64, _F64P, _F64P, _F64P
+)
+TREE_ADD_SIG = types.int64(types.int64, types.int64, _F64P, _F64P)
+NN_SIG = types.int64(types.int64, types.int64, _F64P)
+_call_nearest = address_call(NEAREST_SIG)
+_call_extend = address_call(EXTEND_SIG)
+_call_tree_add = address_call(TREE_ADD_SIG)
+_call_nn = address_call(NN_SIG)
+_call_nn_wrapped = address_call(NEAREST_SIG)
+
+
+def _record_types(run_type):
+    """(World type, Tree type) of a run type."""
+    fields = dict(zip(run_type.fields, run_type.types, strict=True))
+    return fields["world"], fields["tree"]
+
+
+def _nearest_move(run_type):
+    world_t, tree_t = _record_types(run_type)
+
+    @cfunc(NEAREST_SIG, **CFUNC_MOVE)
+    def nearest_move(wh, th, q_p):
+        tree = deref(th, tree_t)
+        return _nearest(deref(wh, world_t), tree, vec(q_p, tree.nodes.shape[1]))
+
+    return nearest_move
+
+
+def _extend_move(run_type):
+    world_t, tree_t = _record_types(run_type)
+
+    @cfunc(EXTEND_SIG, **CFUNC_MOVE)
+    def extend_move(wh, th, near, target_p, step, goal_p, src_p, new_p):
+        tree = deref(th, tree_t)
+        d = tree.nodes.shape[1]
+        rc, i = _extend_from(
+            deref(wh, world_t),
+            tree,
+            near,
+            vec(target_p, d),
+            step,
+            vec(goal_p, d),
+            vec(src_p, d),
+            vec(new_p, d),
+        )
+        return (i + 1) * 4 + rc
+
+    return extend_move
+
+
+def _tree_add_move(run_type):
+    _, tree_t = _record_types(run_type)
+
+    @cfunc(TREE_ADD_SIG, **CFUNC_MOVE)
+    def tree_add_move(th, parent, p_p, goal_p):
+        tree = deref(th, tree_t)
+        d = tree.nodes.shape[1]
+        return _tree_add(tree, parent, vec(p_p, d), vec(goal_p, d))
+
+    return tree_add_move
+
+
+def _connect_move(run_type):
+    world_t, tree_t = _record_types(run_type)
+
+    @cfunc(EXTEND_SIG, **CFUNC_MOVE)
+    def connect_move(wh, th, _near, target_p, step, goal_p, src_p, new_p):
+        tree = deref(th, tree_t)
+        d = tree.nodes.shape[1]
+        rc, i = _connect(
+            deref(wh, world_t),
+            tree,
+            vec(target_p, d),
+            step,
+            vec(goal_p, d),
+            vec(src_p, d),
+            vec(new_p, d),
+        )
+        return (i + 1) * 4 + rc
+
+    return connect_move
+
+
+def _nn_insert_move(run_type):
+    _, tree_t = _record_types(run_type)
+
+    @cfunc(NN_SIG, **CFUNC_MOVE)
+    def nn_insert_move(th, i, p_p):
+        t = deref(th, tree_t)
+        p = vec(p_p, t.nodes.shape[1])
+        nn_insert(t.nn_i, t.nn_f, t.leaf_i, t.leaf_p, t.nn_meta, i, p)
+        return 0
+
+    return nn_insert_move
+
+
+def _nn_wrapped_move(run_type):
+    _, tree_t = _record_types(run_type)
+
+    @cfunc(NEAREST_SIG, **CFUNC_MOVE)
+    def nn_wrapped_move(th, q_p, _unused):
+        t = deref(th, tree_t)
+        q = vec(q_p, t.nodes.shape[1])
+        n = t.meta[T_N]
+        return nn_query_wrapped(
+            t.nn_i, t.nn_f, t.leaf_i, t.leaf_p, t.nn_meta, t.nodes, n, q, t.stack, t.period
+        )
+
+    return nn_wrapped_move
+
+
+MOVES.register(LK_NN_INSERT, _nn_insert_move)
+MOVES.register(LK_NN_WRAPPED, _nn_wrapped_move)
+MOVES.register(LK_NEAREST, _nearest_move)
+MOVES.register(LK_EXTEND, _extend_move)
+MOVES.register(LK_TREE_ADD, _tree_add_move)
+MOVES.register(LK_CONNECT, _connect_move)
+
+
+@njit(**JIT_INLINE)
+def tree_nn_insert(tree, i, p):
+    """Index point `p` as node `i` of `tree` (the k-d index; `nn.nn_insert`)."""
+    _call_nn(tree.hself[2], (tree.hself[0], i, p.ctypes.data))
+
+
+@njit(**JIT_INLINE)
+def nearest(world, tree, q):
+    """Index of the tree node nearest to `q` (ties: the lowest index); one query counted."""
+    return _call_nearest(
+        world.link[LK_NEAREST], (world.link[LK_SELF], tree.hself[0], q.ctypes.data)
+    )
+
+
+@njit(**JIT_INLINE)
+def extend_from(world, tree, near, target, step, goal, src, new):
+    """EXTEND from node `near` toward `target` (SPEC section 2): steer by `step`, check the
+    motion, add the node. `src` and `new` are d-vector scratch. Returns (outcome, index of
+    the new node or -1). A target at distance 0 from `near` is TRAPPED (no duplicate)."""
+    r = _call_extend(
+        world.link[LK_EXTEND],
+        (
+            world.link[LK_SELF],
+            tree.hself[0],
+            near,
+            target.ctypes.data,
+            step,
+            goal.ctypes.data,
+            src.ctypes.data,
+            new.ctypes.data,
+        ),
+    )
+    return r & 3, (r >> 2) - 1
+
+
+@njit(**JIT_INLINE)
+def tree_add(tree, parent, p, goal):
+    """Append node `p` with parent index `parent`; returns its index, or -1 (nothing
+    added) when the tree is full."""
+    return _call_tree_add(tree.hself[1], (tree.hself[0], parent, p.ctypes.data, goal.ctypes.data))
+
+
+@njit(**JIT_INLINE)
+def connect(world, tree, target, step, goal, src, new):
+    """CONNECT (Kuffner and LaValle 2000): EXTEND `tree` toward `target` until it is
+    reached or the tree is trapped (`_connect`). Returns (REACHED, index of the node on
+    `target`) or (TRAPPED, index of the last node added or -1)."""
+    r = _call_connect(
+        world.link[LK_CONNECT],
+        (
+            world.link[LK_SELF],
+            tree.hself[0],
+            0,
+            target.ctypes.data,
+            step,
+            goal.ctypes.data,
+            src.ctypes.data,
+            new.ctypes.data,
+        ),
+    )
+    return r & 3, (r >> 2) - 1
+
+
+_call_connect = _call_extend

@@ -30,7 +30,7 @@ from collections import namedtuple
 import numpy as np
 from numba import carray, njit
 
-from .._config import JIT, JIT_INLINE, JIT_LEAF
+from .._config import JIT_INLINE, JIT_INLINE_NRT, JIT_IR_INLINE, JIT_LEAF
 from ..codes import (
     ADVANCED,
     C_MOTION_CHECKS,
@@ -65,12 +65,27 @@ MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE 
 #: its verdict (2: none); ahead: int64[POOL, AHEAD_COLS], per row of the block: the
 #: cluster test checked ahead (`samplers.narrow_cluster`: 1 if set, seed, bad, probed)
 #: and the nearest-node scan of the motions checked ahead (`kinds`: nearest node, nodes
-#: scanned, the tree's address).
+#: scanned, the tree's address); link: int64[N_LINK], the world's handle and the
+#: addresses of the moves (`ncrrt._kernels.link`; LK_* below), set by the entry.
 World = namedtuple(
     "World",
     "kind blocked org inv lo hi check res buf okbuf counts flags vecs sub wf period "
-    "pool poolok pmeta kaddr wctx spec specok ahead",
+    "pool poolok pmeta kaddr wctx spec specok ahead link",
 )
+# the link table: the world's and the run's handles, then one slot per move
+# (`link.MOVES`), N_MOVES of them
+LK_SELF = 0
+LK_RUN = 1
+LK_NEAREST = 2
+LK_EXTEND = 3
+LK_TREE_ADD = 4
+LK_CONNECT = 5
+LK_LOOP_BEGIN = 6
+LK_TWO_BEGIN = 7
+LK_NN_INSERT = 8
+LK_NN_WRAPPED = 9  # filled only for a space with circular axes
+N_LINK = 10
+N_MOVES = N_LINK - 2
 F_ABORT = 0
 W_NPER = 4  # wf[W_NPER]: number of periods (0 or d); wf[W_PERIOD:W_PERIOD + nper] them
 W_PERIOD = 5
@@ -117,7 +132,8 @@ X_KADDR = 36  # address of the world kind's entry (0: a grid)
 X_SPEC = 37
 X_SPECOK = 38
 X_AHEAD = 39
-X_LEN = 40
+X_LINK = 40
+X_LEN = 41
 AHEAD_COLS = 7
 
 # what a world kind's entry is asked (`ncrrt._kernels.kinds`)
@@ -365,9 +381,10 @@ def fill_world(ctx, world):
     ctx[X_SPEC] = world.spec.ctypes.data
     ctx[X_SPECOK] = world.specok.ctypes.data
     ctx[X_AHEAD] = world.ahead.ctypes.data
+    ctx[X_LINK] = world.link.ctypes.data
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_IR_INLINE)
 def sampler_args(ctx_ptr):
     """(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info) from a context.
 
@@ -391,7 +408,7 @@ def sampler_args(ctx_ptr):
     return c[X_K], world, nodes, goal, near_goal, rng, fp, ip, data, out, info
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_IR_INLINE)
 def world_from_ctx(c):
     """The `World` whose arrays context `c` (int64[X_LEN], `fill_world`) points at."""
     d = c[X_D]
@@ -422,22 +439,26 @@ def world_from_ctx(c):
         carray(f64_ptr(c[X_SPEC]), (POOL, 2 * d)),
         carray(u8_ptr(c[X_SPECOK]), (POOL,)),
         carray(i64_ptr(c[X_AHEAD]), (POOL, AHEAD_COLS)),
+        carray(i64_ptr(c[X_LINK]), (N_LINK,)),
     )
     return world
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_IR_INLINE)
 def world_data(world):
     """The world kind's own data: the tail of ``world.wf`` after the periods."""
     return world.wf[W_PERIOD + int(world.wf[W_NPER]) :]
 
 
-@njit(**JIT)
-def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows, d):
+@njit(**JIT_INLINE_NRT)
+def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows, d, moves):
     """The `World` of a run, its scratch space allocated: `kind`, `blocked`, `wf`, `lo`,
     `hi`, `check` as `plan` packs them, `kaddr` the kind's entry (`kinds.entry_address`),
     `counts` and `flags` the run's, `buf_rows` rows of motion and cluster scratch, `d` the
-    dimension."""
+    dimension, `moves` the move addresses (N_MOVES of them, in LK_* order)."""
+    link = np.zeros(N_LINK, dtype=np.int64)
+    for j in range(N_MOVES):
+        link[2 + j] = moves[j]
     nper = int(wf[W_NPER])
     world = World(
         kind,
@@ -464,6 +485,7 @@ def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows,
         np.zeros((POOL, 2 * d)),
         np.full(POOL, 2, dtype=np.uint8),
         np.zeros((POOL, AHEAD_COLS), dtype=np.int64),
+        link,
     )
     fill_world(world.wctx, world)
     return world

@@ -13,6 +13,10 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
+from .._kernels.run import L_LOOP
+from .._kernels.world import LK_NN_WRAPPED, N_MOVES, W_NPER
 from ..params import Param
 
 
@@ -44,6 +48,7 @@ class Family:
     trees: int = 1
     max_nodes: Callable[[dict], int] | None = field(default=None, repr=False)
     module: str | None = field(default=None, repr=False)
+    moves: tuple[int, ...] | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         from ..spaces import _is_numba_function
@@ -73,15 +78,26 @@ class Family:
         return fs, ints
 
     def compiled_entry(self) -> Callable:
-        """The entry point plan() calls: the shipped one, or one compiled for `loop`."""
-        if self.entry is not None:
-            return self.entry
-        key = (id(self.loop), self.trees)
-        cached = _ENTRIES.get(key)
-        if cached is None or cached[0] is not self.loop:
-            cached = (self.loop, _generic_entry(self.loop, self.trees))
-            _ENTRIES[key] = cached
+        """The entry point plan() calls: ``entry(*args)`` (the arguments of
+        `ncrrt._kernels.run.make_run`). A family with its own `entry` calls it; every
+        other runs the shared entry of its tree count with this family's loop, compiled
+        once per run type as a cfunc (`loop_address`) and cached on disk."""
+        cached = _ENTRIES.get(id(self))
+        if cached is None or cached[0] is not self:
+            cached = (self, _Entry(self))
+            _ENTRIES[id(self)] = cached
         return cached[1]
+
+    def loop_address(self, run_type) -> int:
+        """The address of this family's loop compiled for runs of numba type `run_type`
+        (``void loop(int64 run handle)``), compiled or loaded from the disk cache once
+        per process."""
+        key = (id(self.loop), run_type)
+        fn = _LOOPS.get(key)
+        if fn is None or fn[0] is not self.loop:
+            fn = (self.loop, _loop_move(_LoopRef(self.loop), run_type))
+            _LOOPS[key] = fn
+        return int(fn[1].address)
 
     def __reduce__(self):
         # a built-in family travels by module name; a user's by value (numba pickles
@@ -103,7 +119,8 @@ class Family:
         )
 
 
-_ENTRIES: dict[tuple[int, int], Any] = {}
+_ENTRIES: dict[int, Any] = {}
+_LOOPS: dict[tuple[int, Any], Any] = {}
 
 
 def _builtin_family(module: str) -> Family:
@@ -112,29 +129,93 @@ def _builtin_family(module: str) -> Family:
     return importlib.import_module(module).FAMILY
 
 
-def _generic_entry(loop, trees: int = 1):
-    from numba import njit
+class _LoopRef:
+    """A family's loop as a constant of the compiled loop cfunc (`_loop_move`). numba keys
+    a cached closure by the pickled values it closes over, and a dispatcher pickles with
+    a per-process id, so the cfunc closes over this instead: it pickles as the loop's
+    module, name and a hash of its code (a user's loop edited is compiled again), and
+    numba types it as the loop's dispatcher."""
 
-    from .._config import JIT_UNCACHED
-    from .._kernels.run import O_GOAL_NODE, O_JOIN, joined_path, make_run, tree_path
-    from .._kernels.tree import T_N
+    def __init__(self, loop) -> None:
+        self.loop = loop
 
-    if trees == 2:
+    def __reduce__(self):
+        import hashlib
 
-        @njit(**JIT_UNCACHED)
-        def entry2(*args):
-            run = make_run(*args)
-            loop(run)
-            path, length = joined_path(run.tree, run.out[O_GOAL_NODE], run.tree2, run.out[O_JOIN])
-            return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
+        code = self.loop.py_func.__code__
+        digest = hashlib.sha256(code.co_code + repr(code.co_consts).encode()).hexdigest()
+        return (_unpickled_loop, (self.loop.py_func.__module__, code.co_qualname, digest))
 
-        return entry2
 
-    @njit(**JIT_UNCACHED)
-    def entry(*args):
-        run = make_run(*args)
-        loop(run)
-        path, length = tree_path(run.tree, run.out[O_GOAL_NODE])
-        return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
+def _unpickled_loop(module: str, qualname: str, digest: str):  # pragma: no cover
+    raise RuntimeError("a family loop reference is a cache key, not a value to rebuild")
 
-    return entry
+
+def _register_loop_ref() -> None:
+    from numba import types
+    from numba.extending import typeof_impl
+
+    @typeof_impl.register(_LoopRef)
+    def _typeof_loop_ref(val, c):
+        return types.Dispatcher(val.loop)
+
+
+_register_loop_ref()
+
+
+def _loop_move(ref: _LoopRef, run_type):
+    from numba import cfunc
+
+    from .._config import CFUNC_MOVE
+    from .._kernels.link import deref
+    from .._kernels.run import LOOP_SIG
+
+    @cfunc(LOOP_SIG, **CFUNC_MOVE)
+    def loop_move(rh):
+        ref(deref(rh, run_type))
+
+    return loop_move
+
+
+class _Entry:
+    """The compiled call of one family: the run type of the arguments (from
+    `make_run`'s compiled signature, once per array layout), the family's loop and the
+    moves for that type, their addresses written into ``ip``, then the shared entry."""
+
+    def __init__(self, family: Family) -> None:
+        self.family = family
+        self._by_key: dict[tuple, tuple[Any, np.ndarray]] = {}
+
+    def __call__(self, *args):
+        wrapped = args[2][W_NPER] > 0  # the world has circular axes
+        key = (args[1].flags.writeable, wrapped)
+        got = self._by_key.get(key)
+        if got is None:
+            got = self._prepare(args, wrapped)
+            self._by_key[key] = got
+        entry, addrs = got
+        ip = args[15]
+        ip[L_LOOP : L_LOOP + 1 + N_MOVES] = addrs
+        return entry(*args)
+
+    def _prepare(self, args, wrapped: bool):
+        from numba import typeof
+
+        from .._kernels.link import MOVES
+        from .._kernels.run import entry1, entry2, make_run
+
+        # make_run's compiled signature gives the run's type (the entry links that same
+        # compiled code; a second process loads it from the disk cache, typing nothing)
+        sig = tuple(typeof(a) for a in args)
+        make_run.compile(sig)
+        run_type = make_run.overloads[sig].signature.return_type
+        fam = self.family
+        moves = fam.moves if fam.moves is not None else tuple(range(2, 2 + N_MOVES))
+        addrs = np.zeros(1 + N_MOVES, dtype=np.int64)
+        for slot in moves:
+            if slot != LK_NN_WRAPPED or wrapped:
+                addrs[slot - 1] = MOVES.address(slot, run_type)
+        if fam.entry is not None:
+            return fam.entry, addrs
+        addrs[0] = fam.loop_address(run_type)
+        return (entry1 if fam.trees == 1 else entry2), addrs

@@ -41,15 +41,11 @@ import math
 
 from numba import njit
 
-from .._config import JIT, JIT_INLINE, JIT_NORC
+from .._config import JIT_INLINE, JIT_INNER
 from .._kernels.run import (
     L_STEP,
-    O_GOAL_NODE,
-    O_JOIN,
     STOP_NONE,
     budget_stop,
-    joined_path,
-    make_run,
     record,
     stop_status,
     two_tree_begin,
@@ -57,7 +53,18 @@ from .._kernels.run import (
 )
 from .._kernels.schedule import draw_target
 from .._kernels.tree import T_N, connect, extend_from, nearest, tree_add
-from .._kernels.world import X_GOAL, motion_free, wrap_point
+from .._kernels.world import (
+    LK_CONNECT,
+    LK_EXTEND,
+    LK_NEAREST,
+    LK_NN_INSERT,
+    LK_NN_WRAPPED,
+    LK_TREE_ADD,
+    LK_TWO_BEGIN,
+    X_GOAL,
+    motion_free,
+    wrap_point,
+)
 from ..codes import EXACT_SOLUTION, EXHAUSTED, REACHED, SAMPLER_EXHAUSTED
 from .base import Family
 from .connect import tree_capacity
@@ -132,7 +139,7 @@ def _turn(run, ta, tb, ga, gb, k):
     return -1, -1, -1
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INNER)
 def loop(run):
     """Grow ``run.tree`` from ``run.start`` and ``run.tree2`` from ``run.goal`` toward
     each other, blossoming each EXTENDed node; report as rrt-connect's loop does."""
@@ -158,24 +165,22 @@ def loop(run):
     two_tree_end(run, status, k, joint, join2)
 
 
-@njit(**JIT)
-def entry(*args):
-    """make_run(*args), the loop and the joined path: (out, path, length, tree size,
-    tree2 size)."""
-    run = make_run(*args)
-    loop(run)
-    path, length = joined_path(run.tree, run.out[O_GOAL_NODE], run.tree2, run.out[O_JOIN])
-    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
-
-
 FAMILY = Family(
     "rrt-blossom-connect",
     "RRT-Connect whose EXTENDed node also blossoms: one step along each grid-neighbourhood "
     "direction, kept when free and not regressing (Kalisiak and van de Panne 2006).",
     loop=loop,
-    entry=entry,
     params=(TREE_CAPACITY,),
     trees=2,
     max_nodes=max_nodes,
     module=__name__,
+    moves=(
+        LK_NEAREST,
+        LK_EXTEND,
+        LK_CONNECT,
+        LK_TWO_BEGIN,
+        LK_TREE_ADD,
+        LK_NN_INSERT,
+        LK_NN_WRAPPED,
+    ),
 )

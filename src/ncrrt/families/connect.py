@@ -41,23 +41,27 @@ from dataclasses import dataclass
 
 from numba import njit
 
-from .._config import JIT, JIT_INLINE, JIT_NORC
+from .._config import JIT_INLINE, JIT_INNER
 from .._kernels.run import (
     L_STEP,
-    O_GOAL_NODE,
-    O_JOIN,
     STOP_NONE,
     budget_stop,
-    joined_path,
-    make_run,
     record,
     stop_status,
     two_tree_begin,
     two_tree_end,
 )
 from .._kernels.schedule import draw_target
-from .._kernels.tree import T_N, connect, extend
-from .._kernels.world import X_GOAL
+from .._kernels.tree import connect, extend
+from .._kernels.world import (
+    LK_CONNECT,
+    LK_EXTEND,
+    LK_NEAREST,
+    LK_NN_INSERT,
+    LK_NN_WRAPPED,
+    LK_TWO_BEGIN,
+    X_GOAL,
+)
 from ..codes import EXACT_SOLUTION, EXHAUSTED, REACHED, SAMPLER_EXHAUSTED
 from ..params import Param
 from .base import Family
@@ -125,7 +129,7 @@ def _turn(run, ta, tb, ga, gb, k):
     return -1, -1, -1
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INNER)
 def loop(run):
     """Grow ``run.tree`` from ``run.start`` and ``run.tree2`` from ``run.goal`` toward
     each other; report status, iterations and the joint (``run.out[O_GOAL_NODE]`` in
@@ -152,24 +156,14 @@ def loop(run):
     two_tree_end(run, status, k, joint, join2)
 
 
-@njit(**JIT)
-def entry(*args):
-    """make_run(*args), the loop and the joined path: (out, path, length, tree size,
-    tree2 size)."""
-    run = make_run(*args)
-    loop(run)
-    path, length = joined_path(run.tree, run.out[O_GOAL_NODE], run.tree2, run.out[O_JOIN])
-    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
-
-
 FAMILY = Family(
     "rrt-connect",
     "Two trees, from start and goal: EXTEND one toward the target, CONNECT the other "
     "toward the new node, swap (Kuffner and LaValle 2000).",
     loop=loop,
-    entry=entry,
     params=(TREE_CAPACITY,),
     trees=2,
     max_nodes=max_nodes,
     module=__name__,
+    moves=(LK_NEAREST, LK_EXTEND, LK_CONNECT, LK_TWO_BEGIN, LK_NN_INSERT, LK_NN_WRAPPED),
 )

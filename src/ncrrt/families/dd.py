@@ -24,20 +24,24 @@ from __future__ import annotations
 
 from numba import njit
 
-from .._config import JIT, JIT_NORC
+from .._config import JIT_INNER
 from .._kernels.run import (
     L_STEP,
     N_LOOP_F,
-    O_GOAL_NODE,
     loop_begin,
     loop_end,
-    make_run,
     next_target,
     reach_goal,
-    tree_path,
 )
 from .._kernels.tree import T_N, extend_from, nearest
-from .._kernels.world import pdist2
+from .._kernels.world import (
+    LK_EXTEND,
+    LK_LOOP_BEGIN,
+    LK_NEAREST,
+    LK_NN_INSERT,
+    LK_NN_WRAPPED,
+    pdist2,
+)
 from ..codes import C_DD_REJECTED, EXACT_SOLUTION
 from ..params import Param
 from .base import Family
@@ -54,7 +58,7 @@ DD_RADIUS_STEPS = Param(
 )
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INNER)
 def loop(run):
     """Grow ``run.tree`` from ``run.start`` with dynamic domains; report in ``run.out``.
     Reads R / step at ``run.fp[N_LOOP_F]``; per-node radii live in ``run.tree.val``."""
@@ -96,21 +100,12 @@ def loop(run):
     loop_end(run, status, k, goal_node, -1)
 
 
-@njit(**JIT)
-def entry(*args):
-    """make_run(*args), the loop, and the path: (out, path, length, tree size)."""
-    run = make_run(*args)
-    loop(run)
-    path, length = tree_path(run.tree, run.out[O_GOAL_NODE])
-    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
-
-
 FAMILY = Family(
     "rrt-dd",
     "One tree from the start; a target farther than its nearest node's dynamic domain "
     "is rejected (Yershova et al. 2005); a goal step after every EXTEND.",
     loop=loop,
-    entry=entry,
     params=(DD_RADIUS_STEPS,),
     module=__name__,
+    moves=(LK_NEAREST, LK_EXTEND, LK_LOOP_BEGIN, LK_NN_INSERT, LK_NN_WRAPPED),
 )

@@ -9,18 +9,16 @@ from __future__ import annotations
 
 from numba import njit
 
-from .._config import JIT, JIT_INNER
+from .._config import JIT_INNER
 from .._kernels.run import (
     L_STEP,
-    O_GOAL_NODE,
     loop_begin,
     loop_end,
-    make_run,
     next_target,
     reach_goal_check,
-    tree_path,
 )
 from .._kernels.tree import T_BEST, T_N, extend_from, nearest
+from .._kernels.world import LK_EXTEND, LK_LOOP_BEGIN, LK_NEAREST, LK_NN_INSERT, LK_NN_WRAPPED
 from ..codes import EXACT_SOLUTION, REACHED
 from .base import Family
 
@@ -62,19 +60,10 @@ def loop(run):
     loop_end(run, status, k, goal_node, -1)
 
 
-@njit(**JIT)
-def entry(*args):
-    """make_run(*args), the loop, and the path: (out, path, length, tree size)."""
-    run = make_run(*args)
-    loop(run)
-    path, length = tree_path(run.tree, run.out[O_GOAL_NODE])
-    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
-
-
 FAMILY = Family(
     "rrt",
     "One tree grown from the start; a goal step after every EXTEND (the paper's loop).",
     loop=loop,
-    entry=entry,
     module=__name__,
+    moves=(LK_NEAREST, LK_EXTEND, LK_LOOP_BEGIN, LK_NN_INSERT, LK_NN_WRAPPED),
 )

@@ -36,7 +36,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .._config import JIT
+from .._config import JIT, JIT_INLINE, JIT_INLINE_NRT
 from .._kernels.run import (
     L_GOAL_FN,
     L_GOAL_KIND,
@@ -45,6 +45,7 @@ from .._kernels.run import (
     N_LOOP_I,
     O_GOAL_NODE,
     _now_ns,
+    bind,
     budget_start,
     loop_end,
     make_run,
@@ -53,7 +54,15 @@ from .._kernels.run import (
     tree_start,
 )
 from .._kernels.tree import T_N, in_goal, nearest, tree_add
-from .._kernels.world import motion_free, pdist2, steer
+from .._kernels.world import (
+    LK_NEAREST,
+    LK_NN_INSERT,
+    LK_NN_WRAPPED,
+    LK_TREE_ADD,
+    motion_free,
+    pdist2,
+    steer,
+)
 from ..codes import (
     ABORT,
     C_EXTEND_ADVANCED,
@@ -207,7 +216,7 @@ def _near_set(tree, q, n, radius_mode, r2, kk, near, near_d):
     return m
 
 
-@njit(**JIT)
+@njit(**JIT_INLINE)
 def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode):
     """One RRT* insertion into `tree` toward `target` (steps 1-4 of the module docs).
 
@@ -279,7 +288,7 @@ def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rr
     return i, rc
 
 
-@njit(**JIT)
+@njit(**JIT_INLINE_NRT)
 def loop(run):
     """Grow ``run.tree`` by RRT* until a budget ends the run; report in ``run.out`` and
     return the best-cost trace, float64[m, 3] = (seconds, iteration, cost)."""
@@ -369,9 +378,68 @@ def loop(run):
 
 
 @njit(**JIT)
-def entry(*args):
+def entry(
+    kind,
+    blocked,
+    wf,
+    lo,
+    hi,
+    check,
+    kaddr,
+    start,
+    goal,
+    sched_i,
+    sched_f,
+    sfp,
+    sip,
+    sdata,
+    fp,
+    ip,
+    rng,
+    nodes,
+    parents,
+    nodes2,
+    parents2,
+    counts,
+    flags,
+    trace_t,
+    trace_k,
+    trace_c,
+    buf_rows,
+    region,
+):
     """make_run(*args), the loop, the best path: (out, path, length, tree size, 0, trace)."""
-    run = make_run(*args)
+    run = make_run(
+        kind,
+        blocked,
+        wf,
+        lo,
+        hi,
+        check,
+        kaddr,
+        start,
+        goal,
+        sched_i,
+        sched_f,
+        sfp,
+        sip,
+        sdata,
+        fp,
+        ip,
+        rng,
+        nodes,
+        parents,
+        nodes2,
+        parents2,
+        counts,
+        flags,
+        trace_t,
+        trace_k,
+        trace_c,
+        buf_rows,
+        region,
+    )
+    bind(run)
     trace = loop(run)
     path, length = tree_path(run.tree, run.out[O_GOAL_NODE])
     return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace
@@ -384,4 +452,5 @@ FAMILY = Family(
     entry=entry,
     params=(REWIRE, GAMMA, K_RRT),
     module=__name__,
+    moves=(LK_NEAREST, LK_TREE_ADD, LK_NN_INSERT, LK_NN_WRAPPED),
 )

@@ -1,0 +1,104 @@
+"""Moves compiled once, called by address.
+
+numba links the code of every jitted function a function calls into that function's
+own module and optimises and generates the whole again; with IR inlining it also copies
+and re-types the callee at every call site. A loop that calls ten moves therefore
+compiles all of them again, and so does every family. Here a *move* is instead a numba
+cfunc of integer handles and scalars, compiled once (and cached on disk) for the record
+types of a run, and called through its address, which `plan()` puts in the world's
+`link` table: a family loop that calls it compiles only the call.
+
+A record (a `World`, a `Tree`, the `Run`) crosses that seam as a *handle*: the address
+of a copy of the record kept in the frame of the function that made it (`handle`), which
+the move reads back with `deref` and the record type it was compiled for. Handles live
+as long as that frame: the entry makes them, and every loop and move runs inside it.
+"""
+
+from __future__ import annotations
+
+from llvmlite import ir
+from numba import types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+
+@intrinsic
+def handle(typingctx, value):
+    """The int64 address of a copy of `value` (a record or an array) kept in the calling
+    function's frame, for `deref` in a move called from that frame."""
+
+    def codegen(context, builder, signature, args):
+        slot = cgutils.alloca_once(builder, args[0].type)
+        builder.store(args[0], slot)
+        return builder.ptrtoint(slot, ir.IntType(64))
+
+    return types.int64(value), codegen
+
+
+@intrinsic
+def deref(typingctx, addr, tyref):
+    """The record of type `tyref` (a numba type) whose copy `handle` made at `addr`."""
+    ty = tyref.instance_type
+
+    def codegen(context, builder, signature, args):
+        ptr = builder.inttoptr(args[0], context.get_value_type(ty).as_pointer())
+        return builder.load(ptr)
+
+    return ty(types.int64, tyref), codegen
+
+
+_VEC = types.Array(types.float64, 1, "C")
+
+
+@intrinsic
+def vec(typingctx, addr, n):
+    """The float64[n] vector at integer address `addr`, as a borrowed array (no owner,
+    no reference count): what a move makes of a vector it was given by address."""
+
+    def codegen(context, builder, signature, args):
+        from numba.np.arrayobj import make_array, populate_array
+
+        ary = make_array(_VEC)(context, builder)
+        dptr = builder.inttoptr(args[0], context.get_value_type(types.float64).as_pointer())
+        n64 = context.cast(builder, args[1], signature.args[1], types.intp)
+        populate_array(
+            ary,
+            data=dptr,
+            shape=cgutils.pack_array(builder, [n64]),
+            strides=cgutils.pack_array(builder, [context.get_constant(types.intp, 8)]),
+            itemsize=context.get_constant(types.intp, 8),
+            meminfo=None,
+        )
+        return ary._getvalue()
+
+    return _VEC(types.int64, n), codegen
+
+
+class MoveTable:
+    """The moves of one family of record types, compiled on first use.
+
+    `factories` maps a slot of the world's `link` table to ``factory(run_type)``, which
+    returns the move's cfunc for a run of that numba type. `addresses(run_type)` gives
+    the addresses in slot order (compiling, or loading from the disk cache, each move
+    once per process)."""
+
+    def __init__(self) -> None:
+        self._factories: dict[int, object] = {}
+        self._made: dict[tuple[int, object], object] = {}
+
+    def register(self, slot: int, factory) -> None:
+        self._factories[slot] = factory
+
+    def cfunc(self, slot: int, run_type):
+        key = (slot, run_type)
+        fn = self._made.get(key)
+        if fn is None:
+            fn = self._factories[slot](run_type)
+            self._made[key] = fn
+        return fn
+
+    def address(self, slot: int, run_type) -> int:
+        return int(self.cfunc(slot, run_type).address)
+
+
+MOVES = MoveTable()
