@@ -95,6 +95,7 @@ def test_every_world_kind_shares_one_compiled_entry():
     import numpy as np
 
     import ncrrt
+    from ncrrt._kernels.run import entry2
     from ncrrt.scenario import load_scenario
 
     entry = ncrrt.get_planner("rrt-connect").family.compiled_entry()
@@ -103,7 +104,9 @@ def test_every_world_kind_shares_one_compiled_entry():
         ncrrt.plan(sc.map, sc.start, sc.goal, planner="rrt-connect", seed=1, max_iterations=50)
     box = ncrrt.BoxSpace([0, 0], [1, 1], lambda p: np.ones(len(p), bool))
     ncrrt.plan(box, (0.1, 0.1), (0.9, 0.9), planner="rrt-connect", seed=1, step=0.1)
-    assert len(entry.signatures) == 1, entry.signatures
+    assert len(entry2.signatures) == 1, entry2.signatures
+    # one record type: the entry kept one layout (an arm's wrapped axes add a move only)
+    assert {k[0] for k in entry._by_key} == {False}, entry._by_key
 
 
 def test_a_grid_plan_toward_a_point_compiles_no_region_or_batch_code():

@@ -336,9 +336,12 @@ def test_python_validity_errors_are_raised_not_swallowed():
 def test_a_second_process_loads_the_compiled_loop_from_the_disk_cache(demo):
     ncrrt.plan(demo, (60, 250), (440, 250), seed=0)  # make sure the cache is written
     code = (
-        "import ncrrt, ncrrt.families.rrt as F;"
+        "import ncrrt;"
         "ncrrt.plan(ncrrt.demo_map(), (60, 250), (440, 250), seed=0);"
-        "s = F.entry.stats; print(sum(s.cache_hits.values()), sum(s.cache_misses.values()))"
+        "from ncrrt._kernels.run import entry1, entry2;"
+        "s = [e.stats for e in (entry1, entry2)];"
+        "print(sum(sum(x.cache_hits.values()) for x in s),"
+        " sum(sum(x.cache_misses.values()) for x in s))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     hits, misses = map(int, out.stdout.split())

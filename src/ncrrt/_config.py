@@ -144,7 +144,7 @@ def _cache_dirs(src_dir: str, pkg_root: str) -> list[str]:
     numba's user cache folder, as the locators choose."""
     dirs = []
     root = _versioned_root()
-    if root is not None:
+    if root is not None and pkg_root == PKG_ROOT:
         dirs.append(os.path.join(root, "ncrrt", os.path.relpath(src_dir, pkg_root)))
     dirs.append(os.path.join(src_dir, "__pycache__"))
     try:

@@ -68,14 +68,46 @@ from .planners import Planner, get_planner
 from .result import PlanResult
 from .runargs import NO_GRID, Space, as_space, resolve_seed, rng_state
 from .runargs import grid_world as _grid_world
+from .samplers.base import F_BAD_OUTCOME
 
 _warm: set = set()
 _CLOCK = clock_address()
 _STOPS = (None, "iterations", "collision_checks", "time", "interrupted", "crash")
 _LABELS = {int(s): s.label for s in codes.Status}
 _REGIONS: dict = {}
+
+
 #: Families whose loop can continue a previous result's tree (``plan(resume=...)``).
-RESUMABLE = {"rrt", "rrt-star"}
+def _unraisable_hook():
+    """Route an exception that a compiled callee (a user's sampler or numba validity
+    function, called through its C entry) raised while a plan runs in this thread to
+    that plan: the first is kept and raised by plan() once the loop has stopped, the
+    run's abort flag stops the loop, and nothing is printed. Elsewhere numba's usual
+    report stands."""
+    import sys
+    import threading
+
+    if getattr(sys.unraisablehook, "ncrrt_state", None) is not None:  # a reload
+        return sys.unraisablehook.ncrrt_state
+    state = threading.local()
+    previous = sys.unraisablehook
+
+    def hook(unraisable):
+        run = getattr(state, "run", None)
+        if run is None:
+            previous(unraisable)
+            return
+        flags, errors = run
+        if not errors and unraisable.exc_value is not None:
+            errors.append(unraisable.exc_value)
+        flags[0] = 1
+
+    hook.ncrrt_state = state
+    sys.unraisablehook = hook
+    return state
+
+
+_RAISED = _unraisable_hook()
 
 
 class RunControl:
@@ -370,10 +402,10 @@ def plan(
         g0, region = rg.point, rg.region
         if rg.kind == GOAL_POINT:
             rg = None
-        elif pl.family.trees == 2:
+        elif not pl.family.goal_regions:
             raise InputError(
-                f"planner {pl.name}: family {pl.family.name} roots its second tree at the "
-                "goal point; goal tolerances and regions need a one-tree family"
+                f"planner {pl.name}: family {pl.family.name} reaches the goal point only; "
+                "goal tolerances and regions need a family with goal_regions"
             )
     if not grid and any(sp.wrap):  # wrapped axes: into [lo, hi), as every node is kept
         s0, g0 = sp.canonical(s0), sp.canonical(g0)
@@ -472,15 +504,36 @@ def plan(
         region,
     ]
     _warm_up(entry, args)
-    t0 = time.perf_counter()
-    res = entry(*args)
-    elapsed = time.perf_counter() - t0
+    _RAISED.run = (flags, errors)  # an exception of a compiled callee stops the run
+    try:
+        t0 = time.perf_counter()
+        res = entry(*args)
+        elapsed = time.perf_counter() - t0
+    finally:
+        _RAISED.run = None
     out, path, length, n, n2 = res[:5]
     del keep  # the Python callback lives exactly as long as the compiled call
 
     if errors:
-        raise errors[0]
+        err = errors[0]
+        if hasattr(err, "add_note"):
+            err.add_note(
+                f"ncrrt: raised inside the compiled loop of planner {pl.name}; the run "
+                f"stopped at iteration {int(out[O_ITERATIONS])} (status crash)"
+            )
+        raise err
     status = int(out[O_STATUS])
+    if status < 0:
+        raise InputError(
+            f"planner {pl.name}: family {pl.family.name}'s loop did not call loop_end "
+            "(it reports the status, the iterations and the goal node)"
+        )
+    if flags[0] == F_BAD_OUTCOME:
+        names = [s.name for _, s in prep.pairs if s.entry is None] or [pl.name]
+        raise InputError(
+            f"planner {pl.name}: sampler {', '.join(names)} returned an outcome it does not "
+            "declare (0..n-1 for its n outcomes, FALLBACK + i, or EXHAUSTED)"
+        )
     success = status == codes.EXACT_SOLUTION
     result = PlanResult(
         success=success,
@@ -504,7 +557,7 @@ def plan(
         goal_node=int(out[O_GOAL_NODE]),
         rng_state=state,
     )
-    if len(res) > 5:  # an anytime family's trace of best costs: (time s, iteration, cost)
+    if pl.family.anytime:  # the family's trace of best costs: (time s, iteration, cost)
         result.progress = res[5]
     if rg is not None:
         result._goal_region = rg
@@ -553,10 +606,13 @@ def _approximate(result: PlanResult) -> None:
 def _check_resume(prev: Any, pl: Planner, sp: Space, s0: np.ndarray) -> None:
     if not isinstance(prev, PlanResult):
         raise InputError(f"resume takes a PlanResult, got {type(prev).__name__}")
-    if pl.family.name not in RESUMABLE:
+    if not pl.family.resumable:
+        from .families import families
+
+        can = sorted(n for n, f in families().items() if f.resumable)
         raise InputError(
             f"planner {pl.name}: family {pl.family.name} cannot resume a tree "
-            f"(families that can: {', '.join(sorted(RESUMABLE))})"
+            f"(families that can: {', '.join(can)})"
         )
     if get_planner(prev.planner).family is not pl.family:
         raise InputError(

@@ -22,8 +22,7 @@ def _plan_once(planner: str, space: str = "grid") -> None:
     if space == "grid":
         from .demo import demo_map
 
-        plan(demo_map(), (60.0, 250.0), (440.0, 250.0), planner=planner, seed=0,
-             max_iterations=2)
+        plan(demo_map(), (60.0, 250.0), (440.0, 250.0), planner=planner, seed=0, max_iterations=2)
         return
     from .scenario import load_scenario
 
@@ -52,7 +51,8 @@ def warmup(
     spent in this process (0 where everything was on disk already; the families given
     to `workers` > 1 other processes are timed there). `progress(name, seconds)` is
     called as each is done."""
-    from .planners import get_planner, planners as registered
+    from .planners import get_planner
+    from .planners import planners as registered
 
     names = list(planners) if planners is not None else sorted(registered())
     for name in names:

@@ -102,3 +102,105 @@ class MoveTable:
 
 
 MOVES = MoveTable()
+
+
+class StableRef:
+    """A compiled function as a constant of a cached closure (a loop cfunc, a user
+    sampler's entry). numba keys a cached closure by the pickled values it closes over,
+    and a dispatcher pickles with a per-process id, so the closure takes this instead: it
+    pickles as the function's module, name and a hash of its code and constants (a user's
+    function, edited, is compiled again), and numba types it as the dispatcher itself."""
+
+    def __init__(self, fn) -> None:
+        self.fn = fn
+
+    def __reduce__(self):
+        import hashlib
+
+        code = self.fn.py_func.__code__
+        digest = hashlib.sha256(code.co_code + repr(code.co_consts).encode()).hexdigest()
+        return (_no_rebuild, (self.fn.py_func.__module__, code.co_qualname, digest))
+
+
+def _no_rebuild(module: str, qualname: str, digest: str):  # pragma: no cover
+    raise RuntimeError("a StableRef is a cache key, not a value to rebuild")
+
+
+def _register_stable_ref() -> None:
+    from numba.extending import typeof_impl
+
+    @typeof_impl.register(StableRef)
+    def _typeof_stable_ref(val, c):
+        return types.Dispatcher(val.fn)
+
+
+_register_stable_ref()
+
+
+@intrinsic
+def as_outcome(typingctx, value):
+    """A sampler kernel's result as an int64 outcome; a kernel that returns anything but
+    an integer (a bool, a float) fails to compile with NCRRT_OUTCOME_TYPE in the error."""
+    from numba.core.errors import TypingError
+
+    if isinstance(value, types.Boolean) or not isinstance(value, types.Integer):
+        raise TypingError(f"NCRRT_OUTCOME_TYPE:{value} (a sampler must return an int)")
+
+    def codegen(context, builder, signature, args):
+        return context.cast(builder, args[0], signature.args[0], types.int64)
+
+    return types.int64(value), codegen
+
+
+def check_signature(fn, expected: tuple[str, ...], what: str) -> None:
+    """Refuse a user's kernel whose parameters are not `expected` (by count), before
+    numba types it, with one line naming the signature it must have."""
+    import inspect
+
+    try:
+        params = list(inspect.signature(fn.py_func).parameters.values())
+    except (TypeError, ValueError):  # pragma: no cover - a builtin
+        return
+    if any(p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD) for p in params):
+        return
+    if len(params) != len(expected):
+        got = ", ".join(p.name for p in params)
+        raise TypeError(f"{what}: the kernel takes ({got}); it must take ({', '.join(expected)})")
+
+
+def stable_cfunc(sig, key: str, options: dict):
+    """``numba.cfunc(sig, **options)``, with its disk-cache entry keyed by the text `key`
+    (with the function's code) rather than by the pickled values it closes over. numba
+    pickles a record type differently once it has been used in a compilation, so a move
+    closed over its run type would miss the cache in every process whose records came
+    from the disk cache. `key` names everything the closure depends on (the run type's
+    text, a user function's `StableRef` digest)."""
+    import hashlib
+
+    from numba.core import sigutils
+    from numba.core.ccallback import CFunc
+
+    opts = dict(options)
+    cache = opts.pop("cache", False)
+
+    def wrap(func):
+        res = CFunc(func, sigutils.normalize_signature(sig), locals={}, options=opts)
+        if cache:
+            res.enable_caching()
+            code = hashlib.sha256(func.__code__.co_code).hexdigest()
+            named = hashlib.sha256(key.encode()).hexdigest()
+
+            def index_key(sig, codegen):
+                return (sig, codegen.magic_tuple(), (code, named))
+
+            res._cache._index_key = index_key
+        res.compile()
+        return res
+
+    return wrap
+
+
+def stable_key(fn) -> str:
+    """A user (or built-in) function's module, name and code digest, as `StableRef`
+    pickles it: part of a `stable_cfunc` key."""
+    return "|".join(StableRef(fn).__reduce__()[1])

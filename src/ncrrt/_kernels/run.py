@@ -11,7 +11,7 @@ import math
 from collections import namedtuple
 
 import numpy as np
-from numba import cfunc, njit, types
+from numba import njit, types
 
 from .._config import CFUNC_MOVE, JIT, JIT_INLINE, JIT_INLINE_NRT, JIT_INNER, JIT_IR_INLINE
 from ..codes import (
@@ -25,7 +25,7 @@ from ..codes import (
     TIMEOUT,
 )
 from .callee import address_call, call_clock
-from .link import MOVES, deref, handle
+from .link import MOVES, deref, handle, stable_cfunc
 from .schedule import draw_target
 from .tree import (
     GOAL_BALL,
@@ -144,6 +144,7 @@ def make_run(
     scratch = np.empty((3, d))
     info = np.full(2, -1, dtype=np.int64)
     out = np.zeros(N_OUT, dtype=np.int64)
+    out[O_STATUS] = -1  # unset: a loop that never calls loop_end is refused by plan()
     out[O_GOAL_NODE] = -1
     out[O_JOIN] = -1
     ts = np.zeros(4, dtype=np.int64)  # (seconds, nanoseconds) scratch; deadline in ns
@@ -422,7 +423,7 @@ _call_loop = address_call(LOOP_SIG)
 
 
 def _loop_begin_move(run_type):
-    @cfunc(_BEGIN_SIG, **CFUNC_MOVE)
+    @stable_cfunc(_BEGIN_SIG, "_loop_begin_move|" + str(run_type), CFUNC_MOVE)
     def loop_begin_move(rh, which):
         run = deref(rh, run_type)
         status, node = _loop_begin(run, run.tree if which == 0 else run.tree2)
@@ -432,7 +433,7 @@ def _loop_begin_move(run_type):
 
 
 def _two_tree_begin_move(run_type):
-    @cfunc(_BEGIN_SIG, **CFUNC_MOVE)
+    @stable_cfunc(_BEGIN_SIG, "_two_tree_begin_move|" + str(run_type), CFUNC_MOVE)
     def two_tree_begin_move(rh, _which):
         status, _, _ = _two_tree_begin(deref(rh, run_type))
         return status

@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections import namedtuple
 
 import numpy as np
-from numba import cfunc, njit, types
+from numba import njit, types
 
 from .._config import CFUNC_MOVE, JIT_INLINE, JIT_INLINE_NRT
 from ..codes import (
@@ -23,7 +23,7 @@ from ..codes import (
     TRAPPED,
 )
 from .callee import address_call, call_check, call_scan
-from .link import MOVES, deref, vec
+from .link import MOVES, deref, stable_cfunc, vec
 from .nn import nn_alloc, nn_insert, nn_query_flat, nn_query_wrapped
 from .world import (
     LK_CONNECT,
@@ -325,7 +325,7 @@ def _record_types(run_type):
 def _nearest_move(run_type):
     world_t, tree_t = _record_types(run_type)
 
-    @cfunc(NEAREST_SIG, **CFUNC_MOVE)
+    @stable_cfunc(NEAREST_SIG, "_nearest_move|" + str(run_type), CFUNC_MOVE)
     def nearest_move(wh, th, q_p):
         tree = deref(th, tree_t)
         return _nearest(deref(wh, world_t), tree, vec(q_p, tree.nodes.shape[1]))
@@ -336,7 +336,7 @@ def _nearest_move(run_type):
 def _extend_move(run_type):
     world_t, tree_t = _record_types(run_type)
 
-    @cfunc(EXTEND_SIG, **CFUNC_MOVE)
+    @stable_cfunc(EXTEND_SIG, "_extend_move|" + str(run_type), CFUNC_MOVE)
     def extend_move(wh, th, near, target_p, step, goal_p, src_p, new_p):
         tree = deref(th, tree_t)
         d = tree.nodes.shape[1]
@@ -358,7 +358,7 @@ def _extend_move(run_type):
 def _tree_add_move(run_type):
     _, tree_t = _record_types(run_type)
 
-    @cfunc(TREE_ADD_SIG, **CFUNC_MOVE)
+    @stable_cfunc(TREE_ADD_SIG, "_tree_add_move|" + str(run_type), CFUNC_MOVE)
     def tree_add_move(th, parent, p_p, goal_p):
         tree = deref(th, tree_t)
         d = tree.nodes.shape[1]
@@ -370,7 +370,7 @@ def _tree_add_move(run_type):
 def _connect_move(run_type):
     world_t, tree_t = _record_types(run_type)
 
-    @cfunc(EXTEND_SIG, **CFUNC_MOVE)
+    @stable_cfunc(EXTEND_SIG, "_connect_move|" + str(run_type), CFUNC_MOVE)
     def connect_move(wh, th, _near, target_p, step, goal_p, src_p, new_p):
         tree = deref(th, tree_t)
         d = tree.nodes.shape[1]
@@ -391,7 +391,7 @@ def _connect_move(run_type):
 def _nn_insert_move(run_type):
     _, tree_t = _record_types(run_type)
 
-    @cfunc(NN_SIG, **CFUNC_MOVE)
+    @stable_cfunc(NN_SIG, "_nn_insert_move|" + str(run_type), CFUNC_MOVE)
     def nn_insert_move(th, i, p_p):
         t = deref(th, tree_t)
         p = vec(p_p, t.nodes.shape[1])
@@ -404,7 +404,7 @@ def _nn_insert_move(run_type):
 def _nn_wrapped_move(run_type):
     _, tree_t = _record_types(run_type)
 
-    @cfunc(NEAREST_SIG, **CFUNC_MOVE)
+    @stable_cfunc(NEAREST_SIG, "_nn_wrapped_move|" + str(run_type), CFUNC_MOVE)
     def nn_wrapped_move(th, q_p, _unused):
         t = deref(th, tree_t)
         q = vec(q_p, t.nodes.shape[1])

@@ -15,7 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from .._kernels.run import L_LOOP
+from .._config import CFUNC_MOVE
+from .._kernels.link import deref, stable_cfunc, stable_key
+from .._kernels.run import L_LOOP, LOOP_SIG
 from .._kernels.world import LK_NN_WRAPPED, N_MOVES, W_NPER
 from ..params import Param
 
@@ -37,7 +39,13 @@ class Family:
         path (``run.out[O_GOAL_NODE]`` in tree, ``run.out[O_JOIN]`` in tree2).
     max_nodes : ``max_nodes(params) -> int``, the node capacity of each tree (default
         max_iterations + 2: one EXTEND and one goal step per iteration). A full tree
-        refuses new nodes (EXTEND is then Trapped).
+        refuses new nodes (EXTEND is then Trapped). Any callable, a lambda included:
+        it travels to bench workers by value.
+    resumable : the loop can take a previous run's tree (`plan(resume=...)`): it starts
+        with `loop_begin` (or `tree_start`).
+    anytime : the entry returns a trace of best costs (RRT*): `PlanResult.extras`.
+    goal_regions : the loop handles every goal kind (a tolerance, a box, a predicate)
+        through `reach_goal`; a family that can only reach the goal point says False.
     """
 
     name: str
@@ -49,6 +57,9 @@ class Family:
     max_nodes: Callable[[dict], int] | None = field(default=None, repr=False)
     module: str | None = field(default=None, repr=False)
     moves: tuple[int, ...] | None = field(default=None, repr=False)
+    resumable: bool = False
+    anytime: bool = False
+    goal_regions: bool = True
 
     def __post_init__(self) -> None:
         from ..spaces import _is_numba_function
@@ -57,6 +68,10 @@ class Family:
             raise TypeError(f"family {self.name}: loop must be a numba.njit function")
         if self.trees not in (1, 2):
             raise ValueError(f"family {self.name}: trees must be 1 or 2, got {self.trees}")
+        if self.entry is None:
+            from .._kernels.link import check_signature
+
+            check_signature(self.loop, ("run",), f"family {self.name}")
 
     def capacity(self, params: dict) -> int:
         """Node capacity of each tree for a run with `params`."""
@@ -95,7 +110,9 @@ class Family:
         key = (id(self.loop), run_type)
         fn = _LOOPS.get(key)
         if fn is None or fn[0] is not self.loop:
-            fn = (self.loop, _loop_move(_LoopRef(self.loop), run_type))
+            from .._kernels.link import StableRef
+
+            fn = (self.loop, _loop_move(StableRef(self.loop), run_type))
             _LOOPS[key] = fn
         return int(fn[1].address)
 
@@ -104,17 +121,21 @@ class Family:
         # its loop), and its entry is compiled again in the receiving process
         if self.module is not None:
             return (_builtin_family, (self.module,))
+        from numba import cloudpickle
+
         return (
-            Family,
+            _user_family,
             (
                 self.name,
                 self.description,
                 self.loop,
-                None,
                 self.params,
                 self.trees,
-                self.max_nodes,
-                None,
+                cloudpickle.dumps(self.max_nodes),
+                self.moves,
+                self.resumable,
+                self.anytime,
+                self.goal_regions,
             ),
         )
 
@@ -123,54 +144,32 @@ _ENTRIES: dict[int, Any] = {}
 _LOOPS: dict[tuple[int, Any], Any] = {}
 
 
+def _user_family(name, description, loop, params, trees, max_nodes, moves, *caps) -> Family:
+    from numba import cloudpickle
+
+    resumable, anytime, goal_regions = caps
+    return Family(
+        name,
+        description,
+        loop,
+        params=params,
+        trees=trees,
+        max_nodes=cloudpickle.loads(max_nodes),
+        moves=moves,
+        resumable=resumable,
+        anytime=anytime,
+        goal_regions=goal_regions,
+    )
+
+
 def _builtin_family(module: str) -> Family:
     import importlib
 
     return importlib.import_module(module).FAMILY
 
 
-class _LoopRef:
-    """A family's loop as a constant of the compiled loop cfunc (`_loop_move`). numba keys
-    a cached closure by the pickled values it closes over, and a dispatcher pickles with
-    a per-process id, so the cfunc closes over this instead: it pickles as the loop's
-    module, name and a hash of its code (a user's loop edited is compiled again), and
-    numba types it as the loop's dispatcher."""
-
-    def __init__(self, loop) -> None:
-        self.loop = loop
-
-    def __reduce__(self):
-        import hashlib
-
-        code = self.loop.py_func.__code__
-        digest = hashlib.sha256(code.co_code + repr(code.co_consts).encode()).hexdigest()
-        return (_unpickled_loop, (self.loop.py_func.__module__, code.co_qualname, digest))
-
-
-def _unpickled_loop(module: str, qualname: str, digest: str):  # pragma: no cover
-    raise RuntimeError("a family loop reference is a cache key, not a value to rebuild")
-
-
-def _register_loop_ref() -> None:
-    from numba import types
-    from numba.extending import typeof_impl
-
-    @typeof_impl.register(_LoopRef)
-    def _typeof_loop_ref(val, c):
-        return types.Dispatcher(val.loop)
-
-
-_register_loop_ref()
-
-
-def _loop_move(ref: _LoopRef, run_type):
-    from numba import cfunc
-
-    from .._config import CFUNC_MOVE
-    from .._kernels.link import deref
-    from .._kernels.run import LOOP_SIG
-
-    @cfunc(LOOP_SIG, **CFUNC_MOVE)
+def _loop_move(ref, run_type):
+    @stable_cfunc(LOOP_SIG, f"loop|{stable_key(ref.fn)}|{run_type}", CFUNC_MOVE)
     def loop_move(rh):
         ref(deref(rh, run_type))
 

@@ -183,4 +183,5 @@ FAMILY = Family(
         LK_NN_INSERT,
         LK_NN_WRAPPED,
     ),
+    goal_regions=False,
 )

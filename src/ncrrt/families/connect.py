@@ -166,4 +166,5 @@ FAMILY = Family(
     max_nodes=max_nodes,
     module=__name__,
     moves=(LK_NEAREST, LK_EXTEND, LK_CONNECT, LK_TWO_BEGIN, LK_NN_INSERT, LK_NN_WRAPPED),
+    goal_regions=False,
 )

@@ -66,4 +66,5 @@ FAMILY = Family(
     loop=loop,
     module=__name__,
     moves=(LK_NEAREST, LK_EXTEND, LK_LOOP_BEGIN, LK_NN_INSERT, LK_NN_WRAPPED),
+    resumable=True,
 )

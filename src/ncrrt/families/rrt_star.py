@@ -453,4 +453,6 @@ FAMILY = Family(
     params=(REWIRE, GAMMA, K_RRT),
     module=__name__,
     moves=(LK_NEAREST, LK_TREE_ADD, LK_NN_INSERT, LK_NN_WRAPPED),
+    resumable=True,
+    anytime=True,
 )

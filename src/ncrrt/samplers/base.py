@@ -27,7 +27,10 @@ from typing import Any
 
 import numpy as np
 
+from .._kernels.callee import SAMPLER_SIG
+from .._kernels.link import StableRef, as_outcome, stable_cfunc, stable_key
 from .._kernels.world import sampler_args
+from ..codes import EXHAUSTED, FALLBACK
 from ..params import Param
 
 
@@ -63,6 +66,10 @@ class Sampler:
 
         if not _is_numba_function(self.kernel):
             raise TypeError(f"sampler {self.name}: kernel must be a numba.njit function")
+        if self.entry is None:
+            from .._kernels.link import check_signature
+
+            check_signature(self.kernel, KERNEL_PARAMS, f"sampler {self.name}")
         if not self.outcomes:
             object.__setattr__(self, "outcomes", (self.name,))
         names = [p.name for p in self.params]
@@ -87,7 +94,7 @@ class Sampler:
 
                 compiled = cfunc(SAMPLER_SIG, **CFUNC)(self.entry)
             else:
-                compiled = _compile_entry(self.kernel)
+                compiled = _compile_user_entry(self)
             got = (key, compiled, address_of(compiled))
             _ENTRIES[id(key)] = got
         return got[2]
@@ -134,19 +141,75 @@ def _builtin_sampler(module: str) -> Sampler:
     return importlib.import_module(module).SAMPLER
 
 
-def _compile_entry(kernel):
-    from numba import cfunc, njit
+#: the parameters of every sampler kernel, in order (the module docs say what each is)
+KERNEL_PARAMS = (
+    "k",
+    "world",
+    "nodes",
+    "goal",
+    "near_goal",
+    "rng",
+    "fp",
+    "ip",
+    "data",
+    "out",
+    "info",
+)
+#: world.flags[0] when a user sampler returned an outcome it does not declare
+F_BAD_OUTCOME = 2
 
-    from .._config import CFUNC_UNCACHED, JIT_UNCACHED
-    from .._kernels.callee import SAMPLER_SIG
 
-    @njit(**JIT_UNCACHED)
-    def call(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
-        return kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info)
+def _compile_entry(kernel, n_outcomes: int):
+    """A user kernel's entry: compiled again with bounds checks (an index past the
+    parameters it declares raises instead of reading garbage), cached on disk, and its
+    outcome checked against the `n_outcomes` it declares (else the run stops, and
+    plan() says so). An exception it raises stops the run (`ncrrt.core`)."""
+    from numba import njit
 
-    @cfunc(SAMPLER_SIG, **CFUNC_UNCACHED)
+    from .._config import CFUNC
+
+    opts = {**kernel.targetoptions, "boundscheck": True}
+    opts.pop("cache", None)
+    try:
+        checked = njit(cache=True, **opts)(kernel.py_func)
+    except RuntimeError:  # no file to cache it by (a function typed at the prompt)
+        checked = njit(**opts)(kernel.py_func)
+    ref = StableRef(checked)
+    options = dict(CFUNC)
+    try:
+        from numba.core.caching import FunctionCache
+
+        FunctionCache(_compile_entry)  # this file can hold a cache
+    except RuntimeError:  # pragma: no cover
+        options["cache"] = False
+
+    @stable_cfunc(SAMPLER_SIG, f"sampler|{stable_key(checked)}|{n_outcomes}", options)
     def entry(ctx):
         k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info = sampler_args(ctx)
-        return call(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info)
+        o = as_outcome(ref(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info))
+        if (0 <= o < n_outcomes) or (FALLBACK <= o < FALLBACK + n_outcomes) or o == EXHAUSTED:
+            return o
+        world.flags[0] = F_BAD_OUTCOME
+        return EXHAUSTED
 
+    entry.checked_kernel = checked
     return entry
+
+
+def _compile_user_entry(sampler: Sampler):
+    """`_compile_entry` for a user's sampler, with a kernel that does not return an int
+    outcome refused in one line."""
+    from numba.core.errors import TypingError
+
+    try:
+        return _compile_entry(sampler.kernel, len(sampler.outcomes or (sampler.name,)))
+    except TypingError as e:
+        text = str(e)
+        if "NCRRT_OUTCOME_TYPE:" not in text:
+            raise
+        got = text.split("NCRRT_OUTCOME_TYPE:", 1)[1].split()[0]
+        raise TypeError(
+            f"sampler {sampler.name}: the kernel returns {got}; it must return an int "
+            "outcome (the index of one of its outcomes, FALLBACK + that index, or "
+            "EXHAUSTED)"
+        ) from None
