@@ -1,0 +1,336 @@
+"""Complete grid search: Lazy Theta* (any-angle) and A* (octile) over cell centres.
+
+The graph's vertices are the centres of the free cells plus two exact points, the start
+and the goal (nodes ``N = rows * cols`` and ``N + 1``; cell (c, r) is node ``r * cols + c``).
+Its edges are the 8-connected moves between centres that the exact cell traversal
+(`collision.grid_motion_free`) accepts: a straight move when the target cell is free, a
+diagonal one when the target and both side cells are free (the move passes the corner
+the four cells share, SPEC section 1), and the segments from the start to the centres of
+the 3 x 3 cells around its cell (and from those centres to the goal) that the traversal
+accepts. Any-angle shortcuts (Lazy Theta*) are segments the traversal accepts too, so
+every edge of a returned path is free by the same rule as every RRT motion.
+
+Lazy Theta* (Nash, Koenig and Tovey 2010) gives a node generated from `s` the parent of
+`s` and checks that line of sight only when the node is expanded. If it fails, the node
+takes the best closed neighbour as its parent (an edge of the graph, free by
+construction) and goes back into the heap with that cost instead of being expanded at
+once, so no node is expanded with a cost above the one its key promised. With a
+Euclidean heuristic this keeps every expanded cost at most the octile (8-connected)
+optimum. With ``any_angle`` False the same loop is plain A* over the graph: the octile
+optimum itself.
+
+The heap is an indexed binary heap ordered by (key, node): ties go to the lower node, so
+a plain Python reference with `heapq` over (key, node) pops the same sequence. All
+arrays are allocated by the caller.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from .._config import JIT_LEAF, JIT_NORC
+from .collision import grid_motion_free
+
+UNSEEN = 0
+OPEN = 1
+CLOSED = 2
+
+
+@njit(**JIT_LEAF)
+def _before(k1, n1, k2, n2):
+    """(k1, n1) sorts before (k2, n2)."""
+    return k1 < k2 or (k1 == k2 and n1 < n2)
+
+
+@njit(**JIT_LEAF)
+def _sift_up(hnode, hkey, hpos, i):
+    n = hnode[i]
+    k = hkey[i]
+    while i > 0:
+        p = (i - 1) >> 1
+        if not _before(k, n, hkey[p], hnode[p]):
+            break
+        hnode[i] = hnode[p]
+        hkey[i] = hkey[p]
+        hpos[hnode[i]] = i
+        i = p
+    hnode[i] = n
+    hkey[i] = k
+    hpos[n] = i
+
+
+@njit(**JIT_LEAF)
+def _sift_down(hnode, hkey, hpos, i, size):
+    n = hnode[i]
+    k = hkey[i]
+    while True:
+        c = 2 * i + 1
+        if c >= size:
+            break
+        if c + 1 < size and _before(hkey[c + 1], hnode[c + 1], hkey[c], hnode[c]):
+            c += 1
+        if not _before(hkey[c], hnode[c], k, n):
+            break
+        hnode[i] = hnode[c]
+        hkey[i] = hkey[c]
+        hpos[hnode[i]] = i
+        i = c
+    hnode[i] = n
+    hkey[i] = k
+    hpos[n] = i
+
+
+@njit(**JIT_LEAF)
+def heap_set(hnode, hkey, hpos, size, n, key):
+    """Insert node `n` with `key`, or move it to `key` if it is in the heap; the new size."""
+    i = hpos[n]
+    if i < 0:
+        hnode[size] = n
+        hkey[size] = key
+        hpos[n] = size
+        _sift_up(hnode, hkey, hpos, size)
+        return size + 1
+    old = hkey[i]
+    hkey[i] = key
+    if key < old:
+        _sift_up(hnode, hkey, hpos, i)
+    else:
+        _sift_down(hnode, hkey, hpos, i, size)
+    return size
+
+
+@njit(**JIT_LEAF)
+def heap_pop(hnode, hkey, hpos, size):
+    """Remove the first node; returns it (the caller passes size > 0)."""
+    n = hnode[0]
+    hpos[n] = -1
+    last = size - 1
+    if last > 0:
+        hnode[0] = hnode[last]
+        hkey[0] = hkey[last]
+        hpos[hnode[0]] = 0
+        _sift_down(hnode, hkey, hpos, 0, last)
+    return n
+
+
+@njit(**JIT_LEAF)
+def _node_x(n, cols, ncell, org, cell, sx, gx):
+    if n < ncell:
+        return org[0] + (n % cols + 0.5) * cell
+    return sx if n == ncell else gx
+
+
+@njit(**JIT_LEAF)
+def _node_y(n, cols, ncell, org, cell, sy, gy):
+    if n < ncell:
+        return org[1] + (n // cols + 0.5) * cell
+    return sy if n == ncell else gy
+
+
+@njit(**JIT_LEAF)
+def _dist(ax, ay, bx, by):
+    dx = bx - ax
+    dy = by - ay
+    return math.sqrt(dx * dx + dy * dy)
+
+
+@njit(**JIT_NORC)
+def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, with_start, out, counts):
+    """The graph neighbours of node `s` (module docstring) into `out`; returns how many.
+
+    `cells` holds (start col, start row, goal col, goal row). The start is listed only
+    when `with_start` (it is closed first, so only the fallback parent search needs it).
+    """
+    rows = blocked.shape[0]
+    cols = blocked.shape[1]
+    ncell = rows * cols
+    start = ncell
+    goal = ncell + 1
+    k = 0
+    if s >= ncell:  # the start or the goal: the centres around its cell it can see
+        px = sx if s == start else gx
+        py = sy if s == start else gy
+        pc = cells[0] if s == start else cells[2]
+        pr = cells[1] if s == start else cells[3]
+        for dr in range(-1, 2):
+            for dc in range(-1, 2):
+                c = pc + dc
+                r = pr + dr
+                if c < 0 or r < 0 or c >= cols or r >= rows or blocked[r, c] != 0:
+                    continue
+                cx = org[0] + (c + 0.5) * cell
+                cy = org[1] + (r + 0.5) * cell
+                if s == start:
+                    free = grid_motion_free(blocked, org, inv, px, py, cx, cy, counts)
+                else:
+                    free = grid_motion_free(blocked, org, inv, cx, cy, px, py, counts)
+                if free:
+                    out[k] = r * cols + c
+                    k += 1
+        if (
+            s == start
+            and abs(cells[2] - pc) <= 1
+            and abs(cells[3] - pr) <= 1
+            and grid_motion_free(blocked, org, inv, sx, sy, gx, gy, counts)
+        ):
+            out[k] = goal
+            k += 1
+        return k
+    r = s // cols
+    c = s - r * cols
+    for dr in range(-1, 2):
+        nr = r + dr
+        if nr < 0 or nr >= rows:
+            continue
+        for dc in range(-1, 2):
+            nc = c + dc
+            if (dc == 0 and dr == 0) or nc < 0 or nc >= cols or blocked[nr, nc] != 0:
+                continue
+            if dc != 0 and dr != 0 and (blocked[r, nc] != 0 or blocked[nr, c] != 0):
+                continue  # a diagonal move passes the corner of both side cells
+            out[k] = nr * cols + nc
+            k += 1
+    x = org[0] + (c + 0.5) * cell
+    y = org[1] + (r + 0.5) * cell
+    if (
+        abs(cells[2] - c) <= 1
+        and abs(cells[3] - r) <= 1
+        and grid_motion_free(blocked, org, inv, x, y, gx, gy, counts)
+    ):
+        out[k] = goal
+        k += 1
+    if (
+        with_start
+        and abs(cells[0] - c) <= 1
+        and abs(cells[1] - r) <= 1
+        and grid_motion_free(blocked, org, inv, sx, sy, x, y, counts)
+    ):
+        out[k] = start
+        k += 1
+    return k
+
+
+@njit(**JIT_NORC)
+def grid_search(
+    blocked,
+    org,
+    cell,
+    inv,
+    sx,
+    sy,
+    gx,
+    gy,
+    any_angle,
+    g,
+    parent,
+    state,
+    verified,
+    hnode,
+    hkey,
+    hpos,
+    cells,
+    nbr,
+    path,
+    counts,
+):
+    """Search from (sx, sy) to (gx, gy) on `blocked` (uint8[rows, cols], 1 = obstacle) with
+    origin `org`, cell size `cell` and its inverse `inv`, all in world units.
+
+    Lazy Theta* when `any_angle`, else A*. The caller allocates, for rows * cols + 2
+    nodes: `g` (float64, inf), `parent` (int64, -1), `state` and `verified` (uint8, 0),
+    `hnode` (int64), `hkey` (float64), `hpos` (int64, -1); `cells` (int64[4]: start col,
+    start row, goal col, goal row), `nbr` (int64[10]), `path` (float64[rows * cols + 2,
+    2]) and `counts` (the run counters, cells checked added). Both points must lie in free
+    cells. Returns (vertices written to `path`, nodes expanded); 0 vertices: no path.
+    """
+    rows = blocked.shape[0]
+    cols = blocked.shape[1]
+    ncell = rows * cols
+    start = ncell
+    goal = ncell + 1
+    size = 0
+    expanded = 0
+    found = False
+    if any_angle and grid_motion_free(blocked, org, inv, sx, sy, gx, gy, counts):
+        parent[goal] = start
+        g[goal] = _dist(sx, sy, gx, gy)
+        found = True
+    else:
+        g[start] = 0.0
+        parent[start] = start
+        verified[start] = 1
+        state[start] = OPEN
+        size = heap_set(hnode, hkey, hpos, size, start, _dist(sx, sy, gx, gy))
+    while size > 0:
+        s = heap_pop(hnode, hkey, hpos, size)
+        size -= 1
+        x = _node_x(s, cols, ncell, org, cell, sx, gx)
+        y = _node_y(s, cols, ncell, org, cell, sy, gy)
+        if verified[s] == 0:  # Lazy Theta*: is the assumed parent really in sight?
+            p = parent[s]
+            px = _node_x(p, cols, ncell, org, cell, sx, gx)
+            py = _node_y(p, cols, ncell, org, cell, sy, gy)
+            verified[s] = 1
+            if not grid_motion_free(blocked, org, inv, px, py, x, y, counts):
+                best = math.inf
+                bp = -1
+                k = neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, True, nbr, counts)
+                for j in range(k):
+                    n = nbr[j]
+                    if state[n] != CLOSED:
+                        continue
+                    d = g[n] + _dist(
+                        _node_x(n, cols, ncell, org, cell, sx, gx),
+                        _node_y(n, cols, ncell, org, cell, sy, gy),
+                        x,
+                        y,
+                    )
+                    if _before(d, n, best, bp):
+                        best = d
+                        bp = n
+                g[s] = best
+                parent[s] = bp
+                size = heap_set(hnode, hkey, hpos, size, s, best + _dist(x, y, gx, gy))
+                continue
+        if s == goal:
+            found = True
+            break
+        state[s] = CLOSED
+        expanded += 1
+        p = parent[s]
+        px = _node_x(p, cols, ncell, org, cell, sx, gx)
+        py = _node_y(p, cols, ncell, org, cell, sy, gy)
+        k = neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, False, nbr, counts)
+        for j in range(k):
+            n = nbr[j]
+            if state[n] == CLOSED:
+                continue
+            nx = _node_x(n, cols, ncell, org, cell, sx, gx)
+            ny = _node_y(n, cols, ncell, org, cell, sy, gy)
+            if any_angle and p != s:  # path 2: through the parent, checked when n is expanded
+                cand = g[p] + _dist(px, py, nx, ny)
+                via = p
+            else:
+                cand = g[s] + _dist(x, y, nx, ny)
+                via = s
+            if cand < g[n]:
+                g[n] = cand
+                parent[n] = via
+                verified[n] = 1 if via == s else 0
+                state[n] = OPEN
+                size = heap_set(hnode, hkey, hpos, size, n, cand + _dist(nx, ny, gx, gy))
+    if not found:
+        return 0, expanded
+    m = 1
+    n = goal
+    while n != start:
+        n = parent[n]
+        m += 1
+    n = goal
+    for i in range(m - 1, -1, -1):
+        path[i, 0] = _node_x(n, cols, ncell, org, cell, sx, gx)
+        path[i, 1] = _node_y(n, cols, ncell, org, cell, sy, gy)
+        n = parent[n]
+    return m, expanded

@@ -1,0 +1,162 @@
+"""Complete planning on grid maps: any-angle Lazy Theta* and octile A*.
+
+`any_angle_path(m, start, goal)` returns a shortest-in-practice any-angle path, or says
+with certainty that none exists. Its vertices are the exact start and goal and cell
+centres, and each of its segments is accepted by the same exact cell traversal every
+RRT motion is checked with (`GridMap.motion_free`, SPEC section 1), so it is valid by
+the same rule. `octile_path` gives the 8-connected optimum over the same graph (moves
+between neighbouring cell centres, a diagonal only where both side cells are free).
+
+Two free cells can be joined by a path exactly when they lie in the same 4-connected
+component of the free cells (`GridMap.info` counts the same components): the traversal
+never passes between two cells that touch only at a corner, and within a component the
+straight and diagonal moves join every cell. So a query whose start and goal lie in
+different components is answered "no path" without a search; the labels are computed
+once per map and kept.
+
+Guarantees: a path is found whenever one exists; its length is at least the straight
+distance and at most the octile optimum (see `ncrrt._kernels.anyangle`).
+"""
+
+from __future__ import annotations
+
+import time
+import weakref
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._kernels.anyangle import grid_search
+from .codes import C_CELLS_CHECKED, N_COUNTS
+from .errors import InputError
+from .maps import GridMap
+
+REASON_FOUND = "path found"
+REASON_COMPONENTS = "no path: start and goal in different components"
+REASON_EXHAUSTED = "no path: search exhausted"
+
+_LABELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+@dataclass(frozen=True)
+class AnyAngleResult:
+    """The answer of `any_angle_path` or `octile_path`.
+
+    success : a path was found.
+    path : (m, 2) vertices in the map's world units, from the start to the goal (m >= 2);
+        (0, 2) without a path. Read-only.
+    length : the path's length in world units; inf without a path.
+    expanded : nodes the search expanded (0 when the components answered).
+    cells_checked : cells the exact traversal looked at (line-of-sight checks).
+    time_s : wall time of the call, validation and component labels included.
+    reason : `REASON_FOUND`, `REASON_COMPONENTS` ("no path: start and goal in different
+        components", certain, no search) or `REASON_EXHAUSTED` (the search ran out of
+        nodes; not expected, since the components agreed).
+    method : "lazy-theta*" or "octile-a*".
+    """
+
+    success: bool
+    path: np.ndarray
+    length: float
+    expanded: int
+    cells_checked: int
+    time_s: float
+    reason: str
+    method: str
+
+
+def components(grid_map: GridMap) -> np.ndarray:
+    """Labels of the 4-connected components of the free cells (int32[rows, cols], 0 on
+    obstacles), computed once per map (its `blocked` array is read-only) and kept."""
+    got = _LABELS.get(grid_map)
+    if got is not None and got[0] is grid_map.blocked:
+        return got[1]
+    from scipy import ndimage
+
+    labels, _ = ndimage.label(~grid_map.blocked)  # 4-connected, as GridMap.info
+    labels.setflags(write=False)
+    _LABELS[grid_map] = (grid_map.blocked, labels)
+    return labels
+
+
+def any_angle_path(grid_map: GridMap, start: Sequence[float], goal: Sequence[float]):
+    """Any-angle path from `start` to `goal` (world units, anywhere in free cells) on
+    `grid_map` by Lazy Theta* over the cell centres; an `AnyAngleResult`.
+
+    Start and goal are checked as every planner checks them (`ncrrt.core.check_point`):
+    inside the map, in a free cell, not on a cell corner that touches an obstacle.
+    """
+    return _search(grid_map, start, goal, any_angle=True)
+
+
+def octile_path(grid_map: GridMap, start: Sequence[float], goal: Sequence[float]):
+    """The shortest 8-connected path from `start` to `goal` by A* over the same graph as
+    `any_angle_path` (the octile optimum when both are cell centres); an
+    `AnyAngleResult`."""
+    return _search(grid_map, start, goal, any_angle=False)
+
+
+def _search(grid_map, start, goal, *, any_angle: bool) -> AnyAngleResult:
+    t0 = time.perf_counter()
+    from .core import check_point
+
+    if not isinstance(grid_map, GridMap):
+        raise InputError(f"a grid search needs a GridMap, got {type(grid_map).__name__}")
+    s = check_point("start", start, grid_map)
+    q = check_point("goal", goal, grid_map)
+    method = "lazy-theta*" if any_angle else "octile-a*"
+    sc, sr = grid_map.cell_of(s)
+    gc, gr = grid_map.cell_of(q)
+    labels = components(grid_map)
+    if labels[sr, sc] != labels[gr, gc]:
+        return AnyAngleResult(
+            False, _EMPTY, float("inf"), 0, 0, time.perf_counter() - t0, REASON_COMPONENTS, method
+        )
+    n = grid_map.rows * grid_map.cols + 2
+    counts = np.zeros(N_COUNTS, dtype=np.int64)
+    path = np.empty((n, 2))
+    m, expanded = grid_search(
+        grid_map.blocked.view(np.uint8),
+        grid_map.lo,
+        float(grid_map.cell_size),
+        1.0 / grid_map.cell_size,
+        float(s[0]),
+        float(s[1]),
+        float(q[0]),
+        float(q[1]),
+        any_angle,
+        np.full(n, np.inf),
+        np.full(n, -1, dtype=np.int64),
+        np.zeros(n, dtype=np.uint8),
+        np.zeros(n, dtype=np.uint8),
+        np.empty(n, dtype=np.int64),
+        np.empty(n),
+        np.full(n, -1, dtype=np.int64),
+        np.array([sc, sr, gc, gr], dtype=np.int64),
+        np.empty(10, dtype=np.int64),
+        path,
+        counts,
+    )
+    checked = int(counts[C_CELLS_CHECKED])
+    if m == 0:
+        return AnyAngleResult(
+            False,
+            _EMPTY,
+            float("inf"),
+            int(expanded),
+            checked,
+            time.perf_counter() - t0,
+            REASON_EXHAUSTED,
+            method,
+        )
+    path = path[:m].copy()
+    path.setflags(write=False)
+    length = float(np.sum(np.hypot(*np.diff(path, axis=0).T)))
+    return AnyAngleResult(
+        True, path, length, int(expanded), checked, time.perf_counter() - t0, REASON_FOUND, method
+    )
+
+
+_EMPTY = np.empty((0, 2))
+_EMPTY.setflags(write=False)
