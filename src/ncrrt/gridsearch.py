@@ -20,6 +20,7 @@ distance and at most the octile optimum (see `ncrrt._kernels.anyangle`).
 
 from __future__ import annotations
 
+import math
 import time
 import weakref
 from collections.abc import Sequence
@@ -106,13 +107,37 @@ def _search(grid_map, start, goal, *, any_angle: bool) -> AnyAngleResult:
     s = check_point("start", start, grid_map)
     q = check_point("goal", goal, grid_map)
     method = "lazy-theta*" if any_angle else "octile-a*"
-    sc, sr = grid_map.cell_of(s)
-    gc, gr = grid_map.cell_of(q)
+    sc, sr = _cell(grid_map, s)
+    gc, gr = _cell(grid_map, q)
     labels = components(grid_map)
-    if labels[sr, sc] != labels[gr, gc]:
+    ls, lg = labels[sr, sc], labels[gr, gc]
+    if ls != lg and ls != 0 and lg != 0:  # 0: a point the traversal puts in an obstacle
         return AnyAngleResult(
             False, _EMPTY, float("inf"), 0, 0, time.perf_counter() - t0, REASON_COMPONENTS, method
         )
+    path, expanded, checked = _run(grid_map, s, q, any_angle)
+    if path is None:
+        return AnyAngleResult(
+            False,
+            _EMPTY,
+            float("inf"),
+            expanded,
+            checked,
+            time.perf_counter() - t0,
+            REASON_EXHAUSTED,
+            method,
+        )
+    length = float(np.sum(np.hypot(*np.diff(path, axis=0).T)))
+    return AnyAngleResult(
+        True, path, length, expanded, checked, time.perf_counter() - t0, REASON_FOUND, method
+    )
+
+
+def _run(grid_map: GridMap, s: np.ndarray, q: np.ndarray, any_angle: bool) -> tuple:
+    """The search itself, without the components check: (path or None, nodes expanded,
+    cells checked). `s` and `q` are checked points."""
+    sc, sr = _cell(grid_map, s)
+    gc, gr = _cell(grid_map, q)
     n = grid_map.rows * grid_map.cols + 2
     counts = np.zeros(N_COUNTS, dtype=np.int64)
     path = np.empty((n, 2))
@@ -134,28 +159,26 @@ def _search(grid_map, start, goal, *, any_angle: bool) -> AnyAngleResult:
         np.empty(n),
         np.full(n, -1, dtype=np.int64),
         np.array([sc, sr, gc, gr], dtype=np.int64),
-        np.empty(10, dtype=np.int64),
+        np.empty(18, dtype=np.int64),
         path,
         counts,
     )
     checked = int(counts[C_CELLS_CHECKED])
     if m == 0:
-        return AnyAngleResult(
-            False,
-            _EMPTY,
-            float("inf"),
-            int(expanded),
-            checked,
-            time.perf_counter() - t0,
-            REASON_EXHAUSTED,
-            method,
-        )
+        return None, int(expanded), checked
     path = path[:m].copy()
     path.setflags(write=False)
-    length = float(np.sum(np.hypot(*np.diff(path, axis=0).T)))
-    return AnyAngleResult(
-        True, path, length, int(expanded), checked, time.perf_counter() - t0, REASON_FOUND, method
-    )
+    return path, int(expanded), checked
+
+
+def _cell(grid_map: GridMap, p: np.ndarray) -> tuple[int, int]:
+    """(col, row) of the cell holding `p` as the exact traversal computes it (times the
+    inverse cell size, which may differ from `GridMap.cell_of` by one cell exactly on an
+    edge), kept inside the grid."""
+    inv = 1.0 / grid_map.cell_size
+    c = math.floor((float(p[0]) - grid_map.origin[0]) * inv)
+    r = math.floor((float(p[1]) - grid_map.origin[1]) * inv)
+    return min(max(c, 0), grid_map.cols - 1), min(max(r, 0), grid_map.rows - 1)
 
 
 _EMPTY = np.empty((0, 2))

@@ -2,22 +2,27 @@
 
 The graph's vertices are the centres of the free cells plus two exact points, the start
 and the goal (nodes ``N = rows * cols`` and ``N + 1``; cell (c, r) is node ``r * cols + c``).
-Its edges are the 8-connected moves between centres that the exact cell traversal
+Its edges are moves between centres that the exact cell traversal
 (`collision.grid_motion_free`) accepts: a straight move when the target cell is free, a
 diagonal one when the target and both side cells are free (the move passes the corner
-the four cells share, SPEC section 1), and the segments from the start to the centres of
-the 3 x 3 cells around its cell (and from those centres to the goal) that the traversal
-accepts. Any-angle shortcuts (Lazy Theta*) are segments the traversal accepts too, so
-every edge of a returned path is free by the same rule as every RRT motion.
+the four cells share, SPEC section 1), and, for Lazy Theta*, the 16-connected moves
+(2, 1), (1, 2), ... when the target and the two cells the move crosses are free (it
+passes no corner). The start is joined to the centres of the 3 x 3 cells around its cell
+that the traversal accepts, those centres to the goal likewise, and the start to the
+goal when the goal's cell is among them. Any-angle shortcuts are segments the traversal
+accepts too, so every edge of a returned path is free by the same rule as every RRT
+motion.
 
 Lazy Theta* (Nash, Koenig and Tovey 2010) gives a node generated from `s` the parent of
 `s` and checks that line of sight only when the node is expanded. If it fails, the node
 takes the best closed neighbour as its parent (an edge of the graph, free by
 construction) and goes back into the heap with that cost instead of being expanded at
-once, so no node is expanded with a cost above the one its key promised. With a
-Euclidean heuristic this keeps every expanded cost at most the octile (8-connected)
-optimum. With ``any_angle`` False the same loop is plain A* over the graph: the octile
-optimum itself.
+once, so no node is expanded with a cost above the one its key promised. With the
+Euclidean heuristic this keeps every expanded cost at most the shortest path over the
+graph: the returned length is at most the 16-connected optimum (so at most
+`ncrrt.routes.shortest_route`'s, whose graph is a part of this one) and the octile one.
+With ``any_angle`` False the same loop is plain A* over the 8-connected graph: the
+octile optimum itself.
 
 The heap is an indexed binary heap ordered by (key, node): ties go to the lower node, so
 a plain Python reference with `heapq` over (key, node) pops the same sequence. All
@@ -28,10 +33,14 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from .._config import JIT_LEAF, JIT_NORC
 from .collision import grid_motion_free
+
+#: The 16-connected moves beyond the 8 neighbours, (dc, dr).
+KNIGHT = np.array([(2, 1), (1, 2), (-1, 2), (-2, 1), (-2, -1), (-1, -2), (1, -2), (2, -1)])
 
 UNSEEN = 0
 OPEN = 1
@@ -137,8 +146,9 @@ def _dist(ax, ay, bx, by):
 
 
 @njit(**JIT_NORC)
-def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, with_start, out, counts):
-    """The graph neighbours of node `s` (module docstring) into `out`; returns how many.
+def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, knight, with_start, out, counts):
+    """The graph neighbours of node `s` (module docstring) into `out` (room for 18);
+    returns how many. `knight` adds the 16-connected moves.
 
     `cells` holds (start col, start row, goal col, goal row). The start is listed only
     when `with_start` (it is closed first, so only the fallback parent search needs it).
@@ -192,6 +202,25 @@ def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, with_start, ou
                 continue  # a diagonal move passes the corner of both side cells
             out[k] = nr * cols + nc
             k += 1
+    if knight:
+        for j in range(8):
+            dc = KNIGHT[j, 0]
+            dr = KNIGHT[j, 1]
+            nc = c + dc
+            nr = r + dr
+            if nc < 0 or nr < 0 or nc >= cols or nr >= rows or blocked[nr, nc] != 0:
+                continue
+            # the two cells the move crosses between its end cells (no corner on the way)
+            if abs(dc) == 2:
+                ac = c + (1 if dc > 0 else -1)
+                if blocked[r, ac] != 0 or blocked[nr, ac] != 0:
+                    continue
+            else:
+                ar = r + (1 if dr > 0 else -1)
+                if blocked[ar, c] != 0 or blocked[ar, nc] != 0:
+                    continue
+            out[k] = nr * cols + nc
+            k += 1
     x = org[0] + (c + 0.5) * cell
     y = org[1] + (r + 0.5) * cell
     if (
@@ -238,10 +267,11 @@ def grid_search(
     """Search from (sx, sy) to (gx, gy) on `blocked` (uint8[rows, cols], 1 = obstacle) with
     origin `org`, cell size `cell` and its inverse `inv`, all in world units.
 
-    Lazy Theta* when `any_angle`, else A*. The caller allocates, for rows * cols + 2
+    Lazy Theta* over the 16-connected graph when `any_angle`, else A* over the
+    8-connected one. The caller allocates, for rows * cols + 2
     nodes: `g` (float64, inf), `parent` (int64, -1), `state` and `verified` (uint8, 0),
     `hnode` (int64), `hkey` (float64), `hpos` (int64, -1); `cells` (int64[4]: start col,
-    start row, goal col, goal row), `nbr` (int64[10]), `path` (float64[rows * cols + 2,
+    start row, goal col, goal row), `nbr` (int64[18]), `path` (float64[rows * cols + 2,
     2]) and `counts` (the run counters, cells checked added). Both points must lie in free
     cells. Returns (vertices written to `path`, nodes expanded); 0 vertices: no path.
     """
@@ -276,7 +306,9 @@ def grid_search(
             if not grid_motion_free(blocked, org, inv, px, py, x, y, counts):
                 best = math.inf
                 bp = -1
-                k = neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, True, nbr, counts)
+                k = neighbours(
+                    blocked, org, cell, inv, sx, sy, gx, gy, cells, s, any_angle, True, nbr, counts
+                )
                 for j in range(k):
                     n = nbr[j]
                     if state[n] != CLOSED:
@@ -302,7 +334,9 @@ def grid_search(
         p = parent[s]
         px = _node_x(p, cols, ncell, org, cell, sx, gx)
         py = _node_y(p, cols, ncell, org, cell, sy, gy)
-        k = neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, False, nbr, counts)
+        k = neighbours(
+            blocked, org, cell, inv, sx, sy, gx, gy, cells, s, any_angle, False, nbr, counts
+        )
         for j in range(k):
             n = nbr[j]
             if state[n] == CLOSED:
