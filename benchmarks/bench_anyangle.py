@@ -8,7 +8,8 @@ walls), rooms of 31 x 31 cells joined by 1-cell doors (a spanning tree of doors 
 third more), random rectangles and scattered cells, and the rooms again as a ROS-style
 map in metres (0.05 m cells, y up, origin off zero). Connected queries join two random
 points (uniform inside random cells) of the largest free component. For each: success,
-the median and 95th-percentile wall time per query, the length over the octile optimum
+the median and 95th-percentile wall time per query (and CPU time, which other
+processes on the machine do not inflate), the length over the octile optimum
 (`octile_path`: A* over the same 8-connected graph) and over the 16-connected route of
 `ncrrt.routes.shortest_route` (the scenarios' reference length), median and maximum.
 
@@ -168,12 +169,13 @@ def pct(xs, q) -> float:
 
 
 def bench_map(name: str, m: GridMap, n: int, rng) -> dict:
-    times, ratio8, ratio16, expanded = [], [], [], []
+    times, cpu, ratio8, ratio16, expanded = [], [], [], [], []
     solved = 0
     for s, g in connected_queries(m, n, rng):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         r = any_angle_path(m, s, g)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
         if not r.success:
             continue
         if not all(m.motion_free(a, b) for a, b in itertools.pairwise(r.path)):
@@ -196,6 +198,8 @@ def bench_map(name: str, m: GridMap, n: int, rng) -> dict:
         "solved": f"{solved}/{n}",
         "median ms": 1e3 * statistics.median(times),
         "p95 ms": 1e3 * pct(times, 95),
+        "cpu med ms": 1e3 * statistics.median(cpu),
+        "cpu p95 ms": 1e3 * pct(cpu, 95),
         "expanded": int(statistics.median(expanded)) if expanded else 0,
         "/octile med": statistics.median(ratio8) if ratio8 else float("nan"),
         "/octile max": max(ratio8) if ratio8 else float("nan"),

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._kernels.anyangle import grid_search
+from ._kernels.anyangle import grid_search, path_length, write_path
 from .codes import C_CELLS_CHECKED, N_COUNTS
 from .errors import InputError
 from .maps import GridMap
@@ -40,7 +40,7 @@ REASON_EXHAUSTED = "no path: search exhausted"
 _LABELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class AnyAngleResult:
     """The answer of `any_angle_path` or `octile_path`.
 
@@ -138,35 +138,39 @@ def _run(grid_map: GridMap, s: np.ndarray, q: np.ndarray, any_angle: bool) -> tu
     cells checked). `s` and `q` are checked points."""
     sc, sr = _cell(grid_map, s)
     gc, gr = _cell(grid_map, q)
-    n = grid_map.rows * grid_map.cols + 2
+    ncell = grid_map.rows * grid_map.cols
+    n = ncell + 2
     counts = np.zeros(N_COUNTS, dtype=np.int64)
-    path = np.empty((n, 2))
-    m, expanded = grid_search(
-        grid_map.blocked.view(np.uint8),
-        grid_map.lo,
-        float(grid_map.cell_size),
-        1.0 / grid_map.cell_size,
-        float(s[0]),
-        float(s[1]),
-        float(q[0]),
-        float(q[1]),
+    parent = np.full(n, -1, dtype=np.int32)
+    blocked = grid_map.blocked.view(np.uint8)
+    org, cell = grid_map.lo, float(grid_map.cell_size)
+    x0, y0, x1, y1 = float(s[0]), float(s[1]), float(q[0]), float(q[1])
+    found, expanded = grid_search(
+        blocked,
+        org,
+        cell,
+        1.0 / cell,
+        x0,
+        y0,
+        x1,
+        y1,
         any_angle,
         np.full(n, np.inf),
-        np.full(n, -1, dtype=np.int64),
+        parent,
         np.zeros(n, dtype=np.uint8),
         np.zeros(n, dtype=np.uint8),
-        np.empty(n, dtype=np.int64),
+        np.empty(n, dtype=np.int32),
         np.empty(n),
-        np.full(n, -1, dtype=np.int64),
+        np.full(n, -1, dtype=np.int32),
         np.array([sc, sr, gc, gr], dtype=np.int64),
         np.empty(18, dtype=np.int64),
-        path,
         counts,
     )
     checked = int(counts[C_CELLS_CHECKED])
-    if m == 0:
+    if not found:
         return None, int(expanded), checked
-    path = path[:m].copy()
+    path = np.empty((path_length(parent, ncell + 1, ncell), 2))
+    write_path(parent, blocked, org, cell, x0, y0, x1, y1, path)
     path.setflags(write=False)
     return path, int(expanded), checked
 

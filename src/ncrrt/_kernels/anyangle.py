@@ -261,19 +261,18 @@ def grid_search(
     hpos,
     cells,
     nbr,
-    path,
     counts,
 ):
     """Search from (sx, sy) to (gx, gy) on `blocked` (uint8[rows, cols], 1 = obstacle) with
     origin `org`, cell size `cell` and its inverse `inv`, all in world units.
 
     Lazy Theta* over the 16-connected graph when `any_angle`, else A* over the
-    8-connected one. The caller allocates, for rows * cols + 2
-    nodes: `g` (float64, inf), `parent` (int64, -1), `state` and `verified` (uint8, 0),
-    `hnode` (int64), `hkey` (float64), `hpos` (int64, -1); `cells` (int64[4]: start col,
-    start row, goal col, goal row), `nbr` (int64[18]), `path` (float64[rows * cols + 2,
-    2]) and `counts` (the run counters, cells checked added). Both points must lie in free
-    cells. Returns (vertices written to `path`, nodes expanded); 0 vertices: no path.
+    8-connected one. The caller allocates, for rows * cols + 2 nodes: `g` (float64, inf),
+    `parent` (int32, -1), `state` and `verified` (uint8, 0), `hnode` (int32), `hkey`
+    (float64), `hpos` (int32, -1); `cells` (int64[4]: start col, start row, goal col, goal
+    row), `nbr` (int64[18]) and `counts` (the run counters, cells checked added). Both
+    points must lie in free cells. Returns (found, nodes expanded); the path is then
+    `parent`'s chain from the goal (`path_length`, `write_path`).
     """
     rows = blocked.shape[0]
     cols = blocked.shape[1]
@@ -355,16 +354,28 @@ def grid_search(
                 verified[n] = 1 if via == s else 0
                 state[n] = OPEN
                 size = heap_set(hnode, hkey, hpos, size, n, cand + _dist(nx, ny, gx, gy))
-    if not found:
-        return 0, expanded
+    return found, expanded
+
+
+@njit(**JIT_NORC)
+def path_length(parent, goal, start):
+    """Vertices on the chain of `parent` from `goal` back to `start`, both included."""
     m = 1
     n = goal
     while n != start:
         n = parent[n]
         m += 1
-    n = goal
-    for i in range(m - 1, -1, -1):
+    return m
+
+
+@njit(**JIT_NORC)
+def write_path(parent, blocked, org, cell, sx, sy, gx, gy, path):
+    """The world points of the chain of `parent` from the start to the goal into `path`
+    (float64[path_length, 2]), each exactly as the search computed it."""
+    cols = blocked.shape[1]
+    ncell = blocked.shape[0] * cols
+    n = ncell + 1
+    for i in range(path.shape[0] - 1, -1, -1):
         path[i, 0] = _node_x(n, cols, ncell, org, cell, sx, gx)
         path[i, 1] = _node_y(n, cols, ncell, org, cell, sy, gy)
         n = parent[n]
-    return m, expanded
