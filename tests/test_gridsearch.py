@@ -451,6 +451,19 @@ def test_wraps_a_wall_corner_without_touching_it():
     assert res.length < octile_path(m, start, goal).length
 
 
+@pytest.mark.parametrize(
+    "start, goal",
+    [((3.0, 2.5), (9.5, 6.0)), ((3.0, 2.0), (9.0, 6.0)), ((2.0, 7.3), (9.0, 1.0))],
+)
+def test_ends_on_cell_edges_and_free_corners(start, goal):
+    b = np.zeros((9, 12), dtype=bool)
+    b[3:6, 5:7] = True  # a block between them; the ends touch only free cells
+    m = GridMap(b)
+    res = any_angle_path(m, start, goal)
+    check_path(m, res, start, goal)
+    assert res.length <= shortest_reference(m, start, goal, knight=True) + 1e-9
+
+
 def test_diagonal_pinch_is_no_path():
     b = np.ones((4, 4), dtype=bool)
     b[0:2, 0:2] = False

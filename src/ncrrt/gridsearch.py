@@ -1,11 +1,11 @@
 """Complete planning on grid maps: any-angle Lazy Theta* and octile A*.
 
-`any_angle_path(m, start, goal)` returns a shortest-in-practice any-angle path, or says
-with certainty that none exists. Its vertices are the exact start and goal and cell
-centres, and each of its segments is accepted by the same exact cell traversal every
-RRT motion is checked with (`GridMap.motion_free`, SPEC section 1), so it is valid by
-the same rule. `octile_path` gives the 8-connected optimum over the same graph (moves
-between neighbouring cell centres, a diagonal only where both side cells are free).
+`any_angle_path(m, start, goal)` returns an any-angle path (Lazy Theta*), or says with
+certainty that none exists. Its vertices are the exact start and goal and cell centres,
+and each of its segments is accepted by the same exact cell traversal every RRT motion
+is checked with (`GridMap.motion_free`, SPEC section 1), so it is valid by the same
+rule. `octile_path` gives the 8-connected optimum (A* over moves between neighbouring
+cell centres, a diagonal only where both side cells are free).
 
 Two free cells can be joined by a path exactly when they lie in the same 4-connected
 component of the free cells (`GridMap.info` counts the same components): the traversal
@@ -15,7 +15,10 @@ different components is answered "no path" without a search; the labels are comp
 once per map and kept.
 
 Guarantees: a path is found whenever one exists; its length is at least the straight
-distance and at most the octile optimum (see `ncrrt._kernels.anyangle`).
+distance and at most both the octile optimum and the 16-connected route of
+`ncrrt.routes.shortest_route` (see `ncrrt._kernels.anyangle`). Measured on 512 x 512
+mazes, rooms and random maps (benchmarks/bench_anyangle.py): 1-5% shorter than the
+octile optimum, 0-2% shorter than the 16-connected route, tens of milliseconds a query.
 """
 
 from __future__ import annotations

@@ -321,6 +321,8 @@ def grid_search(
                     if _before(d, n, best, bp):
                         best = d
                         bp = n
+                if bp < 0:  # not reached: the node that generated s is a closed neighbour
+                    continue
                 g[s] = best
                 parent[s] = bp
                 size = heap_set(hnode, hkey, hpos, size, s, best + _dist(x, y, gx, gy))
