@@ -535,8 +535,7 @@ def test_movingai_and_image_maps(tmp_path):
 
 
 def test_disconnected_512_answered_fast():
-    b = maze(255, 1, seed=5)[:512, :512]
-    whole = np.pad(b, ((0, 512 - b.shape[0]), (0, 512 - b.shape[1])), constant_values=True)
+    whole = snake(512, 512)  # 1-cell corridors
     b = whole.copy()
     b[:, 256] = True
     m = GridMap(b)
@@ -549,10 +548,11 @@ def test_disconnected_512_answered_fast():
         res = any_angle_path(m, (c0 + 0.5, r0 + 0.5), (c1 + 0.5, r1 + 0.5))
         assert not res.success and res.reason == REASON_COMPONENTS
         assert res.time_s < 0.1
-    # the maze before the cut is one component: corner to corner is solved
+    # before the cut it is one corridor: a query four turns long is solved
     mw = GridMap(whole)
-    res = any_angle_path(mw, (1.5, 1.5), (509.5, 509.5))
-    check_path(mw, res, (1.5, 1.5), (509.5, 509.5))
+    res = any_angle_path(mw, (3.5, 0.5), (5.5, 8.5))
+    check_path(mw, res, (3.5, 0.5), (5.5, 8.5))
+    assert res.length > 4 * 511
 
 
 def test_components_kept_per_map():
