@@ -397,8 +397,8 @@ def test_found_exactly_when_connected(q):
         assert res.path.shape == (0, 2) and res.length == math.inf
         # the search itself agrees, without the components check
         s, g = np.asarray(start, float), np.asarray(goal, float)
-        assert gridsearch._run(m, s, g, True)[0] is None
-        assert gridsearch._run(m, s, g, False)[0] is None
+        assert gridsearch._run(m, s, g, True, 10**9)[0] is None
+        assert gridsearch._run(m, s, g, False, 10**9)[0] is None
         return
     check_path(m, res, start, goal)
     tol = 1e-9 * (res.length + m.cell_size)
@@ -553,6 +553,24 @@ def test_disconnected_512_answered_fast():
     res = any_angle_path(mw, (3.5, 0.5), (5.5, 8.5))
     check_path(mw, res, (3.5, 0.5), (5.5, 8.5))
     assert res.length > 4 * 511
+
+
+def test_expansion_budget():
+    m = GridMap(snake(21, 15))
+    start, goal = (0.5, 0.5), (14.5, 20.5)
+    full = any_angle_path(m, start, goal)
+    cut = any_angle_path(m, start, goal, max_expanded=full.expanded // 2)
+    assert not cut.success and cut.reason == gridsearch.REASON_BUDGET
+    assert cut.expanded == full.expanded // 2
+    exact = any_angle_path(m, start, goal, max_expanded=full.expanded)
+    check_path(m, exact, start, goal)
+    assert exact.length == full.length
+    assert not any_angle_path(m, start, goal, max_expanded=full.expanded - 1).success
+    full8 = octile_path(m, start, goal)
+    check_path(m, octile_path(m, start, goal, max_expanded=full8.expanded), start, goal)
+    for bad in (0, -3, 2.5, True, "10"):
+        with pytest.raises(InputError, match="max_expanded"):
+            any_angle_path(m, start, goal, max_expanded=bad)
 
 
 def test_components_kept_per_map():

@@ -39,6 +39,7 @@ from .maps import GridMap
 REASON_FOUND = "path found"
 REASON_COMPONENTS = "no path: start and goal in different components"
 REASON_EXHAUSTED = "no path: search exhausted"
+REASON_BUDGET = "no path found within max_expanded"
 
 _LABELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
@@ -55,8 +56,9 @@ class AnyAngleResult:
     cells_checked : cells the exact traversal looked at (line-of-sight checks).
     time_s : wall time of the call, validation and component labels included.
     reason : `REASON_FOUND`, `REASON_COMPONENTS` ("no path: start and goal in different
-        components", certain, no search) or `REASON_EXHAUSTED` (the search ran out of
-        nodes; not expected, since the components agreed).
+        components", certain, no search), `REASON_BUDGET` (stopped at `max_expanded`
+        nodes; a path exists) or `REASON_EXHAUSTED` (the search ran out of nodes; not
+        expected, since the components agreed).
     method : "lazy-theta*" or "octile-a*".
     """
 
@@ -84,29 +86,51 @@ def components(grid_map: GridMap) -> np.ndarray:
     return labels
 
 
-def any_angle_path(grid_map: GridMap, start: Sequence[float], goal: Sequence[float]):
+def any_angle_path(
+    grid_map: GridMap,
+    start: Sequence[float],
+    goal: Sequence[float],
+    max_expanded: int | None = None,
+) -> AnyAngleResult:
     """Any-angle path from `start` to `goal` (world units, anywhere in free cells) on
     `grid_map` by Lazy Theta* over the cell centres; an `AnyAngleResult`.
 
     Start and goal are checked as every planner checks them (`ncrrt.core.check_point`):
     inside the map, in a free cell, not on a cell corner that touches an obstacle.
+    `max_expanded` (None: no limit) bounds the nodes the search may expand, for a caller
+    with a time budget (a few tenths of a microsecond each, measured); the components
+    answer comes first and needs none.
     """
-    return _search(grid_map, start, goal, any_angle=True)
+    return _search(grid_map, start, goal, max_expanded, any_angle=True)
 
 
-def octile_path(grid_map: GridMap, start: Sequence[float], goal: Sequence[float]):
-    """The shortest 8-connected path from `start` to `goal` by A* over the same graph as
-    `any_angle_path` (the octile optimum when both are cell centres); an
+def octile_path(
+    grid_map: GridMap,
+    start: Sequence[float],
+    goal: Sequence[float],
+    max_expanded: int | None = None,
+) -> AnyAngleResult:
+    """The shortest 8-connected path from `start` to `goal` by A* over moves between
+    neighbouring cell centres (a diagonal only where both side cells are free), the
+    start and goal joined to the centres around them as in `any_angle_path`; an
     `AnyAngleResult`."""
-    return _search(grid_map, start, goal, any_angle=False)
+    return _search(grid_map, start, goal, max_expanded, any_angle=False)
 
 
-def _search(grid_map, start, goal, *, any_angle: bool) -> AnyAngleResult:
+def _search(grid_map, start, goal, max_expanded, *, any_angle: bool) -> AnyAngleResult:
     t0 = time.perf_counter()
     from .core import check_point
 
     if not isinstance(grid_map, GridMap):
         raise InputError(f"a grid search needs a GridMap, got {type(grid_map).__name__}")
+    if max_expanded is None:
+        budget = np.iinfo(np.int64).max
+    elif isinstance(max_expanded, (int, np.integer)) and not isinstance(max_expanded, bool):
+        budget = int(max_expanded)
+        if budget < 1:
+            raise InputError(f"max_expanded must be a positive integer, got {max_expanded}")
+    else:
+        raise InputError(f"max_expanded must be a positive integer or None, got {max_expanded!r}")
     s = check_point("start", start, grid_map)
     q = check_point("goal", goal, grid_map)
     method = "lazy-theta*" if any_angle else "octile-a*"
@@ -118,7 +142,7 @@ def _search(grid_map, start, goal, *, any_angle: bool) -> AnyAngleResult:
         return AnyAngleResult(
             False, _EMPTY, float("inf"), 0, 0, time.perf_counter() - t0, REASON_COMPONENTS, method
         )
-    path, expanded, checked = _run(grid_map, s, q, any_angle)
+    path, expanded, checked = _run(grid_map, s, q, any_angle, budget)
     if path is None:
         return AnyAngleResult(
             False,
@@ -127,7 +151,7 @@ def _search(grid_map, start, goal, *, any_angle: bool) -> AnyAngleResult:
             expanded,
             checked,
             time.perf_counter() - t0,
-            REASON_EXHAUSTED,
+            REASON_BUDGET if expanded >= budget else REASON_EXHAUSTED,
             method,
         )
     length = float(np.sum(np.hypot(*np.diff(path, axis=0).T)))
@@ -136,9 +160,9 @@ def _search(grid_map, start, goal, *, any_angle: bool) -> AnyAngleResult:
     )
 
 
-def _run(grid_map: GridMap, s: np.ndarray, q: np.ndarray, any_angle: bool) -> tuple:
+def _run(grid_map: GridMap, s: np.ndarray, q: np.ndarray, any_angle: bool, budget: int) -> tuple:
     """The search itself, without the components check: (path or None, nodes expanded,
-    cells checked). `s` and `q` are checked points."""
+    cells checked). `s` and `q` are checked points; `budget` the most nodes expanded."""
     sc, sr = _cell(grid_map, s)
     gc, gr = _cell(grid_map, q)
     ncell = grid_map.rows * grid_map.cols
@@ -158,6 +182,7 @@ def _run(grid_map: GridMap, s: np.ndarray, q: np.ndarray, any_angle: bool) -> tu
         x1,
         y1,
         any_angle,
+        budget,
         np.full(n, np.inf),
         parent,
         np.zeros(n, dtype=np.uint8),

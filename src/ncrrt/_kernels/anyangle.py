@@ -252,6 +252,7 @@ def grid_search(
     gx,
     gy,
     any_angle,
+    max_expanded,
     g,
     parent,
     state,
@@ -267,12 +268,13 @@ def grid_search(
     origin `org`, cell size `cell` and its inverse `inv`, all in world units.
 
     Lazy Theta* over the 16-connected graph when `any_angle`, else A* over the
-    8-connected one. The caller allocates, for rows * cols + 2 nodes: `g` (float64, inf),
-    `parent` (int32, -1), `state` and `verified` (uint8, 0), `hnode` (int32), `hkey`
-    (float64), `hpos` (int32, -1); `cells` (int64[4]: start col, start row, goal col, goal
-    row), `nbr` (int64[18]) and `counts` (the run counters, cells checked added). Both
-    points must lie in free cells. Returns (found, nodes expanded); the path is then
-    `parent`'s chain from the goal (`path_length`, `write_path`).
+    8-connected one; it gives up once `max_expanded` nodes were expanded. The caller
+    allocates, for rows * cols + 2 nodes: `g` (float64, inf), `parent` (int32, -1),
+    `state` and `verified` (uint8, 0), `hnode` (int32), `hkey` (float64), `hpos` (int32,
+    -1); `cells` (int64[4]: start col, start row, goal col, goal row), `nbr` (int64[18])
+    and `counts` (the run counters, cells checked added). Both points must lie in free
+    cells. Returns (found, nodes expanded); the path is then `parent`'s chain from the
+    goal (`path_length`, `write_path`).
     """
     rows = blocked.shape[0]
     cols = blocked.shape[1]
@@ -329,6 +331,8 @@ def grid_search(
                 continue
         if s == goal:
             found = True
+            break
+        if expanded >= max_expanded:
             break
         state[s] = CLOSED
         expanded += 1
