@@ -98,7 +98,7 @@ def any_angle_path(
     Start and goal are checked as every planner checks them (`ncrrt.core.check_point`):
     inside the map, in a free cell, not on a cell corner that touches an obstacle.
     `max_expanded` (None: no limit) bounds the nodes the search may expand, for a caller
-    with a time budget (a few tenths of a microsecond each, measured); the components
+    with a time budget (under a microsecond each where measured); the components
     answer comes first and needs none.
     """
     return _search(grid_map, start, goal, max_expanded, any_angle=True)
