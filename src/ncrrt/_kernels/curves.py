@@ -1,0 +1,594 @@
+"""Dubins and Reeds-Shepp curves: the shortest path, its length and the pose at any arc length.
+
+States are (x, y, heading) with the heading in radians, counter-clockwise from +x. A path
+is a word code (an index into WORDS: letters L = left, S = straight, R = right) and five
+segment lengths ``l0..l4`` in units of the turning radius ``r``; a negative length is
+driven in reverse, unused slots are 0. Arc length along the path is ``r * sum(|l_i|)``.
+
+Dubins (1957): forward only, the six words LSL, RSR, LSR, RSL, RLR, LRL (codes 0-5), in
+the closed forms of Shkel and Lumelsky (2001) in the frame where the goal lies on the +x
+axis at distance ``d`` (``alpha``, ``beta`` the two headings relative to that axis).
+
+Reeds and Shepp (1990): forward and reverse. The paper's formulas (section 8) for the nine
+base families (8.1 CSC same turn, 8.2 CSC opposite turn, 8.3 CCC, 8.7 CC|CC, 8.8
+C|CC|C, 8.9 and 8.10 C|C(pi/2)SC, 8.11 C|C(pi/2)SC(pi/2)|C), each under the paper's
+symmetries timeflip (x, y, phi) -> (-x, y, -phi), reflect (x, y, phi) -> (x, -y, -phi)
+and both, and, for CCC and CCSC, backwards (the goal seen from the start, the word read
+right to left), cover the 48 words. The cheapest candidate wins under the cost
+
+    cost = r * (forward length + reverse_cost * reverse length) + cusp_penalty * cusps
+
+(lengths in units of r inside the kernel; a cusp is a change of gear between two
+segments of non-zero length). reverse_cost = 1, cusp_penalty = 0 is the shortest path
+of the paper (and of OMPL's ReedsSheppStateSpace). With other weights the result is the
+cheapest of these candidates, which are the shortest-path families, not a proof of the
+optimal path under the weighted cost.
+
+All kernels are scalar and allocate nothing; `path_sample` fills a caller's array.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .._config import JIT_LEAF, JIT_NORC
+
+TWO_PI = 2.0 * math.pi
+HALF_PI = 0.5 * math.pi
+DUBINS_SNAP = 1e-11  # Dubins arc angles (radians) this close below 2*pi are 0 (rounding)
+SAME_STATE = 1e-9  # Dubins: distance (units of r) and heading difference of one state
+RS_ZERO = 1e-12  # Reeds-Shepp: sign tests' tolerance, and segments this short are 0
+
+# Word codes. Dubins uses 0-5, Reeds-Shepp all 18 letter patterns (gears are the signs).
+WORDS = (
+    "LSL",
+    "RSR",
+    "LSR",
+    "RSL",
+    "RLR",
+    "LRL",
+    "LRLR",
+    "RLRL",
+    "LRSL",
+    "RLSR",
+    "LRSR",
+    "RLSL",
+    "LSRL",
+    "RSLR",
+    "RSRL",
+    "LSLR",
+    "LRSLR",
+    "RLSRL",
+)
+W_LSL, W_RSR, W_LSR, W_RSL, W_RLR, W_LRL = 0, 1, 2, 3, 4, 5
+W_LRLR, W_RLRL = 6, 7
+W_LRSL, W_RLSR, W_LRSR, W_RLSL = 8, 9, 10, 11
+W_LSRL, W_RSLR, W_RSRL, W_LSLR = 12, 13, 14, 15
+W_LRSLR, W_RLSRL = 16, 17
+N_DUBINS_WORDS = 6
+
+# STEER[word, i]: +1 left, 0 straight, -1 right (0 also for unused slots, whose length is 0)
+_LETTER = {"L": 1, "S": 0, "R": -1}
+STEER = np.zeros((len(WORDS), 5), dtype=np.int64)
+for _w, _word in enumerate(WORDS):
+    for _i, _c in enumerate(_word):
+        STEER[_w, _i] = _LETTER[_c]
+del _w, _word, _i, _c
+
+
+@njit(**JIT_LEAF)
+def mod2pi(a):
+    """`a` in [0, 2*pi)."""
+    v = a - TWO_PI * math.floor(a / TWO_PI)
+    if v >= TWO_PI or v < 0.0:  # rounding: a tiny negative `a` gives 2*pi
+        v = 0.0
+    return v
+
+
+@njit(**JIT_LEAF)
+def wrap_pi(a):
+    """`a` in (-pi, pi]."""
+    v = a - TWO_PI * math.floor((a + math.pi) / TWO_PI)
+    if v <= -math.pi:
+        v += TWO_PI
+    elif v > math.pi:
+        v -= TWO_PI
+    return v
+
+
+# ---------------------------------------------------------------------------------------
+# Dubins
+# ---------------------------------------------------------------------------------------
+
+
+@njit(**JIT_LEAF)
+def _arc(a):
+    """A Dubins arc angle in [0, 2*pi), rounding just below 2*pi taken as 0."""
+    v = mod2pi(a)
+    if v > TWO_PI - DUBINS_SNAP:
+        v = 0.0
+    return v
+
+
+@njit(**JIT_LEAF)
+def dubins_local(d, alpha, beta):
+    """The shortest Dubins path from (0, 0, alpha) to (d, 0, beta), r = 1.
+
+    Returns (word, t, p, q): the three segment lengths (all >= 0). The six words'
+    closed forms (Shkel and Lumelsky 2001, section 3); the shortest valid one wins.
+    """
+    if d < SAME_STATE and abs(wrap_pi(alpha - beta)) < SAME_STATE:
+        return W_LSL, 0.0, d, 0.0
+    sa = math.sin(alpha)
+    sb = math.sin(beta)
+    ca = math.cos(alpha)
+    cb = math.cos(beta)
+    cab = math.cos(alpha - beta)
+    dd = d * d
+    best = np.inf
+    bw = -1
+    bt = 0.0
+    bp = 0.0
+    bq = 0.0
+    # LSL
+    p2 = 2.0 + dd - 2.0 * cab + 2.0 * d * (sa - sb)
+    if p2 >= 0.0:
+        h = math.atan2(cb - ca, d + sa - sb)
+        t = _arc(h - alpha)
+        p = math.sqrt(p2)
+        q = _arc(beta - h)
+        if t + p + q < best:
+            best = t + p + q
+            bw, bt, bp, bq = W_LSL, t, p, q
+    # RSR
+    p2 = 2.0 + dd - 2.0 * cab + 2.0 * d * (sb - sa)
+    if p2 >= 0.0:
+        h = math.atan2(ca - cb, d - sa + sb)
+        t = _arc(alpha - h)
+        p = math.sqrt(p2)
+        q = _arc(h - beta)
+        if t + p + q < best:
+            best = t + p + q
+            bw, bt, bp, bq = W_RSR, t, p, q
+    # LSR
+    p2 = dd - 2.0 + 2.0 * cab + 2.0 * d * (sa + sb)
+    if p2 >= 0.0:
+        p = math.sqrt(p2)
+        h = math.atan2(-ca - cb, d + sa + sb) - math.atan2(-2.0, p)
+        t = _arc(h - alpha)
+        q = _arc(h - beta)
+        if t + p + q < best:
+            best = t + p + q
+            bw, bt, bp, bq = W_LSR, t, p, q
+    # RSL
+    p2 = dd - 2.0 + 2.0 * cab - 2.0 * d * (sa + sb)
+    if p2 >= 0.0:
+        p = math.sqrt(p2)
+        h = math.atan2(ca + cb, d - sa - sb) - math.atan2(2.0, p)
+        t = _arc(alpha - h)
+        q = _arc(beta - h)
+        if t + p + q < best:
+            best = t + p + q
+            bw, bt, bp, bq = W_RSL, t, p, q
+    # RLR
+    c = (6.0 - dd + 2.0 * cab + 2.0 * d * (sa - sb)) * 0.125
+    if abs(c) <= 1.0:
+        p = _arc(TWO_PI - math.acos(c))
+        t = _arc(alpha - math.atan2(ca - cb, d - sa + sb) + 0.5 * p)
+        q = _arc(alpha - beta - t + p)
+        if t + p + q < best:
+            best = t + p + q
+            bw, bt, bp, bq = W_RLR, t, p, q
+    # LRL
+    c = (6.0 - dd + 2.0 * cab + 2.0 * d * (sb - sa)) * 0.125
+    if abs(c) <= 1.0:
+        p = _arc(TWO_PI - math.acos(c))
+        t = _arc(-alpha + math.atan2(cb - ca, d + sa - sb) + 0.5 * p)
+        q = _arc(beta - alpha - t + p)
+        if t + p + q < best:
+            best = t + p + q
+            bw, bt, bp, bq = W_LRL, t, p, q
+    return bw, bt, bp, bq
+
+
+@njit(**JIT_LEAF)
+def dubins_path(x0, y0, th0, x1, y1, th1, r):
+    """The shortest Dubins path from (x0, y0, th0) to (x1, y1, th1) with turning radius r.
+
+    Returns (word, l0, l1, l2, l3, l4, length): l0..l2 in units of r (>= 0), l3 = l4 = 0,
+    length = r * (l0 + l1 + l2).
+    """
+    dx = x1 - x0
+    dy = y1 - y0
+    d = math.sqrt(dx * dx + dy * dy) / r
+    phi = math.atan2(dy, dx)
+    w, t, p, q = dubins_local(d, wrap_pi(th0 - phi), wrap_pi(th1 - phi))
+    return w, t, p, q, 0.0, 0.0, r * (t + p + q)
+
+
+@njit(**JIT_LEAF)
+def dubins_distance(x0, y0, th0, x1, y1, th1, r):
+    """The length of the shortest Dubins path (the metric of a Dubins space)."""
+    return dubins_path(x0, y0, th0, x1, y1, th1, r)[6]
+
+
+# ---------------------------------------------------------------------------------------
+# Reeds-Shepp: the base formulas (r = 1, start (0, 0, 0), goal (x, y, phi)). Each returns
+# (valid, t, u, v); the paper's section numbers.
+# ---------------------------------------------------------------------------------------
+
+
+@njit(**JIT_LEAF)
+def _lp_sp_lp(x, y, phi):
+    """8.1: L+ S+ L+ with lengths (t, u, v)."""
+    xi = x - math.sin(phi)
+    eta = y - 1.0 + math.cos(phi)
+    u = math.sqrt(xi * xi + eta * eta)
+    t = math.atan2(eta, xi)
+    v = wrap_pi(phi - t)
+    return t >= -RS_ZERO and v >= -RS_ZERO, t, u, v
+
+
+@njit(**JIT_LEAF)
+def _lp_sp_rp(x, y, phi):
+    """8.2: L+ S+ R+ with lengths (t, u, v)."""
+    xi = x + math.sin(phi)
+    eta = y - 1.0 - math.cos(phi)
+    rho2 = xi * xi + eta * eta
+    if rho2 < 4.0:
+        return False, 0.0, 0.0, 0.0
+    u = math.sqrt(rho2 - 4.0)
+    t = wrap_pi(math.atan2(eta, xi) + math.atan2(2.0, u))
+    v = wrap_pi(t - phi)
+    return t >= -RS_ZERO and v >= -RS_ZERO, t, u, v
+
+
+@njit(**JIT_LEAF)
+def _lp_rm_l(x, y, phi):
+    """8.3: L+ R- L with lengths (t, u, v), u <= 0 (v of either sign: C|C|C or C|CC)."""
+    xi = x - math.sin(phi)
+    eta = y - 1.0 + math.cos(phi)
+    rho = math.sqrt(xi * xi + eta * eta)
+    if rho > 4.0:
+        return False, 0.0, 0.0, 0.0
+    u = -2.0 * math.asin(0.25 * rho)
+    t = wrap_pi(math.atan2(eta, xi) + 0.5 * u + math.pi)
+    v = wrap_pi(phi - t + u)
+    return t >= -RS_ZERO and u <= RS_ZERO, t, u, v
+
+
+@njit(**JIT_LEAF)
+def _tau_omega(u, v, xi, eta, phi):
+    """The first and last arcs (tau, omega) of the CCCC words, given the middle ones."""
+    delta = wrap_pi(u - v)
+    a = math.sin(u) - math.sin(delta)
+    b = math.cos(u) - math.cos(delta) - 1.0
+    t1 = math.atan2(eta * a - xi * b, xi * a + eta * b)
+    t2 = 2.0 * (math.cos(delta) - math.cos(v) - math.cos(u)) + 3.0
+    tau = wrap_pi(t1 + math.pi) if t2 < 0.0 else wrap_pi(t1)
+    omega = wrap_pi(tau - u + v - phi)
+    return tau, omega
+
+
+@njit(**JIT_LEAF)
+def _lp_rup_lum_rm(x, y, phi):
+    """8.7: L+ R+ L- R- with lengths (t, u, -u, v)."""
+    xi = x + math.sin(phi)
+    eta = y - 1.0 - math.cos(phi)
+    rho = 0.25 * (2.0 + math.sqrt(xi * xi + eta * eta))
+    if rho > 1.0:
+        return False, 0.0, 0.0, 0.0
+    u = math.acos(rho)
+    t, v = _tau_omega(u, -u, xi, eta, phi)
+    return t >= -RS_ZERO and v <= RS_ZERO, t, u, v
+
+
+@njit(**JIT_LEAF)
+def _lp_rum_lum_rp(x, y, phi):
+    """8.8: L+ R- L- R+ with lengths (t, u, u, v), u in [-pi/2, 0]."""
+    xi = x + math.sin(phi)
+    eta = y - 1.0 - math.cos(phi)
+    rho = (20.0 - xi * xi - eta * eta) / 16.0
+    if rho < 0.0 or rho > 1.0:
+        return False, 0.0, 0.0, 0.0
+    u = -math.acos(rho)
+    if u < -HALF_PI:
+        return False, 0.0, 0.0, 0.0
+    t, v = _tau_omega(u, u, xi, eta, phi)
+    return t >= -RS_ZERO and v >= -RS_ZERO, t, u, v
+
+
+@njit(**JIT_LEAF)
+def _lp_rm_sm_lm(x, y, phi):
+    """8.9: L+ R-(pi/2) S- L- with lengths (t, -pi/2, u, v)."""
+    xi = x - math.sin(phi)
+    eta = y - 1.0 + math.cos(phi)
+    rho2 = xi * xi + eta * eta
+    if rho2 < 4.0:
+        return False, 0.0, 0.0, 0.0
+    s = math.sqrt(rho2 - 4.0)
+    u = 2.0 - s
+    t = wrap_pi(math.atan2(eta, xi) + math.atan2(s, -2.0))
+    v = wrap_pi(phi - HALF_PI - t)
+    return t >= -RS_ZERO and u <= RS_ZERO and v <= RS_ZERO, t, u, v
+
+
+@njit(**JIT_LEAF)
+def _lp_rm_sm_rm(x, y, phi):
+    """8.10: L+ R-(pi/2) S- R- with lengths (t, -pi/2, u, v)."""
+    xi = x + math.sin(phi)
+    eta = y - 1.0 - math.cos(phi)
+    rho = math.sqrt(xi * xi + eta * eta)
+    if rho < 2.0:
+        return False, 0.0, 0.0, 0.0
+    t = math.atan2(xi, -eta)
+    u = 2.0 - rho
+    v = wrap_pi(t + HALF_PI - phi)
+    return t >= -RS_ZERO and u <= RS_ZERO and v <= RS_ZERO, t, u, v
+
+
+@njit(**JIT_LEAF)
+def _lp_rm_slm_rp(x, y, phi):
+    """8.11: L+ R-(pi/2) S- L-(pi/2) R+ with lengths (t, -pi/2, u, -pi/2, v)."""
+    xi = x + math.sin(phi)
+    eta = y - 1.0 - math.cos(phi)
+    rho2 = xi * xi + eta * eta
+    if rho2 < 4.0:
+        return False, 0.0, 0.0, 0.0
+    u = 4.0 - math.sqrt(rho2 - 4.0)
+    if u > RS_ZERO:
+        return False, 0.0, 0.0, 0.0
+    t = wrap_pi(math.atan2((4.0 - u) * xi - 2.0 * eta, -2.0 * xi + (u - 4.0) * eta))
+    v = wrap_pi(t - phi)
+    return t >= -RS_ZERO and v >= -RS_ZERO, t, u, v
+
+
+@njit(**JIT_LEAF)
+def _snap(a):
+    return 0.0 if abs(a) < RS_ZERO else a
+
+
+@njit(**JIT_LEAF)
+def rs_cost(l0, l1, l2, l3, l4, reverse_cost, cusp_penalty):
+    """The cost of segments l0..l4 (units of r): forward length + reverse_cost * reverse
+    length + cusp_penalty (units of r) per change of gear between non-zero segments."""
+    fwd = 0.0
+    rev = 0.0
+    cusps = 0
+    gear = 0.0
+    for a in (l0, l1, l2, l3, l4):
+        if a > 0.0:
+            fwd += a
+            if gear < 0.0:
+                cusps += 1
+            gear = 1.0
+        elif a < 0.0:
+            rev -= a
+            if gear > 0.0:
+                cusps += 1
+            gear = -1.0
+    if reverse_cost == 1.0 and cusp_penalty == 0.0:
+        return fwd + rev
+    return fwd + reverse_cost * rev + cusp_penalty * cusps
+
+
+@njit(**JIT_LEAF)
+def _keep(best, w, l0, l1, l2, l3, l4, rc, cp):
+    """`best` (cost, word, l0..l4) or the candidate, whichever costs less (ties: `best`)."""
+    l0 = _snap(l0)
+    l1 = _snap(l1)
+    l2 = _snap(l2)
+    l3 = _snap(l3)
+    l4 = _snap(l4)
+    c = rs_cost(l0, l1, l2, l3, l4, rc, cp)
+    if c < best[0]:
+        return (c, float(w), l0, l1, l2, l3, l4)
+    return best
+
+
+@njit(**JIT_LEAF)
+def rs_local(x, y, phi, reverse_cost, cusp_penalty):
+    """The cheapest Reeds-Shepp path from (0, 0, 0) to (x, y, phi), r = 1.
+
+    Returns (cost, word, l0, l1, l2, l3, l4) (cost and lengths in units of r; `word` as
+    a float, the caller converts). `cusp_penalty` in units of r.
+    """
+    rc = reverse_cost
+    cp = cusp_penalty
+    best = (np.inf, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    for sym in range(4):
+        # sym bit 0: timeflip (lengths change sign); bit 1: reflect (left <-> right)
+        sx = -1.0 if sym & 1 else 1.0
+        sy = -1.0 if sym & 2 else 1.0
+        refl = sym >= 2
+        xs = sx * x
+        ys = sy * y
+        ps = sx * sy * phi
+        cps = math.cos(ps)
+        sps = math.sin(ps)
+        xb = xs * cps + ys * sps  # backwards: the start seen from the goal
+        yb = xs * sps - ys * cps
+        # CSC
+        ok, t, u, v = _lp_sp_lp(xs, ys, ps)
+        if ok:
+            best = _keep(best, W_RSR if refl else W_LSL, sx * t, sx * u, sx * v, 0.0, 0.0, rc, cp)
+        ok, t, u, v = _lp_sp_rp(xs, ys, ps)
+        if ok:
+            best = _keep(best, W_RSL if refl else W_LSR, sx * t, sx * u, sx * v, 0.0, 0.0, rc, cp)
+        # CCC, and backwards
+        ok, t, u, v = _lp_rm_l(xs, ys, ps)
+        if ok:
+            best = _keep(best, W_RLR if refl else W_LRL, sx * t, sx * u, sx * v, 0.0, 0.0, rc, cp)
+        ok, t, u, v = _lp_rm_l(xb, yb, ps)
+        if ok:
+            best = _keep(best, W_RLR if refl else W_LRL, sx * v, sx * u, sx * t, 0.0, 0.0, rc, cp)
+        # CCCC
+        ok, t, u, v = _lp_rup_lum_rm(xs, ys, ps)
+        if ok:
+            w = W_RLRL if refl else W_LRLR
+            best = _keep(best, w, sx * t, sx * u, -sx * u, sx * v, 0.0, rc, cp)
+        ok, t, u, v = _lp_rum_lum_rp(xs, ys, ps)
+        if ok:
+            w = W_RLRL if refl else W_LRLR
+            best = _keep(best, w, sx * t, sx * u, sx * u, sx * v, 0.0, rc, cp)
+        # CCSC, and backwards (CSCC)
+        hp = -sx * HALF_PI
+        ok, t, u, v = _lp_rm_sm_lm(xs, ys, ps)
+        if ok:
+            w = W_RLSR if refl else W_LRSL
+            best = _keep(best, w, sx * t, hp, sx * u, sx * v, 0.0, rc, cp)
+        ok, t, u, v = _lp_rm_sm_rm(xs, ys, ps)
+        if ok:
+            w = W_RLSL if refl else W_LRSR
+            best = _keep(best, w, sx * t, hp, sx * u, sx * v, 0.0, rc, cp)
+        ok, t, u, v = _lp_rm_sm_lm(xb, yb, ps)
+        if ok:
+            w = W_RSLR if refl else W_LSRL
+            best = _keep(best, w, sx * v, sx * u, hp, sx * t, 0.0, rc, cp)
+        ok, t, u, v = _lp_rm_sm_rm(xb, yb, ps)
+        if ok:
+            w = W_LSLR if refl else W_RSRL
+            best = _keep(best, w, sx * v, sx * u, hp, sx * t, 0.0, rc, cp)
+        # CCSCC
+        ok, t, u, v = _lp_rm_slm_rp(xs, ys, ps)
+        if ok:
+            w = W_RLSRL if refl else W_LRSLR
+            best = _keep(best, w, sx * t, hp, sx * u, hp, sx * v, rc, cp)
+    return best
+
+
+@njit(**JIT_LEAF)
+def rs_path(x0, y0, th0, x1, y1, th1, r, reverse_cost, cusp_penalty):
+    """The cheapest Reeds-Shepp path from (x0, y0, th0) to (x1, y1, th1), turning radius r.
+
+    `reverse_cost` multiplies the length driven in reverse, `cusp_penalty` (distance
+    units) is added per change of gear; 1.0 and 0.0 give the shortest path. Returns
+    (word, l0, l1, l2, l3, l4, length, cost): signed segment lengths in units of r
+    (negative = reverse), length = r * sum(|l_i|), cost as in the module docstring.
+    """
+    dx = (x1 - x0) / r
+    dy = (y1 - y0) / r
+    c = math.cos(th0)
+    s = math.sin(th0)
+    x = c * dx + s * dy
+    y = -s * dx + c * dy
+    best = rs_local(x, y, wrap_pi(th1 - th0), reverse_cost, cusp_penalty / r)
+    length = r * (abs(best[2]) + abs(best[3]) + abs(best[4]) + abs(best[5]) + abs(best[6]))
+    return (int(best[1]), best[2], best[3], best[4], best[5], best[6], length, r * best[0])
+
+
+@njit(**JIT_LEAF)
+def rs_distance(x0, y0, th0, x1, y1, th1, r, reverse_cost, cusp_penalty):
+    """The cost of the cheapest Reeds-Shepp path (the metric of a Reeds-Shepp space);
+    its length when reverse_cost = 1 and cusp_penalty = 0."""
+    return rs_path(x0, y0, th0, x1, y1, th1, r, reverse_cost, cusp_penalty)[7]
+
+
+# ---------------------------------------------------------------------------------------
+# Poses along a path (either kind: Dubins words are codes 0-5 with non-negative lengths)
+# ---------------------------------------------------------------------------------------
+
+
+@njit(**JIT_LEAF)
+def _advance(x, y, th, k, a, r):
+    """The pose after driving a signed length `a` (units of r) with steering k (+1 left,
+    0 straight, -1 right) from (x, y, th)."""
+    if k == 0:
+        return x + r * a * math.cos(th), y + r * a * math.sin(th), th
+    th1 = th + k * a
+    return (
+        x + r * k * (math.sin(th1) - math.sin(th)),
+        y - r * k * (math.cos(th1) - math.cos(th)),
+        th1,
+    )
+
+
+@njit(**JIT_LEAF)
+def path_point(x0, y0, th0, r, word, l0, l1, l2, l3, l4, s):
+    """The pose at arc length `s` (distance units, clamped to [0, length]) along the path
+    (word, l0..l4) from (x0, y0, th0): (x, y, heading in (-pi, pi], gear).
+
+    gear is +1 forward, -1 reverse: that of the segment s lies in (at a junction, the
+    segment that starts there; at the end, the last non-zero segment; +1 for an empty
+    path).
+    """
+    x = x0
+    y = y0
+    th = th0
+    rem = s / r  # what is left to drive, units of r
+    if rem < 0.0:
+        rem = 0.0
+    gear = 1
+    segs = (l0, l1, l2, l3, l4)
+    for i in range(5):
+        a = segs[i]
+        m = abs(a)
+        if m > 0.0:
+            gear = 1 if a > 0.0 else -1
+            k = STEER[word, i]
+            if rem < m:
+                x, y, th = _advance(x, y, th, k, rem * gear, r)
+                break
+            x, y, th = _advance(x, y, th, k, a, r)
+            rem -= m
+    return x, y, wrap_pi(th), gear
+
+
+@njit(**JIT_LEAF)
+def sample_count(length, spacing):
+    """How many poses `path_sample` gives: the two ends and no gap longer than `spacing`
+    (1 for a path of length 0)."""
+    if length <= 0.0:
+        return 1
+    return int(math.ceil(length / spacing)) + 1
+
+
+@njit(**JIT_NORC)
+def path_sample(x0, y0, th0, r, word, l0, l1, l2, l3, l4, length, spacing, out):
+    """Poses at arc lengths length * i / (n - 1), i = 0..n-1, n = sample_count(length,
+    spacing), written to out[i] = (x, y, heading, gear) (out: float64[>= n, 4]). Returns n."""
+    n = sample_count(length, spacing)
+    if n == 1:
+        x, y, th, g = path_point(x0, y0, th0, r, word, l0, l1, l2, l3, l4, 0.0)
+        out[0, 0] = x
+        out[0, 1] = y
+        out[0, 2] = th
+        out[0, 3] = g
+        return 1
+    for i in range(n):
+        s = length * i / (n - 1)
+        x, y, th, g = path_point(x0, y0, th0, r, word, l0, l1, l2, l3, l4, s)
+        out[i, 0] = x
+        out[i, 1] = y
+        out[i, 2] = th
+        out[i, 3] = g
+    return n
+
+
+@njit(**JIT_LEAF)
+def dubins_steer(x0, y0, th0, x1, y1, th1, r, step):
+    """Drive at most `step` along the shortest Dubins path toward (x1, y1, th1):
+    (x, y, heading, gear, reached); reached is True when the path is no longer than
+    `step`, and then the pose is the target's."""
+    w, l0, l1, l2, l3, l4, length = dubins_path(x0, y0, th0, x1, y1, th1, r)
+    if length <= step:
+        return x1, y1, th1, 1, True
+    x, y, th, g = path_point(x0, y0, th0, r, w, l0, l1, l2, l3, l4, step)
+    return x, y, th, g, False
+
+
+@njit(**JIT_LEAF)
+def rs_steer(x0, y0, th0, x1, y1, th1, r, reverse_cost, cusp_penalty, step):
+    """Drive at most `step` (arc length) along the cheapest Reeds-Shepp path toward
+    (x1, y1, th1): (x, y, heading, gear, reached), as `dubins_steer`."""
+    w, l0, l1, l2, l3, l4, length, _cost = rs_path(
+        x0, y0, th0, x1, y1, th1, r, reverse_cost, cusp_penalty
+    )
+    if length <= step:
+        x, y, th, g = path_point(x0, y0, th0, r, w, l0, l1, l2, l3, l4, length)
+        return x1, y1, th1, g, True
+    x, y, th, g = path_point(x0, y0, th0, r, w, l0, l1, l2, l3, l4, step)
+    return x, y, th, g, False
