@@ -20,9 +20,10 @@ right to left), cover the 48 words. The cheapest candidate wins under the cost
 
 (lengths in units of r inside the kernel; a cusp is a change of gear between two
 segments of non-zero length). reverse_cost = 1, cusp_penalty = 0 is the shortest path
-of the paper (and of OMPL's ReedsSheppStateSpace). With other weights the result is the
-cheapest of these candidates, which are the shortest-path families, not a proof of the
-optimal path under the weighted cost.
+of the paper (and of OMPL's ReedsSheppStateSpace). With other weights the candidates
+also include the forward-only Dubins path and the reverse-only one (so the cost never
+exceeds either's), and the result is the cheapest candidate: these are the
+shortest-path families, not a proof of the optimal path under the weighted cost.
 
 All kernels are scalar and allocate nothing; `path_sample` fills a caller's array.
 """
@@ -39,7 +40,7 @@ from .._config import JIT_LEAF, JIT_NORC
 TWO_PI = 2.0 * math.pi
 HALF_PI = 0.5 * math.pi
 DUBINS_SNAP = 1e-11  # Dubins arc angles (radians) this close below 2*pi are 0 (rounding)
-SAME_STATE = 1e-9  # Dubins: distance (units of r) and heading difference of one state
+SAME_STATE = 1e-10  # Dubins: closer (units of r, radians) is the same state: length d
 RS_ZERO = 1e-12  # Reeds-Shepp: sign tests' tolerance, and segments this short are 0
 
 # Word codes. Dubins uses 0-5, Reeds-Shepp all 18 letter patterns (gears are the signs).
@@ -457,6 +458,16 @@ def rs_local(x, y, phi, reverse_cost, cusp_penalty):
         if ok:
             w = W_RLSRL if refl else W_LRSLR
             best = _keep(best, w, sx * t, hp, sx * u, hp, sx * v, rc, cp)
+    if rc != 1.0 or cp != 0.0:
+        # weighted: also the forward-only and the reverse-only Dubins paths (the 48 words
+        # hold neither when one needs an arc over pi); no shorter when unweighted
+        d = math.sqrt(x * x + y * y)
+        th = math.atan2(y, x)
+        w, t, u, v = dubins_local(d, -th, phi - th)
+        best = _keep(best, w, t, u, v, 0.0, 0.0, rc, cp)
+        # reversing with heading h drives as forward with heading h + pi, L and R swapped
+        w, t, u, v = dubins_local(d, math.pi - th, phi + math.pi - th)
+        best = _keep(best, w ^ 1, -t, -u, -v, 0.0, 0.0, rc, cp)
     return best
 
 
