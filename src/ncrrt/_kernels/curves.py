@@ -356,6 +356,8 @@ def _snap(a):
 def rs_cost(l0, l1, l2, l3, l4, reverse_cost, cusp_penalty):
     """The cost of segments l0..l4 (units of r): forward length + reverse_cost * reverse
     length + cusp_penalty (units of r) per change of gear between non-zero segments."""
+    if reverse_cost == 1.0 and cusp_penalty == 0.0:  # the length, summed as rs_path does
+        return abs(l0) + abs(l1) + abs(l2) + abs(l3) + abs(l4)
     fwd = 0.0
     rev = 0.0
     cusps = 0
@@ -371,8 +373,6 @@ def rs_cost(l0, l1, l2, l3, l4, reverse_cost, cusp_penalty):
             if gear > 0.0:
                 cusps += 1
             gear = -1.0
-    if reverse_cost == 1.0 and cusp_penalty == 0.0:
-        return fwd + rev
     return fwd + reverse_cost * rev + cusp_penalty * cusps
 
 
