@@ -40,7 +40,10 @@ from .._config import JIT_LEAF, JIT_NORC
 TWO_PI = 2.0 * math.pi
 HALF_PI = 0.5 * math.pi
 DUBINS_SNAP = 1e-11  # Dubins arc angles (radians) this close below 2*pi are 0 (rounding)
-SAME_STATE = 1e-10  # Dubins: closer (units of r, radians) is the same state: length d
+CIRCLES_ONE = 1e-10  # Dubins: turning circles' centres this close (units of r) are one
+# (so a state within 1e-10 r of another with the same heading is that state)
+CIRCLES_TOUCH = 1e-12  # Dubins: circles this much beyond touching (distance, or its square
+# for an inner tangent) still touch
 RS_ZERO = 1e-12  # Reeds-Shepp: sign tests' tolerance, and segments this short are 0
 
 # Word codes. Dubins uses 0-5, Reeds-Shepp all 18 letter patterns (gears are the signs).
@@ -119,79 +122,82 @@ def dubins_local(d, alpha, beta):
     """The shortest Dubins path from (0, 0, alpha) to (d, 0, beta), r = 1.
 
     Returns (word, t, p, q): the three segment lengths (all >= 0). The six words'
-    closed forms (Shkel and Lumelsky 2001, section 3); the shortest valid one wins.
+    closed forms (Shkel and Lumelsky 2001, section 3), written with the vector between
+    the centres of the two turning circles (for CSC its length or the tangent's, for
+    CCC the middle circle's place), which keeps touching and coinciding circles
+    accurate; the shortest valid word wins.
     """
-    if d < SAME_STATE and abs(wrap_pi(alpha - beta)) < SAME_STATE:
-        return W_LSL, 0.0, d, 0.0
     sa = math.sin(alpha)
     sb = math.sin(beta)
     ca = math.cos(alpha)
     cb = math.cos(beta)
-    cab = math.cos(alpha - beta)
-    dd = d * d
     best = np.inf
     bw = -1
     bt = 0.0
     bp = 0.0
     bq = 0.0
-    # LSL
-    p2 = 2.0 + dd - 2.0 * cab + 2.0 * d * (sa - sb)
-    if p2 >= 0.0:
-        h = math.atan2(cb - ca, d + sa - sb)
-        t = _arc(h - alpha)
-        p = math.sqrt(p2)
-        q = _arc(beta - h)
-        if t + p + q < best:
-            best = t + p + q
-            bw, bt, bp, bq = W_LSL, t, p, q
-    # RSR
-    p2 = 2.0 + dd - 2.0 * cab + 2.0 * d * (sb - sa)
-    if p2 >= 0.0:
-        h = math.atan2(ca - cb, d - sa + sb)
-        t = _arc(alpha - h)
-        p = math.sqrt(p2)
-        q = _arc(h - beta)
-        if t + p + q < best:
-            best = t + p + q
-            bw, bt, bp, bq = W_RSR, t, p, q
-    # LSR
-    p2 = dd - 2.0 + 2.0 * cab + 2.0 * d * (sa + sb)
-    if p2 >= 0.0:
-        p = math.sqrt(p2)
-        h = math.atan2(-ca - cb, d + sa + sb) - math.atan2(-2.0, p)
+    # LSL: the left circles' centres (-sa, ca) and (d - sb, cb)
+    vx = d + sa - sb
+    vy = cb - ca
+    c = math.sqrt(vx * vx + vy * vy)
+    p = c if c > CIRCLES_ONE else 0.0  # one circle: a single arc
+    h = math.atan2(vy, vx) if c > CIRCLES_ONE else alpha
+    t = _arc(h - alpha)
+    q = _arc(beta - h)
+    if t + p + q < best:
+        best = t + p + q
+        bw, bt, bp, bq = W_LSL, t, p, q
+    # LRL: a third circle touching both left circles, 2 from each
+    if c <= 4.0 + CIRCLES_TOUCH and c > CIRCLES_ONE:
+        m = _arc(TWO_PI - math.acos(max(-1.0, 1.0 - 0.125 * c * c)))
+        t = _arc(math.atan2(vy, vx) - alpha + 0.5 * m)
+        q = _arc(beta - alpha - t + m)
+        if t + m + q < best:
+            best = t + m + q
+            bw, bt, bp, bq = W_LRL, t, m, q
+    # RSR: the right circles' centres (sa, -ca) and (d + sb, -cb)
+    vx = d - sa + sb
+    vy = ca - cb
+    c = math.sqrt(vx * vx + vy * vy)
+    p = c if c > CIRCLES_ONE else 0.0
+    h = math.atan2(vy, vx) if c > CIRCLES_ONE else alpha
+    t = _arc(alpha - h)
+    q = _arc(h - beta)
+    if t + p + q < best:
+        best = t + p + q
+        bw, bt, bp, bq = W_RSR, t, p, q
+    # RLR
+    if c <= 4.0 + CIRCLES_TOUCH and c > CIRCLES_ONE:
+        m = _arc(TWO_PI - math.acos(max(-1.0, 1.0 - 0.125 * c * c)))
+        t = _arc(alpha - math.atan2(vy, vx) + 0.5 * m)
+        q = _arc(alpha - beta - t + m)
+        if t + m + q < best:
+            best = t + m + q
+            bw, bt, bp, bq = W_RLR, t, m, q
+    # LSR: the left circle at the start, the right one at the goal; inner tangent
+    vx = d + sa + sb
+    vy = -ca - cb
+    c2 = vx * vx + vy * vy
+    if c2 >= 4.0 - CIRCLES_TOUCH:
+        p = math.sqrt(max(0.0, c2 - 4.0))
+        h = math.atan2(vy, vx) + math.atan2(2.0, p)
         t = _arc(h - alpha)
         q = _arc(h - beta)
         if t + p + q < best:
             best = t + p + q
             bw, bt, bp, bq = W_LSR, t, p, q
     # RSL
-    p2 = dd - 2.0 + 2.0 * cab - 2.0 * d * (sa + sb)
-    if p2 >= 0.0:
-        p = math.sqrt(p2)
-        h = math.atan2(ca + cb, d - sa - sb) - math.atan2(2.0, p)
+    vx = d - sa - sb
+    vy = ca + cb
+    c2 = vx * vx + vy * vy
+    if c2 >= 4.0 - CIRCLES_TOUCH:
+        p = math.sqrt(max(0.0, c2 - 4.0))
+        h = math.atan2(vy, vx) - math.atan2(2.0, p)
         t = _arc(alpha - h)
         q = _arc(beta - h)
         if t + p + q < best:
             best = t + p + q
             bw, bt, bp, bq = W_RSL, t, p, q
-    # RLR
-    c = (6.0 - dd + 2.0 * cab + 2.0 * d * (sa - sb)) * 0.125
-    if abs(c) <= 1.0:
-        p = _arc(TWO_PI - math.acos(c))
-        t = _arc(alpha - math.atan2(ca - cb, d - sa + sb) + 0.5 * p)
-        q = _arc(alpha - beta - t + p)
-        if t + p + q < best:
-            best = t + p + q
-            bw, bt, bp, bq = W_RLR, t, p, q
-    # LRL
-    c = (6.0 - dd + 2.0 * cab + 2.0 * d * (sb - sa)) * 0.125
-    if abs(c) <= 1.0:
-        p = _arc(TWO_PI - math.acos(c))
-        t = _arc(-alpha + math.atan2(cb - ca, d + sa - sb) + 0.5 * p)
-        q = _arc(beta - alpha - t + p)
-        if t + p + q < best:
-            best = t + p + q
-            bw, bt, bp, bq = W_LRL, t, p, q
     return bw, bt, bp, bq
 
 
