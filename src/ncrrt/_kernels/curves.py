@@ -229,10 +229,10 @@ def dubins_distance(x0, y0, th0, x1, y1, th1, r):
 
 
 @njit(**JIT_LEAF)
-def _lp_sp_lp(x, y, phi):
+def _lp_sp_lp(x, y, phi, sphi, cphi):
     """8.1: L+ S+ L+ with lengths (t, u, v)."""
-    xi = x - math.sin(phi)
-    eta = y - 1.0 + math.cos(phi)
+    xi = x - sphi
+    eta = y - 1.0 + cphi
     u = math.sqrt(xi * xi + eta * eta)
     t = math.atan2(eta, xi)
     v = wrap_pi(phi - t)
@@ -240,10 +240,10 @@ def _lp_sp_lp(x, y, phi):
 
 
 @njit(**JIT_LEAF)
-def _lp_sp_rp(x, y, phi):
+def _lp_sp_rp(x, y, phi, sphi, cphi):
     """8.2: L+ S+ R+ with lengths (t, u, v)."""
-    xi = x + math.sin(phi)
-    eta = y - 1.0 - math.cos(phi)
+    xi = x + sphi
+    eta = y - 1.0 - cphi
     rho2 = xi * xi + eta * eta
     if rho2 < 4.0:
         return False, 0.0, 0.0, 0.0
@@ -254,10 +254,10 @@ def _lp_sp_rp(x, y, phi):
 
 
 @njit(**JIT_LEAF)
-def _lp_rm_l(x, y, phi):
+def _lp_rm_l(x, y, phi, sphi, cphi):
     """8.3: L+ R- L with lengths (t, u, v), u <= 0 (v of either sign: C|C|C or C|CC)."""
-    xi = x - math.sin(phi)
-    eta = y - 1.0 + math.cos(phi)
+    xi = x - sphi
+    eta = y - 1.0 + cphi
     rho = math.sqrt(xi * xi + eta * eta)
     if rho > 4.0:
         return False, 0.0, 0.0, 0.0
@@ -268,51 +268,53 @@ def _lp_rm_l(x, y, phi):
 
 
 @njit(**JIT_LEAF)
-def _tau_omega(u, v, xi, eta, phi):
-    """The first and last arcs (tau, omega) of the CCCC words, given the middle ones."""
-    delta = wrap_pi(u - v)
-    a = math.sin(u) - math.sin(delta)
-    b = math.cos(u) - math.cos(delta) - 1.0
+def _tau_omega(u, v, su, cu, sd, cd, cv, xi, eta, phi):
+    """The first and last arcs (tau, omega) of the CCCC words, given the middle ones u
+    and v (su, cu: sine and cosine of u; sd, cd: of u - v; cv: cosine of v)."""
+    a = su - sd
+    b = cu - cd - 1.0
     t1 = math.atan2(eta * a - xi * b, xi * a + eta * b)
-    t2 = 2.0 * (math.cos(delta) - math.cos(v) - math.cos(u)) + 3.0
+    t2 = 2.0 * (cd - cv - cu) + 3.0
     tau = wrap_pi(t1 + math.pi) if t2 < 0.0 else wrap_pi(t1)
     omega = wrap_pi(tau - u + v - phi)
     return tau, omega
 
 
 @njit(**JIT_LEAF)
-def _lp_rup_lum_rm(x, y, phi):
+def _lp_rup_lum_rm(x, y, phi, sphi, cphi):
     """8.7: L+ R+ L- R- with lengths (t, u, -u, v)."""
-    xi = x + math.sin(phi)
-    eta = y - 1.0 - math.cos(phi)
+    xi = x + sphi
+    eta = y - 1.0 - cphi
     rho = 0.25 * (2.0 + math.sqrt(xi * xi + eta * eta))
     if rho > 1.0:
         return False, 0.0, 0.0, 0.0
     u = math.acos(rho)
-    t, v = _tau_omega(u, -u, xi, eta, phi)
+    su = math.sqrt(max(0.0, 1.0 - rho * rho))
+    t, v = _tau_omega(u, -u, su, rho, 2.0 * su * rho, 2.0 * rho * rho - 1.0, rho, xi, eta, phi)
     return t >= -RS_ZERO and v <= RS_ZERO, t, u, v
 
 
 @njit(**JIT_LEAF)
-def _lp_rum_lum_rp(x, y, phi):
+def _lp_rum_lum_rp(x, y, phi, sphi, cphi):
     """8.8: L+ R- L- R+ with lengths (t, u, u, v), u in [-pi/2, 0]."""
-    xi = x + math.sin(phi)
-    eta = y - 1.0 - math.cos(phi)
+    xi = x + sphi
+    eta = y - 1.0 - cphi
     rho = (20.0 - xi * xi - eta * eta) / 16.0
     if rho < 0.0 or rho > 1.0:
         return False, 0.0, 0.0, 0.0
     u = -math.acos(rho)
     if u < -HALF_PI:
         return False, 0.0, 0.0, 0.0
-    t, v = _tau_omega(u, u, xi, eta, phi)
+    su = -math.sqrt(max(0.0, 1.0 - rho * rho))
+    t, v = _tau_omega(u, u, su, rho, 0.0, 1.0, rho, xi, eta, phi)
     return t >= -RS_ZERO and v >= -RS_ZERO, t, u, v
 
 
 @njit(**JIT_LEAF)
-def _lp_rm_sm_lm(x, y, phi):
+def _lp_rm_sm_lm(x, y, phi, sphi, cphi):
     """8.9: L+ R-(pi/2) S- L- with lengths (t, -pi/2, u, v)."""
-    xi = x - math.sin(phi)
-    eta = y - 1.0 + math.cos(phi)
+    xi = x - sphi
+    eta = y - 1.0 + cphi
     rho2 = xi * xi + eta * eta
     if rho2 < 4.0:
         return False, 0.0, 0.0, 0.0
@@ -324,10 +326,10 @@ def _lp_rm_sm_lm(x, y, phi):
 
 
 @njit(**JIT_LEAF)
-def _lp_rm_sm_rm(x, y, phi):
+def _lp_rm_sm_rm(x, y, phi, sphi, cphi):
     """8.10: L+ R-(pi/2) S- R- with lengths (t, -pi/2, u, v)."""
-    xi = x + math.sin(phi)
-    eta = y - 1.0 - math.cos(phi)
+    xi = x + sphi
+    eta = y - 1.0 - cphi
     rho = math.sqrt(xi * xi + eta * eta)
     if rho < 2.0:
         return False, 0.0, 0.0, 0.0
@@ -338,10 +340,10 @@ def _lp_rm_sm_rm(x, y, phi):
 
 
 @njit(**JIT_LEAF)
-def _lp_rm_slm_rp(x, y, phi):
+def _lp_rm_slm_rp(x, y, phi, sphi, cphi):
     """8.11: L+ R-(pi/2) S- L-(pi/2) R+ with lengths (t, -pi/2, u, -pi/2, v)."""
-    xi = x + math.sin(phi)
-    eta = y - 1.0 - math.cos(phi)
+    xi = x + sphi
+    eta = y - 1.0 - cphi
     rho2 = xi * xi + eta * eta
     if rho2 < 4.0:
         return False, 0.0, 0.0, 0.0
@@ -406,6 +408,8 @@ def rs_local(x, y, phi, reverse_cost, cusp_penalty):
     rc = reverse_cost
     cp = cusp_penalty
     best = (np.inf, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    sphi = math.sin(phi)
+    cphi = math.cos(phi)
     for sym in range(4):
         # sym bit 0: timeflip (lengths change sign); bit 1: reflect (left <-> right)
         sx = -1.0 if sym & 1 else 1.0
@@ -414,53 +418,53 @@ def rs_local(x, y, phi, reverse_cost, cusp_penalty):
         xs = sx * x
         ys = sy * y
         ps = sx * sy * phi
-        cps = math.cos(ps)
-        sps = math.sin(ps)
+        cps = cphi
+        sps = sx * sy * sphi
         xb = xs * cps + ys * sps  # backwards: the start seen from the goal
         yb = xs * sps - ys * cps
         # CSC
-        ok, t, u, v = _lp_sp_lp(xs, ys, ps)
+        ok, t, u, v = _lp_sp_lp(xs, ys, ps, sps, cps)
         if ok:
             best = _keep(best, W_RSR if refl else W_LSL, sx * t, sx * u, sx * v, 0.0, 0.0, rc, cp)
-        ok, t, u, v = _lp_sp_rp(xs, ys, ps)
+        ok, t, u, v = _lp_sp_rp(xs, ys, ps, sps, cps)
         if ok:
             best = _keep(best, W_RSL if refl else W_LSR, sx * t, sx * u, sx * v, 0.0, 0.0, rc, cp)
         # CCC, and backwards
-        ok, t, u, v = _lp_rm_l(xs, ys, ps)
+        ok, t, u, v = _lp_rm_l(xs, ys, ps, sps, cps)
         if ok:
             best = _keep(best, W_RLR if refl else W_LRL, sx * t, sx * u, sx * v, 0.0, 0.0, rc, cp)
-        ok, t, u, v = _lp_rm_l(xb, yb, ps)
+        ok, t, u, v = _lp_rm_l(xb, yb, ps, sps, cps)
         if ok:
             best = _keep(best, W_RLR if refl else W_LRL, sx * v, sx * u, sx * t, 0.0, 0.0, rc, cp)
         # CCCC
-        ok, t, u, v = _lp_rup_lum_rm(xs, ys, ps)
+        ok, t, u, v = _lp_rup_lum_rm(xs, ys, ps, sps, cps)
         if ok:
             w = W_RLRL if refl else W_LRLR
             best = _keep(best, w, sx * t, sx * u, -sx * u, sx * v, 0.0, rc, cp)
-        ok, t, u, v = _lp_rum_lum_rp(xs, ys, ps)
+        ok, t, u, v = _lp_rum_lum_rp(xs, ys, ps, sps, cps)
         if ok:
             w = W_RLRL if refl else W_LRLR
             best = _keep(best, w, sx * t, sx * u, sx * u, sx * v, 0.0, rc, cp)
         # CCSC, and backwards (CSCC)
         hp = -sx * HALF_PI
-        ok, t, u, v = _lp_rm_sm_lm(xs, ys, ps)
+        ok, t, u, v = _lp_rm_sm_lm(xs, ys, ps, sps, cps)
         if ok:
             w = W_RLSR if refl else W_LRSL
             best = _keep(best, w, sx * t, hp, sx * u, sx * v, 0.0, rc, cp)
-        ok, t, u, v = _lp_rm_sm_rm(xs, ys, ps)
+        ok, t, u, v = _lp_rm_sm_rm(xs, ys, ps, sps, cps)
         if ok:
             w = W_RLSL if refl else W_LRSR
             best = _keep(best, w, sx * t, hp, sx * u, sx * v, 0.0, rc, cp)
-        ok, t, u, v = _lp_rm_sm_lm(xb, yb, ps)
+        ok, t, u, v = _lp_rm_sm_lm(xb, yb, ps, sps, cps)
         if ok:
             w = W_RSLR if refl else W_LSRL
             best = _keep(best, w, sx * v, sx * u, hp, sx * t, 0.0, rc, cp)
-        ok, t, u, v = _lp_rm_sm_rm(xb, yb, ps)
+        ok, t, u, v = _lp_rm_sm_rm(xb, yb, ps, sps, cps)
         if ok:
             w = W_LSLR if refl else W_RSRL
             best = _keep(best, w, sx * v, sx * u, hp, sx * t, 0.0, rc, cp)
         # CCSCC
-        ok, t, u, v = _lp_rm_slm_rp(xs, ys, ps)
+        ok, t, u, v = _lp_rm_slm_rp(xs, ys, ps, sps, cps)
         if ok:
             w = W_RLSRL if refl else W_LRSLR
             best = _keep(best, w, sx * t, hp, sx * u, hp, sx * v, rc, cp)
