@@ -223,46 +223,47 @@ def dubins_distance(x0, y0, th0, x1, y1, th1, r):
 
 
 # ---------------------------------------------------------------------------------------
-# Reeds-Shepp: the base formulas (r = 1, start (0, 0, 0), goal (x, y, phi)). Each returns
+# Reeds-Shepp: the base formulas (r = 1, start (0, 0, 0), goal (x, y, phi)). They use the
+# goal's turning-circle centre seen from the start's, in one of two forms the paper names
+# (xi, eta): A = (x - sin phi, y - 1 + cos phi) and B = (x + sin phi, y - 1 - cos phi),
+# computed once (with its length and angle) for the formulas that share it. Each returns
 # (valid, t, u, v); the paper's section numbers.
 # ---------------------------------------------------------------------------------------
 
 
 @njit(**JIT_LEAF)
-def _lp_sp_lp(x, y, phi, sphi, cphi):
-    """8.1: L+ S+ L+ with lengths (t, u, v)."""
-    xi = x - sphi
-    eta = y - 1.0 + cphi
-    u = math.sqrt(xi * xi + eta * eta)
-    t = math.atan2(eta, xi)
-    v = wrap_pi(phi - t)
-    return t >= -RS_ZERO and v >= -RS_ZERO, t, u, v
+def _polar(xi, eta):
+    """(xi, eta, squared length, length, angle)."""
+    rho2 = xi * xi + eta * eta
+    return xi, eta, rho2, math.sqrt(rho2), math.atan2(eta, xi)
 
 
 @njit(**JIT_LEAF)
-def _lp_sp_rp(x, y, phi, sphi, cphi):
-    """8.2: L+ S+ R+ with lengths (t, u, v)."""
-    xi = x + sphi
-    eta = y - 1.0 - cphi
-    rho2 = xi * xi + eta * eta
-    if rho2 < 4.0:
+def _lp_sp_lp(phi, a):
+    """8.1: L+ S+ L+ with lengths (t, u, v); `a` the form A."""
+    t = a[4]
+    v = wrap_pi(phi - t)
+    return t >= -RS_ZERO and v >= -RS_ZERO, t, a[3], v
+
+
+@njit(**JIT_LEAF)
+def _lp_sp_rp(phi, b):
+    """8.2: L+ S+ R+ with lengths (t, u, v); `b` the form B."""
+    if b[2] < 4.0:
         return False, 0.0, 0.0, 0.0
-    u = math.sqrt(rho2 - 4.0)
-    t = wrap_pi(math.atan2(eta, xi) + math.atan2(2.0, u))
+    u = math.sqrt(b[2] - 4.0)
+    t = wrap_pi(b[4] + math.atan2(2.0, u))
     v = wrap_pi(t - phi)
     return t >= -RS_ZERO and v >= -RS_ZERO, t, u, v
 
 
 @njit(**JIT_LEAF)
-def _lp_rm_l(x, y, phi, sphi, cphi):
+def _lp_rm_l(phi, a):
     """8.3: L+ R- L with lengths (t, u, v), u <= 0 (v of either sign: C|C|C or C|CC)."""
-    xi = x - sphi
-    eta = y - 1.0 + cphi
-    rho = math.sqrt(xi * xi + eta * eta)
-    if rho > 4.0:
+    if a[3] > 4.0:
         return False, 0.0, 0.0, 0.0
-    u = -2.0 * math.asin(0.25 * rho)
-    t = wrap_pi(math.atan2(eta, xi) + 0.5 * u + math.pi)
+    u = -2.0 * math.asin(0.25 * a[3])
+    t = wrap_pi(a[4] + 0.5 * u + math.pi)
     v = wrap_pi(phi - t + u)
     return t >= -RS_ZERO and u <= RS_ZERO, t, u, v
 
@@ -281,75 +282,65 @@ def _tau_omega(u, v, su, cu, sd, cd, cv, xi, eta, phi):
 
 
 @njit(**JIT_LEAF)
-def _lp_rup_lum_rm(x, y, phi, sphi, cphi):
-    """8.7: L+ R+ L- R- with lengths (t, u, -u, v)."""
-    xi = x + sphi
-    eta = y - 1.0 - cphi
-    rho = 0.25 * (2.0 + math.sqrt(xi * xi + eta * eta))
+def _lp_rup_lum_rm(phi, b):
+    """8.7: L+ R+ L- R- with lengths (t, u, -u, v); `b` the form B."""
+    rho = 0.25 * (2.0 + b[3])
     if rho > 1.0:
         return False, 0.0, 0.0, 0.0
     u = math.acos(rho)
     su = math.sqrt(max(0.0, 1.0 - rho * rho))
-    t, v = _tau_omega(u, -u, su, rho, 2.0 * su * rho, 2.0 * rho * rho - 1.0, rho, xi, eta, phi)
+    t, v = _tau_omega(u, -u, su, rho, 2.0 * su * rho, 2.0 * rho * rho - 1.0, rho, b[0], b[1], phi)
     return t >= -RS_ZERO and v <= RS_ZERO, t, u, v
 
 
 @njit(**JIT_LEAF)
-def _lp_rum_lum_rp(x, y, phi, sphi, cphi):
-    """8.8: L+ R- L- R+ with lengths (t, u, u, v), u in [-pi/2, 0]."""
-    xi = x + sphi
-    eta = y - 1.0 - cphi
-    rho = (20.0 - xi * xi - eta * eta) / 16.0
+def _lp_rum_lum_rp(phi, b):
+    """8.8: L+ R- L- R+ with lengths (t, u, u, v), u in [-pi/2, 0]; `b` the form B."""
+    rho = (20.0 - b[2]) / 16.0
     if rho < 0.0 or rho > 1.0:
         return False, 0.0, 0.0, 0.0
     u = -math.acos(rho)
     if u < -HALF_PI:
         return False, 0.0, 0.0, 0.0
     su = -math.sqrt(max(0.0, 1.0 - rho * rho))
-    t, v = _tau_omega(u, u, su, rho, 0.0, 1.0, rho, xi, eta, phi)
+    t, v = _tau_omega(u, u, su, rho, 0.0, 1.0, rho, b[0], b[1], phi)
     return t >= -RS_ZERO and v >= -RS_ZERO, t, u, v
 
 
 @njit(**JIT_LEAF)
-def _lp_rm_sm_lm(x, y, phi, sphi, cphi):
-    """8.9: L+ R-(pi/2) S- L- with lengths (t, -pi/2, u, v)."""
-    xi = x - sphi
-    eta = y - 1.0 + cphi
-    rho2 = xi * xi + eta * eta
-    if rho2 < 4.0:
+def _lp_rm_sm_lm(phi, a):
+    """8.9: L+ R-(pi/2) S- L- with lengths (t, -pi/2, u, v); `a` the form A."""
+    if a[2] < 4.0:
         return False, 0.0, 0.0, 0.0
-    s = math.sqrt(rho2 - 4.0)
+    s = math.sqrt(a[2] - 4.0)
     u = 2.0 - s
-    t = wrap_pi(math.atan2(eta, xi) + math.atan2(s, -2.0))
+    t = wrap_pi(a[4] + math.atan2(s, -2.0))
     v = wrap_pi(phi - HALF_PI - t)
     return t >= -RS_ZERO and u <= RS_ZERO and v <= RS_ZERO, t, u, v
 
 
 @njit(**JIT_LEAF)
-def _lp_rm_sm_rm(x, y, phi, sphi, cphi):
-    """8.10: L+ R-(pi/2) S- R- with lengths (t, -pi/2, u, v)."""
-    xi = x + sphi
-    eta = y - 1.0 - cphi
-    rho = math.sqrt(xi * xi + eta * eta)
-    if rho < 2.0:
+def _lp_rm_sm_rm(phi, b):
+    """8.10: L+ R-(pi/2) S- R- with lengths (t, -pi/2, u, v); `b` the form B."""
+    if b[3] < 2.0:
         return False, 0.0, 0.0, 0.0
-    t = math.atan2(xi, -eta)
-    u = 2.0 - rho
+    t = wrap_pi(b[4] + HALF_PI)  # the angle of (-eta, xi)
+    u = 2.0 - b[3]
     v = wrap_pi(t + HALF_PI - phi)
     return t >= -RS_ZERO and u <= RS_ZERO and v <= RS_ZERO, t, u, v
 
 
 @njit(**JIT_LEAF)
-def _lp_rm_slm_rp(x, y, phi, sphi, cphi):
-    """8.11: L+ R-(pi/2) S- L-(pi/2) R+ with lengths (t, -pi/2, u, -pi/2, v)."""
-    xi = x + sphi
-    eta = y - 1.0 - cphi
-    rho2 = xi * xi + eta * eta
-    if rho2 < 4.0:
+def _lp_rm_slm_rp(phi, b):
+    """8.11: L+ R-(pi/2) S- L-(pi/2) R+ with lengths (t, -pi/2, u, -pi/2, v); `b` the
+    form B."""
+    if b[2] < 4.0:
         return False, 0.0, 0.0, 0.0
-    u = 4.0 - math.sqrt(rho2 - 4.0)
+    u = 4.0 - math.sqrt(b[2] - 4.0)
     if u > RS_ZERO:
         return False, 0.0, 0.0, 0.0
+    xi = b[0]
+    eta = b[1]
     t = wrap_pi(math.atan2((4.0 - u) * xi - 2.0 * eta, -2.0 * xi + (u - 4.0) * eta))
     v = wrap_pi(t - phi)
     return t >= -RS_ZERO and v >= -RS_ZERO, t, u, v
@@ -422,49 +413,52 @@ def rs_local(x, y, phi, reverse_cost, cusp_penalty):
         sps = sx * sy * sphi
         xb = xs * cps + ys * sps  # backwards: the start seen from the goal
         yb = xs * sps - ys * cps
+        fa = _polar(xs - sps, ys - 1.0 + cps)
+        fb = _polar(xs + sps, ys - 1.0 - cps)
+        ba = _polar(xb - sps, yb - 1.0 + cps)
         # CSC
-        ok, t, u, v = _lp_sp_lp(xs, ys, ps, sps, cps)
+        ok, t, u, v = _lp_sp_lp(ps, fa)
         if ok:
             best = _keep(best, W_RSR if refl else W_LSL, sx * t, sx * u, sx * v, 0.0, 0.0, rc, cp)
-        ok, t, u, v = _lp_sp_rp(xs, ys, ps, sps, cps)
+        ok, t, u, v = _lp_sp_rp(ps, fb)
         if ok:
             best = _keep(best, W_RSL if refl else W_LSR, sx * t, sx * u, sx * v, 0.0, 0.0, rc, cp)
         # CCC, and backwards
-        ok, t, u, v = _lp_rm_l(xs, ys, ps, sps, cps)
+        ok, t, u, v = _lp_rm_l(ps, fa)
         if ok:
             best = _keep(best, W_RLR if refl else W_LRL, sx * t, sx * u, sx * v, 0.0, 0.0, rc, cp)
-        ok, t, u, v = _lp_rm_l(xb, yb, ps, sps, cps)
+        ok, t, u, v = _lp_rm_l(ps, ba)
         if ok:
             best = _keep(best, W_RLR if refl else W_LRL, sx * v, sx * u, sx * t, 0.0, 0.0, rc, cp)
         # CCCC
-        ok, t, u, v = _lp_rup_lum_rm(xs, ys, ps, sps, cps)
+        ok, t, u, v = _lp_rup_lum_rm(ps, fb)
         if ok:
             w = W_RLRL if refl else W_LRLR
             best = _keep(best, w, sx * t, sx * u, -sx * u, sx * v, 0.0, rc, cp)
-        ok, t, u, v = _lp_rum_lum_rp(xs, ys, ps, sps, cps)
+        ok, t, u, v = _lp_rum_lum_rp(ps, fb)
         if ok:
             w = W_RLRL if refl else W_LRLR
             best = _keep(best, w, sx * t, sx * u, sx * u, sx * v, 0.0, rc, cp)
         # CCSC, and backwards (CSCC)
         hp = -sx * HALF_PI
-        ok, t, u, v = _lp_rm_sm_lm(xs, ys, ps, sps, cps)
+        ok, t, u, v = _lp_rm_sm_lm(ps, fa)
         if ok:
             w = W_RLSR if refl else W_LRSL
             best = _keep(best, w, sx * t, hp, sx * u, sx * v, 0.0, rc, cp)
-        ok, t, u, v = _lp_rm_sm_rm(xs, ys, ps, sps, cps)
+        ok, t, u, v = _lp_rm_sm_rm(ps, fb)
         if ok:
             w = W_RLSL if refl else W_LRSR
             best = _keep(best, w, sx * t, hp, sx * u, sx * v, 0.0, rc, cp)
-        ok, t, u, v = _lp_rm_sm_lm(xb, yb, ps, sps, cps)
+        ok, t, u, v = _lp_rm_sm_lm(ps, ba)
         if ok:
             w = W_RSLR if refl else W_LSRL
             best = _keep(best, w, sx * v, sx * u, hp, sx * t, 0.0, rc, cp)
-        ok, t, u, v = _lp_rm_sm_rm(xb, yb, ps, sps, cps)
+        ok, t, u, v = _lp_rm_sm_rm(ps, _polar(xb + sps, yb - 1.0 - cps))
         if ok:
             w = W_LSLR if refl else W_RSRL
             best = _keep(best, w, sx * v, sx * u, hp, sx * t, 0.0, rc, cp)
         # CCSCC
-        ok, t, u, v = _lp_rm_slm_rp(xs, ys, ps, sps, cps)
+        ok, t, u, v = _lp_rm_slm_rp(ps, fb)
         if ok:
             w = W_RLSRL if refl else W_LRSLR
             best = _keep(best, w, sx * t, hp, sx * u, hp, sx * v, rc, cp)
