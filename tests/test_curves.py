@@ -412,7 +412,7 @@ def test_points_are_continuous_and_parametrised_by_arc_length(a, b, r, frac):
         assert chord.max() <= ds + tol
         assert dth.max() <= ds / r + 1e-9
         # a step without a cusp is at least the chord of an arc of radius r
-        s = np.linspace(0.0, p.length, n)
+        s = p.length * np.arange(n) / (n - 1)  # as path_sample computes them
         same = np.ones(n - 1, dtype=bool)
         for c in cusp_positions(p):
             same &= ~((s[:-1] <= c + 1e-12) & (s[1:] >= c - 1e-12))
@@ -421,9 +421,10 @@ def test_points_are_continuous_and_parametrised_by_arc_length(a, b, r, frac):
         # the arc lengths add up: the sum of chords tends to the length
         sum_ok = chord.sum() >= (p.length - 2.0 * ds * p.cusps) * (arc_chord / ds) - 1e-7
         assert sum_ok and chord.sum() <= p.length + 1e-7
-        # the gear of every point is that of the segment it lies in
-        for si, g in zip(s, pts[:, 3], strict=True):
-            assert p.at(si)[3] == g
+        # every point is the pose at its arc length
+        for i, pt in enumerate(pts):
+            assert pose_err(pt[:3], p.at(p.length * i / (n - 1))[:3]) <= 1e-9 * max(1.0, r)
+            assert pt[3] == p.at(p.length * i / (n - 1))[3]
 
 
 @given(state, state, radius)

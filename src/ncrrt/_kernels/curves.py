@@ -9,12 +9,14 @@ Dubins (1957): forward only, the six words LSL, RSR, LSR, RSL, RLR, LRL (codes 0
 the closed forms of Shkel and Lumelsky (2001) in the frame where the goal lies on the +x
 axis at distance ``d`` (``alpha``, ``beta`` the two headings relative to that axis).
 
-Reeds and Shepp (1990): forward and reverse. The paper's formulas (section 8) for the nine
-base families (8.1 CSC same turn, 8.2 CSC opposite turn, 8.3 CCC, 8.7 CC|CC, 8.8
-C|CC|C, 8.9 and 8.10 C|C(pi/2)SC, 8.11 C|C(pi/2)SC(pi/2)|C), each under the paper's
-symmetries timeflip (x, y, phi) -> (-x, y, -phi), reflect (x, y, phi) -> (x, -y, -phi)
-and both, and, for CCC and CCSC, backwards (the goal seen from the start, the word read
-right to left), cover the 48 words. The cheapest candidate wins under the cost
+Reeds and Shepp (1990): forward and reverse. The paper's formulas (section 8) for the
+eight base words (8.1 CSC same turn, 8.2 CSC opposite turns, 8.3 C|C|C and C|CC, 8.7
+CCu|CuC, 8.8 C|CuCu|C, 8.9 and 8.10 C|C(pi/2)SC, 8.11 C|C(pi/2)SC(pi/2)|C), each under
+the paper's symmetries timeflip (x, y, phi) -> (-x, y, -phi) (lengths change sign),
+reflect (x, y, phi) -> (x, -y, -phi) (L and R swap) and both, and, for 8.3, 8.9 and
+8.10, backwards: (x, y) -> (x cos phi + y sin phi, x sin phi - y cos phi), the word read
+right to left (CC|C, CSC(pi/2)|C). These 44 evaluations cover the 48 words. The
+cheapest candidate wins under the cost
 
     cost = r * (forward length + reverse_cost * reverse length) + cusp_penalty * cusps
 
@@ -122,7 +124,7 @@ def dubins_local(d, alpha, beta):
     """The shortest Dubins path from (0, 0, alpha) to (d, 0, beta), r = 1.
 
     Returns (word, t, p, q): the three segment lengths (all >= 0). The six words'
-    closed forms (Shkel and Lumelsky 2001, section 3), written with the vector between
+    closed forms (as in Shkel and Lumelsky 2001), written with the vector between
     the centres of the two turning circles (for CSC its length or the tangent's, for
     CCC the middle circle's place), which keeps touching and coinciding circles
     accurate; the shortest valid word wins.
@@ -411,7 +413,7 @@ def rs_local(x, y, phi, reverse_cost, cusp_penalty):
         ps = sx * sy * phi
         cps = cphi
         sps = sx * sy * sphi
-        xb = xs * cps + ys * sps  # backwards: the start seen from the goal
+        xb = xs * cps + ys * sps  # backwards (the word then reads right to left)
         yb = xs * sps - ys * cps
         fa = _polar(xs - sps, ys - 1.0 + cps)
         fb = _polar(xs + sps, ys - 1.0 - cps)
@@ -564,21 +566,44 @@ def sample_count(length, spacing):
 @njit(**JIT_NORC)
 def path_sample(x0, y0, th0, r, word, l0, l1, l2, l3, l4, length, spacing, out):
     """Poses at arc lengths length * i / (n - 1), i = 0..n-1, n = sample_count(length,
-    spacing), written to out[i] = (x, y, heading, gear) (out: float64[>= n, 4]). Returns n."""
+    spacing), written to out[i] = (x, y, heading, gear) (out: float64[>= n, 4]), as
+    `path_point` gives them (one walk along the segments). Returns n."""
     n = sample_count(length, spacing)
-    if n == 1:
+    segs = (l0, l1, l2, l3, l4)
+    last = -1  # the last segment of non-zero length
+    for k in range(5):
+        if segs[k] != 0.0:
+            last = k
+    if n == 1 or last < 0:
         x, y, th, g = path_point(x0, y0, th0, r, word, l0, l1, l2, l3, l4, 0.0)
         out[0, 0] = x
         out[0, 1] = y
         out[0, 2] = th
         out[0, 3] = g
         return 1
+    x = x0  # the pose where segment j starts, at arc length c0 (units of r)
+    y = y0
+    th = th0
+    c0 = 0.0
+    j = 0
+    while segs[j] == 0.0:
+        j += 1
     for i in range(n):
-        s = length * i / (n - 1)
-        x, y, th, g = path_point(x0, y0, th0, r, word, l0, l1, l2, l3, l4, s)
-        out[i, 0] = x
-        out[i, 1] = y
-        out[i, 2] = th
+        s = length * i / (n - 1) / r
+        # on to the segment s lies in; a junction belongs to the segment that starts there
+        while j < last and s >= c0 + abs(segs[j]):
+            x, y, th = _advance(x, y, th, STEER[word, j], segs[j], r)
+            c0 += abs(segs[j])
+            j += 1
+            while segs[j] == 0.0:
+                j += 1
+        a = segs[j]
+        g = 1 if a > 0.0 else -1
+        rem = min(max(s - c0, 0.0), abs(a))
+        px, py, pth = _advance(x, y, th, STEER[word, j], rem * g, r)
+        out[i, 0] = px
+        out[i, 1] = py
+        out[i, 2] = wrap_pi(pth)
         out[i, 3] = g
     return n
 
