@@ -41,6 +41,7 @@ from .._config import JIT_LEAF, JIT_NORC
 
 TWO_PI = 2.0 * math.pi
 HALF_PI = 0.5 * math.pi
+INV_TWO_PI = 1.0 / TWO_PI
 DUBINS_SNAP = 1e-11  # Dubins arc angles (radians) this close below 2*pi are 0 (rounding)
 CIRCLES_ONE = 1e-10  # Dubins: turning circles' centres this close (units of r) are one
 # (so a state within 1e-10 r of another with the same heading is that state)
@@ -88,7 +89,7 @@ del _w, _word, _i, _c
 @njit(**JIT_LEAF)
 def mod2pi(a):
     """`a` in [0, 2*pi)."""
-    v = a - TWO_PI * math.floor(a / TWO_PI)
+    v = a - TWO_PI * math.floor(a * INV_TWO_PI)
     if v >= TWO_PI or v < 0.0:  # rounding: a tiny negative `a` gives 2*pi
         v = 0.0
     return v
@@ -97,7 +98,7 @@ def mod2pi(a):
 @njit(**JIT_LEAF)
 def wrap_pi(a):
     """`a` in (-pi, pi]."""
-    v = a - TWO_PI * math.floor((a + math.pi) / TWO_PI)
+    v = a - TWO_PI * math.floor((a + math.pi) * INV_TWO_PI)
     if v <= -math.pi:
         v += TWO_PI
     elif v > math.pi:
