@@ -536,17 +536,22 @@ def test_straight_ahead_and_exactly_behind(d, th):
     assert close(dubins_path(a, behind, r).length, length)
 
 
-@pytest.mark.parametrize("dth", [P / 2, -P / 2, P, -P, 1.0, 3.0])
+@pytest.mark.parametrize("dth", [P / 2, -P / 2, P, -P, 1.0, 3.0, 1e-9, -1e-8, 1e-6, 2e-10])
 def test_turning_on_the_spot(dth):
+    """Same point, another heading; a tiny turn takes Dubins a whole loop."""
     r = 1.0
     a = (0.5, -0.5, 0.3)
     b = (0.5, -0.5, 0.3 + dth)
     d = dubins_path(a, b, r)
-    assert close(d.length, ref_dubins(a, b, r)[0])
     p = reeds_shepp_path(a, b, r)
-    assert close(p.length, ref_reeds_shepp(a, b, r)[0])
+    if abs(dth) > 1e-5:  # the references' tolerances (1e-7, 1e-9 rad) are coarser
+        assert close(d.length, ref_dubins(a, b, r)[0])
+        assert close(p.length, ref_reeds_shepp(a, b, r)[0])
     assert p.length >= r * abs(mpi(dth)) - 1e-12
     assert ends_at(a, b, p.word, p.segments, r, 1e-9) and ends_at(a, b, d.word, d.segments, r, 1e-9)
+    assert pose_err(d.at(d.length)[:3], b) <= 1e-9 and pose_err(p.at(p.length)[:3], b) <= 1e-9
+    if abs(dth) < 1e-5:
+        assert close(d.length, TAU, rel=1e-5) and p.length < 1e-5
 
 
 def test_headings_pi_and_minus_pi_are_one():

@@ -152,7 +152,7 @@ def dubins_local(d, alpha, beta):
         bw, bt, bp, bq = W_LSL, t, p, q
     # LRL: a third circle touching both left circles, 2 from each
     if c <= 4.0 + CIRCLES_TOUCH and c > CIRCLES_ONE:
-        m = _arc(TWO_PI - math.acos(max(-1.0, 1.0 - 0.125 * c * c)))
+        m = TWO_PI - 2.0 * math.asin(min(1.0, 0.25 * c))  # in [pi, 2 pi]
         t = _arc(math.atan2(vy, vx) - alpha + 0.5 * m)
         q = _arc(beta - alpha - t + m)
         if t + m + q < best:
@@ -171,7 +171,7 @@ def dubins_local(d, alpha, beta):
         bw, bt, bp, bq = W_RSR, t, p, q
     # RLR
     if c <= 4.0 + CIRCLES_TOUCH and c > CIRCLES_ONE:
-        m = _arc(TWO_PI - math.acos(max(-1.0, 1.0 - 0.125 * c * c)))
+        m = TWO_PI - 2.0 * math.asin(min(1.0, 0.25 * c))  # in [pi, 2 pi]
         t = _arc(alpha - math.atan2(vy, vx) + 0.5 * m)
         q = _arc(alpha - beta - t + m)
         if t + m + q < best:
