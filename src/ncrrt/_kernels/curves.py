@@ -613,7 +613,8 @@ def path_sample(x0, y0, th0, r, word, l0, l1, l2, l3, l4, length, spacing, out):
 def dubins_steer(x0, y0, th0, x1, y1, th1, r, step):
     """Drive at most `step` along the shortest Dubins path toward (x1, y1, th1):
     (x, y, heading, gear, reached); reached is True when the path is no longer than
-    `step`, and then the pose is the target's."""
+    `step`, and then the pose is the target exactly as given (heading not wrapped), so
+    a tree node made from it equals the target."""
     w, l0, l1, l2, l3, l4, length = dubins_path(x0, y0, th0, x1, y1, th1, r)
     if length <= step:
         return x1, y1, th1, 1, True
