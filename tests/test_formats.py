@@ -16,6 +16,8 @@ from PIL import Image
 import ncrrt
 from ncrrt import clearance as C
 from ncrrt.cli import main
+from ncrrt.formats import MidGreyWarning
+from ncrrt.formats import image as fimage
 from ncrrt.formats.movingai import read_scen
 
 ROS_YAML = "image: {image}\nresolution: {res}\norigin: [{ox}, {oy}, {yaw}]\n{extra}"
@@ -98,7 +100,9 @@ def test_unknown_space_is_not_free_by_default(tmp_path):
     img[10:30, 10:40] = 254
     img[10:30, 10] = 0
     y = write_ros(tmp_path, img)
-    assert ncrrt.load_map(tmp_path / "m.pgm").free_fraction > 0.99  # read as a plain image
+    with pytest.warns(MidGreyWarning, match=r"m.pgm: 8\d% of the pixels are mid-grey"):
+        plain = ncrrt.load_map(tmp_path / "m.pgm")  # read as a plain image
+    assert plain.free_fraction > 0.99
     m = ncrrt.load_map(y)
     assert m.free_fraction == pytest.approx(20 * 29 / (60 * 80))
     with pytest.raises(ncrrt.InputError, match="in an obstacle"):
@@ -167,6 +171,40 @@ def test_bad_ros_files(tmp_path, text, message):
         ncrrt.load_map(tmp_path / "bad.yaml", threshold=0.5)
 
 
+@pytest.mark.parametrize(
+    "res,origin",
+    [
+        ("5e-2", "[-1e1, 0, 0]"),
+        ("5.0e-2", "[-1.0e+1, 0.0, 0]"),
+        ('"0.05"', "['-10', 0, 0.]"),
+        ("!!float 5e-2", "[-10, 0, 0]"),
+        ("0.5e-1", "[-1E1, 0e0, -0.0]"),
+    ],
+)
+def test_ros_numbers_as_ros_reads_them(tmp_path, res, origin):
+    Image.fromarray(np.full((3, 4), 254, np.uint8)).save(tmp_path / "m.pgm")
+    (tmp_path / "a.yaml").write_text(f"image: m.pgm\nresolution: {res}\norigin: {origin}\n")
+    m = ncrrt.load_map(tmp_path / "a.yaml")
+    assert m.cell_size == pytest.approx(0.05) and m.origin == (-10.0, 0.0)
+    assert m.hi.tolist() == pytest.approx([-9.8, 0.15])
+
+
+def test_ros_errors_show_a_short_value(tmp_path):
+    Image.fromarray(np.full((3, 3), 254, np.uint8)).save(tmp_path / "m.pgm")
+    long = "x" * 5000
+    (tmp_path / "a.yaml").write_text(f"image: m.pgm\nresolution: {long}\norigin: [0, 0]\n")
+    with pytest.raises(ncrrt.InputError, match="resolution must be a finite number") as e:
+        ncrrt.load_map(tmp_path / "a.yaml")
+    assert len(str(e.value)) < len(str(tmp_path)) + 150
+    (tmp_path / "a.yaml").write_text("image: m.pgm\nresolution: 1e999\norigin: [0, 0]\n")
+    with pytest.raises(ncrrt.InputError, match="resolution must be a finite number, got inf"):
+        ncrrt.load_map(tmp_path / "a.yaml")
+    head = "image: m.pgm\nresolution: 0.1\norigin: [0, 0]\n"
+    (tmp_path / "a.yaml").write_text(head + "x: 1" + "0" * 5000)
+    with pytest.raises(ncrrt.InputError, match="not valid YAML"):
+        ncrrt.load_map(tmp_path / "a.yaml")  # an int of more digits than Python converts
+
+
 # ---------------------------------------------------------------- MovingAI
 def test_movingai_characters_and_orientation(tmp_path):
     m = ncrrt.load_map(write_map(tmp_path, ["..G.S", ".@O..", "TW..."]))
@@ -210,9 +248,45 @@ def test_bad_movingai_files(tmp_path, header, rows, message):
 
 
 def test_movingai_without_map_line(tmp_path):
-    (tmp_path / "x.map").write_text("type octile\nheight 1\nwidth 1\n.\n")
-    with pytest.raises(ncrrt.InputError, match="no 'map' line"):
+    rows = ["..@.", "@...", "...."]
+    want = ncrrt.load_map(write_map(tmp_path, rows)).blocked
+    for head in ("type octile\nheight 3\nwidth 4\n", "width 4\n\nheight 3\n"):
+        (tmp_path / "x.map").write_text(head + "\n".join(rows) + "\n")
+        assert np.array_equal(ncrrt.load_map(tmp_path / "x.map").blocked, want)
+    (tmp_path / "x.map").write_text("type octile\nheight 3\nwidth 4\n" + "\n".join(rows[:2]))
+    with pytest.raises(ncrrt.InputError, match="height 3, the map has 2 rows"):
         ncrrt.load_map(tmp_path / "x.map")
+    for text in ("type octile\nheight 1\n.\n", "type octile\nheight 1\nwidth 1\n", ""):
+        (tmp_path / "x.map").write_text(text)
+        with pytest.raises(ncrrt.InputError, match=r"no 'map' line|is not a MovingAI header"):
+            ncrrt.load_map(tmp_path / "x.map")
+
+
+def test_movingai_line_ends_and_line_numbers(tmp_path):
+    rows = ["....", ".@@.", "...."]
+    want = ncrrt.load_map(write_map(tmp_path, rows)).blocked
+    mixed = b"height 3\r\nwidth 4\r\nmap\r\n....\r\n.@@.\n....\n  \n\r\n\n"
+    (tmp_path / "m.map").write_bytes(mixed)
+    assert np.array_equal(ncrrt.load_map(tmp_path / "m.map").blocked, want)
+    (tmp_path / "m.map").write_bytes(b"height 3\nwidth 4\nmap\n....\n.@@.\n...x\n")
+    with pytest.raises(ncrrt.InputError, match=r"line 6: character 'x' at column 3"):
+        ncrrt.load_map(tmp_path / "m.map")
+    (tmp_path / "m.map").write_bytes(b"height 3\nwidth 4\n....\n.@\n....\n")  # no map line
+    with pytest.raises(ncrrt.InputError, match=r"line 4: row of 2 characters"):
+        ncrrt.load_map(tmp_path / "m.map")
+    (tmp_path / "m.map").write_bytes(b"height 2\nwidth 4\nmap\n....\n...  \n")
+    with pytest.raises(ncrrt.InputError, match=r"line 5: row of 5 characters"):
+        ncrrt.load_map(tmp_path / "m.map")  # spaces that end a row are part of it
+
+
+def test_movingai_size_is_checked_from_the_header(tmp_path):
+    (tmp_path / "big.map").write_text("type octile\nheight 100000\nwidth 100000\nmap\n....\n")
+    with pytest.raises(ncrrt.InputError, match="over the limit of 100,000,000"):
+        ncrrt.load_map(tmp_path / "big.map")
+    p = write_map(tmp_path, ["...."] * 3)
+    with pytest.raises(ncrrt.InputError, match="over the limit of 11"):
+        ncrrt.load_map(p, max_pixels=11)
+    assert ncrrt.load_map(p, max_pixels=12).blocked.shape == (3, 4)
 
 
 SCEN = "version 1\n0\ta.map\t6\t4\t0\t0\t5\t3\t6.41421\n1\ta.map\t6\t4\t5\t0\t0\t3\t7.24264\n"
@@ -254,6 +328,97 @@ def test_uint8_arrays_need_a_stated_meaning():
         ncrrt.load_map(np.full((2, 2), 3.0), threshold=0.5)
     with pytest.raises(ncrrt.InputError, match="needs no threshold"):
         ncrrt.load_map(img == 0, threshold=0.5)
+
+
+def test_images_by_map_servers_trinary_rule(tmp_path):
+    Image.fromarray(LEVELS).save(tmp_path / "t.pgm")
+    free, occ = ros_classes(LEVELS[0].astype(float))
+    tri = ncrrt.load_map(tmp_path / "t.pgm", trinary=True)
+    assert tri.blocked[0].tolist() == (~free).tolist()  # unknown blocked, as map_server
+    assert not tri.y_up and tri.units == "px"
+    loose = ncrrt.load_map(tmp_path / "t.pgm", trinary=True, unknown_free=True)
+    assert loose.blocked[0].tolist() == occ.tolist()
+    neg = ncrrt.load_map(tmp_path / "t.pgm", trinary=True, invert=True)
+    assert neg.blocked[0].tolist() == (~ros_classes(LEVELS[0] / 1.0, negate=True)[0]).tolist()
+    own = ncrrt.load_map(tmp_path / "t.pgm", free_thresh=0.25, occupied_thresh=0.3)
+    assert own.blocked[0].tolist() == [True] * 5 + [False] * 5  # as the ROS test above
+    only = ncrrt.load_map(tmp_path / "t.pgm", occupied_thresh=0.9, unknown_free=True)
+    assert only.blocked[0].tolist() == ros_classes(LEVELS[0] / 1.0, occ=0.9)[1].tolist()
+    # the same rule as a ROS map of the same image
+    y = write_ros(tmp_path, LEVELS, name="same")
+    assert ncrrt.load_map(y).blocked[::-1].tolist() == tri.blocked.tolist()
+    arr = ncrrt.load_map(LEVELS, trinary=True)  # grey arrays too
+    assert arr.blocked.tolist() == tri.blocked.tolist()
+    for kw, message in [
+        ({"trinary": True, "threshold": 0.5}, "either threshold or the trinary rule"),
+        ({"free_thresh": 0.7}, "free_thresh <= occupied_thresh"),
+        ({"occupied_thresh": float("nan")}, "occupied_thresh must be a finite number"),
+        ({"unknown_free": True}, "unknown_free is for ROS maps"),
+    ]:
+        with pytest.raises(ncrrt.InputError, match=message):
+            ncrrt.load_map(tmp_path / "t.pgm", **kw)
+    with pytest.raises(ncrrt.InputError, match="the trinary rule"):
+        ncrrt.load_map(y, trinary=True)  # a ROS map carries its own
+    with pytest.raises(ncrrt.InputError, match="needs no threshold or trinary"):
+        ncrrt.load_map(LEVELS < 100, trinary=True)
+
+
+def test_mid_grey_read_as_free_warns_once_in_one_line(tmp_path):
+    import warnings
+
+    img = np.full((10, 10), 255, np.uint8)
+    img[:, :2] = 0
+    img[0, 2:] = 150  # 8 of 100 pixels mid-grey and free: no warning
+    Image.fromarray(img).save(tmp_path / "a.png")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ncrrt.load_map(tmp_path / "a.png")
+        ncrrt.load_map(tmp_path / "a.png", trinary=True)
+        img[1, 2:4] = 205  # 10 of 100: a warning, unless the trinary rule or a threshold
+        Image.fromarray(img).save(tmp_path / "a.png")  # blocks them
+        ncrrt.load_map(tmp_path / "a.png", trinary=True)
+        ncrrt.load_map(tmp_path / "a.png", threshold=0.81)
+    with pytest.warns(MidGreyWarning) as got:
+        ncrrt.load_map(tmp_path / "a.png")
+    assert len(got) == 1 and "\n" not in str(got[0].message)
+    assert "10% of the pixels are mid-grey" in str(got[0].message)
+    assert "trinary=True" in str(got[0].message) and got[0].filename == __file__
+    with pytest.warns(MidGreyWarning, match="the map array: 10%"):
+        ncrrt.load_map(img, threshold=0.5)
+    img[:, :2] = 255  # invert: 0.196 <= grey <= 0.65 is the band; 150 / 255 is in it
+    with pytest.warns(MidGreyWarning, match="10%"):
+        ncrrt.load_map(np.where(img == 205, 150, img).astype(np.uint8), threshold=0.9, invert=True)
+
+
+@pytest.mark.filterwarnings("ignore::ncrrt.formats.MidGreyWarning")
+@pytest.mark.parametrize("mode", ["L", "1", "LA", "RGB", "RGBA", "P", "I;16", "I", "F"])
+def test_row_blocks_give_the_whole_image_rule(tmp_path, monkeypatch, mode):
+    rng = np.random.default_rng(3)
+    grey = rng.integers(0, 256, (23, 17)).astype(np.uint8)
+    if mode in ("LA", "RGBA"):
+        px = rng.integers(0, 256, (23, 17, len(mode))).astype(np.uint8)
+        img = Image.fromarray(px, mode)
+    elif mode == "RGB":
+        img = Image.fromarray(rng.integers(0, 256, (23, 17, 3)).astype(np.uint8), "RGB")
+    elif mode == "I;16":
+        img = Image.fromarray(grey.astype(np.uint16) * 257)
+    elif mode in ("I", "F"):
+        img = Image.fromarray(grey.astype(np.int32 if mode == "I" else np.float32) * 200)
+    else:
+        img = Image.fromarray(grey).convert(mode)
+    assert img.mode == mode
+    name = "b.tiff" if mode in ("I", "F") else "b.png"
+    img.save(tmp_path / name)
+    want = fimage.to_grey(Image.open(tmp_path / name)) < 0.5  # the whole image at once
+    y = write_ros(tmp_path, img if mode not in ("I", "F", "P") else grey, name="r")
+    ros_want = ncrrt.load_map(y).blocked
+    mai = write_map(tmp_path, ["".join(".@"[int(v)] for v in row) for row in want])
+    monkeypatch.setattr(fimage, "BLOCK_PIXELS", 40)  # blocks of 2 rows, the last of one
+    assert np.array_equal(ncrrt.load_map(tmp_path / name).blocked, want)
+    assert np.array_equal(ncrrt.load_map(y).blocked, ros_want)
+    assert np.array_equal(ncrrt.load_map(mai).blocked, want)
+    arr = np.asarray(Image.open(tmp_path / name).convert("L")) if mode == "L" else grey
+    assert np.array_equal(ncrrt.load_map(arr, threshold=0.5).blocked, arr < 127.5)
 
 
 def test_missing_and_unreadable_files(tmp_path):

@@ -21,6 +21,12 @@ What it refuses:
 
 Ranges of single parameters (``max_iterations <= 10**8``, ``cluster_size <= 10**6``,
 ...) are declared with the parameters themselves (`ncrrt.params`).
+
+**Files** a loader reads (`ncrrt.formats`) must be regular files (never a device, FIFO
+or socket) no larger than: `MAX_YAML_BYTES` for a ROS map YAML, `MAX_SCEN_BYTES` for a
+MovingAI .scen, `MAX_SCENARIO_BYTES` for a scenario JSON, and for an image or a MovingAI
+.map a size proportional to the pixel limit (`image_file_bytes`, `map_file_bytes`); the
+size is checked before a byte is read.
 """
 
 from __future__ import annotations
@@ -47,6 +53,26 @@ MAX_TRIALS = 100_000
 MAX_INT = 2**62
 #: Bytes per map cell of a picture (`check_plot`).
 PLOT_BYTES_PER_CELL = 4
+
+#: Largest ROS map YAML file (a map's YAML is a few lines).
+MAX_YAML_BYTES = 1024**2
+#: Largest MovingAI .scen file (about 400,000 queries).
+MAX_SCEN_BYTES = 32 * 1024**2
+#: Largest scenario JSON file.
+MAX_SCENARIO_BYTES = 16 * 1024**2
+
+
+def image_file_bytes(max_pixels: int) -> int:
+    """Largest image file read when images of up to `max_pixels` pixels are allowed: 16
+    bytes a pixel (an uncompressed 16-bit RGBA image is 8; an ASCII PGM up to 6) + 16 MiB."""
+    return 16 * int(max_pixels) + 16 * 1024**2
+
+
+def map_file_bytes(max_pixels: int) -> int:
+    """Largest MovingAI .map file read when maps of up to `max_pixels` cells are allowed:
+    a cell is one byte, a row's line end two (rows of one cell: 3 bytes a cell) + 1 MiB."""
+    return 3 * int(max_pixels) + 1024**2
+
 
 _UNITS = {"": 1, "K": 1024, "M": 1024**2, "G": 1024**3, "T": 1024**4}
 

@@ -15,6 +15,9 @@ import numpy as np
 from ..errors import InputError
 from ..maps import MAX_PIXELS, GridMap
 from . import image as fimage
+from .image import MidGreyWarning
+
+__all__ = ["MidGreyWarning", "load_map"]
 
 
 def load_map(
@@ -27,6 +30,9 @@ def load_map(
     max_pixels: int = MAX_PIXELS,
     unknown_free: bool = False,
     robot_radius: float = 0.0,
+    trinary: bool = False,
+    free_thresh: float | None = None,
+    occupied_thresh: float | None = None,
 ) -> GridMap:
     """Load an occupancy grid; the loader is chosen by the file's suffix.
 
@@ -36,34 +42,52 @@ def load_map(
     - anything else: an image (`ncrrt.formats.image`, PNG, PGM, BMP, JPEG): a pixel is an
       obstacle when its grey level (0 = black, 1 = white) is below `threshold` (default
       0.5), or at or above it with ``invert=True``; `cell_size` and `origin` set units.
+      A map that is largely mid-grey read as free gives a `MidGreyWarning`.
     - a 2-D array: a boolean array is taken as is (True = obstacle; ``invert=True``: True
-      = free). Any other array is refused unless `threshold` is given, and then read as
-      grey levels: uint8 / 255, uint16 / 65535, floats as they are (they must lie in
-      [0, 1]). This is the rule that keeps a 255 = free image from being read inverted.
+      = free). Any other array is refused unless `threshold` (or the trinary rule) is
+      given, and then read as grey levels: uint8 / 255, uint16 / 65535, floats as they
+      are (they must lie in [0, 1]). This keeps a 255 = free image from being read
+      inverted.
+
+    Images and grey arrays may be read by map_server's trinary rule instead of the
+    threshold: ``trinary=True``, or giving `free_thresh` or `occupied_thresh` (the other
+    keeps map_server's default, 0.196 and 0.65). The occupancy of a pixel is
+    p = 1 - grey (p = grey with ``invert``, as map_server's ``negate``); it is occupied
+    when p > occupied_thresh, free when p < free_thresh, otherwise unknown; occupied and
+    unknown pixels are obstacles, unknown ones free with ``unknown_free=True``.
+
+    `max_pixels` caps the cells of an image or .map file, checked from its header before
+    decoding (the file's size is capped in proportion, `ncrrt.limits`). Map files must
+    be regular files (not a device or a FIFO).
 
     ``robot_radius`` (world units) inflates the obstacles (`GridMap.inflate`). Every
     problem with the input is an `InputError` naming the file and what is wrong.
     """
     if isinstance(source, GridMap):
         return source.inflate(robot_radius) if robot_radius else source
-    if threshold is not None and not (0.0 < float(threshold) <= 1.0):
-        raise InputError(f"threshold must be in (0, 1], got {threshold}")
+    rule = _grey_rule(threshold, invert, trinary, free_thresh, occupied_thresh, unknown_free)
+    uses_trinary = rule is not None and rule.trinary
     if isinstance(source, np.ndarray) or (
         not isinstance(source, (str, os.PathLike)) and hasattr(source, "__array__")
     ):
-        blocked = fimage.array_blocked(np.asarray(source), threshold, invert)
+        if unknown_free and not uses_trinary:
+            raise InputError("unknown_free is for ROS maps and the trinary rule (trinary=True)")
+        blocked = fimage.array_blocked(np.asarray(source), rule, invert)
         m = GridMap(blocked, cell_size=cell_size, origin=origin)
     elif isinstance(source, (str, os.PathLike)):
         path = Path(source)
         suffix = path.suffix.lower()
-        image_args = threshold is not None or invert or cell_size != 1.0
+        image_args = rule is not None or invert or cell_size != 1.0
         if suffix in (".yaml", ".yml", ".map") and (image_args or tuple(origin) != (0, 0)):
             raise InputError(
-                f"{path}: threshold, invert, cell_size and origin are for images; "
-                f"a {suffix} map file carries its own"
+                f"{path}: threshold, invert, the trinary rule, cell_size and origin are for "
+                f"images; a {suffix} map file carries its own"
             )
-        if unknown_free and suffix not in (".yaml", ".yml"):
-            raise InputError(f"{path}: unknown_free is for ROS maps (.yaml), which mark unknown")
+        if unknown_free and suffix not in (".yaml", ".yml") and not uses_trinary:
+            raise InputError(
+                f"{path}: unknown_free is for ROS maps (.yaml) and the trinary rule "
+                "(trinary=True), which mark unknown"
+            )
         if suffix in (".yaml", ".yml"):
             from .ros import load_ros
 
@@ -71,10 +95,37 @@ def load_map(
         elif suffix == ".map":
             from .movingai import load_movingai
 
-            m = load_movingai(path)
+            m = load_movingai(path, max_pixels=max_pixels)
         else:
-            t = 0.5 if threshold is None else float(threshold)
-            m = fimage.load_image(path, t, invert, cell_size, origin, max_pixels)
+            m = fimage.load_image(
+                path, rule or fimage.GreyRule(invert=invert), cell_size, origin, max_pixels
+            )
     else:
         raise InputError(f"a map must be a map file or a 2-D array, got {type(source).__name__}")
     return m.inflate(robot_radius) if robot_radius else m
+
+
+def _grey_rule(threshold, invert, trinary, free_thresh, occupied_thresh, unknown_free):
+    """The GreyRule the options name, or None when they name none (no threshold and no
+    trinary rule: a boolean array, or a map file that carries its own)."""
+    trinary = bool(trinary) or free_thresh is not None or occupied_thresh is not None
+    if trinary and threshold is not None:
+        raise InputError(
+            "give either threshold or the trinary rule (trinary, free_thresh, "
+            "occupied_thresh), not both"
+        )
+    if trinary:
+        return fimage.GreyRule(
+            invert=bool(invert),
+            trinary=True,
+            free_thresh=fimage.FREE_THRESH if free_thresh is None else free_thresh,
+            occupied_thresh=fimage.OCCUPIED_THRESH if occupied_thresh is None else occupied_thresh,
+            unknown_free=bool(unknown_free),
+        )
+    if threshold is None:
+        return None
+    try:
+        t = float(threshold)
+    except (TypeError, ValueError):
+        raise InputError(f"threshold must be a number in (0, 1], got {threshold!r}") from None
+    return fimage.GreyRule(threshold=t, invert=bool(invert))

@@ -3,10 +3,14 @@
 A .map file is a header, then ``map``, then `height` rows of `width` characters:
 ``.``, ``G``, ``S`` are free; ``@``, ``O``, ``T``, ``W`` are blocked. The header holds
 ``height N`` and ``width N`` (required) and ``type NAME`` (optional: re-headed files
-without it are read). Re-headed files that declare their own characters with
-``free CHARS`` / ``obstacle CHARS`` lines are read with those characters added to the
-sets above. Any other header line, a row of the wrong length, a wrong row count or a
-character of neither set is refused with the line it is on.
+without it are read). The ``map`` line may be left out (several public sets do): the
+first line after ``height`` and ``width`` that is one word (not a header line) is then
+the first row.
+Re-headed files that declare their own characters with ``free CHARS`` /
+``obstacle CHARS`` lines are read with those characters added to the sets above. Any
+other header line, a row of the wrong length, a wrong row count or a character of neither
+set is refused with the line it is on (line numbers count from 1, columns from 0, as in
+the file). A line ends in LF or CR LF; blank lines at the end are ignored.
 
 A .scen file is ``version 1`` (or 1.0), then one query a line: bucket, map, map width,
 map height, start x, start y, goal x, goal y, optimal length (tab-separated; plain
@@ -24,65 +28,114 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..maps import GridMap
+from ..limits import MAX_SCEN_BYTES, map_file_bytes
+from ..maps import MAX_PIXELS, GridMap
+from ._files import brief, read_regular
+from .image import row_blocks
 
 FREE = ".GS"
 BLOCKED = "@OTW"
+#: Lines of a .map header (blank ones included) read before giving up on finding the map.
+MAX_HEADER_LINES = 1000
 
 
-def load_movingai(path: Path) -> GridMap:
-    """The MovingAI map at `path` as a GridMap in cells (cell_size 1, origin (0, 0))."""
-    lines = _read_lines(path)
+def load_movingai(path: Path, max_pixels: int = MAX_PIXELS) -> GridMap:
+    """The MovingAI map at `path` as a GridMap in cells (cell_size 1, origin (0, 0)); a map
+    of more than `max_pixels` cells is refused from its header."""
+    data = read_regular(path, "MovingAI map file", map_file_bytes(max_pixels))
     header: dict[str, str] = {}
     free, blocked = set(FREE), set(BLOCKED)
-    i = 0
-    while i < len(lines) and lines[i].strip().lower() != "map":
-        line = lines[i].strip()
-        i += 1
-        if not line:
-            continue
+    pos, line_no = 0, 0  # line_no: lines before `pos`
+    while True:
+        if line_no >= MAX_HEADER_LINES or pos >= len(data):
+            raise InputError(
+                f"{path}: no 'map' line and no height and width before line {line_no + 1}; "
+                "not a MovingAI .map file"
+            )
+        nl = data.find(b"\n", pos)
+        end = len(data) if nl < 0 else nl
+        line = data[pos:end].decode("latin-1").strip()
+        if line.lower() == "map":
+            pos, line_no = end + 1, line_no + 1
+            break
         key, _, value = line.partition(" ")
         key, value = key.lower(), value.strip()
-        if key in ("type", "height", "width"):
+        if not line:
+            pass
+        elif key in ("type", "height", "width") and value:
             header[key] = value
         elif key in ("free", "obstacle") and value:
             (free if key == "free" else blocked).update(value.replace(" ", ""))
+        elif "height" in header and "width" in header and not value:
+            break  # no 'map' line: this one word (a header line has two) is the first row
         else:
             raise InputError(
-                f"{path}, line {i}: {line!r} is not a MovingAI header line (type, height, "
-                "width, free, obstacle), and no 'map' line came before it"
+                f"{path}, line {line_no + 1}: {brief(line)} is not a MovingAI header line "
+                "(type, height, width, free, obstacle), and no 'map' line came before it"
             )
-    if i == len(lines):
-        raise InputError(f"{path}: no 'map' line; not a MovingAI .map file")
+        pos, line_no = end + 1, line_no + 1
     if free & blocked:
-        raise InputError(f"{path}: characters {''.join(sorted(free & blocked))} are both")
+        raise InputError(f"{path}: characters {brief(''.join(sorted(free & blocked)))} are both")
     h, w = (_size(path, header, k) for k in ("height", "width"))
-    rows = [r.rstrip("\r\n") for r in lines[i + 1 :]]
-    while rows and not rows[-1].strip():
-        rows.pop()
-    if len(rows) != h:
-        raise InputError(f"{path}: the header says height {h}, the map has {len(rows)} rows")
-    for k, r in enumerate(rows):
-        if len(r) != w:
-            raise InputError(
-                f"{path}, line {i + 2 + k}: row of {len(r)} characters, the header says width {w}"
-            )
-    try:
-        grid = np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8).reshape(h, w)
-    except UnicodeEncodeError:
-        raise InputError(f"{path}: non-ASCII characters in the map") from None
+    if h * w > max_pixels:
+        raise InputError(
+            f"{path}: the header says {w} x {h} = {w * h:,} cells, over the limit of "
+            f"{max_pixels:,} (pass max_pixels to load a larger map deliberately)"
+        )
+    grid = _rows(path, data, pos, line_no, h, w)
     lut_free = np.zeros(256, bool)
     lut_known = np.zeros(256, bool)
-    lut_free[[ord(c) for c in free]] = True
-    lut_known[[ord(c) for c in free | blocked]] = True
-    bad = ~lut_known[grid]
-    if bad.any():
-        r, c = (int(v) for v in np.argwhere(bad)[0])
+    lut_free[[ord(c) for c in free if ord(c) < 256]] = True
+    lut_known[[ord(c) for c in free | blocked if ord(c) < 256]] = True
+    out = np.empty((h, w), dtype=bool)
+    for r0, r1 in row_blocks(h, w):
+        part = grid[r0:r1]
+        bad = ~lut_known[part]
+        if bad.any():
+            r, c = (int(v) for v in np.argwhere(bad)[0])
+            ch = chr(part[r, c])
+            raise InputError(
+                f"{path}, line {line_no + 1 + r0 + r}: character {ch!r} at column {c} is "
+                f"neither free ({''.join(sorted(free))[:40]}) nor blocked "
+                f"({''.join(sorted(blocked))[:40]})"
+            )
+        out[r0:r1] = ~lut_free[part]
+    return GridMap(out, source=str(path), units="cells")
+
+
+def _rows(path: Path, data: bytes, pos: int, line_no: int, h: int, w: int) -> np.ndarray:
+    """The h x w characters (uint8) of the rows from byte `pos` (line `line_no` + 1): each
+    row one line of w characters ending in LF or CR LF; blank lines at the end ignored."""
+    last = len(data.rstrip(b" \t\r\n"))  # the last row ends at the line end after this
+    end = data.find(b"\n", last)
+    end = len(data) if end < 0 else end
+    body = np.frombuffer(data, dtype=np.uint8)[pos : max(pos, end)]
+    nl = np.flatnonzero(body == 10)
+    n_rows = len(nl) + 1 if len(body) else 0
+    if n_rows != h:
+        raise InputError(f"{path}: the header says height {h}, the map has {n_rows} rows")
+    starts = np.concatenate(([0], nl + 1))
+    ends = np.concatenate((nl, [len(body)]))
+    cr = np.zeros(h, dtype=bool)
+    has = ends > starts
+    cr[has] = body[ends[has] - 1] == 13
+    lengths = ends - starts - cr
+    wrong = np.flatnonzero(lengths != w)
+    if len(wrong):
+        k = int(wrong[0])
         raise InputError(
-            f"{path}, line {i + 2 + r}: character {chr(grid[r, c])!r} at column {c} is "
-            f"neither free ({''.join(sorted(free))}) nor blocked ({''.join(sorted(blocked))})"
+            f"{path}, line {line_no + 1 + k}: row of {int(lengths[k])} characters, the header "
+            f"says width {w}"
         )
-    return GridMap(~lut_free[grid], source=str(path), units="cells")
+    if h == 1:
+        return body[:w].reshape(1, w)
+    stride = int(starts[1])
+    if np.all(np.diff(starts) == stride):  # the same line end on every row: a view
+        return np.lib.stride_tricks.as_strided(body, (h, w), (stride, 1), writeable=False)
+    keep = np.ones(len(body), dtype=bool)
+    keep[nl] = False
+    keep[(ends - 1)[cr]] = False
+    return body[keep].reshape(h, w)
 
 
 @dataclass(frozen=True)
@@ -166,11 +219,5 @@ def _size(path: Path, header: dict, key: str) -> int:
 
 
 def _read_lines(path: Path) -> list[str]:
-    if not path.exists():
-        raise InputError(f"map file not found: {path}")
-    if path.is_dir():
-        raise InputError(f"path is a folder, not a file: {path}")
-    try:
-        return path.read_text(encoding="latin-1").splitlines()
-    except OSError as e:
-        raise InputError(f"cannot read {path}: {e}") from None
+    data = read_regular(path, "MovingAI scen file", MAX_SCEN_BYTES)
+    return data.decode("latin-1").split("\n")

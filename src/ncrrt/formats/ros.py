@@ -1,10 +1,15 @@
 """ROS map_server / nav2 maps: a YAML file naming an image, in metres with y up.
 
-The YAML keys (read with PyYAML): ``image`` (relative to the YAML file), ``resolution``
+The YAML keys: ``image`` (relative to the YAML file), ``resolution``
 (metres per pixel), ``origin`` [x, y, yaw] (the lower-left pixel's lower-left corner in
 the map frame), ``negate`` (default 0), ``occupied_thresh`` (default 0.65), ``free_thresh``
 (default 0.196) and ``mode`` (trinary, the default; scale; raw). A non-zero yaw is
 refused: the planner's grid is axis-aligned in the map frame.
+
+Numbers are read as ROS reads them (yaml-cpp, YAML 1.2): ``5e-2`` and ``-1e1`` are
+numbers (PyYAML's YAML 1.1 rules would make them strings), and so is a quoted number
+such as ``"0.05"``. Errors show a value by a short summary (`brief`), so a hostile file
+(nested anchors, a "billion laughs") is refused at once.
 
 Each pixel gets the ROS occupancy classes. Its grey value x in [0, 255] is the mean of
 its colour channels. In trinary and scale mode p = (255 - x) / 255, or x / 255 with
@@ -19,26 +24,66 @@ blocked unless ``unknown_free=True``.
 
 from __future__ import annotations
 
+import functools
 import math
+import re
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputError
+from ..limits import MAX_YAML_BYTES
 from ..maps import GridMap
-from .image import open_image
+from ._files import brief, read_regular
+from .image import open_image, row_blocks
 
 MODES = ("trinary", "scale", "raw")
+_FLOAT = "tag:yaml.org,2002:float"
+#: A number as YAML 1.2's core schema writes it (plus YAML 1.1's "1." and "1_000.5").
+NUMBER = re.compile(
+    r"""^(?:[-+]?[0-9][0-9_]*\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?\.[0-9][0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""",
+    re.X,
+)
+_DECIMAL = re.compile(r"^\s*[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?\s*$")
+
+
+@functools.cache
+def _loader():
+    """PyYAML's safe loader with YAML 1.2's floats (``5e-2``, ``1e10``) added to YAML 1.1's
+    (which need a dot and a signed exponent); the pure-Python parser, where deep nesting
+    is a RecursionError (libyaml's composer crashes the process on it)."""
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        pass
+
+    Loader.yaml_implicit_resolvers = {
+        first: [(tag, NUMBER if tag == _FLOAT else rx) for tag, rx in resolvers]
+        for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+    }
+    return Loader
 
 
 def load_ros(path: Path, *, unknown_free: bool = False, max_pixels: int) -> GridMap:
     """The ROS map at `path` (a .yaml file) as a y-up GridMap in metres."""
     meta = _read_yaml(path)
-    levels, alpha = _read_levels(path, meta["image"], max_pixels)
-    free, occupied = classify(levels, alpha, meta)
-    blocked = occupied if unknown_free else ~free
+    img_path = Path(meta["image"])
+    if not img_path.is_absolute():
+        img_path = path.parent / img_path
+    if not img_path.exists():
+        raise InputError(f"{path}: its image {img_path} does not exist")
+    with open_image(img_path, max_pixels) as img:
+        h, w = img.height, img.width
+        blocked = np.empty((h, w), dtype=bool)  # stored flipped: row 0 = the image's bottom
+        for r0, r1, levels, alpha in level_blocks(img, img_path):
+            free, occupied = classify(levels, alpha, meta)
+            blocked[h - r1 : h - r0] = (occupied if unknown_free else ~free)[::-1]
     return GridMap(
-        blocked[::-1],  # row 0 = the image's bottom row = lowest y
+        blocked,
         cell_size=meta["resolution"],
         origin=meta["origin"],
         source=str(path),
@@ -72,58 +117,63 @@ def classify(
     return known & (p < free_t), known & (p > occ_t)
 
 
-def _read_levels(path: Path, image: str, max_pixels: int):
-    """Grey values in [0, 255] (the mean of the colour channels) and alpha (or None)."""
-    img_path = Path(image)
-    if not img_path.is_absolute():
-        img_path = path.parent / img_path
-    if not img_path.exists():
-        raise InputError(f"{path}: its image {img_path} does not exist")
-    with open_image(img_path, max_pixels) as img:
-        mode = img.mode
+def level_blocks(img, path: object):
+    """(r0, r1, grey values of rows r0:r1 in [0, 255] (the mean of the colour channels),
+    their alpha or None) of a Pillow image, by row blocks."""
+    mode = img.mode
+    scale = 1.0
+    if mode in ("I;16", "I;16B", "I;16L", "I;16N", "I"):
+        hi = img.getextrema()[1]
+        scale = 257.0 if hi > 255 else 1.0
+    has_alpha = "A" in mode or (mode == "P" and "transparency" in img.info)
+    for r0, r1 in row_blocks(img.height, img.width):
+        part = img.crop((0, r0, img.width, r1))
         if mode in ("I;16", "I;16B", "I;16L", "I;16N", "I"):
-            a = np.asarray(img, dtype=np.float64)
-            return (a / 257.0 if a.max(initial=0) > 255 else a), None
-        if mode in ("L", "1"):
-            return np.asarray(img.convert("L") if mode == "1" else img, dtype=np.uint8), None
-        if mode == "F":
-            return np.asarray(img, dtype=np.float64), None
-        if mode == "LA":
-            a = np.asarray(img, dtype=np.uint8)
-            return a[..., 0].copy(), a[..., 1].copy()
-        has_alpha = "A" in mode or (mode == "P" and "transparency" in img.info)
-        rgba = np.asarray(img.convert("RGBA"), dtype=np.float64)
-        return rgba[..., :3].mean(axis=2), (rgba[..., 3] if has_alpha else None)
+            yield r0, r1, np.asarray(part, dtype=np.float64) / scale, None
+        elif mode in ("L", "1"):
+            yield r0, r1, np.asarray(part.convert("L") if mode == "1" else part, np.uint8), None
+        elif mode == "F":
+            yield r0, r1, np.asarray(part, dtype=np.float64), None
+        elif mode == "LA":
+            a = np.asarray(part, dtype=np.uint8)
+            yield r0, r1, a[..., 0].copy(), a[..., 1].copy()
+        else:
+            try:
+                rgba = np.asarray(part.convert("RGBA"), dtype=np.float64)
+            except (ValueError, OSError) as e:
+                raise InputError(
+                    f"map image {path}: mode {mode} cannot be read as grey levels ({e})"
+                ) from None
+            yield r0, r1, rgba[..., :3].mean(axis=2), (rgba[..., 3] if has_alpha else None)
 
 
 def _read_yaml(path: Path) -> dict:
     import yaml
 
-    if not path.exists():
-        raise InputError(f"map file not found: {path}")
-    if path.is_dir():
-        raise InputError(f"map path is a folder, not a ROS map YAML file: {path}")
+    data = read_regular(path, "ROS map YAML file", MAX_YAML_BYTES)
     try:
-        meta = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (yaml.YAMLError, UnicodeDecodeError) as e:
+        meta = yaml.load(data, Loader=_loader())  # a SafeLoader
+    except yaml.YAMLError as e:
         first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise InputError(f"{path}: not valid YAML ({first})") from None
-    except OSError as e:
-        raise InputError(f"cannot read {path}: {e}") from None
+        raise InputError(f"{path}: not valid YAML ({first[:200]})") from None
+    except RecursionError:
+        raise InputError(f"{path}: not a ROS map YAML file (nested too deeply)") from None
+    except (ValueError, OverflowError) as e:  # an int of too many digits, a bad date
+        raise InputError(f"{path}: not valid YAML ({str(e)[:200]})") from None
     if not isinstance(meta, dict):
         raise InputError(f"{path}: a ROS map YAML file must be a mapping of keys")
     missing = [k for k in ("image", "resolution", "origin") if k not in meta]
     if missing:
         raise InputError(f"{path}: missing key(s) {', '.join(missing)} of a ROS map")
     if not isinstance(meta["image"], str) or not meta["image"].strip():
-        raise InputError(f"{path}: image must be a file name, got {meta['image']!r}")
+        raise InputError(f"{path}: image must be a file name, got {brief(meta['image'])}")
     out = {"image": meta["image"].strip()}
     out["resolution"] = _number(path, meta, "resolution")
     if out["resolution"] <= 0:
-        raise InputError(f"{path}: resolution must be positive, got {out['resolution']}")
+        raise InputError(f"{path}: resolution must be positive, got {out['resolution']:g}")
     org = meta["origin"]
     if not isinstance(org, list | tuple) or len(org) not in (2, 3):
-        raise InputError(f"{path}: origin must be [x, y, yaw], got {org!r}")
+        raise InputError(f"{path}: origin must be [x, y, yaw], got {brief(org)}")
     vals = [_number(path, {"origin": v}, "origin") for v in org]
     if len(vals) == 3 and vals[2] != 0.0:
         raise InputError(
@@ -139,18 +189,22 @@ def _read_yaml(path: Path) -> dict:
             f"{out['free_thresh']:g} and occupied_thresh {out['occupied_thresh']:g}"
         )
     neg = meta.get("negate", 0)
-    if neg not in (0, 1) or isinstance(neg, float):  # True/False are 1/0
-        raise InputError(f"{path}: negate must be 0 or 1, got {neg!r}")
+    if isinstance(neg, float) or not isinstance(neg, int) or neg not in (0, 1):
+        raise InputError(f"{path}: negate must be 0 or 1, got {brief(neg)}")  # True/False: 1/0
     out["negate"] = bool(neg)
     mode = meta.get("mode", "trinary")
     if not isinstance(mode, str) or mode.lower() not in MODES:
-        raise InputError(f"{path}: mode must be one of {', '.join(MODES)}, got {mode!r}")
+        raise InputError(f"{path}: mode must be one of {', '.join(MODES)}, got {brief(mode)}")
     out["mode"] = mode.lower()
     return out
 
 
 def _number(path: Path, meta: dict, key: str, default: float | None = None) -> float:
+    """meta[key] as a finite float: a YAML number, or a string that is a decimal number
+    (yaml-cpp converts a quoted "0.05" too)."""
     v = meta.get(key, default)
+    if isinstance(v, str) and _DECIMAL.match(v):
+        v = float(v)
     if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-        raise InputError(f"{path}: {key} must be a finite number, got {v!r}")
+        raise InputError(f"{path}: {key} must be a finite number, got {brief(v)}")
     return float(v)
