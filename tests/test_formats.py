@@ -120,6 +120,11 @@ def test_ros_origin_and_flip(tmp_path):
     assert not m.is_free((x, y)) and m.is_free((1.35, 2.15)) and m.is_free((1.35, 2.35))
     assert m.to_pixel((x, y)) == (3, 1)
     assert m.blocked[2, 3] and m.blocked.sum() == 1  # stored with row 0 at the bottom
+    # messages name the file's own pixel, not the stored (flipped) row
+    assert m.describe_cell(*m.cell_of((x, y))) == "image pixel col 3, row 1 (row 0 at the top)"
+    plain = ncrrt.load_map(tmp_path / "m.pgm", threshold=0.5)
+    assert plain.describe_cell(*plain.cell_of((3.5, 1.5))) == "cell col 3, row 1"
+    assert plain.blocked[1, 3]
 
 
 @given(

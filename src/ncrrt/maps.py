@@ -126,6 +126,14 @@ class GridMap:
         row = np.asarray(row)
         return self.cell_center(col, self.rows - 1 - row if self.y_up else row)
 
+    def describe_cell(self, col: int, row: int) -> str:
+        """How a message names stored cell (col, row): in the source file's own rows. For a
+        y-up map (ROS, stored flipped) that is image row rows-1-row, counted from the top
+        of the image; otherwise the stored row itself (an image's or a .map's row)."""
+        if self.y_up:
+            return f"image pixel col {col}, row {self.rows - 1 - row} (row 0 at the top)"
+        return f"cell col {col}, row {row}"
+
     def inflate(self, robot_radius: float) -> GridMap:
         """A new map in which a disc robot of radius `robot_radius` (world units) fits.
 

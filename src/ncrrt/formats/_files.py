@@ -42,16 +42,17 @@ def _size(n: float) -> str:
     return f"{n:.0f} bytes"
 
 
-def open_regular(path: Path, what: str, max_bytes: int) -> BinaryIO:
+def open_regular(path: Path, what: str, max_bytes: int, missing: str = "") -> BinaryIO:
     """`path` opened for reading in binary, after checking that it is a regular file of
-    at most `max_bytes` bytes; else an InputError naming `what` and the cause.
+    at most `max_bytes` bytes; else an InputError naming `what` and the cause (`missing`:
+    the words for a path that does not exist, default "WHAT not found").
 
     The file is opened without blocking (a FIFO would otherwise wait for a writer) and
     checked on the open descriptor, so a path swapped after the check is still caught."""
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except OSError as e:
-        raise _os_error(path, what, e) from None
+        raise _os_error(path, what, e, missing) from None
     try:
         st = os.fstat(fd)
         if stat.S_ISDIR(st.st_mode):
@@ -71,9 +72,9 @@ def open_regular(path: Path, what: str, max_bytes: int) -> BinaryIO:
         raise
 
 
-def read_regular(path: Path, what: str, max_bytes: int) -> bytes:
+def read_regular(path: Path, what: str, max_bytes: int, missing: str = "") -> bytes:
     """The bytes of the regular file `path` (see `open_regular`), at most `max_bytes`."""
-    with open_regular(path, what, max_bytes) as f:
+    with open_regular(path, what, max_bytes, missing) as f:
         try:
             size = os.fstat(f.fileno()).st_size
             parts = [f.read(size + 1)]  # a buffer of the file's size, not of the cap
@@ -91,9 +92,9 @@ def read_regular(path: Path, what: str, max_bytes: int) -> bytes:
     return parts[0] if len(parts) == 1 else b"".join(parts)
 
 
-def _os_error(path: Path, what: str, e: OSError) -> Exception:
+def _os_error(path: Path, what: str, e: OSError, missing: str = "") -> Exception:
     if e.errno == errno.ENOENT:
-        return InputError(f"{what} not found: {path}")
+        return InputError(f"{missing or what + ' not found'}: {path}")
     if e.errno == errno.EISDIR:
         return InputError(f"{what} {path} is a folder, not a file")
     reason = e.strerror or str(e) or type(e).__name__

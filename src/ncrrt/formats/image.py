@@ -203,7 +203,7 @@ def open_image(path: Path, max_pixels: int) -> Iterator[Image.Image]:
     decoding), a file Pillow cannot decode."""
     from PIL import Image, UnidentifiedImageError
 
-    f = open_regular(Path(path), "map image", image_file_bytes(max_pixels))
+    f = open_regular(Path(path), "map image", image_file_bytes(max_pixels), "map file not found")
     saved = Image.MAX_IMAGE_PIXELS
     img = None
     try:

@@ -150,7 +150,7 @@ def level_blocks(img, path: object):
 def _read_yaml(path: Path) -> dict:
     import yaml
 
-    data = read_regular(path, "ROS map YAML file", MAX_YAML_BYTES)
+    data = read_regular(path, "ROS map YAML file", MAX_YAML_BYTES, "map file not found")
     try:
         meta = yaml.load(data, Loader=_loader())  # a SafeLoader
     except yaml.YAMLError as e:
