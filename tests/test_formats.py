@@ -345,7 +345,7 @@ def test_images_by_map_servers_trinary_rule(tmp_path):
     assert loose.blocked[0].tolist() == occ.tolist()
     neg = ncrrt.load_map(tmp_path / "t.pgm", trinary=True, invert=True)
     assert neg.blocked[0].tolist() == (~ros_classes(LEVELS[0] / 1.0, negate=True)[0]).tolist()
-    own = ncrrt.load_map(tmp_path / "t.pgm", free_thresh=0.25, occupied_thresh=0.3)
+    own = ncrrt.load_map(tmp_path / "t.pgm", free_thresh=np.float32(0.25), occupied_thresh=0.3)
     assert own.blocked[0].tolist() == [True] * 5 + [False] * 5  # as the ROS test above
     only = ncrrt.load_map(tmp_path / "t.pgm", occupied_thresh=0.9, unknown_free=True)
     assert only.blocked[0].tolist() == ros_classes(LEVELS[0] / 1.0, occ=0.9)[1].tolist()
@@ -359,6 +359,8 @@ def test_images_by_map_servers_trinary_rule(tmp_path):
         ({"free_thresh": 0.7}, "free_thresh <= occupied_thresh"),
         ({"occupied_thresh": float("nan")}, "occupied_thresh must be a finite number"),
         ({"unknown_free": True}, "unknown_free is for ROS maps"),
+        ({"free_thresh": "low"}, "free_thresh must be a number"),
+        ({"threshold": True}, "threshold must be a number"),
     ]:
         with pytest.raises(ncrrt.InputError, match=message):
             ncrrt.load_map(tmp_path / "t.pgm", **kw)

@@ -54,7 +54,9 @@ def load_map(
     keeps map_server's default, 0.196 and 0.65). The occupancy of a pixel is
     p = 1 - grey (p = grey with ``invert``, as map_server's ``negate``); it is occupied
     when p > occupied_thresh, free when p < free_thresh, otherwise unknown; occupied and
-    unknown pixels are obstacles, unknown ones free with ``unknown_free=True``.
+    unknown pixels are obstacles, unknown ones free with ``unknown_free=True``. (The grey
+    level is the one the threshold rule reads, luminance for colour; a ROS map's own
+    image is read by map_server's rule, the mean of the channels.)
 
     `max_pixels` caps the cells of an image or .map file, checked from its header before
     decoding (the file's size is capped in proportion, `ncrrt.limits`). Map files must
@@ -118,14 +120,21 @@ def _grey_rule(threshold, invert, trinary, free_thresh, occupied_thresh, unknown
         return fimage.GreyRule(
             invert=bool(invert),
             trinary=True,
-            free_thresh=fimage.FREE_THRESH if free_thresh is None else free_thresh,
-            occupied_thresh=fimage.OCCUPIED_THRESH if occupied_thresh is None else occupied_thresh,
+            free_thresh=_as_float("free_thresh", free_thresh, fimage.FREE_THRESH),
+            occupied_thresh=_as_float("occupied_thresh", occupied_thresh, fimage.OCCUPIED_THRESH),
             unknown_free=bool(unknown_free),
         )
     if threshold is None:
         return None
+    return fimage.GreyRule(threshold=_as_float("threshold", threshold, 0.5), invert=bool(invert))
+
+
+def _as_float(name: str, value, default: float) -> float:
+    if value is None:
+        return default
+    if isinstance(value, bool):
+        raise InputError(f"{name} must be a number, got {value!r}")
     try:
-        t = float(threshold)
+        return float(value)
     except (TypeError, ValueError):
-        raise InputError(f"threshold must be a number in (0, 1], got {threshold!r}") from None
-    return fimage.GreyRule(threshold=t, invert=bool(invert))
+        raise InputError(f"{name} must be a number, got {value!r}") from None
