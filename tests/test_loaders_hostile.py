@@ -136,6 +136,14 @@ def test_missing_folder_and_unreadable_paths(tmp_path):
         ncrrt.load_map(tmp_path / "dangling.png")
     with pytest.raises(ncrrt.InputError, match="not found"):
         read_scen(tmp_path / "none.scen")
+    for bad in ("a\0.png", "x" * 5000 + ".map", "x" * 5000 + ".png"):
+        with pytest.raises(ncrrt.InputError, match=r"not a valid path|File name too long"):
+            ncrrt.load_map(tmp_path / bad)
+    # a ROS map naming an image by a path the system refuses
+    for image in ('"m\\0.pgm"', "x" * 5000 + ".pgm"):
+        (tmp_path / "r.yaml").write_text(f"image: {image}\nresolution: 1\norigin: [0, 0]\n")
+        with pytest.raises(ncrrt.InputError, match=r"not a valid path|File name too long"):
+            ncrrt.load_map(tmp_path / "r.yaml")
 
 
 # ---------------------------------------------------------------- damaged images

@@ -45,7 +45,7 @@ def _size(n: float) -> str:
 def open_regular(path: Path, what: str, max_bytes: int, missing: str = "") -> BinaryIO:
     """`path` opened for reading in binary, after checking that it is a regular file of
     at most `max_bytes` bytes; else an InputError naming `what` and the cause (`missing`:
-    the words for a path that does not exist, default "WHAT not found").
+    the message for a path that does not exist, default "WHAT not found: PATH").
 
     The file is opened without blocking (a FIFO would otherwise wait for a writer) and
     checked on the open descriptor, so a path swapped after the check is still caught."""
@@ -53,6 +53,8 @@ def open_regular(path: Path, what: str, max_bytes: int, missing: str = "") -> Bi
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except OSError as e:
         raise _os_error(path, what, e, missing) from None
+    except ValueError:  # a NUL character in the path
+        raise InputError(f"{what} {brief(str(path))} is not a valid path") from None
     try:
         st = os.fstat(fd)
         if stat.S_ISDIR(st.st_mode):
@@ -94,7 +96,7 @@ def read_regular(path: Path, what: str, max_bytes: int, missing: str = "") -> by
 
 def _os_error(path: Path, what: str, e: OSError, missing: str = "") -> Exception:
     if e.errno == errno.ENOENT:
-        return InputError(f"{missing or what + ' not found'}: {path}")
+        return InputError(missing or f"{what} not found: {path}")
     if e.errno == errno.EISDIR:
         return InputError(f"{what} {path} is a folder, not a file")
     reason = e.strerror or str(e) or type(e).__name__

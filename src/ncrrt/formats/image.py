@@ -197,13 +197,14 @@ def row_blocks(rows: int, cols: int) -> Iterator[tuple[int, int]]:
 
 
 @contextmanager
-def open_image(path: Path, max_pixels: int) -> Iterator[Image.Image]:
-    """The loaded Pillow image at `path`, or an InputError naming the file: not found, a
-    folder, not a regular file, over `max_pixels` (checked from the header, before
-    decoding), a file Pillow cannot decode."""
+def open_image(path: Path, max_pixels: int, missing: str = "") -> Iterator[Image.Image]:
+    """The loaded Pillow image at `path`, or an InputError naming the file: not found
+    (the message `missing`), a folder, not a regular file, over `max_pixels` (checked
+    from the header, before decoding), a file Pillow cannot decode."""
     from PIL import Image, UnidentifiedImageError
 
-    f = open_regular(Path(path), "map image", image_file_bytes(max_pixels), "map file not found")
+    missing = missing or f"map file not found: {path}"
+    f = open_regular(Path(path), "map image", image_file_bytes(max_pixels), missing)
     saved = Image.MAX_IMAGE_PIXELS
     img = None
     try:

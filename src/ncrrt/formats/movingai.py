@@ -42,7 +42,8 @@ MAX_HEADER_LINES = 1000
 def load_movingai(path: Path, max_pixels: int = MAX_PIXELS) -> GridMap:
     """The MovingAI map at `path` as a GridMap in cells (cell_size 1, origin (0, 0)); a map
     of more than `max_pixels` cells is refused from its header."""
-    data = read_regular(path, "MovingAI map file", map_file_bytes(max_pixels), "map file not found")
+    missing = f"map file not found: {path}"
+    data = read_regular(path, "MovingAI map file", map_file_bytes(max_pixels), missing)
     header: dict[str, str] = {}
     free, blocked = set(FREE), set(BLOCKED)
     pos, line_no = 0, 0  # line_no: lines before `pos`
@@ -219,5 +220,5 @@ def _size(path: Path, header: dict, key: str) -> int:
 
 
 def _read_lines(path: Path) -> list[str]:
-    data = read_regular(path, "MovingAI scen file", MAX_SCEN_BYTES, "scen file not found")
+    data = read_regular(path, "MovingAI scen file", MAX_SCEN_BYTES, f"scen file not found: {path}")
     return data.decode("latin-1").splitlines()

@@ -74,9 +74,8 @@ def load_ros(path: Path, *, unknown_free: bool = False, max_pixels: int) -> Grid
     img_path = Path(meta["image"])
     if not img_path.is_absolute():
         img_path = path.parent / img_path
-    if not img_path.exists():
-        raise InputError(f"{path}: its image {img_path} does not exist")
-    with open_image(img_path, max_pixels) as img:
+    missing = f"{path}: its image {brief(str(img_path))} does not exist"
+    with open_image(img_path, max_pixels, missing) as img:
         h, w = img.height, img.width
         blocked = np.empty((h, w), dtype=bool)  # stored flipped: row 0 = the image's bottom
         for r0, r1, levels, alpha in level_blocks(img, img_path):
@@ -150,7 +149,7 @@ def level_blocks(img, path: object):
 def _read_yaml(path: Path) -> dict:
     import yaml
 
-    data = read_regular(path, "ROS map YAML file", MAX_YAML_BYTES, "map file not found")
+    data = read_regular(path, "ROS map YAML file", MAX_YAML_BYTES, f"map file not found: {path}")
     try:
         meta = yaml.load(data, Loader=_loader())  # a SafeLoader
     except yaml.YAMLError as e:
