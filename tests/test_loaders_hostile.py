@@ -76,10 +76,34 @@ def test_billion_laughs_in_a_used_key_is_one_short_line(tmp_path, key):
     assert key in err and len(err) < 400 and seconds < 10, (seconds, err)
 
 
-def test_deeply_nested_yaml_is_refused(tmp_path):
-    (tmp_path / "x.yaml").write_text("image: " + "[" * 20000 + "]" * 20000 + "\n")
+@pytest.mark.parametrize(
+    "text",
+    [
+        "image: " + "[" * 5000 + "]" * 5000 + "\n",  # refused before parsing
+        "image: " + "{a: " * 3000 + "}" * 3000 + "\n",
+        "image:\n" + "- " * 5000 + "x\n",  # block sequences: the parser's recursion
+    ],
+    ids=["lists", "mappings", "block-sequences"],
+)
+def test_deeply_nested_yaml_is_refused(tmp_path, text):
+    (tmp_path / "x.yaml").write_text(text)
+    t = time.perf_counter()
     with pytest.raises(ncrrt.InputError, match="nested too deeply"):
         ncrrt.load_map(tmp_path / "x.yaml")
+    assert time.perf_counter() - t < 10
+
+
+def test_the_largest_yaml_allowed_is_parsed_in_seconds(tmp_path):
+    # short items are the slowest to parse per byte (pure-Python PyYAML): the size cap
+    # keeps the worst file under the cap within a few seconds
+    Image.fromarray(np.full((3, 3), 254, np.uint8)).save(tmp_path / "m.pgm")
+    head = "image: m.pgm\nresolution: 1\norigin: [0, 0]\nx: ["
+    n = (limits.MAX_YAML_BYTES - len(head) - 3) // 2
+    (tmp_path / "x.yaml").write_text(head + "1," * n + "1]\n")
+    assert (tmp_path / "x.yaml").stat().st_size <= limits.MAX_YAML_BYTES
+    t = time.perf_counter()
+    assert ncrrt.load_map(tmp_path / "x.yaml").blocked.shape == (3, 3)
+    assert time.perf_counter() - t < 10
 
 
 # ---------------------------------------------------------------- not regular files

@@ -38,6 +38,8 @@ from ._files import brief, read_regular
 from .image import open_image, row_blocks
 
 MODES = ("trinary", "scale", "raw")
+#: Deepest [ ] / { } nesting read in a YAML file (a ROS map's is 1).
+MAX_NESTING = 100
 _FLOAT = "tag:yaml.org,2002:float"
 #: A number as YAML 1.2's core schema writes it (plus YAML 1.1's "1." and "1_000.5").
 NUMBER = re.compile(
@@ -150,6 +152,8 @@ def _read_yaml(path: Path) -> dict:
     import yaml
 
     data = read_regular(path, "ROS map YAML file", MAX_YAML_BYTES, f"map file not found: {path}")
+    if _flow_depth(data) > MAX_NESTING:  # refused at once, not by the parser's recursion
+        raise InputError(f"{path}: not a ROS map YAML file (nested too deeply)")
     try:
         meta = yaml.load(data, Loader=_loader())  # a SafeLoader
     except yaml.YAMLError as e:
@@ -196,6 +200,14 @@ def _read_yaml(path: Path) -> dict:
         raise InputError(f"{path}: mode must be one of {', '.join(MODES)}, got {brief(mode)}")
     out["mode"] = mode.lower()
     return out
+
+
+def _flow_depth(data: bytes) -> int:
+    """The deepest nesting of [ and { in `data` (brackets in strings count too: a bound,
+    enough to refuse what no map file holds)."""
+    b = np.frombuffer(data, dtype=np.uint8)
+    step = np.isin(b, (91, 123)).astype(np.int32) - np.isin(b, (93, 125))
+    return int(np.cumsum(step).max(initial=0))
 
 
 def _number(path: Path, meta: dict, key: str, default: float | None = None) -> float:
