@@ -57,8 +57,8 @@ PLOT_BYTES_PER_CELL = 4
 #: Largest ROS map YAML file: a map's YAML is a few lines, and PyYAML's pure-Python parser
 #: (the one that survives deep nesting) takes about a second for 64 KiB of short items.
 MAX_YAML_BYTES = 64 * 1024
-#: Largest MovingAI .scen file (about 400,000 queries).
-MAX_SCEN_BYTES = 32 * 1024**2
+#: Largest MovingAI .scen file: about 100,000 queries, read in about a second.
+MAX_SCEN_BYTES = 8 * 1024**2
 #: Largest scenario JSON file.
 MAX_SCENARIO_BYTES = 16 * 1024**2
 
