@@ -106,6 +106,22 @@ def test_the_largest_yaml_allowed_is_parsed_in_seconds(tmp_path):
     assert time.perf_counter() - t < 10
 
 
+def test_long_values_in_map_and_scen_files_are_shown_short(tmp_path):
+    long = "x" * 1_000_000
+    cases = [
+        ("a.scen", f"version 1\n0\ta.map\t6\t4\t0\t0\t5\t{long}\t1\n", "must be numbers"),
+        ("b.scen", f"version {long}\n", "is not 1 or 1.0"),
+        ("a.map", f"height {long}\nwidth 3\nmap\n...\n", "must be a positive integer"),
+        ("b.map", f"height 1\nwidth 3\nfree x\n{long} y\n", "not a MovingAI header"),
+    ]
+    for name, text, message in cases:
+        path = tmp_path / name
+        path.write_text(text)
+        with pytest.raises(ncrrt.InputError, match=message) as e:
+            read_scen(path) if name.endswith(".scen") else ncrrt.load_map(path)
+        assert len(str(e.value)) < len(str(tmp_path)) + 200, str(e.value)[:300]
+
+
 # ---------------------------------------------------------------- not regular files
 @pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
 def test_devices_and_fifos_named_as_maps_are_refused_at_once(tmp_path):

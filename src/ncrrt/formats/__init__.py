@@ -15,6 +15,7 @@ import numpy as np
 from ..errors import InputError
 from ..maps import MAX_PIXELS, GridMap
 from . import image as fimage
+from ._files import brief
 from .image import MidGreyWarning
 
 __all__ = ["MidGreyWarning", "load_map"]
@@ -133,8 +134,8 @@ def _as_float(name: str, value, default: float) -> float:
     if value is None:
         return default
     if isinstance(value, bool):
-        raise InputError(f"{name} must be a number, got {value!r}")
+        raise InputError(f"{name} must be a number, got {brief(value)}")
     try:
         return float(value)
     except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {value!r}") from None
+        raise InputError(f"{name} must be a number, got {brief(value)}") from None

@@ -36,7 +36,7 @@ import numpy as np
 from ..errors import InputError
 from ..limits import image_file_bytes
 from ..maps import GridMap
-from ._files import open_regular
+from ._files import brief, open_regular
 
 if TYPE_CHECKING:
     from PIL import Image
@@ -70,7 +70,7 @@ class GreyRule:
         for name in ("threshold", "free_thresh", "occupied_thresh"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise InputError(f"{name} must be a finite number, got {v!r}")
+                raise InputError(f"{name} must be a finite number, got {brief(v)}")
         if not (0.0 < self.threshold <= 1.0):
             raise InputError(f"threshold must be in (0, 1], got {self.threshold}")
         if not (0.0 <= self.free_thresh <= self.occupied_thresh <= 1.0):

@@ -173,7 +173,7 @@ def read_scen(path: str | Path) -> list[ScenQuery]:
         raise InputError(f"{path}: a .scen file starts with 'version 1'")
     version = body[0][1].split()[1:]
     if version not in (["1"], ["1.0"]):
-        raise InputError(f"{path}: scen version {' '.join(version)!r} is not 1 or 1.0")
+        raise InputError(f"{path}: scen version {brief(' '.join(version))} is not 1 or 1.0")
     out: list[ScenQuery] = []
     for n, line in body[1:]:
         f = line.rstrip("\r\n").split("\t") if "\t" in line else line.split()
@@ -184,7 +184,7 @@ def read_scen(path: str | Path) -> list[ScenQuery]:
             opt = float(f[8])
         except ValueError:
             bad = line.strip()
-            raise InputError(f"{path}, line {n}: fields must be numbers: {bad!r}") from None
+            raise InputError(f"{path}, line {n}: fields must be numbers: {brief(bad)}") from None
         if min(ints) < 0 or not math.isfinite(opt) or opt < 0:
             raise InputError(f"{path}, line {n}: negative or non-finite field")
         b, w, h, sx, sy, gx, gy = ints
@@ -215,7 +215,7 @@ def _size(path: Path, header: dict, key: str) -> int:
     except ValueError:
         n = 0
     if n < 1:
-        raise InputError(f"{path}: {key} must be a positive integer, got {v!r}")
+        raise InputError(f"{path}: {key} must be a positive integer, got {brief(v)}")
     return n
 
 
