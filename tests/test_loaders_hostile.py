@@ -2,7 +2,8 @@
 command line, `InputError` in Python) within seconds and without growing memory.
 
 Cases that could hang (a device or FIFO named as a map, a "billion laughs" YAML) run the
-command line in a subprocess with a timeout. Every file is written here, small.
+command line in a subprocess with a timeout (one process for a group of cases, each
+timed). Every file is written here, small.
 """
 
 import itertools
@@ -28,17 +29,35 @@ SRC = str(Path(ncrrt.__file__).resolve().parent.parent)
 CHILD_ENV = {**os.environ, "PYTHONPATH": SRC}
 
 
-def cli_child(args: list[str], timeout: float = 60) -> tuple[int, str, float]:
-    """(exit code, stderr, seconds) of ``ncrrt ARGS`` in a fresh process."""
-    t = time.perf_counter()
+CLI_RUNS = textwrap.dedent(
+    """
+    import contextlib, io, json, sys, time
+    from ncrrt.cli import main
+
+    for args in json.loads(sys.argv[1]):
+        err = io.StringIO()
+        t = time.perf_counter()
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+            code = main(args)
+        print(json.dumps([code, err.getvalue(), time.perf_counter() - t]), flush=True)
+    """
+)
+
+
+def cli_children(runs: list[list[str]], timeout: float) -> list[tuple[int, str, float]]:
+    """(exit code, stderr, seconds) of ``ncrrt ARGS`` for each ARGS of `runs`, one after
+    the other in one fresh process (which must finish within `timeout`)."""
+    import json
+
     p = subprocess.run(
-        [sys.executable, "-m", "ncrrt.cli", *args],
+        [sys.executable, "-c", CLI_RUNS, json.dumps(runs)],
         capture_output=True,
         text=True,
         timeout=timeout,
         env=CHILD_ENV,
     )
-    return p.returncode, p.stderr, time.perf_counter() - t
+    assert p.returncode == 0, p.stderr
+    return [tuple(json.loads(line)) for line in p.stdout.splitlines()]
 
 
 def one_line(err: str) -> bool:
@@ -66,14 +85,18 @@ ROS_KEYS = {
 }
 
 
-@pytest.mark.parametrize("key", sorted(ROS_KEYS))
-def test_billion_laughs_in_a_used_key_is_one_short_line(tmp_path, key):
+def test_billion_laughs_in_a_used_key_is_one_short_line(tmp_path):
     Image.fromarray(np.full((3, 3), 254, np.uint8)).save(tmp_path / "m.pgm")
-    body = "".join(f"{k}: {'*i' if k == key else v}\n" for k, v in ROS_KEYS.items())
-    (tmp_path / "x.yaml").write_text(laughs() + body)
-    code, err, seconds = cli_child(["info", str(tmp_path / "x.yaml")], timeout=30)
-    assert code == 2 and one_line(err), err
-    assert key in err and len(err) < 400 and seconds < 10, (seconds, err)
+    runs = []
+    for key in sorted(ROS_KEYS):
+        body = "".join(f"{k}: {'*i' if k == key else v}\n" for k, v in ROS_KEYS.items())
+        (tmp_path / f"{key}.yaml").write_text(laughs() + body)
+        runs.append(["info", str(tmp_path / f"{key}.yaml")])
+    results = cli_children(runs, timeout=60)
+    assert len(results) == len(ROS_KEYS)
+    for key, (code, err, seconds) in zip(sorted(ROS_KEYS), results, strict=True):
+        assert code == 2 and one_line(err), (key, err)
+        assert key in err and len(err) < len(str(tmp_path)) + 300 and seconds < 10, (key, err)
 
 
 @pytest.mark.parametrize(
@@ -143,8 +166,9 @@ def test_devices_and_fifos_named_as_maps_are_refused_at_once(tmp_path):
     for scen, kind in (("f.scen", fifo), ("z.scen", dev)):
         args = ["plan", str(tmp_path / "a.map"), "--scen", str(tmp_path / scen), "--query", "0"]
         cases.append((args, kind))
-    for args, kind in cases:
-        code, err, seconds = cli_child(args, timeout=30)
+    results = cli_children([args for args, _ in cases], timeout=60)
+    assert len(results) == len(cases)
+    for (args, kind), (code, err, seconds) in zip(cases, results, strict=True):
         assert code == 2 and one_line(err), (args, err)
         assert f"is {kind}, not a regular file" in err and seconds < 10, (args, seconds, err)
 
