@@ -184,11 +184,13 @@ def _progress(runs_cfg: dict, progress_rows: list[tuple]) -> list[dict[str, Any]
     for (exp, cfg), rids in sorted(groups.items()):
         tmax = max(by_run[r][-1][0] for r in rids)
         grid = np.linspace(0.0, tmax, PROGRESS_STEPS) if tmax > 0 else np.zeros(1)
+        grid = np.array([float(f"{t:.4g}") for t in grid])  # the times the page shows
+        grid[-1] = tmax  # and the last one exact: every run's final value
         entry: dict[str, Any] = {
             "experiment": exp,
             "planner": cfg,
             "runs": len(rids),
-            "time": [float(f"{t:.4g}") for t in grid],
+            "time": grid.tolist(),
         }
         for i, attr in ((1, "iterations"), (2, "best_cost")):
             vals = np.full((len(rids), len(grid)), np.nan)

@@ -443,8 +443,8 @@
     }
     const hs = holm(ps.s), hr = holm(ps.r), hm = holm(ps.m);
     const show = (p, h) => (isFinite(p) ? `${pfmt(p)} [${pfmt(h)}]` : "-");
-    table($("tests"), ["planner", "bench", "success (solved/runs) vs baseline", "risk difference", "odds ratio", "Fisher p [Holm]",
-      "short route vs baseline", "Fisher p [Holm]", `${numeric} median vs baseline`, "Cliff's delta", "Mann-Whitney p [Holm]"],
+    table($("tests"), ["planner", "bench", "success (solved/runs) vs baseline", "risk difference", "odds ratio", "success: Fisher p [Holm]",
+      "short route vs baseline", "short route: Fisher p [Holm]", `${numeric} median vs baseline`, "Cliff's delta", "Mann-Whitney p [Holm]"],
       out.map((o, j) => {
         const c = o.cells.slice();
         c[5] = show(c[5], hs[j]);
