@@ -1,9 +1,12 @@
 """The report: numbers recomputed from the database, HTML embedding, histogram bins."""
 
 import base64
+import html
 import json
 import math
 import sqlite3
+import subprocess
+import sys
 from html.parser import HTMLParser
 
 import numpy as np
@@ -109,6 +112,26 @@ def test_report_files_html_and_markdown(small_db, tmp_path):
         assert data[:8] == b"\x89PNG\r\n\x1a\n"
         embedded.add(data)
     assert embedded == {(out / p).read_bytes() for p in pngs}
+    # the figures are the report's list of (title, file, draw), in its order
+    from ncrrt.report import paper_figures
+
+    _, cells = load(small_db)
+    figures = paper_figures(small_db, "bench", cells, SCEN, PLAN)
+    assert [f.file for f in figures] == [
+        "fig7_scenarios.png",
+        "fig8_hist_scenario1.png",
+        "fig9_hist_scenario4.png",
+        "fig2_4_6_trees.png",
+        "fig5_cluster.png",
+    ]
+    assert set(pngs) == {f.file for f in figures}
+    page = (out / "report.html").read_text()
+    for f in figures:  # each title captions its own picture
+        data = base64.b64encode((out / f.file).read_bytes()).decode()
+        assert f'{data}"><figcaption>{html.escape(f.title)}</figcaption>' in page
+    # the arena page beside it, linked from both
+    assert '<a href="arena.html">' in page and "](arena.html)" in (out / "report.md").read_text()
+    assert (out / "arena.html").stat().st_size > 700_000
     md = (out / "report.md").read_text()
     # a bench of the paper's scenarios only: the paper's layout, no generic section
     assert "## Table 6" in md and "## Table 7" in md and "## Table 8" in md
@@ -129,6 +152,17 @@ def test_report_files_html_and_markdown(small_db, tmp_path):
     with pytest.raises(Exception, match=r"already holds fig5_cluster\.png"):
         write_report(small_db, tmp_path / "other")
     assert (tmp_path / "other" / "fig5_cluster.png").read_bytes() == b"mine"
+
+
+def test_report_does_not_import_the_bench_harness():
+    from ncrrt.bench import DEFAULT_PLANNERS
+    from ncrrt.report import PAPER_BENCH_PLANNERS
+
+    assert PAPER_BENCH_PLANNERS == DEFAULT_PLANNERS
+    # (ncrrt.beyond runs benches, so it imports the harness; the report alone does not)
+    code = "import sys, ncrrt.report; print('ncrrt.bench' in sys.modules)"
+    got = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert got.stdout.strip() == "False"
 
 
 def test_histogram_bins_are_common_across_planners(small_db, tmp_path, monkeypatch):
@@ -265,7 +299,7 @@ def test_report_of_a_user_scenario_given_by_absolute_path(tmp_path, capsys):
 
 
 def test_a_failed_report_leaves_nothing_behind(small_db, tmp_path, monkeypatch):
-    import ncrrt.report as R
+    import ncrrt.report.paper as R
 
     def boom(*a, **k):
         raise RuntimeError("disk on fire")
@@ -290,7 +324,7 @@ def test_a_failed_report_leaves_nothing_behind(small_db, tmp_path, monkeypatch):
 
 
 def test_figure5_uses_the_bench_settings(tmp_path, monkeypatch):
-    import ncrrt.report as R
+    import ncrrt.report.paper as R
 
     db = tmp_path / "f5.db"
     bench(

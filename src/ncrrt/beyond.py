@@ -15,7 +15,6 @@ with the paper's values marked, and findings computed from the data.
 
 from __future__ import annotations
 
-import base64
 import html
 import math
 from collections.abc import Sequence
@@ -28,7 +27,8 @@ from .bench import DEFAULT_PLANNERS, bench, suite_planners, trial_seeds
 from .core import plan
 from .errors import InputError
 from .plot import draw_map, pyplot
-from .report import PAPER, Cell, _f, _html_table, _md_table, load
+from .report.paper import PAPER, Cell, load
+from .report.writing import _f, _html_figure, _html_table, _md_table, write_arena_page
 from .scenario import SHIPPED, load_scenario
 from .stats import fisher_exact
 
@@ -458,17 +458,15 @@ def add_section(
             parts.append(_html_table(rows))
         if fig is not None:
             md += [f"![{title}]({fig})", ""]
-            data = base64.b64encode((out / fig).read_bytes()).decode()
-            parts.append(
-                f'<figure><img alt="{html.escape(title)}" src="data:image/png;base64,{data}">'
-                f"<figcaption>{html.escape(title)}</figcaption></figure>"
-            )
+            parts.append(_html_figure(out, title, fig))
     with open(out / "report.md", "a") as f:
         f.write("\n".join(md) + "\n")
     page = (out / "report.html").read_text()
     cut = page.rfind("</body>")
     page = page[:cut] + "".join(parts) + page[cut:] if cut >= 0 else page + "".join(parts)
     (out / "report.html").write_text(page)
+    # the arena page again, now over the benches of this section too
+    write_arena_page(out, db, lambda msg: None)
     return words
 
 

@@ -230,6 +230,7 @@ def _pictures(db: Path, runs: list[dict], per: int, most: int, log) -> dict[str,
     if per <= 0 or most <= 0:
         return {}
     from ..plot import draw, pyplot
+    from ..report.replay import replay_run
 
     chosen: dict[tuple[int, int], list[dict]] = defaultdict(list)
     for r in sorted(runs, key=lambda r: (r["experimentid"], r["plannerid"], r["trial"])):
@@ -241,7 +242,7 @@ def _pictures(db: Path, runs: list[dict], per: int, most: int, log) -> dict[str,
     out = {}
     for r in picked:
         try:
-            sc, result = _replay(db, int(r["id"]))
+            sc, result = replay_run(db, int(r["id"]))
         except InputError as e:
             log(f"arena: run {r['id']} not drawn: {e}")
             continue
@@ -255,27 +256,6 @@ def _pictures(db: Path, runs: list[dict], per: int, most: int, log) -> dict[str,
         plt.close(fig)
         out[str(r["id"])] = base64.b64encode(buf.getvalue()).decode()
     return out
-
-
-def _replay(db: Path, run_id: int):
-    """Plan stored run `run_id` again from its seed and settings: (scenario, result).
-    (`ncrrt.bench.replay` does the same but reshapes the stored path to two columns,
-    which fails for a C-space path.)"""
-    from ..core import plan
-    from ..scenario import load_scenario
-
-    con = D.open_for_reading(db)
-    try:
-        row = D.run_for_replay(con, run_id)
-    finally:
-        con.close()
-    if row is None:
-        raise InputError(f"no run with id {run_id} in {db}")
-    sc = load_scenario(row["scenario"])
-    q = row.get("query")
-    start, goal = (sc.start, sc.goal) if q is None else (sc.query(q).start, sc.query(q).goal)
-    result = plan(sc.map, start, goal, planner=row["planner"], seed=row["seed"], **row["settings"])
-    return sc, result
 
 
 def collect(
