@@ -35,6 +35,7 @@ the generic report's section over the rest.
 from __future__ import annotations
 
 import sys
+import tempfile  # noqa: F401  (ncrrt.report.tempfile: tests patch its mkdtemp, as before)
 from pathlib import Path
 
 from ..errors import InputError
