@@ -106,13 +106,25 @@ def _kind(sql_type: str) -> str:
     return "real"
 
 
-def _number(v: Any, kind: str) -> Any:
-    if v is None:
-        return None
-    if kind == "real":
-        x = float(v)
-        return float(f"{x:.4g}") if math.isfinite(x) else None
-    return int(v)
+def _column(values: tuple, kind: str) -> list:
+    """A column of runs as the page holds it: integers as they are, real numbers to 4
+    significant figures (each the float nearest its 4-digit decimal, so JSON writes it
+    short), NULL and non-finite values as None."""
+    if kind != "real":
+        return [None if v is None else int(v) for v in values]
+    a = np.array(values, dtype=float)  # None -> nan
+    out = np.full(len(a), np.nan)
+    ok = np.isfinite(a) & (a != 0)
+    e = np.floor(np.log10(np.abs(a[ok]))).astype(int)
+    v = a[ok]
+    big = e >= 3  # round to a whole multiple of 10**(e-3): an exact product
+    small = ~big  # else round(v * 10**(3-e)) / 10**(3-e): an exact quotient, correctly rounded
+    r = np.empty(len(v))
+    r[big] = np.round(v[big] / 10.0 ** (e[big] - 3)) * 10.0 ** (e[big] - 3)
+    r[small] = np.round(v[small] * 10.0 ** (3 - e[small])) / 10.0 ** (3 - e[small])
+    out[ok] = r
+    out[np.isfinite(a) & (a == 0)] = 0.0
+    return [None if x != x else x for x in out.tolist()]
 
 
 def _scenario_info(key: str) -> dict[str, Any]:
@@ -288,18 +300,22 @@ def collect(
         p["label"] = p["name"] if names[p["name"]] == 1 else f"{p['name']} #{p['id']}"
         p["settings_json"] = json.loads(p["settings_json"])
     rcols, rrows = t["runs"]
-    dicts = [dict(zip(rcols, r, strict=True)) for r in rrows]
+    by_col = dict(zip(rcols, zip(*rrows, strict=True), strict=True)) if rrows else {}
     kinds = {c: _kind(t["kinds"].get(c, "")) for c in rcols}
     columns, empty = [], []
     for c in rcols:
         if c in ID_COLUMNS:
             continue
-        if all(r[c] is None for r in dicts):
+        if all(v is None for v in by_col.get(c, ())):
             empty.append(c)
             continue
         columns.append({"name": c, "kind": kinds[c]})
     keep = ["id", "experimentid", "plannerid", *(c["name"] for c in columns)]
-    data = {c: [_number(r[c], kinds.get(c, "int")) for r in dicts] for c in keep}
+    data = {c: _column(by_col.get(c, ()), kinds.get(c, "int")) for c in keep}
+    dicts = [
+        {k: by_col[k][i] for k in ("id", "experimentid", "plannerid", "trial", "path")}
+        for i in range(len(rrows))
+    ]
     # stored paths: the first trials of every (experiment, config) while they fit
     paths = _paths(dicts)
     runs_cfg = {int(r["id"]): (int(r["experimentid"]), int(r["plannerid"])) for r in dicts}
@@ -365,7 +381,7 @@ def _script(text: str) -> str:
 def render(payload: dict[str, Any]) -> str:
     """The page of `payload` (`collect`) as one HTML string."""
     blob = json.dumps(payload, separators=(",", ":"), allow_nan=False).encode()
-    packed = base64.b64encode(gzip.compress(blob, compresslevel=9, mtime=0)).decode()
+    packed = base64.b64encode(gzip.compress(blob, compresslevel=6, mtime=0)).decode()
     title = f"ncrrt arena: {payload['database']}"
     return (
         '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'

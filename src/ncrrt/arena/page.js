@@ -3,7 +3,7 @@
 (function () {
   "use strict";
   const Z95 = 1.959963984540054;
-  const A = (window.arena = { redraws: 0, views: {}, stats: {}, ready: null });
+  const A = (window.arena = { redraws: 0, views: {}, stats: {}, ready: null, drawMs: {} });
   const $ = (id) => document.getElementById(id);
   const TABS = [
     ["performance", "Performance"],
@@ -203,10 +203,12 @@
     spec = facetWrap(spec);
     spec.$schema = "https://vega.github.io/schema/vega-lite/v6.json"; // a name, never fetched
     spec.config = Object.assign({ font: "system-ui, sans-serif" }, spec.config || {});
+    const t = performance.now();
     const compiled = vegaLite.compile(spec).spec;
     const view = new vega.View(vega.parse(compiled), { renderer: "svg", container: el, hover: true });
     A.views[id] = view;
     await view.runAsync();
+    A.drawMs[id] = performance.now() - t;
   }
   function table(el, head, rows) {
     const t = document.createElement("table");
@@ -283,17 +285,42 @@
       else if (pair) note.push(`Tick "raw and simplified side by side" to see ${pair} beside it.`);
       const two = keys.length > 1;
       const y = { field: "value", type: "quantitative", title: two ? attr.replace(/^simplified_/, "") : attr, scale: { type: S.log ? "log" : "linear", zero: false } };
+      // box statistics computed here (quartiles; whiskers to the furthest value within
+      // 1.5 IQR; the values past them are the outliers), so a box costs the plot nothing
+      const boxes = new Map();
+      for (const v of values) {
+        const k = `${v.bench}\u0000${v.planner}\u0000${v.key}`;
+        if (!boxes.has(k)) boxes.set(k, { bench: v.bench, planner: v.planner, key: v.key, v: [] });
+        boxes.get(k).v.push(v.value);
+      }
+      const stats = [], outliers = [];
+      for (const b of boxes.values()) {
+        const x = b.v.sort((p, q) => p - q);
+        const q1 = quantile(x, 0.25), q3 = quantile(x, 0.75), med = quantile(x, 0.5);
+        const lo = q1 - 1.5 * (q3 - q1), hi = q3 + 1.5 * (q3 - q1);
+        const inside = x.filter((u) => u >= lo && u <= hi);
+        stats.push({ bench: b.bench, planner: b.planner, key: b.key, q1, q3, median: med, lo: inside[0], hi: inside[inside.length - 1], n: x.length });
+        if (S.outliers) for (const u of x) if (u < lo || u > hi) outliers.push({ bench: b.bench, planner: b.planner, key: b.key, value: u });
+      }
+      const X = { field: "planner", type: "nominal", sort: plannerOrder(), axis: { labelAngle: -30 } };
+      const color = two ? { field: "key", type: "nominal", title: null, sort: ["raw", "simplified"] } : { field: "planner", type: "nominal", sort: plannerOrder(), legend: null };
+      const off = two ? { xOffset: { field: "key", type: "nominal", sort: ["raw", "simplified"] } } : {};
+      const enc = (e) => Object.assign({ x: X }, off, e);
+      const rows2 = stats.map((r) => Object.assign({ kind: "box" }, r)).concat(outliers.map((r) => Object.assign({ kind: "out" }, r)));
+      const isBox = [{ filter: "datum.kind === 'box'" }];
       await draw("plot-box", {
-        data: { values },
-        mark: { type: "boxplot", extent: 1.5, outliers: S.outliers, median: { color: "#222" } },
+        data: { values: rows2 },
         width: Math.max(220, (two ? 60 : 40) * S.planners.size),
         height: 300,
-        encoding: Object.assign({
-          x: { field: "planner", type: "nominal", sort: plannerOrder(), axis: { labelAngle: -30 } },
-          y,
-          color: two ? { field: "key", type: "nominal", title: null, sort: ["raw", "simplified"] } : { field: "planner", type: "nominal", sort: plannerOrder(), legend: null },
-        }, two ? { xOffset: { field: "key", type: "nominal", sort: ["raw", "simplified"] } } : {}),
+        layer: [
+          { transform: isBox, mark: { type: "rule" }, encoding: enc({ y: Object.assign({}, y, { field: "lo" }), y2: { field: "hi" } }) },
+          { transform: isBox, mark: { type: "bar", size: two ? 12 : 18 }, encoding: enc({ y: { field: "q1", type: "quantitative" }, y2: { field: "q3" }, color,
+            tooltip: [{ field: "planner" }, { field: "key", title: "values" }, { field: "n", title: "runs" }, { field: "median" }, { field: "q1", title: "25%" }, { field: "q3", title: "75%" }] }) },
+          { transform: isBox, mark: { type: "tick", color: "#222", size: two ? 12 : 18 }, encoding: enc({ y: { field: "median", type: "quantitative" } }) },
+          { transform: [{ filter: "datum.kind === 'out'" }], mark: { type: "point", size: 12 }, encoding: enc({ y: { field: "value", type: "quantitative" }, color }) },
+        ],
       });
+      A.boxes = stats;
       // the empirical CDF, one step line per planner (and per raw / simplified)
       const groups = new Map();
       for (const v of values) {
@@ -302,9 +329,14 @@
         groups.get(k).push(v);
       }
       const ecdf = [];
+      const STEPS = 400; // a larger group is drawn through 400 of its steps, evenly spaced
       for (const g of groups.values()) {
         g.sort((a, b) => a.value - b.value);
-        g.forEach((v, j) => ecdf.push({ planner: v.planner, bench: v.bench, key: v.key, value: v.value, p: (j + 1) / g.length }));
+        const every = Math.max(1, Math.ceil(g.length / STEPS));
+        g.forEach((v, j) => {
+          if (j % every === 0 || j === g.length - 1)
+            ecdf.push({ planner: v.planner, bench: v.bench, key: v.key, value: v.value, p: (j + 1) / g.length });
+        });
       }
       await draw("plot-ecdf", {
         data: { values: ecdf },
@@ -745,7 +777,11 @@
   A.state = S;
 
   async function start() {
-    D = A.data = prepare(await decode());
+    const t0 = performance.now();
+    const raw = await decode();
+    const t1 = performance.now();
+    D = A.data = prepare(raw);
+    A.timing = { decode: t1 - t0, prepare: performance.now() - t1 };
     $("db-info").textContent = `${D.database}: ${D.n} runs, ${D.experiments.length} experiments, ${D.planners.length} planner configurations`;
     for (const [t, text] of TABS) {
       const b = document.createElement("button");
@@ -794,7 +830,9 @@
     };
     $("all-planners").addEventListener("click", () => all(true));
     $("no-planners").addEventListener("click", () => all(false));
+    const t2 = performance.now();
     await showTab("performance");
+    A.timing.draw = performance.now() - t2;
     A.openedMs = performance.now();
     document.body.dataset.ready = "1";
   }
