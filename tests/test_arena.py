@@ -406,3 +406,35 @@ def test_planner_arena_loads_and_plots_every_kind(kind, dbs, tmp_path):
         assert (tmp_path / "progress.png").stat().st_size > 1000
     else:
         assert progress.height == 0
+
+
+def test_raw_and_simplified_side_by_side_log_scale_and_outliers(browser, pages, dbs):
+    o = Opened(browser, pages["rrtstar"])
+    n = o.redraws()
+    o.after(lambda: o.page.select_option("#attribute", "solution_length"), n)
+    assert o.page.evaluate("arena.views['plot-box'].scale('y').type") == "linear"
+    legend = o.page.eval_on_selector_all(
+        "#plot-box svg g.role-legend-label text", "els => els.map(e => e.textContent)"
+    )
+    assert legend == ["raw", "simplified"]
+    boxes = o.page.evaluate("arena.boxes")
+    q = (
+        "SELECT r.solution_length, r.simplified_solution_length FROM runs r "
+        "JOIN plannerConfigs p ON p.id = r.plannerid WHERE p.name = ? AND r.solved = 1"
+    )
+    for b in boxes:
+        got = _sql(dbs["rrtstar"], q, b["planner"])
+        values = [r[0] if b["key"] == "raw" else r[1] for r in got]
+        assert b["n"] == len(values)
+        assert b["median"] == pytest.approx(np.median(values), rel=1e-3)
+        assert b["q1"] == pytest.approx(np.quantile(values, 0.25), rel=1e-3)
+    n = o.redraws()
+    o.after(lambda: o.page.uncheck("#simplified"), n)
+    assert o.page.locator("#plot-box svg g.role-legend-label").count() == 0
+    n = o.redraws()
+    o.after(lambda: o.page.check("#logscale"), n)
+    assert o.page.evaluate("arena.views['plot-box'].scale('y').type") == "log"
+    n = o.redraws()
+    o.after(lambda: o.page.check("#outliers"), n)
+    assert o.errors() == []
+    o.page.close()
