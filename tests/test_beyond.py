@@ -63,6 +63,11 @@ def test_reproduce_writes_the_section(tmp_path, capsys):
     for fig in ("beyond_targets.png", "beyond_table7.png"):
         assert (out / fig).stat().st_size > 1000
     assert (out / "report.html").read_text().count("data:image/png;base64") >= 7
+    # the arena page beside the report covers the section's benches too
+    from .test_arena import payload
+
+    benches = {e["bench"] for e in payload((out / "arena.html").read_text())["experiments"]}
+    assert {"paper", "narrow"} <= benches and any(b.startswith("checks-") for b in benches)
     # the budget is the most checks any NCRRT run used, per scenario, and the checks
     # benches ran every planner with it
     db = out / "results.db"
