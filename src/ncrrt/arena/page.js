@@ -201,6 +201,7 @@
     el.innerHTML = "";
     if (!spec) return;
     spec = facetWrap(spec);
+    delete spec.plannersOnX;
     spec.$schema = "https://vega.github.io/schema/vega-lite/v6.json"; // a name, never fetched
     spec.config = Object.assign({ font: "system-ui, sans-serif" }, spec.config || {});
     const t = performance.now();
@@ -237,6 +238,9 @@
     if (!faceted()) return spec;
     const inner = Object.assign({}, spec);
     const outer = { facet: { column: { field: "bench", type: "nominal", title: "bench" } }, spec: inner };
+    // planners on x: each panel shows its own (benches may run different planners)
+    if (inner.plannersOnX) outer.resolve = { scale: { x: "independent" } };
+    delete inner.plannersOnX;
     for (const k of ["data", "datasets", "transform"]) {
       if (k in inner) {
         outer[k] = inner[k];
@@ -255,6 +259,7 @@
       note.push(`${attr}: counts of each value per planner (stacked).`);
       await draw("plot-box", {
         data: { values },
+        plannersOnX: true,
         mark: "bar",
         width: Math.max(220, 40 * S.planners.size),
         height: 260,
@@ -310,6 +315,7 @@
       const isBox = [{ filter: "datum.kind === 'box'" }];
       await draw("plot-box", {
         data: { values: rows2 },
+        plannersOnX: true,
         width: Math.max(220, (two ? 60 : 40) * S.planners.size),
         height: 300,
         layer: [
@@ -407,6 +413,7 @@
     }
     await draw("plot-wilson", {
       data: { values: w },
+      plannersOnX: true,
       width: Math.max(220, 40 * S.planners.size),
       height: 220,
       encoding: { x: { field: "planner", type: "nominal", sort: plannerOrder(), axis: { labelAngle: -30 } } },
