@@ -438,3 +438,22 @@ def test_raw_and_simplified_side_by_side_log_scale_and_outliers(browser, pages, 
     o.after(lambda: o.page.check("#outliers"), n)
     assert o.errors() == []
     o.page.close()
+
+
+def test_across_versions(browser, dbs, tmp_path):
+    db = tmp_path / "versions.db"
+    shutil.copy(dbs["reproduce"], db)
+    con = sqlite3.connect(db)
+    con.execute("UPDATE experiments SET version = 'ncrrt 0.10.0' WHERE bench = 'paper'")
+    con.execute("UPDATE experiments SET version = 'ncrrt 0.9.1' WHERE bench != 'paper'")
+    con.commit()
+    con.close()
+    o = Opened(browser, write_arena(db, tmp_path / "v.html", pictures=0))
+    # the newest version is chosen first (0.10 after 0.9: compared as numbers)
+    assert o.page.input_value("#version") == "ncrrt 0.10.0"
+    n = o.redraws()
+    o.after(lambda: o.page.click("#tabbtn-regression"), n)
+    assert _labels(o.page, "plot-regression")[:2] == ["ncrrt 0.9.1", "ncrrt 0.10.0"]
+    assert "holds 2 versions" in o.page.inner_text("#regression-note")
+    assert o.errors() == []
+    o.page.close()
