@@ -36,6 +36,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
+from contextlib import suppress
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -395,14 +396,15 @@ def _with_ids(rows, exp_ids, pl_ids) -> list[dict[str, Any]]:
 
 def scenario_params(sc: str, planners: Sequence[str], user: Mapping[str, Mapping]) -> dict:
     """Each planner's parameters on scenario `sc`: its defaults, then the map's suggested
-    step and radius (maps in world units or cells), then what the user set."""
-    m = load_scenario(sc).map
-    return {
-        p: get_planner(p).resolve(
-            {**m.suggested_params(get_planner(p).parameters()), **user.get(p, {})}
-        )
-        for p in planners
-    }
+    step and radius (maps in world units or cells), then the scenario's own ``params``
+    that the planner takes, then what the user set."""
+    s = load_scenario(sc)
+    out = {}
+    for p in planners:
+        takes = get_planner(p).parameters()
+        own = {k: v for k, v in s.params.items() if k in takes}
+        out[p] = get_planner(p).resolve({**s.map.suggested_params(takes), **own, **user.get(p, {})})
+    return out
 
 
 class Progress:
@@ -410,7 +412,10 @@ class Progress:
 
     def __init__(self, total: int, done: int = 0, stream=None) -> None:
         self.stream = stream or sys.stderr
-        self.on = self.stream.isatty()
+        try:  # None, or closed, when the caller closed stderr (``2>&-``)
+            self.on = bool(self.stream.isatty())
+        except (AttributeError, ValueError, OSError):
+            self.on = False
         self.total, self.done, self.t0, self.new = total, done, time.perf_counter(), 0
         self.draw()
 
@@ -477,11 +482,21 @@ def bench(
         raise InputError("a bench needs at least one scenario and one planner")
     for sc in scenarios:
         load_scenario(sc)  # unknown names and bad files fail here, before any work
-    # a user's scenario file is recorded by its absolute path, so replay works from anywhere
-    scenarios = [
-        s if s in SHIPPED or s in CSPACE or s.startswith("{") else str(Path(s).resolve())
-        for s in map(str, scenarios)
-    ]
+    # a user's scenario file is recorded by its absolute path, so replay works from anywhere;
+    # a scenario named twice is benched once
+    scenarios = list(
+        dict.fromkeys(
+            s if s in SHIPPED or s in CSPACE or s.startswith("{") else str(Path(s).resolve())
+            for s in map(str, scenarios)
+        )
+    )
+    for sc in scenarios:
+        n = len(load_scenario(sc).queries)
+        if n:
+            try:
+                limits.check_queries(n, trials)
+            except InputError as e:
+                raise InputError(f"scenario {load_scenario(sc).name}: {e}") from None
     planners = list(dict.fromkeys(planners))
     for p in planners:
         get_planner(p)
@@ -619,6 +634,7 @@ def _execute(tasks: list[Task], workers: int, scheduler: str | None):
     from concurrent.futures.process import BrokenProcessPool
 
     ctx = mp.get_context("spawn")
+    _quiet_resource_tracker()
     ex = ProcessPoolExecutor(
         max_workers=min(n, len(tasks)),
         mp_context=ctx,
@@ -649,6 +665,35 @@ def _execute(tasks: list[Task], workers: int, scheduler: str | None):
     ex.shutdown(wait=True)
 
 
+def _quiet_resource_tracker() -> None:
+    """Start multiprocessing's resource tracker with its stderr on the null device. When
+    the bench is killed (SIGKILL), the tracker still removes the pool's semaphores, but
+    its "leaked semaphore" warnings would reach the caller's stderr; nothing is lost, as
+    nothing is left to clean up by hand."""
+    from multiprocessing import resource_tracker
+
+    tracker = resource_tracker._resource_tracker
+    if getattr(tracker, "_fd", None) is not None:
+        return  # running already (a bench before this one in this process)
+    with suppress(AttributeError, ValueError, OSError):
+        sys.stderr.flush()
+    try:
+        saved = os.dup(2)
+    except OSError:  # no stderr at all: the tracker has nowhere to write anyway
+        tracker.ensure_running()
+        return
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.dup2(null, 2)
+        finally:
+            os.close(null)
+        tracker.ensure_running()
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
 def _stop(ex) -> None:
     """Shut the pool down at once: pending chunks cancelled, running workers ended (a
     chunk in flight is simply run again on resume)."""
@@ -675,5 +720,22 @@ def replay(db: str | Path, run_id: int):
     sc = load_scenario(row["scenario"])
     q = row.get("query")
     start, goal = (sc.start, sc.goal) if q is None else _ends(sc.query(q))
-    result = plan(sc.map, start, goal, planner=row["planner"], seed=row["seed"], **row["settings"])
-    return sc, result, np.array(row["path"], dtype=float).reshape(-1, 2)
+    stored = np.asarray(row["path"], dtype=float)
+    dim = int(sc.map.dim)
+    if len(stored) == 0:
+        stored = stored.reshape(0, dim)
+    elif stored.shape[1] != dim:
+        raise InputError(
+            f"run {run_id} in {db}: its stored path has points of {stored.shape[1]} "
+            f"coordinates, but scenario {sc.name} has {dim}"
+        )
+    result = plan(
+        sc.map,
+        start,
+        goal,
+        planner=row["planner"],
+        seed=row["seed"],
+        approximate=row.get("approximate", False),
+        **row["settings"],
+    )
+    return sc, result, stored

@@ -2,9 +2,14 @@
 
 Exit codes: 0 done (a path was found), 1 no path within the iteration budget (or a
 replay that differs), 2 bad input, 3 a problem of the environment (disk full,
-permissions, a locked database, out of memory), 130 interrupted (Ctrl-C or SIGTERM),
-4 an internal error (a bug). Codes 2, 3 and 4 print one line on stderr and no
-traceback; ``ncrrt --debug ...`` shows the traceback too.
+permissions, a locked database, out of memory), 130 interrupted (Ctrl-C, SIGTERM or
+SIGHUP, from the first instant of `main`), 4 an internal error (a bug). Codes 2, 3 and 4
+print one line on stderr and no traceback; ``ncrrt --debug ...`` shows the traceback too.
+Without a usable stderr (closed, or None as under some launchers) those lines are
+dropped and the result still goes to stdout.
+
+This module imports only the standard library at load time; everything else is imported
+by the command that needs it, after the signal handlers are in place.
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ import errno
 import json
 import math
 import os
+import re
 import signal
 import sys
 import traceback
@@ -58,6 +64,48 @@ def _count(text: str) -> int:
 
 
 _count.__name__ = "int"  # argparse names the type in its message: "invalid int value"
+
+
+def _say(line: str) -> None:
+    """Write `line` on stderr; nothing when there is none (closed, or None)."""
+    stream = sys.stderr
+    if stream is None:
+        return
+    with suppress(AttributeError, OSError, ValueError):
+        stream.write(line + "\n")
+        stream.flush()
+
+
+def _stderr_tty() -> bool:
+    """True when stderr is a terminal (False when it is closed or None)."""
+    try:
+        return bool(sys.stderr.isatty())
+    except (AttributeError, OSError, ValueError):
+        return False
+
+
+#: Options whose value is a point: ``--start -9,-9`` is that option's value, not an option.
+_POINT_OPTIONS = ("--start", "--goal", "--buckets")
+_NEGATIVE = re.compile(r"-\s*[0-9.]")
+
+
+def _join_points(argv: Sequence[str]) -> list[str]:
+    """`argv` with ``--start -9,-9`` written as ``--start=-9,-9``, so argparse takes a
+    negative coordinate as the option's value (it takes "-9,-9" for an option)."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        if a == "--":
+            out.extend(argv[i:])
+            break
+        if a in _POINT_OPTIONS and i + 1 < len(argv) and _NEGATIVE.match(argv[i + 1]):
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
 
 
 def _point(text: str, name: str) -> tuple[float, float]:
@@ -127,10 +175,9 @@ def _note_workers(args) -> None:
     if args.workers > 0 and not args.force_workers:
         n = effective_workers(args.workers)
         if n < args.workers:
-            print(
+            _say(
                 f"ncrrt {args.command}: note: --workers {args.workers} capped at the {n} "
-                "cores (pass --force-workers to start more)",
-                file=sys.stderr,
+                "cores (pass --force-workers to start more)"
             )
 
 
@@ -184,7 +231,9 @@ def _build_parser() -> argparse.ArgumentParser:
         help="plan on a benchmark scenario (see `ncrrt scenarios`) or a scenario JSON file; "
         "--start and --goal default to the scenario's",
     )
-    pl.add_argument("--start", metavar="X,Y", help="start point, in the map's units")
+    pl.add_argument(
+        "--start", metavar="X,Y", help="start point, in the map's units (negative: --start -9,-9)"
+    )
     pl.add_argument("--goal", metavar="X,Y", help="goal point")
     pl.add_argument(
         "--scen", metavar="FILE", help="MovingAI .scen file: plan its query --query N on MAP"
@@ -265,10 +314,15 @@ def _build_parser() -> argparse.ArgumentParser:
 
     sc = sub.add_parser(
         "scenarios",
-        help="list the benchmark scenarios",
-        description="List the shipped benchmark scenarios (SPEC section 7).",
+        help="list the shipped benchmark scenarios",
+        description="List every shipped benchmark scenario with its space: the paper's four "
+        "image scenarios (SPEC section 7) and the configuration-space ones (arms, a piano).",
     )
-    sc.add_argument("--picture", metavar="FILE", help="draw all scenarios to FILE (.png/.svg/.pdf)")
+    sc.add_argument(
+        "--picture",
+        metavar="FILE",
+        help="draw the paper's four scenarios to FILE (.png/.svg/.pdf; the paper's Figure 7)",
+    )
     sc.add_argument("--force", action="store_true", help="overwrite an existing --picture file")
     sc.add_argument("--json", action="store_true", help="print JSON")
 
@@ -315,7 +369,7 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     bn.add_argument(
         "--random-queries",
-        type=int,
+        type=_count,
         metavar="N",
         help="bench N random start/goal pairs of --map (one free component each), drawn "
         "from --seed",
@@ -424,16 +478,16 @@ def _cmd_plan(args) -> int:
 
         sc = load_scenario(args.scenario)
         space = sc.map.inflate(args.robot_radius) if args.robot_radius else sc.map
-        start = _point(args.start, "start") if args.start else sc.start
-        goal = _point(args.goal, "goal") if args.goal else sc.goal
+        start = _point(args.start, "start") if args.start is not None else sc.start
+        goal = _point(args.goal, "goal") if args.goal is not None else sc.goal
     elif args.map is None:
         space = demo_map().inflate(args.robot_radius) if args.robot_radius else demo_map()
-        start = _point(args.start, "start") if args.start else DEMO_START
-        goal = _point(args.goal, "goal") if args.goal else DEMO_GOAL
+        start = _point(args.start, "start") if args.start is not None else DEMO_START
+        goal = _point(args.goal, "goal") if args.goal is not None else DEMO_GOAL
     elif args.scen is not None:
         from .formats.movingai import check_query, read_scen
 
-        if args.start or args.goal:
+        if args.start is not None or args.goal is not None:
             raise InputError("give either --scen with --query or --start and --goal")
         if args.query is None:
             raise InputError("--scen needs --query N (counted from 0)")
@@ -449,7 +503,7 @@ def _cmd_plan(args) -> int:
     else:
         if args.query is not None:
             raise InputError("--query needs --scen FILE")
-        if not args.start or not args.goal:
+        if args.start is None or args.goal is None:
             raise InputError("--start and --goal are required with a MAP")
         start = _point(args.start, "start")
         goal = _point(args.goal, "goal")
@@ -466,6 +520,14 @@ def _cmd_plan(args) -> int:
             if name in params:
                 raise InputError(f"parameter {name} is set twice")
             params[name] = value
+    if args.scenario is not None and sc.params:
+        # the scenario's own parameters (its JSON's "params"), under what was given here
+        from .defaults import default_planner
+        from .planners import get_planner
+
+        name = args.planner or default_planner(space, goal, params.get("goal_tolerance", 0.0))
+        takes = get_planner(name).parameter_table
+        params = {**{k: v for k, v in sc.params.items() if k in takes}, **params}
     plot = Path(args.plot) if args.plot else None
     if plot is not None:
         from .limits import check_plot
@@ -576,7 +638,7 @@ def _interruptible(run):
     try:
         while t.is_alive():
             t.join(0.1)
-            if sys.stderr.isatty() and time.perf_counter() - t0 > 1.0 and t.is_alive():
+            if _stderr_tty() and time.perf_counter() - t0 > 1.0 and t.is_alive():
                 sys.stderr.write(f"\r  planning: iteration {control.iterations:,} ")
                 sys.stderr.flush()
                 shown = True
@@ -632,39 +694,75 @@ def _cmd_planners(args) -> int:
     return 0
 
 
-def _cmd_scenarios(args) -> int:
-    from .scenario import scenarios
+def _space_of(space) -> dict:
+    """What kind of space a scenario plans in, for `ncrrt scenarios`."""
+    from .cspace import ArmSpace, FootprintSpace
+    from .maps import GridMap
 
-    table = scenarios()
+    if isinstance(space, GridMap):
+        return {
+            "kind": "grid",
+            "dim": 2,
+            "cols": space.cols,
+            "rows": space.rows,
+            "units": space.units,
+        }
+    if isinstance(space, ArmSpace):
+        return {"kind": "arm", "dim": int(space.dim), "links": len(space.links)}
+    if isinstance(space, FootprintSpace):
+        m = space.map
+        return {"kind": "footprint", "dim": 3, "cols": m.cols, "rows": m.rows, "units": m.units}
+    return {"kind": type(space).__name__, "dim": int(space.dim)}
+
+
+def _space_text(d: dict) -> str:
+    if d["kind"] == "grid":
+        return f"grid map {d['cols']} x {d['rows']} {d['units']}"
+    if d["kind"] == "arm":
+        return f"arm of {d['links']} links, {d['dim']}-D joint space"
+    if d["kind"] == "footprint":
+        return f"footprint (x, y, heading) on a {d['cols']} x {d['rows']}-cell map"
+    return f"{d['kind']}, {d['dim']}-D"
+
+
+def _cmd_scenarios(args) -> int:
+    from .scenario import SHIPPED, scenarios
+
+    table = scenarios(cspace=True)
     if args.picture:
         path = Path(args.picture)
         _check_output(path, args.force, "--picture file")
         from .plot import save_scenarios
 
-        save_scenarios(list(table.values()), path)
+        save_scenarios([table[n] for n in SHIPPED], path)
+    listing = {
+        n: {
+            "space": _space_of(s.map),
+            "description": s.description,
+            "start": [float(v) for v in s.start],
+            "goal": [float(v) for v in s.goal],
+            "channels": [list(c) for c in s.channels],
+            "short_route_length": s.short_route_length,
+            "long_route_length": s.long_route_length,
+            "params": dict(s.params),
+        }
+        for n, s in table.items()
+    }
     if args.json:
-        print(
-            json.dumps(
-                {
-                    n: {
-                        "description": s.description,
-                        "start": s.start,
-                        "goal": s.goal,
-                        "channels": s.channels,
-                        "short_route_length": s.short_route_length,
-                        "long_route_length": s.long_route_length,
-                    }
-                    for n, s in table.items()
-                },
-                indent=2,
-            )
-        )
+        print(json.dumps(listing, indent=2))
         return 0
-    for n, s in table.items():
-        print(
-            f"{n}: start {s.start}, goal {s.goal}, short route {s.short_route_length:.0f}, "
-            f"long route {s.long_route_length:.0f}\n  {s.description}"
-        )
+
+    def pt(p) -> str:
+        return "(" + ", ".join(f"{v:g}" for v in p) + ")"
+
+    for n, d in listing.items():
+        parts = [f"start {pt(d['start'])}", f"goal {pt(d['goal'])}"]
+        for key in ("short", "long"):
+            if d[f"{key}_route_length"] is not None:
+                parts.append(f"{key} route {d[f'{key}_route_length']:.0f}")
+        if d["params"]:
+            parts.append("params " + ", ".join(f"{k}={v}" for k, v in d["params"].items()))
+        print(f"{n} ({_space_text(d['space'])}): {', '.join(parts)}\n  {d['description']}")
     return 0
 
 
@@ -678,6 +776,12 @@ def _query_scenarios(args) -> list[str]:
         raise InputError("--queries and --buckets select queries of --scen FILE")
     if args.queries is not None and args.queries < 1:
         raise InputError(f"--queries must be a positive integer, got {args.queries}")
+    if args.random_queries is not None and args.random_queries < 1:
+        raise InputError(f"--random-queries must be positive, got {args.random_queries}")
+    if args.random_queries is not None:
+        from .limits import check_queries
+
+        check_queries(args.random_queries, args.trials, what="--random-queries")
     if not (math.isfinite(args.robot_radius) and args.robot_radius >= 0):
         raise InputError(f"--robot-radius must be a number >= 0, got {args.robot_radius}")
     if args.scen is not None:
@@ -701,8 +805,6 @@ def _query_scenarios(args) -> list[str]:
     if args.random_queries is not None:
         if args.map is None:
             raise InputError("--random-queries needs --map MAP")
-        if args.random_queries < 1:
-            raise InputError(f"--random-queries must be positive, got {args.random_queries}")
         return [
             random_scenario(
                 args.map, args.random_queries, args.seed, robot_radius=args.robot_radius
@@ -751,6 +853,7 @@ def _cmd_report(args) -> int:
 
 def _cmd_reproduce(args) -> int:
     from .bench import bench
+    from .db import SettingsConflict
     from .report import write_report
 
     if args.out is None:
@@ -771,23 +874,30 @@ def _cmd_reproduce(args) -> int:
         raise EnvironmentProblem(f"cannot make folder {out}: {e.strerror or e}") from None
     db = out / "results.db"
     _note_workers(args)
-    res = bench(
-        db,
-        trials=args.trials,
-        seed=args.seed,
-        workers=args.workers,
-        name="paper",
-        force_workers=args.force_workers,
-    )
-    print(f"{db}: {res['added']} runs added, {res['stored_before']} already stored")
-    # an automatic folder holds no report, so what figures it has are an interrupted run's
-    write_report(db, out, name="paper", force=args.force or args.out is None)
-    if not args.paper_only:
-        from .beyond import add_section, run_beyond
+    try:
+        res = bench(
+            db,
+            trials=args.trials,
+            seed=args.seed,
+            workers=args.workers,
+            name="paper",
+            force_workers=args.force_workers,
+        )
+        print(f"{db}: {res['added']} runs added, {res['stored_before']} already stored")
+        # an automatic folder holds no report, so what figures it has are an interrupted run's
+        write_report(db, out, name="paper", force=args.force or args.out is None)
+        if not args.paper_only:
+            from .beyond import add_section, run_beyond
 
-        extra = run_beyond(db, trials=args.trials, seed=args.seed, workers=args.workers)
-        print(f"{db}: {extra['added']} runs added beyond the paper")
-        add_section(db, out, seed=args.seed)
+            extra = run_beyond(db, trials=args.trials, seed=args.seed, workers=args.workers)
+            print(f"{db}: {extra['added']} runs added beyond the paper")
+            add_section(db, out, seed=args.seed)
+    except SettingsConflict as e:  # its advice (--name, --db) is for bench, not reproduce
+        raise InputError(
+            f"{db} holds a reproduce run made with other settings (experiment "
+            f"{e.experiment!r}: another --trials or --seed, or another ncrrt); give another "
+            f"--out, or remove {db} to start over (nothing was changed)"
+        ) from None
     print(f"report written to {out / 'report.md'} and {out / 'report.html'}")
     return 0
 
@@ -850,39 +960,74 @@ def _one_line(e: BaseException) -> str:
     return " ".join(str(e).split()) or type(e).__name__
 
 
-def _on_sigterm(signum, frame):  # SIGTERM stops a bench the way Ctrl-C does
+def _on_stop_signal(signum, frame):  # SIGTERM and SIGHUP stop a command as Ctrl-C does
     raise KeyboardInterrupt
+
+
+#: Signals that end a command with exit 130 and one line (SIGINT is Python's own).
+_STOP_SIGNALS = ("SIGTERM", "SIGHUP")
+
+
+def _install_signal_handlers() -> dict:
+    """Make SIGTERM and SIGHUP raise KeyboardInterrupt (and SIGINT too, where Python's own
+    handler is not in place); returns the old handlers. A signal that is ignored (nohup,
+    a background job) stays ignored. Only the main thread may set handlers."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    old = {}
+    for name in ("SIGINT", *_STOP_SIGNALS):
+        sig = getattr(signal, name, None)
+        if sig is None:
+            continue
+        current = signal.getsignal(sig)
+        if current is signal.SIG_IGN or (name == "SIGINT" and current is not signal.SIG_DFL):
+            continue
+        old[sig] = signal.signal(sig, _on_stop_signal)
+    return old
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line on `argv` (default: sys.argv[1:]); returns the exit code."""
-    parser = _build_parser()
-    args = parser.parse_args(argv)
-    if args.command is None:
-        parser.print_help()
-        return EXIT_BAD_INPUT
-    debug = args.debug or os.environ.get("NCRRT_DEBUG", "") not in ("", "0")
-    old_term = None
-    if args.command in ("bench", "reproduce", "plan"):
-        import threading
+    old = _install_signal_handlers()  # first: a signal at any later instant is one line
+    command = None
+    try:
+        argv = _join_points(sys.argv[1:] if argv is None else list(argv))
+        parser = _build_parser()
+        args = parser.parse_args(argv)
+        command = args.command
+        if args.command is None:
+            _say(
+                f"ncrrt: error: a command is required: {', '.join(_COMMANDS)} "
+                "(`ncrrt --help` describes them)"
+            )
+            return EXIT_BAD_INPUT
+        return _main(args)
+    except KeyboardInterrupt:  # before the command ran, or while its error was shown
+        _say(f"ncrrt{' ' + command if command else ''}: interrupted")
+        return EXIT_INTERRUPTED
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
 
-        if threading.current_thread() is threading.main_thread():
-            old_term = signal.signal(signal.SIGTERM, _on_sigterm)
+
+def _main(args) -> int:
+    debug = args.debug or os.environ.get("NCRRT_DEBUG", "") not in ("", "0")
     try:
         return _run(args)
     except BrokenPipeError:  # output piped into a program that stopped reading
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
+        with suppress(OSError, ValueError, AttributeError):
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
         return 0
     except (Exception, KeyboardInterrupt) as e:
         code, line = _classify(e, args.command)
-        if debug:
-            traceback.print_exception(e)
-        print(line, file=sys.stderr)
+        if debug and sys.stderr is not None:
+            with suppress(OSError, ValueError, AttributeError):
+                traceback.print_exception(e)
+        _say(line)
         return code
-    finally:
-        if old_term is not None:
-            signal.signal(signal.SIGTERM, old_term)
 
 
 def _classify(e: BaseException, command: str) -> tuple[int, str]:
@@ -904,11 +1049,14 @@ def _classify(e: BaseException, command: str) -> tuple[int, str]:
         code = EXIT_BAD_INPUT if e.errno in _INPUT_ERRNOS else EXIT_ENVIRONMENT
         name = f" {e.filename}" if e.filename else ""
         return code, f"{where}: error: cannot use{name}: {e.strerror or _one_line(e)}"
-    from .db import as_environment_problem
+    from .db import as_environment_problem, as_input_error
 
     env = as_environment_problem(e)
     if env is not None:
         return EXIT_ENVIRONMENT, f"{where}: error: {_one_line(env)}"
+    bad = as_input_error(e)
+    if bad is not None:
+        return EXIT_BAD_INPUT, f"{where}: error: {_one_line(bad)}"
     return EXIT_INTERNAL, (
         f"{where}: internal error: {type(e).__name__}: {_one_line(e)} "
         "(rerun with --debug for the traceback, and please report it)"
@@ -927,6 +1075,9 @@ def _run(args) -> int:
         "reproduce": _cmd_reproduce,
     }
     return commands[args.command](args)
+
+
+_COMMANDS = ("plan", "info", "planners", "scenarios", "bench", "report", "reproduce", "replay")
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -9,6 +9,11 @@ typed parameters that replay needs, beside OMPL's ``key = value`` text in ``sett
 and on ``runs`` the trial, seed, iterations, routes, counters and the path, and for a
 bench over queries (``ncrrt bench --scen``) the query's index, bucket and optimal length.
 
+The reading functions return clean data or raise an `InputError` that names the run (or
+experiment) and the column: a database damaged on disk (a page overwritten, text that is
+not UTF-8) or edited by hand (a ``setup`` that is not JSON, a ``route`` outside `ROUTES`,
+a ``path`` cut short or of the wrong shape) is refused, never passed on.
+
 A file is ours when its header says so: ``PRAGMA application_id`` is `APPLICATION_ID` and
 ``PRAGMA user_version`` is `SCHEMA_VERSION`. Any other non-empty SQLite file is refused
 before anything is written to it. `bench`, `replay` and the report call the functions
@@ -18,6 +23,7 @@ here; nothing else in ncrrt writes SQL.
 from __future__ import annotations
 
 import json
+import math
 import os
 import sqlite3
 from collections.abc import Iterable, Iterator, Mapping, Sequence
@@ -32,6 +38,8 @@ APPLICATION_ID = 0x6E637274  # "ncrt"
 SCHEMA_VERSION = 3  # 2: runs.query_index, query_bucket, optimal_length; 3: progress costs
 ROUTES = ("none", "short", "long")
 LOCK_TIMEOUT_S = 30.0
+#: What a damaged file is said to be when SQLite's own message cannot be decoded.
+_DAMAGED = "its pages are damaged (SQLite reports bytes that are not text)"
 
 #: OMPL's standard run columns (ompl::tools::Benchmark, geometric planners), in OMPL's
 #: types; the ones ncrrt cannot measure stay NULL.
@@ -136,6 +144,14 @@ SELECT plannerid, avg_solved, avg_total_time FROM (
 )
 
 
+class SettingsConflict(InputError):
+    """The database holds an experiment of this name with other settings (`prepare`)."""
+
+    def __init__(self, message: str, experiment: str) -> None:
+        super().__init__(message)
+        self.experiment = experiment
+
+
 # ---------------------------------------------------------------- opening
 def _environment_error(where: str, e: sqlite3.Error) -> EnvironmentProblem | InputError:
     """One clear line for what SQLite says when the file cannot be written: a problem of
@@ -162,6 +178,45 @@ def as_environment_problem(e: BaseException) -> EnvironmentProblem | None:
     return None
 
 
+def as_input_error(e: BaseException) -> InputError | None:
+    """An SQLite error that escaped the functions here and says the file itself is bad
+    (damaged, not a database) as an `InputError`, else None."""
+    if isinstance(e, sqlite3.DatabaseError) and not isinstance(e, sqlite3.OperationalError):
+        return InputError(f"the results database is damaged: {' '.join(str(e).split())}")
+    return None
+
+
+def _decoder(path: Path):
+    """SQLite's text_factory for `path`: UTF-8, and an `InputError` naming the file for
+    text that is not (a damaged page), instead of a UnicodeDecodeError."""
+
+    def decode(raw: bytes) -> str:
+        try:
+            return raw.decode("utf-8")
+        except UnicodeDecodeError:
+            raise InputError(
+                f"database {path} is damaged: it holds text that is not UTF-8 "
+                f"({raw[:24]!r}...); restore it from a copy or bench into a new --db"
+            ) from None
+
+    return decode
+
+
+@contextmanager
+def _reading(con: sqlite3.Connection, what: str) -> Iterator[None]:
+    """SQLite errors of a query that reads `what` as one-line errors: a locked or
+    unreadable file an `EnvironmentProblem`, a damaged one an `InputError`."""
+    try:
+        yield
+    except sqlite3.OperationalError as e:
+        raise _environment_error(_name(con), e) from None
+    except sqlite3.DatabaseError as e:
+        text = " ".join(str(e).split())
+        raise InputError(f"database {_name(con)} is damaged ({text}), in {what}") from None
+    except UnicodeDecodeError:
+        raise InputError(f"database {_name(con)} is damaged ({_DAMAGED}), in {what}") from None
+
+
 def _name(con: sqlite3.Connection) -> str:
     try:
         return str(con.execute("PRAGMA database_list").fetchone()[2])
@@ -185,12 +240,19 @@ def _transaction(con: sqlite3.Connection) -> Iterator[None]:
             con.execute("ROLLBACK")
         if isinstance(e, sqlite3.OperationalError):
             raise _environment_error(_name(con), e) from None
+        if isinstance(e, sqlite3.DatabaseError):
+            text = " ".join(str(e).split())
+            raise InputError(f"database {_name(con)} is damaged ({text})") from None
+        if isinstance(e, UnicodeDecodeError):
+            raise InputError(f"database {_name(con)} is damaged ({_DAMAGED})") from None
         raise
 
 
 def _check_file(path: Path) -> None:
     if path.is_dir():
         raise InputError(f"{path} is a folder, not a results database")
+    if path.exists() and not path.is_file():
+        raise InputError(f"{path} is not a regular file, so it cannot be a results database")
 
 
 def _state(con: sqlite3.Connection) -> tuple[int, int, int]:
@@ -238,6 +300,7 @@ def open_for_writing(db: str | Path) -> sqlite3.Connection:
         con = sqlite3.connect(path, timeout=LOCK_TIMEOUT_S, isolation_level=None)
     except sqlite3.Error as e:
         raise EnvironmentProblem(f"cannot write database {path}: {e}") from None
+    con.text_factory = _decoder(path)
     try:
         _refuse_foreign(path, *_state(con), writing=True)
         if _state(con)[0] != APPLICATION_ID:
@@ -259,6 +322,9 @@ def open_for_writing(db: str | Path) -> sqlite3.Connection:
         if isinstance(e, sqlite3.OperationalError):
             raise _environment_error(str(path), e) from None
         raise InputError(f"{path} is not a usable SQLite database: {e}") from None
+    except UnicodeDecodeError:  # SQLite's own message quotes the damaged bytes
+        con.close()
+        raise InputError(f"{path} is not a usable SQLite database: {_DAMAGED}") from None
     return con
 
 
@@ -276,6 +342,7 @@ def open_for_reading(db: str | Path) -> sqlite3.Connection:
         con.execute("PRAGMA query_only = ON")
     except sqlite3.Error as e:
         raise EnvironmentProblem(f"cannot read database {path}: {e}") from None
+    con.text_factory = _decoder(path)
     try:
         app, ver, n = _state(con)
         _refuse_foreign(path, app, ver, n)
@@ -290,6 +357,9 @@ def open_for_reading(db: str | Path) -> sqlite3.Connection:
     except sqlite3.DatabaseError as e:
         con.close()
         raise InputError(f"{path} is not an ncrrt results database: {e}") from None
+    except UnicodeDecodeError:  # SQLite's own message quotes the damaged bytes
+        con.close()
+        raise InputError(f"{path} is not an ncrrt results database: {_DAMAGED}") from None
     return con
 
 
@@ -351,9 +421,10 @@ def prepare(
             ).fetchone()
             if row is not None:
                 if row[1] != e["setup"]:
-                    raise InputError(
+                    raise SettingsConflict(
                         f"the database already holds experiment {e['name']!r} with other "
-                        "settings; use another --name or another --db (nothing was changed)"
+                        "settings; use another --name or another --db (nothing was changed)",
+                        e["name"],
                     )
                 exp_ids[e["scenario"]] = int(row[0])
                 continue
@@ -381,13 +452,15 @@ def prepare(
 
 def stored_trials(con: sqlite3.Connection, experiment_id: int, planner_id: int) -> set[int]:
     """The trials of one (experiment, planner config) already stored."""
-    return {
-        int(t)
-        for (t,) in con.execute(
-            "SELECT trial FROM runs WHERE experimentid = ? AND plannerid = ?",
+    with _reading(con, "its runs"):
+        rows = con.execute(
+            "SELECT id, trial FROM runs WHERE experimentid = ? AND plannerid = ?",
             (experiment_id, planner_id),
-        )
-    }
+        ).fetchall()
+    for rid, t in rows:
+        if not (isinstance(t, int) and t >= 0):
+            raise _bad(con, f"run {rid}", "trial", t, "must be an integer >= 0")
+    return {t for _, t in rows}
 
 
 def store_runs(con: sqlite3.Connection, rows: Iterable[Mapping[str, Any]]) -> int:
@@ -424,10 +497,11 @@ def store_runs(con: sqlite3.Connection, rows: Iterable[Mapping[str, Any]]) -> in
 
 def progress_rows(con: sqlite3.Connection, run_id: int) -> list[tuple[float, int, float]]:
     """(time, iterations, best cost) of one run's progress, by time."""
-    return con.execute(
-        "SELECT time, iterations, best_cost FROM progress WHERE runid = ? ORDER BY time",
-        (run_id,),
-    ).fetchall()
+    with _reading(con, f"the progress of run {run_id}"):
+        return con.execute(
+            "SELECT time, iterations, best_cost FROM progress WHERE runid = ? ORDER BY time",
+            (run_id,),
+        ).fetchall()
 
 
 def add_total_time(con: sqlite3.Connection, experiment_ids: Iterable[int], seconds: float) -> None:
@@ -440,14 +514,84 @@ def add_total_time(con: sqlite3.Connection, experiment_ids: Iterable[int], secon
 
 
 # ---------------------------------------------------------------- reading
+def _bad(con: sqlite3.Connection, where: str, column: str, value: Any, want: str) -> InputError:
+    shown = repr(value)
+    shown = shown if len(shown) <= 40 else shown[:37] + "..."
+    return InputError(
+        f"database {_name(con)}: {where}, column {column}: {want}, got {shown} "
+        "(edited or damaged; bench into a new --db)"
+    )
+
+
+def _json(con, where: str, column: str, text: Any, kind: type) -> Any:
+    """`text` parsed as JSON of `kind` (dict or list), or an InputError naming the cell."""
+    try:
+        value = json.loads(text) if isinstance(text, str) else None
+    except (ValueError, RecursionError):
+        value = None
+    if not isinstance(value, kind):
+        what = "a JSON object" if kind is dict else "a JSON list"
+        raise _bad(con, where, column, text, f"must be {what}")
+    return value
+
+
+def _number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+#: What each column the reading functions return may hold: (test, the rule in words).
+_RULES: dict[str, tuple[Any, str]] = {
+    "name": (lambda v: isinstance(v, str), "must be text"),
+    "solved": (lambda v: v in (0, 1) and not isinstance(v, float), "must be 0 or 1"),
+    "route": (
+        lambda v: isinstance(v, int) and 0 <= v < len(ROUTES),
+        f"must be 0 to {len(ROUTES) - 1} ({', '.join(ROUTES)})",
+    ),
+    "number": (lambda v: v is None or _number(v), "must be a finite number or NULL"),
+    "time": (lambda v: _number(v) and v >= 0, "must be a number >= 0"),
+    "count": (lambda v: v is None or (isinstance(v, int) and v >= 0), "must be an integer >= 0"),
+    "bucket": (lambda v: v is None or isinstance(v, int), "must be an integer or NULL"),
+}
+
+
+def _checked(con, rows: list[tuple], columns: Sequence[tuple[str, str]]) -> list[tuple]:
+    """Rows (run id first, then `columns`' values) checked against `_RULES`, without the
+    id; a solved run needs its solution_length."""
+    out = []
+    for rid, *values in rows:
+        row = dict(zip((c for c, _ in columns), values, strict=True))
+        for (column, rule), v in zip(columns, values, strict=True):
+            test, want = _RULES[rule]
+            if not test(v):
+                raise _bad(con, f"run {rid}", column, v, want)
+        if row.get("solved") == 1 and "solution_length" in row and row["solution_length"] is None:
+            raise _bad(con, f"run {rid}", "solution_length", None, "a solved run needs one")
+        out.append(tuple(values))
+    return out
+
+
 def experiments(con: sqlite3.Connection) -> list[dict[str, Any]]:
     """Every experiment: id, name, bench, scenario, setup (parsed)."""
-    return [
-        {"id": i, "name": n, "bench": b, "scenario": s, "setup": json.loads(setup)}
-        for i, n, b, s, setup in con.execute(
+    with _reading(con, "its experiments"):
+        rows = con.execute(
             "SELECT id, name, bench, scenario, setup FROM experiments ORDER BY id"
+        ).fetchall()
+    out = []
+    for i, n, b, sc, setup in rows:
+        where = f"experiment {i}"
+        for column, v in (("name", n), ("bench", b), ("scenario", sc)):
+            if not isinstance(v, str):
+                raise _bad(con, where, column, v, "must be text")
+        out.append(
+            {
+                "id": i,
+                "name": n,
+                "bench": b,
+                "scenario": sc,
+                "setup": _json(con, where, "setup", setup, dict),
+            }
         )
-    ]
+    return out
 
 
 def count_runs(con: sqlite3.Connection, experiment_ids: Iterable[int]) -> int:
@@ -455,24 +599,53 @@ def count_runs(con: sqlite3.Connection, experiment_ids: Iterable[int]) -> int:
     ids = list(experiment_ids)
     if not ids:
         return 0
-    return int(
-        con.execute(
-            f"SELECT COUNT(*) FROM runs WHERE experimentid IN ({', '.join('?' * len(ids))})",
-            ids,
-        ).fetchone()[0]
-    )
+    with _reading(con, "its runs"):
+        return int(
+            con.execute(
+                f"SELECT COUNT(*) FROM runs WHERE experimentid IN ({', '.join('?' * len(ids))})",
+                ids,
+            ).fetchone()[0]
+        )
+
+
+_REPORT_COLUMNS = (
+    ("planner", "name"),
+    ("solved", "solved"),
+    ("solution_length", "number"),
+    ("route", "route"),
+    ("time", "time"),
+    ("iterations", "count"),
+    ("collision_checks", "count"),
+)
 
 
 def report_rows(con: sqlite3.Connection, experiment_id: int) -> list[tuple]:
     """(planner, solved, solution_length, route, time, iterations, collision_checks) of
-    every run of one experiment, by trial."""
-    return con.execute(
-        "SELECT p.name, r.solved, r.solution_length, r.route, r.time, "
-        "r.iterations, r.collision_checks FROM runs r "
-        "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.experimentid = ? "
-        "ORDER BY p.name, r.trial",
-        (experiment_id,),
-    ).fetchall()
+    every run of one experiment, by trial; each value checked (an `InputError` naming
+    the run and column otherwise)."""
+    with _reading(con, "its runs"):
+        rows = con.execute(
+            "SELECT r.id, p.name, r.solved, r.solution_length, r.route, r.time, "
+            "r.iterations, r.collision_checks FROM runs r "
+            "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.experimentid = ? "
+            "ORDER BY p.name, r.trial",
+            (experiment_id,),
+        ).fetchall()
+    return _checked(con, rows, _REPORT_COLUMNS)
+
+
+_QUERY_COLUMNS = (
+    ("planner", "name"),
+    ("solved", "solved"),
+    ("solution_length", "number"),
+    ("time", "time"),
+    ("solution_clearance", "number"),
+    ("query_index", "count"),
+    ("query_bucket", "bucket"),
+    ("optimal_length", "number"),
+    ("simplified_solution_length", "number"),
+    ("route", "route"),
+)
 
 
 def query_rows(con: sqlite3.Connection, experiment_id: int) -> list[tuple]:
@@ -480,24 +653,28 @@ def query_rows(con: sqlite3.Connection, experiment_id: int) -> list[tuple]:
     query_bucket, optimal_length, simplified_solution_length, route) of every run of one
     experiment, by planner and trial: what the generic report reads (query_index, bucket
     and optimum are NULL outside query benches; route is the `ROUTES` index, 0 for an
-    unsolved run or a scenario without a route classification)."""
-    return con.execute(
-        "SELECT p.name, r.solved, r.solution_length, r.time, r.solution_clearance, "
-        "r.query_index, r.query_bucket, r.optimal_length, r.simplified_solution_length, "
-        "r.route FROM runs r "
-        "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.experimentid = ? "
-        "ORDER BY p.name, r.trial",
-        (experiment_id,),
-    ).fetchall()
+    unsolved run or a scenario without a route classification). Each value is checked
+    (an `InputError` naming the run and column otherwise)."""
+    with _reading(con, "its runs"):
+        rows = con.execute(
+            "SELECT r.id, p.name, r.solved, r.solution_length, r.time, r.solution_clearance, "
+            "r.query_index, r.query_bucket, r.optimal_length, r.simplified_solution_length, "
+            "r.route FROM runs r "
+            "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.experimentid = ? "
+            "ORDER BY p.name, r.trial",
+            (experiment_id,),
+        ).fetchall()
+    return _checked(con, rows, _QUERY_COLUMNS)
 
 
 def first_run(con: sqlite3.Connection, experiment_id: int, planner: str) -> int | None:
     """Id of the lowest stored trial of `planner` in one experiment."""
-    row = con.execute(
-        "SELECT r.id FROM runs r JOIN plannerConfigs c ON c.id = r.plannerid "
-        "WHERE r.experimentid = ? AND c.name = ? ORDER BY r.trial LIMIT 1",
-        (experiment_id, planner),
-    ).fetchone()
+    with _reading(con, "its runs"):
+        row = con.execute(
+            "SELECT r.id FROM runs r JOIN plannerConfigs c ON c.id = r.plannerid "
+            "WHERE r.experimentid = ? AND c.name = ? ORDER BY r.trial LIMIT 1",
+            (experiment_id, planner),
+        ).fetchone()
     return None if row is None else int(row[0])
 
 
@@ -507,38 +684,70 @@ def planner_settings(con: sqlite3.Connection, experiment_ids: Iterable[int]) -> 
     ids = list(experiment_ids)
     if not ids:
         return {}
-    return {
-        name: json.loads(js)
-        for name, js in con.execute(
-            "SELECT DISTINCT p.name, p.settings_json FROM plannerConfigs p "
+    with _reading(con, "its planner settings"):
+        rows = con.execute(
+            "SELECT DISTINCT p.id, p.name, p.settings_json FROM plannerConfigs p "
             "JOIN runs r ON r.plannerid = p.id "
             f"WHERE r.experimentid IN ({', '.join('?' * len(ids))}) ORDER BY p.id",
             ids,
+        ).fetchall()
+    out = {}
+    for pid, name, js in rows:
+        if not isinstance(name, str):
+            raise _bad(con, f"planner config {pid}", "name", name, "must be text")
+        out[name] = _json(con, f"planner config {pid}", "settings_json", js, dict)
+    return out
+
+
+def _path(con, run_id: int, text: Any) -> list[list[float]]:
+    """A stored path: a JSON list of points, each a list of the same number (at least
+    one) of finite numbers; [] for a run without a path."""
+    pts = _json(con, f"run {run_id}", "path", text, list)
+    dims = {len(p) if isinstance(p, list) else -1 for p in pts}
+    ok = len(dims) <= 1 and all(d >= 1 for d in dims)
+    ok = ok and all(_number(v) for p in pts for v in p)
+    if not ok:
+        raise _bad(
+            con, f"run {run_id}", "path", text, "must be a list of points of equal dimension"
         )
-    }
+    return pts
 
 
 def run_for_replay(con: sqlite3.Connection, run_id: int) -> dict[str, Any] | None:
-    """Seed, stored path, scenario, planner name, exact settings and query index (None
-    outside query benches) of one run."""
+    """Seed, stored path, scenario, planner name, exact settings, query index (None
+    outside query benches) and whether the bench stored approximate paths, of one run;
+    each checked (an `InputError` naming the run and column otherwise)."""
     if not 0 <= run_id < 2**63:
         return None
-    row = con.execute(
-        "SELECT r.seed, r.path, e.scenario, p.name, p.settings_json, r.query_index FROM runs r "
-        "JOIN experiments e ON e.id = r.experimentid "
-        "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.id = ?",
-        (run_id,),
-    ).fetchone()
+    with _reading(con, f"run {run_id}"):
+        row = con.execute(
+            "SELECT r.seed, r.path, e.scenario, p.name, p.settings_json, r.query_index, "
+            "e.setup, e.id, p.id FROM runs r "
+            "JOIN experiments e ON e.id = r.experimentid "
+            "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.id = ?",
+            (run_id,),
+        ).fetchone()
     if row is None:
         return None
-    seed, path, scenario, planner, js, query = row
+    seed, path, scenario, planner, js, query, setup, eid, pid = row
+    where = f"run {run_id}"
+    if not (isinstance(seed, int) and 0 <= seed < 2**63):
+        raise _bad(con, where, "seed", seed, "must be an integer from 0 to 2**63 - 1")
+    if not (query is None or (isinstance(query, int) and query >= 0)):
+        raise _bad(con, where, "query_index", query, "must be an integer >= 0 or NULL")
+    if not isinstance(scenario, str):
+        raise _bad(con, f"experiment {eid}", "scenario", scenario, "must be text")
+    if not isinstance(planner, str):
+        raise _bad(con, f"planner config {pid}", "name", planner, "must be text")
+    flags = _json(con, f"experiment {eid}", "setup", setup, dict)
     return {
-        "seed": int(seed),
-        "path": json.loads(path),
+        "seed": seed,
+        "path": _path(con, run_id, path),
         "scenario": scenario,
         "planner": planner,
-        "settings": json.loads(js),
-        "query": None if query is None else int(query),
+        "settings": _json(con, f"planner config {pid}", "settings_json", js, dict),
+        "query": query,
+        "approximate": flags.get("approximate") is True,
     }
 
 

@@ -19,6 +19,10 @@ What it refuses:
   use the cluster test x ``narrow_attempts`` x ``cluster_size``, plus goal-zoom
   iterations x ``zoom_attempts``.
 
+A bench is refused (`check_queries`, before a query is drawn or a run starts) when a
+query scenario has more than `MAX_QUERIES` queries, or when queries x trials of one
+scenario exceed `MAX_RUNS` (the seeds alone would take minutes to draw).
+
 Ranges of single parameters (``max_iterations <= 10**8``, ``cluster_size <= 10**6``,
 ...) are declared with the parameters themselves (`ncrrt.params`).
 """
@@ -43,6 +47,10 @@ DEFAULT_WORK_LIMIT = 10**10
 MAX_ITERATIONS = 10**8
 MAX_ATTEMPTS = 10**6
 MAX_TRIALS = 100_000
+#: Largest number of queries of one query scenario, and of runs (queries x trials) of one
+#: scenario in a bench.
+MAX_QUERIES = 100_000
+MAX_RUNS = 1_000_000
 #: Largest integer any parameter may hold (the compiled loop's integers are int64).
 MAX_INT = 2**62
 #: Bytes per map cell of a picture (`check_plot`).
@@ -249,6 +257,18 @@ def check_run(
                 "(max_iterations / alpha x narrow_attempts x cluster_size, or zoom_attempts); "
                 f"the limit is {wlimit:.3g} (set NCRRT_WORK_LIMIT to change it)"
             )
+
+
+def check_queries(count: int, trials: int = 1, what: str = "queries") -> None:
+    """Refuse a query scenario of more than `MAX_QUERIES` queries, or a bench of more
+    than `MAX_RUNS` runs (`count` queries x `trials`) on one scenario, before any work."""
+    if count > MAX_QUERIES:
+        raise InputError(f"{what} must be at most {MAX_QUERIES:_}, got {count:_}")
+    if count * trials > MAX_RUNS:
+        raise InputError(
+            f"{count:_} queries x {trials:_} trials is {count * trials:_} runs of one scenario; "
+            f"the limit is {MAX_RUNS:_} (fewer queries or trials)"
+        )
 
 
 def check_plot(space: Any) -> None:

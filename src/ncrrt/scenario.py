@@ -25,7 +25,11 @@ units; a bench runs every query with every seed):
   free component (4-connected, `scipy.ndimage.label`), drawn from the seed: start and
   goal at least a tenth of the map's diagonal apart.
 
-Optional ``"robot_radius"`` inflates the map and ``"unknown_free"`` reads a ROS map's
+Optional ``"params"`` (an object of planner parameters, e.g. ``{"max_iterations":
+10000}``) are the scenario's own values: each must be a parameter some planner takes, of
+that parameter's type and range (checked when the scenario loads); a planner gets those
+it takes, under what the user sets (``--set``, ``--step``, ...). Optional
+``"robot_radius"`` inflates the map and ``"unknown_free"`` reads a ROS map's
 unknown space as free. A .scen row gives its bucket and optimal length; for the other
 sources the optimum is `ncrrt.routes.shortest_route`'s (16-connected, at most 2.7%
 above the any-angle optimum) and the bucket the optimum in tenths of the map's diagonal,
@@ -43,6 +47,7 @@ from typing import Any
 
 import numpy as np
 
+from . import limits
 from .errors import InputError
 from .formats import load_map
 from .maps import GridMap
@@ -82,6 +87,8 @@ class Scenario:
     source: str | None = None
     queries: list[Query] = field(default_factory=list)
     query_source: str | None = None
+    #: the scenario's own planner parameters (its JSON's ``params``), checked
+    params: dict[str, Any] = field(default_factory=dict)
     _optima: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -188,9 +195,7 @@ def _cspace_scenario(meta: dict, base: Path, name: str, source: str) -> Scenario
         ) from None
     if len(start) != space.dim or len(goal) != space.dim:
         raise InputError(f"scenario {source}: start and goal need {space.dim} coordinates")
-    params = meta.get("params", {})
-    if not isinstance(params, dict):
-        raise InputError(f"scenario {source}: params must be an object of parameter values")
+    params = _params(meta, source)
     space.suggested = dict(params)
     channels = [tuple(float(v) for v in c) for c in meta.get("channels", [])]
     if any(len(c) != 4 for c in channels):
@@ -203,7 +208,49 @@ def _cspace_scenario(meta: dict, base: Path, name: str, source: str) -> Scenario
         channels=channels,  # type: ignore[arg-type]
         description=str(meta.get("description", "")),
         source=source,
+        params=params,
     )
+
+
+def _params(meta: dict, source: str) -> dict[str, Any]:
+    """The scenario's ``params``, each the parameter of some registered planner and
+    coerced and checked by that parameter's declaration; {} when absent."""
+    from .planners import planners
+
+    params = meta.get("params", {})
+    if not isinstance(params, dict):
+        raise InputError(
+            f"scenario {source}: params must be an object of planner parameters, "
+            f'e.g. {{"max_iterations": 5000}}'
+        )
+    table: dict[str, Any] = {}
+    for pl in planners().values():
+        for name, decl in pl.parameter_table.items():
+            table.setdefault(name, decl)
+    out: dict[str, Any] = {}
+    for name, value in params.items():
+        if name not in table:
+            import difflib
+
+            near = difflib.get_close_matches(name, sorted(table), n=1)
+            hint = f"; did you mean {near[0]!r}?" if near else ""
+            raise InputError(f"scenario {source}: params: no planner takes {name!r}{hint}")
+        decl = table[name]
+        if value is None and decl.default is None:
+            out[name] = None
+            continue
+        if isinstance(value, (dict, list)) or (decl.kind is not str and isinstance(value, str)):
+            from .params import _kind_name
+
+            raise InputError(
+                f"scenario {source}: params: parameter {name} must be "
+                f"{_kind_name(decl.kind)}, got {json.dumps(value)[:40]}"
+            )
+        try:
+            out[name] = decl.coerce(value)
+        except InputError as e:
+            raise InputError(f"scenario {source}: params: {e}") from None
+    return out
 
 
 def _numbers(value: object, n: int, what: str, source: str) -> tuple[float, ...]:
@@ -266,6 +313,7 @@ def _from_meta(meta: dict, base: Path, name: str, source: str) -> Scenario:
         short_route_length=lengths["short_route_length"],
         long_route_length=lengths["long_route_length"],
         source=source,
+        params=_params(meta, source),
     )
 
 
@@ -276,6 +324,7 @@ def _query_scenario(meta: dict, base: Path, name: str, source: str, kinds: list[
     if "start" in meta or "goal" in meta or "channels" in meta:
         raise InputError(f"scenario {source}: {kinds[0]} replaces start, goal and channels")
     kind = kinds[0]
+    params = _params(meta, source)
     if kind != "scen" and ("buckets" in meta or "max_queries" in meta):
         raise InputError(f"scenario {source}: buckets and max_queries select .scen queries")
     if kind == "scen":
@@ -314,6 +363,7 @@ def _query_scenario(meta: dict, base: Path, name: str, source: str, kinds: list[
             queries = _listed(meta["queries"], m, source)
         else:
             queries = _random(meta["random_queries"], m, source)
+    limits.check_queries(len(queries), what=f"scenario {source}: the number of queries")
     return Scenario(
         name=str(meta.get("name", label)),
         map=m,
@@ -323,6 +373,7 @@ def _query_scenario(meta: dict, base: Path, name: str, source: str, kinds: list[
         source=source,
         queries=queries,
         query_source=kind,
+        params=params,
     )
 
 
@@ -417,6 +468,7 @@ def _random(spec, m: GridMap, source: str) -> list[Query]:
         raise InputError(
             f'scenario {source}: random_queries must be {{"count": n >= 1, "seed": s >= 0}}'
         )
+    limits.check_queries(count, what=f"scenario {source}: random_queries count")
     return random_queries(m, count, seed)
 
 
@@ -461,6 +513,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     return sc
 
 
-def scenarios() -> dict[str, Scenario]:
-    """The shipped scenarios by name."""
-    return {n: load_scenario(n) for n in SHIPPED}
+def scenarios(cspace: bool = False) -> dict[str, Scenario]:
+    """The paper's four shipped scenarios by name; with `cspace`, every shipped scenario
+    (the C-space ones, `CSPACE`, after them)."""
+    return {n: load_scenario(n) for n in (SHIPPED + CSPACE if cspace else SHIPPED)}
