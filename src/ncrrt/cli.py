@@ -960,37 +960,69 @@ def _one_line(e: BaseException) -> str:
     return " ".join(str(e).split()) or type(e).__name__
 
 
-def _on_stop_signal(signum, frame):  # SIGTERM and SIGHUP stop a command as Ctrl-C does
-    raise KeyboardInterrupt
+#: Signals that end a command with exit 130 and one line.
+_STOP_SIGNALS = ("SIGINT", "SIGTERM", "SIGHUP")
 
 
-#: Signals that end a command with exit 130 and one line (SIGINT is Python's own).
-_STOP_SIGNALS = ("SIGTERM", "SIGHUP")
+class _Stopper:
+    """SIGINT, SIGTERM and SIGHUP as KeyboardInterrupt in the main thread, for the whole
+    of `main`. A signal that arrives while Python runs a callback from C (numba's compiler
+    calls some while it compiles or loads the cache) raises there, and C code drops the
+    exception ("Exception ignored ..."): the unraisable hook then keeps it off stderr and
+    delivers the signal again a moment later, until it lands in ordinary code."""
 
+    def __init__(self) -> None:
+        self.old: dict = {}
+        self.signum = signal.SIGINT
+        self.active = False
+        self.old_hook = None
 
-def _install_signal_handlers() -> dict:
-    """Make SIGTERM and SIGHUP raise KeyboardInterrupt (and SIGINT too, where Python's own
-    handler is not in place); returns the old handlers. A signal that is ignored (nohup,
-    a background job) stays ignored. Only the main thread may set handlers."""
-    import threading
+    def install(self) -> None:
+        import threading
 
-    if threading.current_thread() is not threading.main_thread():
-        return {}
-    old = {}
-    for name in ("SIGINT", *_STOP_SIGNALS):
-        sig = getattr(signal, name, None)
-        if sig is None:
-            continue
-        current = signal.getsignal(sig)
-        if current is signal.SIG_IGN or (name == "SIGINT" and current is not signal.SIG_DFL):
-            continue
-        old[sig] = signal.signal(sig, _on_stop_signal)
-    return old
+        if threading.current_thread() is not threading.main_thread():
+            return  # only the main thread may set handlers
+        for name in _STOP_SIGNALS:
+            sig = getattr(signal, name, None)
+            if sig is None or signal.getsignal(sig) is signal.SIG_IGN:
+                continue  # an ignored signal (nohup, a background job) stays ignored
+            self.old[sig] = signal.signal(sig, self.handle)
+        self.old_hook, sys.unraisablehook = sys.unraisablehook, self.unraisable
+        self.active = True
+
+    def handle(self, signum, frame):
+        self.signum = signum
+        raise KeyboardInterrupt
+
+    def unraisable(self, u) -> None:
+        if self.active and isinstance(u.exc_value, KeyboardInterrupt):
+            import threading
+
+            threading.Thread(target=self.again, name="ncrrt-signal", daemon=True).start()
+            return
+        self.old_hook(u)
+
+    def again(self) -> None:
+        import _thread
+        import time
+
+        time.sleep(0.05)
+        if self.active:
+            _thread.interrupt_main(self.signum)
+
+    def restore(self) -> None:
+        if not self.active:
+            return
+        self.active = False
+        sys.unraisablehook = self.old_hook
+        for sig, handler in self.old.items():
+            signal.signal(sig, handler)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line on `argv` (default: sys.argv[1:]); returns the exit code."""
-    old = _install_signal_handlers()  # first: a signal at any later instant is one line
+    stopper = _Stopper()
+    stopper.install()  # first: a signal at any later instant is one line
     command = None
     try:
         argv = _join_points(sys.argv[1:] if argv is None else list(argv))
@@ -1008,8 +1040,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         _say(f"ncrrt{' ' + command if command else ''}: interrupted")
         return EXIT_INTERRUPTED
     finally:
-        for sig, handler in old.items():
-            signal.signal(sig, handler)
+        stopper.restore()
 
 
 def _main(args) -> int:
