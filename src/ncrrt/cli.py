@@ -776,11 +776,11 @@ def _query_scenarios(args) -> list[str]:
         raise InputError("--queries and --buckets select queries of --scen FILE")
     if args.queries is not None and args.queries < 1:
         raise InputError(f"--queries must be a positive integer, got {args.queries}")
-    if args.random_queries is not None and args.random_queries < 1:
-        raise InputError(f"--random-queries must be positive, got {args.random_queries}")
-    if args.random_queries is not None:
+    if args.random_queries is not None:  # refused at once: no query is drawn
         from .limits import check_queries
 
+        if args.random_queries < 1:
+            raise InputError(f"--random-queries must be positive, got {args.random_queries}")
         check_queries(args.random_queries, args.trials, what="--random-queries")
     if not (math.isfinite(args.robot_radius) and args.robot_radius >= 0):
         raise InputError(f"--robot-radius must be a number >= 0, got {args.robot_radius}")
