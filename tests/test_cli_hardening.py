@@ -302,6 +302,45 @@ def test_a_signal_during_a_command_is_130_and_one_line(walled_goal, sig, delay):
     assert one_line(err) and "interrupted" in err, err
 
 
+_IN_A_C_CALLBACK = """
+import ctypes, os, signal, sys, time
+import ncrrt.cli as c
+
+def compare(a, b):  # runs inside libc's qsort, as numba's callbacks run inside LLVM
+    os.kill(os.getpid(), signal.{sig})
+    for _ in range(1000):  # the handler runs here: C drops the KeyboardInterrupt
+        pass
+    return 0
+
+def command(args):
+    CMP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p)
+    values = (ctypes.c_int * 4)(4, 3, 2, 1)
+    ctypes.CDLL(None).qsort(values, 4, ctypes.sizeof(ctypes.c_int), CMP(compare))
+    time.sleep(20)  # the signal must still end the command
+    return 0
+
+c._cmd_planners = command
+sys.exit(c.main(["planners"]))
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="libc qsort via ctypes")
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_a_signal_dropped_by_a_c_callback_still_ends_the_command(sig):
+    t0 = time.perf_counter()
+    p = subprocess.run(
+        [sys.executable, "-c", _IN_A_C_CALLBACK.format(sig=sig)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=ENV,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    assert p.returncode == 130, p.stderr
+    assert p.stderr.strip() == "ncrrt planners: interrupted"
+    assert time.perf_counter() - t0 < 15  # not after the 20 s sleep
+
+
 def test_handlers_are_restored_after_main(capsys):
     before = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
     assert main(["planners", "--json"]) == 0

@@ -1003,11 +1003,18 @@ class _Stopper:
         self.old_hook(u)
 
     def again(self) -> None:
-        import _thread
+        import threading
         import time
 
         time.sleep(0.05)
-        if self.active:
+        if not self.active:
+            return
+        if hasattr(signal, "pthread_kill"):  # a real signal, so it ends a blocking wait too
+            with suppress(OSError, ValueError):
+                signal.pthread_kill(threading.main_thread().ident, self.signum)
+        else:  # pragma: no cover - Windows
+            import _thread
+
             _thread.interrupt_main(self.signum)
 
     def restore(self) -> None:
