@@ -547,7 +547,10 @@ _RULES: dict[str, tuple[Any, str]] = {
         lambda v: isinstance(v, int) and 0 <= v < len(ROUTES),
         f"must be 0 to {len(ROUTES) - 1} ({', '.join(ROUTES)})",
     ),
-    "number": (lambda v: v is None or _number(v), "must be a finite number or NULL"),
+    "number": (  # a stored clearance may be infinite (a space without obstacles)
+        lambda v: v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)),
+        "must be a number or NULL",
+    ),
     "time": (lambda v: _number(v) and v >= 0, "must be a number >= 0"),
     "count": (lambda v: v is None or (isinstance(v, int) and v >= 0), "must be an integer >= 0"),
     "bucket": (lambda v: v is None or isinstance(v, int), "must be an integer or NULL"),
