@@ -969,12 +969,16 @@ class _Stopper:
     of `main`. A signal that arrives while Python runs a callback from C (numba's compiler
     calls some while it compiles or loads the cache) raises there, and C code drops the
     exception ("Exception ignored ..."): the unraisable hook then keeps it off stderr and
-    delivers the signal again a moment later, until it lands in ordinary code."""
+    delivers the signal again a moment later, until it lands in ordinary code. Once the
+    command's one line is being written (`said`), signals are ignored: the exit code is
+    decided, and the line stays the only one."""
 
     def __init__(self) -> None:
         self.old: dict = {}
         self.signum = signal.SIGINT
         self.active = False
+        self.said = False
+        self.pending = False
         self.old_hook = None
 
     def install(self) -> None:
@@ -991,14 +995,18 @@ class _Stopper:
         self.active = True
 
     def handle(self, signum, frame):
+        if not self.active or self.said:
+            return
         self.signum = signum
         raise KeyboardInterrupt
 
     def unraisable(self, u) -> None:
         if self.active and isinstance(u.exc_value, KeyboardInterrupt):
-            import threading
+            if not self.pending:  # one delivery again for any number dropped meanwhile
+                import threading
 
-            threading.Thread(target=self.again, name="ncrrt-signal", daemon=True).start()
+                self.pending = True
+                threading.Thread(target=self.again, name="ncrrt-signal", daemon=True).start()
             return
         self.old_hook(u)
 
@@ -1007,7 +1015,8 @@ class _Stopper:
         import time
 
         time.sleep(0.05)
-        if not self.active:
+        self.pending = False
+        if not self.active or self.said:
             return
         if hasattr(signal, "pthread_kill"):  # a real signal, so it ends a blocking wait too
             with suppress(OSError, ValueError):
@@ -1037,20 +1046,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
         command = args.command
         if args.command is None:
+            stopper.said = True
             _say(
                 f"ncrrt: error: a command is required: {', '.join(_COMMANDS)} "
                 "(`ncrrt --help` describes them)"
             )
             return EXIT_BAD_INPUT
-        return _main(args)
-    except KeyboardInterrupt:  # before the command ran, or while its error was shown
-        _say(f"ncrrt{' ' + command if command else ''}: interrupted")
+        return _main(args, stopper)
+    except KeyboardInterrupt:  # before the command ran, or while its error was classified
+        if not stopper.said:
+            stopper.said = True
+            _say(f"ncrrt{' ' + command if command else ''}: interrupted")
         return EXIT_INTERRUPTED
     finally:
         stopper.restore()
 
 
-def _main(args) -> int:
+def _main(args, stopper: _Stopper) -> int:
     debug = args.debug or os.environ.get("NCRRT_DEBUG", "") not in ("", "0")
     try:
         return _run(args)
@@ -1064,6 +1076,7 @@ def _main(args) -> int:
         if debug and sys.stderr is not None:
             with suppress(OSError, ValueError, AttributeError):
                 traceback.print_exception(e)
+        stopper.said = True
         _say(line)
         return code
 
