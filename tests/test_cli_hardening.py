@@ -343,6 +343,39 @@ def test_a_signal_dropped_by_a_c_callback_still_ends_the_command(sig):
     assert time.perf_counter() - t0 < 15  # not after the 20 s sleep
 
 
+_CTRL_C_WHILE_WORKERS_START = """
+import os, signal, sys
+from concurrent.futures import ProcessPoolExecutor
+import ncrrt.cli
+
+real = ProcessPoolExecutor.submit
+
+def submit(self, *a, **k):  # Ctrl-C while the pool starts its workers
+    if not getattr(submit, "sent", False):
+        submit.sent = True
+        os.kill(os.getpid(), signal.SIGINT)
+    return real(self, *a, **k)
+
+ProcessPoolExecutor.submit = submit
+sys.exit(ncrrt.cli.main(sys.argv[1:]))
+"""
+
+
+def test_ctrl_c_while_the_workers_start_is_not_lost(tmp_path):
+    argv = ["bench", "--db", tmp_path / "w.db", "--trials", 40, "--workers", 2]
+    argv += ["--force-workers", "--scenarios", "scenario1", "--planners", "rrt-goal-bias"]
+    p = subprocess.run(
+        [sys.executable, "-c", _CTRL_C_WHILE_WORKERS_START, *map(str, argv)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=ENV,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    assert p.returncode == 130, p.stdout + p.stderr
+    assert one_line(p.stderr) and "interrupted" in p.stderr
+
+
 def test_handlers_are_restored_after_main(capsys):
     before = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
     assert main(["planners", "--json"]) == 0

@@ -36,7 +36,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from contextlib import suppress
+from contextlib import contextmanager, suppress
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -642,15 +642,12 @@ def _execute(tasks: list[Task], workers: int, scheduler: str | None):
         initargs=(os.getpid(),),
     )
     try:
-        # workers start while the submits run: with SIGINT ignored here they inherit
-        # that, so a Ctrl-C even while they start up reaches the parent alone
-        main = threading.current_thread() is threading.main_thread()
-        old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
-        try:
+        # workers start while the submits run: with SIGINT blocked here they inherit
+        # that, so a Ctrl-C even while they start up reaches the parent alone, and the
+        # parent takes it as soon as the submits are done (where signals cannot be
+        # blocked, SIGINT is ignored meanwhile instead, and a Ctrl-C then is lost)
+        with _sigint_held():
             futures = [ex.submit(run_task, t) for t in tasks]
-        finally:
-            if main:
-                signal.signal(signal.SIGINT, old)
         for fut in as_completed(futures):
             yield fut.result()
     except BrokenProcessPool:
@@ -663,6 +660,27 @@ def _execute(tasks: list[Task], workers: int, scheduler: str | None):
         _stop(ex)
         raise
     ex.shutdown(wait=True)
+
+
+@contextmanager
+def _sigint_held():
+    """SIGINT blocked (else ignored) in the main thread for the block, so that processes
+    started in it inherit that; a SIGINT that came meanwhile is delivered at its end."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    if hasattr(signal, "pthread_sigmask"):
+        old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            yield
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)  # pragma: no cover - Windows
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 def _quiet_resource_tracker() -> None:
