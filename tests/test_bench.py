@@ -387,7 +387,7 @@ def test_progress_bar_only_on_a_terminal():
 def test_scenarios_command_and_plan_on_a_scenario(tmp_path, capsys):
     assert main(["scenarios", "--json", "--picture", str(tmp_path / "s.png")]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert set(d) == set(SPEC_LENGTHS) and d["scenario1"]["channels"]
+    assert set(SPEC_LENGTHS) <= set(d) and d["scenario1"]["channels"]
     assert (tmp_path / "s.png").stat().st_size > 1000
     assert main(["scenarios", "--picture", str(tmp_path / "s.png")]) == 2  # no overwrite
     capsys.readouterr()

@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 from . import goals
+from ._config import CacheWarning
 from .codes import Status
 from .core import plan
 from .cspace import ArmSpace, Disc, FootprintSpace
@@ -25,19 +26,43 @@ from .scenario import Scenario, load_scenario, scenarios
 from .session import Session
 from .simplify import simplify
 from .spaces import BoxSpace
+from .warm import warmup
+
+
+def __getattr__(name: str):
+    # the curve and grid-search modules load on first use (import ncrrt stays small)
+    lazy = {
+        "CurvePath": "curves",
+        "dubins_path": "curves",
+        "reeds_shepp_path": "curves",
+        "AnyAngleResult": "gridsearch",
+        "any_angle_path": "gridsearch",
+        "octile_path": "gridsearch",
+        "MidGreyWarning": "formats",
+    }
+    if name in lazy:
+        import importlib
+
+        return getattr(importlib.import_module(f".{lazy[name]}", __name__), name)
+    raise AttributeError(f"module 'ncrrt' has no attribute {name!r}")
+
 
 __version__ = "0.1.0"
 
 __all__ = [
     "PARAMETERS",
+    "AnyAngleResult",
     "ArmSpace",
     "BoxSpace",
+    "CacheWarning",
+    "CurvePath",
     "Disc",
     "EnvironmentProblem",
     "Family",
     "FootprintSpace",
     "GridMap",
     "InputError",
+    "MidGreyWarning",
     "Param",
     "PlanResult",
     "Planner",
@@ -47,18 +72,23 @@ __all__ = [
     "Slot",
     "Status",
     "__version__",
+    "any_angle_path",
     "demo_map",
+    "dubins_path",
     "get_family",
     "get_planner",
     "get_sampler",
     "goals",
     "load_map",
     "load_scenario",
+    "octile_path",
     "plan",
     "planners",
+    "reeds_shepp_path",
     "register_family",
     "register_planner",
     "register_sampler",
     "scenarios",
     "simplify",
+    "warmup",
 ]

@@ -607,6 +607,29 @@ def _watch_parent(parent: int) -> None:
             os._exit(1)
 
 
+def warm_in_parent(tasks: list[Task]) -> None:
+    """Compile (or load from the disk cache) here what the tasks' workers will run: one
+    two-iteration plan per distinct (scenario, planner, parameters). Workers then load
+    every kernel from disk, and no two processes compile the same code at once."""
+    from .core import plan
+
+    seen = set()
+    for t in tasks:
+        key = (t.scenario, t.planner.name, repr(sorted(t.params.items())), t.simplify)
+        if key in seen:
+            continue
+        seen.add(key)
+        sc = load_scenario(t.scenario)
+        start, goal = (sc.start, sc.goal) if not t.queries else _ends(sc.query(t.queries[0]))
+        params = {**t.params, "max_iterations": 2}
+        params.pop("max_time", None)
+        params.pop("max_checks", None)
+        try:
+            plan(sc.map, start, goal, planner=t.planner, seed=0, **params)
+        except Exception:
+            continue
+
+
 def _execute(tasks: list[Task], workers: int, scheduler: str | None):
     if not tasks:
         return
@@ -633,6 +656,7 @@ def _execute(tasks: list[Task], workers: int, scheduler: str | None):
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
 
+    warm_in_parent(tasks)
     ctx = mp.get_context("spawn")
     _quiet_resource_tracker()
     ex = ProcessPoolExecutor(

@@ -455,6 +455,21 @@ def _build_parser() -> argparse.ArgumentParser:
     rp.add_argument("run_id", type=_count, metavar="RUN_ID")
     rp.add_argument("--plot", metavar="FILE", help="draw the replayed run to FILE")
     rp.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
+
+    from .arena import add_arena_command
+
+    add_arena_command(sub)
+    wu = sub.add_parser(
+        "warmup",
+        help="compile the planners now, so that no first plan waits",
+        description="Compile (or load from the per-user cache) every built-in planner, or "
+        "those named. Compiled code is kept per user and numba version (NCRRT_CACHE_DIR "
+        "sets the folder), so this is needed once per machine.",
+    )
+    wu.add_argument("--planners", metavar="NAMES", help="comma-separated planner names")
+    wu.add_argument(
+        "--workers", type=_count, default=1, metavar="N", help="processes for the families"
+    )
     for command in sub.choices.values():  # --debug also after the command's name
         command.add_argument(
             "--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS
@@ -1124,11 +1139,47 @@ def _run(args) -> int:
         "replay": _cmd_replay,
         "report": _cmd_report,
         "reproduce": _cmd_reproduce,
+        "arena": _cmd_arena,
+        "warmup": _cmd_warmup,
     }
     return commands[args.command](args)
 
 
-_COMMANDS = ("plan", "info", "planners", "scenarios", "bench", "report", "reproduce", "replay")
+def _cmd_arena(args) -> int:
+    from .arena import arena_command
+
+    return arena_command(args)
+
+
+def _cmd_warmup(args) -> int:
+    import os
+    import time
+
+    from .warm import warmup
+
+    names = [n.strip() for n in args.planners.split(",") if n.strip()] if args.planners else None
+    workers = min(args.workers, os.cpu_count() or 1)
+    t0 = time.perf_counter()
+    cpu = warmup(names, workers=workers)
+    print(
+        f"warmup: {len(cpu)} planners ready in {time.perf_counter() - t0:.1f} s "
+        f"({sum(cpu.values()):.1f} CPU-s in this process)"
+    )
+    return 0
+
+
+_COMMANDS = (
+    "plan",
+    "info",
+    "planners",
+    "scenarios",
+    "bench",
+    "report",
+    "reproduce",
+    "replay",
+    "arena",
+    "warmup",
+)
 
 
 if __name__ == "__main__":  # pragma: no cover

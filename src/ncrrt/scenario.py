@@ -500,8 +500,12 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
             )
         if path.is_dir():
             raise InputError(f"scenario {key!r} is a folder, not a scenario JSON file")
-        try:
-            meta = json.loads(path.read_text(encoding="utf-8"))
+        from . import limits
+        from .formats._files import read_regular
+
+        try:  # a regular file under the size cap: never a device or a FIFO
+            data = read_regular(path, "scenario file", limits.MAX_SCENARIO_BYTES)
+            meta = json.loads(data.decode("utf-8"))
         except UnicodeDecodeError:
             raise InputError(f"scenario file {path} is not UTF-8 text") from None
         except (OSError, ValueError, RecursionError) as e:  # ValueError: bad JSON
