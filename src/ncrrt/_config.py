@@ -25,11 +25,15 @@ JIT = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": Fals
 JIT_NORC = {**JIT, "_nrt": False}
 
 # Small functions on the hot path are also inlined at numba IR level.
-JIT_INLINE = {**JIT_NORC, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+JIT_INLINE = {**JIT_NORC, "no_cfunc_wrapper": True}
+# Functions of the run's records (a World, a Tree, the Run), which only compiled code
+# calls: without the CPython wrapper, whose boxing of the records is most of their code.
+JIT_RECORD = {**JIT_NORC, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 JIT_IR_INLINE = {**JIT_NORC, "inline": "always"}
 
 # Functions that allocate (the run's records), inlined into the entry that calls them.
-JIT_INLINE_NRT = {**JIT, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+JIT_INLINE_NRT = {**JIT, "no_cfunc_wrapper": True}
+JIT_RECORD_NRT = {**JIT, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 
 # Code compiled for a user's own family or sampler (a closure over it): not cacheable.
 JIT_UNCACHED = {**JIT, "cache": False}
@@ -125,7 +129,17 @@ def _install_locator() -> bool:
 
 CACHE_WRITABLE = _install_locator()
 if not CACHE_WRITABLE:
-    for _opts in (JIT, JIT_NORC, JIT_INLINE, JIT_IR_INLINE, JIT_INLINE_NRT, CFUNC, CFUNC_MOVE):
+    for _opts in (
+        JIT,
+        JIT_NORC,
+        JIT_INLINE,
+        JIT_RECORD,
+        JIT_IR_INLINE,
+        JIT_INLINE_NRT,
+        JIT_RECORD_NRT,
+        CFUNC,
+        CFUNC_MOVE,
+    ):
         _opts["cache"] = False
     JIT_INNER["cache"] = False
     JIT_LEAF["cache"] = False

@@ -52,7 +52,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from ._config import JIT_INLINE
+from ._config import JIT_RECORD
 from ._kernels.rng import next_below as integer_below
 from ._kernels.rng import next_double as uniform
 from ._kernels.rng import next_normal as normal
@@ -114,13 +114,13 @@ from .codes import (
 )
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def tree_size(tree):
     """Number of nodes in `tree`."""
     return tree.meta[T_N]
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def aborted(run):
     """True when a Python validity function failed and the loop must stop."""
     return run.world.flags[F_ABORT] != 0

@@ -13,7 +13,15 @@ from collections import namedtuple
 import numpy as np
 from numba import njit, types
 
-from .._config import CFUNC_MOVE, JIT, JIT_INLINE, JIT_INLINE_NRT, JIT_INNER, JIT_IR_INLINE
+from .._config import (
+    CFUNC_MOVE,
+    JIT,
+    JIT_INLINE,
+    JIT_INNER,
+    JIT_IR_INLINE,
+    JIT_RECORD,
+    JIT_RECORD_NRT,
+)
 from ..codes import (
     ABORT,
     C_MOTION_CHECKS,
@@ -103,7 +111,7 @@ O_STOP = 4  # STOP_*: which budget ended the run
 N_OUT = 5
 
 
-@njit(**JIT_INLINE_NRT)
+@njit(**JIT_RECORD_NRT)
 def make_run(
     kind,
     blocked,
@@ -178,7 +186,7 @@ def make_run(
     )
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def _now_ns(run):
     if run.ip[L_CLOCK] == 0:
         return 0
@@ -186,14 +194,14 @@ def _now_ns(run):
     return run.ts[0] * 1_000_000_000 + run.ts[1]
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def budget_start(run):
     """Note the start time; call once before a family's first iteration."""
     if run.fp[L_MAX_TIME] > 0.0:
         run.ts[2] = _now_ns(run) + np.int64(run.fp[L_MAX_TIME] * 1e9)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def budget_stop(run, k):
     """0 while iteration k + 1 may start; else why not (STOP_*), also kept in
     ``run.out[O_STOP]``. Iterations and collision checks are looked at every iteration,
@@ -229,7 +237,7 @@ def stop_status(why):
     return TIMEOUT
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def record(run, k, slot, outcome):
     """Keep iteration `k`'s target, (slot, outcome) and sampler info in the trace."""
     if run.ip[L_RECORD] == 0:
@@ -243,7 +251,7 @@ def record(run, k, slot, outcome):
     run.trace_c[i, 1] = run.info[1]
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def next_target(run, tree, k):
     """Begin iteration k + 1 of a loop that grows `tree`: (k + 1, -1) with its target
     drawn into ``run.target`` (and kept in the trace), or (k, status) when the run ends
@@ -259,7 +267,7 @@ def next_target(run, tree, k):
     return k, -1
 
 
-@njit(**JIT_INLINE_NRT)
+@njit(**JIT_RECORD_NRT)
 def tree_path(tree, node):
     """The tree path from the root to `node` (start first) and its length, summed from the
     start; an empty (0, d) path and nan for node -1."""
@@ -283,7 +291,7 @@ def tree_path(tree, node):
     return path, length
 
 
-@njit(**JIT_INLINE_NRT)
+@njit(**JIT_RECORD_NRT)
 def joined_path(tree, a, tree2, b):
     """The path of a two-tree run and its length: root of `tree` (the start) to its node
     `a`, then node `b` of `tree2` (the same point, kept once) up to the root of `tree2`
@@ -315,7 +323,7 @@ def joined_path(tree, a, tree2, b):
     return path, length
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def tree_start(run, tree, root):
     """Root `tree` at `root`, or, when ``run.ip[L_RESUME]`` > 0, take the previous run's
     tree the caller wrote into its arrays (continue solving)."""
@@ -326,7 +334,7 @@ def tree_start(run, tree, root):
         tree_root(tree, root, run.goal)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def reach_goal(run, tree):
     """The goal step of ``run``'s goal (a point, a tolerance, a box or a predicate; see
     `tree.goal_region_check`) after an EXTEND of `tree`: the index of the node that
@@ -337,7 +345,7 @@ def reach_goal(run, tree):
     return node
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def reach_goal_check(run, tree):
     """`reach_goal` up to its EXTEND (`tree.goal_region_check`): (node, False) when a node
     satisfies the goal; (-1, True) when the goal step EXTENDs from the node nearest the
@@ -355,7 +363,7 @@ def reach_goal_check(run, tree):
     )
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def goal_node_in_tree(run, tree):
     """A node of `tree` that satisfies the goal, without a goal step, or -1: the node on
     the goal point, the nearest one for a ball, the first by index for a box or a
@@ -370,7 +378,7 @@ def goal_node_in_tree(run, tree):
     return scan_goal(run.world, tree, 0, run.goal, run.region, fn, run.ip[L_GOAL_SCAN])
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def _loop_begin(run, tree):
     tree_start(run, tree, run.start)
     budget_start(run)
@@ -378,7 +386,7 @@ def _loop_begin(run, tree):
     return (EXACT_SOLUTION if goal_node >= 0 else TIMEOUT), goal_node
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def _two_tree_begin(run):
     tree_root(run.tree, run.start, run.goal)
     tree_root(run.tree2, run.goal, run.start)
@@ -388,7 +396,7 @@ def _two_tree_begin(run):
     return TIMEOUT, -1, -1
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def two_tree_end(run, status, k, joint, join2):
     """A two-tree loop's end: the samplers' goal back to x_goal, then `loop_end` with
     the joint (the node of ``run.tree``) and join2 (the node of ``run.tree2``)."""
@@ -396,7 +404,7 @@ def two_tree_end(run, status, k, joint, join2):
     loop_end(run, status, k, joint, join2)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def loop_end(run, status, k, goal_node, join):
     """Report a loop's end in ``run.out``: `status` (EXACT_SOLUTION whenever there is a
     goal node), `k` iterations, the goal node and, for two-tree families, the `join` node
@@ -445,7 +453,7 @@ MOVES.register(LK_LOOP_BEGIN, _loop_begin_move)
 MOVES.register(LK_TWO_BEGIN, _two_tree_begin_move)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def loop_begin(run, tree):
     """A one-tree loop's start: root `tree` (``run.tree``) at ``run.start`` (or resume,
     `tree_start`), start the clock, and return (status, goal node): (EXACT_SOLUTION, its
@@ -456,7 +464,7 @@ def loop_begin(run, tree):
     return r & 15, (r >> 4) - 1
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def two_tree_begin(run):
     """A two-tree loop's start: root ``run.tree`` at the start and ``run.tree2`` at the
     goal, start the clock, and return (status, joint, join2): (EXACT_SOLUTION, 0, 0)

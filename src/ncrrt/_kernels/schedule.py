@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from .._config import JIT_INLINE
+from .._config import JIT_INLINE, JIT_RECORD
 from ..codes import EXHAUSTED, FALLBACK
 from .callee import call_sampler
 from .rng import next_double
@@ -45,7 +45,7 @@ def call_slot(ctx, sched_i, sfp, sip, sdata, slot):
     return call_sampler(sched_i[slot, S_ADDR], ctx.ctypes.data)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def draw_target(run, tree, k):
     """Draw iteration `k`'s target into ``run.target`` for growing `tree`.
 

@@ -13,7 +13,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit, types
 
-from .._config import CFUNC_MOVE, JIT_INLINE, JIT_INLINE_NRT
+from .._config import CFUNC_MOVE, JIT_INLINE_NRT, JIT_RECORD
 from ..codes import (
     C_EXTEND_ADVANCED,
     C_EXTEND_REACHED,
@@ -72,7 +72,7 @@ def make_tree(nodes, parents, period):
     )
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def tree_root(tree, root, goal):
     """Start `tree` with the single node `root`; `goal` is what `T_BEST` tracks."""
     for j in range(root.shape[0]):
@@ -84,7 +84,7 @@ def tree_root(tree, root, goal):
     tree.fmeta[0] = pdist2(tree.period, root, goal)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def _tree_add(tree, parent, p, goal):
     i = tree.meta[T_N]
     if i >= tree.nodes.shape[0]:
@@ -101,7 +101,7 @@ def _tree_add(tree, parent, p, goal):
     return i
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def _nearest(world, tree, q):
     world.counts[C_NN_QUERIES] += 1
     if tree.period.shape[0] != 0:  # circular axes: compiled only for a space that has them
@@ -119,7 +119,7 @@ def _nearest(world, tree, q):
     )
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def _extend_from(world, tree, near, target, step, goal, src, new):
     d = target.shape[0]
     for j in range(d):  # no array views on the hot path
@@ -143,14 +143,14 @@ def _extend_from(world, tree, near, target, step, goal, src, new):
     return rc, i
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def extend(world, tree, target, step, goal, src, new):
     """EXTEND toward `target` from its nearest tree node; (outcome, new index or -1)."""
     near = nearest(world, tree, target)
     return extend_from(world, tree, near, target, step, goal, src, new)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def goal_step(world, tree, goal, step, src, new):
     """The goal step after every EXTEND (SPEC section 2): when the node nearest `goal` is
     within `step`, EXTEND toward the goal. Returns the index of the node on the goal (a
@@ -162,7 +162,7 @@ def goal_step(world, tree, goal, step, src, new):
     return extend_to_goal(world, tree, goal, step, src, new)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def extend_to_goal(world, tree, goal, step, src, new):
     """The goal step's EXTEND toward `goal` from the node nearest it: the new node's
     index when it reached the goal, else -1. Not inlined: it runs only near the goal."""
@@ -180,7 +180,7 @@ GOAL_FN = 3  # a compiled predicate of a point, at address ``run.ip[L_GOAL_FN]``
 T_CHECKED = 2  # meta: nodes already tested against a box or predicate goal
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def in_goal(world, goal, region, kind, fn, p):
     """True when point `p` satisfies the goal: `kind` a GOAL_* code, `goal` the goal
     point, `region` = (squared tolerance, box lo[d], box hi[d]), `fn` the address of a
@@ -204,7 +204,7 @@ def in_goal(world, goal, region, kind, fn, p):
     return world.okbuf[0] != 0
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def goal_region_check(world, tree, goal, region, kind, fn, scan, step):
     """The goal step for any goal kind up to its EXTEND (`extend_to_goal` makes that).
     GOAL_POINT: `goal_step`'s test. Otherwise, first a node already in the goal region
@@ -230,7 +230,7 @@ def goal_region_check(world, tree, goal, region, kind, fn, scan, step):
     return -1, tree.fmeta[0] <= step * step
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def scan_goal(world, tree, i0, goal, region, fn, scan):
     """The first of the tree's nodes i0, i0 + 1, ... in a box goal (`fn` 0) or a
     predicate goal (`fn` the predicate's address), or -1. The scan is the compiled
@@ -253,7 +253,7 @@ def scan_goal(world, tree, i0, goal, region, fn, scan):
     )
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def tree_resume(tree, n, goal):
     """Take the first `n` rows of ``tree.nodes`` / ``tree.parents`` (a previous run's
     tree, written by the caller) as the tree: index them and find the node nearest
@@ -270,7 +270,7 @@ def tree_resume(tree, n, goal):
             tree.meta[T_BEST] = i
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def _connect(world, tree, target, step, goal, src, new):
     """CONNECT (Kuffner and LaValle 2000): EXTEND `tree` toward `target` (each step from
     the node nearest `target`) until it is reached or the tree is trapped. `goal` is what
@@ -424,13 +424,13 @@ MOVES.register(LK_TREE_ADD, _tree_add_move)
 MOVES.register(LK_CONNECT, _connect_move)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def tree_nn_insert(tree, i, p):
     """Index point `p` as node `i` of `tree` (the k-d index; `nn.nn_insert`)."""
     _call_nn(tree.hself[2], (tree.hself[0], i, p.ctypes.data))
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def nearest(world, tree, q):
     """Index of the tree node nearest to `q` (ties: the lowest index); one query counted."""
     return _call_nearest(
@@ -438,7 +438,7 @@ def nearest(world, tree, q):
     )
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def extend_from(world, tree, near, target, step, goal, src, new):
     """EXTEND from node `near` toward `target` (SPEC section 2): steer by `step`, check the
     motion, add the node. `src` and `new` are d-vector scratch. Returns (outcome, index of
@@ -459,14 +459,14 @@ def extend_from(world, tree, near, target, step, goal, src, new):
     return r & 3, (r >> 2) - 1
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def tree_add(tree, parent, p, goal):
     """Append node `p` with parent index `parent`; returns its index, or -1 (nothing
     added) when the tree is full."""
     return _call_tree_add(tree.hself[1], (tree.hself[0], parent, p.ctypes.data, goal.ctypes.data))
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def connect(world, tree, target, step, goal, src, new):
     """CONNECT (Kuffner and LaValle 2000): EXTEND `tree` toward `target` until it is
     reached or the tree is trapped (`_connect`). Returns (REACHED, index of the node on

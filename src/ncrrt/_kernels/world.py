@@ -30,7 +30,7 @@ from collections import namedtuple
 import numpy as np
 from numba import carray, njit
 
-from .._config import JIT_INLINE, JIT_INLINE_NRT, JIT_IR_INLINE, JIT_LEAF
+from .._config import JIT_INLINE, JIT_INLINE_NRT, JIT_IR_INLINE, JIT_LEAF, JIT_RECORD
 from ..codes import (
     ADVANCED,
     C_MOTION_CHECKS,
@@ -142,7 +142,7 @@ OP_MOTION = 1  # motion_free(a, b)
 OP_RANDOM = 2  # random_state: a free point into a, from the random state at b
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def point_free(world, p):
     """True when point `p` is valid in `world` (one point check counted). On wrapped axes
     `p` is first brought into the canonical range, in place (`wrap_point`). Grids are
@@ -156,7 +156,7 @@ def point_free(world, p):
     return call_kind(world.kaddr, world.wctx.ctypes.data, OP_POINT, p.ctypes.data, 0) != 0
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def motion_free(world, a, b):
     """True when the motion a-b is valid: exact traversal on grids; the certified
     clearance rule for arms and footprints (`ncrrt._kernels.cspace`); points at spacing
@@ -203,7 +203,7 @@ def arc_gap(x, lo, hi, per):
     return min(u - w, per - u)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def wrap_point(world, p):
     """Bring `p` into the canonical range on every wrapped axis, in place."""
     per = world.period
@@ -232,7 +232,7 @@ def pdist2(period, a, b):
     return s
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def dist2(world, a, b):
     """Squared distance between points `a` and `b` of `world`'s space (Euclidean on flat
     axes, the shortest way round on circular ones)."""
@@ -261,7 +261,7 @@ def psteer(period, lo, src, target, dd, step, out):
     return ADVANCED
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def steer(world, src, target, dd, step, out):
     """EXTEND's new point: `target` when its squared distance `dd` from `src` is within
     `step`, else the point at distance `step` from `src` toward it (the shortest way round
@@ -270,7 +270,7 @@ def steer(world, src, target, dd, step, out):
     return psteer(world.period, world.lo, src, target, dd, step, out)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def lerp(world, a, b, t, out):
     """a + (b - a) t into `out`: the shortest way round, wrapped into range, on circular
     axes."""
@@ -282,7 +282,7 @@ def lerp(world, a, b, t, out):
             out[j] = a[j] + (b[j] - a[j]) * t
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def gaussian_partner(world, s, q, sigma, out):
     """`q` plus an isotropic Gaussian offset of standard deviation `sigma` per axis, from
     random state `s`, into `out` (wrapped into range on circular axes): the second point
@@ -292,7 +292,7 @@ def gaussian_partner(world, s, q, sigma, out):
     wrap_point(world, out)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def uniform_in_bounds(world, s, out):
     """A uniform point of the bounding box into `out`, from random state `s`."""
     lo = world.lo
@@ -301,7 +301,7 @@ def uniform_in_bounds(world, s, out):
         out[j] = lo[j] + (hi[j] - lo[j]) * next_double(s)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def uniform_in_cells(world, cells, s, out):
     """A uniform point of one of the grid cells `cells` (flat indices, row-major; one
     drawn uniformly) into `out`, from random state `s`; returns the cell's index."""
@@ -315,7 +315,7 @@ def uniform_in_cells(world, cells, s, out):
     return idx
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def random_state(world, s, out):
     """RANDOM_STATE: uniform in the box, infeasible draws rejected (counted). Writes a
     free point into `out` and returns True; False when MAX_REJECTIONS draws in a row
@@ -451,14 +451,15 @@ def world_data(world):
 
 
 @njit(**JIT_INLINE_NRT)
-def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows, d, moves):
+def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows, d, moves=None):
     """The `World` of a run, its scratch space allocated: `kind`, `blocked`, `wf`, `lo`,
     `hi`, `check` as `plan` packs them, `kaddr` the kind's entry (`kinds.entry_address`),
     `counts` and `flags` the run's, `buf_rows` rows of motion and cluster scratch, `d` the
-    dimension, `moves` the move addresses (N_MOVES of them, in LK_* order)."""
+    dimension, `moves` the move addresses (N_MOVES of them, in LK_* order; None outside a run)."""
     link = np.zeros(N_LINK, dtype=np.int64)
-    for j in range(N_MOVES):
-        link[2 + j] = moves[j]
+    if moves is not None:  # none outside a run (simplify's motion checks)
+        for j in range(N_MOVES):
+            link[2 + j] = moves[j]
     nper = int(wf[W_NPER])
     world = World(
         kind,

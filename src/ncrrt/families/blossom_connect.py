@@ -41,7 +41,7 @@ import math
 
 from numba import njit
 
-from .._config import JIT_INLINE, JIT_INNER
+from .._config import JIT_INNER, JIT_RECORD
 from .._kernels.run import (
     L_STEP,
     STOP_NONE,
@@ -72,7 +72,7 @@ from .connect import tree_capacity
 TREE_CAPACITY, max_nodes = tree_capacity(10, 2_000_000, "a blossom and CONNECT")
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def _blossom(world, tree, near, step, goal, src, p, u):
     """Step 3 of the module docs: the blossom of node `near` into `tree`. `src`, `p` and
     `u` are d-vector scratch."""
@@ -113,7 +113,7 @@ def _blossom(world, tree, near, step, goal, src, p, u):
             return
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def _turn(run, ta, tb, ga, gb, k):
     """Iteration `k` for tree `ta` (its samplers aim at `ga`, the root of `tb`): steps
     1-4 of the module docs. Returns (status, node of ta, node of tb): EXACT_SOLUTION with

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 from numba import njit
 
-from .._config import JIT_INLINE, JIT_INNER
+from .._config import JIT_INNER, JIT_RECORD
 from .._kernels.run import (
     L_STEP,
     STOP_NONE,
@@ -104,7 +104,7 @@ def tree_capacity(factor: int, most: int, why: str) -> tuple[Param, MaxNodes]:
 TREE_CAPACITY, max_nodes = tree_capacity(2, 250_000, "CONNECT's steps")
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def _turn(run, ta, tb, ga, gb, k):
     """Iteration `k` with tree `ta` EXTENDed (its samplers aim at `ga`, the root of `tb`)
     and `tb` CONNECTed toward the new node. Returns (status, node of ta, node of tb):

@@ -36,7 +36,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .._config import JIT, JIT_INLINE, JIT_INLINE_NRT
+from .._config import JIT, JIT_RECORD, JIT_RECORD_NRT
 from .._kernels.run import (
     L_GOAL_FN,
     L_GOAL_KIND,
@@ -216,7 +216,7 @@ def _near_set(tree, q, n, radius_mode, r2, kk, near, near_d):
     return m
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_RECORD)
 def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode):
     """One RRT* insertion into `tree` toward `target` (steps 1-4 of the module docs).
 
@@ -288,7 +288,7 @@ def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rr
     return i, rc
 
 
-@njit(**JIT_INLINE_NRT)
+@njit(**JIT_RECORD_NRT)
 def loop(run):
     """Grow ``run.tree`` by RRT* until a budget ends the run; report in ``run.out`` and
     return the best-cost trace, float64[m, 3] = (seconds, iteration, cost)."""
