@@ -600,7 +600,7 @@ def test_every_shipped_scenario_is_listed_with_its_space(capsys):
 
 
 def test_the_guarantees_say_what_holds_for_each_class_of_input():
-    readme = (Path(SRC).parent / "README.md").read_text()
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     section = readme.split("## Guarantees", 1)[1].split("\n## ", 1)[0]
     for word in ("SIGHUP", "damaged", "not UTF-8", "100,000 queries", "stderr is closed"):
         assert word in section, word

@@ -405,7 +405,7 @@ def plan(
         elif not pl.family.goal_regions:
             raise InputError(
                 f"planner {pl.name}: family {pl.family.name} reaches the goal point only; "
-                "goal tolerances and regions need a family with goal_regions"
+                "goal tolerances and regions need a one-tree family (goal_regions)"
             )
     if not grid and any(sp.wrap):  # wrapped axes: into [lo, hi), as every node is kept
         s0, g0 = sp.canonical(s0), sp.canonical(g0)

@@ -764,3 +764,29 @@ __all__ = [
     "progress_rows",
     "store_runs",
 ]
+
+
+def arena_tables(con: sqlite3.Connection) -> dict[str, Any]:
+    """Every table the arena page (`ncrrt.arena`) shows, as plain Python values: (columns,
+    rows) of experiments, plannerConfigs, enums, runs and progress, and the SQL type of
+    each runs column."""
+
+    def rows(sql: str) -> tuple[list[str], list[tuple]]:
+        cur = con.execute(sql)
+        return [d[0] for d in cur.description], cur.fetchall()
+
+    kinds = {
+        name: (typ or "").upper() for _, name, typ, *_ in con.execute("PRAGMA table_info(runs)")
+    }
+    return {
+        "experiments": rows("SELECT * FROM experiments ORDER BY id"),
+        "planners": rows(
+            "SELECT id, name, settings, settings_json FROM plannerConfigs ORDER BY id"
+        ),
+        "enums": rows("SELECT name, value, description FROM enums ORDER BY name, value"),
+        "runs": rows("SELECT * FROM runs ORDER BY id"),
+        "progress": rows(
+            "SELECT runid, time, iterations, best_cost FROM progress ORDER BY runid, time"
+        ),
+        "kinds": kinds,
+    }

@@ -32,7 +32,6 @@ import gzip
 import io
 import json
 import math
-import sqlite3
 import sys
 import time
 from collections import defaultdict
@@ -72,28 +71,11 @@ SIMPLIFIED = {
 
 
 # ---------------------------------------------------------------- reading
-def _tables(con: sqlite3.Connection) -> dict[str, Any]:
+def _tables(con) -> dict[str, Any]:
     """Every table of the database the page shows, as plain Python values."""
+    from .. import db as D
 
-    def rows(sql: str) -> tuple[list[str], list[tuple]]:
-        cur = con.execute(sql)
-        return [d[0] for d in cur.description], cur.fetchall()
-
-    kinds = {
-        name: (typ or "").upper() for _, name, typ, *_ in con.execute("PRAGMA table_info(runs)")
-    }
-    return {
-        "experiments": rows("SELECT * FROM experiments ORDER BY id"),
-        "planners": rows(
-            "SELECT id, name, settings, settings_json FROM plannerConfigs ORDER BY id"
-        ),
-        "enums": rows("SELECT name, value, description FROM enums ORDER BY name, value"),
-        "runs": rows("SELECT * FROM runs ORDER BY id"),
-        "progress": rows(
-            "SELECT runid, time, iterations, best_cost FROM progress ORDER BY runid, time"
-        ),
-        "kinds": kinds,
-    }
+    return D.arena_tables(con)
 
 
 def _kind(sql_type: str) -> str:
