@@ -224,7 +224,7 @@ def _pictures(db: Path, runs: list[dict], per: int, most: int, log) -> dict[str,
     if per <= 0 or most <= 0:
         return {}
     from ..plot import draw, pyplot
-    from ..report.replay import replay_run
+    from ..stored import replay_run
 
     chosen: dict[tuple[int, int], list[dict]] = defaultdict(list)
     for r in sorted(runs, key=lambda r: (r["experimentid"], r["plannerid"], r["trial"])):
