@@ -28,7 +28,7 @@ JIT_NORC = {**JIT, "_nrt": False}
 JIT_INLINE = {**JIT_NORC, "no_cfunc_wrapper": True}
 # Functions of the run's records (a World, a Tree, the Run), which only compiled code
 # calls: without the CPython wrapper, whose boxing of the records is most of their code.
-JIT_RECORD = {**JIT_NORC, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+JIT_RECORD = {**JIT_NORC, "inline": "always"}
 JIT_IR_INLINE = {**JIT_NORC, "inline": "always"}
 
 # Functions that allocate (the run's records), inlined into the entry that calls them.
