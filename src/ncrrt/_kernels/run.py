@@ -501,135 +501,19 @@ def run_loop(run):
 
 
 @njit(**JIT)
-def entry1(
-    kind,
-    blocked,
-    wf,
-    lo,
-    hi,
-    check,
-    kaddr,
-    start,
-    goal,
-    sched_i,
-    sched_f,
-    sfp,
-    sip,
-    sdata,
-    fp,
-    ip,
-    rng,
-    nodes,
-    parents,
-    nodes2,
-    parents2,
-    counts,
-    flags,
-    trace_t,
-    trace_k,
-    trace_c,
-    buf_rows,
-    region,
-):
+def entry1(*args):
     """The entry of every one-tree family: make_run(*args), bind, the family's loop (at
     ``ip[L_LOOP]``), the path: (out, path, length, tree size, tree2 size)."""
-    run = make_run(
-        kind,
-        blocked,
-        wf,
-        lo,
-        hi,
-        check,
-        kaddr,
-        start,
-        goal,
-        sched_i,
-        sched_f,
-        sfp,
-        sip,
-        sdata,
-        fp,
-        ip,
-        rng,
-        nodes,
-        parents,
-        nodes2,
-        parents2,
-        counts,
-        flags,
-        trace_t,
-        trace_k,
-        trace_c,
-        buf_rows,
-        region,
-    )
+    run = make_run(*args)
     run_loop(run)
     path, length = tree_path(run.tree, run.out[O_GOAL_NODE])
     return run.out, path, length, run.tree.meta[0], run.tree2.meta[0]
 
 
 @njit(**JIT)
-def entry2(
-    kind,
-    blocked,
-    wf,
-    lo,
-    hi,
-    check,
-    kaddr,
-    start,
-    goal,
-    sched_i,
-    sched_f,
-    sfp,
-    sip,
-    sdata,
-    fp,
-    ip,
-    rng,
-    nodes,
-    parents,
-    nodes2,
-    parents2,
-    counts,
-    flags,
-    trace_t,
-    trace_k,
-    trace_c,
-    buf_rows,
-    region,
-):
+def entry2(*args):
     """The entry of every two-tree family: as `entry1`, with the joined path."""
-    run = make_run(
-        kind,
-        blocked,
-        wf,
-        lo,
-        hi,
-        check,
-        kaddr,
-        start,
-        goal,
-        sched_i,
-        sched_f,
-        sfp,
-        sip,
-        sdata,
-        fp,
-        ip,
-        rng,
-        nodes,
-        parents,
-        nodes2,
-        parents2,
-        counts,
-        flags,
-        trace_t,
-        trace_k,
-        trace_c,
-        buf_rows,
-        region,
-    )
+    run = make_run(*args)
     run_loop(run)
     path, length = joined_path(run.tree, run.out[O_GOAL_NODE], run.tree2, run.out[O_JOIN])
     return run.out, path, length, run.tree.meta[0], run.tree2.meta[0]

@@ -378,67 +378,9 @@ def loop(run):
 
 
 @njit(**JIT)
-def entry(
-    kind,
-    blocked,
-    wf,
-    lo,
-    hi,
-    check,
-    kaddr,
-    start,
-    goal,
-    sched_i,
-    sched_f,
-    sfp,
-    sip,
-    sdata,
-    fp,
-    ip,
-    rng,
-    nodes,
-    parents,
-    nodes2,
-    parents2,
-    counts,
-    flags,
-    trace_t,
-    trace_k,
-    trace_c,
-    buf_rows,
-    region,
-):
+def entry(*args):
     """make_run(*args), the loop, the best path: (out, path, length, tree size, 0, trace)."""
-    run = make_run(
-        kind,
-        blocked,
-        wf,
-        lo,
-        hi,
-        check,
-        kaddr,
-        start,
-        goal,
-        sched_i,
-        sched_f,
-        sfp,
-        sip,
-        sdata,
-        fp,
-        ip,
-        rng,
-        nodes,
-        parents,
-        nodes2,
-        parents2,
-        counts,
-        flags,
-        trace_t,
-        trace_k,
-        trace_c,
-        buf_rows,
-        region,
-    )
+    run = make_run(*args)
     bind(run)
     trace = loop(run)
     path, length = tree_path(run.tree, run.out[O_GOAL_NODE])
