@@ -750,18 +750,9 @@ def _stop(ex) -> None:
 
 def replay(db: str | Path, run_id: int):
     """Plan stored run `run_id` again; returns (scenario, result, stored path)."""
-    from .core import plan
+    from .stored import plan_again, stored_run
 
-    con = D.open_for_reading(db)
-    try:
-        row = D.run_for_replay(con, run_id)
-    finally:
-        con.close()
-    if row is None:
-        raise InputError(f"no run with id {run_id} in {db}")
-    sc = load_scenario(row["scenario"])
-    q = row.get("query")
-    start, goal = (sc.start, sc.goal) if q is None else _ends(sc.query(q))
+    sc, row, start, goal = stored_run(db, run_id)
     stored = np.asarray(row["path"], dtype=float)
     dim = int(sc.map.dim)
     if len(stored) == 0:
@@ -771,13 +762,4 @@ def replay(db: str | Path, run_id: int):
             f"run {run_id} in {db}: its stored path has points of {stored.shape[1]} "
             f"coordinates, but scenario {sc.name} has {dim}"
         )
-    result = plan(
-        sc.map,
-        start,
-        goal,
-        planner=row["planner"],
-        seed=row["seed"],
-        approximate=row.get("approximate", False),
-        **row["settings"],
-    )
-    return sc, result, stored
+    return sc, plan_again(sc, row, start, goal), stored
