@@ -26,13 +26,19 @@ JIT_NORC = {**JIT, "_nrt": False}
 
 # Small functions on the hot path are also inlined at numba IR level.
 JIT_INLINE = {**JIT_NORC, "no_cfunc_wrapper": True}
-# Functions of the run's records (a World, a Tree, the Run), which only compiled code
-# calls: without the CPython wrapper, whose boxing of the records is most of their code.
-JIT_RECORD = {**JIT_NORC, "inline": "always"}
+# Inlined at numba IR level: a function that must run in its caller's frame (`bind`), or
+# that builds arrays from addresses (which a function without reference counting may
+# not return).
 JIT_IR_INLINE = {**JIT_NORC, "inline": "always"}
+# Helpers of the run's records (a World, a Tree, the Run): inlined at IR level into the
+# move or loop that calls them, each of which is compiled once (as separate functions
+# they would pass the whole records by value on every call).
+JIT_RECORD = JIT_IR_INLINE
 
 # Functions that allocate (the run's records), inlined into the entry that calls them.
 JIT_INLINE_NRT = {**JIT, "no_cfunc_wrapper": True}
+# Allocating functions that return records (make_run): no CPython wrapper (boxing a Run
+# is most of its code); only compiled code calls them.
 JIT_RECORD_NRT = {**JIT, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 
 # Code compiled for a user's own family or sampler (a closure over it): not cacheable.
@@ -133,7 +139,6 @@ if not CACHE_WRITABLE:
         JIT,
         JIT_NORC,
         JIT_INLINE,
-        JIT_RECORD,
         JIT_IR_INLINE,
         JIT_INLINE_NRT,
         JIT_RECORD_NRT,

@@ -13,7 +13,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterable
 
-__all__ = ["warm_for", "warmup"]
+__all__ = ["warmup"]
 
 
 def _plan_once(planner: str, space: str = "grid") -> None:
@@ -103,19 +103,3 @@ def warmup(
             for name, seconds in result:
                 done(name, seconds)
     return report
-
-
-def warm_for(pairs: Iterable[tuple[object, object]]) -> None:
-    """Compile (or load) in this process what each (scenario, planner) of a bench needs,
-    before its workers start, so that no two workers compile the same code at once. A
-    scenario is anything `bench` plans on (its map, start and goal); a planner a name or
-    a `Planner`."""
-    from .core import plan
-
-    done: set = set()
-    for sc, planner in pairs:
-        key = (id(sc), getattr(planner, "name", planner))
-        if key in done:
-            continue
-        done.add(key)
-        plan(sc.map, sc.start, sc.goal, planner=planner, seed=0, max_iterations=2)

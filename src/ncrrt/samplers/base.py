@@ -175,15 +175,9 @@ def _compile_entry(kernel, n_outcomes: int):
     except RuntimeError:  # no file to cache it by (a function typed at the prompt)
         checked = njit(**opts)(kernel.py_func)
     ref = StableRef(checked)
-    options = dict(CFUNC)
-    try:
-        from numba.core.caching import FunctionCache
 
-        FunctionCache(_compile_entry)  # this file can hold a cache
-    except RuntimeError:  # pragma: no cover
-        options["cache"] = False
-
-    @stable_cfunc(SAMPLER_SIG, f"sampler|{stable_key(checked)}|{n_outcomes}", options)
+    # (CFUNC holds cache=False where no cache folder can be written: `_config`)
+    @stable_cfunc(SAMPLER_SIG, f"sampler|{stable_key(checked)}|{n_outcomes}", CFUNC)
     def entry(ctx):
         k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info = sampler_args(ctx)
         o = as_outcome(ref(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info))
