@@ -18,7 +18,7 @@ from .errors import EnvironmentProblem, InputError
 from .families import Family, get_family, register_family
 from .formats import load_map
 from .maps import GridMap
-from .params import Param
+from .params import Param, pack_values, param_slots
 from .planners import PARAMETERS, Planner, Slot, get_planner, planners, register_planner
 from .result import PlanResult
 from .samplers import Sampler, get_sampler, register_sampler
@@ -64,6 +64,8 @@ __all__ = [
     "InputError",
     "MidGreyWarning",
     "Param",
+    "pack_values",
+    "param_slots",
     "PlanResult",
     "Planner",
     "Sampler",

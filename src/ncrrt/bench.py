@@ -218,7 +218,7 @@ def run_task(task: Task) -> list[dict[str, Any]]:
         )
         c = r.counts
         solved = bool(r.success)
-        approx = r.status == Status.APPROXIMATE_SOLUTION.label  # never counted as solved
+        approx = r.status == Status.APPROXIMATE_SOLUTION  # never counted as solved
         route = sc.route_of(r.path) if solved else None
         by_len = sc.route_by_length(r.length) if solved else None
         tol = float(task.params.get("goal_tolerance", 0.0) or 0.0)
@@ -232,7 +232,7 @@ def run_task(task: Task) -> list[dict[str, Any]]:
                 "planner": task.planner.name,
                 "time": r.time_s,
                 "memory": None,
-                "status": int(Status.from_label(r.status)),
+                "status": int(r.status),
                 "solved": int(solved),
                 # every tree edge is one motion check that passed
                 "valid_segment_fraction": (

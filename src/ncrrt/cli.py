@@ -478,6 +478,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
 
 def _cmd_plan(args) -> int:
+    from .codes import Status
     from .core import plan
     from .demo import DEMO_GOAL, DEMO_START, demo_map
     from .maps import GridMap
@@ -573,7 +574,7 @@ def _cmd_plan(args) -> int:
             **params,
         )
     )
-    if result.status == "interrupted":
+    if result.status == Status.ABORT:
         raise KeyboardInterrupt
     if plot is not None:
         from .plot import save_plot

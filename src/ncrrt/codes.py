@@ -42,7 +42,24 @@ class Status(IntEnum):
 
     @property
     def label(self) -> str:
+        """ncrrt's name for the status: the member's name in lower case, except
+        "success" (EXACT_SOLUTION), "approximate" and "budget" (TIMEOUT)."""
         return _LABELS[self]
+
+    def __str__(self) -> str:
+        return _LABELS[self]
+
+    def __format__(self, spec: str) -> str:
+        return format(_LABELS[self], spec)
+
+    def __eq__(self, other: object) -> bool:
+        """Equal to its value, and to its label (``r.status == "success"``)."""
+        if isinstance(other, str):
+            return _LABELS[self] == other or _OLD_LABELS.get(other) is self
+        return int(self) == other
+
+    def __hash__(self) -> int:
+        return int.__hash__(self)
 
     @property
     def description(self) -> str:
@@ -54,6 +71,8 @@ class Status(IntEnum):
         for s, name in _LABELS.items():
             if name == label:
                 return s
+        if label in _OLD_LABELS:  # earlier labels: CRASH read "aborted", ABORT "interrupted"
+            return _OLD_LABELS[label]
         raise KeyError(label)
 
 
@@ -65,10 +84,12 @@ _LABELS = {
     Status.TIMEOUT: "budget",
     Status.APPROXIMATE_SOLUTION: "approximate",
     Status.EXACT_SOLUTION: "success",
-    Status.CRASH: "aborted",
-    Status.ABORT: "interrupted",
+    Status.CRASH: "crash",
+    Status.ABORT: "abort",
     Status.SAMPLER_EXHAUSTED: "sampler_exhausted",
 }
+#: labels of earlier releases, still read (a stored JSON, a user's comparison)
+_OLD_LABELS = {"aborted": Status.CRASH, "interrupted": Status.ABORT}
 _DESCRIPTIONS = {
     Status.UNKNOWN: "Unknown status",
     Status.INVALID_START: "Invalid start",

@@ -9,18 +9,21 @@ threads and processes can plan on one shared map or space at once.
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import math
 import time
 import weakref
 from collections.abc import Sequence
-from typing import Any
+from dataclasses import dataclass, field, fields
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from . import codes, limits
 from ._kernels.callee import clock_address
 from ._kernels.goal_scan import scan_address
-from ._kernels.kinds import AHEAD, entry_address
+from ._kernels.kinds import entry_address
 from ._kernels.run import (
     F_PROGRESS,
     F_STOP,
@@ -58,22 +61,20 @@ from ._kernels.schedule import (
     S_RULE,
 )
 from ._kernels.tree import GOAL_BOX, GOAL_FN, GOAL_POINT
-from .cspace import ArmSpace, FootprintSpace
 from .defaults import default_planner
 from .errors import InputError
 from .goals import Box, Disc, Predicate, ResolvedGoal, resolve_goal
 from .maps import GridMap
 from .params import OPEN_ITERATIONS
 from .planners import Planner, get_planner
+from .protocol import Space
 from .result import PlanResult
-from .runargs import NO_GRID, Space, as_space, resolve_seed, rng_state
-from .runargs import grid_world as _grid_world
+from .runargs import as_space, resolve_seed, rng_state
 from .samplers.base import F_BAD_OUTCOME
 
 _warm: set = set()
 _CLOCK = clock_address()
 _STOPS = (None, "iterations", "collision_checks", "time", "interrupted", "crash")
-_LABELS = {int(s): s.label for s in codes.Status}
 _REGIONS: dict = {}
 
 
@@ -378,15 +379,44 @@ def plan(
         `GridMap.suggested_params` for what is not given.
     """
     sp = as_space(space)
+    pl, p, prep = _resolve(sp, goal, planner, params)
+    prep.check(pl, sp, record_targets)  # limits.check_run: what the run may cost
+    query = _query(sp, pl, start, goal, p)
+    seed = resolve_seed(seed) if resume is None else resume.seed
+    if resume is not None:
+        _check_resume(resume, pl, sp, query.start)
+    run = pack_run(sp, pl, p, prep, query, seed, resume, control, record_targets)
+    res, elapsed = _call(pl, run)
+    result = _result(sp, pl, p, prep, query, seed, run, res, elapsed, approximate)
+    if simplify and result.success:
+        result = _simplified(result, simplify)
+    return result
+
+
+def _resolve(sp: Space, goal: Any, planner: Any, params: dict) -> tuple[Planner, dict, _Prepared]:
+    """The planner (the default for this space and goal when None), its parameters (the
+    space's suggestions under the user's) and its packed schedule."""
     if planner is None:
         planner = default_planner(sp, goal, params.get("goal_tolerance", 0.0))
     pl = get_planner(planner)
-    grid = isinstance(sp, GridMap)
-    cspace = isinstance(sp, (ArmSpace, FootprintSpace))
-    if (grid and sp.units != "px") or cspace:
-        params = {**sp.suggested_params(pl.parameters()), **params}
+    suggested = sp.suggested_params(pl.parameters())
+    if suggested:
+        params = {**suggested, **params}
     p, prep = _prepared(pl, params)
-    prep.check(pl, sp, record_targets)  # limits.check_run: what the run may cost
+    return pl, p, prep
+
+
+class _Query(NamedTuple):
+    """A checked start and goal: the goal point, its region's kernel form (a point goal:
+    zeros), and the resolved region (None for a point)."""
+
+    start: np.ndarray
+    goal: np.ndarray
+    region: np.ndarray
+    resolved: ResolvedGoal | None
+
+
+def _query(sp: Space, pl: Planner, start: Any, goal: Any, p: dict) -> _Query:
     s0 = check_point("start", start, sp)
     d = sp.dim
     tol = p.get("goal_tolerance", 0.0)
@@ -407,63 +437,116 @@ def plan(
                 f"planner {pl.name}: family {pl.family.name} reaches the goal point only; "
                 "goal tolerances and regions need a one-tree family (goal_regions)"
             )
-    if not grid and any(sp.wrap):  # wrapped axes: into [lo, hi), as every node is kept
+    if any(getattr(sp, "wrap", ())):  # wrapped axes: into [lo, hi), as every node is kept
         s0, g0 = sp.canonical(s0), sp.canonical(g0)
-    seed = resolve_seed(seed) if resume is None else resume.seed
-    if resume is not None:
-        _check_resume(resume, pl, sp, s0)
-    sched_i, sdata = prep.data_for(sp)
+    return _Query(s0, g0, region, rg)
 
+
+@dataclass(slots=True)
+class RunArgs:
+    """Everything one compiled run is given, by name, in the entries' argument order
+    (``_kernels/run.make_run``): the world, the query, the schedule, the parameters, the
+    random state, the trees, the counters, the trace and the goal region. `keep` and
+    `errors` stay in Python: the callbacks the call needs alive, and where they report."""
+
+    kind: int
+    blocked: np.ndarray
+    wf: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    check: int
+    kaddr: int
+    start: np.ndarray
+    goal: np.ndarray
+    sched_i: np.ndarray
+    sched_f: np.ndarray
+    sfp: np.ndarray
+    sip: np.ndarray
+    sdata: np.ndarray
+    fp: np.ndarray
+    ip: np.ndarray
+    rng: np.ndarray
+    nodes: np.ndarray
+    parents: np.ndarray
+    nodes2: np.ndarray
+    parents2: np.ndarray
+    counts: np.ndarray
+    flags: np.ndarray
+    trace_t: np.ndarray
+    trace_k: np.ndarray
+    trace_c: np.ndarray
+    buf_rows: int
+    region: np.ndarray
+    keep: Any = None
+    errors: list = field(default_factory=list)
+
+    def args(self) -> tuple:
+        """The entry's arguments, in order (every field but `keep` and `errors`)."""
+        return tuple(getattr(self, f) for f in _ARG_NAMES)
+
+    def stand_in(self) -> RunArgs:
+        """The same types on a zero-iteration budget and two-row trees: what compiles (or
+        loads) the entry before the timed call, without touching this run's arrays."""
+        ip = self.ip.copy()
+        ip[L_MAX_ITER] = 0
+        ip[L_RESUME] = 0  # the two-row stand-ins hold no previous tree
+        w = copy.copy(self)
+        w.ip, w.rng = ip, self.rng.copy()
+        for f in ("nodes", "parents", "nodes2", "parents2"):
+            a = getattr(self, f)
+            setattr(w, f, np.empty_like(a[:2]))
+        w.counts, w.flags = np.zeros_like(self.counts), np.zeros_like(self.flags)
+        for f in ("trace_t", "trace_k", "trace_c"):
+            setattr(w, f, getattr(self, f)[:0].copy())
+        return w
+
+
+_ARG_NAMES = tuple(f.name for f in fields(RunArgs))[:-2]
+
+
+def pack_run(
+    sp: Space,
+    pl: Planner,
+    p: dict,
+    prep: _Prepared,
+    query: _Query,
+    seed: int,
+    resume: PlanResult | None,
+    control: RunControl | None,
+    record_targets: bool,
+) -> RunArgs:
+    """The one packer: a run's arrays from the space (its `pack_world`), the planner's
+    packed schedule and parameters, the query, the seed (or the resumed run) and the
+    budgets. `plan()` and the warm-up use it."""
     if control is not None:
         flags = control.flags
         flags[0] = flags[F_PROGRESS] = 0
     else:
         flags = np.zeros(4, dtype=np.int64)
     errors: list[BaseException] = []
-    if grid:
-        kind = codes.WORLD_GRID
-        blocked, wf, lo, hi = _grid_world(sp)
-        check = 0
-        keep = None
-        nbuf = 2
-    elif cspace:
-        kind, blocked, wf, lo, hi = sp._world()
-        check = 0
-        keep = None
-        nbuf = 2
-    else:
-        blocked = NO_GRID
-        res = p.get("resolution") or sp.resolution
-        kind, check, keep = sp._callee(flags, errors)
-        # the world data: the user's motion validator (address or 0), EXTEND's step
-        wf = np.array([0.0, 0.0, 1.0, res, *sp._periods(), float(keep[1][0]), p["step"]])
-        lo, hi = sp.lo, sp.hi
-        nbuf = math.ceil(p["step"] / res) + 2
-        if kind == codes.WORLD_FN_BATCH:  # room for the motions checked ahead
-            nbuf *= AHEAD + 1
-    buf_rows = max(nbuf, prep.scratch) + 1
-
+    w = sp.pack_world(
+        flags, errors, step=p["step"], span=p["step"], resolution=p.get("resolution"), ahead=True
+    )
+    sched_i, sdata = prep.data_for(sp)
+    d = sp.dim
     kmax = int(p["max_iterations"])
-    cap = pl.family.capacity(p)
     n0 = 0 if resume is None else len(resume.nodes)
-    cap += n0
+    cap = pl.family.capacity(p) + n0
     nodes = np.empty((cap, d))
     parents = np.empty(cap, dtype=np.int64)
     nodes2, parents2, trace_t, trace_k, trace_c = _dummies(d)
-    two = pl.family.trees == 2
-    if two:
+    if pl.family.trees == 2:
         nodes2 = np.empty((cap, d))
         parents2 = np.empty(cap, dtype=np.int64)
-    counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
     ip = prep.ip.copy()  # the entry writes this run's loop and move addresses into it
-    if rg is not None or n0:
-        if rg is not None:
-            ip[L_GOAL_KIND] = rg.kind
-            ip[L_GOAL_FN] = rg.fn
-            if rg.kind in (GOAL_BOX, GOAL_FN):
-                ip[L_GOAL_SCAN] = scan_address()
-        ip[L_RESUME] = n0
+    rg = query.resolved
+    if rg is not None:
+        ip[L_GOAL_KIND] = rg.kind
+        ip[L_GOAL_FN] = rg.fn
+        if rg.kind in (GOAL_BOX, GOAL_FN):
+            ip[L_GOAL_SCAN] = scan_address()
     if n0:
+        ip[L_RESUME] = n0
         nodes[:n0] = resume.nodes
         parents[:n0] = resume.parents
     if record_targets:
@@ -471,116 +554,129 @@ def plan(
         trace_k = np.zeros((kmax, 2), dtype=np.int64)
         trace_c = np.zeros((kmax, 2), dtype=np.int64)
         ip[L_RECORD] = 1
-    state = rng_state(seed) if resume is None else resume.rng_state.copy()
+    return RunArgs(
+        kind=w.kind,
+        blocked=w.blocked,
+        wf=w.data,
+        lo=w.lo,
+        hi=w.hi,
+        check=w.check,
+        kaddr=entry_address(w.kind),
+        start=query.start,
+        goal=query.goal,
+        sched_i=sched_i,
+        sched_f=prep.sched_f,
+        sfp=prep.sfp,
+        sip=prep.sip,
+        sdata=sdata,
+        fp=prep.fp,
+        ip=ip,
+        rng=rng_state(seed) if resume is None else resume.rng_state.copy(),
+        nodes=nodes,
+        parents=parents,
+        nodes2=nodes2,
+        parents2=parents2,
+        counts=np.zeros(codes.N_COUNTS, dtype=np.int64),
+        flags=flags,
+        trace_t=trace_t,
+        trace_k=trace_k,
+        trace_c=trace_c,
+        buf_rows=max(w.rows, prep.scratch) + 1,
+        region=query.region,
+        keep=w.keep,
+        errors=errors,
+    )
+
+
+def _call(pl: Planner, run: RunArgs) -> tuple[tuple, float]:
+    """The family's compiled entry on `run` (compiled or loaded first, untimed), timed
+    alone; an exception of a compiled callee stops the run and is raised here, once."""
     entry = pl.family.compiled_entry()
-    args = [
-        kind,
-        blocked,
-        wf,
-        lo,
-        hi,
-        check,
-        entry_address(kind),
-        s0,
-        g0,
-        sched_i,
-        prep.sched_f,
-        prep.sfp,
-        prep.sip,
-        sdata,
-        prep.fp,
-        ip,
-        state,
-        nodes,
-        parents,
-        nodes2,
-        parents2,
-        counts,
-        flags,
-        trace_t,
-        trace_k,
-        trace_c,
-        buf_rows,
-        region,
-    ]
-    _warm_up(entry, args)
-    _RAISED.run = (flags, errors)  # an exception of a compiled callee stops the run
+    key = (entry, run.blocked.flags.writeable)  # a grid's array type is in the signature
+    if key not in _warm:
+        entry(*run.stand_in().args())
+        _warm.add(key)
+    args = run.args()
+    _RAISED.run = (run.flags, run.errors)
     try:
         t0 = time.perf_counter()
         res = entry(*args)
         elapsed = time.perf_counter() - t0
     finally:
         _RAISED.run = None
-    out, path, length, n, n2 = res[:5]
-    del keep  # the Python callback lives exactly as long as the compiled call
-
-    if errors:
-        err = errors[0]
+    run.keep = None  # the Python callbacks live exactly as long as the compiled call
+    if run.errors:
+        err = run.errors[0]
         if hasattr(err, "add_note"):
             err.add_note(
                 f"ncrrt: raised inside the compiled loop of planner {pl.name}; the run "
-                f"stopped at iteration {int(out[O_ITERATIONS])} (status crash)"
+                f"stopped at iteration {int(res[0][O_ITERATIONS])} (status crash)"
             )
         raise err
+    return res, elapsed
+
+
+def _result(
+    sp: Space,
+    pl: Planner,
+    p: dict,
+    prep: _Prepared,
+    query: _Query,
+    seed: int,
+    run: RunArgs,
+    res: tuple,
+    elapsed: float,
+    approximate: bool,
+) -> PlanResult:
+    """The `PlanResult` of a finished run: the status, the trees and the path copied out,
+    the counters by name, the family's extras and the trace."""
+    out, path, length, n, n2 = res[:5]
     status = int(out[O_STATUS])
     if status < 0:
         raise InputError(
             f"planner {pl.name}: family {pl.family.name}'s loop did not call loop_end "
             "(it reports the status, the iterations and the goal node)"
         )
-    if flags[0] == F_BAD_OUTCOME:
+    if run.flags[0] == F_BAD_OUTCOME:
         names = [s.name for _, s in prep.pairs if s.entry is None] or [pl.name]
         raise InputError(
             f"planner {pl.name}: sampler {', '.join(names)} returned an outcome it does not "
             "declare (0..n-1 for its n outcomes, FALLBACK + i, or EXHAUSTED)"
         )
     success = status == codes.EXACT_SOLUTION
+    two = pl.family.trees == 2
+    extras: dict[str, Any] = {}
+    if pl.family.anytime:  # the family's trace of best costs: (time s, iteration, cost)
+        extras["progress"] = res[5]
+    iterations = int(out[O_ITERATIONS])
+    if run.ip[L_RECORD]:
+        extras.update(_trace(prep, run, iterations))
     result = PlanResult(
         success=success,
-        status=_LABELS[status],
+        status=codes.Status(status),
         path=path,
         length=float(length),
-        iterations=int(out[O_ITERATIONS]),
-        nodes=nodes[:n].copy(),
-        parents=parents[:n].copy(),
-        nodes2=nodes2[: n2 if two else 0].copy(),
-        parents2=parents2[: n2 if two else 0].copy(),
+        iterations=iterations,
+        nodes=run.nodes[:n].copy(),
+        parents=run.parents[:n].copy(),
+        nodes2=run.nodes2[: n2 if two else 0].copy(),
+        parents2=run.parents2[: n2 if two else 0].copy(),
         time_s=elapsed,
-        counts=dict(zip(codes.COUNT_NAMES, counts.tolist(), strict=True)),
+        counts=dict(zip(codes.COUNT_NAMES, run.counts.tolist(), strict=True)),
         seed=seed,
         planner=pl.name,
         params=p,
-        start=s0,
-        goal=g0,
+        start=query.start,
+        goal=query.goal,
         stop_reason=None if success else _STOPS[int(out[O_STOP])],
         space=sp,
         goal_node=int(out[O_GOAL_NODE]),
-        rng_state=state,
+        rng_state=run.rng,
+        goal_region=query.resolved,
+        extras=extras,
     )
-    if pl.family.anytime:  # the family's trace of best costs: (time s, iteration, cost)
-        result.progress = res[5]
-    if rg is not None:
-        result._goal_region = rg
     if approximate and status == codes.TIMEOUT and n > 0:
-        _approximate(result)
-    if record_targets:
-        it = result.iterations
-        result.targets = trace_t[:it].copy()
-        names = [[*s.outcomes] for _, s in prep.pairs]
-        result.target_kinds = np.array(
-            [names[a][b] for a, b in trace_k[:it].tolist()], dtype=object
-        )
-        result.target_slots = trace_k[:it, 0].copy()
-        result.cluster = trace_c[:it].copy()
-    if simplify and success:
-        from .simplify import simplify as _simplify
-
-        opts = simplify if isinstance(simplify, dict) else {}
-        t1 = time.perf_counter()
-        sp_path = _simplify(result.path, sp, **opts)
-        result.simplification_time = time.perf_counter() - t1
-        result.simplified_path = sp_path
-        result.simplified_length = path_length(sp_path, sp)
+        result = _approximate(result)
     return result
 
 
@@ -595,12 +691,41 @@ def path_length(path: np.ndarray, space: Any = None) -> float:
     return float(np.sqrt((np.diff(path, axis=0) ** 2).sum(axis=1)).sum())
 
 
-def _approximate(result: PlanResult) -> None:
-    """Report a failed run's approximate solution: the path to the tree node nearest the
-    goal becomes the result's path, status "approximate" (success stays False)."""
-    result.status = codes.Status.APPROXIMATE_SOLUTION.label
-    result.path = result.approx_path
-    result.length = path_length(result.path, result.space) if len(result.path) > 1 else 0.0
+def _trace(prep: _Prepared, run: RunArgs, iterations: int) -> dict[str, np.ndarray]:
+    """The per-iteration trace of a ``record_targets`` run, by name (`PlanResult`)."""
+    names = [[*s.outcomes] for _, s in prep.pairs]
+    kinds = run.trace_k[:iterations]
+    return {
+        "targets": run.trace_t[:iterations].copy(),
+        "target_kinds": np.array([names[a][b] for a, b in kinds.tolist()], dtype=object),
+        "target_slots": kinds[:, 0].copy(),
+        "cluster": run.trace_c[:iterations].copy(),
+    }
+
+
+def _approximate(result: PlanResult) -> PlanResult:
+    """A failed run reported as its approximate solution: the path to the tree node
+    nearest the goal, status "approximate" (success stays False)."""
+    path = result.approx_path
+    length = path_length(path, result.space) if len(path) > 1 else 0.0
+    return dataclasses.replace(
+        result, status=codes.Status.APPROXIMATE_SOLUTION, path=path, length=length
+    )
+
+
+def _simplified(result: PlanResult, simplify: bool | dict) -> PlanResult:
+    """`result` with its path simplified beside it (``plan(simplify=...)``)."""
+    from .simplify import simplify as _simplify
+
+    opts = simplify if isinstance(simplify, dict) else {}
+    t1 = time.perf_counter()
+    path = _simplify(result.path, result.space, **opts)
+    return dataclasses.replace(
+        result,
+        simplification_time=time.perf_counter() - t1,
+        simplified_path=path,
+        simplified_length=path_length(path, result.space),
+    )
 
 
 def _check_resume(prev: Any, pl: Planner, sp: Space, s0: np.ndarray) -> None:
@@ -625,25 +750,3 @@ def _check_resume(prev: Any, pl: Planner, sp: Space, s0: np.ndarray) -> None:
         raise InputError("resume: the start differs from the previous result's")
     if prev.rng_state is None or len(prev.nodes) == 0:
         raise InputError("resume: the previous result holds no tree")
-
-
-def _warm_up(entry, args) -> None:
-    """Compile (or load from the disk cache) the family's entry before the timed call:
-    one call with a zero iteration budget on two-node arrays (same types)."""
-    key = (entry, args[1].flags.writeable)  # a grid's array type is part of the signature
-    if key in _warm:
-        return
-    a = list(args)
-    ip0 = np.array(a[15], copy=True)
-    ip0[L_MAX_ITER] = 0
-    ip0[L_RESUME] = 0  # the two-row stand-in arrays hold no previous tree
-    a[15] = ip0
-    a[16] = a[16].copy()
-    for i in (17, 18, 19, 20):  # nodes, parents, nodes2, parents2
-        a[i] = np.empty_like(a[i][:2]) if a[i].shape[0] >= 2 else np.empty_like(a[i])
-    a[21] = np.zeros_like(a[21])
-    a[22] = np.zeros_like(a[22])
-    for i in (23, 24, 25):
-        a[i] = a[i][:0].copy()
-    entry(*a)
-    _warm.add(key)

@@ -204,9 +204,12 @@ class _CSpace:
         self._inv = float(inv)
         self._per = np.ascontiguousarray(per)
 
-    def _world(self) -> tuple:
-        """(kind, blocked, wf, lo, hi) as the compiled loop takes them."""
-        return self.kind, self._blocked, self._wf, self.lo, self.hi
+    def pack_world(self, flags, errors, *, step, span, resolution=None, ahead=False):
+        """The compiled world (`ncrrt.protocol.Space`): the kind's exact collision data
+        and the grid; motions are certified by the kernel, whatever their length."""
+        from .protocol import WorldPack
+
+        return WorldPack(self.kind, self._blocked, self._wf, self.lo, self.hi, 0, 2)
 
     # ---- checks from Python (the same compiled kernels the loop runs)
     def is_free(self, points) -> np.ndarray | bool:

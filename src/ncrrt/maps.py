@@ -205,6 +205,26 @@ class GridMap:
 
         return path_clearance(self, path)
 
+    def pack_world(self, flags, errors, *, step, span, resolution=None, ahead=False):
+        """The compiled world of this grid (`ncrrt.protocol.Space`): the grid as
+        read-only uint8, origin and cell size; motions are checked cell by cell, so the
+        scratch rows do not depend on their length. Kept per map and cell size."""
+        from .codes import WORLD_GRID
+        from .protocol import WorldPack
+
+        key = ("world", self.cell_size, self.origin)
+        got = self._narrowness.get(key)
+        if got is None:
+            data = np.array(
+                [self.origin[0], self.origin[1], 1.0 / self.cell_size, self.cell_size, 0.0]
+            )
+            blocked = self.blocked.view(np.uint8)
+            blocked.flags.writeable = False  # every world's grid is read-only: one type
+            got = (blocked, data, self.lo, self.hi)
+            self._narrowness[key] = got
+        blocked, data, lo, hi = got
+        return WorldPack(WORLD_GRID, blocked, data, lo, hi, 0, 2)
+
     def suggested_params(self, takes=None) -> dict:
         """Planner parameters that fit this map: {} for plain images (pixels, so the
         paper's step 20 and radius 20 stay), else {"step": s, "radius": s} in world units.

@@ -8,17 +8,20 @@ from typing import Any
 
 import numpy as np
 
+from .codes import Status
 
-@dataclass
+
+@dataclass(frozen=True)
 class PlanResult:
     """The outcome of one planning run.
 
     success : a path to the goal was found.
-    status : `ncrrt.Status` label: "success", "budget" (the iteration, check or time
-        budget ran out), "approximate" (the budget ran out and ``plan(approximate=True)``
-        asked for the path to the node nearest the goal; never a success),
-        "sampler_exhausted" (no free point found in 10 million draws),
-        "aborted" (a validity function raised) or "interrupted".
+    status : a `ncrrt.Status`; its ``label`` (also its ``str``, and it compares equal to
+        it): "success", "budget" (the iteration, check or time budget ran out),
+        "approximate" (the budget ran out and ``plan(approximate=True)`` asked for the
+        path to the node nearest the goal; never a success), "sampler_exhausted" (no
+        free point found in 10 million draws), "crash" (a user's validity function or
+        sampler raised) or "abort" (interrupted: Ctrl-C, SIGTERM, `RunControl.stop`).
     path : (m, d) array, start first and goal last (for a goal region: the node that
         satisfied it, see `ncrrt.goals`); (0, d) when no path was found; the path to
         the node nearest the goal for status "approximate".
@@ -42,19 +45,24 @@ class PlanResult:
         (computed on first use).
     simplified_path, simplified_length, simplification_time : ``plan(simplify=...)``'s
         simplified copy of `path` (`ncrrt.simplify`), its length and the seconds it took.
-    progress : an anytime family's (rrt-star) best cost over the run: rows (seconds since
-        the start, iteration, cost), one per improvement (`best_cost`).
     rng_state : the run's random state where it ended (``plan(resume=...)`` continues it).
-    targets, target_kinds, target_slots, cluster : per-iteration trace (only with
-        record_targets=True): the target, its kind (the outcome name its sampler
-        declared: "uniform", "goal", "zoom", "narrow", "narrow_miss", ...), the schedule
-        slot that drew it, and what the sampler kept: ``(infeasible, probed)`` for
-        cluster tests, ``(node, -1)`` for zoom draws (the tree node nearest the goal,
-        which set the zoom box), (-1, -1) otherwise.
+    goal_region : the resolved goal region (`ncrrt.goals.ResolvedGoal`), None for a point.
+    extras : what only some runs give, by name (also readable as attributes):
+
+        - ``progress``: an anytime family's (rrt-star) best cost over the run: rows
+          (seconds since the start, iteration, cost), one per improvement (`best_cost`);
+        - ``targets``, ``target_kinds``, ``target_slots``, ``cluster``: the per-iteration
+          trace (``record_targets=True``): the target, its kind (the outcome name its
+          sampler declared: "uniform", "goal", "zoom", "narrow", "narrow_miss", ...), the
+          schedule slot that drew it, and what the sampler kept: ``(infeasible,
+          probed)`` for cluster tests, ``(node, -1)`` for zoom draws (the tree node
+          nearest the goal, which set the zoom box), (-1, -1) otherwise.
+
+    A result is frozen: `dataclasses.replace` makes a changed copy.
     """
 
     success: bool
-    status: str
+    status: Status
     path: np.ndarray
     length: float
     iterations: int
@@ -69,37 +77,61 @@ class PlanResult:
     goal: np.ndarray
     nodes2: np.ndarray = field(default_factory=lambda: np.empty((0, 2)), repr=False)
     parents2: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64), repr=False)
-    targets: np.ndarray | None = field(default=None, repr=False)
-    target_kinds: np.ndarray | None = field(default=None, repr=False)
-    target_slots: np.ndarray | None = field(default=None, repr=False)
     stop_reason: str | None = None
     space: Any = field(default=None, repr=False, compare=False)
     goal_node: int = -1
     simplified_path: np.ndarray | None = field(default=None, repr=False)
     simplified_length: float = math.nan
     simplification_time: float = math.nan
-    progress: np.ndarray | None = field(default=None, repr=False)
     rng_state: np.ndarray | None = field(default=None, repr=False, compare=False)
-    _clearance: float | None = field(default=None, repr=False, compare=False)
-    #: the goal's distance function (a `ncrrt.goals.ResolvedGoal`, or None: the point)
-    _goal_region: Any = field(default=None, repr=False, compare=False)
-    _approx: tuple[int, float] | None = field(default=None, repr=False, compare=False)
+    goal_region: Any = field(default=None, repr=False, compare=False)
+    extras: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+    #: values computed on first use (clearance, the node nearest the goal)
+    _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.status, Status):  # a label or a number
+            st = Status.from_label(self.status) if isinstance(self.status, str) else None
+            object.__setattr__(self, "status", Status(self.status) if st is None else st)
+
+    # ---- what only some runs give (`extras`)
+    @property
+    def progress(self) -> np.ndarray | None:
+        return self.extras.get("progress")
+
+    @property
+    def targets(self) -> np.ndarray | None:
+        return self.extras.get("targets")
+
+    @property
+    def target_kinds(self) -> np.ndarray | None:
+        return self.extras.get("target_kinds")
+
+    @property
+    def target_slots(self) -> np.ndarray | None:
+        return self.extras.get("target_slots")
+
+    @property
+    def cluster(self) -> np.ndarray | None:
+        return self.extras.get("cluster")
 
     def _nearest_to_goal(self) -> tuple[int, float]:
-        if self._approx is None:
+        got = self._cache.get("approx")
+        if got is None:
             if self.success or self.nodes.shape[0] == 0:
-                self._approx = (-1, math.nan)
+                got = (-1, math.nan)
             else:
-                if self._goal_region is not None:
-                    dist = self._goal_region.distance(self.nodes)
+                if self.goal_region is not None:
+                    dist = self.goal_region.distance(self.nodes)
                 else:  # the shortest way round on circular axes
                     from .goals import wrapped_delta
 
                     per = np.asarray(getattr(self.space, "period", np.zeros(0)), dtype=float)
                     dist = np.linalg.norm(wrapped_delta(self.nodes, self.goal, per), axis=1)
                 i = int(np.argmin(dist))  # ties: the lowest index
-                self._approx = (i, float(dist[i]))
-        return self._approx
+                got = (i, float(dist[i]))
+            self._cache["approx"] = got
+        return got
 
     @property
     def approx_node(self) -> int:
@@ -113,13 +145,12 @@ class PlanResult:
 
     @property
     def clearance(self) -> float:
-        if self._clearance is None:
+        got = self._cache.get("clearance")
+        if got is None:
             fn = getattr(self.space, "path_clearance", None)
             ok = self.success and fn is not None and len(self.path) > 0
-            self._clearance = float(fn(self.path)) if ok else math.nan
-        return self._clearance
-
-    cluster: np.ndarray | None = field(default=None, repr=False)
+            got = self._cache["clearance"] = float(fn(self.path)) if ok else math.nan
+        return got
 
     @property
     def approx_path(self) -> np.ndarray:
@@ -154,7 +185,7 @@ class PlanResult:
         if self.success:
             head = f"path found: length {self.length:.1f}, {len(self.path)} nodes"
         else:
-            head = f"no path ({self.status.replace('_', ' ')})"
+            head = f"no path ({self.status.label.replace('_', ' ')})"
         return (
             f"{self.planner}: {head}; {self.iterations} iterations, tree {self.tree_size} "
             f"nodes, {self.time_s * 1e3:.2f} ms, seed {self.seed}"
@@ -165,7 +196,7 @@ class PlanResult:
         and nodes2 and parents2 (the goal tree; empty lists for one-tree families)."""
         out: dict[str, Any] = {
             "success": self.success,
-            "status": self.status,
+            "status": self.status.label,
             "path": self.path.tolist(),
             "length": None if math.isnan(self.length) else float(self.length),
             "iterations": self.iterations,

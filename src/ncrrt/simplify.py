@@ -37,7 +37,7 @@ from ._kernels.kinds import entry_address
 from ._kernels.rng import next_double
 from ._kernels.world import dist2, make_world, motion_free, wrap_coord, wrap_delta
 from .errors import InputError
-from .runargs import NO_GRID, as_space, grid_world, resolve_seed, rng_state
+from .runargs import as_space, resolve_seed, rng_state
 
 __all__ = ["simplify"]
 
@@ -266,8 +266,6 @@ def simplify(
         times.
     resolution : motion-check spacing for a `BoxSpace` (default: the space's own).
     """
-    from .cspace import ArmSpace, FootprintSpace
-    from .maps import GridMap
     from .result import PlanResult
 
     if isinstance(result_or_path, PlanResult):
@@ -294,28 +292,16 @@ def simplify(
     flags = np.zeros(4, dtype=np.int64)
     errors: list[BaseException] = []
     total = float(np.sqrt((np.diff(p, axis=0) ** 2).sum(axis=1)).sum())
-    if isinstance(sp, GridMap):
-        blocked, wf, lo, hi = grid_world(sp)
-        kind, check, keep, rows = codes.WORLD_GRID, 0, None, 2
-    elif isinstance(sp, (ArmSpace, FootprintSpace)):
-        kind, blocked, wf, lo, hi = sp._world()
-        check, keep, rows = 0, None, 3
-    else:
-        res = float(resolution or sp.resolution)
-        blocked = NO_GRID
-        kind, check, keep = sp._callee(flags, errors)
-        wf = np.array([0.0, 0.0, 1.0, res, *sp._periods(), float(keep[1][0]), 0.0])  # no step
-        lo, hi = sp.lo, sp.hi
-        rows = math.ceil(total / res) + 3
+    world = sp.pack_world(flags, errors, step=0.0, span=total, resolution=resolution)
     out = simplify_kernel(
-        kind,
-        blocked,
-        wf,
-        lo,
-        hi,
-        check,
-        entry_address(kind),
-        rows,
+        world.kind,
+        world.blocked,
+        world.data,
+        world.lo,
+        world.hi,
+        world.check,
+        entry_address(world.kind),
+        world.rows + 1,
         counts,
         flags,
         p,
@@ -324,7 +310,7 @@ def simplify(
         bool(vertex_reduction),
         int(smooth_rounds) if smooth else 0,
     )
-    del keep
+    del world  # its callbacks live exactly as long as the compiled call
     if errors:
         raise errors[0]
     return out

@@ -193,6 +193,28 @@ class BoxSpace:
         return bool(np.all(self.is_free(pts)))
 
     # ---- what the compiled loop calls
+    def suggested_params(self, takes=None) -> dict:
+        """{}: a box's step and radius are the planner's defaults or the user's."""
+        return {}
+
+    def pack_world(self, flags, errors, *, step, span, resolution=None, ahead=False):
+        """The compiled world (`ncrrt.protocol.Space`): the validity callee (a compiled
+        function, or a Python one behind a batch callback bound to this call's `flags`
+        and `errors`), the motion validator, the periods and EXTEND's `step`. A motion
+        is checked every `resolution` (default: the space's), so the scratch rows grow
+        with `span`; checked `ahead` in batches, they hold the motions ahead too."""
+        from . import codes
+        from ._kernels.kinds import AHEAD
+        from .protocol import NO_GRID, WorldPack
+
+        res = float(resolution or self.resolution)
+        kind, check, keep = self._callee(flags, errors)
+        data = np.array([0.0, 0.0, 1.0, res, *self._periods(), float(keep[1][0]), step])
+        rows = math.ceil(span / res) + 2
+        if ahead and kind == codes.WORLD_FN_BATCH:
+            rows *= AHEAD + 1
+        return WorldPack(kind, NO_GRID, data, self.lo, self.hi, check, rows, keep)
+
     def _callee(self, flags: np.ndarray, errors: list):
         """(world kind, callee address, object to keep alive during the call).
 

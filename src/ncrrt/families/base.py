@@ -19,7 +19,7 @@ from .._config import CFUNC_MOVE
 from .._kernels.link import deref, stable_cfunc, stable_key
 from .._kernels.run import L_LOOP, LOOP_SIG
 from .._kernels.world import LK_NN_WRAPPED, N_MOVES, W_NPER
-from ..params import Param
+from ..params import Param, pack_values, param_slots
 
 
 @dataclass(frozen=True, eq=False)
@@ -32,8 +32,9 @@ class Family:
     entry : a compiled entry point (built-in families ship one, cached on disk); left
         None, one is compiled for `loop` once per process.
     params : parameters the family adds to the common ones (step, max_iterations, ...).
-        The loop reads them at ``run.fp[N_LOOP_F + i]`` (float ones) and
-        ``run.ip[N_LOOP_I + i]`` (int and bool ones), in the order declared here.
+        The loop reads each one where `loop_slots` puts it: ``run.fp[P.name]`` for a
+        float one, ``run.ip[P.name]`` for an int, bool or choice one, with
+        ``P = loop_slots(PARAMS)`` at module level.
     trees : 1, or 2 for families that also grow ``run.tree2`` from the goal; plan() then
         gives tree2 the same capacity as tree, and the entry point returns the joined
         path (``run.out[O_GOAL_NODE]`` in tree, ``run.out[O_JOIN]`` in tree2).
@@ -80,17 +81,8 @@ class Family:
         return int(params["max_iterations"]) + 2
 
     def pack(self, params: dict) -> tuple[list[float], list[int]]:
-        """This family's own parameters as the loop reads them: (floats, ints)."""
-        fs: list[float] = []
-        ints: list[int] = []
-        for p in self.params:
-            if p.kind is float:
-                fs.append(float(params[p.name]))
-            elif p.kind in (int, bool):
-                ints.append(int(params[p.name]))
-            elif p.choices:  # a choice: its index among the choices, with the ints
-                ints.append(p.choices.index(params[p.name]))
-        return fs, ints
+        """This family's own parameters as the loop reads them (`ncrrt.pack_values`)."""
+        return pack_values(self.params, params)
 
     def compiled_entry(self) -> Callable:
         """The entry point plan() calls: ``entry(*args)`` (the arguments of
@@ -218,3 +210,11 @@ class _Entry:
             return fam.entry, addrs
         addrs[0] = fam.loop_address(run_type)
         return (entry1 if fam.trees == 1 else entry2), addrs
+
+
+def loop_slots(params) -> tuple:
+    """Where a family's loop reads its declared parameters (`Family.params`) in
+    ``run.fp`` and ``run.ip``, by name: `ncrrt.param_slots` after the loop's own."""
+    from .._kernels.run import N_LOOP_F, N_LOOP_I
+
+    return param_slots(params, N_LOOP_F, N_LOOP_I)

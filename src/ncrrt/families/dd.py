@@ -27,7 +27,6 @@ from numba import njit
 from .._config import JIT_INNER
 from .._kernels.run import (
     L_STEP,
-    N_LOOP_F,
     loop_begin,
     loop_end,
     next_target,
@@ -44,7 +43,7 @@ from .._kernels.world import (
 )
 from ..codes import C_DD_REJECTED, EXACT_SOLUTION
 from ..params import Param
-from .base import Family
+from .base import Family, loop_slots
 
 DD_RADIUS_STEPS = Param(
     "dd_radius_steps",
@@ -53,20 +52,24 @@ DD_RADIUS_STEPS = Param(
     "R / epsilon",
     "Dynamic-domain radius R as a multiple of step: a node whose EXTEND was blocked only "
     "takes targets within R of it (Yershova et al. 2005).",
-    lambda v: v > 0,
-    "dd_radius_steps > 0",
+    low=0,
+    low_open=True,
 )
+
+
+#: where the kernel reads each parameter (fp / ip slots, by name)
+P = loop_slots((DD_RADIUS_STEPS,))
 
 
 @njit(**JIT_INNER)
 def loop(run):
     """Grow ``run.tree`` from ``run.start`` with dynamic domains; report in ``run.out``.
-    Reads R / step at ``run.fp[N_LOOP_F]``; per-node radii live in ``run.tree.val``."""
+    Reads R / step at ``run.fp[P.dd_radius_steps]``; per-node radii live in ``run.tree.val``."""
     world = run.world
     tree = run.tree
     goal = run.goal
     step = run.fp[L_STEP]
-    big_r = run.fp[N_LOOP_F] * step
+    big_r = run.fp[P.dd_radius_steps] * step
     r2 = tree.val  # squared radius of each node's domain (inf: unbounded)
     inf = float("inf")
     cap = tree.nodes.shape[0]

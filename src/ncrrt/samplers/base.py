@@ -11,7 +11,8 @@ scratch ``world.vecs`` (4 x d), ``world.buf``, ``world.sub``); ``nodes`` is the 
 (n x d) and ``near_goal`` the index of its node nearest ``goal``; ``rng`` is the run's
 random state (draw only through `ncrrt.kernels` so runs stay reproducible); ``fp`` and
 ``ip`` hold the sampler's float and integer parameters (int, bool and choice
-parameters; a choice as its index) in the order declared; ``data`` is what ``prepare``
+parameters; a choice as its index): read each at its slot, ``fp[P.sigma]`` with
+``P = ncrrt.param_slots(PARAMS)`` at module level; ``data`` is what ``prepare``
 computed; the target goes into ``out``; ``info`` (2 ints) is kept in the trace.
 
 It returns the index of one of its ``outcomes`` after writing a target, ``FALLBACK + i``
@@ -31,7 +32,7 @@ from .._kernels.callee import SAMPLER_SIG
 from .._kernels.link import StableRef, as_outcome, stable_cfunc, stable_key
 from .._kernels.world import sampler_args
 from ..codes import EXHAUSTED, FALLBACK
-from ..params import Param
+from ..params import Param, pack_values
 
 
 @dataclass(frozen=True, eq=False)
@@ -100,18 +101,8 @@ class Sampler:
         return got[2]
 
     def pack(self, params: dict) -> tuple[list[float], list[int]]:
-        """The sampler's parameter values as (fp, ip) lists, in declaration order."""
-        fp: list[float] = []
-        ip: list[int] = []
-        for p in self.params:
-            v = params[p.name]
-            if p.kind is float:
-                fp.append(float(v))
-            elif p.kind is str:
-                ip.append(p.choices.index(v))
-            else:
-                ip.append(int(v))
-        return fp, ip
+        """The sampler's parameter values as (fp, ip) lists (`ncrrt.pack_values`)."""
+        return pack_values(self.params, params)
 
     def __reduce__(self):
         # a built-in sampler travels by module name; a user's by value (numba pickles its

@@ -21,7 +21,7 @@ from .._kernels.world import (
     wrap_delta,
 )
 from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK
-from ..params import Param
+from ..params import Param, param_slots
 from .base import Sampler
 
 BRIDGE_SIGMA = Param(
@@ -31,8 +31,8 @@ BRIDGE_SIGMA = Param(
     "sigma (Hsu et al.)",
     "Standard deviation of q2 around q1 in the bridge test (map units), per axis. "
     "Measured on the shipped scenarios (docs/SAMPLERS.md).",
-    lambda v: v > 0,
-    "bridge_sigma > 0",
+    low=0,
+    low_open=True,
 )
 BRIDGE_ATTEMPTS = Param(
     "bridge_attempts",
@@ -40,20 +40,23 @@ BRIDGE_ATTEMPTS = Param(
     int,
     "-",
     "Pairs (q1, q2) the bridge test tries before the target is uniform and a miss is counted.",
-    lambda v: v >= 1,
-    "bridge_attempts >= 1",
+    low=1,
 )
 BRIDGE, MISS = 0, 1
 
 
+#: where the kernel reads each parameter (fp / ip slots, by name)
+P = param_slots((BRIDGE_SIGMA, BRIDGE_ATTEMPTS))
+
+
 @njit(**JIT_NORC)
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
-    sigma = fp[0]
+    sigma = fp[P.bridge_sigma]
     d = out.shape[0]
     q1 = world.vecs[0]
     q2 = world.vecs[1]
     counts = world.counts
-    for a in range(ip[0]):
+    for a in range(ip[P.bridge_attempts]):
         counts[C_SPECIAL_TRIED] += 1
         uniform_in_bounds(world, rng, q1)
         if point_free(world, q1):
@@ -73,7 +76,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
             info[0] = a + 1
             return BRIDGE
     counts[C_SPECIAL_MISSED] += 1
-    info[0] = ip[0]
+    info[0] = ip[P.bridge_attempts]
     return FALLBACK + MISS
 
 

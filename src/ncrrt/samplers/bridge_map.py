@@ -26,7 +26,7 @@ from numba import njit
 from .._config import JIT_NORC
 from .._kernels.world import sampler_args, uniform_in_cells
 from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK, WORLD_GRID
-from ..params import Param
+from ..params import Param, param_slots
 from .base import Sampler
 from .bridge import BRIDGE_ATTEMPTS, BRIDGE_SIGMA
 from .bridge import kernel as bridge_test
@@ -38,8 +38,8 @@ BRIDGE_REACH = Param(
     "-",
     "Bridge map: the largest half-length of a bridge, as a multiple of the step (so gaps "
     "up to 2 * bridge_reach * step wide hold bridge cells).",
-    lambda v: v > 0,
-    "bridge_reach > 0",
+    low=0,
+    low_open=True,
 )
 BRIDGE, MISS = 0, 1
 
@@ -87,10 +87,16 @@ def bridge_cells(space, reach: float) -> np.ndarray:
     return got
 
 
+#: where the kernel reads each parameter (fp / ip slots, by name)
+P = param_slots((BRIDGE_REACH, BRIDGE_SIGMA, BRIDGE_ATTEMPTS))
+
+
 @njit(**JIT_NORC)
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     if world.kind != WORLD_GRID:
-        return bridge_test(k, world, nodes, goal, near_goal, rng, fp[1:], ip, data, out, info)
+        return bridge_test(
+            k, world, nodes, goal, near_goal, rng, fp[P.bridge_sigma :], ip, data, out, info
+        )
     world.counts[C_SPECIAL_TRIED] += 1
     if data.shape[0] == 0:
         world.counts[C_SPECIAL_MISSED] += 1

@@ -13,7 +13,7 @@ from numba import njit
 from .._config import JIT_NORC
 from .._kernels.world import gaussian_partner, point_free, sampler_args, uniform_in_bounds
 from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK
-from ..params import Param
+from ..params import Param, param_slots
 from .base import Sampler
 
 GAUSSIAN_SIGMA = Param(
@@ -23,8 +23,8 @@ GAUSSIAN_SIGMA = Param(
     "sigma (Boor et al.)",
     "Standard deviation of q2 around q1 in Gaussian sampling (map units), per axis. "
     "Measured on the shipped scenarios (docs/SAMPLERS.md).",
-    lambda v: v > 0,
-    "gaussian_sigma > 0",
+    low=0,
+    low_open=True,
 )
 GAUSSIAN_ATTEMPTS = Param(
     "gaussian_attempts",
@@ -32,20 +32,23 @@ GAUSSIAN_ATTEMPTS = Param(
     int,
     "-",
     "Pairs (q1, q2) Gaussian sampling tries before the target is uniform and a miss is counted.",
-    lambda v: v >= 1,
-    "gaussian_attempts >= 1",
+    low=1,
 )
 GAUSSIAN, MISS = 0, 1
 
 
+#: where the kernel reads each parameter (fp / ip slots, by name)
+P = param_slots((GAUSSIAN_SIGMA, GAUSSIAN_ATTEMPTS))
+
+
 @njit(**JIT_NORC)
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
-    sigma = fp[0]
+    sigma = fp[P.gaussian_sigma]
     d = out.shape[0]
     q1 = world.vecs[0]
     q2 = world.vecs[1]
     counts = world.counts
-    for a in range(ip[0]):
+    for a in range(ip[P.gaussian_attempts]):
         counts[C_SPECIAL_TRIED] += 1
         uniform_in_bounds(world, rng, q1)
         gaussian_partner(world, rng, q1, sigma, q2)
@@ -60,7 +63,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
             info[1] = 1 if f1 else 2
             return GAUSSIAN
     counts[C_SPECIAL_MISSED] += 1
-    info[0] = ip[0]
+    info[0] = ip[P.gaussian_attempts]
     return FALLBACK + MISS
 
 

@@ -17,7 +17,7 @@ from .._kernels.rng import next_double
 from .._kernels.world import point_free, sampler_args, wrap_coord, wrap_delta
 from ..codes import C_SAMPLES_DRAWN, C_SAMPLES_REJECTED, C_ZOOM_REDRAWS, FALLBACK
 from ..limits import MAX_ATTEMPTS
-from ..params import Param
+from ..params import Param, param_slots
 from .base import Sampler
 
 ZOOM_ATTEMPTS = Param(
@@ -26,8 +26,8 @@ ZOOM_ATTEMPTS = Param(
     int,
     "-",
     "Redraws of an infeasible zoom-box sample before a uniform target is used.",
-    lambda v: 1 <= v <= MAX_ATTEMPTS,
-    f"1 <= zoom_attempts <= {MAX_ATTEMPTS:_}",
+    low=1,
+    high=MAX_ATTEMPTS,
 )
 ZOOM_GOAL_PROB = Param(
     "zoom_goal_prob",
@@ -36,17 +36,21 @@ ZOOM_GOAL_PROB = Param(
     "-",
     "Probability that a zoom draw returns x_goal itself (LaValle's Motion Strategy Library "
     "uses 0.05; the project's reading is 0).",
-    lambda v: 0.0 <= v <= 1.0,
-    "0 <= zoom_goal_prob <= 1",
+    low=0.0,
+    high=1.0,
 )
 ZOOM, GOAL, MISS = 0, 1, 2
+
+
+#: where the kernel reads each parameter (fp / ip slots, by name)
+P = param_slots((ZOOM_ATTEMPTS, ZOOM_GOAL_PROB))
 
 
 @njit(**JIT_NORC)
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     d = goal.shape[0]
     info[0] = near_goal  # the node that set the zoom box
-    if fp[0] > 0.0 and next_double(rng) < fp[0]:
+    if fp[P.zoom_goal_prob] > 0.0 and next_double(rng) < fp[P.zoom_goal_prob]:
         for j in range(d):
             out[j] = goal[j]
         return GOAL
@@ -55,7 +59,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     lo = world.lo
     hi = world.hi
     counts = world.counts
-    for _ in range(ip[0]):
+    for _ in range(ip[P.zoom_attempts]):
         inside = True
         for j in range(d):
             out[j] = goal[j] - h + 2.0 * h * next_double(rng)

@@ -17,7 +17,7 @@ from .._config import JIT_NORC
 from .._kernels.rng import next_double
 from .._kernels.world import random_state, sampler_args, wrap_point
 from ..codes import EXHAUSTED
-from ..params import Param
+from ..params import Param, param_slots
 from .base import Sampler
 from .goal_zoom import zoom_half_width
 
@@ -27,8 +27,8 @@ MSL_GOAL_PROB = Param(
     float,
     "GoalProb",
     "MSL RRTGoalZoom: probability that the target is x_goal.",
-    lambda v: 0.0 <= v <= 1.0,
-    "0 <= msl_goal_prob <= 1",
+    low=0.0,
+    high=1.0,
 )
 MSL_ZOOM_PROB = Param(
     "msl_zoom_prob",
@@ -36,8 +36,8 @@ MSL_ZOOM_PROB = Param(
     float,
     "ZoomProb",
     "MSL RRTGoalZoom: probability that the target is drawn from the zoom box.",
-    lambda v: 0.0 <= v <= 1.0,
-    "0 <= msl_zoom_prob <= 1",
+    low=0.0,
+    high=1.0,
 )
 MSL_ZOOM_FACTOR = Param(
     "msl_zoom_factor",
@@ -45,10 +45,14 @@ MSL_ZOOM_FACTOR = Param(
     float,
     "ZoomFactor",
     "MSL RRTGoalZoom: the zoom box spans [g - d, g + (2 ZoomFactor - 1) d] per axis.",
-    lambda v: v > 0.0,
-    "msl_zoom_factor > 0",
+    low=0.0,
+    low_open=True,
 )
 GOAL, ZOOM, UNIFORM = 0, 1, 2
+
+
+#: where the kernel reads each parameter (fp / ip slots, by name)
+P = param_slots((MSL_GOAL_PROB, MSL_ZOOM_PROB, MSL_ZOOM_FACTOR))
 
 
 @njit(**JIT_NORC)
@@ -56,15 +60,15 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     d = goal.shape[0]
     info[0] = near_goal
     rv = next_double(rng)
-    if rv < fp[0]:
+    if rv < fp[P.msl_goal_prob]:
         for j in range(d):
             out[j] = goal[j]
         return GOAL
-    if rv < fp[0] + fp[1]:
+    if rv < fp[P.msl_goal_prob] + fp[P.msl_zoom_prob]:
         h = zoom_half_width(world.period, goal, nodes, near_goal)  # shortest way round
         for j in range(d):
             r = next_double(rng)
-            out[j] = world.lo[j] + goal[j] - h + 2.0 * r * fp[2] * h
+            out[j] = world.lo[j] + goal[j] - h + 2.0 * r * fp[P.msl_zoom_factor] * h
         wrap_point(world, out)  # wrapped axes: back into range (flat: no-op)
         return ZOOM
     if random_state(world, rng, out):

@@ -40,7 +40,7 @@ from ..codes import (
     WORLD_FN_BATCH,
 )
 from ..limits import MAX_ATTEMPTS
-from ..params import Param
+from ..params import Param, param_slots
 from .base import Sampler
 
 RADIUS = Param(
@@ -49,8 +49,8 @@ RADIUS = Param(
     float,
     "lambda",
     "Radius of the neighbourhood probed by the narrowness test.",
-    lambda v: v > 0,
-    "radius > 0",
+    low=0,
+    low_open=True,
 )
 SIGMA = Param(
     "sigma",
@@ -59,8 +59,9 @@ SIGMA = Param(
     "sigma",
     "A candidate is narrow when MORE than this fraction of its neighbourhood is infeasible. "
     "Table 5's sigma = 40 is a percentage.",
-    lambda v: 0.0 <= v < 1.0,
-    "0 <= sigma < 1",
+    low=0.0,
+    high=1.0,
+    high_open=True,
 )
 CLUSTER_SIZE = Param(
     "cluster_size",
@@ -68,8 +69,8 @@ CLUSTER_SIZE = Param(
     int,
     "-",
     "Cluster points drawn around each candidate (the paper does not say).",
-    lambda v: 1 <= v <= MAX_ATTEMPTS,
-    f"1 <= cluster_size <= {MAX_ATTEMPTS:_}",
+    low=1,
+    high=MAX_ATTEMPTS,
 )
 NARROW_ATTEMPTS = Param(
     "narrow_attempts",
@@ -78,8 +79,8 @@ NARROW_ATTEMPTS = Param(
     "-",
     "Candidates NARROW_STATE tries before the last one is used as a uniform target and a "
     "miss is counted.",
-    lambda v: 1 <= v <= MAX_ATTEMPTS,
-    f"1 <= narrow_attempts <= {MAX_ATTEMPTS:_}",
+    low=1,
+    high=MAX_ATTEMPTS,
 )
 EARLY_STOP = Param(
     "early_stop",
@@ -264,15 +265,19 @@ def prepare(space, params):
     return np.array([ahead_address() if batch else 0], dtype=np.int64)
 
 
+#: where the kernel reads each parameter (fp / ip slots, by name)
+P = param_slots((RADIUS, SIGMA, CLUSTER_SIZE, NARROW_ATTEMPTS, EARLY_STOP))
+
+
 @njit(**JIT_NORC)
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
-    radius = fp[0]
-    sigma = fp[1]
-    n = ip[0]
-    early = ip[2] != 0
+    radius = fp[P.radius]
+    sigma = fp[P.sigma]
+    n = ip[P.cluster_size]
+    early = ip[P.early_stop] != 0
     counts = world.counts
-    left = ip[1]  # attempts left, this one included
-    for _ in range(ip[1]):
+    left = ip[P.narrow_attempts]  # attempts left, this one included
+    for _ in range(ip[P.narrow_attempts]):
         if not random_state(world, rng, out):
             return EXHAUSTED
         seed = next_u64(rng)
@@ -288,7 +293,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
                     radius,
                     n,
                     sigma,
-                    ip[2],
+                    ip[P.early_stop],
                     left,
                     info.ctypes.data,
                 ),

@@ -25,7 +25,7 @@ from .._kernels.world import (
     uniform_in_bounds,
 )
 from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK
-from ..params import Param
+from ..params import Param, param_slots
 from .base import Sampler
 
 OBSTACLE_ATTEMPTS = Param(
@@ -35,8 +35,7 @@ OBSTACLE_ATTEMPTS = Param(
     "-",
     "Uniform draws for each of the two searches (an infeasible point, then a free one); "
     "OMPL's default number of attempts is 100.",
-    lambda v: v >= 1,
-    "obstacle_attempts >= 1",
+    low=1,
 )
 OBSTACLE_RESOLUTION = Param(
     "obstacle_resolution",
@@ -45,10 +44,15 @@ OBSTACLE_RESOLUTION = Param(
     "-",
     "Spacing of the walk from the free point toward the infeasible one, as a fraction of "
     "the diagonal of the bounds (OMPL's longest valid segment fraction, default 0.01).",
-    lambda v: 0.0 < v <= 1.0,
-    "0 < obstacle_resolution <= 1",
+    low=0.0,
+    low_open=True,
+    high=1.0,
 )
 OBSTACLE, MISS = 0, 1
+
+
+#: where the kernel reads each parameter (fp / ip slots, by name)
+P = param_slots((OBSTACLE_ATTEMPTS, OBSTACLE_RESOLUTION))
 
 
 @njit(**JIT_NORC)
@@ -57,7 +61,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     bad = world.vecs[0]
     good = world.vecs[1]
     counts = world.counts
-    attempts = ip[0]
+    attempts = ip[P.obstacle_attempts]
     found = False
     for _ in range(attempts):
         counts[C_SPECIAL_TRIED] += 1
@@ -81,7 +85,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
         t = world.hi[j] - world.lo[j]
         ext += t * t
     length = dist2(world, bad, good)  # the shortest way round on wrapped axes
-    n = int(math.ceil(math.sqrt(length) / (fp[0] * math.sqrt(ext))))
+    n = int(math.ceil(math.sqrt(length) / (fp[P.obstacle_resolution] * math.sqrt(ext))))
     for j in range(d):
         out[j] = good[j]
     last = 0

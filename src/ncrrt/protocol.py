@@ -1,0 +1,85 @@
+"""The space protocol: what a space kind gives the planners.
+
+A space is one class (`GridMap`, `BoxSpace`, `ArmSpace`, `FootprintSpace`, ...) with the
+methods below; `plan()` and `simplify()` call them and never ask which class it is. The
+compiled side of a kind is its world kind (`ncrrt.codes.WORLD_*`) and the kernels behind
+it (``_kernels/kinds.py``): a new kind is one class here plus its kernels.
+
+`pack_world` is the one seam to the compiled world: it returns a `WorldPack`, the arrays
+and numbers the world record is built from, named.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple, Protocol, runtime_checkable
+
+import numpy as np
+
+#: The grid of a world without one (a validity function), read-only like every world's
+#: grid: the compiled entries see one array type, so each compiles once.
+NO_GRID = np.zeros((1, 1), dtype=np.uint8)
+NO_GRID.flags.writeable = False
+
+
+class WorldPack(NamedTuple):
+    """What a space packs for one compiled call (a run or a simplification).
+
+    kind : the world kind (``codes.WORLD_*``), which selects the kernels.
+    blocked : the occupancy grid as read-only uint8 (a 1 x 1 stand-in without one).
+    data : the kind's float data (origin, inverse cell size, periods, the kind's own).
+    lo, hi : the bounds.
+    check : address of the kind's validity callee (0: none).
+    rows : scratch rows the kind's motion checks need for the longest motion asked for.
+    keep : Python objects the compiled call needs alive (callbacks); None when none.
+    """
+
+    kind: int
+    blocked: np.ndarray
+    data: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    check: int
+    rows: int
+    keep: Any = None
+
+
+@runtime_checkable
+class Space(Protocol):
+    """A configuration space the planners run on.
+
+    dim : the number of coordinates; lo, hi : the bounds (arrays of `dim`).
+    wrap : per axis, whether it wraps (an angle); a grid map has none.
+    """
+
+    dim: int
+    lo: np.ndarray
+    hi: np.ndarray
+
+    def is_free(self, points: Any) -> np.ndarray | bool:
+        """Validity of one point (bool) or of an (m, dim) array ((m,) bool)."""
+        ...
+
+    def motion_free(self, a: Any, b: Any) -> bool:
+        """Whether the motion a-b is free, by the same check the planners use."""
+        ...
+
+    def suggested_params(self, takes: Any = None) -> dict:
+        """Parameter values that fit this space (step, radius, ...); {} when none."""
+        ...
+
+    def pack_world(
+        self,
+        flags: np.ndarray,
+        errors: list,
+        *,
+        step: float,
+        span: float,
+        resolution: float | None = None,
+        ahead: bool = False,
+    ) -> WorldPack:
+        """The compiled world for one call: `flags` and `errors` are the call's (a
+        Python callback reports into them); `step` is EXTEND's step (0 outside a run),
+        `span` the longest motion checked, `resolution` a user's motion-check spacing
+        (None: the space's own), `ahead` whether motions may be checked ahead in
+        batches (a run's EXTEND)."""
+        ...
