@@ -16,6 +16,7 @@ from .cspace import ArmSpace, Disc, FootprintSpace
 from .demo import demo_map
 from .errors import EnvironmentProblem, InputError
 from .families import Family, get_family, register_family
+from .families.base import loop_slots
 from .formats import load_map
 from .maps import GridMap
 from .params import Param, pack_values, param_slots
@@ -64,8 +65,6 @@ __all__ = [
     "InputError",
     "MidGreyWarning",
     "Param",
-    "pack_values",
-    "param_slots",
     "PlanResult",
     "Planner",
     "Sampler",
@@ -83,7 +82,10 @@ __all__ = [
     "goals",
     "load_map",
     "load_scenario",
+    "loop_slots",
     "octile_path",
+    "pack_values",
+    "param_slots",
     "plan",
     "planners",
     "reeds_shepp_path",

@@ -42,10 +42,11 @@ A loop's frame: loop_begin(run, tree) -> (status, goal node) roots the tree (tre
     node, -1 for one tree). Two trees: two_tree_begin(run) -> (status, joint, join2)
     roots ``run.tree`` at the start and ``run.tree2`` at the goal (start == goal: joined
     at once); two_tree_end(run, status, k, joint, join2) reports.
+The loop's parameters: step_of(run) (EXTEND's step), max_iterations_of(run); a family's
+    own at the slots `ncrrt.families.base.loop_slots` gives them (``run.fp[P.name]``).
 Codes: TRAPPED, ADVANCED, REACHED; FALLBACK, EXHAUSTED (what a sampler returns); the
-statuses EXACT_SOLUTION, TIMEOUT, SAMPLER_EXHAUSTED, CRASH; the loop's parameters
-``run.fp[L_STEP]``, ``run.ip[L_MAX_ITER]``; what it reports ``run.out[O_STATUS]``,
-``run.out[O_ITERATIONS]``, ``run.out[O_GOAL_NODE]``.
+statuses EXACT_SOLUTION, TIMEOUT, SAMPLER_EXHAUSTED, CRASH. (The index constants
+L_STEP, L_MAX_ITER, O_* stay exported for loops written against them.)
 """
 
 from __future__ import annotations
@@ -121,6 +122,18 @@ def tree_size(tree):
 
 
 @njit(**JIT_RECORD)
+def step_of(run):
+    """EXTEND's step for this run (the ``step`` parameter)."""
+    return run.fp[L_STEP]
+
+
+@njit(**JIT_RECORD)
+def max_iterations_of(run):
+    """The run's iteration budget (``max_iterations``)."""
+    return run.ip[L_MAX_ITER]
+
+
+@njit(**JIT_RECORD)
 def aborted(run):
     """True when a Python validity function failed and the loop must stop."""
     return run.world.flags[F_ABORT] != 0
@@ -158,6 +171,7 @@ __all__ = [
     "integer_below",
     "loop_begin",
     "loop_end",
+    "max_iterations_of",
     "motion_free",
     "nearest",
     "next_target",
@@ -168,6 +182,7 @@ __all__ = [
     "reach_goal_check",
     "record",
     "steer",
+    "step_of",
     "stop_status",
     "tree_add",
     "tree_root",

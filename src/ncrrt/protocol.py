@@ -48,12 +48,21 @@ class Space(Protocol):
     """A configuration space the planners run on.
 
     dim : the number of coordinates; lo, hi : the bounds (arrays of `dim`).
-    wrap : per axis, whether it wraps (an angle); a grid map has none.
+    A space with wrapped axes (angles) also has ``wrap`` (per axis), ``period`` and
+    ``canonical(points)`` (into [lo, hi)); `plan()` then keeps every node canonical.
     """
 
     dim: int
     lo: np.ndarray
     hi: np.ndarray
+
+    def contains(self, point: Any) -> bool:
+        """Whether `point` is inside the bounds."""
+        ...
+
+    def describe_bounds(self) -> str:
+        """The bounds as text, for messages."""
+        ...
 
     def is_free(self, points: Any) -> np.ndarray | bool:
         """Validity of one point (bool) or of an (m, dim) array ((m,) bool)."""
