@@ -62,3 +62,15 @@ def wired():
     """`limits_wired` for one test."""
     with limits_wired():
         yield
+
+
+def pytest_configure(config):
+    """Compile once per session. Under pytest-xdist the controller compiles (or loads from
+    the disk cache) every built-in planner's code before its workers start, spread over
+    the cores with each unit in one process only (`ncrrt.warmup`), so the workers find it
+    on disk instead of compiling the same functions at the same time."""
+    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+        return
+    import ncrrt
+
+    ncrrt.warmup(workers=min(os.cpu_count() or 1, 4), spaces=("grid", "arm-slot-2", "piano-door"))

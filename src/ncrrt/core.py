@@ -12,6 +12,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
+import operator
 import time
 import weakref
 from collections.abc import Sequence
@@ -399,7 +400,7 @@ def _resolve(sp: Space, goal: Any, planner: Any, params: dict) -> tuple[Planner,
     if planner is None:
         planner = default_planner(sp, goal, params.get("goal_tolerance", 0.0))
     pl = get_planner(planner)
-    suggested = sp.suggested_params(pl.parameters())
+    suggested = sp.suggested_params(pl.parameter_table)  # the names it takes
     if suggested:
         params = {**suggested, **params}
     p, prep = _prepared(pl, params)
@@ -482,7 +483,7 @@ class RunArgs:
 
     def args(self) -> tuple:
         """The entry's arguments, in order (every field but `keep` and `errors`)."""
-        return tuple(getattr(self, f) for f in _ARG_NAMES)
+        return _ARGS(self)
 
     def stand_in(self) -> RunArgs:
         """The same types on a zero-iteration budget and two-row trees: what compiles (or
@@ -502,6 +503,7 @@ class RunArgs:
 
 
 _ARG_NAMES = tuple(f.name for f in fields(RunArgs))[:-2]
+_ARGS = operator.attrgetter(*_ARG_NAMES)
 
 
 def pack_run(
