@@ -53,9 +53,12 @@ from .planners import Planner, get_planner
 from .scenario import CSPACE, SHIPPED, Scenario, load_scenario
 
 DEFAULT_PLANNERS = ("rrt-basic", "rrt-goal-bias", "rrt-goal-zoom", "ncrrt", "ncrrt-goal-bias")
-#: Named planner sets for ``ncrrt bench --suite``: the paper's five, and every built-in
-#: planner (the narrow-passage samplers and the project's own beside them).
-SUITES = ("paper", "narrow")
+#: Named planner sets for ``ncrrt bench --suite`` (`suite_planners`), each with what it holds.
+SUITES = {
+    "paper": "the paper's five",
+    "narrow": "every built-in planner: the narrow-passage samplers and ncrrt-bridge beside "
+    "the paper's",
+}
 COUNT_COLUMNS = tuple(COUNT_NAMES)
 CHUNK = 10  # trials per task: one transaction each
 

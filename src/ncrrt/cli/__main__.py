@@ -1,0 +1,7 @@
+"""``python -m ncrrt.cli``: the ``ncrrt`` command."""
+
+import sys
+
+from . import main
+
+sys.exit(main())
