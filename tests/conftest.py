@@ -1,4 +1,3 @@
-import contextlib
 import os
 
 import numpy as np
@@ -27,38 +26,3 @@ def rect_map(rows, cols, rects):
     for c0, r0, c1, r1 in rects:
         b[r0:r1, c0:c1] = True
     return b
-
-
-@contextlib.contextmanager
-def limits_wired():
-    """`ncrrt.core.plan` calling `ncrrt.limits.check_run` once the parameters are resolved,
-    as the core does when it is wired in; until then a wrapper stands in for it."""
-    import inspect
-
-    import ncrrt
-    import ncrrt.core
-    from ncrrt import limits
-
-    real = ncrrt.core.plan
-    if "check_run" in inspect.getsource(real):
-        yield
-        return
-
-    def plan(space, start, goal, planner="ncrrt", seed=0, *, record_targets=False, **params):
-        sp = ncrrt.core.as_space(space)
-        pl = ncrrt.get_planner(planner)
-        limits.check_run(sp, pl, pl.resolve(params), record_targets=record_targets)
-        return real(sp, start, goal, planner, seed, record_targets=record_targets, **params)
-
-    ncrrt.core.plan = plan
-    try:
-        yield
-    finally:
-        ncrrt.core.plan = real
-
-
-@pytest.fixture
-def wired():
-    """`limits_wired` for one test."""
-    with limits_wired():
-        yield

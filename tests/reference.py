@@ -356,8 +356,8 @@ def draw_target(world, slots, refs, k, nodes, goal, near_goal, rng, params, data
     for i, (slot, _) in enumerate(slots):
         if slot.every is not None:
             take = k % params[slot.every] == 0
-        elif slot.prob is not None:
-            take = params[slot.prob] > 0 and rng.double() < params[slot.prob]
+        elif slot.prob_param is not None:
+            take = params[slot.prob_param] > 0 and rng.double() < params[slot.prob_param]
         else:
             take = True
         if take:

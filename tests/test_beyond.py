@@ -9,7 +9,7 @@ import pytest
 
 import ncrrt
 from ncrrt.bench import DEFAULT_PLANNERS, suite_planners
-from ncrrt.beyond import _inside, check_budgets, extra_planners, special_targets
+from ncrrt.beyond_paper import _inside, check_budgets, extra_planners, special_targets
 from ncrrt.cli import main
 from ncrrt.planners import BUILTIN
 

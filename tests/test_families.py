@@ -99,7 +99,7 @@ def test_connect_reaching_a_node_already_on_the_target_succeeds():
     pl = Planner(
         "t-connect-goal",
         "test",
-        schedule=(Slot("goal", prob="goal_bias"), Slot("uniform")),
+        schedule=(Slot("goal", prob_param="goal_bias"), Slot("uniform")),
         family="rrt-connect",
         defaults={"goal_bias": 1.0},
     )
@@ -113,7 +113,7 @@ def test_each_tree_aims_at_the_other_root():
     pl = Planner(
         "t-connect-aim",
         "test",
-        schedule=(Slot("goal", prob="goal_bias"), Slot("uniform")),
+        schedule=(Slot("goal", prob_param="goal_bias"), Slot("uniform")),
         family="rrt-connect",
         defaults={"goal_bias": 1.0},
     )
@@ -133,7 +133,7 @@ def test_any_schedule_works_with_connect(seed):
         "test",
         schedule=(
             Slot("narrow-map", every="alpha"),
-            Slot("goal-zoom", prob="goal_bias"),
+            Slot("goal-zoom", prob_param="goal_bias"),
             Slot("uniform"),
         ),
         family="rrt-connect",

@@ -42,8 +42,6 @@ from ncrrt.cli import main
 from ncrrt.errors import EnvironmentProblem, InputError
 from ncrrt.formats.movingai import read_scen
 
-from .conftest import limits_wired
-
 EXAMPLES = int(os.environ.get("NCRRT_FUZZ_EXAMPLES", "120"))
 FUZZ = settings(
     max_examples=EXAMPLES,
@@ -186,8 +184,7 @@ def _small_limits():
     os.environ["NCRRT_MEMORY_LIMIT"] = "64M"
     os.environ["NCRRT_WORK_LIMIT"] = "2e6"
     try:
-        with limits_wired():
-            yield
+        yield
     finally:
         for k, v in old.items():
             if v is None:

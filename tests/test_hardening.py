@@ -258,7 +258,7 @@ def test_grid_cell_size_limits():
         limits.check_run(ncrrt.load_map(b, cell_size=1e308), pl, pl.resolve({}))
 
 
-def test_plan_refuses_before_allocating(demo, wired):
+def test_plan_refuses_before_allocating(demo):
     # 10**8 iterations would allocate about 20 GB: refused at once, through plan()
     t = time.perf_counter()
     with pytest.raises(InputError, match="of memory"):
@@ -316,9 +316,7 @@ def _interrupted_bench(db, monkeypatch):
         (["report", "DB", "--out", "OUT"], 2, "holds no runs yet"),
     ],
 )
-def test_bad_input_is_one_line_and_no_work(
-    tmp_path, capsys, monkeypatch, wired, argv, code, message
-):
+def test_bad_input_is_one_line_and_no_work(tmp_path, capsys, monkeypatch, argv, code, message):
     empty = tmp_path / "empty.db"
     if "DB" in argv:
         _interrupted_bench(empty, monkeypatch)

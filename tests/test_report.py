@@ -159,7 +159,7 @@ def test_report_does_not_import_the_bench_harness():
     from ncrrt.report import PAPER_BENCH_PLANNERS
 
     assert PAPER_BENCH_PLANNERS == DEFAULT_PLANNERS
-    # (ncrrt.beyond runs benches, so it imports the harness; the report alone does not)
+    # (ncrrt.beyond_paper runs benches, so it imports the harness; the report alone does not)
     code = "import sys, ncrrt.report; print('ncrrt.bench' in sys.modules)"
     got = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert got.stdout.strip() == "False"

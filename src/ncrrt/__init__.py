@@ -11,25 +11,35 @@ from __future__ import annotations
 from . import goals
 from ._config import CacheWarning
 from .codes import Status
-from .core import plan
-from .cspace import ArmSpace, Disc, FootprintSpace
+from .core import RunControl, plan
+from .cspace import ArmSpace, DiscObstacle, FootprintSpace
 from .demo import demo_map
 from .errors import EnvironmentProblem, InputError
-from .families import Family, get_family, register_family
+from .families import Family, families, get_family, register_family
 from .formats import load_map
 from .maps import GridMap
 from .params import Param
 from .planners import PARAMETERS, Planner, Slot, get_planner, planners, register_planner
+from .problem import Problem
 from .result import PlanResult
-from .samplers import Sampler, get_sampler, register_sampler
+from .samplers import Sampler, get_sampler, register_sampler, samplers
 from .scenario import Scenario, load_scenario, scenarios
 from .session import Session
 from .simplify import simplify
 from .spaces import BoxSpace
 from .warm import warmup
 
+#: Old public names, kept for one release: each use warns and names the new one.
+_RENAMED = {"Disc": ("DiscObstacle", "ncrrt.goals.Disc is a goal region")}
+
 
 def __getattr__(name: str):
+    if name in _RENAMED:
+        import warnings
+
+        new, note = _RENAMED[name]
+        warnings.warn(f"ncrrt.{name} is now ncrrt.{new} ({note})", DeprecationWarning, stacklevel=2)
+        return globals()[new]
     # the curve and grid-search modules load on first use (import ncrrt stays small)
     lazy = {
         "CurvePath": "curves",
@@ -47,7 +57,17 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'ncrrt' has no attribute {name!r}")
 
 
-__version__ = "0.1.0"
+def _version() -> str:
+    """The installed distribution's version (pyproject.toml's, its one source)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("ncrrt")
+    except PackageNotFoundError:  # a source tree that was never installed
+        return "0+unknown"
+
+
+__version__ = _version()
 
 __all__ = [
     "PARAMETERS",
@@ -56,7 +76,7 @@ __all__ = [
     "BoxSpace",
     "CacheWarning",
     "CurvePath",
-    "Disc",
+    "DiscObstacle",
     "EnvironmentProblem",
     "Family",
     "FootprintSpace",
@@ -66,6 +86,8 @@ __all__ = [
     "Param",
     "PlanResult",
     "Planner",
+    "Problem",
+    "RunControl",
     "Sampler",
     "Scenario",
     "Session",
@@ -75,6 +97,7 @@ __all__ = [
     "any_angle_path",
     "demo_map",
     "dubins_path",
+    "families",
     "get_family",
     "get_planner",
     "get_sampler",
@@ -88,6 +111,7 @@ __all__ = [
     "register_family",
     "register_planner",
     "register_sampler",
+    "samplers",
     "scenarios",
     "simplify",
     "warmup",

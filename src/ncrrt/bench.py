@@ -50,6 +50,7 @@ from .codes import COUNT_NAMES, Status
 from .db import ROUTES
 from .errors import EnvironmentProblem, InputError
 from .planners import Planner, get_planner
+from .problem import Problem
 from .scenario import CSPACE, SHIPPED, Scenario, load_scenario
 
 DEFAULT_PLANNERS = ("rrt-basic", "rrt-goal-bias", "rrt-goal-zoom", "ncrrt", "ncrrt-goal-bias")
@@ -208,11 +209,10 @@ def run_task(task: Task) -> list[dict[str, Any]]:
     rows = []
     queries = task.queries or (None,) * len(task.trials)
     for trial, seed, qi in zip(task.trials, task.seeds, queries, strict=True):
-        start, goal = (sc.start, sc.goal) if qi is None else _ends(sc.query(qi))
+        problem = Problem.from_scenario(sc, qi)
+        start, goal = problem.start, problem.goal
         r = plan(
-            sc.map,
-            start,
-            goal,
+            problem,
             planner=task.planner,
             seed=seed,
             approximate=task.approximate,
@@ -284,10 +284,6 @@ def run_task(task: Task) -> list[dict[str, Any]]:
 
 def _finite(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
-
-
-def _ends(q) -> tuple[tuple[float, float], tuple[float, float]]:
-    return q.start, q.goal
 
 
 def scen_scenario(
@@ -622,13 +618,12 @@ def warm_in_parent(tasks: list[Task]) -> None:
         if key in seen:
             continue
         seen.add(key)
-        sc = load_scenario(t.scenario)
-        start, goal = (sc.start, sc.goal) if not t.queries else _ends(sc.query(t.queries[0]))
+        problem = Problem.from_scenario(t.scenario, t.queries[0] if t.queries else None)
         params = {**t.params, "max_iterations": 2}
         params.pop("max_time", None)
         params.pop("max_checks", None)
         try:
-            plan(sc.map, start, goal, planner=t.planner, seed=0, **params)
+            plan(problem.space, problem.start, problem.goal, planner=t.planner, seed=0, **params)
         except Exception:
             continue
 
@@ -755,7 +750,7 @@ def replay(db: str | Path, run_id: int):
     """Plan stored run `run_id` again; returns (scenario, result, stored path)."""
     from .stored import plan_again, stored_run
 
-    sc, row, start, goal = stored_run(db, run_id)
+    sc, row, problem = stored_run(db, run_id)
     stored = np.asarray(row["path"], dtype=float)
     dim = int(sc.map.dim)
     if len(stored) == 0:
@@ -765,4 +760,4 @@ def replay(db: str | Path, run_id: int):
             f"run {run_id} in {db}: its stored path has points of {stored.shape[1]} "
             f"coordinates, but scenario {sc.name} has {dim}"
         )
-    return sc, plan_again(sc, row, start, goal), stored
+    return sc, plan_again(problem, row), stored

@@ -66,8 +66,8 @@ from .maps import GridMap
 from .params import OPEN_ITERATIONS
 from .planners import Planner, get_planner
 from .result import PlanResult
-from .runargs import NO_GRID, Space, as_space, resolve_seed, rng_state
-from .runargs import grid_world as _grid_world
+from .run_inputs import NO_GRID, Space, as_space, resolve_seed, rng_state
+from .run_inputs import grid_world as _grid_world
 from .samplers.base import F_BAD_OUTCOME
 
 _warm: set = set()
@@ -241,9 +241,9 @@ class _Prepared:
             if slot.every is not None:
                 row[S_RULE] = RULE_EVERY
                 row[S_EVERY] = int(p[slot.every])
-            elif slot.prob is not None:
+            elif slot.prob_param is not None:
                 row[S_RULE] = RULE_PROB
-                self.sched_f[i] = float(p[slot.prob])
+                self.sched_f[i] = float(p[slot.prob_param])
             else:
                 row[S_RULE] = RULE_ALWAYS
             row[S_ADDR] = s.address()
@@ -328,8 +328,8 @@ def _prepared(planner: Planner, params: dict) -> tuple[dict, _Prepared]:
 
 def plan(
     space: Any,
-    start: Sequence[float],
-    goal: Sequence[float],
+    start: Sequence[float] | None = None,
+    goal: Any = None,
     planner: str | Planner | None = None,
     seed: int | None = 0,
     *,
@@ -345,7 +345,8 @@ def plan(
     Parameters
     ----------
     space : a `GridMap`, a `BoxSpace`, an image path, or a 2-D boolean array
-        (True = obstacle).
+        (True = obstacle); or a `ncrrt.Problem`, which gives the space, start and goal
+        (and its own parameters, under `params`): ``plan(problem, planner=..., seed=...)``.
     start, goal : points of the space (x, y for maps, in pixels unless the map has a
         cell size). ``start == goal`` succeeds at once: a one-point path of length 0,
         0 iterations, a one-node tree.
@@ -377,6 +378,17 @@ def plan(
         paper. A map in world units (ROS, MovingAI) supplies its
         `GridMap.suggested_params` for what is not given.
     """
+    from .problem import Problem, check_goal_kind
+
+    if isinstance(space, Problem):
+        if start is not None or goal is not None:
+            raise InputError(
+                "a Problem holds its start and goal: plan(problem, planner=..., seed=...)"
+            )
+        space, start, goal, params = space.plan_arguments(planner, params)
+    elif start is None or goal is None:
+        raise InputError("plan needs a start and a goal: plan(space, start, goal) or plan(problem)")
+    check_goal_kind(goal)
     sp = as_space(space)
     if planner is None:
         planner = default_planner(sp, goal, params.get("goal_tolerance", 0.0))

@@ -35,6 +35,7 @@ from ._kernels.cspace import cspace_motion_free, cspace_point_free, robot_cleara
 from .codes import N_COUNTS
 from .errors import InputError
 from .formats import load_map
+from .goals import Disc as GoalDisc
 from .maps import GridMap, _only
 
 TWO_PI = 2.0 * math.pi
@@ -43,8 +44,9 @@ MAX_STEPS = 100_000  # certified steps per motion before it is rejected
 
 
 @dataclass(frozen=True)
-class Disc:
-    """A disc obstacle at (x, y) with radius r."""
+class DiscObstacle:
+    """A disc obstacle of an `ArmSpace` at (x, y) with radius r. (A disc-shaped goal
+    region is `ncrrt.goals.Disc`.)"""
 
     x: float
     y: float
@@ -96,7 +98,7 @@ class _CSpace:
     period: np.ndarray
     grid: GridMap | None
     polygons: list[np.ndarray]
-    discs: list[Disc]
+    discs: list[DiscObstacle]
     min_clearance: float
     suggested: dict  # parameters a scenario suggests (its iteration budget, ...)
 
@@ -285,20 +287,25 @@ class _CSpace:
         raise NotImplementedError
 
 
-def _as_obstacles(obstacles) -> tuple[list[np.ndarray], list[Disc], GridMap | None]:
+def _as_obstacles(obstacles) -> tuple[list[np.ndarray], list[DiscObstacle], GridMap | None]:
     if obstacles is None:
         return [], [], None
-    if isinstance(obstacles, (GridMap, Disc)):
+    if isinstance(obstacles, (GridMap, DiscObstacle)):
         obstacles = [obstacles]
     polys: list[np.ndarray] = []
-    discs: list[Disc] = []
+    discs: list[DiscObstacle] = []
     grid = None
     for i, o in enumerate(obstacles):
         if isinstance(o, GridMap):
             if grid is not None:
                 raise InputError("give at most one grid map among the obstacles")
             grid = o
-        elif isinstance(o, Disc):
+        elif isinstance(o, GoalDisc):
+            raise InputError(
+                f"obstacle {i}: ncrrt.goals.Disc is a goal region; a disc obstacle is "
+                "ncrrt.DiscObstacle(x, y, r)"
+            )
+        elif isinstance(o, DiscObstacle):
             if not (math.isfinite(o.x) and math.isfinite(o.y) and o.r > 0):
                 raise InputError(f"obstacle {i}: a disc needs a finite centre and radius > 0")
             discs.append(o)
@@ -316,7 +323,7 @@ class ArmSpace(_CSpace):
     base : the workspace position of joint 0.
     joints : "wrap" (every joint circular on [-pi, pi)), or one entry per joint: None
         for a wrapping joint or (lo, hi) limits in radians for a limited one.
-    obstacles : polygons (sequences of (x, y) vertices), `Disc`s and at most one
+    obstacles : polygons (sequences of (x, y) vertices), `DiscObstacle`s and at most one
         `GridMap`, in one sequence (or a lone GridMap).
     min_clearance : motions closer than this to an obstacle are rejected; default
         1e-6 x the arm's reach.
@@ -474,3 +481,16 @@ def _clearance(kind, data, blocked, org, inv, q):
     if robot_hits(kind, data, blocked, org, inv, q, counts):
         return -1.0
     return robot_clearance(kind, data, org, inv, q, np.inf)
+
+
+def __getattr__(name: str):
+    if name == "Disc":  # its old name, kept for one release
+        import warnings
+
+        warnings.warn(
+            "ncrrt.cspace.Disc is now ncrrt.DiscObstacle (ncrrt.goals.Disc is a goal region)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return DiscObstacle
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

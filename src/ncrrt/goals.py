@@ -51,13 +51,11 @@ class Box:
 @dataclass(frozen=True, eq=False)
 class Disc:
     """Every point within `radius` of `center` (a ball in d dimensions) as a goal: the
-    same goal as ``goal=center, goal_tolerance=radius``."""
+    same goal as ``goal=center, goal_tolerance=radius``. (A disc obstacle of an arm's
+    workspace is `ncrrt.DiscObstacle`.)"""
 
     center: Sequence[float]
     radius: float
-
-
-Ball = Disc
 
 
 @dataclass(frozen=True, eq=False)

@@ -205,8 +205,8 @@ def estimate_work(planner: Any, params: Mapping[str, Any]) -> float:
     for slot, s in planner.slots(params):
         if slot.every is not None:
             calls = k / float(params[slot.every])
-        elif slot.prob is not None:
-            calls = k * float(params[slot.prob])
+        elif slot.prob_param is not None:
+            calls = k * float(params[slot.prob_param])
         else:
             calls = k
         if s.name == "narrow-cluster":

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import difflib
 import re
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -26,25 +27,52 @@ from .samplers import Sampler, get_sampler
 _TEMPLATE = re.compile(r"\{(\w+)\}")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Slot:
     """One entry of a schedule.
 
     sampler : a sampler name (or a `Sampler`); a name may hold ``{param}`` for a choice
         parameter, e.g. ``"narrow-{narrow_test}"``.
     every : name of an int parameter: the slot is used on iterations ``k % value == 0``.
-    prob : name of a float parameter: the slot is used with that probability.
+    prob_param : name of a float parameter: the slot is used with that parameter's value
+        as its probability (``Slot("goal", prob_param="goal_bias")``).
     Neither: the slot is always used; the last slot of a schedule must be such a one,
-    and it is where every other slot falls back.
+    and it is where every other slot falls back. (``prob=`` is the old name of
+    `prob_param`, kept for one release.)
     """
 
     sampler: str | Sampler
     every: str | None = None
-    prob: str | None = None
+    prob_param: str | None = None
 
-    def __post_init__(self) -> None:
-        if self.every is not None and self.prob is not None:
+    def __init__(
+        self,
+        sampler: str | Sampler,
+        every: str | None = None,
+        prob_param: str | None = None,
+        *,
+        prob: str | None = None,
+    ) -> None:
+        if prob is not None:
+            warnings.warn(
+                "Slot(prob=...) is now Slot(prob_param=...): it names a parameter",
+                DeprecationWarning,
+                stacklevel=2,
+            )
+            if prob_param is not None:
+                raise InputError("give prob_param only (prob is its old name)")
+            prob_param = prob
+        object.__setattr__(self, "sampler", sampler)
+        object.__setattr__(self, "every", every)
+        object.__setattr__(self, "prob_param", prob_param)
+        if every is not None and prob_param is not None:
             raise InputError("a slot is used either every k-th iteration or with a probability")
+
+    @property
+    def prob(self) -> str | None:
+        """The old name of `prob_param` (deprecated)."""
+        warnings.warn("Slot.prob is now Slot.prob_param", DeprecationWarning, stacklevel=2)
+        return self.prob_param
 
 
 def _schedule_from(goal_draw: str, special: Any) -> tuple[Slot, ...]:
@@ -54,11 +82,11 @@ def _schedule_from(goal_draw: str, special: Any) -> tuple[Slot, ...]:
     elif special is not None:
         slots.append(Slot(special, every="alpha"))
     if goal_draw == "point":
-        slots.append(Slot("goal", prob="goal_bias"))
+        slots.append(Slot("goal", prob_param="goal_bias"))
     elif goal_draw == "zoom":
-        slots.append(Slot("goal-zoom", prob="goal_bias"))
+        slots.append(Slot("goal-zoom", prob_param="goal_bias"))
     elif special is not None:
-        slots.append(Slot("goal", prob="goal_bias"))
+        slots.append(Slot("goal", prob_param="goal_bias"))
     slots.append(Slot("uniform"))
     return tuple(slots)
 
@@ -94,7 +122,7 @@ class Planner:
         if not sched or any(not isinstance(s, Slot) for s in sched):
             raise InputError(f"planner {self.name}: a schedule is a non-empty list of Slots")
         last = sched[-1]
-        if last.every is not None or last.prob is not None:
+        if last.every is not None or last.prob_param is not None:
             raise InputError(
                 f"planner {self.name}: the last slot of a schedule must be unconditional"
             )
@@ -125,7 +153,7 @@ class Planner:
         for p in self.family.params:
             add(p, f"family {self.family.name}")
         for slot in sched:
-            for ref in (slot.every, slot.prob):
+            for ref in (slot.every, slot.prob_param):
                 if ref is not None:
                     add(self._schedule_param(ref), "the schedule")
             for sname in self._expand(slot, add):

@@ -164,7 +164,7 @@ def _map_of(meta: dict, map_path: Path, source: str) -> GridMap:
 def _cspace_scenario(meta: dict, base: Path, name: str, source: str) -> Scenario:
     """An arm (``"kind": "arm"``: links, base, joints, polygons, discs, optional map) or a
     footprint (``"kind": "footprint"``: map, cell_size, footprint) scenario."""
-    from .cspace import ArmSpace, Disc, FootprintSpace
+    from .cspace import ArmSpace, DiscObstacle, FootprintSpace
 
     try:
         kind = meta["kind"]
@@ -172,7 +172,7 @@ def _cspace_scenario(meta: dict, base: Path, name: str, source: str) -> Scenario
         goal = tuple(float(v) for v in meta["goal"])
         if kind == "arm":
             obstacles: list = [*meta.get("polygons", [])]
-            obstacles += [Disc(*map(float, d)) for d in meta.get("discs", [])]
+            obstacles += [DiscObstacle(*map(float, d)) for d in meta.get("discs", [])]
             if "map" in meta:
                 obstacles.append(
                     load_map(base / meta["map"], cell_size=float(meta.get("cell_size", 1.0)))

@@ -37,7 +37,7 @@ from ._kernels.kinds import entry_address
 from ._kernels.rng import next_double
 from ._kernels.world import dist2, make_world, motion_free, wrap_coord, wrap_delta
 from .errors import InputError
-from .runargs import NO_GRID, as_space, grid_world, resolve_seed, rng_state
+from .run_inputs import NO_GRID, as_space, grid_world, resolve_seed, rng_state
 
 __all__ = ["simplify"]
 

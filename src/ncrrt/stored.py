@@ -8,12 +8,13 @@ from pathlib import Path
 
 from . import db as D
 from .errors import InputError
+from .problem import Problem
 from .scenario import Scenario, load_scenario
 
 
-def stored_run(db: str | Path, run_id: int) -> tuple[Scenario, dict, object, object]:
-    """(scenario, row, start, goal) of stored run `run_id`: its database row
-    (`db.run_for_replay`), its scenario and the query's start and goal."""
+def stored_run(db: str | Path, run_id: int) -> tuple[Scenario, dict, Problem]:
+    """(scenario, row, problem) of stored run `run_id`: its database row
+    (`db.run_for_replay`), its scenario and the problem it planned (the query's)."""
     con = D.open_for_reading(db)
     try:
         row = D.run_for_replay(con, run_id)
@@ -22,20 +23,17 @@ def stored_run(db: str | Path, run_id: int) -> tuple[Scenario, dict, object, obj
     if row is None:
         raise InputError(f"no run with id {run_id} in {db}")
     sc = load_scenario(row["scenario"])
-    q = row.get("query")
-    start, goal = (sc.start, sc.goal) if q is None else (sc.query(q).start, sc.query(q).goal)
-    return sc, row, start, goal
+    return sc, row, Problem.from_scenario(sc, row.get("query"))
 
 
-def plan_again(sc: Scenario, row: dict, start, goal):
-    """The stored run of `row` planned again: its planner, seed, settings and whether it
-    reported an approximate solution."""
+def plan_again(problem: Problem, row: dict):
+    """The stored run of `row` planned again on `problem`: its planner, seed, settings
+    (every parameter, so the problem's own add nothing) and whether it reported an
+    approximate solution."""
     from .core import plan
 
     return plan(
-        sc.map,
-        start,
-        goal,
+        problem,
         planner=row["planner"],
         seed=row["seed"],
         approximate=row.get("approximate", False),
@@ -46,8 +44,8 @@ def plan_again(sc: Scenario, row: dict, start, goal):
 def replay_run(db: str | Path, run_id: int) -> tuple[Scenario, object]:
     """(scenario, result) of stored run `run_id` planned again from its seed and settings:
     the same run, whatever the space (the stored path is not read)."""
-    sc, row, start, goal = stored_run(db, run_id)
-    return sc, plan_again(sc, row, start, goal)
+    sc, row, problem = stored_run(db, run_id)
+    return sc, plan_again(problem, row)
 
 
 __all__ = ["plan_again", "replay_run", "stored_run"]

@@ -15,7 +15,6 @@ from ._common import (
     count,
     default_help,
     image_options,
-    load,
     notice_if_slow,
     param_option,
     point,
@@ -109,56 +108,47 @@ def add(sub) -> None:
 
 
 def _problem(args):
-    """(space, start, goal, the scenario's own parameters) the arguments name."""
-    from ..demo import DEMO_GOAL, DEMO_START, demo_map
+    """The `ncrrt.Problem` the arguments name: a scenario, the demo map, a .scen query or
+    a MAP with --start and --goal."""
+    from ..problem import Problem
 
     if args.map is None and (
         args.scen or args.unknown_free or args.threshold is not None or args.invert
     ):
         raise InputError("--scen, --unknown-free, --threshold and --invert need a MAP")
-    if args.scenario is not None:
-        if args.map is not None:
+    if args.scenario is not None or args.map is None:
+        if args.scenario is None:
+            problem = Problem.demo(robot_radius=args.robot_radius)
+        elif args.map is not None:
             raise InputError("give either MAP or --scenario, not both")
-        from ..scenario import load_scenario
-
-        sc = load_scenario(args.scenario)
-        space = sc.map.inflate(args.robot_radius) if args.robot_radius else sc.map
-        start = point(args.start, "start") if args.start is not None else sc.start
-        goal = point(args.goal, "goal") if args.goal is not None else sc.goal
-        return space, start, goal, sc.params
-    if args.map is None:
-        space = demo_map().inflate(args.robot_radius) if args.robot_radius else demo_map()
-        start = point(args.start, "start") if args.start is not None else DEMO_START
-        goal = point(args.goal, "goal") if args.goal is not None else DEMO_GOAL
-        return space, start, goal, {}
+        else:
+            problem = Problem.from_scenario(args.scenario, robot_radius=args.robot_radius)
+        start = point(args.start, "start") if args.start is not None else None
+        goal = point(args.goal, "goal") if args.goal is not None else None
+        return problem.with_ends(start, goal)
+    load = {
+        "threshold": args.threshold,
+        "invert": args.invert,
+        "unknown_free": args.unknown_free,
+        "robot_radius": args.robot_radius,
+    }
     if args.scen is not None:
-        from ..formats.movingai import check_query, read_scen
-
         if args.start is not None or args.goal is not None:
             raise InputError("give either --scen with --query or --start and --goal")
         if args.query is None:
             raise InputError("--scen needs --query N (counted from 0)")
-        queries = read_scen(args.scen)
-        if not 0 <= args.query < len(queries):
-            raise InputError(
-                f"--query {args.query}: {args.scen} has queries 0 to {len(queries) - 1}"
-            )
-        q = queries[args.query]
-        space = load(args)
-        check_query(q, space, args.scen)
-        return space, q.start, q.goal, {}
+        return Problem.from_scen(args.scen, args.query, args.map, **load)
     if args.query is not None:
         raise InputError("--query needs --scen FILE")
     if args.start is None or args.goal is None:
         raise InputError("--start and --goal are required with a MAP")
     start = point(args.start, "start")
     goal = point(args.goal, "goal")
-    return load(args), start, goal, {}
+    return Problem.from_map(args.map, start, goal, **load)
 
 
-def _params(args, space, goal, own: dict) -> dict:
-    """The planner parameters: --set and the parameter flags (each at most once), over
-    the scenario's own (those the planner takes)."""
+def _params(args) -> dict:
+    """The planner parameters: --set and the parameter flags, each at most once."""
     params: dict[str, object] = settings(args.set)
     for flag, name, _kw in PARAM_FLAGS:
         value = getattr(args, flag[2:].replace("-", "_"))
@@ -166,43 +156,27 @@ def _params(args, space, goal, own: dict) -> dict:
             if name in params:
                 raise InputError(f"parameter {name} is set twice")
             params[name] = value
-    if own:
-        from ..defaults import default_planner
-        from ..planners import get_planner
-
-        name = args.planner or default_planner(space, goal, params.get("goal_tolerance", 0.0))
-        takes = get_planner(name).parameter_table
-        params = {**{k: v for k, v in own.items() if k in takes}, **params}
     return params
 
 
 def run(args) -> int:
     from ..core import plan
 
-    space, start, goal, own = _problem(args)
-    params = _params(args, space, goal, own)
+    problem = _problem(args)
+    params = _params(args)
     plot = Path(args.plot) if args.plot else None
     if plot is not None:
         from ..limits import check_plot
 
         check_output(plot, args.force, "--plot file")
-        check_plot(space)
+        check_plot(problem.space)
     # Compile (or load) the planner's code first, in the main thread: numba compiles
     # faster there than in the worker thread, and Ctrl-C interrupts it at once.
     with notice_if_slow(COMPILE_NOTICE):
-        plan(
-            space,
-            start,
-            goal,
-            planner=args.planner,
-            seed=args.seed,
-            **{**params, "max_iterations": 1},
-        )
+        plan(problem, planner=args.planner, seed=args.seed, **{**params, "max_iterations": 1})
     result = interruptible(
         lambda control: plan(
-            space,
-            start,
-            goal,
+            problem,
             planner=args.planner,
             seed=args.seed,
             control=control,
@@ -216,8 +190,8 @@ def run(args) -> int:
     if plot is not None:
         from ..plot import save_plot
 
-        save_plot(space, result, plot)
-    _print(args, space, result)
+        save_plot(problem.space, result, plot)
+    _print(args, problem.space, result)
     return EXIT_FOUND if result.success else EXIT_NO_PATH
 
 

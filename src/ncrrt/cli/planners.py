@@ -22,7 +22,7 @@ def _table() -> dict:
                 {
                     "sampler": s.sampler if isinstance(s.sampler, str) else s.sampler.name,
                     **({"every": s.every} if s.every else {}),
-                    **({"prob": s.prob} if s.prob else {}),
+                    **({"prob": s.prob_param} if s.prob_param else {}),
                 }
                 for s in pl.schedule
             ],

@@ -73,7 +73,7 @@ def run(args) -> int:
         # an automatic folder holds no report, so what figures it has are an interrupted run's
         write_report(db, out, name="paper", force=args.force or args.out is None)
         if not args.paper_only:
-            from ..beyond import add_section, run_beyond
+            from ..beyond_paper import add_section, run_beyond
 
             extra = run_beyond(db, trials=args.trials, seed=args.seed, workers=args.workers)
             print(f"{db}: {extra['added']} runs added beyond the paper")

@@ -23,7 +23,7 @@ Which report is chosen by what the bench holds, experiment by experiment:
   and each scenario's path-length histograms, stacked by route.
 
 The package: `paper` (the paper's report), `generic` (the generic one), `writing` (the
-helpers both share, and that `ncrrt.beyond` borrows: tables, embedded figures, the
+helpers both share, and that `ncrrt.beyond_paper` borrows: tables, embedded figures, the
 `Figure` list of (title, file, draw), the temporary-folder writer) and `replay` (a
 stored run planned again, for the pictures). Nothing here imports the bench harness.
 
