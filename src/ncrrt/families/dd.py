@@ -11,7 +11,7 @@ in rrt; it neither reads nor sets radii (it is not a sampled extension).
 So nodes that have hit an obstacle stop pulling far-away targets (the Voronoi bias
 toward walls), while nodes at the frontier of free space keep an unbounded domain.
 
-The default R = 8 steps was measured with ``python benchmarks/sweep_dd.py --seeds 200
+The default R = 8 steps was measured with ``python benchmarks/records/sweep_dd.py --seeds 200
 --values 4,6,8,12`` (and ``--seeds 100`` over 1, 2, 4, 8, 16) on the shipped scenarios
 at the paper's step and K = 1500: at R = 8 success is within 0.01 of rrt-basic's or
 above on all four, and the median plan time no higher; R <= 2 loses success on

@@ -1,5 +1,5 @@
 """The two-tree and dynamic-domain planners beside the paper's, on the shipped scenarios.
-Run by hand: python benchmarks/compare_families.py [--seeds 100]
+Run by hand: python benchmarks/records/compare_families.py [--seeds 100]
 
 Per scenario and planner: success, short-route fraction of the successes, and median
 planning time, at the paper's step (20) and K = 1500.

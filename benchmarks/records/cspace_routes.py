@@ -1,7 +1,7 @@
 """Success and narrow-route fraction of every built-in planner on the C-space scenarios
 (issue 11's closing table). Run by hand:
 
-    python benchmarks/cspace_routes.py --db cspace.db --trials 20 --workers 2
+    python benchmarks/records/cspace_routes.py --db cspace.db --trials 20 --workers 2
 
 It runs the bench (`ncrrt.bench.bench`, resumable: a second call adds only missing
 trials; the same as ``ncrrt bench --scenarios arm-slot-2 arm-slot-4 arm-gap-7

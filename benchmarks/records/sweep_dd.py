@@ -1,5 +1,5 @@
 """Sweep of rrt-dd's dd_radius_steps (R / step) on the shipped scenarios. Run by hand:
-python benchmarks/sweep_dd.py [--seeds 100]
+python benchmarks/records/sweep_dd.py [--seeds 100]
 
 Prints, per scenario and R / step, success, short-route fraction (of successes), median
 iterations and median planning time, at the paper's step (20) and K = 1500, with
