@@ -173,7 +173,7 @@ POLYS = [
 def test_arm_collision_equals_python_reference(n, seed):
     rng = np.random.default_rng(seed)
     links = rng.uniform(0.2, 2.4 / n, n)
-    sp = ncrrt.ArmSpace(links, (0.0, 0.0), "wrap", [*POLYS, ncrrt.Disc(-1.0, 1.0, 0.3)])
+    sp = ncrrt.ArmSpace(links, (0.0, 0.0), "wrap", [*POLYS, ncrrt.DiscObstacle(-1.0, 1.0, 0.3)])
     qs = rng.uniform(-math.pi, math.pi, (40, n))
     got = sp.is_free(qs)
     for q, g in zip(qs, got, strict=True):

@@ -20,8 +20,8 @@ import warnings
 JIT = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": False}
 
 # Kernels that allocate nothing are compiled without numba's reference counting: every
-# array variable otherwise costs an atomic increment and decrement per use (measured: over
-# half the loop's time before this).
+# array variable otherwise costs an atomic increment and decrement per use, which
+# dominated the loop's time.
 JIT_NORC = {**JIT, "_nrt": False}
 
 # Small functions on the hot path are also inlined at numba IR level.

@@ -467,35 +467,8 @@ def bench(
     path (OMPL's simplified_* columns beside the raw ones); `approximate`: store a failed
     run's path to the node nearest the goal, flagged ``approximate_solution`` (status 5,
     never solved)."""
-    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
-        raise InputError(f"trials must be a positive integer, got {trials!r}")
-    if trials > limits.MAX_TRIALS:
-        raise InputError(f"trials must be at most {limits.MAX_TRIALS:_}, got {trials:_}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
-        raise InputError(f"seed must be an integer from 0 to 2**63 - 1, got {seed!r}")
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers == 0 or workers < -1:
-        raise InputError(f"workers must be -1 (all cores) or a positive integer, got {workers}")
-    if scheduler is not None:
-        _check_scheduler(scheduler)
-    if not scenarios or not planners:
-        raise InputError("a bench needs at least one scenario and one planner")
-    for sc in scenarios:
-        load_scenario(sc)  # unknown names and bad files fail here, before any work
-    # a user's scenario file is recorded by its absolute path, so replay works from anywhere;
-    # a scenario named twice is benched once
-    scenarios = list(
-        dict.fromkeys(
-            s if s in SHIPPED or s in CSPACE or s.startswith("{") else str(Path(s).resolve())
-            for s in map(str, scenarios)
-        )
-    )
-    for sc in scenarios:
-        n = len(load_scenario(sc).queries)
-        if n:
-            try:
-                limits.check_queries(n, trials)
-            except InputError as e:
-                raise InputError(f"scenario {load_scenario(sc).name}: {e}") from None
+    _check_arguments(trials, seed, workers, scheduler, scenarios, planners)
+    scenarios = _scenario_keys(scenarios, trials)
     planners = list(dict.fromkeys(planners))
     for p in planners:
         get_planner(p)
@@ -520,29 +493,13 @@ def bench(
             pl_ids.update({(sc, p): i for p, i in pls.items()})
         tasks, stored, total = [], 0, 0
         for sc in scenarios:
-            queries = [q.index for q in load_scenario(sc).queries]
-            n = trials * max(1, len(queries))  # trial q * trials + k: query q, seed k
-            seeds = trial_seeds(seed, n)
-            total += n * len(planners)
             for p in planners:
-                have = D.stored_trials(con, exp_ids[sc], pl_ids[(sc, p)])
-                stored += len(have)
-                missing = [t for t in range(n) if t not in have]
-                for i in range(0, len(missing), CHUNK):
-                    part = tuple(missing[i : i + CHUNK])
-                    qs = tuple(queries[t // trials] for t in part) if queries else ()
-                    tasks.append(
-                        Task(
-                            sc,
-                            get_planner(p),
-                            params[sc][p],
-                            part,
-                            tuple(seeds[t] for t in part),
-                            qs,
-                            bool(simplify),
-                            bool(approximate),
-                        )
-                    )
+                ids = (exp_ids[sc], pl_ids[(sc, p)])
+                flags = (bool(simplify), bool(approximate))
+                got, have, n = _missing(con, ids, sc, p, params[sc][p], trials, seed, flags)
+                tasks += got
+                stored += have
+                total += n
         bar = Progress(total, stored) if progress else None
         added = 0
         t0 = time.perf_counter()
@@ -564,6 +521,62 @@ def bench(
         return {"wanted": total, "stored_before": stored, "added": added}
     finally:
         con.close()
+
+
+def _check_arguments(trials, seed, workers, scheduler, scenarios, planners) -> None:
+    """`bench`'s arguments, refused before any work with what is wrong."""
+    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+        raise InputError(f"trials must be a positive integer, got {trials!r}")
+    if trials > limits.MAX_TRIALS:
+        raise InputError(f"trials must be at most {limits.MAX_TRIALS:_}, got {trials:_}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise InputError(f"seed must be an integer from 0 to 2**63 - 1, got {seed!r}")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers == 0 or workers < -1:
+        raise InputError(f"workers must be -1 (all cores) or a positive integer, got {workers}")
+    if scheduler is not None:
+        _check_scheduler(scheduler)
+    if not scenarios or not planners:
+        raise InputError("a bench needs at least one scenario and one planner")
+
+
+def _scenario_keys(scenarios: Sequence[str], trials: int) -> list[str]:
+    """The scenarios as stored keys, each once, every one loaded and its queries within
+    the limits: a user's scenario file by its absolute path, so replay works from
+    anywhere."""
+    for sc in scenarios:
+        load_scenario(sc)  # unknown names and bad files fail here, before any work
+    keys = list(
+        dict.fromkeys(
+            s if s in SHIPPED or s in CSPACE or s.startswith("{") else str(Path(s).resolve())
+            for s in map(str, scenarios)
+        )
+    )
+    for sc in keys:
+        n = len(load_scenario(sc).queries)
+        if n:
+            try:
+                limits.check_queries(n, trials)
+            except InputError as e:
+                raise InputError(f"scenario {load_scenario(sc).name}: {e}") from None
+    return keys
+
+
+def _missing(con, ids, sc: str, p: str, params, trials: int, seed: int, flags) -> tuple:
+    """(tasks, trials stored, trials wanted) of planner `p` on scenario `sc`: the trials
+    the database (experiment and planner ids `ids`) lacks, in chunks of `CHUNK`. Trial
+    q * trials + k is query q with seed k of a query scenario."""
+    queries = [q.index for q in load_scenario(sc).queries]
+    n = trials * max(1, len(queries))
+    seeds = trial_seeds(seed, n)
+    have = D.stored_trials(con, *ids)
+    missing = [t for t in range(n) if t not in have]
+    tasks = []
+    for i in range(0, len(missing), CHUNK):
+        part = tuple(missing[i : i + CHUNK])
+        qs = tuple(queries[t // trials] for t in part) if queries else ()
+        seeds_of = tuple(seeds[t] for t in part)
+        tasks.append(Task(sc, get_planner(p), params, part, seeds_of, qs, *flags))
+    return tasks, len(have), n
 
 
 _SCHEDULER = re.compile(r"(tcp|tls|ucx|ws|wss|inproc)://[^\s/:]+(:[0-9]{1,5})?/?")

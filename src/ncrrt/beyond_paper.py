@@ -1,5 +1,5 @@
 """Beyond the paper: every built-in planner on the shipped scenarios, at the paper's
-iteration budget and at an equal collision-check budget (issue 8, item 7).
+iteration budget and at an equal collision-check budget.
 
 `run_beyond` adds two kinds of bench to the database `ncrrt reproduce` wrote: ``narrow``
 (the built-in planners the paper did not have, at K = 1500; the paper's planners come
@@ -32,7 +32,7 @@ from .report.writing import _f, _html_figure, _html_table, _md_table, write_aren
 from .scenario import SHIPPED, load_scenario
 from .stats import fisher_exact
 
-#: the planner of the project's own design (issue 8, item 6) and what it must reach
+#: the planner of the project's own design and what it must reach
 OWN = "ncrrt-bridge"
 OWN_SHORT, OWN_SUCCESS = 0.9, 0.95
 OPEN_ITERATIONS = 10**6  # at the check budget the iterations do not bind

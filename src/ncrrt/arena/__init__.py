@@ -1,4 +1,4 @@
-"""One self-contained HTML page that explores a results database (issue 20).
+"""One self-contained HTML page that explores a results database.
 
 `write_arena(db, out)` writes a single HTML file that a person opens from disk: no
 server, no network. Every script and style is inlined (Vega and Vega-Lite, shipped

@@ -99,7 +99,7 @@ class Family:
         once per run type as a cfunc (`loop_address`) and cached on disk."""
         cached = _ENTRIES.get(id(self))
         if cached is None or cached[0] is not self:
-            cached = (self, _Entry(self))
+            cached = (self, _CompiledEntry(self))
             _ENTRIES[id(self)] = cached
         return cached[1]
 
@@ -176,7 +176,7 @@ def _loop_move(ref, run_type):
     return loop_move
 
 
-class _Entry:
+class _CompiledEntry:
     """The compiled call of one family: the run type of the arguments (from
     `make_run`'s compiled signature, once per array layout), the family's loop and the
     moves for that type, their addresses written into ``ip``, then the shared entry."""
@@ -190,14 +190,14 @@ class _Entry:
         key = (args[1].flags.writeable, wrapped)
         got = self._by_key.get(key)
         if got is None:
-            got = self._prepare(args, wrapped)
+            got = self._compile(args, wrapped)
             self._by_key[key] = got
         entry, addrs = got
         ip = args[15]
         ip[L_LOOP : L_LOOP + 1 + N_MOVES] = addrs
         return entry(*args)
 
-    def _prepare(self, args, wrapped: bool):
+    def _compile(self, args, wrapped: bool):
         from numba import typeof
 
         from .._kernels.link import MOVES

@@ -109,9 +109,8 @@ def _turn(run, ta, tb, ga, gb, k):
     """Iteration `k` with tree `ta` EXTENDed (its samplers aim at `ga`, the root of `tb`)
     and `tb` CONNECTed toward the new node. Returns (status, node of ta, node of tb):
     EXACT_SOLUTION with the joint, SAMPLER_EXHAUSTED, or -1 to go on. Inlined once: the
-    loop picks the trees' roles each iteration (one copy compiles in about two thirds of
-    the time of one per role; measured: cold start 34 s -> 23 s, 0.37 -> 0.38 us per
-    iteration)."""
+    loop picks the trees' roles each iteration, so one copy is compiled rather than one
+    per role (benchmarks/bench_cold.py measures what that saves)."""
     run.ctx[X_GOAL] = ga.ctypes.data
     slot, outcome = draw_target(run, ta, k)
     if outcome == EXHAUSTED:
