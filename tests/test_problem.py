@@ -50,6 +50,8 @@ def test_from_scenario_carries_its_reference_lengths_and_query():
     }
     inflated = Problem.from_scenario(sc, robot_radius=1.0)
     assert inflated.space.robot_radius == 1.0 and inflated.reference_lengths == {}
+    with pytest.raises(InputError, match=r"scenario arm-slot-2 plans in a C-space \(ArmSpace\)"):
+        Problem.from_scenario("arm-slot-2", robot_radius=1.0)
     moved = p.with_ends(goal=(300.0, 250.0))
     assert moved.start == p.start and moved.reference_lengths == {}
     assert p.with_ends() is p

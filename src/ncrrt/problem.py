@@ -105,6 +105,11 @@ class Problem:
                 lengths["optimal"] = q.optimal_length
         space = sc.map
         if robot_radius:
+            if not hasattr(space, "inflate"):
+                raise InputError(
+                    f"robot_radius inflates a grid map; scenario {sc.name} plans in a C-space "
+                    f"({type(space).__name__})"
+                )
             space, lengths = space.inflate(robot_radius), {}
         return cls(space, start, goal, name, lengths, dict(sc.params))
 
