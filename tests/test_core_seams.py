@@ -157,7 +157,7 @@ def test_every_builtin_space_packs_a_world():
     spaces = [
         m,
         ncrrt.BoxSpace([0, 0], [1, 1]),
-        ncrrt.ArmSpace([1.0, 1.0], base=(0.0, 0.0), obstacles=[ncrrt.Disc(1.5, 1.5, 0.2)]),
+        ncrrt.ArmSpace([1.0, 1.0], base=(0.0, 0.0), obstacles=[ncrrt.DiscObstacle(1.5, 1.5, 0.2)]),
         ncrrt.FootprintSpace(m, [(-2, -1), (2, -1), (2, 1), (-2, 1)]),
     ]
     for sp in spaces:

@@ -70,7 +70,7 @@ from .params import OPEN_ITERATIONS
 from .planners import Planner, get_planner
 from .protocol import Space
 from .result import PlanResult
-from .runargs import as_space, resolve_seed, rng_state
+from .run_inputs import as_space, resolve_seed, rng_state
 from .samplers.base import F_BAD_OUTCOME
 
 _warm: set = set()
@@ -243,9 +243,9 @@ class _Prepared:
             if slot.every is not None:
                 row[S_RULE] = RULE_EVERY
                 row[S_EVERY] = int(p[slot.every])
-            elif slot.prob is not None:
+            elif slot.prob_param is not None:
                 row[S_RULE] = RULE_PROB
-                self.sched_f[i] = float(p[slot.prob])
+                self.sched_f[i] = float(p[slot.prob_param])
             else:
                 row[S_RULE] = RULE_ALWAYS
             row[S_ADDR] = s.address()
@@ -330,8 +330,8 @@ def _prepared(planner: Planner, params: dict) -> tuple[dict, _Prepared]:
 
 def plan(
     space: Any,
-    start: Sequence[float],
-    goal: Sequence[float],
+    start: Sequence[float] | None = None,
+    goal: Any = None,
     planner: str | Planner | None = None,
     seed: int | None = 0,
     *,
@@ -347,7 +347,8 @@ def plan(
     Parameters
     ----------
     space : a `GridMap`, a `BoxSpace`, an image path, or a 2-D boolean array
-        (True = obstacle).
+        (True = obstacle); or a `ncrrt.Problem`, which gives the space, start and goal
+        (and its own parameters, under `params`): ``plan(problem, planner=..., seed=...)``.
     start, goal : points of the space (x, y for maps, in pixels unless the map has a
         cell size). ``start == goal`` succeeds at once: a one-point path of length 0,
         0 iterations, a one-node tree.
@@ -379,6 +380,17 @@ def plan(
         paper. A map in world units (ROS, MovingAI) supplies its
         `GridMap.suggested_params` for what is not given.
     """
+    from .problem import Problem, check_goal_kind
+
+    if isinstance(space, Problem):
+        if start is not None or goal is not None:
+            raise InputError(
+                "a Problem holds its start and goal: plan(problem, planner=..., seed=...)"
+            )
+        space, start, goal, params = space.plan_arguments(planner, params)
+    elif start is None or goal is None:
+        raise InputError("plan needs a start and a goal: plan(space, start, goal) or plan(problem)")
+    check_goal_kind(goal)
     sp = as_space(space)
     pl, p, prep = _resolve(sp, goal, planner, params)
     prep.check(pl, sp, record_targets)  # limits.check_run: what the run may cost
