@@ -142,6 +142,21 @@ def _run(code: str, cache: Path, tmp: Path, extra_env: dict | None = None, timeo
     )
 
 
+def seeded_cache(tmp_path: Path) -> Path:
+    """A cache folder for one test holding a copy of what the session's own cache has
+    (the built-ins, once `conftest` or an earlier test compiled them), so the test's
+    processes compile only what it is about: a user's code, or nothing. The copy is
+    checked by content like any cache (`ncrrt._config.fresh_cache`): stale code is
+    dropped, never used."""
+    from ncrrt._config import cache_root
+
+    cache = tmp_path / "cache"
+    root = cache_root()
+    if root is not None and Path(root).is_dir():
+        shutil.copytree(root, cache, ignore=shutil.ignore_patterns("*.lock"))
+    return cache
+
+
 @pytest.fixture(scope="module")
 def user_tmp(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("user")
@@ -166,7 +181,7 @@ def test_a_second_process_compiles_nothing_built_in_or_user(user_tmp, tmp_path):
         print(len(compiles), len(cfuncs_compiled()))
         """
     )
-    cache = tmp_path / "cache"
+    cache = seeded_cache(tmp_path)
     runs = [_run(code, cache, user_tmp) for _ in range(3)]
     for r in runs:
         assert r.returncode == 0, r.stderr[-3000:]
@@ -191,7 +206,7 @@ def test_a_second_environment_shares_the_cache(tmp_path):
         print(ncrrt.__file__, len(r.nodes), len(compiles), len(cfuncs_compiled()))
         """
     )
-    cache = tmp_path / "cache"
+    cache = seeded_cache(tmp_path)
     env = {**os.environ, "NCRRT_CACHE_DIR": str(cache), "PYTHONPATH": SRC}
     env.pop("NUMBA_CACHE_DIR", None)
     a = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
@@ -261,7 +276,7 @@ def test_user_mistakes_get_one_clear_error(user_tmp, tmp_path, planner, expect):
             print("NO ERROR")
         """
     )
-    out = _run(code, tmp_path / "cache", user_tmp)
+    out = _run(code, seeded_cache(tmp_path), user_tmp)
     assert out.returncode == 0, out.stderr[-3000:]
     line = out.stdout.strip().splitlines()[-1]
     assert line.startswith("RAISED") and expect in line, (line, out.stderr[-2000:])
