@@ -148,16 +148,31 @@ def in_poly(pts, poly):
     return inside
 
 
+def _edge_dist(pts, poly):
+    """Least distance from each point to the polygon's boundary."""
+    best = np.full(len(pts), np.inf)
+    for i in range(len(poly)):
+        a, b = np.asarray(poly[i], float), np.asarray(poly[(i + 1) % len(poly)], float)
+        ab = b - a
+        t = np.clip(((pts - a) @ ab) / (ab @ ab), 0.0, 1.0)
+        best = np.minimum(best, np.hypot(*(pts - (a + t[:, None] * ab)).T))
+    return best
+
+
 def arm_ref_free(space, q, grow=0.0):
-    """Dense points along every link against the obstacles (grown by `grow`)."""
+    """Dense points along every link against the obstacles offset by `grow` (an
+    absolute margin: > 0 grows every obstacle outward by it, < 0 shrinks it; a true
+    offset, so a concave polygon's notch shrinks as well)."""
     pts = space.joint_points(q)
     dense = np.concatenate([seg_pts(pts[i], pts[i + 1]) for i in range(len(pts) - 1)])
     for poly in space.polygons:
-        c = poly.mean(axis=0)
-        if in_poly(dense, c + (poly - c) * (1 + grow)).any():
+        inside = in_poly(dense, poly)
+        near = _edge_dist(dense, poly) <= abs(grow)
+        hit = (inside | near) if grow >= 0 else (inside & ~near)
+        if hit.any():
             return False
     for d in space.discs:
-        if (np.hypot(dense[:, 0] - d.x, dense[:, 1] - d.y) <= d.r * (1 + grow)).any():
+        if (np.hypot(dense[:, 0] - d.x, dense[:, 1] - d.y) <= d.r + grow).any():
             return False
     return True
 
@@ -179,7 +194,7 @@ def test_arm_collision_equals_python_reference(n, seed):
     for q, g in zip(qs, got, strict=True):
         if g:  # exact free: even the grown obstacles' dense points are clear of nothing
             assert arm_ref_free(sp, q, grow=-1e-3)
-        else:  # exact collision: the slightly grown obstacles catch it densely
+        else:  # exact collision: the obstacles grown by 0.02 catch it densely
             assert not arm_ref_free(sp, q, grow=2e-2)
 
 
