@@ -85,36 +85,47 @@ def ball_point(sm: SplitMix, center, radius):
 
 
 # ---------------------------------------------------------------- exact segment cells
-def segment_cells(a, b) -> set[tuple[int, int]]:
-    """Every cell (col, row) holding a point of segment a-b (half-open cells), plus all
-    four cells touching any cell corner on the segment when it moves along both axes
-    (SPEC section 1). Exact: coordinates are turned into Fractions."""
+#: The traversal's margin (`ncrrt._kernels.collision.touch_margin`), restated here: a
+#: segment closer than EDGE_EPS + TOUCH_REL * max(cols, rows) cells to a cell, along
+#: both axes, touches it (tests/test_corner_rule.py checks the two agree).
+EDGE_EPS = 1e-9
+TOUCH_REL = 2.0**-46
+
+
+def touch_margin(cols: int, rows: int) -> float:
+    return EDGE_EPS + TOUCH_REL * max(cols, rows)
+
+
+def segment_cells(a, b, margin=0) -> set[tuple[int, int]]:
+    """Every cell (col, row) whose closed square [c, c+1] x [r, r+1], widened by `margin`
+    on every side, meets the segment a-b (SPEC section 1: cells are closed squares, so
+    a segment along a grid line touches the cells on both sides and one through a corner
+    the four that meet there). Exact: coordinates are turned into Fractions, and each
+    row's part of the segment gives an exact x interval."""
     x0, y0, x1, y1 = (Fraction(v) for v in (*a, *b))
-    dx, dy = x1 - x0, y1 - y0
-    ts = {Fraction(0), Fraction(1)}
-    for p0, dp in ((x0, dx), (y0, dy)):
-        if dp != 0:
-            lo, hi = sorted((p0, p0 + dp))
-            for g in range(math.ceil(lo), math.floor(hi) + 1):
-                t = (g - p0) / dp
-                if 0 <= t <= 1:
-                    ts.add(t)
-    ts = sorted(ts)
-    probe = list(ts) + [(ts[i] + ts[i + 1]) / 2 for i in range(len(ts) - 1)]
+    e = Fraction(margin)
+    ylo, yhi = min(y0, y1), max(y0, y1)
+    xlo, xhi = min(x0, x1), max(x0, x1)
     cells = set()
-    for t in probe:
-        x, y = x0 + dx * t, y0 + dy * t
-        cells.add((math.floor(x), math.floor(y)))
-        if dx != 0 and dy != 0 and x.denominator == 1 and y.denominator == 1:
-            for cc in (int(x) - 1, int(x)):
-                for rr in (int(y) - 1, int(y)):
-                    cells.add((cc, rr))
+    for r in range(math.ceil(ylo - 1 - e), math.floor(yhi + e) + 1):
+        if y0 == y1:
+            xa, xb = xlo, xhi
+        else:  # the part of the segment with y in [r - e, r + 1 + e]
+            ya, yb = max(ylo, r - e), min(yhi, r + 1 + e)
+            xs = [x0 + (x1 - x0) * (y - y0) / (y1 - y0) for y in (ya, yb)]
+            xa, xb = min(xs), max(xs)
+        for c in range(math.ceil(xa - 1 - e), math.floor(xb + e) + 1):
+            cells.add((c, r))
     return cells
 
 
-def segment_free_exact(blocked: np.ndarray, a, b) -> bool:
+def segment_free_exact(blocked: np.ndarray, a, b, margin=None) -> bool:
+    """The corner rule: segment a-b touches no blocked cell and no cell outside the grid
+    (cell size 1, origin 0). `margin` (cells) widens every cell, as the compiled
+    traversal does; None: the traversal's own margin for this grid, 0: the rule alone."""
     rows, cols = blocked.shape
-    for c, r in segment_cells(a, b):
+    e = touch_margin(cols, rows) if margin is None else margin
+    for c, r in segment_cells(a, b, e):
         if not (0 <= c < cols and 0 <= r < rows) or blocked[r, c]:
             return False
     return True

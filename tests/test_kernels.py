@@ -90,9 +90,9 @@ def test_cell_traversal_equals_exact_reference_on_lattice(case):
 @given(grid_and_segment(lattice=False))
 def test_cell_traversal_is_sound_on_any_segment(case):
     blocked, a, b = case
-    # the kernel may only be more careful than the exact answer, never less
+    # the kernel may only be more careful than the exact corner rule, never less
     if _kernel_free(blocked, a, b):
-        assert ref.segment_free_exact(blocked, a, b)
+        assert ref.segment_free_exact(blocked, a, b, margin=0)
 
 
 def test_cell_traversal_agrees_on_random_segments():

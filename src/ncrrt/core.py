@@ -137,27 +137,18 @@ class RunControl:
 def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
     """`point` as a float array, or an InputError naming `name` and what is wrong.
 
-    On a grid, a point exactly on a cell corner is refused when any of the four cells
-    touching that corner is an obstacle or outside the map: every motion leaving such a
-    point passes that corner (SPEC section 1), so the tree could never leave it.
+    On a grid, a point that touches a blocked cell or the map's edge is refused: cells
+    are closed squares (SPEC section 1), so every motion leaving a point on a blocked
+    cell's edge or corner touches that cell, and the tree could never leave it.
     """
     if isinstance(space, GridMap):  # the common case, without building messages
         try:
             p = np.array(point, dtype=float)
         except (TypeError, ValueError):
             p = None
-        if p is not None and p.shape == (2,):
-            s_, (ox, oy) = space.cell_size, space.origin
-            u = (float(p[0]) - ox) / s_
-            v = (float(p[1]) - oy) / s_
-            b = space.blocked
-            rows, cols = b.shape
-            if 0.0 <= u < cols and 0.0 <= v < rows and not b[int(v), int(u)]:
-                c, r = int(u), int(v)
-                if not (u == c and v == r):
-                    return p
-                if c > 0 and r > 0 and not (b[r - 1, c - 1] or b[r - 1, c] or b[r, c - 1]):
-                    return p  # on a corner whose four cells are free
+        if p is not None and p.shape == (2,) and np.isfinite(p).all():
+            if space.touched_cell(p) is None:
+                return p
     try:
         p = np.asarray(point, dtype=float).reshape(-1)
     except (TypeError, ValueError):
@@ -176,18 +167,17 @@ def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
             raise InputError(f"{name} {shown} is in an obstacle (cell col {c}, row {r})")
         raise InputError(f"{name} {shown} is in an obstacle (the validity function says so)")
     if isinstance(space, GridMap):
-        u = (p[0] - space.origin[0]) / space.cell_size
-        v = (p[1] - space.origin[1]) / space.cell_size
-        if u == math.floor(u) and v == math.floor(v):
-            c, r = int(u), int(v)
-            for cc, rr in ((c - 1, r - 1), (c, r - 1), (c - 1, r), (c, r)):
-                inside = 0 <= cc < space.cols and 0 <= rr < space.rows
-                if not inside or space.blocked[rr, cc]:
-                    where = "an obstacle" if inside else "outside the map"
-                    raise InputError(
-                        f"{name} {shown} lies on a cell corner that touches {where} (cell col "
-                        f"{cc}, row {rr}); no motion can leave it: move it off the corner"
-                    )
+        cell = space.touched_cell(p)
+        if cell is not None:
+            cc, rr = cell
+            inside = 0 <= cc < space.cols and 0 <= rr < space.rows
+            where = "an obstacle" if inside else "outside the map"
+            u, v = ((p - space.lo) / space.cell_size).tolist()
+            on = "a cell corner" if u == math.floor(u) and v == math.floor(v) else "a cell edge"
+            raise InputError(
+                f"{name} {shown} lies on {on} that touches {where} (cell col {cc}, row "
+                f"{rr}); every motion leaving it would touch that cell: move it off the edge"
+            )
     return p
 
 

@@ -58,8 +58,11 @@ class GridMap:
                 "`a != 0` if non-zero means obstacle, or load_map(a, threshold=0.5) to read "
                 "grey levels (0 = black = obstacle, 255 = white = free)"
             )
-        self.blocked = np.ascontiguousarray(b)
-        self.blocked.setflags(write=False)
+        # the map's grid is read-only; a writable array is the caller's, who may go on
+        # using it: the map keeps its own copy and leaves the caller's flags alone
+        b = b.copy() if b.flags.writeable else np.ascontiguousarray(b)
+        b.setflags(write=False)
+        self.blocked = b
         if not (math.isfinite(self.cell_size) and self.cell_size > 0):
             raise InputError(f"cell_size must be a positive number, got {self.cell_size}")
         ox, oy = (float(v) for v in self.origin)
@@ -149,6 +152,7 @@ class GridMap:
         if not (math.isfinite(r) and r >= 0):
             raise InputError(f"robot_radius must be a non-negative number, got {robot_radius}")
         blocked = inflate_blocked(self.blocked, r / self.cell_size)
+        blocked.setflags(write=False)  # its own: GridMap need not copy it
         base = self.base if self.base is not None else self
         return GridMap(
             blocked,
@@ -280,8 +284,36 @@ class GridMap:
         out[inside] = ~self.blocked[vi, ui]
         return bool(out[0]) if single else out
 
+    def touched_cell(self, point) -> tuple[int, int] | None:
+        """A blocked cell, or a cell outside the map, that the finite `point` touches, as
+        (col, row); None when it touches none. The corner rule (SPEC section 1): cells are
+        closed squares, so a point on a cell's edge or corner touches that cell; within
+        the traversal's margin (`ncrrt._kernels.collision.touch_margin`), computed as the
+        traversal computes it, so this is its verdict on a motion of length 0. A start or
+        goal that touches one is refused: every motion leaving it would touch it too."""
+        from ._kernels.collision import EDGE_EPS, TOUCH_REL
+
+        rows, cols = self.blocked.shape
+        inv = 1.0 / self.cell_size
+        u = (float(point[0]) - self.origin[0]) * inv
+        v = (float(point[1]) - self.origin[1]) * inv
+        e = EDGE_EPS + TOUCH_REL * max(cols, rows)
+        fu, fv = math.floor(u), math.floor(v)
+        if e < u - fu < 1.0 - e and e < v - fv < 1.0 - e:  # inside one cell, off its edges
+            if 0 <= fu < cols and 0 <= fv < rows and not self.blocked[fv, fu]:
+                return None
+            return fu, fv
+        for r in range(math.ceil(v - 1.0 - e), math.floor(v + e) + 1):
+            for c in range(math.ceil(u - 1.0 - e), math.floor(u + e) + 1):
+                if not (0 <= c < cols and 0 <= r < rows) or self.blocked[r, c]:
+                    return c, r
+        if not (u > e and v > e and u < cols - e and v < rows - e):  # as the traversal
+            return math.floor(u), math.floor(v)  # pragma: no cover - rounding at the edge
+        return None
+
     def motion_free(self, a, b) -> bool:
-        """Exact motion validity: every cell the segment a-b passes through is free."""
+        """Exact motion validity (the corner rule, SPEC section 1): the segment a-b touches
+        no blocked cell, along an edge or at a corner, and stays off the map's edge."""
         from . import _kernels as K
 
         a = np.asarray(a, dtype=float)
