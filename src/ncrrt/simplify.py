@@ -287,29 +287,34 @@ def simplify(
             raise InputError(f"{name} must be a non-negative integer, got {v!r}")
     if len(p) < 3:
         return p.copy()
+    opts = (int(shortcuts), bool(vertex_reduction), int(smooth_rounds) if smooth else 0)
     state = rng_state(resolve_seed(seed))
     counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
     flags = np.zeros(4, dtype=np.int64)
     errors: list[BaseException] = []
     total = float(np.sqrt((np.diff(p, axis=0) ** 2).sum(axis=1)).sum())
     world = sp.pack_world(flags, errors, step=0.0, span=total, resolution=resolution)
-    out = simplify_kernel(
-        world.kind,
-        world.blocked,
-        world.data,
-        world.lo,
-        world.hi,
-        world.check,
-        entry_address(world.kind),
-        world.rows + 1,
-        counts,
-        flags,
-        p,
-        state,
-        int(shortcuts),
-        bool(vertex_reduction),
-        int(smooth_rounds) if smooth else 0,
-    )
+    from .core import _RAISED
+
+    _RAISED.run = (flags, errors)  # an exception of a compiled callee: kept, then raised
+    try:
+        out = simplify_kernel(
+            world.kind,
+            world.blocked,
+            world.data,
+            world.lo,
+            world.hi,
+            world.check,
+            entry_address(world.kind),
+            world.rows + 1,
+            counts,
+            flags,
+            p,
+            state,
+            *opts,
+        )
+    finally:
+        _RAISED.run = None
     del world  # its callbacks live exactly as long as the compiled call
     if errors:
         raise errors[0]

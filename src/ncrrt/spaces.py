@@ -56,6 +56,67 @@ def _is_numba_function(fn) -> bool:
     return isinstance(fn, CPUDispatcher)
 
 
+def _verdicts(res, m: int, name: str = "is_free_fn") -> np.ndarray:
+    """The answer `res` of the user's `name` for `m` points as m bools, or an InputError:
+    one bool (True / False, or 1 / 0 of any numeric type) per point, as an (m,) or
+    (m, 1) array or sequence; anything else (0.5, nan, 7, another shape) is refused."""
+    from .formats._files import brief
+
+    try:
+        a = np.asarray(res)
+    except (TypeError, ValueError):  # a ragged sequence
+        a = None
+    if a is None or a.shape not in ((m,), (m, 1)):
+        got = f"shape {a.shape}" if a is not None and a.ndim else f"{brief(res)}"
+        raise InputError(
+            f"{name} returned {got} for {m} point{'s' if m != 1 else ''}; it must return "
+            "one bool per row of its (m, d) argument"
+        )
+    a = a.reshape(-1)
+    if a.dtype == np.bool_:
+        return a
+    if a.dtype.kind in "iuf":
+        ok = (a == 0) | (a == 1)
+        if ok.all():
+            return a != 0
+        raise InputError(
+            f"{name} returned {a[~ok][0].item()!r} for a point; it must return True or False "
+            "(or 1 or 0) for each point"
+        )
+    raise InputError(
+        f"{name} returned values of type {a.dtype} ({brief(res)}); it must return True or "
+        "False (or 1 or 0) for each point"
+    )
+
+
+def _verdict(v, name: str = "motion_free_fn") -> bool:
+    """The user's `name` answer for one point or motion as a bool, or an InputError: True
+    / False, or 1 / 0 of any numeric type (a 0-d array too); 0.5, nan, 7, a list or any
+    other value is refused."""
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, np.ndarray) and v.shape == () and v.dtype.kind in "biuf":
+        v = v.item()
+    if isinstance(v, (int, float, np.integer, np.floating)) and (v == 0 or v == 1):
+        return bool(v)
+    from .formats._files import brief
+
+    raise InputError(f"{name} returned {brief(v)}; it must return True or False (or 1 or 0)")
+
+
+def _check_numba_result(fn, name: str) -> None:
+    """Refuse a compiled `name` whose result numba typed as other than a bool or a number
+    (an array, a tuple, ...): it cannot be read as free or blocked."""
+    from numba import types
+
+    for sig in fn.nopython_signatures:
+        rt = sig.return_type
+        if not isinstance(rt, (types.Boolean, types.Integer, types.Float)):
+            raise InputError(
+                f"{name} must return a bool (True = free); numba typed its result as {rt}"
+            )
+
+
 @dataclass(eq=False)
 class BoxSpace:
     """The box ``[lo, hi]`` in d dimensions (d >= 2) with validity function `is_free_fn`.
@@ -171,11 +232,11 @@ class BoxSpace:
             out = inside
         elif _is_numba_function(fn):
             for i in np.nonzero(inside)[0]:
-                out[i] = bool(fn(np.ascontiguousarray(p[i])))
+                out[i] = _verdict(fn(np.ascontiguousarray(p[i])), "is_free_fn")
         else:
             if inside.any():
-                res = np.asarray(fn(p[inside].copy()), dtype=bool).reshape(-1)
-                out[inside] = res
+                sub = p[inside].copy()
+                out[inside] = _verdicts(fn(sub), len(sub))
         return bool(out[0]) if single else out
 
     def motion_free(self, a, b) -> bool:
@@ -184,7 +245,7 @@ class BoxSpace:
         a = np.asarray(a, dtype=float)
         b = np.asarray(b, dtype=float)
         if self.motion_free_fn is not None:
-            return bool(self.motion_free_fn(np.ascontiguousarray(a), np.ascontiguousarray(b)))
+            return _verdict(self.motion_free_fn(np.ascontiguousarray(a), np.ascontiguousarray(b)))
         u = self.delta(a, b)
         n = max(1, math.ceil(float(np.linalg.norm(u)) / self.resolution))
         t = np.arange(n + 1) / n
@@ -284,20 +345,45 @@ def _wrap_numba(fn, lo: np.ndarray, hi: np.ndarray):
 
     from ._kernels.callee import CHECK_SIG, address_of
 
+    from numba.core.errors import TypingError
+
     lo = lo.copy()
     hi = hi.copy()
 
-    @cfunc(CHECK_SIG)
     def check(points, m, d, out):
         pts = carray(points, (m, d))
         for i in range(m):
+            out[i] = 0
             inside = True
             for j in range(d):
                 if not (pts[i, j] >= lo[j] and pts[i, j] <= hi[j]):
                     inside = False
-            out[i] = 1 if inside and fn(pts[i]) else 0
+            if inside:
+                v = fn(pts[i])
+                if v == 1:
+                    out[i] = 1
+                elif v != 0:  # 0.5, nan, 7: the run stops and plan() raises this
+                    raise InputError(
+                        "is_free_fn returned a value other than True or False (1 or 0)"
+                    )
 
+    try:
+        check = cfunc(CHECK_SIG)(check)
+    except TypingError as e:
+        raise InputError(
+            f"is_free_fn must return a bool (True = free) for a point (d,): {_first_line(e)}"
+        ) from None
+    _check_numba_result(fn, "is_free_fn")
     return check, address_of(check)
+
+
+def _first_line(e: BaseException) -> str:
+    """The first line of numba's message, without its terminal colour codes."""
+    import re
+
+    text = re.sub(r"\x1b\[[0-9;]*m", "", str(e))
+    lines = [t.strip() for t in text.splitlines() if t.strip()]
+    return lines[1] if len(lines) > 1 else (lines[0] if lines else type(e).__name__)
 
 
 def _wrap_python(fn, lo: np.ndarray, hi: np.ndarray, flags: np.ndarray, errors: list):
@@ -331,25 +417,13 @@ def _wrap_python(fn, lo: np.ndarray, hi: np.ndarray, flags: np.ndarray, errors: 
             return
         try:
             if (pts >= lo).all() and (pts <= hi).all():
-                res = np.asarray(fn(pts.copy()))
-                if res.shape not in ((m,), (m, 1)):
-                    raise InputError(
-                        f"the validity function returned shape {res.shape} for {m} "
-                        f"points; it must return one bool per row of its (m, d) argument"
-                    )
-                o[:] = res.reshape(-1).astype(bool)
+                o[:] = _verdicts(fn(pts.copy()), m)
                 return
             inside = np.all((pts >= lo) & (pts <= hi), axis=1)
             o[:] = 0
             if inside.any():
                 sub = pts[inside].copy()
-                res = np.asarray(fn(sub))
-                if res.shape not in ((len(sub),), (len(sub), 1)):
-                    raise InputError(
-                        f"the validity function returned shape {res.shape} for {len(sub)} "
-                        f"points; it must return one bool per row of its (m, d) argument"
-                    )
-                o[inside] = res.reshape(-1).astype(bool)
+                o[inside] = _verdicts(fn(sub), len(sub))
         except BaseException as e:
             errors.append(e)
             flags[0] = 1  # the loop stops at its next check
@@ -364,10 +438,23 @@ def _wrap_numba_motion(fn):
 
     from ._kernels.callee import MOTION_SIG, address_of
 
-    @cfunc(MOTION_SIG)
-    def motion(a, b, d):
-        return 1 if fn(carray(a, (d,)), carray(b, (d,))) else 0
+    from numba.core.errors import TypingError
 
+    def motion(a, b, d):
+        v = fn(carray(a, (d,)), carray(b, (d,)))
+        if v == 1:
+            return 1
+        if v != 0:  # 0.5, nan, 7: the run stops and plan() raises this
+            raise InputError("motion_free_fn returned a value other than True or False (1 or 0)")
+        return 0
+
+    try:
+        motion = cfunc(MOTION_SIG)(motion)
+    except TypingError as e:
+        raise InputError(
+            f"motion_free_fn must return a bool (True = free) for two points: {_first_line(e)}"
+        ) from None
+    _check_numba_result(fn, "motion_free_fn")
     return motion, address_of(motion)
 
 
@@ -382,7 +469,7 @@ def _wrap_python_motion(fn, flags: np.ndarray, errors: list):
         try:
             pa = np.ctypeslib.as_array(a, shape=(d,)).copy()
             pb = np.ctypeslib.as_array(b, shape=(d,)).copy()
-            return 1 if fn(pa, pb) else 0
+            return 1 if _verdict(fn(pa, pb)) else 0
         except BaseException as e:
             errors.append(e)
             flags[0] = 1

@@ -75,7 +75,10 @@ def load_map(
     ):
         if unknown_free and not uses_trinary:
             raise InputError("unknown_free is for ROS maps and the trinary rule (trinary=True)")
-        blocked = fimage.array_blocked(np.asarray(source), rule, invert)
+        arr = np.asarray(source)
+        blocked = fimage.array_blocked(arr, rule, invert)
+        if not np.may_share_memory(blocked, arr):  # made here: GridMap need not copy it
+            blocked.setflags(write=False)
         m = GridMap(blocked, cell_size=cell_size, origin=origin)
     elif isinstance(source, (str, os.PathLike)):
         path = Path(source)

@@ -139,6 +139,7 @@ def load_image(
             blocked[r0:r1], n = rule.apply(grey)
             mid_free += n
     warn_mid_grey(path, mid_free, blocked.size)
+    blocked.setflags(write=False)  # its own: GridMap need not copy it
     return GridMap(blocked, cell_size=cell_size, origin=origin, source=str(path))
 
 

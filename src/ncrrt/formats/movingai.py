@@ -101,6 +101,7 @@ def load_movingai(path: Path, max_pixels: int = MAX_PIXELS) -> GridMap:
                 f"({''.join(sorted(blocked))[:40]})"
             )
         out[r0:r1] = ~lut_free[part]
+    out.setflags(write=False)  # its own: GridMap need not copy it
     return GridMap(out, source=str(path), units="cells")
 
 

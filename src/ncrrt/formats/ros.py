@@ -83,6 +83,7 @@ def load_ros(path: Path, *, unknown_free: bool = False, max_pixels: int) -> Grid
         for r0, r1, levels, alpha in level_blocks(img, img_path):
             free, occupied = classify(levels, alpha, meta)
             blocked[h - r1 : h - r0] = (occupied if unknown_free else ~free)[::-1]
+    blocked.setflags(write=False)  # its own: GridMap need not copy it
     return GridMap(
         blocked,
         cell_size=meta["resolution"],
