@@ -304,6 +304,96 @@ def test_a_signal_during_a_command_is_130_and_one_line(walled_goal, sig, delay):
     assert one_line(err) and "interrupted" in err, err
 
 
+_DURING_IMPORT = """
+import builtins, os, signal, sys
+import _ncrrt_entry
+
+real = builtins.__import__
+
+def imp(name, *a, **k):  # the signal arrives as `import ncrrt` starts importing numba
+    if name == "numba" and not imp.sent:
+        imp.sent = True
+        os.kill(os.getpid(), signal.{sig})
+        for _ in range(1000):  # the handler runs here
+            pass
+    return real(name, *a, **k)
+
+imp.sent = False
+builtins.__import__ = imp
+sys.argv = ["ncrrt", "planners"]
+sys.exit(_ncrrt_entry.main())
+"""
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM", "SIGHUP"])
+def test_a_signal_while_ncrrt_imports_is_130_and_one_line(sig):
+    p = subprocess.run(
+        [sys.executable, "-c", _DURING_IMPORT.format(sig=sig)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=ENV,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    assert (p.returncode, p.stderr, p.stdout) == (130, "ncrrt: interrupted\n", "")
+
+
+def _catches(pid: int, sig: int) -> bool:
+    """The process has a handler for `sig` (Linux: the SigCgt mask of /proc/PID/status)."""
+    with open(f"/proc/{pid}/status") as f:
+        mask = next(int(ln.split()[1], 16) for ln in f if ln.startswith("SigCgt:"))
+    return bool(mask >> (sig - 1) & 1)
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="Linux /proc")
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
+@pytest.mark.parametrize("delay", [0.0, 0.3])
+def test_the_console_script_is_130_from_its_first_instant(walled_goal, sig, delay):
+    """The entry point ``ncrrt`` runs (`_ncrrt_entry.main`), as the installed script
+    calls it: a signal as soon as its handlers are in place (while numpy and numba
+    import), or a moment later, ends it with 130 and one line."""
+    argv = [walled_goal, "--start", "5,5", "--goal", "50,50", "--planner", "rrt-basic"]
+    argv += ["--iterations", 1_000_000, "--max-time", 60]
+    code = "import sys, _ncrrt_entry; sys.argv[0] = 'ncrrt'; sys.exit(_ncrrt_entry.main())"
+    p = subprocess.Popen(
+        [sys.executable, "-c", code, "plan", *map(str, argv)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=ENV,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    try:
+        t0 = time.perf_counter()
+        while not _catches(p.pid, signal.SIGHUP) and time.perf_counter() - t0 < 30:
+            time.sleep(0.001)
+        time.sleep(delay)
+        p.send_signal(sig)
+        out, err = p.communicate(timeout=60)
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert p.returncode == 130, err
+    assert one_line(err) and err.endswith("interrupted\n") and out == "", err
+
+
+def test_the_console_script_is_the_entry_module():
+    import importlib.util
+    import tomllib
+
+    spec = importlib.util.spec_from_file_location("_ncrrt_entry", Path(SRC) / "_ncrrt_entry.py")
+    _ncrrt_entry = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(_ncrrt_entry)
+    meta = tomllib.loads((Path(SRC).parent / "pyproject.toml").read_text())
+    assert meta["project"]["scripts"]["ncrrt"] == "_ncrrt_entry:main"
+    assert "_ncrrt_entry" in meta["tool"]["setuptools"]["py-modules"]
+    assert _ncrrt_entry.STOP_SIGNALS == ncrrt.cli._STOP_SIGNALS
+    assert _ncrrt_entry.EXIT_INTERRUPTED == ncrrt.cli.EXIT_INTERRUPTED
+    code = "import sys, _ncrrt_entry; print(sorted(m for m in sys.modules if 'ncrrt' in m))"
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=ENV)
+    assert p.stdout.strip() == "['_ncrrt_entry']"  # the standard library only, before main
+
+
 _IN_A_C_CALLBACK = """
 import ctypes, os, signal, sys, time
 import ncrrt.cli as c

@@ -418,7 +418,7 @@ def test_every_planner_follows_the_rule_on_lattice_queries(planner, case, seed):
     ends_ok = slab_free(blocked, start, start) and slab_free(blocked, goal, goal)
     kw = {"step": step, "max_iterations": 300}
     if not ends_ok:
-        with pytest.raises(InputError, match="start|goal"):
+        with pytest.raises(InputError, match=r"start|goal"):
             ncrrt.plan(m, start, goal, planner=planner, seed=seed, **kw)
         return
     r = ncrrt.plan(m, start, goal, planner=planner, seed=seed, simplify=True, **kw)

@@ -146,9 +146,9 @@ def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
             p = np.array(point, dtype=float)
         except (TypeError, ValueError):
             p = None
-        if p is not None and p.shape == (2,) and np.isfinite(p).all():
-            if space.touched_cell(p) is None:
-                return p
+        ok = p is not None and p.shape == (2,) and bool(np.isfinite(p).all())
+        if ok and space.touched_cell(p) is None:
+            return p
     try:
         p = np.asarray(point, dtype=float).reshape(-1)
     except (TypeError, ValueError):
@@ -282,7 +282,19 @@ class _Prepared:
         for i, (_, s) in enumerate(self.pairs):
             if s.prepare is None:
                 continue
-            arr = np.ascontiguousarray(s.prepare(space, self._params), dtype=np.int64)
+            got = s.prepare(space, self._params)
+            try:
+                arr = np.asarray(got)
+            except (TypeError, ValueError):  # a ragged sequence
+                arr = np.asarray(None, dtype=object)
+            if arr.size and arr.dtype.kind not in "biu":  # a string, floats, objects
+                from .formats._files import brief
+
+                raise InputError(
+                    f"sampler {s.name}: prepare returned {brief(got)} ({arr.dtype}); it "
+                    "must return an array of integers (the data its kernel reads)"
+                )
+            arr = np.ascontiguousarray(arr.reshape(-1), dtype=np.int64)
             sched_i[i, S_DATA] = off
             sched_i[i, S_NDATA] = arr.size
             parts.append(arr)
@@ -368,6 +380,7 @@ def plan(
         paper. A map in world units (ROS, MovingAI) supplies its
         `GridMap.suggested_params` for what is not given.
     """
+    _check_call_args(record_targets, control, approximate, simplify, resume)
     sp = as_space(space)
     pl, p, prep = _resolve(sp, goal, planner, params)
     prep.check(pl, sp, record_targets)  # limits.check_run: what the run may cost
@@ -381,6 +394,24 @@ def plan(
     if simplify and result.success:
         result = _simplified(result, simplify)
     return result
+
+
+def _check_call_args(
+    record_targets: Any, control: Any, approximate: Any, simplify: Any, resume: Any
+) -> None:
+    """plan()'s keyword arguments of the wrong type, refused before any work with an
+    InputError naming the argument (simplify's options too, before the planning runs)."""
+    from .formats._files import brief
+    from .simplify import check_options
+
+    for name, v in (("record_targets", record_targets), ("approximate", approximate)):
+        if not isinstance(v, (bool, np.bool_)):
+            raise InputError(f"{name} must be True or False, got {brief(v)}")
+    if control is not None and not isinstance(control, RunControl):
+        raise InputError(f"control takes an ncrrt.core.RunControl or None, got {brief(control)}")
+    if resume is not None and not isinstance(resume, PlanResult):
+        raise InputError(f"resume takes a PlanResult or None, got {brief(resume)}")
+    check_options(simplify)
 
 
 def _resolve(sp: Space, goal: Any, planner: Any, params: dict) -> tuple[Planner, dict, _Prepared]:

@@ -96,7 +96,7 @@ def any_angle_path(
     `grid_map` by Lazy Theta* over the cell centres; an `AnyAngleResult`.
 
     Start and goal are checked as every planner checks them (`ncrrt.core.check_point`):
-    inside the map, in a free cell, not on a cell corner that touches an obstacle.
+    inside the map, in a free cell, touching no obstacle cell or the map's edge.
     `max_expanded` (None: no limit) bounds the nodes the search may expand, for a caller
     with a time budget (under a microsecond each where measured); the components
     answer comes first and needs none.

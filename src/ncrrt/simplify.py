@@ -2,10 +2,13 @@
 
 `simplify` shortens a path the way OMPL's ``PathSimplifier`` does, with one guarantee
 more: every motion it produces goes through the space's own motion check, the one the
-planner uses (exact cell traversal on grid maps, points at the space's resolution for a
-`BoxSpace`), so a simplified path is exactly as valid as a raw one. The start and the
-end of the path never move. It is seeded: the same path, space, options and seed give the
-same result in any process.
+planner uses, so a simplified path is exactly as valid as a raw one. On a grid map that
+is the corner rule (cells are closed squares: no motion touches a blocked cell, not even
+along an edge or at a corner; SPEC section 1); on a `BoxSpace`, its ``motion_free_fn``
+when it has one, else points at the space's `resolution` (or the `resolution` given),
+which is what planning guarantees and no more (a corner can be cut by a chord shorter
+than `resolution`). The start and the end of the path never move. It is seeded: the
+same path, space, options and seed give the same result in any process.
 
 The three moves, in order:
 
@@ -243,6 +246,63 @@ def simplify_kernel(
     return p
 
 
+#: simplify's options, as ``plan(simplify={...})`` may give them.
+OPTIONS = ("seed", "shortcuts", "vertex_reduction", "smooth", "smooth_rounds", "resolution")
+
+
+def check_options(opts: Any) -> dict:
+    """``plan(simplify=opts)``'s options, checked before the planning runs: True / False,
+    or a dict of `simplify`'s keyword options (`OPTIONS`); an InputError names what is
+    wrong. Returns the dict (empty for True)."""
+    import difflib
+
+    from .formats._files import brief
+
+    if isinstance(opts, (bool, np.bool_)):
+        return {}
+    if not isinstance(opts, dict):
+        raise InputError(
+            f"simplify takes True, False or a dict of ncrrt.simplify's options "
+            f"({', '.join(OPTIONS)}), got {brief(opts)}"
+        )
+    for k in opts:
+        if k not in OPTIONS:
+            near = difflib.get_close_matches(str(k), OPTIONS, n=1)
+            hint = f" (did you mean {near[0]!r}?)" if near else ""
+            raise InputError(
+                f"simplify: unknown option {brief(k)}{hint}; the options are {', '.join(OPTIONS)}"
+            )
+    given = {
+        "seed": 0,
+        "shortcuts": 100,
+        "vertex_reduction": True,
+        "smooth": False,
+        "smooth_rounds": 3,
+        "resolution": None,
+        **opts,
+    }
+    _check_values(*(given[k] for k in OPTIONS))
+    return dict(opts)
+
+
+def _check_values(seed, shortcuts, vertex_reduction, smooth, smooth_rounds, resolution) -> None:
+    """simplify's options, each of its type, or an InputError naming it."""
+    resolve_seed(seed)
+    for name, v in (("shortcuts", shortcuts), ("smooth_rounds", smooth_rounds)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
+            raise InputError(f"simplify: {name} must be a non-negative integer, got {v!r}")
+    for name, v in (("vertex_reduction", vertex_reduction), ("smooth", smooth)):
+        if not isinstance(v, (bool, np.bool_)):
+            raise InputError(f"simplify: {name} must be True or False, got {v!r}")
+    if resolution is not None:
+        number = isinstance(resolution, (int, float, np.integer, np.floating))
+        number = number and not isinstance(resolution, bool)
+        if not (number and math.isfinite(resolution) and resolution > 0):
+            raise InputError(
+                f"simplify: resolution must be a positive number or None, got {resolution!r}"
+            )
+
+
 def simplify(
     result_or_path: Any,
     space: Any = None,
@@ -254,7 +314,8 @@ def simplify(
     smooth_rounds: int = 3,
     resolution: float | None = None,
 ) -> np.ndarray:
-    """A shorter path with the same ends, every new motion checked exactly.
+    """A shorter path with the same ends, every new motion checked by the space's own
+    motion check (module docs).
 
     result_or_path : a `PlanResult` (its path; its space unless `space` is given) or an
         (m, d) array of points.
@@ -264,7 +325,11 @@ def simplify(
     vertex_reduction : drop vertices that a straight free motion can skip.
     smooth : also smooth (subdivide, then average interior vertices), `smooth_rounds`
         times.
-    resolution : motion-check spacing for a `BoxSpace` (default: the space's own).
+    resolution : motion-check spacing for a `BoxSpace` without a ``motion_free_fn``
+        (default: the space's own).
+
+    Every option is checked first (`check_options`, which ``plan(simplify={...})`` also
+    calls before it plans); a wrong one is an InputError naming it.
     """
     from .result import PlanResult
 
@@ -282,9 +347,7 @@ def simplify(
         raise InputError("simplify takes a PlanResult or an (m, d) array of points") from None
     if p.ndim != 2 or (len(p) and p.shape[1] != sp.dim):
         raise InputError(f"the path must be an (m, {sp.dim}) array, got shape {p.shape}")
-    for name, v in (("shortcuts", shortcuts), ("smooth_rounds", smooth_rounds)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
-            raise InputError(f"{name} must be a non-negative integer, got {v!r}")
+    _check_values(seed, shortcuts, vertex_reduction, smooth, smooth_rounds, resolution)
     if len(p) < 3:
         return p.copy()
     opts = (int(shortcuts), bool(vertex_reduction), int(smooth_rounds) if smooth else 0)

@@ -24,7 +24,14 @@ It does not guarantee that a path misses thinner obstacles, nor corners: a motio
 cut a corner by a chord shorter than `resolution` (in that bench, 2.9% of paths at the
 default touched an obstacle, none crossed a wall). Nor does it hold for a validity
 function that is not exact. For an exact answer give ``motion_free_fn(a, b) -> bool``
-(numba or Python), which then decides every motion, as OMPL's MotionValidator does.
+(numba or Python), which then decides every motion, `simplify`'s too, as OMPL's
+MotionValidator does.
+
+Every answer must be True or False (or 1 or 0, of any numeric type): one per point from
+a validity function, as an (m,) or (m, 1) array or sequence, and one from a motion
+validator. Any other answer (0.5, nan, 7, a list, a wrong length, a numba function typed
+to return an array) stops the run with one InputError naming the function; it is never
+read as "free".
 
 Axes may wrap: ``wrap=[False, True, ...]`` makes an axis circular with period
 ``hi - lo`` (a revolute joint: lo = -pi, hi = pi). Distances, steering, motion
@@ -342,10 +349,9 @@ def _wrap_numba(fn, lo: np.ndarray, hi: np.ndarray):
     """A C-callable wrapper around the user's compiled ``free(q) -> bool``. As for a
     Python function, only points inside the box reach it; the others are infeasible."""
     from numba import carray, cfunc
+    from numba.core.errors import TypingError
 
     from ._kernels.callee import CHECK_SIG, address_of
-
-    from numba.core.errors import TypingError
 
     lo = lo.copy()
     hi = hi.copy()
@@ -435,10 +441,9 @@ def _wrap_python(fn, lo: np.ndarray, hi: np.ndarray, flags: np.ndarray, errors: 
 def _wrap_numba_motion(fn):
     """A C-callable wrapper around the user's compiled ``motion_free(a, b) -> bool``."""
     from numba import carray, cfunc
+    from numba.core.errors import TypingError
 
     from ._kernels.callee import MOTION_SIG, address_of
-
-    from numba.core.errors import TypingError
 
     def motion(a, b, d):
         v = fn(carray(a, (d,)), carray(b, (d,)))
