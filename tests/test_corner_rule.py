@@ -288,6 +288,20 @@ def test_hand_made_corners_and_edges():
     assert m.motion_free((0.5, 0.5), (4.5, 0.5))
 
 
+def test_long_motions_on_a_long_grid_keep_the_margin():
+    b = np.zeros((4, 100_000), bool)
+    b[1, 77_777] = True  # the square [77777, 77778] x [1, 2]
+    m = ncrrt.GridMap(b)
+    e = collision.touch_margin(100_000, 4)
+    for y, free in ((2.0, False), (2.0 + e / 2, False), (2.0 + 4 * e, True), (1e-3 + 2, True)):
+        assert m.motion_free((0.5, y), (99_999.5, y)) == free, y
+        assert m.motion_free((99_999.5, y), (0.5, y + 1e-300)) == free, y  # all but flat
+    for dy in (1e-3, 1e-7):  # a slight slope that reaches the square's corner (77778, 2)
+        x = 77_778.0
+        assert not m.motion_free((x - 50_000, 2.0 + 50_000 * dy), (x + 20_000, 2.0 - 20_000 * dy))
+    assert m.motion_free((0.5, 3.5), (99_999.5, 0.5)) == slab_free(b, (0.5, 3.5), (99_999.5, 0.5))
+
+
 def test_checkerboard_diagonals_touch_every_corner():
     b = checkerboard(8, 8)  # blocked where col + row is even: (0, 0), (1, 1), ...
     m = ncrrt.GridMap(b)

@@ -146,8 +146,7 @@ def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
             p = np.array(point, dtype=float)
         except (TypeError, ValueError):
             p = None
-        ok = p is not None and p.shape == (2,) and bool(np.isfinite(p).all())
-        if ok and space.touched_cell(p) is None:
+        if p is not None and p.shape == (2,) and space.touched_cell(p) is None:
             return p
     try:
         p = np.asarray(point, dtype=float).reshape(-1)
@@ -401,6 +400,9 @@ def _check_call_args(
 ) -> None:
     """plan()'s keyword arguments of the wrong type, refused before any work with an
     InputError naming the argument (simplify's options too, before the planning runs)."""
+    flags = (simplify, record_targets, approximate)
+    if control is None and resume is None and all(isinstance(v, (bool, np.bool_)) for v in flags):
+        return  # the common case, without imports
     from .formats._files import brief
     from .simplify import check_options
 

@@ -290,26 +290,30 @@ class GridMap:
         closed squares, so a point on a cell's edge or corner touches that cell; within
         the traversal's margin (`ncrrt._kernels.collision.touch_margin`), computed as the
         traversal computes it, so this is its verdict on a motion of length 0. A start or
-        goal that touches one is refused: every motion leaving it would touch it too."""
-        from ._kernels.collision import EDGE_EPS, TOUCH_REL
-
+        goal that touches one is refused: every motion leaving it would touch it too. A
+        point that is not finite touches the outside: (-1, -1)."""
         rows, cols = self.blocked.shape
         inv = 1.0 / self.cell_size
         u = (float(point[0]) - self.origin[0]) * inv
         v = (float(point[1]) - self.origin[1]) * inv
-        e = EDGE_EPS + TOUCH_REL * max(cols, rows)
+        if not (math.isfinite(u) and math.isfinite(v)):
+            return -1, -1
         fu, fv = math.floor(u), math.floor(v)
-        if e < u - fu < 1.0 - e and e < v - fv < 1.0 - e:  # inside one cell, off its edges
+        if 1e-5 < u - fu < 1.0 - 1e-5 and 1e-5 < v - fv < 1.0 - 1e-5 and max(rows, cols) < 10**8:
+            # well inside one cell: farther from its edges than the margin can be
             if 0 <= fu < cols and 0 <= fv < rows and not self.blocked[fv, fu]:
                 return None
             return fu, fv
-        for r in range(math.ceil(v - 1.0 - e), math.floor(v + e) + 1):
-            for c in range(math.ceil(u - 1.0 - e), math.floor(u + e) + 1):
-                if not (0 <= c < cols and 0 <= r < rows) or self.blocked[r, c]:
+        e = _touch_margin(cols, rows)
+        r0, r1 = math.ceil(v - 1.0 - e), math.floor(v + e)
+        c0, c1 = math.ceil(u - 1.0 - e), math.floor(u + e)
+        inside = u > e and v > e and u < cols - e and v < rows - e  # as the traversal
+        b = self.blocked
+        for r in range(r0, r1 + 1):  # the first cell it touches outside or blocked
+            for c in range(c0, c1 + 1):
+                if not (0 <= c < cols and 0 <= r < rows) or b[r, c]:
                     return c, r
-        if not (u > e and v > e and u < cols - e and v < rows - e):  # as the traversal
-            return math.floor(u), math.floor(v)  # pragma: no cover - rounding at the edge
-        return None
+        return None if inside else (fu, fv)  # the latter: rounding at the edge
 
     def motion_free(self, a, b) -> bool:
         """Exact motion validity (the corner rule, SPEC section 1): the segment a-b touches
@@ -355,6 +359,18 @@ class GridMap:
             cells = np.flatnonzero((frac > sigma) & ~self.blocked).astype(np.int64)
             self._narrowness[key] = cells
         return self._narrowness[key]
+
+
+_MARGIN: list = []
+
+
+def _touch_margin(cols: int, rows: int) -> float:
+    """`ncrrt._kernels.collision.touch_margin`, in Python (its constants read once)."""
+    if not _MARGIN:
+        from ._kernels.collision import EDGE_EPS, TOUCH_REL
+
+        _MARGIN.extend((EDGE_EPS, TOUCH_REL))
+    return _MARGIN[0] + _MARGIN[1] * max(cols, rows)
 
 
 def _only(params: dict, takes) -> dict:

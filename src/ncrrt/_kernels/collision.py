@@ -21,12 +21,12 @@ from numba import njit
 from .._config import JIT_LEAF, JIT_NORC
 from ..codes import C_CELLS_CHECKED
 
-#: A motion that comes closer than ``touch_margin(cols, rows)`` (in cells, along either
-#: axis) to a blocked cell or to the grid's edge counts as touching it: EDGE_EPS plus
-#: TOUCH_REL per cell of the grid's larger side, which covers the rounding of the
-#: traversal's arithmetic at any coordinate inside the grid. So a motion that touches a
-#: blocked cell in exact arithmetic is never accepted, and an accepted one keeps a
-#: clearance of at least about EDGE_EPS cells.
+#: A motion that comes within ``touch_margin(cols, rows)`` cells of a blocked cell or of
+#: the grid's edge, along both axes at once (the larger of the two axis gaps is at most
+#: that), counts as touching it: EDGE_EPS plus TOUCH_REL per cell of the grid's larger
+#: side, which covers the rounding of the traversal's arithmetic at any coordinate inside
+#: the grid. So a motion that touches a blocked cell in exact arithmetic is never
+#: accepted, and an accepted one keeps a clearance of more than EDGE_EPS cells.
 EDGE_EPS = 1e-9
 TOUCH_REL = 2.0**-46
 
@@ -61,9 +61,11 @@ def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
     cells that meet there, one along a grid line the cells on both sides, and rounding
     never lets a touching segment through.
 
-    The walk goes row by row from a's row to b's: in row r the part of the segment with
-    y in [r - e, r + 1 + e] spans an x interval, and the cells of that row whose widened
-    span [c - e, c + 1 + e] meets it are checked, from a's side.
+    The walk goes band by band across the segment's shorter axis (rows of cells for a
+    shallow segment, columns for a steep one), from a's band to b's: in the band of cells
+    [b, b+1] along that axis, the part of the segment within [b - e, b + 1 + e] spans an
+    interval along the other axis, and the cells of the band whose widened span
+    [c - e, c + 1 + e] meets it are checked, from a's side.
     """
     x0 = (ax - org[0]) * inv
     y0 = (ay - org[1]) * inv
@@ -81,48 +83,59 @@ def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
     counts[C_CELLS_CHECKED] += 1
     if blocked[int(y1), int(x1)] != 0:  # the end cell: the commonest refusal, at once
         return False
-    dx = x1 - x0
-    dy = y1 - y0
-    xlo = min(x0, x1)
-    xhi = max(x0, x1)
-    if y1 >= y0:
-        ylo, yhi, sr = y0, y1, 1
+    if abs(y1 - y0) > abs(x1 - x0):  # steep: bands of columns, each a run of rows
+        return _bands_free(blocked, y0, x0, y1, x1, e, H, W, True, counts)
+    return _bands_free(blocked, x0, y0, x1, y1, e, W, H, False, counts)
+
+
+@njit(**JIT_LEAF)
+def _bands_free(blocked, u0, v0, u1, v1, e, nu, nv, transposed, counts):
+    """`grid_motion_free`'s walk, with v the axis across the bands (|v1 - v0| <= |u1 -
+    u0|) and u the axis along them: v = row and u = column, or the other way round when
+    `transposed`. `nu`, `nv`: the grid's cells along u and v."""
+    du = u1 - u0
+    dv = v1 - v0
+    ulo = min(u0, u1)
+    uhi = max(u0, u1)
+    if dv >= 0.0:
+        vlo, vhi, sv = v0, v1, 1
     else:
-        ylo, yhi, sr = y1, y0, -1
-    # the rows and columns lie inside the grid as the ends lie more than e inside it;
-    # the clamps only guard against rounding there
-    rlo = max(int(math.ceil(ylo - 1.0 - e)), 0)
-    rhi = min(int(math.floor(yhi + e)), H - 1)
-    kx = dx / dy if dy != 0.0 else 0.0
-    r = rlo if sr > 0 else rhi
+        vlo, vhi, sv = v1, v0, -1
+    # the bands lie inside the grid as the ends lie more than e inside it; the clamps
+    # only guard against rounding there
+    blo = max(int(math.ceil(vlo - 1.0 - e)), 0)
+    bhi = min(int(math.floor(vhi + e)), nv - 1)
+    flat = not abs(dv) > 1e-200 * abs(du)  # dv is 0 (or u per v would overflow)
+    k = 0.0 if flat else du / dv
+    su = 1 if du >= 0.0 else -1
+    b = blo if sv > 0 else bhi
     checked = 0
-    for _ in range(rhi - rlo + 1):
-        if dy == 0.0:
-            xa = xlo
-            xb = xhi
-        else:  # the x interval of the segment's part with y in [r - e, r + 1 + e]
-            ya = max(ylo, r - e)
-            yb = min(yhi, r + 1.0 + e)
-            xa = x0 + (ya - y0) * kx
-            xb = x0 + (yb - y0) * kx
-            if xb < xa:
-                xa, xb = xb, xa
-            xa = max(xa, xlo)
-            xb = min(xb, xhi)
-        clo = max(int(math.ceil(xa - 1.0 - e)), 0)
-        chi = min(int(math.floor(xb + e)), W - 1)
-        if dx >= 0.0:
-            c = clo
-            sc = 1
+    for _ in range(bhi - blo + 1):
+        if flat:  # the whole segment lies in every band it meets
+            ua = ulo
+            ub = uhi
+        else:  # where its line meets v = b - e and v = b + 1 + e, within its ends
+            pa = u0 + (b - e - v0) * k
+            pb = u0 + (b + 1.0 + e - v0) * k
+            ua = max(min(pa, pb), ulo)
+            ub = min(max(pa, pb), uhi)
+        clo = max(int(math.ceil(ua - 1.0 - e)), 0)
+        chi = min(int(math.floor(ub + e)), nu - 1)
+        c = clo if su > 0 else chi
+        n = chi - clo + 1
+        if transposed:  # two loops: the test stays out of the inner one
+            for j in range(n):
+                if blocked[c, b] != 0:
+                    counts[C_CELLS_CHECKED] += checked + j + 1
+                    return False
+                c += su
         else:
-            c = chi
-            sc = -1
-        for _ in range(chi - clo + 1):
-            checked += 1
-            if blocked[r, c] != 0:
-                counts[C_CELLS_CHECKED] += checked
-                return False
-            c += sc
-        r += sr
+            for j in range(n):
+                if blocked[b, c] != 0:
+                    counts[C_CELLS_CHECKED] += checked + j + 1
+                    return False
+                c += su
+        checked += n
+        b += sv
     counts[C_CELLS_CHECKED] += checked
     return True
