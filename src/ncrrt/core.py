@@ -138,27 +138,17 @@ class RunControl:
 def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
     """`point` as a float array, or an InputError naming `name` and what is wrong.
 
-    On a grid, a point exactly on a cell corner is refused when any of the four cells
-    touching that corner is an obstacle or outside the map: every motion leaving such a
-    point passes that corner (SPEC section 1), so the tree could never leave it.
+    On a grid, a point that touches a blocked cell or the map's edge is refused: cells
+    are closed squares (SPEC section 1), so every motion leaving a point on a blocked
+    cell's edge or corner touches that cell, and the tree could never leave it.
     """
     if isinstance(space, GridMap):  # the common case, without building messages
         try:
             p = np.array(point, dtype=float)
         except (TypeError, ValueError):
             p = None
-        if p is not None and p.shape == (2,):
-            s_, (ox, oy) = space.cell_size, space.origin
-            u = (float(p[0]) - ox) / s_
-            v = (float(p[1]) - oy) / s_
-            b = space.blocked
-            rows, cols = b.shape
-            if 0.0 <= u < cols and 0.0 <= v < rows and not b[int(v), int(u)]:
-                c, r = int(u), int(v)
-                if not (u == c and v == r):
-                    return p
-                if c > 0 and r > 0 and not (b[r - 1, c - 1] or b[r - 1, c] or b[r, c - 1]):
-                    return p  # on a corner whose four cells are free
+        if p is not None and p.shape == (2,) and space.touched_cell(p) is None:
+            return p
     try:
         p = np.asarray(point, dtype=float).reshape(-1)
     except (TypeError, ValueError):
@@ -177,18 +167,17 @@ def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
             raise InputError(f"{name} {shown} is in an obstacle (cell col {c}, row {r})")
         raise InputError(f"{name} {shown} is in an obstacle (the validity function says so)")
     if isinstance(space, GridMap):
-        u = (p[0] - space.origin[0]) / space.cell_size
-        v = (p[1] - space.origin[1]) / space.cell_size
-        if u == math.floor(u) and v == math.floor(v):
-            c, r = int(u), int(v)
-            for cc, rr in ((c - 1, r - 1), (c, r - 1), (c - 1, r), (c, r)):
-                inside = 0 <= cc < space.cols and 0 <= rr < space.rows
-                if not inside or space.blocked[rr, cc]:
-                    where = "an obstacle" if inside else "outside the map"
-                    raise InputError(
-                        f"{name} {shown} lies on a cell corner that touches {where} (cell col "
-                        f"{cc}, row {rr}); no motion can leave it: move it off the corner"
-                    )
+        cell = space.touched_cell(p)
+        if cell is not None:
+            cc, rr = cell
+            inside = 0 <= cc < space.cols and 0 <= rr < space.rows
+            where = "an obstacle" if inside else "outside the map"
+            u, v = ((p - space.lo) / space.cell_size).tolist()
+            on = "a cell corner" if u == math.floor(u) and v == math.floor(v) else "a cell edge"
+            raise InputError(
+                f"{name} {shown} lies on {on} that touches {where} (cell col {cc}, row "
+                f"{rr}); every motion leaving it would touch that cell: move it off the edge"
+            )
     return p
 
 
@@ -293,7 +282,19 @@ class _Prepared:
         for i, (_, s) in enumerate(self.pairs):
             if s.prepare is None:
                 continue
-            arr = np.ascontiguousarray(s.prepare(space, self._params), dtype=np.int64)
+            got = s.prepare(space, self._params)
+            try:
+                arr = np.asarray(got)
+            except (TypeError, ValueError):  # a ragged sequence
+                arr = np.asarray(None, dtype=object)
+            if arr.size and arr.dtype.kind not in "biu":  # a string, floats, objects
+                from .formats._files import brief
+
+                raise InputError(
+                    f"sampler {s.name}: prepare returned {brief(got)} ({arr.dtype}); it "
+                    "must return an array of integers (the data its kernel reads)"
+                )
+            arr = np.ascontiguousarray(arr.reshape(-1), dtype=np.int64)
             sched_i[i, S_DATA] = off
             sched_i[i, S_NDATA] = arr.size
             parts.append(arr)
@@ -391,6 +392,7 @@ def plan(
     elif start is None or goal is None:
         raise InputError("plan needs a start and a goal: plan(space, start, goal) or plan(problem)")
     check_goal_kind(goal)
+    _check_call_args(record_targets, control, approximate, simplify, resume)
     sp = as_space(space)
     pl, p, prep = _resolve(sp, goal, planner, params)
     prep.check(pl, sp, record_targets)  # limits.check_run: what the run may cost
@@ -404,6 +406,27 @@ def plan(
     if simplify and result.success:
         result = _simplified(result, simplify)
     return result
+
+
+def _check_call_args(
+    record_targets: Any, control: Any, approximate: Any, simplify: Any, resume: Any
+) -> None:
+    """plan()'s keyword arguments of the wrong type, refused before any work with an
+    InputError naming the argument (simplify's options too, before the planning runs)."""
+    flags = (simplify, record_targets, approximate)
+    if control is None and resume is None and all(isinstance(v, (bool, np.bool_)) for v in flags):
+        return  # the common case, without imports
+    from .formats._files import brief
+    from .simplify import check_options
+
+    for name, v in (("record_targets", record_targets), ("approximate", approximate)):
+        if not isinstance(v, (bool, np.bool_)):
+            raise InputError(f"{name} must be True or False, got {brief(v)}")
+    if control is not None and not isinstance(control, RunControl):
+        raise InputError(f"control takes an ncrrt.core.RunControl or None, got {brief(control)}")
+    if resume is not None and not isinstance(resume, PlanResult):
+        raise InputError(f"resume takes a PlanResult or None, got {brief(resume)}")
+    check_options(simplify)
 
 
 def _resolve(sp: Space, goal: Any, planner: Any, params: dict) -> tuple[Planner, dict, _Prepared]:

@@ -1,28 +1,46 @@
-"""Collision checks: grid points and exact cell traversal, and a user's validity function.
+"""Collision checks on a grid: points, and motions against closed cells.
 
 Coordinates (SPEC section 1): cell (c, r) covers [c, c+1) x [r, r+1) in cell units
-(``u = (x - org) * inv``). Every float-to-index conversion happens only after the float
-is known to lie inside the grid, so no coordinate, however large or NaN, can produce an
-index outside it.
+(``u = (x - org) * inv``) for point checks (`grid_point_free`: the cell a point floors
+to). Motions follow the corner rule: cells are closed squares [c, c+1] x [r, r+1], and a
+motion that touches a blocked cell anywhere, along an edge or at a corner, is not free;
+the outside of the grid counts as blocked (`grid_motion_free`). The start and goal check
+(`ncrrt.maps.GridMap.touched_cell`), `ncrrt.clearance.path_clearance` and the simplifier
+follow the same rule.
+
+Every float-to-index conversion happens only after the float is known to lie inside the
+grid, so no coordinate, however large or NaN, can produce an index outside it.
 """
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 from .._config import JIT_LEAF, JIT_NORC
 from ..codes import C_CELLS_CHECKED
 
-CORNER_EPS = 1e-9  # crossings this close in segment parameter count as a corner
+#: A motion that comes within ``touch_margin(cols, rows)`` cells of a blocked cell or of
+#: the grid's edge, along both axes at once (the larger of the two axis gaps is at most
+#: that), counts as touching it: EDGE_EPS plus TOUCH_REL per cell of the grid's larger
+#: side, which covers the rounding of the traversal's arithmetic at any coordinate inside
+#: the grid. So a motion that touches a blocked cell in exact arithmetic is never
+#: accepted, and an accepted one keeps a clearance of more than EDGE_EPS cells.
+EDGE_EPS = 1e-9
+TOUCH_REL = 2.0**-46
+
+
+@njit(**JIT_LEAF)
+def touch_margin(cols, rows):
+    """The margin (cells) within which a motion touches a cell on a cols x rows grid."""
+    return EDGE_EPS + TOUCH_REL * max(cols, rows)
 
 
 @njit(**JIT_LEAF)
 def grid_point_free(blocked, org, inv, x, y):
     """True when (x, y) lies in a free cell of `blocked` (uint8[rows, cols], 1 = obstacle)
-    with origin `org` and inverse cell size `inv`."""
+    with origin `org` and inverse cell size `inv` (the half-open cell it floors to)."""
     u = (x - org[0]) * inv
     v = (y - org[1]) * inv
     # compared as floats first: also rejects NaN and values that would overflow an int
@@ -31,111 +49,93 @@ def grid_point_free(blocked, org, inv, x, y):
     return blocked[int(v), int(u)] == 0
 
 
-@njit(**JIT_LEAF)
-def _cell_free(blocked, c, r):
-    if c < 0 or r < 0 or c >= blocked.shape[1] or r >= blocked.shape[0]:
-        return False
-    return blocked[r, c] == 0
-
-
-@njit(**JIT_LEAF)
-def _corner_free(blocked, c, r, counts):
-    """The four cells touching corner (c, r) are free."""
-    counts[C_CELLS_CHECKED] += 4
-    return (
-        _cell_free(blocked, c - 1, r - 1)
-        and _cell_free(blocked, c, r - 1)
-        and _cell_free(blocked, c - 1, r)
-        and _cell_free(blocked, c, r)
-    )
-
-
 @njit(**JIT_NORC)
 def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
-    """Exact cell traversal: True when every cell the segment a-b passes through is free.
+    """True when the segment a-b touches no blocked cell (closed squares) and stays off
+    the grid's edge: the corner rule of SPEC section 1.
 
-    `blocked`, `org`, `inv` as in `grid_point_free`; (ax, ay) and (bx, by) the ends;
-    `counts` the run's counters (cells checked are added). Where the segment passes
-    through a cell corner while moving along both axes (its ends included; inside it,
-    crossings within CORNER_EPS in segment parameter count as a corner), every cell
-    touching that corner counts as passed, so a path never slips diagonally between two
-    obstacle cells (SPEC section 1).
+    `blocked`, `org`, `inv` as in `grid_point_free`; (ax, ay) and (bx, by) the ends (a
+    zero-length motion is the point check of the same rule); `counts` the run's counters
+    (cells checked are added). A cell counts as touched when the segment comes within
+    `touch_margin` of it along both axes, so a segment through a corner touches the four
+    cells that meet there, one along a grid line the cells on both sides, and rounding
+    never lets a touching segment through.
+
+    The walk goes band by band across the segment's shorter axis (rows of cells for a
+    shallow segment, columns for a steep one), from a's band to b's: in the band of cells
+    [b, b+1] along that axis, the part of the segment within [b - e, b + 1 + e] spans an
+    interval along the other axis, and the cells of the band whose widened span
+    [c - e, c + 1 + e] meets it are checked, from a's side.
     """
     x0 = (ax - org[0]) * inv
     y0 = (ay - org[1]) * inv
     x1 = (bx - org[0]) * inv
     y1 = (by - org[1]) * inv
-    counts[C_CELLS_CHECKED] += 2
     W = blocked.shape[1]
     H = blocked.shape[0]
-    # both ends inside the grid, compared as floats before any int conversion
-    if not (x0 >= 0.0 and y0 >= 0.0 and x0 < W and y0 < H):
+    e = touch_margin(W, H)
+    # both ends off the grid's edge, compared as floats before any int conversion (NaN
+    # fails); the segment lies between them, so it stays off the edge too
+    if not (x0 > e and y0 > e and x0 < W - e and y0 < H - e):
         return False
-    if not (x1 >= 0.0 and y1 >= 0.0 and x1 < W and y1 < H):
+    if not (x1 > e and y1 > e and x1 < W - e and y1 < H - e):
         return False
-    cx = int(math.floor(x0))
-    cy = int(math.floor(y0))
-    ex = int(math.floor(x1))
-    ey = int(math.floor(y1))
-    # both end cells free keeps every cell of the walk inside the grid
-    if blocked[cy, cx] != 0 or blocked[ey, ex] != 0:
+    counts[C_CELLS_CHECKED] += 1
+    if blocked[int(y1), int(x1)] != 0:  # the end cell: the commonest refusal, at once
         return False
-    dx = x1 - x0
-    dy = y1 - y0
-    if dx > 0.0:
-        sx = 1
-        tdx = 1.0 / dx
-        tmx = (cx + 1.0 - x0) * tdx
-    elif dx < 0.0:
-        sx = -1
-        tdx = -1.0 / dx
-        tmx = (x0 - cx) * tdx
+    if abs(y1 - y0) > abs(x1 - x0):  # steep: bands of columns, each a run of rows
+        return _bands_free(blocked, y0, x0, y1, x1, e, H, W, True, counts)
+    return _bands_free(blocked, x0, y0, x1, y1, e, W, H, False, counts)
+
+
+@njit(**JIT_LEAF)
+def _bands_free(blocked, u0, v0, u1, v1, e, nu, nv, transposed, counts):
+    """`grid_motion_free`'s walk, with v the axis across the bands (|v1 - v0| <= |u1 -
+    u0|) and u the axis along them: v = row and u = column, or the other way round when
+    `transposed`. `nu`, `nv`: the grid's cells along u and v."""
+    du = u1 - u0
+    dv = v1 - v0
+    ulo = min(u0, u1)
+    uhi = max(u0, u1)
+    if dv >= 0.0:
+        vlo, vhi, sv = v0, v1, 1
     else:
-        sx = 0
-        tdx = np.inf
-        tmx = np.inf
-    if dy > 0.0:
-        sy = 1
-        tdy = 1.0 / dy
-        tmy = (cy + 1.0 - y0) * tdy
-    elif dy < 0.0:
-        sy = -1
-        tdy = -1.0 / dy
-        tmy = (y0 - cy) * tdy
-    else:
-        sy = 0
-        tdy = np.inf
-        tmy = np.inf
-    if sx != 0 and sy != 0:  # an end exactly on a corner: all four cells touch it
-        if x0 == cx and y0 == cy and not _corner_free(blocked, cx, cy, counts):
-            return False
-        if x1 == ex and y1 == ey and not _corner_free(blocked, ex, ey, counts):
-            return False
-    nx = abs(ex - cx)  # the walk ends in the end point's cell: these many steps per axis
-    ny = abs(ey - cy)
-    walked = 0
-    while nx > 0 or ny > 0:
-        if ny == 0 or (nx > 0 and tmx < tmy - CORNER_EPS):
-            cx += sx
-            tmx += tdx
-            nx -= 1
-        elif nx == 0 or tmy < tmx - CORNER_EPS:
-            cy += sy
-            tmy += tdy
-            ny -= 1
-        else:  # through a corner: both side cells touch it
-            counts[C_CELLS_CHECKED] += 2
-            if not _cell_free(blocked, cx + sx, cy) or not _cell_free(blocked, cx, cy + sy):
-                return False
-            cx += sx
-            cy += sy
-            tmx += tdx
-            tmy += tdy
-            nx -= 1
-            ny -= 1
-        walked += 1
-        if blocked[cy, cx] != 0:  # inside the grid: between the two end cells
-            counts[C_CELLS_CHECKED] += walked
-            return False
-    counts[C_CELLS_CHECKED] += walked
+        vlo, vhi, sv = v1, v0, -1
+    # the bands lie inside the grid as the ends lie more than e inside it; the clamps
+    # only guard against rounding there
+    blo = max(int(math.ceil(vlo - 1.0 - e)), 0)
+    bhi = min(int(math.floor(vhi + e)), nv - 1)
+    flat = not abs(dv) > 1e-200 * abs(du)  # dv is 0 (or u per v would overflow)
+    k = 0.0 if flat else du / dv
+    su = 1 if du >= 0.0 else -1
+    b = blo if sv > 0 else bhi
+    checked = 0
+    for _ in range(bhi - blo + 1):
+        if flat:  # the whole segment lies in every band it meets
+            ua = ulo
+            ub = uhi
+        else:  # where its line meets v = b - e and v = b + 1 + e, within its ends
+            pa = u0 + (b - e - v0) * k
+            pb = u0 + (b + 1.0 + e - v0) * k
+            ua = max(min(pa, pb), ulo)
+            ub = min(max(pa, pb), uhi)
+        clo = max(int(math.ceil(ua - 1.0 - e)), 0)
+        chi = min(int(math.floor(ub + e)), nu - 1)
+        c = clo if su > 0 else chi
+        n = chi - clo + 1
+        if transposed:  # two loops: the test stays out of the inner one
+            for j in range(n):
+                if blocked[c, b] != 0:
+                    counts[C_CELLS_CHECKED] += checked + j + 1
+                    return False
+                c += su
+        else:
+            for j in range(n):
+                if blocked[b, c] != 0:
+                    counts[C_CELLS_CHECKED] += checked + j + 1
+                    return False
+                c += su
+        checked += n
+        b += sv
+    counts[C_CELLS_CHECKED] += checked
     return True
