@@ -326,3 +326,218 @@ def nn_query_wrapped(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack,
                     bestd = dd
                     best = idx
     return best
+
+
+# ---------------------------------------------------------------- near sets (RRT*)
+# Radius and k-nearest queries over the same index, for RRT*'s choose-parent and
+# rewire. A point's squared distance is computed exactly as `world.pdist2(period,
+# point, q)` computes it (point minus query, wrapped the shortest way round on circular
+# axes, summed over the axes in order), so the set found is the set a linear scan with
+# pdist2 finds, bit for bit; boxes only prune. On flat axes a box's bound is never above
+# the distance of a point inside it (rounding is monotone); on circular axes the bound
+# is lowered by a relative margin, which costs at most a few extra leaves. The indices
+# come back in increasing order: the order a linear scan visits them.
+
+
+@njit(**JIT_LEAF)
+def _point_d2(pts, t, q, period, wrapped):
+    """Squared distance from row `t` of `pts` to `q`, as `world.pdist2(period, pts[t], q)`."""
+    s = 0.0
+    if not wrapped:
+        for j in range(q.shape[0]):
+            u = pts[t, j] - q[j]
+            s += u * u
+        return s
+    for j in range(q.shape[0]):
+        u = pts[t, j] - q[j]
+        per = period[j]
+        if per > 0.0:
+            u = u - per * math.floor(u / per + 0.5)  # world.wrap_delta
+        s += u * u
+    return s
+
+
+@njit(**JIT_LEAF)
+def _leaf_d2(leaf_p, slot, t, q, period, wrapped):
+    """`_point_d2` of the t-th point of bucket `slot`."""
+    s = 0.0
+    if not wrapped:
+        for j in range(q.shape[0]):
+            u = leaf_p[slot, t, j] - q[j]
+            s += u * u
+        return s
+    for j in range(q.shape[0]):
+        u = leaf_p[slot, t, j] - q[j]
+        per = period[j]
+        if per > 0.0:
+            u = u - per * math.floor(u / per + 0.5)  # world.wrap_delta
+        s += u * u
+    return s
+
+
+@njit(**JIT_LEAF)
+def _box_d2(nn_f, node, q, period, wrapped):
+    """A lower bound of the squared distance from `q` to any point in `node`'s box."""
+    d = q.shape[0]
+    s = 0.0
+    if not wrapped:
+        for j in range(d):
+            qj = q[j]
+            t = max(nn_f[node, 1 + j] - qj, 0.0, qj - nn_f[node, 1 + d + j])
+            s += t * t
+        return s
+    for j in range(d):
+        qj = q[j]
+        a = nn_f[node, 1 + j]
+        b = nn_f[node, 1 + d + j]
+        per = period[j]
+        if per > 0.0:
+            t = _arc_bound(qj, a, b, per) - 1e-9 * (per + abs(qj) + abs(a) + abs(b))
+            if t < 0.0:
+                t = 0.0
+        else:
+            t = max(a - qj, 0.0, qj - b)
+        s += t * t
+    return s
+
+
+@njit(**JIT_LEAF)
+def sort_indices(a, m):
+    """Sort ``a[:m]`` (int64) in increasing order, in place (Shell's sort: no allocation)."""
+    gap = 1
+    while gap < m // 3:
+        gap = 3 * gap + 1
+    while gap >= 1:
+        for i in range(gap, m):
+            v = a[i]
+            j = i
+            while j >= gap and a[j - gap] > v:
+                a[j] = a[j - gap]
+                j -= gap
+            a[j] = v
+        gap //= 3
+
+
+@njit(**JIT_NORC)
+def nn_radius(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, stack, out):
+    """Every point whose squared distance to `q` is at most `r2`: their indices written to
+    ``out[:m]`` in increasing order; returns m. `nodes` (the first `n_nodes` rows) is
+    scanned instead when the index fell back to linear scans; `stack` is `nn_query`'s
+    scratch; `period` the axis periods (empty: flat; see the module docs)."""
+    wrapped = period.shape[0] != 0
+    m = 0
+    if meta[2] != 0:
+        for i in range(n_nodes):
+            if _point_d2(nodes, i, q, period, wrapped) <= r2:
+                out[m] = i
+                m += 1
+        return m
+    stack[0, 0] = 0.0
+    top = 1
+    while top > 0:
+        top -= 1
+        node = int(stack[top, 0])
+        if nn_i[node, NN_AX] >= 0:
+            a = nn_i[node, NN_LEFT]
+            b = nn_i[node, NN_RIGHT]
+            if _box_d2(nn_f, a, q, period, wrapped) <= r2:
+                stack[top, 0] = a
+                top += 1
+            if _box_d2(nn_f, b, q, period, wrapped) <= r2:
+                stack[top, 0] = b
+                top += 1
+            continue
+        slot = nn_i[node, NN_LEAF]
+        for t in range(leaf_i[slot, 0]):
+            if _leaf_d2(leaf_p, slot, t, q, period, wrapped) <= r2:
+                out[m] = leaf_i[slot, 1 + t]
+                m += 1
+    sort_indices(out, m)
+    return m
+
+
+@njit(**JIT_LEAF)
+def _heap_push(hi, hd, m, kk, idx, dd):
+    """Offer (dd, idx) to the max-heap ``hd[:m], hi[:m]`` of the `kk` least pairs (by
+    distance, then index); returns the heap's new size."""
+    if m == kk:
+        if dd > hd[0] or (dd == hd[0] and idx > hi[0]):
+            return m
+        # replace the worst and sift it down
+        p = 0
+        while True:
+            c = 2 * p + 1
+            if c >= m:
+                break
+            if c + 1 < m and (hd[c + 1] > hd[c] or (hd[c + 1] == hd[c] and hi[c + 1] > hi[c])):
+                c += 1
+            if hd[c] > dd or (hd[c] == dd and hi[c] > idx):
+                hd[p] = hd[c]
+                hi[p] = hi[c]
+                p = c
+            else:
+                break
+        hd[p] = dd
+        hi[p] = idx
+        return m
+    p = m
+    while p > 0:
+        up = (p - 1) // 2
+        if hd[up] < dd or (hd[up] == dd and hi[up] < idx):
+            hd[p] = hd[up]
+            hi[p] = hi[up]
+            p = up
+        else:
+            break
+    hd[p] = dd
+    hi[p] = idx
+    return m + 1
+
+
+@njit(**JIT_NORC)
+def nn_knearest(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, kk, period, stack, out, out_d):
+    """The `kk` points nearest to `q` (ties: the lower index; that is, the `kk` least
+    pairs (squared distance, index)): their indices written to ``out[:m]`` in increasing
+    order, m = min(kk, points); returns m. ``out_d`` is float scratch of `kk` entries;
+    the other arguments as in `nn_radius`."""
+    wrapped = period.shape[0] != 0
+    m = 0
+    if kk <= 0:
+        return 0
+    if meta[2] != 0:
+        for i in range(n_nodes):
+            m = _heap_push(out, out_d, m, kk, i, _point_d2(nodes, i, q, period, wrapped))
+        sort_indices(out, m)
+        return m
+    stack[0, 0] = 0.0
+    stack[0, 1] = 0.0
+    top = 1
+    while top > 0:
+        top -= 1
+        if m == kk and stack[top, 1] > out_d[0]:
+            continue
+        node = int(stack[top, 0])
+        while nn_i[node, NN_AX] >= 0:  # down the nearer side, the other one kept
+            a = nn_i[node, NN_LEFT]
+            b = nn_i[node, NN_RIGHT]
+            da = _box_d2(nn_f, a, q, period, wrapped)
+            db = _box_d2(nn_f, b, q, period, wrapped)
+            if db < da:
+                a, b = b, a
+                da, db = db, da
+            if m < kk or db <= out_d[0]:
+                stack[top, 0] = b
+                stack[top, 1] = db
+                top += 1
+            if m == kk and da > out_d[0]:
+                node = -1
+                break
+            node = a
+        if node < 0:
+            continue
+        slot = nn_i[node, NN_LEAF]
+        for t in range(leaf_i[slot, 0]):
+            dd = _leaf_d2(leaf_p, slot, t, q, period, wrapped)
+            m = _heap_push(out, out_d, m, kk, leaf_i[slot, 1 + t], dd)
+    sort_indices(out, m)
+    return m

@@ -133,7 +133,8 @@ X_SPEC = 37
 X_SPECOK = 38
 X_AHEAD = 39
 X_LINK = 40
-X_LEN = 41
+X_BEST = 41  # address of a float64[2] an anytime family keeps up to date (`publish_best`), or 0
+X_LEN = 42
 AHEAD_COLS = 7
 
 # what a world kind's entry is asked (`ncrrt._kernels.kinds`)
@@ -337,6 +338,45 @@ def random_state(world, s, out):
         if world.flags[F_ABORT] != 0:
             return False
     return False
+
+
+# ---------------------------------------------------------------- the run's best cost
+# An anytime family (RRT*) publishes its best solution's cost, so a sampler can aim where
+# a better path can still exist (`ncrrt.samplers.informed`): ``wctx[X_BEST]`` is the
+# address of the family's float64[2] = (best cost so far, inf before the first solution;
+# the goal slack: how far from the goal point a solution may end, 0 for the goal point,
+# the tolerance for a ball, inf when unbounded). 0 (every other family): none.
+@njit(**JIT_RECORD)
+def publish_best(world, best):
+    """Let the samplers read `best` (float64[2], kept alive by the caller until
+    `unpublish_best`) through `best_cost` and `goal_slack`."""
+    world.wctx[X_BEST] = best.ctypes.data
+
+
+@njit(**JIT_RECORD)
+def unpublish_best(world):
+    """Stop publishing a best cost (before the array `publish_best` was given is freed)."""
+    world.wctx[X_BEST] = 0
+
+
+@njit(**JIT_RECORD)
+def best_cost(world):
+    """The cost of the best solution the run has found so far (RRT*: the length of its best
+    path), inf before the first one or when the family keeps none."""
+    a = world.wctx[X_BEST]
+    if a == 0:
+        return np.inf
+    return carray(f64_ptr(a), (2,))[0]
+
+
+@njit(**JIT_RECORD)
+def goal_slack(world):
+    """How far from the goal point a solution may end: 0 for the goal point, the
+    tolerance for a ball goal, inf for a box or predicate goal or without a best cost."""
+    a = world.wctx[X_BEST]
+    if a == 0:
+        return np.inf
+    return carray(f64_ptr(a), (2,))[1]
 
 
 # ---------------------------------------------------------------- sampler context

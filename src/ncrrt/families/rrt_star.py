@@ -6,7 +6,10 @@ Each iteration k = 1..K draws a target from the schedule and inserts toward it:
    x_near-x_new is blocked (no node);
 2. the near set: ``rewire="radius"``: every node within r_n = min(gamma (log n / n)^(1/d),
    step) of x_new, n the nodes in the tree; ``rewire="k"``: the k = ceil(k_rrt log n)
-   nodes nearest x_new (ties: the lower index); found by a linear scan of the tree;
+   nodes nearest x_new (ties: the lower index); found by the tree's k-d index
+   (``near="kd"``, `ncrrt._kernels.nn.nn_radius` / `nn_knearest`: O(log n + |near|) per
+   query) or by a linear scan of the tree (``near="scan"``, O(n)). Both give the same
+   set in the same (index) order, so the same tree for the same seed;
 3. choose-parent: x_new joins the node of {x_near} + near set (in index order, x_near
    first) that gives it the least cost (path length from the start) over a free motion;
 4. rewire: every near node (index order) whose cost drops when reached through x_new,
@@ -16,10 +19,17 @@ Then the goal step: while no node lies on the goal point, when the node nearest 
 within ``step``, insert toward the goal point the same way. Every node that satisfies
 the goal (`ncrrt.goals`) is a solution; the best cost is the least cost among them,
 checked after every iteration, and each improvement is kept in a trace (seconds since
-the start, iteration, cost) that `plan` returns as ``PlanResult.progress``. The run does
-not stop at its first solution: only a budget (max_iterations, max_checks, max_time, the
-stop flag) ends it, or a solution of cost 0 (start == goal: 0 iterations, one node). Its
-path is the best solution's. Rewiring re-links nodes to later ones, so unlike the other
+the start, iteration, cost) that `plan` returns as ``PlanResult.progress``. The best
+cost is also published to the samplers (`ncrrt.kernels.best_cost`; the informed sampler
+aims with it). By default the run does not stop at its first solution: only a budget
+(max_iterations, max_checks, max_time, the stop flag) ends it, or a solution of cost 0
+(start == goal: 0 iterations, one node). With ``cost_threshold`` c > 0 (OMPL's
+``setCostThreshold``) it also ends, successfully, as soon as its best cost is below c;
+``cost_threshold=inf`` therefore stops at the first solution. Its path is the best
+solution's. The clock is looked at every iteration (not every 256, as the other
+families do): an RRT* iteration can take long enough that 256 of them would overrun a
+short ``max_time``; the time budget counts from the loop's own start, its allocations
+included. Rewiring re-links nodes to later ones, so unlike the other
 families ``parents[i] < i`` does not hold; the parent links still form one tree.
 
 gamma = 0 (default) uses 1.1 gamma*, gamma* = (2 (1 + 1/d))^(1/d) (mu(X_free) / zeta_d)^(1/d)
@@ -32,18 +42,25 @@ recomputed from its parent links.
 from __future__ import annotations
 
 import math
+import sys
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import njit
 
 from .._config import JIT, JIT_RECORD, JIT_RECORD_NRT
+from .._kernels.nn import nn_knearest, nn_radius
 from .._kernels.run import (
     L_GOAL_FN,
     L_GOAL_KIND,
+    L_MAX_TIME,
     L_STEP,
     N_LOOP_F,
     N_LOOP_I,
     O_GOAL_NODE,
+    O_STOP,
+    STOP_TIME,
     _now_ns,
     bind,
     budget_start,
@@ -53,7 +70,7 @@ from .._kernels.run import (
     tree_path,
     tree_start,
 )
-from .._kernels.tree import T_N, in_goal, nearest, tree_add
+from .._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_POINT, T_N, in_goal, nearest, tree_add
 from .._kernels.world import (
     LK_NEAREST,
     LK_NN_INSERT,
@@ -61,7 +78,9 @@ from .._kernels.world import (
     LK_TREE_ADD,
     motion_free,
     pdist2,
+    publish_best,
     steer,
+    unpublish_best,
 )
 from ..codes import (
     ABORT,
@@ -103,6 +122,51 @@ K_RRT = Param(
     "RRT*'s k-nearest constant (rewire='k'); 0: 1.1 e (1 + 1/d).",
     lambda v: v >= 0.0,
     "k_rrt >= 0",
+)
+NEAR = Param(
+    "near",
+    "kd",
+    str,
+    "-",
+    "How RRT*'s near set is found: 'kd' (the k-d index: O(log n) per query) or 'scan' "
+    "(every node: O(n)). The same set in the same order, so the same tree.",
+    choices=("kd", "scan"),
+)
+#: what ``cost_threshold=inf`` is stored as: any solution's cost is below it
+FIRST_SOLUTION = sys.float_info.max
+
+
+def _threshold_ok(v: float) -> bool:
+    return v >= 0.0
+
+
+@dataclass(frozen=True)
+class _CostThreshold(Param):
+    """`Param` that also takes inf (``"inf"`` on the command line), kept as the largest
+    float so settings stay finite JSON."""
+
+    def coerce(self, value: Any) -> Any:
+        v = value
+        if isinstance(v, str) and v.strip().lower() in ("inf", "+inf", "infinity"):
+            v = math.inf
+        if isinstance(v, float) and v == math.inf:
+            return FIRST_SOLUTION
+        return super().coerce(v)
+
+    def __reduce__(self):
+        return (_CostThreshold, super().__reduce__()[1])
+
+
+COST_THRESHOLD = _CostThreshold(
+    "cost_threshold",
+    0.0,
+    float,
+    "-",
+    "Stop, successfully, once the best path is shorter than this (OMPL's "
+    "setCostThreshold); 0 (OMPL's default): never, the whole budget runs; inf: stop at "
+    "the first solution.",
+    _threshold_ok,
+    "cost_threshold >= 0 (or inf)",
 )
 
 
@@ -217,15 +281,54 @@ def _near_set(tree, q, n, radius_mode, r2, kk, near, near_d):
 
 
 @njit(**JIT_RECORD)
-def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode):
+def near_set(tree, q, n, radius_mode, r2, kk, near, near_d, scan):
+    """`_near_set` from the k-d index (`nn.nn_radius`, `nn.nn_knearest`), or by the linear
+    scan itself when `scan`: the same set, in index order."""
+    if scan:
+        return _near_set(tree, q, n, radius_mode, r2, kk, near, near_d)
+    if radius_mode:
+        return nn_radius(
+            tree.nn_i,
+            tree.nn_f,
+            tree.leaf_i,
+            tree.leaf_p,
+            tree.nn_meta,
+            tree.nodes,
+            n,
+            q,
+            r2,
+            tree.period,
+            tree.stack,
+            near,
+        )
+    return nn_knearest(
+        tree.nn_i,
+        tree.nn_f,
+        tree.leaf_i,
+        tree.leaf_p,
+        tree.nn_meta,
+        tree.nodes,
+        n,
+        q,
+        kk,
+        tree.period,
+        tree.stack,
+        near,
+        near_d,
+    )
+
+
+@njit(**JIT_RECORD)
+def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode, scan):
     """One RRT* insertion into `tree` toward `target` (steps 1-4 of the module docs).
 
     `run`: the run (world, step, scratch ``src``/``new``, goal); `cost`: float64[cap],
     each node's path cost (``tree.val``); `first`, `nxt`: int64[cap] children lists
     (first child, next sibling; -1 ends); `stack`: int64[cap] scratch for the subtree
     cost update; `near`, `near_d`: int64[cap], float64[cap] scratch for the near set;
-    `gamma`, `k_rrt`: the resolved constants; `mode`: 0 radius, 1 k-nearest. Returns
-    (index of the new node or -1, REACHED when it lies on `target` else ADVANCED / 0)."""
+    `gamma`, `k_rrt`: the resolved constants; `mode`: 0 radius, 1 k-nearest; `scan`:
+    find the near set by a linear scan instead of the k-d index. Returns (index of the
+    new node or -1, REACHED when it lies on `target` else ADVANCED / 0)."""
     world = run.world
     step = run.fp[L_STEP]
     src = run.src
@@ -250,12 +353,12 @@ def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rr
         r = gamma * (math.log(n) / n) ** (1.0 / d)
         if r > step:
             r = step
-        m = _near_set(tree, new, n, True, r * r, 0, near, near_d)
+        m = near_set(tree, new, n, True, r * r, 0, near, near_d, scan)
     else:
         kk = int(math.ceil(k_rrt * math.log(n)))
         if kk < 1:
             kk = 1
-        m = _near_set(tree, new, n, False, 0.0, kk, near, near_d)
+        m = near_set(tree, new, n, False, 0.0, kk, near, near_d, scan)
     parent = x_near
     c_min = cost[x_near] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
     for a in range(m):
@@ -288,10 +391,38 @@ def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rr
     return i, rc
 
 
+@njit(**JIT_RECORD)
+def goal_slack_of(run, kind):
+    """How far from the goal point a solution may end (what `world.goal_slack` tells the
+    samplers): 0 for the point, the tolerance for a ball, the farthest point of a box
+    (plus the tolerance), inf for a predicate."""
+    region = run.region
+    if kind == GOAL_POINT:
+        return 0.0
+    if kind == GOAL_BALL:
+        return math.sqrt(region[0])
+    if kind != GOAL_BOX:
+        return np.inf
+    goal = run.goal
+    d = goal.shape[0]
+    per = run.world.period
+    s = 0.0
+    for j in range(d):
+        t = max(abs(goal[j] - region[1 + j]), abs(region[1 + d + j] - goal[j]))
+        if per.shape[0] != 0 and per[j] > 0.0 and t > 0.5 * per[j]:
+            t = 0.5 * per[j]
+        s += t * t
+    return math.sqrt(s) + math.sqrt(region[0])
+
+
 @njit(**JIT_RECORD_NRT)
 def loop(run):
-    """Grow ``run.tree`` by RRT* until a budget ends the run; report in ``run.out`` and
-    return the best-cost trace, float64[m, 3] = (seconds, iteration, cost)."""
+    """Grow ``run.tree`` by RRT* until a budget (or the cost threshold) ends the run;
+    report in ``run.out`` and return the best-cost trace, float64[m, 3] = (seconds,
+    iteration, cost)."""
+    budget_start(run)  # the time budget covers this loop's own set-up
+    t0 = _now_ns(run)
+    timed = run.fp[L_MAX_TIME] > 0.0
     world = run.world
     tree = run.tree
     goal = run.goal
@@ -302,7 +433,9 @@ def loop(run):
     gfn = run.ip[L_GOAL_FN]
     gamma = run.fp[N_LOOP_F]
     k_rrt = run.fp[N_LOOP_F + 1]
+    threshold = run.fp[N_LOOP_F + 2]
     mode = run.ip[N_LOOP_I]
+    scan = run.ip[N_LOOP_I + 1] == 1
     if gamma == 0.0:
         gamma = (
             1.1
@@ -312,16 +445,24 @@ def loop(run):
     if k_rrt == 0.0:
         k_rrt = 1.1 * math.e * (1.0 + 1.0 / d)
     cost = tree.val
-    first = np.full(cap, -1, dtype=np.int64)
-    nxt = np.full(cap, -1, dtype=np.int64)
+    # written before they are read (a node's entries when it is added), so not filled:
+    # with only a time budget the capacity is 10**6 nodes
+    first = np.empty(cap, dtype=np.int64)
+    nxt = np.empty(cap, dtype=np.int64)
     stack = np.empty(cap, dtype=np.int64)
     near = np.empty(cap, dtype=np.int64)
     near_d = np.empty(cap)
     goals = np.empty(cap, dtype=np.int64)
     trace = np.empty((64, 3))
     nt = 0
+    sol = np.empty(2)  # what the samplers read: (best cost, goal slack)
+    sol[0] = np.inf
+    sol[1] = goal_slack_of(run, gkind)
+    publish_best(world, sol)
     tree_start(run, tree, run.start)
     n = tree.meta[T_N]
+    for i in range(n):
+        first[i] = -1
     for i in range(n - 1, 0, -1):  # children lists (a resumed tree's links go anywhere)
         _link(first, nxt, i, tree.parents[i])
     cost[0] = 0.0
@@ -331,8 +472,6 @@ def loop(run):
         if in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
             goals[n_goals] = i
             n_goals += 1
-    t0 = _now_ns(run)
-    budget_start(run)
     best = np.inf
     best_node = -1
     status = TIMEOUT
@@ -352,25 +491,46 @@ def loop(run):
             trace[nt, 1] = k
             trace[nt, 2] = best
             nt += 1
+            sol[0] = best
         if best == 0.0:  # start == goal: nothing left to improve
+            break
+        if best < threshold:  # the cost threshold is met (OMPL's isSatisfied)
+            status = EXACT_SOLUTION
+            break
+        if timed and _now_ns(run) >= run.ts[2]:  # every iteration (module docs)
+            run.out[O_STOP] = STOP_TIME
+            status = TIMEOUT
             break
         k, stop = next_target(run, tree, k)
         if stop >= 0:
             status = stop
             break
         i, _ = insert(
-            run, tree, run.target, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode
+            run,
+            tree,
+            run.target,
+            cost,
+            first,
+            nxt,
+            stack,
+            near,
+            near_d,
+            gamma,
+            k_rrt,
+            mode,
+            scan,
         )
         if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
             goals[n_goals] = i
             n_goals += 1
         if 0.0 < tree.fmeta[0] <= step * step:  # the goal step: no node on the goal yet
             i, _ = insert(
-                run, tree, goal, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode
+                run, tree, goal, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode, scan
             )
             if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
                 goals[n_goals] = i
                 n_goals += 1
+    unpublish_best(world)
     if best_node >= 0 and status in (TIMEOUT, ABORT):
         status = EXACT_SOLUTION
     loop_end(run, status, k, best_node if status == EXACT_SOLUTION else -1, -1)
@@ -389,10 +549,11 @@ def entry(*args):
 
 FAMILY = Family(
     "rrt-star",
-    "RRT* (Karaman and Frazzoli 2011): choose-parent and rewire; anytime, runs its budget.",
+    "RRT* (Karaman and Frazzoli 2011): choose-parent and rewire; anytime, runs its budget "
+    "(or to a cost threshold).",
     loop=loop,
     entry=entry,
-    params=(REWIRE, GAMMA, K_RRT),
+    params=(REWIRE, GAMMA, K_RRT, NEAR, COST_THRESHOLD),
     module=__name__,
     moves=(LK_NEAREST, LK_TREE_ADD, LK_NN_INSERT, LK_NN_WRAPPED),
     resumable=True,

@@ -1,0 +1,322 @@
+"""RRT*'s near sets from the k-d index (radius and k-nearest, flat and wrapped axes)
+against plain Python brute force, and the trees they grow against the linear scan's;
+RRT*'s cost threshold and its time budget."""
+
+import math
+import pickle
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import ncrrt
+from ncrrt._kernels import nn
+
+from .test_kernels import SLIT_GOAL, SLIT_START, slit_map
+
+TAU = 2.0 * math.pi
+
+
+# ---------------------------------------------------------------- the query kernels
+def scan_d2(p, q, period):
+    """The squared distance a linear scan computes (world.pdist2: point minus query,
+    circular axes wrapped the shortest way round), in plain Python floats."""
+    s = 0.0
+    for j in range(len(q)):
+        t = float(p[j]) - float(q[j])
+        if len(period) and period[j] > 0:
+            t = t - period[j] * math.floor(t / period[j] + 0.5)
+        s += t * t
+    return s
+
+
+def geometric_d2(p, q, period):
+    """The squared distance by its definition: the least over the axis' images."""
+    s = 0.0
+    for j in range(len(q)):
+        t = abs(p[j] - q[j])
+        if len(period) and period[j] > 0:
+            t = min(abs(p[j] - q[j] + k * period[j]) for k in (-2, -1, 0, 1, 2))
+        s += t * t
+    return s
+
+
+def build_index(pts):
+    n, d = pts.shape
+    index = nn.nn_alloc(n + 2, d)
+    for i in range(n):
+        nn.nn_insert(*index, i, pts[i].copy())
+    stack = np.empty((index[0].shape[0] + 1, 2))
+    return index, stack
+
+
+def random_points(rng, n, d, wrapped, coarse):
+    if wrapped:
+        period = np.where(rng.random(d) < 0.6, TAU, 0.0)
+        lo = np.where(period > 0, -math.pi, 0.0)
+        hi = np.where(period > 0, math.pi, 10.0)
+    else:
+        period = np.zeros(0)
+        lo, hi = np.zeros(d), np.full(d, 10.0)
+    pts = lo + (hi - lo) * rng.random((n, d))
+    if coarse:  # many equal coordinates, exact ties, duplicate points
+        pts = lo + np.floor((pts - lo) / 0.5) * 0.5
+    return pts, lo, hi, period
+
+
+@given(
+    st.integers(1, 300),
+    st.integers(1, 6),
+    st.integers(0, 2**32),
+    st.booleans(),
+    st.booleans(),
+)
+def test_radius_query_equals_brute_force(n, d, seed, wrapped, coarse):
+    rng = np.random.default_rng(seed)
+    pts, lo, hi, period = random_points(rng, n, d, wrapped, coarse)
+    index, stack = build_index(pts)
+    out = np.empty(n, dtype=np.int64)
+    for _ in range(15):
+        q = lo + (hi - lo) * rng.random(d)
+        if coarse and rng.random() < 0.5:
+            q = pts[rng.integers(n)].copy()  # the query on a point: distance 0 ties
+        r = float(rng.choice([0.0, 0.3, 1.0, 2.5, 6.0, 40.0]))
+        r2 = r * r
+        m = nn.nn_radius(*index, pts, n, q, r2, period, stack, out)
+        want = [i for i in range(n) if scan_d2(pts[i], q, period) <= r2]
+        assert out[:m].tolist() == want  # the scan's set, in the scan's (index) order
+        got = set(want)
+        for i in range(n):  # and what it means geometrically
+            g = geometric_d2(pts[i], q, period)
+            if g < r2 - 1e-9:
+                assert i in got
+            if i in got:
+                assert g <= r2 + 1e-9
+
+
+@given(
+    st.integers(1, 300),
+    st.integers(1, 6),
+    st.integers(0, 2**32),
+    st.booleans(),
+    st.booleans(),
+)
+def test_k_nearest_query_equals_brute_force(n, d, seed, wrapped, coarse):
+    rng = np.random.default_rng(seed)
+    pts, lo, hi, period = random_points(rng, n, d, wrapped, coarse)
+    index, stack = build_index(pts)
+    for _ in range(15):
+        q = lo + (hi - lo) * rng.random(d)
+        if coarse and rng.random() < 0.5:
+            q = pts[rng.integers(n)].copy()
+        kk = int(rng.integers(1, 40))
+        out = np.empty(kk, dtype=np.int64)
+        out_d = np.empty(kk)
+        m = nn.nn_knearest(*index, pts, n, q, kk, period, stack, out, out_d)
+        ranked = sorted(range(n), key=lambda i: (scan_d2(pts[i], q, period), i))
+        assert m == min(kk, n)
+        assert out[:m].tolist() == sorted(ranked[:kk])  # ties: the lower index
+        far = max(geometric_d2(pts[i], q, period) for i in out[:m])
+        for i in set(range(n)) - set(out[:m].tolist()):
+            assert geometric_d2(pts[i], q, period) >= far - 1e-9
+
+
+def test_queries_after_the_index_fell_back_to_scans():
+    """A bucket of identical points cannot split: the index then scans; the queries
+    still give the scan's answer."""
+    pts = np.vstack([np.ones((40, 2)), np.random.default_rng(1).random((30, 2)) * 3])
+    index, stack = build_index(pts)
+    assert index[4][2] != 0  # the fallback flag
+    q = np.array([1.0, 1.2])
+    out = np.empty(len(pts), dtype=np.int64)
+    m = nn.nn_radius(*index, pts, len(pts), q, 0.25, np.zeros(0), stack, out)
+    assert out[:m].tolist() == [i for i in range(len(pts)) if scan_d2(pts[i], q, ()) <= 0.25]
+    out_d = np.empty(len(pts))
+    m = nn.nn_knearest(*index, pts, len(pts), q, 45, np.zeros(0), stack, out, out_d)
+    ranked = sorted(range(len(pts)), key=lambda i: (scan_d2(pts[i], q, ()), i))
+    assert out[:m].tolist() == sorted(ranked[:45])
+
+
+def test_sort_indices():
+    rng = np.random.default_rng(3)
+    for m in (0, 1, 2, 5, 17, 200):
+        a = rng.integers(0, 1000, size=m + 3)
+        want = sorted(a[:m].tolist()) + a[m:].tolist()
+        nn.sort_indices(a, m)
+        assert a.tolist() == want
+
+
+# ---------------------------------------------------------------- the trees
+def two_runs(space, start, goal, planner="rrt-star", **kw):
+    a = ncrrt.plan(space, start, goal, planner=planner, near="scan", **kw)
+    b = ncrrt.plan(space, start, goal, planner=planner, near="kd", **kw)
+    return a, b
+
+
+def same_tree(a, b):
+    np.testing.assert_array_equal(a.nodes, b.nodes)
+    np.testing.assert_array_equal(a.parents, b.parents)
+    np.testing.assert_array_equal(a.path, b.path)
+    assert a.iterations == b.iterations and a.success == b.success
+    assert a.counts == b.counts
+    np.testing.assert_array_equal(a.progress[:, 1:], b.progress[:, 1:])  # not the times
+
+
+def test_kd_is_the_default():
+    assert ncrrt.get_planner("rrt-star").parameters()["near"] == "kd"
+    assert ncrrt.get_planner("ncrrt-star").parameters()["near"] == "kd"
+
+
+@pytest.mark.parametrize("rewire", ["radius", "k"])
+@pytest.mark.parametrize("planner", ["rrt-star", "ncrrt-star"])
+def test_kd_near_sets_grow_the_scans_tree_on_the_slit_map(planner, rewire):
+    for seed in (0, 1, 2):
+        a, b = two_runs(
+            slit_map(),
+            SLIT_START,
+            SLIT_GOAL,
+            planner,
+            seed=seed,
+            step=6.0,
+            max_iterations=1200,
+            rewire=rewire,
+        )
+        same_tree(a, b)
+
+
+def test_kd_near_sets_grow_the_scans_tree_on_a_cluttered_map():
+    rng = np.random.default_rng(11)
+    for trial in range(3):
+        blocked = rng.random((60, 60)) < 0.2
+        free = np.argwhere(~blocked)
+        (r0, c0), (r1, c1) = free[rng.choice(len(free), 2, replace=False)]
+        for rewire in ("radius", "k"):
+            a, b = two_runs(
+                blocked,
+                (c0 + 0.5, r0 + 0.5),
+                (c1 + 0.5, r1 + 0.5),
+                seed=trial,
+                step=4.0,
+                max_iterations=1500,
+                rewire=rewire,
+                gamma=30.0 if rewire == "radius" else 0.0,
+            )
+            same_tree(a, b)
+
+
+def test_kd_near_sets_grow_the_scans_tree_on_wrapped_axes():
+    import numba
+
+    @numba.njit
+    def free(q):  # a wall at x0 in (1, 5): the way from 0.5 to 5.5 goes round the wrap
+        return not (1.0 < q[0] < 5.0 and q[1] < 0.8)
+
+    sp = ncrrt.BoxSpace([0.0, 0.0], [TAU, 1.0], free, resolution=0.01, wrap=[True, False])
+    for rewire in ("radius", "k"):
+        a, b = two_runs(
+            sp, (0.5, 0.5), (5.5, 0.5), seed=4, step=0.3, max_iterations=800, rewire=rewire
+        )
+        same_tree(a, b)
+        assert a.success and a.length < 2.0  # the short way, through the wrap
+
+
+def test_kd_near_sets_grow_the_scans_tree_in_higher_dimensions():
+    import numba
+
+    @numba.njit
+    def free(q):
+        return (q[0] - 0.5) ** 2 + (q[1] - 0.5) ** 2 + (q[2] - 0.5) ** 2 > 0.06
+
+    sp = ncrrt.BoxSpace([0.0] * 4, [1.0] * 4, free, resolution=0.01)
+    for rewire in ("radius", "k"):
+        a, b = two_runs(
+            sp,
+            (0.1, 0.1, 0.1, 0.5),
+            (0.9, 0.9, 0.9, 0.5),
+            seed=2,
+            step=0.2,
+            max_iterations=600,
+            rewire=rewire,
+        )
+        same_tree(a, b)
+
+
+# ---------------------------------------------------------------- stop at a cost
+def test_cost_threshold_inf_stops_at_the_first_solution(demo):
+    full = ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=1, max_iterations=1500)
+    assert full.iterations == 1500  # the default runs the whole budget
+    first = ncrrt.plan(
+        demo,
+        (60, 250),
+        (440, 250),
+        planner="rrt-star",
+        seed=1,
+        max_iterations=1500,
+        cost_threshold=math.inf,
+    )
+    assert first.success and first.status == "success" and first.stop_reason is None
+    k1 = int(full.progress[0, 1])  # the iteration the first solution appeared after
+    assert first.iterations == k1 < 1500
+    assert first.length == pytest.approx(full.progress[0, 2], rel=0, abs=0)
+    # the same tree as a run that was given exactly those iterations
+    cut = ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=1, max_iterations=k1)
+    np.testing.assert_array_equal(first.parents, cut.parents)
+    assert first.params["cost_threshold"] == ncrrt.families.rrt_star.FIRST_SOLUTION
+
+
+def test_cost_threshold_stops_once_the_best_cost_is_below_it(demo):
+    full = ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=1, max_iterations=1500)
+    costs = full.progress[:, 2]
+    assert len(costs) >= 2
+    c = float(costs[1]) + 1e-9  # met by the second improvement, not by the first
+    r = ncrrt.plan(
+        demo,
+        (60, 250),
+        (440, 250),
+        planner="rrt-star",
+        seed=1,
+        max_iterations=1500,
+        cost_threshold=c,
+    )
+    assert r.success and r.length < c and r.iterations == int(full.progress[1, 1])
+    unmet = ncrrt.plan(
+        demo,
+        (60, 250),
+        (440, 250),
+        planner="rrt-star",
+        seed=1,
+        max_iterations=1500,
+        cost_threshold=1.0,  # below the straight line: never met
+    )
+    assert unmet.iterations == 1500 and unmet.success
+
+
+def test_cost_threshold_is_checked_and_travels():
+    pl = ncrrt.get_planner("rrt-star")
+    assert pl.resolve({"cost_threshold": "inf"})["cost_threshold"] > 1e300
+    assert pl.resolve({"cost_threshold": "12.5"})["cost_threshold"] == 12.5
+    with pytest.raises(ncrrt.InputError, match="cost_threshold"):
+        pl.resolve({"cost_threshold": -1.0})
+    with pytest.raises(ncrrt.InputError, match="cost_threshold"):
+        pl.resolve({"cost_threshold": float("nan")})
+    p = pl.parameter_table["cost_threshold"]
+    back = pickle.loads(pickle.dumps(p))  # to bench workers
+    assert back.coerce("inf") == p.coerce("inf") and back.coerce(3) == 3.0
+
+
+def test_cost_threshold_on_the_command_line(capsys):
+    import json
+
+    from ncrrt.cli import main
+
+    argv = ["plan", "--scenario", "scenario1", "--planner", "rrt-star", "--json"]
+    code = main([*argv, "--iterations", "3000", "--set", "cost_threshold=inf"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0 and out["success"] and out["iterations"] < 3000
+
+
+def test_time_budget_stops_rrt_star(demo):
+    r = ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=0, max_time=0.05)
+    assert r.success  # the demo is solved well within 0.05 s; then it improves
+    assert r.iterations < 10**6
