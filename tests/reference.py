@@ -337,6 +337,51 @@ def bridge_cells_brute(blocked: np.ndarray, reach: float) -> set[tuple[int, int]
     return out
 
 
+def ref_informed(k, world, nodes, goal, near_goal, rng, p, data):
+    """Informed RRT*'s draw (samplers/informed.py) on a 2-D grid toward a goal point:
+    uniform before the family's first solution (``world.best``), then uniform in the
+    prolate hyperspheroid (foci start and goal, diameter the best cost) and the box."""
+    c = getattr(world, "best", math.inf) + 0.0
+    if not c < math.inf:
+        return world.random_state(rng), "uniform", (-1, -1)
+    d = len(goal)
+    start = nodes[0]
+    c_min = math.sqrt(dist2(start, goal))
+    if not c > c_min:
+        return world.random_state(rng), "informed_miss", (-1, -1)
+    r1 = 0.5 * c
+    r2 = 0.5 * math.sqrt(c * c - c_min * c_min)
+    v_box = 1.0
+    for j in range(d):
+        v_box *= world.hi[j] - world.lo[j]
+    box = math.pi * r1 * r2 >= v_box  # the unit disc's area times the half-axes
+    for attempt in range(p["informed_attempts"]):
+        if box:
+            out = uniform_in_bounds(world, rng)
+            inside = math.sqrt(dist2(start, out)) + math.sqrt(dist2(out, goal)) <= c
+        else:
+            z = [0.0] * d
+            s = 0.0
+            while s == 0.0:
+                s = 0.0
+                for j in range(d):
+                    z[j] = normal(rng)
+                    s += z[j] * z[j]
+            f = math.pow(rng.double(), 1.0 / d) / math.sqrt(s)
+            z = [v * f for v in z]
+            t = 0.0
+            for j in range(d):
+                t += z[j] * ((goal[j] - start[j]) / c_min)
+            out = [0.0] * d
+            for j in range(d):
+                a = (goal[j] - start[j]) / c_min
+                out[j] = 0.5 * (start[j] + goal[j]) + r1 * t * a + r2 * (z[j] - t * a)
+            inside = all(world.lo[j] <= out[j] <= world.hi[j] for j in range(d))
+        if inside and world.free(out):
+            return out, "informed", (attempt, int(box))
+    return world.random_state(rng), "informed_miss", (-1, -1)
+
+
 SAMPLERS = {
     "uniform": ref_uniform,
     "goal": ref_goal,
@@ -348,6 +393,7 @@ SAMPLERS = {
     "obstacle-based": ref_obstacle_based,
     "goal-zoom-msl": ref_goal_zoom_msl,
     "bridge-map": ref_bridge_map,
+    "informed": ref_informed,
 }
 
 
@@ -625,7 +671,8 @@ def family_rrt_star(world, start, goal, params, rng, slots, refs, data):
         for g in goals:
             if tree["cost"][g] < best:
                 best, best_node = tree["cost"][g], g
-        if best == 0.0 or k >= params["max_iterations"]:
+        world.best = best  # what the family publishes to its samplers
+        if best == 0.0 or best < params["cost_threshold"] or k >= params["max_iterations"]:
             break
         k += 1
         nodes = tree["nodes"]

@@ -19,7 +19,7 @@ def test_suites():
     narrow = suite_planners("narrow")
     assert set(narrow) <= set(BUILTIN) and set(DEFAULT_PLANNERS) < set(narrow)
     # every built-in planner that stops at its first path; the anytime RRT* ones do not
-    assert set(BUILTIN) - set(narrow) == {"rrt-star", "ncrrt-star"}
+    assert set(BUILTIN) - set(narrow) == {"rrt-star", "ncrrt-star", "informed-rrt-star"}
     for p in ("bridge-rrt", "gaussian-rrt", "obstacle-rrt", "rrt-goal-zoom-msl", "ncrrt-bridge"):
         assert p in narrow and p in extra_planners()
     assert not set(extra_planners()) & set(DEFAULT_PLANNERS)

@@ -396,6 +396,14 @@ for _pl in (
         special="narrow",
     ),
     Planner("rrt-blossom-connect", _BLOSSOM_DOC, family="rrt-blossom-connect"),
+    Planner(
+        "informed-rrt-star",
+        "Informed RRT* (Gammell, Srinivasa and Barfoot 2014): RRT* whose targets, once a "
+        "path of cost c exists, are uniform in the prolate hyperspheroid of the start, "
+        "the goal and c; goal bias.",
+        schedule=(Slot("goal", prob="goal_bias"), Slot("informed")),
+        family="rrt-star",
+    ),
 ):
     register_planner(_pl)
 

@@ -366,7 +366,7 @@ def best_cost(world):
     a = world.wctx[X_BEST]
     if a == 0:
         return np.inf
-    return carray(f64_ptr(a), (2,))[0]
+    return f64_ptr(a)[0]  # a pointer, not an array: callable without reference counting
 
 
 @njit(**JIT_RECORD)
@@ -376,7 +376,7 @@ def goal_slack(world):
     a = world.wctx[X_BEST]
     if a == 0:
         return np.inf
-    return carray(f64_ptr(a), (2,))[1]
+    return f64_ptr(a)[1]
 
 
 # ---------------------------------------------------------------- sampler context

@@ -24,6 +24,7 @@ _BUILTIN = {
     "obstacle-based": "obstacle_based",
     "goal-zoom-msl": "goal_zoom_msl",
     "bridge-map": "bridge_map",
+    "informed": "informed",
 }
 _SAMPLERS: Registry[Sampler] = Registry("sampler", Sampler, __name__, "SAMPLER", _BUILTIN)
 

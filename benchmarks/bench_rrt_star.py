@@ -1,0 +1,261 @@
+"""RRT* per iteration as the tree grows, and Informed RRT* against RRT* (issue 22).
+
+Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
+                  [--part iterations|anytime|all] [--seeds N] [--ompl]
+
+1. Per iteration at 10^3, 10^4 and 10^5 nodes, on an open 500 x 500 map and on the
+   paper's scenarios S1-S4: rrt-star (near sets from the k-d index, the default),
+   rrt-star with ``near="scan"`` (the linear scan it replaced; up to 10^4 nodes in
+   --quick, it is O(n) per iteration) and rrt-basic. So that every planner grows a tree
+   that large, the goal is sealed in a blocked square (half-width 25 cells, a 3 x 3 free
+   pocket around the goal): no run succeeds and each runs its whole budget; the rest of
+   the map is the scenario's. The figure at N nodes is the marginal cost of the
+   iterations that grow the tree from N/2 to N nodes: (t(K_N) - t(K_N/2)) / (K_N - K_N/2),
+   each t the median of `repeats` runs of the same seed (the first K_N/2 iterations of
+   the longer run are the shorter run), K the iterations that reach that tree size.
+   Times are PlanResult.time_s (the compiled call). Printed: microseconds per
+   iteration, the ratio to rrt-basic at the same size, and the growth from 10^3 to 10^5
+   nodes beside log(10^5) / log(10^3) = 1.67 (logarithmic growth) and 100 (linear).
+2. Anytime: rrt-star and informed-rrt-star (and, with --ompl when ``import ompl`` works,
+   OMPL's RRTstar and InformedRRTstar through a Python validity checker on the same map)
+   on S1-S4 with a 2 s budget per run: the median best cost at 0.1, 0.5 and 2 s over
+   `seeds` seeds (read off each run's best-cost trace, so one run gives all three), and
+   how far that is above the best known cost (the any-angle grid path,
+   `ncrrt.any_angle_path`, or the best any run found, whichever is shorter). A budget
+   with fewer than half the runs solved shows '-'.
+
+--quick: repeats 3 (1 at 10^5 nodes), 5 seeds; --full: repeats 5, the scan up to 10^5
+nodes, 20 seeds. The machine's load shows in every figure: compare ratios measured in
+one run, not figures of different runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+
+import numpy as np
+
+import ncrrt
+
+SCENARIOS = ("scenario1", "scenario2", "scenario3", "scenario4")
+SIZES = (1_000, 10_000, 100_000)
+BUDGETS = (0.1, 0.5, 2.0)
+
+
+# ---------------------------------------------------------------- 1. per iteration
+def sealed(blocked: np.ndarray, goal) -> np.ndarray:
+    """`blocked` with the goal sealed in: a blocked square of half-width 25 cells around
+    the goal cell, but for the 3 x 3 cells around it."""
+    b = blocked.copy()
+    c, r = int(goal[0]), int(goal[1])
+    rows, cols = b.shape
+    b[max(0, r - 25) : r + 26, max(0, c - 25) : c + 26] = True
+    b[max(0, r - 1) : r + 2, max(0, c - 1) : c + 2] = False
+    return b
+
+
+def maps() -> list[tuple[str, np.ndarray, tuple, tuple]]:
+    out = []
+    open_map = np.zeros((500, 500), dtype=bool)
+    out.append(("open", sealed(open_map, (440, 250)), (60.0, 250.0), (440.5, 250.5)))
+    for name in SCENARIOS:
+        sc = ncrrt.load_scenario(name)
+        blocked = np.asarray(sc.map.blocked, dtype=bool)
+        out.append((name, sealed(blocked, sc.goal), tuple(sc.start), tuple(sc.goal)))
+    return out
+
+
+def run(blocked, start, goal, planner, k, **kw) -> ncrrt.PlanResult:
+    return ncrrt.plan(blocked, start, goal, planner=planner, seed=0, max_iterations=k, **kw)
+
+
+def iterations_for(blocked, start, goal, planner, n, kw) -> int:
+    """Iterations after which the tree holds about `n` nodes (two proportional steps)."""
+    k = n
+    for _ in range(2):
+        got = len(run(blocked, start, goal, planner, k, **kw).nodes)
+        k = max(2, math.ceil(k * n / max(got, 1)))
+    return k
+
+
+def timed(blocked, start, goal, planner, k, kw, repeats) -> tuple[float, int]:
+    ts, nodes = [], 0
+    for _ in range(repeats):
+        r = run(blocked, start, goal, planner, k, **kw)
+        assert not r.success  # the goal is sealed
+        ts.append(r.time_s)
+        nodes = len(r.nodes)
+    return statistics.median(ts), nodes
+
+
+def per_iteration(quick: bool) -> None:
+    repeats = 3 if quick else 5
+    variants = [
+        ("rrt-basic", "rrt-basic", {}),
+        ("rrt-star (kd)", "rrt-star", {"near": "kd"}),
+        ("rrt-star (scan)", "rrt-star", {"near": "scan"}),
+    ]
+    print("## Per iteration (us), marginal over the growth from N/2 to N nodes\n")
+    print("Goal sealed in (no run succeeds); rrt-star with its defaults (rewire='radius').\n")
+    head = " | ".join(f"{n:,} nodes" for n in SIZES)
+    print(f"| map | planner | {head} | growth 10^3 -> 10^5 | vs rrt-basic at each size |")
+    print("|---|---|" + "---|" * len(SIZES) + "---|---|")
+    for name, blocked, start, goal in maps():
+        base: dict[int, float] = {}
+        for label, planner, kw in variants:
+            cells = []
+            us: dict[int, float] = {}
+            for n in SIZES:
+                if label.endswith("(scan)") and quick and n > 10_000:
+                    cells.append("-")
+                    continue
+                reps = repeats if n < 100_000 or not quick else 1
+                k_hi = iterations_for(blocked, start, goal, planner, n, kw)
+                k_lo = iterations_for(blocked, start, goal, planner, n // 2, kw)
+                t_hi, n_hi = timed(blocked, start, goal, planner, k_hi, kw, reps)
+                t_lo, _ = timed(blocked, start, goal, planner, k_lo, kw, reps)
+                v = 1e6 * (t_hi - t_lo) / max(k_hi - k_lo, 1)
+                us[n] = v
+                cells.append(f"{v:.2f} (n={n_hi:,})")
+            if planner == "rrt-basic":
+                base = us
+            growth = f"{us[SIZES[-1]] / us[SIZES[0]]:.2f}x" if SIZES[-1] in us else "-"
+            ratios = ", ".join(
+                f"{us[n] / base[n]:.1f}x" for n in SIZES if n in us and n in base and base[n] > 0
+            )
+            print(f"| {name} | {label} | {' | '.join(cells)} | {growth} | {ratios} |")
+    print(
+        f"\nlog(10^5) / log(10^3) = {math.log(1e5) / math.log(1e3):.2f}: a cost growing "
+        "logarithmically with the nodes grows about this much; linearly, 100x."
+    )
+
+
+# ---------------------------------------------------------------- 2. anytime
+def best_at(progress: np.ndarray, t: float) -> float:
+    """The best cost a run's trace (seconds, iteration, cost) had reached by time t."""
+    c = math.inf
+    for s, _, cost in progress:
+        if s <= t:
+            c = cost
+    return c
+
+
+def ompl_runs(sc, planner_name: str, seeds: int, budget: float) -> list[list[tuple]]:
+    """OMPL's planner on the scenario's map: a Python validity checker (the cell of the
+    point free), motions checked at OMPL's default resolution; best cost at each budget
+    from a progress callback read as the run goes (one run per seed, `budget` s)."""
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
+
+    ou.setLogLevel(ou.LOG_NONE)
+    m = sc.map
+    rows, cols = m.blocked.shape
+    space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0, 0.0)
+    bounds.setHigh(0, float(cols))
+    bounds.setLow(1, 0.0)
+    bounds.setHigh(1, float(rows))
+    space.setBounds(bounds)
+    blocked = np.asarray(m.blocked, dtype=bool)
+
+    def valid(state) -> bool:
+        x, y = state[0], state[1]
+        if not (0.0 <= x < cols and 0.0 <= y < rows):
+            return False
+        return not blocked[int(y), int(x)]
+
+    out = []
+    for seed in range(seeds):
+        ou.RNG.setSeed(seed + 1)
+        ss = og.SimpleSetup(space)
+        ss.setStateValidityChecker(ob.StateValidityCheckerFn(valid))
+        start, goal = ob.State(space), ob.State(space)
+        start[0], start[1] = float(sc.start[0]), float(sc.start[1])
+        goal[0], goal[1] = float(sc.goal[0]), float(sc.goal[1])
+        ss.setStartAndGoalStates(start, goal, 0.5)
+        si = ss.getSpaceInformation()
+        obj = ob.PathLengthOptimizationObjective(si)
+        ss.setOptimizationObjective(obj)
+        planner = getattr(og, planner_name)(si)
+        planner.setRange(20.0)
+        ss.setPlanner(planner)
+        ss.setup()
+        got = []
+        t0 = time.perf_counter()
+        pdef = ss.getProblemDefinition()
+        for b in BUDGETS:
+            left = b - (time.perf_counter() - t0)
+            if left > 0:
+                ss.solve(left)
+            c = pdef.getSolutionPath().length() if pdef.hasExactSolution() else math.inf
+            got.append((b, c))
+        out.append(got)
+    return out
+
+
+def anytime(seeds: int, with_ompl: bool) -> None:
+    planners = ["rrt-star", "informed-rrt-star"]
+    print(f"\n## Best cost at a time budget (median over {seeds} seeds; each run 2 s)\n")
+    head = " | ".join(f"{b:g} s" for b in BUDGETS)
+    print(f"| scenario | best known | planner | {head} | solved at 2 s |")
+    print("|---|---|---|" + "---|" * len(BUDGETS) + "---|")
+    for name in SCENARIOS:
+        sc = ncrrt.load_scenario(name)
+        rows: dict[str, list[list[float]]] = {}
+        for pl in planners:
+            costs = []
+            for seed in range(seeds):
+                r = ncrrt.plan(sc.map, sc.start, sc.goal, planner=pl, seed=seed, max_time=BUDGETS[-1])
+                costs.append([best_at(r.progress, b) for b in BUDGETS])
+            rows[pl] = costs
+        if with_ompl:
+            for opl in ("RRTstar", "InformedRRTstar"):
+                runs = ompl_runs(sc, opl, seeds, BUDGETS[-1])
+                rows[f"OMPL {opl}"] = [[c for _, c in r] for r in runs]
+        aa = ncrrt.any_angle_path(sc.map, sc.start, sc.goal)
+        known = min(
+            [float(aa.length) if aa is not None and np.isfinite(aa.length) else math.inf]
+            + [c for costs in rows.values() for run_ in costs for c in run_]
+        )
+        for pl, costs in rows.items():
+            cells = []
+            for j in range(len(BUDGETS)):
+                col = [c[j] for c in costs]
+                solved = [c for c in col if np.isfinite(c)]
+                if len(solved) * 2 < len(col):
+                    cells.append("-")
+                    continue
+                med = statistics.median(col)
+                cells.append(f"{med:.1f} (+{100 * (med / known - 1):.1f}%)")
+            n_solved = sum(np.isfinite(c[-1]) for c in costs)
+            print(
+                f"| {name} | {known:.1f} | {pl} | {' | '.join(cells)} | {n_solved}/{len(costs)} |"
+            )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    g = ap.add_mutually_exclusive_group()
+    g.add_argument("--quick", action="store_true", help="the default: a few minutes")
+    g.add_argument("--full", action="store_true", help="more repeats, seeds and sizes")
+    ap.add_argument("--part", choices=("iterations", "anytime", "all"), default="all")
+    ap.add_argument("--seeds", type=int, default=None, help="seeds of the anytime part")
+    ap.add_argument("--ompl", action="store_true", help="also OMPL's planners (import ompl)")
+    a = ap.parse_args()
+    quick = not a.full
+    seeds = a.seeds or (5 if quick else 20)
+    ncrrt.plan(np.zeros((8, 8), dtype=bool), (1, 1), (6, 6), planner="rrt-star", seed=0)
+    ncrrt.plan(np.zeros((8, 8), dtype=bool), (1, 1), (6, 6), planner="rrt-basic", seed=0)
+    if a.part in ("iterations", "all"):
+        per_iteration(quick)
+    if a.part in ("anytime", "all"):
+        anytime(seeds, a.ompl)
+
+
+if __name__ == "__main__":
+    main()
