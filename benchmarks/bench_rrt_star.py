@@ -51,7 +51,6 @@ def sealed(blocked: np.ndarray, goal) -> np.ndarray:
     the goal cell, but for the 3 x 3 cells around it."""
     b = blocked.copy()
     c, r = int(goal[0]), int(goal[1])
-    rows, cols = b.shape
     b[max(0, r - 25) : r + 26, max(0, c - 25) : c + 26] = True
     b[max(0, r - 1) : r + 2, max(0, c - 1) : c + 2] = False
     return b
@@ -210,7 +209,9 @@ def anytime(seeds: int, with_ompl: bool) -> None:
         for pl in planners:
             costs = []
             for seed in range(seeds):
-                r = ncrrt.plan(sc.map, sc.start, sc.goal, planner=pl, seed=seed, max_time=BUDGETS[-1])
+                r = ncrrt.plan(
+                    sc.map, sc.start, sc.goal, planner=pl, seed=seed, max_time=BUDGETS[-1]
+                )
                 costs.append([best_at(r.progress, b) for b in BUDGETS])
             rows[pl] = costs
         if with_ompl:
