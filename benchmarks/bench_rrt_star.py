@@ -24,6 +24,10 @@ Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
    `ncrrt.any_angle_path`, or the best any run found, whichever is shorter). A budget
    with fewer than half the runs solved shows '-'.
 
+3. Time budgets: rrt-star with max_time 0.14 s and 1 s on S1-S4 (`seeds` seeds each):
+   the median and largest PlanResult.time_s (the compiled call, allocation included)
+   and wall time of the whole ``plan()`` call, against the budget.
+
 --quick: repeats 3 (1 at 10^5 nodes), 5 seeds; --full: repeats 5, the scan up to 10^5
 nodes, 20 seeds. The machine's load shows in every figure: compare ratios measured in
 one run, not figures of different runs.
@@ -239,12 +243,36 @@ def anytime(seeds: int, with_ompl: bool) -> None:
             )
 
 
+# ---------------------------------------------------------------- 3. time budgets
+def budgets(seeds: int, planner: str = "rrt-star") -> None:
+    """rrt-star's elapsed time against its time budget."""
+    print(f"\n## {planner}: elapsed against max_time ({seeds} seeds x S1-S4)\n")
+    print("| max_time (s) | time_s median | time_s max | plan() wall median | wall max |")
+    print("|---|---|---|---|---|")
+    scs = [ncrrt.load_scenario(n) for n in SCENARIOS]
+    for budget in (0.14, 1.0):
+        ts, walls = [], []
+        for sc in scs:
+            for seed in range(seeds):
+                t0 = time.perf_counter()
+                r = ncrrt.plan(
+                    sc.map, sc.start, sc.goal, planner=planner, seed=seed, max_time=budget
+                )
+                walls.append(time.perf_counter() - t0)
+                ts.append(r.time_s)
+        mt, mw = statistics.median(ts), statistics.median(walls)
+        print(
+            f"| {budget:g} | {mt:.4f} ({100 * (mt / budget - 1):+.1f}%) | {max(ts):.4f} "
+            f"| {mw:.4f} ({100 * (mw / budget - 1):+.1f}%) | {max(walls):.4f} |"
+        )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--quick", action="store_true", help="the default: a few minutes")
     g.add_argument("--full", action="store_true", help="more repeats, seeds and sizes")
-    ap.add_argument("--part", choices=("iterations", "anytime", "all"), default="all")
+    ap.add_argument("--part", choices=("iterations", "anytime", "budget", "all"), default="all")
     ap.add_argument("--seeds", type=int, default=None, help="seeds of the anytime part")
     ap.add_argument("--ompl", action="store_true", help="also OMPL's planners (import ompl)")
     a = ap.parse_args()
@@ -254,6 +282,8 @@ def main() -> None:
     ncrrt.plan(np.zeros((8, 8), dtype=bool), (1, 1), (6, 6), planner="rrt-basic", seed=0)
     if a.part in ("iterations", "all"):
         per_iteration(quick)
+    if a.part in ("budget", "all"):
+        budgets(seeds)
     if a.part in ("anytime", "all"):
         anytime(seeds, a.ompl)
 

@@ -14,7 +14,13 @@ The world (``world``: what a sampler receives, ``run.world`` in a loop):
     shortest way round on wrapped axes); steer(world, src, target, dd, step, out);
     wrap_point(world, p) (wrapped axes back into range, in place);
     ``world.lo``, ``world.hi`` (bounds), ``world.counts`` (counters, `ncrrt.codes.C_*`),
-    ``world.vecs`` (4 x d scratch), ``world.buf`` / ``world.okbuf`` (scratch rows).
+    ``world.vecs`` (4 x d scratch), ``world.buf`` / ``world.okbuf`` (scratch rows);
+    best_cost(world) -> the best solution's cost the run's family has published (rrt-star:
+    its best path length; inf before the first solution or when the family publishes
+    none) and goal_slack(world) -> how far from the goal point a solution may end (0, a
+    ball's tolerance, inf when unbounded): what the informed sampler aims with. An
+    anytime family of your own publishes with publish_best(world, best) (best: float64[2]
+    = (cost, slack), alive until unpublish_best(world)).
 Trees and moves (``tree`` is ``run.tree`` or ``run.tree2``):
     draw_target(run, tree, k) -> (slot, outcome) into ``run.target``; record(run, k, slot,
     outcome); nearest(world, tree, q) -> index; extend(world, tree, target, step, goal,
@@ -93,12 +99,16 @@ from ._kernels.tree import (
 )
 from ._kernels.world import (
     F_ABORT,
+    best_cost,
     dist2,
+    goal_slack,
     motion_free,
     point_free,
+    publish_best,
     random_state,
     steer,
     uniform_in_bounds,
+    unpublish_best,
     wrap_point,
 )
 from .codes import (
@@ -145,6 +155,7 @@ __all__ = [
     "TRAPPED",
     "T_BEST",
     "aborted",
+    "best_cost",
     "budget_start",
     "budget_stop",
     "connect",
@@ -153,6 +164,7 @@ __all__ = [
     "extend",
     "extend_from",
     "goal_node_in_tree",
+    "goal_slack",
     "goal_step",
     "in_goal",
     "integer_below",
@@ -163,6 +175,7 @@ __all__ = [
     "next_target",
     "normal",
     "point_free",
+    "publish_best",
     "random_state",
     "reach_goal",
     "reach_goal_check",
@@ -177,5 +190,6 @@ __all__ = [
     "two_tree_end",
     "uniform",
     "uniform_in_bounds",
+    "unpublish_best",
     "wrap_point",
 ]
