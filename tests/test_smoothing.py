@@ -118,9 +118,7 @@ def test_wrapped_axes():
     def free(q):
         return not (1.0 < q[0] < 5.0 and q[1] < 0.8)
 
-    sp = ncrrt.BoxSpace(
-        [0.0, 0.0], [2 * math.pi, 1.0], free, resolution=0.01, wrap=[True, False]
-    )
+    sp = ncrrt.BoxSpace([0.0, 0.0], [2 * math.pi, 1.0], free, resolution=0.01, wrap=[True, False])
     r = ncrrt.plan(sp, (0.5, 0.5), (5.5, 0.5), planner="rrt-basic", seed=3, step=0.3)
     assert r.success
     s = smooth_path(r)
