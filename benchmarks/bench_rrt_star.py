@@ -13,7 +13,9 @@ Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
    iterations that grow the tree from N/2 to N nodes: (t(K_N) - t(K_N/2)) / (K_N - K_N/2),
    each t the median of `repeats` runs of the same seed (the first K_N/2 iterations of
    the longer run are the shorter run), K the iterations that reach that tree size.
-   Times are PlanResult.time_s (the compiled call). Printed: microseconds per
+   Times are the CPU time of the ``plan()`` call (its fixed costs cancel in the
+   difference; wall time on a machine shared with other jobs swings by more than the
+   differences measured). Printed: microseconds per
    iteration, the ratio to rrt-basic at the same size, and the growth from 10^3 to 10^5
    nodes beside log(10^5) / log(10^3) = 1.67 (logarithmic growth) and 100 (linear).
 2. Anytime: rrt-star and informed-rrt-star (and, with --ompl when ``import ompl`` works,
@@ -85,11 +87,14 @@ def iterations_for(blocked, start, goal, planner, n, kw) -> int:
 
 
 def timed(blocked, start, goal, planner, k, kw, repeats) -> tuple[float, int]:
+    """Median CPU seconds of this thread over `repeats` identical runs (CPU time, not
+    wall time: on a shared machine a run is descheduled at random) and the tree size."""
     ts, nodes = [], 0
     for _ in range(repeats):
+        t0 = time.thread_time()
         r = run(blocked, start, goal, planner, k, **kw)
+        ts.append(time.thread_time() - t0)
         assert not r.success  # the goal is sealed
-        ts.append(r.time_s)
         nodes = len(r.nodes)
     return statistics.median(ts), nodes
 
@@ -106,6 +111,7 @@ def per_iteration(quick: bool) -> None:
     head = " | ".join(f"{n:,} nodes" for n in SIZES)
     print(f"| map | planner | {head} | growth 10^3 -> 10^5 | vs rrt-basic at each size |")
     print("|---|---|" + "---|" * len(SIZES) + "---|---|")
+    ks: dict[tuple, int] = {}
     for name, blocked, start, goal in maps():
         base: dict[int, float] = {}
         for label, planner, kw in variants:
@@ -116,8 +122,13 @@ def per_iteration(quick: bool) -> None:
                     cells.append("-")
                     continue
                 reps = repeats if n < 100_000 or not quick else 1
-                k_hi = iterations_for(blocked, start, goal, planner, n, kw)
-                k_lo = iterations_for(blocked, start, goal, planner, n // 2, kw)
+                # kd and scan grow the same tree: their iteration counts are shared
+                for size in (n, n // 2):
+                    if (name, planner, size) not in ks:
+                        ks[name, planner, size] = iterations_for(
+                            blocked, start, goal, planner, size, kw
+                        )
+                k_hi, k_lo = ks[name, planner, n], ks[name, planner, n // 2]
                 t_hi, n_hi = timed(blocked, start, goal, planner, k_hi, kw, reps)
                 t_lo, _ = timed(blocked, start, goal, planner, k_lo, kw, reps)
                 v = 1e6 * (t_hi - t_lo) / max(k_hi - k_lo, 1)

@@ -77,15 +77,17 @@ def test_radius_query_equals_brute_force(n, d, seed, wrapped, coarse):
     pts, lo, hi, period = random_points(rng, n, d, wrapped, coarse)
     index, stack = build_index(pts)
     out = np.empty(n, dtype=np.int64)
+    out_d = np.empty(n)
     for _ in range(15):
         q = lo + (hi - lo) * rng.random(d)
         if coarse and rng.random() < 0.5:
             q = pts[rng.integers(n)].copy()  # the query on a point: distance 0 ties
         r = float(rng.choice([0.0, 0.3, 1.0, 2.5, 6.0, 40.0]))
         r2 = r * r
-        m = nn.nn_radius(*index, pts, n, q, r2, period, stack, out)
+        m = nn.nn_radius(*index, pts, n, q, r2, period, stack, out, out_d)
         want = [i for i in range(n) if scan_d2(pts[i], q, period) <= r2]
         assert out[:m].tolist() == want  # the scan's set, in the scan's (index) order
+        assert out_d[:m].tolist() == [scan_d2(pts[i], q, period) for i in want]  # bit for bit
         got = set(want)
         for i in range(n):  # and what it means geometrically
             g = geometric_d2(pts[i], q, period)
@@ -117,6 +119,7 @@ def test_k_nearest_query_equals_brute_force(n, d, seed, wrapped, coarse):
         ranked = sorted(range(n), key=lambda i: (scan_d2(pts[i], q, period), i))
         assert m == min(kk, n)
         assert out[:m].tolist() == sorted(ranked[:kk])  # ties: the lower index
+        assert out_d[:m].tolist() == [scan_d2(pts[i], q, period) for i in out[:m]]
         far = max(geometric_d2(pts[i], q, period) for i in out[:m])
         for i in set(range(n)) - set(out[:m].tolist()):
             assert geometric_d2(pts[i], q, period) >= far - 1e-9
@@ -130,9 +133,9 @@ def test_queries_after_the_index_fell_back_to_scans():
     assert index[4][2] != 0  # the fallback flag
     q = np.array([1.0, 1.2])
     out = np.empty(len(pts), dtype=np.int64)
-    m = nn.nn_radius(*index, pts, len(pts), q, 0.25, np.zeros(0), stack, out)
-    assert out[:m].tolist() == [i for i in range(len(pts)) if scan_d2(pts[i], q, ()) <= 0.25]
     out_d = np.empty(len(pts))
+    m = nn.nn_radius(*index, pts, len(pts), q, 0.25, np.zeros(0), stack, out, out_d)
+    assert out[:m].tolist() == [i for i in range(len(pts)) if scan_d2(pts[i], q, ()) <= 0.25]
     m = nn.nn_knearest(*index, pts, len(pts), q, 45, np.zeros(0), stack, out, out_d)
     ranked = sorted(range(len(pts)), key=lambda i: (scan_d2(pts[i], q, ()), i))
     assert out[:m].tolist() == sorted(ranked[:45])
@@ -141,10 +144,12 @@ def test_queries_after_the_index_fell_back_to_scans():
 def test_sort_indices():
     rng = np.random.default_rng(3)
     for m in (0, 1, 2, 5, 17, 200):
-        a = rng.integers(0, 1000, size=m + 3)
+        a = rng.permutation(1000)[: m + 3].astype(np.int64)
+        b = a * 0.5
         want = sorted(a[:m].tolist()) + a[m:].tolist()
-        nn.sort_indices(a, m)
+        nn.sort_indices(a, b, m)
         assert a.tolist() == want
+        assert (b == a * 0.5).all()  # carried along
 
 
 # ---------------------------------------------------------------- the trees

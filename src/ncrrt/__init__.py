@@ -39,6 +39,8 @@ def __getattr__(name: str):
         "any_angle_path": "gridsearch",
         "octile_path": "gridsearch",
         "MidGreyWarning": "formats",
+        "SmoothedPath": "smoothing",
+        "smooth_path": "smoothing",
     }
     if name in lazy:
         import importlib
@@ -70,6 +72,7 @@ __all__ = [
     "Scenario",
     "Session",
     "Slot",
+    "SmoothedPath",
     "Status",
     "__version__",
     "any_angle_path",
@@ -90,5 +93,6 @@ __all__ = [
     "register_sampler",
     "scenarios",
     "simplify",
+    "smooth_path",
     "warmup",
 ]

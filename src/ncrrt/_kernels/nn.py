@@ -402,34 +402,41 @@ def _box_d2(nn_f, node, q, period, wrapped):
 
 
 @njit(**JIT_LEAF)
-def sort_indices(a, m):
-    """Sort ``a[:m]`` (int64) in increasing order, in place (Shell's sort: no allocation)."""
+def sort_indices(a, b, m):
+    """Sort ``a[:m]`` (int64) in increasing order, in place, ``b[:m]`` (float64) moved
+    along with it (Shell's sort: no allocation)."""
     gap = 1
     while gap < m // 3:
         gap = 3 * gap + 1
     while gap >= 1:
         for i in range(gap, m):
             v = a[i]
+            w = b[i]
             j = i
             while j >= gap and a[j - gap] > v:
                 a[j] = a[j - gap]
+                b[j] = b[j - gap]
                 j -= gap
             a[j] = v
+            b[j] = w
         gap //= 3
 
 
 @njit(**JIT_NORC)
-def nn_radius(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, stack, out):
+def nn_radius(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, stack, out, out_d):
     """Every point whose squared distance to `q` is at most `r2`: their indices written to
-    ``out[:m]`` in increasing order; returns m. `nodes` (the first `n_nodes` rows) is
-    scanned instead when the index fell back to linear scans; `stack` is `nn_query`'s
-    scratch; `period` the axis periods (empty: flat; see the module docs)."""
+    ``out[:m]`` in increasing order, their squared distances to ``out_d[:m]``; returns m.
+    `nodes` (the first `n_nodes` rows) is scanned instead when the index fell back to
+    linear scans; `stack` is `nn_query`'s scratch; `period` the axis periods (empty: flat;
+    see the module docs)."""
     wrapped = period.shape[0] != 0
     m = 0
     if meta[2] != 0:
         for i in range(n_nodes):
-            if _point_d2(nodes, i, q, period, wrapped) <= r2:
+            dd = _point_d2(nodes, i, q, period, wrapped)
+            if dd <= r2:
                 out[m] = i
+                out_d[m] = dd
                 m += 1
         return m
     stack[0, 0] = 0.0
@@ -449,10 +456,12 @@ def nn_radius(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, s
             continue
         slot = nn_i[node, NN_LEAF]
         for t in range(leaf_i[slot, 0]):
-            if _leaf_d2(leaf_p, slot, t, q, period, wrapped) <= r2:
+            dd = _leaf_d2(leaf_p, slot, t, q, period, wrapped)
+            if dd <= r2:
                 out[m] = leaf_i[slot, 1 + t]
+                out_d[m] = dd
                 m += 1
-    sort_indices(out, m)
+    sort_indices(out, out_d, m)
     return m
 
 
@@ -498,8 +507,8 @@ def _heap_push(hi, hd, m, kk, idx, dd):
 def nn_knearest(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, kk, period, stack, out, out_d):
     """The `kk` points nearest to `q` (ties: the lower index; that is, the `kk` least
     pairs (squared distance, index)): their indices written to ``out[:m]`` in increasing
-    order, m = min(kk, points); returns m. ``out_d`` is float scratch of `kk` entries;
-    the other arguments as in `nn_radius`."""
+    order, their squared distances to ``out_d[:m]``, m = min(kk, points); returns m. The
+    other arguments as in `nn_radius`."""
     wrapped = period.shape[0] != 0
     m = 0
     if kk <= 0:
@@ -507,7 +516,7 @@ def nn_knearest(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, kk, period,
     if meta[2] != 0:
         for i in range(n_nodes):
             m = _heap_push(out, out_d, m, kk, i, _point_d2(nodes, i, q, period, wrapped))
-        sort_indices(out, m)
+        sort_indices(out, out_d, m)
         return m
     stack[0, 0] = 0.0
     stack[0, 1] = 0.0
@@ -539,5 +548,5 @@ def nn_knearest(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, kk, period,
         for t in range(leaf_i[slot, 0]):
             dd = _leaf_d2(leaf_p, slot, t, q, period, wrapped)
             m = _heap_push(out, out_d, m, kk, leaf_i[slot, 1 + t], dd)
-    sort_indices(out, m)
+    sort_indices(out, out_d, m)
     return m

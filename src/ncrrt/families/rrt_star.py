@@ -245,15 +245,16 @@ def _propagate(tree, cost, first, nxt, stack, root):
 @njit(**JIT)
 def _near_set(tree, q, n, radius_mode, r2, kk, near, near_d):
     """The near set of point `q` among the first `n` nodes of `tree`, written to `near`
-    in index order: with `radius_mode` every node within squared distance `r2`, else the
-    `kk` nearest (ties: the lower index; `near_d` holds their squared distances while
-    they are selected). Returns its size."""
+    in index order, with their squared distances (``pdist2(period, node, q)``) in
+    `near_d`: with `radius_mode` every node within squared distance `r2`, else the `kk`
+    nearest (ties: the lower index). Returns its size. The linear scan (``near="scan"``)."""
     m = 0
     if radius_mode:
         for i in range(n):
             dd = pdist2(tree.period, tree.nodes[i], q)
             if dd <= r2:
                 near[m] = i
+                near_d[m] = dd
                 m += 1
         return m
     for i in range(n):
@@ -272,11 +273,14 @@ def _near_set(tree, q, n, radius_mode, r2, kk, near, near_d):
     # choose-parent and rewire see the k nearest in index order, like the radius mode
     for a in range(1, m):
         v = near[a]
+        w = near_d[a]
         b = a
         while b > 0 and near[b - 1] > v:
             near[b] = near[b - 1]
+            near_d[b] = near_d[b - 1]
             b -= 1
         near[b] = v
+        near_d[b] = w
     return m
 
 
@@ -300,6 +304,7 @@ def near_set(tree, q, n, radius_mode, r2, kk, near, near_d, scan):
             tree.period,
             tree.stack,
             near,
+            near_d,
         )
     return nn_knearest(
         tree.nn_i,
@@ -361,11 +366,12 @@ def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rr
         m = near_set(tree, new, n, False, 0.0, kk, near, near_d, scan)
     parent = x_near
     c_min = cost[x_near] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
+    # near_d[a] is pdist2(period, nodes[x], new), bit for bit: the near set computed it
     for a in range(m):
         x = near[a]
-        if x == x_near:
+        if x == x_near or cost[x] >= c_min:  # cost[x] + a distance cannot be below c_min
             continue
-        c = cost[x] + math.sqrt(pdist2(tree.period, tree.nodes[x], new))
+        c = cost[x] + math.sqrt(near_d[a])
         if c < c_min and motion_free(world, tree.nodes[x], new):
             c_min = c
             parent = x
@@ -377,11 +383,15 @@ def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rr
         world.counts[C_EXTEND_REACHED] += 1
     else:
         world.counts[C_EXTEND_ADVANCED] += 1
+    flat = tree.period.shape[0] == 0
     for a in range(m):
         x = near[a]
-        if x == parent:
+        if x == parent or cost[x] <= c_min:  # c_min + a distance cannot be below cost[x]
             continue
-        c = c_min + math.sqrt(pdist2(tree.period, tree.nodes[i], tree.nodes[x]))
+        # flat: |new - x|^2 is near_d[a] bit for bit (a negated difference squares the
+        # same); wrapped, the shortest way round is taken from new, as before
+        dd = near_d[a] if flat else pdist2(tree.period, tree.nodes[i], tree.nodes[x])
+        c = c_min + math.sqrt(dd)
         if c < cost[x] and motion_free(world, tree.nodes[i], tree.nodes[x]):
             _unlink(first, nxt, x, tree.parents[x])
             tree.parents[x] = i
