@@ -11,7 +11,7 @@ Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
    pocket around the goal): no run succeeds and each runs its whole budget; the rest of
    the map is the scenario's. The figure at N nodes is the marginal cost of the
    iterations that grow the tree from N/2 to N nodes: (t(K_N) - t(K_N/2)) / (K_N - K_N/2),
-   each t the median of `repeats` runs of the same seed (the first K_N/2 iterations of
+   each t the least of `repeats` runs of the same seed (the first K_N/2 iterations of
    the longer run are the shorter run), K the iterations that reach that tree size.
    Times are the CPU time of the ``plan()`` call (its fixed costs cancel in the
    difference; wall time on a machine shared with other jobs swings by more than the
@@ -30,7 +30,7 @@ Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
    the median and largest PlanResult.time_s (the compiled call, allocation included)
    and wall time of the whole ``plan()`` call, against the budget.
 
---quick: repeats 3 (1 at 10^5 nodes), 5 seeds; --full: repeats 5, the scan up to 10^5
+--quick: repeats 5 (2 at 10^5 nodes), 5 seeds; --full: repeats 9, the scan up to 10^5
 nodes, 20 seeds. The machine's load shows in every figure: compare ratios measured in
 one run, not figures of different runs.
 """
@@ -87,8 +87,9 @@ def iterations_for(blocked, start, goal, planner, n, kw) -> int:
 
 
 def timed(blocked, start, goal, planner, k, kw, repeats) -> tuple[float, int]:
-    """Median CPU seconds of this thread over `repeats` identical runs (CPU time, not
-    wall time: on a shared machine a run is descheduled at random) and the tree size."""
+    """Least CPU seconds of this thread over `repeats` identical runs (CPU time, not wall
+    time: on a shared machine a run is descheduled at random; the least, since other
+    jobs only ever add to it, through the caches they share) and the tree size."""
     ts, nodes = [], 0
     for _ in range(repeats):
         t0 = time.thread_time()
@@ -96,11 +97,11 @@ def timed(blocked, start, goal, planner, k, kw, repeats) -> tuple[float, int]:
         ts.append(time.thread_time() - t0)
         assert not r.success  # the goal is sealed
         nodes = len(r.nodes)
-    return statistics.median(ts), nodes
+    return min(ts), nodes
 
 
 def per_iteration(quick: bool) -> None:
-    repeats = 3 if quick else 5
+    repeats = 5 if quick else 9
     variants = [
         ("rrt-basic", "rrt-basic", {}),
         ("rrt-star (kd)", "rrt-star", {"near": "kd"}),
@@ -121,7 +122,7 @@ def per_iteration(quick: bool) -> None:
                 if label.endswith("(scan)") and quick and n > 10_000:
                     cells.append("-")
                     continue
-                reps = repeats if n < 100_000 or not quick else 1
+                reps = repeats if n < 100_000 or not quick else 2
                 # kd and scan grow the same tree: their iteration counts are shared
                 for size in (n, n // 2):
                     if (name, planner, size) not in ks:
@@ -157,17 +158,21 @@ def best_at(progress: np.ndarray, t: float) -> float:
     return c
 
 
-def ompl_runs(sc, planner_name: str, seeds: int, budget: float) -> list[list[tuple]]:
-    """OMPL's planner on the scenario's map: a Python validity checker (the cell of the
-    point free), motions checked at OMPL's default resolution; best cost at each budget
-    from a progress callback read as the run goes (one run per seed, `budget` s)."""
+def ompl_runs(sc, planner_name: str, seeds: int) -> list[list[float]]:
+    """OMPL's planner on the scenario's map, as OMPL's Python users would run it: a
+    Python validity checker (the point's cell free), motions checked at 1 px (OMPL's
+    discrete motion validator; the exact traversal is ncrrt's), range 20 (ncrrt's step),
+    path length objective, the exact goal point. One run per seed: solve() to each budget
+    in turn, the tree kept between calls; the best cost at each budget. OMPL's RNG is
+    seeded once per process (it cannot be re-seeded per run), so its runs are not
+    repeatable one by one."""
     from ompl import base as ob
     from ompl import geometric as og
     from ompl import util as ou
 
     ou.setLogLevel(ou.LOG_NONE)
-    m = sc.map
-    rows, cols = m.blocked.shape
+    blocked = np.asarray(sc.map.blocked, dtype=bool)
+    rows, cols = blocked.shape
     space = ob.RealVectorStateSpace(2)
     bounds = ob.RealVectorBounds(2)
     bounds.setLow(0, 0.0)
@@ -175,39 +180,35 @@ def ompl_runs(sc, planner_name: str, seeds: int, budget: float) -> list[list[tup
     bounds.setLow(1, 0.0)
     bounds.setHigh(1, float(rows))
     space.setBounds(bounds)
-    blocked = np.asarray(m.blocked, dtype=bool)
 
     def valid(state) -> bool:
         x, y = state[0], state[1]
-        if not (0.0 <= x < cols and 0.0 <= y < rows):
-            return False
-        return not blocked[int(y), int(x)]
+        return 0.0 <= x < cols and 0.0 <= y < rows and not blocked[int(y), int(x)]
 
     out = []
-    for seed in range(seeds):
-        ou.RNG.setSeed(seed + 1)
+    for _ in range(seeds):
         ss = og.SimpleSetup(space)
-        ss.setStateValidityChecker(ob.StateValidityCheckerFn(valid))
-        start, goal = ob.State(space), ob.State(space)
+        ss.setStateValidityChecker(valid)
+        start, goal = space.allocState(), space.allocState()
         start[0], start[1] = float(sc.start[0]), float(sc.start[1])
         goal[0], goal[1] = float(sc.goal[0]), float(sc.goal[1])
-        ss.setStartAndGoalStates(start, goal, 0.5)
+        ss.setStartAndGoalStates(start, goal)
         si = ss.getSpaceInformation()
-        obj = ob.PathLengthOptimizationObjective(si)
-        ss.setOptimizationObjective(obj)
+        si.setStateValidityCheckingResolution(1.0 / space.getMaximumExtent())
+        ss.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
         planner = getattr(og, planner_name)(si)
         planner.setRange(20.0)
         ss.setPlanner(planner)
         ss.setup()
+        pdef = ss.getProblemDefinition()
         got = []
         t0 = time.perf_counter()
-        pdef = ss.getProblemDefinition()
         for b in BUDGETS:
             left = b - (time.perf_counter() - t0)
             if left > 0:
                 ss.solve(left)
-            c = pdef.getSolutionPath().length() if pdef.hasExactSolution() else math.inf
-            got.append((b, c))
+            ok = pdef.hasExactSolution()
+            got.append(ss.getSolutionPath().length() if ok else math.inf)
         out.append(got)
     return out
 
@@ -216,7 +217,7 @@ def anytime(seeds: int, with_ompl: bool) -> None:
     planners = ["rrt-star", "informed-rrt-star"]
     print(f"\n## Best cost at a time budget (median over {seeds} seeds; each run 2 s)\n")
     head = " | ".join(f"{b:g} s" for b in BUDGETS)
-    print(f"| scenario | best known | planner | {head} | solved at 2 s |")
+    print(f"| scenario | best known (any-angle) | planner | {head} | solved at 2 s |")
     print("|---|---|---|" + "---|" * len(BUDGETS) + "---|")
     for name in SCENARIOS:
         sc = ncrrt.load_scenario(name)
@@ -231,13 +232,9 @@ def anytime(seeds: int, with_ompl: bool) -> None:
             rows[pl] = costs
         if with_ompl:
             for opl in ("RRTstar", "InformedRRTstar"):
-                runs = ompl_runs(sc, opl, seeds, BUDGETS[-1])
-                rows[f"OMPL {opl}"] = [[c for _, c in r] for r in runs]
-        aa = ncrrt.any_angle_path(sc.map, sc.start, sc.goal)
-        known = min(
-            [float(aa.length) if aa is not None and np.isfinite(aa.length) else math.inf]
-            + [c for costs in rows.values() for run_ in costs for c in run_]
-        )
+                rows[f"OMPL {opl}"] = ompl_runs(sc, opl, seeds)
+        aa = float(ncrrt.any_angle_path(sc.map, sc.start, sc.goal).length)
+        known = min([aa] + [c for costs in rows.values() for run_ in costs for c in run_])
         for pl, costs in rows.items():
             cells = []
             for j in range(len(BUDGETS)):
@@ -250,7 +247,8 @@ def anytime(seeds: int, with_ompl: bool) -> None:
                 cells.append(f"{med:.1f} (+{100 * (med / known - 1):.1f}%)")
             n_solved = sum(np.isfinite(c[-1]) for c in costs)
             print(
-                f"| {name} | {known:.1f} | {pl} | {' | '.join(cells)} | {n_solved}/{len(costs)} |"
+                f"| {name} | {known:.1f} ({aa:.1f}) | {pl} | {' | '.join(cells)} "
+                f"| {n_solved}/{len(costs)} |"
             )
 
 

@@ -9,7 +9,10 @@ Each iteration k = 1..K draws a target from the schedule and inserts toward it:
    nodes nearest x_new (ties: the lower index); found by the tree's k-d index
    (``near="kd"``, `ncrrt._kernels.nn.nn_radius` / `nn_knearest`: O(log n + |near|) per
    query) or by a linear scan of the tree (``near="scan"``, O(n)). Both give the same
-   set in the same (index) order, so the same tree for the same seed;
+   set in the same (index) order, with the same squared distances, so the same tree
+   for the same seed. (The queries are kernels compiled into this family's own entry,
+   not moves by address: only this family uses them, and a move would have widened the
+   link table every family shares.);
 3. choose-parent: x_new joins the node of {x_near} + near set (in index order, x_near
    first) that gives it the least cost (path length from the start) over a free motion;
 4. rewire: every near node (index order) whose cost drops when reached through x_new,
