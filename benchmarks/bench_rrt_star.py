@@ -30,6 +30,12 @@ Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
    the median and largest PlanResult.time_s (the compiled call, allocation included)
    and wall time of the whole ``plan()`` call, against the budget.
 
+4. Smoothing (`ncrrt.smooth_path`): paths of rrt-basic, ncrrt and ncrrt-bridge on
+   S1-S4 (`paths` per scenario, seeds 0..), each smoothed; every smoothed path
+   re-checked segment by segment with the map's exact motion check (invalid: any
+   segment rejected), and its length, largest curvature (smooth parts), corners kept
+   sharp and time, beside the raw and the simplified paths.
+
 --quick: repeats 5 (2 at 10^5 nodes), 5 seeds; --full: repeats 9, the scan up to 10^5
 nodes, 20 seeds. The machine's load shows in every figure: compare ratios measured in
 one run, not figures of different runs.
@@ -276,6 +282,50 @@ def budgets(seeds: int, planner: str = "rrt-star") -> None:
         )
 
 
+# ---------------------------------------------------------------- 4. smoothing
+def smoothing(paths: int) -> None:
+    """smooth_path on planned paths: the exact re-check, length, curvature, time."""
+    import itertools
+
+    planners = ("rrt-basic", "ncrrt", "ncrrt-bridge")
+    print(f"\n## Smoothing ({paths} paths per scenario, planners {', '.join(planners)})\n")
+    print(
+        "| scenario | paths | invalid | smoothed (else shortcut path) | raw length | "
+        "simplified | smoothed | max curvature (median, 1/px) | corners (mean) | "
+        "time ms (median) |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    total = bad_total = 0
+    for name in SCENARIOS:
+        sc = ncrrt.load_scenario(name)
+        raw, simp, smo, curv, corners, ts = [], [], [], [], [], []
+        bad = n_smoothed = 0
+        for i in range(paths):
+            r = ncrrt.plan(sc.map, sc.start, sc.goal, planner=planners[i % 3], seed=i)
+            if not r.success:
+                continue
+            s = ncrrt.smooth_path(r, seed=i)
+            ok = all(sc.map.motion_free(a, b) for a, b in itertools.pairwise(s.path))
+            bad += not ok
+            n_smoothed += s.smoothed
+            raw.append(r.length)
+            simp.append(ncrrt.core.path_length(s.simplified))
+            smo.append(s.length)
+            if math.isfinite(s.max_curvature):
+                curv.append(s.max_curvature)
+            corners.append(s.corners)
+            ts.append(s.time_s)
+        total += len(raw)
+        bad_total += bad
+        kap = f"{statistics.median(curv):.3f}" if curv else "-"
+        print(
+            f"| {name} | {len(raw)} | {bad} | {n_smoothed} | {statistics.mean(raw):.1f} | "
+            f"{statistics.mean(simp):.1f} | {statistics.mean(smo):.1f} | {kap} | "
+            f"{statistics.mean(corners):.2f} | {1e3 * statistics.median(ts):.1f} |"
+        )
+    print(f"\n{bad_total} invalid of {total} smoothed paths.")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     g = ap.add_mutually_exclusive_group()
@@ -295,6 +345,8 @@ def main() -> None:
         budgets(seeds)
     if a.part in ("anytime", "all"):
         anytime(seeds, a.ompl)
+    if a.part in ("smoothing", "all"):
+        smoothing(a.paths or (30 if quick else 2500))
 
 
 if __name__ == "__main__":
