@@ -1,5 +1,5 @@
-"""`ncrrt.smoothing.smooth_path`: a B-spline of the simplified path that the exact
-check accepts (re-checked here independently), sharp corners where the spline would
+"""`ncrrt.smoothing.smooth_path`: a B-spline through the simplified path that the exact
+check accepts (re-checked here independently), pulled onto the path where it would
 clip an obstacle, the shortcut path when nothing else passes, curvature."""
 
 import itertools
@@ -11,7 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import ncrrt
-from ncrrt.smoothing import _basis, _control, _curve, smooth_path
+from ncrrt.smoothing import smooth_path
 
 from . import reference as ref
 from .conftest import rect_map
@@ -26,7 +26,8 @@ def exact_ok(blocked, path) -> bool:
 def test_smoothed_paths_pass_the_exact_recheck_on_the_scenarios(name):
     sc = ncrrt.load_scenario(name)
     blocked = np.asarray(sc.map.blocked, dtype=bool)
-    for planner, seed in (("ncrrt", 0), ("rrt-basic", 1), ("rrt-star", 2)):
+    smoothed = 0
+    for planner, seed in (("ncrrt", 0), ("rrt-basic", 1), ("ncrrt-bridge", 2)):
         r = ncrrt.plan(sc.map, sc.start, sc.goal, planner=planner, seed=seed)
         if not r.success:
             continue
@@ -35,35 +36,38 @@ def test_smoothed_paths_pass_the_exact_recheck_on_the_scenarios(name):
         np.testing.assert_array_equal(s.path[-1], r.path[-1])
         assert exact_ok(blocked, s.path)
         assert all(sc.map.motion_free(a, b) for a, b in itertools.pairwise(s.path))
-        if s.smoothed and s.corners == 0:
-            assert math.isfinite(s.max_curvature)
         assert s.length == pytest.approx(ncrrt.core.path_length(s.path), rel=1e-12)
+        if s.smoothed:
+            smoothed += 1
+            assert 0 < s.max_curvature < math.inf
+            assert np.isfinite(s.curvature).all()
+        else:
+            np.testing.assert_array_equal(s.path, s.simplified)
         again = smooth_path(r, seed=seed)  # deterministic
         np.testing.assert_array_equal(again.path, s.path)
+    assert smoothed >= 1  # the curves are not all given up
 
 
-def test_a_spline_that_would_clip_a_corner_keeps_it_sharp():
-    # an L-shaped corridor, 4 cells wide: the spline of the corner's three vertices
-    # cuts into the inner block; the corner stays sharp, the rest is smooth
+def test_a_spline_that_would_leave_a_corridor_is_pulled_onto_the_path():
+    # an L-shaped corridor, 4 cells wide: the spline through the corner overshoots it
     blocked = rect_map(60, 60, [(0, 0, 60, 60)])
     blocked[5:9, 5:55] = False  # along the top
     blocked[5:55, 51:55] = False  # down the right
     m = ncrrt.GridMap(blocked)
     path = np.array([[6.0, 7.0], [53.0, 7.0], [53.0, 53.0]])
     assert all(m.motion_free(a, b) for a, b in itertools.pairwise(path))
-    s = smooth_path(path, m, simplify=False)
-    assert s.smoothed and s.corners == 1 and s.max_curvature == math.inf
-    assert exact_ok(blocked, s.path)
-    # with room to cut the corner the same path is smoothed without a corner
     open_m = ncrrt.GridMap(np.zeros((60, 60), dtype=bool))
-    t = smooth_path(path, open_m, simplify=False)
-    assert t.smoothed and t.corners == 0 and 0 < t.max_curvature < math.inf
-    assert t.length < 47 + 46  # the corner cut
+    free_fit = smooth_path(path, open_m, simplify=False)
+    assert free_fit.smoothed and free_fit.rounds == 1 and len(free_fit.through) == 3
+    assert not exact_ok(blocked, free_fit.path)  # it would leave the corridor
+    s = smooth_path(path, m, simplify=False)
+    assert s.smoothed and s.rounds > 1 and len(s.through) > 3
+    assert exact_ok(blocked, s.path)
+    assert 0 < s.max_curvature < math.inf
 
 
 def test_falls_back_to_the_shortcut_path_and_says_so():
-    # a motion check that accepts only the path's own segments: no spline sample passes,
-    # nor do the sub-segments of the sharp corners
+    # a motion check that accepts only the path's own segments: no spline sample passes
     allowed = {((0.1, 0.1), (0.5, 0.9)), ((0.5, 0.9), (0.9, 0.1))}
 
     def motion(a, b):
@@ -72,43 +76,31 @@ def test_falls_back_to_the_shortcut_path_and_says_so():
 
     sp = ncrrt.BoxSpace([0.0, 0.0], [1.0, 1.0], None, motion_free_fn=motion)
     path = np.array([[0.1, 0.1], [0.5, 0.9], [0.9, 0.1]])
-    s = smooth_path(path, sp, simplify=False, spacing=0.05)
-    assert not s.smoothed and "shortcut path" in s.reason
+    s = smooth_path(path, sp, simplify=False, spacing=0.05, max_rounds=5)
+    assert not s.smoothed and "shortcut path" in s.reason and s.rounds == 5
     np.testing.assert_array_equal(s.path, path)
     assert s.max_curvature == math.inf
+    s = smooth_path(path, sp, simplify=False, spacing=0.05)  # the point cap ends it
+    assert not s.smoothed and "pulled onto the path" in s.reason
     bad = np.array([[0.1, 0.1], [0.9, 0.9], [0.9, 0.1]])
     with pytest.raises(ncrrt.InputError, match="fails the space's motion check"):
-        smooth_path(bad, sp, simplify=False)
+        smooth_path(bad, sp, simplify=False, max_rounds=2)
 
 
-@given(st.floats(-3, 3), st.floats(-3, 3), st.floats(-3, 3), st.floats(-3, 3))
-def test_curvature_equals_the_curves_own(ax, ay, bx, by):
-    """The formula's curvature against the circle through three close samples."""
-    ctrl = np.array([[0.0, 0.0], [ax, ay], [bx, by], [5.0, 1.0]])
-    t = np.array([0.3, 0.5, 0.7])
-    _, d1, d2 = _basis(t)
-    v, a = d1 @ ctrl, d2 @ ctrl
-    speed = np.linalg.norm(v[1])
-    if speed < 1e-2:
-        return
-    k = abs(v[1, 0] * a[1, 1] - v[1, 1] * a[1, 0]) / speed**3
-    h = 1e-4
-    pts = np.array([_basis(np.array([0.5 + e]))[0][0] @ ctrl for e in (-h, 0.0, h)])
-    p, q, r = pts
-    area2 = abs((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]))
-    menger = 2 * area2 / (np.linalg.norm(q - p) * np.linalg.norm(r - q) * np.linalg.norm(r - p))
-    assert k == pytest.approx(menger, rel=1e-3, abs=1e-6)
-
-
-def test_the_ends_are_clamped_and_sharp_vertices_are_passed():
-    verts = np.array([[0.0, 0.0], [4.0, 3.0], [8.0, 0.0], [12.0, 5.0]])
-    sharp = np.array([False, True, False, False])
-    ctrl, owner = _control(verts, sharp)
-    assert owner.tolist() == [0, 0, 0, 1, 1, 1, 2, 3, 3, 3]
-    pts, _, _ = _curve(ctrl, 0.1)
-    np.testing.assert_allclose(pts[0], verts[0], atol=1e-12)
-    np.testing.assert_allclose(pts[-1], verts[-1], atol=1e-12)
-    assert np.min(np.linalg.norm(pts - verts[1], axis=1)) < 1e-12  # through the sharp one
+def test_curvature_is_the_curves_own():
+    """The spline's curvature at each sample against the circle through the samples
+    beside it."""
+    m = ncrrt.GridMap(np.zeros((100, 100), dtype=bool))
+    path = np.array([[5.0, 5.0], [40.0, 20.0], [60.0, 70.0], [95.0, 90.0]])
+    s = smooth_path(path, m, simplify=False, spacing=0.05)
+    assert s.smoothed
+    p = s.path
+    a, b, c = p[:-2], p[1:-1], p[2:]
+    area2 = np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
+    ab, bc, ca = (np.linalg.norm(x, axis=1) for x in (b - a, c - b, a - c))
+    menger = 2 * area2 / (ab * bc * ca)
+    np.testing.assert_allclose(s.curvature[1:-1], menger, rtol=2e-2, atol=1e-4)
+    assert s.max_curvature == pytest.approx(np.max(s.curvature), rel=1e-12)
 
 
 def test_wrapped_axes():
@@ -137,5 +129,32 @@ def test_bad_input():
         smooth_path([[1.0, 1.0], [np.nan, 2.0]], m)
     with pytest.raises(ncrrt.InputError, match="spacing"):
         smooth_path([[60.0, 250.0], [70.0, 250.0], [80.0, 255.0]], m, spacing=-1.0)
+    with pytest.raises(ncrrt.InputError, match="max_rounds"):
+        smooth_path([[60.0, 250.0], [70.0, 250.0], [80.0, 255.0]], m, max_rounds=0)
     one = smooth_path([[60.0, 250.0]], m)
     assert one.smoothed and len(one.path) == 1 and one.length == 0.0
+
+
+@given(st.integers(0, 2**32), st.integers(3, 7), st.floats(0.0, 0.15))
+def test_random_free_paths_stay_free(seed, m, density):
+    """Any free polyline on a random map: the result passes the exact re-check and keeps
+    the ends, smoothed or not."""
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((40, 40)) < density
+    gm = ncrrt.GridMap(blocked)
+    pts = [rng.random(2) * 40]
+    for _ in range(200):
+        if len(pts) == m:
+            break
+        q = rng.random(2) * 40
+        if gm.is_free(q) and gm.motion_free(pts[-1], q):
+            pts.append(q)
+    if len(pts) < 3 or not gm.is_free(pts[0]):
+        return
+    path = np.array(pts)
+    s = smooth_path(path, gm, simplify=False, max_rounds=8)
+    np.testing.assert_array_equal(s.path[0], path[0])
+    np.testing.assert_array_equal(s.path[-1], path[-1])
+    assert exact_ok(blocked, s.path)
+    if not s.smoothed:
+        np.testing.assert_array_equal(s.path, path)

@@ -1,29 +1,30 @@
-"""Smoothing with a guarantee: a cubic B-spline through a simplified path's corners,
+"""Smoothing with a guarantee: a cubic B-spline through a simplified path's vertices,
 never returned unless the space's own exact motion check accepts it.
 
 `smooth_path(result)` first simplifies the path (`ncrrt.simplify`: vertex reduction and
-shortcuts), then takes its vertices as the control polygon of a clamped uniform cubic
-B-spline (the ends repeated three times, so the curve starts at the start, ends at the
-goal and leaves each along the first and last segment). Each span is sampled at most
-`spacing` apart, and the curve returned is that polyline of samples: every one of its
-segments passes the space's exact motion check (a grid's exact cell traversal, the
-certified check of an arm or a footprint, points at the resolution for a `BoxSpace`),
-the same check the planner's own motions pass.
+shortcuts), then fits the C2 cubic B-spline that passes through its vertices
+(`scipy.interpolate.make_interp_spline`, natural ends, centripetal parameters: the knot
+gaps are the square roots of the segment lengths, which keeps the curve close to the
+path). A shortcut path bends round obstacle corners with its vertices next to them;
+a curve through the vertices leaves each bend on its outer side, away from the corner,
+where an approximating spline would cut the corner into the obstacle. The curve is
+sampled at most `spacing` apart and the curve returned is that polyline of samples:
+every one of its segments passes the space's exact motion check (a grid's exact cell
+traversal, the certified check of an arm or a footprint, points at the resolution for
+a `BoxSpace`), the check the planner's own motions pass.
 
-Where a segment fails, the vertices that shape its span are made sharp (repeated three
-times: the curve then passes through the vertex and runs along the two path segments
-beside it), and the curve is sampled and checked again; this ends, because a curve whose
-vertices are all sharp is the simplified path itself. When even that is rejected (a
-sampled check of a sub-segment can differ from the segment's own), the simplified path
-is returned and ``smoothed`` is False, with the reason. So the result is either a
-checked smooth curve (``corners`` counts the vertices kept sharp) or the shortcut path,
-and it says which.
+Where a segment fails, the path's point halfway along that piece is added to the points
+the spline passes through, and it is fitted, sampled and checked again: the curve is
+pulled onto the path there (it converges to the path as the points close up). After
+`max_rounds` fits, or once the points number more than `MAX_POINTS_PER_VERTEX` per
+vertex of the path (or a piece is shorter than a millionth of the path), the simplified
+path itself is returned with ``smoothed`` False and the reason. So the result
+is either a checked smooth curve or the shortcut path, and it says which.
 
-Curvature is that of the spline, kappa = |v x a| / |v|^3 from its derivatives at each
-sample: ``max_curvature`` is the largest over the smooth parts, inf when a corner was
-kept (there the tangent turns at a point). On wrapped axes the path is unwrapped (each
-step the shortest way round) before the spline is built, and its samples are wrapped
-back into range.
+Curvature is the spline's, kappa = |v x a| / |v|^3 from its derivatives at each sample
+(finite: the spline is C2), with ``max_curvature`` its largest. On wrapped axes the path
+is unwrapped (each step the shortest way round) before the fit, and the samples are
+wrapped back into range.
 """
 
 from __future__ import annotations
@@ -34,15 +35,18 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numba import njit
 
+from . import codes
+from ._config import JIT
+from ._kernels.collision import grid_motion_free
 from .errors import InputError
 from .runargs import as_space
 
 __all__ = ["SmoothedPath", "smooth_path"]
 
-#: rounds of "make the failing spans' vertices sharp" before giving up (each round makes
-#: at least one vertex sharp, so a path of m vertices needs at most m - 2)
-MAX_ROUNDS = 10_000
+MAX_ROUNDS = 30  # default fits before the shortcut path is returned
+MAX_POINTS_PER_VERTEX = 64  # points the spline may be pulled through, per path vertex
 
 
 @dataclass
@@ -51,16 +55,16 @@ class SmoothedPath:
 
     path : (m, d) the curve sampled, start and goal included; every segment passes the
         space's exact motion check.
-    smoothed : True for a B-spline (maybe with sharp corners); False when the shortcut
-        path itself is returned.
+    smoothed : True for the B-spline; False when the shortcut path itself is returned.
     reason : why not smoothed ("" when smoothed).
-    simplified : the shortcut path the spline was built on (its control polygon).
-    corners : vertices of `simplified` kept sharp so the curve stays free.
+    simplified : the shortcut path the spline was fitted to.
+    through : the points the spline passes through (the vertices of `simplified`, plus
+        those added where the curve had to be pulled onto the path).
     length : the length of `path` (the space's metric).
-    max_curvature : the spline's largest curvature over its smooth parts; inf with a
-        corner; 0 for a straight path.
-    curvature : per sample of `path`, nan where the spline's velocity vanishes (the
-        ends, sharp corners).
+    max_curvature : the spline's largest curvature at the samples (1 / the map's unit);
+        0 for a straight path, inf when the shortcut path is returned (its corners).
+    curvature : per sample of `path` (nan for the shortcut path's vertices).
+    rounds : fits made.
     checks : motion checks made.
     time_s : wall time of the call (the simplification included).
     """
@@ -69,59 +73,55 @@ class SmoothedPath:
     smoothed: bool
     reason: str
     simplified: np.ndarray
-    corners: int
+    through: np.ndarray
     length: float
     max_curvature: float
     curvature: np.ndarray = field(repr=False)
+    rounds: int = 0
     checks: int = 0
     time_s: float = 0.0
 
 
-def _basis(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The uniform cubic B-spline basis at parameters `t` in [0, 1]: values, first and
-    second derivatives, each (len(t), 4)."""
-    s = 1.0 - t
-    b = np.stack([s**3, 3 * t**3 - 6 * t**2 + 4, -3 * t**3 + 3 * t**2 + 3 * t + 1, t**3], 1) / 6
-    d1 = np.stack([-(s**2), 3 * t**2 - 4 * t, -3 * t**2 + 2 * t + 1, t**2], 1) / 2
-    d2 = np.stack([s, 3 * t - 2, -3 * t + 1, t], 1)
-    return b, d1, d2
+@njit(**JIT)
+def _grid_segments_free(blocked, org, inv, pts, counts):
+    """Per segment of `pts` (m, 2): the grid's exact cell traversal accepts it."""
+    out = np.empty(pts.shape[0] - 1, dtype=np.bool_)
+    for i in range(pts.shape[0] - 1):
+        out[i] = grid_motion_free(
+            blocked, org, inv, pts[i, 0], pts[i, 1], pts[i + 1, 0], pts[i + 1, 1], counts
+        )
+    return out
 
 
-def _curve(ctrl: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Samples of the uniform cubic B-spline of control points `ctrl` (n, d), each span
-    at most `spacing` apart along its control polygon: (points, curvature, span of
-    each segment from a sample to the next)."""
-    pts, kap, span_of = [], [], []
-    n_spans = len(ctrl) - 3
-    for j in range(n_spans):
-        c = ctrl[j : j + 4]
-        chord = float(np.linalg.norm(np.diff(c, axis=0), axis=1).sum())
-        m = max(1, math.ceil(chord / spacing))
-        t = np.linspace(0.0, 1.0, m + 1)
-        if j > 0:
-            t = t[1:]  # the span's start is the previous span's end
-        b, d1, d2 = _basis(t)
-        p, v, a = b @ c, d1 @ c, d2 @ c
-        vv = (v * v).sum(1)
-        cross2 = np.maximum(vv * (a * a).sum(1) - (v * a).sum(1) ** 2, 0.0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            k = np.sqrt(cross2) / vv**1.5
-        small = vv <= 1e-24 * max(1.0, float(np.abs(c).max()) ** 2)
-        k[small] = np.nan
-        pts.append(p)
-        kap.append(k)
-        span_of.extend([j] * len(t))
-    points = np.vstack(pts)
-    return points, np.concatenate(kap), np.array(span_of[1:], dtype=np.int64)
+def _fit(q: np.ndarray):
+    """The interpolating cubic B-spline through points `q` (centripetal parameters,
+    natural ends) and its parameters at the points."""
+    from scipy.interpolate import make_interp_spline
+
+    gaps = np.sqrt(np.linalg.norm(np.diff(q, axis=0), axis=1))
+    u = np.concatenate([[0.0], np.cumsum(gaps)])
+    return make_interp_spline(u, q, k=3, bc_type="natural"), u
 
 
-def _control(verts: np.ndarray, sharp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The control sequence (ends tripled, sharp vertices tripled) and, per control
-    point, the index of its vertex."""
-    mult = np.where(sharp, 3, 1)
-    mult[0] = mult[-1] = 3
-    owner = np.repeat(np.arange(len(verts)), mult)
-    return verts[owner], owner
+def _sample(spline, u: np.ndarray, q: np.ndarray, spacing: float):
+    """Samples of `spline` between consecutive parameters `u` (the curve's pieces through
+    consecutive points of `q`), about `spacing` apart: (points, curvature, piece of each
+    segment from a sample to the next)."""
+    ts, piece = [], []
+    for i in range(len(u) - 1):
+        chord = float(np.linalg.norm(q[i + 1] - q[i]))
+        m = max(2, math.ceil(1.5 * chord / spacing))  # the curve can be longer than the chord
+        t = np.linspace(u[i], u[i + 1], m + 1)
+        ts.append(t if i == 0 else t[1:])
+        piece.extend([i] * (len(t) - (1 if i else 0)))
+    t = np.concatenate(ts)
+    pts = spline(t)
+    v, a = spline(t, 1), spline(t, 2)
+    vv = (v * v).sum(1)
+    cross2 = np.maximum(vv * (a * a).sum(1) - (v * a).sum(1) ** 2, 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kap = np.where(vv > 0, np.sqrt(cross2) / vv**1.5, np.nan)
+    return pts, kap, np.array(piece[1:], dtype=np.int64)
 
 
 def smooth_path(
@@ -131,6 +131,7 @@ def smooth_path(
     simplify: bool = True,
     seed: int = 0,
     spacing: float | None = None,
+    max_rounds: int = MAX_ROUNDS,
 ) -> SmoothedPath:
     """A smooth curve along a path, checked by the space's exact motion check.
 
@@ -138,10 +139,12 @@ def smooth_path(
     space : the path's space (a `GridMap`, `BoxSpace`, `ArmSpace`, `FootprintSpace`);
         needed with a bare path.
     simplify : first shorten the path with `ncrrt.simplify` (seeded by `seed`); False:
-        the path is the control polygon as given.
-    spacing : the largest gap between samples along each span's control polygon
-        (default: half a cell on grids, the space's resolution otherwise; a joint
-        space's distance for arms and footprints: a hundredth of the path's length).
+        the path is fitted as given.
+    spacing : the largest gap between samples along the curve, about (default: half a
+        cell on grids, the space's resolution for a `BoxSpace`, a hundredth of the
+        path's length otherwise).
+    max_rounds : fits (each after pulling the failing pieces onto the path) before the
+        shortcut path is returned instead.
     """
     from .maps import GridMap
     from .result import PlanResult
@@ -164,15 +167,16 @@ def smooth_path(
         raise InputError(f"the path must be an (m, {sp.dim}) array of points, got {p.shape}")
     if not np.isfinite(p).all():
         raise InputError("the path holds a non-finite coordinate")
+    if isinstance(max_rounds, bool) or not isinstance(max_rounds, int) or max_rounds < 1:
+        raise InputError(f"max_rounds must be a positive integer, got {max_rounds!r}")
     if simplify and len(p) >= 3:
         p = _simplify(p, sp, seed=seed)
-    delta = getattr(sp, "delta", None)
     wrapped = any(getattr(sp, "wrap", ()))
 
-    def seg_len(a, b) -> float:
-        return float(np.linalg.norm(delta(a, b) if wrapped else b - a))
+    def steps(a: np.ndarray) -> np.ndarray:
+        return sp.delta(a[:-1], a[1:]) if wrapped else np.diff(a, axis=0)
 
-    total = sum(seg_len(p[i], p[i + 1]) for i in range(len(p) - 1))
+    total = float(np.linalg.norm(steps(p), axis=1).sum()) if len(p) > 1 else 0.0
     if spacing is None:
         if isinstance(sp, GridMap):
             spacing = 0.5 * sp.cell_size
@@ -183,50 +187,55 @@ def smooth_path(
     if not (isinstance(spacing, (int, float)) and math.isfinite(spacing) and spacing > 0):
         raise InputError(f"spacing must be a positive number, got {spacing!r}")
     checks = 0
+    grid = None
+    if isinstance(sp, GridMap):
+        grid = (np.ascontiguousarray(sp.blocked).view(np.uint8), sp.lo, 1.0 / sp.cell_size)
 
     def free(points: np.ndarray) -> np.ndarray:
         """Per segment of `points`: passes the space's motion check."""
         nonlocal checks
         checks += len(points) - 1
+        if grid is not None:
+            counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
+            return _grid_segments_free(grid[0], grid[1], grid[2], points, counts)
         return np.array(
             [bool(sp.motion_free(points[i], points[i + 1])) for i in range(len(points) - 1)]
         )
 
-    def done(out, smoothed, reason, corners, kmax, kap) -> SmoothedPath:
-        length = sum(seg_len(out[i], out[i + 1]) for i in range(len(out) - 1))
+    def done(out, smoothed, reason, through, kap, rounds) -> SmoothedPath:
+        length = float(np.linalg.norm(steps(out), axis=1).sum()) if len(out) > 1 else 0.0
+        finite = kap[np.isfinite(kap)]
+        kmax = (float(finite.max()) if len(finite) else 0.0) if smoothed else math.inf
+        elapsed = time.perf_counter() - t0
         return SmoothedPath(
-            out, smoothed, reason, p, corners, length, kmax, kap, checks, time.perf_counter() - t0
+            out, smoothed, reason, p, through, length, kmax, kap, rounds, checks, elapsed
         )
 
     if len(p) < 3:  # a point or one segment: its own curve
         if len(p) == 2 and not free(p).all():
             raise InputError("the path's segment fails the space's motion check")
-        return done(p.copy(), True, "", 0, 0.0, np.zeros(len(p)))
+        return done(p.copy(), True, "", p.copy(), np.zeros(len(p)), 0)
     verts = p.copy()
     if wrapped:  # unwrapped: each step the shortest way round
-        for i in range(1, len(p)):
-            verts[i] = verts[i - 1] + delta(p[i - 1], p[i])
-    sharp = np.zeros(len(verts), dtype=bool)
-    for _ in range(MAX_ROUNDS):
-        ctrl, owner = _control(verts, sharp)
-        pts, kap, span_of = _curve(ctrl, spacing)
+        verts = np.concatenate([p[:1], p[0] + np.cumsum(steps(p), axis=0)])
+    q = verts.copy()
+    shortest = 1e-6 * max(total, 1e-300)
+    reason = f"no free spline within {max_rounds} fits; the shortcut path instead"
+    for rounds in range(1, max_rounds + 1):
+        spline, u = _fit(q)
+        pts, kap, piece = _sample(spline, u, q, spacing)
         out = sp.canonical(pts) if wrapped else pts
         out[0], out[-1] = p[0], p[-1]  # exactly the path's ends
         ok = free(out)
         if ok.all():
-            corners = int(sharp[1:-1].sum())
-            smooth_k = kap[np.isfinite(kap)]
-            kmax = math.inf if corners else (float(smooth_k.max()) if len(smooth_k) else 0.0)
-            return done(out, True, "", corners, kmax, kap)
-        bad = np.unique(span_of[~ok])
-        grow = np.zeros(len(verts), dtype=bool)
-        for j in bad:
-            grow[owner[j : j + 4]] = True
-        grow[0] = grow[-1] = False
-        if not (grow & ~sharp).any():  # every vertex of a failing span is sharp already
+            return done(out, True, "", q, kap, rounds)
+        bad = np.unique(piece[~ok])
+        if np.min(np.linalg.norm(q[bad + 1] - q[bad], axis=1)) < shortest or len(q) + len(
+            bad
+        ) > MAX_POINTS_PER_VERTEX * len(verts):
+            reason = "the spline could not be pulled onto the path; the shortcut path instead"
             break
-        sharp |= grow
+        q = np.insert(q, bad + 1, 0.5 * (q[bad] + q[bad + 1]), axis=0)
     if not free(p).all():
         raise InputError("the path fails the space's motion check; it cannot be smoothed")
-    reason = "the spline of sharp corners failed the sampled check; the shortcut path instead"
-    return done(p.copy(), False, reason, int(len(p) - 2), math.inf, np.full(len(p), np.nan))
+    return done(p.copy(), False, reason, q, np.full(len(p), np.nan), rounds)
