@@ -33,8 +33,9 @@ Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
 4. Smoothing (`ncrrt.smooth_path`): paths of rrt-basic, ncrrt and ncrrt-bridge on
    S1-S4 (`paths` per scenario, seeds 0..), each smoothed; every smoothed path
    re-checked segment by segment with the map's exact motion check (invalid: any
-   segment rejected), and its length, largest curvature (smooth parts), corners kept
-   sharp and time, beside the raw and the simplified paths.
+   segment rejected), and its length, largest curvature, the fits it took (1: the
+   spline through the vertices passed at once) and time, beside the raw and the
+   simplified paths.
 
 --quick: repeats 5 (2 at 10^5 nodes), 5 seeds; --full: repeats 9, the scan up to 10^5
 nodes, 20 seeds. The machine's load shows in every figure: compare ratios measured in
@@ -291,14 +292,14 @@ def smoothing(paths: int) -> None:
     print(f"\n## Smoothing ({paths} paths per scenario, planners {', '.join(planners)})\n")
     print(
         "| scenario | paths | invalid | smoothed (else shortcut path) | raw length | "
-        "simplified | smoothed | max curvature (median, 1/px) | corners (mean) | "
+        "simplified | smoothed | max curvature (median, 1/px) | fits (mean) | "
         "time ms (median) |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|")
     total = bad_total = 0
     for name in SCENARIOS:
         sc = ncrrt.load_scenario(name)
-        raw, simp, smo, curv, corners, ts = [], [], [], [], [], []
+        raw, simp, smo, curv, fits, ts = [], [], [], [], [], []
         bad = n_smoothed = 0
         for i in range(paths):
             r = ncrrt.plan(sc.map, sc.start, sc.goal, planner=planners[i % 3], seed=i)
@@ -313,7 +314,7 @@ def smoothing(paths: int) -> None:
             smo.append(s.length)
             if math.isfinite(s.max_curvature):
                 curv.append(s.max_curvature)
-            corners.append(s.corners)
+            fits.append(s.rounds)
             ts.append(s.time_s)
         total += len(raw)
         bad_total += bad
@@ -321,7 +322,7 @@ def smoothing(paths: int) -> None:
         print(
             f"| {name} | {len(raw)} | {bad} | {n_smoothed} | {statistics.mean(raw):.1f} | "
             f"{statistics.mean(simp):.1f} | {statistics.mean(smo):.1f} | {kap} | "
-            f"{statistics.mean(corners):.2f} | {1e3 * statistics.median(ts):.1f} |"
+            f"{statistics.mean(fits):.2f} | {1e3 * statistics.median(ts):.1f} |"
         )
     print(f"\n{bad_total} invalid of {total} smoothed paths.")
 
