@@ -50,6 +50,8 @@ def __getattr__(name: str):
         "any_angle_path": "gridsearch",
         "octile_path": "gridsearch",
         "MidGreyWarning": "formats",
+        "SmoothedPath": "smoothing",
+        "smooth_path": "smoothing",
     }
     if name in lazy:
         import importlib
@@ -93,6 +95,7 @@ __all__ = [
     "Scenario",
     "Session",
     "Slot",
+    "SmoothedPath",
     "Status",
     "__version__",
     "any_angle_path",
@@ -118,5 +121,6 @@ __all__ = [
     "samplers",
     "scenarios",
     "simplify",
+    "smooth_path",
     "warmup",
 ]

@@ -1,0 +1,356 @@
+"""RRT* per iteration as the tree grows, and Informed RRT* against RRT* (issue 22).
+
+Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
+                  [--part iterations|anytime|all] [--seeds N] [--ompl]
+
+1. Per iteration at 10^3, 10^4 and 10^5 nodes, on an open 500 x 500 map and on the
+   paper's scenarios S1-S4: rrt-star (near sets from the k-d index, the default),
+   rrt-star with ``near="scan"`` (the linear scan it replaced; up to 10^4 nodes in
+   --quick, it is O(n) per iteration) and rrt-basic. So that every planner grows a tree
+   that large, the goal is sealed in a blocked square (half-width 25 cells, a 3 x 3 free
+   pocket around the goal): no run succeeds and each runs its whole budget; the rest of
+   the map is the scenario's. The figure at N nodes is the marginal cost of the
+   iterations that grow the tree from N/2 to N nodes: (t(K_N) - t(K_N/2)) / (K_N - K_N/2),
+   each t the least of `repeats` runs of the same seed (the first K_N/2 iterations of
+   the longer run are the shorter run), K the iterations that reach that tree size.
+   Times are the CPU time of the ``plan()`` call (its fixed costs cancel in the
+   difference; wall time on a machine shared with other jobs swings by more than the
+   differences measured). Printed: microseconds per
+   iteration, the ratio to rrt-basic at the same size, and the growth from 10^3 to 10^5
+   nodes beside log(10^5) / log(10^3) = 1.67 (logarithmic growth) and 100 (linear).
+2. Anytime: rrt-star and informed-rrt-star (and, with --ompl when ``import ompl`` works,
+   OMPL's RRTstar and InformedRRTstar through a Python validity checker on the same map)
+   on S1-S4 with a 2 s budget per run: the median best cost at 0.1, 0.5 and 2 s over
+   `seeds` seeds (read off each run's best-cost trace, so one run gives all three), and
+   how far that is above the best known cost (the any-angle grid path,
+   `ncrrt.any_angle_path`, or the best any run found, whichever is shorter). A budget
+   with fewer than half the runs solved shows '-'.
+
+3. Time budgets: rrt-star with max_time 0.14 s and 1 s on S1-S4 (`seeds` seeds each):
+   the median and largest PlanResult.time_s (the compiled call, allocation included)
+   and wall time of the whole ``plan()`` call, against the budget.
+
+4. Smoothing (`ncrrt.smooth_path`): paths of rrt-basic, ncrrt and ncrrt-bridge on
+   S1-S4 (`paths` per scenario, seeds 0..), each smoothed; every smoothed path
+   re-checked segment by segment with the map's exact motion check (invalid: any
+   segment rejected), and its length, largest curvature, the fits it took (1: the
+   spline through the vertices passed at once) and time, beside the raw and the
+   simplified paths.
+
+--quick: repeats 5 (2 at 10^5 nodes), 5 seeds; --full: repeats 9, the scan up to 10^5
+nodes, 20 seeds. The machine's load shows in every figure: compare ratios measured in
+one run, not figures of different runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+
+import numpy as np
+
+import ncrrt
+
+SCENARIOS = ("scenario1", "scenario2", "scenario3", "scenario4")
+SIZES = (1_000, 10_000, 100_000)
+BUDGETS = (0.1, 0.5, 2.0)
+
+
+# ---------------------------------------------------------------- 1. per iteration
+def sealed(blocked: np.ndarray, goal) -> np.ndarray:
+    """`blocked` with the goal sealed in: a blocked square of half-width 25 cells around
+    the goal cell, but for the 3 x 3 cells around it."""
+    b = blocked.copy()
+    c, r = int(goal[0]), int(goal[1])
+    b[max(0, r - 25) : r + 26, max(0, c - 25) : c + 26] = True
+    b[max(0, r - 1) : r + 2, max(0, c - 1) : c + 2] = False
+    return b
+
+
+def maps() -> list[tuple[str, np.ndarray, tuple, tuple]]:
+    out = []
+    open_map = np.zeros((500, 500), dtype=bool)
+    out.append(("open", sealed(open_map, (440, 250)), (60.0, 250.0), (440.5, 250.5)))
+    for name in SCENARIOS:
+        sc = ncrrt.load_scenario(name)
+        blocked = np.asarray(sc.map.blocked, dtype=bool)
+        out.append((name, sealed(blocked, sc.goal), tuple(sc.start), tuple(sc.goal)))
+    return out
+
+
+def run(blocked, start, goal, planner, k, **kw) -> ncrrt.PlanResult:
+    return ncrrt.plan(blocked, start, goal, planner=planner, seed=0, max_iterations=k, **kw)
+
+
+def iterations_for(blocked, start, goal, planner, n, kw) -> int:
+    """Iterations after which the tree holds about `n` nodes (two proportional steps)."""
+    k = n
+    for _ in range(2):
+        got = len(run(blocked, start, goal, planner, k, **kw).nodes)
+        k = max(2, math.ceil(k * n / max(got, 1)))
+    return k
+
+
+def timed(blocked, start, goal, planner, k, kw, repeats) -> tuple[float, int]:
+    """Least CPU seconds of this thread over `repeats` identical runs (CPU time, not wall
+    time: on a shared machine a run is descheduled at random; the least, since other
+    jobs only ever add to it, through the caches they share) and the tree size."""
+    ts, nodes = [], 0
+    for _ in range(repeats):
+        t0 = time.thread_time()
+        r = run(blocked, start, goal, planner, k, **kw)
+        ts.append(time.thread_time() - t0)
+        assert not r.success  # the goal is sealed
+        nodes = len(r.nodes)
+    return min(ts), nodes
+
+
+def per_iteration(quick: bool) -> None:
+    repeats = 5 if quick else 9
+    variants = [
+        ("rrt-basic", "rrt-basic", {}),
+        ("rrt-star (kd)", "rrt-star", {"near": "kd"}),
+        ("rrt-star (scan)", "rrt-star", {"near": "scan"}),
+    ]
+    print("## Per iteration (us), marginal over the growth from N/2 to N nodes\n")
+    print("Goal sealed in (no run succeeds); rrt-star with its defaults (rewire='radius').\n")
+    head = " | ".join(f"{n:,} nodes" for n in SIZES)
+    print(f"| map | planner | {head} | growth 10^3 -> 10^5 | vs rrt-basic at each size |")
+    print("|---|---|" + "---|" * len(SIZES) + "---|---|")
+    ks: dict[tuple, int] = {}
+    for name, blocked, start, goal in maps():
+        base: dict[int, float] = {}
+        for label, planner, kw in variants:
+            cells = []
+            us: dict[int, float] = {}
+            for n in SIZES:
+                if label.endswith("(scan)") and quick and n > 10_000:
+                    cells.append("-")
+                    continue
+                reps = repeats if n < 100_000 or not quick else 2
+                # kd and scan grow the same tree: their iteration counts are shared
+                for size in (n, n // 2):
+                    if (name, planner, size) not in ks:
+                        ks[name, planner, size] = iterations_for(
+                            blocked, start, goal, planner, size, kw
+                        )
+                k_hi, k_lo = ks[name, planner, n], ks[name, planner, n // 2]
+                t_hi, n_hi = timed(blocked, start, goal, planner, k_hi, kw, reps)
+                t_lo, _ = timed(blocked, start, goal, planner, k_lo, kw, reps)
+                v = 1e6 * (t_hi - t_lo) / max(k_hi - k_lo, 1)
+                us[n] = v
+                cells.append(f"{v:.2f} (n={n_hi:,})")
+            if planner == "rrt-basic":
+                base = us
+            growth = f"{us[SIZES[-1]] / us[SIZES[0]]:.2f}x" if SIZES[-1] in us else "-"
+            ratios = ", ".join(
+                f"{us[n] / base[n]:.1f}x" for n in SIZES if n in us and n in base and base[n] > 0
+            )
+            print(f"| {name} | {label} | {' | '.join(cells)} | {growth} | {ratios} |")
+    print(
+        f"\nlog(10^5) / log(10^3) = {math.log(1e5) / math.log(1e3):.2f}: a cost growing "
+        "logarithmically with the nodes grows about this much; linearly, 100x."
+    )
+
+
+# ---------------------------------------------------------------- 2. anytime
+def best_at(progress: np.ndarray, t: float) -> float:
+    """The best cost a run's trace (seconds, iteration, cost) had reached by time t."""
+    c = math.inf
+    for s, _, cost in progress:
+        if s <= t:
+            c = cost
+    return c
+
+
+def ompl_runs(sc, planner_name: str, seeds: int) -> list[list[float]]:
+    """OMPL's planner on the scenario's map, as OMPL's Python users would run it: a
+    Python validity checker (the point's cell free), motions checked at 1 px (OMPL's
+    discrete motion validator; the exact traversal is ncrrt's), range 20 (ncrrt's step),
+    path length objective, the exact goal point. One run per seed: solve() to each budget
+    in turn, the tree kept between calls; the best cost at each budget. OMPL's RNG is
+    seeded once per process (it cannot be re-seeded per run), so its runs are not
+    repeatable one by one."""
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
+
+    ou.setLogLevel(ou.LOG_NONE)
+    blocked = np.asarray(sc.map.blocked, dtype=bool)
+    rows, cols = blocked.shape
+    space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0, 0.0)
+    bounds.setHigh(0, float(cols))
+    bounds.setLow(1, 0.0)
+    bounds.setHigh(1, float(rows))
+    space.setBounds(bounds)
+
+    def valid(state) -> bool:
+        x, y = state[0], state[1]
+        return 0.0 <= x < cols and 0.0 <= y < rows and not blocked[int(y), int(x)]
+
+    out = []
+    for _ in range(seeds):
+        ss = og.SimpleSetup(space)
+        ss.setStateValidityChecker(valid)
+        start, goal = space.allocState(), space.allocState()
+        start[0], start[1] = float(sc.start[0]), float(sc.start[1])
+        goal[0], goal[1] = float(sc.goal[0]), float(sc.goal[1])
+        ss.setStartAndGoalStates(start, goal)
+        si = ss.getSpaceInformation()
+        si.setStateValidityCheckingResolution(1.0 / space.getMaximumExtent())
+        ss.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+        planner = getattr(og, planner_name)(si)
+        planner.setRange(20.0)
+        ss.setPlanner(planner)
+        ss.setup()
+        pdef = ss.getProblemDefinition()
+        got = []
+        t0 = time.perf_counter()
+        for b in BUDGETS:
+            left = b - (time.perf_counter() - t0)
+            if left > 0:
+                ss.solve(left)
+            ok = pdef.hasExactSolution()
+            got.append(ss.getSolutionPath().length() if ok else math.inf)
+        out.append(got)
+    return out
+
+
+def anytime(seeds: int, with_ompl: bool) -> None:
+    planners = ["rrt-star", "informed-rrt-star"]
+    print(f"\n## Best cost at a time budget (median over {seeds} seeds; each run 2 s)\n")
+    head = " | ".join(f"{b:g} s" for b in BUDGETS)
+    print(f"| scenario | best known (any-angle) | planner | {head} | solved at 2 s |")
+    print("|---|---|---|" + "---|" * len(BUDGETS) + "---|")
+    for name in SCENARIOS:
+        sc = ncrrt.load_scenario(name)
+        rows: dict[str, list[list[float]]] = {}
+        for pl in planners:
+            costs = []
+            for seed in range(seeds):
+                r = ncrrt.plan(
+                    sc.map, sc.start, sc.goal, planner=pl, seed=seed, max_time=BUDGETS[-1]
+                )
+                costs.append([best_at(r.progress, b) for b in BUDGETS])
+            rows[pl] = costs
+        if with_ompl:
+            for opl in ("RRTstar", "InformedRRTstar"):
+                rows[f"OMPL {opl}"] = ompl_runs(sc, opl, seeds)
+        aa = float(ncrrt.any_angle_path(sc.map, sc.start, sc.goal).length)
+        known = min([aa] + [c for costs in rows.values() for run_ in costs for c in run_])
+        for pl, costs in rows.items():
+            cells = []
+            for j in range(len(BUDGETS)):
+                col = [c[j] for c in costs]
+                solved = [c for c in col if np.isfinite(c)]
+                if len(solved) * 2 < len(col):
+                    cells.append("-")
+                    continue
+                med = statistics.median(col)
+                cells.append(f"{med:.1f} (+{100 * (med / known - 1):.1f}%)")
+            n_solved = sum(np.isfinite(c[-1]) for c in costs)
+            print(
+                f"| {name} | {known:.1f} ({aa:.1f}) | {pl} | {' | '.join(cells)} "
+                f"| {n_solved}/{len(costs)} |"
+            )
+
+
+# ---------------------------------------------------------------- 3. time budgets
+def budgets(seeds: int, planner: str = "rrt-star") -> None:
+    """rrt-star's elapsed time against its time budget."""
+    print(f"\n## {planner}: elapsed against max_time ({seeds} seeds x S1-S4)\n")
+    print("| max_time (s) | time_s median | time_s max | plan() wall median | wall max |")
+    print("|---|---|---|---|---|")
+    scs = [ncrrt.load_scenario(n) for n in SCENARIOS]
+    for budget in (0.14, 1.0):
+        ts, walls = [], []
+        for sc in scs:
+            for seed in range(seeds):
+                t0 = time.perf_counter()
+                r = ncrrt.plan(
+                    sc.map, sc.start, sc.goal, planner=planner, seed=seed, max_time=budget
+                )
+                walls.append(time.perf_counter() - t0)
+                ts.append(r.time_s)
+        mt, mw = statistics.median(ts), statistics.median(walls)
+        print(
+            f"| {budget:g} | {mt:.4f} ({100 * (mt / budget - 1):+.1f}%) | {max(ts):.4f} "
+            f"| {mw:.4f} ({100 * (mw / budget - 1):+.1f}%) | {max(walls):.4f} |"
+        )
+
+
+# ---------------------------------------------------------------- 4. smoothing
+def smoothing(paths: int) -> None:
+    """smooth_path on planned paths: the exact re-check, length, curvature, time."""
+    import itertools
+
+    planners = ("rrt-basic", "ncrrt", "ncrrt-bridge")
+    print(f"\n## Smoothing ({paths} paths per scenario, planners {', '.join(planners)})\n")
+    print(
+        "| scenario | paths | invalid | smoothed (else shortcut path) | raw length | "
+        "simplified | smoothed | max curvature (median, 1/px) | fits (mean) | "
+        "time ms (median) |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    total = bad_total = 0
+    for name in SCENARIOS:
+        sc = ncrrt.load_scenario(name)
+        raw, simp, smo, curv, fits, ts = [], [], [], [], [], []
+        bad = n_smoothed = 0
+        for i in range(paths):
+            r = ncrrt.plan(sc.map, sc.start, sc.goal, planner=planners[i % 3], seed=i)
+            if not r.success:
+                continue
+            s = ncrrt.smooth_path(r, seed=i)
+            ok = all(sc.map.motion_free(a, b) for a, b in itertools.pairwise(s.path))
+            bad += not ok
+            n_smoothed += s.smoothed
+            raw.append(r.length)
+            simp.append(ncrrt.core.path_length(s.simplified))
+            smo.append(s.length)
+            if math.isfinite(s.max_curvature):
+                curv.append(s.max_curvature)
+            fits.append(s.rounds)
+            ts.append(s.time_s)
+        total += len(raw)
+        bad_total += bad
+        kap = f"{statistics.median(curv):.3f}" if curv else "-"
+        print(
+            f"| {name} | {len(raw)} | {bad} | {n_smoothed} | {statistics.mean(raw):.1f} | "
+            f"{statistics.mean(simp):.1f} | {statistics.mean(smo):.1f} | {kap} | "
+            f"{statistics.mean(fits):.2f} | {1e3 * statistics.median(ts):.1f} |"
+        )
+    print(f"\n{bad_total} invalid of {total} smoothed paths.")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    g = ap.add_mutually_exclusive_group()
+    g.add_argument("--quick", action="store_true", help="the default: a few minutes")
+    g.add_argument("--full", action="store_true", help="more repeats, seeds and sizes")
+    parts = ("iterations", "anytime", "budget", "smoothing", "all")
+    ap.add_argument("--part", choices=parts, default="all")
+    ap.add_argument("--paths", type=int, default=None, help="paths per scenario (smoothing)")
+    ap.add_argument("--seeds", type=int, default=None, help="seeds of the anytime part")
+    ap.add_argument("--ompl", action="store_true", help="also OMPL's planners (import ompl)")
+    a = ap.parse_args()
+    quick = not a.full
+    seeds = a.seeds or (5 if quick else 20)
+    ncrrt.plan(np.zeros((8, 8), dtype=bool), (1, 1), (6, 6), planner="rrt-star", seed=0)
+    ncrrt.plan(np.zeros((8, 8), dtype=bool), (1, 1), (6, 6), planner="rrt-basic", seed=0)
+    if a.part in ("iterations", "all"):
+        per_iteration(quick)
+    if a.part in ("budget", "all"):
+        budgets(seeds)
+    if a.part in ("anytime", "all"):
+        anytime(seeds, a.ompl)
+    if a.part in ("smoothing", "all"):
+        smoothing(a.paths or (30 if quick else 2500))
+
+
+if __name__ == "__main__":
+    main()
