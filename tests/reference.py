@@ -452,12 +452,26 @@ class _Tree:
     """One tree of family_connect: nodes, parents, the node nearest `aim` (the other
     tree's root), and its capacity."""
 
-    def __init__(self, root, aim, cap) -> None:
+    def __init__(self, root, aim, cap, min_step=0.0) -> None:
         self.nodes = [list(map(float, root))]
         self.parents = [-1]
         self.aim = list(aim)
         self.best = 0
         self.cap = cap
+        self.min_step = min_step
+
+    def extend_halving(self, world, near, target, step):
+        """The step rule (families/connect.py): after a Trapped EXTEND, retry at half of
+        min(step, distance), halving while at least min_step: the new index or -1."""
+        if self.min_step <= 0:
+            return -1
+        s = 0.5 * min(step, math.sqrt(dist2(self.nodes[near], target)))
+        while s >= self.min_step:
+            _, i = self.extend_from(world, near, target, s)
+            if i >= 0:
+                return i
+            s *= 0.5
+        return -1
 
     def extend_from(self, world, near, target, step):
         """EXTEND from `near`: (reached, index of the new node or -1)."""
@@ -492,8 +506,8 @@ def _two_tree(family, grow, world, start, goal, params, rng, slots, refs, data):
 
     step = params["step"]
     cap = ncrrt.get_family(family).capacity(params)
-    ts = _Tree(start, goal, cap)
-    tg = _Tree(goal, start, cap)
+    ts = _Tree(start, goal, cap, params.get("min_step", 0.0))
+    tg = _Tree(goal, start, cap, params.get("min_step", 0.0))
     kinds = []
 
     def done(k, success, a=-1, b=-1):
@@ -537,8 +551,11 @@ def _two_tree(family, grow, world, start, goal, params, rng, slots, refs, data):
 
 
 def _connect_grow(world, tree, target, step):
-    """rrt-connect's EXTEND toward the target: the new node, if any."""
-    _, i = tree.extend_from(world, nearest(tree.nodes, target), target, step)
+    """rrt-connect's EXTEND toward the target (with the step rule): the new node, if any."""
+    near = nearest(tree.nodes, target)
+    _, i = tree.extend_from(world, near, target, step)
+    if i < 0:
+        i = tree.extend_halving(world, near, target, step)
     return [i] if i >= 0 else []
 
 
@@ -672,7 +689,9 @@ def _blossom_grow(world, tree, target, step):
     """rrt-connect's EXTEND, then the blossom of its q_near: every node gained."""
     n0 = len(tree.nodes)
     near = nearest(tree.nodes, target)
-    tree.extend_from(world, near, target, step)
+    _, i = tree.extend_from(world, near, target, step)
+    if i < 0:
+        tree.extend_halving(world, near, target, step)
     _blossom(world, tree, near, step)
     return range(n0, len(tree.nodes))
 

@@ -19,7 +19,7 @@ def run(capsys, *argv):
 
 
 def test_json_contract(capsys):
-    code, out, err = run(capsys, "plan", "--json", "--seed", "3")
+    code, out, err = run(capsys, "plan", "--json", "--seed", "3", "--planner", "ncrrt")
     assert code == 0 and err == ""
     d = json.loads(out)
     for key in (
@@ -39,7 +39,7 @@ def test_json_contract(capsys):
     assert d["path"][0] == [60.0, 250.0] and d["path"][-1] == [440.0, 250.0]
     assert d["params"]["alpha"] == 3 and d["params"]["sigma"] == 0.4
     assert d["stats"]["motion_checks"] > 0
-    r = ncrrt.plan(ncrrt.demo_map(), (60, 250), (440, 250), seed=3)
+    r = ncrrt.plan(ncrrt.demo_map(), (60, 250), (440, 250), planner="ncrrt", seed=3)
     assert d["path"] == r.path.tolist() and d["length"] == r.length
 
 
@@ -79,6 +79,9 @@ def test_plan_on_an_image_with_plot(tmp_path, capsys):
     assert plot.read_bytes() == before  # nothing overwritten
 
 
+NCRRT = ["plan", "--planner", "ncrrt"]  # the paper's planner, whose parameters these are
+
+
 @pytest.mark.parametrize(
     "argv,message",
     [
@@ -99,14 +102,14 @@ def test_plan_on_an_image_with_plot(tmp_path, capsys):
         (["plan", "--planner", "rrt-basic", "--set", "goal_bias=0.5"], "no parameter 'goal_bias'"),
         (["plan", "--planner", "rrt-goal-bias", "--set", "goal_bias=1.5"], "0 <= goal_bias <= 1"),
         (["plan", "--planner", "rrt-goal-bias", "--set", "goal_bias=-0.1"], "0 <= goal_bias <= 1"),
-        (["plan", "--set", "alpha=0"], "alpha >= 1"),
-        (["plan", "--set", "alpha=1.5"], "alpha must be an integer"),
-        (["plan", "--set", "sigma=1"], "0 <= sigma < 1"),
-        (["plan", "--set", "sigma=-0.1"], "0 <= sigma < 1"),
-        (["plan", "--set", "radius=0"], "radius > 0"),
-        (["plan", "--set", "cluster_size=0"], "1 <= cluster_size <= 1_000_000"),
-        (["plan", "--set", "narrow_attempts=0"], "1 <= narrow_attempts <= 1_000_000"),
-        (["plan", "--set", "narrow_test=exact"], "one of cluster, map"),
+        ([*NCRRT, "--set", "alpha=0"], "alpha >= 1"),
+        ([*NCRRT, "--set", "alpha=1.5"], "alpha must be an integer"),
+        ([*NCRRT, "--set", "sigma=1"], "0 <= sigma < 1"),
+        ([*NCRRT, "--set", "sigma=-0.1"], "0 <= sigma < 1"),
+        ([*NCRRT, "--set", "radius=0"], "radius > 0"),
+        ([*NCRRT, "--set", "cluster_size=0"], "1 <= cluster_size <= 1_000_000"),
+        ([*NCRRT, "--set", "narrow_attempts=0"], "1 <= narrow_attempts <= 1_000_000"),
+        ([*NCRRT, "--set", "narrow_test=exact"], "one of cluster, map"),
         (["plan", "--set", "step=nan"], "must be finite"),
         (["plan", "--set", "alpha"], "--set takes NAME=VALUE"),
         (["plan", "--set", "alpha=2", "--set", "alpha=3"], "set twice"),
@@ -267,7 +270,7 @@ def test_array_maps_and_world_units():
         (dict(planner="rrt-basic", alpha=3), "has no parameter 'alpha'"),
         (dict(max_iterations=2.5), "must be an integer"),
         (dict(step="big"), "must be a number"),
-        (dict(early_stop="maybe"), "true or false"),
+        (dict(planner="ncrrt", early_stop="maybe"), "true or false"),
     ],
 )
 def test_python_api_bad_input(demo, kwargs, message):
@@ -286,7 +289,7 @@ def test_start_goal_errors_name_which_and_where(demo):
     with pytest.raises(ncrrt.InputError, match="outside the space"):
         ncrrt.plan(sp, (0.5, 0.5, 1.5), (0.1, 0.1, 0.1))
     with pytest.raises(ncrrt.InputError, match="narrow_test='map' needs a grid map"):
-        ncrrt.plan(sp, (0.5, 0.5, 0.5), (0.1, 0.1, 0.1), narrow_test="map")
+        ncrrt.plan(sp, (0.5, 0.5, 0.5), (0.1, 0.1, 0.1), planner="ncrrt", narrow_test="map")
     with pytest.raises(ncrrt.InputError, match="hi must exceed lo"):
         ncrrt.BoxSpace([0, 0], [1, 0])
 

@@ -619,30 +619,28 @@ def test_suggested_defaults_succeed_with_k_5000(tmp_path, fmt):
 
 
 def test_default_planner_fits_the_map(tmp_path):
-    from ncrrt.defaults import MAP_PLANNER, PAPER_PLANNER, default_planner
+    from ncrrt.defaults import BOX_PLANNER, GRID_SAMPLER, default_planner, grid_step
     from ncrrt.goals import Disc
 
-    assert (MAP_PLANNER, PAPER_PLANNER) == ("rrt-blossom-connect", "ncrrt")
     mai = ncrrt.load_map(write_map(tmp_path, ["......", ".@@@@.", "......"]))
     ros = ncrrt.load_map(write_ros(tmp_path, office_image(), res=0.05), robot_radius=0.1)
-    for m in (mai, ros):
-        assert default_planner(m) == "rrt-blossom-connect"
-        # a goal region cannot root a tree: the paper's one-tree planner stays
-        assert default_planner(m, goal_tolerance=0.5) == "ncrrt"
-        assert default_planner(m, Disc((1.0, 1.0), 0.5)) == "ncrrt"
+    demo = ncrrt.demo_map()
+    for m in (mai, ros, demo):  # every grid map, goal regions too (two trees take them)
+        assert default_planner(m) == GRID_SAMPLER
+        assert default_planner(m, goal_tolerance=0.5) == GRID_SAMPLER
+        assert default_planner(m, Disc((1.0, 1.0), 0.5)) == GRID_SAMPLER
+    assert grid_step(mai) == mai.suggested_params()["step"]  # world units: the suggested one
     r = ncrrt.plan(mai, (0.5, 0.5), (5.5, 2.5), seed=1, max_iterations=5000)
-    assert r.success and r.planner == "rrt-blossom-connect"
+    assert r.success and r.planner == GRID_SAMPLER
     assert r.params["step"] == mai.suggested_params()["step"]
     r = ncrrt.plan(mai, (0.5, 0.5), (5.5, 2.5), seed=1, max_iterations=5000, goal_tolerance=0.5)
-    assert r.success and r.planner == "ncrrt"
+    assert r.success and r.planner == GRID_SAMPLER
     named = ncrrt.plan(mai, (0.5, 0.5), (5.5, 2.5), planner="rrt-basic", max_iterations=5000)
-    assert named.planner == "rrt-basic"  # a named planner always wins
-    # pixel maps (images, arrays, the paper's scenarios) keep the paper's planner and values
-    demo = ncrrt.demo_map()
-    assert default_planner(demo) == "ncrrt"
-    r = ncrrt.plan(demo, (60, 250), (440, 250), seed=1)
-    assert r.planner == "ncrrt" and r.params["step"] == 20.0 and r.params["radius"] == 20.0
-    assert default_planner(ncrrt.BoxSpace([0, 0], [1, 1], lambda p: True)) == "ncrrt"
+    assert named.planner == "rrt-basic" and named.chosen_by is None  # a named planner wins
+    # the paper's planners keep their values when named
+    r = ncrrt.plan(demo, (60, 250), (440, 250), planner="ncrrt", seed=1)
+    assert r.params["step"] == 20.0 and r.params["radius"] == 20.0
+    assert default_planner(ncrrt.BoxSpace([0, 0], [1, 1], lambda p: True)) == BOX_PLANNER
 
 
 def aisles_map(tmp_path):

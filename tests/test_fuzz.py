@@ -331,7 +331,9 @@ def test_scenario_files(content, command):
 def test_the_fuzz_helpers_keep_runs_small():
     assert _clip("1e9", 60) == "60" and _clip("50", 60) == "50" and _clip("1e400", 60) == "1e400"
     assert _small(["--set", "*.cluster_size=500000"]) == ["--set", "*.cluster_size=60"]
-    code, _, err = run(["plan", "--iterations", "10", "--set", "cluster_size=1000000"])
+    code, _, err = run(
+        ["plan", "--planner", "ncrrt", "--iterations", "10", "--set", "cluster_size=1000000"]
+    )
     assert code == 2 and "NCRRT_WORK_LIMIT" in err  # the lowered limits are in force
 
 

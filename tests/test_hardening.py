@@ -79,7 +79,7 @@ def test_huge_radius_does_not_crash_the_kernels(radius):
     p = python(
         _NO_LIMITS
         + f"""
-r = ncrrt.plan(ncrrt.demo_map(), (60, 250), (440, 250), seed=0, radius={radius},
+r = ncrrt.plan(ncrrt.demo_map(), (60, 250), (440, 250), "ncrrt", seed=0, radius={radius},
                max_iterations=300)
 assert r.iterations >= 1 and np.isfinite(r.nodes).all()
 print("ok", r.status)
@@ -97,7 +97,7 @@ b = np.zeros((50, 50), dtype=bool); b[20:30, 10:40] = True
 m = ncrrt.load_map(b, cell_size=1e-300)
 s, g = (5e-300, 5e-300), (45e-300, 45e-300)
 for kw in ({}, {"step": 2e-300, "radius": 2e-300}, {"step": 1e300}):
-    r = ncrrt.plan(m, s, g, seed=1, max_iterations=200, **kw)
+    r = ncrrt.plan(m, s, g, "ncrrt", seed=1, max_iterations=200, **kw)
     assert np.isfinite(r.nodes).all()
 print("ok")
 """
@@ -264,8 +264,11 @@ def test_plan_refuses_before_allocating(demo, wired):
     with pytest.raises(InputError, match="of memory"):
         ncrrt.core.plan(demo, (60, 250), (440, 250), max_iterations=10**8)
     with pytest.raises(InputError, match="narrowness map"):
-        ncrrt.core.plan(demo, (60, 250), (440, 250), radius=20_000, narrow_test="map")
+        ncrrt.core.plan(demo, (60, 250), (440, 250), "ncrrt", radius=20_000, narrow_test="map")
     assert time.perf_counter() - t < 5
+
+
+NCRRT = ["plan", "--planner", "ncrrt"]  # the paper's planner, whose parameters these are
 
 
 def _interrupted_bench(db, monkeypatch):
@@ -289,12 +292,12 @@ def _interrupted_bench(db, monkeypatch):
     [
         (["plan", "--iterations", "1e12"], 2, "max_iterations <= 100_000_000"),
         (["plan", "--iterations", "50000000"], 2, "of memory"),
-        (["plan", "--set", "alpha=1e20"], 2, "alpha must be an integer"),
-        (["plan", "--set", "alpha=100000000000000000000"], 2, "at most 2**62"),
-        (["plan", "--set", "cluster_size=100000000"], 2, "cluster_size <= 1_000_000"),
-        (["plan", "--set", "radius=1e9", "--set", "narrow_test=map"], 2, "radius = 1e+09"),
-        (["plan", "--set", "radius=1e20"], 2, "radius = 1e+20 is more than 1000 times"),
-        (["plan", "--set", "radius=inf"], 2, "must be finite"),
+        ([*NCRRT, "--set", "alpha=1e20"], 2, "alpha must be an integer"),
+        ([*NCRRT, "--set", "alpha=100000000000000000000"], 2, "at most 2**62"),
+        ([*NCRRT, "--set", "cluster_size=100000000"], 2, "cluster_size <= 1_000_000"),
+        ([*NCRRT, "--set", "radius=1e9", "--set", "narrow_test=map"], 2, "radius = 1e+09"),
+        ([*NCRRT, "--set", "radius=1e20"], 2, "radius = 1e+20 is more than 1000 times"),
+        ([*NCRRT, "--set", "radius=inf"], 2, "must be finite"),
         (["plan", "--set", "stpe=10"], 2, "no parameter 'stpe'; did you mean 'step'?"),
         (["plan", "--step", "nan"], 2, "must be finite"),
         (["plan", "--seed", "2**70"], 2, "invalid int value"),

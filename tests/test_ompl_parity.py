@@ -112,8 +112,8 @@ def test_bad_goal_regions_are_refused(demo):
         ncrrt.plan(demo, (60, 250), Predicate(_right_of_420, (300, 250)))
     with pytest.raises(ncrrt.InputError, match="goal_tolerance"):
         ncrrt.plan(demo, (60, 250), (440, 250), goal_tolerance=-1)
-    with pytest.raises(ncrrt.InputError, match="one-tree family"):
-        ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-connect", goal_tolerance=5)
+    # the two-tree families take goal regions too (tests/test_defaults.py)
+    assert ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-connect", goal_tolerance=5).success
 
 
 # ---------------------------------------------------------------- approximate solutions
@@ -320,6 +320,8 @@ def test_env15_every_planner_reaches_the_goal_cell():
     (two-tree planners, which need the exact goal point, plan to the goal cell's centre)."""
     blocked, start, goal = env15()
     for name, pl in sorted(ncrrt.planners().items()):
+        if pl.search:  # a grid search has no step (tests/test_defaults.py)
+            continue
         tol = 1.0 if pl.family.trees == 1 else 0.0
         extra = {"radius": 2.0} if "radius" in pl.parameter_names else {}
         wins = 0

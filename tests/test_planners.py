@@ -15,7 +15,9 @@ import ncrrt
 from . import reference as ref
 from .conftest import rect_map
 
-PLANNERS = list(ncrrt.planners())
+# the tree planners (a grid search, lazy-theta, has no step and plans on grids only:
+# tests/test_defaults.py and tests/test_gridsearch.py check it)
+PLANNERS = [p for p in ncrrt.planners() if not ncrrt.get_planner(p).search]
 
 
 @st.composite

@@ -249,8 +249,8 @@ def _build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--unknown-free", action="store_true", help="ROS maps: unknown space is free")
     pl.add_argument(
         "--planner",
-        help="planner name (see `ncrrt planners`); default: rrt-blossom-connect on ROS and "
-        "MovingAI maps (with a point goal), else ncrrt, the paper's",
+        help="planner name (see `ncrrt planners`); default: the rule of ncrrt.defaults for "
+        "the space (`ncrrt info MAP` names it), with a 1 s budget",
     )
     pl.add_argument("--seed", type=_count, default=0, help="seed of the run (default 0)")
     pl.add_argument(
@@ -260,7 +260,10 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     pl.add_argument("--iterations", type=_count, help="iteration budget K (default 1500)")
     pl.add_argument(
-        "--max-time", type=float, metavar="SECONDS", help="planning-time budget (default none)"
+        "--max-time",
+        type=float,
+        metavar="SECONDS",
+        help="planning-time budget (default: 1 s with no --planner, else none)",
     )
     pl.add_argument(
         "--max-checks", type=_count, metavar="N", help="collision-check budget (default none)"
@@ -601,10 +604,10 @@ def _cmd_plan(args) -> int:
 
 
 def _cmd_info(args) -> int:
-    from .defaults import default_planner
+    from .defaults import default_planner, describe_default
 
     m = _load(args)
-    info = {**m.info(), "default_planner": default_planner(m)}
+    info = {**m.info(), "default_planner": default_planner(m), "default": describe_default(m)}
     if args.json:
         print(json.dumps(info, indent=2))
         return 0
@@ -624,7 +627,10 @@ def _cmd_info(args) -> int:
         f"{100 * info['largest_component']:.1f}% of the free cells"
     )
     print(f"suggested: {sug or 'the paper defaults (pixel map)'}")
-    print(f"default planner: {info['default_planner']}")
+    d = info["default"]
+    print(
+        f"default planner: {', then '.join(d['planners'])}, within {d['max_time']:g} s ({d['why']})"
+    )
     return 0
 
 

@@ -23,6 +23,7 @@ EXACT_SOLUTION = 6
 CRASH = 7  # a user's validity function or sampler raised
 ABORT = 8  # interrupted (Ctrl-C, SIGTERM)
 SAMPLER_EXHAUSTED = 9  # RANDOM_STATE found no free point within MAX_REJECTIONS draws
+INFEASIBLE = 10  # no path exists: a complete search proved it (OMPL's INFEASIBLE)
 
 
 class Status(IntEnum):
@@ -39,6 +40,7 @@ class Status(IntEnum):
     CRASH = CRASH
     ABORT = ABORT
     SAMPLER_EXHAUSTED = SAMPLER_EXHAUSTED
+    INFEASIBLE = INFEASIBLE
 
     @property
     def label(self) -> str:
@@ -68,6 +70,7 @@ _LABELS = {
     Status.CRASH: "aborted",
     Status.ABORT: "interrupted",
     Status.SAMPLER_EXHAUSTED: "sampler_exhausted",
+    Status.INFEASIBLE: "infeasible",
 }
 _DESCRIPTIONS = {
     Status.UNKNOWN: "Unknown status",
@@ -80,6 +83,7 @@ _DESCRIPTIONS = {
     Status.CRASH: "Crash",
     Status.ABORT: "Abort",
     Status.SAMPLER_EXHAUSTED: "Sampler exhausted",
+    Status.INFEASIBLE: "Infeasible",
 }
 
 # ---------------------------------------------------------------- EXTEND outcomes

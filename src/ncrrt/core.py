@@ -59,7 +59,6 @@ from ._kernels.schedule import (
 )
 from ._kernels.tree import GOAL_BOX, GOAL_FN, GOAL_POINT
 from .cspace import ArmSpace, FootprintSpace
-from .defaults import default_planner
 from .errors import InputError
 from .goals import Box, Disc, Predicate, ResolvedGoal, resolve_goal
 from .maps import GridMap
@@ -350,8 +349,8 @@ def plan(
         cell size). ``start == goal`` succeeds at once: a one-point path of length 0,
         0 iterations, a one-node tree.
     planner : a registered planner name (see `ncrrt.planners()`) or a `Planner`. None
-        (the default): `ncrrt.defaults.default_planner`, the paper's "ncrrt" except on
-        a ROS or MovingAI map with a point goal, where it is "rrt-blossom-connect".
+        (the default): the rule of `ncrrt.defaults` for the kind of space, with its
+        time budget when none is given; the result's ``chosen_by`` says what ran and why.
     seed : the run's seed; the same seed, parameters and space give an identical result
         in any process. None draws a fresh seed, stored in the result.
     record_targets : also return every iteration's target, its kind and sampler info.
@@ -378,9 +377,18 @@ def plan(
         `GridMap.suggested_params` for what is not given.
     """
     sp = as_space(space)
+    # ---- the default rule (ncrrt.defaults) and the grid searches (ncrrt.gridsearch)
     if planner is None:
-        planner = default_planner(sp, goal, params.get("goal_tolerance", 0.0))
+        from .defaults import plan_default
+
+        extra = {"record_targets": record_targets, "control": control, "resume": resume}
+        extra.update(approximate=approximate, simplify=simplify)
+        return plan_default(sp, start, goal, seed, **extra, **params)
     pl = get_planner(planner)
+    if pl.search:
+        extra = {"control": control, "resume": resume, "simplify": simplify}
+        return pl.plan(sp, start, goal, seed, **extra, **params)
+    # ----
     grid = isinstance(sp, GridMap)
     cspace = isinstance(sp, (ArmSpace, FootprintSpace))
     if (grid and sp.units != "px") or cspace:
@@ -561,6 +569,9 @@ def plan(
         result.progress = res[5]
     if rg is not None:
         result._goal_region = rg
+        if two and success:  # a two-tree path ends where it enters the region (goals.py)
+            result.path = rg.cut(result.path)
+            result.length = path_length(result.path, sp) if len(result.path) > 1 else 0.0
     if approximate and status == codes.TIMEOUT and n > 0:
         _approximate(result)
     if record_targets:

@@ -1,81 +1,275 @@
-"""Defaults that fit the map: which planner `plan` runs when none is named.
+"""The default: what `plan` runs when no planner is named, and for how long.
 
-The paper's planner (NCRRT) and its values (step 20, radius 20) stay the defaults for
-pixel maps (images, boolean arrays, the paper's scenarios) and for every other space.
-A map in world units, a ROS map (metres) or a MovingAI map (cells), gets:
+On a grid map (images, boolean arrays, ROS and MovingAI maps, the paper's scenarios):
 
-- its step and narrow radius from `GridMap.suggested_params`: 2 x the median clearance
-  of the free cells (cell centre to the nearest blocked cell's centre), clipped to
-  [2 cells, diagonal / 20];
-- the planner `MAP_PLANNER`, ``rrt-blossom-connect``: RRT-Connect (Kuffner and LaValle
-  2000; a tree from the start and one from the goal, each CONNECTing toward the other's
-  new nodes) whose EXTENDed node also blossoms (RRT-Blossom, Kalisiak and van de Panne
-  2006): one step along each of the 8 grid directions, kept when free and when it does
-  not regress into the tree (``families/blossom_connect.py``).
+1. when start and goal (a point goal) lie in different 4-connected components of the
+   free cells, the answer is "infeasible" at once, with certainty (`ncrrt.gridsearch`:
+   the exact cell traversal never passes between cells that touch only at a corner);
+2. else `GRID_SAMPLER` (rrt-blossom-connect: RRT-Connect whose EXTENDed node blossoms
+   along the 8 grid directions) runs for `SLICE_ITERATIONS` iterations with the map's
+   clearance step (`grid_step`);
+3. if it has not found a path, `GRID_FALLBACK` (lazy-theta, complete: Lazy Theta* on
+   the exact cell traversal) plans in the time left; it finds a path whenever one
+   exists.
 
-Why two trees. A query on a building or a warehouse map often has its goal in a confined
-region: an aisle between shelves, a room behind a door, a dead end. A one-tree planner
-enters it only when a target drawn inside it has a nearest tree node that sees it; a
-tree rooted at the goal grows out of it from the inside. On a 1674 x 1006 warehouse grid
-NCRRT succeeds on 12 queries of 50 within K = 5000 and RRT-Connect on all 50.
+On an arm or footprint C-space (`ncrrt.cspace`) the default is `CSPACE_PLANNER`, on a
+`BoxSpace` `BOX_PLANNER`, each until it finds a path or the time runs out. Goal regions
+(a tolerance, `Box`, `Disc`, `Predicate`) keep the same planners: the two-tree families
+take them.
 
-Why the blossom. On mazes and in rooms joined by narrow doors three EXTENDs in four are
-Trapped (the target's nearest node is across a wall), so RRT-Connect grows by about one
-node every four iterations; a blossom grows every direction that is open and new from
-the chosen node, a local flood fill. How it was chosen (``benchmarks/bench_map_defaults.py``,
-pre-registered in its docstring; K = 5000, 50 queries per map): ">= 95% on every one of
-18 maps" (the two sets of ``benchmarks/bench_maps.py``, both seen), else a candidate that
-passes on more maps than rrt-connect and is nowhere more than 2 queries below it. No
-candidate passed everywhere. Dynamic domains in RRT-Connect (Yershova et al. 2005), a
-bridge-map or narrowness-map slot in RRT-Connect, a step measured to the obstacles'
-faces, and an EXTEND that stops at the obstacle (with or without dynamic domains) pass
-on 8-14 maps; rrt-connect on 14; rrt-blossom-connect on 16. It is below 95% on a maze
-of 1-cell corridors (66%) and on 15-cell rooms joined by 1-cell doors (86%). On 10 fresh
-maps drawn before the choice and run once after it, it reaches 95% on 4 (rrt-connect on
-3): larger 1-cell mazes (18-56%), 19-cell rooms with 1-cell doors (72%), 2- and 3-cell
-mazes (92-94%) and a floor whose doors a 0.3 m robot narrows to 0.4 m (90%) stay below.
-No candidate measured did better there within K = 5000. A fourth round (the blossom with
-the face step rule) passed on 16 of the 18 too and was not adopted; on a second fresh
-set, run once after it, the default reaches 95% on 5 of 9 maps (rrt-connect on 2). Per
-iteration it costs about 4 times rrt-connect's time (more nearest-node queries and
-motion checks; median plan times stay under 6 ms on these maps). At equal time
-(rrt-connect given the candidate's median time per map; the clock is read every 256
-iterations) it succeeded as often or more on each of the 18 maps.
+The budget: with no budget given, the whole plan may take `DEFAULT_MAX_TIME` seconds
+of planning (the stages' compiled calls; iterations open); ``max_time`` replaces it
+(0: no time limit), and the stages run inside it. A named iteration or check budget
+(``max_iterations``, ``max_checks``) keeps its meaning: the sampling planner of the
+rule runs once with exactly that budget, and nothing else. The same seed gives the same
+result whenever the plan ends before its time runs out (the slice is counted in
+iterations; the fallback draws nothing). A named planner (``planner=...``,
+``--planner``) runs with its own defaults (the paper's K = 1500 for its planners),
+exactly as without this module; its result's ``chosen_by`` is None.
 
-A goal that is a region (``goal_tolerance``, `ncrrt.goals.Box`, `Disc`, `Predicate`)
-cannot root a tree, so such a query keeps the paper's planner. Naming a planner
-(``planner=...``, ``--planner``) always wins over this rule.
+Why (``benchmarks/bench_defaults.py`` on the maps of ``benchmarks/mapgen.py``, drawn
+for this, and every set of ``benchmarks/bench_maps.py``; 57 maps):
+
+- The two-tree sampling planners find most paths in a millisecond or two, but on mazes
+  of 1- to 3-cell corridors and rooms joined by 1-cell doors they stay far below 99% even
+  with a second; the complete search answers every connected query, in under a
+  millisecond on small maps and in tens to hundreds of milliseconds on 512 x 512 mazes
+  and large open maps (its line-of-sight checks grow with the open space).
+- The slice (``--choose``, 10 queries a map, results_defaults_choose.txt): with the time
+  of a failed slice added to the search's, the pooled mean time per plan was 32.2 ms for
+  the search alone, 19.0 ms with a slice of 250 iterations, 18.3 ms with 500, 19.2 with
+  1000, 20.8 with 2000 and 26.2 with 5000; the 95th percentiles 142, 98, 98, 103, 103 and
+  112 ms. The search alone has the lowest median (0.9 ms: most maps are small) but the
+  highest tail (2.5 s for its slowest query, on a loaded 2-core machine; the large
+  warehouse maps, where its queries take 25-110 ms at the median, the slice solves 10
+  of 10 within 500 iterations). 500 has the lowest mean.
+- The step rule of the two-tree families (``min_step``: a Trapped EXTEND retried at half
+  the step, down to one cell) is not used by the default: within 250 to 5000 iterations
+  it solved fewer of the 580 queries than the plain EXTEND (256 against 262 at 250, 335
+  against 366 at 2000). It helps in small pockets (6 of 10 queries to 8-9 within 250-500
+  iterations) and on some rooms maps, and costs on the ROS floors and offices (the 35 x
+  25 m floor at 0.05 m: 9 of 10 within 2000 iterations without it, 4 with it).
 """
 
 from __future__ import annotations
 
+import math
+import weakref
 from typing import Any
 
-#: The paper's planner: the default for pixel maps and every space that is not a map in
-#: world units.
-PAPER_PLANNER = "ncrrt"
-#: The default planner on ROS and MovingAI maps (world units) with a point goal.
-MAP_PLANNER = "rrt-blossom-connect"
+#: Seconds of planning the default may take when no budget is given.
+DEFAULT_MAX_TIME = 1.0
+#: The sampling planner of the default on grid maps, and its iterations before the
+#: fallback.
+GRID_SAMPLER = "rrt-blossom-connect"
+SLICE_ITERATIONS = 500
+#: The complete planner the default falls back to on grid maps.
+GRID_FALLBACK = "lazy-theta"
+#: The default on arm and footprint C-spaces, and on a `BoxSpace`.
+CSPACE_PLANNER = "rrt-connect"
+BOX_PLANNER = "rrt-connect"
+#: The budget parameters: naming one of the first two runs one planner with it.
+NAMED_BUDGETS = ("max_iterations", "max_checks")
+
+_STEPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def world_units(space: Any) -> bool:
-    """True for a `GridMap` in world units (ROS metres, MovingAI cells): the maps whose
-    step and radius come from `GridMap.suggested_params`."""
-    from .maps import GridMap
+def grid_step(grid_map: Any) -> float:
+    """The default's step on a grid map, in its units: `GridMap.suggested_params`'s rule
+    (2 x the median clearance of the free cells, clipped to [2 cells, diagonal / 20]),
+    on pixel maps too."""
+    got = _STEPS.get(grid_map)
+    if got is not None and got[0] is grid_map.blocked:
+        return got[1]
+    if grid_map.units != "px":
+        step = float(grid_map.suggested_params().get("step", 2.0 * grid_map.cell_size))
+    else:
+        import numpy as np
+        from scipy import ndimage
 
-    return isinstance(space, GridMap) and space.units != "px"
+        free = ~grid_map.blocked
+        step = 2.0 * grid_map.cell_size
+        if free.any():
+            dist = ndimage.distance_transform_edt(np.pad(free, 1, constant_values=False))
+            clear = float(np.median(dist[1:-1, 1:-1][free])) * grid_map.cell_size
+            diag = math.hypot(*(grid_map.hi - grid_map.lo))
+            step = float(f"{min(max(2.0 * clear, step), diag / 20.0):.3g}")
+    _STEPS[grid_map] = (grid_map.blocked, step)
+    return step
 
 
-def default_planner(space: Any, goal: Any = None, goal_tolerance: float = 0.0) -> str:
-    """The planner `plan` runs on `space` when none is named (module docs):
-    `MAP_PLANNER` on a map in world units with a point goal, else `PAPER_PLANNER`."""
+def _region(goal: Any, goal_tolerance: Any) -> bool:
     from .goals import Box, Disc, Predicate
 
     try:
         tolerance = float(goal_tolerance or 0.0)
     except (TypeError, ValueError):  # refused with its message when the run resolves it
         tolerance = 0.0
-    region = isinstance(goal, (Box, Disc, Predicate)) or tolerance != 0.0
-    if world_units(space) and not region:
-        return MAP_PLANNER
-    return PAPER_PLANNER
+    return isinstance(goal, (Box, Disc, Predicate)) or tolerance != 0.0
+
+
+def _kind(space: Any) -> str:
+    from .cspace import ArmSpace, FootprintSpace
+    from .maps import GridMap
+
+    if isinstance(space, GridMap):
+        return "grid"
+    if isinstance(space, (ArmSpace, FootprintSpace)):
+        return "cspace"
+    return "box"
+
+
+def default_planner(space: Any, goal: Any = None, goal_tolerance: float = 0.0) -> str:
+    """The sampling planner the default runs first on `space` (module docs):
+    `GRID_SAMPLER` on grid maps, `CSPACE_PLANNER` on C-spaces, `BOX_PLANNER` on boxes.
+    Goal regions do not change it (the two-tree families take them)."""
+    return {"grid": GRID_SAMPLER, "cspace": CSPACE_PLANNER, "box": BOX_PLANNER}[_kind(space)]
+
+
+def describe_default(space: Any, goal: Any = None, goal_tolerance: float = 0.0) -> dict:
+    """What the default runs on `space` with no budget given: ``rule``, ``planners`` (in
+    order), ``params`` (the first planner's, as the rule sets them), ``max_time`` and
+    ``why`` (what `ncrrt info` prints)."""
+    kind = _kind(space)
+    if kind == "grid":
+        return {
+            "rule": "grid map",
+            "planners": [GRID_SAMPLER, GRID_FALLBACK],
+            "params": _grid_params(space),
+            "max_time": DEFAULT_MAX_TIME,
+            "why": _WHY["grid"],
+        }
+    name = default_planner(space)
+    return {
+        "rule": "C-space" if kind == "cspace" else "box space",
+        "planners": [name],
+        "params": {},
+        "max_time": DEFAULT_MAX_TIME,
+        "why": _WHY[kind],
+    }
+
+
+_WHY = {
+    "grid": (
+        f"{GRID_SAMPLER} for {SLICE_ITERATIONS} iterations (fast where sampling is), then "
+        f"{GRID_FALLBACK} (complete: a path whenever one exists); start and goal in "
+        "different components: infeasible at once (benchmarks/bench_defaults.py)"
+    ),
+    "cspace": (
+        f"{CSPACE_PLANNER}: a two-tree planner; measured on the shipped C-space scenarios "
+        "(benchmarks/bench_defaults.py --cspace)"
+    ),
+    "box": f"{BOX_PLANNER}: a two-tree planner, as on C-spaces",
+}
+
+
+def _grid_params(grid_map: Any) -> dict:
+    return {"step": grid_step(grid_map), "max_iterations": SLICE_ITERATIONS}
+
+
+def plan_default(
+    space: Any,
+    start: Any,
+    goal: Any,
+    seed: int | None = 0,
+    *,
+    record_targets: bool = False,
+    control: Any = None,
+    approximate: bool = False,
+    simplify: bool | dict = False,
+    resume: Any = None,
+    **params: Any,
+) -> Any:
+    """`ncrrt.plan` with no planner named: the rule of the module docs. Returns the
+    `PlanResult` of the planner that ended the plan, with ``chosen_by`` (what ran, its
+    budget and why) and ``time_s`` the stages' planning times summed."""
+    from .core import check_point, plan
+    from .runargs import resolve_seed
+
+    common = {"record_targets": record_targets, "control": control, "simplify": simplify}
+    if resume is not None:  # continue the planner that grew the tree
+        return plan(space, start, goal, resume.planner, seed, resume=resume, **common, **params)
+    kind = _kind(space)
+    region = _region(goal, params.get("goal_tolerance", 0.0))
+    named = [k for k in NAMED_BUDGETS if k in params]
+    seed = resolve_seed(seed)
+    first = default_planner(space)
+    rule = {"grid": "grid map", "cspace": "C-space", "box": "box space"}[kind]
+    if region:
+        rule += ", goal region"
+    own = {}
+    if kind == "grid":
+        from .gridsearch import _warm_search
+
+        _warm_search(True)  # compiled in the caller's thread (the CLI's warm-up call)
+        own = _grid_params(space)
+    if named:
+        stage = {k: v for k, v in own.items() if k != "max_iterations"}
+        why = f"{first}, the default's sampling planner, with the budget given ({', '.join(named)})"
+        stages = [(first, {**stage, **params}, approximate)]
+        max_time = float(params.get("max_time", 0.0))
+        return _run_stages(space, start, goal, seed, stages, max_time, rule, why, common)
+    max_time = float(params.pop("max_time", DEFAULT_MAX_TIME))
+    if kind != "grid":
+        stages = [(first, params, approximate)]
+        return _run_stages(space, start, goal, seed, stages, max_time, rule, _WHY[kind], common)
+    if not region:
+        from .gridsearch import _cell, components
+
+        s0 = check_point("start", start, space)
+        g0 = check_point("goal", goal, space)
+        labels = components(space)
+        (sc, sr), (gc, gr) = _cell(space, s0), _cell(space, g0)
+        if labels[sr, sc] != labels[gr, gc] and labels[sr, sc] and labels[gr, gc]:
+            why = "start and goal in different components of the free cells: no path"
+            stages = [(GRID_FALLBACK, {}, False)]
+            return _run_stages(space, start, goal, seed, stages, max_time, rule, why, common)
+    tol = {"goal_tolerance": params["goal_tolerance"]} if "goal_tolerance" in params else {}
+    stages = [(first, {**own, **params}, False), (GRID_FALLBACK, tol, approximate)]
+    return _run_stages(space, start, goal, seed, stages, max_time, rule, _WHY["grid"], common)
+
+
+def _run_stages(space, start, goal, seed, stages, max_time, rule, why, common) -> Any:
+    """Run `stages` ((planner, params, approximate) each) in order until one finds a
+    path, is interrupted or fails otherwise than by its budget, or `max_time` seconds of
+    planning are spent (0: no limit); the last result, with ``chosen_by``."""
+    from .core import plan
+    from .errors import InputError
+
+    spent = 0.0
+    done = []
+    result = None
+    for i, (name, stage, approximate) in enumerate(stages):
+        p = dict(stage)
+        if max_time > 0:
+            left = max_time - spent
+            if left <= 0.0:
+                break
+            p["max_time"] = left
+        opts = dict(common)
+        if i < len(stages) - 1:
+            opts["simplify"] = False  # only a found path is simplified
+        try:
+            result = plan(space, start, goal, name, seed, approximate=approximate, **opts, **p)
+        except InputError as e:
+            if hasattr(e, "add_note") and i == 0:
+                e.add_note(f"ncrrt: {name} is the default here (ncrrt.defaults); name a planner")
+            raise
+        spent += result.time_s
+        done.append(
+            {
+                "planner": name,
+                "params": {k: result.params.get(k) for k in _BUDGET_KEYS if k in result.params},
+                "status": result.status,
+                "iterations": result.iterations,
+                "time_s": result.time_s,
+            }
+        )
+        if result.success or result.status not in ("budget", "approximate"):
+            break
+    result.time_s = spent
+    result.chosen_by = {"rule": rule, "why": why, "max_time": max_time, "stages": done}
+    return result
+
+
+_BUDGET_KEYS = ("max_iterations", "max_time", "max_checks", "step", "min_step", "goal_tolerance")

@@ -15,8 +15,11 @@ bit. Every goal region has a goal point inside it: what goal-bias and goal-zoom 
 aim at and what the goal step extends toward (a box's centre unless given; a disc's
 centre; a predicate's `point`).
 
-Two-tree families (rrt-connect) root their second tree at the goal point and join the
-trees there, so they take the exact goal only (`plan` refuses a tolerance or a region).
+Two-tree families (rrt-connect, rrt-blossom-connect) root their goal tree at the goal
+point. A run ends when a node of the start tree satisfies the goal (the path ends at that
+node, as a one-tree path does without its goal step) or when the two trees join; a
+joined path ends at its first vertex that satisfies the goal (`ResolvedGoal.cut`), so it
+never runs on through the region to the goal point.
 
 Approximate solutions (OMPL's notion) measure the distance from a node to the goal: to
 the region for a tolerance, a disc or a box, to the goal point for a predicate.
@@ -100,6 +103,14 @@ class ResolvedGoal:
             dist = np.linalg.norm(wrapped_delta(p, self.point, self.period), axis=-1)
             dist = dist if self.kind == GOAL_FN else dist - self.tolerance
         return np.maximum(dist, 0.0)
+
+    def cut(self, path: np.ndarray) -> np.ndarray:
+        """`path` up to and including its first vertex that satisfies the goal (all of it
+        when none does)."""
+        for i in range(len(path)):
+            if self.satisfied(path[i]):
+                return path[: i + 1].copy()
+        return path
 
     def satisfied(self, q: Sequence[float]) -> bool:
         """True when point `q` satisfies the goal (the kernels' test, in Python)."""

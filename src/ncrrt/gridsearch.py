@@ -28,13 +28,31 @@ import time
 import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 
-from ._kernels.anyangle import grid_search, path_length, write_path
-from .codes import C_CELLS_CHECKED, N_COUNTS
+from ._kernels.anyangle import (
+    CTL_CLOCK,
+    CTL_CLOCK_ID,
+    CTL_DEADLINE,
+    N_CTL,
+    STOP_EXPANDED,
+    STOP_INTERRUPTED,
+    STOP_TIME,
+    grid_search,
+    path_length,
+    write_path,
+)
+from ._kernels.callee import clock_address
+from .codes import C_CELLS_CHECKED, COUNT_NAMES, N_COUNTS
 from .errors import InputError
+from .limits import MAX_INT
 from .maps import GridMap
+from .params import GOAL_TOLERANCE, MAX_TIME, Param
+from .planners import Planner
+from .result import PlanResult
 
 REASON_FOUND = "path found"
 REASON_COMPONENTS = "no path: start and goal in different components"
@@ -42,6 +60,8 @@ REASON_EXHAUSTED = "no path: search exhausted"
 REASON_BUDGET = "no path found within max_expanded"
 
 _LABELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_CLOCK = clock_address()
+_NO_FLAGS = np.zeros(4, dtype=np.int64)
 
 
 @dataclass(frozen=True, eq=False)
@@ -142,7 +162,7 @@ def _search(grid_map, start, goal, max_expanded, *, any_angle: bool) -> AnyAngle
         return AnyAngleResult(
             False, _EMPTY, float("inf"), 0, 0, time.perf_counter() - t0, REASON_COMPONENTS, method
         )
-    path, expanded, checked = _run(grid_map, s, q, any_angle, budget)
+    path, expanded, checked, _ = _run(grid_map, s, q, any_angle, budget)
     if path is None:
         return AnyAngleResult(
             False,
@@ -160,9 +180,19 @@ def _search(grid_map, start, goal, max_expanded, *, any_angle: bool) -> AnyAngle
     )
 
 
-def _run(grid_map: GridMap, s: np.ndarray, q: np.ndarray, any_angle: bool, budget: int) -> tuple:
+def _run(
+    grid_map: GridMap,
+    s: np.ndarray,
+    q: np.ndarray,
+    any_angle: bool,
+    budget: int,
+    deadline_ns: int = 0,
+    flags: np.ndarray | None = None,
+) -> tuple:
     """The search itself, without the components check: (path or None, nodes expanded,
-    cells checked). `s` and `q` are checked points; `budget` the most nodes expanded."""
+    cells checked, STOP_* of the kernel). `s` and `q` are checked points; `budget` the
+    most nodes expanded; `deadline_ns` a CLOCK_MONOTONIC time in nanoseconds to stop at
+    (0: none); `flags` a `RunControl`'s flags (stop when ``flags[1]`` is set)."""
     sc, sr = _cell(grid_map, s)
     gc, gr = _cell(grid_map, q)
     ncell = grid_map.rows * grid_map.cols
@@ -172,7 +202,11 @@ def _run(grid_map: GridMap, s: np.ndarray, q: np.ndarray, any_angle: bool, budge
     blocked = grid_map.blocked.view(np.uint8)
     org, cell = grid_map.lo, float(grid_map.cell_size)
     x0, y0, x1, y1 = float(s[0]), float(s[1]), float(q[0]), float(q[1])
-    found, expanded = grid_search(
+    ctl = np.zeros(N_CTL, dtype=np.int64)
+    if deadline_ns > 0:
+        ctl[CTL_CLOCK], ctl[CTL_CLOCK_ID] = _CLOCK
+        ctl[CTL_DEADLINE] = deadline_ns
+    found, expanded, why = grid_search(
         blocked,
         org,
         cell,
@@ -193,14 +227,16 @@ def _run(grid_map: GridMap, s: np.ndarray, q: np.ndarray, any_angle: bool, budge
         np.array([sc, sr, gc, gr], dtype=np.int64),
         np.empty(18, dtype=np.int64),
         counts,
+        ctl,
+        _NO_FLAGS if flags is None else flags,
     )
     checked = int(counts[C_CELLS_CHECKED])
     if not found:
-        return None, int(expanded), checked
+        return None, int(expanded), checked, int(why)
     path = np.empty((path_length(parent, ncell + 1, ncell), 2))
     write_path(parent, blocked, org, cell, x0, y0, x1, y1, path)
     path.setflags(write=False)
-    return path, int(expanded), checked
+    return path, int(expanded), checked, int(why)
 
 
 def _cell(grid_map: GridMap, p: np.ndarray) -> tuple[int, int]:
@@ -215,3 +251,225 @@ def _cell(grid_map: GridMap, p: np.ndarray) -> tuple[int, int]:
 
 _EMPTY = np.empty((0, 2))
 _EMPTY.setflags(write=False)
+
+
+# ---------------------------------------------------------------- in the planner registry
+@dataclass(frozen=True)
+class SearchFamily:
+    """What a `SearchPlanner` has in place of a family: the facts other code reads from
+    ``planner.family`` (one "tree", no parameters of its own, any goal kind, nothing to
+    resume, not anytime). A search has no compiled loop."""
+
+    name: str = "grid-search"
+    description: str = "A complete search over the cells of a grid map (no tree of motions)."
+    params: tuple = ()
+    trees: int = 1
+    entry: Any = None
+    resumable: bool = False
+    anytime: bool = False
+    goal_regions: bool = True
+
+    def capacity(self, params: dict) -> int:
+        return 2
+
+    def pack(self, params: dict) -> tuple[list[float], list[int]]:
+        return [], []
+
+
+SEARCH_FAMILY = SearchFamily()
+
+MAX_EXPANDED = Param(
+    "max_iterations",
+    0,
+    int,
+    "-",
+    "Most nodes the search expands (its iterations); 0 for no limit.",
+    lambda v: 0 <= v <= MAX_INT,
+    "0 <= max_iterations <= 2**62",
+)
+#: The parameters of a grid search: its budgets and the goal tolerance, shared names.
+SEARCH_PARAMS = (MAX_EXPANDED, MAX_TIME, GOAL_TOLERANCE)
+
+
+@dataclass(frozen=True, eq=False)
+class SearchPlanner(Planner):
+    """A complete grid search in the planner registry (``lazy-theta``): ``plan(m, start,
+    goal, planner="lazy-theta")`` returns a `PlanResult` like every planner's, so it can
+    be benched beside the RRTs.
+
+    The result: ``path`` from the exact start to the exact goal (any-angle segments, each
+    accepted by the exact cell traversal); ``iterations`` the nodes expanded;
+    ``nodes``/``parents`` the path's vertices as a chain from the start (a search grows no
+    tree of motions; without a path, the start alone); ``counts["cells_checked"]`` the
+    cells its line-of-sight checks looked at; ``status`` "success", "infeasible" (start
+    and goal in different components of the free cells: certain, no search), "budget"
+    (``max_iterations`` expansions or ``max_time`` seconds) or "interrupted". Parameters:
+    ``max_iterations`` (most nodes expanded, 0: none), ``max_time`` (seconds, 0: none;
+    the clock is read every 1024 expansions) and ``goal_tolerance``. A goal region
+    (tolerance, `Box`, `Disc`, `Predicate`): the search runs to its goal point, and the
+    path ends at its first vertex inside the region. The seed is kept but unused (a
+    search draws nothing); ``approximate`` and ``record_targets`` change nothing; a
+    search cannot ``resume``. Grid maps only.
+    """
+
+    any_angle: bool = True
+    search = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_no_goal_bias", False)
+        object.__setattr__(self, "schedule", ())
+        object.__setattr__(self, "family", SEARCH_FAMILY)
+        object.__setattr__(self, "_table", MappingProxyType({p.name: p for p in SEARCH_PARAMS}))
+        object.__setattr__(self, "_samplers", MappingProxyType({}))
+        unknown = set(self.defaults) - set(self._table)
+        if unknown:
+            raise InputError(f"planner {self.name}: no parameters {', '.join(sorted(unknown))}")
+
+    def __reduce__(self):
+        fields = (self.name, self.description, (), "rrt", dict(self.defaults), "none", None)
+        return (SearchPlanner, (*fields, self.any_angle))
+
+    def plan(
+        self,
+        space: Any,
+        start: Sequence[float],
+        goal: Any,
+        seed: int | None = 0,
+        *,
+        control: Any = None,
+        resume: Any = None,
+        simplify: bool | dict = False,
+        **params: Any,
+    ) -> PlanResult:
+        """`ncrrt.plan` for this planner (plan() calls it; the class docs say what the
+        result holds)."""
+        return _plan_search(self, space, start, goal, seed, control, resume, simplify, params)
+
+
+LAZY_THETA = SearchPlanner(
+    "lazy-theta",
+    "Lazy Theta* (Nash, Koenig and Tovey 2010) over the cell centres, on the exact cell "
+    "traversal: complete on grid maps (any-angle paths; 'infeasible' when start and goal "
+    "are not connected). Grid maps only.",
+)
+
+_WARM: list = []
+
+
+def _warm_search(any_angle: bool) -> None:
+    """Compile (or load) the search kernel before a timed call: one search on a 2 x 2
+    map of the same array types."""
+    if any_angle in _WARM:
+        return
+    m = GridMap(np.zeros((2, 2), dtype=bool))
+    _run(m, np.array([0.5, 0.5]), np.array([1.5, 1.5]), any_angle, 10, 1, None)
+    _WARM.append(any_angle)
+
+
+def _check_memory(grid_map: GridMap) -> None:
+    from .limits import _size, memory_limit
+
+    need = 30.0 * (grid_map.rows * grid_map.cols + 2)  # g, heap key: 8 B; 4 int32, 2 uint8
+    limit = memory_limit()
+    if limit is not None and need > limit:
+        raise InputError(
+            f"a grid search of this {grid_map.cols} x {grid_map.rows} map would need about "
+            f"{_size(need)} of memory; the limit is {_size(limit)} (set NCRRT_MEMORY_LIMIT "
+            "to change it)"
+        )
+
+
+def _plan_search(pl, space, start, goal, seed, control, resume, simplify, params) -> PlanResult:
+    from .core import check_point, path_length
+    from .goals import Box, Disc, Predicate, resolve_goal
+    from .runargs import as_space, resolve_seed
+
+    sp = as_space(space)
+    if not isinstance(sp, GridMap):
+        raise InputError(
+            f"planner {pl.name} plans on grid maps only (got a {type(sp).__name__}); "
+            "for other spaces name a sampling planner (see `ncrrt planners`)"
+        )
+    if resume is not None:
+        raise InputError(f"planner {pl.name}: a grid search cannot resume a tree")
+    p = pl.resolve(params)
+    _check_memory(sp)
+    s0 = check_point("start", start, sp)
+    tol = float(p["goal_tolerance"])
+    rg = None
+    if tol == 0.0 and not isinstance(goal, (Box, Disc, Predicate)):
+        g0 = check_point("goal", goal, sp)
+    else:
+        rg = resolve_goal(goal, 2, tol, lambda n, q: check_point(n, q, sp))
+        g0 = rg.point
+    seed = resolve_seed(seed)
+    _warm_search(pl.any_angle)
+    flags = control.flags if control is not None else None
+    if flags is not None:
+        flags[0] = flags[2] = 0
+    t0 = time.perf_counter()
+    deadline = 0
+    if p["max_time"] > 0:
+        deadline = time.clock_gettime_ns(time.CLOCK_MONOTONIC) + int(p["max_time"] * 1e9)
+    budget = p["max_iterations"] or np.iinfo(np.int64).max
+    counts = dict.fromkeys(COUNT_NAMES, 0)
+    path, expanded, stop = None, 0, "infeasible"
+    if np.array_equal(s0, g0) or (rg is not None and rg.satisfied(s0)):
+        path = s0[None, :].copy()
+    else:
+        sc, sr = _cell(sp, s0)
+        gc, gr = _cell(sp, g0)
+        labels = components(sp)
+        ls, lg = labels[sr, sc], labels[gr, gc]
+        if not (ls != lg and ls != 0 and lg != 0):
+            path, expanded, checked, why = _run(sp, s0, g0, pl.any_angle, budget, deadline, flags)
+            counts["cells_checked"] = checked
+            stop = {STOP_EXPANDED: "iterations", STOP_TIME: "time"}.get(why, "infeasible")
+            if why == STOP_INTERRUPTED:
+                stop = "interrupted"
+        elif rg is not None:  # the goal point is cut off; part of the region may not be
+            stop = "goal_point_unreachable"
+    elapsed = time.perf_counter() - t0
+    if path is not None and rg is not None:
+        path = rg.cut(path)
+    success = path is not None
+    if success:
+        path = np.array(path)
+        nodes = path.copy()
+        status = "success"
+    else:
+        path = np.empty((0, 2))
+        nodes = s0[None, :].copy()
+        status = {"infeasible": "infeasible", "interrupted": "interrupted"}.get(stop, "budget")
+    result = PlanResult(
+        success=success,
+        status=status,
+        path=path,
+        length=path_length(path) if success else math.nan,
+        iterations=expanded,
+        nodes=nodes,
+        parents=np.arange(-1, len(nodes) - 1, dtype=np.int64),
+        time_s=elapsed,
+        counts=counts,
+        seed=seed,
+        planner=pl.name,
+        params=p,
+        start=s0,
+        goal=g0,
+        stop_reason=None if success else stop,
+        space=sp,
+        goal_node=len(nodes) - 1 if success else -1,
+    )
+    if len(path) == 1:
+        result.length = 0.0
+    if rg is not None:
+        result._goal_region = rg
+    if simplify and success:
+        from .simplify import simplify as _simplify
+
+        opts = simplify if isinstance(simplify, dict) else {}
+        t1 = time.perf_counter()
+        result.simplified_path = _simplify(result.path, sp, **opts)
+        result.simplification_time = time.perf_counter() - t1
+        result.simplified_length = path_length(result.simplified_path)
+    return result

@@ -17,7 +17,8 @@ class PlanResult:
     status : `ncrrt.Status` label: "success", "budget" (the iteration, check or time
         budget ran out), "approximate" (the budget ran out and ``plan(approximate=True)``
         asked for the path to the node nearest the goal; never a success),
-        "sampler_exhausted" (no free point found in 10 million draws),
+        "sampler_exhausted" (no free point found in 10 million draws), "infeasible"
+        (a complete search proved there is no path: start and goal are not connected),
         "aborted" (a validity function raised) or "interrupted".
     path : (m, d) array, start first and goal last (for a goal region: the node that
         satisfied it, see `ncrrt.goals`); (0, d) when no path was found; the path to
@@ -45,6 +46,11 @@ class PlanResult:
     progress : an anytime family's (rrt-star) best cost over the run: rows (seconds since
         the start, iteration, cost), one per improvement (`best_cost`).
     rng_state : the run's random state where it ended (``plan(resume=...)`` continues it).
+    chosen_by : for ``plan`` with no planner named, what the default rule ran and why
+        (`ncrrt.defaults`): a dict with ``rule`` (the kind of space and goal), ``why``,
+        ``max_time`` (the budget of the whole plan, seconds) and ``stages``, one dict per
+        planner run (``planner``, its budget ``params``, ``status``, ``iterations``,
+        ``time_s``); None when the planner was named.
     targets, target_kinds, target_slots, cluster : per-iteration trace (only with
         record_targets=True): the target, its kind (the outcome name its sampler
         declared: "uniform", "goal", "zoom", "narrow", "narrow_miss", ...), the schedule
@@ -80,6 +86,7 @@ class PlanResult:
     simplification_time: float = math.nan
     progress: np.ndarray | None = field(default=None, repr=False)
     rng_state: np.ndarray | None = field(default=None, repr=False, compare=False)
+    chosen_by: dict[str, Any] | None = field(default=None, repr=False)
     _clearance: float | None = field(default=None, repr=False, compare=False)
     #: the goal's distance function (a `ncrrt.goals.ResolvedGoal`, or None: the point)
     _goal_region: Any = field(default=None, repr=False, compare=False)
@@ -155,9 +162,14 @@ class PlanResult:
             head = f"path found: length {self.length:.1f}, {len(self.path)} nodes"
         else:
             head = f"no path ({self.status.replace('_', ' ')})"
+        tail = ""
+        if self.chosen_by is not None:
+            cb = self.chosen_by
+            ran = " then ".join(s["planner"] for s in cb["stages"])
+            tail = f" (the default for a {cb['rule']}: {ran}; budget {cb['max_time']:g} s)"
         return (
             f"{self.planner}: {head}; {self.iterations} iterations, tree {self.tree_size} "
-            f"nodes, {self.time_s * 1e3:.2f} ms, seed {self.seed}"
+            f"nodes, {self.time_s * 1e3:.2f} ms, seed {self.seed}{tail}"
         )
 
     def to_dict(self, *, tree: bool = False) -> dict[str, Any]:
@@ -179,6 +191,8 @@ class PlanResult:
             "stats": dict(self.counts),
             "stop_reason": self.stop_reason,
         }
+        if self.chosen_by is not None:
+            out["chosen_by"] = self.chosen_by
         if not math.isnan(self.approx_goal_distance):
             out["approx_goal_distance"] = self.approx_goal_distance
         if self.simplified_path is not None:

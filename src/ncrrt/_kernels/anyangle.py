@@ -37,6 +37,7 @@ import numpy as np
 from numba import njit
 
 from .._config import JIT_LEAF, JIT_NORC
+from .callee import call_clock
 from .collision import grid_motion_free
 
 #: The 16-connected moves beyond the 8 neighbours, (dc, dr).
@@ -45,6 +46,22 @@ KNIGHT = np.array([(2, 1), (1, 2), (-1, 2), (-2, 1), (-2, -1), (-1, -2), (1, -2)
 UNSEEN = 0
 OPEN = 1
 CLOSED = 2
+
+# why a search stopped (`grid_search`'s third result)
+STOP_DONE = 0  # the goal was reached or every reachable node was expanded
+STOP_EXPANDED = 1  # max_expanded nodes were expanded
+STOP_TIME = 2  # the deadline passed
+STOP_INTERRUPTED = 3  # the caller's stop flag was set
+#: expansions between looks at the clock and the stop flag
+CHECK_EVERY = 1024
+# the layout of `grid_search`'s ``ctl``: clock_gettime's address (0: no clock), its
+# clock id, the deadline in nanoseconds of that clock (0: none), and scratch for the
+# clock's (seconds, nanoseconds)
+CTL_CLOCK = 0
+CTL_CLOCK_ID = 1
+CTL_DEADLINE = 2
+CTL_TS = 3
+N_CTL = 5
 
 
 @njit(**JIT_LEAF)
@@ -263,6 +280,8 @@ def grid_search(
     cells,
     nbr,
     counts,
+    ctl,
+    flags,
 ):
     """Search from (sx, sy) to (gx, gy) on `blocked` (uint8[rows, cols], 1 = obstacle) with
     origin `org`, cell size `cell` and its inverse `inv`, all in world units.
@@ -272,9 +291,12 @@ def grid_search(
     allocates, for rows * cols + 2 nodes: `g` (float64, inf), `parent` (int32, -1),
     `state` and `verified` (uint8, 0), `hnode` (int32), `hkey` (float64), `hpos` (int32,
     -1); `cells` (int64[4]: start col, start row, goal col, goal row), `nbr` (int64[18])
-    and `counts` (the run counters, cells checked added). Both points must lie in free
-    cells. Returns (found, nodes expanded); the path is then `parent`'s chain from the
-    goal (`path_length`, `write_path`).
+    and `counts` (the run counters, cells checked added); `ctl` (int64[N_CTL], the
+    clock and deadline, CTL_* above) and `flags` (int64[2 or more]; the search stops
+    when ``flags[1]`` is set, as a `ncrrt.RunControl`'s), both looked at every
+    CHECK_EVERY expansions. Both points must lie in free cells. Returns (found, nodes
+    expanded, STOP_*); the path is then `parent`'s chain from the goal (`path_length`,
+    `write_path`).
     """
     rows = blocked.shape[0]
     cols = blocked.shape[1]
@@ -284,6 +306,7 @@ def grid_search(
     size = 0
     expanded = 0
     found = False
+    why = STOP_DONE
     if any_angle and grid_motion_free(blocked, org, inv, sx, sy, gx, gy, counts):
         parent[goal] = start
         g[goal] = _dist(sx, sy, gx, gy)
@@ -333,7 +356,17 @@ def grid_search(
             found = True
             break
         if expanded >= max_expanded:
+            why = STOP_EXPANDED
             break
+        if expanded % CHECK_EVERY == 0 and expanded > 0:
+            if flags[1] != 0:
+                why = STOP_INTERRUPTED
+                break
+            if ctl[CTL_CLOCK] != 0 and ctl[CTL_DEADLINE] > 0:
+                call_clock(ctl[CTL_CLOCK], np.int32(ctl[CTL_CLOCK_ID]), ctl[CTL_TS:].ctypes.data)
+                if ctl[CTL_TS] * 1_000_000_000 + ctl[CTL_TS + 1] >= ctl[CTL_DEADLINE]:
+                    why = STOP_TIME
+                    break
         state[s] = CLOSED
         expanded += 1
         p = parent[s]
@@ -360,7 +393,7 @@ def grid_search(
                 verified[n] = 1 if via == s else 0
                 state[n] = OPEN
                 size = heap_set(hnode, hkey, hpos, size, n, cand + _dist(nx, ny, gx, gy))
-    return found, expanded
+    return found, expanded, why
 
 
 @njit(**JIT_NORC)

@@ -295,10 +295,13 @@ def tree_path(tree, node):
 def joined_path(tree, a, tree2, b):
     """The path of a two-tree run and its length: root of `tree` (the start) to its node
     `a`, then node `b` of `tree2` (the same point, kept once) up to the root of `tree2`
-    (the goal). An empty (0, d) path and nan for a = -1."""
+    (the goal). An empty (0, d) path and nan for a = -1; for b = -1 (the start tree
+    reached a goal region) the tree path to `a` alone."""
     d = tree.nodes.shape[1]
-    if a < 0 or b < 0:
+    if a < 0:
         return np.empty((0, d)), np.nan
+    if b < 0:
+        return tree_path(tree, a)
     head, _ = tree_path(tree, a)
     m2 = 0
     i = tree2.parents[b]

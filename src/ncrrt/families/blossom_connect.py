@@ -21,6 +21,11 @@ iterations, the goal tree on even ones) and the other tree B:
 4. tree B CONNECTs toward every node A gained in steps 2-3, in order; success when one
    CONNECT reaches its node (the path joins there); else swap A and B.
 
+The step rule (``min_step`` > 0, off by default) and goal regions are rrt-connect's
+(``families/connect.py``): a Trapped EXTEND in step 2 is retried at half the step down
+to ``min_step`` (the blossom keeps the full step); a goal region ends the run as soon as
+a start-tree node satisfies it.
+
 What an iteration counts is rrt-connect's: one target draw (the blossom and the
 CONNECTs are part of that iteration, as CONNECT's many steps are in rrt-connect). An
 iteration does more work: up to 3^d - 1 more nearest-node queries and motion checks.
@@ -43,16 +48,16 @@ from numba import njit
 
 from .._config import JIT_INNER, JIT_RECORD
 from .._kernels.run import (
+    L_GOAL_KIND,
     L_STEP,
     STOP_NONE,
     budget_stop,
     record,
     stop_status,
-    two_tree_begin,
     two_tree_end,
 )
 from .._kernels.schedule import draw_target
-from .._kernels.tree import T_N, connect, extend_from, nearest, tree_add
+from .._kernels.tree import GOAL_POINT, T_N, connect, extend_from, nearest, tree_add
 from .._kernels.world import (
     LK_CONNECT,
     LK_EXTEND,
@@ -67,7 +72,14 @@ from .._kernels.world import (
 )
 from ..codes import EXACT_SOLUTION, EXHAUSTED, REACHED, SAMPLER_EXHAUSTED
 from .base import Family
-from .connect import tree_capacity
+from .connect import (
+    MIN_STEP,
+    extend_halving,
+    min_step,
+    start_tree_in_goal,
+    tree_capacity,
+    two_tree_region_begin,
+)
 
 TREE_CAPACITY, max_nodes = tree_capacity(10, 2_000_000, "a blossom and CONNECT")
 
@@ -128,7 +140,9 @@ def _turn(run, ta, tb, ga, gb, k):
     target = run.target
     n0 = ta.meta[T_N]
     near = nearest(world, ta, target)
-    extend_from(world, ta, near, target, step, ga, run.src, run.new)
+    _, i = extend_from(world, ta, near, target, step, ga, run.src, run.new)
+    if i < 0 and min_step(run) > 0.0:  # the step rule (families/connect.py)
+        extend_halving(world, ta, near, target, step, min_step(run), ga, run.src, run.new)
     _blossom(world, ta, near, step, ga, run.src, world.vecs[0], world.vecs[1])
     for i in range(n0, ta.meta[T_N]):
         for j in range(target.shape[0]):  # the target is spent: it holds A's new node
@@ -143,7 +157,8 @@ def _turn(run, ta, tb, ga, gb, k):
 def loop(run):
     """Grow ``run.tree`` from ``run.start`` and ``run.tree2`` from ``run.goal`` toward
     each other, blossoming each EXTENDed node; report as rrt-connect's loop does."""
-    status, joint, join2 = two_tree_begin(run)
+    status, joint, join2 = two_tree_region_begin(run)
+    region = run.ip[L_GOAL_KIND] != GOAL_POINT
     k = 0
     while joint < 0:
         why = budget_stop(run, k)
@@ -162,6 +177,12 @@ def loop(run):
                 joint = i
                 join2 = m
             break
+        if region:
+            j = start_tree_in_goal(run)
+            if j >= 0:
+                status = EXACT_SOLUTION
+                joint = j
+                break
     two_tree_end(run, status, k, joint, join2)
 
 
@@ -170,7 +191,7 @@ FAMILY = Family(
     "RRT-Connect whose EXTENDed node also blossoms: one step along each grid-neighbourhood "
     "direction, kept when free and not regressing (Kalisiak and van de Panne 2006).",
     loop=loop,
-    params=(TREE_CAPACITY,),
+    params=(TREE_CAPACITY, MIN_STEP),
     trees=2,
     max_nodes=max_nodes,
     module=__name__,
@@ -183,5 +204,4 @@ FAMILY = Family(
         LK_NN_INSERT,
         LK_NN_WRAPPED,
     ),
-    goal_regions=False,
 )

@@ -1,0 +1,371 @@
+"""Issue 18: does the default deliver a path on every map, within its budget?
+
+    python benchmarks/bench_defaults.py                  # the table (about 15 min, 2 cores)
+    python benchmarks/bench_defaults.py --quick          # 6 maps, 10 queries: a smoke run
+    python benchmarks/bench_defaults.py --choose         # the slice and step-rule data
+    python benchmarks/bench_defaults.py --cspace         # the C-space and box defaults
+    python benchmarks/bench_defaults.py --maps fresh --only maze
+
+The maps: issue 18's fresh set (benchmarks/mapgen.py: 1-, 2- and 3-cell mazes up to
+511 x 511, rooms joined by 1-cell doors, random cells and blocks, an office with strips
+along the walls, small pockets), every set of benchmarks/bench_maps.py (the two tuning
+sets and both fresh sets of issue 9) and the paper's four scenarios (pixel maps). Each
+map gets 30 connected queries (cell centres of its largest component; the pockets map's
+start or end inside pockets; the demo rooms map's own 20 .scen queries and 10 more).
+Query i runs with seed i.
+
+Per map and configuration: success with its 95% Wilson interval, the median and 95th
+percentile of the wall time of one ``ncrrt.plan`` call (compiled code warmed up first),
+and the median path length over the octile optimum (A* over the 8-connected cell
+centres, `ncrrt.octile_path`; any-angle paths are shorter than it, below 1). The
+configurations: the default (``plan(m, start, goal, seed=i)``, nothing else), and
+rrt-connect and rrt-blossom-connect alone with the default's step (`grid_step`) and its
+budget (``max_time`` = `DEFAULT_MAX_TIME`, iterations open). "fallback" is the share of
+the default's queries the complete planner answered. Every found path is checked with
+the map's exact motion check. Last, the default on queries between different components
+of a 512 x 512 map (the answer must be "infeasible", in under 0.1 s).
+
+Maps are shared out to two worker processes (``--workers``); times are measured in the
+workers, on a machine shared with other work, so they are a loaded machine's times.
+
+--choose gives the data the rule was chosen by (module docs of `ncrrt.defaults`): per
+map, for each query, the iterations rrt-blossom-connect needs (up to 5,000) with and
+without the step rule (``min_step`` one cell) and its time, and lazy-theta's time;
+from these, the pooled median and 95th-percentile time of the rule "blossom for S
+iterations, then lazy-theta" for several S (a failed slice costs its measured time per
+iteration x S), S = 0 being lazy-theta alone.
+
+--cspace: each shipped C-space scenario (arms, the piano) and two box spaces (a slit in
+2-D, a narrow passage in 3-D), 20 seeds each, rrt-connect, rrt-blossom-connect and the
+paper's ncrrt at the default budget.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import math
+import statistics
+import sys
+import tempfile
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import bench_maps
+import mapgen
+
+import ncrrt
+from ncrrt.defaults import DEFAULT_MAX_TIME, grid_step
+from ncrrt.stats import wilson
+
+N_QUERIES = 30
+CONFIGS = ("default", "rrt-connect", "rrt-blossom-connect")
+QUICK = ("maze-127-1", "rooms-128-9", "pockets", "office", "scenario1", "random-32-32-20")
+
+
+# ---------------------------------------------------------------- the maps
+def all_maps(folder: Path, n: int, which: str = "all") -> dict:
+    """name -> (GridMap, queries), in the order of the module docs."""
+    out = {}
+    if which in ("all", "fresh"):
+        out.update({f"[18] {k}": v for k, v in mapgen.draw(folder, n).items()})
+    if which in ("all", "old"):
+        sets = {
+            "tuning": bench_maps.tuning_maps,
+            "held-out": bench_maps.held_out_maps,
+            "fresh": bench_maps.fresh_maps,
+            "fresh2": bench_maps.fresh2_maps,
+        }
+        rng = np.random.default_rng(2)
+        for label, make in sets.items():
+            sub = folder / label
+            sub.mkdir(exist_ok=True)
+            for k, m in make(sub).items():
+                if isinstance(m, tuple):  # its own .scen queries, topped up to n
+                    m, qs = m
+                    qs = list(qs) + mapgen.queries(m, max(0, n - len(qs)), rng)
+                else:
+                    qs = mapgen.queries(m, n, rng)
+                out[f"[{label}] {k}"] = (m, qs)
+        for i in range(1, 5):
+            sc = ncrrt.load_scenario(f"scenario{i}")
+            out[f"[paper] scenario{i} (image, px)"] = (sc.map, mapgen.queries(sc.map, n, rng))
+    return out
+
+
+# ---------------------------------------------------------------- one map
+def _config_params(m, config: str) -> dict:
+    if config == "default":
+        return {}
+    return {"step": grid_step(m), "max_time": DEFAULT_MAX_TIME}
+
+
+def _valid(m, path) -> bool:
+    return all(m.motion_free(a, b) for a, b in itertools.pairwise(path))
+
+
+def run_map(item) -> dict:
+    """Every configuration on one map: per-query rows."""
+    name, m, qs, configs = item
+    ncrrt.plan(m, qs[0][0], qs[0][1], seed=0)  # compile or load everything first
+    for c in configs[1:]:
+        ncrrt.plan(m, qs[0][0], qs[0][1], planner=c, seed=0, **_config_params(m, c))
+    ncrrt.octile_path(m, qs[0][0], qs[0][1])
+    optimum = [ncrrt.octile_path(m, s, g).length for s, g in qs]
+    rows = {}
+    for c in configs:
+        out = []
+        for i, (s, g) in enumerate(qs):
+            planner = None if c == "default" else c
+            t0 = time.perf_counter()
+            r = ncrrt.plan(m, s, g, planner=planner, seed=i, **_config_params(m, c))
+            wall = time.perf_counter() - t0
+            stages = r.chosen_by["stages"] if r.chosen_by else []
+            out.append(
+                {
+                    "ok": r.success,
+                    "valid": r.success and _valid(m, r.path),
+                    "wall": wall,
+                    "ratio": r.length / optimum[i] if r.success and optimum[i] > 0 else math.nan,
+                    "fallback": len(stages) > 1 and stages[-1]["planner"] == "lazy-theta",
+                    "planner": r.planner,
+                }
+            )
+        rows[c] = out
+    return {"name": name, "cells": f"{m.cols} x {m.rows}", "rows": rows}
+
+
+def _pct(xs, q) -> float:
+    return float(np.percentile(xs, q)) if xs else math.nan
+
+
+def table_row(name, cells, config, rows) -> str:
+    n = len(rows)
+    ok = sum(r["ok"] for r in rows)
+    lo, hi = wilson(ok, n)
+    walls = [1000 * r["wall"] for r in rows]
+    ratios = [r["ratio"] for r in rows if r["ok"]]
+    bad = sum(r["ok"] and not r["valid"] for r in rows)
+    fb = sum(r["fallback"] for r in rows)
+    ratio = f"{statistics.median(ratios):.3f}" if ratios else "-"
+    extra = f" {fb}/{n}" if config == "default" else " -"
+    return (
+        f"| {name} | {cells} | {config} | {ok}/{n} = {100 * ok / n:.0f}% "
+        f"[{100 * lo:.0f}, {100 * hi:.0f}] | {statistics.median(walls):.1f} | "
+        f"{_pct(walls, 95):.1f} | {ratio} |{extra} | {bad} |"
+    )
+
+
+def no_path_check(folder: Path) -> str:
+    """The default on 30 queries whose start and goal lie in different components of a
+    512 x 512 map (a wall down the middle of random cells)."""
+    rng = np.random.default_rng(7)
+    b = mapgen.random_cells(512, 0.2, rng)
+    b[:, 255:257] = True
+    m = ncrrt.load_map(mapgen.write_movingai(folder, b, "split-512"))
+    from scipy import ndimage
+
+    labels, _ = ndimage.label(~m.blocked)
+    left = np.argwhere((labels == labels[10, 10]) & (labels > 0))
+    right = np.argwhere((labels == labels[10, 500]) & (labels > 0))
+    qs = []
+    for _ in range(30):
+        r0, c0 = left[rng.integers(len(left))]
+        r1, c1 = right[rng.integers(len(right))]
+        qs.append((m.cell_center(c0, r0), m.cell_center(c1, r1)))
+    walls, status = [], set()
+    for i, (s, g) in enumerate(qs):
+        t0 = time.perf_counter()
+        r = ncrrt.plan(m, s, g, seed=i)
+        walls.append(time.perf_counter() - t0)
+        status.add(r.status)
+    return (
+        f"no path (512 x 512, start and goal in different components, 30 queries, the "
+        f"first call included): statuses {sorted(status)}; wall time median "
+        f"{1000 * statistics.median(walls):.2f} ms, max {1000 * max(walls):.2f} ms"
+    )
+
+
+def bench_table(maps: dict, configs, workers: int) -> None:
+    print(
+        "| map | cells | configuration | success [95% Wilson] | median ms | p95 ms "
+        "| median length / octile | fallback | invalid |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
+    items = [(k, m, qs, configs) for k, (m, qs) in maps.items()]
+    below = {c: [] for c in configs}
+    pooled = {c: [] for c in configs}
+    with ProcessPoolExecutor(workers) as ex:
+        for res in ex.map(run_map, items):
+            for c in configs:
+                rows = res["rows"][c]
+                print(table_row(res["name"], res["cells"], c, rows), flush=True)
+                pooled[c] += rows
+                if sum(r["ok"] for r in rows) < math.ceil(0.99 * len(rows)):
+                    below[c].append(res["name"])
+    print()
+    for c in configs:
+        rows = pooled[c]
+        ok = sum(r["ok"] for r in rows)
+        walls = [1000 * r["wall"] for r in rows]
+        print(
+            f"{c}: {ok}/{len(rows)} queries solved; median {statistics.median(walls):.1f} ms, "
+            f"p95 {_pct(walls, 95):.1f} ms, max {max(walls):.1f} ms; maps below 99%: "
+            f"{len(below[c])} of {len(maps)}" + (f" ({', '.join(below[c])})" if below[c] else "")
+        )
+
+
+# ---------------------------------------------------------------- choosing the rule
+SLICES = (0, 250, 500, 1000, 2000, 5000)
+CHOOSE_K = SLICES[-1]
+
+
+def choose_map(item) -> dict:
+    """Per query: blossom's iterations to a path (or None within CHOOSE_K), with and
+    without the step rule, its time per iteration, and lazy-theta's time."""
+    name, m, qs = item
+    step = grid_step(m)
+    kw = {"step": step, "max_iterations": CHOOSE_K}
+    ncrrt.plan(m, qs[0][0], qs[0][1], planner="rrt-blossom-connect", seed=0, **kw)
+    ncrrt.plan(m, qs[0][0], qs[0][1], planner="lazy-theta")
+    out = []
+    for i, (s, g) in enumerate(qs):
+        row = {}
+        for rule, extra in (("off", {}), ("on", {"min_step": m.cell_size})):
+            t0 = time.perf_counter()
+            r = ncrrt.plan(m, s, g, planner="rrt-blossom-connect", seed=i, **kw, **extra)
+            wall = time.perf_counter() - t0
+            row[rule] = (r.iterations if r.success else None, wall / max(1, r.iterations), wall)
+        t0 = time.perf_counter()
+        r = ncrrt.plan(m, s, g, planner="lazy-theta")
+        row["search"] = time.perf_counter() - t0
+        out.append(row)
+    return {"name": name, "rows": out}
+
+
+def rule_time(row, rule: str, s: int) -> float:
+    its, per, wall = row[rule]
+    if s > 0 and its is not None and its <= s:
+        return wall
+    return per * s + row["search"]
+
+
+def bench_choose(maps: dict, workers: int) -> None:
+    items = [(k, m, qs) for k, (m, qs) in maps.items()]
+    pooled = []
+    print(
+        "| map | blossom solves in S iterations, rule off / on: "
+        + ", ".join(f"S={s}" for s in SLICES[1:])
+        + " | lazy-theta median ms |"
+    )
+    print("|---|---|---|")
+    with ProcessPoolExecutor(workers) as ex:
+        for res in ex.map(choose_map, items):
+            rows = res["rows"]
+            pooled += rows
+            cells = []
+            for s in SLICES[1:]:
+                a = sum(r["off"][0] is not None and r["off"][0] <= s for r in rows)
+                b = sum(r["on"][0] is not None and r["on"][0] <= s for r in rows)
+                cells.append(f"{a}/{b}")
+            ms = 1000 * statistics.median(r["search"] for r in rows)
+            print(f"| {res['name']} | {', '.join(cells)} (of {len(rows)}) | {ms:.1f} |", flush=True)
+    print("\nthe rule 'blossom for S iterations, then lazy-theta', all queries pooled:")
+    print("| S | step rule | median ms | p95 ms | max ms | mean ms |")
+    print("|---|---|---|---|---|---|")
+    for s in SLICES:
+        for rule in ("off", "on"):
+            t = [1000 * rule_time(r, rule, s) for r in pooled]
+            print(
+                f"| {s} | {rule} | {statistics.median(t):.2f} | {_pct(t, 95):.1f} | "
+                f"{max(t):.1f} | {statistics.mean(t):.2f} |"
+            )
+
+
+# ---------------------------------------------------------------- C-spaces and boxes
+def _boxes():
+    from numba import njit
+
+    @njit
+    def slit(q):  # a wall at x in [0.45, 0.55] with a gap of 0.02 at y in [0.49, 0.51]
+        return not (0.45 <= q[0] <= 0.55 and not 0.49 <= q[1] <= 0.51)
+
+    @njit
+    def passage(q):  # a slab at z in [0.4, 0.6] with a 0.05 x 0.05 hole in the middle
+        inside = 0.475 <= q[0] <= 0.525 and 0.475 <= q[1] <= 0.525
+        return not (0.4 <= q[2] <= 0.6 and not inside)
+
+    two = ncrrt.BoxSpace([0, 0], [1, 1], slit, resolution=0.002)
+    three = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], passage, resolution=0.005)
+    return {
+        "box 2-D slit 0.02": (two, (0.1, 0.5), (0.9, 0.5), {"step": 0.05}),
+        "box 3-D hole 0.05": (three, (0.5, 0.5, 0.1), (0.5, 0.5, 0.9), {"step": 0.05}),
+    }
+
+
+def bench_cspace(seeds: int) -> None:
+    cases = {}
+    for name in ("arm-slot-2", "arm-slot-4", "arm-gap-7", "piano-door"):
+        sc = ncrrt.load_scenario(name)
+        cases[name] = (sc.map, sc.start, sc.goal, {})
+    cases.update(_boxes())
+    print(f"| space | planner | success of {seeds} [95% Wilson] | median ms | p95 ms |")
+    print("|---|---|---|---|---|")
+    for name, (sp, s, g, kw) in cases.items():
+        for planner in ("rrt-connect", "rrt-blossom-connect", "ncrrt"):
+            p = {**kw, "max_time": DEFAULT_MAX_TIME}
+            ncrrt.plan(sp, s, g, planner=planner, seed=0, **{**p, "max_iterations": 2})
+            walls, ok = [], 0
+            for seed in range(seeds):
+                t0 = time.perf_counter()
+                r = ncrrt.plan(sp, s, g, planner=planner, seed=seed, **p)
+                walls.append(1000 * (time.perf_counter() - t0))
+                ok += r.success
+            lo, hi = wilson(ok, seeds)
+            print(
+                f"| {name} | {planner} | {ok}/{seeds} [{100 * lo:.0f}, {100 * hi:.0f}] | "
+                f"{statistics.median(walls):.1f} | {_pct(walls, 95):.1f} |",
+                flush=True,
+            )
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="6 maps, 10 queries each")
+    ap.add_argument("--choose", action="store_true", help="the slice and step-rule data")
+    ap.add_argument("--cspace", action="store_true", help="the C-space and box defaults")
+    ap.add_argument("--maps", choices=("all", "fresh", "old"), default="all")
+    ap.add_argument("--only", default="", help="a substring of the map names to run")
+    ap.add_argument("--queries", type=int, default=N_QUERIES)
+    ap.add_argument("--workers", type=int, default=2)
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    if args.cspace:
+        bench_cspace(20 if not args.quick else 5)
+        print(f"\n({time.perf_counter() - t0:.0f} s)")
+        return 0
+    n = 10 if args.quick else args.queries
+    with tempfile.TemporaryDirectory() as d:
+        folder = Path(d)
+        maps = all_maps(folder, n, args.maps)
+        if args.quick:
+            maps = {k: v for k, v in maps.items() if any(q in k for q in QUICK)}
+        if args.only:
+            maps = {k: v for k, v in maps.items() if args.only in k}
+        print(f"{len(maps)} maps, {n} queries each; default budget {DEFAULT_MAX_TIME} s\n")
+        if args.choose:
+            bench_choose(maps, args.workers)
+        else:
+            bench_table(maps, CONFIGS, args.workers)
+            print("\n" + no_path_check(folder))
+    print(f"\n({time.perf_counter() - t0:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
