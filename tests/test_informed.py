@@ -43,7 +43,7 @@ def draws(world, start, goal, best, n, seed, attempts=1000, slack=0.0):
     world.wctx[X_BEST] = sol.ctypes.data
     nodes = np.array([start], dtype=float)
     g = np.array(goal, dtype=float)
-    rng = ncrrt.runargs.rng_state(seed)
+    rng = ncrrt.run_inputs.rng_state(seed)
     fp, ip = np.zeros(1), np.array([attempts], dtype=np.int64)
     data = np.zeros(1, dtype=np.int64)
     info = np.zeros(2, dtype=np.int64)
@@ -105,7 +105,7 @@ def test_before_a_solution_it_is_uniform():
     pts, outs = draws(world, (5.0, 5.0), (45.0, 45.0), math.inf, 50, 3)
     assert set(outs.tolist()) == {UNIFORM}
     world2 = world_of(np.zeros((50, 50), dtype=bool))  # the same draws as RANDOM_STATE
-    rng = ncrrt.runargs.rng_state(3)
+    rng = ncrrt.run_inputs.rng_state(3)
     from ncrrt._kernels.world import random_state
 
     for p in pts:

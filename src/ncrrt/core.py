@@ -62,7 +62,6 @@ from ._kernels.schedule import (
     S_RULE,
 )
 from ._kernels.tree import GOAL_BOX, GOAL_FN, GOAL_POINT
-from .defaults import default_planner
 from .errors import InputError
 from .goals import Box, Disc, Predicate, ResolvedGoal, resolve_goal
 from .maps import GridMap
@@ -354,8 +353,8 @@ def plan(
         cell size). ``start == goal`` succeeds at once: a one-point path of length 0,
         0 iterations, a one-node tree.
     planner : a registered planner name (see `ncrrt.planners()`) or a `Planner`. None
-        (the default): `ncrrt.defaults.default_planner`, the paper's "ncrrt" except on
-        a ROS or MovingAI map with a point goal, where it is "rrt-blossom-connect".
+        (the default): the rule of `ncrrt.defaults` for the kind of space, with its
+        time budget when none is given; the result's ``chosen_by`` says what ran and why.
     seed : the run's seed; the same seed, parameters and space give an identical result
         in any process. None draws a fresh seed, stored in the result.
     record_targets : also return every iteration's target, its kind and sampler info.
@@ -394,7 +393,17 @@ def plan(
     check_goal_kind(goal)
     _check_call_args(record_targets, control, approximate, simplify, resume)
     sp = as_space(space)
-    pl, p, prep = _resolve(sp, goal, planner, params)
+    if planner is None:  # the default rule (ncrrt.defaults): it plans with named planners
+        from .defaults import plan_default
+
+        extra = {"record_targets": record_targets, "control": control, "resume": resume}
+        extra.update(approximate=approximate, simplify=simplify)
+        return plan_default(sp, start, goal, seed, **extra, **params)
+    pl = get_planner(planner)
+    if pl.search:  # a complete grid search (ncrrt.gridsearch)
+        extra = {"control": control, "resume": resume, "simplify": simplify}
+        return pl.plan(sp, start, goal, seed, **extra, **params)
+    p, prep = _resolve(sp, pl, params)
     prep.check(pl, sp, record_targets)  # limits.check_run: what the run may cost
     query = _query(sp, pl, start, goal, p)
     seed = resolve_seed(seed) if resume is None else resume.seed
@@ -429,17 +438,13 @@ def _check_call_args(
     check_options(simplify)
 
 
-def _resolve(sp: Space, goal: Any, planner: Any, params: dict) -> tuple[Planner, dict, _Prepared]:
-    """The planner (the default for this space and goal when None), its parameters (the
-    space's suggestions under the user's) and its packed schedule."""
-    if planner is None:
-        planner = default_planner(sp, goal, params.get("goal_tolerance", 0.0))
-    pl = get_planner(planner)
+def _resolve(sp: Space, pl: Planner, params: dict) -> tuple[dict, _Prepared]:
+    """The planner's parameters (the space's suggestions under the user's) and its
+    packed schedule."""
     suggested = sp.suggested_params(pl.parameter_table)  # the names it takes
     if suggested:
         params = {**suggested, **params}
-    p, prep = _prepared(pl, params)
-    return pl, p, prep
+    return _prepared(pl, params)
 
 
 class _Query(NamedTuple):
@@ -682,6 +687,9 @@ def _result(
         )
     success = status == codes.EXACT_SOLUTION
     two = pl.family.trees == 2
+    if two and success and query.resolved is not None:
+        path = query.resolved.cut(path)  # a joined path ends where it enters the region
+        length = path_length(path, sp) if len(path) > 1 else 0.0
     extras: dict[str, Any] = {}
     if pl.family.anytime:  # the family's trace of best costs: (time s, iteration, cost)
         extras["progress"] = res[5]

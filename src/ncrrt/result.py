@@ -20,7 +20,9 @@ class PlanResult:
         it): "success", "budget" (the iteration, check or time budget ran out),
         "approximate" (the budget ran out and ``plan(approximate=True)`` asked for the
         path to the node nearest the goal; never a success), "sampler_exhausted" (no
-        free point found in 10 million draws), "crash" (a user's validity function or
+        free point found in 10 million draws), "infeasible" (a complete search proved
+        there is no path: start and goal are not connected), "crash" (a user's validity
+        function or
         sampler raised) or "abort" (interrupted: Ctrl-C, SIGTERM, `RunControl.stop`).
     path : (m, d) array, start first and goal last (for a goal region: the node that
         satisfied it, see `ncrrt.goals`); (0, d) when no path was found; the path to
@@ -46,6 +48,11 @@ class PlanResult:
     simplified_path, simplified_length, simplification_time : ``plan(simplify=...)``'s
         simplified copy of `path` (`ncrrt.simplify`), its length and the seconds it took.
     rng_state : the run's random state where it ended (``plan(resume=...)`` continues it).
+    chosen_by : for ``plan`` with no planner named, what the default rule ran and why
+        (`ncrrt.defaults`): a dict with ``rule`` (the kind of space and goal), ``why``,
+        ``max_time`` (the budget of the whole plan, seconds) and ``stages``, one dict per
+        planner run (``planner``, its budget ``params``, ``status``, ``iterations``,
+        ``time_s``); None when the planner was named.
     goal_region : the resolved goal region (`ncrrt.goals.ResolvedGoal`), None for a point.
     extras : what only some runs give, by name (also readable as attributes):
 
@@ -84,6 +91,7 @@ class PlanResult:
     simplified_length: float = math.nan
     simplification_time: float = math.nan
     rng_state: np.ndarray | None = field(default=None, repr=False, compare=False)
+    chosen_by: dict[str, Any] | None = field(default=None, repr=False)
     goal_region: Any = field(default=None, repr=False, compare=False)
     extras: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
     #: values computed on first use (clearance, the node nearest the goal)
@@ -186,9 +194,14 @@ class PlanResult:
             head = f"path found: length {self.length:.1f}, {len(self.path)} nodes"
         else:
             head = f"no path ({self.status.label.replace('_', ' ')})"
+        tail = ""
+        if self.chosen_by is not None:
+            cb = self.chosen_by
+            ran = " then ".join(s["planner"] for s in cb["stages"])
+            tail = f" (the default for a {cb['rule']}: {ran}; budget {cb['max_time']:g} s)"
         return (
             f"{self.planner}: {head}; {self.iterations} iterations, tree {self.tree_size} "
-            f"nodes, {self.time_s * 1e3:.2f} ms, seed {self.seed}"
+            f"nodes, {self.time_s * 1e3:.2f} ms, seed {self.seed}{tail}"
         )
 
     def to_dict(self, *, tree: bool = False) -> dict[str, Any]:
@@ -210,6 +223,8 @@ class PlanResult:
             "stats": dict(self.counts),
             "stop_reason": self.stop_reason,
         }
+        if self.chosen_by is not None:
+            out["chosen_by"] = self.chosen_by
         if not math.isnan(self.approx_goal_distance):
             out["approx_goal_distance"] = self.approx_goal_distance
         if self.simplified_path is not None:

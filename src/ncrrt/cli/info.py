@@ -24,10 +24,10 @@ def add(sub) -> None:
 
 
 def run(args) -> int:
-    from ..defaults import default_planner
+    from ..defaults import default_planner, describe_default
 
     m = load(args)
-    info = {**m.info(), "default_planner": default_planner(m)}
+    info = {**m.info(), "default_planner": default_planner(m), "default": describe_default(m)}
     if args.json:
         print(json.dumps(info, indent=2))
         return 0
@@ -47,5 +47,8 @@ def run(args) -> int:
         f"{100 * info['largest_component']:.1f}% of the free cells"
     )
     print(f"suggested: {sug or 'the paper defaults (pixel map)'}")
-    print(f"default planner: {info['default_planner']}")
+    d = info["default"]
+    print(
+        f"default planner: {', then '.join(d['planners'])}, within {d['max_time']:g} s ({d['why']})"
+    )
     return 0

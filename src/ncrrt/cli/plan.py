@@ -76,8 +76,8 @@ def add(sub) -> None:
     pl.add_argument("--unknown-free", action="store_true", help="ROS maps: unknown space is free")
     pl.add_argument(
         "--planner",
-        help="planner name (see `ncrrt planners`); default: rrt-blossom-connect on ROS and "
-        "MovingAI maps (with a point goal), else ncrrt, the paper's",
+        help="planner name (see `ncrrt planners`); default: the rule of ncrrt.defaults for "
+        "the space (`ncrrt info MAP` names it), with a 1 s budget",
     )
     pl.add_argument("--seed", type=count, default=0, help=default_help("seed of the run"))
     for flag, name, kw in PARAM_FLAGS:
