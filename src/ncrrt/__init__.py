@@ -33,6 +33,8 @@ def __getattr__(name: str):
     # the curve and grid-search modules load on first use (import ncrrt stays small)
     lazy = {
         "CurvePath": "curves",
+        "DubinsSpace": "car",
+        "ReedsSheppSpace": "car",
         "dubins_path": "curves",
         "reeds_shepp_path": "curves",
         "AnyAngleResult": "gridsearch",
@@ -57,6 +59,7 @@ __all__ = [
     "CacheWarning",
     "CurvePath",
     "Disc",
+    "DubinsSpace",
     "EnvironmentProblem",
     "Family",
     "FootprintSpace",
@@ -66,6 +69,7 @@ __all__ = [
     "Param",
     "PlanResult",
     "Planner",
+    "ReedsSheppSpace",
     "Sampler",
     "Scenario",
     "Session",

@@ -143,3 +143,6 @@ WORLD_FN = 1  # user function, called one point at a time (compiled callee)
 WORLD_FN_BATCH = 2  # user function, called with every point of a motion or cluster at once
 WORLD_ARM = 3  # planar n-link arm, checked inline (ncrrt._kernels.cspace)
 WORLD_FOOTPRINT = 4  # rigid polygon footprint in SE(2) on a grid, checked inline
+WORLD_DUBINS = 5  # a footprint driving Dubins curves (ncrrt._kernels.car)
+WORLD_REEDS_SHEPP = 6  # a footprint driving Reeds-Shepp curves (ncrrt._kernels.car)
+CAR_KINDS = (WORLD_DUBINS, WORLD_REEDS_SHEPP)

@@ -57,7 +57,7 @@ from ._kernels.schedule import (
     S_NIP,
     S_RULE,
 )
-from ._kernels.tree import GOAL_BOX, GOAL_FN, GOAL_POINT
+from ._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_FN, GOAL_POINT
 from .cspace import ArmSpace, FootprintSpace
 from .defaults import default_planner
 from .errors import InputError
@@ -402,6 +402,11 @@ def plan(
         g0, region = rg.point, rg.region
         if rg.kind == GOAL_POINT:
             rg = None
+        elif rg.kind == GOAL_BALL and getattr(sp, "kind", None) in codes.CAR_KINDS:
+            raise InputError(
+                "a car space takes a goal configuration, a Box or a Predicate goal; a "
+                "goal_tolerance or Disc goal has no single meaning under its curve metric"
+            )
         elif not pl.family.goal_regions:
             raise InputError(
                 f"planner {pl.name}: family {pl.family.name} reaches the goal point only; "
@@ -535,6 +540,8 @@ def plan(
             "declare (0..n-1 for its n outcomes, FALLBACK + i, or EXHAUSTED)"
         )
     success = status == codes.EXACT_SOLUTION
+    if kind in codes.CAR_KINDS and len(path):  # the curves' arc length, not the chords'
+        length = sp.path_length(path)
     result = PlanResult(
         success=success,
         status=_LABELS[status],
@@ -589,6 +596,8 @@ def path_length(path: np.ndarray, space: Any = None) -> float:
     when it has wrapped axes (the shortest way round)."""
     if len(path) == 0:
         return math.nan
+    if getattr(space, "kind", None) in codes.CAR_KINDS:
+        return space.path_length(path)
     if space is not None and any(getattr(space, "wrap", ())):
         d = space.delta(path[:-1], path[1:])
         return float(np.sqrt((d**2).sum(axis=1)).sum())
@@ -630,7 +639,8 @@ def _check_resume(prev: Any, pl: Planner, sp: Space, s0: np.ndarray) -> None:
 def _warm_up(entry, args) -> None:
     """Compile (or load from the disk cache) the family's entry before the timed call:
     one call with a zero iteration budget on two-node arrays (same types)."""
-    key = (entry, args[1].flags.writeable)  # a grid's array type is part of the signature
+    # a grid's array type is part of the signature; car worlds have moves of their own
+    key = (entry, args[1].flags.writeable, args[0] in codes.CAR_KINDS)
     if key in _warm:
         return
     a = list(args)

@@ -18,6 +18,7 @@ from numba import carray, cfunc, njit
 
 from .._config import CFUNC, JIT, JIT_NORC
 from ..codes import (
+    CAR_KINDS,
     C_POINT_CHECKS,
     C_SAMPLES_DRAWN,
     C_SAMPLES_REJECTED,
@@ -320,6 +321,10 @@ def entry_address(kind: int) -> int:
     """The address of world kind `kind`'s entry (0 for a grid), compiled on first use."""
     if kind == WORLD_GRID:
         return 0
+    if kind in CAR_KINDS:  # Dubins and Reeds-Shepp cars: their own entry
+        from .car import entry_address as car_entry
+
+        return car_entry()
     key = "fn" if kind in (WORLD_FN, WORLD_FN_BATCH) else "cspace"
     got = _ENTRIES.get(key)
     if got is None:

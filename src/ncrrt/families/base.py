@@ -19,6 +19,7 @@ from .._config import CFUNC_MOVE
 from .._kernels.link import deref, stable_cfunc, stable_key
 from .._kernels.run import L_LOOP, LOOP_SIG
 from .._kernels.world import LK_NN_WRAPPED, N_MOVES, W_NPER
+from ..codes import CAR_KINDS
 from ..params import Param
 
 
@@ -187,17 +188,18 @@ class _Entry:
 
     def __call__(self, *args):
         wrapped = args[2][W_NPER] > 0  # the world has circular axes
-        key = (args[1].flags.writeable, wrapped)
+        car = args[0] in CAR_KINDS  # Dubins / Reeds-Shepp: the car moves (_kernels/car.py)
+        key = (args[1].flags.writeable, wrapped, car)
         got = self._by_key.get(key)
         if got is None:
-            got = self._prepare(args, wrapped)
+            got = self._prepare(args, wrapped, car)
             self._by_key[key] = got
         entry, addrs = got
         ip = args[15]
         ip[L_LOOP : L_LOOP + 1 + N_MOVES] = addrs
         return entry(*args)
 
-    def _prepare(self, args, wrapped: bool):
+    def _prepare(self, args, wrapped: bool, car: bool = False):
         from numba import typeof
 
         from .._kernels.link import MOVES
@@ -211,8 +213,12 @@ class _Entry:
         fam = self.family
         moves = fam.moves if fam.moves is not None else tuple(range(2, 2 + N_MOVES))
         addrs = np.zeros(1 + N_MOVES, dtype=np.int64)
+        if car:
+            from .._kernels.car import CAR_MOVES, CAR_SLOTS
         for slot in moves:
-            if slot != LK_NN_WRAPPED or wrapped:
+            if car and slot in CAR_SLOTS:
+                addrs[slot - 1] = CAR_MOVES.address(slot, run_type)
+            elif slot != LK_NN_WRAPPED or wrapped:
                 addrs[slot - 1] = MOVES.address(slot, run_type)
         if fam.entry is not None:
             return fam.entry, addrs

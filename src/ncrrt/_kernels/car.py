@@ -1,0 +1,766 @@
+"""Car-like robots: Dubins (WORLD_DUBINS) and Reeds-Shepp (WORLD_REEDS_SHEPP) worlds.
+
+A car world is a footprint world (`ncrrt._kernels.cspace`: the same header, footprint
+polygon, grid, clearance field) whose configurations are (x, y, heading) and whose
+motions are curves, not segments. The car's parameters follow the footprint's vertices
+in the world data, at ``HEADER + 2 n`` (n = ``data[H_N]``): P_* below.
+
+The metric is the curve's cost (`curves.dubins_path` length; `curves.rs_path` cost:
+forward length + reverse_cost x reverse length + cusp_penalty x cusps). Each tree has a
+direction: the start tree's edges run parent -> child, so its distance from node v to a
+point x is cost(v -> x); the goal tree's run child -> parent (the car drives toward the
+goal root), so its distance is cost(x -> v) and EXTEND moves the new node `step` before
+v along the curve x -> v. Every edge is the cheapest curve from the node the car drives
+from to the one it drives to, computed afresh when the edge is checked, so the path
+rebuilt from the nodes is exactly the curves that were checked.
+
+Certified motion check (`car_curve_free`): a robot point p (body frame) moves, per unit
+arc length, at speed 1 on a straight segment and |p - c| / r on an arc, c = (0, +-r) the
+centre of rotation; the largest over the footprint is at a vertex (P_VL, P_VR). From a
+pose with clearance c the car may drive on while the integral of that speed stays below
+c: the footprint cannot reach an obstacle. The check steps along the curve by that
+rule from a start pose that is checked exactly, so an accepted curve never lets the
+footprint touch a blocked cell. A motion coming within H_MINC of an obstacle, or needing
+more than H_MAXSTEPS steps, is rejected (conservative).
+
+Nearest neighbour (`car_nearest`): the tree's k-d index over (x, y, heading) is searched
+best first with a lower bound of the curve cost: a curve is at least as long as the
+straight line between its ends and at least r x the heading change, so
+``lb = min(1, reverse_cost) x max(|dxy|, r |dheading|)`` bounds every point of a box from
+below; boxes whose bound exceeds the best cost found are pruned. The answer is the brute
+force scan's (ties: the lowest index).
+
+The curve kernels are compiled once, into the world's entry (`car_entry`, reached through
+``world.kaddr`` like every non-grid kind); the moves below call it by address for costs
+(OP_CAR_COST) and for EXTEND's steer-and-check (OP_CAR_EXTEND), passing numbers in a
+block of ``world.spec`` (scratch of batch function worlds, unused by car worlds). The
+moves replace rrt's nearest, extend, connect, tree_add and the loop starts for car
+worlds (`CAR_MOVES`, chosen by `families.base`), so every family's loop runs unchanged.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from llvmlite import ir
+from numba import carray, cfunc, njit, types
+from numba.extending import intrinsic
+
+from .._config import CFUNC, CFUNC_MOVE, JIT, JIT_NORC, JIT_RECORD
+from ..codes import (
+    ADVANCED,
+    C_EXTEND_ADVANCED,
+    C_EXTEND_REACHED,
+    C_EXTEND_TRAPPED,
+    C_MOTION_CHECKS,
+    C_NN_QUERIES,
+    C_POINT_CHECKS,
+    EXACT_SOLUTION,
+    N_COUNTS,
+    REACHED,
+    TIMEOUT,
+    TRAPPED,
+    WORLD_FOOTPRINT,
+)
+from .callee import KIND_SIG, call_kind, f64_ptr
+from .cspace import (
+    H_MAXSTEPS,
+    H_MINC,
+    H_N,
+    HEADER,
+    STEP_SAFETY,
+    cspace_point_free,
+    robot_clearance,
+    robot_hits,
+)
+from .curves import STEER, dubins_path, path_point, rs_path
+from .link import MoveTable, deref, stable_cfunc, vec
+from .nn import NN_AX, NN_LEAF, NN_LEFT, NN_RIGHT, _arc_bound, nn_insert
+from .tree import make_tree
+from .world import (
+    LK_CONNECT,
+    LK_EXTEND,
+    LK_LOOP_BEGIN,
+    LK_NEAREST,
+    LK_RUN,
+    LK_TREE_ADD,
+    LK_TWO_BEGIN,
+    OP_MOTION,
+    OP_POINT,
+    X_KADDR,
+    X_LEN,
+    X_SPEC,
+    make_world,
+    pdist2,
+    world_data,
+    world_from_ctx,
+)
+
+TWO_PI = 2.0 * math.pi
+# the car's parameters in the world data, after the footprint's vertices
+P_RS = 0  # 1: Reeds-Shepp, 0: Dubins
+P_R = 1  # turning radius
+P_RC = 2  # reverse_cost (Reeds-Shepp)
+P_CP = 3  # cusp_penalty (Reeds-Shepp, distance units)
+P_LB = 4  # min(1, reverse_cost): the metric's lower-bound factor
+P_VL = 5  # largest footprint-point speed per unit arc length on a left arc
+P_VR = 6  # ... on a right arc
+CAR_N = 8
+# the entry's ops beyond OP_POINT / OP_MOTION, and their number block (float64[BLK])
+OP_CAR_COST = 10  # block[B_RES] = cost(a -> b), or cost(b -> a) when block[B_REV] != 0
+OP_CAR_EXTEND = 11  # steer from a toward b by block[B_STEP], check: TRAPPED / ADVANCED /
+# REACHED, the new pose in block[B_OUT:B_OUT + 3]
+B_A = 0
+B_B = 3
+B_STEP = 6
+B_REV = 7
+B_OUT = 8
+B_RES = 12
+BLK = 16
+LB_SLACK = 1.0 - 1e-9  # the lower bound, shrunk for rounding: never prunes the best
+T_CAR = 3  # tree.meta[T_CAR]: 0 not yet seen by a car move, 1 start tree, 2 goal tree
+F_WCTX = 1  # tree.fmeta[F_WCTX]: the world context's address (for tree_add)
+W_REV = 1  # world.pmeta[W_REV]: 1 while a goal tree is being grown (OP_MOTION reversed)
+
+
+# ---------------------------------------------------------------- curves of the world
+@njit(**JIT_NORC)
+def car_off(data):
+    """Where the car's parameters start in the world data."""
+    return HEADER + 2 * int(data[H_N])
+
+
+@njit(**JIT_NORC)
+def car_path(data, ax, ay, ath, bx, by, bth):
+    """The world's curve from pose a to pose b: (word, l0..l4 in units of r, length,
+    cost)."""
+    o = car_off(data)
+    r = data[o + P_R]
+    if data[o + P_RS] != 0.0:
+        return rs_path(ax, ay, ath, bx, by, bth, r, data[o + P_RC], data[o + P_CP])
+    w, l0, l1, l2, l3, l4, length = dubins_path(ax, ay, ath, bx, by, bth, r)
+    return w, l0, l1, l2, l3, l4, length, length
+
+
+@njit(**JIT_NORC)
+def _inside(lo, hi, x, y):
+    return x >= lo[0] and x <= hi[0] and y >= lo[1] and y <= hi[1]
+
+
+@njit(**JIT_NORC)
+def _speed(data, o, k):
+    if k == 0:
+        return 1.0
+    return data[o + P_VL] if k > 0 else data[o + P_VR]
+
+
+@njit(**JIT_NORC)
+def _disp_left(data, o, w, segs, r, s, length):
+    """The bound on how far any footprint point moves driving from arc length s to the
+    end: sum over segments of speed x the part of the segment still ahead."""
+    c0 = 0.0
+    tot = 0.0
+    for i in range(5):
+        m = r * abs(segs[i])
+        if m > 0.0:
+            a = max(s, c0)
+            b = c0 + m
+            if b > a:
+                tot += _speed(data, o, STEER[w, i]) * (b - a)
+            c0 = b
+    return tot
+
+
+@njit(**JIT_NORC)
+def _advance_s(data, o, w, segs, r, s, budget):
+    """The arc length up to which driving on from s moves no footprint point more than
+    `budget`."""
+    c0 = 0.0
+    for i in range(5):
+        m = r * abs(segs[i])
+        if m <= 0.0:
+            continue
+        c1 = c0 + m
+        if s < c1:
+            v = _speed(data, o, STEER[w, i])
+            left = c1 - s
+            if v * left > budget:
+                return s + budget / v
+            budget -= v * left
+            s = c1
+        c0 = c1
+    return math.inf
+
+
+@njit(**JIT_NORC)
+def car_curve_free(
+    data, blocked, org, inv, lo, hi, ax, ay, ath, w, l0, l1, l2, l3, l4, length, q, counts
+):
+    """The certified check of the curve (w, l0..l4) from pose a (module docs). `q` is
+    float64[3] scratch. Both ends must lie within the map's bounds; the start pose is
+    checked exactly, every later one is certified by the clearance it is driven from.
+    Each clearance evaluation counts a point check."""
+    o = car_off(data)
+    r = data[o + P_R]
+    ex, ey, _, _ = path_point(ax, ay, ath, r, w, l0, l1, l2, l3, l4, length)
+    if not (_inside(lo, hi, ax, ay) and _inside(lo, hi, ex, ey)):
+        return False
+    q[0] = ax
+    q[1] = ay
+    q[2] = ath
+    counts[C_POINT_CHECKS] += 1
+    if robot_hits(WORLD_FOOTPRINT, data, blocked, org, inv, q, counts):
+        return False
+    segs = (l0, l1, l2, l3, l4)
+    minc = data[H_MINC]
+    s = 0.0
+    for _ in range(int(data[H_MAXSTEPS])):
+        rest = _disp_left(data, o, w, segs, r, s, length)
+        if rest <= 0.0:
+            return True
+        counts[C_POINT_CHECKS] += 1
+        c = robot_clearance(WORLD_FOOTPRINT, data, org, inv, q, rest / STEP_SAFETY + minc)
+        if c <= minc:
+            return False
+        budget = STEP_SAFETY * c
+        if budget >= rest:
+            return True
+        s = _advance_s(data, o, w, segs, r, s, budget)
+        if s >= length:
+            return True
+        x, y, th, _ = path_point(ax, ay, ath, r, w, l0, l1, l2, l3, l4, s)
+        q[0] = x
+        q[1] = y
+        q[2] = th
+    return False
+
+
+@njit(**JIT_NORC)
+def car_motion_free(data, blocked, org, inv, lo, hi, a, b, q, counts):
+    """The certified check of the world's curve from pose a to pose b."""
+    w, l0, l1, l2, l3, l4, length, _ = car_path(data, a[0], a[1], a[2], b[0], b[1], b[2])
+    return car_curve_free(
+        data, blocked, org, inv, lo, hi, a[0], a[1], a[2], w, l0, l1, l2, l3, l4, length, q, counts
+    )
+
+
+@njit(**JIT_NORC)
+def _canon(th, lo):
+    """A heading into [lo, lo + 2 pi)."""
+    t = th - lo
+    if t >= 0.0 and t < TWO_PI:
+        return th
+    v = lo + (t - TWO_PI * math.floor(t / TWO_PI))
+    return v if v < lo + TWO_PI else lo
+
+
+@njit(**JIT_NORC)
+def car_extend(data, blocked, org, inv, lo, hi, blk, q, counts):
+    """EXTEND's steer and motion check from tree node a = blk[B_A:] toward target b =
+    blk[B_B:] by arc length blk[B_STEP]; blk[B_REV] != 0 for a goal tree (module docs).
+    Writes the new pose to blk[B_OUT:] and returns TRAPPED, ADVANCED or REACHED."""
+    o = car_off(data)
+    r = data[o + P_R]
+    step = blk[B_STEP]
+    rev = blk[B_REV] != 0.0
+    ax, ay, ath = blk[B_A], blk[B_A + 1], blk[B_A + 2]
+    bx, by, bth = blk[B_B], blk[B_B + 1], blk[B_B + 2]
+    counts[C_MOTION_CHECKS] += 1
+    if rev:
+        w, l0, l1, l2, l3, l4, length, _ = car_path(data, bx, by, bth, ax, ay, ath)
+    else:
+        w, l0, l1, l2, l3, l4, length, _ = car_path(data, ax, ay, ath, bx, by, bth)
+    rc = REACHED
+    if length <= step:
+        nx, ny, nth = bx, by, bth
+    else:
+        rc = ADVANCED
+        if rev:
+            nx, ny, nth, _ = path_point(bx, by, bth, r, w, l0, l1, l2, l3, l4, length - step)
+        else:
+            nx, ny, nth, _ = path_point(ax, ay, ath, r, w, l0, l1, l2, l3, l4, step)
+        nth = _canon(nth, lo[2])
+        # the edge is the curve between its ends, as the path is rebuilt from them
+        if rev:
+            w, l0, l1, l2, l3, l4, length, _ = car_path(data, nx, ny, nth, ax, ay, ath)
+        else:
+            w, l0, l1, l2, l3, l4, length, _ = car_path(data, ax, ay, ath, nx, ny, nth)
+    if rev:
+        free = car_curve_free(
+            data, blocked, org, inv, lo, hi, nx, ny, nth, w, l0, l1, l2, l3, l4, length, q, counts
+        )
+    else:
+        free = car_curve_free(
+            data, blocked, org, inv, lo, hi, ax, ay, ath, w, l0, l1, l2, l3, l4, length, q, counts
+        )
+    if not free:
+        return TRAPPED
+    blk[B_OUT] = nx
+    blk[B_OUT + 1] = ny
+    blk[B_OUT + 2] = nth
+    return rc
+
+
+def _car_entry(wctx, op, a, b):
+    c = carray(wctx, (X_LEN,))
+    w = world_from_ctx(c)
+    data = world_data(w)
+    q = w.buf[w.buf.shape[0] - 1]
+    if op == OP_CAR_COST:
+        blk = carray(f64_ptr(a), (BLK,))
+        if blk[B_REV] != 0.0:
+            got = car_path(data, blk[3], blk[4], blk[5], blk[0], blk[1], blk[2])
+        else:
+            got = car_path(data, blk[0], blk[1], blk[2], blk[3], blk[4], blk[5])
+        blk[B_RES] = got[7]
+        return 0
+    if op == OP_CAR_EXTEND:
+        blk = carray(f64_ptr(a), (BLK,))
+        return car_extend(data, w.blocked, w.org, w.inv, w.lo, w.hi, blk, q, w.counts)
+    pa = carray(f64_ptr(a), (3,))
+    if op == OP_POINT:
+        free = cspace_point_free(
+            WORLD_FOOTPRINT, data, w.blocked, w.org, w.inv, w.lo, w.hi, w.period, pa, w.counts
+        )
+        return 1 if free else 0
+    if op == OP_MOTION:  # the curve a -> b, or b -> a while a goal tree grows
+        pb = carray(f64_ptr(b), (3,))
+        if w.pmeta[W_REV] != 0:
+            free = car_motion_free(data, w.blocked, w.org, w.inv, w.lo, w.hi, pb, pa, q, w.counts)
+        else:
+            free = car_motion_free(data, w.blocked, w.org, w.inv, w.lo, w.hi, pa, pb, q, w.counts)
+        return 1 if free else 0
+    return 0  # OP_RANDOM: the loops' rejection sampling serves car worlds
+
+
+_ENTRY: list = []
+
+
+def entry_address() -> int:
+    """The address of the car worlds' entry, compiled (or loaded from the disk cache) on
+    first use."""
+    if not _ENTRY:
+        _ENTRY.append(cfunc(KIND_SIG, **CFUNC)(_car_entry))
+    return int(_ENTRY[0].address)
+
+
+# ---------------------------------------------------------------- the moves' pieces
+@intrinsic
+def _load_i64(typingctx, addr):
+    """The int64 stored at integer address `addr` (a field of a world context)."""
+
+    def codegen(context, builder, signature, args):
+        i64 = ir.IntType(64)
+        return builder.load(builder.inttoptr(args[0], i64.as_pointer()))
+
+    return types.int64(types.int64), codegen
+
+
+@njit(**JIT_RECORD)
+def _cost_at(wctx_addr, blk):
+    """blk[B_RES] after OP_CAR_COST through the entry of the world at `wctx_addr`."""
+    kaddr = _load_i64(wctx_addr + 8 * X_KADDR)
+    call_kind(kaddr, wctx_addr, OP_CAR_COST, blk.ctypes.data, 0)
+    return blk[B_RES]
+
+
+@njit(**JIT_RECORD)
+def _block(wctx_addr):
+    """The number block the moves hand the entry: ``world.spec``'s first rows."""
+    return vec(_load_i64(wctx_addr + 8 * X_SPEC), BLK)
+
+
+@njit(**JIT_RECORD)
+def _goal_cost(wctx_addr, blk, p, goal, rev):
+    for j in range(3):
+        blk[B_A + j] = p[j]
+        blk[B_B + j] = goal[j]
+    blk[B_REV] = rev
+    return _cost_at(wctx_addr, blk)
+
+
+@njit(**JIT_RECORD)
+def car_fix(world, tree, rev, goal):
+    """Make `tree` a car tree of direction `rev` (0 start tree, 1 goal tree) aiming at
+    `goal`: remember the world for `tree_add`, and find the node nearest the goal by
+    the curve cost (the root's, or a resumed tree's, was found by the Euclidean one)."""
+    tree.meta[T_CAR] = 1 + rev
+    wa = np.int64(world.wctx.ctypes.data)
+    tree.fmeta[F_WCTX] = float(wa)
+    blk = _block(wa)
+    n = tree.meta[0]
+    best = 0
+    bc = math.inf
+    for i in range(n):
+        c = _goal_cost(wa, blk, tree.nodes[i], goal, rev)
+        if c < bc:
+            bc = c
+            best = i
+    tree.meta[1] = best
+    tree.fmeta[0] = bc * bc
+
+
+@njit(**JIT_RECORD)
+def car_first(world, tree, th, run):
+    """`car_fix` of a tree no car move has seen yet (a family that roots its tree
+    itself, as rrt-star does): the goal tree when it is ``run.tree2``."""
+    if th == run.tree2.hself[0]:
+        car_fix(world, tree, 1, run.start)
+    else:
+        car_fix(world, tree, 0, run.goal)
+
+
+@njit(**JIT_RECORD)
+def car_rev(world, tree):
+    """The direction of a car tree (0 start tree, 1 goal tree), also kept where
+    OP_MOTION reads it while this tree grows (``world.pmeta[W_REV]``)."""
+    rev = tree.meta[T_CAR] - 1
+    world.pmeta[W_REV] = rev
+    return rev
+
+
+@njit(**JIT_RECORD)
+def car_tree_add(tree, parent, p, goal, wctx_addr):
+    """tree_add with the node nearest the goal kept by the curve cost (squared in
+    ``fmeta[0]``, as the goal step compares it with step squared)."""
+    i = tree.meta[0]
+    if i >= tree.nodes.shape[0]:
+        return -1
+    for j in range(p.shape[0]):
+        tree.nodes[i, j] = p[j]
+    tree.parents[i] = parent
+    t = tree
+    nn_insert(t.nn_i, t.nn_f, t.leaf_i, t.leaf_p, t.nn_meta, i, p)
+    tree.meta[0] = i + 1
+    blk = _block(wctx_addr)
+    c = _goal_cost(wctx_addr, blk, p, goal, tree.meta[T_CAR] - 1)
+    if c * c < tree.fmeta[0]:
+        tree.fmeta[0] = c * c
+        tree.meta[1] = i
+    return i
+
+
+@njit(**JIT_RECORD)
+def _point_lb(lbf, r, qx, qy, qth, x, y, th):
+    dth = abs(th - qth)
+    if dth > math.pi:
+        dth = abs(dth - TWO_PI * math.floor(dth / TWO_PI + 0.5))
+    return lbf * max(math.hypot(x - qx, y - qy), r * dth) * LB_SLACK
+
+
+@njit(**JIT_RECORD)
+def car_nearest(world, tree, q, rev):
+    """Index of the node of `tree` nearest `q` by the curve cost of the tree's direction
+    (ties: the lowest index): best first over the k-d index, pruned by the lower bound
+    of the module docs. One query counted."""
+    world.counts[C_NN_QUERIES] += 1
+    data = world_data(world)
+    o = car_off(data)
+    r = data[o + P_R]
+    lbf = data[o + P_LB]
+    wa = np.int64(world.wctx.ctypes.data)
+    blk = _block(wa)
+    blk[B_REV] = rev
+    for j in range(3):
+        blk[B_B + j] = q[j]
+    n = tree.meta[0]
+    best = -1
+    bestd = math.inf
+    nodes = tree.nodes
+    if tree.nn_meta[2] != 0:  # the index fell back to linear scans
+        for i in range(n):
+            if _point_lb(lbf, r, q[0], q[1], q[2], nodes[i, 0], nodes[i, 1], nodes[i, 2]) > bestd:
+                continue
+            for j in range(3):
+                blk[B_A + j] = nodes[i, j]
+            c = _cost_at(wa, blk)
+            if c < bestd:
+                bestd = c
+                best = i
+        return best
+    nn_i = tree.nn_i
+    nn_f = tree.nn_f
+    stack = tree.stack
+    stack[0, 0] = 0.0
+    stack[0, 1] = 0.0
+    top = 1
+    while top > 0:
+        top -= 1
+        if stack[top, 1] > bestd:
+            continue
+        node = int(stack[top, 0])
+        while nn_i[node, NN_AX] >= 0:
+            a = nn_i[node, NN_LEFT]
+            b = nn_i[node, NN_RIGHT]
+            gx = max(nn_f[a, 1] - q[0], 0.0, q[0] - nn_f[a, 4])
+            gy = max(nn_f[a, 2] - q[1], 0.0, q[1] - nn_f[a, 5])
+            gt = _arc_bound(q[2], nn_f[a, 3], nn_f[a, 6], TWO_PI)
+            da = lbf * max(math.hypot(gx, gy), r * gt) * LB_SLACK
+            gx = max(nn_f[b, 1] - q[0], 0.0, q[0] - nn_f[b, 4])
+            gy = max(nn_f[b, 2] - q[1], 0.0, q[1] - nn_f[b, 5])
+            gt = _arc_bound(q[2], nn_f[b, 3], nn_f[b, 6], TWO_PI)
+            db = lbf * max(math.hypot(gx, gy), r * gt) * LB_SLACK
+            if db < da:
+                a, b = b, a
+                da, db = db, da
+            if db <= bestd:
+                stack[top, 0] = b
+                stack[top, 1] = db
+                top += 1
+            if da > bestd:
+                node = -1
+                break
+            node = a
+        if node < 0:
+            continue
+        slot = nn_i[node, NN_LEAF]
+        lp = tree.leaf_p
+        for t in range(tree.leaf_i[slot, 0]):
+            x = lp[slot, t, 0]
+            y = lp[slot, t, 1]
+            th = lp[slot, t, 2]
+            if _point_lb(lbf, r, q[0], q[1], q[2], x, y, th) > bestd:
+                continue
+            blk[B_A] = x
+            blk[B_A + 1] = y
+            blk[B_A + 2] = th
+            c = _cost_at(wa, blk)
+            idx = tree.leaf_i[slot, 1 + t]
+            if c < bestd or (c == bestd and idx < best):
+                bestd = c
+                best = idx
+    return best
+
+
+@njit(**JIT_RECORD)
+def car_extend_from(world, tree, near, target, step, goal, src, new, rev):
+    """EXTEND from node `near` toward `target` along the curve (module docs): (outcome,
+    index of the new node or -1); a target on `near` is TRAPPED."""
+    d = target.shape[0]
+    for j in range(d):
+        src[j] = tree.nodes[near, j]
+    counts = world.counts
+    if pdist2(tree.period, src, target) == 0.0:
+        counts[C_EXTEND_TRAPPED] += 1
+        return TRAPPED, -1
+    wa = np.int64(world.wctx.ctypes.data)
+    blk = _block(wa)
+    for j in range(3):
+        blk[B_A + j] = src[j]
+        blk[B_B + j] = target[j]
+    blk[B_STEP] = step
+    blk[B_REV] = rev
+    rc = call_kind(world.kaddr, wa, OP_CAR_EXTEND, blk.ctypes.data, 0)
+    if rc == TRAPPED:
+        counts[C_EXTEND_TRAPPED] += 1
+        return TRAPPED, -1
+    for j in range(3):
+        new[j] = blk[B_OUT + j]
+    i = car_tree_add(tree, near, new, goal, wa)
+    if i < 0:
+        counts[C_EXTEND_TRAPPED] += 1
+        return TRAPPED, -1
+    if rc == REACHED:
+        counts[C_EXTEND_REACHED] += 1
+        return REACHED, i
+    counts[C_EXTEND_ADVANCED] += 1
+    return ADVANCED, i
+
+
+@njit(**JIT_RECORD)
+def car_connect(world, tree, target, step, goal, src, new, rev):
+    """CONNECT along curves: EXTEND from the node nearest `target`, then from each node
+    just added, until `target` is reached or the tree is trapped."""
+    near = car_nearest(world, tree, target, rev)
+    if pdist2(tree.period, tree.nodes[near], target) == 0.0:
+        return REACHED, near
+    last = -1
+    while True:
+        rc, i = car_extend_from(world, tree, near, target, step, goal, src, new, rev)
+        if rc == REACHED:
+            return REACHED, i
+        if rc == TRAPPED:
+            return TRAPPED, last
+        last = i
+        near = i
+
+
+# ---------------------------------------------------------------- the moves, by address
+CAR_MOVES = MoveTable()
+
+
+def _types(run_type):
+    fields = dict(zip(run_type.fields, run_type.types, strict=True))
+    return fields["world"], fields["tree"]
+
+
+def _nearest_move(run_type):
+    from .tree import NEAREST_SIG
+
+    world_t, tree_t = _types(run_type)
+
+    @stable_cfunc(NEAREST_SIG, "_car_nearest_move|" + str(run_type), CFUNC_MOVE)
+    def car_nearest_move(wh, th, q_p):
+        world = deref(wh, world_t)
+        tree = deref(th, tree_t)
+        if tree.meta[T_CAR] == 0:
+            car_first(world, tree, th, deref(world.link[LK_RUN], run_type))
+        rev = car_rev(world, tree)
+        return car_nearest(world, tree, vec(q_p, 3), rev)
+
+    return car_nearest_move
+
+
+def _extend_move(run_type):
+    from .tree import EXTEND_SIG
+
+    world_t, tree_t = _types(run_type)
+
+    @stable_cfunc(EXTEND_SIG, "_car_extend_move|" + str(run_type), CFUNC_MOVE)
+    def car_extend_move(wh, th, near, target_p, step, goal_p, src_p, new_p):
+        world = deref(wh, world_t)
+        tree = deref(th, tree_t)
+        if tree.meta[T_CAR] == 0:
+            car_first(world, tree, th, deref(world.link[LK_RUN], run_type))
+        rev = car_rev(world, tree)
+        rc, i = car_extend_from(
+            world,
+            tree,
+            near,
+            vec(target_p, 3),
+            step,
+            vec(goal_p, 3),
+            vec(src_p, 3),
+            vec(new_p, 3),
+            rev,
+        )
+        return (i + 1) * 4 + rc
+
+    return car_extend_move
+
+
+def _connect_move(run_type):
+    from .tree import EXTEND_SIG
+
+    world_t, tree_t = _types(run_type)
+
+    @stable_cfunc(EXTEND_SIG, "_car_connect_move|" + str(run_type), CFUNC_MOVE)
+    def car_connect_move(wh, th, _near, target_p, step, goal_p, src_p, new_p):
+        world = deref(wh, world_t)
+        tree = deref(th, tree_t)
+        if tree.meta[T_CAR] == 0:
+            car_first(world, tree, th, deref(world.link[LK_RUN], run_type))
+        rev = car_rev(world, tree)
+        rc, i = car_connect(
+            world,
+            tree,
+            vec(target_p, 3),
+            step,
+            vec(goal_p, 3),
+            vec(src_p, 3),
+            vec(new_p, 3),
+            rev,
+        )
+        return (i + 1) * 4 + rc
+
+    return car_connect_move
+
+
+def _tree_add_move(run_type):
+    from .tree import TREE_ADD_SIG, _tree_add
+
+    _, tree_t = _types(run_type)
+
+    @stable_cfunc(TREE_ADD_SIG, "_car_tree_add_move|" + str(run_type), CFUNC_MOVE)
+    def car_tree_add_move(th, parent, p_p, goal_p):
+        tree = deref(th, tree_t)
+        p = vec(p_p, 3)
+        goal = vec(goal_p, 3)
+        if tree.meta[T_CAR] == 0:  # no car move has seen the tree: it is fixed later
+            return _tree_add(tree, parent, p, goal)
+        return car_tree_add(tree, parent, p, goal, np.int64(tree.fmeta[F_WCTX]))
+
+    return car_tree_add_move
+
+
+def _loop_begin_move(run_type):
+    from .run import _BEGIN_SIG, budget_start, goal_node_in_tree, tree_start
+
+    @stable_cfunc(_BEGIN_SIG, "_car_loop_begin_move|" + str(run_type), CFUNC_MOVE)
+    def car_loop_begin_move(rh, which):
+        run = deref(rh, run_type)
+        tree = run.tree if which == 0 else run.tree2
+        tree_start(run, tree, run.start)
+        car_fix(run.world, tree, 0, run.goal)
+        budget_start(run)
+        node = goal_node_in_tree(run, tree)
+        status = EXACT_SOLUTION if node >= 0 else TIMEOUT
+        return (node + 1) * 16 + status
+
+    return car_loop_begin_move
+
+
+def _two_tree_begin_move(run_type):
+    from .run import _BEGIN_SIG, budget_start
+    from .tree import tree_root
+
+    @stable_cfunc(_BEGIN_SIG, "_car_two_tree_begin_move|" + str(run_type), CFUNC_MOVE)
+    def car_two_tree_begin_move(rh, _which):
+        run = deref(rh, run_type)
+        tree_root(run.tree, run.start, run.goal)
+        tree_root(run.tree2, run.goal, run.start)
+        car_fix(run.world, run.tree, 0, run.goal)
+        car_fix(run.world, run.tree2, 1, run.start)
+        budget_start(run)
+        if run.tree.fmeta[0] == 0.0:
+            return EXACT_SOLUTION
+        return TIMEOUT
+
+    return car_two_tree_begin_move
+
+
+CAR_MOVES.register(LK_NEAREST, _nearest_move)
+CAR_MOVES.register(LK_EXTEND, _extend_move)
+CAR_MOVES.register(LK_CONNECT, _connect_move)
+CAR_MOVES.register(LK_TREE_ADD, _tree_add_move)
+CAR_MOVES.register(LK_LOOP_BEGIN, _loop_begin_move)
+CAR_MOVES.register(LK_TWO_BEGIN, _two_tree_begin_move)
+CAR_SLOTS = (LK_NEAREST, LK_EXTEND, LK_CONNECT, LK_TREE_ADD, LK_LOOP_BEGIN, LK_TWO_BEGIN)
+
+
+# ---------------------------------------------------------------- from Python
+@njit(**JIT)
+def py_cost(data, a, b):
+    """The world's curve cost from pose a to pose b."""
+    return car_path(data, a[0], a[1], a[2], b[0], b[1], b[2])[7]
+
+
+@njit(**JIT)
+def py_motion_free(data, blocked, org, inv, lo, hi, a, b):
+    """The certified check of the curve a -> b (what the loops run)."""
+    counts = np.zeros(N_COUNTS, dtype=np.int64)
+    q = np.empty(3)
+    return car_motion_free(data, blocked, org, inv, lo, hi, a, b, q, counts)
+
+
+@njit(**JIT)
+def py_nearest(kind, blocked, wf, lo, hi, kaddr, nodes, queries, rev):
+    """For each query, the index of the node of `nodes` nearest it by the car metric of
+    direction `rev`, found by `car_nearest` over a k-d index of the nodes (what the loops
+    run; tests compare it with a brute-force scan)."""
+    counts = np.zeros(N_COUNTS, dtype=np.int64)
+    flags = np.zeros(4, dtype=np.int64)
+    world = make_world(kind, blocked, wf, lo, hi, 0, kaddr, counts, flags, 3, 3)
+    cap = nodes.shape[0]
+    tree = make_tree(np.empty((cap, 3)), np.empty(cap, dtype=np.int64), world.period)
+    for i in range(cap):
+        for j in range(3):
+            tree.nodes[i, j] = nodes[i, j]
+        t = tree
+        nn_insert(t.nn_i, t.nn_f, t.leaf_i, t.leaf_p, t.nn_meta, i, nodes[i])
+    tree.meta[0] = cap
+    out = np.empty(queries.shape[0], dtype=np.int64)
+    for k in range(queries.shape[0]):
+        out[k] = car_nearest(world, tree, queries[k], rev)
+    return out
