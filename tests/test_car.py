@@ -1,0 +1,307 @@
+"""Car spaces (DubinsSpace, ReedsSheppSpace): metric, nearest neighbour, certified curve
+checks, every family on them, goal trees grown backwards, and the independent check of
+returned paths (tests/car_check.py)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import ncrrt
+from ncrrt.car import DubinsSpace, ReedsSheppSpace
+from ncrrt.curves import dubins_path, reeds_shepp_path
+from ncrrt.errors import InputError
+
+from .car_check import curve_poses, footprint_hits, outline, path_problems
+from .conftest import rect_map
+
+MAP = ncrrt.GridMap(rect_map(40, 60, [(28, 0, 32, 14), (28, 26, 32, 40), (10, 8, 14, 12)]))
+START = (6.0, 20.0, 0.0)
+GOAL = (54.0, 20.0, 0.0)
+
+
+def spaces():
+    return {
+        "dubins": DubinsSpace(MAP, (4.0, 2.0), 4.0),
+        "rs": ReedsSheppSpace(MAP, (4.0, 2.0), 4.0),
+        "rs-weighted": ReedsSheppSpace(MAP, (4.0, 2.0), 4.0, reverse_cost=2.5, cusp_penalty=3.0),
+    }
+
+
+SPACES = spaces()
+
+
+def random_poses(rng, n, space):
+    lo, hi = space.lo, space.hi
+    return lo + (hi - lo) * rng.random((n, 3))
+
+
+# ---------------------------------------------------------------- the metric
+@pytest.mark.parametrize("name", sorted(SPACES))
+def test_metric_is_the_curve_cost(name):
+    sp = SPACES[name]
+    rng = np.random.default_rng(1)
+    a, b = random_poses(rng, 50, sp), random_poses(rng, 50, sp)
+    for p, q in zip(a, b, strict=True):
+        if name == "dubins":
+            want = dubins_path(p, q, 4.0).cost
+        else:
+            want = reeds_shepp_path(p, q, 4.0, sp.reverse_cost, sp.cusp_penalty).cost
+        assert sp.distance(p, q) == pytest.approx(want, rel=1e-12, abs=1e-12)
+        assert sp.curve(p, q).cost == pytest.approx(want, rel=1e-12, abs=1e-12)
+        # the nearest neighbour's lower bound holds
+        dth = abs((q[2] - p[2] + math.pi) % (2 * math.pi) - math.pi)
+        lbf = min(1.0, sp.reverse_cost)
+        assert lbf * max(math.hypot(*(q[:2] - p[:2])), 4.0 * dth) <= want * (1 + 1e-12)
+
+
+def test_weighted_metric_is_asymmetric_and_dubins_too():
+    rng = np.random.default_rng(2)
+    for sp in (SPACES["dubins"], SPACES["rs-weighted"]):
+        a, b = random_poses(rng, 20, sp), random_poses(rng, 20, sp)
+        assert any(abs(sp.distance(p, q) - sp.distance(q, p)) > 1e-6 for p, q in zip(a, b))
+    rs = SPACES["rs"]
+    for p, q in zip(random_poses(rng, 20, rs), random_poses(rng, 20, rs), strict=True):
+        assert rs.distance(p, q) == pytest.approx(rs.distance(q, p), rel=1e-9)
+
+
+# ---------------------------------------------------------------- nearest neighbour
+@pytest.mark.parametrize("name", sorted(SPACES))
+@pytest.mark.parametrize("reverse", [False, True])
+def test_nearest_is_the_brute_force_scan(name, reverse):
+    sp = SPACES[name]
+    rng = np.random.default_rng(3)
+    nodes = random_poses(rng, 300, sp)
+    nodes[150:160] = nodes[10]  # ties: the lowest index wins
+    queries = np.concatenate([random_poses(rng, 60, sp), nodes[[10, 42]]])
+    got = sp.nearest(nodes, queries, reverse=reverse)
+    for k, q in enumerate(queries):
+        d = [sp.distance(q, v) if reverse else sp.distance(v, q) for v in nodes]
+        assert got[k] == int(np.argmin(d)), (k, got[k], np.argmin(d))
+    # a cluster of equal points in one bucket: the index falls back to a linear scan
+    same = np.repeat(nodes[:1], 40, axis=0)
+    assert list(sp.nearest(same, queries[:5], reverse=reverse)) == [0] * 5
+
+
+def test_nearest_is_not_the_euclidean_nearest():
+    """A node just behind the query is Euclidean-nearest but a loop away for Dubins."""
+    sp = SPACES["dubins"]
+    nodes = np.array([[20.0, 20.0, 0.0], [10.0, 20.0, 0.0]])
+    q = np.array([[19.0, 20.0, 0.0]])
+    assert sp.nearest(nodes, q)[0] == 1
+    assert sp.nearest(nodes, q, reverse=True)[0] == 0
+
+
+# ---------------------------------------------------------------- motions
+@pytest.mark.parametrize("name", sorted(SPACES))
+def test_accepted_motions_pass_the_independent_check(name):
+    sp = SPACES[name]
+    rng = np.random.default_rng(4)
+    accepted = 0
+    for _ in range(150):
+        a = random_poses(rng, 1, sp)[0]
+        b = a.copy()
+        b[:2] += rng.normal(0, 8, 2)
+        b[2] = rng.uniform(-math.pi, math.pi)
+        b = sp.canonical(b)
+        if not sp.motion_free(a, b):
+            continue
+        accepted += 1
+        assert path_problems(sp, [a, b]) == []
+    assert accepted > 10
+
+
+def test_motion_into_a_wall_is_refused():
+    sp = SPACES["rs"]
+    assert sp.motion_free((6, 20, 0), (20, 20, 0))
+    assert not sp.motion_free((20, 20, 0), (40, 4, 0))  # through the wall at x 28-32
+    assert not sp.motion_free((6, 20, 0), (6, 1.5, 0))  # the footprint leaves the map
+
+
+def test_disc_footprint_is_a_polygon_around_the_disc():
+    sp = DubinsSpace(MAP, 1.5, 3.0)
+    r = np.hypot(sp.footprint[:, 0], sp.footprint[:, 1])
+    assert len(sp.footprint) == 16 and np.all(r >= 1.5) and np.all(r <= 1.5 * 1.02)
+    # the polygon's sides touch the disc: its edge midpoints are at the radius
+    mid = 0.5 * (sp.footprint + np.roll(sp.footprint, -1, axis=0))
+    assert np.allclose(np.hypot(mid[:, 0], mid[:, 1]), 1.5)
+    assert sp.is_free((6, 20, 1.0)) and not sp.is_free((27.0, 5.0, 0.0))
+
+
+# ---------------------------------------------------------------- planning
+FAMILIES = ["rrt-goal-bias", "ncrrt-goal-bias", "rrt-dd", "rrt-connect", "rrt-blossom-connect"]
+
+
+def check_result(sp, r, step, start=START, goal=GOAL):
+    assert r.success, r.summary()
+    assert np.allclose(r.path[0], sp.canonical(start)) and np.allclose(r.path[-1], goal)
+    assert path_problems(sp, r.path) == []
+    curves = sp.curves_of(r.path)
+    assert r.length == pytest.approx(sum(c.length for c in curves), rel=1e-12)
+    assert all(c.length <= step * (1 + 1e-9) for c in curves)
+
+
+@pytest.mark.parametrize("name", sorted(SPACES))
+@pytest.mark.parametrize("planner", FAMILIES)
+def test_families_plan_valid_curve_paths(name, planner):
+    sp = SPACES[name]
+    r = ncrrt.plan(sp, START, GOAL, planner=planner, seed=5, step=4.0, max_iterations=4000)
+    check_result(sp, r, 4.0)
+    again = ncrrt.plan(sp, START, GOAL, planner=planner, seed=5, step=4.0, max_iterations=4000)
+    assert np.array_equal(r.nodes, again.nodes) and np.array_equal(r.path, again.path)
+
+
+@pytest.mark.parametrize("name", ["dubins", "rs-weighted"])
+@pytest.mark.parametrize("planner", ["rrt-connect", "rrt-blossom-connect"])
+def test_goal_tree_grows_backwards(name, planner):
+    """Each goal-tree edge is a curve the car drives from the child into its parent
+    (toward the goal), no longer than step; each start-tree edge, parent to child."""
+    sp = SPACES[name]
+    step = 4.0
+    r = ncrrt.plan(sp, START, GOAL, planner=planner, seed=6, step=step, max_iterations=4000)
+    check_result(sp, r, step)
+    assert len(r.nodes2) > 5
+    back = [sp.curve(r.nodes2[i], r.nodes2[p]).length for i, p in enumerate(r.parents2) if p >= 0]
+    fwd = [sp.curve(r.nodes[p], r.nodes[i]).length for i, p in enumerate(r.parents) if p >= 0]
+    if planner == "rrt-connect":  # blossom steps are straight in (x, y, heading)
+        assert max(back) <= step * (1 + 1e-9)
+        assert max(fwd) <= step * (1 + 1e-9)
+    if name == "dubins":  # the other way round the edges would be loops
+        wrong = [
+            sp.curve(r.nodes2[p], r.nodes2[i]).length for i, p in enumerate(r.parents2) if p >= 0
+        ]
+        assert max(wrong) > 2 * step
+    # every goal-tree edge was checked as the curve the path drives
+    for i, p in enumerate(r.parents2):
+        if p >= 0:
+            assert path_problems(sp, [r.nodes2[i], r.nodes2[p]]) == []
+
+
+def test_goal_step_uses_the_curve_metric():
+    """A goal exactly behind the start is within step in the plane but not for Dubins:
+    the goal step must not count it as near, and the run still succeeds."""
+    sp = SPACES["dubins"]
+    s, g = (20.0, 20.0, 0.0), (18.0, 20.0, 0.0)
+    r = ncrrt.plan(sp, s, g, planner="rrt-goal-bias", seed=2, step=4.0, max_iterations=4000)
+    check_result(sp, r, 4.0, s, g)
+    assert r.length > 2 * math.pi * 4.0 * 0.9  # a loop round, not a 2-unit hop
+
+
+def test_rrt_star_paths_are_valid_curves():
+    sp = SPACES["rs"]
+    r = ncrrt.plan(sp, START, GOAL, planner="rrt-star", seed=1, step=4.0, max_iterations=600)
+    assert r.success
+    assert path_problems(sp, r.path) == []
+    assert r.length == pytest.approx(sp.path_length(r.path))
+
+
+def test_start_equals_goal_and_refusals():
+    sp = SPACES["rs"]
+    r = ncrrt.plan(sp, START, START, planner="rrt-connect", seed=1)
+    assert r.success and len(r.path) == 1 and r.length == 0.0
+    with pytest.raises(InputError, match="car space"):
+        ncrrt.plan(sp, START, GOAL, planner="rrt-goal-bias", goal_tolerance=1.0)
+    with pytest.raises(InputError, match="in an obstacle"):
+        ncrrt.plan(sp, START, (30.0, 5.0, 0.0), planner="rrt-goal-bias")
+    for bad in (dict(turning_radius=0), dict(turning_radius=float("nan"))):
+        with pytest.raises(InputError, match="turning radius"):
+            DubinsSpace(MAP, (4, 2), **bad)
+    with pytest.raises(InputError, match="reverse_cost"):
+        ReedsSheppSpace(MAP, (4, 2), 3.0, reverse_cost=0)
+    with pytest.raises(InputError, match="cusp_penalty"):
+        ReedsSheppSpace(MAP, (4, 2), 3.0, cusp_penalty=-1)
+    with pytest.raises(InputError, match="footprint"):
+        DubinsSpace(MAP, "wide", 3.0)
+    with pytest.raises(InputError, match="radius"):
+        DubinsSpace(MAP, -1.0, 3.0)
+
+
+def test_box_goal_on_a_car_space():
+    sp = SPACES["rs"]
+    box = ncrrt.goals.Box((50, 16, -0.5), (56, 24, 0.5))
+    r = ncrrt.plan(sp, START, box, planner="rrt-goal-bias", seed=3, step=4.0)
+    assert r.success and path_problems(sp, r.path) == []
+    assert np.all(r.path[-1] >= box.lo) and np.all(r.path[-1] <= box.hi)
+
+
+def test_cusps_and_samples():
+    sp = SPACES["rs"]
+    path = np.array([[20.0, 20.0, 0.0], [20.0, 22.0, 0.0]])  # a sideways step: reversing
+    c = sp.curve(*path)
+    assert sp.cusps(path).shape == (c.cusps, 3) and c.cusps >= 1
+    pts = sp.sample(path, 0.1)
+    assert np.allclose(pts[0, :3], path[0]) and np.allclose(pts[-1, :2], path[1, :2])
+    assert set(np.unique(pts[:, 3])) == {-1.0, 1.0}
+    assert SPACES["dubins"].cusps(path).shape == (0, 3)
+
+
+# ---------------------------------------------------------------- the checker itself
+def test_checker_finds_overlaps():
+    b = np.zeros((10, 10), dtype=bool)
+    b[4, 4] = True
+    sq = np.array([[0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5], [0.5, -0.5]])
+    assert not footprint_hits(outline(sq, (2.0, 2.0, 0.0)), b)
+    assert footprint_hits(outline(sq, (3.5, 4.5, 0.0)), b)  # touches the cell's side
+    assert footprint_hits(outline(sq * 3, (4.5, 4.5, 0.3)), b)  # the cell inside it
+    assert footprint_hits(outline(sq * 0.2, (4.5, 4.5, 0.0)), b)  # inside the cell
+    assert footprint_hits(outline(sq, (0.5, 5.0, 0.0)), b)  # on the map's border
+    p = dubins_path((0, 0, 0), (2, 3, 0), 1.0)
+    poses = curve_poses((0, 0, 0), p.word, p.segments, 1.0, 0.05)
+    assert np.allclose(poses[-1], (2, 3, 0), atol=1e-9)
+
+
+# ---------------------------------------------------------------- the property test
+@st.composite
+def car_problems(draw):
+    rows, cols = draw(st.integers(16, 28)), draw(st.integers(20, 36))
+    b = np.zeros((rows, cols), dtype=bool)
+    for _ in range(draw(st.integers(0, 5))):
+        r0, c0 = draw(st.integers(0, rows - 2)), draw(st.integers(0, cols - 2))
+        b[r0 : r0 + draw(st.integers(1, 6)), c0 : c0 + draw(st.integers(1, 6))] = True
+    kind = draw(st.sampled_from(["rect", "poly", "disc"]))
+    if kind == "rect":
+        fp = (draw(st.floats(0.5, 3.0)), draw(st.floats(0.3, 2.0)))
+    elif kind == "disc":
+        fp = draw(st.floats(0.2, 1.2))
+    else:
+        n = draw(st.integers(3, 6))
+        ang = np.sort(np.array(draw(st.lists(st.floats(0, 6.2), min_size=n, max_size=n))))
+        rad = np.array(draw(st.lists(st.floats(0.3, 1.5), min_size=n, max_size=n)))
+        fp = np.stack([rad * np.cos(ang), rad * np.sin(ang)], 1)
+    radius = draw(st.floats(0.8, 4.0))
+    rs = draw(st.booleans())
+    planner = draw(st.sampled_from(["rrt-connect", "rrt-goal-bias", "rrt-blossom-connect"]))
+    seed = draw(st.integers(0, 2**31))
+    return b, fp, radius, rs, planner, seed
+
+
+@settings(max_examples=25)
+@given(car_problems())
+def test_property_returned_paths_never_touch_a_blocked_cell(problem):
+    b, fp, radius, rs, planner, seed = problem
+    m = ncrrt.GridMap(b)
+    try:
+        sp = ReedsSheppSpace(m, fp, radius) if rs else DubinsSpace(m, fp, radius)
+    except InputError:  # a degenerate polygon
+        return
+    rng = np.random.default_rng(seed)
+    free = []
+    for _ in range(400):
+        q = sp.canonical(sp.lo + (sp.hi - sp.lo) * rng.random(3))
+        if sp.is_free(q):
+            free.append(q)
+        if len(free) == 2:
+            break
+    if len(free) < 2:
+        return
+    r = ncrrt.plan(sp, free[0], free[1], planner=planner, seed=seed, step=2.0, max_iterations=600)
+    if r.success:
+        assert path_problems(sp, r.path) == []
+    # and motions the planner accepted: start-tree edges, parent to child
+    edges = [(r.nodes[p], r.nodes[i]) for i, p in enumerate(r.parents) if p >= 0]
+    for a, c in edges[:20]:
+        assert path_problems(sp, [a, c]) == []
