@@ -2,9 +2,11 @@
 or a map and many queries (start/goal pairs).
 
 C-space scenarios (``"kind": "arm"`` or ``"footprint"``, see `CSPACE` and
-scripts/make_cspace_scenarios.py) give a space instead of a map: `Scenario.map` is then
-an `ArmSpace` or `FootprintSpace`, start and goal are configurations, and channels are
-workspace rectangles the arm's tip or the footprint's centre must pass (`route_of`).
+scripts/make_cspace_scenarios.py; cars: ``"dubins"`` or ``"reeds_shepp"`` with a
+``turning_radius``, `CAR` and scripts/make_car_scenarios.py) give a space instead of a
+map: `Scenario.map` is then an `ArmSpace`, `FootprintSpace`, `DubinsSpace` or
+`ReedsSheppSpace`, start and goal are configurations, and channels are workspace
+rectangles the arm's tip or the footprint's centre must pass (`route_of`).
 
 The four scenarios of the paper's experiment ship with the package (drawn by
 scripts/make_scenarios.py, SPEC section 7). A user's scenario is a JSON file::
@@ -55,7 +57,9 @@ from .routes import passes_through
 
 SHIPPED = ("scenario1", "scenario2", "scenario3", "scenario4")
 #: Configuration-space scenarios (scripts/make_cspace_scenarios.py): arms and a piano.
-CSPACE = ("arm-slot-2", "arm-slot-4", "arm-gap-7", "piano-door")
+#: Car scenarios (scripts/make_car_scenarios.py): Dubins and Reeds-Shepp footprints.
+CAR = ("car-parallel-park", "car-doorway-turn", "car-aisle-uturn", "car-map-radius")
+CSPACE = ("arm-slot-2", "arm-slot-4", "arm-gap-7", "piano-door", *CAR)
 QUERY_SOURCES = ("queries", "scen", "random_queries")
 
 
@@ -187,8 +191,25 @@ def _cspace_scenario(meta: dict, base: Path, name: str, source: str) -> Scenario
         elif kind == "footprint":
             m = load_map(base / meta["map"], cell_size=float(meta.get("cell_size", 1.0)))
             space = FootprintSpace(m, meta["footprint"])
+        elif kind in ("dubins", "reeds_shepp"):  # a car: footprint and turning radius
+            from .car import DubinsSpace, ReedsSheppSpace
+
+            m = load_map(base / meta["map"], cell_size=float(meta.get("cell_size", 1.0)))
+            if kind == "dubins":
+                space = DubinsSpace(m, meta["footprint"], meta["turning_radius"])
+            else:
+                space = ReedsSheppSpace(
+                    m,
+                    meta["footprint"],
+                    meta["turning_radius"],
+                    reverse_cost=meta.get("reverse_cost", 1.0),
+                    cusp_penalty=meta.get("cusp_penalty", 0.0),
+                )
         else:
-            raise InputError(f"scenario {source}: kind must be arm or footprint, got {kind!r}")
+            raise InputError(
+                f"scenario {source}: kind must be arm, footprint, dubins or reeds_shepp, "
+                f"got {kind!r}"
+            )
     except (KeyError, TypeError, ValueError) as e:
         raise InputError(
             f"scenario {source}: a C-space scenario needs kind, start, goal and its space ({e})"
