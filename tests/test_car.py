@@ -63,7 +63,8 @@ def test_weighted_metric_is_asymmetric_and_dubins_too():
     rng = np.random.default_rng(2)
     for sp in (SPACES["dubins"], SPACES["rs-weighted"]):
         a, b = random_poses(rng, 20, sp), random_poses(rng, 20, sp)
-        assert any(abs(sp.distance(p, q) - sp.distance(q, p)) > 1e-6 for p, q in zip(a, b))
+        gaps = [abs(sp.distance(p, q) - sp.distance(q, p)) for p, q in zip(a, b, strict=True)]
+        assert max(gaps) > 1e-6
     rs = SPACES["rs"]
     for p, q in zip(random_poses(rng, 20, rs), random_poses(rng, 20, rs), strict=True):
         assert rs.distance(p, q) == pytest.approx(rs.distance(q, p), rel=1e-9)

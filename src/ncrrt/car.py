@@ -52,7 +52,7 @@ from .errors import InputError
 from .formats import load_map
 from .maps import GridMap, _only
 
-__all__ = ["DubinsSpace", "ReedsSheppSpace", "CarSpace"]
+__all__ = ["CarSpace", "DubinsSpace", "ReedsSheppSpace"]
 
 DISC_SIDES = 16  # a disc footprint is checked as the regular polygon of this many sides
 

@@ -724,6 +724,10 @@ def _space_of(space) -> dict:
         }
     if isinstance(space, ArmSpace):
         return {"kind": "arm", "dim": int(space.dim), "links": len(space.links)}
+    if hasattr(space, "turning_radius"):  # a car (ncrrt.car)
+        m = space.map
+        kind = space.curve_kind
+        return {"kind": kind, "dim": 3, "cols": m.cols, "rows": m.rows, "units": m.units}
     if isinstance(space, FootprintSpace):
         m = space.map
         return {"kind": "footprint", "dim": 3, "cols": m.cols, "rows": m.rows, "units": m.units}
@@ -735,6 +739,9 @@ def _space_text(d: dict) -> str:
         return f"grid map {d['cols']} x {d['rows']} {d['units']}"
     if d["kind"] == "arm":
         return f"arm of {d['links']} links, {d['dim']}-D joint space"
+    if d["kind"] in ("dubins", "reeds_shepp"):
+        car = d["kind"].replace("_", "-")
+        return f"{car} car (x, y, heading) on a {d['cols']} x {d['rows']}-cell map"
     if d["kind"] == "footprint":
         return f"footprint (x, y, heading) on a {d['cols']} x {d['rows']}-cell map"
     return f"{d['kind']}, {d['dim']}-D"

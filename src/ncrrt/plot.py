@@ -201,7 +201,31 @@ def draw_robot(ax, space, q, color, alpha=1.0, lw=1.5, zorder=4) -> None:
     """The arm (links and joints) or the footprint outline at configuration q."""
     from matplotlib.patches import Polygon
 
-    if hasattr(space, "joint_points"):
+    if getattr(space, "disc_radius", None):  # a car's disc footprint, as a circle
+        from matplotlib.patches import Circle
+
+        ax.add_patch(
+            Circle(
+                (q[0], q[1]),
+                space.disc_radius,
+                fill=False,
+                edgecolor=color,
+                alpha=alpha,
+                lw=lw,
+                zorder=zorder,
+            )
+        )
+        r = space.disc_radius  # and its heading
+        ax.plot(
+            [q[0], q[0] + r * np.cos(q[2])],
+            [q[1], q[1] + r * np.sin(q[2])],
+            "-",
+            color=color,
+            alpha=alpha,
+            lw=lw,
+            zorder=zorder,
+        )
+    elif hasattr(space, "joint_points"):
         p = space.joint_points(q)
         ax.plot(p[:, 0], p[:, 1], "-", color=color, alpha=alpha, lw=lw, zorder=zorder)
         ax.plot(p[:-1, 0], p[:-1, 1], "o", color=color, alpha=alpha, ms=2.5, zorder=zorder)
@@ -231,7 +255,9 @@ def draw_cspace(
 
     draw_workspace(ax, space, channels)
     cmap = matplotlib.colormaps["coolwarm"]
-    if result.success and len(result.path) > 1:
+    if hasattr(space, "cusps"):  # a car: along its curves
+        draw_car_path(ax, space, result, strobe=strobe)
+    elif result.success and len(result.path) > 1:
         dense = space.densify(result.path, space.path_length(result.path) / 2000 + 1e-12)
         seg = np.array([space.distance(a, b) for a, b in itertools.pairwise(dense)])
         s = np.concatenate([[0.0], np.cumsum(seg)])
@@ -244,6 +270,46 @@ def draw_cspace(
     draw_robot(ax, space, result.goal, "tab:red", lw=2.5, zorder=6)
     ax.set_title(title or result.summary().split(";")[0], fontsize=9)
     return ax
+
+
+def draw_car_path(ax, space, result: PlanResult, *, strobe: int = 24) -> None:
+    """A car's path (`ncrrt.car`): the footprint at `strobe` poses evenly spaced in arc
+    length along its curves, from blue (start) to red (goal), the reference point's trace
+    (solid forward, dashed in reverse) and each cusp (a change of gear) marked with a
+    black cross. Nothing for a failed run."""
+    import matplotlib
+
+    if not result.success or len(result.path) < 2:
+        return
+    cmap = matplotlib.colormaps["coolwarm"]
+    total = space.path_length(result.path)
+    pts = space.sample(result.path, max(total / 2000.0, 1e-9))
+    seg = np.hypot(np.diff(pts[:, 0]), np.diff(pts[:, 1]))
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    picks = np.searchsorted(s, np.linspace(0.0, s[-1], strobe))
+    for k, i in enumerate(np.clip(picks, 0, len(pts) - 1)):
+        draw_robot(ax, space, pts[i, :3], cmap(k / max(1, strobe - 1)), alpha=0.55, lw=1.0)
+    gear = pts[:, 3]
+    cut = np.flatnonzero(np.diff(gear) != 0) + 1
+    for part in np.split(np.arange(len(pts)), cut):
+        if len(part) == 0:
+            continue
+        j = np.arange(max(0, part[0] - 1), part[-1] + 1)  # joined to the piece before
+        style = "-" if gear[part[0]] > 0 else "--"
+        ax.plot(pts[j, 0], pts[j, 1], style, color="k", lw=0.9, zorder=5)
+    cusps = space.cusps(result.path)
+    if len(cusps):
+        ax.plot(
+            cusps[:, 0],
+            cusps[:, 1],
+            "x",
+            color="k",
+            ms=8,
+            mew=2,
+            zorder=7,
+            label=f"{len(cusps)} cusp{'s' if len(cusps) != 1 else ''}",
+        )
+        ax.legend(loc="upper right", fontsize=7)
 
 
 def save_cspace_scenario(sc, path: str | Path) -> Path:

@@ -18,10 +18,10 @@ from numba import carray, cfunc, njit
 
 from .._config import CFUNC, JIT, JIT_NORC
 from ..codes import (
-    CAR_KINDS,
     C_POINT_CHECKS,
     C_SAMPLES_DRAWN,
     C_SAMPLES_REJECTED,
+    CAR_KINDS,
     WORLD_FN,
     WORLD_FN_BATCH,
     WORLD_GRID,

@@ -174,6 +174,13 @@ def _space_note(key: str) -> str:
             f"a {space.dim}-joint arm, lengths in joint space (Euclidean over the joint "
             "angles, radians, a wrapping joint the shortest way round)"
         )
+    if hasattr(space, "turning_radius"):  # a car (ncrrt.car)
+        m = space.map
+        unit = m.units if m.cell_size == 1.0 else f"world units (cells of {m.cell_size:g})"
+        return (
+            f"a {space.curve_kind.replace('_', '-')} car (turning radius "
+            f"{space.turning_radius:g}), lengths the arc length of its curves in {unit}"
+        )
     if isinstance(space, FootprintSpace):
         m = space.map
         unit = m.units if m.cell_size == 1.0 else f"world units (cells of {m.cell_size:g})"
