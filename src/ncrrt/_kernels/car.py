@@ -25,9 +25,10 @@ more than H_MAXSTEPS steps, is rejected (conservative).
 
 Nearest neighbour (`car_nearest`): the tree's k-d index over (x, y, heading) is searched
 best first with a lower bound of the curve cost: a curve is at least as long as the
-straight line between its ends and at least r x the heading change, so
-``lb = min(1, reverse_cost) x max(|dxy|, r |dheading|)`` bounds every point of a box from
-below; boxes whose bound exceeds the best cost found are pruned. The answer is the brute
+straight line between its ends, at least r x the heading change phi, and at least
+|dxy| + r (phi - 2 sin(phi / 2)) (`length_lb`); times min(1, reverse_cost) that bounds
+the cost of every point of a box from below (with the box's least |dxy| and phi), and
+boxes whose bound exceeds the best cost found are pruned. The answer is the brute
 force scan's (ties: the lowest index).
 
 The curve kernels are compiled once, into the world's entry (`car_entry`, reached through
@@ -442,11 +443,21 @@ def car_tree_add(tree, parent, p, goal, wctx_addr):
 
 
 @njit(**JIT_RECORD)
+def length_lb(e, phi, r):
+    """A lower bound on the length of any Dubins or Reeds-Shepp path between two poses
+    `e` apart whose headings differ by `phi` (in [0, pi]): the heading must sweep phi,
+    at least r phi of arc, and while it points away from the line between the ends the
+    path gains less than its length on it: e <= length - r (phi - 2 sin(phi / 2)).
+    Increasing in e and phi, so the least e and phi over a box bound the box."""
+    return max(r * phi, e + r * (phi - 2.0 * math.sin(0.5 * phi)))
+
+
+@njit(**JIT_RECORD)
 def _point_lb(lbf, r, qx, qy, qth, x, y, th):
     dth = abs(th - qth)
     if dth > math.pi:
         dth = abs(dth - TWO_PI * math.floor(dth / TWO_PI + 0.5))
-    return lbf * max(math.hypot(x - qx, y - qy), r * dth) * LB_SLACK
+    return lbf * length_lb(math.hypot(x - qx, y - qy), dth, r) * LB_SLACK
 
 
 @njit(**JIT_RECORD)
@@ -496,11 +507,11 @@ def car_nearest(world, tree, q, rev):
             gx = max(nn_f[a, 1] - q[0], 0.0, q[0] - nn_f[a, 4])
             gy = max(nn_f[a, 2] - q[1], 0.0, q[1] - nn_f[a, 5])
             gt = _arc_bound(q[2], nn_f[a, 3], nn_f[a, 6], TWO_PI)
-            da = lbf * max(math.hypot(gx, gy), r * gt) * LB_SLACK
+            da = lbf * length_lb(math.hypot(gx, gy), gt, r) * LB_SLACK
             gx = max(nn_f[b, 1] - q[0], 0.0, q[0] - nn_f[b, 4])
             gy = max(nn_f[b, 2] - q[1], 0.0, q[1] - nn_f[b, 5])
             gt = _arc_bound(q[2], nn_f[b, 3], nn_f[b, 6], TWO_PI)
-            db = lbf * max(math.hypot(gx, gy), r * gt) * LB_SLACK
+            db = lbf * length_lb(math.hypot(gx, gy), gt, r) * LB_SLACK
             if db < da:
                 a, b = b, a
                 da, db = db, da
