@@ -53,10 +53,24 @@ def test_metric_is_the_curve_cost(name):
             want = reeds_shepp_path(p, q, 4.0, sp.reverse_cost, sp.cusp_penalty).cost
         assert sp.distance(p, q) == pytest.approx(want, rel=1e-12, abs=1e-12)
         assert sp.curve(p, q).cost == pytest.approx(want, rel=1e-12, abs=1e-12)
-        # the nearest neighbour's lower bound holds
-        dth = abs((q[2] - p[2] + math.pi) % (2 * math.pi) - math.pi)
-        lbf = min(1.0, sp.reverse_cost)
-        assert lbf * max(math.hypot(*(q[:2] - p[:2])), 4.0 * dth) <= want * (1 + 1e-12)
+        # the nearest neighbour's lower bound holds (`_kernels.car.length_lb`)
+        phi = abs((q[2] - p[2] + math.pi) % (2 * math.pi) - math.pi)
+        e = math.hypot(*(q[:2] - p[:2]))
+        lb = max(4.0 * phi, e + 4.0 * (phi - 2 * math.sin(phi / 2)))
+        assert min(1.0, sp.reverse_cost) * lb <= want * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("kind", ["dubins", "rs"])
+def test_length_bound_holds_near_and_far(kind):
+    """The bound on many pairs within a few turning radii (where it is tightest)."""
+    rng = np.random.default_rng(7)
+    for _ in range(3000):
+        a = np.r_[rng.uniform(-3, 3, 2), rng.uniform(-math.pi, math.pi)]
+        b = np.r_[rng.uniform(-3, 3, 2), rng.uniform(-math.pi, math.pi)]
+        c = dubins_path(a, b, 1.0) if kind == "dubins" else reeds_shepp_path(a, b, 1.0)
+        phi = abs((b[2] - a[2] + math.pi) % (2 * math.pi) - math.pi)
+        e = math.hypot(*(b[:2] - a[:2]))
+        assert max(phi, e + phi - 2 * math.sin(phi / 2)) <= c.length * (1 + 1e-12) + 1e-12
 
 
 def test_weighted_metric_is_asymmetric_and_dubins_too():
@@ -306,3 +320,37 @@ def test_property_returned_paths_never_touch_a_blocked_cell(problem):
     edges = [(r.nodes[p], r.nodes[i]) for i, p in enumerate(r.parents) if p >= 0]
     for a, c in edges[:20]:
         assert path_problems(sp, [a, c]) == []
+
+
+def test_near_clearance_is_the_exact_distance_to_nearby_cells():
+    """`near_clearance` (cell units) against the footprint's edges sampled every 0.002
+    cells, measured to every blocked cell and the map's border."""
+    from ncrrt._kernels.car import NEAR, near_clearance
+
+    sp = SPACES["rs"]
+    g = sp.map
+    rng = np.random.default_rng(8)
+    rr, cc = np.nonzero(g.blocked)
+    seen_near = 0
+    for _ in range(300):
+        q = sp.lo + (sp.hi - sp.lo) * rng.random(3)
+        if not sp.is_free(q):
+            continue
+        got = near_clearance(sp._data, sp._blocked, sp._org, sp._inv, q)
+        poly = outline(sp.footprint, q)
+        pts = np.concatenate(
+            [
+                a + np.linspace(0, 1, 2001)[:, None] * (b - a)
+                for a, b in zip(poly, np.roll(poly, -1, 0), strict=True)
+            ]
+        )
+        gx = np.maximum(np.maximum(cc[None, :] - pts[:, :1], 0), pts[:, :1] - cc[None, :] - 1)
+        gy = np.maximum(np.maximum(rr[None, :] - pts[:, 1:], 0), pts[:, 1:] - rr[None, :] - 1)
+        d = np.sqrt(gx**2 + gy**2).min()
+        border = min(
+            pts[:, 0].min(), pts[:, 1].min(), g.cols - pts[:, 0].max(), g.rows - pts[:, 1].max()
+        )
+        want = min(d, border, NEAR)
+        assert got <= want + 1e-9 and got >= want - 0.002, (q, got, want)
+        seen_near += want < NEAR
+    assert seen_near > 10

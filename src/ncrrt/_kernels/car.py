@@ -18,7 +18,10 @@ Certified motion check (`car_curve_free`): a robot point p (body frame) moves, p
 arc length, at speed 1 on a straight segment and |p - c| / r on an arc, c = (0, +-r) the
 centre of rotation; the largest over the footprint is at a vertex (P_VL, P_VR). From a
 pose with clearance c the car may drive on while the integral of that speed stays below
-c: the footprint cannot reach an obstacle. The check steps along the curve by that
+c: the footprint cannot reach an obstacle. The clearance is the clearance field's bound
+(`cspace.robot_clearance`), and within NEAR cells of a wall the exact distance from the
+footprint's edges to the nearby blocked cells (`near_clearance`), so a car may pass
+walls closer than the field's whole cells allow. The check steps along the curve by that
 rule from a start pose that is checked exactly, so an accepted curve never lets the
 footprint touch a blocked cell. A motion coming within H_MINC of an obstacle, or needing
 more than H_MAXSTEPS steps, is rejected (conservative).
@@ -69,9 +72,11 @@ from .cspace import (
     H_MAXSTEPS,
     H_MINC,
     H_N,
+    H_OFF_PRE,
     HEADER,
     STEP_SAFETY,
     cspace_point_free,
+    point_seg_dist,
     robot_clearance,
     robot_hits,
 )
@@ -119,6 +124,7 @@ B_REV = 7
 B_OUT = 8
 B_RES = 12
 BLK = 16
+NEAR = 3  # cells around the footprint searched for the exact clearance near walls
 LB_SLACK = 1.0 - 1e-9  # the lower bound, shrunk for rounding: never prunes the best
 T_CAR = 3  # tree.meta[T_CAR]: 0 not yet seen by a car move, 1 start tree, 2 goal tree
 F_WCTX = 1  # tree.fmeta[F_WCTX]: the world context's address (for tree_add)
@@ -195,6 +201,94 @@ def _advance_s(data, o, w, segs, r, s, budget):
 
 
 @njit(**JIT_NORC)
+def _seg_box(ax, ay, bx, by, x0, y0):
+    """Distance from segment a-b to the closed unit square [x0, x0 + 1] x [y0, y0 + 1]
+    (cell units); 0 when they meet."""
+    # Liang-Barsky: does the segment enter the square?
+    dx = bx - ax
+    dy = by - ay
+    t0 = 0.0
+    t1 = 1.0
+    meets = True
+    for p, q in ((-dx, ax - x0), (dx, x0 + 1.0 - ax), (-dy, ay - y0), (dy, y0 + 1.0 - ay)):
+        if p == 0.0:
+            if q < 0.0:
+                meets = False
+        else:
+            t = q / p
+            if p < 0.0:
+                t0 = max(t0, t)
+            else:
+                t1 = min(t1, t)
+    if meets and t0 <= t1:
+        return 0.0
+    best = math.inf
+    for px, py in ((ax, ay), (bx, by)):  # the ends to the square
+        gx = max(x0 - px, 0.0, px - x0 - 1.0)
+        gy = max(y0 - py, 0.0, py - y0 - 1.0)
+        best = min(best, math.sqrt(gx * gx + gy * gy))
+    for cx, cy in ((x0, y0), (x0 + 1.0, y0), (x0, y0 + 1.0), (x0 + 1.0, y0 + 1.0)):
+        best = min(best, point_seg_dist(cx, cy, ax, ay, bx, by))  # the corners to it
+    return best
+
+
+@njit(**JIT_NORC)
+def near_clearance(data, blocked, org, inv, q):
+    """The footprint's exact distance (cell units) at a free pose q to the blocked cells
+    and the map's outside within NEAR cells of its edges, or NEAR when none is nearer:
+    a lower bound on its clearance, sharper than the clearance field's near walls."""
+    n = int(data[H_N])
+    rows = blocked.shape[0]
+    cols = blocked.shape[1]
+    pre = int(data[H_OFF_PRE])
+    c = math.cos(q[2])
+    s = math.sin(q[2])
+    best = float(NEAR)
+    for i in range(n):
+        j = (i + 1) % n
+        vx = data[HEADER + 2 * i]
+        vy = data[HEADER + 2 * i + 1]
+        wx = data[HEADER + 2 * j]
+        wy = data[HEADER + 2 * j + 1]
+        ax = (q[0] + c * vx - s * vy - org[0]) * inv
+        ay = (q[1] + s * vx + c * vy - org[1]) * inv
+        bx = (q[0] + c * wx - s * wy - org[0]) * inv
+        by = (q[1] + s * wx + c * wy - org[1]) * inv
+        # the map's outside: the segment's nearest point to it is an end
+        best = min(best, ax, ay, cols - ax, rows - ay, bx, by, cols - bx, rows - by)
+        if best <= 0.0:
+            return 0.0
+        c0 = max(0, int(math.floor(min(ax, bx) - NEAR)))
+        c1 = min(cols - 1, int(math.floor(max(ax, bx) + NEAR)))
+        r0 = max(0, int(math.floor(min(ay, by) - NEAR)))
+        r1 = min(rows - 1, int(math.floor(max(ay, by) + NEAR)))
+        for r in range(r0, r1 + 1):
+            k = pre + r * (cols + 1)
+            if data[k + c1 + 1] == data[k + c0]:  # no blocked cell in this row's span
+                continue
+            for cc in range(c0, c1 + 1):
+                if blocked[r, cc] != 0:
+                    d = _seg_box(ax, ay, bx, by, float(cc), float(r))
+                    if d < best:
+                        best = d
+                        if best <= 0.0:
+                            return 0.0
+    return best
+
+
+@njit(**JIT_NORC)
+def car_clearance(data, blocked, org, inv, q, cap):
+    """A lower bound on the footprint's clearance at a free pose q (or `cap` if smaller):
+    the clearance field's bound (`robot_clearance`), and near walls, where that bound is
+    coarse (whole cells), the exact distance to the nearby blocked cells."""
+    cf = robot_clearance(WORLD_FOOTPRINT, data, org, inv, q, cap)
+    cell = 1.0 / inv
+    if cf >= cap or cf >= NEAR * cell:
+        return cf
+    return max(cf, min(cap, near_clearance(data, blocked, org, inv, q) * cell))
+
+
+@njit(**JIT_NORC)
 def car_curve_free(
     data, blocked, org, inv, lo, hi, ax, ay, ath, w, l0, l1, l2, l3, l4, length, q, counts
 ):
@@ -221,7 +315,7 @@ def car_curve_free(
         if rest <= 0.0:
             return True
         counts[C_POINT_CHECKS] += 1
-        c = robot_clearance(WORLD_FOOTPRINT, data, org, inv, q, rest / STEP_SAFETY + minc)
+        c = car_clearance(data, blocked, org, inv, q, rest / STEP_SAFETY + minc)
         if c <= minc:
             return False
         budget = STEP_SAFETY * c
