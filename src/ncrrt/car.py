@@ -138,7 +138,17 @@ class CarSpace(FootprintSpace):
         # distance from the centre of rotation (0, +-r), over r
         car[K.P_VL] = float(np.max(np.hypot(fp[:, 0], fp[:, 1] - r))) / r
         car[K.P_VR] = float(np.max(np.hypot(fp[:, 0], fp[:, 1] + r))) / r
-        self._pack(np.concatenate([fp.ravel(), car]), len(fp), rfp=self.radius)
+        # boundary cells: blocked with a free 4-neighbour (`_kernels.car.near_clearance`)
+        b = np.asarray(g.blocked, dtype=bool)
+        free = ~b
+        nb = np.zeros_like(b)
+        nb[:-1] |= free[1:]
+        nb[1:] |= free[:-1]
+        nb[:, :-1] |= free[:, 1:]
+        nb[:, 1:] |= free[:, :-1]
+        bpre = np.zeros((g.rows, g.cols + 1))
+        bpre[:, 1:] = np.cumsum(b & nb, axis=1)
+        self._pack(np.concatenate([fp.ravel(), car, bpre.ravel()]), len(fp), rfp=self.radius)
 
     def __repr__(self) -> str:
         what = f"disc r={self.disc_radius:g}" if self.disc_radius else f"{len(self.footprint)}-gon"

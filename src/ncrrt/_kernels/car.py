@@ -72,7 +72,6 @@ from .cspace import (
     H_MAXSTEPS,
     H_MINC,
     H_N,
-    H_OFF_PRE,
     HEADER,
     STEP_SAFETY,
     cspace_point_free,
@@ -112,7 +111,7 @@ P_CP = 3  # cusp_penalty (Reeds-Shepp, distance units)
 P_LB = 4  # min(1, reverse_cost): the metric's lower-bound factor
 P_VL = 5  # largest footprint-point speed per unit arc length on a left arc
 P_VR = 6  # ... on a right arc
-CAR_N = 8
+CAR_N = 8  # then the boundary cells' per-row prefix counts, rows x (cols + 1)
 # the entry's ops beyond OP_POINT / OP_MOTION, and their number block (float64[BLK])
 OP_CAR_COST = 10  # block[B_RES] = cost(a -> b), or cost(b -> a) when block[B_REV] != 0
 OP_CAR_EXTEND = 11  # steer from a toward b by block[B_STEP], check: TRAPPED / ADVANCED /
@@ -236,11 +235,14 @@ def _seg_box(ax, ay, bx, by, x0, y0):
 def near_clearance(data, blocked, org, inv, q):
     """The footprint's exact distance (cell units) at a free pose q to the blocked cells
     and the map's outside within NEAR cells of its edges, or NEAR when none is nearer:
-    a lower bound on its clearance, sharper than the clearance field's near walls."""
+    a lower bound on its clearance, sharper than the clearance field's near walls. Only
+    boundary cells (blocked, with a free 4-neighbour; their per-row prefix counts follow
+    the car's parameters in the data) are measured: the point of the obstacles nearest
+    the footprint lies in one of them."""
     n = int(data[H_N])
     rows = blocked.shape[0]
     cols = blocked.shape[1]
-    pre = int(data[H_OFF_PRE])
+    pre = car_off(data) + CAR_N  # per row, prefix counts of the boundary cells
     c = math.cos(q[2])
     s = math.sin(q[2])
     best = float(NEAR)
@@ -264,10 +266,10 @@ def near_clearance(data, blocked, org, inv, q):
         r1 = min(rows - 1, int(math.floor(max(ay, by) + NEAR)))
         for r in range(r0, r1 + 1):
             k = pre + r * (cols + 1)
-            if data[k + c1 + 1] == data[k + c0]:  # no blocked cell in this row's span
+            if data[k + c1 + 1] == data[k + c0]:  # no boundary cell in this row's span
                 continue
             for cc in range(c0, c1 + 1):
-                if blocked[r, cc] != 0:
+                if data[k + cc + 1] != data[k + cc]:
                     d = _seg_box(ax, ay, bx, by, float(cc), float(r))
                     if d < best:
                         best = d
