@@ -354,3 +354,20 @@ def test_near_clearance_is_the_exact_distance_to_nearby_cells():
         assert got <= want + 1e-9 and got >= want - 0.002, (q, got, want)
         seen_near += want < NEAR
     assert seen_near > 10
+
+
+def test_cli_plans_benches_and_reports_a_car_scenario(tmp_path, capsys):
+    from ncrrt.cli import main
+
+    png = tmp_path / "car.png"
+    argv = ["plan", "--scenario", "car-map-radius", "--planner", "rrt-connect"]
+    assert main([*argv, "--start", "3,4,0", "--plot", str(png)]) == 0
+    assert png.stat().st_size > 1000
+    assert "path found" in capsys.readouterr().out
+    assert main([*argv, "--start", "3,4"]) == 2  # a car's start has a heading
+    db = tmp_path / "car.db"
+    bench = ["bench", "--db", str(db), "--scenarios", "car-map-radius", "car-doorway-turn"]
+    assert main([*bench, "--planners", "rrt-connect", "--trials", "2", "--workers", "1"]) == 0
+    assert main(["report", str(db), "--out", str(tmp_path / "rep")]) == 0
+    text = (tmp_path / "rep" / "report.md").read_text()
+    assert "car-doorway-turn" in text and "dubins car" in text

@@ -108,15 +108,18 @@ def _join_points(argv: Sequence[str]) -> list[str]:
     return out
 
 
-def _point(text: str, name: str) -> tuple[float, float]:
+def _point(text: str, name: str, dim: int = 2) -> tuple[float, ...]:
+    """A point of `dim` numbers (a scenario's configuration: its own dimension, e.g.
+    X,Y,HEADING for a footprint or a car)."""
     parts = text.replace(" ", "").split(",")
     try:
         vals = tuple(float(p) for p in parts)
     except ValueError:
         vals = ()
-    if len(vals) != 2 or not all(math.isfinite(v) for v in vals):
-        raise InputError(f"--{name} must be X,Y (two numbers), got {text!r}")
-    return vals  # type: ignore[return-value]
+    if len(vals) != dim or not all(math.isfinite(v) for v in vals):
+        what = "X,Y (two numbers)" if dim == 2 else f"{dim} numbers"
+        raise InputError(f"--{name} must be {what}, got {text!r}")
+    return vals
 
 
 def _settings(items: Sequence[str]) -> dict[str, str]:
@@ -493,8 +496,9 @@ def _cmd_plan(args) -> int:
 
         sc = load_scenario(args.scenario)
         space = sc.map.inflate(args.robot_radius) if args.robot_radius else sc.map
-        start = _point(args.start, "start") if args.start is not None else sc.start
-        goal = _point(args.goal, "goal") if args.goal is not None else sc.goal
+        dim = len(sc.start)
+        start = _point(args.start, "start", dim) if args.start is not None else sc.start
+        goal = _point(args.goal, "goal", dim) if args.goal is not None else sc.goal
     elif args.map is None:
         space = demo_map().inflate(args.robot_radius) if args.robot_radius else demo_map()
         start = _point(args.start, "start") if args.start is not None else DEMO_START
