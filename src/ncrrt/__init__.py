@@ -16,9 +16,10 @@ from .cspace import ArmSpace, Disc, FootprintSpace
 from .demo import demo_map
 from .errors import EnvironmentProblem, InputError
 from .families import Family, get_family, register_family
+from .families.base import loop_slots
 from .formats import load_map
 from .maps import GridMap
-from .params import Param
+from .params import Param, pack_values, param_slots
 from .planners import PARAMETERS, Planner, Slot, get_planner, planners, register_planner
 from .result import PlanResult
 from .samplers import Sampler, get_sampler, register_sampler
@@ -85,7 +86,10 @@ __all__ = [
     "goals",
     "load_map",
     "load_scenario",
+    "loop_slots",
     "octile_path",
+    "pack_values",
+    "param_slots",
     "plan",
     "planners",
     "reeds_shepp_path",
