@@ -44,6 +44,8 @@ def __getattr__(name: str):
     # the curve and grid-search modules load on first use (import ncrrt stays small)
     lazy = {
         "CurvePath": "curves",
+        "DubinsSpace": "car",
+        "ReedsSheppSpace": "car",
         "dubins_path": "curves",
         "reeds_shepp_path": "curves",
         "AnyAngleResult": "gridsearch",
@@ -80,6 +82,7 @@ __all__ = [
     "CacheWarning",
     "CurvePath",
     "DiscObstacle",
+    "DubinsSpace",
     "EnvironmentProblem",
     "Family",
     "FootprintSpace",
@@ -90,6 +93,7 @@ __all__ = [
     "PlanResult",
     "Planner",
     "Problem",
+    "ReedsSheppSpace",
     "RunControl",
     "Sampler",
     "Scenario",

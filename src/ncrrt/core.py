@@ -61,7 +61,7 @@ from ._kernels.schedule import (
     S_NIP,
     S_RULE,
 )
-from ._kernels.tree import GOAL_BOX, GOAL_FN, GOAL_POINT
+from ._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_FN, GOAL_POINT
 from .errors import InputError
 from .goals import Box, Disc, Predicate, ResolvedGoal, resolve_goal
 from .maps import GridMap
@@ -473,6 +473,11 @@ def _query(sp: Space, pl: Planner, start: Any, goal: Any, p: dict) -> _Query:
         g0, region = rg.point, rg.region
         if rg.kind == GOAL_POINT:
             rg = None
+        elif rg.kind == GOAL_BALL and getattr(sp, "kind", None) in codes.CAR_KINDS:
+            raise InputError(
+                "a car space takes a goal configuration, a Box or a Predicate goal; a "
+                "goal_tolerance or Disc goal has no single meaning under its curve metric"
+            )
         elif not pl.family.goal_regions:
             raise InputError(
                 f"planner {pl.name}: family {pl.family.name} reaches the goal point only; "
@@ -634,7 +639,8 @@ def _call(pl: Planner, run: RunArgs) -> tuple[tuple, float]:
     """The family's compiled entry on `run` (compiled or loaded first, untimed), timed
     alone; an exception of a compiled callee stops the run and is raised here, once."""
     entry = pl.family.compiled_entry()
-    key = (entry, run.blocked.flags.writeable)  # a grid's array type is in the signature
+    # a grid's array type is in the signature; car worlds have moves of their own
+    key = (entry, run.blocked.flags.writeable, run.kind in codes.CAR_KINDS)
     if key not in _warm:
         entry(*run.stand_in().args())
         _warm.add(key)
@@ -686,6 +692,8 @@ def _result(
             "declare (0..n-1 for its n outcomes, FALLBACK + i, or EXHAUSTED)"
         )
     success = status == codes.EXACT_SOLUTION
+    if run.kind in codes.CAR_KINDS and len(path):  # the curves' arc length, not the chords'
+        length = sp.path_length(path)
     two = pl.family.trees == 2
     if two and success and query.resolved is not None:
         path = query.resolved.cut(path)  # a joined path ends where it enters the region
@@ -730,6 +738,8 @@ def path_length(path: np.ndarray, space: Any = None) -> float:
     when it has wrapped axes (the shortest way round)."""
     if len(path) == 0:
         return math.nan
+    if getattr(space, "kind", None) in codes.CAR_KINDS:
+        return space.path_length(path)
     if space is not None and any(getattr(space, "wrap", ())):
         d = space.delta(path[:-1], path[1:])
         return float(np.sqrt((d**2).sum(axis=1)).sum())

@@ -92,16 +92,18 @@ def join_points(argv: Sequence[str]) -> list[str]:
     return out
 
 
-def point(text: str, name: str) -> tuple[float, float]:
-    """``X,Y`` as two finite numbers, or an InputError naming option `name`."""
+def point(text: str, name: str, dim: int = 2) -> tuple[float, ...]:
+    """``X,Y`` (or `dim` numbers: a scenario's own configuration, e.g. X,Y,HEADING for a
+    footprint or a car) as finite numbers, or an InputError naming option `name`."""
     parts = text.replace(" ", "").split(",")
     try:
         vals = tuple(float(p) for p in parts)
     except ValueError:
         vals = ()
-    if len(vals) != 2 or not all(math.isfinite(v) for v in vals):
-        raise InputError(f"--{name} must be X,Y (two numbers), got {text!r}")
-    return vals  # type: ignore[return-value]
+    if len(vals) != dim or not all(math.isfinite(v) for v in vals):
+        what = "X,Y (two numbers)" if dim == 2 else f"{dim} numbers"
+        raise InputError(f"--{name} must be {what}, got {text!r}")
+    return vals
 
 
 def settings(items: Sequence[str]) -> dict[str, str]:

@@ -123,8 +123,9 @@ def _problem(args):
             raise InputError("give either MAP or --scenario, not both")
         else:
             problem = Problem.from_scenario(args.scenario, robot_radius=args.robot_radius)
-        start = point(args.start, "start") if args.start is not None else None
-        goal = point(args.goal, "goal") if args.goal is not None else None
+        dim = len(problem.start)
+        start = point(args.start, "start", dim) if args.start is not None else None
+        goal = point(args.goal, "goal", dim) if args.goal is not None else None
         return problem.with_ends(start, goal)
     load = {
         "threshold": args.threshold,
