@@ -345,7 +345,8 @@ def random_state(world, s, out):
 # a better path can still exist (`ncrrt.samplers.informed`): ``wctx[X_BEST]`` is the
 # address of the family's float64[2] = (best cost so far, inf before the first solution;
 # the goal slack: how far from the goal point a solution may end, 0 for the goal point,
-# the tolerance for a ball, inf when unbounded). 0 (every other family): none.
+# the tolerance for a ball, the farthest point of a box, inf for a predicate). 0 (every
+# other family): none.
 @njit(**JIT_RECORD)
 def publish_best(world, best):
     """Let the samplers read `best` (float64[2], kept alive by the caller until
@@ -372,7 +373,8 @@ def best_cost(world):
 @njit(**JIT_RECORD)
 def goal_slack(world):
     """How far from the goal point a solution may end: 0 for the goal point, the
-    tolerance for a ball goal, inf for a box or predicate goal or without a best cost."""
+    tolerance for a ball goal, the farthest point of a box goal (plus the tolerance),
+    inf for a predicate goal or without a best cost."""
     a = world.wctx[X_BEST]
     if a == 0:
         return np.inf
