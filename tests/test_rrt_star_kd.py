@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 import ncrrt
 from ncrrt._kernels import nn
+from ncrrt.families.rrt_star import FIRST_SOLUTION
 
 from .test_kernels import SLIT_GOAL, SLIT_START, slit_map
 
@@ -267,7 +268,7 @@ def test_cost_threshold_inf_stops_at_the_first_solution(demo):
     # the same tree as a run that was given exactly those iterations
     cut = ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=1, max_iterations=k1)
     np.testing.assert_array_equal(first.parents, cut.parents)
-    assert first.params["cost_threshold"] == ncrrt.families.rrt_star.FIRST_SOLUTION
+    assert first.params["cost_threshold"] == FIRST_SOLUTION
 
 
 def test_cost_threshold_stops_once_the_best_cost_is_below_it(demo):

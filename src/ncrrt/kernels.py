@@ -49,7 +49,7 @@ A loop's frame: loop_begin(run, tree) -> (status, goal node) roots the tree (tre
     roots ``run.tree`` at the start and ``run.tree2`` at the goal (start == goal: joined
     at once); two_tree_end(run, status, k, joint, join2) reports.
 The loop's parameters: step_of(run) (EXTEND's step), max_iterations_of(run); a family's
-    own at the slots `ncrrt.families.base.loop_slots` gives them (``run.fp[P.name]``).
+    own at the slots `ncrrt.loop_slots` gives them (``run.fp[P.name]``).
 Codes: TRAPPED, ADVANCED, REACHED; FALLBACK, EXHAUSTED (what a sampler returns); the
 statuses EXACT_SOLUTION, TIMEOUT, SAMPLER_EXHAUSTED, CRASH. (The index constants
 L_STEP, L_MAX_ITER, O_* stay exported for loops written against them.)
