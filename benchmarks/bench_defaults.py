@@ -5,6 +5,7 @@
     python benchmarks/bench_defaults.py --choose         # the slice and step-rule data
     python benchmarks/bench_defaults.py --cspace         # the C-space and box defaults
     python benchmarks/bench_defaults.py --maps fresh --only maze
+    python benchmarks/bench_defaults.py --compact benchmarks/results_defaults.txt
 
 The maps: issue 18's fresh set (benchmarks/mapgen.py: 1-, 2- and 3-cell mazes up to
 511 x 511, rooms joined by 1-cell doors, random cells and blocks, an office with strips
@@ -29,11 +30,12 @@ Maps are shared out to two worker processes (``--workers``); times are measured 
 workers, on a machine shared with other work, so they are a loaded machine's times.
 
 --choose gives the data the rule was chosen by (module docs of `ncrrt.defaults`): per
-map, for each query, the iterations rrt-blossom-connect needs (up to 5,000) with and
-without the step rule (``min_step`` one cell) and its time, and lazy-theta's time;
-from these, the pooled median and 95th-percentile time of the rule "blossom for S
-iterations, then lazy-theta" for several S (a failed slice costs its measured time per
-iteration x S), S = 0 being lazy-theta alone.
+map, for each query, the iterations each slice candidate needs (rrt-blossom-connect up
+to 5,000, with and without the step rule ``min_step`` = one cell; rrt-connect up to
+20,000) and its time, and lazy-theta's time; from these, the pooled median, 95th
+percentile and mean time of the rule "candidate for S iterations, then lazy-theta" for
+several S (a failed slice costs its measured time per iteration x S), S = 0 being
+lazy-theta alone.
 
 --cspace: each shipped C-space scenario (arms, the piano) and two box spaces (a slit in
 2-D, a narrow passage in 3-D), 20 seeds each, rrt-connect, rrt-blossom-connect and the
@@ -171,13 +173,18 @@ def no_path_check(folder: Path) -> str:
     from scipy import ndimage
 
     labels, _ = ndimage.label(~m.blocked)
-    left = np.argwhere((labels == labels[10, 10]) & (labels > 0))
-    right = np.argwhere((labels == labels[10, 500]) & (labels > 0))
+
+    def largest(side):
+        counts = np.bincount(side[side > 0].ravel())
+        return np.argwhere(labels == int(np.argmax(counts)))
+
+    left, right = largest(labels[:, :255]), largest(labels[:, 257:])
     qs = []
     for _ in range(30):
         r0, c0 = left[rng.integers(len(left))]
         r1, c1 = right[rng.integers(len(right))]
         qs.append((m.cell_center(c0, r0), m.cell_center(c1, r1)))
+    ncrrt.plan(np.zeros((4, 4), bool), (0.5, 0.5), (3.5, 3.5))  # compiled code loaded first
     walls, status = [], set()
     for i, (s, g) in enumerate(qs):
         t0 = time.perf_counter()
@@ -185,9 +192,10 @@ def no_path_check(folder: Path) -> str:
         walls.append(time.perf_counter() - t0)
         status.add(r.status)
     return (
-        f"no path (512 x 512, start and goal in different components, 30 queries, the "
-        f"first call included): statuses {sorted(status)}; wall time median "
-        f"{1000 * statistics.median(walls):.2f} ms, max {1000 * max(walls):.2f} ms"
+        f"no path (512 x 512, start and goal in different components, 30 queries): "
+        f"statuses {sorted(status)}; wall time of the first (the map's components found "
+        f"then) {1000 * walls[0]:.2f} ms, of the others median "
+        f"{1000 * statistics.median(walls[1:]):.3f} ms, max {1000 * max(walls[1:]):.3f} ms"
     )
 
 
@@ -221,35 +229,44 @@ def bench_table(maps: dict, configs, workers: int) -> None:
 
 
 # ---------------------------------------------------------------- choosing the rule
-SLICES = (0, 250, 500, 1000, 2000, 5000)
-CHOOSE_K = SLICES[-1]
+#: the slice's candidates: label -> (planner, extra parameters, iterations measured up to)
+VARIANTS = {
+    "blossom": ("rrt-blossom-connect", {}, 5000),
+    "blossom+rule": ("rrt-blossom-connect", {"min_step": "cell"}, 5000),
+    "connect": ("rrt-connect", {}, 20000),
+}
+SLICES = (0, 250, 500, 1000, 2000, 5000, 10000, 20000)
 
 
 def choose_map(item) -> dict:
-    """Per query: blossom's iterations to a path (or None within CHOOSE_K), with and
-    without the step rule, its time per iteration, and lazy-theta's time."""
+    """Per query and slice candidate (`VARIANTS`): the iterations it needs for a path (or
+    None within its limit), its time per iteration and its time; and lazy-theta's time."""
     name, m, qs = item
     step = grid_step(m)
-    kw = {"step": step, "max_iterations": CHOOSE_K}
-    ncrrt.plan(m, qs[0][0], qs[0][1], planner="rrt-blossom-connect", seed=0, **kw)
+    for planner, _, _ in VARIANTS.values():
+        ncrrt.plan(m, qs[0][0], qs[0][1], planner=planner, seed=0, step=step, max_iterations=2)
     ncrrt.plan(m, qs[0][0], qs[0][1], planner="lazy-theta")
     out = []
     for i, (s, g) in enumerate(qs):
         row = {}
-        for rule, extra in (("off", {}), ("on", {"min_step": m.cell_size})):
+        for label, (planner, extra, k) in VARIANTS.items():
+            kw = {n: (m.cell_size if v == "cell" else v) for n, v in extra.items()}
             t0 = time.perf_counter()
-            r = ncrrt.plan(m, s, g, planner="rrt-blossom-connect", seed=i, **kw, **extra)
+            r = ncrrt.plan(m, s, g, planner=planner, seed=i, step=step, max_iterations=k, **kw)
             wall = time.perf_counter() - t0
-            row[rule] = (r.iterations if r.success else None, wall / max(1, r.iterations), wall)
+            row[label] = (r.iterations if r.success else None, wall / max(1, r.iterations), wall)
         t0 = time.perf_counter()
-        r = ncrrt.plan(m, s, g, planner="lazy-theta")
+        ncrrt.plan(m, s, g, planner="lazy-theta")
         row["search"] = time.perf_counter() - t0
         out.append(row)
     return {"name": name, "rows": out}
 
 
-def rule_time(row, rule: str, s: int) -> float:
-    its, per, wall = row[rule]
+def rule_time(row, label: str, s: int) -> float:
+    """The time of 'candidate `label` for `s` iterations, then lazy-theta' on one query:
+    the candidate's own time when it finds the path within `s`, else its time per
+    iteration x `s` plus the search's."""
+    its, per, wall = row[label]
     if s > 0 and its is not None and its <= s:
         return wall
     return per * s + row["search"]
@@ -258,31 +275,42 @@ def rule_time(row, rule: str, s: int) -> float:
 def bench_choose(maps: dict, workers: int) -> None:
     items = [(k, m, qs) for k, (m, qs) in maps.items()]
     pooled = []
+    labels = list(VARIANTS)
     print(
-        "| map | blossom solves in S iterations, rule off / on: "
-        + ", ".join(f"S={s}" for s in SLICES[1:])
-        + " | lazy-theta median ms |"
+        f"queries solved within S iterations ({' / '.join(labels)}), S = "
+        + ", ".join(str(s) for s in SLICES[1:])
+        + "; lazy-theta's median ms\n"
     )
+    print("| map | solved | lazy-theta median ms |")
     print("|---|---|---|")
+    solved = {lab: dict.fromkeys(SLICES[1:], 0) for lab in labels}
     with ProcessPoolExecutor(workers) as ex:
         for res in ex.map(choose_map, items):
             rows = res["rows"]
             pooled += rows
             cells = []
             for s in SLICES[1:]:
-                a = sum(r["off"][0] is not None and r["off"][0] <= s for r in rows)
-                b = sum(r["on"][0] is not None and r["on"][0] <= s for r in rows)
-                cells.append(f"{a}/{b}")
+                got = []
+                for lab in labels:
+                    n = sum(r[lab][0] is not None and r[lab][0] <= s for r in rows)
+                    solved[lab][s] += n
+                    got.append(str(n) if s <= VARIANTS[lab][2] else "-")
+                cells.append("/".join(got))
             ms = 1000 * statistics.median(r["search"] for r in rows)
             print(f"| {res['name']} | {', '.join(cells)} (of {len(rows)}) | {ms:.1f} |", flush=True)
-    print("\nthe rule 'blossom for S iterations, then lazy-theta', all queries pooled:")
-    print("| S | step rule | median ms | p95 ms | max ms | mean ms |")
+    print(f"\nall {len(pooled)} queries: solved within S")
+    for lab in labels:
+        print(f"  {lab}: " + ", ".join(f"S={s} {n}" for s, n in solved[lab].items()))
+    print("\nthe rule 'candidate for S iterations, then lazy-theta', all queries pooled:")
+    print("| candidate | S | median ms | p95 ms | max ms | mean ms |")
     print("|---|---|---|---|---|---|")
-    for s in SLICES:
-        for rule in ("off", "on"):
-            t = [1000 * rule_time(r, rule, s) for r in pooled]
+    for lab in labels:
+        for s in SLICES:
+            if s > VARIANTS[lab][2]:
+                continue
+            t = [1000 * rule_time(r, lab, s) for r in pooled]
             print(
-                f"| {s} | {rule} | {statistics.median(t):.2f} | {_pct(t, 95):.1f} | "
+                f"| {lab} | {s} | {statistics.median(t):.2f} | {_pct(t, 95):.1f} | "
                 f"{max(t):.1f} | {statistics.mean(t):.2f} |"
             )
 
@@ -334,6 +362,30 @@ def bench_cspace(seeds: int) -> None:
             )
 
 
+def compact(path: Path) -> None:
+    """One row per map from a saved table (this script's output): the default's success,
+    median and p95 ms and length over the octile optimum, then the success and median ms
+    of rrt-connect and rrt-blossom-connect (the README's table)."""
+    rows: dict = {}
+    for line in path.read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) != 9 or not cells[0].startswith("["):
+            continue
+        name, _, config, success, med, p95, ratio, fb, _ = cells
+        rows.setdefault(name, {})[config] = (success, med, p95, ratio, fb)
+    print(
+        "| map | default: success [95% Wilson] | median / p95 ms | length / octile | "
+        "fallback | rrt-connect | median ms | rrt-blossom-connect | median ms |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
+    for name, got in rows.items():
+        d, c, b = got["default"], got["rrt-connect"], got["rrt-blossom-connect"]
+        print(
+            f"| {name} | {d[0]} | {d[1]} / {d[2]} | {d[3]} | {d[4]} | {c[0]} | {c[1]} | "
+            f"{b[0]} | {b[1]} |"
+        )
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="6 maps, 10 queries each")
@@ -343,7 +395,11 @@ def main(argv=None) -> int:
     ap.add_argument("--only", default="", help="a substring of the map names to run")
     ap.add_argument("--queries", type=int, default=N_QUERIES)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--compact", metavar="FILE", help="one row per map from a saved table")
     args = ap.parse_args(argv)
+    if args.compact:
+        compact(Path(args.compact))
+        return 0
     t0 = time.perf_counter()
     if args.cspace:
         bench_cspace(20 if not args.quick else 5)

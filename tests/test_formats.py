@@ -16,6 +16,7 @@ from PIL import Image
 import ncrrt
 from ncrrt import clearance as C
 from ncrrt.cli import main
+from ncrrt.defaults import GRID_SAMPLER
 from ncrrt.formats import MidGreyWarning
 from ncrrt.formats import image as fimage
 from ncrrt.formats.movingai import read_scen
@@ -577,7 +578,7 @@ def test_movingai_plan_passes_a_character_check(tmp_path):
     p = write_map(tmp_path, rows)
     m = ncrrt.load_map(p)
     r = ncrrt.plan(m, (2.5, 6.5), (17.5, 6.5), seed=0, max_iterations=5000)
-    assert r.planner == "rrt-blossom-connect" and r.params["step"] == m.suggested_params()["step"]
+    assert r.planner == GRID_SAMPLER and r.params["step"] == m.suggested_params()["step"]
 
     def cell_free(q):
         c, rr = math.floor(q[0]), math.floor(q[1])
@@ -655,8 +656,8 @@ def aisles_map(tmp_path):
 
 def test_map_defaults_succeed_where_the_paper_planner_does_not(tmp_path):
     # Queries from aisle to aisle (cells with a shelf within 6 cells above and below):
-    # the defaults (rrt-blossom-connect, the suggested step) reach 95% with K = 5000; the
-    # paper's one-tree planner with the same step does not.
+    # the default's sampling planner alone (a named budget: no fallback) with the
+    # suggested step reaches 95% with K = 5000; the paper's one-tree planner does not.
     m = aisles_map(tmp_path)
     B = m.blocked
     aisle = [
@@ -671,7 +672,7 @@ def test_map_defaults_succeed_where_the_paper_planner_does_not(tmp_path):
         (c0, r0), (c1, r1) = (aisle[i] for i in rng.choice(len(aisle), 2, replace=False))
         pairs.append((m.cell_center(c0, r0), m.cell_center(c1, r1)))
     runs = [ncrrt.plan(m, s, g, seed=i, max_iterations=5000) for i, (s, g) in enumerate(pairs)]
-    assert {r.planner for r in runs} == {"rrt-blossom-connect"}
+    assert {r.planner for r in runs} == {GRID_SAMPLER}
     assert sum(r.success for r in runs) >= 19
     paper = sum(
         ncrrt.plan(m, s, g, planner="ncrrt", seed=i, max_iterations=5000).success
@@ -735,7 +736,7 @@ def test_cli_plan_scen_query_and_info(tmp_path, capsys):
     assert main(["info", str(p)]) == 0
     out = capsys.readouterr().out
     assert "6 x 4 cells of 1 cells" in out and "1 component(s) (4-connected)" in out
-    assert "free: 83.3%" in out and "default planner: rrt-blossom-connect" in out
+    assert "free: 83.3%" in out and f"default planner: {GRID_SAMPLER}, then lazy-theta" in out
     b = write_map(tmp_path, ["..@...", "..@...", "@@@...", "......"], name="b.map")
     assert main(["info", str(b), "--json"]) == 0
     d = json.loads(capsys.readouterr().out)

@@ -5,17 +5,17 @@ On a grid map (images, boolean arrays, ROS and MovingAI maps, the paper's scenar
 1. when start and goal (a point goal) lie in different 4-connected components of the
    free cells, the answer is "infeasible" at once, with certainty (`ncrrt.gridsearch`:
    the exact cell traversal never passes between cells that touch only at a corner);
-2. else `GRID_SAMPLER` (rrt-blossom-connect: RRT-Connect whose EXTENDed node blossoms
-   along the 8 grid directions) runs for `SLICE_ITERATIONS` iterations with the map's
-   clearance step (`grid_step`);
+2. else `GRID_SAMPLER` (rrt-connect: a tree from the start and one from the goal, each
+   EXTEND answered by a CONNECT of the other) runs for `SLICE_ITERATIONS` iterations
+   with the map's clearance step (`grid_step`);
 3. if it has not found a path, `GRID_FALLBACK` (lazy-theta, complete: Lazy Theta* on
    the exact cell traversal) plans in the time left; it finds a path whenever one
    exists.
 
 On an arm or footprint C-space (`ncrrt.cspace`) the default is `CSPACE_PLANNER`, on a
-`BoxSpace` `BOX_PLANNER`, each until it finds a path or the time runs out. Goal regions
-(a tolerance, `Box`, `Disc`, `Predicate`) keep the same planners: the two-tree families
-take them.
+`BoxSpace` `BOX_PLANNER` (both rrt-connect), each until it finds a path or the time runs
+out. Goal regions (a tolerance, `Box`, `Disc`, `Predicate`) keep the same planners: the
+two-tree families take them.
 
 The budget: with no budget given, the whole plan may take `DEFAULT_MAX_TIME` seconds
 of planning (the stages' compiled calls; iterations open); ``max_time`` replaces it
@@ -28,27 +28,34 @@ iterations; the fallback draws nothing). A named planner (``planner=...``,
 exactly as without this module; its result's ``chosen_by`` is None.
 
 Why (``benchmarks/bench_defaults.py`` on the maps of ``benchmarks/mapgen.py``, drawn
-for this, and every set of ``benchmarks/bench_maps.py``; 57 maps):
+for this, every set of ``benchmarks/bench_maps.py`` and the paper's four scenarios; 57
+maps, results_defaults*.txt beside it):
 
-- The two-tree sampling planners find most paths in a millisecond or two, but on mazes
-  of 1- to 3-cell corridors and rooms joined by 1-cell doors they stay far below 99% even
-  with a second; the complete search answers every connected query, in under a
-  millisecond on small maps and in tens to hundreds of milliseconds on 512 x 512 mazes
-  and large open maps (its line-of-sight checks grow with the open space).
-- The slice (``--choose``, 10 queries a map, results_defaults_choose.txt): with the time
-  of a failed slice added to the search's, the pooled mean time per plan was 32.2 ms for
-  the search alone, 19.0 ms with a slice of 250 iterations, 18.3 ms with 500, 19.2 with
-  1000, 20.8 with 2000 and 26.2 with 5000; the 95th percentiles 142, 98, 98, 103, 103 and
-  112 ms. The search alone has the lowest median (0.9 ms: most maps are small) but the
-  highest tail (2.5 s for its slowest query, on a loaded 2-core machine; the large
-  warehouse maps, where its queries take 25-110 ms at the median, the slice solves 10
-  of 10 within 500 iterations). 500 has the lowest mean.
+- The sampling planners find most paths in a millisecond or two, but on mazes of 1- to
+  3-cell corridors, rooms joined by 1-cell doors and dense random cells they stay far
+  below 99% even with a second (0-57% on the 1-cell mazes); the complete search answers
+  every connected query, in under a millisecond on small maps and in tens to hundreds of
+  milliseconds on 512 x 512 mazes and large open maps (its line-of-sight checks grow
+  with the open space).
+- The slice (``--choose``, 10 queries a map, round 2): with a failed slice's time
+  added to the search's, the pooled mean time per plan was 56 ms for the search alone;
+  25.0 ms for rrt-connect with a 2000-iteration slice (median 1.4 ms, 95th percentile
+  120 ms, max 549 ms), 26.1 ms with 5000 and 34 ms with 1000; 25.4 ms for
+  rrt-blossom-connect with 500 (median 4.6 ms, the same tail). The search alone has the
+  longest tail (5.7 s for its slowest query, on a loaded 2-core machine; with the slice
+  no query took more than 0.55 s). rrt-connect's iterations cost about
+  a quarter of the blossom's, so its slice answers the easy queries sooner; it is also
+  the planner of the other spaces.
 - The step rule of the two-tree families (``min_step``: a Trapped EXTEND retried at half
-  the step, down to one cell) is not used by the default: within 250 to 5000 iterations
-  it solved fewer of the 580 queries than the plain EXTEND (256 against 262 at 250, 335
-  against 366 at 2000). It helps in small pockets (6 of 10 queries to 8-9 within 250-500
-  iterations) and on some rooms maps, and costs on the ROS floors and offices (the 35 x
-  25 m floor at 0.05 m: 9 of 10 within 2000 iterations without it, 4 with it).
+  the step, down to one cell) is not used by the default: with rrt-blossom-connect it
+  solved fewer of the 580 queries within 250 to 5000 iterations than the plain EXTEND
+  (256 against 262 at 250, 335 against 366 at 2000). It helps in small pockets (6 of 10
+  queries to 8-9 within 250-500 iterations) and on some rooms maps, and costs on the
+  ROS floors and offices (the 35 x 25 m floor at 0.05 m: 9 of 10 within 2000 iterations
+  without it, 4 with it).
+- C-spaces and boxes (``--cspace``, 20 seeds each): rrt-connect solved 20 of 20 on every
+  shipped C-space scenario and two narrow box spaces, at 0.3-16 ms median; the paper's
+  ncrrt solved 0 of 20 on arm-gap-7 and 1 of 20 on arm-slot-4.
 """
 
 from __future__ import annotations
@@ -61,8 +68,8 @@ from typing import Any
 DEFAULT_MAX_TIME = 1.0
 #: The sampling planner of the default on grid maps, and its iterations before the
 #: fallback.
-GRID_SAMPLER = "rrt-blossom-connect"
-SLICE_ITERATIONS = 500
+GRID_SAMPLER = "rrt-connect"
+SLICE_ITERATIONS = 2000
 #: The complete planner the default falls back to on grid maps.
 GRID_FALLBACK = "lazy-theta"
 #: The default on arm and footprint C-spaces, and on a `BoxSpace`.
@@ -197,14 +204,12 @@ def plan_default(
     rule = {"grid": "grid map", "cspace": "C-space", "box": "box space"}[kind]
     if region:
         rule += ", goal region"
-    own = {}
     if kind == "grid":
         from .gridsearch import _warm_search
 
         _warm_search(True)  # compiled in the caller's thread (the CLI's warm-up call)
-        own = _grid_params(space)
     if named:
-        stage = {k: v for k, v in own.items() if k != "max_iterations"}
+        stage = {"step": grid_step(space)} if kind == "grid" else {}
         why = f"{first}, the default's sampling planner, with the budget given ({', '.join(named)})"
         stages = [(first, {**stage, **params}, approximate)]
         max_time = float(params.get("max_time", 0.0))
@@ -225,7 +230,7 @@ def plan_default(
             stages = [(GRID_FALLBACK, {}, False)]
             return _run_stages(space, start, goal, seed, stages, max_time, rule, why, common)
     tol = {"goal_tolerance": params["goal_tolerance"]} if "goal_tolerance" in params else {}
-    stages = [(first, {**own, **params}, False), (GRID_FALLBACK, tol, approximate)]
+    stages = [(first, {**_grid_params(space), **params}, False), (GRID_FALLBACK, tol, approximate)]
     return _run_stages(space, start, goal, seed, stages, max_time, rule, _WHY["grid"], common)
 
 

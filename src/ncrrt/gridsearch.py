@@ -14,6 +14,11 @@ straight and diagonal moves join every cell. So a query whose start and goal lie
 different components is answered "no path" without a search; the labels are computed
 once per map and kept.
 
+The same search is the registered planner ``lazy-theta`` (`SearchPlanner`):
+``plan(m, start, goal, planner="lazy-theta")`` returns a `PlanResult` (``iterations`` =
+nodes expanded, status "infeasible" from the components), so ``ncrrt bench`` runs it
+beside the RRTs, and the default rule (`ncrrt.defaults`) falls back to it on grid maps.
+
 Guarantees: a path is found whenever one exists; its length is at least the straight
 distance and at most both the octile optimum and the 16-connected route of
 `ncrrt.routes.shortest_route` (see `ncrrt._kernels.anyangle`). Measured on 512 x 512

@@ -274,7 +274,7 @@ def planners() -> dict[str, Planner]:
 _BLOSSOM_DOC = (
     "RRT-Connect whose EXTENDed node also blossoms (Kalisiak and van de Panne 2006): one "
     "step along each grid-neighbourhood direction, kept when free and not regressing; "
-    "uniform targets. The default on ROS and MovingAI maps."
+    "uniform targets."
 )
 for _pl in (
     Planner("rrt-basic", "RRTBasic (Table 1): uniform targets only."),

@@ -1,7 +1,7 @@
 """rrt-blossom-connect: RRT-Connect whose EXTENDed node also blossoms (RRT-Blossom,
 Kalisiak and van de Panne 2006: a chosen node is expanded in every direction the robot
 can move, keeping only the new nodes that do not regress, a local flood fill inside
-the RRT). The default planner on ROS and MovingAI maps (`ncrrt.defaults`).
+the RRT).
 
 ``run.tree`` is rooted at x_start, ``run.tree2`` at x_goal (as in rrt-connect,
 ``families/connect.py``). Each iteration k = 1..K, for tree A (the start tree on odd
@@ -34,10 +34,12 @@ Arguments (beyond the common ones): ``tree_capacity``, the nodes each tree can h
 0 (the default) gives 10 (K + 2), at most K + 2 + 2,000,000 (one EXTEND, eight blossom
 nodes and CONNECTs per iteration). A full tree refuses new nodes.
 
-Measured as the default on 18 ROS and MovingAI maps (benchmarks/bench_maps.py, K = 5000,
-50 queries per map; the README's table): 95% or more on 16 of them, where rrt-connect
-reaches 95% on 14; not on a perfect maze with 1-cell corridors (66%) and on 15-cell
-rooms joined by 1-cell doors (86%). On 10 fresh maps, run once, 95% on 4 of them.
+Measured on 18 ROS and MovingAI maps (benchmarks/bench_maps.py, K = 5000, 50 queries per
+map; the README's table): 95% or more on 16 of them, where rrt-connect reaches 95% on
+14; not on a perfect maze with 1-cell corridors (66%) and on 15-cell rooms joined by
+1-cell doors (86%). On 10 fresh maps, run once, 95% on 4 of them. In one second
+(iterations open) on 57 maps, rrt-connect solved 1489 of 1710 queries, this planner
+1473 (benchmarks/bench_defaults.py).
 """
 
 from __future__ import annotations
