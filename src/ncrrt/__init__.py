@@ -8,7 +8,10 @@
 
 from __future__ import annotations
 
-from . import goals
+from . import (
+    goals,
+    searchplanner,  # noqa: F401  (registers lazy-theta)
+)
 from ._config import CacheWarning
 from .codes import Status
 from .core import RunControl, plan

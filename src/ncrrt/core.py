@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import math
 import operator
 import time
 import weakref
@@ -64,11 +63,12 @@ from ._kernels.schedule import (
 from ._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_FN, GOAL_POINT
 from .errors import InputError
 from .goals import Box, Disc, Predicate, ResolvedGoal, resolve_goal
-from .maps import GridMap
 from .params import OPEN_ITERATIONS
 from .planners import Planner, get_planner
+from .points import check_point, path_length
 from .protocol import Space
 from .result import PlanResult
+from .run_inputs import RAISED as _RAISED
 from .run_inputs import as_space, resolve_seed, rng_state
 from .samplers.base import F_BAD_OUTCOME
 
@@ -76,39 +76,6 @@ _warm: set = set()
 _CLOCK = clock_address()
 _STOPS = (None, "iterations", "collision_checks", "time", "interrupted", "crash")
 _REGIONS: dict = {}
-
-
-#: Families whose loop can continue a previous result's tree (``plan(resume=...)``).
-def _unraisable_hook():
-    """Route an exception that a compiled callee (a user's sampler or numba validity
-    function, called through its C entry) raised while a plan runs in this thread to
-    that plan: the first is kept and raised by plan() once the loop has stopped, the
-    run's abort flag stops the loop, and nothing is printed. Elsewhere numba's usual
-    report stands."""
-    import sys
-    import threading
-
-    if getattr(sys.unraisablehook, "ncrrt_state", None) is not None:  # a reload
-        return sys.unraisablehook.ncrrt_state
-    state = threading.local()
-    previous = sys.unraisablehook
-
-    def hook(unraisable):
-        run = getattr(state, "run", None)
-        if run is None:
-            previous(unraisable)
-            return
-        flags, errors = run
-        if not errors and unraisable.exc_value is not None:
-            errors.append(unraisable.exc_value)
-        flags[0] = 1
-
-    hook.ncrrt_state = state
-    sys.unraisablehook = hook
-    return state
-
-
-_RAISED = _unraisable_hook()
 
 
 class RunControl:
@@ -132,52 +99,6 @@ class RunControl:
     @property
     def iterations(self) -> int:
         return int(self.flags[F_PROGRESS])
-
-
-def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
-    """`point` as a float array, or an InputError naming `name` and what is wrong.
-
-    On a grid, a point that touches a blocked cell or the map's edge is refused: cells
-    are closed squares (SPEC section 1), so every motion leaving a point on a blocked
-    cell's edge or corner touches that cell, and the tree could never leave it.
-    """
-    if isinstance(space, GridMap):  # the common case, without building messages
-        try:
-            p = np.array(point, dtype=float)
-        except (TypeError, ValueError):
-            p = None
-        if p is not None and p.shape == (2,) and space.touched_cell(p) is None:
-            return p
-    try:
-        p = np.asarray(point, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a sequence of numbers, got {point!r}") from None
-    if p.size != space.dim:
-        raise InputError(f"{name} has {p.size} coordinates; the space has {space.dim}")
-    shown = "(" + ", ".join(f"{v:g}" for v in p) + ")"
-    if not np.all(np.isfinite(p)):
-        raise InputError(f"{name} {shown} is not finite")
-    if not space.contains(p):
-        what = "map" if isinstance(space, GridMap) else "space"
-        raise InputError(f"{name} {shown} is outside the {what} ({space.describe_bounds()})")
-    if not space.is_free(p):
-        if isinstance(space, GridMap):
-            c, r = space.cell_of(p)
-            raise InputError(f"{name} {shown} is in an obstacle (cell col {c}, row {r})")
-        raise InputError(f"{name} {shown} is in an obstacle (the validity function says so)")
-    if isinstance(space, GridMap):
-        cell = space.touched_cell(p)
-        if cell is not None:
-            cc, rr = cell
-            inside = 0 <= cc < space.cols and 0 <= rr < space.rows
-            where = "an obstacle" if inside else "outside the map"
-            u, v = ((p - space.lo) / space.cell_size).tolist()
-            on = "a cell corner" if u == math.floor(u) and v == math.floor(v) else "a cell edge"
-            raise InputError(
-                f"{name} {shown} lies on {on} that touches {where} (cell col {cc}, row "
-                f"{rr}); every motion leaving it would touch that cell: move it off the edge"
-            )
-    return p
 
 
 _DUMMIES: dict = {}
@@ -398,7 +319,7 @@ def plan(
 
         extra = {"record_targets": record_targets, "control": control, "resume": resume}
         extra.update(approximate=approximate, simplify=simplify)
-        return plan_default(sp, start, goal, seed, **extra, **params)
+        return plan_default(plan, sp, start, goal, seed, **extra, **params)
     pl = get_planner(planner)
     if pl.search:  # a complete grid search (ncrrt.gridsearch)
         extra = {"control": control, "resume": resume, "simplify": simplify}
@@ -731,19 +652,6 @@ def _result(
     if approximate and status == codes.TIMEOUT and n > 0:
         result = _approximate(result)
     return result
-
-
-def path_length(path: np.ndarray, space: Any = None) -> float:
-    """Sum of the segment lengths of `path` (nan for an empty path), in `space`'s metric
-    when it has wrapped axes (the shortest way round)."""
-    if len(path) == 0:
-        return math.nan
-    if getattr(space, "kind", None) in codes.CAR_KINDS:
-        return space.path_length(path)
-    if space is not None and any(getattr(space, "wrap", ())):
-        d = space.delta(path[:-1], path[1:])
-        return float(np.sqrt((d**2).sum(axis=1)).sum())
-    return float(np.sqrt((np.diff(path, axis=0) ** 2).sum(axis=1)).sum())
 
 
 def _trace(prep: _Prepared, run: RunArgs, iterations: int) -> dict[str, np.ndarray]:

@@ -63,6 +63,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import weakref
+from collections.abc import Callable
 from typing import Any
 
 #: Seconds of planning the default may take when no budget is given.
@@ -176,6 +177,7 @@ def _grid_params(grid_map: Any) -> dict:
 
 
 def plan_default(
+    plan: Callable[..., Any],
     space: Any,
     start: Any,
     goal: Any,
@@ -191,7 +193,7 @@ def plan_default(
     """`ncrrt.plan` with no planner named: the rule of the module docs. Returns the
     `PlanResult` of the planner that ended the plan, with ``chosen_by`` (what ran, its
     budget and why) and ``time_s`` the stages' planning times summed."""
-    from .core import check_point, plan
+    from .points import check_point
     from .run_inputs import resolve_seed
 
     common = {"record_targets": record_targets, "control": control, "simplify": simplify}
@@ -214,11 +216,13 @@ def plan_default(
         why = f"{first}, the default's sampling planner, with the budget given ({', '.join(named)})"
         stages = [(first, {**stage, **params}, approximate)]
         max_time = float(params.get("max_time", 0.0))
-        return _run_stages(space, start, goal, seed, stages, max_time, rule, why, common)
+        return _run_stages(plan, space, start, goal, seed, stages, max_time, rule, why, common)
     max_time = float(params.pop("max_time", DEFAULT_MAX_TIME))
     if kind != "grid":
         stages = [(first, params, approximate)]
-        return _run_stages(space, start, goal, seed, stages, max_time, rule, _WHY[kind], common)
+        return _run_stages(
+            plan, space, start, goal, seed, stages, max_time, rule, _WHY[kind], common
+        )
     if not region:
         from .gridsearch import _cell, components
 
@@ -229,17 +233,16 @@ def plan_default(
         if labels[sr, sc] != labels[gr, gc] and labels[sr, sc] and labels[gr, gc]:
             why = "start and goal in different components of the free cells: no path"
             stages = [(GRID_FALLBACK, {}, False)]
-            return _run_stages(space, start, goal, seed, stages, max_time, rule, why, common)
+            return _run_stages(plan, space, start, goal, seed, stages, max_time, rule, why, common)
     tol = {"goal_tolerance": params["goal_tolerance"]} if "goal_tolerance" in params else {}
     stages = [(first, {**_grid_params(space), **params}, False), (GRID_FALLBACK, tol, approximate)]
-    return _run_stages(space, start, goal, seed, stages, max_time, rule, _WHY["grid"], common)
+    return _run_stages(plan, space, start, goal, seed, stages, max_time, rule, _WHY["grid"], common)
 
 
-def _run_stages(space, start, goal, seed, stages, max_time, rule, why, common) -> Any:
+def _run_stages(plan, space, start, goal, seed, stages, max_time, rule, why, common) -> Any:
     """Run `stages` ((planner, params, approximate) each) in order until one finds a
     path, is interrupted or fails otherwise than by its budget, or `max_time` seconds of
     planning are spent (0: no limit); the last result, with ``chosen_by``."""
-    from .core import plan
     from .errors import InputError
 
     spent = 0.0

@@ -34,8 +34,6 @@ import time
 import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
-from types import MappingProxyType
-from typing import Any
 
 import numpy as np
 
@@ -54,10 +52,7 @@ from ._kernels.anyangle import (
 from ._kernels.callee import clock_address
 from .codes import C_CELLS_CHECKED, COUNT_NAMES, N_COUNTS
 from .errors import InputError
-from .limits import MAX_INT
 from .maps import GridMap
-from .params import GOAL_TOLERANCE, MAX_TIME, Param
-from .planners import Planner
 from .result import PlanResult
 
 REASON_FOUND = "path found"
@@ -145,7 +140,7 @@ def octile_path(
 
 def _search(grid_map, start, goal, max_expanded, *, any_angle: bool) -> AnyAngleResult:
     t0 = time.perf_counter()
-    from .core import check_point
+    from .points import check_point
 
     if not isinstance(grid_map, GridMap):
         raise InputError(f"a grid search needs a GridMap, got {type(grid_map).__name__}")
@@ -259,106 +254,6 @@ _EMPTY = np.empty((0, 2))
 _EMPTY.setflags(write=False)
 
 
-# ---------------------------------------------------------------- in the planner registry
-@dataclass(frozen=True)
-class SearchFamily:
-    """What a `SearchPlanner` has in place of a family: the facts other code reads from
-    ``planner.family`` (one "tree", no parameters of its own, any goal kind, nothing to
-    resume, not anytime). A search has no compiled loop."""
-
-    name: str = "grid-search"
-    description: str = "A complete search over the cells of a grid map (no tree of motions)."
-    params: tuple = ()
-    trees: int = 1
-    entry: Any = None
-    resumable: bool = False
-    anytime: bool = False
-    goal_regions: bool = True
-
-    def capacity(self, params: dict) -> int:
-        return 2
-
-    def pack(self, params: dict) -> tuple[list[float], list[int]]:
-        return [], []
-
-
-SEARCH_FAMILY = SearchFamily()
-
-MAX_EXPANDED = Param(
-    "max_iterations",
-    0,
-    int,
-    "-",
-    "Most nodes the search expands (its iterations); 0 for no limit.",
-    lambda v: 0 <= v <= MAX_INT,
-    "0 <= max_iterations <= 2**62",
-)
-#: The parameters of a grid search: its budgets and the goal tolerance, shared names.
-SEARCH_PARAMS = (MAX_EXPANDED, MAX_TIME, GOAL_TOLERANCE)
-
-
-@dataclass(frozen=True, eq=False)
-class SearchPlanner(Planner):
-    """A complete grid search in the planner registry (``lazy-theta``): ``plan(m, start,
-    goal, planner="lazy-theta")`` returns a `PlanResult` like every planner's, so it can
-    be benched beside the RRTs.
-
-    The result: ``path`` from the exact start to the exact goal (any-angle segments, each
-    accepted by the exact cell traversal); ``iterations`` the nodes expanded;
-    ``nodes``/``parents`` the path's vertices as a chain from the start (a search grows no
-    tree of motions; without a path, the start alone); ``counts["cells_checked"]`` the
-    cells its line-of-sight checks looked at; ``status`` "success", "infeasible" (start
-    and goal in different components of the free cells: certain, no search), "budget"
-    (``max_iterations`` expansions or ``max_time`` seconds) or "interrupted". Parameters:
-    ``max_iterations`` (most nodes expanded, 0: none), ``max_time`` (seconds, 0: none;
-    the clock is read every 1024 expansions) and ``goal_tolerance``. A goal region
-    (tolerance, `Box`, `Disc`, `Predicate`): the search runs to its goal point, and the
-    path ends at its first vertex inside the region. The seed is kept but unused (a
-    search draws nothing); ``approximate`` and ``record_targets`` change nothing; a
-    search cannot ``resume``. Grid maps only.
-    """
-
-    any_angle: bool = True
-    search = True
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "_no_goal_bias", False)
-        object.__setattr__(self, "schedule", ())
-        object.__setattr__(self, "family", SEARCH_FAMILY)
-        object.__setattr__(self, "_table", MappingProxyType({p.name: p for p in SEARCH_PARAMS}))
-        object.__setattr__(self, "_samplers", MappingProxyType({}))
-        unknown = set(self.defaults) - set(self._table)
-        if unknown:
-            raise InputError(f"planner {self.name}: no parameters {', '.join(sorted(unknown))}")
-
-    def __reduce__(self):
-        fields = (self.name, self.description, (), "rrt", dict(self.defaults), "none", None)
-        return (SearchPlanner, (*fields, self.any_angle))
-
-    def plan(
-        self,
-        space: Any,
-        start: Sequence[float],
-        goal: Any,
-        seed: int | None = 0,
-        *,
-        control: Any = None,
-        resume: Any = None,
-        simplify: bool | dict = False,
-        **params: Any,
-    ) -> PlanResult:
-        """`ncrrt.plan` for this planner (plan() calls it; the class docs say what the
-        result holds)."""
-        return _plan_search(self, space, start, goal, seed, control, resume, simplify, params)
-
-
-LAZY_THETA = SearchPlanner(
-    "lazy-theta",
-    "Lazy Theta* (Nash, Koenig and Tovey 2010) over the cell centres, on the exact cell "
-    "traversal: complete on grid maps (any-angle paths; 'infeasible' when start and goal "
-    "are not connected). Grid maps only.",
-)
-
 _WARM: list = []
 
 
@@ -386,8 +281,8 @@ def _check_memory(grid_map: GridMap) -> None:
 
 
 def _plan_search(pl, space, start, goal, seed, control, resume, simplify, params) -> PlanResult:
-    from .core import check_point, path_length
     from .goals import Box, Disc, Predicate, resolve_goal
+    from .points import check_point, path_length
     from .run_inputs import as_space, resolve_seed
 
     sp = as_space(space)

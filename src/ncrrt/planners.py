@@ -112,7 +112,7 @@ class Planner:
     defaults: Mapping[str, Any] = field(default_factory=dict)
     goal_draw: str = "none"
     special: Any = None
-    #: a complete grid search (`ncrrt.gridsearch.SearchPlanner`) rather than a tree
+    #: a complete grid search (`ncrrt.searchplanner.SearchPlanner`) rather than a tree
     search = False
 
     def __post_init__(self) -> None:
@@ -439,17 +439,6 @@ for _pl in (
 
 #: The built-in planners, in registry order (what ``ncrrt bench --suite narrow`` runs).
 BUILTIN: tuple[str, ...] = tuple(_PLANNERS.parts)
-
-
-def _register_searches() -> None:
-    """The complete grid search, ``lazy-theta`` (`ncrrt.gridsearch.SearchPlanner`): in the
-    registry (plan, bench), not in the tree planners' suites."""
-    from .gridsearch import LAZY_THETA
-
-    register_planner(LAZY_THETA)
-
-
-_register_searches()
 
 
 def _all_parameters() -> Mapping[str, Param]:

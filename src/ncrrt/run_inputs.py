@@ -55,3 +55,36 @@ def rng_state(seed: int) -> np.ndarray:
     if not st.any():  # pragma: no cover - the all-zero state is the one invalid state
         st[0] = 1
     return st
+
+
+def _unraisable_hook():
+    """Route an exception that a compiled callee (a user's sampler or numba validity
+    function, called through its C entry) raised while a plan runs in this thread to
+    that plan: the first is kept and raised by plan() once the loop has stopped, the
+    run's abort flag stops the loop, and nothing is printed. Elsewhere numba's usual
+    report stands."""
+    import sys
+    import threading
+
+    if getattr(sys.unraisablehook, "ncrrt_state", None) is not None:  # a reload
+        return sys.unraisablehook.ncrrt_state
+    state = threading.local()
+    previous = sys.unraisablehook
+
+    def hook(unraisable):
+        run = getattr(state, "run", None)
+        if run is None:
+            previous(unraisable)
+            return
+        flags, errors = run
+        if not errors and unraisable.exc_value is not None:
+            errors.append(unraisable.exc_value)
+        flags[0] = 1
+
+    hook.ncrrt_state = state
+    sys.unraisablehook = hook
+    return state
+
+
+#: where plan() and simplify() say which run an exception of a compiled callee stops
+RAISED = _unraisable_hook()

@@ -357,9 +357,9 @@ def simplify(
     errors: list[BaseException] = []
     total = float(np.sqrt((np.diff(p, axis=0) ** 2).sum(axis=1)).sum())
     world = sp.pack_world(flags, errors, step=0.0, span=total, resolution=resolution)
-    from .core import _RAISED
+    from .run_inputs import RAISED
 
-    _RAISED.run = (flags, errors)  # an exception of a compiled callee: kept, then raised
+    RAISED.run = (flags, errors)  # an exception of a compiled callee: kept, then raised
     try:
         out = simplify_kernel(
             world.kind,
@@ -377,7 +377,7 @@ def simplify(
             *opts,
         )
     finally:
-        _RAISED.run = None
+        RAISED.run = None
     del world  # its callbacks live exactly as long as the compiled call
     if errors:
         raise errors[0]
