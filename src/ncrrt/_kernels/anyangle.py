@@ -297,6 +297,10 @@ def grid_search(
     CHECK_EVERY expansions. Both points must lie in free cells. Returns (found, nodes
     expanded, STOP_*); the path is then `parent`'s chain from the goal (`path_length`,
     `write_path`).
+
+    One function on purpose: the expansion loop, its lazy line-of-sight repair and the
+    heap are the search's inner loop, and numba compiles them best as one frame (no
+    record passed between helpers per expansion).
     """
     rows = blocked.shape[0]
     cols = blocked.shape[1]
