@@ -431,7 +431,7 @@ for _pl in (
         "Informed RRT* (Gammell, Srinivasa and Barfoot 2014): RRT* whose targets, once a "
         "path of cost c exists, are uniform in the prolate hyperspheroid of the start, "
         "the goal and c; goal bias.",
-        schedule=(Slot("goal", prob="goal_bias"), Slot("informed")),
+        schedule=(Slot("goal", prob_param="goal_bias"), Slot("informed")),
         family="rrt-star",
     ),
 ):
