@@ -387,7 +387,9 @@ def test_the_console_script_is_the_entry_module():
     meta = tomllib.loads((Path(SRC).parent / "pyproject.toml").read_text())
     assert meta["project"]["scripts"]["ncrrt"] == "_ncrrt_entry:main"
     assert "_ncrrt_entry" in meta["tool"]["setuptools"]["py-modules"]
-    assert _ncrrt_entry.STOP_SIGNALS == ncrrt.cli._STOP_SIGNALS
+    from ncrrt.cli._signals import STOP_SIGNALS
+
+    assert _ncrrt_entry.STOP_SIGNALS == STOP_SIGNALS
     assert _ncrrt_entry.EXIT_INTERRUPTED == ncrrt.cli.EXIT_INTERRUPTED
     code = "import sys, _ncrrt_entry; print(sorted(m for m in sys.modules if 'ncrrt' in m))"
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=ENV)
@@ -554,7 +556,9 @@ def test_scenario_params_apply_to_image_maps_under_the_users(tmp_path, capsys):
     assert load_scenario(str(f)).params == {"max_iterations": 7, "alpha": 5}
     code, out, _ = cli(capsys, "plan", "--scenario", f, "--planner", "rrt-basic", "--json")
     assert code == 1 and json.loads(out)["iterations"] <= 7  # alpha: rrt-basic lacks it
-    code, out, _ = cli(capsys, "plan", "--scenario", f, "--json", "--iterations", 9)
+    code, out, _ = cli(
+        capsys, "plan", "--scenario", f, "--planner", "ncrrt", "--json", "--iterations", 9
+    )
     assert code == 1 and 7 < json.loads(out)["iterations"] <= 9
     db = tmp_path / "p.db"
     planners = ["rrt-basic", "ncrrt"]

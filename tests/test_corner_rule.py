@@ -430,7 +430,8 @@ def test_every_planner_follows_the_rule_on_lattice_queries(planner, case, seed):
     blocked, start, goal, step = case
     m = ncrrt.GridMap(blocked)
     ends_ok = slab_free(blocked, start, start) and slab_free(blocked, goal, goal)
-    kw = {"step": step, "max_iterations": 300}
+    search = ncrrt.get_planner(planner).search  # lazy-theta: no step, its "tree" is the path
+    kw = {"max_iterations": 300} if search else {"step": step, "max_iterations": 300}
     if not ends_ok:
         with pytest.raises(InputError, match=r"start|goal"):
             ncrrt.plan(m, start, goal, planner=planner, seed=seed, **kw)
@@ -438,7 +439,7 @@ def test_every_planner_follows_the_rule_on_lattice_queries(planner, case, seed):
     r = ncrrt.plan(m, start, goal, planner=planner, seed=seed, simplify=True, **kw)
     for nodes, parents in ((r.nodes, r.parents), (r.nodes2, r.parents2)):
         for a, b in _tree_edges(nodes, parents):
-            assert np.linalg.norm(b - a) <= step * (1 + 1e-12)
+            assert search or np.linalg.norm(b - a) <= step * (1 + 1e-12)
             assert slab_free(blocked, a, b), (planner, a.tolist(), b.tolist())
     if not r.success:
         return
