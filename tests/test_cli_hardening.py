@@ -464,7 +464,9 @@ def test_scenario_params_apply_to_image_maps_under_the_users(tmp_path, capsys):
     assert load_scenario(str(f)).params == {"max_iterations": 7, "alpha": 5}
     code, out, _ = cli(capsys, "plan", "--scenario", f, "--planner", "rrt-basic", "--json")
     assert code == 1 and json.loads(out)["iterations"] <= 7  # alpha: rrt-basic lacks it
-    code, out, _ = cli(capsys, "plan", "--scenario", f, "--json", "--iterations", 9)
+    code, out, _ = cli(
+        capsys, "plan", "--scenario", f, "--planner", "ncrrt", "--json", "--iterations", 9
+    )
     assert code == 1 and 7 < json.loads(out)["iterations"] <= 9
     db = tmp_path / "p.db"
     planners = ["rrt-basic", "ncrrt"]
