@@ -384,7 +384,7 @@ def test_the_console_script_is_the_entry_module():
     spec = importlib.util.spec_from_file_location("_ncrrt_entry", Path(SRC) / "_ncrrt_entry.py")
     _ncrrt_entry = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(_ncrrt_entry)
-    meta = tomllib.loads((Path(SRC).parent / "pyproject.toml").read_text())
+    meta = tomllib.loads((Path(__file__).resolve().parents[1] / "pyproject.toml").read_text())
     assert meta["project"]["scripts"]["ncrrt"] == "_ncrrt_entry:main"
     assert "_ncrrt_entry" in meta["tool"]["setuptools"]["py-modules"]
     from ncrrt.cli._signals import STOP_SIGNALS
