@@ -256,7 +256,9 @@ def test_two_tree_paths_end_inside_the_goal_region(planner, case, kind, seed):
     np.testing.assert_array_equal(r.path[0], s)
     assert valid(m, r.path)
     gap = np.abs(r.path - g)
-    inside = np.hypot(*gap.T) <= {"tol": 2.5, "disc": 3.0}.get(kind, np.inf)
+    # the regions' own rule: squared distance against the squared radius (a node exactly
+    # one step from the goal root is 9.000000000000002 from it, which hypot rounds to 3)
+    inside = (gap * gap).sum(axis=1) <= {"tol": 2.5, "disc": 3.0}.get(kind, np.inf) ** 2
     if kind == "box":
         inside = np.all(gap <= 2.5, axis=1)
     assert inside[-1] and not inside[:-1].any()  # it ends where it first enters

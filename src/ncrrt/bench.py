@@ -705,11 +705,19 @@ def _sigint_held():
         yield
         return
     if hasattr(signal, "pthread_sigmask"):
+        # the mask is what the workers inherit; the handler is for this process, where
+        # another thread (which does not block SIGINT) may take the signal and have the
+        # handler run here meanwhile, in the middle of starting a worker
+        seen: list[int] = []
+        old = signal.signal(signal.SIGINT, lambda signum, frame: seen.append(signum))
         old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         try:
             yield
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
+            signal.signal(signal.SIGINT, old)
+        if seen:
+            signal.raise_signal(signal.SIGINT)  # now, through the caller's handler
         return
     old = signal.signal(signal.SIGINT, signal.SIG_IGN)  # pragma: no cover - Windows
     try:
@@ -751,12 +759,14 @@ def _stop(ex) -> None:
     """Shut the pool down at once: pending chunks cancelled, running workers ended (a
     chunk in flight is simply run again on resume)."""
     procs = list(getattr(ex, "_processes", {}).values())  # no public way to end them
-    ex.shutdown(wait=False, cancel_futures=True)
+    # end the workers before the pool closes its queues: a worker still starting up
+    # that found its queue closed first would print an EOFError traceback
     for proc in procs:
         if proc.is_alive():
             proc.terminate()
     for proc in procs:
         proc.join(5)
+    ex.shutdown(wait=False, cancel_futures=True)
 
 
 def replay(db: str | Path, run_id: int):
