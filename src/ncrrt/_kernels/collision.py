@@ -83,9 +83,12 @@ def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
     counts[C_CELLS_CHECKED] += 1
     if blocked[int(y1), int(x1)] != 0:  # the end cell: the commonest refusal, at once
         return False
-    if abs(y1 - y0) > abs(x1 - x0):  # steep: bands of columns, each a run of rows
-        return _bands_free(blocked, y0, x0, y1, x1, e, H, W, True, counts)
-    return _bands_free(blocked, x0, y0, x1, y1, e, W, H, False, counts)
+    # steep: bands of columns, each a run of rows. (`steep` a variable, not a literal
+    # True / False: numba would compile the walk once for each literal.)
+    steep = abs(y1 - y0) > abs(x1 - x0)
+    if steep:
+        return _bands_free(blocked, y0, x0, y1, x1, e, H, W, steep, counts)
+    return _bands_free(blocked, x0, y0, x1, y1, e, W, H, steep, counts)
 
 
 @njit(**JIT_LEAF)

@@ -22,12 +22,86 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 
+class Ref(types.Type):
+    """A record (a numba named tuple: `World`, `Tree`, `Run`) seen through a pointer to
+    the one copy of it in the entry's frame. ``ref.field`` loads that field alone (a
+    nested record gives another Ref), so a loop or a move that takes a record passes
+    and stores one pointer, where the record by value would be hundreds of scalars in
+    every call, copy and load (the bulk of the LLVM IR numba made, and of the compile
+    time). Records are read-only: fields are never assigned (their arrays are written)."""
+
+    def __init__(self, inner) -> None:
+        self.inner = inner
+        super().__init__(name=f"Ref({inner})")
+
+    @property
+    def key(self):
+        return self.inner
+
+    @property
+    def dtype(self):  # what models.PointerModel points at
+        return self.inner
+
+
+def _register_ref() -> None:
+    from numba.core import imputils
+    from numba.core.typing.templates import AttributeTemplate
+    from numba.extending import infer_getattr, lower_getattr_generic, models, register_model
+
+    register_model(Ref)(models.PointerModel)
+
+    @infer_getattr
+    class _RefAttributes(AttributeTemplate):
+        key = Ref
+
+        def generic_resolve(self, ty, attr):
+            inner = ty.inner
+            if attr not in inner.fields:
+                return None
+            field = inner.types[inner.fields.index(attr)]
+            return Ref(field) if isinstance(field, types.BaseNamedTuple) else field
+
+    @lower_getattr_generic(Ref)
+    def _ref_getattr(context, builder, ty, value, attr):
+        inner = ty.inner
+        i = inner.fields.index(attr)
+        field = inner.types[i]
+        ptr = builder.gep(value, [ir.Constant(ir.IntType(32), 0), ir.Constant(ir.IntType(32), i)])
+        if isinstance(field, types.BaseNamedTuple):
+            return ptr
+        val = context.data_model_manager[field].load_from_data_pointer(builder, ptr)
+        return imputils.impl_ret_borrowed(context, builder, field, val)
+
+
+_register_ref()
+
+
 @intrinsic
-def handle(typingctx, value):
-    """The int64 address of a copy of `value` (a record or an array) kept in the calling
-    function's frame, for `deref` in a move called from that frame."""
+def ref_of(typingctx, value):
+    """A `Ref` to a copy of record `value` kept in the calling function's frame (the
+    caller keeps `value` itself alive while the Ref is used: its arrays are not counted
+    again)."""
+    if not isinstance(value, types.BaseNamedTuple):
+        return None
 
     def codegen(context, builder, signature, args):
+        model = context.data_model_manager[signature.args[0]]
+        slot = cgutils.alloca_once(builder, model.get_data_type())
+        builder.store(model.as_data(builder, args[0]), slot)
+        return slot
+
+    return Ref(value)(value), codegen
+
+
+@intrinsic
+def handle(typingctx, value):
+    """The int64 address of a record (a `Ref`'s own address, or a copy of a record or an
+    array kept in the calling function's frame), for `deref` in a move called from that
+    frame."""
+
+    def codegen(context, builder, signature, args):
+        if isinstance(signature.args[0], Ref):
+            return builder.ptrtoint(args[0], ir.IntType(64))
         slot = cgutils.alloca_once(builder, args[0].type)
         builder.store(args[0], slot)
         return builder.ptrtoint(slot, ir.IntType(64))
@@ -37,8 +111,16 @@ def handle(typingctx, value):
 
 @intrinsic
 def deref(typingctx, addr, tyref):
-    """The record of type `tyref` (a numba type) whose copy `handle` made at `addr`."""
+    """The record of type `tyref` (a numba type) at `addr` (`handle`): a `Ref` to it for
+    a record, a copy of the value for anything else."""
     ty = tyref.instance_type
+    if isinstance(ty, types.BaseNamedTuple):
+
+        def codegen_ref(context, builder, signature, args):
+            model = context.data_model_manager[ty]
+            return builder.inttoptr(args[0], model.get_data_type().as_pointer())
+
+        return Ref(ty)(types.int64, tyref), codegen_ref
 
     def codegen(context, builder, signature, args):
         ptr = builder.inttoptr(args[0], context.get_value_type(ty).as_pointer())

@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit
 
 from .._config import JIT_INLINE, JIT_INLINE_NRT, JIT_LEAF, JIT_NORC
+from . import alloc
 
 NN_BUCKET = 16  # points per leaf
 
@@ -33,11 +34,11 @@ def nn_alloc(cap, d):
     """An empty index for up to `cap` points: one leaf (node 0, bucket 0)."""
     n_leaves = cap // (NN_BUCKET // 4) + 2
     n_nn = 2 * n_leaves + 1
-    nn_i = np.empty((n_nn, 4), dtype=np.int64)
-    nn_f = np.empty((n_nn, 1 + 2 * d))
-    leaf_i = np.empty((n_leaves, NN_BUCKET + 1), dtype=np.int64)
-    leaf_p = np.empty((n_leaves, NN_BUCKET, d))
-    meta = np.zeros(4, dtype=np.int64)
+    nn_i = alloc.i64(n_nn, 4, 0)
+    nn_f = alloc.f64(n_nn, 1 + 2 * d, np.nan)
+    leaf_i = alloc.i64(n_leaves, NN_BUCKET + 1, 0)
+    leaf_p = alloc.f64_3(n_leaves, NN_BUCKET, d)
+    meta = alloc.i64(1, 4, 0)[0]
     nn_i[0, NN_AX] = -1
     nn_i[0, NN_LEAF] = 0
     leaf_i[0, 0] = 0

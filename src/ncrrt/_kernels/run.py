@@ -32,8 +32,9 @@ from ..codes import (
     SAMPLER_EXHAUSTED,
     TIMEOUT,
 )
+from . import alloc
 from .callee import address_call, call_clock
-from .link import MOVES, deref, handle, stable_cfunc
+from .link import MOVES, deref, handle, ref_of, stable_cfunc
 from .schedule import draw_target
 from .tree import (
     GOAL_BALL,
@@ -149,13 +150,13 @@ def make_run(
     tree = make_tree(nodes, parents, world.period)
     tree2 = make_tree(nodes2, parents2, world.period)
     ctx = world.wctx  # the sampler context starts with the world's part
-    scratch = np.empty((3, d))
-    info = np.full(2, -1, dtype=np.int64)
-    out = np.zeros(N_OUT, dtype=np.int64)
+    scratch = alloc.f64(3, d, np.nan)
+    info = alloc.i64(1, 2, -1)[0]
+    out = alloc.i64(1, N_OUT, 0)[0]
     out[O_STATUS] = -1  # unset: a loop that never calls loop_end is refused by plan()
     out[O_GOAL_NODE] = -1
     out[O_JOIN] = -1
-    ts = np.zeros(4, dtype=np.int64)  # (seconds, nanoseconds) scratch; deadline in ns
+    ts = alloc.i64(1, 4, 0)[0]  # (seconds, nanoseconds) scratch; deadline in ns
     target = scratch[0]
     fill_context(ctx, world, nodes, goal, rng, target, info)
     return Run(
@@ -508,8 +509,10 @@ def entry1(*args):
     """The entry of every one-tree family: make_run(*args), bind, the family's loop (at
     ``ip[L_LOOP]``), the path: (out, path, length, tree size, tree2 size)."""
     run = make_run(*args)
-    run_loop(run)
-    path, length = tree_path(run.tree, run.out[O_GOAL_NODE])
+    ref = ref_of(run)
+    run_loop(ref)
+    path, length = tree_path(ref.tree, ref.out[O_GOAL_NODE])
+    # `run` read last: it owns the arrays `ref` points at, alive to here
     return run.out, path, length, run.tree.meta[0], run.tree2.meta[0]
 
 
@@ -517,6 +520,7 @@ def entry1(*args):
 def entry2(*args):
     """The entry of every two-tree family: as `entry1`, with the joined path."""
     run = make_run(*args)
-    run_loop(run)
-    path, length = joined_path(run.tree, run.out[O_GOAL_NODE], run.tree2, run.out[O_JOIN])
+    ref = ref_of(run)
+    run_loop(ref)
+    path, length = joined_path(ref.tree, ref.out[O_GOAL_NODE], ref.tree2, ref.out[O_JOIN])
     return run.out, path, length, run.tree.meta[0], run.tree2.meta[0]

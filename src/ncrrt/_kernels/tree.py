@@ -22,6 +22,7 @@ from ..codes import (
     REACHED,
     TRAPPED,
 )
+from . import alloc
 from .callee import address_call, call_check, call_scan
 from .link import MOVES, deref, stable_cfunc, vec
 from .nn import nn_alloc, nn_insert, nn_query_flat, nn_query_wrapped
@@ -62,11 +63,11 @@ def make_tree(nodes, parents, period):
     space with axis periods `period` (``world.period``)."""
     d = nodes.shape[1]
     nn_i, nn_f, leaf_i, leaf_p, nn_meta = nn_alloc(nodes.shape[0], d)
-    stack = np.empty((nn_i.shape[0] + 1, 2))
-    meta = np.zeros(4, dtype=np.int64)
-    fmeta = np.zeros(2)
-    val = np.empty(nodes.shape[0])
-    hself = np.zeros(3, dtype=np.int64)
+    stack = alloc.f64(nn_i.shape[0] + 1, 2, np.nan)
+    meta = alloc.i64(1, 4, 0)[0]
+    fmeta = alloc.f64(1, 2, 0.0)[0]
+    val = alloc.f64(1, nodes.shape[0], np.nan)[0]
+    hself = alloc.i64(1, 3, 0)[0]
     return Tree(
         nodes, parents, meta, fmeta, nn_i, nn_f, leaf_i, leaf_p, nn_meta, stack, val, period, hself
     )

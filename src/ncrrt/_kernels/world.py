@@ -42,6 +42,7 @@ from ..codes import (
     WORLD_FN_BATCH,
     WORLD_GRID,
 )
+from . import alloc
 from .callee import call_kind, f64_ptr, i64_ptr, u8_ptr, u64_ptr
 from .collision import grid_motion_free, grid_point_free
 from .rng import next_below, next_double, next_normal
@@ -498,7 +499,7 @@ def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows,
     `hi`, `check` as `plan` packs them, `kaddr` the kind's entry (`kinds.entry_address`),
     `counts` and `flags` the run's, `buf_rows` rows of motion and cluster scratch, `d` the
     dimension, `moves` the move addresses (N_MOVES of them, in LK_* order; None outside a run)."""
-    link = np.zeros(N_LINK, dtype=np.int64)
+    link = alloc.i64(1, N_LINK, 0)[0]
     if moves is not None:  # none outside a run (simplify's motion checks)
         for j in range(N_MOVES):
             link[2 + j] = moves[j]
@@ -512,22 +513,22 @@ def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows,
         hi,
         check,
         wf[3],
-        np.empty((buf_rows, d)),
-        np.zeros(buf_rows, dtype=np.uint8),
+        alloc.f64(buf_rows, d, np.nan),
+        alloc.u8(1, buf_rows, 0)[0],
         counts,
         flags,
-        np.empty((4, d)),
-        np.zeros(4, dtype=np.uint64),
+        alloc.f64(4, d, np.nan),
+        alloc.u64(1, 4, 0)[0],
         wf,
         wf[W_PERIOD : W_PERIOD + nper],
-        np.empty((POOL, d)),
-        np.zeros(POOL, dtype=np.uint8),
-        np.zeros(2, dtype=np.int64),
+        alloc.f64(POOL, d, np.nan),
+        alloc.u8(1, POOL, 0)[0],
+        alloc.i64(1, 2, 0)[0],
         kaddr,
-        np.zeros(X_LEN, dtype=np.int64),
-        np.zeros((POOL, 2 * d)),
-        np.full(POOL, 2, dtype=np.uint8),
-        np.zeros((POOL, AHEAD_COLS), dtype=np.int64),
+        alloc.i64(1, X_LEN, 0)[0],
+        alloc.f64(POOL, 2 * d, 0.0),
+        alloc.u8(1, POOL, 2)[0],
+        alloc.i64(POOL, AHEAD_COLS, 0),
         link,
     )
     fill_world(world.wctx, world)

@@ -1,0 +1,111 @@
+"""Array allocation for the run's records, in a few compiled shapes.
+
+numba compiles `np.empty` / `np.zeros` / `np.full` once per distinct argument type, and
+a literal size (``np.zeros(4)``, ``(POOL, d)``) is a type of its own: the records' two
+dozen allocations compiled two dozen numpy implementations. These helpers take their
+sizes as plain integers (a literal is cast first, in an IR-inlined wrapper), so each
+compiles once, and a 1-D array is row 0 of a one-row 2-D one (the same C-contiguous array
+type as ``np.empty(n)``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, types
+from numba.extending import intrinsic
+
+from .._config import JIT_IR_INLINE, JIT_RECORD_NRT
+
+
+@intrinsic
+def _int(typingctx, x):
+    """`x` as a plain int64 (not a literal type)."""
+
+    def codegen(context, builder, signature, args):
+        return context.cast(builder, args[0], signature.args[0], types.int64)
+
+    return types.int64(x), codegen
+
+
+@intrinsic
+def _float(typingctx, x):
+    """`x` as a plain float64."""
+
+    def codegen(context, builder, signature, args):
+        return context.cast(builder, args[0], signature.args[0], types.float64)
+
+    return types.float64(x), codegen
+
+
+@njit(**JIT_RECORD_NRT)
+def _f64(rows, cols, fill):
+    """float64[rows, cols], every element `fill` (nan: left uninitialised)."""
+    a = np.empty((rows, cols))
+    if fill == fill:
+        for i in range(rows):
+            for j in range(cols):
+                a[i, j] = fill
+    return a
+
+
+@njit(**JIT_RECORD_NRT)
+def _f64_3(a, b, c):
+    """float64[a, b, c], uninitialised."""
+    return np.empty((a, b, c))
+
+
+@njit(**JIT_RECORD_NRT)
+def _i64(rows, cols, fill):
+    """int64[rows, cols], every element `fill`."""
+    a = np.empty((rows, cols), dtype=np.int64)
+    for i in range(rows):
+        for j in range(cols):
+            a[i, j] = fill
+    return a
+
+
+@njit(**JIT_RECORD_NRT)
+def _u8(rows, cols, fill):
+    """uint8[rows, cols], every element `fill`."""
+    a = np.empty((rows, cols), dtype=np.uint8)
+    v = np.uint8(fill)
+    for i in range(rows):
+        for j in range(cols):
+            a[i, j] = v
+    return a
+
+
+@njit(**JIT_RECORD_NRT)
+def _u64(rows, cols, fill):
+    """uint64[rows, cols], every element `fill`."""
+    a = np.empty((rows, cols), dtype=np.uint64)
+    v = np.uint64(fill)
+    for i in range(rows):
+        for j in range(cols):
+            a[i, j] = v
+    return a
+
+
+@njit(**JIT_IR_INLINE)
+def f64(rows, cols, fill):
+    return _f64(_int(rows), _int(cols), _float(fill))
+
+
+@njit(**JIT_IR_INLINE)
+def f64_3(a, b, c):
+    return _f64_3(_int(a), _int(b), _int(c))
+
+
+@njit(**JIT_IR_INLINE)
+def i64(rows, cols, fill):
+    return _i64(_int(rows), _int(cols), _int(fill))
+
+
+@njit(**JIT_IR_INLINE)
+def u8(rows, cols, fill):
+    return _u8(_int(rows), _int(cols), _int(fill))
+
+
+@njit(**JIT_IR_INLINE)
+def u64(rows, cols, fill):
+    return _u64(_int(rows), _int(cols), _int(fill))
