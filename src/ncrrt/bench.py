@@ -49,6 +49,7 @@ from . import limits
 from .codes import COUNT_NAMES, Status
 from .db import ROUTES
 from .errors import EnvironmentProblem, InputError
+from .gridsearch import reference_length
 from .planners import Planner, get_planner
 from .problem import Problem
 from .scenario import CSPACE, SHIPPED, Scenario, load_scenario
@@ -378,8 +379,9 @@ def _experiments(
 
 
 def _with_ids(rows, exp_ids, pl_ids) -> list[dict[str, Any]]:
-    """Rows keyed by database ids; a query run also gets its query's bucket and optimum
-    (computed here, in the bench's process, once per query)."""
+    """Rows keyed by database ids; a query run also gets its query's bucket and optimum,
+    and on a grid map its any-angle reference length (`ncrrt.gridsearch.
+    reference_length`; each computed here, in the bench's process, once per query)."""
     out = []
     for r in rows:
         r = dict(r)
@@ -388,7 +390,9 @@ def _with_ids(rows, exp_ids, pl_ids) -> list[dict[str, Any]]:
         r["plannerid"] = pl_ids[(sc, r.pop("planner"))]
         if r.get("query_index") is not None:
             s = load_scenario(sc)
-            r["query_bucket"], r["optimal_length"] = s.optimum(s.query(r["query_index"]))
+            q = s.query(r["query_index"])
+            r["query_bucket"], r["optimal_length"] = s.optimum(q)
+            r["anyangle_length"] = reference_length(s.map, q.start, q.goal)
         out.append(r)
     return out
 

@@ -7,7 +7,8 @@ numbering), so Planner Arena and OMPL's scripts read it. ncrrt adds columns of i
 ``experiments.bench`` and ``.scenario``; ``plannerConfigs.settings_json`` (the exact,
 typed parameters that replay needs, beside OMPL's ``key = value`` text in ``settings``);
 and on ``runs`` the trial, seed, iterations, routes, counters and the path, and for a
-bench over queries (``ncrrt bench --scen``) the query's index, bucket and optimal length.
+bench over queries (``ncrrt bench --scen``) the query's index, bucket, optimal length and,
+on grid maps, its any-angle reference length (``anyangle_length``).
 
 The reading functions return clean data or raise an `InputError` that names the run (or
 experiment) and the column: a database damaged on disk (a page overwritten, text that is
@@ -15,7 +16,9 @@ not UTF-8) or edited by hand (a ``setup`` that is not JSON, a ``route`` outside 
 a ``path`` cut short or of the wrong shape) is refused, never passed on.
 
 A file is ours when its header says so: ``PRAGMA application_id`` is `APPLICATION_ID` and
-``PRAGMA user_version`` is `SCHEMA_VERSION`. Any other non-empty SQLite file is refused
+``PRAGMA user_version`` is `SCHEMA_VERSION`, or an older version of `UPGRADES`: such a
+file is read as it is and upgraded in place (its missing columns added, NULL in its
+stored runs) when a bench writes to it. Any other non-empty SQLite file is refused
 before anything is written to it. `bench`, `replay` and the report call the functions
 here; nothing else in ncrrt writes SQL.
 """
@@ -35,7 +38,14 @@ from .codes import COUNT_NAMES, Status
 from .errors import EnvironmentProblem, InputError
 
 APPLICATION_ID = 0x6E637274  # "ncrt"
-SCHEMA_VERSION = 3  # 2: runs.query_index, query_bucket, optimal_length; 3: progress costs
+# 2: runs.query_index, query_bucket, optimal_length; 3: progress costs; 4: runs.anyangle_length
+SCHEMA_VERSION = 4
+#: Older schema versions still read, and upgraded in place when a bench writes to them:
+#: version -> the columns (table, column, type) it lacks. A version-3 file read by the
+#: report has no any-angle reference lengths (its queries show none).
+UPGRADES: dict[int, tuple[tuple[str, str, str], ...]] = {
+    3: (("runs", "anyangle_length", "REAL"),),
+}
 ROUTES = ("none", "short", "long")
 LOCK_TIMEOUT_S = 30.0
 #: What a damaged file is said to be when SQLite's own message cannot be decoded.
@@ -80,6 +90,9 @@ NCRRT_RUN_COLUMNS = (
     ("query_index", "INTEGER"),  # NULL outside query benches
     ("query_bucket", "INTEGER"),
     ("optimal_length", "REAL"),
+    # the query's any-angle reference length (Lazy Theta*, `ncrrt.gridsearch.
+    # reference_length`) on grid maps; NULL elsewhere, and when no path joins them
+    ("anyangle_length", "REAL"),
     # the distance from a failed run's nearest node to the goal, under the name OMPL's
     # users ask for (the same number as OMPL's solution_difference; NULL when solved)
     ("approx_goal_distance", "REAL"),
@@ -265,10 +278,10 @@ def _state(con: sqlite3.Connection) -> tuple[int, int, int]:
 
 def _refuse_foreign(path: Path, app: int, ver: int, n: int, *, writing: bool = False) -> None:
     untouched = " (nothing was changed)" if writing else ""
-    if app == APPLICATION_ID and ver != SCHEMA_VERSION:
+    if app == APPLICATION_ID and ver != SCHEMA_VERSION and ver not in UPGRADES:
         raise InputError(
             f"{path} is an ncrrt results database of schema version {ver}; this ncrrt "
-            f"reads version {SCHEMA_VERSION} only"
+            f"reads versions {', '.join(map(str, sorted(UPGRADES)))} and {SCHEMA_VERSION} only"
             + (" (made by an older ncrrt: bench into a new --db)" if ver < SCHEMA_VERSION else "")
             + untouched
         )
@@ -313,6 +326,8 @@ def open_for_writing(db: str | Path) -> sqlite3.Connection:
                     _fill_enums(con)
                     con.execute(f"PRAGMA application_id = {APPLICATION_ID}")
                     con.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+        if _state(con)[1] in UPGRADES:
+            _upgrade(con)
         con.execute("PRAGMA foreign_keys = ON")
     except (InputError, EnvironmentProblem):
         con.close()
@@ -326,6 +341,24 @@ def open_for_writing(db: str | Path) -> sqlite3.Connection:
         con.close()
         raise InputError(f"{path} is not a usable SQLite database: {_DAMAGED}") from None
     return con
+
+
+def _upgrade(con: sqlite3.Connection) -> None:
+    """Bring a file of an older schema version (`UPGRADES`) to `SCHEMA_VERSION` in one
+    transaction: the columns it lacks are added (NULL in its stored runs)."""
+    with _transaction(con):
+        ver = _state(con)[1]  # another process may have upgraded it meanwhile
+        if ver not in UPGRADES:
+            return
+        for old in sorted(v for v in UPGRADES if v >= ver):
+            for table, column, kind in UPGRADES[old]:
+                if not _has_column(con, table, column):
+                    con.execute(f"ALTER TABLE {table} ADD COLUMN {column} {kind}")
+        con.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+
+
+def _has_column(con: sqlite3.Connection, table: str, column: str) -> bool:
+    return any(row[1] == column for row in con.execute(f"PRAGMA table_info({table})"))
 
 
 def open_for_reading(db: str | Path) -> sqlite3.Connection:
@@ -648,21 +681,24 @@ _QUERY_COLUMNS = (
     ("optimal_length", "number"),
     ("simplified_solution_length", "number"),
     ("route", "route"),
+    ("anyangle_length", "number"),
 )
 
 
 def query_rows(con: sqlite3.Connection, experiment_id: int) -> list[tuple]:
     """(planner, solved, solution_length, time, solution_clearance, query_index,
-    query_bucket, optimal_length, simplified_solution_length, route) of every run of one
-    experiment, by planner and trial: what the generic report reads (query_index, bucket
-    and optimum are NULL outside query benches; route is the `ROUTES` index, 0 for an
-    unsolved run or a scenario without a route classification). Each value is checked
+    query_bucket, optimal_length, simplified_solution_length, route, anyangle_length) of
+    every run of one experiment, by planner and trial: what the generic report reads
+    (query_index, bucket, optimum and any-angle reference are NULL outside query benches,
+    the reference also on a file of schema version 3; route is the `ROUTES` index, 0 for
+    an unsolved run or a scenario without a route classification). Each value is checked
     (an `InputError` naming the run and column otherwise)."""
     with _reading(con, "its runs"):
+        anyangle = "r.anyangle_length" if _has_column(con, "runs", "anyangle_length") else "NULL"
         rows = con.execute(
             "SELECT r.id, p.name, r.solved, r.solution_length, r.time, r.solution_clearance, "
             "r.query_index, r.query_bucket, r.optimal_length, r.simplified_solution_length, "
-            "r.route FROM runs r "
+            f"r.route, {anyangle} FROM runs r "
             "JOIN plannerConfigs p ON p.id = r.plannerid WHERE r.experimentid = ? "
             "ORDER BY p.name, r.trial",
             (experiment_id,),

@@ -125,6 +125,36 @@ def any_angle_path(
     return _search(grid_map, start, goal, max_expanded, any_angle=True)
 
 
+def reference_length(
+    grid_map: GridMap, start: Sequence[float], goal: Sequence[float]
+) -> float | None:
+    """The any-angle reference length of the query from `start` to `goal` on `grid_map`:
+    the length of `any_angle_path`'s path (Lazy Theta*: any-angle, at most the octile
+    optimum, not always the true any-angle optimum), or None when there is no path or
+    the search cannot run here (a start or goal the planners refuse, a map whose search
+    would pass the memory limit). Deterministic, and kept per map and query, so a bench
+    and a report compute it once each."""
+    if not isinstance(grid_map, GridMap):
+        return None
+    key = (tuple(map(float, start)), tuple(map(float, goal)))
+    got = _REFERENCES.get(grid_map)
+    if got is None or got[0] is not grid_map.blocked:
+        got = (grid_map.blocked, {})
+        _REFERENCES[grid_map] = got
+    if key not in got[1]:
+        try:
+            _check_memory(grid_map)
+            r = any_angle_path(grid_map, key[0], key[1])
+        except InputError:
+            got[1][key] = None
+        else:
+            got[1][key] = r.length if r.success else None
+    return got[1][key]
+
+
+_REFERENCES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def octile_path(
     grid_map: GridMap,
     start: Sequence[float],
@@ -267,6 +297,10 @@ def _warm_search(any_angle: bool) -> None:
     _WARM.append(any_angle)
 
 
+def _article(word: str) -> str:
+    return "an" if word[:1].lower() in "aeiou" else "a"
+
+
 def _check_memory(grid_map: GridMap) -> None:
     from .limits import _size, memory_limit
 
@@ -287,8 +321,9 @@ def _plan_search(pl, space, start, goal, seed, control, resume, simplify, params
 
     sp = as_space(space)
     if not isinstance(sp, GridMap):
+        kind = type(sp).__name__
         raise InputError(
-            f"planner {pl.name} plans on grid maps only (got a {type(sp).__name__}); "
+            f"planner {pl.name} plans on grid maps only (got {_article(kind)} {kind}); "
             "for other spaces name a sampling planner (see `ncrrt planners`)"
         )
     if resume is not None:

@@ -29,6 +29,7 @@ from .writing import (
     _q,
     _route_histograms,
     _slugs,
+    anyangle_reference,
     arena_link_html,
     arena_link_md,
     draw_figures,
@@ -54,6 +55,9 @@ class QueryCell:
     simplified: np.ndarray = field(default_factory=lambda: np.empty(0))
     #: route as the `ncrrt.db.ROUTES` index: 1 short, 2 long, 0 unsolved or unclassified
     route: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=int))
+    #: the any-angle reference length of the run's query (Lazy Theta*,
+    #: `ncrrt.gridsearch.reference_length`); nan off grid maps, without a path, or not stored
+    anyangle: np.ndarray = field(default_factory=lambda: np.empty(0))
 
     @property
     def is_query(self) -> bool:
@@ -77,6 +81,14 @@ class QueryCell:
         return self.lengths[keep] / self.optimum[keep]
 
     @property
+    def anyangle_ratio(self) -> np.ndarray:
+        """Path length over the any-angle reference length, for solved runs with one."""
+        if len(self.anyangle) != len(self.solved):
+            return np.empty(0)
+        keep = self.solved & np.isfinite(self.anyangle) & (self.anyangle > 0)
+        return self.lengths[keep] / self.anyangle[keep]
+
+    @property
     def simplified_ratio(self) -> np.ndarray:
         """Simplified path length over the optimum, where both are known."""
         if len(self.simplified) != len(self.solved):
@@ -93,7 +105,8 @@ def load_generic(
     a C-space or a user's scenario) grouped by scenario and planner, and each scenario's
     display name; None when it has no such runs (the paper's report). A scenario with one
     start and goal gets its short-route reference length as every run's optimum, where
-    it gives one."""
+    it gives one, and on a grid map its any-angle reference length (computed here,
+    `anyangle_reference`); a query's any-angle reference is the one the bench stored."""
     path = Path(db)
     con = D.open_for_reading(path)
     try:
@@ -101,7 +114,9 @@ def load_generic(
         mine = [e for e in mine if e["scenario"] not in SHIPPED]
         cells: dict[tuple[str, str], QueryCell] = {}
         for e in mine:
-            reference = None if e["setup"].get("queries") else _reference(e["scenario"])
+            single = not e["setup"].get("queries")
+            reference = _reference(e["scenario"]) if single else None
+            anyangle = anyangle_reference(e["scenario"]) if single else None
             by: dict[str, list] = {}
             for row in D.query_rows(con, e["id"]):
                 by.setdefault(row[0], []).append(row)
@@ -126,6 +141,7 @@ def load_generic(
                     optimum=optimum,
                     simplified=num(8),
                     route=num(9, 0).astype(int),
+                    anyangle=num(10) if anyangle is None else np.full(len(rs), anyangle),
                 )
     finally:
         con.close()
@@ -150,6 +166,16 @@ def _display_name(key: str) -> str:
         return load_scenario(key).name
     except InputError:  # the map or .scen moved since the bench: the key still names it
         return key if len(key) < 60 else key[:57] + "..."
+
+
+def _no_anyangle(key: str) -> str:
+    """A query map's note when no run has an any-angle reference: said on a grid map
+    (a bench of an older ncrrt stored none), nothing elsewhere."""
+    try:
+        grid = isinstance(load_scenario(key).map, GridMap)
+    except InputError:
+        return ""
+    return "; no any-angle reference lengths stored (a bench before schema 4)" if grid else ""
 
 
 def _units(key: str) -> str:
@@ -195,10 +221,11 @@ def generic_tables(
     cells: dict[tuple[str, str], QueryCell], maps: dict[str, str]
 ) -> dict[str, list[list[str]]]:
     """The generic report's tables as rows of strings (header first): for benches over
-    queries ``summary`` per map and planner and ``buckets`` the median length over the
-    optimum per map, bucket and planner; for scenarios with one start and goal
-    ``scenarios`` per scenario and planner (`scenario_table`). A table with no rows for
-    this bench is its header alone."""
+    queries ``summary`` per map and planner (length over the optimum and, where the bench
+    stored them, over the any-angle reference, `ANYANGLE_HEAD`) and ``buckets`` the
+    median length over the optimum per map, bucket and planner; for scenarios with one
+    start and goal ``scenarios`` per scenario and planner (`scenario_table`). A table
+    with no rows for this bench is its header alone."""
     out = _query_tables({k: c for k, c in cells.items() if c.is_query}, maps)
     out["scenarios"] = scenario_table({k: c for k, c in cells.items() if not c.is_query}, maps)
     return out
@@ -211,7 +238,8 @@ def scenario_table(
     short-route fraction of solved runs (95% Wilson interval, short / classified solved
     runs) where the scenario classifies routes; path length median [25%, 75%] over
     solved runs; the same over the short-route reference length (a column only when
-    some scenario gives one); median time of all runs."""
+    some scenario gives one) and over the any-angle reference length (`ANYANGLE_HEAD`,
+    a column only when some scenario is on a grid map); median time of all runs."""
     refs = any(np.isfinite(c.optimum).any() for c in cells.values())
     head = [
         "scenario",
@@ -223,6 +251,9 @@ def scenario_table(
     ]
     if refs:
         head.append("length / short-route reference: median [25%, 75%]")
+    anyangle = _has_anyangle(cells)
+    if anyangle:
+        head.append(ANYANGLE_HEAD)
     head.append("time median (ms)")
     rows = [head]
     for sc, label in maps.items():
@@ -257,6 +288,8 @@ def scenario_table(
                     if len(r)
                     else ("no reference" if k else "no paths")
                 )
+            if anyangle:
+                row.append(_anyangle_column(c))
             row.append(f"{1e3 * _q(c.times, 0.5):.2f}")
             rows.append(row)
     return rows
@@ -281,6 +314,9 @@ def _query_tables(
     simplified = any(np.isfinite(c.simplified).any() for c in cells.values())
     if simplified:  # bench --simplify: the simplified lengths beside the raw ones
         summary[0].insert(5, "simplified / optimum: median [25%, 75%], n")
+    anyangle = _has_anyangle(cells)
+    if anyangle:  # beside the optimum: the query's any-angle reference
+        summary[0].insert(5, ANYANGLE_HEAD)
     for sc, label in maps.items():
         for p in planners:
             c = cells.get((sc, p))
@@ -315,6 +351,8 @@ def _query_tables(
                     if len(sr)
                     else "-",
                 )
+            if anyangle:
+                row.insert(5, _anyangle_column(c))
             summary.append(row)
     buckets = [["map", "bucket", "queries", *planners]]
     for sc, label in maps.items():
@@ -338,6 +376,48 @@ def _query_tables(
                 )
             buckets.append(row)
     return {"summary": summary, "buckets": buckets}
+
+
+#: The column of a path's length over its query's any-angle reference length.
+ANYANGLE_HEAD = "length / any-angle reference (Lazy Theta*): median [25%, 75%], n"
+
+
+def _has_anyangle(cells: dict[tuple[str, str], QueryCell]) -> bool:
+    """True when some run of `cells` has an any-angle reference length."""
+    return any(
+        len(c.anyangle) == len(c.solved) and np.isfinite(c.anyangle).any() for c in cells.values()
+    )
+
+
+def _anyangle_column(c: QueryCell) -> str:
+    """One cell of the `ANYANGLE_HEAD` column: median [25%, 75%], n over solved runs."""
+    r = c.anyangle_ratio
+    if len(r):
+        return f"{_q(r, 0.5):.3f} [{_q(r, 0.25):.3f}, {_q(r, 0.75):.3f}], n={len(r)}"
+    return "no reference" if c.solved.any() else "no paths"
+
+
+def anyangle_note(group: list[QueryCell]) -> str | None:
+    """What a map's note says of its queries' any-angle reference lengths: how many
+    queries have one and, where the optimum is known too, the median [least, largest]
+    of reference / optimum over those queries; None when none has one."""
+    refs: dict[int, tuple[float, float]] = {}
+    for c in group:
+        if len(c.anyangle) != len(c.solved):
+            continue
+        for q, a, o in zip(c.query, c.anyangle, c.optimum, strict=True):
+            if math.isfinite(a):
+                refs.setdefault(int(q), (float(a), float(o)))
+    if not refs:
+        return None
+    ratio = np.array([a / o for a, o in refs.values() if math.isfinite(o) and o > 0])
+    text = f"any-angle reference length (Lazy Theta*) for {len(refs)} queries"
+    if len(ratio):
+        text += (
+            f", reference / optimum median {_q(ratio, 0.5):.3f} "
+            f"[{ratio.min():.3f}, {ratio.max():.3f}]"
+        )
+    return text
 
 
 def _planner_order(cells) -> list[str]:
@@ -498,7 +578,11 @@ _QUERY_INTRO = (
     "Success over all runs (95% Wilson interval); path length over the optimum over solved "
     "runs with a known optimum: a .scen's optimal length (8-connected, so an any-angle path "
     "may come out below 1), else the shortest 16-connected route (at most 2.7% above the "
-    "any-angle optimum). Time: median planning time of all runs. Clearance: least distance "
+    "any-angle optimum). Beside it, on grid maps, path length over the query's any-angle "
+    "reference length: the length of Lazy Theta*'s path (ncrrt.gridsearch, the lazy-theta "
+    "planner; at most the octile optimum, and close to the any-angle optimum without "
+    "always reaching it), computed once per query by the bench. Time: median planning "
+    "time of all runs. Clearance: least distance "
     "from the path to an obstacle, median over solved runs (least of all in brackets). "
     "Buckets: a .scen's own (floor(optimal / 4 cells)), else floor(10 x optimum / the map's "
     "diagonal)."
@@ -510,8 +594,9 @@ _SCENARIO_INTRO = (
     "classification (the path, or in a C-space the arm's route point or the footprint's "
     "centre, passes through every channel region of the scenario), with its 95% Wilson "
     "interval (short / solved runs). Path length: median and quartiles over solved runs, "
-    "over the scenario's short-route reference length too where it gives one. Time: "
-    "median planning time of all runs."
+    "over the scenario's short-route reference length too where it gives one, and on a "
+    "grid map over its any-angle reference length (Lazy Theta*'s path from start to goal, "
+    "computed by the report). Time: median planning time of all runs."
 )
 
 
@@ -530,14 +615,24 @@ def _generic_sections(work, db, cells, maps, figures, log) -> tuple[list[str], l
         group = [c for (s, _), c in cells.items() if s == sc]
         if sc in query:
             nq = len({int(q) for c in group for q in c.query})
-            notes.append(f"{label}: {nq} queries; lengths and clearance in {_units(sc)}")
+            aa = anyangle_note(group)
+            notes.append(
+                f"{label}: {nq} queries; lengths and clearance in {_units(sc)}"
+                + (f"; {aa}" if aa else _no_anyangle(sc))
+            )
         else:
             trials = sorted({len(c.solved) for c in group})
             many = f"{trials[0]}" if len(trials) == 1 else f"{trials[0]}-{trials[-1]}"
             ref = _reference(sc)
+            aa = next((float(c.anyangle[0]) for c in group if len(c.anyangle)), math.nan)
             notes.append(
                 f"{label}: {many} trials per planner; {_space_note(sc)}; "
                 + (f"short-route reference length {_g(ref)}" if ref else "no reference length")
+                + (
+                    f"; any-angle reference length (Lazy Theta*) {_g(aa)}"
+                    if math.isfinite(aa)
+                    else ""
+                )
             )
     keys = [k for k in ("summary", "buckets", "scenarios") if len(tabs[k]) > 1]
     md = [*(f"{t}\n" for t in intro), *[f"- {n}" for n in notes], ""]

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from .. import db as D
+from ..errors import InputError
 from ..planners import PARAMETERS
 from ..plot import draw, draw_map, pyplot, save_scenarios
 from ..scenario import SHIPPED, load_scenario
@@ -28,6 +29,7 @@ from .writing import (
     _md_table,
     _route_histograms,
     _slugs,
+    anyangle_reference,
     arena_link_html,
     arena_link_md,
     draw_figures,
@@ -202,7 +204,32 @@ def tables(cells, scenarios, planners) -> dict[str, list[list[str]]]:
         t8.append(r8)
         ext.append(rx)
         fis.append(rf)
+    t6.append(reference_row(scenarios))
     return {"table6": t6, "table7": t7, "table8": t8, "runs": ext, "fisher": fis}
+
+
+#: The label of Table 6's last row: the reference lengths, not a planner's.
+REFERENCE_LABEL = "reference lengths (not a planner)"
+
+
+def reference_row(scenarios) -> list[str]:
+    """Table 6's last row, `REFERENCE_LABEL`: per scenario its any-angle reference length
+    (Lazy Theta*'s path from start to goal, `anyangle_reference`) and the scenario's own
+    short- and long-route reference lengths."""
+    row = [REFERENCE_LABEL]
+    for sc in scenarios:
+        aa = anyangle_reference(sc)
+        parts = [f"any-angle (Lazy Theta*) {_f(aa)}"]
+        try:
+            s = load_scenario(sc)
+        except InputError:
+            s = None
+        if s is not None and s.short_route_length is not None:
+            parts.append(f"short route {_f(s.short_route_length)}")
+        if s is not None and s.long_route_length is not None:
+            parts.append(f"long route {_f(s.long_route_length)}")
+        row.append("; ".join(parts))
+    return row
 
 
 def findings(cells, scenarios) -> list[str]:
@@ -382,7 +409,9 @@ def figure_cluster(
 
 
 TABLE_TITLES = {
-    "table6": "Table 6: path length, mean ± sd [95% bootstrap interval of the mean], n paths",
+    "table6": "Table 6: path length, mean ± sd [95% bootstrap interval of the mean], n paths; "
+    "the last row the reference lengths: the any-angle one (Lazy Theta*'s path, "
+    "ncrrt.gridsearch) and the scenario's short- and long-route references",
     "table7": "Table 7: fraction of paths taking the short route [95% Wilson interval], "
     "n paths; beside it the paper's reading, by a length threshold read off the "
     "scenario's pooled 30-bin histogram (Otsu's method)",

@@ -24,6 +24,24 @@ from ..plot import pyplot
 from ..scenario import SHIPPED
 
 
+def anyangle_reference(key: str) -> float | None:
+    """The any-angle reference length (Lazy Theta*, `ncrrt.gridsearch.reference_length`)
+    from a scenario's start to its goal, on a grid map; None off grid maps, without a
+    path, or when its file has moved since the bench. Deterministic: the same map, start
+    and goal give the same length."""
+    from ..gridsearch import reference_length
+    from ..maps import GridMap
+    from ..scenario import load_scenario
+
+    try:
+        sc = load_scenario(key)
+    except InputError:
+        return None
+    if not isinstance(sc.map, GridMap):
+        return None
+    return reference_length(sc.map, sc.start, sc.goal)
+
+
 class Figure(NamedTuple):
     """One figure of a report: its title, its file name and how to draw it there."""
 
