@@ -334,3 +334,36 @@ def test_step_rule_changes_nothing_where_no_extend_is_trapped(planner):
     np.testing.assert_array_equal(a.nodes, c.nodes)
     np.testing.assert_array_equal(a.nodes2, c.nodes2)
     assert a.counts == c.counts
+
+
+# ---------------------------------------------------------------- listing and warm-up
+def test_planners_says_what_the_grid_search_is(capsys):
+    assert main(["planners", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    lt = d["lazy-theta"]
+    assert lt["kind"] == "search" and lt["schedule"] == []
+    assert lt["search"]["complete"] is True and lt["search"]["sampler"] is None
+    assert lt["search"]["method"] == "Lazy Theta*" and lt["search"]["spaces"] == ["grid"]
+    assert d["rrt-connect"]["kind"] == "tree" and "search" not in d["rrt-connect"]
+    assert main(["planners"]) == 0
+    text = capsys.readouterr().out
+    block = text.split("\nlazy-theta\n", 1)[1].split("\n  ", 3)
+    assert "targets" not in block[1] and "a complete any-angle grid search" in block[1]
+    assert "no sampler, no tree" in block[1]
+    assert "max_iterations = 0: Most nodes the search expands" in text
+    assert "every 1024 expansions" in text  # its own max_time, not the tree loop's
+
+
+def test_warmup_skips_the_grid_search_where_it_cannot_plan(capsys):
+    assert ncrrt.warmup(["lazy-theta"], spaces=("arm-slot-2", "piano-door")) == {}
+    got = ncrrt.warmup(["lazy-theta", "rrt-connect"], spaces=("grid", "arm-slot-2"))
+    assert set(got) == {"lazy-theta", "rrt-connect"}
+    seen = []
+    ncrrt.warmup(
+        ["lazy-theta"], spaces=("scenario1", "arm-slot-2"), progress=lambda n, s: seen.append(n)
+    )
+    assert seen == ["lazy-theta"]  # on the grid scenario only
+    with pytest.raises(InputError, match="unknown scenario"):
+        ncrrt.warmup(["lazy-theta"], spaces=("no-such-space",))
+    assert main(["warmup", "--planners", "lazy-theta"]) == 0
+    assert "1 planners ready" in capsys.readouterr().out

@@ -7,6 +7,7 @@ planner's, so the search can be benched beside the RRTs; the search itself is
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -50,8 +51,13 @@ MAX_EXPANDED = Param(
     "Most nodes the search expands (its iterations); 0 for no limit.",
     low=0,
 )
+SEARCH_MAX_TIME = dataclasses.replace(
+    MAX_TIME,
+    doc="Planning-time budget in seconds (the clock is read every 1024 expansions); 0 for "
+    "none. It leaves max_iterations as it is (0: no limit).",
+)
 #: The parameters of a grid search: its budgets and the goal tolerance, shared names.
-SEARCH_PARAMS = (MAX_EXPANDED, MAX_TIME, GOAL_TOLERANCE)
+SEARCH_PARAMS = (MAX_EXPANDED, SEARCH_MAX_TIME, GOAL_TOLERANCE)
 
 
 @dataclass(frozen=True, eq=False)

@@ -5,7 +5,9 @@ Everything a plan runs is compiled once per machine and kept in the per-user cac
 wait. Compiled units are independent (the shared entries and moves, each sampler, each
 family's loop), and no unit is ever compiled by two processes at once: this process
 compiles the shared entries, the moves and every sampler first, then the families'
-loops are shared out, each family to exactly one worker.
+loops are shared out, each family to exactly one worker. A grid search (``lazy-theta``,
+no tree, no sampler) is compiled here too, on the grid spaces only: it cannot plan on a
+C-space, so there it is skipped.
 """
 
 from __future__ import annotations
@@ -30,6 +32,19 @@ def _plan_once(planner: str, space: str = "grid") -> None:
     plan(sc.map, sc.start, sc.goal, planner=planner, seed=0, max_iterations=2)
 
 
+def _applies(planner: str, space: str) -> bool:
+    """Whether `planner` plans on `space` ("grid", or a shipped scenario's name): a grid
+    search only on grid maps, every tree planner everywhere."""
+    from .planners import get_planner
+
+    if not getattr(get_planner(planner), "search", False) or space == "grid":
+        return True
+    from .maps import GridMap
+    from .scenario import load_scenario
+
+    return isinstance(load_scenario(space).map, GridMap)
+
+
 def _warm_family(planners: list[str]) -> list[tuple[str, float]]:
     out = []
     for name in planners:
@@ -50,13 +65,21 @@ def warmup(
     name, such as "arm-slot-2", for its space kind). Returns CPU seconds per planner
     spent in this process (0 where everything was on disk already; the families given
     to `workers` > 1 other processes are timed there). `progress(name, seconds)` is
-    called as each is done."""
+    called as each is done. What cannot apply is skipped, without an error: a grid
+    search (``lazy-theta``) is warmed on the grid spaces of `spaces` only, and left out
+    of the result when there is none."""
     from .planners import get_planner
     from .planners import planners as registered
 
     names = list(planners) if planners is not None else sorted(registered())
+    spaces = list(spaces)
     for name in names:
         get_planner(name)  # an unknown name is refused before anything compiles
+    for space in spaces:
+        if space != "grid":
+            from .scenario import load_scenario
+
+            load_scenario(space)  # so is an unknown space
     report: dict[str, float] = {}
 
     def done(name: str, seconds: float) -> None:
@@ -64,6 +87,15 @@ def warmup(
         if progress is not None:
             progress(name, seconds)
 
+    # the grid searches, here, on the spaces they plan on (no loop or sampler to share)
+    searches = [n for n in names if getattr(get_planner(n), "search", False)]
+    for name in searches:
+        for space in spaces:
+            if _applies(name, space):
+                t0 = time.process_time()
+                _plan_once(name, space)
+                done(name, time.process_time() - t0)
+    names = [n for n in names if n not in searches]
     # the shared parts, here: one planner per tree count and family with an entry of
     # its own, every sampler, and each space kind
     first: list[str] = []
