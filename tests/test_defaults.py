@@ -367,3 +367,61 @@ def test_warmup_skips_the_grid_search_where_it_cannot_plan(capsys):
         ncrrt.warmup(["lazy-theta"], spaces=("no-such-space",))
     assert main(["warmup", "--planners", "lazy-theta"]) == 0
     assert "1 planners ready" in capsys.readouterr().out
+
+
+# ---------------------------------------------------------------- loaders on the command line
+def _grey_png(tmp_path):
+    from PIL import Image
+
+    g = np.full((40, 40), 255, np.uint8)
+    g[:, :25] = 205  # map_saver's unknown grey
+    Image.fromarray(g).save(tmp_path / "grey.png")
+    return str(tmp_path / "grey.png")
+
+
+def test_cli_trinary_option_and_the_mid_grey_warning_in_one_line(tmp_path, capsys):
+    png = _grey_png(tmp_path)
+    assert main(["info", png, "--json"]) == 0
+    out = capsys.readouterr()
+    assert json.loads(out.out)["free_fraction"] == 1.0
+    (line,) = out.err.splitlines()
+    assert line.startswith("ncrrt info: warning: ") and "62% of the pixels are mid-grey" in line
+    assert "--trinary" in line
+    assert main(["info", png, "--json", "--trinary"]) == 0
+    out = capsys.readouterr()
+    assert json.loads(out.out)["free_fraction"] == pytest.approx(15 / 40) and out.err == ""
+    assert main(["plan", png, "--start", "5,5", "--goal", "35,35", "--trinary"]) == 2
+    assert "start (5, 5) is in an obstacle (cell col 5, row 5)" in capsys.readouterr().err
+    assert main(["plan", png, "--start", "30,5", "--goal", "35,35", "--trinary"]) == 0
+    assert main(["plan", "--trinary"]) == 2  # the demo map takes no map options
+    assert "need a MAP" in capsys.readouterr().err
+
+
+def test_a_ros_map_error_names_the_image_row(tmp_path, capsys):
+    from PIL import Image
+
+    img = np.full((20, 30), 254, np.uint8)
+    img[12, 8] = 0  # image row 12 from the top: stored row 7 of the flipped map
+    Image.fromarray(img).save(tmp_path / "m.pgm")
+    (tmp_path / "m.yaml").write_text(
+        "image: m.pgm\nresolution: 5e-2\norigin: [-1e1, 0, 0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    m = ncrrt.load_map(tmp_path / "m.yaml")
+    x, y = m.pixel_center(8, 12)
+    with pytest.raises(InputError, match="image pixel col 8, row 12 counted from the top"):
+        ncrrt.plan(m, (x, y), (-9.0, 0.5))
+    edge = (x + 0.025, y)  # on the blocked pixel's right edge
+    with pytest.raises(InputError, match=r"touches an obstacle \(image pixel col 8, row 12 "):
+        ncrrt.plan(m, edge, (-9.0, 0.5))
+    assert main(["plan", str(tmp_path / "m.yaml"), "--start", f"{x},{y}", "--goal", "-9,0.5"]) == 2
+    assert "row 12 counted from the top" in capsys.readouterr().err
+
+
+def test_the_summary_names_the_budget_that_ran():
+    m = ncrrt.GridMap(np.zeros((30, 30), dtype=bool))
+    assert "; budget 1 s)" in ncrrt.plan(m, (2.5, 2.5), (27.5, 27.5)).summary()
+    r = ncrrt.plan(m, (2.5, 2.5), (27.5, 27.5), max_iterations=700)
+    assert r.summary().endswith("; budget 700 iterations)")
+    r = ncrrt.plan(m, (2.5, 2.5), (27.5, 27.5), max_time=0.5)
+    assert "; budget 0.5 s)" in r.summary()

@@ -44,7 +44,7 @@ def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
     if not space.is_free(p):
         if isinstance(space, GridMap):
             c, r = space.cell_of(p)
-            raise InputError(f"{name} {shown} is in an obstacle (cell col {c}, row {r})")
+            raise InputError(f"{name} {shown} is in an obstacle ({_cell_words(space, c, r)})")
         raise InputError(f"{name} {shown} is in an obstacle (the validity function says so)")
     if isinstance(space, GridMap):
         cell = space.touched_cell(p)
@@ -55,10 +55,19 @@ def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
             u, v = ((p - space.lo) / space.cell_size).tolist()
             on = "a cell corner" if u == math.floor(u) and v == math.floor(v) else "a cell edge"
             raise InputError(
-                f"{name} {shown} lies on {on} that touches {where} (cell col {cc}, row "
-                f"{rr}); every motion leaving it would touch that cell: move it off the edge"
+                f"{name} {shown} lies on {on} that touches {where} "
+                f"({_cell_words(space, cc, rr)}); every motion leaving it would touch that "
+                "cell: move it off the edge"
             )
     return p
+
+
+def _cell_words(grid_map: GridMap, col: int, row: int) -> str:
+    """Stored cell (col, row) as a message names it: in the file's own rows (a y-up ROS
+    map is stored flipped: its image row, counted from the top), as `GridMap.describe_cell`."""
+    if grid_map.y_up:
+        return f"image pixel col {col}, row {grid_map.rows - 1 - row} counted from the top"
+    return f"cell col {col}, row {row}"
 
 
 def path_length(path: np.ndarray, space: Any = None) -> float:

@@ -11,6 +11,20 @@ import numpy as np
 from .codes import Status
 
 
+def _budget_words(chosen_by: dict) -> str:
+    """The budget the default ran with, as `PlanResult.summary` says it: its time, else
+    the budget given by name (iterations or checks)."""
+    if chosen_by["max_time"] > 0:
+        return f"budget {chosen_by['max_time']:g} s"
+    p = chosen_by["stages"][0]["params"] if chosen_by["stages"] else {}
+    given = [
+        f"{p[k]} {what}"
+        for k, what in (("max_iterations", "iterations"), ("max_checks", "checks"))
+        if p.get(k)
+    ]
+    return f"budget {' and '.join(given)}" if given else "no budget"
+
+
 @dataclass(frozen=True)
 class PlanResult:
     """The outcome of one planning run.
@@ -198,7 +212,7 @@ class PlanResult:
         if self.chosen_by is not None:
             cb = self.chosen_by
             ran = " then ".join(s["planner"] for s in cb["stages"])
-            tail = f" (the default for a {cb['rule']}: {ran}; budget {cb['max_time']:g} s)"
+            tail = f" (the default for a {cb['rule']}: {ran}; {_budget_words(cb)})"
         return (
             f"{self.planner}: {head}; {self.iterations} iterations, tree {self.tree_size} "
             f"nodes, {self.time_s * 1e3:.2f} ms, seed {self.seed}{tail}"

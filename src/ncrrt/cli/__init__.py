@@ -41,6 +41,7 @@ from ._common import (
     join_points,
     notice_if_slow,
     say,
+    warnings_as_lines,
 )
 from ._signals import Stopper
 
@@ -126,7 +127,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _main(args, stopper: Stopper) -> int:
     debug = args.debug or os.environ.get("NCRRT_DEBUG", "") not in ("", "0")
     try:
-        return _run(args)
+        with warnings_as_lines(args.command):
+            return _run(args)
     except BrokenPipeError:  # output piped into a program that stopped reading
         with suppress(OSError, ValueError, AttributeError):
             devnull = os.open(os.devnull, os.O_WRONLY)

@@ -145,6 +145,13 @@ def image_options(p: argparse.ArgumentParser) -> None:
         f"(default {GreyRule().threshold:g})",
     )
     p.add_argument("--invert", action="store_true", help="images: light pixels are obstacles")
+    p.add_argument(
+        "--trinary",
+        action="store_true",
+        help="images: map_server's trinary rule instead of --threshold (occupancy 1 - grey: "
+        "free below 0.196, occupied above 0.65, the grey between unknown and blocked unless "
+        "--unknown-free)",
+    )
 
 
 def load(args):
@@ -157,7 +164,28 @@ def load(args):
         invert=args.invert,
         unknown_free=args.unknown_free,
         robot_radius=args.robot_radius,
+        trinary=args.trinary,
     )
+
+
+@contextmanager
+def warnings_as_lines(command: str):
+    """Within it, a `MidGreyWarning` (a map read with much of its unknown grey as free) is
+    one line on stderr, ``ncrrt COMMAND: warning: ...``, not Python's two-line warning."""
+    import warnings
+
+    with warnings.catch_warnings():
+        shown = warnings.showwarning
+
+        def show(message, category, filename, lineno, file=None, line=None):
+            # by name: the class lives beside numpy, which this module does not import
+            if category.__name__ == "MidGreyWarning":
+                say(f"ncrrt {command}: warning: {' '.join(str(message).split())}")
+            else:
+                shown(message, category, filename, lineno, file, line)
+
+        warnings.showwarning = show
+        yield
 
 
 def worker_options(p: argparse.ArgumentParser) -> None:

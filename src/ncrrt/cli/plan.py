@@ -113,9 +113,9 @@ def _problem(args):
     from ..problem import Problem
 
     if args.map is None and (
-        args.scen or args.unknown_free or args.threshold is not None or args.invert
+        args.scen or args.unknown_free or args.threshold is not None or args.invert or args.trinary
     ):
-        raise InputError("--scen, --unknown-free, --threshold and --invert need a MAP")
+        raise InputError("--scen, --unknown-free, --threshold, --invert and --trinary need a MAP")
     if args.scenario is not None or args.map is None:
         if args.scenario is None:
             problem = Problem.demo(robot_radius=args.robot_radius)
@@ -132,6 +132,7 @@ def _problem(args):
         "invert": args.invert,
         "unknown_free": args.unknown_free,
         "robot_radius": args.robot_radius,
+        "trinary": args.trinary,
     }
     if args.scen is not None:
         if args.start is not None or args.goal is not None:

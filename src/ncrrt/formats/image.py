@@ -147,8 +147,9 @@ def warn_mid_grey(what: object, mid_free: int, total: int) -> None:
     if total and mid_free >= MID_GREY_SHARE * total:
         warnings.warn(
             f"{what}: {mid_free / total:.0%} of the pixels are mid-grey (map_server's unknown "
-            "band, e.g. map_saver's 205) and are read as free; pass trinary=True to read "
-            "them as map_server does (unknown blocked), or a higher threshold",
+            "band, e.g. map_saver's 205) and are read as free; pass trinary=True (the "
+            "command line's --trinary) to read them as map_server does (unknown blocked), "
+            "or a higher threshold",
             MidGreyWarning,
             stacklevel=4,
         )
