@@ -4,6 +4,7 @@
     python benchmarks/bench_defaults.py --quick          # 6 maps, 10 queries: a smoke run
     python benchmarks/bench_defaults.py --choose         # the slice and step-rule data
     python benchmarks/bench_defaults.py --cspace         # the C-space and box defaults
+    python benchmarks/bench_defaults.py --no-path        # only the "no path" check (seconds)
     python benchmarks/bench_defaults.py --maps fresh --only maze
     python benchmarks/bench_defaults.py --compact benchmarks/records/results_defaults.txt
 
@@ -396,11 +397,17 @@ def main(argv=None) -> int:
     ap.add_argument("--queries", type=int, default=N_QUERIES)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--compact", metavar="FILE", help="one row per map from a saved table")
+    ap.add_argument("--no-path", action="store_true", help="only the no-path check")
     args = ap.parse_args(argv)
     if args.compact:
         compact(Path(args.compact))
         return 0
     t0 = time.perf_counter()
+    if args.no_path:
+        with tempfile.TemporaryDirectory() as d:
+            print(no_path_check(Path(d)))
+        print(f"\n({time.perf_counter() - t0:.0f} s)")
+        return 0
     if args.cspace:
         bench_cspace(20 if not args.quick else 5)
         print(f"\n({time.perf_counter() - t0:.0f} s)")

@@ -187,7 +187,7 @@ def test_the_loaders_return_clean_rows(small_db):
         (e,) = D.experiments(con)
         rows = D.report_rows(con, e["id"])
         assert len(rows) == 2 and all(len(r) == 7 for r in rows)
-        assert len(D.query_rows(con, e["id"])[0]) == 10
+        assert len(D.query_rows(con, e["id"])[0]) == 11  # ... route, anyangle_length
         row = D.run_for_replay(con, D.first_run(con, e["id"], "rrt-goal-bias"))
         assert row["approximate"] is False and len(row["path"][0]) == 2
     finally:

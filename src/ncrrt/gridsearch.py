@@ -19,6 +19,10 @@ The same search is the registered planner ``lazy-theta`` (`SearchPlanner`):
 nodes expanded, status "infeasible" from the components), so ``ncrrt bench`` runs it
 beside the RRTs, and the default rule (`ncrrt.defaults`) falls back to it on grid maps.
 
+`reference_length(m, start, goal)` is the length of that path, kept per map and query:
+the any-angle reference length the bench stores beside each query's optimum and the
+report shows (``runs.anyangle_length``).
+
 Guarantees: a path is found whenever one exists; its length is at least the straight
 distance and at most both the octile optimum and the 16-connected route of
 `ncrrt.routes.shortest_route` (see `ncrrt._kernels.anyangle`). Measured on 512 x 512

@@ -8,18 +8,22 @@ compare our results with the paper's claims are computed too.
 Which report is chosen by what the bench holds, experiment by experiment:
 
 - the paper's four shipped scenarios (scenario1..scenario4) get the paper's layout:
-  Tables 6-8 beside the paper's numbers, findings, Figures 2-9 (`load`, `tables`);
+  Tables 6-8 beside the paper's numbers (Table 6 ending with each scenario's reference
+  lengths: any-angle, short and long route), findings, Figures 2-9 (`load`, `tables`);
 - every other experiment gets the generic report (`load_generic`, `generic_tables`):
   a bench over queries (``ncrrt bench --scen``, ``--random-queries``, a scenario JSON
   with queries): per map and planner the success rate (95% Wilson interval), path
-  length over the optimum (median and quartiles, 5% and 95% quantiles), time (median)
-  and clearance where stored, a table and a plot of length over the optimum by bucket;
+  length over the optimum (median and quartiles, 5% and 95% quantiles) and, on grid
+  maps, over the query's any-angle reference length (Lazy Theta*, stored by the bench),
+  time (median) and clearance where stored, a table and a plot of length over the
+  optimum by bucket;
   a scenario with one start and goal (the C-space scenarios arm-slot-2, arm-slot-4,
   arm-gap-7, piano-door, or a user's scenario JSON): per scenario and planner the
   runs, success (95% Wilson interval), the fraction of solved runs that took the short
   (narrow) route (95% Wilson interval) where the scenario classifies routes, path
   length median and quartiles (and over the scenario's short-route reference length
-  where it gives one), median time; a bar chart of success and short-route fraction
+  where it gives one, and over its any-angle reference length on a grid map), median
+  time; a bar chart of success and short-route fraction
   and each scenario's path-length histograms, stacked by route.
 
 The package: `paper` (the paper's report), `generic` (the generic one), `writing` (the

@@ -175,7 +175,8 @@ def _no_anyangle(key: str) -> str:
         grid = isinstance(load_scenario(key).map, GridMap)
     except InputError:
         return ""
-    return "; no any-angle reference lengths stored (a bench before schema 4)" if grid else ""
+    why = "a bench of ncrrt before schema 4, or a map too large to search"
+    return f"; no any-angle reference lengths stored ({why})" if grid else ""
 
 
 def _units(key: str) -> str:
