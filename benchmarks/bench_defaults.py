@@ -5,6 +5,7 @@
     python benchmarks/bench_defaults.py --choose         # the slice and step-rule data
     python benchmarks/bench_defaults.py --cspace         # the C-space and box defaults
     python benchmarks/bench_defaults.py --no-path        # only the "no path" check (seconds)
+    python benchmarks/bench_defaults.py --reference-cost # the any-angle reference's cost
     python benchmarks/bench_defaults.py --maps fresh --only maze
     python benchmarks/bench_defaults.py --compact benchmarks/records/results_defaults.txt
 
@@ -191,13 +192,43 @@ def no_path_check(folder: Path) -> str:
         t0 = time.perf_counter()
         r = ncrrt.plan(m, s, g, seed=i)
         walls.append(time.perf_counter() - t0)
-        status.add(r.status)
+        status.add(r.status.label)
     return (
         f"no path (512 x 512, start and goal in different components, 30 queries): "
         f"statuses {sorted(status)}; wall time of the first (the map's components found "
         f"then) {1000 * walls[0]:.2f} ms, of the others median "
         f"{1000 * statistics.median(walls[1:]):.3f} ms, max {1000 * max(walls[1:]):.3f} ms"
     )
+
+
+def reference_cost() -> str:
+    """What the bench's any-angle reference (`ncrrt.gridsearch.reference_length`, once per
+    query) costs beside the optimum it already computes (`ncrrt.routes.shortest_route`):
+    10 queries on a 511 x 511 1-cell maze and on 512 x 512 random cells."""
+    from ncrrt.gridsearch import reference_length
+    from ncrrt.routes import shortest_route
+
+    rng = np.random.default_rng(1)
+    reference_length(ncrrt.GridMap(np.zeros((4, 4), bool)), (0.5, 0.5), (3.5, 3.5))
+    out = []
+    for name, b in (
+        ("maze-511-1", mapgen.maze(255, 1, rng)),
+        ("random-512-cells-20", mapgen.random_cells(512, 0.2, rng)),
+    ):
+        m = ncrrt.GridMap(b)
+        ref, opt = [], []
+        for s, g in mapgen.queries(m, 10, rng):
+            t0 = time.perf_counter()
+            reference_length(m, s, g)
+            ref.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            shortest_route(m, s, g)
+            opt.append(time.perf_counter() - t0)
+        out.append(
+            f"{name}: reference_length median {1e3 * statistics.median(ref):.1f} ms (max "
+            f"{1e3 * max(ref):.1f}); shortest_route median {1e3 * statistics.median(opt):.1f} ms"
+        )
+    return "\n".join(out)
 
 
 def bench_table(maps: dict, configs, workers: int) -> None:
@@ -398,11 +429,17 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--compact", metavar="FILE", help="one row per map from a saved table")
     ap.add_argument("--no-path", action="store_true", help="only the no-path check")
+    ap.add_argument(
+        "--reference-cost", action="store_true", help="what the any-angle reference costs"
+    )
     args = ap.parse_args(argv)
     if args.compact:
         compact(Path(args.compact))
         return 0
     t0 = time.perf_counter()
+    if args.reference_cost:
+        print(reference_cost())
+        return 0
     if args.no_path:
         with tempfile.TemporaryDirectory() as d:
             print(no_path_check(Path(d)))
