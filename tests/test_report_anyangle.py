@@ -179,3 +179,21 @@ def test_table6_ends_with_the_labelled_reference_lengths(tmp_path):
     )
     md = (write_report(db, tmp_path / "r") / "report.md").read_text()
     assert f"| {REFERENCE_LABEL} | any-angle (Lazy Theta*) {aa:.0f};" in md
+
+
+def test_with_simplified_lengths_the_reference_follows_them(query_db, tmp_path):
+    _, sc, _ = query_db
+    db = tmp_path / "s.db"
+    bench(
+        db,
+        scenarios=[str(sc)],
+        planners=["rrt-connect"],
+        trials=1,
+        workers=1,
+        progress=False,
+        simplify=True,
+    )
+    _, cells, maps = load_generic(db)
+    head = generic_tables(cells, maps)["summary"][0]
+    assert head[4].startswith("length / optimum") and head[5].startswith("simplified / optimum")
+    assert head[6] == ANYANGLE_HEAD

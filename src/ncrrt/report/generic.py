@@ -316,8 +316,9 @@ def _query_tables(
     if simplified:  # bench --simplify: the simplified lengths beside the raw ones
         summary[0].insert(5, "simplified / optimum: median [25%, 75%], n")
     anyangle = _has_anyangle(cells)
-    if anyangle:  # beside the optimum: the query's any-angle reference
-        summary[0].insert(5, ANYANGLE_HEAD)
+    at = 6 if simplified else 5  # beside the optimum (and the simplified lengths)
+    if anyangle:  # the query's any-angle reference
+        summary[0].insert(at, ANYANGLE_HEAD)
     for sc, label in maps.items():
         for p in planners:
             c = cells.get((sc, p))
@@ -353,7 +354,7 @@ def _query_tables(
                     else "-",
                 )
             if anyangle:
-                row.insert(5, _anyangle_column(c))
+                row.insert(at, _anyangle_column(c))
             summary.append(row)
     buckets = [["map", "bucket", "queries", *planners]]
     for sc, label in maps.items():
