@@ -164,7 +164,8 @@ def _paper(planner: str, scenario: str, what: str):
 
 
 def tables(cells, scenarios, planners) -> dict[str, list[list[str]]]:
-    """The report's tables as rows of strings (header first)."""
+    """The report's tables as rows of strings (header first); Table 6 ends with the
+    reference lengths of each scenario (`reference_row`)."""
     head = ["planner", *scenarios]
     t6, t7, t8, ext, fis = [head], [head], [head], [head], [head]
     for p in planners:
