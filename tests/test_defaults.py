@@ -425,3 +425,22 @@ def test_the_summary_names_the_budget_that_ran():
     assert r.summary().endswith("; budget 700 iterations)")
     r = ncrrt.plan(m, (2.5, 2.5), (27.5, 27.5), max_time=0.5)
     assert "; budget 0.5 s)" in r.summary()
+
+
+def test_ncrrt_scenarios_lists_every_scenario_file_the_package_ships(capsys):
+    from pathlib import Path
+
+    folder = Path(ncrrt.__file__).parent / "scenarios"
+    files = {p.stem for p in folder.glob("*.json")}
+    assert main(["scenarios", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert set(d) == files and len(files) >= 12
+    for name, entry in d.items():
+        space = ncrrt.load_scenario(name).map
+        if hasattr(space, "turning_radius"):  # a car: its curves, not a bare footprint
+            assert entry["space"]["kind"] == "car"
+            assert entry["space"]["turning_radius"] == space.turning_radius
+            assert entry["space"]["curves"] in ("dubins", "reeds-shepp")
+    assert main(["scenarios"]) == 0
+    out = capsys.readouterr().out
+    assert "car-parallel-park (car (x, y, heading) on reeds-shepp curves of turning radius" in out

@@ -13,7 +13,8 @@ def add(sub) -> None:
         "scenarios",
         help="list the shipped benchmark scenarios",
         description="List every shipped benchmark scenario with its space: the paper's four "
-        "image scenarios (SPEC section 7) and the configuration-space ones (arms, a piano).",
+        "image scenarios (SPEC section 7) and the configuration-space ones (arms, a piano, "
+        "cars).",
     )
     sc.add_argument(
         "--picture",
@@ -39,9 +40,28 @@ def _space_of(space) -> dict:
         }
     if isinstance(space, ArmSpace):
         return {"kind": "arm", "dim": int(space.dim), "links": len(space.links)}
+    if hasattr(space, "turning_radius"):  # a car (ncrrt.car): a footprint on curves
+        m = space.map
+        return {
+            "kind": "car",
+            "dim": 3,
+            "curves": space.curve_kind.replace("_", "-"),
+            "turning_radius": float(space.turning_radius),
+            "cols": m.cols,
+            "rows": m.rows,
+            "cell_size": float(m.cell_size),
+            "units": m.units,
+        }
     if isinstance(space, FootprintSpace):
         m = space.map
-        return {"kind": "footprint", "dim": 3, "cols": m.cols, "rows": m.rows, "units": m.units}
+        return {
+            "kind": "footprint",
+            "dim": 3,
+            "cols": m.cols,
+            "rows": m.rows,
+            "cell_size": float(m.cell_size),
+            "units": m.units,
+        }
     return {"kind": type(space).__name__, "dim": int(space.dim)}
 
 
@@ -51,8 +71,18 @@ def _space_text(d: dict) -> str:
     if d["kind"] == "arm":
         return f"arm of {d['links']} links, {d['dim']}-D joint space"
     if d["kind"] == "footprint":
-        return f"footprint (x, y, heading) on a {d['cols']} x {d['rows']}-cell map"
+        return f"footprint (x, y, heading) on {_cells(d)}"
+    if d["kind"] == "car":
+        return (
+            f"car (x, y, heading) on {d['curves']} curves of turning radius "
+            f"{d['turning_radius']:g}, on {_cells(d)}"
+        )
     return f"{d['kind']}, {d['dim']}-D"
+
+
+def _cells(d: dict) -> str:
+    size = f", cells of {d['cell_size']:g}" if d["cell_size"] != 1.0 else ""
+    return f"a {d['cols']} x {d['rows']}-cell map{size}"
 
 
 def _pt(p) -> str:
