@@ -444,3 +444,36 @@ def test_ncrrt_scenarios_lists_every_scenario_file_the_package_ships(capsys):
     assert main(["scenarios"]) == 0
     out = capsys.readouterr().out
     assert "car-parallel-park (car (x, y, heading) on reeds-shepp curves of turning radius" in out
+
+
+# ---------------------------------------------------------------- regions cut off at their point
+def test_lazy_theta_reaches_a_region_whose_point_is_cut_off():
+    m = ncrrt.GridMap(split_map())  # the wall: columns 19 and 20
+    s, g = (5.5, 20.5), (22.5, 20.5)  # the goal point right of the wall
+    for goal, kw in ((Disc(g, 5.0), {}), (g, {"goal_tolerance": 5.0})):
+        r = ncrrt.plan(m, s, goal, planner="lazy-theta", **kw)
+        assert r.success and r.status == "success" and valid(m, r.path)
+        assert np.hypot(*(r.path[-1] - g)) <= 5.0  # ends inside the region
+        assert np.all(r.path[:, 0] < 19.0)  # on the start's side of the wall
+        d = ncrrt.plan(m, s, goal, **kw)  # the default answers as well
+        assert d.success and valid(m, d.path) and np.hypot(*(d.path[-1] - g)) <= 5.0
+    box = Box((16.2, 18.0), (24.0, 23.0), g)
+    r = ncrrt.plan(m, s, box, planner="lazy-theta")
+    assert r.success and 16.2 <= r.path[-1][0] < 19.0 and valid(m, r.path)
+
+
+def test_a_region_wholly_across_the_wall_is_no_path_with_certainty():
+    m = ncrrt.GridMap(split_map())
+    s, g = (5.5, 20.5), (30.5, 20.5)
+    for goal, kw in (
+        (Disc(g, 4.0), {}),
+        (g, {"goal_tolerance": 4.0}),
+        (Box((26.0, 15.0), (35.0, 25.0), g), {}),
+    ):
+        r = ncrrt.plan(m, s, goal, planner="lazy-theta", **kw)
+        assert r.status == "infeasible" and r.stop_reason == "infeasible" and r.iterations == 0
+        d = ncrrt.plan(m, s, goal, **kw)
+        assert d.status == "infeasible" and d.chosen_by["stages"][-1]["planner"] == "lazy-theta"
+    # a region that only touches the wall's far face: still no cell of the start's side
+    r = ncrrt.plan(m, s, Disc((22.5, 20.5), 1.5), planner="lazy-theta")
+    assert r.status == "infeasible"

@@ -305,6 +305,50 @@ def _article(word: str) -> str:
     return "an" if word[:1].lower() in "aeiou" else "a"
 
 
+def _region_target(grid_map: GridMap, labels: np.ndarray, label: int, rg) -> tuple:
+    """Where the search for goal region `rg` goes when its goal point lies in another
+    component than the start (component `label` of `labels`): (the centre of the cell of
+    the start's component nearest the goal point whose centre lies in the region, False).
+    (None, True) when no cell of that component meets the region (a closed square
+    touching it): no path, with certainty. (None, False) when the region meets the
+    component but no cell centre in it lies in the region, or the region is a predicate
+    (it is not searched for then)."""
+    from .goals import GOAL_BALL, GOAL_BOX
+
+    if rg.kind not in (GOAL_BALL, GOAL_BOX):
+        return None, False
+    if rg.kind == GOAL_BALL:
+        blo = bhi = np.asarray(rg.point, dtype=float)
+    else:
+        blo, bhi = rg.region[1:3], rg.region[3:5]
+    tol2 = float(rg.region[0])
+    tol = math.sqrt(tol2)
+    size, org = float(grid_map.cell_size), grid_map.lo
+    lo = np.floor((blo - tol - org) / size).astype(int) - 1
+    hi = np.floor((bhi + tol - org) / size).astype(int) + 1
+    c0, r0 = max(int(lo[0]), 0), max(int(lo[1]), 0)
+    c1, r1 = min(int(hi[0]), grid_map.cols - 1), min(int(hi[1]), grid_map.rows - 1)
+    if c0 > c1 or r0 > r1:
+        return None, True
+    rr, cc = np.nonzero(labels[r0 : r1 + 1, c0 : c1 + 1] == label)
+    if len(rr) == 0:
+        return None, True
+    cells = np.stack([cc + c0, rr + r0], axis=1).astype(float)
+    sq_lo = org + cells * size  # each cell a closed square [sq_lo, sq_lo + size]
+    gap = np.maximum(np.maximum(sq_lo - bhi, blo - (sq_lo + size)), 0.0)
+    meets = (gap * gap).sum(axis=1) <= tol2
+    if not meets.any():
+        return None, True
+    centres = sq_lo[meets] + 0.5 * size
+    gap = np.maximum(np.maximum(blo - centres, centres - bhi), 0.0)
+    inside = centres[(gap * gap).sum(axis=1) <= tol2]
+    inside = np.array([c for c in inside if rg.satisfied(c)])  # the region's own test
+    if len(inside) == 0:
+        return None, False
+    near = int(np.argmin(np.linalg.norm(inside - np.asarray(rg.point), axis=1)))
+    return inside[near], False
+
+
 def _check_memory(grid_map: GridMap) -> None:
     from .limits import _size, memory_limit
 
@@ -361,14 +405,20 @@ def _plan_search(pl, space, start, goal, seed, control, resume, simplify, params
         gc, gr = _cell(sp, g0)
         labels = components(sp)
         ls, lg = labels[sr, sc], labels[gr, gc]
-        if not (ls != lg and ls != 0 and lg != 0):
-            path, expanded, checked, why = _run(sp, s0, g0, pl.any_angle, budget, deadline, flags)
+        target, stop = g0, "infeasible"
+        if ls != lg and ls != 0 and lg != 0:
+            target = None
+            if rg is not None:  # the goal point is cut off; part of the region may not be
+                target, certain = _region_target(sp, labels, ls, rg)
+                stop = "infeasible" if certain else "goal_point_unreachable"
+        if target is not None:
+            path, expanded, checked, why = _run(
+                sp, s0, target, pl.any_angle, budget, deadline, flags
+            )
             counts["cells_checked"] = checked
             stop = {STOP_EXPANDED: "iterations", STOP_TIME: "time"}.get(why, "infeasible")
             if why == STOP_INTERRUPTED:
                 stop = "interrupted"
-        elif rg is not None:  # the goal point is cut off; part of the region may not be
-            stop = "goal_point_unreachable"
     elapsed = time.perf_counter() - t0
     if path is not None and rg is not None:
         path = rg.cut(path)

@@ -76,9 +76,13 @@ class SearchPlanner(Planner):
     ``max_iterations`` (most nodes expanded, 0: none), ``max_time`` (seconds, 0: none;
     the clock is read every 1024 expansions) and ``goal_tolerance``. A goal region
     (tolerance, `Box`, `Disc`, `Predicate`): the search runs to its goal point, and the
-    path ends at its first vertex inside the region. The seed is kept but unused (a
-    search draws nothing); ``approximate`` and ``record_targets`` change nothing; a
-    search cannot ``resume``. Grid maps only.
+    path ends at its first vertex inside the region. When the goal point lies in another
+    component than the start, a tolerance, `Disc` or `Box` region is searched for in the
+    start's component: the search runs to the centre nearest the goal point of a cell of
+    that component inside the region, and the status is "infeasible" (certain) when no
+    cell of it meets the region; a `Predicate` is reached through its point only. The
+    seed is kept but unused (a search draws nothing); ``approximate`` and
+    ``record_targets`` change nothing; a search cannot ``resume``. Grid maps only.
     """
 
     any_angle: bool = True
