@@ -1,7 +1,7 @@
 """Issue 18: does the default deliver a path on every map, within its budget?
 
     python benchmarks/bench_defaults.py                  # the table (about 15 min, 2 cores)
-    python benchmarks/bench_defaults.py --quick          # 6 maps, 10 queries: a smoke run
+    python benchmarks/bench_defaults.py --quick          # 9 maps, 10 queries: a smoke run
     python benchmarks/bench_defaults.py --choose         # the slice and step-rule data
     python benchmarks/bench_defaults.py --cspace         # the C-space and box defaults
     python benchmarks/bench_defaults.py --no-path        # only the "no path" check (seconds)
@@ -420,7 +420,7 @@ def compact(path: Path) -> None:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="6 maps, 10 queries each")
+    ap.add_argument("--quick", action="store_true", help="9 maps, 10 queries each")
     ap.add_argument("--choose", action="store_true", help="the slice and step-rule data")
     ap.add_argument("--cspace", action="store_true", help="the C-space and box defaults")
     ap.add_argument("--maps", choices=("all", "fresh", "old"), default="all")
