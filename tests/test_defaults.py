@@ -334,3 +334,146 @@ def test_step_rule_changes_nothing_where_no_extend_is_trapped(planner):
     np.testing.assert_array_equal(a.nodes, c.nodes)
     np.testing.assert_array_equal(a.nodes2, c.nodes2)
     assert a.counts == c.counts
+
+
+# ---------------------------------------------------------------- listing and warm-up
+def test_planners_says_what_the_grid_search_is(capsys):
+    assert main(["planners", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    lt = d["lazy-theta"]
+    assert lt["kind"] == "search" and lt["schedule"] == []
+    assert lt["search"]["complete"] is True and lt["search"]["sampler"] is None
+    assert lt["search"]["method"] == "Lazy Theta*" and lt["search"]["spaces"] == ["grid"]
+    assert d["rrt-connect"]["kind"] == "tree" and "search" not in d["rrt-connect"]
+    assert main(["planners"]) == 0
+    text = capsys.readouterr().out
+    block = text.split("\nlazy-theta\n", 1)[1].split("\n  ", 3)
+    assert "targets" not in block[1] and "a complete any-angle grid search" in block[1]
+    assert "no sampler, no tree" in block[1]
+    assert "max_iterations = 0: Most nodes the search expands" in text
+    assert "every 1024 expansions" in text  # its own max_time, not the tree loop's
+
+
+def test_warmup_skips_the_grid_search_where_it_cannot_plan(capsys):
+    assert ncrrt.warmup(["lazy-theta"], spaces=("arm-slot-2", "piano-door")) == {}
+    got = ncrrt.warmup(["lazy-theta", "rrt-connect"], spaces=("grid", "arm-slot-2"))
+    assert set(got) == {"lazy-theta", "rrt-connect"}
+    seen = []
+    ncrrt.warmup(
+        ["lazy-theta"], spaces=("scenario1", "arm-slot-2"), progress=lambda n, s: seen.append(n)
+    )
+    assert seen == ["lazy-theta"]  # on the grid scenario only
+    with pytest.raises(InputError, match="unknown scenario"):
+        ncrrt.warmup(["lazy-theta"], spaces=("no-such-space",))
+    assert main(["warmup", "--planners", "lazy-theta"]) == 0
+    assert "1 planners ready" in capsys.readouterr().out
+
+
+# ---------------------------------------------------------------- loaders on the command line
+def _grey_png(tmp_path):
+    from PIL import Image
+
+    g = np.full((40, 40), 255, np.uint8)
+    g[:, :25] = 205  # map_saver's unknown grey
+    Image.fromarray(g).save(tmp_path / "grey.png")
+    return str(tmp_path / "grey.png")
+
+
+def test_cli_trinary_option_and_the_mid_grey_warning_in_one_line(tmp_path, capsys):
+    png = _grey_png(tmp_path)
+    assert main(["info", png, "--json"]) == 0
+    out = capsys.readouterr()
+    assert json.loads(out.out)["free_fraction"] == 1.0
+    (line,) = out.err.splitlines()
+    assert line.startswith("ncrrt info: warning: ") and "62% of the pixels are mid-grey" in line
+    assert "--trinary" in line
+    assert main(["info", png, "--json", "--trinary"]) == 0
+    out = capsys.readouterr()
+    assert json.loads(out.out)["free_fraction"] == pytest.approx(15 / 40) and out.err == ""
+    assert main(["plan", png, "--start", "5,5", "--goal", "35,35", "--trinary"]) == 2
+    assert "start (5, 5) is in an obstacle (cell col 5, row 5)" in capsys.readouterr().err
+    assert main(["plan", png, "--start", "30,5", "--goal", "35,35", "--trinary"]) == 0
+    assert main(["plan", "--trinary"]) == 2  # the demo map takes no map options
+    assert "need a MAP" in capsys.readouterr().err
+
+
+def test_a_ros_map_error_names_the_image_row(tmp_path, capsys):
+    from PIL import Image
+
+    img = np.full((20, 30), 254, np.uint8)
+    img[12, 8] = 0  # image row 12 from the top: stored row 7 of the flipped map
+    Image.fromarray(img).save(tmp_path / "m.pgm")
+    (tmp_path / "m.yaml").write_text(
+        "image: m.pgm\nresolution: 5e-2\norigin: [-1e1, 0, 0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    m = ncrrt.load_map(tmp_path / "m.yaml")
+    x, y = m.pixel_center(8, 12)
+    with pytest.raises(InputError, match="image pixel col 8, row 12 counted from the top"):
+        ncrrt.plan(m, (x, y), (-9.0, 0.5))
+    edge = (x + 0.025, y)  # on the blocked pixel's right edge
+    with pytest.raises(InputError, match=r"touches an obstacle \(image pixel col 8, row 12 "):
+        ncrrt.plan(m, edge, (-9.0, 0.5))
+    assert main(["plan", str(tmp_path / "m.yaml"), "--start", f"{x},{y}", "--goal", "-9,0.5"]) == 2
+    assert "row 12 counted from the top" in capsys.readouterr().err
+
+
+def test_the_summary_names_the_budget_that_ran():
+    m = ncrrt.GridMap(np.zeros((30, 30), dtype=bool))
+    assert "; budget 1 s)" in ncrrt.plan(m, (2.5, 2.5), (27.5, 27.5)).summary()
+    r = ncrrt.plan(m, (2.5, 2.5), (27.5, 27.5), max_iterations=700)
+    assert r.summary().endswith("; budget 700 iterations)")
+    r = ncrrt.plan(m, (2.5, 2.5), (27.5, 27.5), max_time=0.5)
+    assert "; budget 0.5 s)" in r.summary()
+
+
+def test_ncrrt_scenarios_lists_every_scenario_file_the_package_ships(capsys):
+    from pathlib import Path
+
+    folder = Path(ncrrt.__file__).parent / "scenarios"
+    files = {p.stem for p in folder.glob("*.json")}
+    assert main(["scenarios", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert set(d) == files and len(files) >= 12
+    for name, entry in d.items():
+        space = ncrrt.load_scenario(name).map
+        if hasattr(space, "turning_radius"):  # a car: its curves, not a bare footprint
+            assert entry["space"]["kind"] == "car"
+            assert entry["space"]["turning_radius"] == space.turning_radius
+            assert entry["space"]["curves"] in ("dubins", "reeds-shepp")
+    assert main(["scenarios"]) == 0
+    out = capsys.readouterr().out
+    assert "car-parallel-park (car (x, y, heading) on reeds-shepp curves of turning radius" in out
+
+
+# ---------------------------------------------------------------- regions cut off at their point
+def test_lazy_theta_reaches_a_region_whose_point_is_cut_off():
+    m = ncrrt.GridMap(split_map())  # the wall: columns 19 and 20
+    s, g = (5.5, 20.5), (22.5, 20.5)  # the goal point right of the wall
+    for goal, kw in ((Disc(g, 5.0), {}), (g, {"goal_tolerance": 5.0})):
+        r = ncrrt.plan(m, s, goal, planner="lazy-theta", **kw)
+        assert r.success and r.status == "success" and valid(m, r.path)
+        assert np.hypot(*(r.path[-1] - g)) <= 5.0  # ends inside the region
+        assert np.all(r.path[:, 0] < 19.0)  # on the start's side of the wall
+        d = ncrrt.plan(m, s, goal, **kw)  # the default answers as well
+        assert d.success and valid(m, d.path) and np.hypot(*(d.path[-1] - g)) <= 5.0
+    box = Box((16.2, 18.0), (24.0, 23.0), g)
+    r = ncrrt.plan(m, s, box, planner="lazy-theta")
+    assert r.success and 16.2 <= r.path[-1][0] < 19.0 and valid(m, r.path)
+
+
+def test_a_region_wholly_across_the_wall_is_no_path_with_certainty():
+    m = ncrrt.GridMap(split_map())
+    s, g = (5.5, 20.5), (30.5, 20.5)
+    for goal, kw in (
+        (Disc(g, 4.0), {}),
+        (g, {"goal_tolerance": 4.0}),
+        (Box((26.0, 15.0), (35.0, 25.0), g), {}),
+    ):
+        r = ncrrt.plan(m, s, goal, planner="lazy-theta", **kw)
+        assert r.status == "infeasible" and r.stop_reason == "infeasible" and r.iterations == 0
+        d = ncrrt.plan(m, s, goal, **kw)
+        assert d.status == "infeasible" and d.chosen_by["stages"][-1]["planner"] == "lazy-theta"
+    # a region that only touches the wall's far face: still no cell of the start's side
+    r = ncrrt.plan(m, s, Disc((22.5, 20.5), 1.5), planner="lazy-theta")
+    assert r.status == "infeasible"

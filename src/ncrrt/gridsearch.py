@@ -19,6 +19,10 @@ The same search is the registered planner ``lazy-theta`` (`SearchPlanner`):
 nodes expanded, status "infeasible" from the components), so ``ncrrt bench`` runs it
 beside the RRTs, and the default rule (`ncrrt.defaults`) falls back to it on grid maps.
 
+`reference_length(m, start, goal)` is the length of that path, kept per map and query:
+the any-angle reference length the bench stores beside each query's optimum and the
+report shows (``runs.anyangle_length``).
+
 Guarantees: a path is found whenever one exists; its length is at least the straight
 distance and at most both the octile optimum and the 16-connected route of
 `ncrrt.routes.shortest_route` (see `ncrrt._kernels.anyangle`). Measured on 512 x 512
@@ -123,6 +127,36 @@ def any_angle_path(
     answer comes first and needs none.
     """
     return _search(grid_map, start, goal, max_expanded, any_angle=True)
+
+
+def reference_length(
+    grid_map: GridMap, start: Sequence[float], goal: Sequence[float]
+) -> float | None:
+    """The any-angle reference length of the query from `start` to `goal` on `grid_map`:
+    the length of `any_angle_path`'s path (Lazy Theta*: any-angle, at most the octile
+    optimum, not always the true any-angle optimum), or None when there is no path or
+    the search cannot run here (a start or goal the planners refuse, a map whose search
+    would pass the memory limit). Deterministic, and kept per map and query, so a bench
+    and a report compute it once each."""
+    if not isinstance(grid_map, GridMap):
+        return None
+    key = (tuple(map(float, start)), tuple(map(float, goal)))
+    got = _REFERENCES.get(grid_map)
+    if got is None or got[0] is not grid_map.blocked:
+        got = (grid_map.blocked, {})
+        _REFERENCES[grid_map] = got
+    if key not in got[1]:
+        try:
+            _check_memory(grid_map)
+            r = any_angle_path(grid_map, key[0], key[1])
+        except InputError:
+            got[1][key] = None
+        else:
+            got[1][key] = r.length if r.success else None
+    return got[1][key]
+
+
+_REFERENCES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def octile_path(
@@ -267,6 +301,54 @@ def _warm_search(any_angle: bool) -> None:
     _WARM.append(any_angle)
 
 
+def _article(word: str) -> str:
+    return "an" if word[:1].lower() in "aeiou" else "a"
+
+
+def _region_target(grid_map: GridMap, labels: np.ndarray, label: int, rg) -> tuple:
+    """Where the search for goal region `rg` goes when its goal point lies in another
+    component than the start (component `label` of `labels`): (the centre of the cell of
+    the start's component nearest the goal point whose centre lies in the region, False).
+    (None, True) when no cell of that component meets the region (a closed square
+    touching it): no path, with certainty. (None, False) when the region meets the
+    component but no cell centre in it lies in the region, or the region is a predicate
+    (it is not searched for then)."""
+    from .goals import GOAL_BALL, GOAL_BOX
+
+    if rg.kind not in (GOAL_BALL, GOAL_BOX):
+        return None, False
+    if rg.kind == GOAL_BALL:
+        blo = bhi = np.asarray(rg.point, dtype=float)
+    else:
+        blo, bhi = rg.region[1:3], rg.region[3:5]
+    tol2 = float(rg.region[0])
+    tol = math.sqrt(tol2)
+    size, org = float(grid_map.cell_size), grid_map.lo
+    lo = np.floor((blo - tol - org) / size).astype(int) - 1
+    hi = np.floor((bhi + tol - org) / size).astype(int) + 1
+    c0, r0 = max(int(lo[0]), 0), max(int(lo[1]), 0)
+    c1, r1 = min(int(hi[0]), grid_map.cols - 1), min(int(hi[1]), grid_map.rows - 1)
+    if c0 > c1 or r0 > r1:
+        return None, True
+    rr, cc = np.nonzero(labels[r0 : r1 + 1, c0 : c1 + 1] == label)
+    if len(rr) == 0:
+        return None, True
+    cells = np.stack([cc + c0, rr + r0], axis=1).astype(float)
+    sq_lo = org + cells * size  # each cell a closed square [sq_lo, sq_lo + size]
+    gap = np.maximum(np.maximum(sq_lo - bhi, blo - (sq_lo + size)), 0.0)
+    meets = (gap * gap).sum(axis=1) <= tol2
+    if not meets.any():
+        return None, True
+    centres = sq_lo[meets] + 0.5 * size
+    gap = np.maximum(np.maximum(blo - centres, centres - bhi), 0.0)
+    inside = centres[(gap * gap).sum(axis=1) <= tol2]
+    inside = np.array([c for c in inside if rg.satisfied(c)])  # the region's own test
+    if len(inside) == 0:
+        return None, False
+    near = int(np.argmin(np.linalg.norm(inside - np.asarray(rg.point), axis=1)))
+    return inside[near], False
+
+
 def _check_memory(grid_map: GridMap) -> None:
     from .limits import _size, memory_limit
 
@@ -287,8 +369,9 @@ def _plan_search(pl, space, start, goal, seed, control, resume, simplify, params
 
     sp = as_space(space)
     if not isinstance(sp, GridMap):
+        kind = type(sp).__name__
         raise InputError(
-            f"planner {pl.name} plans on grid maps only (got a {type(sp).__name__}); "
+            f"planner {pl.name} plans on grid maps only (got {_article(kind)} {kind}); "
             "for other spaces name a sampling planner (see `ncrrt planners`)"
         )
     if resume is not None:
@@ -322,14 +405,20 @@ def _plan_search(pl, space, start, goal, seed, control, resume, simplify, params
         gc, gr = _cell(sp, g0)
         labels = components(sp)
         ls, lg = labels[sr, sc], labels[gr, gc]
-        if not (ls != lg and ls != 0 and lg != 0):
-            path, expanded, checked, why = _run(sp, s0, g0, pl.any_angle, budget, deadline, flags)
+        target, stop = g0, "infeasible"
+        if ls != lg and ls != 0 and lg != 0:
+            target = None
+            if rg is not None:  # the goal point is cut off; part of the region may not be
+                target, certain = _region_target(sp, labels, ls, rg)
+                stop = "infeasible" if certain else "goal_point_unreachable"
+        if target is not None:
+            path, expanded, checked, why = _run(
+                sp, s0, target, pl.any_angle, budget, deadline, flags
+            )
             counts["cells_checked"] = checked
             stop = {STOP_EXPANDED: "iterations", STOP_TIME: "time"}.get(why, "infeasible")
             if why == STOP_INTERRUPTED:
                 stop = "interrupted"
-        elif rg is not None:  # the goal point is cut off; part of the region may not be
-            stop = "goal_point_unreachable"
     elapsed = time.perf_counter() - t0
     if path is not None and rg is not None:
         path = rg.cut(path)

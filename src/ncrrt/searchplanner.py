@@ -7,6 +7,7 @@ planner's, so the search can be benched beside the RRTs; the search itself is
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -50,8 +51,13 @@ MAX_EXPANDED = Param(
     "Most nodes the search expands (its iterations); 0 for no limit.",
     low=0,
 )
+SEARCH_MAX_TIME = dataclasses.replace(
+    MAX_TIME,
+    doc="Planning-time budget in seconds (the clock is read every 1024 expansions); 0 for "
+    "none. It leaves max_iterations as it is (0: no limit).",
+)
 #: The parameters of a grid search: its budgets and the goal tolerance, shared names.
-SEARCH_PARAMS = (MAX_EXPANDED, MAX_TIME, GOAL_TOLERANCE)
+SEARCH_PARAMS = (MAX_EXPANDED, SEARCH_MAX_TIME, GOAL_TOLERANCE)
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,9 +76,13 @@ class SearchPlanner(Planner):
     ``max_iterations`` (most nodes expanded, 0: none), ``max_time`` (seconds, 0: none;
     the clock is read every 1024 expansions) and ``goal_tolerance``. A goal region
     (tolerance, `Box`, `Disc`, `Predicate`): the search runs to its goal point, and the
-    path ends at its first vertex inside the region. The seed is kept but unused (a
-    search draws nothing); ``approximate`` and ``record_targets`` change nothing; a
-    search cannot ``resume``. Grid maps only.
+    path ends at its first vertex inside the region. When the goal point lies in another
+    component than the start, a tolerance, `Disc` or `Box` region is searched for in the
+    start's component: the search runs to the centre nearest the goal point of a cell of
+    that component inside the region, and the status is "infeasible" (certain) when no
+    cell of it meets the region; a `Predicate` is reached through its point only. The
+    seed is kept but unused (a search draws nothing); ``approximate`` and
+    ``record_targets`` change nothing; a search cannot ``resume``. Grid maps only.
     """
 
     any_angle: bool = True
