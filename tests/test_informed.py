@@ -11,8 +11,9 @@ from hypothesis import strategies as st
 
 import ncrrt
 from ncrrt import codes
-from ncrrt._kernels.world import X_BEST, make_world
+from ncrrt._kernels.world import X_BEST
 from ncrrt.samplers.informed import INFORMED, MISS, UNIFORM, kernel
+from ncrrt.simplify import _world as make_world  # a World from Python
 
 from . import reference as ref
 from .test_kernels import SLIT_GOAL, SLIT_START, slit_map
@@ -30,10 +31,9 @@ def world_of(blocked, periods=()):
         np.array([float(w), float(h)]),
         0,
         0,
+        4,
         np.zeros(codes.N_COUNTS, np.int64),
         np.zeros(4, np.int64),
-        4,
-        2,
     )
 
 

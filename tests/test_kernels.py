@@ -11,9 +11,9 @@ import ncrrt
 from ncrrt import _kernels as K
 from ncrrt import codes
 from ncrrt._kernels import nn
-from ncrrt._kernels.world import make_world
 from ncrrt.core import rng_state
 from ncrrt.samplers.narrow_cluster import cluster_infeasible
+from ncrrt.simplify import _world as make_world  # a World from Python
 
 from . import reference as ref
 
@@ -160,10 +160,9 @@ def grid_world(blocked: np.ndarray, rows: int):
         np.array([float(w), float(h)]),
         0,
         0,
+        rows,
         np.zeros(codes.N_COUNTS, np.int64),
         np.zeros(2, np.int64),
-        rows,
-        2,
     )
 
 

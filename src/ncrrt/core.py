@@ -66,6 +66,7 @@ from .goals import Box, Disc, Predicate, ResolvedGoal, resolve_goal
 from .params import OPEN_ITERATIONS
 from .planners import Planner, get_planner
 from .points import check_point, path_length
+from .problem import Problem, check_goal_kind
 from .protocol import Space
 from .result import PlanResult
 from .run_inputs import RAISED as _RAISED
@@ -75,6 +76,7 @@ from .samplers.base import F_BAD_OUTCOME
 _warm: set = set()
 _CLOCK = clock_address()
 _STOPS = (None, "iterations", "collision_checks", "time", "interrupted", "crash")
+_STATUS = {int(s): s for s in codes.Status}
 _REGIONS: dict = {}
 
 
@@ -301,8 +303,6 @@ def plan(
         paper. A map in world units (ROS, MovingAI) supplies its
         `GridMap.suggested_params` for what is not given.
     """
-    from .problem import Problem, check_goal_kind
-
     if isinstance(space, Problem):
         if start is not None or goal is not None:
             raise InputError(
@@ -625,9 +625,9 @@ def _result(
     iterations = int(out[O_ITERATIONS])
     if run.ip[L_RECORD]:
         extras.update(_trace(prep, run, iterations))
-    result = PlanResult(
+    result = PlanResult._fresh(
         success=success,
-        status=codes.Status(status),
+        status=_STATUS[status],
         path=path,
         length=float(length),
         iterations=iterations,

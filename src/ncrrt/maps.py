@@ -213,21 +213,20 @@ class GridMap:
         """The compiled world of this grid (`ncrrt.protocol.Space`): the grid as
         read-only uint8, origin and cell size; motions are checked cell by cell, so the
         scratch rows do not depend on their length. Kept per map and cell size."""
-        from .codes import WORLD_GRID
-        from .protocol import WorldPack
-
         key = ("world", self.cell_size, self.origin)
         got = self._narrowness.get(key)
-        if got is None:
+        if got is None:  # the pack itself is kept: every field is read-only or a number
+            from .codes import WORLD_GRID
+            from .protocol import WorldPack
+
             data = np.array(
                 [self.origin[0], self.origin[1], 1.0 / self.cell_size, self.cell_size, 0.0]
             )
             blocked = self.blocked.view(np.uint8)
             blocked.flags.writeable = False  # every world's grid is read-only: one type
-            got = (blocked, data, self.lo, self.hi)
+            got = WorldPack(WORLD_GRID, blocked, data, self.lo, self.hi, 0, 2)
             self._narrowness[key] = got
-        blocked, data, lo, hi = got
-        return WorldPack(WORLD_GRID, blocked, data, lo, hi, 0, 2)
+        return got
 
     def suggested_params(self, takes=None) -> dict:
         """Planner parameters that fit this map: {} for plain images (pixels, so the

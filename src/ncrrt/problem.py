@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .errors import InputError
 
 #: The reference lengths a problem may carry, and what each is.
@@ -171,6 +173,8 @@ class Problem:
 def check_goal_kind(goal: Any) -> None:
     """An InputError when `goal` is an obstacle (a `DiscObstacle`), naming the goal
     region of that shape."""
+    if isinstance(goal, (tuple, list, np.ndarray)):  # a point: the common case, at once
+        return
     from .cspace import DiscObstacle
 
     if isinstance(goal, DiscObstacle):

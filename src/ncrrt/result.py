@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -110,6 +110,19 @@ class PlanResult:
     extras: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
     #: values computed on first use (clearance, the node nearest the goal)
     _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    @classmethod
+    def _fresh(cls, **values: Any) -> PlanResult:
+        """A result from plan()'s own, already checked values (every field but the
+        defaults it leaves), without the frozen dataclass's per-field ``__setattr__``:
+        what building a result cost per plan was mostly that."""
+        obj = cls.__new__(cls)
+        d = obj.__dict__
+        d.update(_DEFAULTS)
+        d.update(values)
+        d["extras"] = values.get("extras", {})
+        d["_cache"] = {}
+        return obj
 
     def __post_init__(self) -> None:
         if not isinstance(self.status, Status):  # a label or a number
@@ -251,3 +264,7 @@ class PlanResult:
             out["nodes2"] = self.nodes2.tolist()
             out["parents2"] = self.parents2.tolist()
         return out
+
+
+#: the plain defaults of PlanResult's fields (those with a default value, not a factory)
+_DEFAULTS = {f.name: f.default for f in fields(PlanResult) if f.default is not MISSING}

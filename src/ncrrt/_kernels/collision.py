@@ -18,7 +18,7 @@ import math
 
 from numba import njit
 
-from .._config import JIT_LEAF, JIT_NORC
+from .._config import JIT_INNER, JIT_LEAF, JIT_NORC
 from ..codes import C_CELLS_CHECKED
 
 #: A motion that comes within ``touch_margin(cols, rows)`` cells of a blocked cell or of
@@ -91,7 +91,7 @@ def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
     return _bands_free(blocked, x0, y0, x1, y1, e, W, H, steep, counts)
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_INNER)
 def _bands_free(blocked, u0, v0, u1, v1, e, nu, nv, transposed, counts):
     """`grid_motion_free`'s walk, with v the axis across the bands (|v1 - v0| <= |u1 -
     u0|) and u the axis along them: v = row and u = column, or the other way round when

@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .._config import JIT_INLINE, JIT_INLINE_NRT, JIT_LEAF, JIT_NORC
+from .._config import JIT_INLINE, JIT_INLINE_NRT, JIT_INNER, JIT_LEAF, JIT_NORC
 from . import alloc
 
 NN_BUCKET = 16  # points per leaf
@@ -162,7 +162,7 @@ def nn_query(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period)
     return nn_query_flat(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_INNER)
 def nn_query_flat(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack):
     """`nn_query` in a flat space (no circular axes)."""
     d = q.shape[0]
@@ -266,7 +266,7 @@ def _arc_bound(qj, a, b, per):
     return max(0.0, min(u - (b - a), per - u))
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_INNER)
 def nn_query_wrapped(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period):
     """`nn_query` on a space with circular axes."""
     d = q.shape[0]

@@ -505,22 +505,20 @@ def run_loop(run):
 
 
 @njit(**JIT)
-def entry1(*args):
-    """The entry of every one-tree family: make_run(*args), bind, the family's loop (at
-    ``ip[L_LOOP]``), the path: (out, path, length, tree size, tree2 size)."""
+def entry(*args):
+    """The entry of every family: make_run(*args), bind, the family's loop (at
+    ``ip[L_LOOP]``), the path: (out, path, length, tree size, tree2 size). The path is
+    the tree path to the goal node, or for a two-tree run (tree2 larger than the
+    one-row stub a one-tree run gets) the joined path. One entry for both kinds, so a
+    second family compiles only its loop and moves."""
     run = make_run(*args)
     ref = ref_of(run)
     run_loop(ref)
-    path, length = tree_path(ref.tree, ref.out[O_GOAL_NODE])
+    join = ref.out[O_JOIN] if ref.tree2.nodes.shape[0] > 1 else -1
+    path, length = joined_path(ref.tree, ref.out[O_GOAL_NODE], ref.tree2, join)
     # `run` read last: it owns the arrays `ref` points at, alive to here
     return run.out, path, length, run.tree.meta[0], run.tree2.meta[0]
 
 
-@njit(**JIT)
-def entry2(*args):
-    """The entry of every two-tree family: as `entry1`, with the joined path."""
-    run = make_run(*args)
-    ref = ref_of(run)
-    run_loop(ref)
-    path, length = joined_path(ref.tree, ref.out[O_GOAL_NODE], ref.tree2, ref.out[O_JOIN])
-    return run.out, path, length, run.tree.meta[0], run.tree2.meta[0]
+#: the entries of one- and two-tree families: the same compiled entry
+entry1 = entry2 = entry

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from .._config import JIT_INLINE, JIT_RECORD
+from .._config import JIT_INNER, JIT_RECORD
 from ..codes import EXHAUSTED, FALLBACK
 from .callee import call_sampler
 from .rng import next_double
@@ -33,7 +33,7 @@ S_NDATA = 8
 N_SLOT = 9
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_INNER)
 def call_slot(ctx, sched_i, sfp, sip, sdata, slot):
     """Run slot `slot`'s sampler on context `ctx` (its parameters set first)."""
     ctx[X_FP] = sfp.ctypes.data + 8 * sched_i[slot, S_FP]

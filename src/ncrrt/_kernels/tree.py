@@ -13,7 +13,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit, types
 
-from .._config import CFUNC_MOVE, JIT_INLINE_NRT, JIT_RECORD
+from .._config import CFUNC_MOVE, JIT_RECORD, JIT_RECORD_NRT
 from ..codes import (
     C_EXTEND_ADVANCED,
     C_EXTEND_REACHED,
@@ -57,7 +57,7 @@ T_N = 0
 T_BEST = 1
 
 
-@njit(**JIT_INLINE_NRT)
+@njit(**JIT_RECORD_NRT)
 def make_tree(nodes, parents, period):
     """A Tree over the output arrays `nodes` and `parents`, with its index allocated, in a
     space with axis periods `period` (``world.period``)."""

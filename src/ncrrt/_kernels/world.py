@@ -30,7 +30,7 @@ from collections import namedtuple
 import numpy as np
 from numba import carray, njit
 
-from .._config import JIT_INLINE, JIT_INLINE_NRT, JIT_IR_INLINE, JIT_LEAF, JIT_RECORD
+from .._config import JIT_INLINE, JIT_INNER, JIT_IR_INLINE, JIT_LEAF, JIT_RECORD, JIT_RECORD_NRT
 from ..codes import (
     ADVANCED,
     C_MOTION_CHECKS,
@@ -383,7 +383,7 @@ def goal_slack(world):
 
 
 # ---------------------------------------------------------------- sampler context
-@njit(**JIT_INLINE)
+@njit(**JIT_INNER)
 def fill_context(ctx, world, nodes, goal, rng, out, info):
     """Write the addresses and sizes of the run's arrays into `ctx` (once per run)."""
     fill_world(ctx, world)
@@ -395,7 +395,7 @@ def fill_context(ctx, world, nodes, goal, rng, out, info):
     ctx[X_INFO] = info.ctypes.data
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_INNER)
 def fill_world(ctx, world):
     """Write the addresses and sizes of `world`'s arrays into `ctx`."""
     d = world.lo.shape[0]
@@ -493,7 +493,7 @@ def world_data(world):
     return world.wf[W_PERIOD + int(world.wf[W_NPER]) :]
 
 
-@njit(**JIT_INLINE_NRT)
+@njit(**JIT_RECORD_NRT)
 def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows, d, moves=None):
     """The `World` of a run, its scratch space allocated: `kind`, `blocked`, `wf`, `lo`,
     `hi`, `check` as `plan` packs them, `kaddr` the kind's entry (`kinds.entry_address`),
