@@ -36,6 +36,8 @@ from numba import njit
 
 from . import codes
 from ._config import JIT
+from ._kernels.car import P_R, car_canon, car_motion_free, car_off, car_path
+from ._kernels.curves import path_point
 from ._kernels.kinds import entry_address
 from ._kernels.rng import next_double
 from ._kernels.world import dist2, make_world, motion_free, wrap_coord, wrap_delta
@@ -246,6 +248,214 @@ def simplify_kernel(
     return p
 
 
+# ---------------------------------------------------------------- car spaces
+# On a DubinsSpace or ReedsSheppSpace (`ncrrt.car`) an edge is the car's cheapest curve
+# between its two configurations (`ncrrt._kernels.car.car_path`), so the three moves work
+# on curves: shortcut points are drawn by arc length along the curves, a shortcut or a
+# skipped vertex is kept when its curves are free (the certified check along the curve,
+# `car_motion_free`) and cost less than the curves they replace (the space's metric:
+# forward length + reverse_cost x reverse length + cusp_penalty x cusps), and smoothing
+# splits each curve at its middle and moves a vertex only when that lowers the cost.
+
+
+@njit(**JIT)
+def _car_cost(data, a, b):
+    """The cost of the car's curve from pose a to pose b (the space's metric)."""
+    return car_path(data, a[0], a[1], a[2], b[0], b[1], b[2])[7]
+
+
+@njit(**JIT)
+def _car_len(data, a, b):
+    """The arc length of the car's curve from pose a to pose b."""
+    return car_path(data, a[0], a[1], a[2], b[0], b[1], b[2])[6]
+
+
+@njit(**JIT)
+def _car_at(data, lo, a, b, s, out):
+    """The pose at arc length `s` along the curve a -> b into `out` (heading in range)."""
+    w, l0, l1, l2, l3, l4, length, _ = car_path(data, a[0], a[1], a[2], b[0], b[1], b[2])
+    r = data[car_off(data) + P_R]
+    x, y, th, _ = path_point(a[0], a[1], a[2], r, w, l0, l1, l2, l3, l4, min(s, length))
+    out[0] = x
+    out[1] = y
+    out[2] = car_canon(th, lo[2])
+
+
+@njit(**JIT)
+def _car_reduce(data, blocked, org, inv, lo, hi, p, q, counts):
+    """Vertex reduction along curves: from each kept vertex, the farthest later vertex
+    whose curve from it is free and costs no more than the curves it replaces."""
+    m = p.shape[0]
+    cum = np.zeros(m)  # the path's cost up to each vertex
+    for t in range(1, m):
+        cum[t] = cum[t - 1] + _car_cost(data, p[t - 1], p[t])
+    keep = np.zeros(m, dtype=np.bool_)
+    keep[0] = True
+    i = 0
+    while i < m - 1:
+        j = m - 1
+        while j > i + 1:
+            cheaper = _car_cost(data, p[i], p[j]) <= cum[j] - cum[i]
+            if cheaper and car_motion_free(data, blocked, org, inv, lo, hi, p[i], p[j], q, counts):
+                break
+            j -= 1
+        keep[j] = True
+        i = j
+    return p[keep].copy()
+
+
+@njit(**JIT)
+def _car_total(data, p):
+    s = 0.0
+    for i in range(1, p.shape[0]):
+        s += _car_cost(data, p[i - 1], p[i])
+    return s
+
+
+@njit(**JIT)
+def _car_shortcut(data, blocked, org, inv, lo, hi, p, rng, attempts, q, counts):
+    """`attempts` random shortcuts along the curves of `p`: two points drawn by arc
+    length, the curve between them kept when it and the two curves joining it to the
+    path are free and cost less than the part of the path they replace."""
+    a = np.empty(3)
+    b = np.empty(3)
+    for _ in range(attempts):
+        m = p.shape[0]
+        if m < 3:
+            break
+        cum = np.zeros(m)
+        for i in range(1, m):
+            cum[i] = cum[i - 1] + _car_len(data, p[i - 1], p[i])
+        total = cum[m - 1]
+        s1 = next_double(rng) * total
+        s2 = next_double(rng) * total
+        if s2 < s1:
+            s1, s2 = s2, s1
+        i = 0
+        while i < m - 2 and cum[i + 1] <= s1:
+            i += 1
+        j = i
+        while j < m - 2 and cum[j + 1] <= s2:
+            j += 1
+        if i == j:
+            continue
+        skip_a = s1 - cum[i] <= 0.0
+        skip_b = s2 >= cum[j + 1]
+        _car_at(data, lo, p[i], p[i + 1], s1 - cum[i], a)
+        _car_at(data, lo, p[j], p[j + 1], s2 - cum[j], b)
+        if skip_a:
+            a[:] = p[i]
+        if skip_b:
+            b[:] = p[j + 1]
+        old = 0.0
+        for t in range(i, j + 1):
+            old += _car_cost(data, p[t], p[t + 1])
+        new = _car_cost(data, a, b)
+        if not skip_a:
+            new += _car_cost(data, p[i], a)
+        if not skip_b:
+            new += _car_cost(data, b, p[j + 1])
+        if new >= old * (1.0 - 1e-12):
+            continue
+        if not skip_a and not car_motion_free(data, blocked, org, inv, lo, hi, p[i], a, q, counts):
+            continue
+        if not car_motion_free(data, blocked, org, inv, lo, hi, a, b, q, counts):
+            continue
+        if not skip_b and not car_motion_free(
+            data, blocked, org, inv, lo, hi, b, p[j + 1], q, counts
+        ):
+            continue
+        n_new = (i + 1) + (0 if skip_a else 1) + (0 if skip_b else 1) + (m - j - 1)
+        out = np.empty((n_new, 3))
+        r = 0
+        for t in range(i + 1):
+            out[r] = p[t]
+            r += 1
+        if not skip_a:
+            out[r] = a
+            r += 1
+        if not skip_b:
+            out[r] = b
+            r += 1
+        for t in range(j + 1, m):
+            out[r] = p[t]
+            r += 1
+        p = out
+    return p
+
+
+@njit(**JIT)
+def _car_smooth(data, blocked, org, inv, lo, hi, period, p, rounds, q, counts):
+    """`rounds` of: split each curve at its middle (the halves are the same curve), then
+    move each interior vertex to (a + 2 b + c) / 4 of its neighbours (headings the
+    shortest way round) when both new curves are free and cost less."""
+    t = np.empty(3)
+    for _ in range(rounds):
+        m = p.shape[0]
+        out = np.empty((2 * m - 1, 3))
+        r = 0
+        for i in range(m - 1):
+            out[r] = p[i]
+            r += 1
+            _car_at(data, lo, p[i], p[i + 1], 0.5 * _car_len(data, p[i], p[i + 1]), t)
+            old = _car_cost(data, p[i], p[i + 1])
+            if _car_cost(data, p[i], t) + _car_cost(data, t, p[i + 1]) <= old * (1.0 + 1e-12):
+                out[r] = t
+                r += 1
+        out[r] = p[m - 1]
+        r += 1
+        p = out[:r].copy()
+        for i in range(1, p.shape[0] - 1):
+            for k in range(3):
+                if k == 2:
+                    u = wrap_delta(p[i - 1, k] - p[i, k], period) + wrap_delta(
+                        p[i + 1, k] - p[i, k], period
+                    )
+                    t[k] = wrap_coord(p[i, k] + 0.25 * u, lo[2], period)
+                else:
+                    t[k] = 0.25 * (p[i - 1, k] + 2.0 * p[i, k] + p[i + 1, k])
+            old = _car_cost(data, p[i - 1], p[i]) + _car_cost(data, p[i], p[i + 1])
+            if _car_cost(data, p[i - 1], t) + _car_cost(data, t, p[i + 1]) >= old:
+                continue
+            free = car_motion_free(data, blocked, org, inv, lo, hi, p[i - 1], t, q, counts)
+            if free and car_motion_free(data, blocked, org, inv, lo, hi, t, p[i + 1], q, counts):
+                p[i] = t
+    return p
+
+
+@njit(**JIT)
+def car_simplify_kernel(
+    data, blocked, org, inv, lo, hi, path, rng, attempts, reduce, rounds, counts
+):
+    """`simplify_kernel` for a car space's path (m, 3): the same three moves on curves
+    (the comment above)."""
+    q = np.empty(3)
+    p = path.copy()
+    if p.shape[0] < 3:
+        return p
+    if reduce:
+        p = _car_reduce(data, blocked, org, inv, lo, hi, p, q, counts)
+    for _ in range(MAX_ROUNDS):
+        before = _car_total(data, p)
+        p = _car_shortcut(data, blocked, org, inv, lo, hi, p, rng, attempts, q, counts)
+        if reduce:
+            p = _car_reduce(data, blocked, org, inv, lo, hi, p, q, counts)
+        if not _car_total(data, p) < before * (1.0 - 1e-9) or attempts == 0:
+            break
+    if rounds > 0:
+        p = _car_smooth(data, blocked, org, inv, lo, hi, hi[2] - lo[2], p, rounds, q, counts)
+    return p
+
+
+def _car_simplify(sp: Any, p: np.ndarray, state: np.ndarray, opts: tuple) -> np.ndarray:
+    """`simplify` on a car space (the comment above)."""
+    counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
+    p = np.ascontiguousarray(sp.canonical(p), dtype=float)
+    return car_simplify_kernel(
+        sp._data, sp._blocked, sp._org, sp._inv, sp.lo, sp.hi, p, state, *opts, counts
+    )
+
+
 #: simplify's options, as ``plan(simplify={...})`` may give them.
 OPTIONS = ("seed", "shortcuts", "vertex_reduction", "smooth", "smooth_rounds", "resolution")
 
@@ -352,6 +562,8 @@ def simplify(
         return p.copy()
     opts = (int(shortcuts), bool(vertex_reduction), int(smooth_rounds) if smooth else 0)
     state = rng_state(resolve_seed(seed))
+    if getattr(sp, "kind", None) in codes.CAR_KINDS:  # shortcuts along curves, by cost
+        return _car_simplify(sp, p, state, opts)
     counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
     flags = np.zeros(4, dtype=np.int64)
     errors: list[BaseException] = []

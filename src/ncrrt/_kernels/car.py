@@ -81,8 +81,8 @@ from .cspace import (
 )
 from .curves import STEER, dubins_path, path_point, rs_path
 from .link import MoveTable, deref, stable_cfunc, vec
-from .nn import NN_AX, NN_LEAF, NN_LEFT, NN_RIGHT, _arc_bound, nn_insert
-from .tree import make_tree
+from .nn import NN_AX, NN_LEAF, NN_LEFT, NN_RIGHT, _arc_bound, nn_insert, nn_knearest, nn_radius
+from .tree import make_tree, nearest
 from .world import (
     LK_CONNECT,
     LK_EXTEND,
@@ -97,6 +97,7 @@ from .world import (
     X_LEN,
     X_SPEC,
     make_world,
+    motion_free,
     pdist2,
     world_data,
     world_from_ctx,
@@ -292,23 +293,52 @@ def car_clearance(data, blocked, org, inv, q, cap):
 
 @njit(**JIT_NORC)
 def car_curve_free(
-    data, blocked, org, inv, lo, hi, ax, ay, ath, w, l0, l1, l2, l3, l4, length, q, counts
+    data,
+    blocked,
+    org,
+    inv,
+    lo,
+    hi,
+    ax,
+    ay,
+    ath,
+    w,
+    l0,
+    l1,
+    l2,
+    l3,
+    l4,
+    length,
+    q,
+    counts,
+    end=False,
 ):
     """The certified check of the curve (w, l0..l4) from pose a (module docs). `q` is
     float64[3] scratch. Both ends must lie within the map's bounds; the start pose is
     checked exactly, every later one is certified by the clearance it is driven from.
-    Each clearance evaluation counts a point check."""
+    With `end` the start is known to be free (a tree node) and the end pose is checked
+    exactly instead, first: a curve that ends in an obstacle is refused at once (the
+    same answer: the certified steps would refuse it too). Each clearance evaluation
+    counts a point check."""
     o = car_off(data)
     r = data[o + P_R]
-    ex, ey, _, _ = path_point(ax, ay, ath, r, w, l0, l1, l2, l3, l4, length)
+    ex, ey, eth, _ = path_point(ax, ay, ath, r, w, l0, l1, l2, l3, l4, length)
     if not (_inside(lo, hi, ax, ay) and _inside(lo, hi, ex, ey)):
+        return False
+    if end:
+        q[0] = ex
+        q[1] = ey
+        q[2] = eth
+    else:
+        q[0] = ax
+        q[1] = ay
+        q[2] = ath
+    counts[C_POINT_CHECKS] += 1
+    if robot_hits(WORLD_FOOTPRINT, data, blocked, org, inv, q, counts):
         return False
     q[0] = ax
     q[1] = ay
     q[2] = ath
-    counts[C_POINT_CHECKS] += 1
-    if robot_hits(WORLD_FOOTPRINT, data, blocked, org, inv, q, counts):
-        return False
     segs = (l0, l1, l2, l3, l4)
     minc = data[H_MINC]
     s = 0.0
@@ -352,6 +382,9 @@ def _canon(th, lo):
     return v if v < lo + TWO_PI else lo
 
 
+car_canon = _canon  # for the car simplifier (`ncrrt.simplify`)
+
+
 @njit(**JIT_NORC)
 def car_extend(data, blocked, org, inv, lo, hi, blk, q, counts):
     """EXTEND's steer and motion check from tree node a = blk[B_A:] toward target b =
@@ -387,9 +420,27 @@ def car_extend(data, blocked, org, inv, lo, hi, blk, q, counts):
         free = car_curve_free(
             data, blocked, org, inv, lo, hi, nx, ny, nth, w, l0, l1, l2, l3, l4, length, q, counts
         )
-    else:
+    else:  # from tree node a, free already: its new end is checked exactly instead
         free = car_curve_free(
-            data, blocked, org, inv, lo, hi, ax, ay, ath, w, l0, l1, l2, l3, l4, length, q, counts
+            data,
+            blocked,
+            org,
+            inv,
+            lo,
+            hi,
+            ax,
+            ay,
+            ath,
+            w,
+            l0,
+            l1,
+            l2,
+            l3,
+            l4,
+            length,
+            q,
+            counts,
+            True,
         )
     if not free:
         return TRAPPED
@@ -691,6 +742,236 @@ def car_connect(world, tree, target, step, goal, src, new, rev):
             return TRAPPED, last
         last = i
         near = i
+
+
+# ---------------------------------------------------------------- RRT* on car worlds
+# rrt-star (`ncrrt.families.rrt_star`) hands its insertion here on car worlds: the same
+# four steps, with the curve cost in place of the Euclidean distance (a one-tree family:
+# the start tree's direction, cost(parent -> child)).
+
+
+@njit(**JIT_RECORD)
+def _star_cost(wa, blk, a, b):
+    """cost(a -> b), the curve cost of the world whose context is at `wa`."""
+    for j in range(3):
+        blk[B_A + j] = a[j]
+        blk[B_B + j] = b[j]
+    blk[B_REV] = 0.0
+    return _cost_at(wa, blk)
+
+
+@njit(**JIT_RECORD)
+def _star_link(first, nxt, i, parent):
+    nxt[i] = first[parent]
+    first[parent] = i
+
+
+@njit(**JIT_RECORD)
+def _star_unlink(first, nxt, i, parent):
+    c = first[parent]
+    if c == i:
+        first[parent] = nxt[i]
+        return
+    while c >= 0:
+        if nxt[c] == i:
+            nxt[c] = nxt[i]
+            return
+        c = nxt[c]
+
+
+@njit(**JIT_RECORD)
+def _star_shift(cost, first, nxt, stack, root, delta):
+    """Add `delta` to the cost of every node below `root` (its edges keep their costs)."""
+    top = 0
+    c = first[root]
+    while c >= 0:
+        stack[top] = c
+        top += 1
+        c = nxt[c]
+    while top > 0:
+        top -= 1
+        v = stack[top]
+        cost[v] += delta
+        c = first[v]
+        while c >= 0:
+            stack[top] = c
+            top += 1
+            c = nxt[c]
+
+
+@njit(**JIT_RECORD)
+def car_star_costs(world, tree, cost, first, nxt, stack):
+    """cost[v] = cost[parent v] + cost(parent v -> v) by the curve cost, for every node
+    below the root, parents first (a resumed tree; `first`, `nxt` its children lists)."""
+    wa = np.int64(world.wctx.ctypes.data)
+    blk = _block(wa)
+    cost[0] = 0.0
+    top = 0
+    c = first[0]
+    while c >= 0:
+        stack[top] = c
+        top += 1
+        c = nxt[c]
+    while top > 0:
+        top -= 1
+        v = stack[top]
+        p = tree.parents[v]
+        cost[v] = cost[p] + _star_cost(wa, blk, tree.nodes[p], tree.nodes[v])
+        c = first[v]
+        while c >= 0:
+            stack[top] = c
+            top += 1
+            c = nxt[c]
+
+
+@njit(**JIT_RECORD)
+def car_star_insert(
+    run, tree, target, step, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode, scan
+):
+    """One RRT* insertion on a car world (`ncrrt.families.rrt_star.insert`'s steps):
+
+    1. x_near: the node nearest `target` by the curve cost (the car nearest move); x_new
+       `step` along the curve x_near -> target (REACHED when that curve is no longer),
+       the curve checked (`car_extend`);
+    2. the near set: radius mode, every node x with cost(x -> x_new) <= r_n (choose-parent)
+       or cost(x_new -> x) <= r_n (rewire), r_n = min(gamma (log n / n)^(1/3), step); the
+       candidates are the nodes within the Euclidean radius over (x, y, heading) that
+       bounds those costs (cost >= min(1, reverse_cost) max(|dxy|, r |dheading|)),
+       found by the k-d index (or a scan, `scan`). k mode: the k nodes nearest by that
+       Euclidean distance;
+    3. choose-parent: the least cost[x] + cost(x -> x_new) over a free curve x -> x_new;
+    4. rewire: a near node x takes x_new as its parent when c + cost(x_new -> x) is less
+       than its cost and the curve x_new -> x is free; its subtree's costs shift by the
+       same amount.
+
+    Returns (index of the new node or -1, REACHED / ADVANCED / 0), as `insert` does."""
+    world = run.world
+    counts = world.counts
+    src = run.src
+    new = run.new
+    x_near = nearest(world, tree, target)  # the car move: fixes the tree on first use
+    car_rev(world, tree)  # OP_MOTION: the start tree's direction
+    for j in range(3):
+        src[j] = tree.nodes[x_near, j]
+    if pdist2(tree.period, src, target) == 0.0:
+        counts[C_EXTEND_TRAPPED] += 1
+        return -1, 0
+    n = tree.meta[0]
+    if n >= tree.nodes.shape[0]:
+        counts[C_EXTEND_TRAPPED] += 1
+        return -1, 0
+    wa = np.int64(world.wctx.ctypes.data)
+    blk = _block(wa)
+    for j in range(3):
+        blk[B_A + j] = src[j]
+        blk[B_B + j] = target[j]
+    blk[B_STEP] = step
+    blk[B_REV] = 0.0
+    rc = call_kind(world.kaddr, wa, OP_CAR_EXTEND, blk.ctypes.data, 0)
+    if rc == TRAPPED:
+        counts[C_EXTEND_TRAPPED] += 1
+        return -1, 0
+    for j in range(3):
+        new[j] = blk[B_OUT + j]
+    data = world_data(world)
+    o = car_off(data)
+    rt = data[o + P_R]
+    lbf = data[o + P_LB]
+    if mode == 0:
+        r = gamma * (math.log(n) / n) ** (1.0 / 3.0)
+        if r > step:
+            r = step
+        re = r / lbf * math.sqrt(1.0 + 1.0 / (rt * rt))
+        if scan:
+            m = 0
+            for x in range(n):
+                dd = pdist2(tree.period, tree.nodes[x], new)
+                if dd <= re * re:
+                    near[m] = x
+                    near_d[m] = dd
+                    m += 1
+        else:
+            m = nn_radius(
+                tree.nn_i,
+                tree.nn_f,
+                tree.leaf_i,
+                tree.leaf_p,
+                tree.nn_meta,
+                tree.nodes,
+                n,
+                new,
+                re * re,
+                tree.period,
+                tree.stack,
+                near,
+                near_d,
+            )
+    else:
+        r = math.inf
+        kk = int(math.ceil(k_rrt * math.log(n)))
+        if kk < 1:
+            kk = 1
+        m = nn_knearest(
+            tree.nn_i,
+            tree.nn_f,
+            tree.leaf_i,
+            tree.leaf_p,
+            tree.nn_meta,
+            tree.nodes,
+            n,
+            new,
+            kk,
+            tree.period,
+            tree.stack,
+            near,
+            near_d,
+        )
+    parent = x_near
+    c_min = cost[x_near] + _star_cost(wa, blk, src, new)
+    for a in range(m):
+        x = near[a]
+        if x == x_near or cost[x] >= c_min:
+            continue
+        px = tree.nodes[x]
+        lb = _point_lb(lbf, rt, new[0], new[1], new[2], px[0], px[1], px[2])
+        if lb > r or cost[x] + lb >= c_min:
+            continue
+        e = _star_cost(wa, blk, px, new)
+        if e > r:
+            continue
+        c = cost[x] + e
+        if c < c_min and motion_free(world, px, new):
+            c_min = c
+            parent = x
+    i = car_tree_add(tree, parent, new, run.goal, wa)
+    cost[i] = c_min
+    first[i] = -1
+    _star_link(first, nxt, i, parent)
+    if rc == REACHED:
+        counts[C_EXTEND_REACHED] += 1
+    else:
+        counts[C_EXTEND_ADVANCED] += 1
+    pn = tree.nodes[i]
+    for a in range(m):
+        x = near[a]
+        if x == parent or cost[x] <= c_min:
+            continue
+        px = tree.nodes[x]
+        lb = _point_lb(lbf, rt, new[0], new[1], new[2], px[0], px[1], px[2])
+        if lb > r or c_min + lb >= cost[x]:
+            continue
+        e = _star_cost(wa, blk, pn, px)
+        if e > r:
+            continue
+        c = c_min + e
+        if c < cost[x] and motion_free(world, pn, px):
+            _star_unlink(first, nxt, x, tree.parents[x])
+            tree.parents[x] = i
+            _star_link(first, nxt, x, i)
+            delta = c - cost[x]
+            cost[x] = c
+            _star_shift(cost, first, nxt, stack, x, delta)
+    return i, rc
 
 
 # ---------------------------------------------------------------- the moves, by address

@@ -53,6 +53,7 @@ import numpy as np
 from numba import njit
 
 from .._config import JIT, JIT_RECORD, JIT_RECORD_NRT
+from .._kernels.car import car_star_costs, car_star_insert
 from .._kernels.nn import nn_knearest, nn_radius
 from .._kernels.run import (
     L_GOAL_FN,
@@ -91,7 +92,9 @@ from ..codes import (
     EXACT_SOLUTION,
     REACHED,
     TIMEOUT,
+    WORLD_DUBINS,
     WORLD_GRID,
+    WORLD_REEDS_SHEPP,
 )
 from ..params import Param
 from .base import Family, loop_slots
@@ -331,6 +334,11 @@ def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rr
     new node or -1, REACHED when it lies on `target` else ADVANCED / 0)."""
     world = run.world
     step = run.fp[L_STEP]
+    if world.kind == WORLD_DUBINS or world.kind == WORLD_REEDS_SHEPP:
+        # car worlds: curve costs, steering and near sets (ncrrt._kernels.car)
+        return car_star_insert(
+            run, tree, target, step, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode, scan
+        )
     src = run.src
     new = run.new
     d = target.shape[0]
@@ -476,6 +484,8 @@ def loop(run):
         _link(first, nxt, i, tree.parents[i])
     cost[0] = 0.0
     _propagate(tree, cost, first, nxt, stack, 0)
+    if world.kind == WORLD_DUBINS or world.kind == WORLD_REEDS_SHEPP:  # curve costs
+        car_star_costs(world, tree, cost, first, nxt, stack)
     n_goals = 0
     for i in range(n):
         if in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
