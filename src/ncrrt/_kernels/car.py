@@ -81,7 +81,17 @@ from .cspace import (
 )
 from .curves import STEER, dubins_path, path_point, rs_path
 from .link import MoveTable, deref, stable_cfunc, vec
-from .nn import NN_AX, NN_LEAF, NN_LEFT, NN_RIGHT, _arc_bound, nn_insert, nn_knearest, nn_radius
+from .nn import (
+    NN_AX,
+    NN_BUCKET,
+    NN_LEAF,
+    NN_LEFT,
+    NN_RIGHT,
+    _arc_bound,
+    nn_insert,
+    nn_knearest,
+    nn_radius,
+)
 from .tree import make_tree, nearest
 from .world import (
     LK_CONNECT,
@@ -126,6 +136,8 @@ B_RES = 12
 BLK = 16
 NEAR = 3  # cells around the footprint searched for the exact clearance near walls
 LB_SLACK = 1.0 - 1e-9  # the lower bound, shrunk for rounding: never prunes the best
+LB_ABS = 1e-10  # and less this many turning radii (the curve kernels snap segments
+# shorter than 1e-12 r to 0, so a tiny curve's length can be a few 1e-16 below its bound)
 T_CAR = 3  # tree.meta[T_CAR]: 0 not yet seen by a car move, 1 start tree, 2 goal tree
 F_WCTX = 1  # tree.fmeta[F_WCTX]: the world context's address (for tree_add)
 W_REV = 1  # world.pmeta[W_REV]: 1 while a goal tree is being grown (OP_MOTION reversed)
@@ -520,6 +532,12 @@ def _block(wctx_addr):
 
 
 @njit(**JIT_RECORD)
+def _lb_block(wctx_addr):
+    """Scratch for a leaf's bounds in `car_nearest`: ``world.spec`` after the block."""
+    return vec(_load_i64(wctx_addr + 8 * X_SPEC) + 8 * BLK, NN_BUCKET)
+
+
+@njit(**JIT_RECORD)
 def _goal_cost(wctx_addr, blk, p, goal, rev):
     for j in range(3):
         blk[B_A + j] = p[j]
@@ -600,11 +618,36 @@ def length_lb(e, phi, r):
 
 
 @njit(**JIT_RECORD)
+def lateral_lb(h, r):
+    """A lower bound on the length of any path of turning radius r (reversing allowed)
+    that ends `h` to the side of its start's heading line: after arc length s the
+    heading has turned at most s / r, so the side speed |sin| is at most
+    sin(min(s / r, pi / 2)), and the side reach of length L at most r (1 - cos(L / r))
+    up to L = pi r / 2, then r + (L - pi r / 2). Inverted: L >= r acos(1 - h / r) for
+    h <= r, else pi r / 2 + h - r. Driven backwards a path is one of the same kind from
+    its end, so the end's heading line bounds it too. (acos(1 - x) is computed as
+    2 asin(sqrt(x / 2)), exact to rounding for small x.)"""
+    if h <= r:
+        return 2.0 * r * math.asin(min(1.0, math.sqrt(0.5 * h / r)))
+    return 0.5 * math.pi * r + (h - r)
+
+
+@njit(**JIT_RECORD)
 def _point_lb(lbf, r, qx, qy, qth, x, y, th):
+    """A lower bound on the cost between poses q and (x, y, th), either way round:
+    `length_lb` and `lateral_lb` from either end's heading line, times
+    min(1, reverse_cost), shrunk for rounding."""
     dth = abs(th - qth)
     if dth > math.pi:
         dth = abs(dth - TWO_PI * math.floor(dth / TWO_PI + 0.5))
-    return lbf * length_lb(math.hypot(x - qx, y - qy), dth, r) * LB_SLACK
+    dx = x - qx
+    dy = y - qy
+    lb = length_lb(math.hypot(dx, dy), dth, r)
+    h = max(
+        abs(math.cos(qth) * dy - math.sin(qth) * dx), abs(math.cos(th) * dy - math.sin(th) * dx)
+    )
+    lb = max(lb, lateral_lb(h, r))
+    return lbf * (lb * LB_SLACK - LB_ABS * r)
 
 
 @njit(**JIT_RECORD)
@@ -640,6 +683,7 @@ def car_nearest(world, tree, q, rev):
     nn_i = tree.nn_i
     nn_f = tree.nn_f
     stack = tree.stack
+    lbs = _lb_block(wa)
     stack[0, 0] = 0.0
     stack[0, 1] = 0.0
     top = 1
@@ -654,11 +698,11 @@ def car_nearest(world, tree, q, rev):
             gx = max(nn_f[a, 1] - q[0], 0.0, q[0] - nn_f[a, 4])
             gy = max(nn_f[a, 2] - q[1], 0.0, q[1] - nn_f[a, 5])
             gt = _arc_bound(q[2], nn_f[a, 3], nn_f[a, 6], TWO_PI)
-            da = lbf * length_lb(math.hypot(gx, gy), gt, r) * LB_SLACK
+            da = lbf * (length_lb(math.hypot(gx, gy), gt, r) * LB_SLACK - LB_ABS * r)
             gx = max(nn_f[b, 1] - q[0], 0.0, q[0] - nn_f[b, 4])
             gy = max(nn_f[b, 2] - q[1], 0.0, q[1] - nn_f[b, 5])
             gt = _arc_bound(q[2], nn_f[b, 3], nn_f[b, 6], TWO_PI)
-            db = lbf * length_lb(math.hypot(gx, gy), gt, r) * LB_SLACK
+            db = lbf * (length_lb(math.hypot(gx, gy), gt, r) * LB_SLACK - LB_ABS * r)
             if db < da:
                 a, b = b, a
                 da, db = db, da
@@ -674,15 +718,24 @@ def car_nearest(world, tree, q, rev):
             continue
         slot = nn_i[node, NN_LEAF]
         lp = tree.leaf_p
-        for t in range(tree.leaf_i[slot, 0]):
-            x = lp[slot, t, 0]
-            y = lp[slot, t, 1]
-            th = lp[slot, t, 2]
-            if _point_lb(lbf, r, q[0], q[1], q[2], x, y, th) > bestd:
-                continue
-            blk[B_A] = x
-            blk[B_A + 1] = y
-            blk[B_A + 2] = th
+        cnt = tree.leaf_i[slot, 0]
+        for t in range(cnt):
+            lbs[t] = _point_lb(
+                lbf, r, q[0], q[1], q[2], lp[slot, t, 0], lp[slot, t, 1], lp[slot, t, 2]
+            )
+        while True:  # the leaf's points by increasing bound, while one may be nearer
+            t = -1
+            lo_b = math.inf
+            for u in range(cnt):
+                if lbs[u] < lo_b:
+                    lo_b = lbs[u]
+                    t = u
+            if t < 0 or lo_b > bestd:
+                break
+            lbs[t] = math.inf
+            blk[B_A] = lp[slot, t, 0]
+            blk[B_A + 1] = lp[slot, t, 1]
+            blk[B_A + 2] = lp[slot, t, 2]
             c = _cost_at(wa, blk)
             idx = tree.leaf_i[slot, 1 + t]
             if c < bestd or (c == bestd and idx < best):
