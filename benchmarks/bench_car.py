@@ -1,9 +1,10 @@
 """Car scenarios: ncrrt against OMPL 2.0.1, and the cost of one Reeds-Shepp iteration.
 
-Run by hand: python benchmarks/bench_car.py [--trials 10] [--time 5] [--part both]
+Run by hand: python benchmarks/bench_car.py [--trials 30] [--time 5] [--part both]
+[--planners rrt-connect,bridge-connect]
 
 1. Equal time budget on each car scenario (src/ncrrt/scenarios/car-*.json): ncrrt's car
-   planners (``--planners``, default rrt-connect) against OMPL's RRT and RRTConnect on
+   planners (``--planners``, default rrt-connect and bridge-connect) against OMPL's RRT and RRTConnect on
    OMPL's DubinsStateSpace / ReedsSheppStateSpace (same turning radius, bounds, start,
    goal and range = the scenario's step), with a Python validity checker, the way a
    Python user runs OMPL: ``checker(state)`` calls the same exact footprint test
@@ -168,9 +169,13 @@ def iteration_cost(seeds: int, k: int) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--trials", type=int, default=10)
+    ap.add_argument("--trials", type=int, default=30)
     ap.add_argument("--time", type=float, default=5.0, help="seconds per run")
-    ap.add_argument("--planners", default="rrt-connect", help="ncrrt planners, comma-separated")
+    ap.add_argument(
+        "--planners",
+        default="rrt-connect,bridge-connect",
+        help="ncrrt planners, comma-separated (rrt-connect: the default on car spaces)",
+    )
     ap.add_argument("--part", choices=("ompl", "iteration", "both"), default="both")
     ap.add_argument("--seeds", type=int, default=20, help="seeds of the iteration-cost part")
     ap.add_argument("--iterations", type=int, default=3000)

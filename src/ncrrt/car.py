@@ -30,10 +30,10 @@ so a returned path is the sequence of curves between consecutive configurations
 leave the map.
 
 Every one-tree and two-tree family runs on these spaces through the car moves
-(`ncrrt._kernels.car`). Known limits: rrt-star steers and measures its costs with its
-own straight-line code (its edges are still checked as curves, so its paths are valid,
-but its costs are Euclidean over (x, y, heading), not curve costs); goal tolerances and
-`Disc` goals are refused (use a `goals.Box`).
+(`ncrrt._kernels.car`); rrt-star's costs, choose-parent and rewire use the curve cost
+(`ncrrt._kernels.car.car_star_insert`), and `ncrrt.simplify` shortens along curves by
+the metric. Known limits: goal tolerances and `Disc` goals are refused (use a
+`goals.Box`).
 """
 
 from __future__ import annotations
