@@ -4,9 +4,9 @@ Run by hand: python benchmarks/bench_car.py [--trials 30] [--time 5] [--part bot
 [--planners rrt-connect,bridge-connect]
 
 1. Equal time budget on each car scenario (src/ncrrt/scenarios/car-*.json): ncrrt's car
-   planners (``--planners``, default rrt-connect and bridge-connect) against OMPL's RRT and RRTConnect on
-   OMPL's DubinsStateSpace / ReedsSheppStateSpace (same turning radius, bounds, start,
-   goal and range = the scenario's step), with a Python validity checker, the way a
+   planners (``--planners``, default rrt-connect and bridge-connect) against OMPL's RRT
+   and RRTConnect on OMPL's DubinsStateSpace / ReedsSheppStateSpace (same turning radius,
+   bounds, start, goal (headings in [-pi, pi)) and range = the scenario's step), with a Python validity checker, the way a
    Python user runs OMPL: ``checker(state)`` calls the same exact footprint test
    (`space.is_free`, compiled), and OMPL checks motions at states one cell apart in arc
    length (``setStateValidityCheckingResolution``). ncrrt's motion checks are certified
@@ -69,6 +69,9 @@ def ompl_run(sc, planner: str, budget: float) -> tuple[bool, float, float]:
     si.setStateValidityCheckingResolution(sp.map.cell_size / si.getMaximumExtent())
     start, goal = space.allocState(), space.allocState()
     for st, v in ((start, sc.start), (goal, sc.goal)):
+        # the heading in [-pi, pi), OMPL's SO(2) bounds: a goal heading of +pi is
+        # "invalid bounds" to OMPL's RRTConnect, which then has no goal tree
+        v = sp.canonical(np.asarray(v, dtype=float))
         st.setXY(float(v[0]), float(v[1]))
         st.setYaw(float(v[2]))
     ss.setStartAndGoalStates(start, goal)
