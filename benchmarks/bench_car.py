@@ -6,12 +6,13 @@ Run by hand: python benchmarks/bench_car.py [--trials 30] [--time 5] [--part bot
 1. Equal time budget on each car scenario (src/ncrrt/scenarios/car-*.json): ncrrt's car
    planners (``--planners``, default rrt-connect and bridge-connect) against OMPL's RRT
    and RRTConnect on OMPL's DubinsStateSpace / ReedsSheppStateSpace (same turning radius,
-   bounds, start, goal (headings in [-pi, pi)) and range = the scenario's step), with a Python validity checker, the way a
-   Python user runs OMPL: ``checker(state)`` calls the same exact footprint test
-   (`space.is_free`, compiled), and OMPL checks motions at states one cell apart in arc
-   length (``setStateValidityCheckingResolution``). ncrrt's motion checks are certified
-   (`ncrrt._kernels.car`); OMPL's are discrete, so its paths may clip a corner between
-   two checked states. Each trial of each planner gets the same budget `--time` seconds;
+   bounds, start, goal (headings in [-pi, pi)) and range = the scenario's step), with a
+   Python validity checker, the way a Python user runs OMPL: ``checker(state)`` calls
+   the same exact footprint test (`space.is_free`, compiled), and OMPL checks motions at
+   states one cell apart in arc length (``setStateValidityCheckingResolution``).
+   ncrrt's motion checks are certified (`ncrrt._kernels.car`); OMPL's are discrete, so
+   its paths may clip a corner between two checked states. Each trial of each planner
+   gets the same budget `--time` seconds;
    success is an exact solution within it, time the planning call's own
    (`PlanResult.time_s`; OMPL's `getLastPlanComputationTime`), length the path's arc
    length (OMPL: `PathGeometric.length`, its metric: the same curves). Medians over the
