@@ -106,7 +106,7 @@ def row(name: str, who: str, runs: list[tuple[bool, float, float]]) -> str:
     return f"| {name} | {who} | {len(ok)}/{len(runs)} | {t} | {length} |"
 
 
-def versus_ompl(trials: int, budget: float, planners: list[str]) -> None:
+def versus_ompl(trials: int, budget: float, planners: list[str], names=CAR) -> None:
     try:
         from ompl import util as ou
 
@@ -119,7 +119,7 @@ def versus_ompl(trials: int, budget: float, planners: list[str]) -> None:
     print(f"## Equal time budget: {budget:g} s per run, {trials} seeds\n")
     print("| scenario | planner | success | median time (ms) | median length |")
     print("|---|---|---|---|---|")
-    for name in CAR:
+    for name in names:
         sc = load_scenario(name)
         for pl in planners:  # warm the compiled code first
             ncrrt.plan(sc.map, sc.start, sc.goal, planner=pl, seed=10**6, max_iterations=20)
@@ -180,13 +180,14 @@ def main() -> None:
         default="rrt-connect,bridge-connect",
         help="ncrrt planners, comma-separated (rrt-connect: the default on car spaces)",
     )
+    ap.add_argument("--scenarios", default=",".join(CAR), help="car scenarios, comma-separated")
     ap.add_argument("--part", choices=("ompl", "iteration", "both"), default="both")
     ap.add_argument("--seeds", type=int, default=20, help="seeds of the iteration-cost part")
     ap.add_argument("--iterations", type=int, default=3000)
     args = ap.parse_args()
     t0 = time.perf_counter()
     if args.part in ("ompl", "both"):
-        versus_ompl(args.trials, args.time, args.planners.split(","))
+        versus_ompl(args.trials, args.time, args.planners.split(","), args.scenarios.split(","))
     if args.part in ("iteration", "both"):
         iteration_cost(args.seeds, args.iterations)
     print(f"\n(bench took {time.perf_counter() - t0:.0f} s)", file=sys.stderr)
