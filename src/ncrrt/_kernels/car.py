@@ -800,7 +800,10 @@ def car_connect(world, tree, target, step, goal, src, new, rev):
 # ---------------------------------------------------------------- RRT* on car worlds
 # rrt-star (`ncrrt.families.rrt_star`) hands its insertion here on car worlds: the same
 # four steps, with the curve cost in place of the Euclidean distance (a one-tree family:
-# the start tree's direction, cost(parent -> child)).
+# the start tree's direction, cost(parent -> child)). The two entry points are compiled
+# as functions of their own, not inlined: rrt-star's entry serves every world kind, and
+# inlined at its two call sites they cost every first rrt-star plan twice their compile.
+JIT_STAR = JIT_NORC
 
 
 @njit(**JIT_RECORD)
@@ -852,7 +855,7 @@ def _star_shift(cost, first, nxt, stack, root, delta):
             c = nxt[c]
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_STAR)
 def car_star_costs(world, tree, cost, first, nxt, stack):
     """cost[v] = cost[parent v] + cost(parent v -> v) by the curve cost, for every node
     below the root, parents first (a resumed tree; `first`, `nxt` its children lists)."""
@@ -877,7 +880,7 @@ def car_star_costs(world, tree, cost, first, nxt, stack):
             c = nxt[c]
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_STAR)
 def car_star_insert(
     run, tree, target, step, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode, scan
 ):
