@@ -1,16 +1,18 @@
 """Car scenarios: ncrrt against OMPL 2.0.1, and the cost of one Reeds-Shepp iteration.
 
-Run by hand: python benchmarks/bench_car.py [--trials 10] [--time 5] [--part both]
+Run by hand: python benchmarks/bench_car.py [--trials 30] [--time 5] [--part both]
+[--planners rrt-connect,bridge-connect]
 
 1. Equal time budget on each car scenario (src/ncrrt/scenarios/car-*.json): ncrrt's car
-   planners (``--planners``, default rrt-connect) against OMPL's RRT and RRTConnect on
-   OMPL's DubinsStateSpace / ReedsSheppStateSpace (same turning radius, bounds, start,
-   goal and range = the scenario's step), with a Python validity checker, the way a
-   Python user runs OMPL: ``checker(state)`` calls the same exact footprint test
-   (`space.is_free`, compiled), and OMPL checks motions at states one cell apart in arc
-   length (``setStateValidityCheckingResolution``). ncrrt's motion checks are certified
-   (`ncrrt._kernels.car`); OMPL's are discrete, so its paths may clip a corner between
-   two checked states. Each trial of each planner gets the same budget `--time` seconds;
+   planners (``--planners``, default rrt-connect and bridge-connect) against OMPL's RRT
+   and RRTConnect on OMPL's DubinsStateSpace / ReedsSheppStateSpace (same turning radius,
+   bounds, start, goal (headings in [-pi, pi)) and range = the scenario's step), with a
+   Python validity checker, the way a Python user runs OMPL: ``checker(state)`` calls
+   the same exact footprint test (`space.is_free`, compiled), and OMPL checks motions at
+   states one cell apart in arc length (``setStateValidityCheckingResolution``).
+   ncrrt's motion checks are certified (`ncrrt._kernels.car`); OMPL's are discrete, so
+   its paths may clip a corner between two checked states. Each trial of each planner
+   gets the same budget `--time` seconds;
    success is an exact solution within it, time the planning call's own
    (`PlanResult.time_s`; OMPL's `getLastPlanComputationTime`), length the path's arc
    length (OMPL: `PathGeometric.length`, its metric: the same curves). Medians over the
@@ -68,6 +70,9 @@ def ompl_run(sc, planner: str, budget: float) -> tuple[bool, float, float]:
     si.setStateValidityCheckingResolution(sp.map.cell_size / si.getMaximumExtent())
     start, goal = space.allocState(), space.allocState()
     for st, v in ((start, sc.start), (goal, sc.goal)):
+        # the heading in [-pi, pi), OMPL's SO(2) bounds: a goal heading of +pi is
+        # "invalid bounds" to OMPL's RRTConnect, which then has no goal tree
+        v = sp.canonical(np.asarray(v, dtype=float))
         st.setXY(float(v[0]), float(v[1]))
         st.setYaw(float(v[2]))
     ss.setStartAndGoalStates(start, goal)
@@ -101,7 +106,7 @@ def row(name: str, who: str, runs: list[tuple[bool, float, float]]) -> str:
     return f"| {name} | {who} | {len(ok)}/{len(runs)} | {t} | {length} |"
 
 
-def versus_ompl(trials: int, budget: float, planners: list[str]) -> None:
+def versus_ompl(trials: int, budget: float, planners: list[str], names=CAR) -> None:
     try:
         from ompl import util as ou
 
@@ -114,7 +119,7 @@ def versus_ompl(trials: int, budget: float, planners: list[str]) -> None:
     print(f"## Equal time budget: {budget:g} s per run, {trials} seeds\n")
     print("| scenario | planner | success | median time (ms) | median length |")
     print("|---|---|---|---|---|")
-    for name in CAR:
+    for name in names:
         sc = load_scenario(name)
         for pl in planners:  # warm the compiled code first
             ncrrt.plan(sc.map, sc.start, sc.goal, planner=pl, seed=10**6, max_iterations=20)
@@ -168,16 +173,21 @@ def iteration_cost(seeds: int, k: int) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--trials", type=int, default=10)
+    ap.add_argument("--trials", type=int, default=30)
     ap.add_argument("--time", type=float, default=5.0, help="seconds per run")
-    ap.add_argument("--planners", default="rrt-connect", help="ncrrt planners, comma-separated")
+    ap.add_argument(
+        "--planners",
+        default="rrt-connect,bridge-connect",
+        help="ncrrt planners, comma-separated (rrt-connect: the default on car spaces)",
+    )
+    ap.add_argument("--scenarios", default=",".join(CAR), help="car scenarios, comma-separated")
     ap.add_argument("--part", choices=("ompl", "iteration", "both"), default="both")
     ap.add_argument("--seeds", type=int, default=20, help="seeds of the iteration-cost part")
     ap.add_argument("--iterations", type=int, default=3000)
     args = ap.parse_args()
     t0 = time.perf_counter()
     if args.part in ("ompl", "both"):
-        versus_ompl(args.trials, args.time, args.planners.split(","))
+        versus_ompl(args.trials, args.time, args.planners.split(","), args.scenarios.split(","))
     if args.part in ("iteration", "both"):
         iteration_cost(args.seeds, args.iterations)
     print(f"\n(bench took {time.perf_counter() - t0:.0f} s)", file=sys.stderr)

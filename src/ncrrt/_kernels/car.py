@@ -81,8 +81,18 @@ from .cspace import (
 )
 from .curves import STEER, dubins_path, path_point, rs_path
 from .link import MoveTable, deref, stable_cfunc, vec
-from .nn import NN_AX, NN_LEAF, NN_LEFT, NN_RIGHT, _arc_bound, nn_insert
-from .tree import make_tree
+from .nn import (
+    NN_AX,
+    NN_BUCKET,
+    NN_LEAF,
+    NN_LEFT,
+    NN_RIGHT,
+    _arc_bound,
+    nn_insert,
+    nn_knearest,
+    nn_radius,
+)
+from .tree import make_tree, nearest
 from .world import (
     LK_CONNECT,
     LK_EXTEND,
@@ -97,6 +107,7 @@ from .world import (
     X_LEN,
     X_SPEC,
     make_world,
+    motion_free,
     pdist2,
     world_data,
     world_from_ctx,
@@ -125,6 +136,8 @@ B_RES = 12
 BLK = 16
 NEAR = 3  # cells around the footprint searched for the exact clearance near walls
 LB_SLACK = 1.0 - 1e-9  # the lower bound, shrunk for rounding: never prunes the best
+LB_ABS = 1e-10  # and less this many turning radii (the curve kernels snap segments
+# shorter than 1e-12 r to 0, so a tiny curve's length can be a few 1e-16 below its bound)
 T_CAR = 3  # tree.meta[T_CAR]: 0 not yet seen by a car move, 1 start tree, 2 goal tree
 F_WCTX = 1  # tree.fmeta[F_WCTX]: the world context's address (for tree_add)
 W_REV = 1  # world.pmeta[W_REV]: 1 while a goal tree is being grown (OP_MOTION reversed)
@@ -292,23 +305,52 @@ def car_clearance(data, blocked, org, inv, q, cap):
 
 @njit(**JIT_NORC)
 def car_curve_free(
-    data, blocked, org, inv, lo, hi, ax, ay, ath, w, l0, l1, l2, l3, l4, length, q, counts
+    data,
+    blocked,
+    org,
+    inv,
+    lo,
+    hi,
+    ax,
+    ay,
+    ath,
+    w,
+    l0,
+    l1,
+    l2,
+    l3,
+    l4,
+    length,
+    q,
+    counts,
+    end=False,
 ):
     """The certified check of the curve (w, l0..l4) from pose a (module docs). `q` is
     float64[3] scratch. Both ends must lie within the map's bounds; the start pose is
     checked exactly, every later one is certified by the clearance it is driven from.
-    Each clearance evaluation counts a point check."""
+    With `end` the start is known to be free (a tree node) and the end pose is checked
+    exactly instead, first: a curve that ends in an obstacle is refused at once (the
+    same answer: the certified steps would refuse it too). Each clearance evaluation
+    counts a point check."""
     o = car_off(data)
     r = data[o + P_R]
-    ex, ey, _, _ = path_point(ax, ay, ath, r, w, l0, l1, l2, l3, l4, length)
+    ex, ey, eth, _ = path_point(ax, ay, ath, r, w, l0, l1, l2, l3, l4, length)
     if not (_inside(lo, hi, ax, ay) and _inside(lo, hi, ex, ey)):
+        return False
+    if end:
+        q[0] = ex
+        q[1] = ey
+        q[2] = eth
+    else:
+        q[0] = ax
+        q[1] = ay
+        q[2] = ath
+    counts[C_POINT_CHECKS] += 1
+    if robot_hits(WORLD_FOOTPRINT, data, blocked, org, inv, q, counts):
         return False
     q[0] = ax
     q[1] = ay
     q[2] = ath
-    counts[C_POINT_CHECKS] += 1
-    if robot_hits(WORLD_FOOTPRINT, data, blocked, org, inv, q, counts):
-        return False
     segs = (l0, l1, l2, l3, l4)
     minc = data[H_MINC]
     s = 0.0
@@ -352,6 +394,9 @@ def _canon(th, lo):
     return v if v < lo + TWO_PI else lo
 
 
+car_canon = _canon  # for the car simplifier (`ncrrt.simplify`)
+
+
 @njit(**JIT_NORC)
 def car_extend(data, blocked, org, inv, lo, hi, blk, q, counts):
     """EXTEND's steer and motion check from tree node a = blk[B_A:] toward target b =
@@ -387,9 +432,27 @@ def car_extend(data, blocked, org, inv, lo, hi, blk, q, counts):
         free = car_curve_free(
             data, blocked, org, inv, lo, hi, nx, ny, nth, w, l0, l1, l2, l3, l4, length, q, counts
         )
-    else:
+    else:  # from tree node a, free already: its new end is checked exactly instead
         free = car_curve_free(
-            data, blocked, org, inv, lo, hi, ax, ay, ath, w, l0, l1, l2, l3, l4, length, q, counts
+            data,
+            blocked,
+            org,
+            inv,
+            lo,
+            hi,
+            ax,
+            ay,
+            ath,
+            w,
+            l0,
+            l1,
+            l2,
+            l3,
+            l4,
+            length,
+            q,
+            counts,
+            True,
         )
     if not free:
         return TRAPPED
@@ -466,6 +529,12 @@ def _cost_at(wctx_addr, blk):
 def _block(wctx_addr):
     """The number block the moves hand the entry: ``world.spec``'s first rows."""
     return vec(_load_i64(wctx_addr + 8 * X_SPEC), BLK)
+
+
+@njit(**JIT_RECORD)
+def _lb_block(wctx_addr):
+    """Scratch for a leaf's bounds in `car_nearest`: ``world.spec`` after the block."""
+    return vec(_load_i64(wctx_addr + 8 * X_SPEC) + 8 * BLK, NN_BUCKET)
 
 
 @njit(**JIT_RECORD)
@@ -549,11 +618,36 @@ def length_lb(e, phi, r):
 
 
 @njit(**JIT_RECORD)
+def lateral_lb(h, r):
+    """A lower bound on the length of any path of turning radius r (reversing allowed)
+    that ends `h` to the side of its start's heading line: after arc length s the
+    heading has turned at most s / r, so the side speed |sin| is at most
+    sin(min(s / r, pi / 2)), and the side reach of length L at most r (1 - cos(L / r))
+    up to L = pi r / 2, then r + (L - pi r / 2). Inverted: L >= r acos(1 - h / r) for
+    h <= r, else pi r / 2 + h - r. Driven backwards a path is one of the same kind from
+    its end, so the end's heading line bounds it too. (acos(1 - x) is computed as
+    2 asin(sqrt(x / 2)), exact to rounding for small x.)"""
+    if h <= r:
+        return 2.0 * r * math.asin(min(1.0, math.sqrt(0.5 * h / r)))
+    return 0.5 * math.pi * r + (h - r)
+
+
+@njit(**JIT_RECORD)
 def _point_lb(lbf, r, qx, qy, qth, x, y, th):
+    """A lower bound on the cost between poses q and (x, y, th), either way round:
+    `length_lb` and `lateral_lb` from either end's heading line, times
+    min(1, reverse_cost), shrunk for rounding."""
     dth = abs(th - qth)
     if dth > math.pi:
         dth = abs(dth - TWO_PI * math.floor(dth / TWO_PI + 0.5))
-    return lbf * length_lb(math.hypot(x - qx, y - qy), dth, r) * LB_SLACK
+    dx = x - qx
+    dy = y - qy
+    lb = length_lb(math.hypot(dx, dy), dth, r)
+    h = max(
+        abs(math.cos(qth) * dy - math.sin(qth) * dx), abs(math.cos(th) * dy - math.sin(th) * dx)
+    )
+    lb = max(lb, lateral_lb(h, r))
+    return lbf * (lb * LB_SLACK - LB_ABS * r)
 
 
 @njit(**JIT_RECORD)
@@ -589,6 +683,7 @@ def car_nearest(world, tree, q, rev):
     nn_i = tree.nn_i
     nn_f = tree.nn_f
     stack = tree.stack
+    lbs = _lb_block(wa)
     stack[0, 0] = 0.0
     stack[0, 1] = 0.0
     top = 1
@@ -603,11 +698,11 @@ def car_nearest(world, tree, q, rev):
             gx = max(nn_f[a, 1] - q[0], 0.0, q[0] - nn_f[a, 4])
             gy = max(nn_f[a, 2] - q[1], 0.0, q[1] - nn_f[a, 5])
             gt = _arc_bound(q[2], nn_f[a, 3], nn_f[a, 6], TWO_PI)
-            da = lbf * length_lb(math.hypot(gx, gy), gt, r) * LB_SLACK
+            da = lbf * (length_lb(math.hypot(gx, gy), gt, r) * LB_SLACK - LB_ABS * r)
             gx = max(nn_f[b, 1] - q[0], 0.0, q[0] - nn_f[b, 4])
             gy = max(nn_f[b, 2] - q[1], 0.0, q[1] - nn_f[b, 5])
             gt = _arc_bound(q[2], nn_f[b, 3], nn_f[b, 6], TWO_PI)
-            db = lbf * length_lb(math.hypot(gx, gy), gt, r) * LB_SLACK
+            db = lbf * (length_lb(math.hypot(gx, gy), gt, r) * LB_SLACK - LB_ABS * r)
             if db < da:
                 a, b = b, a
                 da, db = db, da
@@ -623,15 +718,24 @@ def car_nearest(world, tree, q, rev):
             continue
         slot = nn_i[node, NN_LEAF]
         lp = tree.leaf_p
-        for t in range(tree.leaf_i[slot, 0]):
-            x = lp[slot, t, 0]
-            y = lp[slot, t, 1]
-            th = lp[slot, t, 2]
-            if _point_lb(lbf, r, q[0], q[1], q[2], x, y, th) > bestd:
-                continue
-            blk[B_A] = x
-            blk[B_A + 1] = y
-            blk[B_A + 2] = th
+        cnt = tree.leaf_i[slot, 0]
+        for t in range(cnt):
+            lbs[t] = _point_lb(
+                lbf, r, q[0], q[1], q[2], lp[slot, t, 0], lp[slot, t, 1], lp[slot, t, 2]
+            )
+        while True:  # the leaf's points by increasing bound, while one may be nearer
+            t = -1
+            lo_b = math.inf
+            for u in range(cnt):
+                if lbs[u] < lo_b:
+                    lo_b = lbs[u]
+                    t = u
+            if t < 0 or lo_b > bestd:
+                break
+            lbs[t] = math.inf
+            blk[B_A] = lp[slot, t, 0]
+            blk[B_A + 1] = lp[slot, t, 1]
+            blk[B_A + 2] = lp[slot, t, 2]
             c = _cost_at(wa, blk)
             idx = tree.leaf_i[slot, 1 + t]
             if c < bestd or (c == bestd and idx < best):
@@ -691,6 +795,239 @@ def car_connect(world, tree, target, step, goal, src, new, rev):
             return TRAPPED, last
         last = i
         near = i
+
+
+# ---------------------------------------------------------------- RRT* on car worlds
+# rrt-star (`ncrrt.families.rrt_star`) hands its insertion here on car worlds: the same
+# four steps, with the curve cost in place of the Euclidean distance (a one-tree family:
+# the start tree's direction, cost(parent -> child)). The two entry points are compiled
+# as functions of their own, not inlined: rrt-star's entry serves every world kind, and
+# inlined at its two call sites they cost every first rrt-star plan twice their compile.
+JIT_STAR = JIT_NORC
+
+
+@njit(**JIT_RECORD)
+def _star_cost(wa, blk, a, b):
+    """cost(a -> b), the curve cost of the world whose context is at `wa`."""
+    for j in range(3):
+        blk[B_A + j] = a[j]
+        blk[B_B + j] = b[j]
+    blk[B_REV] = 0.0
+    return _cost_at(wa, blk)
+
+
+@njit(**JIT_RECORD)
+def _star_link(first, nxt, i, parent):
+    nxt[i] = first[parent]
+    first[parent] = i
+
+
+@njit(**JIT_RECORD)
+def _star_unlink(first, nxt, i, parent):
+    c = first[parent]
+    if c == i:
+        first[parent] = nxt[i]
+        return
+    while c >= 0:
+        if nxt[c] == i:
+            nxt[c] = nxt[i]
+            return
+        c = nxt[c]
+
+
+@njit(**JIT_RECORD)
+def _star_shift(cost, first, nxt, stack, root, delta):
+    """Add `delta` to the cost of every node below `root` (its edges keep their costs)."""
+    top = 0
+    c = first[root]
+    while c >= 0:
+        stack[top] = c
+        top += 1
+        c = nxt[c]
+    while top > 0:
+        top -= 1
+        v = stack[top]
+        cost[v] += delta
+        c = first[v]
+        while c >= 0:
+            stack[top] = c
+            top += 1
+            c = nxt[c]
+
+
+@njit(**JIT_STAR)
+def car_star_costs(world, tree, cost, first, nxt, stack):
+    """cost[v] = cost[parent v] + cost(parent v -> v) by the curve cost, for every node
+    below the root, parents first (a resumed tree; `first`, `nxt` its children lists)."""
+    wa = np.int64(world.wctx.ctypes.data)
+    blk = _block(wa)
+    cost[0] = 0.0
+    top = 0
+    c = first[0]
+    while c >= 0:
+        stack[top] = c
+        top += 1
+        c = nxt[c]
+    while top > 0:
+        top -= 1
+        v = stack[top]
+        p = tree.parents[v]
+        cost[v] = cost[p] + _star_cost(wa, blk, tree.nodes[p], tree.nodes[v])
+        c = first[v]
+        while c >= 0:
+            stack[top] = c
+            top += 1
+            c = nxt[c]
+
+
+@njit(**JIT_STAR)
+def car_star_insert(
+    run, tree, target, step, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode, scan
+):
+    """One RRT* insertion on a car world (`ncrrt.families.rrt_star.insert`'s steps):
+
+    1. x_near: the node nearest `target` by the curve cost (the car nearest move); x_new
+       `step` along the curve x_near -> target (REACHED when that curve is no longer),
+       the curve checked (`car_extend`);
+    2. the near set: radius mode, every node x with cost(x -> x_new) <= r_n (choose-parent)
+       or cost(x_new -> x) <= r_n (rewire), r_n = min(gamma (log n / n)^(1/3), step); the
+       candidates are the nodes within the Euclidean radius over (x, y, heading) that
+       bounds those costs (cost >= min(1, reverse_cost) max(|dxy|, r |dheading|)),
+       found by the k-d index (or a scan, `scan`). k mode: the k nodes nearest by that
+       Euclidean distance;
+    3. choose-parent: the least cost[x] + cost(x -> x_new) over a free curve x -> x_new;
+    4. rewire: a near node x takes x_new as its parent when c + cost(x_new -> x) is less
+       than its cost and the curve x_new -> x is free; its subtree's costs shift by the
+       same amount.
+
+    Returns (index of the new node or -1, REACHED / ADVANCED / 0), as `insert` does."""
+    world = run.world
+    counts = world.counts
+    src = run.src
+    new = run.new
+    x_near = nearest(world, tree, target)  # the car move: fixes the tree on first use
+    car_rev(world, tree)  # OP_MOTION: the start tree's direction
+    for j in range(3):
+        src[j] = tree.nodes[x_near, j]
+    if pdist2(tree.period, src, target) == 0.0:
+        counts[C_EXTEND_TRAPPED] += 1
+        return -1, 0
+    n = tree.meta[0]
+    if n >= tree.nodes.shape[0]:
+        counts[C_EXTEND_TRAPPED] += 1
+        return -1, 0
+    wa = np.int64(world.wctx.ctypes.data)
+    blk = _block(wa)
+    for j in range(3):
+        blk[B_A + j] = src[j]
+        blk[B_B + j] = target[j]
+    blk[B_STEP] = step
+    blk[B_REV] = 0.0
+    rc = call_kind(world.kaddr, wa, OP_CAR_EXTEND, blk.ctypes.data, 0)
+    if rc == TRAPPED:
+        counts[C_EXTEND_TRAPPED] += 1
+        return -1, 0
+    for j in range(3):
+        new[j] = blk[B_OUT + j]
+    data = world_data(world)
+    o = car_off(data)
+    rt = data[o + P_R]
+    lbf = data[o + P_LB]
+    if mode == 0:
+        r = gamma * (math.log(n) / n) ** (1.0 / 3.0)
+        if r > step:
+            r = step
+        re = r / lbf * math.sqrt(1.0 + 1.0 / (rt * rt))
+        if scan:
+            m = 0
+            for x in range(n):
+                dd = pdist2(tree.period, tree.nodes[x], new)
+                if dd <= re * re:
+                    near[m] = x
+                    near_d[m] = dd
+                    m += 1
+        else:
+            m = nn_radius(
+                tree.nn_i,
+                tree.nn_f,
+                tree.leaf_i,
+                tree.leaf_p,
+                tree.nn_meta,
+                tree.nodes,
+                n,
+                new,
+                re * re,
+                tree.period,
+                tree.stack,
+                near,
+                near_d,
+            )
+    else:
+        r = math.inf
+        kk = int(math.ceil(k_rrt * math.log(n)))
+        if kk < 1:
+            kk = 1
+        m = nn_knearest(
+            tree.nn_i,
+            tree.nn_f,
+            tree.leaf_i,
+            tree.leaf_p,
+            tree.nn_meta,
+            tree.nodes,
+            n,
+            new,
+            kk,
+            tree.period,
+            tree.stack,
+            near,
+            near_d,
+        )
+    parent = x_near
+    c_min = cost[x_near] + _star_cost(wa, blk, src, new)
+    for a in range(m):
+        x = near[a]
+        if x == x_near or cost[x] >= c_min:
+            continue
+        px = tree.nodes[x]
+        lb = _point_lb(lbf, rt, new[0], new[1], new[2], px[0], px[1], px[2])
+        if lb > r or cost[x] + lb >= c_min:
+            continue
+        e = _star_cost(wa, blk, px, new)
+        if e > r:
+            continue
+        c = cost[x] + e
+        if c < c_min and motion_free(world, px, new):
+            c_min = c
+            parent = x
+    i = car_tree_add(tree, parent, new, run.goal, wa)
+    cost[i] = c_min
+    first[i] = -1
+    _star_link(first, nxt, i, parent)
+    if rc == REACHED:
+        counts[C_EXTEND_REACHED] += 1
+    else:
+        counts[C_EXTEND_ADVANCED] += 1
+    pn = tree.nodes[i]
+    for a in range(m):
+        x = near[a]
+        if x == parent or cost[x] <= c_min:
+            continue
+        px = tree.nodes[x]
+        lb = _point_lb(lbf, rt, new[0], new[1], new[2], px[0], px[1], px[2])
+        if lb > r or c_min + lb >= cost[x]:
+            continue
+        e = _star_cost(wa, blk, pn, px)
+        if e > r:
+            continue
+        c = c_min + e
+        if c < cost[x] and motion_free(world, pn, px):
+            _star_unlink(first, nxt, x, tree.parents[x])
+            tree.parents[x] = i
+            _star_link(first, nxt, x, i)
+            delta = c - cost[x]
+            cost[x] = c
+            _star_shift(cost, first, nxt, stack, x, delta)
+    return i, rc
 
 
 # ---------------------------------------------------------------- the moves, by address
