@@ -423,12 +423,12 @@ def sort_indices(a, b, m):
 
 
 @njit(**JIT_NORC)
-def nn_radius(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, stack, out, out_d):
-    """Every point whose squared distance to `q` is at most `r2`: their indices written to
-    ``out[:m]`` in increasing order, their squared distances to ``out_d[:m]``; returns m.
-    `nodes` (the first `n_nodes` rows) is scanned instead when the index fell back to
-    linear scans; `stack` is `nn_query`'s scratch; `period` the axis periods (empty: flat;
-    see the module docs)."""
+def nn_within(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, stack, out, out_d):
+    """`nn_radius`'s set, unordered: every point whose squared distance to `q` is at most
+    `r2`, their indices in ``out[:m]`` in the order the index holds them (the linear
+    scan's when it fell back to scans), their squared distances in ``out_d[:m]``; returns
+    m. For callers whose use of the set does not depend on its order (RRT*'s
+    choose-parent and rewire: `ncrrt.families.rrt_star`), which so skip the sort."""
     wrapped = period.shape[0] != 0
     m = 0
     if meta[2] != 0:
@@ -461,6 +461,19 @@ def nn_radius(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, s
                 out[m] = leaf_i[slot, 1 + t]
                 out_d[m] = dd
                 m += 1
+    return m
+
+
+@njit(**JIT_NORC)
+def nn_radius(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, stack, out, out_d):
+    """Every point whose squared distance to `q` is at most `r2`: their indices written to
+    ``out[:m]`` in increasing order, their squared distances to ``out_d[:m]``; returns m.
+    `nodes` (the first `n_nodes` rows) is scanned instead when the index fell back to
+    linear scans; `stack` is `nn_query`'s scratch; `period` the axis periods (empty: flat;
+    see the module docs). `nn_within` without the sort."""
+    m = nn_within(
+        nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, stack, out, out_d
+    )
     sort_indices(out, out_d, m)
     return m
 

@@ -7,16 +7,19 @@ Each iteration k = 1..K draws a target from the schedule and inserts toward it:
 2. the near set: ``rewire="radius"``: every node within r_n = min(gamma (log n / n)^(1/d),
    step) of x_new, n the nodes in the tree; ``rewire="k"``: the k = ceil(k_rrt log n)
    nodes nearest x_new (ties: the lower index); found by the tree's k-d index
-   (``near="kd"``, `ncrrt._kernels.nn.nn_radius` / `nn_knearest`: O(log n + |near|) per
+   (``near="kd"``, `ncrrt._kernels.nn.nn_within` / `nn_knearest`: O(log n + |near|) per
    query) or by a linear scan of the tree (``near="scan"``, O(n)). Both give the same
-   set in the same (index) order, with the same squared distances, so the same tree
-   for the same seed. (The queries are kernels compiled into this family's own entry,
-   not moves by address: only this family uses them, and a move would have widened the
-   link table every family shares.);
-3. choose-parent: x_new joins the node of {x_near} + near set (in index order, x_near
-   first) that gives it the least cost (path length from the start) over a free motion;
+   set with the same squared distances, so the same tree for the same seed (neither
+   step below depends on the order the set comes in). (The queries are kernels compiled
+   into this family's own entry, not moves by address: only this family uses them, and
+   a move would have widened the link table every family shares.);
+3. choose-parent: x_new joins the node of {x_near} + near set that gives it the least
+   cost (path length from the start) over a free motion (ties: x_near, then the lower
+   index); the candidates cheaper than x_near are tried cheapest first, and the first
+   free one is taken, so most insertions check one motion here;
 4. rewire: every near node (index order) whose cost drops when reached through x_new,
-   over a free motion, takes x_new as its parent; its subtree's costs are updated.
+   over a free motion, takes x_new as its parent; its subtree's costs are updated (from
+   each node's edge length, kept beside its cost).
 
 Then the goal step: while no node lies on the goal point, when the node nearest it is
 within ``step``, insert toward the goal point the same way. Every node that satisfies
@@ -53,7 +56,7 @@ import numpy as np
 from numba import njit
 
 from .._config import JIT, JIT_RECORD, JIT_RECORD_NRT
-from .._kernels.nn import nn_knearest, nn_radius
+from .._kernels.nn import nn_knearest, nn_within
 from .._kernels.run import (
     L_GOAL_FN,
     L_GOAL_KIND,
@@ -216,9 +219,10 @@ def _unlink(first, nxt, i, parent):
 
 
 @njit(**JIT)
-def _propagate(tree, cost, first, nxt, stack, root):
-    """cost[v] = cost[parent v] + |v - parent v| for every node of `tree` below `root`,
-    parents first; `first`, `nxt` are the children lists, `stack` int64 scratch."""
+def _propagate(tree, cost, elen, first, nxt, stack, root):
+    """cost[v] = cost[parent v] + elen[v] for every node of `tree` below `root`, parents
+    first; `elen[v]` is |v - parent v| (`_edge`, kept as the links change), `first`,
+    `nxt` are the children lists, `stack` int64 scratch."""
     top = 0
     c = first[root]
     while c >= 0:
@@ -228,13 +232,18 @@ def _propagate(tree, cost, first, nxt, stack, root):
     while top > 0:
         top -= 1
         v = stack[top]
-        p = tree.parents[v]
-        cost[v] = cost[p] + math.sqrt(pdist2(tree.period, tree.nodes[p], tree.nodes[v]))
+        cost[v] = cost[tree.parents[v]] + elen[v]
         c = first[v]
         while c >= 0:
             stack[top] = c
             top += 1
             c = nxt[c]
+
+
+@njit(**JIT)
+def _edge(tree, v):
+    """|v - parent v|, as the cost update has always computed it (bit for bit)."""
+    return math.sqrt(pdist2(tree.period, tree.nodes[tree.parents[v]], tree.nodes[v]))
 
 
 @njit(**JIT)
@@ -281,12 +290,14 @@ def _near_set(tree, q, n, radius_mode, r2, kk, near, near_d):
 
 @njit(**JIT_RECORD)
 def near_set(tree, q, n, radius_mode, r2, kk, near, near_d, scan):
-    """`_near_set` from the k-d index (`nn.nn_radius`, `nn.nn_knearest`), or by the linear
-    scan itself when `scan`: the same set, in index order."""
+    """`_near_set` from the k-d index (`nn.nn_within`, `nn.nn_knearest`), or by the linear
+    scan itself when `scan`: the same set with the same squared distances; in index
+    order but for the radius query of the index, which leaves it in the index's order
+    (`insert` does not depend on it)."""
     if scan:
         return _near_set(tree, q, n, radius_mode, r2, kk, near, near_d)
     if radius_mode:
-        return nn_radius(
+        return nn_within(
             tree.nn_i,
             tree.nn_f,
             tree.leaf_i,
@@ -319,16 +330,42 @@ def near_set(tree, q, n, radius_mode, r2, kk, near, near_d, scan):
 
 
 @njit(**JIT_RECORD)
-def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode, scan):
+def insert(
+    run,
+    tree,
+    target,
+    cost,
+    elen,
+    first,
+    nxt,
+    stack,
+    near,
+    near_d,
+    cand,
+    cand_c,
+    gamma,
+    k_rrt,
+    mode,
+    scan,
+):
     """One RRT* insertion into `tree` toward `target` (steps 1-4 of the module docs).
 
     `run`: the run (world, step, scratch ``src``/``new``, goal); `cost`: float64[cap],
-    each node's path cost (``tree.val``); `first`, `nxt`: int64[cap] children lists
-    (first child, next sibling; -1 ends); `stack`: int64[cap] scratch for the subtree
-    cost update; `near`, `near_d`: int64[cap], float64[cap] scratch for the near set;
-    `gamma`, `k_rrt`: the resolved constants; `mode`: 0 radius, 1 k-nearest; `scan`:
-    find the near set by a linear scan instead of the k-d index. Returns (index of the
-    new node or -1, REACHED when it lies on `target` else ADVANCED / 0)."""
+    each node's path cost (``tree.val``); `elen`: float64[cap], each node's edge length
+    to its parent (`_edge`); `first`, `nxt`: int64[cap] children lists (first child,
+    next sibling; -1 ends); `stack`: int64[cap] scratch for the subtree cost update;
+    `near`, `near_d`: int64[cap], float64[cap] scratch for the near set; `cand`,
+    `cand_c`: the same for choose-parent's candidates and their costs; `gamma`,
+    `k_rrt`: the resolved constants; `mode`: 0 radius, 1 k-nearest; `scan`: find the
+    near set by a linear scan instead of the k-d index. Returns (index of the new node
+    or -1, REACHED when it lies on `target` else ADVANCED / 0).
+
+    Neither step depends on the order the near set comes in, so the k-d radius query
+    leaves it unsorted: choose-parent takes the least (cost, index) over free motions,
+    trying candidates cheapest first and stopping at the first free one (the parent the
+    index-order pass found, with fewer motion checks); rewire first keeps the near nodes
+    whose cost would drop (costs only fall while it rewires, so no other can join), then
+    takes them in index order, each checked against its cost of the moment."""
     world = run.world
     step = run.fp[L_STEP]
     src = run.src
@@ -361,17 +398,36 @@ def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rr
         m = near_set(tree, new, n, False, 0.0, kk, near, near_d, scan)
     parent = x_near
     c_min = cost[x_near] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
-    # near_d[a] is pdist2(period, nodes[x], new), bit for bit: the near set computed it
+    # choose-parent. The candidates: near nodes cheaper than x_near (near_d[a] is
+    # pdist2(period, nodes[x], new), bit for bit), in cand, with their costs in cand_c
+    w = 0
     for a in range(m):
         x = near[a]
         if x == x_near or cost[x] >= c_min:  # cost[x] + a distance cannot be below c_min
             continue
         c = cost[x] + math.sqrt(near_d[a])
-        if c < c_min and motion_free(world, tree.nodes[x], new):
-            c_min = c
+        if c < c_min:
+            cand[w] = x
+            cand_c[w] = c
+            w += 1
+    # cheapest first (ties: the lower index, as the index-order pass kept the first);
+    # x_near wins only when every cheaper one is blocked, as there
+    while w > 0:
+        b = 0
+        for a in range(1, w):
+            if cand_c[a] < cand_c[b] or (cand_c[a] == cand_c[b] and cand[a] < cand[b]):
+                b = a
+        x = cand[b]
+        if motion_free(world, tree.nodes[x], new):
+            c_min = cand_c[b]
             parent = x
+            break
+        w -= 1
+        cand[b] = cand[w]
+        cand_c[b] = cand_c[w]
     i = tree_add(tree, parent, new, run.goal)
     cost[i] = c_min
+    elen[i] = _edge(tree, i)
     first[i] = -1
     _link(first, nxt, i, parent)
     if rc == REACHED:
@@ -379,6 +435,8 @@ def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rr
     else:
         world.counts[C_EXTEND_ADVANCED] += 1
     flat = tree.period.shape[0] == 0
+    # rewire. The candidates (their cost would drop through i), packed at the front
+    w = 0
     for a in range(m):
         x = near[a]
         if x == parent or cost[x] <= c_min:  # c_min + a distance cannot be below cost[x]
@@ -387,12 +445,30 @@ def insert(run, tree, target, cost, first, nxt, stack, near, near_d, gamma, k_rr
         # same); wrapped, the shortest way round is taken from new, as before
         dd = near_d[a] if flat else pdist2(tree.period, tree.nodes[i], tree.nodes[x])
         c = c_min + math.sqrt(dd)
+        if c < cost[x]:
+            near[w] = x
+            near_d[w] = c
+            w += 1
+    for a in range(1, w):  # index order (a rewire lowers its subtree's costs)
+        v = near[a]
+        u = near_d[a]
+        b = a
+        while b > 0 and near[b - 1] > v:
+            near[b] = near[b - 1]
+            near_d[b] = near_d[b - 1]
+            b -= 1
+        near[b] = v
+        near_d[b] = u
+    for a in range(w):
+        x = near[a]
+        c = near_d[a]
         if c < cost[x] and motion_free(world, tree.nodes[i], tree.nodes[x]):
             _unlink(first, nxt, x, tree.parents[x])
             tree.parents[x] = i
             _link(first, nxt, x, i)
             cost[x] = c
-            _propagate(tree, cost, first, nxt, stack, x)
+            elen[x] = _edge(tree, x)
+            _propagate(tree, cost, elen, first, nxt, stack, x)
     return i, rc
 
 
@@ -461,6 +537,9 @@ def loop(run):
     stack = np.empty(cap, dtype=np.int64)
     near = np.empty(cap, dtype=np.int64)
     near_d = np.empty(cap)
+    cand = np.empty(cap, dtype=np.int64)
+    cand_c = np.empty(cap)
+    elen = np.empty(cap)
     goals = np.empty(cap, dtype=np.int64)
     trace = np.empty((64, 3))
     nt = 0
@@ -475,7 +554,9 @@ def loop(run):
     for i in range(n - 1, 0, -1):  # children lists (a resumed tree's links go anywhere)
         _link(first, nxt, i, tree.parents[i])
     cost[0] = 0.0
-    _propagate(tree, cost, first, nxt, stack, 0)
+    for i in range(1, n):
+        elen[i] = _edge(tree, i)
+    _propagate(tree, cost, elen, first, nxt, stack, 0)
     n_goals = 0
     for i in range(n):
         if in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
@@ -519,11 +600,14 @@ def loop(run):
             tree,
             run.target,
             cost,
+            elen,
             first,
             nxt,
             stack,
             near,
             near_d,
+            cand,
+            cand_c,
             gamma,
             k_rrt,
             mode,
@@ -534,7 +618,22 @@ def loop(run):
             n_goals += 1
         if 0.0 < tree.fmeta[0] <= step * step:  # the goal step: no node on the goal yet
             i, _ = insert(
-                run, tree, goal, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode, scan
+                run,
+                tree,
+                goal,
+                cost,
+                elen,
+                first,
+                nxt,
+                stack,
+                near,
+                near_d,
+                cand,
+                cand_c,
+                gamma,
+                k_rrt,
+                mode,
+                scan,
             )
             if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
                 goals[n_goals] = i
