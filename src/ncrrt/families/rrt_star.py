@@ -91,6 +91,7 @@ from ..codes import (
     C_EXTEND_ADVANCED,
     C_EXTEND_REACHED,
     C_EXTEND_TRAPPED,
+    C_NN_QUERIES,
     EXACT_SOLUTION,
     REACHED,
     TIMEOUT,
@@ -371,7 +372,27 @@ def insert(
     src = run.src
     new = run.new
     d = target.shape[0]
-    x_near = nearest(world, tree, target)
+    n = tree.meta[T_N]
+    # On a flat grid with the k-d radius rule, the near set of the target is found first:
+    # when it is not empty it holds the nearest node (the least (distance, index), the
+    # nearest query's answer), which lies within r_n <= step, so x_new is the target
+    # itself and this set is x_new's. One descent of the index instead of two.
+    fused = False
+    if mode == 0 and not scan and world.kind == WORLD_GRID and tree.period.shape[0] == 0:
+        r = gamma * (math.log(n) / n) ** (1.0 / d)
+        if r > step:
+            r = step
+        m = near_set(tree, target, n, True, r * r, 0, near, near_d, False)
+        if m > 0:
+            b = 0
+            for a in range(1, m):
+                if near_d[a] < near_d[b] or (near_d[a] == near_d[b] and near[a] < near[b]):
+                    b = a
+            x_near = near[b]
+            world.counts[C_NN_QUERIES] += 1  # as the nearest query counts itself
+            fused = True
+    if not fused:
+        x_near = nearest(world, tree, target)
     for j in range(d):
         src[j] = tree.nodes[x_near, j]
     dd = pdist2(tree.period, src, target)
@@ -382,11 +403,12 @@ def insert(
     if not motion_free(world, src, new):
         world.counts[C_EXTEND_TRAPPED] += 1
         return -1, 0
-    n = tree.meta[T_N]
     if n >= tree.nodes.shape[0]:
         world.counts[C_EXTEND_TRAPPED] += 1
         return -1, 0
-    if mode == 0:
+    if fused:
+        pass  # near, near_d hold x_new's near set (x_new is the target)
+    elif mode == 0:
         r = gamma * (math.log(n) / n) ** (1.0 / d)
         if r > step:
             r = step
