@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import ncrrt
-from ncrrt.bench import DEFAULT_PLANNERS, suite_planners
+from ncrrt.bench import DEFAULT_PLANNERS, suite_planners, suite_settings
 from ncrrt.beyond_paper import _inside, check_budgets, extra_planners, special_targets
 from ncrrt.cli import main
 from ncrrt.planners import BUILTIN
@@ -18,8 +18,10 @@ def test_suites():
     assert suite_planners("paper") == DEFAULT_PLANNERS
     narrow = suite_planners("narrow")
     assert set(narrow) <= set(BUILTIN) and set(DEFAULT_PLANNERS) < set(narrow)
-    # every built-in planner that stops at its first path; the anytime RRT* ones do not
-    assert set(BUILTIN) - set(narrow) == {"rrt-star", "ncrrt-star", "informed-rrt-star"}
+    # every built-in planner that stops at its first path, then RRT* and Informed RRT*
+    assert set(BUILTIN) - set(narrow) == {"ncrrt-star"}
+    assert narrow[-2:] == ("rrt-star", "informed-rrt-star")
+    assert "rrt-star.max_time=0.5" in suite_settings("narrow") and not suite_settings("paper")
     for p in ("bridge-rrt", "gaussian-rrt", "obstacle-rrt", "rrt-goal-zoom-msl", "ncrrt-bridge"):
         assert p in narrow and p in extra_planners()
     assert not set(extra_planners()) & set(DEFAULT_PLANNERS)

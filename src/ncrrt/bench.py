@@ -58,7 +58,19 @@ DEFAULT_PLANNERS = ("rrt-basic", "rrt-goal-bias", "rrt-goal-zoom", "ncrrt", "ncr
 SUITES = {
     "paper": "the paper's five",
     "narrow": "every built-in planner: the narrow-passage samplers and ncrrt-bridge beside "
-    "the paper's",
+    "the paper's, and the anytime rrt-star and informed-rrt-star at a time budget of "
+    "0.5 s per run",
+}
+#: the anytime planners of the narrow suite, each run to this many seconds
+SUITE_ANYTIME = ("rrt-star", "informed-rrt-star")
+SUITE_TIME_BUDGET = 0.5
+#: what a suite sets on its planners (`suite_settings`), before the user's own settings
+SUITE_SETTINGS = {
+    "narrow": tuple(
+        item
+        for p in SUITE_ANYTIME
+        for item in (f"{p}.max_time={SUITE_TIME_BUDGET:g}", f"{p}.max_iterations=1000000")
+    ),
 }
 COUNT_COLUMNS = tuple(COUNT_NAMES)
 CHUNK = 10  # trials per task: one transaction each
@@ -66,15 +78,23 @@ CHUNK = 10  # trials per task: one transaction each
 
 def suite_planners(suite: str) -> tuple[str, ...]:
     """The planners of a named suite (`SUITES`): "paper" the paper's five, "narrow"
-    every built-in planner that stops at its first path. The anytime RRT* planners run
-    their whole budget by design (compare them with benchmarks/bench_ompl.py)."""
+    every built-in planner that stops at its first path, then the anytime rrt-star and
+    informed-rrt-star (which run their whole budget: a time budget, `suite_settings`)."""
     from .planners import BUILTIN
 
     if suite == "paper":
         return DEFAULT_PLANNERS
     if suite == "narrow":
-        return tuple(p for p in BUILTIN if get_planner(p).family.name != "rrt-star")
+        first = tuple(p for p in BUILTIN if get_planner(p).family.name != "rrt-star")
+        return first + SUITE_ANYTIME
     raise InputError(f"unknown suite {suite!r}; suites: {', '.join(SUITES)}")
+
+
+def suite_settings(suite: str) -> tuple[str, ...]:
+    """The ``PLANNER.PARAM=VALUE`` items a named suite sets (the user's ``--set`` items go
+    after them, so they win): the narrow suite's time budget for its anytime planners."""
+    suite_planners(suite)  # an unknown suite is an InputError
+    return SUITE_SETTINGS.get(suite, ())
 
 
 def trial_seeds(root: int, trials: int) -> list[int]:

@@ -160,7 +160,7 @@ def _query_scenarios(args) -> list[str]:
 
 
 def run(args) -> int:
-    from ..bench import DEFAULT_PLANNERS, bench, suite_planners
+    from ..bench import DEFAULT_PLANNERS, bench, suite_planners, suite_settings
     from ..scenario import SHIPPED
 
     note_workers(args)
@@ -173,7 +173,7 @@ def run(args) -> int:
         trials=args.trials,
         seed=args.seed,
         workers=args.workers,
-        settings=args.set,
+        settings=[*(suite_settings(args.suite) if args.suite else ()), *(args.set or ())],
         name=args.name,
         scheduler=args.scheduler,
         force_workers=args.force_workers,

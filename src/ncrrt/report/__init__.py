@@ -46,6 +46,7 @@ from .generic import (
     _generic_figures,
     _generic_sections,
     _write_generic,
+    best_cost_figures,
     figure_length_by_bucket,
     figure_scenario_lengths,
     figure_success_route,
@@ -105,7 +106,7 @@ def write_report(
     gfigures: list[Figure] = []
     if generic is not None:
         bench_name, gcells, maps = generic
-        gfigures = _generic_figures(gcells, maps)
+        gfigures = _generic_figures(gcells, maps) + best_cost_figures(db, bench_name, list(maps))
     if not cells:  # no paper scenario: the generic report alone
         assert generic is not None  # _bench: the bench holds runs
         names = ["report.md", "report.html", ARENA_PAGE, *(f.file for f in gfigures)]
@@ -119,6 +120,7 @@ def write_report(
     planners = [p for p in PAPER_BENCH_PLANNERS if any(k[1] == p for k in cells)]
     planners += sorted({k[1] for k in cells} - set(planners))
     figures = paper_figures(db, bench_name, cells, scenarios, planners)
+    figures += best_cost_figures(db, bench_name, scenarios)  # anytime planners' progress
     names = ["report.md", "report.html", ARENA_PAGE, *(f.file for f in figures)]
     names += [f.file for f in gfigures]
 

@@ -569,3 +569,131 @@ def _write_generic(work, db, bench_name, cells, maps, figures, log) -> None:
         *parts,
     ]
     (work / "report.html").write_text(_html_page("ncrrt benchmark report", parts))
+
+
+# ---------------------------------------------------------------- anytime planners
+def progress_curves(db: str | Path, name: str) -> dict[tuple[str, str], list[np.ndarray]]:
+    """The best-cost traces of bench `name` (the ``progress`` table: an anytime planner's
+    improvements), keyed (scenario, planner): one float64[m, 2] of (seconds, best cost)
+    per run, by trial; a run that found no path gives an empty one. Planners without any
+    progress row are left out."""
+    path = Path(db)
+    con = D.open_for_reading(path)
+    try:
+        name, mine = _bench(con, path, name)
+        scen = {e["id"]: e["scenario"] for e in mine}
+        marks = ",".join("?" * len(scen))
+        rows = con.execute(
+            "SELECT r.experimentid, p.name, r.id, g.time, g.best_cost FROM runs r "
+            "JOIN plannerConfigs p ON p.id = r.plannerid "
+            "LEFT JOIN progress g ON g.runid = r.id "
+            f"WHERE r.experimentid IN ({marks}) ORDER BY p.name, r.trial, g.time",
+            tuple(scen),
+        ).fetchall()
+    finally:
+        con.close()
+    runs: dict[tuple[str, str], dict[int, list]] = {}
+    with_progress: set[tuple[str, str]] = set()
+    for exp, planner, run, t, cost in rows:
+        key = (scen[exp], planner)
+        trace = runs.setdefault(key, {}).setdefault(run, [])
+        if t is not None and cost is not None:
+            trace.append((float(t), float(cost)))
+            with_progress.add(key)
+    return {
+        k: [np.array(v, dtype=float).reshape(-1, 2) for v in by_run.values()]
+        for k, by_run in runs.items()
+        if k in with_progress
+    }
+
+
+def best_cost_band(traces: list[np.ndarray], times: np.ndarray) -> np.ndarray:
+    """At each of `times`: the median best cost over the runs (a run without a path yet
+    counts as infinite) and a 95% confidence interval of that median, from the order
+    statistics of the runs (the binomial ranks n/2 -/+ 0.98 sqrt(n), distribution-free);
+    float64[len(times), 3] of (median, low, high), nan where fewer than half the runs have
+    a path (the median is infinite) and inf for a bound beyond the last finite run."""
+    n = len(traces)
+    out = np.full((len(times), 3), np.nan)
+    if n == 0:
+        return out
+    at = np.full((len(times), n), np.inf)
+    for j, tr in enumerate(traces):
+        if len(tr):
+            k = np.searchsorted(tr[:, 0], times, side="right") - 1
+            ok = k >= 0
+            at[ok, j] = tr[k[ok], 1]
+    at.sort(axis=1)
+    lo = max(math.floor(n / 2 - 0.98 * math.sqrt(n)), 0)
+    hi = min(math.ceil(n / 2 + 0.98 * math.sqrt(n)), n - 1)
+    med = np.median(at, axis=1)
+    keep = np.isfinite(med)
+    out[keep, 0] = med[keep]
+    out[keep, 1] = at[keep, lo]
+    out[keep, 2] = at[keep, hi]
+    return out
+
+
+def figure_best_cost(
+    curves: dict[tuple[str, str], list[np.ndarray]], scenario: str, label: str, path: Path
+) -> None:
+    """Best cost against time on one scenario, one line per anytime planner: the median
+    over its runs, shaded by the 95% confidence interval of the median
+    (`best_cost_band`); time on a log axis from the first solution any run found."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6, 3.6), dpi=100)
+    planners = [p for p in _planner_order(curves) if (scenario, p) in curves]
+    found = [tr for p in planners for tr in curves[(scenario, p)] if len(tr)]
+    drawn = False
+    if found:
+        t0 = max(min(float(tr[0, 0]) for tr in found), 1e-6)
+        t1 = max(max(float(tr[-1, 0]) for tr in found), 2.0 * t0)
+        times = np.geomspace(t0, t1, 80)
+        top = -np.inf
+        for p in planners:
+            band = best_cost_band(curves[(scenario, p)], times)
+            keep = np.isfinite(band[:, 0])
+            if not keep.any():
+                continue
+            top = max(top, float(np.nanmax(band[keep, 0])))
+            (line,) = ax.plot(times[keep], band[keep, 0], lw=1.4, label=p)
+            high = np.where(np.isfinite(band[:, 2]), band[:, 2], np.nan)
+            ax.fill_between(
+                times[keep], band[keep, 1], high[keep], color=line.get_color(), alpha=0.2, lw=0
+            )
+            drawn = True
+        ax.set_xscale("log")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("best path cost")
+    ax.set_title(f"{label}: best cost over time (median, 95% interval of the median)", fontsize=9)
+    if drawn:
+        ax.legend(fontsize=7)
+    else:
+        ax.text(0.5, 0.5, "no run found a path", ha="center", transform=ax.transAxes)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def best_cost_figures(
+    db: str | Path, name: str, scenarios: list[str] | None = None
+) -> list[Figure]:
+    """One best-cost-over-time figure (`figure_best_cost`) per scenario of bench `name`
+    whose runs recorded progress (an anytime planner: rrt-star, informed-rrt-star, ...),
+    restricted to `scenarios` when given; none for a bench without progress."""
+    curves = progress_curves(db, name)
+    have = list(dict.fromkeys(sc for sc, _ in curves))
+    if scenarios is not None:
+        have = [sc for sc in scenarios if sc in have]
+    labels = [_display_name(sc) for sc in have]
+    out = []
+    keys = [sc if sc in SHIPPED else label for sc, label in zip(have, labels, strict=True)]
+    for sc, label, slug in zip(have, labels, _slugs(keys), strict=True):
+        out.append(
+            Figure(
+                f"{label}: best path cost over time (anytime planners)",
+                f"fig_best_cost_{slug}.png",
+                lambda path, sc=sc, label=label: figure_best_cost(curves, sc, label, path),
+            )
+        )
+    return out
