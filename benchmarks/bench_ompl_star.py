@@ -5,6 +5,7 @@ run at different moments and the report reads both):
 
     python benchmarks/bench_ompl_star.py --side ompl  [--seeds 50] [--budget 2]
     python benchmarks/bench_ompl_star.py --side ncrrt [--seeds 50] [--budget 0.5]
+                                         [--star-budget S]  (rrt-star's, else --budget)
     python benchmarks/bench_ompl_star.py --side report
 
 ncrrt's planners (rrt-star, informed-rrt-star, their defaults) run once per seed with
@@ -22,8 +23,9 @@ once per process, so its runs are not repeatable one by one.
 The report: the median best cost at each checkpoint over the seeds ('-' while fewer than
 half the runs have a solution), how far above the best known cost (the any-angle grid
 path, ``ncrrt.any_angle_path``, or the best any ncrrt run found, whichever is shorter;
-not OMPL's, whose 1 px motion check can clip a blocked cell's corner), and the median time to within 2% of it (OMPL: the first checkpoint at which
-it was; '>' the budget when fewer than half the runs got there).
+not OMPL's, whose 1 px motion check can clip a blocked cell's corner), and the median
+time to within 2% of it (OMPL: the first checkpoint at which it was; '>' the budget
+when fewer than half the runs got there).
 """
 
 from __future__ import annotations
@@ -60,16 +62,19 @@ def best_at(progress: np.ndarray, t: float) -> float:
     return c
 
 
-def ncrrt_side(seeds: int, budget: float) -> dict:
+def ncrrt_side(seeds: int, budget: float, star_budget: float) -> dict:
     ncrrt.plan(np.zeros((8, 8), dtype=bool), (1, 1), (6, 6), planner="informed-rrt-star")
     ncrrt.plan(np.zeros((8, 8), dtype=bool), (1, 1), (6, 6), planner="rrt-star")
     out: dict = {"budget": budget, "seeds": seeds, "load": os.getloadavg(), "runs": {}}
+    out["budgets"] = {}
     for name in SCENARIOS:
         sc = ncrrt.load_scenario(name)
         for pl in NCRRT:
+            b = star_budget if pl == "rrt-star" else budget
+            out["budgets"][f"{name}/{pl}"] = b
             runs = []
             for seed in range(seeds):
-                r = ncrrt.plan(sc.map, sc.start, sc.goal, planner=pl, seed=seed, max_time=budget)
+                r = ncrrt.plan(sc.map, sc.start, sc.goal, planner=pl, seed=seed, max_time=b)
                 runs.append([[float(s), float(c)] for s, _, c in r.progress])
             out["runs"][f"{name}/{pl}"] = runs
             print(f"{name} {pl}: done", flush=True)
@@ -157,7 +162,8 @@ def report() -> None:
         for rec in sides.values():
             for key, runs in rec["runs"].items():
                 if key.startswith(name + "/"):
-                    rows[key.split("/", 1)[1]] = (runs, rec["budget"])
+                    b = rec.get("budgets", {}).get(key, rec["budget"])
+                    rows[key.split("/", 1)[1]] = (runs, b)
         # ncrrt's runs only: OMPL checks motions at 1 px and can clip a cell's corner
         found = [
             c
@@ -166,7 +172,7 @@ def report() -> None:
             for run in runs
             for _, c in run
         ]
-        known = min([aa] + found)
+        known = min([aa, *found])
         for pl, (runs, b) in rows.items():
             cells = []
             for m in marks:
@@ -197,6 +203,9 @@ def main() -> None:
     ap.add_argument("--side", choices=("ncrrt", "ompl", "report"), required=True)
     ap.add_argument("--seeds", type=int, default=50)
     ap.add_argument("--budget", type=float, default=None, help="seconds per run")
+    ap.add_argument(
+        "--star-budget", type=float, default=None, help="ncrrt side: rrt-star's (else --budget)"
+    )
     a = ap.parse_args()
     if a.side == "report":
         report()
@@ -205,10 +214,12 @@ def main() -> None:
         try:
             import ompl  # noqa: F401
         except ImportError:
-            raise SystemExit("OMPL is not installed (pip install ompl): nothing to measure")
+            raise SystemExit(
+                "OMPL is not installed (pip install ompl): nothing to measure"
+            ) from None
         rec = ompl_side(a.seeds, a.budget or 2.0)
     else:
-        rec = ncrrt_side(a.seeds, a.budget or 0.5)
+        rec = ncrrt_side(a.seeds, a.budget or 0.5, a.star_budget or a.budget or 0.5)
     RECORDS.mkdir(exist_ok=True)
     record_path(a.side).write_text(json.dumps(rec))
     print(f"wrote {record_path(a.side)}")

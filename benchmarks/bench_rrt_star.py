@@ -37,6 +37,10 @@ Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
    spline through the vertices passed at once) and time, beside the raw and the
    simplified paths.
 
+5. Smoothing on the real-map benches (``--part smoothing-maps``): the four map sets of
+   benchmarks/bench_maps.py, random queries planned with the library's defaults, each
+   solved path smoothed and re-checked exactly, as in 4.
+
 --quick: repeats 5 (2 at 10^5 nodes), 5 seeds; --full: repeats 9, the scan up to 10^5
 nodes, 20 seeds. The machine's load shows in every figure: compare ratios measured in
 one run, not figures of different runs.
@@ -327,15 +331,80 @@ def smoothing(paths: int) -> None:
     print(f"\n{bad_total} invalid of {total} smoothed paths.")
 
 
+def smoothing_maps(n_queries: int) -> None:
+    """smooth_path on the real-map benches (benchmarks/bench_maps.py's four map sets,
+    MovingAI .map grids and ROS maps with a robot radius): `n_queries` random queries per
+    map (a .scen's own where the map has one, its first `n_queries`), each planned with
+    the library's defaults (K = 5000, seed = the query's index) and the solved ones
+    smoothed and re-checked segment by segment with the map's exact motion check."""
+    import itertools
+    import tempfile
+    from pathlib import Path
+
+    import bench_maps as bm
+
+    print(f"\n## Smoothing on the real-map benches ({n_queries} queries per map, defaults)\n")
+    print(
+        "| map | paths | invalid | smoothed (else shortcut path) | raw length | simplified | "
+        "smoothed | max curvature (median, 1/unit) | time ms (median) |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
+    total = bad_total = fell_back = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        maps = {}
+        for make in (bm.tuning_maps, bm.held_out_maps, bm.fresh_maps, bm.fresh2_maps):
+            maps.update(make(folder))
+        for name, m in maps.items():
+            if isinstance(m, tuple):
+                m, qs = m[0], m[1][:n_queries]
+            else:
+                qs = bm.queries(m, n_queries, np.random.default_rng(2))
+            raw, simp, smo, curv, ts = [], [], [], [], []
+            bad = n_smoothed = 0
+            for i, (a, b) in enumerate(qs):
+                r = ncrrt.plan(m, a, b, seed=i, max_iterations=5000)
+                if not r.success:
+                    continue
+                sm = ncrrt.smooth_path(r, seed=i)
+                ok = all(m.motion_free(p, q) for p, q in itertools.pairwise(sm.path))
+                bad += not ok
+                n_smoothed += sm.smoothed
+                raw.append(r.length)
+                simp.append(ncrrt.core.path_length(sm.simplified))
+                smo.append(sm.length)
+                if math.isfinite(sm.max_curvature):
+                    curv.append(sm.max_curvature)
+                ts.append(sm.time_s)
+            total += len(raw)
+            bad_total += bad
+            fell_back += len(raw) - n_smoothed
+            if not raw:
+                print(f"| {name} | 0 | - | - | - | - | - | - | - |")
+                continue
+            kap = f"{statistics.median(curv):.3f}" if curv else "-"
+            print(
+                f"| {name} | {len(raw)} | {bad} | {n_smoothed} | {statistics.mean(raw):.2f} | "
+                f"{statistics.mean(simp):.2f} | {statistics.mean(smo):.2f} | {kap} | "
+                f"{1e3 * statistics.median(ts):.1f} |",
+                flush=True,
+            )
+    print(
+        f"\n{bad_total} invalid of {total} smoothed paths on {len(maps)} maps; "
+        f"{fell_back} fell back to the shortcut path."
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--quick", action="store_true", help="the default: a few minutes")
     g.add_argument("--full", action="store_true", help="more repeats, seeds and sizes")
-    parts = ("iterations", "anytime", "budget", "smoothing", "all")
+    parts = ("iterations", "anytime", "budget", "smoothing", "smoothing-maps", "all")
     ap.add_argument("--part", choices=parts, default="all")
     ap.add_argument("--paths", type=int, default=None, help="paths per scenario (smoothing)")
     ap.add_argument("--seeds", type=int, default=None, help="seeds of the anytime part")
+    ap.add_argument("--queries", type=int, default=None, help="queries per map (smoothing-maps)")
     ap.add_argument("--ompl", action="store_true", help="also OMPL's planners (import ompl)")
     a = ap.parse_args()
     quick = not a.full
@@ -350,6 +419,8 @@ def main() -> None:
         anytime(seeds, a.ompl)
     if a.part in ("smoothing", "all"):
         smoothing(a.paths or (30 if quick else 2500))
+    if a.part in ("smoothing-maps", "all"):
+        smoothing_maps(a.queries or (10 if quick else 150))
 
 
 if __name__ == "__main__":
