@@ -504,6 +504,24 @@ def progress_rows(con: sqlite3.Connection, run_id: int) -> list[tuple[float, int
         ).fetchall()
 
 
+def progress_of(con: sqlite3.Connection, experiment_ids: Iterable[int]) -> list[tuple]:
+    """(experiment id, planner, run id, time, best cost) of every run of the experiments,
+    by planner, trial and time: one row per progress entry, and one with time and cost
+    NULL for a run without progress (what the report's best-cost figure reads)."""
+    ids = tuple(int(i) for i in experiment_ids)
+    if not ids:
+        return []
+    marks = ",".join("?" * len(ids))
+    with _reading(con, "the progress of its runs"):
+        return con.execute(
+            "SELECT r.experimentid, p.name, r.id, g.time, g.best_cost FROM runs r "
+            "JOIN plannerConfigs p ON p.id = r.plannerid "
+            "LEFT JOIN progress g ON g.runid = r.id "
+            f"WHERE r.experimentid IN ({marks}) ORDER BY p.name, r.trial, g.time",
+            ids,
+        ).fetchall()
+
+
 def add_total_time(con: sqlite3.Connection, experiment_ids: Iterable[int], seconds: float) -> None:
     """Add `seconds` to the ``totaltime`` of each experiment."""
     with _transaction(con):

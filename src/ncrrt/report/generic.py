@@ -582,14 +582,7 @@ def progress_curves(db: str | Path, name: str) -> dict[tuple[str, str], list[np.
     try:
         name, mine = _bench(con, path, name)
         scen = {e["id"]: e["scenario"] for e in mine}
-        marks = ",".join("?" * len(scen))
-        rows = con.execute(
-            "SELECT r.experimentid, p.name, r.id, g.time, g.best_cost FROM runs r "
-            "JOIN plannerConfigs p ON p.id = r.plannerid "
-            "LEFT JOIN progress g ON g.runid = r.id "
-            f"WHERE r.experimentid IN ({marks}) ORDER BY p.name, r.trial, g.time",
-            tuple(scen),
-        ).fetchall()
+        rows = D.progress_of(con, scen)
     finally:
         con.close()
     runs: dict[tuple[str, str], dict[int, list]] = {}
@@ -639,7 +632,8 @@ def figure_best_cost(
 ) -> None:
     """Best cost against time on one scenario, one line per anytime planner: the median
     over its runs, shaded by the 95% confidence interval of the median
-    (`best_cost_band`); time on a log axis from the first solution any run found."""
+    (`best_cost_band`; no band where its upper end is infinite, too few runs having a
+    path); time on a log axis from the first solution any run found."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 3.6), dpi=100)
     planners = [p for p in _planner_order(curves) if (scenario, p) in curves]
