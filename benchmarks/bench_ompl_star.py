@@ -1,6 +1,6 @@
 """Informed RRT* and RRT* against OMPL 2.0.1's RRTstar and InformedRRTstar (issue 22).
 
-Run by hand, one side at a time (each writes its runs to a JSON file, so the sides can
+Run by hand, one side at a time (each writes its runs to a gzipped JSON file, so the sides can
 run at different moments and the report reads both):
 
     python benchmarks/bench_ompl_star.py --side ompl  [--seeds 50] [--budget 2]
@@ -31,6 +31,7 @@ when fewer than half the runs got there).
 from __future__ import annotations
 
 import argparse
+import gzip
 import json
 import math
 import os
@@ -51,7 +52,7 @@ WITHIN = 0.02
 
 
 def record_path(side: str) -> Path:
-    return RECORDS / f"ompl_star_{side}.json"
+    return RECORDS / f"ompl_star_{side}.json.gz"
 
 
 def best_at(progress: np.ndarray, t: float) -> float:
@@ -141,7 +142,7 @@ def report() -> None:
     for side in ("ncrrt", "ompl"):
         p = record_path(side)
         if p.exists():
-            sides[side] = json.loads(p.read_text())
+            sides[side] = json.loads(gzip.decompress(p.read_bytes()))
     if not sides:
         raise SystemExit("no records: run --side ncrrt and --side ompl first")
     for side, rec in sides.items():
@@ -221,7 +222,7 @@ def main() -> None:
     else:
         rec = ncrrt_side(a.seeds, a.budget or 0.5, a.star_budget or a.budget or 0.5)
     RECORDS.mkdir(exist_ok=True)
-    record_path(a.side).write_text(json.dumps(rec))
+    record_path(a.side).write_bytes(gzip.compress(json.dumps(rec).encode(), mtime=0))
     print(f"wrote {record_path(a.side)}")
 
 

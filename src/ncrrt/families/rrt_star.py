@@ -12,7 +12,10 @@ Each iteration k = 1..K draws a target from the schedule and inserts toward it:
    set with the same squared distances, so the same tree for the same seed (neither
    step below depends on the order the set comes in). (The queries are kernels compiled
    into this family's own entry, not moves by address: only this family uses them, and
-   a move would have widened the link table every family shares.);
+   a move would have widened the link table every family shares.) On a flat grid with
+   the k-d radius rule, the target's near set is found before step 1: when not empty it
+   holds x_near (the least (distance, index), what the nearest query returns, counted as
+   one) within r_n <= step, so x_new is the target and the set is x_new's;
 3. choose-parent: x_new joins the node of {x_near} + near set that gives it the least
    cost (path length from the start) over a free motion (ties: x_near, then the lower
    index); the candidates cheaper than x_near are tried cheapest first, and the first
