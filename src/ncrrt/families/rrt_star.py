@@ -60,6 +60,7 @@ from numba import njit
 
 from .._config import JIT, JIT_RECORD, JIT_RECORD_NRT
 from .._kernels.car import car_star_costs, car_star_insert
+from .._kernels.link import ref_of
 from .._kernels.nn import nn_knearest, nn_within
 from .._kernels.run import (
     L_GOAL_FN,
@@ -175,7 +176,7 @@ COST_THRESHOLD = _CostThreshold(
 )
 
 
-@njit(**JIT)
+@njit(**JIT_RECORD_NRT)
 def free_measure(world):
     """mu(X_free): the free cells' area on a grid, the box's volume otherwise."""
     if world.kind == WORLD_GRID:
@@ -225,7 +226,7 @@ def _unlink(first, nxt, i, parent):
         c = nxt[c]
 
 
-@njit(**JIT)
+@njit(**JIT_RECORD_NRT)
 def _propagate(tree, cost, elen, first, nxt, stack, root):
     """cost[v] = cost[parent v] + elen[v] for every node of `tree` below `root`, parents
     first; `elen[v]` is |v - parent v| (`_edge`, kept as the links change), `first`,
@@ -247,13 +248,13 @@ def _propagate(tree, cost, elen, first, nxt, stack, root):
             c = nxt[c]
 
 
-@njit(**JIT)
+@njit(**JIT_RECORD_NRT)
 def _edge(tree, v):
     """|v - parent v|, as the cost update has always computed it (bit for bit)."""
     return math.sqrt(pdist2(tree.period, tree.nodes[tree.parents[v]], tree.nodes[v]))
 
 
-@njit(**JIT)
+@njit(**JIT_RECORD_NRT)
 def _near_set(tree, q, n, radius_mode, r2, kk, near, near_d):
     """The near set of point `q` among the first `n` nodes of `tree`, written to `near`
     in index order, with their squared distances (``pdist2(period, node, q)``) in
@@ -684,9 +685,11 @@ def loop(run):
 def entry(*args):
     """make_run(*args), the loop, the best path: (out, path, length, tree size, 0, trace)."""
     run = make_run(*args)
-    bind(run)
-    trace = loop(run)
-    path, length = tree_path(run.tree, run.out[O_GOAL_NODE])
+    ref = ref_of(run)  # the loop and its helpers take the records by pointer
+    bind(ref)
+    trace = loop(ref)
+    path, length = tree_path(ref.tree, ref.out[O_GOAL_NODE])
+    # `run` read last: it owns the arrays `ref` points at, alive to here
     return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace
 
 
