@@ -9,7 +9,13 @@ import pytest
 
 import ncrrt
 from ncrrt.bench import DEFAULT_PLANNERS, suite_planners, suite_settings
-from ncrrt.beyond_paper import _inside, check_budgets, extra_planners, special_targets
+from ncrrt.beyond_paper import (
+    _inside,
+    check_budgets,
+    extra_planners,
+    special_targets,
+    tree_planners,
+)
 from ncrrt.cli import main
 from ncrrt.planners import BUILTIN
 
@@ -25,6 +31,8 @@ def test_suites():
     for p in ("bridge-rrt", "gaussian-rrt", "obstacle-rrt", "rrt-goal-zoom-msl", "ncrrt-bridge"):
         assert p in narrow and p in extra_planners()
     assert not set(extra_planners()) & set(DEFAULT_PLANNERS)
+    # reproduce's section compares finding a path: the anytime planners are left out
+    assert tree_planners() == narrow[:-2] and set(extra_planners()) <= set(tree_planners())
     with pytest.raises(ncrrt.InputError, match="unknown suite"):
         suite_planners("nope")
 
@@ -59,8 +67,9 @@ def test_reproduce_writes_the_section(tmp_path, capsys):
     assert "## Beyond the paper" in md and md.index("## Beyond") > md.index("Table 6")
     for sc in ("scenario1", "scenario2", "scenario3", "scenario4"):
         assert f"### {sc}, K = 1500" in md and f"### {sc}, equal budget of" in md
-    for p in suite_planners("narrow"):
+    for p in tree_planners():
         assert f"| {p} |" in md
+    assert "| rrt-star |" not in md and "| informed-rrt-star |" not in md
     assert "Fisher p vs NCRRT" in md and "Where NCRRT loses: at K = 1500" in md
     for fig in ("beyond_targets.png", "beyond_table7.png"):
         assert (out / fig).stat().st_size > 1000
@@ -90,4 +99,4 @@ def test_reproduce_writes_the_section(tmp_path, capsys):
         )
         assert {v["max_checks"] for v in setup["planners"].values()} == {n}
         assert {v["max_iterations"] for v in setup["planners"].values()} == {10**6}
-        assert set(setup["planners"]) == set(suite_planners("narrow"))
+        assert set(setup["planners"]) == set(tree_planners())

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .bench import DEFAULT_PLANNERS, bench, suite_planners, trial_seeds
+from .bench import DEFAULT_PLANNERS, SUITE_ANYTIME, bench, suite_planners, trial_seeds
 from .core import plan
 from .errors import InputError
 from .plot import draw_map, pyplot
@@ -42,9 +42,17 @@ PLAIN_KINDS = ("uniform", "goal")
 FIGURES = ("beyond_targets.png", "beyond_table7.png")
 
 
+def tree_planners() -> tuple[str, ...]:
+    """The narrow suite's planners that stop at their first path: the section compares
+    finding a path at equal budgets. The anytime ones (RRT*, Informed RRT*) run to their
+    budget for a better cost, a question of their own (the narrow suite's time budget
+    and the report's best-cost figures), and would cost `reproduce` minutes."""
+    return tuple(p for p in suite_planners("narrow") if p not in SUITE_ANYTIME)
+
+
 def extra_planners() -> tuple[str, ...]:
-    """The built-in planners the paper's bench does not run."""
-    return tuple(p for p in suite_planners("narrow") if p not in DEFAULT_PLANNERS)
+    """The built-in planners the paper's bench does not run (`tree_planners`)."""
+    return tuple(p for p in tree_planners() if p not in DEFAULT_PLANNERS)
 
 
 def check_budgets(db: str | Path, paper_bench: str = "paper") -> dict[str, int]:
@@ -86,7 +94,7 @@ def run_beyond(
         res = bench(
             db,
             scenarios=[sc],
-            planners=suite_planners("narrow"),
+            planners=tree_planners(),
             trials=trials,
             seed=seed,
             workers=workers,
