@@ -95,7 +95,7 @@ def test_every_world_kind_shares_one_compiled_entry():
     import numpy as np
 
     import ncrrt
-    from ncrrt._kernels.run import entry2
+    from ncrrt._kernels.run import entry as shared
     from ncrrt.scenario import load_scenario
 
     entry = ncrrt.get_planner("rrt-connect").family.compiled_entry()
@@ -104,7 +104,7 @@ def test_every_world_kind_shares_one_compiled_entry():
         ncrrt.plan(sc.map, sc.start, sc.goal, planner="rrt-connect", seed=1, max_iterations=50)
     box = ncrrt.BoxSpace([0, 0], [1, 1], lambda p: np.ones(len(p), bool))
     ncrrt.plan(box, (0.1, 0.1), (0.9, 0.9), planner="rrt-connect", seed=1, step=0.1)
-    assert len(entry2.signatures) == 1, entry2.signatures
+    assert len(shared.signatures) == 1, shared.signatures
     # one record type: the entry kept one layout (an arm's wrapped axes add a move only)
     assert {k[0] for k in entry._by_key} == {False}, entry._by_key
 

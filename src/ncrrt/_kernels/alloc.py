@@ -38,13 +38,15 @@ def _float(typingctx, x):
 
 
 @njit(**JIT_RECORD_NRT)
-def _f64(rows, cols, fill):
-    """float64[rows, cols], every element `fill` (nan: left uninitialised)."""
-    a = np.empty((rows, cols))
+def _full(rows, cols, fill, dtype):
+    """`dtype`[rows, cols], every element `fill` cast to `dtype` (a float nan: left
+    uninitialised). Compiled once per dtype."""
+    a = np.empty((rows, cols), dtype=dtype)
     if fill == fill:
+        v = dtype(fill)
         for i in range(rows):
             for j in range(cols):
-                a[i, j] = fill
+                a[i, j] = v
     return a
 
 
@@ -54,58 +56,31 @@ def _f64_3(a, b, c):
     return np.empty((a, b, c))
 
 
-@njit(**JIT_RECORD_NRT)
-def _i64(rows, cols, fill):
-    """int64[rows, cols], every element `fill`."""
-    a = np.empty((rows, cols), dtype=np.int64)
-    for i in range(rows):
-        for j in range(cols):
-            a[i, j] = fill
-    return a
-
-
-@njit(**JIT_RECORD_NRT)
-def _u8(rows, cols, fill):
-    """uint8[rows, cols], every element `fill`."""
-    a = np.empty((rows, cols), dtype=np.uint8)
-    v = np.uint8(fill)
-    for i in range(rows):
-        for j in range(cols):
-            a[i, j] = v
-    return a
-
-
-@njit(**JIT_RECORD_NRT)
-def _u64(rows, cols, fill):
-    """uint64[rows, cols], every element `fill`."""
-    a = np.empty((rows, cols), dtype=np.uint64)
-    v = np.uint64(fill)
-    for i in range(rows):
-        for j in range(cols):
-            a[i, j] = v
-    return a
-
-
 @njit(**JIT_IR_INLINE)
 def f64(rows, cols, fill):
-    return _f64(_int(rows), _int(cols), _float(fill))
+    """float64[rows, cols], every element `fill` (nan: left uninitialised)."""
+    return _full(_int(rows), _int(cols), _float(fill), np.float64)
 
 
 @njit(**JIT_IR_INLINE)
 def f64_3(a, b, c):
+    """float64[a, b, c], uninitialised."""
     return _f64_3(_int(a), _int(b), _int(c))
 
 
 @njit(**JIT_IR_INLINE)
 def i64(rows, cols, fill):
-    return _i64(_int(rows), _int(cols), _int(fill))
+    """int64[rows, cols], every element `fill`."""
+    return _full(_int(rows), _int(cols), _int(fill), np.int64)
 
 
 @njit(**JIT_IR_INLINE)
 def u8(rows, cols, fill):
-    return _u8(_int(rows), _int(cols), _int(fill))
+    """uint8[rows, cols], every element `fill`."""
+    return _full(_int(rows), _int(cols), _int(fill), np.uint8)
 
 
 @njit(**JIT_IR_INLINE)
 def u64(rows, cols, fill):
-    return _u64(_int(rows), _int(cols), _int(fill))
+    """uint64[rows, cols], every element `fill`."""
+    return _full(_int(rows), _int(cols), _int(fill), np.uint64)

@@ -8,10 +8,11 @@ cfunc of integer handles and scalars, compiled once (and cached on disk) for the
 types of a run, and called through its address, which `plan()` puts in the world's
 `link` table: a family loop that calls it compiles only the call.
 
-A record (a `World`, a `Tree`, the `Run`) crosses that seam as a *handle*: the address
-of a copy of the record kept in the frame of the function that made it (`handle`), which
-the move reads back with `deref` and the record type it was compiled for. Handles live
-as long as that frame: the entry makes them, and every loop and move runs inside it.
+A record (a `World`, a `Tree`, the `Run`) is kept once, in the entry's frame, and seen
+everywhere else through a `Ref` (a pointer to it). It crosses that seam as a *handle*,
+the Ref's address as int64 (`handle`), which the move turns back into a Ref with `deref`
+and the record type it was compiled for. Handles live as long as the entry's frame,
+inside which every loop and move runs.
 """
 
 from __future__ import annotations
@@ -94,39 +95,31 @@ def ref_of(typingctx, value):
 
 
 @intrinsic
-def handle(typingctx, value):
-    """The int64 address of a record (a `Ref`'s own address, or a copy of a record or an
-    array kept in the calling function's frame), for `deref` in a move called from that
-    frame."""
+def handle(typingctx, ref):
+    """The int64 address a `Ref` points at, for `deref` in a move called from the frame
+    that keeps the record (the entry's)."""
+    if not isinstance(ref, Ref):
+        return None
 
     def codegen(context, builder, signature, args):
-        if isinstance(signature.args[0], Ref):
-            return builder.ptrtoint(args[0], ir.IntType(64))
-        slot = cgutils.alloca_once(builder, args[0].type)
-        builder.store(args[0], slot)
-        return builder.ptrtoint(slot, ir.IntType(64))
+        return builder.ptrtoint(args[0], ir.IntType(64))
 
-    return types.int64(value), codegen
+    return types.int64(ref), codegen
 
 
 @intrinsic
 def deref(typingctx, addr, tyref):
-    """The record of type `tyref` (a numba type) at `addr` (`handle`): a `Ref` to it for
-    a record, a copy of the value for anything else."""
+    """A `Ref` to the record of type `tyref` (a numba named-tuple type) at `addr`
+    (`handle`)."""
     ty = tyref.instance_type
-    if isinstance(ty, types.BaseNamedTuple):
-
-        def codegen_ref(context, builder, signature, args):
-            model = context.data_model_manager[ty]
-            return builder.inttoptr(args[0], model.get_data_type().as_pointer())
-
-        return Ref(ty)(types.int64, tyref), codegen_ref
+    if not isinstance(ty, types.BaseNamedTuple):
+        return None
 
     def codegen(context, builder, signature, args):
-        ptr = builder.inttoptr(args[0], context.get_value_type(ty).as_pointer())
-        return builder.load(ptr)
+        model = context.data_model_manager[ty]
+        return builder.inttoptr(args[0], model.get_data_type().as_pointer())
 
-    return ty(types.int64, tyref), codegen
+    return Ref(ty)(types.int64, tyref), codegen
 
 
 _VEC = types.Array(types.float64, 1, "C")

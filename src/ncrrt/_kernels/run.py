@@ -481,9 +481,9 @@ def two_tree_begin(run):
 
 @njit(**JIT_IR_INLINE)
 def bind(run):
-    """Give the moves the run's records: the handles of the world, the run and both
-    trees, and each tree the address of `tree_add`. Inlined into the entry, whose frame
-    holds the copies the handles point at while the loop runs."""
+    """Give the moves the run's records (`run` a Ref): the handles of the world, the run
+    and both trees, and each tree the address of `tree_add`. The handles point into the
+    entry's frame, which keeps the Run while the loop runs."""
     link = run.world.link
     link[LK_SELF] = handle(run.world)
     link[LK_RUN] = handle(run)
@@ -498,8 +498,8 @@ def bind(run):
 @njit(**JIT_INNER)
 def run_loop(run):
     """Bind the run's records (`bind`) and run the family's loop at ``ip[L_LOOP]``; the
-    handles point into this frame, which lasts as long as the loop. Compiled without
-    reference counting: the entry owns every array."""
+    handles point into the calling entry's frame, which outlasts the loop. Compiled
+    without reference counting: the entry owns every array."""
     bind(run)
     _call_loop(run.ip[L_LOOP], (run.world.link[LK_RUN],))
 
@@ -518,7 +518,3 @@ def entry(*args):
     path, length = joined_path(ref.tree, ref.out[O_GOAL_NODE], ref.tree2, join)
     # `run` read last: it owns the arrays `ref` points at, alive to here
     return run.out, path, length, run.tree.meta[0], run.tree2.meta[0]
-
-
-#: the entries of one- and two-tree families: the same compiled entry
-entry1 = entry2 = entry

@@ -88,7 +88,7 @@ class Family:
     def compiled_entry(self) -> Callable:
         """The entry point plan() calls: ``entry(*args)`` (the arguments of
         `ncrrt._kernels.run.make_run`). A family with its own `entry` calls it; every
-        other runs the shared entry of its tree count with this family's loop, compiled
+        other runs the entry every family shares with this family's loop, compiled
         once per run type as a cfunc (`loop_address`) and cached on disk."""
         cached = _ENTRIES.get(id(self))
         if cached is None or cached[0] is not self:
@@ -195,7 +195,7 @@ class _CompiledEntry:
         from numba import typeof
 
         from .._kernels.link import MOVES
-        from .._kernels.run import entry1, entry2, make_run
+        from .._kernels.run import entry, make_run
 
         # make_run's compiled signature gives the run's type (the entry links that same
         # compiled code; a second process loads it from the disk cache, typing nothing)
@@ -215,7 +215,7 @@ class _CompiledEntry:
         if fam.entry is not None:
             return fam.entry, addrs
         addrs[0] = fam.loop_address(run_type)
-        return (entry1 if fam.trees == 1 else entry2), addrs
+        return entry, addrs
 
 
 def loop_slots(params) -> tuple:
