@@ -196,13 +196,19 @@ def test_report_cli_and_reproduce(small_db, tmp_path, capsys, monkeypatch):
     assert "--force" in capsys.readouterr().err
     assert main(["report", str(tmp_path / "none.db")]) == 2
     monkeypatch.chdir(tmp_path)
-    assert main(["reproduce", "--trials", "2", "--workers", "1"]) == 0
+    # a report already in ./reproduce (the user's, say) is kept: the run goes to
+    # ./reproduce-2 (one run of reproduce here; tests/test_beyond.py runs the other)
+    kept = tmp_path / "reproduce" / "report.md"
+    kept.parent.mkdir()
+    kept.write_text("my own report\n")
     assert main(["reproduce", "--trials", "2", "--workers", "1"]) == 0
     out = capsys.readouterr().out
-    assert "reproduce-2" in out  # the first report is kept
-    assert (tmp_path / "reproduce" / "report.html").exists()
+    assert "reproduce-2" in out
+    assert kept.read_text() == "my own report\n"
+    assert sorted(p.name for p in kept.parent.iterdir()) == ["report.md"]
+    assert (tmp_path / "reproduce-2" / "report.html").exists()
     setup = json.loads(
-        sqlite3.connect(tmp_path / "reproduce" / "results.db")
+        sqlite3.connect(tmp_path / "reproduce-2" / "results.db")
         .execute("SELECT setup FROM experiments LIMIT 1")
         .fetchone()[0]
     )
