@@ -122,6 +122,22 @@ def deref(typingctx, addr, tyref):
     return Ref(ty)(types.int64, tyref), codegen
 
 
+@intrinsic
+def writable(typingctx, a):
+    """Array `a` typed as writeable (the same data: a read-only and a writeable array
+    have one layout), so that records built from either have one type. Kernels never
+    write what they get this way."""
+    if not isinstance(a, types.Array):
+        return None
+
+    def codegen(context, builder, signature, args):
+        from numba.core import imputils
+
+        return imputils.impl_ret_borrowed(context, builder, signature.return_type, args[0])
+
+    return a.copy(readonly=False)(a), codegen
+
+
 _VEC = types.Array(types.float64, 1, "C")
 
 

@@ -19,7 +19,9 @@ occupancy grid (grids; arms and footprints on a grid map, stacked with their cle
 field).
 
 A sampler entry point receives one int64 context array (`ctx`, layout `X_*` below) and
-rebuilds the world from it with `sampler_args`.
+takes the run's world (a `link.Ref` to it) and its own arguments from it with
+`sampler_args`; a world kind's entry rebuilds the world from the context
+(`world_from_ctx`), as it also runs outside a run (simplify's motion checks).
 """
 
 from __future__ import annotations
@@ -45,6 +47,7 @@ from ..codes import (
 from . import alloc
 from .callee import call_kind, f64_ptr, i64_ptr, u8_ptr, u64_ptr
 from .collision import grid_motion_free, grid_point_free
+from .link import deref, writable
 from .rng import next_below, next_double, next_normal
 
 MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE gives up
@@ -73,6 +76,29 @@ World = namedtuple(
     "kind blocked org inv lo hi check res buf okbuf counts flags vecs sub wf period "
     "pool poolok pmeta kaddr wctx spec specok ahead link",
 )
+
+
+def _world_type():
+    """The numba type of every `World` in a run (`make_world` gives ``blocked`` this
+    writeable type whatever the map's array is), which a sampler's entry takes the run's
+    world by (`sampler_args`)."""
+    from numba import types as nt
+
+    f8, i8, u1, u8 = nt.float64, nt.int64, nt.uint8, nt.uint64
+    vec, mat = (lambda t: nt.Array(t, 1, "C")), (lambda t: nt.Array(t, 2, "C"))
+    of = {
+        "kind": i8, "blocked": mat(u1), "org": vec(f8), "inv": f8, "lo": vec(f8),
+        "hi": vec(f8), "check": i8, "res": f8, "buf": mat(f8), "okbuf": vec(u1),
+        "counts": vec(i8), "flags": vec(i8), "vecs": mat(f8), "sub": vec(u8), "wf": vec(f8),
+        "period": vec(f8), "pool": mat(f8), "poolok": vec(u1), "pmeta": vec(i8),
+        "kaddr": i8, "wctx": vec(i8), "spec": mat(f8), "specok": vec(u1), "ahead": mat(i8),
+        "link": vec(i8),
+    }  # fmt: skip
+    return nt.NamedTuple([of[f] for f in World._fields], World)
+
+
+#: the numba type of a run's `World`
+WORLD_T = _world_type()
 # the link table: the world's and the run's handles, then one slot per move
 # (`link.MOVES`), N_MOVES of them
 LK_SELF = 0
@@ -431,14 +457,16 @@ def fill_world(ctx, world):
 def sampler_args(ctx_ptr):
     """(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info) from a context.
 
-    `nodes` holds the tree's nodes so far (n x d); `near_goal` is the index in `nodes`
+    `world` is a `link.Ref` to the run's World (a sampler runs only inside a run, whose
+    `bind` put the world's handle in its link table); `nodes` holds the tree's nodes so
+    far (n x d); `near_goal` is the index in `nodes`
     of the node nearest the goal; `fp` and `ip` are the sampler's float and integer
     parameters in the order it declares them; `data` is what its `prepare` computed
     (int64, maybe empty).
     """
     c = carray(ctx_ptr, (X_LEN,))
     d = c[X_D]
-    world = world_from_ctx(c)
+    world = deref(carray(i64_ptr(c[X_LINK]), (N_LINK,))[LK_SELF], WORLD_T)
     nodes = carray(f64_ptr(c[X_NODES]), (c[X_N], d))
     near_goal = c[X_NEAR_GOAL]
     goal = carray(f64_ptr(c[X_GOAL]), (d,))
@@ -506,7 +534,7 @@ def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows,
     nper = int(wf[W_NPER])
     world = World(
         kind,
-        blocked,
+        writable(blocked),  # one World type for read-only and writeable maps
         wf[0:2],
         wf[2],
         lo,
