@@ -423,6 +423,55 @@ def sort_indices(a, b, m):
         gap //= 3
 
 
+@njit(**JIT_LEAF)
+def _within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d):
+    """`nn_within` on flat axes, its distances written out here (the same sums, in the
+    same order, as `_box_d2` and `_leaf_d2`: the helpers, called per box and per point,
+    were most of the query's time). A child's box is tested when its parent is taken
+    off the stack; the nearer child is descended at once."""
+    d = q.shape[0]
+    m = 0
+    stack[0, 0] = 0.0
+    top = 1
+    while top > 0:
+        top -= 1
+        node = int(stack[top, 0])
+        while nn_i[node, NN_AX] >= 0:
+            a = nn_i[node, NN_LEFT]
+            b = nn_i[node, NN_RIGHT]
+            da = 0.0
+            db = 0.0
+            for j in range(d):
+                qj = q[j]
+                ta = max(nn_f[a, 1 + j] - qj, 0.0, qj - nn_f[a, 1 + d + j])
+                tb = max(nn_f[b, 1 + j] - qj, 0.0, qj - nn_f[b, 1 + d + j])
+                da += ta * ta
+                db += tb * tb
+            if da <= r2:
+                if db <= r2:
+                    stack[top, 0] = b
+                    top += 1
+                node = a
+            elif db <= r2:
+                node = b
+            else:
+                node = -1
+                break
+        if node < 0:
+            continue
+        slot = nn_i[node, NN_LEAF]
+        for t in range(leaf_i[slot, 0]):
+            dd = 0.0
+            for j in range(d):
+                u = leaf_p[slot, t, j] - q[j]
+                dd += u * u
+            if dd <= r2:
+                out[m] = leaf_i[slot, 1 + t]
+                out_d[m] = dd
+                m += 1
+    return m
+
+
 @njit(**JIT_NORC)
 def nn_within(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, stack, out, out_d):
     """`nn_radius`'s set, unordered: every point whose squared distance to `q` is at most
@@ -440,6 +489,8 @@ def nn_within(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, s
                 out_d[m] = dd
                 m += 1
         return m
+    if not wrapped:
+        return _within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d)
     stack[0, 0] = 0.0
     top = 1
     while top > 0:

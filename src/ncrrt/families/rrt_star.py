@@ -58,7 +58,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from .._config import JIT, JIT_RECORD, JIT_RECORD_NRT
+from .._config import JIT, JIT_INNER, JIT_IR_INLINE, JIT_RECORD, JIT_RECORD_NRT
 from .._kernels.car import car_star_costs, car_star_insert
 from .._kernels.link import ref_of
 from .._kernels.nn import nn_knearest, nn_within
@@ -97,12 +97,11 @@ from ..codes import (
     C_EXTEND_REACHED,
     C_EXTEND_TRAPPED,
     C_NN_QUERIES,
+    CAR_KINDS,
     EXACT_SOLUTION,
     REACHED,
     TIMEOUT,
-    WORLD_DUBINS,
     WORLD_GRID,
-    WORLD_REEDS_SHEPP,
 )
 from ..params import Param
 from .base import Family, loop_slots
@@ -205,50 +204,59 @@ def unit_ball(d):
     return z
 
 
-@njit(**JIT)
-def _link(first, nxt, i, parent):
+# Each node's cost, edge length and children links live in one row of ``rec``,
+# int64[cap, 4], two nodes to a cache line: (cost, edge length to the parent, first
+# child, next sibling), the two floats read through ``rf = rec.view(float64)``. The
+# cost update below a rewired node, and choose-parent and rewire, read them together;
+# in four arrays each node visited cost four cache misses at 10^5 nodes.
+R_COST = 0  # rf: path cost from the start (`tree.val` of other families' trees)
+R_ELEN = 1  # rf: |v - parent v| (`_edge`, kept as the links change)
+R_FIRST = 2  # rec: first child, -1 for none
+R_NEXT = 3  # rec: next sibling, -1 ends
+
+
+@njit(**JIT_RECORD)
+def _link(rec, i, parent):
     """Make node `i` the first child of `parent` in the children lists."""
-    nxt[i] = first[parent]
-    first[parent] = i
+    rec[i, R_NEXT] = rec[parent, R_FIRST]
+    rec[parent, R_FIRST] = i
 
 
-@njit(**JIT)
-def _unlink(first, nxt, i, parent):
+@njit(**JIT_RECORD)
+def _unlink(rec, i, parent):
     """Take node `i` out of `parent`'s children list."""
-    c = first[parent]
+    c = rec[parent, R_FIRST]
     if c == i:
-        first[parent] = nxt[i]
+        rec[parent, R_FIRST] = rec[i, R_NEXT]
         return
     while c >= 0:
-        if nxt[c] == i:
-            nxt[c] = nxt[i]
+        if rec[c, R_NEXT] == i:
+            rec[c, R_NEXT] = rec[i, R_NEXT]
             return
-        c = nxt[c]
+        c = rec[c, R_NEXT]
 
 
-@njit(**JIT_RECORD_NRT)
-def _propagate(tree, cost, elen, first, nxt, stack, root):
-    """cost[v] = cost[parent v] + elen[v] for every node of `tree` below `root`, parents
-    first; `elen[v]` is |v - parent v| (`_edge`, kept as the links change), `first`,
-    `nxt` are the children lists, `stack` int64 scratch."""
-    top = 0
-    c = first[root]
-    while c >= 0:
-        stack[top] = c
-        top += 1
-        c = nxt[c]
+@njit(**JIT_RECORD)
+def _propagate(rec, rf, stack, root):
+    """cost[v] = cost[parent v] + elen[v] for every node below `root`, parents first
+    (each child's cost is written as its parent's children are walked, so a node is
+    visited once, and one without children is never stacked); `stack` int64 scratch."""
+    stack[0] = root
+    top = 1
     while top > 0:
         top -= 1
         v = stack[top]
-        cost[v] = cost[tree.parents[v]] + elen[v]
-        c = first[v]
+        cv = rf[v, R_COST]
+        c = rec[v, R_FIRST]
         while c >= 0:
-            stack[top] = c
-            top += 1
-            c = nxt[c]
+            rf[c, R_COST] = cv + rf[c, R_ELEN]
+            if rec[c, R_FIRST] >= 0:
+                stack[top] = c
+                top += 1
+            c = rec[c, R_NEXT]
 
 
-@njit(**JIT_RECORD_NRT)
+@njit(**JIT_RECORD)
 def _edge(tree, v):
     """|v - parent v|, as the cost update has always computed it (bit for bit)."""
     return math.sqrt(pdist2(tree.period, tree.nodes[tree.parents[v]], tree.nodes[v]))
@@ -337,31 +345,13 @@ def near_set(tree, q, n, radius_mode, r2, kk, near, near_d, scan):
     )
 
 
-@njit(**JIT_RECORD)
-def insert(
-    run,
-    tree,
-    target,
-    cost,
-    elen,
-    first,
-    nxt,
-    stack,
-    near,
-    near_d,
-    cand,
-    cand_c,
-    gamma,
-    k_rrt,
-    mode,
-    scan,
-):
+@njit(**JIT_INNER)
+def insert(run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, mode, scan):
     """One RRT* insertion into `tree` toward `target` (steps 1-4 of the module docs).
 
-    `run`: the run (world, step, scratch ``src``/``new``, goal); `cost`: float64[cap],
-    each node's path cost (``tree.val``); `elen`: float64[cap], each node's edge length
-    to its parent (`_edge`); `first`, `nxt`: int64[cap] children lists (first child,
-    next sibling; -1 ends); `stack`: int64[cap] scratch for the subtree cost update;
+    `run`: the run (world, step, scratch ``src``/``new``, goal); `rec`, `rf`: each
+    node's cost, edge length and children links (`R_COST`, ...); `stack`: int64[cap]
+    scratch for the subtree cost update;
     `near`, `near_d`: int64[cap], float64[cap] scratch for the near set; `cand`,
     `cand_c`: the same for choose-parent's candidates and their costs; `gamma`,
     `k_rrt`: the resolved constants; `mode`: 0 radius, 1 k-nearest; `scan`: find the
@@ -373,14 +363,11 @@ def insert(
     trying candidates cheapest first and stopping at the first free one (the parent the
     index-order pass found, with fewer motion checks); rewire first keeps the near nodes
     whose cost would drop (costs only fall while it rewires, so no other can join), then
-    takes them in index order, each checked against its cost of the moment."""
+    takes them in index order, each checked against its cost of the moment. Compiled
+    once, called at both of the loop's call sites, without reference counting. Car
+    worlds insert by `car_insert` instead."""
     world = run.world
     step = run.fp[L_STEP]
-    if world.kind == WORLD_DUBINS or world.kind == WORLD_REEDS_SHEPP:
-        # car worlds: curve costs, steering and near sets (ncrrt._kernels.car)
-        return car_star_insert(
-            run, tree, target, step, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode, scan
-        )
     src = run.src
     new = run.new
     d = target.shape[0]
@@ -431,15 +418,16 @@ def insert(
             kk = 1
         m = near_set(tree, new, n, False, 0.0, kk, near, near_d, scan)
     parent = x_near
-    c_min = cost[x_near] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
+    c_min = rf[x_near, R_COST] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
     # choose-parent. The candidates: near nodes cheaper than x_near (near_d[a] is
     # pdist2(period, nodes[x], new), bit for bit), in cand, with their costs in cand_c
     w = 0
     for a in range(m):
         x = near[a]
-        if x == x_near or cost[x] >= c_min:  # cost[x] + a distance cannot be below c_min
+        cx = rf[x, R_COST]
+        if x == x_near or cx >= c_min:  # cost[x] + a distance cannot be below c_min
             continue
-        c = cost[x] + math.sqrt(near_d[a])
+        c = cx + math.sqrt(near_d[a])
         if c < c_min:
             cand[w] = x
             cand_c[w] = c
@@ -460,10 +448,10 @@ def insert(
         cand[b] = cand[w]
         cand_c[b] = cand_c[w]
     i = tree_add(tree, parent, new, run.goal)
-    cost[i] = c_min
-    elen[i] = _edge(tree, i)
-    first[i] = -1
-    _link(first, nxt, i, parent)
+    rf[i, R_COST] = c_min
+    rf[i, R_ELEN] = _edge(tree, i)
+    rec[i, R_FIRST] = -1
+    _link(rec, i, parent)
     if rc == REACHED:
         world.counts[C_EXTEND_REACHED] += 1
     else:
@@ -473,13 +461,14 @@ def insert(
     w = 0
     for a in range(m):
         x = near[a]
-        if x == parent or cost[x] <= c_min:  # c_min + a distance cannot be below cost[x]
+        cx = rf[x, R_COST]
+        if x == parent or cx <= c_min:  # c_min + a distance cannot be below cost[x]
             continue
         # flat: |new - x|^2 is near_d[a] bit for bit (a negated difference squares the
         # same); wrapped, the shortest way round is taken from new, as before
         dd = near_d[a] if flat else pdist2(tree.period, tree.nodes[i], tree.nodes[x])
         c = c_min + math.sqrt(dd)
-        if c < cost[x]:
+        if c < cx:
             near[w] = x
             near_d[w] = c
             w += 1
@@ -496,14 +485,38 @@ def insert(
     for a in range(w):
         x = near[a]
         c = near_d[a]
-        if c < cost[x] and motion_free(world, tree.nodes[i], tree.nodes[x]):
-            _unlink(first, nxt, x, tree.parents[x])
+        if c < rf[x, R_COST] and motion_free(world, tree.nodes[i], tree.nodes[x]):
+            _unlink(rec, x, tree.parents[x])
             tree.parents[x] = i
-            _link(first, nxt, x, i)
-            cost[x] = c
-            elen[x] = _edge(tree, x)
-            _propagate(tree, cost, elen, first, nxt, stack, x)
+            _link(rec, x, i)
+            rf[x, R_COST] = c
+            rf[x, R_ELEN] = _edge(tree, x)
+            _propagate(rec, rf, stack, x)
     return i, rc
+
+
+@njit(**JIT_INNER)
+def car_insert(
+    run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, mode, scan
+):
+    """`insert` on a car world: curve costs, steering and near sets
+    (`ncrrt._kernels.car.car_star_insert`), over the same rows of `rec`."""
+    return car_star_insert(
+        run,
+        tree,
+        target,
+        run.fp[L_STEP],
+        rf[:, R_COST],
+        rec[:, R_FIRST],
+        rec[:, R_NEXT],
+        stack,
+        near,
+        near_d,
+        gamma,
+        k_rrt,
+        mode,
+        scan,
+    )
 
 
 @njit(**JIT_RECORD)
@@ -534,11 +547,13 @@ def goal_slack_of(run, kind):
 P = loop_slots((REWIRE, GAMMA, K_RRT, NEAR, COST_THRESHOLD))
 
 
-@njit(**JIT_RECORD_NRT)
-def loop(run):
-    """Grow ``run.tree`` by RRT* until a budget (or the cost threshold) ends the run;
-    report in ``run.out`` and return the best-cost trace, float64[m, 3] = (seconds,
-    iteration, cost)."""
+@njit(**JIT_IR_INLINE)
+def _grow(run, ins, car):
+    """Grow ``run.tree`` by RRT* until a budget (or the cost threshold) ends the run,
+    each insertion made by `ins` (`insert`, or `car_insert` on car worlds, whose curve
+    costs `car` recomputes for a resumed tree); report in ``run.out`` and return the
+    best-cost trace, float64[m, 3] = (seconds, iteration, cost). Inlined into the loop
+    of each world class, so a grid run compiles no car code."""
     budget_start(run)  # the time budget covers this loop's own set-up
     t0 = _now_ns(run)
     timed = run.fp[L_MAX_TIME] > 0.0
@@ -563,17 +578,15 @@ def loop(run):
         )
     if k_rrt == 0.0:
         k_rrt = 1.1 * math.e * (1.0 + 1.0 / d)
-    cost = tree.val
     # written before they are read (a node's entries when it is added), so not filled:
     # with only a time budget the capacity is 10**6 nodes
-    first = np.empty(cap, dtype=np.int64)
-    nxt = np.empty(cap, dtype=np.int64)
+    rec = np.empty((cap, 4), dtype=np.int64)
+    rf = rec.view(np.float64)
     stack = np.empty(cap, dtype=np.int64)
     near = np.empty(cap, dtype=np.int64)
     near_d = np.empty(cap)
     cand = np.empty(cap, dtype=np.int64)
     cand_c = np.empty(cap)
-    elen = np.empty(cap)
     goals = np.empty(cap, dtype=np.int64)
     trace = np.empty((64, 3))
     nt = 0
@@ -584,15 +597,15 @@ def loop(run):
     tree_start(run, tree, run.start)
     n = tree.meta[T_N]
     for i in range(n):
-        first[i] = -1
+        rec[i, R_FIRST] = -1
     for i in range(n - 1, 0, -1):  # children lists (a resumed tree's links go anywhere)
-        _link(first, nxt, i, tree.parents[i])
-    cost[0] = 0.0
+        _link(rec, i, tree.parents[i])
+    rf[0, R_COST] = 0.0
     for i in range(1, n):
-        elen[i] = _edge(tree, i)
-    _propagate(tree, cost, elen, first, nxt, stack, 0)
-    if world.kind == WORLD_DUBINS or world.kind == WORLD_REEDS_SHEPP:  # curve costs
-        car_star_costs(world, tree, cost, first, nxt, stack)
+        rf[i, R_ELEN] = _edge(tree, i)
+    _propagate(rec, rf, stack, 0)
+    if car:  # curve costs
+        car_star_costs(world, tree, rf[:, R_COST], rec[:, R_FIRST], rec[:, R_NEXT], stack)
     n_goals = 0
     for i in range(n):
         if in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
@@ -605,13 +618,15 @@ def loop(run):
     while True:
         for a in range(n_goals):  # costs change as the tree is rewired
             g = goals[a]
-            if cost[g] < best:
-                best = cost[g]
+            if rf[g, R_COST] < best:
+                best = rf[g, R_COST]
                 best_node = g
         if best_node >= 0 and (nt == 0 or best < trace[nt - 1, 2]):
             if nt == trace.shape[0]:
                 bigger = np.empty((2 * nt, 3))
-                bigger[:nt] = trace[:nt]
+                for a in range(nt):  # (a slice copy would compile its shape checks)
+                    for j in range(3):
+                        bigger[a, j] = trace[a, j]
                 trace = bigger
             trace[nt, 0] = (_now_ns(run) - t0) * 1e-9
             trace[nt, 1] = k
@@ -631,36 +646,17 @@ def loop(run):
         if stop >= 0:
             status = stop
             break
-        i, _ = insert(
-            run,
-            tree,
-            run.target,
-            cost,
-            elen,
-            first,
-            nxt,
-            stack,
-            near,
-            near_d,
-            cand,
-            cand_c,
-            gamma,
-            k_rrt,
-            mode,
-            scan,
-        )
-        if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
-            goals[n_goals] = i
-            n_goals += 1
-        if 0.0 < tree.fmeta[0] <= step * step:  # the goal step: no node on the goal yet
-            i, _ = insert(
+        # the target, then the goal step (no node on the goal yet, the nearest within
+        # step): both at one call site
+        target = run.target
+        goal_phase = False
+        while True:
+            i, _ = ins(
                 run,
                 tree,
-                goal,
-                cost,
-                elen,
-                first,
-                nxt,
+                target,
+                rec,
+                rf,
                 stack,
                 near,
                 near_d,
@@ -674,15 +670,35 @@ def loop(run):
             if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
                 goals[n_goals] = i
                 n_goals += 1
+            if goal_phase or not (0.0 < tree.fmeta[0] <= step * step):
+                break
+            goal_phase = True
+            target = goal
     unpublish_best(world)
     if best_node >= 0 and status in (TIMEOUT, ABORT):
         status = EXACT_SOLUTION
     loop_end(run, status, k, best_node if status == EXACT_SOLUTION else -1, -1)
-    return trace[:nt].copy()
+    out = np.empty((nt, 3))
+    for a in range(nt):
+        for j in range(3):
+            out[a, j] = trace[a, j]
+    return out
+
+
+@njit(**JIT_RECORD_NRT)
+def loop(run):
+    """RRT* on a grid, box, arm or footprint world (`_grow` by `insert`)."""
+    return _grow(run, insert, False)
+
+
+@njit(**JIT_RECORD_NRT)
+def car_loop(run):
+    """RRT* on a car world (`_grow` by `car_insert`)."""
+    return _grow(run, car_insert, True)
 
 
 @njit(**JIT)
-def entry(*args):
+def _entry(*args):
     """make_run(*args), the loop, the best path: (out, path, length, tree size, 0, trace)."""
     run = make_run(*args)
     ref = ref_of(run)  # the loop and its helpers take the records by pointer
@@ -691,6 +707,25 @@ def entry(*args):
     path, length = tree_path(ref.tree, ref.out[O_GOAL_NODE])
     # `run` read last: it owns the arrays `ref` points at, alive to here
     return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace
+
+
+@njit(**JIT)
+def _car_entry(*args):
+    """`_entry` with `car_loop`, compiled only for a car world's runs."""
+    run = make_run(*args)
+    ref = ref_of(run)
+    bind(ref)
+    trace = car_loop(ref)
+    path, length = tree_path(ref.tree, ref.out[O_GOAL_NODE])
+    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace
+
+
+def entry(*args):
+    """The family's entry (the arguments of `make_run`): `_car_entry` on a car world,
+    else `_entry`, so each world class compiles only its own loop."""
+    if args[0] in CAR_KINDS:
+        return _car_entry(*args)
+    return _entry(*args)
 
 
 FAMILY = Family(
