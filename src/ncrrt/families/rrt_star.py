@@ -548,21 +548,19 @@ P = loop_slots((REWIRE, GAMMA, K_RRT, NEAR, COST_THRESHOLD))
 
 
 @njit(**JIT_IR_INLINE)
-def _grow(run, ins, car):
+def _grow(run, ins, car, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol):
     """Grow ``run.tree`` by RRT* until a budget (or the cost threshold) ends the run,
     each insertion made by `ins` (`insert`, or `car_insert` on car worlds, whose curve
-    costs `car` recomputes for a resumed tree); report in ``run.out`` and return the
-    best-cost trace, float64[m, 3] = (seconds, iteration, cost). Inlined into the loop
-    of each world class, so a grid run compiles no car code."""
-    budget_start(run)  # the time budget covers this loop's own set-up
-    t0 = _now_ns(run)
+    costs `car` recomputes for a resumed tree); report in ``run.out``, write the
+    best-cost trace to ``trace[:m]`` = (seconds since `t0`, iteration, cost) and return
+    m. The scratch arrays are `_scratch`'s. Inlined into the loop of each world class,
+    so a grid run compiles no car code."""
     timed = run.fp[L_MAX_TIME] > 0.0
     world = run.world
     tree = run.tree
     goal = run.goal
     step = run.fp[L_STEP]
     d = goal.shape[0]
-    cap = tree.nodes.shape[0]
     gkind = run.ip[L_GOAL_KIND]
     gfn = run.ip[L_GOAL_FN]
     gamma = run.fp[P.gamma]
@@ -578,20 +576,8 @@ def _grow(run, ins, car):
         )
     if k_rrt == 0.0:
         k_rrt = 1.1 * math.e * (1.0 + 1.0 / d)
-    # written before they are read (a node's entries when it is added), so not filled:
-    # with only a time budget the capacity is 10**6 nodes
-    rec = np.empty((cap, 4), dtype=np.int64)
-    rf = rec.view(np.float64)
-    stack = np.empty(cap, dtype=np.int64)
-    near = np.empty(cap, dtype=np.int64)
-    near_d = np.empty(cap)
-    cand = np.empty(cap, dtype=np.int64)
-    cand_c = np.empty(cap)
-    goals = np.empty(cap, dtype=np.int64)
-    trace = np.empty((64, 3))
     nt = 0
-    sol = np.empty(2)  # what the samplers read: (best cost, goal slack)
-    sol[0] = np.inf
+    sol[0] = np.inf  # what the samplers read: (best cost, goal slack)
     sol[1] = goal_slack_of(run, gkind)
     publish_best(world, sol)
     tree_start(run, tree, run.start)
@@ -622,12 +608,6 @@ def _grow(run, ins, car):
                 best = rf[g, R_COST]
                 best_node = g
         if best_node >= 0 and (nt == 0 or best < trace[nt - 1, 2]):
-            if nt == trace.shape[0]:
-                bigger = np.empty((2 * nt, 3))
-                for a in range(nt):  # (a slice copy would compile its shape checks)
-                    for j in range(3):
-                        bigger[a, j] = trace[a, j]
-                trace = bigger
             trace[nt, 0] = (_now_ns(run) - t0) * 1e-9
             trace[nt, 1] = k
             trace[nt, 2] = best
@@ -678,23 +658,52 @@ def _grow(run, ins, car):
     if best_node >= 0 and status in (TIMEOUT, ABORT):
         status = EXACT_SOLUTION
     loop_end(run, status, k, best_node if status == EXACT_SOLUTION else -1, -1)
-    out = np.empty((nt, 3))
-    for a in range(nt):
-        for j in range(3):
-            out[a, j] = trace[a, j]
-    return out
+    return nt
 
 
-@njit(**JIT_RECORD_NRT)
-def loop(run):
-    """RRT* on a grid, box, arm or footprint world (`_grow` by `insert`)."""
-    return _grow(run, insert, False)
+@njit(**JIT_INNER)
+def loop(run, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol):
+    """RRT* on a grid, box, arm or footprint world (`_grow` by `insert`): compiled once,
+    without reference counting (the entry owns the arrays)."""
+    return _grow(
+        run, insert, False, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol
+    )
 
 
-@njit(**JIT_RECORD_NRT)
-def car_loop(run):
+@njit(**JIT_INNER)
+def car_loop(run, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol):
     """RRT* on a car world (`_grow` by `car_insert`)."""
-    return _grow(run, car_insert, True)
+    return _grow(
+        run, car_insert, True, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol
+    )
+
+
+@njit(**JIT_IR_INLINE)
+def _scratch(run):
+    """Start the time budget (it covers the loop's set-up; `budget_start`), then the
+    loop's arrays for a tree of capacity cap: rec int64[cap, 4] (`R_COST`, ...), stack,
+    near, near_d, cand, cand_c, goals (the nodes that satisfy the goal), the trace
+    float64[cap + 1, 3] (at most one row per pass that inserts a node, and the first),
+    sol float64[2]. Written before they are read (a node's entries when it is added), so
+    not filled: with only a time budget the capacity is 10**6 nodes, and pages never
+    written are never mapped in."""
+    budget_start(run)
+    t0 = _now_ns(run)
+    cap = run.tree.nodes.shape[0]
+    rec = np.empty((cap, 4), dtype=np.int64)
+    return (
+        t0,
+        rec,
+        rec.view(np.float64),
+        np.empty(cap, dtype=np.int64),
+        np.empty(cap, dtype=np.int64),
+        np.empty(cap),
+        np.empty(cap, dtype=np.int64),
+        np.empty(cap),
+        np.empty(cap, dtype=np.int64),
+        np.empty((cap + 1, 3)),
+        np.empty(2),
+    )
 
 
 @njit(**JIT)
@@ -703,10 +712,11 @@ def _entry(*args):
     run = make_run(*args)
     ref = ref_of(run)  # the loop and its helpers take the records by pointer
     bind(ref)
-    trace = loop(ref)
+    t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol = _scratch(ref)
+    nt = loop(ref, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
     path, length = tree_path(ref.tree, ref.out[O_GOAL_NODE])
     # `run` read last: it owns the arrays `ref` points at, alive to here
-    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace
+    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace[:nt].copy()
 
 
 @njit(**JIT)
@@ -715,9 +725,10 @@ def _car_entry(*args):
     run = make_run(*args)
     ref = ref_of(run)
     bind(ref)
-    trace = car_loop(ref)
+    t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol = _scratch(ref)
+    nt = car_loop(ref, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
     path, length = tree_path(ref.tree, ref.out[O_GOAL_NODE])
-    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace
+    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace[:nt].copy()
 
 
 def entry(*args):
