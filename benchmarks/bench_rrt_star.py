@@ -157,6 +157,49 @@ def per_iteration(quick: bool) -> None:
         f"\nlog(10^5) / log(10^3) = {math.log(1e5) / math.log(1e3):.2f}: a cost growing "
         "logarithmically with the nodes grows about this much; linearly, 100x."
     )
+    work(ks)
+
+
+def near_radius(blocked: np.ndarray, n: int, step: float = 20.0) -> float:
+    """rrt-star's r_n on a grid with its default gamma (families/rrt_star.py): min(1.1
+    gamma* (log n / n)^(1/2), step), gamma* = (2 (1 + 1/2))^(1/2) (free area / pi)^(1/2)."""
+    gamma = 1.1 * math.sqrt(3.0) * math.sqrt(float((~blocked).sum()) / math.pi)
+    return min(gamma * math.sqrt(math.log(n) / n), step)
+
+
+def work(ks: dict) -> None:
+    """What an rrt-star iteration must do beside rrt-basic's, at the sizes timed above
+    (the same iteration counts): motion checks and cells traversed per iteration over
+    the growth from N/2 to N nodes (counters of the two runs), and the near set's mean
+    size at N nodes: the tree's nodes within r_N of 2000 uniform free points (scipy's
+    k-d tree on the run's nodes; the near set of a target, which choose-parent and
+    rewire read one by one). rrt-basic does one motion check and one nearest query."""
+    from scipy.spatial import cKDTree
+
+    print("\n## Work per iteration, rrt-star (marginal over N/2 -> N nodes)\n")
+    head = " | ".join(f"{n:,} nodes" for n in SIZES)
+    print(f"| map | quantity | {head} |")
+    print("|---|---|" + "---|" * len(SIZES))
+    rng = np.random.default_rng(0)
+    for name, blocked, start, goal in maps():
+        rows: dict[str, list[str]] = {"motion checks": [], "cells traversed": [], "near set": []}
+        for n in SIZES:
+            k_hi, k_lo = ks[name, "rrt-star", n], ks[name, "rrt-star", n // 2]
+            hi = run(blocked, start, goal, "rrt-star", k_hi)
+            lo = run(blocked, start, goal, "rrt-star", k_lo)
+            dk = max(k_hi - k_lo, 1)
+            for key, label in (
+                ("motion_checks", "motion checks"),
+                ("cells_checked", "cells traversed"),
+            ):
+                rows[label].append(f"{(hi.counts[key] - lo.counts[key]) / dk:.2f}")
+            free = np.argwhere(~blocked)[:, ::-1]  # (col, row) of the free cells
+            q = free[rng.integers(len(free), size=2000)] + rng.random((2000, 2))
+            r = near_radius(blocked, len(hi.nodes))
+            sizes = [len(x) for x in cKDTree(hi.nodes).query_ball_point(q, r)]
+            rows["near set"].append(f"{statistics.mean(sizes):.1f} (r={r:.1f})")
+        for label, cells in rows.items():
+            print(f"| {name} | {label} | {' | '.join(cells)} |")
 
 
 # ---------------------------------------------------------------- 2. anytime

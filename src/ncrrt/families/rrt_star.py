@@ -345,8 +345,30 @@ def near_set(tree, q, n, radius_mode, r2, kk, near, near_d, scan):
     )
 
 
-@njit(**JIT_INNER)
-def insert(run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, mode, scan):
+@njit(**JIT_RECORD)
+def radius_set(tree, q, n, r2, near, near_d):
+    """`near_set` with the defaults (radius, from the k-d index): `nn.nn_within`."""
+    return nn_within(
+        tree.nn_i,
+        tree.nn_f,
+        tree.leaf_i,
+        tree.leaf_p,
+        tree.nn_meta,
+        tree.nodes,
+        n,
+        q,
+        r2,
+        tree.period,
+        tree.stack,
+        near,
+        near_d,
+    )
+
+
+@njit(**JIT_IR_INLINE)
+def _insert(
+    run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, mode, scan, general
+):
     """One RRT* insertion into `tree` toward `target` (steps 1-4 of the module docs).
 
     `run`: the run (world, step, scratch ``src``/``new``, goal); `rec`, `rf`: each
@@ -363,9 +385,9 @@ def insert(run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma,
     trying candidates cheapest first and stopping at the first free one (the parent the
     index-order pass found, with fewer motion checks); rewire first keeps the near nodes
     whose cost would drop (costs only fall while it rewires, so no other can join), then
-    takes them in index order, each checked against its cost of the moment. Compiled
-    once, called at both of the loop's call sites, without reference counting. Car
-    worlds insert by `car_insert` instead."""
+    takes them in index order, each checked against its cost of the moment. With
+    `general` False (`insert`) only the defaults (radius, k-d index) are compiled in;
+    `insert_any` takes every `mode` and `scan`. Car worlds insert by `car_insert`."""
     world = run.world
     step = run.fp[L_STEP]
     src = run.src
@@ -381,7 +403,7 @@ def insert(run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma,
         r = gamma * (math.log(n) / n) ** (1.0 / d)
         if r > step:
             r = step
-        m = near_set(tree, target, n, True, r * r, 0, near, near_d, False)
+        m = radius_set(tree, target, n, r * r, near, near_d)
         if m > 0:
             b = 0
             for a in range(1, m):
@@ -407,16 +429,22 @@ def insert(run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma,
         return -1, 0
     if fused:
         pass  # near, near_d hold x_new's near set (x_new is the target)
-    elif mode == 0:
+    elif general:
+        if mode == 0:
+            r = gamma * (math.log(n) / n) ** (1.0 / d)
+            if r > step:
+                r = step
+            m = near_set(tree, new, n, True, r * r, 0, near, near_d, scan)
+        else:
+            kk = int(math.ceil(k_rrt * math.log(n)))
+            if kk < 1:
+                kk = 1
+            m = near_set(tree, new, n, False, 0.0, kk, near, near_d, scan)
+    else:
         r = gamma * (math.log(n) / n) ** (1.0 / d)
         if r > step:
             r = step
-        m = near_set(tree, new, n, True, r * r, 0, near, near_d, scan)
-    else:
-        kk = int(math.ceil(k_rrt * math.log(n)))
-        if kk < 1:
-            kk = 1
-        m = near_set(tree, new, n, False, 0.0, kk, near, near_d, scan)
+        m = radius_set(tree, new, n, r * r, near, near_d)
     parent = x_near
     c_min = rf[x_near, R_COST] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
     # choose-parent. The candidates: near nodes cheaper than x_near (near_d[a] is
@@ -493,6 +521,39 @@ def insert(run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma,
             rf[x, R_ELEN] = _edge(tree, x)
             _propagate(rec, rf, stack, x)
     return i, rc
+
+
+@njit(**JIT_INNER)
+def insert(run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, mode, scan):
+    """`_insert` with the default near sets (radius, k-d index): compiled once, called
+    at the loop's one call site, without reference counting."""
+    return _insert(
+        run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, 0, False, False
+    )
+
+
+@njit(**JIT_INNER)
+def insert_any(
+    run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, mode, scan
+):
+    """`_insert` for any near rule (``rewire="k"``, ``near="scan"``)."""
+    return _insert(
+        run,
+        tree,
+        target,
+        rec,
+        rf,
+        stack,
+        near,
+        near_d,
+        cand,
+        cand_c,
+        gamma,
+        k_rrt,
+        mode,
+        scan,
+        True,
+    )
 
 
 @njit(**JIT_INNER)
@@ -663,10 +724,19 @@ def _grow(run, ins, car, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, 
 
 @njit(**JIT_INNER)
 def loop(run, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol):
-    """RRT* on a grid, box, arm or footprint world (`_grow` by `insert`): compiled once,
-    without reference counting (the entry owns the arrays)."""
+    """RRT* with the default near sets on a grid, box, arm or footprint world (`_grow`
+    by `insert`): compiled once, without reference counting (the entry owns the
+    arrays)."""
     return _grow(
         run, insert, False, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol
+    )
+
+
+@njit(**JIT_INNER)
+def loop_any(run, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol):
+    """`loop` for any near rule (`insert_any`)."""
+    return _grow(
+        run, insert_any, False, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol
     )
 
 
@@ -706,36 +776,49 @@ def _scratch(run):
     )
 
 
-@njit(**JIT)
-def _entry(*args):
-    """make_run(*args), the loop, the best path: (out, path, length, tree size, 0, trace)."""
-    run = make_run(*args)
+@njit(**JIT_IR_INLINE)
+def _star(run, grow):
+    """The loop `grow` on the Run `run` (a `make_run`), then the best path: (out, path,
+    length, tree size, 0, trace). Inlined into each entry: `bind` gives the moves
+    handles into the entry's frame, where `run` lives."""
     ref = ref_of(run)  # the loop and its helpers take the records by pointer
     bind(ref)
     t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol = _scratch(ref)
-    nt = loop(ref, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
+    nt = grow(ref, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
     path, length = tree_path(ref.tree, ref.out[O_GOAL_NODE])
     # `run` read last: it owns the arrays `ref` points at, alive to here
     return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace[:nt].copy()
 
 
 @njit(**JIT)
+def _entry(*args):
+    """`_star` by `loop`: RRT* with its defaults on every world but a car's."""
+    return _star(make_run(*args), loop)
+
+
+@njit(**JIT)
+def _entry_any(*args):
+    """`_star` by `loop_any`, compiled only for runs with ``rewire="k"`` or
+    ``near="scan"``."""
+    return _star(make_run(*args), loop_any)
+
+
+@njit(**JIT)
 def _car_entry(*args):
-    """`_entry` with `car_loop`, compiled only for a car world's runs."""
-    run = make_run(*args)
-    ref = ref_of(run)
-    bind(ref)
-    t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol = _scratch(ref)
-    nt = car_loop(ref, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
-    path, length = tree_path(ref.tree, ref.out[O_GOAL_NODE])
-    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace[:nt].copy()
+    """`_star` by `car_loop`, compiled only for a car world's runs."""
+    return _star(make_run(*args), car_loop)
 
 
 def entry(*args):
     """The family's entry (the arguments of `make_run`): `_car_entry` on a car world,
-    else `_entry`, so each world class compiles only its own loop."""
+    `_entry_any` for a near rule other than the defaults, else `_entry`; so a run
+    compiles only its own loop (a grid run with the defaults: no car code, no k-nearest
+    query, no scan)."""
     if args[0] in CAR_KINDS:
         return _car_entry(*args)
+    ip = args[15]
+    if ip[P.rewire] != 0 or ip[P.near] != 0:
+        return _entry_any(*args)
     return _entry(*args)
 
 
