@@ -365,195 +365,173 @@ def radius_set(tree, q, n, r2, near, near_d):
     )
 
 
-@njit(**JIT_IR_INLINE)
-def _insert(
-    run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, mode, scan, general
-):
-    """One RRT* insertion into `tree` toward `target` (steps 1-4 of the module docs).
+def _make_insert(general: bool):
+    """`insert` (`general` False: only the default near sets, radius from the k-d index,
+    compiled in) or `insert_any` (every rule): one body, `general` a constant of the
+    closure that numba prunes on (an inlined body with a flag argument took three times
+    as long to compile)."""
 
-    `run`: the run (world, step, scratch ``src``/``new``, goal); `rec`, `rf`: each
-    node's cost, edge length and children links (`R_COST`, ...); `stack`: int64[cap]
-    scratch for the subtree cost update;
-    `near`, `near_d`: int64[cap], float64[cap] scratch for the near set; `cand`,
-    `cand_c`: the same for choose-parent's candidates and their costs; `gamma`,
-    `k_rrt`: the resolved constants; `mode`: 0 radius, 1 k-nearest; `scan`: find the
-    near set by a linear scan instead of the k-d index. Returns (index of the new node
-    or -1, REACHED when it lies on `target` else ADVANCED / 0).
+    @njit(**JIT_INNER)
+    def insert(
+        run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, mode, scan
+    ):
+        """One RRT* insertion into `tree` toward `target` (steps 1-4 of the module docs).
 
-    Neither step depends on the order the near set comes in, so the k-d radius query
-    leaves it unsorted: choose-parent takes the least (cost, index) over free motions,
-    trying candidates cheapest first and stopping at the first free one (the parent the
-    index-order pass found, with fewer motion checks); rewire first keeps the near nodes
-    whose cost would drop (costs only fall while it rewires, so no other can join), then
-    takes them in index order, each checked against its cost of the moment. With
-    `general` False (`insert`) only the defaults (radius, k-d index) are compiled in;
-    `insert_any` takes every `mode` and `scan`. Car worlds insert by `car_insert`."""
-    world = run.world
-    step = run.fp[L_STEP]
-    src = run.src
-    new = run.new
-    d = target.shape[0]
-    n = tree.meta[T_N]
-    # On a flat grid with the k-d radius rule, the near set of the target is found first:
-    # when it is not empty it holds the nearest node (the least (distance, index), the
-    # nearest query's answer), which lies within r_n <= step, so x_new is the target
-    # itself and this set is x_new's. One descent of the index instead of two.
-    fused = False
-    if mode == 0 and not scan and world.kind == WORLD_GRID and tree.period.shape[0] == 0:
-        r = gamma * (math.log(n) / n) ** (1.0 / d)
-        if r > step:
-            r = step
-        m = radius_set(tree, target, n, r * r, near, near_d)
-        if m > 0:
-            b = 0
-            for a in range(1, m):
-                if near_d[a] < near_d[b] or (near_d[a] == near_d[b] and near[a] < near[b]):
-                    b = a
-            x_near = near[b]
-            world.counts[C_NN_QUERIES] += 1  # as the nearest query counts itself
-            fused = True
-    if not fused:
-        x_near = nearest(world, tree, target)
-    for j in range(d):
-        src[j] = tree.nodes[x_near, j]
-    dd = pdist2(tree.period, src, target)
-    if dd == 0.0:
-        world.counts[C_EXTEND_TRAPPED] += 1
-        return -1, 0
-    rc = steer(world, src, target, dd, step, new)
-    if not motion_free(world, src, new):
-        world.counts[C_EXTEND_TRAPPED] += 1
-        return -1, 0
-    if n >= tree.nodes.shape[0]:
-        world.counts[C_EXTEND_TRAPPED] += 1
-        return -1, 0
-    if fused:
-        pass  # near, near_d hold x_new's near set (x_new is the target)
-    elif general:
-        if mode == 0:
+        `run`: the run (world, step, scratch ``src``/``new``, goal); `rec`, `rf`: each
+        node's cost, edge length and children links (`R_COST`, ...); `stack`: int64[cap]
+        scratch for the subtree cost update;
+        `near`, `near_d`: int64[cap], float64[cap] scratch for the near set; `cand`,
+        `cand_c`: the same for choose-parent's candidates and their costs; `gamma`,
+        `k_rrt`: the resolved constants; `mode`: 0 radius, 1 k-nearest; `scan`: find the
+        near set by a linear scan instead of the k-d index. Returns (index of the new node
+        or -1, REACHED when it lies on `target` else ADVANCED / 0).
+
+        Neither step depends on the order the near set comes in, so the k-d radius query
+        leaves it unsorted: choose-parent takes the least (cost, index) over free motions,
+        trying candidates cheapest first and stopping at the first free one (the parent the
+        index-order pass found, with fewer motion checks); rewire first keeps the near nodes
+        whose cost would drop (costs only fall while it rewires, so no other can join), then
+        takes them in index order, each checked against its cost of the moment. Compiled
+        once, without reference counting. Car worlds insert by `car_insert`."""
+        world = run.world
+        step = run.fp[L_STEP]
+        src = run.src
+        new = run.new
+        d = target.shape[0]
+        n = tree.meta[T_N]
+        # On a flat grid with the k-d radius rule, the near set of the target is found first:
+        # when it is not empty it holds the nearest node (the least (distance, index), the
+        # nearest query's answer), which lies within r_n <= step, so x_new is the target
+        # itself and this set is x_new's. One descent of the index instead of two.
+        fused = False
+        if mode == 0 and not scan and world.kind == WORLD_GRID and tree.period.shape[0] == 0:
             r = gamma * (math.log(n) / n) ** (1.0 / d)
             if r > step:
                 r = step
-            m = near_set(tree, new, n, True, r * r, 0, near, near_d, scan)
+            m = radius_set(tree, target, n, r * r, near, near_d)
+            if m > 0:
+                b = 0
+                for a in range(1, m):
+                    if near_d[a] < near_d[b] or (near_d[a] == near_d[b] and near[a] < near[b]):
+                        b = a
+                x_near = near[b]
+                world.counts[C_NN_QUERIES] += 1  # as the nearest query counts itself
+                fused = True
+        if not fused:
+            x_near = nearest(world, tree, target)
+        for j in range(d):
+            src[j] = tree.nodes[x_near, j]
+        dd = pdist2(tree.period, src, target)
+        if dd == 0.0:
+            world.counts[C_EXTEND_TRAPPED] += 1
+            return -1, 0
+        rc = steer(world, src, target, dd, step, new)
+        if not motion_free(world, src, new):
+            world.counts[C_EXTEND_TRAPPED] += 1
+            return -1, 0
+        if n >= tree.nodes.shape[0]:
+            world.counts[C_EXTEND_TRAPPED] += 1
+            return -1, 0
+        if fused:
+            pass  # near, near_d hold x_new's near set (x_new is the target)
+        elif general:
+            if mode == 0:
+                r = gamma * (math.log(n) / n) ** (1.0 / d)
+                if r > step:
+                    r = step
+                m = near_set(tree, new, n, True, r * r, 0, near, near_d, scan)
+            else:
+                kk = int(math.ceil(k_rrt * math.log(n)))
+                if kk < 1:
+                    kk = 1
+                m = near_set(tree, new, n, False, 0.0, kk, near, near_d, scan)
         else:
-            kk = int(math.ceil(k_rrt * math.log(n)))
-            if kk < 1:
-                kk = 1
-            m = near_set(tree, new, n, False, 0.0, kk, near, near_d, scan)
-    else:
-        r = gamma * (math.log(n) / n) ** (1.0 / d)
-        if r > step:
-            r = step
-        m = radius_set(tree, new, n, r * r, near, near_d)
-    parent = x_near
-    c_min = rf[x_near, R_COST] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
-    # choose-parent. The candidates: near nodes cheaper than x_near (near_d[a] is
-    # pdist2(period, nodes[x], new), bit for bit), in cand, with their costs in cand_c
-    w = 0
-    for a in range(m):
-        x = near[a]
-        cx = rf[x, R_COST]
-        if x == x_near or cx >= c_min:  # cost[x] + a distance cannot be below c_min
-            continue
-        c = cx + math.sqrt(near_d[a])
-        if c < c_min:
-            cand[w] = x
-            cand_c[w] = c
-            w += 1
-    # cheapest first (ties: the lower index, as the index-order pass kept the first);
-    # x_near wins only when every cheaper one is blocked, as there
-    while w > 0:
-        b = 0
-        for a in range(1, w):
-            if cand_c[a] < cand_c[b] or (cand_c[a] == cand_c[b] and cand[a] < cand[b]):
-                b = a
-        x = cand[b]
-        if motion_free(world, tree.nodes[x], new):
-            c_min = cand_c[b]
-            parent = x
-            break
-        w -= 1
-        cand[b] = cand[w]
-        cand_c[b] = cand_c[w]
-    i = tree_add(tree, parent, new, run.goal)
-    rf[i, R_COST] = c_min
-    rf[i, R_ELEN] = _edge(tree, i)
-    rec[i, R_FIRST] = -1
-    _link(rec, i, parent)
-    if rc == REACHED:
-        world.counts[C_EXTEND_REACHED] += 1
-    else:
-        world.counts[C_EXTEND_ADVANCED] += 1
-    flat = tree.period.shape[0] == 0
-    # rewire. The candidates (their cost would drop through i), packed at the front
-    w = 0
-    for a in range(m):
-        x = near[a]
-        cx = rf[x, R_COST]
-        if x == parent or cx <= c_min:  # c_min + a distance cannot be below cost[x]
-            continue
-        # flat: |new - x|^2 is near_d[a] bit for bit (a negated difference squares the
-        # same); wrapped, the shortest way round is taken from new, as before
-        dd = near_d[a] if flat else pdist2(tree.period, tree.nodes[i], tree.nodes[x])
-        c = c_min + math.sqrt(dd)
-        if c < cx:
-            near[w] = x
-            near_d[w] = c
-            w += 1
-    for a in range(1, w):  # index order (a rewire lowers its subtree's costs)
-        v = near[a]
-        u = near_d[a]
-        b = a
-        while b > 0 and near[b - 1] > v:
-            near[b] = near[b - 1]
-            near_d[b] = near_d[b - 1]
-            b -= 1
-        near[b] = v
-        near_d[b] = u
-    for a in range(w):
-        x = near[a]
-        c = near_d[a]
-        if c < rf[x, R_COST] and motion_free(world, tree.nodes[i], tree.nodes[x]):
-            _unlink(rec, x, tree.parents[x])
-            tree.parents[x] = i
-            _link(rec, x, i)
-            rf[x, R_COST] = c
-            rf[x, R_ELEN] = _edge(tree, x)
-            _propagate(rec, rf, stack, x)
-    return i, rc
+            r = gamma * (math.log(n) / n) ** (1.0 / d)
+            if r > step:
+                r = step
+            m = radius_set(tree, new, n, r * r, near, near_d)
+        parent = x_near
+        c_min = rf[x_near, R_COST] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
+        # choose-parent. The candidates: near nodes cheaper than x_near (near_d[a] is
+        # pdist2(period, nodes[x], new), bit for bit), in cand, with their costs in cand_c
+        w = 0
+        for a in range(m):
+            x = near[a]
+            cx = rf[x, R_COST]
+            if x == x_near or cx >= c_min:  # cost[x] + a distance cannot be below c_min
+                continue
+            c = cx + math.sqrt(near_d[a])
+            if c < c_min:
+                cand[w] = x
+                cand_c[w] = c
+                w += 1
+        # cheapest first (ties: the lower index, as the index-order pass kept the first);
+        # x_near wins only when every cheaper one is blocked, as there
+        while w > 0:
+            b = 0
+            for a in range(1, w):
+                if cand_c[a] < cand_c[b] or (cand_c[a] == cand_c[b] and cand[a] < cand[b]):
+                    b = a
+            x = cand[b]
+            if motion_free(world, tree.nodes[x], new):
+                c_min = cand_c[b]
+                parent = x
+                break
+            w -= 1
+            cand[b] = cand[w]
+            cand_c[b] = cand_c[w]
+        i = tree_add(tree, parent, new, run.goal)
+        rf[i, R_COST] = c_min
+        rf[i, R_ELEN] = _edge(tree, i)
+        rec[i, R_FIRST] = -1
+        _link(rec, i, parent)
+        if rc == REACHED:
+            world.counts[C_EXTEND_REACHED] += 1
+        else:
+            world.counts[C_EXTEND_ADVANCED] += 1
+        flat = tree.period.shape[0] == 0
+        # rewire. The candidates (their cost would drop through i), packed at the front
+        w = 0
+        for a in range(m):
+            x = near[a]
+            cx = rf[x, R_COST]
+            if x == parent or cx <= c_min:  # c_min + a distance cannot be below cost[x]
+                continue
+            # flat: |new - x|^2 is near_d[a] bit for bit (a negated difference squares the
+            # same); wrapped, the shortest way round is taken from new, as before
+            dd = near_d[a] if flat else pdist2(tree.period, tree.nodes[i], tree.nodes[x])
+            c = c_min + math.sqrt(dd)
+            if c < cx:
+                near[w] = x
+                near_d[w] = c
+                w += 1
+        for a in range(1, w):  # index order (a rewire lowers its subtree's costs)
+            v = near[a]
+            u = near_d[a]
+            b = a
+            while b > 0 and near[b - 1] > v:
+                near[b] = near[b - 1]
+                near_d[b] = near_d[b - 1]
+                b -= 1
+            near[b] = v
+            near_d[b] = u
+        for a in range(w):
+            x = near[a]
+            c = near_d[a]
+            if c < rf[x, R_COST] and motion_free(world, tree.nodes[i], tree.nodes[x]):
+                _unlink(rec, x, tree.parents[x])
+                tree.parents[x] = i
+                _link(rec, x, i)
+                rf[x, R_COST] = c
+                rf[x, R_ELEN] = _edge(tree, x)
+                _propagate(rec, rf, stack, x)
+        return i, rc
+
+    return insert
 
 
-@njit(**JIT_INNER)
-def insert(run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, mode, scan):
-    """`_insert` with the default near sets (radius, k-d index): compiled once, called
-    at the loop's one call site, without reference counting."""
-    return _insert(
-        run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, 0, False, False
-    )
-
-
-@njit(**JIT_INNER)
-def insert_any(
-    run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, mode, scan
-):
-    """`_insert` for any near rule (``rewire="k"``, ``near="scan"``)."""
-    return _insert(
-        run,
-        tree,
-        target,
-        rec,
-        rf,
-        stack,
-        near,
-        near_d,
-        cand,
-        cand_c,
-        gamma,
-        k_rrt,
-        mode,
-        scan,
-        True,
-    )
+insert = _make_insert(False)
+insert_any = _make_insert(True)
 
 
 @njit(**JIT_INNER)
@@ -608,144 +586,169 @@ def goal_slack_of(run, kind):
 P = loop_slots((REWIRE, GAMMA, K_RRT, NEAR, COST_THRESHOLD))
 
 
-@njit(**JIT_IR_INLINE)
-def _grow(run, ins, car, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol):
-    """Grow ``run.tree`` by RRT* until a budget (or the cost threshold) ends the run,
-    each insertion made by `ins` (`insert`, or `car_insert` on car worlds, whose curve
-    costs `car` recomputes for a resumed tree); report in ``run.out``, write the
-    best-cost trace to ``trace[:m]`` = (seconds since `t0`, iteration, cost) and return
-    m. The scratch arrays are `_scratch`'s. Inlined into the loop of each world class,
-    so a grid run compiles no car code."""
-    timed = run.fp[L_MAX_TIME] > 0.0
-    world = run.world
-    tree = run.tree
-    goal = run.goal
-    step = run.fp[L_STEP]
-    d = goal.shape[0]
-    gkind = run.ip[L_GOAL_KIND]
-    gfn = run.ip[L_GOAL_FN]
-    gamma = run.fp[P.gamma]
-    k_rrt = run.fp[P.k_rrt]
-    threshold = run.fp[P.cost_threshold]
-    mode = run.ip[P.rewire]
-    scan = run.ip[P.near] == 1
-    if gamma == 0.0:
-        gamma = (
-            1.1
-            * (2.0 * (1.0 + 1.0 / d)) ** (1.0 / d)
-            * (free_measure(world) / unit_ball(d)) ** (1.0 / d)
-        )
-    if k_rrt == 0.0:
-        k_rrt = 1.1 * math.e * (1.0 + 1.0 / d)
-    nt = 0
-    sol[0] = np.inf  # what the samplers read: (best cost, goal slack)
-    sol[1] = goal_slack_of(run, gkind)
-    publish_best(world, sol)
-    tree_start(run, tree, run.start)
-    n = tree.meta[T_N]
-    for i in range(n):
-        rec[i, R_FIRST] = -1
-    for i in range(n - 1, 0, -1):  # children lists (a resumed tree's links go anywhere)
-        _link(rec, i, tree.parents[i])
-    rf[0, R_COST] = 0.0
-    for i in range(1, n):
-        rf[i, R_ELEN] = _edge(tree, i)
-    _propagate(rec, rf, stack, 0)
-    if car:  # curve costs
-        car_star_costs(world, tree, rf[:, R_COST], rec[:, R_FIRST], rec[:, R_NEXT], stack)
-    n_goals = 0
-    for i in range(n):
-        if in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
-            goals[n_goals] = i
-            n_goals += 1
-    best = np.inf
-    best_node = -1
-    status = TIMEOUT
-    k = 0
-    while True:
-        for a in range(n_goals):  # costs change as the tree is rewired
-            g = goals[a]
-            if rf[g, R_COST] < best:
-                best = rf[g, R_COST]
-                best_node = g
-        if best_node >= 0 and (nt == 0 or best < trace[nt - 1, 2]):
-            trace[nt, 0] = (_now_ns(run) - t0) * 1e-9
-            trace[nt, 1] = k
-            trace[nt, 2] = best
-            nt += 1
-            sol[0] = best
-        if best == 0.0:  # start == goal: nothing left to improve
-            break
-        if best < threshold:  # the cost threshold is met (OMPL's isSatisfied)
-            status = EXACT_SOLUTION
-            break
-        if timed and _now_ns(run) >= run.ts[2]:  # every iteration (module docs)
-            run.out[O_STOP] = STOP_TIME
-            status = TIMEOUT
-            break
-        k, stop = next_target(run, tree, k)
-        if stop >= 0:
-            status = stop
-            break
-        # the target, then the goal step (no node on the goal yet, the nearest within
-        # step): both at one call site
-        target = run.target
-        goal_phase = False
-        while True:
-            i, _ = ins(
-                run,
-                tree,
-                target,
-                rec,
-                rf,
-                stack,
-                near,
-                near_d,
-                cand,
-                cand_c,
-                gamma,
-                k_rrt,
-                mode,
-                scan,
+#: the loop and entry variants (`_make_loop`, `_make_entry`)
+DEFAULT = 0  # the default near rule (radius, k-d index): `insert`
+ANY_RULE = 1  # rewire="k" or near="scan": `insert_any`
+CAR = 2  # a car world: `car_insert`
+
+
+def _make_loop(kind: int):
+    """The loop of one variant (DEFAULT, ANY_RULE, CAR), `kind` a constant of the
+    closure that numba prunes on, so each compiles only its own insertion (a shared body
+    inlined with the insertion as an argument compiled far slower)."""
+
+    @njit(**JIT_INNER)
+    def loop(run, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol):
+        """Grow ``run.tree`` by RRT* until a budget (or the cost threshold) ends the
+        run; report in ``run.out``, write the best-cost trace to ``trace[:m]`` =
+        (seconds since `t0`, iteration, cost) and return m. The arrays are `_scratch`'s;
+        compiled without reference counting (the entry owns them)."""
+        timed = run.fp[L_MAX_TIME] > 0.0
+        world = run.world
+        tree = run.tree
+        goal = run.goal
+        step = run.fp[L_STEP]
+        d = goal.shape[0]
+        gkind = run.ip[L_GOAL_KIND]
+        gfn = run.ip[L_GOAL_FN]
+        gamma = run.fp[P.gamma]
+        k_rrt = run.fp[P.k_rrt]
+        threshold = run.fp[P.cost_threshold]
+        mode = run.ip[P.rewire]
+        scan = run.ip[P.near] == 1
+        if gamma == 0.0:
+            gamma = (
+                1.1
+                * (2.0 * (1.0 + 1.0 / d)) ** (1.0 / d)
+                * (free_measure(world) / unit_ball(d)) ** (1.0 / d)
             )
-            if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
+        if k_rrt == 0.0:
+            k_rrt = 1.1 * math.e * (1.0 + 1.0 / d)
+        nt = 0
+        sol[0] = np.inf  # what the samplers read: (best cost, goal slack)
+        sol[1] = goal_slack_of(run, gkind)
+        publish_best(world, sol)
+        tree_start(run, tree, run.start)
+        n = tree.meta[T_N]
+        for i in range(n):
+            rec[i, R_FIRST] = -1
+        for i in range(n - 1, 0, -1):  # children lists (a resumed tree's links go anywhere)
+            _link(rec, i, tree.parents[i])
+        rf[0, R_COST] = 0.0
+        for i in range(1, n):
+            rf[i, R_ELEN] = _edge(tree, i)
+        _propagate(rec, rf, stack, 0)
+        if kind == CAR:  # curve costs
+            car_star_costs(world, tree, rf[:, R_COST], rec[:, R_FIRST], rec[:, R_NEXT], stack)
+        n_goals = 0
+        for i in range(n):
+            if in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
                 goals[n_goals] = i
                 n_goals += 1
-            if goal_phase or not (0.0 < tree.fmeta[0] <= step * step):
+        best = np.inf
+        best_node = -1
+        status = TIMEOUT
+        k = 0
+        while True:
+            for a in range(n_goals):  # costs change as the tree is rewired
+                g = goals[a]
+                if rf[g, R_COST] < best:
+                    best = rf[g, R_COST]
+                    best_node = g
+            if best_node >= 0 and (nt == 0 or best < trace[nt - 1, 2]):
+                trace[nt, 0] = (_now_ns(run) - t0) * 1e-9
+                trace[nt, 1] = k
+                trace[nt, 2] = best
+                nt += 1
+                sol[0] = best
+            if best == 0.0:  # start == goal: nothing left to improve
                 break
-            goal_phase = True
-            target = goal
-    unpublish_best(world)
-    if best_node >= 0 and status in (TIMEOUT, ABORT):
-        status = EXACT_SOLUTION
-    loop_end(run, status, k, best_node if status == EXACT_SOLUTION else -1, -1)
-    return nt
+            if best < threshold:  # the cost threshold is met (OMPL's isSatisfied)
+                status = EXACT_SOLUTION
+                break
+            if timed and _now_ns(run) >= run.ts[2]:  # every iteration (module docs)
+                run.out[O_STOP] = STOP_TIME
+                status = TIMEOUT
+                break
+            k, stop = next_target(run, tree, k)
+            if stop >= 0:
+                status = stop
+                break
+            # the target, then the goal step (no node on the goal yet, the nearest within
+            # step): both at one call site
+            target = run.target
+            goal_phase = False
+            while True:
+                if kind == CAR:
+                    i, _ = car_insert(
+                        run,
+                        tree,
+                        target,
+                        rec,
+                        rf,
+                        stack,
+                        near,
+                        near_d,
+                        cand,
+                        cand_c,
+                        gamma,
+                        k_rrt,
+                        mode,
+                        scan,
+                    )
+                elif kind == ANY_RULE:
+                    i, _ = insert_any(
+                        run,
+                        tree,
+                        target,
+                        rec,
+                        rf,
+                        stack,
+                        near,
+                        near_d,
+                        cand,
+                        cand_c,
+                        gamma,
+                        k_rrt,
+                        mode,
+                        scan,
+                    )
+                else:
+                    i, _ = insert(
+                        run,
+                        tree,
+                        target,
+                        rec,
+                        rf,
+                        stack,
+                        near,
+                        near_d,
+                        cand,
+                        cand_c,
+                        gamma,
+                        k_rrt,
+                        mode,
+                        scan,
+                    )
+                if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
+                    goals[n_goals] = i
+                    n_goals += 1
+                if goal_phase or not (0.0 < tree.fmeta[0] <= step * step):
+                    break
+                goal_phase = True
+                target = goal
+        unpublish_best(world)
+        if best_node >= 0 and status in (TIMEOUT, ABORT):
+            status = EXACT_SOLUTION
+        loop_end(run, status, k, best_node if status == EXACT_SOLUTION else -1, -1)
+        return nt
+
+    return loop
 
 
-@njit(**JIT_INNER)
-def loop(run, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol):
-    """RRT* with the default near sets on a grid, box, arm or footprint world (`_grow`
-    by `insert`): compiled once, without reference counting (the entry owns the
-    arrays)."""
-    return _grow(
-        run, insert, False, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol
-    )
-
-
-@njit(**JIT_INNER)
-def loop_any(run, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol):
-    """`loop` for any near rule (`insert_any`)."""
-    return _grow(
-        run, insert_any, False, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol
-    )
-
-
-@njit(**JIT_INNER)
-def car_loop(run, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol):
-    """RRT* on a car world (`_grow` by `car_insert`)."""
-    return _grow(
-        run, car_insert, True, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol
-    )
+loop = _make_loop(DEFAULT)
+loop_any = _make_loop(ANY_RULE)
+car_loop = _make_loop(CAR)
 
 
 @njit(**JIT_IR_INLINE)
@@ -776,37 +779,32 @@ def _scratch(run):
     )
 
 
-@njit(**JIT_IR_INLINE)
-def _star(run, grow):
-    """The loop `grow` on the Run `run` (a `make_run`), then the best path: (out, path,
-    length, tree size, 0, trace). Inlined into each entry: `bind` gives the moves
-    handles into the entry's frame, where `run` lives."""
-    ref = ref_of(run)  # the loop and its helpers take the records by pointer
-    bind(ref)
-    t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol = _scratch(ref)
-    nt = grow(ref, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
-    path, length = tree_path(ref.tree, ref.out[O_GOAL_NODE])
-    # `run` read last: it owns the arrays `ref` points at, alive to here
-    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace[:nt].copy()
+def _make_entry(kind: int):
+    """The entry of one variant (`_make_loop`): make_run(*args), the loop, the best
+    path: (out, path, length, tree size, 0, trace)."""
+
+    @njit(**JIT)
+    def entry(*args):
+        run = make_run(*args)
+        ref = ref_of(run)  # the loop and its helpers take the records by pointer
+        bind(ref)
+        t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol = _scratch(ref)
+        if kind == CAR:
+            nt = car_loop(ref, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
+        elif kind == ANY_RULE:
+            nt = loop_any(ref, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
+        else:
+            nt = loop(ref, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
+        path, length = tree_path(ref.tree, ref.out[O_GOAL_NODE])
+        # `run` read last: it owns the arrays `ref` points at, alive to here
+        return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace[:nt].copy()
+
+    return entry
 
 
-@njit(**JIT)
-def _entry(*args):
-    """`_star` by `loop`: RRT* with its defaults on every world but a car's."""
-    return _star(make_run(*args), loop)
-
-
-@njit(**JIT)
-def _entry_any(*args):
-    """`_star` by `loop_any`, compiled only for runs with ``rewire="k"`` or
-    ``near="scan"``."""
-    return _star(make_run(*args), loop_any)
-
-
-@njit(**JIT)
-def _car_entry(*args):
-    """`_star` by `car_loop`, compiled only for a car world's runs."""
-    return _star(make_run(*args), car_loop)
+_entry = _make_entry(DEFAULT)
+_entry_any = _make_entry(ANY_RULE)
+_car_entry = _make_entry(CAR)
 
 
 def entry(*args):
