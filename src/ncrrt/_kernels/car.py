@@ -800,9 +800,9 @@ def car_connect(world, tree, target, step, goal, src, new, rev):
 # ---------------------------------------------------------------- RRT* on car worlds
 # rrt-star (`ncrrt.families.rrt_star`) hands its insertion here on car worlds: the same
 # four steps, with the curve cost in place of the Euclidean distance (a one-tree family:
-# the start tree's direction, cost(parent -> child)). The two entry points are compiled
-# as functions of their own, not inlined: rrt-star's entry serves every world kind, and
-# inlined at its two call sites they cost every first rrt-star plan twice their compile.
+# the start tree's direction, cost(parent -> child)). The two entry points are called
+# only by rrt-star's car variant (its own entry and loop, `families.rrt_star._make_loop`),
+# so a run on any other world compiles neither.
 JIT_STAR = JIT_NORC
 
 

@@ -44,8 +44,16 @@ families ``parents[i] < i`` does not hold; the parent links still form one tree.
 gamma = 0 (default) uses 1.1 gamma*, gamma* = (2 (1 + 1/d))^(1/d) (mu(X_free) / zeta_d)^(1/d)
 (mu(X_free): the free cells' area on a grid, the box's volume for a `BoxSpace`; zeta_d the
 unit ball's volume); k_rrt = 0 uses 1.1 e (1 + 1/d) (OMPL's rewire factor 1.1).
-``tree.val`` holds each node's cost. A resumed tree (``plan(resume=...)``) gets its costs
+Each node's cost, edge length and children links are one row of the loop's ``rec``
+(`R_COST`, ...), not ``tree.val``. A resumed tree (``plan(resume=...)``) gets its costs
 recomputed from its parent links.
+
+Compiled variants: the family's entry (`entry`, in Python) picks one of three, each an
+entry, a loop and an insertion of its own built from one body (`_make_entry`,
+`_make_loop`, `_make_insert`): the defaults (radius rule from the k-d index), any other
+near rule (``rewire="k"``, ``near="scan"``), and car worlds (`ncrrt._kernels.car`'s
+curve costs). A first rrt-star plan on a grid with the defaults compiles neither the
+k-nearest query, the scan nor any car code.
 """
 
 from __future__ import annotations
