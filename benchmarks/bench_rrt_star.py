@@ -18,6 +18,9 @@ Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
    differences measured). Printed: microseconds per
    iteration, the ratio to rrt-basic at the same size, and the growth from 10^3 to 10^5
    nodes beside log(10^5) / log(10^3) = 1.67 (logarithmic growth) and 100 (linear).
+   Then the work an rrt-star iteration does at each size (motion checks, cells, the near
+   set's size). ``--part near``: the queries alone, rrt-basic's nearest against
+   rrt-star's radius query with and without reading the found nodes' costs.
 2. Anytime: rrt-star and informed-rrt-star (and, with --ompl when ``import ompl`` works,
    OMPL's RRTstar and InformedRRTstar through a Python validity checker on the same map)
    on S1-S4 with a 2 s budget per run: the median best cost at 0.1, 0.5 and 2 s over
@@ -200,6 +203,83 @@ def work(ks: dict) -> None:
             rows["near set"].append(f"{statistics.mean(sizes):.1f} (r={r:.1f})")
         for label, cells in rows.items():
             print(f"| {name} | {label} | {' | '.join(cells)} |")
+
+
+def near_cost(n: int = 100_000, queries: int = 200_000) -> None:
+    """The queries alone (``--part near``): rrt-basic's nearest query (`nn.nn_query_flat`)
+    and rrt-star's radius query (`nn.nn_within`, r_n at n nodes), on the k-d index of an
+    rrt-basic tree of about n nodes on the open map, for `queries` uniform points; then
+    the radius query followed by a read of each found node's cost in a 32-byte row per
+    node, as choose-parent and rewire read them (`families.rrt_star.R_COST`). Thread CPU
+    time, the least of 3."""
+    from numba import njit
+
+    from ncrrt._kernels import nn
+
+    @njit(cache=False)
+    def nearest_all(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, m, qs, stack):
+        t = 0
+        for k in range(qs.shape[0]):
+            t += nn.nn_query_flat(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, m, qs[k], stack)
+        return t
+
+    @njit(cache=False)
+    def within_all(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, m, qs, r2, stack, out, out_d, rf):
+        found = 0
+        c = 0.0
+        for k in range(qs.shape[0]):
+            got = nn.nn_within(
+                nn_i,
+                nn_f,
+                leaf_i,
+                leaf_p,
+                meta,
+                nodes,
+                m,
+                qs[k],
+                r2,
+                np.zeros(0),
+                stack,
+                out,
+                out_d,
+            )
+            found += got
+            if rf.shape[0] > 0:
+                for a in range(got):
+                    c += rf[out[a], 0]
+        return found, c
+
+    _, blocked, start, goal = maps()[0]
+    pts = run(blocked, start, goal, "rrt-basic", n).nodes
+    m, d = pts.shape
+    index = nn.nn_alloc(m + 2, d)
+    for i in range(m):
+        nn.nn_insert(*index, i, pts[i].copy())
+    stack = np.empty((index[0].shape[0] + 1, 2))
+    qs = np.random.default_rng(1).random((queries, 2)) * 500
+    out, out_d = np.empty(m, dtype=np.int64), np.empty(m)
+    rf = np.random.default_rng(2).random((m, 4))
+    r = near_radius(blocked, m)
+    cases = {
+        "nearest (rrt-basic)": lambda: nearest_all(*index, pts, m, qs, stack),
+        "radius (rrt-star)": lambda: within_all(
+            *index, pts, m, qs, r * r, stack, out, out_d, rf[:0]
+        ),
+        "radius + costs": lambda: within_all(*index, pts, m, qs, r * r, stack, out, out_d, rf),
+    }
+    print(f"\n## The queries alone ({m:,} nodes, open map, r = {r:.2f}, {queries:,} queries)\n")
+    print("| query | us per query |")
+    print("|---|---|")
+    for label, fn in cases.items():
+        fn()  # compile
+        best = math.inf
+        for _ in range(3):
+            t0 = time.thread_time()
+            fn()
+            best = min(best, time.thread_time() - t0)
+        print(f"| {label} | {1e6 * best / queries:.2f} |")
+    found, _ = within_all(*index, pts, m, qs, r * r, stack, out, out_d, rf[:0])
+    print(f"\nThe radius query finds {found / queries:.1f} nodes on average.")
 
 
 # ---------------------------------------------------------------- 2. anytime
@@ -443,7 +523,7 @@ def main() -> None:
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--quick", action="store_true", help="the default: a few minutes")
     g.add_argument("--full", action="store_true", help="more repeats, seeds and sizes")
-    parts = ("iterations", "anytime", "budget", "smoothing", "smoothing-maps", "all")
+    parts = ("iterations", "near", "anytime", "budget", "smoothing", "smoothing-maps", "all")
     ap.add_argument("--part", choices=parts, default="all")
     ap.add_argument("--paths", type=int, default=None, help="paths per scenario (smoothing)")
     ap.add_argument("--seeds", type=int, default=None, help="seeds of the anytime part")
@@ -456,6 +536,8 @@ def main() -> None:
     ncrrt.plan(np.zeros((8, 8), dtype=bool), (1, 1), (6, 6), planner="rrt-basic", seed=0)
     if a.part in ("iterations", "all"):
         per_iteration(quick)
+    if a.part in ("near", "all"):
+        near_cost()
     if a.part in ("budget", "all"):
         budgets(seeds)
     if a.part in ("anytime", "all"):
