@@ -44,8 +44,16 @@ families ``parents[i] < i`` does not hold; the parent links still form one tree.
 gamma = 0 (default) uses 1.1 gamma*, gamma* = (2 (1 + 1/d))^(1/d) (mu(X_free) / zeta_d)^(1/d)
 (mu(X_free): the free cells' area on a grid, the box's volume for a `BoxSpace`; zeta_d the
 unit ball's volume); k_rrt = 0 uses 1.1 e (1 + 1/d) (OMPL's rewire factor 1.1).
-``tree.val`` holds each node's cost. A resumed tree (``plan(resume=...)``) gets its costs
+Each node's cost, edge length and children links are one row of the loop's ``rec``
+(`R_COST`, ...), not ``tree.val``. A resumed tree (``plan(resume=...)``) gets its costs
 recomputed from its parent links.
+
+Compiled variants: the family's entry (`entry`, in Python) picks one of three, each an
+entry, a loop and an insertion of its own built from one body (`_make_entry`,
+`_make_loop`, `_make_insert`): the defaults (radius rule from the k-d index), any other
+near rule (``rewire="k"``, ``near="scan"``), and car worlds (`ncrrt._kernels.car`'s
+curve costs). A first rrt-star plan on a grid with the defaults compiles neither the
+k-nearest query, the scan nor any car code.
 """
 
 from __future__ import annotations
@@ -58,7 +66,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from .._config import JIT, JIT_RECORD, JIT_RECORD_NRT
+from .._config import JIT, JIT_INNER, JIT_IR_INLINE, JIT_RECORD, JIT_RECORD_NRT
 from .._kernels.car import car_star_costs, car_star_insert
 from .._kernels.link import ref_of
 from .._kernels.nn import nn_knearest, nn_within
@@ -97,12 +105,11 @@ from ..codes import (
     C_EXTEND_REACHED,
     C_EXTEND_TRAPPED,
     C_NN_QUERIES,
+    CAR_KINDS,
     EXACT_SOLUTION,
     REACHED,
     TIMEOUT,
-    WORLD_DUBINS,
     WORLD_GRID,
-    WORLD_REEDS_SHEPP,
 )
 from ..params import Param
 from .base import Family, loop_slots
@@ -205,50 +212,59 @@ def unit_ball(d):
     return z
 
 
-@njit(**JIT)
-def _link(first, nxt, i, parent):
+# Each node's cost, edge length and children links live in one row of ``rec``,
+# int64[cap, 4], two nodes to a cache line: (cost, edge length to the parent, first
+# child, next sibling), the two floats read through ``rf = rec.view(float64)``. The
+# cost update below a rewired node, and choose-parent and rewire, read them together;
+# in four arrays each node visited cost four cache misses at 10^5 nodes.
+R_COST = 0  # rf: path cost from the start (`tree.val` of other families' trees)
+R_ELEN = 1  # rf: |v - parent v| (`_edge`, kept as the links change)
+R_FIRST = 2  # rec: first child, -1 for none
+R_NEXT = 3  # rec: next sibling, -1 ends
+
+
+@njit(**JIT_RECORD)
+def _link(rec, i, parent):
     """Make node `i` the first child of `parent` in the children lists."""
-    nxt[i] = first[parent]
-    first[parent] = i
+    rec[i, R_NEXT] = rec[parent, R_FIRST]
+    rec[parent, R_FIRST] = i
 
 
-@njit(**JIT)
-def _unlink(first, nxt, i, parent):
+@njit(**JIT_RECORD)
+def _unlink(rec, i, parent):
     """Take node `i` out of `parent`'s children list."""
-    c = first[parent]
+    c = rec[parent, R_FIRST]
     if c == i:
-        first[parent] = nxt[i]
+        rec[parent, R_FIRST] = rec[i, R_NEXT]
         return
     while c >= 0:
-        if nxt[c] == i:
-            nxt[c] = nxt[i]
+        if rec[c, R_NEXT] == i:
+            rec[c, R_NEXT] = rec[i, R_NEXT]
             return
-        c = nxt[c]
+        c = rec[c, R_NEXT]
 
 
-@njit(**JIT_RECORD_NRT)
-def _propagate(tree, cost, elen, first, nxt, stack, root):
-    """cost[v] = cost[parent v] + elen[v] for every node of `tree` below `root`, parents
-    first; `elen[v]` is |v - parent v| (`_edge`, kept as the links change), `first`,
-    `nxt` are the children lists, `stack` int64 scratch."""
-    top = 0
-    c = first[root]
-    while c >= 0:
-        stack[top] = c
-        top += 1
-        c = nxt[c]
+@njit(**JIT_RECORD)
+def _propagate(rec, rf, stack, root):
+    """cost[v] = cost[parent v] + elen[v] for every node below `root`, parents first
+    (each child's cost is written as its parent's children are walked, so a node is
+    visited once, and one without children is never stacked); `stack` int64 scratch."""
+    stack[0] = root
+    top = 1
     while top > 0:
         top -= 1
         v = stack[top]
-        cost[v] = cost[tree.parents[v]] + elen[v]
-        c = first[v]
+        cv = rf[v, R_COST]
+        c = rec[v, R_FIRST]
         while c >= 0:
-            stack[top] = c
-            top += 1
-            c = nxt[c]
+            rf[c, R_COST] = cv + rf[c, R_ELEN]
+            if rec[c, R_FIRST] >= 0:
+                stack[top] = c
+                top += 1
+            c = rec[c, R_NEXT]
 
 
-@njit(**JIT_RECORD_NRT)
+@njit(**JIT_RECORD)
 def _edge(tree, v):
     """|v - parent v|, as the cost update has always computed it (bit for bit)."""
     return math.sqrt(pdist2(tree.period, tree.nodes[tree.parents[v]], tree.nodes[v]))
@@ -338,172 +354,216 @@ def near_set(tree, q, n, radius_mode, r2, kk, near, near_d, scan):
 
 
 @njit(**JIT_RECORD)
-def insert(
-    run,
-    tree,
-    target,
-    cost,
-    elen,
-    first,
-    nxt,
-    stack,
-    near,
-    near_d,
-    cand,
-    cand_c,
-    gamma,
-    k_rrt,
-    mode,
-    scan,
-):
-    """One RRT* insertion into `tree` toward `target` (steps 1-4 of the module docs).
+def radius_set(tree, q, n, r2, near, near_d):
+    """`near_set` with the defaults (radius, from the k-d index): `nn.nn_within`."""
+    return nn_within(
+        tree.nn_i,
+        tree.nn_f,
+        tree.leaf_i,
+        tree.leaf_p,
+        tree.nn_meta,
+        tree.nodes,
+        n,
+        q,
+        r2,
+        tree.period,
+        tree.stack,
+        near,
+        near_d,
+    )
 
-    `run`: the run (world, step, scratch ``src``/``new``, goal); `cost`: float64[cap],
-    each node's path cost (``tree.val``); `elen`: float64[cap], each node's edge length
-    to its parent (`_edge`); `first`, `nxt`: int64[cap] children lists (first child,
-    next sibling; -1 ends); `stack`: int64[cap] scratch for the subtree cost update;
-    `near`, `near_d`: int64[cap], float64[cap] scratch for the near set; `cand`,
-    `cand_c`: the same for choose-parent's candidates and their costs; `gamma`,
-    `k_rrt`: the resolved constants; `mode`: 0 radius, 1 k-nearest; `scan`: find the
-    near set by a linear scan instead of the k-d index. Returns (index of the new node
-    or -1, REACHED when it lies on `target` else ADVANCED / 0).
 
-    Neither step depends on the order the near set comes in, so the k-d radius query
-    leaves it unsorted: choose-parent takes the least (cost, index) over free motions,
-    trying candidates cheapest first and stopping at the first free one (the parent the
-    index-order pass found, with fewer motion checks); rewire first keeps the near nodes
-    whose cost would drop (costs only fall while it rewires, so no other can join), then
-    takes them in index order, each checked against its cost of the moment."""
-    world = run.world
-    step = run.fp[L_STEP]
-    if world.kind == WORLD_DUBINS or world.kind == WORLD_REEDS_SHEPP:
-        # car worlds: curve costs, steering and near sets (ncrrt._kernels.car)
-        return car_star_insert(
-            run, tree, target, step, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode, scan
-        )
-    src = run.src
-    new = run.new
-    d = target.shape[0]
-    n = tree.meta[T_N]
-    # On a flat grid with the k-d radius rule, the near set of the target is found first:
-    # when it is not empty it holds the nearest node (the least (distance, index), the
-    # nearest query's answer), which lies within r_n <= step, so x_new is the target
-    # itself and this set is x_new's. One descent of the index instead of two.
-    fused = False
-    if mode == 0 and not scan and world.kind == WORLD_GRID and tree.period.shape[0] == 0:
-        r = gamma * (math.log(n) / n) ** (1.0 / d)
-        if r > step:
-            r = step
-        m = near_set(tree, target, n, True, r * r, 0, near, near_d, False)
-        if m > 0:
+def _make_insert(general: bool):
+    """`insert` (`general` False: only the default near sets, radius from the k-d index,
+    compiled in) or `insert_any` (every rule): one body, `general` a constant of the
+    closure that numba prunes on (an inlined body with a flag argument took three times
+    as long to compile)."""
+
+    @njit(**JIT_INNER)
+    def insert(
+        run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, mode, scan
+    ):
+        """One RRT* insertion into `tree` toward `target` (steps 1-4 of the module docs).
+
+        `run`: the run (world, step, scratch ``src``/``new``, goal); `rec`, `rf`: each
+        node's cost, edge length and children links (`R_COST`, ...); `stack`: int64[cap]
+        scratch for the subtree cost update;
+        `near`, `near_d`: int64[cap], float64[cap] scratch for the near set; `cand`,
+        `cand_c`: the same for choose-parent's candidates and their costs; `gamma`,
+        `k_rrt`: the resolved constants; `mode`: 0 radius, 1 k-nearest; `scan`: find the
+        near set by a linear scan instead of the k-d index. Returns (index of the new node
+        or -1, REACHED when it lies on `target` else ADVANCED / 0).
+
+        Neither step depends on the order the near set comes in, so the k-d radius query
+        leaves it unsorted: choose-parent takes the least (cost, index) over free motions,
+        trying candidates cheapest first and stopping at the first free one (the parent the
+        index-order pass found, with fewer motion checks); rewire first keeps the near nodes
+        whose cost would drop (costs only fall while it rewires, so no other can join), then
+        takes them in index order, each checked against its cost of the moment. Compiled
+        once, without reference counting. Car worlds insert by `car_insert`."""
+        world = run.world
+        step = run.fp[L_STEP]
+        src = run.src
+        new = run.new
+        d = target.shape[0]
+        n = tree.meta[T_N]
+        # On a flat grid with the k-d radius rule, the near set of the target is found first:
+        # when it is not empty it holds the nearest node (the least (distance, index), the
+        # nearest query's answer), which lies within r_n <= step, so x_new is the target
+        # itself and this set is x_new's. One descent of the index instead of two.
+        fused = False
+        if mode == 0 and not scan and world.kind == WORLD_GRID and tree.period.shape[0] == 0:
+            r = gamma * (math.log(n) / n) ** (1.0 / d)
+            if r > step:
+                r = step
+            m = radius_set(tree, target, n, r * r, near, near_d)
+            if m > 0:
+                b = 0
+                for a in range(1, m):
+                    if near_d[a] < near_d[b] or (near_d[a] == near_d[b] and near[a] < near[b]):
+                        b = a
+                x_near = near[b]
+                world.counts[C_NN_QUERIES] += 1  # as the nearest query counts itself
+                fused = True
+        if not fused:
+            x_near = nearest(world, tree, target)
+        for j in range(d):
+            src[j] = tree.nodes[x_near, j]
+        dd = pdist2(tree.period, src, target)
+        if dd == 0.0:
+            world.counts[C_EXTEND_TRAPPED] += 1
+            return -1, 0
+        rc = steer(world, src, target, dd, step, new)
+        if not motion_free(world, src, new):
+            world.counts[C_EXTEND_TRAPPED] += 1
+            return -1, 0
+        if n >= tree.nodes.shape[0]:
+            world.counts[C_EXTEND_TRAPPED] += 1
+            return -1, 0
+        if fused:
+            pass  # near, near_d hold x_new's near set (x_new is the target)
+        elif general:
+            if mode == 0:
+                r = gamma * (math.log(n) / n) ** (1.0 / d)
+                if r > step:
+                    r = step
+                m = near_set(tree, new, n, True, r * r, 0, near, near_d, scan)
+            else:
+                kk = int(math.ceil(k_rrt * math.log(n)))
+                if kk < 1:
+                    kk = 1
+                m = near_set(tree, new, n, False, 0.0, kk, near, near_d, scan)
+        else:
+            r = gamma * (math.log(n) / n) ** (1.0 / d)
+            if r > step:
+                r = step
+            m = radius_set(tree, new, n, r * r, near, near_d)
+        parent = x_near
+        c_min = rf[x_near, R_COST] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
+        # choose-parent. The candidates: near nodes cheaper than x_near (near_d[a] is
+        # pdist2(period, nodes[x], new), bit for bit), in cand, with their costs in cand_c
+        w = 0
+        for a in range(m):
+            x = near[a]
+            cx = rf[x, R_COST]
+            if x == x_near or cx >= c_min:  # cost[x] + a distance cannot be below c_min
+                continue
+            c = cx + math.sqrt(near_d[a])
+            if c < c_min:
+                cand[w] = x
+                cand_c[w] = c
+                w += 1
+        # cheapest first (ties: the lower index, as the index-order pass kept the first);
+        # x_near wins only when every cheaper one is blocked, as there
+        while w > 0:
             b = 0
-            for a in range(1, m):
-                if near_d[a] < near_d[b] or (near_d[a] == near_d[b] and near[a] < near[b]):
+            for a in range(1, w):
+                if cand_c[a] < cand_c[b] or (cand_c[a] == cand_c[b] and cand[a] < cand[b]):
                     b = a
-            x_near = near[b]
-            world.counts[C_NN_QUERIES] += 1  # as the nearest query counts itself
-            fused = True
-    if not fused:
-        x_near = nearest(world, tree, target)
-    for j in range(d):
-        src[j] = tree.nodes[x_near, j]
-    dd = pdist2(tree.period, src, target)
-    if dd == 0.0:
-        world.counts[C_EXTEND_TRAPPED] += 1
-        return -1, 0
-    rc = steer(world, src, target, dd, step, new)
-    if not motion_free(world, src, new):
-        world.counts[C_EXTEND_TRAPPED] += 1
-        return -1, 0
-    if n >= tree.nodes.shape[0]:
-        world.counts[C_EXTEND_TRAPPED] += 1
-        return -1, 0
-    if fused:
-        pass  # near, near_d hold x_new's near set (x_new is the target)
-    elif mode == 0:
-        r = gamma * (math.log(n) / n) ** (1.0 / d)
-        if r > step:
-            r = step
-        m = near_set(tree, new, n, True, r * r, 0, near, near_d, scan)
-    else:
-        kk = int(math.ceil(k_rrt * math.log(n)))
-        if kk < 1:
-            kk = 1
-        m = near_set(tree, new, n, False, 0.0, kk, near, near_d, scan)
-    parent = x_near
-    c_min = cost[x_near] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
-    # choose-parent. The candidates: near nodes cheaper than x_near (near_d[a] is
-    # pdist2(period, nodes[x], new), bit for bit), in cand, with their costs in cand_c
-    w = 0
-    for a in range(m):
-        x = near[a]
-        if x == x_near or cost[x] >= c_min:  # cost[x] + a distance cannot be below c_min
-            continue
-        c = cost[x] + math.sqrt(near_d[a])
-        if c < c_min:
-            cand[w] = x
-            cand_c[w] = c
-            w += 1
-    # cheapest first (ties: the lower index, as the index-order pass kept the first);
-    # x_near wins only when every cheaper one is blocked, as there
-    while w > 0:
-        b = 0
-        for a in range(1, w):
-            if cand_c[a] < cand_c[b] or (cand_c[a] == cand_c[b] and cand[a] < cand[b]):
-                b = a
-        x = cand[b]
-        if motion_free(world, tree.nodes[x], new):
-            c_min = cand_c[b]
-            parent = x
-            break
-        w -= 1
-        cand[b] = cand[w]
-        cand_c[b] = cand_c[w]
-    i = tree_add(tree, parent, new, run.goal)
-    cost[i] = c_min
-    elen[i] = _edge(tree, i)
-    first[i] = -1
-    _link(first, nxt, i, parent)
-    if rc == REACHED:
-        world.counts[C_EXTEND_REACHED] += 1
-    else:
-        world.counts[C_EXTEND_ADVANCED] += 1
-    flat = tree.period.shape[0] == 0
-    # rewire. The candidates (their cost would drop through i), packed at the front
-    w = 0
-    for a in range(m):
-        x = near[a]
-        if x == parent or cost[x] <= c_min:  # c_min + a distance cannot be below cost[x]
-            continue
-        # flat: |new - x|^2 is near_d[a] bit for bit (a negated difference squares the
-        # same); wrapped, the shortest way round is taken from new, as before
-        dd = near_d[a] if flat else pdist2(tree.period, tree.nodes[i], tree.nodes[x])
-        c = c_min + math.sqrt(dd)
-        if c < cost[x]:
-            near[w] = x
-            near_d[w] = c
-            w += 1
-    for a in range(1, w):  # index order (a rewire lowers its subtree's costs)
-        v = near[a]
-        u = near_d[a]
-        b = a
-        while b > 0 and near[b - 1] > v:
-            near[b] = near[b - 1]
-            near_d[b] = near_d[b - 1]
-            b -= 1
-        near[b] = v
-        near_d[b] = u
-    for a in range(w):
-        x = near[a]
-        c = near_d[a]
-        if c < cost[x] and motion_free(world, tree.nodes[i], tree.nodes[x]):
-            _unlink(first, nxt, x, tree.parents[x])
-            tree.parents[x] = i
-            _link(first, nxt, x, i)
-            cost[x] = c
-            elen[x] = _edge(tree, x)
-            _propagate(tree, cost, elen, first, nxt, stack, x)
-    return i, rc
+            x = cand[b]
+            if motion_free(world, tree.nodes[x], new):
+                c_min = cand_c[b]
+                parent = x
+                break
+            w -= 1
+            cand[b] = cand[w]
+            cand_c[b] = cand_c[w]
+        i = tree_add(tree, parent, new, run.goal)
+        rf[i, R_COST] = c_min
+        rf[i, R_ELEN] = _edge(tree, i)
+        rec[i, R_FIRST] = -1
+        _link(rec, i, parent)
+        if rc == REACHED:
+            world.counts[C_EXTEND_REACHED] += 1
+        else:
+            world.counts[C_EXTEND_ADVANCED] += 1
+        flat = tree.period.shape[0] == 0
+        # rewire. The candidates (their cost would drop through i), packed at the front
+        w = 0
+        for a in range(m):
+            x = near[a]
+            cx = rf[x, R_COST]
+            if x == parent or cx <= c_min:  # c_min + a distance cannot be below cost[x]
+                continue
+            # flat: |new - x|^2 is near_d[a] bit for bit (a negated difference squares the
+            # same); wrapped, the shortest way round is taken from new, as before
+            dd = near_d[a] if flat else pdist2(tree.period, tree.nodes[i], tree.nodes[x])
+            c = c_min + math.sqrt(dd)
+            if c < cx:
+                near[w] = x
+                near_d[w] = c
+                w += 1
+        for a in range(1, w):  # index order (a rewire lowers its subtree's costs)
+            v = near[a]
+            u = near_d[a]
+            b = a
+            while b > 0 and near[b - 1] > v:
+                near[b] = near[b - 1]
+                near_d[b] = near_d[b - 1]
+                b -= 1
+            near[b] = v
+            near_d[b] = u
+        for a in range(w):
+            x = near[a]
+            c = near_d[a]
+            if c < rf[x, R_COST] and motion_free(world, tree.nodes[i], tree.nodes[x]):
+                _unlink(rec, x, tree.parents[x])
+                tree.parents[x] = i
+                _link(rec, x, i)
+                rf[x, R_COST] = c
+                rf[x, R_ELEN] = _edge(tree, x)
+                _propagate(rec, rf, stack, x)
+        return i, rc
+
+    return insert
+
+
+insert = _make_insert(False)
+insert_any = _make_insert(True)
+
+
+@njit(**JIT_INNER)
+def car_insert(
+    run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, mode, scan
+):
+    """`insert` on a car world: curve costs, steering and near sets
+    (`ncrrt._kernels.car.car_star_insert`), over the same rows of `rec`."""
+    return car_star_insert(
+        run,
+        tree,
+        target,
+        run.fp[L_STEP],
+        rf[:, R_COST],
+        rec[:, R_FIRST],
+        rec[:, R_NEXT],
+        stack,
+        near,
+        near_d,
+        gamma,
+        k_rrt,
+        mode,
+        scan,
+    )
 
 
 @njit(**JIT_RECORD)
@@ -534,163 +594,238 @@ def goal_slack_of(run, kind):
 P = loop_slots((REWIRE, GAMMA, K_RRT, NEAR, COST_THRESHOLD))
 
 
-@njit(**JIT_RECORD_NRT)
-def loop(run):
-    """Grow ``run.tree`` by RRT* until a budget (or the cost threshold) ends the run;
-    report in ``run.out`` and return the best-cost trace, float64[m, 3] = (seconds,
-    iteration, cost)."""
-    budget_start(run)  # the time budget covers this loop's own set-up
-    t0 = _now_ns(run)
-    timed = run.fp[L_MAX_TIME] > 0.0
-    world = run.world
-    tree = run.tree
-    goal = run.goal
-    step = run.fp[L_STEP]
-    d = goal.shape[0]
-    cap = tree.nodes.shape[0]
-    gkind = run.ip[L_GOAL_KIND]
-    gfn = run.ip[L_GOAL_FN]
-    gamma = run.fp[P.gamma]
-    k_rrt = run.fp[P.k_rrt]
-    threshold = run.fp[P.cost_threshold]
-    mode = run.ip[P.rewire]
-    scan = run.ip[P.near] == 1
-    if gamma == 0.0:
-        gamma = (
-            1.1
-            * (2.0 * (1.0 + 1.0 / d)) ** (1.0 / d)
-            * (free_measure(world) / unit_ball(d)) ** (1.0 / d)
-        )
-    if k_rrt == 0.0:
-        k_rrt = 1.1 * math.e * (1.0 + 1.0 / d)
-    cost = tree.val
-    # written before they are read (a node's entries when it is added), so not filled:
-    # with only a time budget the capacity is 10**6 nodes
-    first = np.empty(cap, dtype=np.int64)
-    nxt = np.empty(cap, dtype=np.int64)
-    stack = np.empty(cap, dtype=np.int64)
-    near = np.empty(cap, dtype=np.int64)
-    near_d = np.empty(cap)
-    cand = np.empty(cap, dtype=np.int64)
-    cand_c = np.empty(cap)
-    elen = np.empty(cap)
-    goals = np.empty(cap, dtype=np.int64)
-    trace = np.empty((64, 3))
-    nt = 0
-    sol = np.empty(2)  # what the samplers read: (best cost, goal slack)
-    sol[0] = np.inf
-    sol[1] = goal_slack_of(run, gkind)
-    publish_best(world, sol)
-    tree_start(run, tree, run.start)
-    n = tree.meta[T_N]
-    for i in range(n):
-        first[i] = -1
-    for i in range(n - 1, 0, -1):  # children lists (a resumed tree's links go anywhere)
-        _link(first, nxt, i, tree.parents[i])
-    cost[0] = 0.0
-    for i in range(1, n):
-        elen[i] = _edge(tree, i)
-    _propagate(tree, cost, elen, first, nxt, stack, 0)
-    if world.kind == WORLD_DUBINS or world.kind == WORLD_REEDS_SHEPP:  # curve costs
-        car_star_costs(world, tree, cost, first, nxt, stack)
-    n_goals = 0
-    for i in range(n):
-        if in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
-            goals[n_goals] = i
-            n_goals += 1
-    best = np.inf
-    best_node = -1
-    status = TIMEOUT
-    k = 0
-    while True:
-        for a in range(n_goals):  # costs change as the tree is rewired
-            g = goals[a]
-            if cost[g] < best:
-                best = cost[g]
-                best_node = g
-        if best_node >= 0 and (nt == 0 or best < trace[nt - 1, 2]):
-            if nt == trace.shape[0]:
-                bigger = np.empty((2 * nt, 3))
-                bigger[:nt] = trace[:nt]
-                trace = bigger
-            trace[nt, 0] = (_now_ns(run) - t0) * 1e-9
-            trace[nt, 1] = k
-            trace[nt, 2] = best
-            nt += 1
-            sol[0] = best
-        if best == 0.0:  # start == goal: nothing left to improve
-            break
-        if best < threshold:  # the cost threshold is met (OMPL's isSatisfied)
-            status = EXACT_SOLUTION
-            break
-        if timed and _now_ns(run) >= run.ts[2]:  # every iteration (module docs)
-            run.out[O_STOP] = STOP_TIME
-            status = TIMEOUT
-            break
-        k, stop = next_target(run, tree, k)
-        if stop >= 0:
-            status = stop
-            break
-        i, _ = insert(
-            run,
-            tree,
-            run.target,
-            cost,
-            elen,
-            first,
-            nxt,
-            stack,
-            near,
-            near_d,
-            cand,
-            cand_c,
-            gamma,
-            k_rrt,
-            mode,
-            scan,
-        )
-        if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
-            goals[n_goals] = i
-            n_goals += 1
-        if 0.0 < tree.fmeta[0] <= step * step:  # the goal step: no node on the goal yet
-            i, _ = insert(
-                run,
-                tree,
-                goal,
-                cost,
-                elen,
-                first,
-                nxt,
-                stack,
-                near,
-                near_d,
-                cand,
-                cand_c,
-                gamma,
-                k_rrt,
-                mode,
-                scan,
+#: the loop and entry variants (`_make_loop`, `_make_entry`)
+DEFAULT = 0  # the default near rule (radius, k-d index): `insert`
+ANY_RULE = 1  # rewire="k" or near="scan": `insert_any`
+CAR = 2  # a car world: `car_insert`
+
+
+def _make_loop(kind: int):
+    """The loop of one variant (DEFAULT, ANY_RULE, CAR), `kind` a constant of the
+    closure that numba prunes on, so each compiles only its own insertion (a shared body
+    inlined with the insertion as an argument compiled far slower)."""
+
+    @njit(**JIT_INNER)
+    def loop(run, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol):
+        """Grow ``run.tree`` by RRT* until a budget (or the cost threshold) ends the
+        run; report in ``run.out``, write the best-cost trace to ``trace[:m]`` =
+        (seconds since `t0`, iteration, cost) and return m. The arrays are `_scratch`'s;
+        compiled without reference counting (the entry owns them)."""
+        timed = run.fp[L_MAX_TIME] > 0.0
+        world = run.world
+        tree = run.tree
+        goal = run.goal
+        step = run.fp[L_STEP]
+        d = goal.shape[0]
+        gkind = run.ip[L_GOAL_KIND]
+        gfn = run.ip[L_GOAL_FN]
+        gamma = run.fp[P.gamma]
+        k_rrt = run.fp[P.k_rrt]
+        threshold = run.fp[P.cost_threshold]
+        mode = run.ip[P.rewire]
+        scan = run.ip[P.near] == 1
+        if gamma == 0.0:
+            gamma = (
+                1.1
+                * (2.0 * (1.0 + 1.0 / d)) ** (1.0 / d)
+                * (free_measure(world) / unit_ball(d)) ** (1.0 / d)
             )
-            if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
+        if k_rrt == 0.0:
+            k_rrt = 1.1 * math.e * (1.0 + 1.0 / d)
+        nt = 0
+        sol[0] = np.inf  # what the samplers read: (best cost, goal slack)
+        sol[1] = goal_slack_of(run, gkind)
+        publish_best(world, sol)
+        tree_start(run, tree, run.start)
+        n = tree.meta[T_N]
+        for i in range(n):
+            rec[i, R_FIRST] = -1
+        for i in range(n - 1, 0, -1):  # children lists (a resumed tree's links go anywhere)
+            _link(rec, i, tree.parents[i])
+        rf[0, R_COST] = 0.0
+        for i in range(1, n):
+            rf[i, R_ELEN] = _edge(tree, i)
+        _propagate(rec, rf, stack, 0)
+        if kind == CAR:  # curve costs
+            car_star_costs(world, tree, rf[:, R_COST], rec[:, R_FIRST], rec[:, R_NEXT], stack)
+        n_goals = 0
+        for i in range(n):
+            if in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
                 goals[n_goals] = i
                 n_goals += 1
-    unpublish_best(world)
-    if best_node >= 0 and status in (TIMEOUT, ABORT):
-        status = EXACT_SOLUTION
-    loop_end(run, status, k, best_node if status == EXACT_SOLUTION else -1, -1)
-    return trace[:nt].copy()
+        best = np.inf
+        best_node = -1
+        status = TIMEOUT
+        k = 0
+        while True:
+            for a in range(n_goals):  # costs change as the tree is rewired
+                g = goals[a]
+                if rf[g, R_COST] < best:
+                    best = rf[g, R_COST]
+                    best_node = g
+            if best_node >= 0 and (nt == 0 or best < trace[nt - 1, 2]):
+                trace[nt, 0] = (_now_ns(run) - t0) * 1e-9
+                trace[nt, 1] = k
+                trace[nt, 2] = best
+                nt += 1
+                sol[0] = best
+            if best == 0.0:  # start == goal: nothing left to improve
+                break
+            if best < threshold:  # the cost threshold is met (OMPL's isSatisfied)
+                status = EXACT_SOLUTION
+                break
+            if timed and _now_ns(run) >= run.ts[2]:  # every iteration (module docs)
+                run.out[O_STOP] = STOP_TIME
+                status = TIMEOUT
+                break
+            k, stop = next_target(run, tree, k)
+            if stop >= 0:
+                status = stop
+                break
+            # the target, then the goal step (no node on the goal yet, the nearest within
+            # step): both at one call site
+            target = run.target
+            goal_phase = False
+            while True:
+                if kind == CAR:
+                    i, _ = car_insert(
+                        run,
+                        tree,
+                        target,
+                        rec,
+                        rf,
+                        stack,
+                        near,
+                        near_d,
+                        cand,
+                        cand_c,
+                        gamma,
+                        k_rrt,
+                        mode,
+                        scan,
+                    )
+                elif kind == ANY_RULE:
+                    i, _ = insert_any(
+                        run,
+                        tree,
+                        target,
+                        rec,
+                        rf,
+                        stack,
+                        near,
+                        near_d,
+                        cand,
+                        cand_c,
+                        gamma,
+                        k_rrt,
+                        mode,
+                        scan,
+                    )
+                else:
+                    i, _ = insert(
+                        run,
+                        tree,
+                        target,
+                        rec,
+                        rf,
+                        stack,
+                        near,
+                        near_d,
+                        cand,
+                        cand_c,
+                        gamma,
+                        k_rrt,
+                        mode,
+                        scan,
+                    )
+                if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
+                    goals[n_goals] = i
+                    n_goals += 1
+                if goal_phase or not (0.0 < tree.fmeta[0] <= step * step):
+                    break
+                goal_phase = True
+                target = goal
+        unpublish_best(world)
+        if best_node >= 0 and status in (TIMEOUT, ABORT):
+            status = EXACT_SOLUTION
+        loop_end(run, status, k, best_node if status == EXACT_SOLUTION else -1, -1)
+        return nt
+
+    return loop
 
 
-@njit(**JIT)
+loop = _make_loop(DEFAULT)
+loop_any = _make_loop(ANY_RULE)
+car_loop = _make_loop(CAR)
+
+
+@njit(**JIT_IR_INLINE)
+def _scratch(run):
+    """Start the time budget (it covers the loop's set-up; `budget_start`), then the
+    loop's arrays for a tree of capacity cap: rec int64[cap, 4] (`R_COST`, ...), stack,
+    near, near_d, cand, cand_c, goals (the nodes that satisfy the goal), the trace
+    float64[cap + 1, 3] (at most one row per pass that inserts a node, and the first),
+    sol float64[2]. Written before they are read (a node's entries when it is added), so
+    not filled: with only a time budget the capacity is 10**6 nodes, and pages never
+    written are never mapped in."""
+    budget_start(run)
+    t0 = _now_ns(run)
+    cap = run.tree.nodes.shape[0]
+    rec = np.empty((cap, 4), dtype=np.int64)
+    return (
+        t0,
+        rec,
+        rec.view(np.float64),
+        np.empty(cap, dtype=np.int64),
+        np.empty(cap, dtype=np.int64),
+        np.empty(cap),
+        np.empty(cap, dtype=np.int64),
+        np.empty(cap),
+        np.empty(cap, dtype=np.int64),
+        np.empty((cap + 1, 3)),
+        np.empty(2),
+    )
+
+
+def _make_entry(kind: int):
+    """The entry of one variant (`_make_loop`): make_run(*args), the loop, the best
+    path: (out, path, length, tree size, 0, trace)."""
+
+    @njit(**JIT)
+    def entry(*args):
+        run = make_run(*args)
+        ref = ref_of(run)  # the loop and its helpers take the records by pointer
+        bind(ref)
+        t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol = _scratch(ref)
+        if kind == CAR:
+            nt = car_loop(ref, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
+        elif kind == ANY_RULE:
+            nt = loop_any(ref, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
+        else:
+            nt = loop(ref, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
+        path, length = tree_path(ref.tree, ref.out[O_GOAL_NODE])
+        # `run` read last: it owns the arrays `ref` points at, alive to here
+        return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace[:nt].copy()
+
+    return entry
+
+
+_entry = _make_entry(DEFAULT)
+_entry_any = _make_entry(ANY_RULE)
+_car_entry = _make_entry(CAR)
+
+
 def entry(*args):
-    """make_run(*args), the loop, the best path: (out, path, length, tree size, 0, trace)."""
-    run = make_run(*args)
-    ref = ref_of(run)  # the loop and its helpers take the records by pointer
-    bind(ref)
-    trace = loop(ref)
-    path, length = tree_path(ref.tree, ref.out[O_GOAL_NODE])
-    # `run` read last: it owns the arrays `ref` points at, alive to here
-    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace
+    """The family's entry (the arguments of `make_run`): `_car_entry` on a car world,
+    `_entry_any` for a near rule other than the defaults, else `_entry`; so a run
+    compiles only its own loop (a grid run with the defaults: no car code, no k-nearest
+    query, no scan)."""
+    if args[0] in CAR_KINDS:
+        return _car_entry(*args)
+    ip = args[15]
+    if ip[P.rewire] != 0 or ip[P.near] != 0:
+        return _entry_any(*args)
+    return _entry(*args)
 
 
 FAMILY = Family(
