@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 import ncrrt
 from ncrrt.car import DubinsSpace, ReedsSheppSpace
+from ncrrt.codes import N_COUNTS
 from ncrrt.curves import dubins_path, reeds_shepp_path
 from ncrrt.errors import InputError
 
@@ -102,6 +103,49 @@ def test_nearest_is_the_brute_force_scan(name, reverse):
     assert list(sp.nearest(same, queries[:5], reverse=reverse)) == [0] * 5
 
 
+@pytest.mark.parametrize("name", ["dubins", "rs-weighted"])
+def test_box_bound_holds_for_every_pose_in_the_box(name):
+    """`_box_lb` (the k-d boxes' bound in `car_nearest`) is below the cost, either way,
+    between the query and poses drawn in the box, boxes near the query and far."""
+    from ncrrt._kernels.car import _box_lb
+
+    sp = SPACES[name]
+    rng = np.random.default_rng(11)
+    r = sp.turning_radius
+    lbf = min(1.0, sp.reverse_cost)
+    for _ in range(300):
+        q = random_poses(rng, 1, sp)[0]
+        lo = q[:2] + rng.normal(0, 6, 2)
+        hi = lo + rng.uniform(0, 5, 2)
+        t0 = rng.uniform(-math.pi, math.pi)
+        t1 = min(math.pi, t0 + rng.uniform(0, 3))
+        box = np.array([[0.0, lo[0], lo[1], t0, hi[0], hi[1], t1]])
+        b = _box_lb(box, 0, lbf, r, q, math.cos(q[2]), math.sin(q[2]))
+        pts = np.column_stack([rng.uniform(lo[0], hi[0], 20), rng.uniform(lo[1], hi[1], 20)])
+        pts = np.column_stack([pts, rng.uniform(t0, t1, 20)])
+        pts[0] = (lo[0], lo[1], t0)  # a corner
+        for p in pts:
+            assert b <= sp.distance(p, q) * (1 + 1e-12) + 1e-12
+            assert b <= sp.distance(q, p) * (1 + 1e-12) + 1e-12
+
+
+def test_nearest_in_a_grown_tree_is_the_brute_force_scan():
+    """Nodes clustered like a tree's (many leaves, boxes of every shape), queries near
+    them and far: the heap search gives the scan's answer, ties to the lowest index."""
+    sp = SPACES["rs"]
+    rng = np.random.default_rng(5)
+    walk = np.cumsum(rng.normal(0, 1.5, (600, 2)), axis=0) % (sp.hi[:2] - 1.0)
+    nodes = np.column_stack([walk, rng.uniform(-math.pi, math.pi, 600)])
+    nodes[300:320] = nodes[7]
+    queries = np.concatenate([nodes[rng.integers(0, 600, 30)] + rng.normal(0, 0.5, (30, 3))])
+    queries = np.concatenate([queries, random_poses(rng, 30, sp), nodes[[7, 310]]])
+    for reverse in (False, True):
+        got = sp.nearest(nodes, queries, reverse=reverse)
+        for k, q in enumerate(queries):
+            d = [sp.distance(q, v) if reverse else sp.distance(v, q) for v in nodes]
+            assert got[k] == int(np.argmin(d)), (reverse, k)
+
+
 def test_nearest_is_not_the_euclidean_nearest():
     """A node just behind the query is Euclidean-nearest but a loop away for Dubins."""
     sp = SPACES["dubins"]
@@ -128,6 +172,38 @@ def test_accepted_motions_pass_the_independent_check(name):
         accepted += 1
         assert path_problems(sp, [a, b]) == []
     assert accepted > 10
+
+
+def test_point_check_shortcuts_give_the_exact_answer():
+    """`car_point_free` (what the loops' samplers and the curve checks' end poses run:
+    the vertex and bounding-box shortcuts) agrees with the exact footprint test on
+    poses everywhere, at walls, at the border and in the open, and with a disc."""
+    from ncrrt._kernels.car import car_point_free
+
+    b = np.zeros((30, 40), dtype=bool)
+    b[10:12, 10:30] = True
+    b[20, 5] = True
+    b[0:3, 35:40] = True
+    spaces = [*SPACES.values(), ReedsSheppSpace(ncrrt.GridMap(b), (3.0, 1.2), 2.0)]
+    spaces.append(DubinsSpace(ncrrt.GridMap(b), 0.7, 2.0))
+    rng = np.random.default_rng(9)
+    counts = np.zeros(N_COUNTS, dtype=np.int64)
+    for sp in spaces:
+        qs = sp.canonical(random_poses(rng, 3000, sp))
+        want = sp.is_free(qs)
+        assert 0 < want.sum() < len(qs)
+        for q, w in zip(qs, want, strict=True):
+            got = car_point_free(
+                sp._data,
+                sp._blocked,
+                sp._org,
+                sp._inv,
+                sp.lo,
+                sp.hi,
+                np.ascontiguousarray(q),
+                counts,
+            )
+            assert got == w, (sp, q)
 
 
 def test_motion_into_a_wall_is_refused():

@@ -24,15 +24,26 @@ footprint's edges to the nearby blocked cells (`near_clearance`), so a car may p
 walls closer than the field's whole cells allow. The check steps along the curve by that
 rule from a start pose that is checked exactly, so an accepted curve never lets the
 footprint touch a blocked cell. A motion coming within H_MINC of an obstacle, or needing
-more than H_MAXSTEPS steps, is rejected (conservative).
+more than H_MAXSTEPS steps, is rejected (conservative). On a grid-only world (every car
+world) each step first tries the swept box (`_box_clear`): every footprint point stays
+within the displacement still to come of where it is, so when the footprint's bounding
+box grown by that much holds no blocked cell (nor one within a cell of it, by the
+blocked cells' per-row prefix counts) and keeps a cell off the map's edge, the rest of
+the curve is free, with at least a cell of clearance. Exact pose tests (`car_hits`, the
+samplers' point checks and the curve's end) take the same shortcuts on one pose: a
+vertex off the map or in a blocked cell hits, a clear bounding box does not; otherwise
+the exact footprint test.
 
 Nearest neighbour (`car_nearest`): the tree's k-d index over (x, y, heading) is searched
-best first with a lower bound of the curve cost: a curve is at least as long as the
-straight line between its ends, at least r x the heading change phi, and at least
-|dxy| + r (phi - 2 sin(phi / 2)) (`length_lb`); times min(1, reverse_cost) that bounds
-the cost of every point of a box from below (with the box's least |dxy| and phi), and
-boxes whose bound exceeds the best cost found are pruned. The answer is the brute
-force scan's (ties: the lowest index).
+best first, by one heap of boxes and nodes, with lower bounds of the curve cost: a curve
+is at least as long as the straight line between its ends, at least r x the heading
+change phi, and at least |dxy| + r (phi - 2 sin(phi / 2)) (`length_lb`), and it reaches
+at most so far to the side of either end's heading line (`lateral_lb`); times
+min(1, reverse_cost) these bound the cost of a node (`_point_lb`) and of every pose of
+a box (`_box_lb`: the box's least |dxy|, phi and offset from the query's heading line)
+from below. Boxes and nodes whose bound exceeds the best cost found are pruned; a node
+is costed only when its bound is the least in the heap. The answer is the brute force
+scan's (ties: the lowest index).
 
 The curve kernels are compiled once, into the world's entry (`car_entry`, reached through
 ``world.kaddr`` like every non-grid kind); the moves below call it by address for costs
@@ -54,6 +65,7 @@ from numba.extending import intrinsic
 from .._config import CFUNC, CFUNC_MOVE, JIT, JIT_NORC, JIT_RECORD
 from ..codes import (
     ADVANCED,
+    C_CELLS_CHECKED,
     C_EXTEND_ADVANCED,
     C_EXTEND_REACHED,
     C_EXTEND_TRAPPED,
@@ -68,13 +80,17 @@ from ..codes import (
     WORLD_FOOTPRINT,
 )
 from .callee import KIND_SIG, call_kind, f64_ptr
+from .collision import touch_margin
 from .cspace import (
+    H_GRID,
     H_MAXSTEPS,
     H_MINC,
     H_N,
+    H_ND,
+    H_NP,
+    H_OFF_PRE,
     HEADER,
     STEP_SAFETY,
-    cspace_point_free,
     point_seg_dist,
     robot_clearance,
     robot_hits,
@@ -83,7 +99,6 @@ from .curves import STEER, dubins_path, path_point, rs_path
 from .link import MoveTable, deref, stable_cfunc, vec
 from .nn import (
     NN_AX,
-    NN_BUCKET,
     NN_LEAF,
     NN_LEFT,
     NN_RIGHT,
@@ -304,6 +319,98 @@ def car_clearance(data, blocked, org, inv, q, cap):
 
 
 @njit(**JIT_NORC)
+def _grid_only(data):
+    """The world's obstacles are its grid's cells alone (a car world's)."""
+    return data[H_GRID] != 0.0 and data[H_NP] == 0.0 and data[H_ND] == 0.0
+
+
+@njit(**JIT_NORC)
+def _box_clear(data, rows, cols, x0, y0, x1, y1, grow):
+    """True when the box [x0, x1] x [y0, y1] (cell units) grown by `grow` cells on every
+    side stays a cell off the grid's edge and no blocked cell lies in it or within one
+    cell of it (the per-row prefix counts of the blocked cells): then nothing inside
+    the grown box touches a blocked cell (within the touch margin, < 1 cell) or the
+    grid's edge, and its clearance is at least one cell."""
+    x0 -= grow
+    y0 -= grow
+    x1 += grow
+    y1 += grow
+    if not (x0 >= 1.0 and y0 >= 1.0 and x1 <= cols - 1.0 and y1 <= rows - 1.0):
+        return False
+    c0 = int(x0) - 1
+    c1 = min(cols - 1, int(x1) + 1)
+    r0 = int(y0) - 1
+    r1 = min(rows - 1, int(y1) + 1)
+    pre = int(data[H_OFF_PRE])
+    for r in range(r0, r1 + 1):
+        k = pre + r * (cols + 1)
+        if data[k + c1 + 1] != data[k + c0]:
+            return False
+    return True
+
+
+@njit(**JIT_NORC)
+def _fp_box(data, org, inv, q):
+    """The bounding box of the footprint's vertices at pose q, in cell units: (x0, y0,
+    x1, y1)."""
+    c = math.cos(q[2])
+    s = math.sin(q[2])
+    x0 = math.inf
+    y0 = math.inf
+    x1 = -math.inf
+    y1 = -math.inf
+    for i in range(int(data[H_N])):
+        vx = data[HEADER + 2 * i]
+        vy = data[HEADER + 2 * i + 1]
+        x = (q[0] + c * vx - s * vy - org[0]) * inv
+        y = (q[1] + s * vx + c * vy - org[1]) * inv
+        x0 = min(x0, x)
+        y0 = min(y0, y)
+        x1 = max(x1, x)
+        y1 = max(y1, y)
+    return x0, y0, x1, y1
+
+
+@njit(**JIT_NORC)
+def car_hits(data, blocked, org, inv, q, counts):
+    """`robot_hits` of the footprint at pose q (the same answer), with two shortcuts on a
+    grid-only world: a vertex off the grid (within the touch margin of its edge) or in a
+    blocked cell meets an obstacle, and a footprint whose bounding box passes
+    `_box_clear` meets none; otherwise the exact test. A shortcut counts one cell
+    checked."""
+    if not _grid_only(data):
+        return robot_hits(WORLD_FOOTPRINT, data, blocked, org, inv, q, counts)
+    rows = blocked.shape[0]
+    cols = blocked.shape[1]
+    e = touch_margin(cols, rows)
+    c = math.cos(q[2])
+    s = math.sin(q[2])
+    counts[C_CELLS_CHECKED] += 1
+    for i in range(int(data[H_N])):
+        vx = data[HEADER + 2 * i]
+        vy = data[HEADER + 2 * i + 1]
+        x = (q[0] + c * vx - s * vy - org[0]) * inv
+        y = (q[1] + s * vx + c * vy - org[1]) * inv
+        if not (x > e and y > e and x < cols - e and y < rows - e):
+            return True
+        if blocked[int(y), int(x)] != 0:
+            return True
+    x0, y0, x1, y1 = _fp_box(data, org, inv, q)
+    if _box_clear(data, rows, cols, x0, y0, x1, y1, 0.0):
+        return False
+    return robot_hits(WORLD_FOOTPRINT, data, blocked, org, inv, q, counts)
+
+
+@njit(**JIT_NORC)
+def car_point_free(data, blocked, org, inv, lo, hi, p, counts):
+    """`cspace_point_free` of a car world: within the map's bounds (x, y; the heading
+    wraps) and `car_hits` finds no obstacle."""
+    if not (_inside(lo, hi, p[0], p[1])):
+        return False
+    return not car_hits(data, blocked, org, inv, p, counts)
+
+
+@njit(**JIT_NORC)
 def car_curve_free(
     data,
     blocked,
@@ -346,7 +453,7 @@ def car_curve_free(
         q[1] = ay
         q[2] = ath
     counts[C_POINT_CHECKS] += 1
-    if robot_hits(WORLD_FOOTPRINT, data, blocked, org, inv, q, counts):
+    if car_hits(data, blocked, org, inv, q, counts):
         return False
     q[0] = ax
     q[1] = ay
@@ -354,11 +461,18 @@ def car_curve_free(
     segs = (l0, l1, l2, l3, l4)
     minc = data[H_MINC]
     s = 0.0
+    grid = _grid_only(data)
+    rows = blocked.shape[0]
+    cols = blocked.shape[1]
     for _ in range(int(data[H_MAXSTEPS])):
         rest = _disp_left(data, o, w, segs, r, s, length)
         if rest <= 0.0:
             return True
         counts[C_POINT_CHECKS] += 1
+        if grid:  # the swept box: no footprint point gets further than `rest` from here
+            x0, y0, x1, y1 = _fp_box(data, org, inv, q)
+            if _box_clear(data, rows, cols, x0, y0, x1, y1, (rest + minc) * inv):
+                return True
         c = car_clearance(data, blocked, org, inv, q, rest / STEP_SAFETY + minc)
         if c <= minc:
             return False
@@ -480,9 +594,7 @@ def _car_entry(wctx, op, a, b):
         return car_extend(data, w.blocked, w.org, w.inv, w.lo, w.hi, blk, q, w.counts)
     pa = carray(f64_ptr(a), (3,))
     if op == OP_POINT:
-        free = cspace_point_free(
-            WORLD_FOOTPRINT, data, w.blocked, w.org, w.inv, w.lo, w.hi, w.period, pa, w.counts
-        )
+        free = car_point_free(data, w.blocked, w.org, w.inv, w.lo, w.hi, pa, w.counts)
         return 1 if free else 0
     if op == OP_MOTION:  # the curve a -> b, or b -> a while a goal tree grows
         pb = carray(f64_ptr(b), (3,))
@@ -529,12 +641,6 @@ def _cost_at(wctx_addr, blk):
 def _block(wctx_addr):
     """The number block the moves hand the entry: ``world.spec``'s first rows."""
     return vec(_load_i64(wctx_addr + 8 * X_SPEC), BLK)
-
-
-@njit(**JIT_RECORD)
-def _lb_block(wctx_addr):
-    """Scratch for a leaf's bounds in `car_nearest`: ``world.spec`` after the block."""
-    return vec(_load_i64(wctx_addr + 8 * X_SPEC) + 8 * BLK, NN_BUCKET)
 
 
 @njit(**JIT_RECORD)
@@ -633,28 +739,114 @@ def lateral_lb(h, r):
 
 
 @njit(**JIT_RECORD)
-def _point_lb(lbf, r, qx, qy, qth, x, y, th):
-    """A lower bound on the cost between poses q and (x, y, th), either way round:
-    `length_lb` and `lateral_lb` from either end's heading line, times
-    min(1, reverse_cost), shrunk for rounding."""
+def _point_lb_cs(lbf, r, qx, qy, qth, cq, sq, x, y, th):
+    """`_point_lb` with cq, sq the cosine and sine of qth (computed once per query)."""
     dth = abs(th - qth)
     if dth > math.pi:
         dth = abs(dth - TWO_PI * math.floor(dth / TWO_PI + 0.5))
     dx = x - qx
     dy = y - qy
     lb = length_lb(math.hypot(dx, dy), dth, r)
-    h = max(
-        abs(math.cos(qth) * dy - math.sin(qth) * dx), abs(math.cos(th) * dy - math.sin(th) * dx)
-    )
+    h = max(abs(cq * dy - sq * dx), abs(math.cos(th) * dy - math.sin(th) * dx))
     lb = max(lb, lateral_lb(h, r))
     return lbf * (lb * LB_SLACK - LB_ABS * r)
 
 
 @njit(**JIT_RECORD)
+def _point_lb(lbf, r, qx, qy, qth, x, y, th):
+    """A lower bound on the cost between poses q and (x, y, th), either way round:
+    `length_lb` and `lateral_lb` from either end's heading line, times
+    min(1, reverse_cost), shrunk for rounding."""
+    return _point_lb_cs(lbf, r, qx, qy, qth, math.cos(qth), math.sin(qth), x, y, th)
+
+
+@njit(**JIT_RECORD)
+def _box_lb(nn_f, k, lbf, r, q, cq, sq):
+    """A lower bound on the cost between q and every pose of k-d node k's box (either
+    way round): `length_lb` at the box's least distance and heading change, and
+    `lateral_lb` at its least offset from q's heading line (a linear function of the
+    position: its least absolute value over the box's rectangle is 0 when the corners'
+    values change sign, else the least at a corner), times min(1, reverse_cost), shrunk
+    for rounding."""
+    x0 = nn_f[k, 1] - q[0]
+    y0 = nn_f[k, 2] - q[1]
+    x1 = nn_f[k, 4] - q[0]
+    y1 = nn_f[k, 5] - q[1]
+    gx = max(x0, 0.0, -x1)
+    gy = max(y0, 0.0, -y1)
+    gt = _arc_bound(q[2], nn_f[k, 3], nn_f[k, 6], TWO_PI)
+    lb = length_lb(math.hypot(gx, gy), gt, r)
+    # the side offset cq y - sq x at the corners: its least and greatest
+    ax = -sq * x0
+    bx = -sq * x1
+    ay = cq * y0
+    by = cq * y1
+    lo = min(ax, bx) + min(ay, by)
+    hi = max(ax, bx) + max(ay, by)
+    if lo > 0.0:
+        lb = max(lb, lateral_lb(lo, r))
+    elif hi < 0.0:
+        lb = max(lb, lateral_lb(-hi, r))
+    return lbf * (lb * LB_SLACK - LB_ABS * r)
+
+
+@njit(**JIT_NORC)
+def _heap_push(heap, top, key, code):
+    """Push (key, code) on the binary min-heap of `top` rows in heap[:, 0:2]; the new
+    row count."""
+    i = top
+    while i > 0:
+        p = (i - 1) >> 1
+        if heap[p, 0] <= key:
+            break
+        heap[i, 0] = heap[p, 0]
+        heap[i, 1] = heap[p, 1]
+        i = p
+    heap[i, 0] = key
+    heap[i, 1] = code
+    return top + 1
+
+
+@njit(**JIT_NORC)
+def _heap_pop(heap, top):
+    """Remove the least row of the binary min-heap of `top` rows: (its key, its code,
+    the new row count)."""
+    key = heap[0, 0]
+    code = heap[0, 1]
+    top -= 1
+    lk = heap[top, 0]
+    lc = heap[top, 1]
+    i = 0
+    while True:
+        c = 2 * i + 1
+        if c >= top:
+            break
+        if c + 1 < top and heap[c + 1, 0] < heap[c, 0]:
+            c += 1
+        if heap[c, 0] >= lk:
+            break
+        heap[i, 0] = heap[c, 0]
+        heap[i, 1] = heap[c, 1]
+        i = c
+    if top > 0:
+        heap[i, 0] = lk
+        heap[i, 1] = lc
+    return key, code, top
+
+
+@njit(**JIT_RECORD)
 def car_nearest(world, tree, q, rev):
     """Index of the node of `tree` nearest `q` by the curve cost of the tree's direction
-    (ties: the lowest index): best first over the k-d index, pruned by the lower bound
-    of the module docs. One query counted."""
+    (ties: the lowest index): best first over the k-d index, pruned by the lower bounds
+    of the module docs. One query counted.
+
+    One min-heap (in ``tree.stack``) holds k-d nodes (code >= 0) keyed by their box's
+    bound (`_box_lb`) and tree nodes (code -1 - index) keyed by their own (`_point_lb`):
+    the least is taken next, a box opens into its children or its leaf's points, a
+    point's curve is costed, and the search ends when the least key exceeds the best
+    cost found. So only points whose bound is below the costs found before them are
+    costed. Every k-d node enters the heap at most once; a point that finds the heap
+    full is costed at once instead (the same answer)."""
     world.counts[C_NN_QUERIES] += 1
     data = world_data(world)
     o = car_off(data)
@@ -665,13 +857,18 @@ def car_nearest(world, tree, q, rev):
     blk[B_REV] = rev
     for j in range(3):
         blk[B_B + j] = q[j]
+    cq = math.cos(q[2])
+    sq = math.sin(q[2])
     n = tree.meta[0]
     best = -1
     bestd = math.inf
     nodes = tree.nodes
     if tree.nn_meta[2] != 0:  # the index fell back to linear scans
         for i in range(n):
-            if _point_lb(lbf, r, q[0], q[1], q[2], nodes[i, 0], nodes[i, 1], nodes[i, 2]) > bestd:
+            lb = _point_lb_cs(
+                lbf, r, q[0], q[1], q[2], cq, sq, nodes[i, 0], nodes[i, 1], nodes[i, 2]
+            )
+            if lb > bestd:
                 continue
             for j in range(3):
                 blk[B_A + j] = nodes[i, j]
@@ -682,62 +879,44 @@ def car_nearest(world, tree, q, rev):
         return best
     nn_i = tree.nn_i
     nn_f = tree.nn_f
-    stack = tree.stack
-    lbs = _lb_block(wa)
-    stack[0, 0] = 0.0
-    stack[0, 1] = 0.0
-    top = 1
+    heap = tree.stack
+    cap = heap.shape[0]
+    top = _heap_push(heap, 0, 0.0, 0.0)
     while top > 0:
-        top -= 1
-        if stack[top, 1] > bestd:
-            continue
-        node = int(stack[top, 0])
-        while nn_i[node, NN_AX] >= 0:
-            a = nn_i[node, NN_LEFT]
-            b = nn_i[node, NN_RIGHT]
-            gx = max(nn_f[a, 1] - q[0], 0.0, q[0] - nn_f[a, 4])
-            gy = max(nn_f[a, 2] - q[1], 0.0, q[1] - nn_f[a, 5])
-            gt = _arc_bound(q[2], nn_f[a, 3], nn_f[a, 6], TWO_PI)
-            da = lbf * (length_lb(math.hypot(gx, gy), gt, r) * LB_SLACK - LB_ABS * r)
-            gx = max(nn_f[b, 1] - q[0], 0.0, q[0] - nn_f[b, 4])
-            gy = max(nn_f[b, 2] - q[1], 0.0, q[1] - nn_f[b, 5])
-            gt = _arc_bound(q[2], nn_f[b, 3], nn_f[b, 6], TWO_PI)
-            db = lbf * (length_lb(math.hypot(gx, gy), gt, r) * LB_SLACK - LB_ABS * r)
-            if db < da:
-                a, b = b, a
-                da, db = db, da
-            if db <= bestd:
-                stack[top, 0] = b
-                stack[top, 1] = db
-                top += 1
-            if da > bestd:
-                node = -1
-                break
-            node = a
-        if node < 0:
-            continue
-        slot = nn_i[node, NN_LEAF]
-        lp = tree.leaf_p
-        cnt = tree.leaf_i[slot, 0]
-        for t in range(cnt):
-            lbs[t] = _point_lb(
-                lbf, r, q[0], q[1], q[2], lp[slot, t, 0], lp[slot, t, 1], lp[slot, t, 2]
-            )
-        while True:  # the leaf's points by increasing bound, while one may be nearer
-            t = -1
-            lo_b = math.inf
-            for u in range(cnt):
-                if lbs[u] < lo_b:
-                    lo_b = lbs[u]
-                    t = u
-            if t < 0 or lo_b > bestd:
-                break
-            lbs[t] = math.inf
-            blk[B_A] = lp[slot, t, 0]
-            blk[B_A + 1] = lp[slot, t, 1]
-            blk[B_A + 2] = lp[slot, t, 2]
+        key, code, top = _heap_pop(heap, top)
+        if key > bestd:
+            break
+        k = int(code)
+        if k < 0:  # a tree node: its curve
+            idx = -1 - k
+            for j in range(3):
+                blk[B_A + j] = nodes[idx, j]
             c = _cost_at(wa, blk)
+            if c < bestd or (c == bestd and idx < best):
+                bestd = c
+                best = idx
+            continue
+        if nn_i[k, NN_AX] >= 0:
+            for ch in (nn_i[k, NN_LEFT], nn_i[k, NN_RIGHT]):
+                b = _box_lb(nn_f, ch, lbf, r, q, cq, sq)
+                if b <= bestd:
+                    top = _heap_push(heap, top, b, float(ch))
+            continue
+        slot = nn_i[k, NN_LEAF]
+        lp = tree.leaf_p
+        for t in range(tree.leaf_i[slot, 0]):
             idx = tree.leaf_i[slot, 1 + t]
+            lb = _point_lb_cs(
+                lbf, r, q[0], q[1], q[2], cq, sq, lp[slot, t, 0], lp[slot, t, 1], lp[slot, t, 2]
+            )
+            if lb > bestd:
+                continue
+            if top < cap:
+                top = _heap_push(heap, top, lb, float(-1 - idx))
+                continue
+            for j in range(3):
+                blk[B_A + j] = lp[slot, t, j]
+            c = _cost_at(wa, blk)
             if c < bestd or (c == bestd and idx < best):
                 bestd = c
                 best = idx

@@ -229,7 +229,8 @@ def dubins_distance(x0, y0, th0, x1, y1, th1, r):
 # Reeds-Shepp: the base formulas (r = 1, start (0, 0, 0), goal (x, y, phi)). They use the
 # goal's turning-circle centre seen from the start's, in one of two forms the paper names
 # (xi, eta): A = (x - sin phi, y - 1 + cos phi) and B = (x + sin phi, y - 1 - cos phi),
-# computed once (with its length and angle) for the formulas that share it. Each returns
+# computed once (with its length and angle; a form B's angle only where a formula reads
+# it, `_polar_b`) for the formulas that share it. Each returns
 # (valid, t, u, v); the paper's section numbers.
 # ---------------------------------------------------------------------------------------
 
@@ -239,6 +240,15 @@ def _polar(xi, eta):
     """(xi, eta, squared length, length, angle)."""
     rho2 = xi * xi + eta * eta
     return xi, eta, rho2, math.sqrt(rho2), math.atan2(eta, xi)
+
+
+@njit(**JIT_LEAF)
+def _polar_b(xi, eta):
+    """`_polar` of a form B, its angle computed only when its length is at least 2: the
+    formulas that read a form B's angle (8.2, 8.10) refuse a shorter one first."""
+    rho2 = xi * xi + eta * eta
+    rho = math.sqrt(rho2)
+    return xi, eta, rho2, rho, math.atan2(eta, xi) if rho >= 2.0 else math.nan
 
 
 @njit(**JIT_LEAF)
@@ -417,7 +427,7 @@ def rs_local(x, y, phi, reverse_cost, cusp_penalty):
         xb = xs * cps + ys * sps  # backwards (the word then reads right to left)
         yb = xs * sps - ys * cps
         fa = _polar(xs - sps, ys - 1.0 + cps)
-        fb = _polar(xs + sps, ys - 1.0 - cps)
+        fb = _polar_b(xs + sps, ys - 1.0 - cps)
         ba = _polar(xb - sps, yb - 1.0 + cps)
         # CSC
         ok, t, u, v = _lp_sp_lp(ps, fa)
@@ -456,7 +466,7 @@ def rs_local(x, y, phi, reverse_cost, cusp_penalty):
         if ok:
             w = W_RSLR if refl else W_LSRL
             best = _keep(best, w, sx * v, sx * u, hp, sx * t, 0.0, rc, cp)
-        ok, t, u, v = _lp_rm_sm_rm(ps, _polar(xb + sps, yb - 1.0 - cps))
+        ok, t, u, v = _lp_rm_sm_rm(ps, _polar_b(xb + sps, yb - 1.0 - cps))
         if ok:
             w = W_LSLR if refl else W_RSRL
             best = _keep(best, w, sx * v, sx * u, hp, sx * t, 0.0, rc, cp)
