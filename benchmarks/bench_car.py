@@ -13,10 +13,12 @@ Run by hand: python benchmarks/bench_car.py [--trials 30] [--time 5] [--part bot
    ncrrt's motion checks are certified (`ncrrt._kernels.car`); OMPL's are discrete, so
    its paths may clip a corner between two checked states. Each trial of each planner
    gets the same budget `--time` seconds;
-   success is an exact solution within it, time the planning call's own
-   (`PlanResult.time_s`; OMPL's `getLastPlanComputationTime`), length the path's arc
-   length (OMPL: `PathGeometric.length`, its metric: the same curves). Medians over the
-   trials that succeeded. OMPL needs ``pip install ompl`` (the `ompl` extra); without
+   success is an exact solution within it, time the wall time of the planning call as a
+   user waits for it (`ncrrt.plan(...)` whole: its Python set-up, the compiled loop and
+   the result; OMPL's ``SimpleSetup.solve``, its ``setup()`` included, which
+   `getLastPlanComputationTime` leaves out), length the path's arc length (OMPL:
+   `PathGeometric.length`, its metric: the same curves). Medians over the trials that
+   succeeded. OMPL needs ``pip install ompl`` (the `ompl` extra); without
    it part 1 prints ncrrt's rows only.
 2. One RRT iteration: rrt-basic (uniform targets) on the car-parallel-park map, its gap
    walled off so that no run ends early, with the car's footprint as a `ReedsSheppSpace`
@@ -41,7 +43,7 @@ from ncrrt.scenario import CAR, load_scenario
 
 
 def ompl_run(sc, planner: str, budget: float) -> tuple[bool, float, float]:
-    """One OMPL run: (exact solution, planning seconds, path length). OMPL's random
+    """One OMPL run: (exact solution, wall seconds of ``solve``, path length). OMPL's random
     stream is seeded once per process (`versus_ompl`) and runs on from run to run."""
     from ompl import base as ob
     from ompl import geometric as og
@@ -79,14 +81,17 @@ def ompl_run(sc, planner: str, budget: float) -> tuple[bool, float, float]:
     pl = og.RRT(si) if planner == "RRT" else og.RRTConnect(si)
     pl.setRange(float(sc.params.get("step", sp.suggested_params()["step"])))
     ss.setPlanner(pl)
+    t0 = time.perf_counter()
     ss.solve(budget)
+    t = time.perf_counter() - t0
     ok = bool(ss.haveExactSolutionPath())
-    t = float(ss.getLastPlanComputationTime())
     length = float(ss.getSolutionPath().length()) if ok else math.nan
     return ok, t, length
 
 
 def ncrrt_run(sc, planner: str, budget: float, seed: int) -> tuple[bool, float, float]:
+    """One ncrrt run: (success, wall seconds of the `ncrrt.plan` call, path length)."""
+    t0 = time.perf_counter()
     r = ncrrt.plan(
         sc.map,
         sc.start,
@@ -96,7 +101,7 @@ def ncrrt_run(sc, planner: str, budget: float, seed: int) -> tuple[bool, float, 
         max_time=budget,
         max_iterations=200_000,
     )
-    return r.success, r.time_s, r.length
+    return r.success, time.perf_counter() - t0, r.length
 
 
 def row(name: str, who: str, runs: list[tuple[bool, float, float]]) -> str:
