@@ -1218,6 +1218,19 @@ def _types(run_type):
     return fields["world"], fields["tree"]
 
 
+@njit(**JIT_RECORD)
+def _move_begin(wh, th, world_t, tree_t, run_t):
+    """What the nearest, EXTEND and CONNECT moves do first: the world and the tree from
+    their handles (records of types `world_t`, `tree_t`), the tree made a car tree on
+    first use (`car_first`, the run's `run_t` record found through the world's link
+    table), and the tree's direction (`car_rev`): (world, tree, rev)."""
+    world = deref(wh, world_t)
+    tree = deref(th, tree_t)
+    if tree.meta[T_CAR] == 0:
+        car_first(world, tree, th, deref(world.link[LK_RUN], run_t))
+    return world, tree, car_rev(world, tree)
+
+
 def _nearest_move(run_type):
     from .tree import NEAREST_SIG
 
@@ -1225,11 +1238,7 @@ def _nearest_move(run_type):
 
     @stable_cfunc(NEAREST_SIG, "_car_nearest_move|" + str(run_type), CFUNC_MOVE)
     def car_nearest_move(wh, th, q_p):
-        world = deref(wh, world_t)
-        tree = deref(th, tree_t)
-        if tree.meta[T_CAR] == 0:
-            car_first(world, tree, th, deref(world.link[LK_RUN], run_type))
-        rev = car_rev(world, tree)
+        world, tree, rev = _move_begin(wh, th, world_t, tree_t, run_type)
         return car_nearest(world, tree, vec(q_p, 3), rev)
 
     return car_nearest_move
@@ -1242,11 +1251,7 @@ def _extend_move(run_type):
 
     @stable_cfunc(EXTEND_SIG, "_car_extend_move|" + str(run_type), CFUNC_MOVE)
     def car_extend_move(wh, th, near, target_p, step, goal_p, src_p, new_p):
-        world = deref(wh, world_t)
-        tree = deref(th, tree_t)
-        if tree.meta[T_CAR] == 0:
-            car_first(world, tree, th, deref(world.link[LK_RUN], run_type))
-        rev = car_rev(world, tree)
+        world, tree, rev = _move_begin(wh, th, world_t, tree_t, run_type)
         rc, i = car_extend_from(
             world,
             tree,
@@ -1270,11 +1275,7 @@ def _connect_move(run_type):
 
     @stable_cfunc(EXTEND_SIG, "_car_connect_move|" + str(run_type), CFUNC_MOVE)
     def car_connect_move(wh, th, _near, target_p, step, goal_p, src_p, new_p):
-        world = deref(wh, world_t)
-        tree = deref(th, tree_t)
-        if tree.meta[T_CAR] == 0:
-            car_first(world, tree, th, deref(world.link[LK_RUN], run_type))
-        rev = car_rev(world, tree)
+        world, tree, rev = _move_begin(wh, th, world_t, tree_t, run_type)
         rc, i = car_connect(
             world,
             tree,
