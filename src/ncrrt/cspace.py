@@ -28,9 +28,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numba import njit
 
 from ._config import JIT
+from ._jit import njit
 from ._kernels.cspace import cspace_motion_free, cspace_point_free, robot_clearance, robot_hits
 from .codes import N_COUNTS
 from .errors import InputError

@@ -57,9 +57,8 @@ L_STEP, L_MAX_ITER, O_* stay exported for loops written against them.)
 
 from __future__ import annotations
 
-from numba import njit
-
 from ._config import JIT_RECORD
+from ._jit import njit
 from ._kernels.rng import next_below as integer_below
 from ._kernels.rng import next_double as uniform
 from ._kernels.rng import next_normal as normal

@@ -13,10 +13,10 @@ import itertools
 from collections.abc import Sequence
 
 import numpy as np
-from numba import njit
 
 from . import _kernels as K
 from ._config import JIT
+from ._jit import njit
 from .errors import InputError
 from .maps import GridMap
 

@@ -32,10 +32,10 @@ import math
 from typing import Any
 
 import numpy as np
-from numba import njit
 
 from . import codes
 from ._config import JIT
+from ._jit import njit
 from ._kernels.car import P_R, car_canon, car_motion_free, car_off, car_path
 from ._kernels.curves import path_point
 from ._kernels.kinds import entry_address

@@ -35,10 +35,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numba import njit
 
 from . import codes
 from ._config import JIT
+from ._jit import njit
 from ._kernels.collision import grid_motion_free
 from .errors import InputError
 from .run_inputs import as_space

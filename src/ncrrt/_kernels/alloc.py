@@ -11,10 +11,11 @@ type as ``np.empty(n)``).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, types
+from numba import types
 from numba.extending import intrinsic
 
 from .._config import JIT_IR_INLINE, JIT_RECORD_NRT
+from .._jit import njit
 
 
 @intrinsic

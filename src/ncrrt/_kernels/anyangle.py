@@ -34,9 +34,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
-from .._config import JIT_LEAF, JIT_NORC
+from .._config import JIT_IR_INLINE, JIT_LEAF, JIT_NORC
+from .._jit import njit
 from .callee import call_clock
 from .collision import grid_motion_free
 
@@ -64,7 +64,7 @@ CTL_TS = 3
 N_CTL = 5
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_IR_INLINE)
 def _before(k1, n1, k2, n2):
     """(k1, n1) sorts before (k2, n2)."""
     return k1 < k2 or (k1 == k2 and n1 < n2)
@@ -111,7 +111,7 @@ def _sift_down(hnode, hkey, hpos, i, size):
 @njit(**JIT_LEAF)
 def heap_set(hnode, hkey, hpos, size, n, key):
     """Insert node `n` with `key`, or move it to `key` if it is in the heap; the new size."""
-    i = hpos[n]
+    i = np.int64(hpos[n])
     if i < 0:
         hnode[size] = n
         hkey[size] = key
@@ -129,8 +129,9 @@ def heap_set(hnode, hkey, hpos, size, n, key):
 
 @njit(**JIT_LEAF)
 def heap_pop(hnode, hkey, hpos, size):
-    """Remove the first node; returns it (the caller passes size > 0)."""
-    n = hnode[0]
+    """Remove the first node; returns it, as int64 like every node index the search
+    passes on (the caller passes size > 0)."""
+    n = np.int64(hnode[0])
     hpos[n] = -1
     last = size - 1
     if last > 0:
@@ -141,21 +142,21 @@ def heap_pop(hnode, hkey, hpos, size):
     return n
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_IR_INLINE)
 def _node_x(n, cols, ncell, org, cell, sx, gx):
     if n < ncell:
         return org[0] + (n % cols + 0.5) * cell
     return sx if n == ncell else gx
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_IR_INLINE)
 def _node_y(n, cols, ncell, org, cell, sy, gy):
     if n < ncell:
         return org[1] + (n // cols + 0.5) * cell
     return sy if n == ncell else gy
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_IR_INLINE)
 def _dist(ax, ay, bx, by):
     dx = bx - ax
     dy = by - ay
@@ -327,7 +328,7 @@ def grid_search(
         x = _node_x(s, cols, ncell, org, cell, sx, gx)
         y = _node_y(s, cols, ncell, org, cell, sy, gy)
         if verified[s] == 0:  # Lazy Theta*: is the assumed parent really in sight?
-            p = parent[s]
+            p = np.int64(parent[s])
             px = _node_x(p, cols, ncell, org, cell, sx, gx)
             py = _node_y(p, cols, ncell, org, cell, sy, gy)
             verified[s] = 1
@@ -373,7 +374,7 @@ def grid_search(
                     break
         state[s] = CLOSED
         expanded += 1
-        p = parent[s]
+        p = np.int64(parent[s])
         px = _node_x(p, cols, ncell, org, cell, sx, gx)
         py = _node_y(p, cols, ncell, org, cell, sy, gy)
         k = neighbours(

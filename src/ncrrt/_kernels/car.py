@@ -59,10 +59,11 @@ import math
 
 import numpy as np
 from llvmlite import ir
-from numba import carray, cfunc, njit, types
+from numba import carray, cfunc, types
 from numba.extending import intrinsic
 
 from .._config import CFUNC, CFUNC_MOVE, JIT, JIT_NORC, JIT_RECORD
+from .._jit import njit
 from ..codes import (
     ADVANCED,
     C_CELLS_CHECKED,

@@ -16,9 +16,8 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
 from .._config import JIT_INNER, JIT_LEAF, JIT_NORC
+from .._jit import njit
 from ..codes import C_CELLS_CHECKED
 
 #: A motion that comes within ``touch_margin(cols, rows)`` cells of a blocked cell or of

@@ -35,9 +35,8 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
 from .._config import JIT_INLINE, JIT_NORC
+from .._jit import njit
 from ..codes import C_POINT_CHECKS, WORLD_ARM
 from .collision import grid_motion_free
 

@@ -35,9 +35,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from .._config import JIT_LEAF, JIT_NORC
+from .._jit import njit
 
 TWO_PI = 2.0 * math.pi
 HALF_PI = 0.5 * math.pi

@@ -123,10 +123,10 @@ def deref(typingctx, addr, tyref):
 
 
 @intrinsic
-def writable(typingctx, a):
-    """Array `a` typed as writeable (the same data: a read-only and a writeable array
-    have one layout), so that records built from either have one type. Kernels never
-    write what they get this way."""
+def readonly(typingctx, a):
+    """Array `a` typed as read-only (the same data: a read-only and a writeable array
+    have one layout), so that every record holding a grid has one type, whichever kind
+    of array the grid came in."""
     if not isinstance(a, types.Array):
         return None
 
@@ -135,7 +135,7 @@ def writable(typingctx, a):
 
         return imputils.impl_ret_borrowed(context, builder, signature.return_type, args[0])
 
-    return a.copy(readonly=False)(a), codegen
+    return a.copy(readonly=True)(a), codegen
 
 
 _VEC = types.Array(types.float64, 1, "C")

@@ -16,9 +16,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from .._config import JIT_INLINE, JIT_INLINE_NRT, JIT_INNER, JIT_LEAF, JIT_NORC
+from .._jit import njit
 from . import alloc
 
 NN_BUCKET = 16  # points per leaf

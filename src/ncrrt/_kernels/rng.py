@@ -9,9 +9,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from .._config import JIT_INLINE, JIT_LEAF, JIT_NORC
+from .._jit import njit
 
 _U11 = np.uint64(11)
 _DOUBLE_UNIT = 1.0 / 9007199254740992.0  # 2**-53

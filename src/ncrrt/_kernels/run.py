@@ -11,7 +11,7 @@ import math
 from collections import namedtuple
 
 import numpy as np
-from numba import njit, types
+from numba import types
 
 from .._config import (
     CFUNC_MOVE,
@@ -22,6 +22,7 @@ from .._config import (
     JIT_RECORD,
     JIT_RECORD_NRT,
 )
+from .._jit import njit
 from ..codes import (
     ABORT,
     C_MOTION_CHECKS,

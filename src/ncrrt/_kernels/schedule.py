@@ -9,9 +9,8 @@ entry address and holds its parameters and data as offsets into three flat array
 
 from __future__ import annotations
 
-from numba import njit
-
 from .._config import JIT_INNER, JIT_RECORD
+from .._jit import njit
 from ..codes import EXHAUSTED, FALLBACK
 from .callee import call_sampler
 from .rng import next_double

@@ -11,9 +11,10 @@ from __future__ import annotations
 from collections import namedtuple
 
 import numpy as np
-from numba import njit, types
+from numba import types
 
 from .._config import CFUNC_MOVE, JIT_RECORD, JIT_RECORD_NRT
+from .._jit import njit
 from ..codes import (
     C_EXTEND_ADVANCED,
     C_EXTEND_REACHED,

@@ -30,9 +30,10 @@ import math
 from collections import namedtuple
 
 import numpy as np
-from numba import carray, njit
+from numba import carray
 
 from .._config import JIT_INLINE, JIT_INNER, JIT_IR_INLINE, JIT_LEAF, JIT_RECORD, JIT_RECORD_NRT
+from .._jit import njit
 from ..codes import (
     ADVANCED,
     C_MOTION_CHECKS,
@@ -47,7 +48,7 @@ from ..codes import (
 from . import alloc
 from .callee import call_kind, f64_ptr, i64_ptr, u8_ptr, u64_ptr
 from .collision import grid_motion_free, grid_point_free
-from .link import deref, writable
+from .link import deref, readonly
 from .rng import next_below, next_double, next_normal
 
 MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE gives up
@@ -79,15 +80,16 @@ World = namedtuple(
 
 
 def _world_type():
-    """The numba type of every `World` in a run (`make_world` gives ``blocked`` this
-    writeable type whatever the map's array is), which a sampler's entry takes the run's
-    world by (`sampler_args`)."""
+    """The numba type of every `World` (`make_world` and `world_from_ctx` type ``blocked``
+    read-only whatever the map's array is, as every space packs it), which a sampler's
+    entry takes the run's world by (`sampler_args`)."""
     from numba import types as nt
 
     f8, i8, u1, u8 = nt.float64, nt.int64, nt.uint8, nt.uint64
     vec, mat = (lambda t: nt.Array(t, 1, "C")), (lambda t: nt.Array(t, 2, "C"))
+    grid = nt.Array(u1, 2, "C", readonly=True)
     of = {
-        "kind": i8, "blocked": mat(u1), "org": vec(f8), "inv": f8, "lo": vec(f8),
+        "kind": i8, "blocked": grid, "org": vec(f8), "inv": f8, "lo": vec(f8),
         "hi": vec(f8), "check": i8, "res": f8, "buf": mat(f8), "okbuf": vec(u1),
         "counts": vec(i8), "flags": vec(i8), "vecs": mat(f8), "sub": vec(u8), "wf": vec(f8),
         "period": vec(f8), "pool": mat(f8), "poolok": vec(u1), "pmeta": vec(i8),
@@ -487,7 +489,7 @@ def world_from_ctx(c):
     nper = int(wf[W_NPER])
     world = World(
         c[X_KIND],
-        carray(u8_ptr(c[X_BLOCKED]), (c[X_ROWS], c[X_COLS])),
+        readonly(carray(u8_ptr(c[X_BLOCKED]), (c[X_ROWS], c[X_COLS]))),
         wf[0:2],
         wf[2],
         carray(f64_ptr(c[X_LO]), (d,)),
@@ -534,7 +536,7 @@ def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows,
     nper = int(wf[W_NPER])
     world = World(
         kind,
-        writable(blocked),  # one World type for read-only and writeable maps
+        readonly(blocked),  # one World type, read-only or writeable map (kernels never write it)
         wf[0:2],
         wf[2],
         lo,

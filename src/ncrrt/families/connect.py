@@ -56,9 +56,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from numba import njit
-
 from .._config import JIT_INNER, JIT_RECORD
+from .._jit import njit
 from .._kernels.run import (
     L_GOAL_FN,
     L_GOAL_KIND,

@@ -22,9 +22,8 @@ scenario 3 they lower the short-route fraction (0.00-0.01 against 0.09).
 
 from __future__ import annotations
 
-from numba import njit
-
 from .._config import JIT_INNER
+from .._jit import njit
 from .._kernels.run import (
     L_STEP,
     loop_begin,

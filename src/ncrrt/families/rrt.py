@@ -7,9 +7,8 @@ x_goal; success on Reached, or as soon as any node lies on x_goal.
 
 from __future__ import annotations
 
-from numba import njit
-
 from .._config import JIT_INNER
+from .._jit import njit
 from .._kernels.run import (
     L_STEP,
     loop_begin,

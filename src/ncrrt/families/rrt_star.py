@@ -64,9 +64,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numba import njit
 
 from .._config import JIT, JIT_INNER, JIT_IR_INLINE, JIT_RECORD, JIT_RECORD_NRT
+from .._jit import njit
 from .._kernels.car import car_star_costs, car_star_insert
 from .._kernels.link import ref_of
 from .._kernels.nn import nn_knearest, nn_within

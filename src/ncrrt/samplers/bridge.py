@@ -9,9 +9,8 @@ in ``special_tried``."""
 
 from __future__ import annotations
 
-from numba import njit
-
 from .._config import JIT_NORC
+from .._jit import njit
 from .._kernels.world import (
     gaussian_partner,
     point_free,

@@ -21,9 +21,9 @@ import math
 import weakref
 
 import numpy as np
-from numba import njit
 
 from .._config import JIT_NORC
+from .._jit import njit
 from .._kernels.world import sampler_args, uniform_in_cells
 from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK, WORLD_GRID
 from ..params import Param, param_slots

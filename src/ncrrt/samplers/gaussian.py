@@ -8,9 +8,8 @@ counts in ``special_tried``."""
 
 from __future__ import annotations
 
-from numba import njit
-
 from .._config import JIT_NORC
+from .._jit import njit
 from .._kernels.world import gaussian_partner, point_free, sampler_args, uniform_in_bounds
 from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK
 from ..params import Param, param_slots

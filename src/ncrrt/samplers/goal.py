@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from numba import njit
-
 from .._config import JIT_INLINE
+from .._jit import njit
 from .._kernels.world import sampler_args
 from .base import Sampler
 

@@ -10,9 +10,8 @@ for lying outside."""
 
 from __future__ import annotations
 
-from numba import njit
-
 from .._config import JIT_NORC
+from .._jit import njit
 from .._kernels.rng import next_double
 from .._kernels.world import point_free, sampler_args, wrap_coord, wrap_delta
 from ..codes import C_SAMPLES_DRAWN, C_SAMPLES_REJECTED, C_ZOOM_REDRAWS, FALLBACK

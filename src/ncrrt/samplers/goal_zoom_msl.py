@@ -11,9 +11,8 @@ whole schedule on its own)."""
 
 from __future__ import annotations
 
-from numba import njit
-
 from .._config import JIT_NORC
+from .._jit import njit
 from .._kernels.rng import next_double
 from .._kernels.world import random_state, sampler_args, wrap_point
 from ..codes import EXHAUSTED

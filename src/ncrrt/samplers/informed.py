@@ -33,9 +33,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from .._config import JIT_NORC
+from .._jit import njit
 from .._kernels.rng import next_double, next_normal
 from .._kernels.world import (
     best_cost,

@@ -17,9 +17,10 @@ one call per cluster; it also gets the clusters of the next candidates, checked 
 from __future__ import annotations
 
 import numpy as np
-from numba import carray, cfunc, njit, types
+from numba import carray, cfunc, types
 
 from .._config import CFUNC, JIT_NORC
+from .._jit import njit
 from .._kernels.callee import address_call, call_check
 from .._kernels.rng import ball_point, next_u64
 from .._kernels.world import (

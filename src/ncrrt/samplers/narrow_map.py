@@ -6,9 +6,8 @@ When the map has no narrow cell the miss is counted and the target is uniform.""
 
 from __future__ import annotations
 
-from numba import njit
-
 from .._config import JIT_NORC
+from .._jit import njit
 from .._kernels.world import sampler_args, uniform_in_cells
 from ..codes import C_NARROW_ACCEPTED, C_NARROW_MISSED, FALLBACK
 from ..errors import InputError

@@ -3,9 +3,8 @@ uniform in the bounds, infeasible draws rejected and counted."""
 
 from __future__ import annotations
 
-from numba import njit
-
 from .._config import JIT_INLINE
+from .._jit import njit
 from .._kernels.world import random_state, sampler_args
 from ..codes import EXHAUSTED
 from .base import Sampler

@@ -1,0 +1,42 @@
+"""`njit` for ncrrt's own kernels: numba's, typing a call from compiled code by its
+arguments' types alone.
+
+numba types a call from one compiled function to another with the arguments' literal
+types where they are constants (``Literal[int](0)``, ``Literal[bool](True)``), so a
+kernel called once with ``0`` and once with a variable, or with ``True`` at one call site
+and ``False`` at another, is compiled, cached and loaded once per literal. ncrrt's
+kernels never need a literal argument (none uses ``numba.literally``; a constant that
+reaches a callee is folded by LLVM once the callee is inlined), so their dispatcher
+drops the literal part of every argument type before compiling: one specialization per
+argument type. Users' kernels keep numba's own `numba.njit`.
+"""
+
+from __future__ import annotations
+
+from numba.core import types
+from numba.core.registry import CPUDispatcher
+
+
+class KernelDispatcher(CPUDispatcher):
+    """numba's CPU dispatcher, compiling a call from compiled code for the arguments'
+    non-literal types."""
+
+    def get_call_template(self, args, kws):
+        args = tuple(types.unliteral(a) for a in args)
+        kws = {k: types.unliteral(v) for k, v in kws.items()}
+        return super().get_call_template(args, kws)
+
+
+def njit(fn=None, *, cache: bool = False, **options):
+    """``numba.njit(fn, cache=..., **options)`` for a kernel of ncrrt's, with a
+    `KernelDispatcher`."""
+
+    def wrap(func):
+        disp = KernelDispatcher(
+            py_func=func, locals={}, targetoptions={**options, "nopython": True}
+        )
+        if cache:
+            disp.enable_caching()
+        return disp
+
+    return wrap if fn is None else wrap(fn)
