@@ -40,7 +40,7 @@ def _float(typingctx, x):
 
 @njit(**JIT_RECORD_NRT)
 def _full(rows, cols, fill, dtype):
-    """`dtype`[rows, cols], every element `fill` cast to `dtype` (a float nan: left
+    """`dtype`[rows, cols], every element `fill` (a float, cast to `dtype`; nan: left
     uninitialised). Compiled once per dtype."""
     a = np.empty((rows, cols), dtype=dtype)
     if fill == fill:
@@ -72,16 +72,23 @@ def f64_3(a, b, c):
 @njit(**JIT_IR_INLINE)
 def i64(rows, cols, fill):
     """int64[rows, cols], every element `fill`."""
-    return _full(_int(rows), _int(cols), _int(fill), np.int64)
+    return _full(_int(rows), _int(cols), _float(fill), np.int64)
+
+
+@njit(**JIT_IR_INLINE)
+def i64_empty(rows, cols):
+    """int64[rows, cols], uninitialised (an index the caller fills as it grows: a zero
+    fill of a tree's k-d index for a large budget costs tens of milliseconds a plan)."""
+    return _full(_int(rows), _int(cols), _float(np.nan), np.int64)
 
 
 @njit(**JIT_IR_INLINE)
 def u8(rows, cols, fill):
     """uint8[rows, cols], every element `fill`."""
-    return _full(_int(rows), _int(cols), _int(fill), np.uint8)
+    return _full(_int(rows), _int(cols), _float(fill), np.uint8)
 
 
 @njit(**JIT_IR_INLINE)
 def u64(rows, cols, fill):
     """uint64[rows, cols], every element `fill`."""
-    return _full(_int(rows), _int(cols), _int(fill), np.uint64)
+    return _full(_int(rows), _int(cols), _float(fill), np.uint64)

@@ -34,9 +34,9 @@ def nn_alloc(cap, d):
     """An empty index for up to `cap` points: one leaf (node 0, bucket 0)."""
     n_leaves = cap // (NN_BUCKET // 4) + 2
     n_nn = 2 * n_leaves + 1
-    nn_i = alloc.i64(n_nn, 4, 0)
+    nn_i = alloc.i64_empty(n_nn, 4)  # rows set as nodes are made
     nn_f = alloc.f64(n_nn, 1 + 2 * d, np.nan)
-    leaf_i = alloc.i64(n_leaves, NN_BUCKET + 1, 0)
+    leaf_i = alloc.i64_empty(n_leaves, NN_BUCKET + 1)  # rows set as buckets are made
     leaf_p = alloc.f64_3(n_leaves, NN_BUCKET, d)
     meta = alloc.i64(1, 4, 0)[0]
     nn_i[0, NN_AX] = -1
