@@ -321,21 +321,7 @@ def near_set(tree, q, n, radius_mode, r2, kk, near, near_d, scan):
     if scan:
         return _near_set(tree, q, n, radius_mode, r2, kk, near, near_d)
     if radius_mode:
-        return nn_within(
-            tree.nn_i,
-            tree.nn_f,
-            tree.leaf_i,
-            tree.leaf_p,
-            tree.nn_meta,
-            tree.nodes,
-            n,
-            q,
-            r2,
-            tree.period,
-            tree.stack,
-            near,
-            near_d,
-        )
+        return radius_set(tree, q, n, r2, near, near_d)
     return nn_knearest(
         tree.nn_i,
         tree.nn_f,
