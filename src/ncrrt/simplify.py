@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from . import codes
-from ._config import JIT
+from ._config import JIT, JIT_LEAF
 from ._jit import njit
 from ._kernels.car import P_R, car_canon, car_motion_free, car_off, car_path
 from ._kernels.curves import path_point
@@ -115,6 +115,50 @@ def _path_length(world, p):
     return s
 
 
+@njit(**JIT_LEAF)
+def _cuts(cum, rng):
+    """A shortcut's two cut points, drawn from random state `rng` uniformly by arc length
+    along a path whose cumulative lengths are `cum` (m >= 3 vertices): (i, j, s1, s2),
+    s1 <= s2 the arc lengths and i <= j the segments they fall in."""
+    m = cum.shape[0]
+    total = cum[m - 1]
+    s1 = next_double(rng) * total
+    s2 = next_double(rng) * total
+    if s2 < s1:
+        s1, s2 = s2, s1
+    i = 0
+    while i < m - 2 and cum[i + 1] <= s1:
+        i += 1
+    j = i
+    while j < m - 2 and cum[j + 1] <= s2:
+        j += 1
+    return i, j, s1, s2
+
+
+@njit(**JIT)
+def _spliced(p, i, a, skip_a, b, skip_b, j):
+    """Path `p` with its segments i..j replaced by the shortcut through `a` and `b`:
+    p[:i + 1], a (unless `skip_a`: it is p[i]), b (unless `skip_b`: it is p[j + 1]),
+    p[j + 1:]."""
+    m = p.shape[0]
+    n_new = (i + 1) + (0 if skip_a else 1) + (0 if skip_b else 1) + (m - j - 1)
+    out = np.empty((n_new, p.shape[1]))
+    r = 0
+    for t in range(i + 1):
+        out[r] = p[t]
+        r += 1
+    if not skip_a:
+        out[r] = a
+        r += 1
+    if not skip_b:
+        out[r] = b
+        r += 1
+    for t in range(j + 1, m):
+        out[r] = p[t]
+        r += 1
+    return out
+
+
 @njit(**JIT)
 def _shortcut(world, p, rng, attempts):
     """`attempts` random shortcuts of path `p` (m, d) in `world`, the two points drawn
@@ -129,17 +173,7 @@ def _shortcut(world, p, rng, attempts):
         cum = np.zeros(m)
         for i in range(1, m):
             cum[i] = cum[i - 1] + _seg_len(world, p[i - 1], p[i])
-        total = cum[m - 1]
-        s1 = next_double(rng) * total
-        s2 = next_double(rng) * total
-        if s2 < s1:
-            s1, s2 = s2, s1
-        i = 0
-        while i < m - 2 and cum[i + 1] <= s1:
-            i += 1
-        j = i
-        while j < m - 2 and cum[j + 1] <= s2:
-            j += 1
+        i, j, s1, s2 = _cuts(cum, rng)
         if i == j:
             continue
         li = cum[i + 1] - cum[i]
@@ -159,22 +193,7 @@ def _shortcut(world, p, rng, attempts):
             continue
         skip_a = ti == 0.0
         skip_b = tj == 1.0
-        n_new = (i + 1) + (0 if skip_a else 1) + (0 if skip_b else 1) + (m - j - 1)
-        q = np.empty((n_new, d))
-        r = 0
-        for t in range(i + 1):
-            q[r] = p[t]
-            r += 1
-        if not skip_a:
-            q[r] = a
-            r += 1
-        if not skip_b:
-            q[r] = b
-            r += 1
-        for t in range(j + 1, m):
-            q[r] = p[t]
-            r += 1
-        p = q
+        p = _spliced(p, i, a, skip_a, b, skip_b, j)
     return p
 
 
@@ -326,17 +345,7 @@ def _car_shortcut(data, blocked, org, inv, lo, hi, p, rng, attempts, q, counts):
         cum = np.zeros(m)
         for i in range(1, m):
             cum[i] = cum[i - 1] + _car_len(data, p[i - 1], p[i])
-        total = cum[m - 1]
-        s1 = next_double(rng) * total
-        s2 = next_double(rng) * total
-        if s2 < s1:
-            s1, s2 = s2, s1
-        i = 0
-        while i < m - 2 and cum[i + 1] <= s1:
-            i += 1
-        j = i
-        while j < m - 2 and cum[j + 1] <= s2:
-            j += 1
+        i, j, s1, s2 = _cuts(cum, rng)
         if i == j:
             continue
         skip_a = s1 - cum[i] <= 0.0
@@ -365,22 +374,7 @@ def _car_shortcut(data, blocked, org, inv, lo, hi, p, rng, attempts, q, counts):
             data, blocked, org, inv, lo, hi, b, p[j + 1], q, counts
         ):
             continue
-        n_new = (i + 1) + (0 if skip_a else 1) + (0 if skip_b else 1) + (m - j - 1)
-        out = np.empty((n_new, 3))
-        r = 0
-        for t in range(i + 1):
-            out[r] = p[t]
-            r += 1
-        if not skip_a:
-            out[r] = a
-            r += 1
-        if not skip_b:
-            out[r] = b
-            r += 1
-        for t in range(j + 1, m):
-            out[r] = p[t]
-            r += 1
-        p = out
+        p = _spliced(p, i, a, skip_a, b, skip_b, j)
     return p
 
 
