@@ -206,11 +206,38 @@ class StableRef:
         self.fn = fn
 
     def __reduce__(self):
-        import hashlib
-
         code = self.fn.py_func.__code__
-        digest = hashlib.sha256(code.co_code + repr(code.co_consts).encode()).hexdigest()
-        return (_no_rebuild, (self.fn.py_func.__module__, code.co_qualname, digest))
+        return (_no_rebuild, (self.fn.py_func.__module__, code.co_qualname, _digest(self.fn)))
+
+
+def _digest(fn) -> str:
+    """A hash of compiled function `fn`'s code, constants and the values its closure
+    holds (a compiled function among them by its own digest): two closures made by one
+    factory with different values (a user's ``make_loop(bias)``) have different keys,
+    so neither loads the other's code from the disk cache."""
+    import hashlib
+    import pickle
+
+    from numba.core.dispatcher import Dispatcher
+
+    py = fn.py_func
+    code = py.__code__
+    h = hashlib.sha256(code.co_code + repr(code.co_consts).encode())
+    for cell in py.__closure__ or ():
+        try:
+            value = cell.cell_contents
+        except ValueError:  # an empty cell
+            continue
+        if isinstance(value, StableRef):
+            value = value.fn
+        if isinstance(value, Dispatcher):
+            h.update(_digest(value).encode())
+            continue
+        try:
+            h.update(pickle.dumps(value))
+        except Exception:  # not picklable: its text (a numba type, say)
+            h.update(repr(value).encode())
+    return h.hexdigest()
 
 
 def _no_rebuild(module: str, qualname: str, digest: str):  # pragma: no cover
