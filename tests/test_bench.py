@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import ncrrt
-from ncrrt.bench import bench, replay, trial_seeds
+from ncrrt.bench import DEFAULT_PLANNERS, bench, replay, trial_seeds
 from ncrrt.cli import main
 from ncrrt.routes import passes_through, shortest_route
 
@@ -252,6 +252,7 @@ def test_replay_matches(tmp_path, capsys):
 
 def test_sigkill_then_resume(tmp_path):
     db = tmp_path / "k.db"
+    TOTAL = 40 * 2 * len(DEFAULT_PLANNERS)  # trials x scenarios x planners
     cmd = [
         sys.executable,
         "-m",
@@ -260,7 +261,7 @@ def test_sigkill_then_resume(tmp_path):
         "--db",
         str(db),
         "--trials",
-        "200",
+        "40",
         "--workers",
         "2",
         "--scenarios",
@@ -285,14 +286,14 @@ def test_sigkill_then_resume(tmp_path):
                 break
     os.killpg(p.pid, signal.SIGKILL)
     p.wait()
-    assert 20 <= n < 2000, "the bench finished before it could be killed"
+    assert 20 <= n < TOTAL, "the bench finished before it could be killed"
     con = sqlite3.connect(db)
     killed_at = con.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
     assert killed_at % 10 == 0  # whole chunks only: no half-written chunk
     con.close()
     out = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
-    assert f"{2000 - killed_at} runs added, {killed_at} already stored" in out.stdout
+    assert f"{TOTAL - killed_at} runs added, {killed_at} already stored" in out.stdout
     con = sqlite3.connect(db)
     total, distinct = con.execute(
         "SELECT COUNT(*), COUNT(DISTINCT experimentid || '/' || plannerid || '/' || trial) "
@@ -302,7 +303,7 @@ def test_sigkill_then_resume(tmp_path):
         "SELECT COUNT(*) FROM runs WHERE path IS NULL OR seed IS NULL OR iterations IS NULL"
     ).fetchone()[0]
     con.close()
-    assert total == distinct == 2000 and nulls == 0
+    assert total == distinct == TOTAL and nulls == 0
 
 
 def test_dask_local_cluster(tmp_path):

@@ -60,9 +60,19 @@ def test_special_targets_drop_uniform_goal_and_misses():
     assert list(_inside(pts, [(0, 0, 2, 2)])) == [True, False, True]
 
 
-def test_reproduce_writes_the_section(tmp_path, capsys):
-    out = tmp_path / "rep"
-    assert main(["reproduce", "--trials", "2", "--workers", "1", "--out", str(out)]) == 0
+def test_reproduce_writes_the_section(tmp_path, capsys, monkeypatch):
+    """The suite's one run of ``ncrrt reproduce`` (it is the slowest command there is):
+    into ./reproduce by default, which here already holds a report of the user's, kept:
+    the run goes to ./reproduce-2. Then the section past the paper in what it wrote."""
+    monkeypatch.chdir(tmp_path)
+    kept = tmp_path / "reproduce" / "report.md"
+    kept.parent.mkdir()
+    kept.write_text("my own report\n")
+    assert main(["reproduce", "--trials", "2", "--workers", "1"]) == 0
+    assert "reproduce-2" in capsys.readouterr().out
+    assert kept.read_text() == "my own report\n"
+    assert sorted(p.name for p in kept.parent.iterdir()) == ["report.md"]
+    out = tmp_path / "reproduce-2"
     md = (out / "report.md").read_text()
     assert "## Beyond the paper" in md and md.index("## Beyond") > md.index("Table 6")
     for sc in ("scenario1", "scenario2", "scenario3", "scenario4"):
@@ -100,3 +110,5 @@ def test_reproduce_writes_the_section(tmp_path, capsys):
         assert {v["max_checks"] for v in setup["planners"].values()} == {n}
         assert {v["max_iterations"] for v in setup["planners"].values()} == {10**6}
         assert set(setup["planners"]) == set(tree_planners())
+    setup = json.loads(con.execute("SELECT setup FROM experiments LIMIT 1").fetchone()[0])
+    assert setup["planners"]["ncrrt"]["sigma"] == 0.4 and setup["trials"] == 2

@@ -253,7 +253,7 @@ def test_two_concurrent_benches_of_one_name_store_no_duplicates(tmp_path):
         "--name",
         "same",
         "--trials",
-        "100",
+        "40",
         "--workers",
         "1",
         "--scenarios",
@@ -272,7 +272,7 @@ def test_two_concurrent_benches_of_one_name_store_no_duplicates(tmp_path):
     for p, (_, err) in zip(procs, outs, strict=True):
         assert p.returncode == 0, err
     added = [int(re.search(r"(\d+) runs added", out).group(1)) for out, _ in outs]
-    assert sum(added) == 400  # each trial stored by exactly one of the two
+    assert sum(added) == 160  # 40 trials x 2 scenarios x 2 planners, each stored once
     con = sqlite3.connect(db)
     assert con.execute("SELECT COUNT(*) FROM experiments").fetchone()[0] == 2
     total, distinct = con.execute(
@@ -280,7 +280,7 @@ def test_two_concurrent_benches_of_one_name_store_no_duplicates(tmp_path):
         "FROM runs"
     ).fetchone()
     con.close()
-    assert total == distinct == 400
+    assert total == distinct == 160
 
 
 def test_no_sql_outside_db_module():

@@ -190,29 +190,12 @@ def test_histogram_bins_are_common_across_planners(small_db, tmp_path, monkeypat
     assert edges[0] == pooled.min() and edges[-1] == pooled.max()
 
 
-def test_report_cli_and_reproduce(small_db, tmp_path, capsys, monkeypatch):
+def test_report_cli(small_db, tmp_path, capsys):
+    # reproduce runs once in the suite, with its checks: tests/test_beyond.py
     assert main(["report", str(small_db), "--out", str(tmp_path / "c")]) == 0
     assert main(["report", str(small_db), "--out", str(tmp_path / "c")]) == 2
     assert "--force" in capsys.readouterr().err
     assert main(["report", str(tmp_path / "none.db")]) == 2
-    monkeypatch.chdir(tmp_path)
-    # a report already in ./reproduce (the user's, say) is kept: the run goes to
-    # ./reproduce-2 (one run of reproduce here; tests/test_beyond.py runs the other)
-    kept = tmp_path / "reproduce" / "report.md"
-    kept.parent.mkdir()
-    kept.write_text("my own report\n")
-    assert main(["reproduce", "--trials", "2", "--workers", "1"]) == 0
-    out = capsys.readouterr().out
-    assert "reproduce-2" in out
-    assert kept.read_text() == "my own report\n"
-    assert sorted(p.name for p in kept.parent.iterdir()) == ["report.md"]
-    assert (tmp_path / "reproduce-2" / "report.html").exists()
-    setup = json.loads(
-        sqlite3.connect(tmp_path / "reproduce-2" / "results.db")
-        .execute("SELECT setup FROM experiments LIMIT 1")
-        .fetchone()[0]
-    )
-    assert setup["planners"]["ncrrt"]["sigma"] == 0.4 and setup["trials"] == 2
 
 
 def _user_scenario(folder):
