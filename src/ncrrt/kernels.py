@@ -72,6 +72,7 @@ from ._kernels.run import (
     O_STATUS,
     budget_start,
     budget_stop,
+    draw_target,
     goal_node_in_tree,
     loop_begin,
     loop_end,
@@ -84,7 +85,6 @@ from ._kernels.run import (
     two_tree_begin,
     two_tree_end,
 )
-from ._kernels.schedule import draw_target
 from ._kernels.tree import (
     T_BEST,
     T_N,

@@ -36,7 +36,7 @@ from ..codes import (
 from . import alloc
 from .callee import address_call, call_clock
 from .link import MOVES, deref, handle, ref_of, stable_cfunc
-from .schedule import draw_target
+from .schedule import schedule_draw
 from .tree import (
     GOAL_BALL,
     GOAL_POINT,
@@ -48,6 +48,7 @@ from .tree import (
     tree_root,
 )
 from .world import (
+    LK_FRAME,
     LK_LOOP_BEGIN,
     LK_NN_INSERT,
     LK_RUN,
@@ -207,7 +208,12 @@ def budget_start(run):
 def budget_stop(run, k):
     """0 while iteration k + 1 may start; else why not (STOP_*), also kept in
     ``run.out[O_STOP]``. Iterations and collision checks are looked at every iteration,
-    the stop flag and the clock every CHECK_EVERY iterations."""
+    the stop flag and the clock every CHECK_EVERY iterations. A move (`_budget_stop`)."""
+    return _call_frame(run.world.link[LK_FRAME], (run.world.link[LK_RUN], FR_BUDGET, k, 0))
+
+
+@njit(**JIT_RECORD)
+def _budget_stop(run, k):
     world = run.world
     why = STOP_NONE
     if world.flags[0] != 0:
@@ -251,6 +257,20 @@ def record(run, k, slot, outcome):
     run.trace_k[i, 1] = outcome
     run.trace_c[i, 0] = run.info[0]
     run.trace_c[i, 1] = run.info[1]
+
+
+@njit(**JIT_RECORD)
+def draw_target(run, tree, k):
+    """Draw iteration `k`'s target into ``run.target`` for growing `tree`.
+
+    Returns (slot, outcome): the slot that chose the target and the outcome its sampler
+    reported (a fallback is reported by the slot that fell back); (slot, EXHAUSTED) when
+    a sampler found no free point and the run must stop. ``run.info`` gets what the
+    sampler kept for the trace. In the frame's move (`schedule.schedule_draw`).
+    """
+    which = 0 if tree.hself[0] == run.tree.hself[0] else 1
+    r = _call_frame(run.world.link[LK_FRAME], (run.world.link[LK_RUN], FR_DRAW, which, k))
+    return r >> _OUTCOME_BITS, (r & ((1 << _OUTCOME_BITS) - 1)) - 1
 
 
 @njit(**JIT_RECORD)
@@ -355,7 +375,14 @@ def reach_goal_check(run, tree):
     """`reach_goal` up to its EXTEND (`tree.goal_region_check`): (node, False) when a node
     satisfies the goal; (-1, True) when the goal step EXTENDs from the node nearest the
     goal (``tree.meta[T_BEST]``) toward ``run.goal``, success when Reached; else
-    (-1, False)."""
+    (-1, False). A move (`_reach_goal_check`)."""
+    which = 0 if tree.hself[0] == run.tree.hself[0] else 1
+    r = _call_frame(run.world.link[LK_FRAME], (run.world.link[LK_RUN], FR_GOAL_CHECK, which, 0))
+    return r // 2 - 1, (r & 1) == 1
+
+
+@njit(**JIT_RECORD)
+def _reach_goal_check(run, tree):
     return goal_region_check(
         run.world,
         tree,
@@ -430,6 +457,16 @@ def loop_end(run, status, k, goal_node, join):
 # ---------------------------------------------------------------- the frame's moves
 _BEGIN_SIG = types.int64(types.int64, types.int64)
 _call_begin = address_call(_BEGIN_SIG)
+#: The frame's per-iteration move: frame(run handle, op, a, b) -> int64, one cfunc for
+#: what every family's loop calls each iteration (FR_* ops: the budget with a = k; a
+#: target draw for tree a (0 ``run.tree``, 1 ``run.tree2``) at iteration b; the goal
+#: check of tree a), compiled once per run type rather than inlined into each loop.
+_FRAME_SIG = types.int64(types.int64, types.int64, types.int64, types.int64)
+_call_frame = address_call(_FRAME_SIG)
+FR_BUDGET = 0
+FR_DRAW = 1
+FR_GOAL_CHECK = 2
+_OUTCOME_BITS = 20  # a draw's outcome + 1 in the low bits (outcomes < FALLBACK = 2**16)
 #: A family's compiled loop, as `Family.loop_address` makes it: loop(run handle).
 LOOP_SIG = types.void(types.int64)
 _call_loop = address_call(LOOP_SIG)
@@ -454,7 +491,24 @@ def _two_tree_begin_move(run_type):
     return two_tree_begin_move
 
 
+def _frame_move(run_type):
+    @stable_cfunc(_FRAME_SIG, "_frame_move|" + str(run_type), CFUNC_MOVE)
+    def frame_move(rh, op, a, b):
+        run = deref(rh, run_type)
+        if op == FR_BUDGET:
+            return _budget_stop(run, a)
+        tree = run.tree if a == 0 else run.tree2
+        if op == FR_DRAW:
+            slot, outcome = schedule_draw(run, tree, b)
+            return (slot << _OUTCOME_BITS) | (outcome + 1)
+        node, go = _reach_goal_check(run, tree)
+        return (node + 1) * 2 + (1 if go else 0)
+
+    return frame_move
+
+
 MOVES.register(LK_LOOP_BEGIN, _loop_begin_move)
+MOVES.register(LK_FRAME, _frame_move)
 MOVES.register(LK_TWO_BEGIN, _two_tree_begin_move)
 
 

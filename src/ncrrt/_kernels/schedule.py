@@ -14,7 +14,18 @@ from .._jit import njit
 from ..codes import EXHAUSTED, FALLBACK
 from .callee import call_sampler
 from .rng import next_double
-from .world import X_DATA, X_FP, X_IP, X_K, X_N, X_NDATA, X_NEAR_GOAL, X_NFP, X_NIP, X_NODES
+from .world import (
+    X_DATA,
+    X_FP,
+    X_IP,
+    X_K,
+    X_N,
+    X_NDATA,
+    X_NEAR_GOAL,
+    X_NFP,
+    X_NIP,
+    X_NODES,
+)
 
 RULE_EVERY = 0
 RULE_PROB = 1
@@ -45,13 +56,14 @@ def call_slot(ctx, sched_i, sfp, sip, sdata, slot):
 
 
 @njit(**JIT_RECORD)
-def draw_target(run, tree, k):
-    """Draw iteration `k`'s target into ``run.target`` for growing `tree`.
+def schedule_draw(run, tree, k):
+    """`run.draw_target`'s work (in the frame's move, compiled once per run type).
 
-    Returns (slot, outcome): the slot that chose the target and the outcome its sampler
-    reported (a fallback is reported by the slot that fell back); (slot, EXHAUSTED) when
-    a sampler found no free point and the run must stop. ``run.info`` gets what the
-    sampler kept for the trace.
+    Draw iteration `k`'s target into ``run.target`` for growing `tree`; returns (slot,
+    outcome): the slot that chose the target and the outcome its sampler reported (a
+    fallback is reported by the slot that fell back); (slot, EXHAUSTED) when a sampler
+    found no free point and the run must stop. ``run.info`` gets what the sampler kept
+    for the trace.
     """
     ctx = run.ctx
     sched_i = run.sched_i

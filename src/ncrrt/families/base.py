@@ -18,7 +18,7 @@ import numpy as np
 from .._config import CFUNC_MOVE
 from .._kernels.link import deref, stable_cfunc, stable_key
 from .._kernels.run import L_LOOP, LOOP_SIG
-from .._kernels.world import LK_NN_WRAPPED, N_MOVES, W_NPER
+from .._kernels.world import FRAME_MOVES, LK_NN_WRAPPED, N_MOVES, W_NPER
 from ..codes import CAR_KINDS
 from ..params import Param, pack_values, param_slots
 
@@ -204,6 +204,7 @@ class _CompiledEntry:
         run_type = make_run.overloads[sig].signature.return_type
         fam = self.family
         moves = fam.moves if fam.moves is not None else tuple(range(2, 2 + N_MOVES))
+        moves = tuple(moves) + tuple(m for m in FRAME_MOVES if m not in moves)
         addrs = np.zeros(1 + N_MOVES, dtype=np.int64)
         if car:
             from .._kernels.car import CAR_MOVES, CAR_SLOTS

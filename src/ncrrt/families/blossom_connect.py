@@ -53,11 +53,11 @@ from .._kernels.run import (
     L_STEP,
     STOP_NONE,
     budget_stop,
+    draw_target,
     record,
     stop_status,
     two_tree_end,
 )
-from .._kernels.schedule import draw_target
 from .._kernels.tree import GOAL_POINT, T_N, connect, extend_from, nearest, tree_add
 from .._kernels.world import (
     LK_CONNECT,

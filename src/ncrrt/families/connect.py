@@ -66,13 +66,13 @@ from .._kernels.run import (
     N_LOOP_F,
     STOP_NONE,
     budget_stop,
+    draw_target,
     goal_node_in_tree,
     record,
     stop_status,
     two_tree_begin,
     two_tree_end,
 )
-from .._kernels.schedule import draw_target
 from .._kernels.tree import (
     GOAL_BALL,
     GOAL_POINT,
