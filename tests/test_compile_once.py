@@ -296,3 +296,15 @@ def test_a_kernel_of_the_wrong_signature_is_refused_before_typing(user_tmp):
             ncrrt.Family("t-few", "few", usermod.too_few)
     finally:
         sys.path.remove(str(user_tmp))
+
+
+def test_a_compiled_helper_called_from_python_is_a_clear_error():
+    """The records' helpers have no CPython wrapper (only compiled code calls them): a
+    call from Python raises a TypeError naming the helper, where numba would jump into
+    code that is not there and crash the interpreter."""
+    from ncrrt._kernels.run import next_target
+    from ncrrt._kernels.world import motion_free
+
+    for fn in (motion_free, next_target):
+        with pytest.raises(TypeError, match=r"compiled helper without a Python entry"):
+            fn(1, 2, 3)

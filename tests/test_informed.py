@@ -4,6 +4,7 @@ it is RRT*'s uniform draw, so the two planners grow the same tree up to then."""
 
 import math
 
+import numba
 import numpy as np
 import pytest
 from hypothesis import given
@@ -11,12 +12,18 @@ from hypothesis import strategies as st
 
 import ncrrt
 from ncrrt import codes
-from ncrrt._kernels.world import X_BEST
+from ncrrt._kernels.world import X_BEST, random_state
 from ncrrt.samplers.informed import INFORMED, MISS, UNIFORM, kernel
 from ncrrt.simplify import _world as make_world  # a World from Python
 
 from . import reference as ref
 from .test_kernels import SLIT_GOAL, SLIT_START, slit_map
+
+
+@numba.njit
+def _random_state(world, rng, q):
+    """`world.random_state`, a helper only compiled code calls, called from here."""
+    return random_state(world, rng, q)
 
 
 def world_of(blocked, periods=()):
@@ -106,11 +113,9 @@ def test_before_a_solution_it_is_uniform():
     assert set(outs.tolist()) == {UNIFORM}
     world2 = world_of(np.zeros((50, 50), dtype=bool))  # the same draws as RANDOM_STATE
     rng = ncrrt.run_inputs.rng_state(3)
-    from ncrrt._kernels.world import random_state
-
     for p in pts:
         q = np.empty(2)
-        assert random_state(world2, rng, q)
+        assert _random_state(world2, rng, q)
         np.testing.assert_array_equal(p, q)
     # an unbounded goal slack (a predicate goal) keeps it uniform after a solution too
     _, outs = draws(world, (5.0, 5.0), (45.0, 45.0), 80.0, 20, 3, slack=math.inf)

@@ -30,10 +30,12 @@ JIT_INLINE = {**JIT_NORC, "no_cfunc_wrapper": True}
 # that builds arrays from addresses (which a function without reference counting may
 # not return).
 JIT_IR_INLINE = {**JIT_NORC, "inline": "always"}
-# Helpers of the run's records (a World, a Tree, the Run): inlined at IR level into the
-# move or loop that calls them, each of which is compiled once (as separate functions
-# they would pass the whole records by value on every call).
-JIT_RECORD = JIT_IR_INLINE
+# Helpers of the run's records (a World, a Tree, the Run: the moves' wrappers, what a
+# family's loop calls): compiled once each, without wrappers, and linked into the loops
+# and moves that call them, where LLVM inlines what pays. numba IR inlining (as before)
+# typed and lowered each helper again in every loop that called it: every further family
+# compiled the frame's helpers anew (all built-ins, one process: about 65 -> 56 CPU-s).
+JIT_RECORD = {**JIT_NORC, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 
 # Functions that allocate (the run's records), inlined into the entry that calls them.
 JIT_INLINE_NRT = {**JIT, "no_cfunc_wrapper": True}
@@ -135,19 +137,9 @@ def _install_locator() -> bool:
 
 CACHE_WRITABLE = _install_locator()
 if not CACHE_WRITABLE:
-    for _opts in (
-        JIT,
-        JIT_NORC,
-        JIT_INLINE,
-        JIT_IR_INLINE,
-        JIT_INLINE_NRT,
-        JIT_RECORD_NRT,
-        CFUNC,
-        CFUNC_MOVE,
-    ):
-        _opts["cache"] = False
-    JIT_INNER["cache"] = False
-    JIT_LEAF["cache"] = False
+    for _name, _opts in list(globals().items()):  # every option set above
+        if _name.startswith(("JIT", "CFUNC")) and isinstance(_opts, dict):
+            _opts["cache"] = False
     warnings.warn(
         f"ncrrt: no folder for compiled code can be written (tried {cache_root()!s}, the "
         "package folder and numba's user cache): the kernels are compiled again in every "

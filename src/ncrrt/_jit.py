@@ -27,14 +27,25 @@ class KernelDispatcher(CPUDispatcher):
         return super().get_call_template(args, kws)
 
 
+class InnerDispatcher(KernelDispatcher):
+    """A kernel compiled without numba's CPython wrapper (only compiled code calls it): a
+    call from Python is refused with a clear error, where numba would jump into code that
+    is not there and crash the interpreter."""
+
+    def __call__(self, *args, **kws):
+        raise TypeError(
+            f"{self.py_func.__module__}.{self.py_func.__qualname__} is a compiled helper "
+            "without a Python entry: call it from a compiled (numba.njit) function"
+        )
+
+
 def njit(fn=None, *, cache: bool = False, **options):
     """``numba.njit(fn, cache=..., **options)`` for a kernel of ncrrt's, with a
     `KernelDispatcher`."""
 
     def wrap(func):
-        disp = KernelDispatcher(
-            py_func=func, locals={}, targetoptions={**options, "nopython": True}
-        )
+        cls = InnerDispatcher if options.get("no_cpython_wrapper") else KernelDispatcher
+        disp = cls(py_func=func, locals={}, targetoptions={**options, "nopython": True})
         if cache:
             disp.enable_caching()
         return disp

@@ -62,7 +62,7 @@ from llvmlite import ir
 from numba import carray, cfunc, types
 from numba.extending import intrinsic
 
-from .._config import CFUNC, CFUNC_MOVE, JIT, JIT_NORC, JIT_RECORD
+from .._config import CFUNC, CFUNC_MOVE, JIT, JIT_IR_INLINE, JIT_NORC, JIT_RECORD
 from .._jit import njit
 from ..codes import (
     ADVANCED,
@@ -638,7 +638,7 @@ def _cost_at(wctx_addr, blk):
     return blk[B_RES]
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_IR_INLINE)  # builds an array from an address: runs in its caller's frame
 def _block(wctx_addr):
     """The number block the moves hand the entry: ``world.spec``'s first rows."""
     return vec(_load_i64(wctx_addr + 8 * X_SPEC), BLK)
@@ -724,7 +724,7 @@ def length_lb(e, phi, r):
     return max(r * phi, e + r * (phi - 2.0 * math.sin(0.5 * phi)))
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_NORC)  # tests call it from Python: it keeps its wrapper
 def lateral_lb(h, r):
     """A lower bound on the length of any path of turning radius r (reversing allowed)
     that ends `h` to the side of its start's heading line: after arc length s the
@@ -761,7 +761,7 @@ def _point_lb(lbf, r, qx, qy, qth, x, y, th):
     return _point_lb_cs(lbf, r, qx, qy, qth, math.cos(qth), math.sin(qth), x, y, th)
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_NORC)  # tests call it from Python: it keeps its wrapper
 def _box_lb(nn_f, k, lbf, r, q, cq, sq):
     """A lower bound on the cost between q and every pose of k-d node k's box (either
     way round): `length_lb` at the box's least distance and heading change, and
