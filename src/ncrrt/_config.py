@@ -37,6 +37,10 @@ JIT_IR_INLINE = {**JIT_NORC, "inline": "always"}
 # compiled the frame's helpers anew (all built-ins, one process: about 65 -> 56 CPU-s).
 JIT_RECORD = {**JIT_NORC, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 
+# The work of one move, called from that move's cfunc alone: inlined into it at numba IR
+# level (one copy either way; a separate function would cost its own compile).
+JIT_MOVE_WORK = JIT_IR_INLINE
+
 # Functions that allocate (the run's records), inlined into the entry that calls them.
 JIT_INLINE_NRT = {**JIT, "no_cfunc_wrapper": True}
 # Allocating functions that return records (make_run): no CPython wrapper (boxing a Run

@@ -19,6 +19,7 @@ from .._config import (
     JIT_INLINE,
     JIT_INNER,
     JIT_IR_INLINE,
+    JIT_MOVE_WORK,
     JIT_RECORD,
     JIT_RECORD_NRT,
 )
@@ -212,7 +213,7 @@ def budget_stop(run, k):
     return _call_frame(run.world.link[LK_FRAME], (run.world.link[LK_RUN], FR_BUDGET, k, 0))
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_MOVE_WORK)
 def _budget_stop(run, k):
     world = run.world
     why = STOP_NONE
@@ -381,7 +382,7 @@ def reach_goal_check(run, tree):
     return r // 2 - 1, (r & 1) == 1
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_MOVE_WORK)
 def _reach_goal_check(run, tree):
     return goal_region_check(
         run.world,
@@ -410,7 +411,7 @@ def goal_node_in_tree(run, tree):
     return scan_goal(run.world, tree, 0, run.goal, run.region, fn, run.ip[L_GOAL_SCAN])
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_MOVE_WORK)
 def _loop_begin(run, tree):
     tree_start(run, tree, run.start)
     budget_start(run)
@@ -418,7 +419,7 @@ def _loop_begin(run, tree):
     return (EXACT_SOLUTION if goal_node >= 0 else TIMEOUT), goal_node
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_MOVE_WORK)
 def _two_tree_begin(run):
     tree_root(run.tree, run.start, run.goal)
     tree_root(run.tree2, run.goal, run.start)

@@ -9,7 +9,7 @@ entry address and holds its parameters and data as offsets into three flat array
 
 from __future__ import annotations
 
-from .._config import JIT_INNER, JIT_RECORD
+from .._config import JIT_INNER, JIT_MOVE_WORK
 from .._jit import njit
 from ..codes import EXHAUSTED, FALLBACK
 from .callee import call_sampler
@@ -55,7 +55,7 @@ def call_slot(ctx, sched_i, sfp, sip, sdata, slot):
     return call_sampler(sched_i[slot, S_ADDR], ctx.ctypes.data)
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_MOVE_WORK)
 def schedule_draw(run, tree, k):
     """`run.draw_target`'s work (in the frame's move, compiled once per run type).
 

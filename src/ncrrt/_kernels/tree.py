@@ -13,7 +13,7 @@ from collections import namedtuple
 import numpy as np
 from numba import types
 
-from .._config import CFUNC_MOVE, JIT_RECORD, JIT_RECORD_NRT
+from .._config import CFUNC_MOVE, JIT_MOVE_WORK, JIT_RECORD, JIT_RECORD_NRT
 from .._jit import njit
 from ..codes import (
     C_EXTEND_ADVANCED,
@@ -103,7 +103,7 @@ def _tree_add(tree, parent, p, goal):
     return i
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_MOVE_WORK)
 def _nearest(world, tree, q):
     world.counts[C_NN_QUERIES] += 1
     if tree.period.shape[0] != 0:  # circular axes: compiled only for a space that has them
@@ -121,7 +121,7 @@ def _nearest(world, tree, q):
     )
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_MOVE_WORK)
 def _extend_from(world, tree, near, target, step, goal, src, new):
     d = target.shape[0]
     for j in range(d):  # no array views on the hot path
@@ -206,7 +206,7 @@ def in_goal(world, goal, region, kind, fn, p):
     return world.okbuf[0] != 0
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_MOVE_WORK)
 def goal_region_check(world, tree, goal, region, kind, fn, scan, step):
     """The goal step for any goal kind up to its EXTEND (`extend_to_goal` makes that).
     GOAL_POINT: `goal_step`'s test. Otherwise, first a node already in the goal region
@@ -255,7 +255,7 @@ def scan_goal(world, tree, i0, goal, region, fn, scan):
     )
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_MOVE_WORK)
 def tree_resume(tree, n, goal):
     """Take the first `n` rows of ``tree.nodes`` / ``tree.parents`` (a previous run's
     tree, written by the caller) as the tree: index them and find the node nearest
@@ -272,7 +272,7 @@ def tree_resume(tree, n, goal):
             tree.meta[T_BEST] = i
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_MOVE_WORK)
 def _connect(world, tree, target, step, goal, src, new):
     """CONNECT (Kuffner and LaValle 2000): EXTEND `tree` toward `target` (each step from
     the node nearest `target`) until it is reached or the tree is trapped. `goal` is what
