@@ -149,7 +149,18 @@ B_STEP = 6
 B_REV = 7
 B_OUT = 8
 B_RES = 12
-BLK = 16
+B_LBF = 13  # min(1, reverse_cost) and the turning radius, for the moves (`car_fix`)
+B_RT = 14
+B_W = 16  # OP_CAR_COST's curve: word, l0..l4, length (7)
+# the curve of the node `car_nearest` found, kept for the EXTEND that follows it: valid
+# when K_OK is 1 and its poses and direction are EXTEND's (compared exactly: the same
+# inputs give the same curve)
+K_OK = 23
+K_A = 24
+K_B = 27
+K_REV = 30
+K_W = 31
+BLK = 40
 NEAR = 3  # cells around the footprint searched for the exact clearance near walls
 LB_SLACK = 1.0 - 1e-9  # the lower bound, shrunk for rounding: never prunes the best
 LB_ABS = 1e-10  # and less this many turning radii (the curve kernels snap segments
@@ -260,6 +271,10 @@ def _seg_box(ax, ay, bx, by, x0, y0):
     return best
 
 
+HALF_DIAG = math.sqrt(0.5)  # a cell's centre to its corners (cell units)
+CUT_EPS = 1e-9  # a cell is skipped when its bound exceeds the best by this (rounding)
+
+
 @njit(**JIT_NORC)
 def near_clearance(data, blocked, org, inv, q):
     """The footprint's exact distance (cell units) at a free pose q to the blocked cells
@@ -267,7 +282,13 @@ def near_clearance(data, blocked, org, inv, q):
     a lower bound on its clearance, sharper than the clearance field's near walls. Only
     boundary cells (blocked, with a free 4-neighbour; their per-row prefix counts follow
     the car's parameters in the data) are measured: the point of the obstacles nearest
-    the footprint lies in one of them."""
+    the footprint lies in one of them.
+
+    A row, or a cell, is measured only when a cheap lower bound on its distance to the
+    edge does not exceed the best found by more than CUT_EPS: the gap between it and the
+    edge's bounding box, and for a cell its centre's distance to the edge's line less
+    half its diagonal. A skipped cell is at least as far as the best, so the result is
+    the one measuring every cell gives, bit for bit."""
     n = int(data[H_N])
     rows = blocked.shape[0]
     cols = blocked.shape[1]
@@ -289,16 +310,46 @@ def near_clearance(data, blocked, org, inv, q):
         best = min(best, ax, ay, cols - ax, rows - ay, bx, by, cols - bx, rows - by)
         if best <= 0.0:
             return 0.0
-        c0 = max(0, int(math.floor(min(ax, bx) - NEAR)))
-        c1 = min(cols - 1, int(math.floor(max(ax, bx) + NEAR)))
-        r0 = max(0, int(math.floor(min(ay, by) - NEAR)))
-        r1 = min(rows - 1, int(math.floor(max(ay, by) + NEAR)))
+        mnx = min(ax, bx)
+        mxx = max(ax, bx)
+        mny = min(ay, by)
+        mxy = max(ay, by)
+        # the edge's unit normal (0 for a point edge: the line bound is then void)
+        ex = bx - ax
+        ey = by - ay
+        el = math.sqrt(ex * ex + ey * ey)
+        nx = -ey / el if el > 0.0 else 0.0
+        ny = ex / el if el > 0.0 else 0.0
+        c0 = max(0, int(math.floor(mnx - NEAR)))
+        c1 = min(cols - 1, int(math.floor(mxx + NEAR)))
+        r0 = max(0, int(math.floor(mny - NEAR)))
+        r1 = min(rows - 1, int(math.floor(mxy + NEAR)))
         for r in range(r0, r1 + 1):
             k = pre + r * (cols + 1)
             if data[k + c1 + 1] == data[k + c0]:  # no boundary cell in this row's span
                 continue
-            for cc in range(c0, c1 + 1):
+            gy = max(mny - (r + 1.0), 0.0, r - mxy)
+            if gy - CUT_EPS >= best:
+                continue
+            ly = ny * (r + 0.5 - ay)
+            # the columns whose centres lie within best + HALF_DIAG + CUT_EPS of the line
+            lo_c = c0
+            hi_c = c1
+            if abs(nx) > 1e-6:
+                xl = ax - ly / nx
+                half = (best + HALF_DIAG + CUT_EPS) / abs(nx)
+                lo_c = max(c0, int(math.floor(xl - half - 0.5)))
+                hi_c = min(c1, int(math.floor(xl + half + 0.5)))
+                if hi_c < lo_c or data[k + hi_c + 1] == data[k + lo_c]:
+                    continue
+            for cc in range(lo_c, hi_c + 1):
                 if data[k + cc + 1] != data[k + cc]:
+                    lb = abs(nx * (cc + 0.5 - ax) + ly) - HALF_DIAG
+                    if lb - CUT_EPS >= best:
+                        continue
+                    gx = max(mnx - (cc + 1.0), 0.0, cc - mxx)
+                    if gx * gx + gy * gy >= (best + CUT_EPS) ** 2:
+                        continue
                     d = _seg_box(ax, ay, bx, by, float(cc), float(r))
                     if d < best:
                         best = d
@@ -432,30 +483,33 @@ def car_curve_free(
     q,
     counts,
     end=False,
+    checked=False,
 ):
     """The certified check of the curve (w, l0..l4) from pose a (module docs). `q` is
     float64[3] scratch. Both ends must lie within the map's bounds; the start pose is
     checked exactly, every later one is certified by the clearance it is driven from.
     With `end` the start is known to be free (a tree node) and the end pose is checked
     exactly instead, first: a curve that ends in an obstacle is refused at once (the
-    same answer: the certified steps would refuse it too). Each clearance evaluation
+    same answer: the certified steps would refuse it too). With `checked` the caller
+    has checked that pose (counted) and found it free. Each clearance evaluation
     counts a point check."""
     o = car_off(data)
     r = data[o + P_R]
     ex, ey, eth, _ = path_point(ax, ay, ath, r, w, l0, l1, l2, l3, l4, length)
     if not (_inside(lo, hi, ax, ay) and _inside(lo, hi, ex, ey)):
         return False
-    if end:
-        q[0] = ex
-        q[1] = ey
-        q[2] = eth
-    else:
-        q[0] = ax
-        q[1] = ay
-        q[2] = ath
-    counts[C_POINT_CHECKS] += 1
-    if car_hits(data, blocked, org, inv, q, counts):
-        return False
+    if not checked:
+        if end:
+            q[0] = ex
+            q[1] = ey
+            q[2] = eth
+        else:
+            q[0] = ax
+            q[1] = ay
+            q[2] = ath
+        counts[C_POINT_CHECKS] += 1
+        if car_hits(data, blocked, org, inv, q, counts):
+            return False
     q[0] = ax
     q[1] = ay
     q[2] = ath
@@ -513,10 +567,27 @@ car_canon = _canon  # for the car simplifier (`ncrrt.simplify`)
 
 
 @njit(**JIT_NORC)
+def _kept(blk):
+    """The curve `car_nearest` kept is the one EXTEND from blk[B_A:] toward blk[B_B:]
+    in direction blk[B_REV] needs."""
+    if blk[K_OK] != 1.0 or blk[K_REV] != blk[B_REV]:
+        return False
+    for j in range(6):
+        if blk[K_A + j] != blk[B_A + j]:
+            return False
+    return True
+
+
+@njit(**JIT_NORC)
 def car_extend(data, blocked, org, inv, lo, hi, blk, q, counts):
     """EXTEND's steer and motion check from tree node a = blk[B_A:] toward target b =
     blk[B_B:] by arc length blk[B_STEP]; blk[B_REV] != 0 for a goal tree (module docs).
-    Writes the new pose to blk[B_OUT:] and returns TRAPPED, ADVANCED or REACHED."""
+    Writes the new pose to blk[B_OUT:] and returns TRAPPED, ADVANCED or REACHED.
+
+    The curve toward b is the one `car_nearest` kept when it was costed for these poses
+    (`K_OK`), else computed. When the car stops short of b, the new pose is checked
+    exactly before the edge's curve to it is computed: a pose that meets an obstacle
+    refuses the edge at once (the same answer: the certified steps would refuse it)."""
     o = car_off(data)
     r = data[o + P_R]
     step = blk[B_STEP]
@@ -524,11 +595,20 @@ def car_extend(data, blocked, org, inv, lo, hi, blk, q, counts):
     ax, ay, ath = blk[B_A], blk[B_A + 1], blk[B_A + 2]
     bx, by, bth = blk[B_B], blk[B_B + 1], blk[B_B + 2]
     counts[C_MOTION_CHECKS] += 1
-    if rev:
+    if _kept(blk):
+        w = int(blk[K_W])
+        l0 = blk[K_W + 1]
+        l1 = blk[K_W + 2]
+        l2 = blk[K_W + 3]
+        l3 = blk[K_W + 4]
+        l4 = blk[K_W + 5]
+        length = blk[K_W + 6]
+    elif rev:
         w, l0, l1, l2, l3, l4, length, _ = car_path(data, bx, by, bth, ax, ay, ath)
     else:
         w, l0, l1, l2, l3, l4, length, _ = car_path(data, ax, ay, ath, bx, by, bth)
     rc = REACHED
+    checked = False
     if length <= step:
         nx, ny, nth = bx, by, bth
     else:
@@ -538,6 +618,14 @@ def car_extend(data, blocked, org, inv, lo, hi, blk, q, counts):
         else:
             nx, ny, nth, _ = path_point(ax, ay, ath, r, w, l0, l1, l2, l3, l4, step)
         nth = _canon(nth, lo[2])
+        if _inside(lo, hi, ax, ay) and _inside(lo, hi, nx, ny):
+            checked = True
+            counts[C_POINT_CHECKS] += 1
+            q[0] = nx
+            q[1] = ny
+            q[2] = nth
+            if car_hits(data, blocked, org, inv, q, counts):
+                return TRAPPED
         # the edge is the curve between its ends, as the path is rebuilt from them
         if rev:
             w, l0, l1, l2, l3, l4, length, _ = car_path(data, nx, ny, nth, ax, ay, ath)
@@ -545,7 +633,26 @@ def car_extend(data, blocked, org, inv, lo, hi, blk, q, counts):
             w, l0, l1, l2, l3, l4, length, _ = car_path(data, ax, ay, ath, nx, ny, nth)
     if rev:
         free = car_curve_free(
-            data, blocked, org, inv, lo, hi, nx, ny, nth, w, l0, l1, l2, l3, l4, length, q, counts
+            data,
+            blocked,
+            org,
+            inv,
+            lo,
+            hi,
+            nx,
+            ny,
+            nth,
+            w,
+            l0,
+            l1,
+            l2,
+            l3,
+            l4,
+            length,
+            q,
+            counts,
+            False,
+            checked,
         )
     else:  # from tree node a, free already: its new end is checked exactly instead
         free = car_curve_free(
@@ -568,6 +675,7 @@ def car_extend(data, blocked, org, inv, lo, hi, blk, q, counts):
             q,
             counts,
             True,
+            checked,
         )
     if not free:
         return TRAPPED
@@ -589,6 +697,13 @@ def _car_entry(wctx, op, a, b):
         else:
             got = car_path(data, blk[0], blk[1], blk[2], blk[3], blk[4], blk[5])
         blk[B_RES] = got[7]
+        blk[B_W] = got[0]
+        blk[B_W + 1] = got[1]
+        blk[B_W + 2] = got[2]
+        blk[B_W + 3] = got[3]
+        blk[B_W + 4] = got[4]
+        blk[B_W + 5] = got[5]
+        blk[B_W + 6] = got[6]
         return 0
     if op == OP_CAR_EXTEND:
         blk = carray(f64_ptr(a), (BLK,))
@@ -662,6 +777,11 @@ def car_fix(world, tree, rev, goal):
     wa = np.int64(world.wctx.ctypes.data)
     tree.fmeta[F_WCTX] = float(wa)
     blk = _block(wa)
+    data = world_data(world)
+    o = car_off(data)
+    blk[B_LBF] = data[o + P_LB]
+    blk[B_RT] = data[o + P_R]
+    blk[K_OK] = 0.0
     n = tree.meta[0]
     best = 0
     bc = math.inf
@@ -696,7 +816,9 @@ def car_rev(world, tree):
 @njit(**JIT_RECORD)
 def car_tree_add(tree, parent, p, goal, wctx_addr):
     """tree_add with the node nearest the goal kept by the curve cost (squared in
-    ``fmeta[0]``, as the goal step compares it with step squared)."""
+    ``fmeta[0]``, as the goal step compares it with step squared). The curve is costed
+    only when `_point_lb` does not show it is no cheaper than the best (the same node
+    kept: a cost at least the best's is not kept)."""
     i = tree.meta[0]
     if i >= tree.nodes.shape[0]:
         return -1
@@ -707,6 +829,10 @@ def car_tree_add(tree, parent, p, goal, wctx_addr):
     nn_insert(t.nn_i, t.nn_f, t.leaf_i, t.leaf_p, t.nn_meta, i, p)
     tree.meta[0] = i + 1
     blk = _block(wctx_addr)
+    # a node the lower bound shows no nearer the goal than the best is not costed
+    lb = _point_lb(blk[B_LBF], blk[B_RT], p[0], p[1], p[2], goal[0], goal[1], goal[2])
+    if lb > 0.0 and lb * lb >= tree.fmeta[0]:
+        return i
     c = _goal_cost(wctx_addr, blk, p, goal, tree.meta[T_CAR] - 1)
     if c * c < tree.fmeta[0]:
         tree.fmeta[0] = c * c
@@ -836,6 +962,17 @@ def _heap_pop(heap, top):
 
 
 @njit(**JIT_RECORD)
+def _keep_curve(blk):
+    """Keep the curve OP_CAR_COST just costed, with its poses and direction (`K_OK`)."""
+    for j in range(6):
+        blk[K_A + j] = blk[B_A + j]
+    blk[K_REV] = blk[B_REV]
+    for j in range(7):
+        blk[K_W + j] = blk[B_W + j]
+    blk[K_OK] = 1.0
+
+
+@njit(**JIT_RECORD)
 def car_nearest(world, tree, q, rev):
     """Index of the node of `tree` nearest `q` by the curve cost of the tree's direction
     (ties: the lowest index): best first over the k-d index, pruned by the lower bounds
@@ -877,6 +1014,7 @@ def car_nearest(world, tree, q, rev):
             if c < bestd:
                 bestd = c
                 best = i
+                _keep_curve(blk)
         return best
     nn_i = tree.nn_i
     nn_f = tree.nn_f
@@ -896,6 +1034,7 @@ def car_nearest(world, tree, q, rev):
             if c < bestd or (c == bestd and idx < best):
                 bestd = c
                 best = idx
+                _keep_curve(blk)
             continue
         if nn_i[k, NN_AX] >= 0:
             for ch in (nn_i[k, NN_LEFT], nn_i[k, NN_RIGHT]):
@@ -921,6 +1060,7 @@ def car_nearest(world, tree, q, rev):
             if c < bestd or (c == bestd and idx < best):
                 bestd = c
                 best = idx
+                _keep_curve(blk)
     return best
 
 

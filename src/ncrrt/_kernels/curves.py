@@ -402,18 +402,48 @@ def _keep(best, w, l0, l1, l2, l3, l4, rc, cp):
     return best
 
 
-@njit(**JIT_LEAF)
-def rs_local(x, y, phi, reverse_cost, cusp_penalty):
-    """The cheapest Reeds-Shepp path from (0, 0, 0) to (x, y, phi), r = 1.
+LB_REL = 1.0 - 1e-12  # a candidate's lower bound, shrunk for rounding (relative) ...
+LB_ABS = 1e-11  # ... and less this (units of r: up to five segments snapped to 0)
 
-    Returns (cost, word, l0, l1, l2, l3, l4) (cost and lengths in units of r; `word` as
-    a float, the caller converts). `cusp_penalty` in units of r.
-    """
+
+@njit(**JIT_LEAF)
+def _beaten(best, lbf, k, prune):
+    """True when a candidate whose segments' lengths add up to at least `k` (units of r,
+    up to rounding) cannot cost less than `best`: its cost is at least min(1,
+    reverse_cost) = `lbf` times that sum (cusps add to it), and `_keep` keeps only a
+    cheaper one."""
+    return prune and lbf * (k * LB_REL - LB_ABS) >= best
+
+
+@njit(**JIT_LEAF)
+def _angle(xi, eta, a):
+    """The angle of (xi, eta), or `a` when it is one already (not nan)."""
+    return math.atan2(eta, xi) if a != a else a
+
+
+@njit(**JIT_LEAF)
+def _rs_search(x, y, phi, reverse_cost, cusp_penalty, prune):
+    """`rs_local`: every formula under every symmetry, the cheapest kept. With `prune`,
+    a formula is skipped when a lower bound on its sum of lengths, from what is known
+    before its trigonometry (`_beaten`), shows it cannot beat the best so far: the same
+    answer, bit for bit (a skipped candidate would not have been kept), with fewer
+    angles computed (a form's angle is computed on first use).
+
+    The bounds: the heading turns by phi (mod 2 pi) along every candidate, so its arcs
+    add up to at least |phi| (phi in (-pi, pi]); the straight segment of a CSC word is
+    its form's length rho (8.1) or sqrt(rho^2 - 4) (8.2); CCC's middle arc is
+    2 asin(rho / 4) >= rho / 2; the CCCC words' middle arcs are two of acos(c) >=
+    sqrt(2 (1 - c)); the C|C(pi/2)SC words' straight segment is |2 - s| (s = sqrt(rho^2 -
+    4), 8.9; rho, 8.10) beside arcs of at least max(pi / 2, |phi|); 8.11's is
+    sqrt(rho^2 - 4) - 4 beside at least max(pi, |phi|)."""
     rc = reverse_cost
     cp = cusp_penalty
+    lbf = min(1.0, rc)
     best = (np.inf, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     sphi = math.sin(phi)
     cphi = math.cos(phi)
+    turn = abs(phi)
+    nan = math.nan
     for sym in range(4):
         # sym bit 0: timeflip (lengths change sign); bit 1: reflect (left <-> right)
         sx = -1.0 if sym & 1 else 1.0
@@ -426,55 +456,97 @@ def rs_local(x, y, phi, reverse_cost, cusp_penalty):
         sps = sx * sy * sphi
         xb = xs * cps + ys * sps  # backwards (the word then reads right to left)
         yb = xs * sps - ys * cps
-        fa = _polar(xs - sps, ys - 1.0 + cps)
-        fb = _polar_b(xs + sps, ys - 1.0 - cps)
-        ba = _polar(xb - sps, yb - 1.0 + cps)
+        # the forms' lengths now, their angles on first use (as `_polar`, `_polar_b`)
+        ax_, ay_ = xs - sps, ys - 1.0 + cps  # form A
+        ra2 = ax_ * ax_ + ay_ * ay_
+        ra = math.sqrt(ra2)
+        ta = nan
+        bx_, by_ = xs + sps, ys - 1.0 - cps  # form B
+        rb2 = bx_ * bx_ + by_ * by_
+        rb = math.sqrt(rb2)
+        tb = nan
+        kx, ky = xb - sps, yb - 1.0 + cps  # form A, backwards
+        rk2 = kx * kx + ky * ky
+        rk = math.sqrt(rk2)
+        tk = nan
         # CSC
-        ok, t, u, v = _lp_sp_lp(ps, fa)
-        if ok:
-            best = _keep(best, W_RSR if refl else W_LSL, sx * t, sx * u, sx * v, 0.0, 0.0, rc, cp)
-        ok, t, u, v = _lp_sp_rp(ps, fb)
-        if ok:
-            best = _keep(best, W_RSL if refl else W_LSR, sx * t, sx * u, sx * v, 0.0, 0.0, rc, cp)
+        if not _beaten(best[0], lbf, ra + turn, prune):
+            ta = _angle(ax_, ay_, ta)
+            ok, t, u, v = _lp_sp_lp(ps, (ax_, ay_, ra2, ra, ta))
+            if ok:
+                w = W_RSR if refl else W_LSL
+                best = _keep(best, w, sx * t, sx * u, sx * v, 0.0, 0.0, rc, cp)
+        if rb2 >= 4.0 and not _beaten(best[0], lbf, math.sqrt(rb2 - 4.0) + turn, prune):
+            tb = _angle(bx_, by_, tb)
+            ok, t, u, v = _lp_sp_rp(ps, (bx_, by_, rb2, rb, tb))
+            if ok:
+                w = W_RSL if refl else W_LSR
+                best = _keep(best, w, sx * t, sx * u, sx * v, 0.0, 0.0, rc, cp)
         # CCC, and backwards
-        ok, t, u, v = _lp_rm_l(ps, fa)
-        if ok:
-            best = _keep(best, W_RLR if refl else W_LRL, sx * t, sx * u, sx * v, 0.0, 0.0, rc, cp)
-        ok, t, u, v = _lp_rm_l(ps, ba)
-        if ok:
-            best = _keep(best, W_RLR if refl else W_LRL, sx * v, sx * u, sx * t, 0.0, 0.0, rc, cp)
-        # CCCC
-        ok, t, u, v = _lp_rup_lum_rm(ps, fb)
-        if ok:
-            w = W_RLRL if refl else W_LRLR
-            best = _keep(best, w, sx * t, sx * u, -sx * u, sx * v, 0.0, rc, cp)
-        ok, t, u, v = _lp_rum_lum_rp(ps, fb)
-        if ok:
-            w = W_RLRL if refl else W_LRLR
-            best = _keep(best, w, sx * t, sx * u, sx * u, sx * v, 0.0, rc, cp)
+        if ra <= 4.0 and not _beaten(best[0], lbf, 0.5 * ra, prune):
+            ta = _angle(ax_, ay_, ta)
+            ok, t, u, v = _lp_rm_l(ps, (ax_, ay_, ra2, ra, ta))
+            if ok:
+                w = W_RLR if refl else W_LRL
+                best = _keep(best, w, sx * t, sx * u, sx * v, 0.0, 0.0, rc, cp)
+        if rk <= 4.0 and not _beaten(best[0], lbf, 0.5 * rk, prune):
+            tk = _angle(kx, ky, tk)
+            ok, t, u, v = _lp_rm_l(ps, (kx, ky, rk2, rk, tk))
+            if ok:
+                w = W_RLR if refl else W_LRL
+                best = _keep(best, w, sx * v, sx * u, sx * t, 0.0, 0.0, rc, cp)
+        # CCCC (they read the form B's coordinates, not its angle)
+        fb = (bx_, by_, rb2, rb, nan)
+        c7 = 0.25 * (2.0 + rb)
+        if c7 <= 1.0 and not _beaten(best[0], lbf, 2.0 * math.sqrt(2.0 * (1.0 - c7)), prune):
+            ok, t, u, v = _lp_rup_lum_rm(ps, fb)
+            if ok:
+                w = W_RLRL if refl else W_LRLR
+                best = _keep(best, w, sx * t, sx * u, -sx * u, sx * v, 0.0, rc, cp)
+        c8 = (20.0 - rb2) / 16.0
+        if c8 >= 0.0 and c8 <= 1.0:
+            if not _beaten(best[0], lbf, 2.0 * math.sqrt(2.0 * (1.0 - c8)), prune):
+                ok, t, u, v = _lp_rum_lum_rp(ps, fb)
+                if ok:
+                    w = W_RLRL if refl else W_LRLR
+                    best = _keep(best, w, sx * t, sx * u, sx * u, sx * v, 0.0, rc, cp)
         # CCSC, and backwards (CSCC)
         hp = -sx * HALF_PI
-        ok, t, u, v = _lp_rm_sm_lm(ps, fa)
-        if ok:
-            w = W_RLSR if refl else W_LRSL
-            best = _keep(best, w, sx * t, hp, sx * u, sx * v, 0.0, rc, cp)
-        ok, t, u, v = _lp_rm_sm_rm(ps, fb)
-        if ok:
-            w = W_RLSL if refl else W_LRSR
-            best = _keep(best, w, sx * t, hp, sx * u, sx * v, 0.0, rc, cp)
-        ok, t, u, v = _lp_rm_sm_lm(ps, ba)
-        if ok:
-            w = W_RSLR if refl else W_LSRL
-            best = _keep(best, w, sx * v, sx * u, hp, sx * t, 0.0, rc, cp)
-        ok, t, u, v = _lp_rm_sm_rm(ps, _polar_b(xb + sps, yb - 1.0 - cps))
-        if ok:
-            w = W_LSLR if refl else W_RSRL
-            best = _keep(best, w, sx * v, sx * u, hp, sx * t, 0.0, rc, cp)
+        arcs = max(HALF_PI, turn)
+        if ra2 >= 4.0 and not _beaten(best[0], lbf, math.sqrt(ra2 - 4.0) - 2.0 + arcs, prune):
+            ta = _angle(ax_, ay_, ta)
+            ok, t, u, v = _lp_rm_sm_lm(ps, (ax_, ay_, ra2, ra, ta))
+            if ok:
+                w = W_RLSR if refl else W_LRSL
+                best = _keep(best, w, sx * t, hp, sx * u, sx * v, 0.0, rc, cp)
+        if rb >= 2.0 and not _beaten(best[0], lbf, rb - 2.0 + arcs, prune):
+            tb = _angle(bx_, by_, tb)
+            ok, t, u, v = _lp_rm_sm_rm(ps, (bx_, by_, rb2, rb, tb))
+            if ok:
+                w = W_RLSL if refl else W_LRSR
+                best = _keep(best, w, sx * t, hp, sx * u, sx * v, 0.0, rc, cp)
+        if rk2 >= 4.0 and not _beaten(best[0], lbf, math.sqrt(rk2 - 4.0) - 2.0 + arcs, prune):
+            tk = _angle(kx, ky, tk)
+            ok, t, u, v = _lp_rm_sm_lm(ps, (kx, ky, rk2, rk, tk))
+            if ok:
+                w = W_RSLR if refl else W_LSRL
+                best = _keep(best, w, sx * v, sx * u, hp, sx * t, 0.0, rc, cp)
+        mx, my = xb + sps, yb - 1.0 - cps  # form B, backwards
+        rm2 = mx * mx + my * my
+        rm = math.sqrt(rm2)
+        if rm >= 2.0 and not _beaten(best[0], lbf, rm - 2.0 + arcs, prune):
+            ok, t, u, v = _lp_rm_sm_rm(ps, (mx, my, rm2, rm, math.atan2(my, mx)))
+            if ok:
+                w = W_LSLR if refl else W_RSRL
+                best = _keep(best, w, sx * v, sx * u, hp, sx * t, 0.0, rc, cp)
         # CCSCC
-        ok, t, u, v = _lp_rm_slm_rp(ps, fb)
-        if ok:
-            w = W_RLSRL if refl else W_LRSLR
-            best = _keep(best, w, sx * t, hp, sx * u, hp, sx * v, rc, cp)
+        if rb2 >= 4.0:
+            k11 = math.sqrt(rb2 - 4.0) - 4.0 + max(math.pi, turn)
+            if not _beaten(best[0], lbf, k11, prune):
+                ok, t, u, v = _lp_rm_slm_rp(ps, fb)
+                if ok:
+                    w = W_RLSRL if refl else W_LRSLR
+                    best = _keep(best, w, sx * t, hp, sx * u, hp, sx * v, rc, cp)
     if rc != 1.0 or cp != 0.0:
         # weighted: also the forward-only and the reverse-only Dubins paths (the 48 words
         # hold neither when one needs an arc over pi); no shorter when unweighted
@@ -486,6 +558,17 @@ def rs_local(x, y, phi, reverse_cost, cusp_penalty):
         w, t, u, v = dubins_local(d, math.pi - th, phi + math.pi - th)
         best = _keep(best, w ^ 1, -t, -u, -v, 0.0, 0.0, rc, cp)
     return best
+
+
+@njit(**JIT_LEAF)
+def rs_local(x, y, phi, reverse_cost, cusp_penalty):
+    """The cheapest Reeds-Shepp path from (0, 0, 0) to (x, y, phi), r = 1.
+
+    Returns (cost, word, l0, l1, l2, l3, l4) (cost and lengths in units of r; `word` as
+    a float, the caller converts). `cusp_penalty` in units of r. The 44 evaluations,
+    those that cannot beat the best so far skipped (`_rs_search`).
+    """
+    return _rs_search(x, y, phi, reverse_cost, cusp_penalty, True)
 
 
 @njit(**JIT_LEAF)
