@@ -423,13 +423,73 @@ def _fp_box(data, org, inv, q):
     return x0, y0, x1, y1
 
 
+STRIP_EPS = 1e-6  # cells: `_strips_clear` grows the footprint by this (>> touch margin)
+
+
+@njit(**JIT_NORC)
+def _strips_clear(data, org, inv, rows, cols, c, s, q):
+    """True when no blocked cell lies within STRIP_EPS cells (along both axes) of the
+    footprint at pose q (c, s: the cosine and sine of its heading), its vertices inside
+    the grid: row by row, the part of the footprint within STRIP_EPS of the row spans
+    an interval of x (its edges clipped to the row, ends included), and the blocked
+    cells' prefix counts show none within STRIP_EPS of it. Then the footprint is free
+    (the exact test's touch margin is far smaller), as `robot_hits` finds it; a
+    non-convex footprint's interval covers it too."""
+    n = int(data[H_N])
+    pre = int(data[H_OFF_PRE])
+    ymin = math.inf
+    ymax = -math.inf
+    for i in range(n):
+        vx = data[HEADER + 2 * i]
+        vy = data[HEADER + 2 * i + 1]
+        y = (q[1] + s * vx + c * vy - org[1]) * inv
+        ymin = min(ymin, y)
+        ymax = max(ymax, y)
+    r0 = max(0, int(math.floor(ymin - STRIP_EPS)))
+    r1 = min(rows - 1, int(math.floor(ymax + STRIP_EPS)))
+    for r in range(r0, r1 + 1):
+        lo = r - STRIP_EPS
+        hi = r + 1.0 + STRIP_EPS
+        xmin = math.inf
+        xmax = -math.inf
+        for i in range(n):
+            j = (i + 1) % n
+            vx = data[HEADER + 2 * i]
+            vy = data[HEADER + 2 * i + 1]
+            wx = data[HEADER + 2 * j]
+            wy = data[HEADER + 2 * j + 1]
+            x0 = (q[0] + c * vx - s * vy - org[0]) * inv
+            y0 = (q[1] + s * vx + c * vy - org[1]) * inv
+            x1 = (q[0] + c * wx - s * wy - org[0]) * inv
+            y1 = (q[1] + s * wx + c * wy - org[1]) * inv
+            if max(y0, y1) < lo or min(y0, y1) > hi:
+                continue
+            if y0 == y1:
+                xa = x0
+                xb = x1
+            else:  # the edge's x where it enters and leaves the row
+                k = (x1 - x0) / (y1 - y0)
+                xa = x0 + (min(max(y0, lo), hi) - y0) * k
+                xb = x0 + (min(max(y1, lo), hi) - y0) * k
+            xmin = min(xmin, xa, xb)
+            xmax = max(xmax, xa, xb)
+        if xmin > xmax:
+            continue
+        c0 = max(0, int(math.floor(xmin - STRIP_EPS)))
+        c1 = min(cols - 1, int(math.floor(xmax + STRIP_EPS)))
+        k = pre + r * (cols + 1)
+        if c1 >= c0 and data[k + c1 + 1] != data[k + c0]:
+            return False
+    return True
+
+
 @njit(**JIT_NORC)
 def car_hits(data, blocked, org, inv, q, counts):
-    """`robot_hits` of the footprint at pose q (the same answer), with two shortcuts on a
-    grid-only world: a vertex off the grid (within the touch margin of its edge) or in a
-    blocked cell meets an obstacle, and a footprint whose bounding box passes
-    `_box_clear` meets none; otherwise the exact test. A shortcut counts one cell
-    checked."""
+    """`robot_hits` of the footprint at pose q (the same answer), with three shortcuts
+    on a grid-only world: a vertex off the grid (within the touch margin of its edge) or
+    in a blocked cell meets an obstacle, and a footprint whose bounding box passes
+    `_box_clear`, or whose rows pass `_strips_clear`, meets none; otherwise the exact
+    test. A shortcut counts one cell checked."""
     if not _grid_only(data):
         return robot_hits(WORLD_FOOTPRINT, data, blocked, org, inv, q, counts)
     rows = blocked.shape[0]
@@ -449,6 +509,8 @@ def car_hits(data, blocked, org, inv, q, counts):
             return True
     x0, y0, x1, y1 = _fp_box(data, org, inv, q)
     if _box_clear(data, rows, cols, x0, y0, x1, y1, 0.0):
+        return False
+    if _strips_clear(data, org, inv, rows, cols, c, s, q):
         return False
     return robot_hits(WORLD_FOOTPRINT, data, blocked, org, inv, q, counts)
 
