@@ -10,8 +10,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from numba import njit
 
 import ncrrt
+from ncrrt._kernels.car import car_fix, car_tree_add
+from ncrrt._kernels.tree import make_tree
+from ncrrt._kernels.world import make_world
 from ncrrt.car import DubinsSpace, ReedsSheppSpace
 from ncrrt.codes import N_COUNTS
 from ncrrt.curves import dubins_path, reeds_shepp_path
@@ -430,6 +434,215 @@ def test_near_clearance_is_the_exact_distance_to_nearby_cells():
         assert got <= want + 1e-9 and got >= want - 0.002, (q, got, want)
         seen_near += want < NEAR
     assert seen_near > 10
+
+
+def _near_clearance_full(sp, q):
+    """`near_clearance` without its cuts: every boundary cell within NEAR cells of each
+    edge's box measured by the kernel's own `_seg_box`, and the map's border."""
+    from ncrrt._kernels.car import NEAR, _seg_box
+
+    g = sp.map
+    b = g.blocked
+    free = ~np.pad(b, 1, constant_values=True)
+    boundary = b & (free[:-2, 1:-1] | free[2:, 1:-1] | free[1:-1, :-2] | free[1:-1, 2:])
+    org = sp._org
+    inv = sp._inv
+    c, s = math.cos(q[2]), math.sin(q[2])
+    v = np.asarray(sp.footprint, dtype=float)
+    pts = [
+        ((q[0] + c * x - s * y - org[0]) * inv, (q[1] + s * x + c * y - org[1]) * inv) for x, y in v
+    ]
+    best = float(NEAR)
+    for (ax, ay), (bx, by) in zip(pts, pts[1:] + pts[:1], strict=True):
+        best = min(best, ax, ay, g.cols - ax, g.rows - ay, bx, by, g.cols - bx, g.rows - by)
+        c0 = max(0, math.floor(min(ax, bx) - NEAR))
+        c1 = min(g.cols - 1, math.floor(max(ax, bx) + NEAR))
+        r0 = max(0, math.floor(min(ay, by) - NEAR))
+        r1 = min(g.rows - 1, math.floor(max(ay, by) + NEAR))
+        for r, cc in zip(*np.nonzero(boundary[r0 : r1 + 1, c0 : c1 + 1]), strict=True):
+            best = min(best, _seg_box(ax, ay, bx, by, float(cc + c0), float(r + r0)))
+    return max(best, 0.0)
+
+
+def _near_wall_poses(sp, rng, n):
+    """Free poses within a few cells of the walls (where `near_clearance` measures and the
+    shortcuts are least sure), some axis-aligned on the cell lattice."""
+    out = []
+    cell = sp.map.cell_size
+    while len(out) < n:
+        q = sp.lo + (sp.hi - sp.lo) * rng.random(3)
+        if rng.random() < 0.3:
+            q[:2] = np.round(q[:2] / cell * 2) * cell / 2
+            q[2] = rng.choice([0.0, math.pi / 2, -math.pi / 2, math.pi / 4])
+        if sp.is_free(q) and sp.clearance(q) < 3 * cell:
+            out.append(q)
+    return np.array(out)
+
+
+def test_near_clearance_cuts_change_nothing():
+    """`near_clearance` skips rows and cells whose lower bound shows they are no nearer
+    than the best: bit for bit the full scan's value, near walls and at lattice poses."""
+    from ncrrt._kernels.car import near_clearance
+
+    b = np.zeros((40, 50), dtype=bool)
+    b[10:12, 5:45] = True
+    b[25:40, 20:23] = True
+    b[30, 5] = True
+    b[0:2, :] = True
+    spaces = [
+        SPACES["rs"],
+        ReedsSheppSpace(ncrrt.GridMap(b, cell_size=0.25), (3.0, 1.2), 2.0),
+        DubinsSpace(ncrrt.GridMap(b), 1.3, 2.0),
+    ]
+    rng = np.random.default_rng(12)
+    for sp in spaces:
+        seen = 0
+        for q in _near_wall_poses(sp, rng, 150):
+            q = np.ascontiguousarray(sp.canonical(q))
+            got = near_clearance(sp._data, sp._blocked, sp._org, sp._inv, q)
+            assert got == _near_clearance_full(sp, q), (sp, q)
+            seen += got < 2.0
+        assert seen > 50
+
+
+def test_strips_shortcut_agrees_with_the_exact_test_near_walls():
+    """`car_hits`' shortcuts (vertex, box, strips) against the exact footprint test on
+    poses at the walls, axis-aligned on the cell lattice too, where the strips decide."""
+    from ncrrt._kernels.car import car_point_free
+
+    b = np.zeros((40, 50), dtype=bool)
+    b[10:12, 5:45] = True
+    b[25:40, 20:23] = True
+    b[30, 5] = True
+    spaces = [
+        SPACES["rs"],
+        ReedsSheppSpace(ncrrt.GridMap(b, cell_size=0.25), (3.0, 1.2), 2.0),
+        ReedsSheppSpace(ncrrt.GridMap(b), [(0, 0), (3, 0), (3, 2), (1.5, 0.6), (0, 2)], 2.0),
+        DubinsSpace(ncrrt.GridMap(b), 1.3, 2.0),
+    ]
+    rng = np.random.default_rng(13)
+    counts = np.zeros(N_COUNTS, dtype=np.int64)
+    for sp in spaces:
+        cell = sp.map.cell_size
+        qs = sp.lo + (sp.hi - sp.lo) * rng.random((4000, 3))
+        lat = rng.random(4000) < 0.4
+        qs[lat, :2] = np.round(qs[lat, :2] / cell * 2) * cell / 2
+        qs[lat, 2] = rng.choice([0.0, math.pi / 2, -math.pi / 2, math.pi, math.pi / 4], lat.sum())
+        qs = sp.canonical(qs)
+        want = sp.is_free(qs)
+        assert 0.05 < want.mean() < 0.95
+        for q, w in zip(qs, want, strict=True):
+            got = car_point_free(
+                sp._data,
+                sp._blocked,
+                sp._org,
+                sp._inv,
+                sp.lo,
+                sp.hi,
+                np.ascontiguousarray(q),
+                counts,
+            )
+            assert got == w, (sp, q)
+
+
+def _extend(sp, a, b, rev, kept=None, kpose=None, krev=None):
+    """`car_extend` from a toward b (step 2.5, direction `rev`), with the curve `kept`
+    (word, l0..l4, length) kept for poses `kpose` (a, b) and direction `krev`: (outcome,
+    new pose)."""
+    from ncrrt._kernels import car as K
+
+    blk = np.zeros(K.BLK)
+    blk[K.B_A : K.B_A + 3] = a
+    blk[K.B_B : K.B_B + 3] = b
+    blk[K.B_STEP] = 2.5
+    blk[K.B_REV] = rev
+    if kept is not None:
+        blk[K.K_OK] = 1.0
+        blk[K.K_A : K.K_A + 6] = kpose
+        blk[K.K_REV] = rev if krev is None else krev
+        blk[K.K_W : K.K_W + 7] = kept
+    counts = np.zeros(N_COUNTS, dtype=np.int64)
+    rc = K.car_extend(
+        sp._data, sp._blocked, sp._org, sp._inv, sp.lo, sp.hi, blk, np.empty(3), counts
+    )
+    return rc, tuple(blk[K.B_OUT : K.B_OUT + 3]) if rc != K.TRAPPED else ()
+
+
+@pytest.mark.parametrize("name", ["dubins", "rs", "rs-weighted"])
+def test_extend_uses_the_kept_curve_only_for_its_own_poses(name):
+    """EXTEND (`car_extend`) takes the curve `car_nearest` kept only when its poses and
+    direction are EXTEND's exactly: with the right curve kept, or a wrong one kept for
+    other poses (one ulp off, or the other direction), it gives what computing the
+    curve gives; a wrong curve kept for its very poses shows that it is taken."""
+    from ncrrt._kernels import car as K
+
+    sp = SPACES[name]
+    rng = np.random.default_rng(14)
+    wrong = (float(K.STEER.shape[0] - 1), 0.3, -0.2, 0.1, 0.0, 0.0, 0.6 * sp.turning_radius)
+    taken = 0
+    for _ in range(300):
+        a = sp.canonical(random_poses(rng, 1, sp)[0])
+        b = a + np.r_[rng.normal(0, 6, 2), rng.normal(0, 1.0)]
+        rev = float(rng.random() < 0.5)
+        want = _extend(sp, a, b, rev)
+        f, t = (b, a) if rev else (a, b)
+        right = K.car_path(sp._data, *f, *t)[:7]
+        poses = np.r_[a, b]
+        assert _extend(sp, a, b, rev, right, poses) == want
+        off = poses.copy()
+        i = rng.integers(6)
+        off[i] = np.nextafter(off[i], np.inf)
+        assert _extend(sp, a, b, rev, wrong, off) == want
+        assert _extend(sp, a, b, rev, wrong, poses, 1.0 - rev) == want
+        taken += _extend(sp, a, b, rev, wrong, poses) != want
+    assert taken > 30
+
+
+@njit(cache=False)
+def _goal_nearest_kept(kind, blocked, wf, lo, hi, kaddr, nodes, goal, rev):
+    """Add `nodes` one by one to a car tree of direction `rev` (`car_tree_add`): after
+    each, the node it keeps as the nearest the goal and that cost squared."""
+    counts = np.zeros(N_COUNTS, dtype=np.int64)
+    flags = np.zeros(4, dtype=np.int64)
+    world = make_world(kind, blocked, wf, lo, hi, 0, kaddr, counts, flags, 3, 3)
+    cap = nodes.shape[0]
+    tree = make_tree(np.empty((cap, 3)), np.empty(cap, dtype=np.int64), world.period)
+    for j in range(3):
+        tree.nodes[0, j] = nodes[0, j]
+    tree.meta[0] = 1
+    car_fix(world, tree, rev, goal)
+    wa = np.int64(world.wctx.ctypes.data)
+    out = np.empty((cap, 2))
+    out[0, 0] = tree.meta[1]
+    out[0, 1] = tree.fmeta[0]
+    for i in range(1, cap):
+        car_tree_add(tree, 0, nodes[i], goal, wa)
+        out[i, 0] = tree.meta[1]
+        out[i, 1] = tree.fmeta[0]
+    return out
+
+
+@pytest.mark.parametrize("name", ["dubins", "rs-weighted"])
+@pytest.mark.parametrize("rev", [0, 1])
+def test_tree_keeps_the_node_nearest_the_goal(name, rev):
+    """`car_tree_add` skips costing a node whose lower bound shows it no nearer the goal
+    than the best: the node it keeps is still the first of the least cost (by the curve
+    the tree's direction drives), and its cost squared is that cost's."""
+    from ncrrt._kernels.car import entry_address
+
+    sp = SPACES[name]
+    rng = np.random.default_rng(15)
+    goal = np.ascontiguousarray(sp.canonical(random_poses(rng, 1, sp)[0]))
+    nodes = sp.canonical(random_poses(rng, 600, sp))
+    nodes[100:] = goal + np.c_[rng.normal(0, 2, (500, 2)), rng.normal(0, 0.5, 500)]
+    nodes = np.ascontiguousarray(sp.canonical(nodes))
+    got = _goal_nearest_kept(
+        sp.kind, sp._blocked, sp._wf, sp.lo, sp.hi, entry_address(), nodes, goal, rev
+    )
+    cost = np.array([sp.distance(goal, p) if rev else sp.distance(p, goal) for p in nodes])
+    for i in range(len(nodes)):
+        k = int(np.argmin(cost[: i + 1]))
+        assert got[i, 0] == k and got[i, 1] == pytest.approx(cost[k] ** 2, rel=1e-12), i
 
 
 def test_cli_plans_benches_and_reports_a_car_scenario(tmp_path, capsys):

@@ -626,6 +626,51 @@ def _compiled_use(q, r, out):
     return total
 
 
+@njit(cache=False)
+def _searches(pts, rc, cp, out):
+    """`_rs_search` pruned and in full for each local goal (x, y, phi): out[i, 0, :] and
+    out[i, 1, :] the two answers (cost, word, l0..l4)."""
+    for i in range(pts.shape[0]):
+        for j, prune in enumerate((True, False)):
+            got = K._rs_search(pts[i, 0], pts[i, 1], pts[i, 2], rc, cp, prune)
+            for k in range(7):
+                out[i, j, k] = got[k]
+
+
+def _local_goals():
+    """Local goals (r = 1) far and near, and the degenerate ones: the same pose, the same
+    heading, straight ahead or behind, turning on the spot, headings at +-pi, and goals
+    on the forms' circles (rho = 2, 4) where formulas switch on and off."""
+    rng = np.random.default_rng(11)
+    far = np.c_[rng.uniform(-12, 12, (3000, 2)), rng.uniform(-math.pi, math.pi, 3000)]
+    near = np.c_[rng.normal(0, 0.7, (3000, 2)), rng.uniform(-math.pi, math.pi, 3000)]
+    d = rng.uniform(-5, 5, 200)
+    special = [np.zeros((1, 3)), np.c_[d, 0 * d, 0 * d], np.c_[0 * d, 0 * d, d % math.pi]]
+    special.append(np.c_[rng.uniform(-3, 3, (200, 2)), np.zeros(200)])
+    special.append(np.c_[rng.uniform(-3, 3, (200, 2)), np.full(200, math.pi)])
+    phi = rng.uniform(-math.pi, math.pi, 400)
+    ang = rng.uniform(-math.pi, math.pi, 400)
+    rho = rng.choice([2.0, 4.0], 400)
+    # form A = (x - sin phi, y - 1 + cos phi) of length rho: x, y from it
+    x = rho * np.cos(ang) + np.sin(phi)
+    y = rho * np.sin(ang) + 1.0 - np.cos(phi)
+    special.append(np.c_[x, y, phi])
+    special.append(np.c_[rho * np.cos(ang) - np.sin(phi), rho * np.sin(ang) + 1 + np.cos(phi), phi])
+    return np.ascontiguousarray(np.concatenate([far, near, *special]))
+
+
+@pytest.mark.parametrize("rc,cp", [(1.0, 0.0), (2.0, 0.0), (0.5, 0.2), (1.0, 0.7), (5.0, 3.0)])
+def test_pruned_search_is_the_full_search_bit_for_bit(rc, cp):
+    """`rs_local` skips formulas whose lower bound cannot beat the best so far: its answer
+    is the full search's exactly (word, lengths, cost)."""
+    pts = _local_goals()
+    out = np.empty((len(pts), 2, 7))
+    _searches(pts, rc, cp, out)
+    same = (out[:, 0] == out[:, 1]) | (np.isnan(out[:, 0]) & np.isnan(out[:, 1]))
+    bad = np.nonzero(~same.all(axis=1))[0]
+    assert len(bad) == 0, (pts[bad[:5]], out[bad[:5]])
+
+
 def test_kernels_compose_in_compiled_code():
     q, _ = random_pairs(50, 4, scale=3.0)
     out = np.empty((2000, 4))
