@@ -892,7 +892,20 @@ def car_tree_add(tree, parent, p, goal, wctx_addr):
     tree.meta[0] = i + 1
     blk = _block(wctx_addr)
     # a node the lower bound shows no nearer the goal than the best is not costed
-    lb = _point_lb(blk[B_LBF], blk[B_RT], p[0], p[1], p[2], goal[0], goal[1], goal[2])
+    cut = math.sqrt(tree.fmeta[0])
+    lb = _point_lb_cs(
+        blk[B_LBF],
+        blk[B_RT],
+        p[0],
+        p[1],
+        p[2],
+        math.cos(p[2]),
+        math.sin(p[2]),
+        goal[0],
+        goal[1],
+        goal[2],
+        cut,
+    )
     if lb > 0.0 and lb * lb >= tree.fmeta[0]:
         return i
     c = _goal_cost(wctx_addr, blk, p, goal, tree.meta[T_CAR] - 1)
@@ -928,14 +941,19 @@ def lateral_lb(h, r):
 
 
 @njit(**JIT_RECORD)
-def _point_lb_cs(lbf, r, qx, qy, qth, cq, sq, x, y, th):
-    """`_point_lb` with cq, sq the cosine and sine of qth (computed once per query)."""
+def _point_lb_cs(lbf, r, qx, qy, qth, cq, sq, x, y, th, cut=math.inf):
+    """`_point_lb` with cq, sq the cosine and sine of qth (computed once per query). When
+    `length_lb`'s part alone already exceeds `cut`, that part is returned (also above
+    `cut`; the lateral bound is then not computed)."""
     dth = abs(th - qth)
     if dth > math.pi:
         dth = abs(dth - TWO_PI * math.floor(dth / TWO_PI + 0.5))
     dx = x - qx
     dy = y - qy
     lb = length_lb(math.hypot(dx, dy), dth, r)
+    part = lbf * (lb * LB_SLACK - LB_ABS * r)
+    if part > cut:
+        return part
     h = max(abs(cq * dy - sq * dx), abs(math.cos(th) * dy - math.sin(th) * dx))
     lb = max(lb, lateral_lb(h, r))
     return lbf * (lb * LB_SLACK - LB_ABS * r)
@@ -950,13 +968,13 @@ def _point_lb(lbf, r, qx, qy, qth, x, y, th):
 
 
 @njit(**JIT_RECORD)
-def _box_lb(nn_f, k, lbf, r, q, cq, sq):
+def _box_lb(nn_f, k, lbf, r, q, cq, sq, cut=math.inf):
     """A lower bound on the cost between q and every pose of k-d node k's box (either
     way round): `length_lb` at the box's least distance and heading change, and
     `lateral_lb` at its least offset from q's heading line (a linear function of the
     position: its least absolute value over the box's rectangle is 0 when the corners'
     values change sign, else the least at a corner), times min(1, reverse_cost), shrunk
-    for rounding."""
+    for rounding. As `_point_lb_cs`, `length_lb`'s part alone when it exceeds `cut`."""
     x0 = nn_f[k, 1] - q[0]
     y0 = nn_f[k, 2] - q[1]
     x1 = nn_f[k, 4] - q[0]
@@ -965,6 +983,9 @@ def _box_lb(nn_f, k, lbf, r, q, cq, sq):
     gy = max(y0, 0.0, -y1)
     gt = _arc_bound(q[2], nn_f[k, 3], nn_f[k, 6], TWO_PI)
     lb = length_lb(math.hypot(gx, gy), gt, r)
+    part = lbf * (lb * LB_SLACK - LB_ABS * r)
+    if part > cut:
+        return part
     # the side offset cq y - sq x at the corners: its least and greatest
     ax = -sq * x0
     bx = -sq * x1
@@ -1066,7 +1087,7 @@ def car_nearest(world, tree, q, rev):
     if tree.nn_meta[2] != 0:  # the index fell back to linear scans
         for i in range(n):
             lb = _point_lb_cs(
-                lbf, r, q[0], q[1], q[2], cq, sq, nodes[i, 0], nodes[i, 1], nodes[i, 2]
+                lbf, r, q[0], q[1], q[2], cq, sq, nodes[i, 0], nodes[i, 1], nodes[i, 2], bestd
             )
             if lb > bestd:
                 continue
@@ -1100,7 +1121,7 @@ def car_nearest(world, tree, q, rev):
             continue
         if nn_i[k, NN_AX] >= 0:
             for ch in (nn_i[k, NN_LEFT], nn_i[k, NN_RIGHT]):
-                b = _box_lb(nn_f, ch, lbf, r, q, cq, sq)
+                b = _box_lb(nn_f, ch, lbf, r, q, cq, sq, bestd)
                 if b <= bestd:
                     top = _heap_push(heap, top, b, float(ch))
             continue
@@ -1108,9 +1129,8 @@ def car_nearest(world, tree, q, rev):
         lp = tree.leaf_p
         for t in range(tree.leaf_i[slot, 0]):
             idx = tree.leaf_i[slot, 1 + t]
-            lb = _point_lb_cs(
-                lbf, r, q[0], q[1], q[2], cq, sq, lp[slot, t, 0], lp[slot, t, 1], lp[slot, t, 2]
-            )
+            p = lp[slot, t]
+            lb = _point_lb_cs(lbf, r, q[0], q[1], q[2], cq, sq, p[0], p[1], p[2], bestd)
             if lb > bestd:
                 continue
             if top < cap:
