@@ -117,7 +117,7 @@ def test_simplify_on_a_car_space_is_not_chords():
 def test_lateral_bound_holds(kind):
     """The lateral bound, from either end's heading line, never exceeds the shortest
     path's length (pairs within a few turning radii, where it is tightest), and it is
-    tight for a single arc."""
+    within 3% of a single arc's length (asin's series cut after two terms)."""
     rng = np.random.default_rng(11)
     for _ in range(3000):
         a = np.r_[rng.uniform(-3, 3, 2), rng.uniform(-math.pi, math.pi)]
@@ -130,6 +130,6 @@ def test_lateral_bound_holds(kind):
     for ang in (1e-9, 1e-4, 0.3, 1.0, math.pi / 2):  # a left arc of angle `ang`
         b = (math.sin(ang), 1.0 - math.cos(ang), ang)
         h = 2.0 * math.sin(0.5 * ang) ** 2  # 1 - cos(ang), without cancellation
-        assert lateral_lb(h, 1.0) == pytest.approx(ang, rel=1e-7, abs=1e-12)
+        assert ang * 0.97 <= lateral_lb(h, 1.0) <= ang * (1 + 1e-12)
         c = reeds_shepp_path((0, 0, 0), b, 1.0)
         assert lateral_lb(h, 1.0) <= c.length * (1 + 1e-12) + 1e-12

@@ -921,8 +921,13 @@ def length_lb(e, phi, r):
     `e` apart whose headings differ by `phi` (in [0, pi]): the heading must sweep phi,
     at least r phi of arc, and while it points away from the line between the ends the
     path gains less than its length on it: e <= length - r (phi - 2 sin(phi / 2)).
-    Increasing in e and phi, so the least e and phi over a box bound the box."""
-    return max(r * phi, e + r * (phi - 2.0 * math.sin(0.5 * phi)))
+    phi - 2 sin(phi / 2) = phi^3 / 24 - phi^5 / 1920 + ... (an alternating series of
+    shrinking terms for phi <= pi) is at least its first two terms, used instead of the
+    sine (within 1% of it). Increasing in e and phi, so the least e and phi over a box
+    bound the box."""
+    p = min(phi, math.pi)
+    p2 = p * p
+    return max(r * phi, e + r * p * p2 * (1.0 / 24.0 - p2 / 1920.0))
 
 
 @njit(**JIT_RECORD)
@@ -933,10 +938,12 @@ def lateral_lb(h, r):
     sin(min(s / r, pi / 2)), and the side reach of length L at most r (1 - cos(L / r))
     up to L = pi r / 2, then r + (L - pi r / 2). Inverted: L >= r acos(1 - h / r) for
     h <= r, else pi r / 2 + h - r. Driven backwards a path is one of the same kind from
-    its end, so the end's heading line bounds it too. (acos(1 - x) is computed as
-    2 asin(sqrt(x / 2)), exact to rounding for small x.)"""
+    its end, so the end's heading line bounds it too. (acos(1 - x) = 2 asin(sqrt(x / 2)),
+    and asin(u) >= u + u^3 / 6 (its series' terms are all positive), within 3% of it for
+    u <= sqrt(1 / 2), used instead.)"""
     if h <= r:
-        return 2.0 * r * math.asin(min(1.0, math.sqrt(0.5 * h / r)))
+        u2 = min(1.0, 0.5 * h / r)
+        return 2.0 * r * math.sqrt(u2) * (1.0 + u2 / 6.0)
     return 0.5 * math.pi * r + (h - r)
 
 
@@ -950,7 +957,7 @@ def _point_lb_cs(lbf, r, qx, qy, qth, cq, sq, x, y, th, cut=math.inf):
         dth = abs(dth - TWO_PI * math.floor(dth / TWO_PI + 0.5))
     dx = x - qx
     dy = y - qy
-    lb = length_lb(math.hypot(dx, dy), dth, r)
+    lb = length_lb(math.sqrt(dx * dx + dy * dy), dth, r)
     part = lbf * (lb * LB_SLACK - LB_ABS * r)
     if part > cut:
         return part
@@ -982,7 +989,7 @@ def _box_lb(nn_f, k, lbf, r, q, cq, sq, cut=math.inf):
     gx = max(x0, 0.0, -x1)
     gy = max(y0, 0.0, -y1)
     gt = _arc_bound(q[2], nn_f[k, 3], nn_f[k, 6], TWO_PI)
-    lb = length_lb(math.hypot(gx, gy), gt, r)
+    lb = length_lb(math.sqrt(gx * gx + gy * gy), gt, r)
     part = lbf * (lb * LB_SLACK - LB_ABS * r)
     if part > cut:
         return part
