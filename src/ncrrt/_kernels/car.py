@@ -31,8 +31,10 @@ box grown by that much holds no blocked cell (nor one within a cell of it, by th
 blocked cells' per-row prefix counts) and keeps a cell off the map's edge, the rest of
 the curve is free, with at least a cell of clearance. Exact pose tests (`car_hits`, the
 samplers' point checks and the curve's end) take the same shortcuts on one pose: a
-vertex off the map or in a blocked cell hits, a clear bounding box does not; otherwise
-the exact footprint test.
+vertex off the map or in a blocked cell hits, a clear bounding box does not, nor does a
+footprint whose rows hold no blocked cell near it (`_strips_clear`); otherwise the
+exact footprint test. EXTEND checks the new pose exactly before it computes the edge's
+curve (most EXTENDs in a tight street end in an obstacle).
 
 Nearest neighbour (`car_nearest`): the tree's k-d index over (x, y, heading) is searched
 best first, by one heap of boxes and nodes, with lower bounds of the curve cost: a curve
@@ -43,7 +45,9 @@ min(1, reverse_cost) these bound the cost of a node (`_point_lb`) and of every p
 a box (`_box_lb`: the box's least |dxy|, phi and offset from the query's heading line)
 from below. Boxes and nodes whose bound exceeds the best cost found are pruned; a node
 is costed only when its bound is the least in the heap. The answer is the brute force
-scan's (ties: the lowest index).
+scan's (ties: the lowest index). The node's curve is kept in the number block (K_*), and
+the EXTEND that follows from that node toward that point takes it instead of computing
+it again.
 
 The curve kernels are compiled once, into the world's entry (`car_entry`, reached through
 ``world.kaddr`` like every non-grid kind); the moves below call it by address for costs
