@@ -32,6 +32,28 @@ def test_a_changed_source_drops_the_cached_code(tmp_path):
     assert not cached.exists()
 
 
+def test_a_kernel_written_with_ncrrts_njit_counts_too(tmp_path):
+    """Most kernel modules use ncrrt's own `njit` and never name numba: an edit to one
+    must still drop what its callers compiled (seen: a k-d index layout changed in nn.py,
+    and rrt-star's cached loop kept reading the old one)."""
+    pkg = tmp_path / "pkg"
+    (pkg / "__pycache__").mkdir(parents=True)
+    (pkg / "k.py").write_text("import numba\n")
+    src = pkg / "leaf.py"
+    src.write_text("from ._jit import njit\n")
+    cached = pkg / "__pycache__" / "k.f-1.py311.nbi"
+    cached.write_text("compiled")
+    fresh_cache(str(pkg))
+    cached.write_text("compiled")
+    fresh_cache(str(pkg))
+    assert cached.exists()
+    src.write_text("from ._jit import njit  # edited\n")
+    st = os.stat(src)
+    os.utime(src, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))
+    fresh_cache(str(pkg))
+    assert not cached.exists()
+
+
 def test_a_cache_folder_made_during_a_first_run_is_kept(tmp_path):
     # The first run's import finds no cache folder (so writes no stamp); numba then makes
     # the folder and compiles into it. The second run must load that code, not drop it.

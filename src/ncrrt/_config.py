@@ -176,6 +176,11 @@ def _cache_dirs(src_dir: str, pkg_root: str) -> list[str]:
     return dirs
 
 
+# What a source that holds or calls compiled code mentions: numba itself, or ncrrt's own
+# `njit` (`_jit.py`) and `stable_cfunc` (many kernel modules never name numba).
+_COMPILED_MARKS = (b"numba", b"njit", b"cfunc")
+
+
 def fresh_cache(root: str | None = None) -> None:
     """Drop the package's cached machine code when any of its sources changed.
 
@@ -187,8 +192,8 @@ def fresh_cache(root: str | None = None) -> None:
     does not depend on where the package is installed, so clones and environments with
     the same sources share the cache. A folder without a stamp (numba made it after the
     last check, during a first run) keeps the files written since the newest source
-    changed and loses older ones. Only sources that use numba count. Folders we cannot
-    write are left alone. `root`: the package folder (this one by default).
+    changed and loses older ones. Only sources that use numba (or ncrrt's `njit`)
+    count. Folders we cannot write are left alone. `root`: the package folder (this one by default).
     """
     import hashlib
 
@@ -204,7 +209,7 @@ def fresh_cache(root: str | None = None) -> None:
             if f.endswith(".py"):
                 with open(path, "rb") as fh:
                     data = fh.read()
-                if b"numba" not in data:
+                if not any(w in data for w in _COMPILED_MARKS):
                     continue
                 newest = max(newest, os.stat(path).st_mtime_ns)
                 rel = os.path.relpath(path, root)
