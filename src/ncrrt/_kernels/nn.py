@@ -428,7 +428,10 @@ def _within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d):
     """`nn_within` on flat axes, its distances written out here (the same sums, in the
     same order, as `_box_d2` and `_leaf_d2`: the helpers, called per box and per point,
     were most of the query's time). A child's box is tested when its parent is taken
-    off the stack; the nearer child is descended at once."""
+    off the stack; the nearer child is descended at once. Two axes (every grid) have a
+    body of their own, unrolled (`_within_2d`)."""
+    if q.shape[0] == 2:
+        return _within_2d(nn_i, nn_f, leaf_i, leaf_p, q[0], q[1], r2, stack, out, out_d)
     d = q.shape[0]
     m = 0
     stack[0, 0] = 0.0
@@ -465,10 +468,55 @@ def _within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d):
             for j in range(d):
                 u = leaf_p[slot, t, j] - q[j]
                 dd += u * u
-            if dd <= r2:
-                out[m] = leaf_i[slot, 1 + t]
-                out_d[m] = dd
-                m += 1
+            # written whatever dd is, kept by counting it: a branch here is mispredicted
+            # about every other point (half the points tested are in the ball); the
+            # slot written lies below the points tested so far, within `out`
+            out[m] = leaf_i[slot, 1 + t]
+            out_d[m] = dd
+            m += 1 if dd <= r2 else 0
+    return m
+
+
+@njit(**JIT_LEAF)
+def _within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
+    """`_within_flat` on two axes: the same boxes and sums (axis 0 then axis 1), the
+    same order of the points found. The leaf scan writes every point and counts those
+    within (no branch on the distance); the descent pushes the far child's index
+    whether it is kept or not. Together about a third less time at 10^5 nodes than the
+    general body (`benchmarks/bench_rrt_star.py --part near`)."""
+    m = 0
+    stack[0, 0] = 0.0
+    top = 1
+    while top > 0:
+        top -= 1
+        node = int(stack[top, 0])
+        while nn_i[node, NN_AX] >= 0:
+            a = nn_i[node, NN_LEFT]
+            b = nn_i[node, NN_RIGHT]
+            ta0 = max(nn_f[a, 1] - q0, 0.0, q0 - nn_f[a, 3])
+            ta1 = max(nn_f[a, 2] - q1, 0.0, q1 - nn_f[a, 4])
+            tb0 = max(nn_f[b, 1] - q0, 0.0, q0 - nn_f[b, 3])
+            tb1 = max(nn_f[b, 2] - q1, 0.0, q1 - nn_f[b, 4])
+            in_b = tb0 * tb0 + tb1 * tb1 <= r2
+            if ta0 * ta0 + ta1 * ta1 <= r2:
+                stack[top, 0] = b
+                top += 1 if in_b else 0
+                node = a
+            elif in_b:
+                node = b
+            else:
+                node = -1
+                break
+        if node < 0:
+            continue
+        slot = nn_i[node, NN_LEAF]
+        for t in range(leaf_i[slot, 0]):
+            u0 = leaf_p[slot, t, 0] - q0
+            u1 = leaf_p[slot, t, 1] - q1
+            dd = u0 * u0 + u1 * u1
+            out[m] = leaf_i[slot, 1 + t]
+            out_d[m] = dd
+            m += 1 if dd <= r2 else 0
     return m
 
 
@@ -478,7 +526,9 @@ def nn_within(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, s
     `r2`, their indices in ``out[:m]`` in the order the index holds them (the linear
     scan's when it fell back to scans), their squared distances in ``out_d[:m]``; returns
     m. For callers whose use of the set does not depend on its order (RRT*'s
-    choose-parent and rewire: `ncrrt.families.rrt_star`), which so skip the sort."""
+    choose-parent and rewire: `ncrrt.families.rrt_star`), which so skip the sort.
+    `out` and `out_d` must have room for every point of the index (the leaf scans
+    write each point they test and keep it by counting it)."""
     wrapped = period.shape[0] != 0
     m = 0
     if meta[2] != 0:
@@ -509,10 +559,9 @@ def nn_within(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, s
         slot = nn_i[node, NN_LEAF]
         for t in range(leaf_i[slot, 0]):
             dd = _leaf_d2(leaf_p, slot, t, q, period, wrapped)
-            if dd <= r2:
-                out[m] = leaf_i[slot, 1 + t]
-                out_d[m] = dd
-                m += 1
+            out[m] = leaf_i[slot, 1 + t]  # counted when within (`_within_flat`)
+            out_d[m] = dd
+            m += 1 if dd <= r2 else 0
     return m
 
 

@@ -448,17 +448,16 @@ def _make_insert(general: bool):
         c_min = rf[x_near, R_COST] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
         # choose-parent. The candidates: near nodes cheaper than x_near (near_d[a] is
         # pdist2(period, nodes[x], new), bit for bit), in cand, with their costs in cand_c
+        # (cost[x] >= c_min gives c >= c_min: the one test keeps the same ones). Written
+        # whatever the test says and kept by counting: a branch on the costs here is
+        # mispredicted often, and the costs' loads then wait for one another
         w = 0
         for a in range(m):
             x = near[a]
-            cx = rf[x, R_COST]
-            if x == x_near or cx >= c_min:  # cost[x] + a distance cannot be below c_min
-                continue
-            c = cx + math.sqrt(near_d[a])
-            if c < c_min:
-                cand[w] = x
-                cand_c[w] = c
-                w += 1
+            c = rf[x, R_COST] + math.sqrt(near_d[a])
+            cand[w] = x
+            cand_c[w] = c
+            w += 1 if (c < c_min) & (x != x_near) else 0
         # cheapest first (ties: the lower index, as the index-order pass kept the first);
         # x_near wins only when every cheaper one is blocked, as there
         while w > 0:
@@ -486,19 +485,30 @@ def _make_insert(general: bool):
         flat = tree.period.shape[0] == 0
         # rewire. The candidates (their cost would drop through i), packed at the front
         w = 0
-        for a in range(m):
-            x = near[a]
-            cx = rf[x, R_COST]
-            if x == parent or cx <= c_min:  # c_min + a distance cannot be below cost[x]
-                continue
-            # flat: |new - x|^2 is near_d[a] bit for bit (a negated difference squares the
-            # same); wrapped, the shortest way round is taken from new, as before
-            dd = near_d[a] if flat else pdist2(tree.period, tree.nodes[i], tree.nodes[x])
-            c = c_min + math.sqrt(dd)
-            if c < cx:
+        if flat:
+            # |new - x|^2 is near_d[a] bit for bit (a negated difference squares the
+            # same); cost[x] <= c_min gives c >= cost[x], so the one test keeps the same
+            # ones. Written whatever it says, kept by counting (as choose-parent); w <= a
+            for a in range(m):
+                x = near[a]
+                c = c_min + math.sqrt(near_d[a])
+                keep = (c < rf[x, R_COST]) & (x != parent)
                 near[w] = x
                 near_d[w] = c
-                w += 1
+                w += 1 if keep else 0
+        else:
+            for a in range(m):
+                x = near[a]
+                cx = rf[x, R_COST]
+                if x == parent or cx <= c_min:  # c_min + a distance cannot be below cost[x]
+                    continue
+                # the shortest way round is taken from new, as before
+                dd = pdist2(tree.period, tree.nodes[i], tree.nodes[x])
+                c = c_min + math.sqrt(dd)
+                if c < cx:
+                    near[w] = x
+                    near_d[w] = c
+                    w += 1
         for a in range(1, w):  # index order (a rewire lowers its subtree's costs)
             v = near[a]
             u = near_d[a]
