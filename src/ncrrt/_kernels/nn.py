@@ -1,7 +1,10 @@
 """Nearest neighbour: a bucket k-d tree with bounding boxes, grown one point at a time.
 
 The index is five arrays, so a call passes few array structs:
-``nn_i[node] = (split axis or -1 for a leaf, left child, right child, bucket)``,
+``nn_i[node] = (split axis or -1 for a leaf, left child, right child, bucket)``; a
+leaf's row also holds its bucket's count in place of the left child (`NN_COUNT`) and an
+inner node's its split value's bits in place of the bucket (`NN_SPLIT`, read through a
+float64 view of ``nn_i``), so a descent finds both in the row it has just read;
 ``nn_f[node] = (split value, bounding box lo[0..d), bounding box hi[0..d))``,
 ``leaf_i[bucket] = (count, point indices...)``, ``leaf_p[bucket, t]`` = coordinates of the
 bucket's t-th point, ``meta = (nodes used, buckets used, fallback to linear scan, points)``.
@@ -27,6 +30,8 @@ NN_AX = 0
 NN_LEFT = 1
 NN_RIGHT = 2
 NN_LEAF = 3
+NN_COUNT = NN_LEFT  # a leaf's row: its bucket's count (= leaf_i[bucket, 0])
+NN_SPLIT = NN_LEAF  # an inner node's row: its split value (= nn_f[node, 0]), as float64 bits
 
 
 @njit(**JIT_INLINE_NRT)
@@ -41,6 +46,7 @@ def nn_alloc(cap, d):
     meta = alloc.i64(1, 4, 0)[0]
     nn_i[0, NN_AX] = -1
     nn_i[0, NN_LEAF] = 0
+    nn_i[0, NN_COUNT] = 0
     leaf_i[0, 0] = 0
     meta[0] = 1
     meta[1] = 1
@@ -86,6 +92,7 @@ def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
         for j in range(d):
             leaf_p[slot, c, j] = p[j]
         leaf_i[slot, 0] = c + 1
+        nn_i[node, NN_COUNT] = c + 1
         return
     nl = meta[0]
     ns = meta[1]
@@ -148,6 +155,9 @@ def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
                 nn_f[tgt, 1 + d + j] = max(nn_f[tgt, 1 + d + j], x)
     leaf_i[slot, 0] = cl
     leaf_i[ns, 0] = cr
+    nn_i[ln, NN_COUNT] = cl
+    nn_i[rn, NN_COUNT] = cr
+    nn_i.view(np.float64)[node, NN_SPLIT] = split  # the bucket column is free now
 
 
 @njit(**JIT_NORC)
@@ -479,18 +489,31 @@ def _within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d):
 
 @njit(**JIT_LEAF)
 def _within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
-    """`_within_flat` on two axes: the same boxes and sums (axis 0 then axis 1), the
-    same order of the points found. The leaf scan writes every point and counts those
-    within (no branch on the distance); the descent pushes the far child's index
-    whether it is kept or not. Together about a third less time at 10^5 nodes than the
-    general body (`benchmarks/bench_rrt_star.py --part near`)."""
+    """`_within_flat` on two axes: the same set, with the same distances (the same sums,
+    axis 0 then axis 1), in the same order. Where the ball lies on one side of a node's
+    split it goes down that side reading only the node's row of ``nn_i`` (split axis,
+    value and children); only where the ball crosses the split does it read the
+    children's boxes (`_within_flat`'s test). A miss into ``nn_f`` after each row of
+    ``nn_i`` was a third of the query's time at 10^5 nodes, and the count of a leaf's
+    bucket read from ``leaf_i`` (now in the leaf's row) another fifth. The far side of a
+    split holds no point within: a point p there has |p[ax] - q[ax]| >= |split - q[ax]|
+    (rounding is monotone), so its squared distance is at least that of the split. The
+    leaf scan writes every point and counts those within (no branch on the distance)."""
+    split = nn_i.view(np.float64)
     m = 0
     stack[0, 0] = 0.0
     top = 1
     while top > 0:
         top -= 1
         node = int(stack[top, 0])
-        while nn_i[node, NN_AX] >= 0:
+        while True:
+            ax = nn_i[node, NN_AX]
+            if ax < 0:
+                break
+            t = (q0 if ax == 0 else q1) - split[node, NN_SPLIT]
+            if t * t > r2:  # the ball on one side: q's (points on the split go right)
+                node = nn_i[node, NN_RIGHT] if t >= 0.0 else nn_i[node, NN_LEFT]
+                continue
             a = nn_i[node, NN_LEFT]
             b = nn_i[node, NN_RIGHT]
             ta0 = max(nn_f[a, 1] - q0, 0.0, q0 - nn_f[a, 3])
@@ -510,7 +533,7 @@ def _within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
         if node < 0:
             continue
         slot = nn_i[node, NN_LEAF]
-        for t in range(leaf_i[slot, 0]):
+        for t in range(nn_i[node, NN_COUNT]):
             u0 = leaf_p[slot, t, 0] - q0
             u1 = leaf_p[slot, t, 1] - q1
             dd = u0 * u0 + u1 * u1
