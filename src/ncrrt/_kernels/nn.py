@@ -12,6 +12,11 @@ Distances are Euclidean on flat axes and the shortest way round on circular ones
 query's `period`, as in `ncrrt._kernels.world.pdist2`). Points are stored in canonical
 coordinates, so a box [a, b] on a circular axis is an arc, and its lower bound is the
 circular distance from the query to the nearer end of that arc (0 inside it).
+
+These kernels are compiled by numba into every caller (a move, a family's loop): the
+word is named here so that `ncrrt._config.fresh_cache`, which counts only the sources
+that mention it, drops the callers' cached code when this file changes (the callers
+read the layout above directly).
 """
 
 from __future__ import annotations
