@@ -142,6 +142,66 @@ def test_queries_after_the_index_fell_back_to_scans():
     assert out[:m].tolist() == sorted(ranked[:45])
 
 
+@given(st.integers(1, 400), st.integers(1, 4), st.integers(0, 2**32), st.booleans())
+def test_index_rows_hold_the_bucket_counts_and_split_values(n, d, seed, coarse):
+    """What the radius query reads from a row of nn_i: a leaf's count (NN_COUNT) is its
+    bucket's, an inner node's split value (NN_SPLIT, float64 bits) is nn_f's, after every
+    insertion (splits included)."""
+    rng = np.random.default_rng(seed)
+    pts, _, _, _ = random_points(rng, n, d, False, coarse)
+    nn_i, nn_f, leaf_i, leaf_p, meta = nn.nn_alloc(n + 2, d)
+    split = nn_i.view(np.float64)
+    for i in range(n):
+        nn.nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, pts[i].copy())
+        if meta[2] != 0:  # fell back to scans: the rows are no longer read
+            break
+        for node in range(meta[0]):
+            if nn_i[node, nn.NN_AX] < 0:
+                assert nn_i[node, nn.NN_COUNT] == leaf_i[nn_i[node, nn.NN_LEAF], 0]
+            else:
+                assert split[node, nn.NN_SPLIT] == nn_f[node, 0]
+    held = sorted(
+        int(leaf_i[nn_i[v, nn.NN_LEAF], 1 + t])
+        for v in range(meta[0])
+        if nn_i[v, nn.NN_AX] < 0
+        for t in range(nn_i[v, nn.NN_COUNT])
+    )
+    if meta[2] == 0:
+        assert held == list(range(n))  # every point in exactly one leaf
+
+
+@given(st.integers(2, 300), st.integers(0, 2**32), st.floats(0.0, 1.0))
+def test_cost_propagation_equals_a_plain_walk(n, seed, bushy):
+    """rrt-star's subtree cost update (lists walked side by side) gives each node below
+    the root its parent's cost plus its edge, bit for bit as a walk parents-first."""
+    from ncrrt.families.rrt_star import R_COST, R_ELEN, _link, _propagate
+
+    rng = np.random.default_rng(seed)
+    parents = [-1] + [
+        int(rng.integers(0, i)) if rng.random() < bushy else i - 1 for i in range(1, n)
+    ]
+    rec = np.full((n, 4), -1, dtype=np.int64)
+    rf = rec.view(np.float64)
+    order = rng.permutation(np.arange(1, n))  # children lists in any order
+    for i in order:
+        _link(rec, int(i), parents[i])
+    rf[:, R_ELEN] = rng.random(n) * 3.0
+    rf[:, R_COST] = np.nan
+    root = int(rng.integers(0, n))
+    rf[root, R_COST] = rng.random()
+    chain, chain_c = np.empty(n, dtype=np.int64), np.empty(n)
+    _propagate(rec, rf, chain, chain_c, root)
+    want = {root: rf[root, R_COST]}
+    for i in range(n):  # parents have lower indices: one pass in index order
+        if parents[i] in want and i != root:
+            want[i] = want[parents[i]] + rf[i, R_ELEN]
+    for i in range(n):
+        if i in want:
+            assert rf[i, R_COST] == want[i]
+        else:
+            assert math.isnan(rf[i, R_COST])  # not below root: untouched
+
+
 def test_sort_indices():
     rng = np.random.default_rng(3)
     for m in (0, 1, 2, 5, 17, 200):

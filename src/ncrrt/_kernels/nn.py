@@ -503,9 +503,12 @@ def _within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
     bucket read from ``leaf_i`` (now in the leaf's row) another fifth. The far side of a
     split holds no point within: a point p there has |p[ax] - q[ax]| >= |split - q[ax]|
     (rounding is monotone), so its squared distance is at least that of the split. The
+    leaves reached are noted first (in ``stack[:, 1]``) and scanned after the descent,
+    in the same order: their addresses are then all known, so their misses overlap. The
     leaf scan writes every point and counts those within (no branch on the distance)."""
     split = nn_i.view(np.float64)
     m = 0
+    n_leaves = 0  # the leaves to scan, in the order reached, in stack[:, 1]
     stack[0, 0] = 0.0
     top = 1
     while top > 0:
@@ -535,8 +538,11 @@ def _within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
             else:
                 node = -1
                 break
-        if node < 0:
-            continue
+        if node >= 0:
+            stack[n_leaves, 1] = node
+            n_leaves += 1
+    for k in range(n_leaves):  # the leaves' scans, their addresses all known by now
+        node = int(stack[k, 1])
         slot = nn_i[node, NN_LEAF]
         for t in range(nn_i[node, NN_COUNT]):
             u0 = leaf_p[slot, t, 0] - q0

@@ -245,23 +245,39 @@ def _unlink(rec, i, parent):
 
 
 @njit(**JIT_RECORD)
-def _propagate(rec, rf, stack, root):
-    """cost[v] = cost[parent v] + elen[v] for every node below `root`, parents first
-    (each child's cost is written as its parent's children are walked, so a node is
-    visited once, and one without children is never stacked); `stack` int64 scratch."""
-    stack[0] = root
-    top = 1
-    while top > 0:
-        top -= 1
-        v = stack[top]
-        cv = rf[v, R_COST]
-        c = rec[v, R_FIRST]
-        while c >= 0:
-            rf[c, R_COST] = cv + rf[c, R_ELEN]
-            if rec[c, R_FIRST] >= 0:
-                stack[top] = c
-                top += 1
-            c = rec[c, R_NEXT]
+def _propagate(rec, rf, chain, chain_c, root):
+    """cost[v] = cost[parent v] + elen[v] for every node below `root`, each node's cost
+    written before its children's. The children lists are walked side by side, one step
+    of each list in turn: a step is a cache miss into `rec` at 10^5 nodes, and one list's
+    next step waits for its last, but the lists' steps do not wait for one another (the
+    depth-first walk took them one list at a time). ``chain[k]`` is a list's next node
+    and ``chain_c[k]`` its parent's cost (int64 and float64 scratch, at most one entry
+    per node that has children). The same sums, so the same costs bit for bit."""
+    first = rec[root, R_FIRST]
+    if first < 0:
+        return
+    chain[0] = first
+    chain_c[0] = rf[root, R_COST]
+    w = 1
+    while w > 0:
+        k = 0
+        while k < w:
+            c = chain[k]
+            cc = chain_c[k] + rf[c, R_ELEN]
+            rf[c, R_COST] = cc
+            f = rec[c, R_FIRST]
+            nx = rec[c, R_NEXT]
+            if f >= 0:  # c's children: a list of their own, walked from this round on
+                chain[w] = f
+                chain_c[w] = cc
+                w += 1
+            if nx >= 0:
+                chain[k] = nx
+                k += 1
+            else:  # this list is done: the last one takes its place
+                w -= 1
+                chain[k] = chain[w]
+                chain_c[k] = chain_c[w]
 
 
 @njit(**JIT_RECORD)
@@ -375,7 +391,8 @@ def _make_insert(general: bool):
         node's cost, edge length and children links (`R_COST`, ...); `stack`: int64[cap]
         scratch for the subtree cost update;
         `near`, `near_d`: int64[cap], float64[cap] scratch for the near set; `cand`,
-        `cand_c`: the same for choose-parent's candidates and their costs; `gamma`,
+        `cand_c`: the same for choose-parent's candidates and their costs (then, with
+        `stack`, `_propagate`'s lists as it rewires); `gamma`,
         `k_rrt`: the resolved constants; `mode`: 0 radius, 1 k-nearest; `scan`: find the
         near set by a linear scan instead of the k-d index. Returns (index of the new node
         or -1, REACHED when it lies on `target` else ADVANCED / 0).
@@ -528,7 +545,7 @@ def _make_insert(general: bool):
                 _link(rec, x, i)
                 rf[x, R_COST] = c
                 rf[x, R_ELEN] = _edge(tree, x)
-                _propagate(rec, rf, stack, x)
+                _propagate(rec, rf, stack, cand_c, x)
         return i, rc
 
     return insert
@@ -641,7 +658,7 @@ def _make_loop(kind: int):
         rf[0, R_COST] = 0.0
         for i in range(1, n):
             rf[i, R_ELEN] = _edge(tree, i)
-        _propagate(rec, rf, stack, 0)
+        _propagate(rec, rf, stack, cand_c, 0)
         if kind == CAR:  # curve costs
             car_star_costs(world, tree, rf[:, R_COST], rec[:, R_FIRST], rec[:, R_NEXT], stack)
         n_goals = 0
