@@ -1,7 +1,8 @@
 """RRT* per iteration as the tree grows, and Informed RRT* against RRT* (issue 22).
 
 Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
-                  [--part iterations|anytime|all] [--seeds N] [--ompl]
+                  [--part iterations|near|anytime|all] [--seeds N] [--ompl]
+                  [--against OTHER/src]
 
 1. Per iteration at 10^3, 10^4 and 10^5 nodes, on an open 500 x 500 map and on the
    paper's scenarios S1-S4: rrt-star (near sets from the k-d index, the default),
@@ -12,7 +13,11 @@ Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
    the map is the scenario's. The figure at N nodes is the marginal cost of the
    iterations that grow the tree from N/2 to N nodes: (t(K_N) - t(K_N/2)) / (K_N - K_N/2),
    each t the least of `repeats` runs of the same seed (the first K_N/2 iterations of
-   the longer run are the shorter run), K the iterations that reach that tree size.
+   the longer run are the shorter run; the runs of K_N and K_N/2 alternate, so both
+   minima see the same spells of load), K the iterations that reach that tree size.
+   ``--against SRC`` runs each of these runs a second time right after, with the source
+   tree SRC (a worker process of this script, its own compile cache), and prints its
+   rows beside this tree's: a before/after measured in one run.
    Times are the CPU time of the ``plan()`` call (its fixed costs cancel in the
    difference; wall time on a machine shared with other jobs swings by more than the
    differences measured). Printed: microseconds per
@@ -44,7 +49,7 @@ Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
    benchmarks/bench_maps.py, random queries planned with the library's defaults, each
    solved path smoothed and re-checked exactly, as in 4.
 
---quick: repeats 5 (2 at 10^5 nodes), 5 seeds; --full: repeats 9, the scan up to 10^5
+--quick: repeats 5 (3 at 10^5 nodes), 5 seeds; --full: repeats 9, the scan up to 10^5
 nodes, 20 seeds. The machine's load shows in every figure: compare ratios measured in
 one run, not figures of different runs.
 """
@@ -100,43 +105,125 @@ def iterations_for(blocked, start, goal, planner, n, kw) -> int:
     return k
 
 
-def timed(blocked, start, goal, planner, k, kw, repeats) -> tuple[float, int]:
-    """Least CPU seconds of this thread over `repeats` identical runs (CPU time, not wall
-    time: on a shared machine a run is descheduled at random; the least, since other
-    jobs only ever add to it, through the caches they share) and the tree size."""
-    ts, nodes = [], 0
-    for _ in range(repeats):
+class Against:
+    """The same runs with another source tree (``--against SRC``), in a worker process
+    of this script (``--worker``: SRC first on PYTHONPATH, its own compile cache under
+    the user's, so the two builds never share compiled code), one run at a time, so its
+    runs and this process's alternate."""
+
+    def __init__(self, src: str) -> None:
+        import os
+        import subprocess
+        import sys
+        import tempfile
+
+        from ncrrt._config import cache_root
+
+        env = dict(os.environ, PYTHONPATH=os.path.abspath(src))
+        env["NCRRT_CACHE_DIR"] = os.path.join(cache_root() or tempfile.mkdtemp(), "against")
+        self.src = src
+        self.proc = subprocess.Popen(
+            [sys.executable, os.path.abspath(__file__), "--worker"],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            text=True,
+            env=env,
+        )
+
+    def run(self, map_index: int, planner: str, k: int, kw: dict) -> tuple[float, int]:
+        """CPU seconds of one run in the worker, and its tree size."""
+        import json
+
+        assert self.proc.stdin is not None and self.proc.stdout is not None
+        self.proc.stdin.write(json.dumps([map_index, planner, k, kw]) + "\n")
+        self.proc.stdin.flush()
+        t, nodes = json.loads(self.proc.stdout.readline())
+        return t, nodes
+
+    def close(self) -> None:
+        assert self.proc.stdin is not None
+        self.proc.stdin.close()
+        self.proc.wait()
+
+
+def worker() -> None:
+    """``--worker``: read [map index, planner, iterations, params] lines, run each (the
+    goal sealed, seed 0) and write [CPU seconds, tree size]."""
+    import json
+    import sys
+
+    all_maps = maps()
+    for line in sys.stdin:
+        mi, planner, k, kw = json.loads(line)
+        _, blocked, start, goal = all_maps[mi]
         t0 = time.thread_time()
         r = run(blocked, start, goal, planner, k, **kw)
-        ts.append(time.thread_time() - t0)
-        assert not r.success  # the goal is sealed
-        nodes = len(r.nodes)
-    return min(ts), nodes
+        t = time.thread_time() - t0
+        print(json.dumps([t, len(r.nodes)]), flush=True)
 
 
-def per_iteration(quick: bool) -> None:
+def timed_pair(mi, blocked, start, goal, planner, k_hi, k_lo, kw, repeats, against):
+    """Least CPU seconds of this thread over `repeats` identical runs of k_hi and of k_lo
+    iterations (CPU time, not wall time: on a shared machine a run is descheduled at
+    random; the least, since other jobs only ever add to it, through the caches they
+    share), their runs alternated (hi, lo, hi, ...) so
+    that both minima see the same spells of load; with `against`, each of its runs right
+    after this process's same run. Returns {side: (t_hi, t_lo, tree size at k_hi)}, side
+    "this" and, with `against`, "against"."""
+    best = {"this": [math.inf, math.inf, 0]}
+    if against is not None:
+        best["against"] = [math.inf, math.inf, 0]
+        against.run(mi, planner, 10, kw)  # compiles the variant there
+    for _ in range(repeats):
+        for slot, k in ((0, k_hi), (1, k_lo)):
+            t0 = time.thread_time()
+            r = run(blocked, start, goal, planner, k, **kw)
+            t = time.thread_time() - t0
+            assert not r.success  # the goal is sealed
+            b = best["this"]
+            b[slot] = min(b[slot], t)
+            if slot == 0:
+                b[2] = len(r.nodes)
+            if against is not None:
+                t, nodes = against.run(mi, planner, k, kw)
+                b = best["against"]
+                b[slot] = min(b[slot], t)
+                if slot == 0:
+                    b[2] = nodes
+    return {side: tuple(v) for side, v in best.items()}
+
+
+def per_iteration(quick: bool, against_src: str | None = None) -> None:
     repeats = 5 if quick else 9
     variants = [
         ("rrt-basic", "rrt-basic", {}),
         ("rrt-star (kd)", "rrt-star", {"near": "kd"}),
         ("rrt-star (scan)", "rrt-star", {"near": "scan"}),
     ]
+    against = Against(against_src) if against_src else None
+    sides = ("this", "against") if against else ("this",)
     print("## Per iteration (us), marginal over the growth from N/2 to N nodes\n")
     print("Goal sealed in (no run succeeds); rrt-star with its defaults (rewire='radius').\n")
+    if against:
+        print(
+            f"Each run alternated with the same run of the source tree {against_src} "
+            "(rows marked 'against'; its own rrt-basic for its ratios).\n"
+        )
     head = " | ".join(f"{n:,} nodes" for n in SIZES)
     print(f"| map | planner | {head} | growth 10^3 -> 10^5 | vs rrt-basic at each size |")
     print("|---|---|" + "---|" * len(SIZES) + "---|---|")
     ks: dict[tuple, int] = {}
-    for name, blocked, start, goal in maps():
-        base: dict[int, float] = {}
+    for mi, (name, blocked, start, goal) in enumerate(maps()):
+        base: dict[str, dict[int, float]] = {}
         for label, planner, kw in variants:
-            cells = []
-            us: dict[int, float] = {}
+            cells: dict[str, list[str]] = {side: [] for side in sides}
+            us: dict[str, dict[int, float]] = {side: {} for side in sides}
             for n in SIZES:
                 if label.endswith("(scan)") and quick and n > 10_000:
-                    cells.append("-")
+                    for side in sides:
+                        cells[side].append("-")
                     continue
-                reps = repeats if n < 100_000 or not quick else 2
+                reps = repeats if n < 100_000 or not quick else 3
                 # kd and scan grow the same tree: their iteration counts are shared
                 for size in (n, n // 2):
                     if (name, planner, size) not in ks:
@@ -144,18 +231,23 @@ def per_iteration(quick: bool) -> None:
                             blocked, start, goal, planner, size, kw
                         )
                 k_hi, k_lo = ks[name, planner, n], ks[name, planner, n // 2]
-                t_hi, n_hi = timed(blocked, start, goal, planner, k_hi, kw, reps)
-                t_lo, _ = timed(blocked, start, goal, planner, k_lo, kw, reps)
-                v = 1e6 * (t_hi - t_lo) / max(k_hi - k_lo, 1)
-                us[n] = v
-                cells.append(f"{v:.2f} (n={n_hi:,})")
+                got = timed_pair(mi, blocked, start, goal, planner, k_hi, k_lo, kw, reps, against)
+                for side, (t_hi, t_lo, n_hi) in got.items():
+                    v = 1e6 * (t_hi - t_lo) / max(k_hi - k_lo, 1)
+                    us[side][n] = v
+                    cells[side].append(f"{v:.2f} (n={n_hi:,})")
             if planner == "rrt-basic":
                 base = us
-            growth = f"{us[SIZES[-1]] / us[SIZES[0]]:.2f}x" if SIZES[-1] in us else "-"
-            ratios = ", ".join(
-                f"{us[n] / base[n]:.1f}x" for n in SIZES if n in us and n in base and base[n] > 0
-            )
-            print(f"| {name} | {label} | {' | '.join(cells)} | {growth} | {ratios} |")
+            for side in sides:
+                u, b = us[side], base.get(side, {})
+                growth = f"{u[SIZES[-1]] / u[SIZES[0]]:.2f}x" if SIZES[-1] in u else "-"
+                ratios = ", ".join(
+                    f"{u[n] / b[n]:.1f}x" for n in SIZES if n in u and n in b and b[n] > 0
+                )
+                tag = label if side == "this" else f"{label}, against"
+                print(f"| {name} | {tag} | {' | '.join(cells[side])} | {growth} | {ratios} |")
+    if against:
+        against.close()
     print(
         f"\nlog(10^5) / log(10^3) = {math.log(1e5) / math.log(1e3):.2f}: a cost growing "
         "logarithmically with the nodes grows about this much; linearly, 100x."
@@ -529,13 +621,24 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=None, help="seeds of the anytime part")
     ap.add_argument("--queries", type=int, default=None, help="queries per map (smoothing-maps)")
     ap.add_argument("--ompl", action="store_true", help="also OMPL's planners (import ompl)")
+    ap.add_argument(
+        "--against",
+        metavar="SRC",
+        default=None,
+        help="iterations part: alternate every run with the same run of another source "
+        "tree (its src folder), and print its rows too",
+    )
+    ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     a = ap.parse_args()
+    if a.worker:
+        worker()
+        return
     quick = not a.full
     seeds = a.seeds or (5 if quick else 20)
     ncrrt.plan(np.zeros((8, 8), dtype=bool), (1, 1), (6, 6), planner="rrt-star", seed=0)
     ncrrt.plan(np.zeros((8, 8), dtype=bool), (1, 1), (6, 6), planner="rrt-basic", seed=0)
     if a.part in ("iterations", "all"):
-        per_iteration(quick)
+        per_iteration(quick, a.against)
     if a.part in ("near", "all"):
         near_cost()
     if a.part in ("budget", "all"):
