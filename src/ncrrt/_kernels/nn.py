@@ -1,7 +1,10 @@
 """Nearest neighbour: a bucket k-d tree with bounding boxes, grown one point at a time.
 
 The index is five arrays, so a call passes few array structs:
-``nn_i[node] = (split axis or -1 for a leaf, left child, right child, bucket)``,
+``nn_i[node] = (split axis or -1 for a leaf, left child, right child, bucket)``; a
+leaf's row also holds its bucket's count in place of the left child (`NN_COUNT`) and an
+inner node's its split value's bits in place of the bucket (`NN_SPLIT`, read through a
+float64 view of ``nn_i``), so a descent finds both in the row it has just read;
 ``nn_f[node] = (split value, bounding box lo[0..d), bounding box hi[0..d))``,
 ``leaf_i[bucket] = (count, point indices...)``, ``leaf_p[bucket, t]`` = coordinates of the
 bucket's t-th point, ``meta = (nodes used, buckets used, fallback to linear scan, points)``.
@@ -9,6 +12,11 @@ Distances are Euclidean on flat axes and the shortest way round on circular ones
 query's `period`, as in `ncrrt._kernels.world.pdist2`). Points are stored in canonical
 coordinates, so a box [a, b] on a circular axis is an arc, and its lower bound is the
 circular distance from the query to the nearer end of that arc (0 inside it).
+
+These kernels are compiled by numba into every caller (a move, a family's loop): the
+word is named here so that `ncrrt._config.fresh_cache`, which counts only the sources
+that mention it, drops the callers' cached code when this file changes (the callers
+read the layout above directly).
 """
 
 from __future__ import annotations
@@ -27,6 +35,8 @@ NN_AX = 0
 NN_LEFT = 1
 NN_RIGHT = 2
 NN_LEAF = 3
+NN_COUNT = NN_LEFT  # a leaf's row: its bucket's count (= leaf_i[bucket, 0])
+NN_SPLIT = NN_LEAF  # an inner node's row: its split value (= nn_f[node, 0]), as float64 bits
 
 
 @njit(**JIT_INLINE_NRT)
@@ -41,6 +51,7 @@ def nn_alloc(cap, d):
     meta = alloc.i64(1, 4, 0)[0]
     nn_i[0, NN_AX] = -1
     nn_i[0, NN_LEAF] = 0
+    nn_i[0, NN_COUNT] = 0
     leaf_i[0, 0] = 0
     meta[0] = 1
     meta[1] = 1
@@ -86,6 +97,7 @@ def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
         for j in range(d):
             leaf_p[slot, c, j] = p[j]
         leaf_i[slot, 0] = c + 1
+        nn_i[node, NN_COUNT] = c + 1
         return
     nl = meta[0]
     ns = meta[1]
@@ -148,6 +160,9 @@ def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
                 nn_f[tgt, 1 + d + j] = max(nn_f[tgt, 1 + d + j], x)
     leaf_i[slot, 0] = cl
     leaf_i[ns, 0] = cr
+    nn_i[ln, NN_COUNT] = cl
+    nn_i[rn, NN_COUNT] = cr
+    nn_i.view(np.float64)[node, NN_SPLIT] = split  # the bucket column is free now
 
 
 @njit(**JIT_NORC)
@@ -428,7 +443,10 @@ def _within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d):
     """`nn_within` on flat axes, its distances written out here (the same sums, in the
     same order, as `_box_d2` and `_leaf_d2`: the helpers, called per box and per point,
     were most of the query's time). A child's box is tested when its parent is taken
-    off the stack; the nearer child is descended at once."""
+    off the stack; the nearer child is descended at once. Two axes (every grid) have a
+    body of their own, unrolled (`_within_2d`)."""
+    if q.shape[0] == 2:
+        return _within_2d(nn_i, nn_f, leaf_i, leaf_p, q[0], q[1], r2, stack, out, out_d)
     d = q.shape[0]
     m = 0
     stack[0, 0] = 0.0
@@ -465,10 +483,74 @@ def _within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d):
             for j in range(d):
                 u = leaf_p[slot, t, j] - q[j]
                 dd += u * u
-            if dd <= r2:
-                out[m] = leaf_i[slot, 1 + t]
-                out_d[m] = dd
-                m += 1
+            # written whatever dd is, kept by counting it: a branch here is mispredicted
+            # about every other point (half the points tested are in the ball); the
+            # slot written lies below the points tested so far, within `out`
+            out[m] = leaf_i[slot, 1 + t]
+            out_d[m] = dd
+            m += 1 if dd <= r2 else 0
+    return m
+
+
+@njit(**JIT_LEAF)
+def _within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
+    """`_within_flat` on two axes: the same set, with the same distances (the same sums,
+    axis 0 then axis 1), in the same order. Where the ball lies on one side of a node's
+    split it goes down that side reading only the node's row of ``nn_i`` (split axis,
+    value and children); only where the ball crosses the split does it read the
+    children's boxes (`_within_flat`'s test). A miss into ``nn_f`` after each row of
+    ``nn_i`` was a third of the query's time at 10^5 nodes, and the count of a leaf's
+    bucket read from ``leaf_i`` (now in the leaf's row) another fifth. The far side of a
+    split holds no point within: a point p there has |p[ax] - q[ax]| >= |split - q[ax]|
+    (rounding is monotone), so its squared distance is at least that of the split. The
+    leaves reached are noted first (in ``stack[:, 1]``) and scanned after the descent,
+    in the same order: their addresses are then all known, so their misses overlap. The
+    leaf scan writes every point and counts those within (no branch on the distance)."""
+    split = nn_i.view(np.float64)
+    m = 0
+    n_leaves = 0  # the leaves to scan, in the order reached, in stack[:, 1]
+    stack[0, 0] = 0.0
+    top = 1
+    while top > 0:
+        top -= 1
+        node = int(stack[top, 0])
+        while True:
+            ax = nn_i[node, NN_AX]
+            if ax < 0:
+                break
+            t = (q0 if ax == 0 else q1) - split[node, NN_SPLIT]
+            if t * t > r2:  # the ball on one side: q's (points on the split go right)
+                node = nn_i[node, NN_RIGHT] if t >= 0.0 else nn_i[node, NN_LEFT]
+                continue
+            a = nn_i[node, NN_LEFT]
+            b = nn_i[node, NN_RIGHT]
+            ta0 = max(nn_f[a, 1] - q0, 0.0, q0 - nn_f[a, 3])
+            ta1 = max(nn_f[a, 2] - q1, 0.0, q1 - nn_f[a, 4])
+            tb0 = max(nn_f[b, 1] - q0, 0.0, q0 - nn_f[b, 3])
+            tb1 = max(nn_f[b, 2] - q1, 0.0, q1 - nn_f[b, 4])
+            in_b = tb0 * tb0 + tb1 * tb1 <= r2
+            if ta0 * ta0 + ta1 * ta1 <= r2:
+                stack[top, 0] = b
+                top += 1 if in_b else 0
+                node = a
+            elif in_b:
+                node = b
+            else:
+                node = -1
+                break
+        if node >= 0:
+            stack[n_leaves, 1] = node
+            n_leaves += 1
+    for k in range(n_leaves):  # the leaves' scans, their addresses all known by now
+        node = int(stack[k, 1])
+        slot = nn_i[node, NN_LEAF]
+        for t in range(nn_i[node, NN_COUNT]):
+            u0 = leaf_p[slot, t, 0] - q0
+            u1 = leaf_p[slot, t, 1] - q1
+            dd = u0 * u0 + u1 * u1
+            out[m] = leaf_i[slot, 1 + t]
+            out_d[m] = dd
+            m += 1 if dd <= r2 else 0
     return m
 
 
@@ -478,7 +560,9 @@ def nn_within(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, s
     `r2`, their indices in ``out[:m]`` in the order the index holds them (the linear
     scan's when it fell back to scans), their squared distances in ``out_d[:m]``; returns
     m. For callers whose use of the set does not depend on its order (RRT*'s
-    choose-parent and rewire: `ncrrt.families.rrt_star`), which so skip the sort."""
+    choose-parent and rewire: `ncrrt.families.rrt_star`), which so skip the sort.
+    `out` and `out_d` must have room for every point of the index (the leaf scans
+    write each point they test and keep it by counting it)."""
     wrapped = period.shape[0] != 0
     m = 0
     if meta[2] != 0:
@@ -509,10 +593,9 @@ def nn_within(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, s
         slot = nn_i[node, NN_LEAF]
         for t in range(leaf_i[slot, 0]):
             dd = _leaf_d2(leaf_p, slot, t, q, period, wrapped)
-            if dd <= r2:
-                out[m] = leaf_i[slot, 1 + t]
-                out_d[m] = dd
-                m += 1
+            out[m] = leaf_i[slot, 1 + t]  # counted when within (`_within_flat`)
+            out_d[m] = dd
+            m += 1 if dd <= r2 else 0
     return m
 
 
