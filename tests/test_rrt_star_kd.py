@@ -5,6 +5,7 @@ RRT*'s cost threshold and its time budget."""
 import math
 import pickle
 
+import numba
 import numpy as np
 import pytest
 from hypothesis import given
@@ -12,7 +13,7 @@ from hypothesis import strategies as st
 
 import ncrrt
 from ncrrt._kernels import nn
-from ncrrt.families.rrt_star import FIRST_SOLUTION
+from ncrrt.families.rrt_star import FIRST_SOLUTION, R_COST, R_ELEN, _link, _propagate
 
 from .test_kernels import SLIT_GOAL, SLIT_START, slit_map
 
@@ -170,12 +171,21 @@ def test_index_rows_hold_the_bucket_counts_and_split_values(n, d, seed, coarse):
         assert held == list(range(n))  # every point in exactly one leaf
 
 
+@numba.njit
+def _link_node(rec, i, parent):
+    """rrt-star's `_link`, a helper only compiled code calls, called from here."""
+    _link(rec, i, parent)
+
+
+@numba.njit
+def _propagate_from(rec, rf, chain, chain_c, root):
+    _propagate(rec, rf, chain, chain_c, root)
+
+
 @given(st.integers(2, 300), st.integers(0, 2**32), st.floats(0.0, 1.0))
 def test_cost_propagation_equals_a_plain_walk(n, seed, bushy):
     """rrt-star's subtree cost update (lists walked side by side) gives each node below
     the root its parent's cost plus its edge, bit for bit as a walk parents-first."""
-    from ncrrt.families.rrt_star import R_COST, R_ELEN, _link, _propagate
-
     rng = np.random.default_rng(seed)
     parents = [-1] + [
         int(rng.integers(0, i)) if rng.random() < bushy else i - 1 for i in range(1, n)
@@ -184,13 +194,13 @@ def test_cost_propagation_equals_a_plain_walk(n, seed, bushy):
     rf = rec.view(np.float64)
     order = rng.permutation(np.arange(1, n))  # children lists in any order
     for i in order:
-        _link(rec, int(i), parents[i])
+        _link_node(rec, int(i), parents[i])
     rf[:, R_ELEN] = rng.random(n) * 3.0
     rf[:, R_COST] = np.nan
     root = int(rng.integers(0, n))
     rf[root, R_COST] = rng.random()
     chain, chain_c = np.empty(n, dtype=np.int64), np.empty(n)
-    _propagate(rec, rf, chain, chain_c, root)
+    _propagate_from(rec, rf, chain, chain_c, root)
     want = {root: rf[root, R_COST]}
     for i in range(n):  # parents have lower indices: one pass in index order
         if parents[i] in want and i != root:
