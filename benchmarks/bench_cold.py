@@ -11,7 +11,11 @@ Every figure is the CPU time (user + sys) of a fresh process with an empty numba
 - first plan: `ncrrt plan --planner rrt-basic` on the demo map;
 - each built-in planner after rrt-basic in the same process (`--planners` each);
 - all built-in planners planned once in one process;
-- the same first plan in a second process on the warm cache (what it compiles: nothing).
+- the same first plan in a second process on the warm cache (what it compiles: nothing);
+- docs/EXTENDING.md's user sampler (``my-bridge-rrt``) and user family (``greedy-rrt``),
+  each planned once after rrt-basic in one process, written to module files as a user's
+  script would be; then the same in a second process on that cache (user code is cached
+  like the built-ins).
 
 `--src` takes one or more source folders (``src`` of a checkout) and runs every case
 with each of them on PYTHONPATH, alternated, so two versions are measured in one run.
@@ -41,6 +45,38 @@ for name in sys.argv[1:]:
     ncrrt.plan(m, (60, 250), (440, 250), planner=name, seed=0)
     print(name, cpu() - c0)
 """
+
+
+_USER = """
+import resource, sys
+sys.path.insert(0, sys.argv[1])
+import ncrrt
+m = ncrrt.demo_map()
+def cpu():
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+ncrrt.plan(m, (60, 250), (440, 250), planner="rrt-basic", seed=0)
+c0 = cpu()
+import docs_sampler
+ncrrt.plan(m, (60, 250), (440, 250), planner="my-bridge-rrt", seed=0)
+print("sampler", cpu() - c0)
+c0 = cpu()
+import docs_family  # it registers the family and plans with it once
+print("family", cpu() - c0)
+"""
+
+
+def _docs_modules(folder: str) -> None:
+    """EXTENDING.md's user sampler (its second example) and user family (its fourth) as
+    module files in `folder`, as a user's script holds them."""
+    import re
+
+    doc = os.path.join(HERE, os.pardir, "docs", "EXTENDING.md")
+    with open(doc, encoding="utf-8") as f:
+        blocks = re.findall(r"```python\n(.*?)```", f.read(), flags=re.S)
+    for name, block in (("docs_sampler", blocks[1]), ("docs_family", blocks[3])):
+        with open(os.path.join(folder, name + ".py"), "w", encoding="utf-8") as f:
+            f.write(block)
 
 
 def _cpu_of(cmd: list[str], env: dict, cwd: str) -> tuple[float, str]:
@@ -102,6 +138,15 @@ def main() -> None:
                 for line in out.splitlines():
                     name, value = line.split()
                     add(src, f"then {name}, same process", float(value))
+            with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as mod:
+                _docs_modules(mod)
+                for when in ("", ", second process"):
+                    _, out = _cpu_of([sys.executable, "-c", _USER, mod], _env(src, cache), tmp)
+                    for line in out.splitlines():  # the family's example prints too
+                        name, *value = line.split()
+                        if name in ("sampler", "family") and len(value) == 1:
+                            label = f"the docs' user {name} after rrt-basic{when}"
+                            add(src, label, float(value[0]))
             if not args.no_all:
                 with tempfile.TemporaryDirectory() as cache:
                     names = builtin_planners(src)
