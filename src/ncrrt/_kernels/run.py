@@ -260,6 +260,12 @@ def record(run, k, slot, outcome):
     run.trace_c[i, 1] = run.info[1]
 
 
+@njit(**JIT_INLINE)
+def _which(run, tree):
+    """A move's tree argument: 0 for ``run.tree``, 1 for ``run.tree2`` (by handle)."""
+    return 0 if tree.hself[0] == run.tree.hself[0] else 1
+
+
 @njit(**JIT_RECORD)
 def draw_target(run, tree, k):
     """Draw iteration `k`'s target into ``run.target`` for growing `tree`.
@@ -269,7 +275,7 @@ def draw_target(run, tree, k):
     a sampler found no free point and the run must stop. ``run.info`` gets what the
     sampler kept for the trace. In the frame's move (`schedule.schedule_draw`).
     """
-    which = 0 if tree.hself[0] == run.tree.hself[0] else 1
+    which = _which(run, tree)
     r = _call_frame(run.world.link[LK_FRAME], (run.world.link[LK_RUN], FR_DRAW, which, k))
     return r >> _OUTCOME_BITS, (r & ((1 << _OUTCOME_BITS) - 1)) - 1
 
@@ -377,7 +383,7 @@ def reach_goal_check(run, tree):
     satisfies the goal; (-1, True) when the goal step EXTENDs from the node nearest the
     goal (``tree.meta[T_BEST]``) toward ``run.goal``, success when Reached; else
     (-1, False). A move (`_reach_goal_check`)."""
-    which = 0 if tree.hself[0] == run.tree.hself[0] else 1
+    which = _which(run, tree)
     r = _call_frame(run.world.link[LK_FRAME], (run.world.link[LK_RUN], FR_GOAL_CHECK, which, 0))
     return r // 2 - 1, (r & 1) == 1
 
@@ -485,7 +491,7 @@ def _loop_begin_move(run_type):
 
 def _two_tree_begin_move(run_type):
     @stable_cfunc(_BEGIN_SIG, "_two_tree_begin_move|" + str(run_type), CFUNC_MOVE)
-    def two_tree_begin_move(rh, _which):
+    def two_tree_begin_move(rh, _unused):
         status, _, _ = _two_tree_begin(deref(rh, run_type))
         return status
 
@@ -519,7 +525,7 @@ def loop_begin(run, tree):
     `tree_start`), start the clock, and return (status, goal node): (EXACT_SOLUTION, its
     index) when a node already satisfies the goal (start == goal, a start inside the
     goal region), else (TIMEOUT, -1)."""
-    which = 0 if tree.hself[0] == run.tree.hself[0] else 1
+    which = _which(run, tree)
     r = _call_begin(run.world.link[LK_LOOP_BEGIN], (run.world.link[LK_RUN], which))
     return r & 15, (r >> 4) - 1
 
