@@ -600,7 +600,8 @@ def _result(
     """The `PlanResult` of a finished run: the status, the trees and the path copied out,
     the counters by name, the family's extras and the trace."""
     out, path, length, n, n2 = res[:5]
-    status = int(out[O_STATUS])
+    outs = out.tolist()
+    status = outs[O_STATUS]
     if status < 0:
         raise InputError(
             f"planner {pl.name}: family {pl.family.name}'s loop did not call loop_end "
@@ -622,9 +623,13 @@ def _result(
     extras: dict[str, Any] = {}
     if pl.family.anytime:  # the family's trace of best costs: (time s, iteration, cost)
         extras["progress"] = res[5]
-    iterations = int(out[O_ITERATIONS])
+    iterations = outs[O_ITERATIONS]
     if run.ip[L_RECORD]:
         extras.update(_trace(prep, run, iterations))
+    if two:
+        nodes2, parents2 = run.nodes2[:n2].copy(), run.parents2[:n2].copy()
+    else:  # a one-tree run: no second tree (read-only empties, shared)
+        nodes2, parents2 = _no_tree(run.nodes.shape[1])
     result = PlanResult._fresh(
         success=success,
         status=_STATUS[status],
@@ -633,8 +638,8 @@ def _result(
         iterations=iterations,
         nodes=run.nodes[:n].copy(),
         parents=run.parents[:n].copy(),
-        nodes2=run.nodes2[: n2 if two else 0].copy(),
-        parents2=run.parents2[: n2 if two else 0].copy(),
+        nodes2=nodes2,
+        parents2=parents2,
         time_s=elapsed,
         counts=dict(zip(codes.COUNT_NAMES, run.counts.tolist(), strict=True)),
         seed=seed,
@@ -642,9 +647,9 @@ def _result(
         params=p,
         start=query.start,
         goal=query.goal,
-        stop_reason=None if success else _STOPS[int(out[O_STOP])],
+        stop_reason=None if success else _STOPS[outs[O_STOP]],
         space=sp,
-        goal_node=int(out[O_GOAL_NODE]),
+        goal_node=outs[O_GOAL_NODE],
         rng_state=run.rng,
         goal_region=query.resolved,
         extras=extras,
@@ -652,6 +657,20 @@ def _result(
     if approximate and status == codes.TIMEOUT and n > 0:
         result = _approximate(result)
     return result
+
+
+def _no_tree(d: int) -> tuple[np.ndarray, np.ndarray]:
+    """The empty second tree of a one-tree run's result: read-only, shared per dimension."""
+    got = _NO_TREE.get(d)
+    if got is None:
+        got = (np.empty((0, d)), np.empty(0, dtype=np.int64))
+        for a in got:
+            a.setflags(write=False)
+        got = _NO_TREE.setdefault(d, got)
+    return got
+
+
+_NO_TREE: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
 
 def _trace(prep: _Prepared, run: RunArgs, iterations: int) -> dict[str, np.ndarray]:
