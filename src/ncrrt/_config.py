@@ -62,6 +62,9 @@ CFUNC_MOVE = {**CFUNC, "_nrt": False}
 # C wrappers numba would otherwise generate for each: less code to compile at a cold start.
 JIT_INNER = {**JIT_NORC, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 
+# Kernels called from Python alone (a grid search's entry): the CPython wrapper, no C one.
+JIT_PY = {**JIT_NORC, "no_cfunc_wrapper": True}
+
 # Leaf helpers of scalars and small arrays: compiled once each and left to LLVM to inline
 # (numba IR inlining copies the callee's IR at every call site, a large share of compile).
 JIT_LEAF = {**JIT_NORC}

@@ -35,7 +35,7 @@ import math
 
 import numpy as np
 
-from .._config import JIT_IR_INLINE, JIT_LEAF, JIT_NORC
+from .._config import JIT_INNER, JIT_PY
 from .._jit import njit
 from .callee import call_clock
 from .collision import grid_motion_free
@@ -64,13 +64,13 @@ CTL_TS = 3
 N_CTL = 5
 
 
-@njit(**JIT_IR_INLINE)
+@njit(**JIT_INNER)
 def _before(k1, n1, k2, n2):
     """(k1, n1) sorts before (k2, n2)."""
     return k1 < k2 or (k1 == k2 and n1 < n2)
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_INNER)
 def _sift_up(hnode, hkey, hpos, i):
     n = hnode[i]
     k = hkey[i]
@@ -87,7 +87,7 @@ def _sift_up(hnode, hkey, hpos, i):
     hpos[n] = i
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_INNER)
 def _sift_down(hnode, hkey, hpos, i, size):
     n = hnode[i]
     k = hkey[i]
@@ -108,7 +108,7 @@ def _sift_down(hnode, hkey, hpos, i, size):
     hpos[n] = i
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_INNER)
 def heap_set(hnode, hkey, hpos, size, n, key):
     """Insert node `n` with `key`, or move it to `key` if it is in the heap; the new size."""
     i = np.int64(hpos[n])
@@ -127,7 +127,7 @@ def heap_set(hnode, hkey, hpos, size, n, key):
     return size
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_INNER)
 def heap_pop(hnode, hkey, hpos, size):
     """Remove the first node; returns it, as int64 like every node index the search
     passes on (the caller passes size > 0)."""
@@ -142,28 +142,28 @@ def heap_pop(hnode, hkey, hpos, size):
     return n
 
 
-@njit(**JIT_IR_INLINE)
+@njit(**JIT_INNER)
 def _node_x(n, cols, ncell, org, cell, sx, gx):
     if n < ncell:
         return org[0] + (n % cols + 0.5) * cell
     return sx if n == ncell else gx
 
 
-@njit(**JIT_IR_INLINE)
+@njit(**JIT_INNER)
 def _node_y(n, cols, ncell, org, cell, sy, gy):
     if n < ncell:
         return org[1] + (n // cols + 0.5) * cell
     return sy if n == ncell else gy
 
 
-@njit(**JIT_IR_INLINE)
+@njit(**JIT_INNER)
 def _dist(ax, ay, bx, by):
     dx = bx - ax
     dy = by - ay
     return math.sqrt(dx * dx + dy * dy)
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INNER)
 def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, knight, with_start, out, counts):
     """The graph neighbours of node `s` (module docstring) into `out` (room for 18);
     returns how many. `knight` adds the 16-connected moves.
@@ -259,7 +259,7 @@ def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, knight, with_s
     return k
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_PY)
 def grid_search(
     blocked,
     org,
@@ -401,7 +401,7 @@ def grid_search(
     return found, expanded, why
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_PY)
 def path_length(parent, goal, start):
     """Vertices on the chain of `parent` from `goal` back to `start`, both included."""
     m = 1
@@ -412,7 +412,7 @@ def path_length(parent, goal, start):
     return m
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_PY)
 def write_path(parent, blocked, org, cell, sx, sy, gx, gy, path):
     """The world points of the chain of `parent` from the start to the goal into `path`
     (float64[path_length, 2]), each exactly as the search computed it."""
