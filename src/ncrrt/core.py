@@ -343,9 +343,12 @@ def _check_call_args(
 ) -> None:
     """plan()'s keyword arguments of the wrong type, refused before any work with an
     InputError naming the argument (simplify's options too, before the planning runs)."""
-    flags = (simplify, record_targets, approximate)
-    if control is None and resume is None and all(isinstance(v, (bool, np.bool_)) for v in flags):
-        return  # the common case, without imports
+    if control is None and resume is None:  # the common case, without imports
+        if simplify is False and record_targets is False and approximate is False:
+            return
+        flags = (simplify, record_targets, approximate)
+        if all(isinstance(v, (bool, np.bool_)) for v in flags):
+            return
     from .formats._files import brief
     from .simplify import check_options
 
