@@ -18,7 +18,8 @@ Every figure is the CPU time (user + sys) of a fresh process with an empty numba
   like the built-ins).
 
 `--src` takes one or more source folders (``src`` of a checkout) and runs every case
-with each of them on PYTHONPATH, alternated, so two versions are measured in one run.
+with each of them on PYTHONPATH, alternated, so two versions are measured in one run; their Python
+bytecode is compiled first (``compileall``), as `pip install` does for an installed copy.
 """
 
 from __future__ import annotations
@@ -115,6 +116,10 @@ def main() -> None:
     tmp = tempfile.mkdtemp()
     results: dict[tuple[str, str], list[float]] = {}
     each = args.planners.split(",")
+
+    for src in args.src:  # its bytecode compiled ahead, as `pip install` does (a machine
+        if src:  # with PYTHONDONTWRITEBYTECODE would otherwise compile every module
+            subprocess.run([sys.executable, "-m", "compileall", "-q", src], check=False)
 
     def add(src, case, value):
         results.setdefault((str(src), case), []).append(value)

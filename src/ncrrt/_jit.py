@@ -19,7 +19,21 @@ from numba.core.registry import CPUDispatcher
 
 class KernelDispatcher(CPUDispatcher):
     """numba's CPU dispatcher, compiling a call from compiled code for the arguments'
-    non-literal types."""
+    non-literal types. Its disk cache is opened on the first compile or load, not when
+    the module is imported: numba's cache set-up (the folder, the source's stamp) for
+    every kernel cost about a fifth of a second of each ``import ncrrt``, most of it for
+    kernels the process never runs."""
+
+    _cache_pending = False
+
+    def enable_caching(self):
+        self._cache_pending = True
+
+    def compile(self, sig):
+        if self._cache_pending:
+            self._cache_pending = False
+            super().enable_caching()
+        return super().compile(sig)
 
     def get_call_template(self, args, kws):
         args = tuple(types.unliteral(a) for a in args)
