@@ -64,29 +64,39 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import types
+from numba.extending import intrinsic
 
-from .._config import JIT, JIT_INNER, JIT_IR_INLINE, JIT_RECORD, JIT_RECORD_NRT
+from .._config import (
+    CFUNC_MOVE,
+    JIT,
+    JIT_INNER,
+    JIT_IR_INLINE,
+    JIT_MOVE_WORK,
+    JIT_RECORD,
+    JIT_RECORD_NRT,
+)
 from .._jit import njit
 from .._kernels.car import car_star_costs, car_star_insert
-from .._kernels.link import ref_of
+from .._kernels.link import deref, stable_cfunc
 from .._kernels.nn import nn_knearest, nn_within
 from .._kernels.run import (
     L_GOAL_FN,
     L_GOAL_KIND,
+    L_LOOP,
     L_MAX_TIME,
     L_STEP,
-    O_GOAL_NODE,
+    LOOP_SIG,
     O_STOP,
     STOP_TIME,
     _now_ns,
-    bind,
     budget_start,
     loop_end,
     make_run,
     next_target,
-    tree_path,
     tree_start,
 )
+from .._kernels.run import entry as run_entry
 from .._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_POINT, T_N, in_goal, nearest, tree_add
 from .._kernels.world import (
     LK_NEAREST,
@@ -355,7 +365,7 @@ def near_set(tree, q, n, radius_mode, r2, kk, near, near_d, scan):
     )
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_IR_INLINE)
 def radius_set(tree, q, n, r2, near, near_d):
     """`near_set` with the defaults (radius, from the k-d index): `nn.nn_within`."""
     return nn_within(
@@ -618,12 +628,15 @@ def _make_loop(kind: int):
     closure that numba prunes on, so each compiles only its own insertion (a shared body
     inlined with the insertion as an argument compiled far slower)."""
 
-    @njit(**JIT_INNER)
-    def loop(run, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol):
-        """Grow ``run.tree`` by RRT* until a budget (or the cost threshold) ends the
-        run; report in ``run.out``, write the best-cost trace to ``trace[:m]`` =
-        (seconds since `t0`, iteration, cost) and return m. The arrays are `_scratch`'s;
-        compiled without reference counting (the entry owns them)."""
+    @njit(**JIT_MOVE_WORK)
+    def loop(run, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol):
+        """Start the time budget (`budget_start`: the loop's set-up counts), then grow
+        ``run.tree`` by RRT* until a budget (or the cost threshold) ends the run; report
+        in ``run.out``, write the best-cost trace to ``trace[:m]`` = (seconds since the
+        start, iteration, cost) and return m. The arrays are the scratch `entry` made
+        (`_SCRATCH`); the work of the loop's move (`_loop_move`), inlined into it."""
+        budget_start(run)
+        t0 = _now_ns(run)
         timed = run.fp[L_MAX_TIME] > 0.0
         world = run.world
         tree = run.tree
@@ -772,73 +785,140 @@ loop_any = _make_loop(ANY_RULE)
 car_loop = _make_loop(CAR)
 
 
-@njit(**JIT_IR_INLINE)
-def _scratch(run):
-    """Start the time budget (it covers the loop's set-up; `budget_start`), then the
-    loop's arrays for a tree of capacity cap: rec int64[cap, 4] (`R_COST`, ...), stack,
-    near, near_d, cand, cand_c, goals (the nodes that satisfy the goal), the trace
-    float64[cap + 1, 3] (at most one row per pass that inserts a node, and the first),
-    sol float64[2]. Written before they are read (a node's entries when it is added), so
-    not filled: with only a time budget the capacity is 10**6 nodes, and pages never
-    written are never mapped in."""
-    budget_start(run)
-    t0 = _now_ns(run)
-    cap = run.tree.nodes.shape[0]
-    rec = np.empty((cap, 4), dtype=np.int64)
-    return (
-        t0,
-        rec,
-        rec.view(np.float64),
-        np.empty(cap, dtype=np.int64),
-        np.empty(cap, dtype=np.int64),
-        np.empty(cap),
-        np.empty(cap, dtype=np.int64),
-        np.empty(cap),
-        np.empty(cap, dtype=np.int64),
-        np.empty((cap + 1, 3)),
-        np.empty(2),
-    )
+# The loop's scratch: one int64 block that `entry` allocates (uninitialised: a node's
+# entries are written when it is added, and with only a time budget the capacity is
+# 10**6 nodes, whose pages are never mapped in unless written) and whose address it
+# puts in ``ip[S_BASE]``; the loop reads its arrays at these offsets (in int64 words,
+# for a tree of capacity cap). rec int64[cap, 4] first, 64-byte aligned: two rows to a
+# cache line (`R_COST`, ...), its float columns read through a float64 view of the
+# same rows; then stack, near, cand, goals (int64[cap] each), near_d, cand_c
+# (float64[cap]), the trace float64[cap + 1, 3] (at most one row per pass that inserts
+# a node, and the first) and sol float64[2] (what the samplers read: best cost, goal
+# slack). The loop writes the trace's length m to ``ip[S_NT]``.
+S_BASE = max(P.rewire, P.near) + 1  # after the family's int parameters
+S_NT = S_BASE + 1
 
 
-def _make_entry(kind: int):
-    """The entry of one variant (`_make_loop`): make_run(*args), the loop, the best
-    path: (out, path, length, tree size, 0, trace)."""
+def _scratch_words(cap: int) -> int:
+    return 10 * cap + 3 * (cap + 1) + 2
 
-    @njit(**JIT)
-    def entry(*args):
-        run = make_run(*args)
-        ref = ref_of(run)  # the loop and its helpers take the records by pointer
-        bind(ref)
-        t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol = _scratch(ref)
+
+def _array_at(dtype, ndim: int):
+    """An intrinsic ``at(addr, rows, cols)``: the C-contiguous `dtype` array of shape
+    (rows, cols) (ndim 2) or (rows,) (ndim 1: cols unused) at integer address `addr`,
+    borrowed (no owner, no reference count), as `link.vec` makes a vector."""
+    aty = types.Array(dtype, ndim, "C")
+
+    @intrinsic
+    def at(typingctx, addr, rows, cols):
+        def codegen(context, builder, signature, args):
+            from numba.core import cgutils
+            from numba.np.arrayobj import make_array, populate_array
+
+            ary = make_array(aty)(context, builder)
+            item = context.get_abi_sizeof(context.get_data_type(dtype))
+            dptr = builder.inttoptr(args[0], context.get_data_type(dtype).as_pointer())
+            r = context.cast(builder, args[1], signature.args[1], types.intp)
+            c = context.cast(builder, args[2], signature.args[2], types.intp)
+            shape = [r] if ndim == 1 else [r, c]
+            isz = context.get_constant(types.intp, item)
+            strides = [isz] if ndim == 1 else [builder.mul(c, isz), isz]
+            populate_array(
+                ary,
+                data=dptr,
+                shape=cgutils.pack_array(builder, shape),
+                strides=cgutils.pack_array(builder, strides),
+                itemsize=isz,
+                meminfo=None,
+            )
+            return ary._getvalue()
+
+        return aty(types.int64, types.int64, types.int64), codegen
+
+    return at
+
+
+_i64_1 = _array_at(types.int64, 1)
+_i64_2 = _array_at(types.int64, 2)
+_f64_1 = _array_at(types.float64, 1)
+_f64_2 = _array_at(types.float64, 2)
+
+
+def _loop_move(kind: int, run_type):
+    """The loop of variant `kind` as a move: a cfunc ``loop(run handle)`` compiled once
+    per run type (disk-cached), which the entry every family shares (`run.entry`)
+    calls at ``ip[L_LOOP]``: rrt-star compiles no entry of its own. It finds its
+    scratch at ``ip[S_BASE]`` and writes the trace's length to ``ip[S_NT]``."""
+
+    @stable_cfunc(LOOP_SIG, f"rrt_star_loop|{kind}|{run_type}", CFUNC_MOVE)
+    def loop_move(rh):
+        run = deref(rh, run_type)
+        cap = run.tree.nodes.shape[0]
+        base = run.ip[S_BASE]
+        rec = _i64_2(base, cap, 4)
+        rf = _f64_2(base, cap, 4)
+        at = base + 8 * 4 * cap
+        stack = _i64_1(at, cap, 0)
+        near = _i64_1(at + 8 * cap, cap, 0)
+        cand = _i64_1(at + 16 * cap, cap, 0)
+        goals = _i64_1(at + 24 * cap, cap, 0)
+        near_d = _f64_1(at + 32 * cap, cap, 0)
+        cand_c = _f64_1(at + 40 * cap, cap, 0)
+        trace = _f64_2(at + 48 * cap, cap + 1, 3)
+        sol = _f64_1(at + 48 * cap + 24 * (cap + 1), 2, 0)
         if kind == CAR:
-            nt = car_loop(ref, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
+            nt = car_loop(run, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
         elif kind == ANY_RULE:
-            nt = loop_any(ref, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
+            nt = loop_any(run, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
         else:
-            nt = loop(ref, t0, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
-        path, length = tree_path(ref.tree, ref.out[O_GOAL_NODE])
-        # `run` read last: it owns the arrays `ref` points at, alive to here
-        return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N], trace[:nt].copy()
+            nt = loop(run, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
+        run.ip[S_NT] = nt
 
-    return entry
+    return loop_move
 
 
-_entry = _make_entry(DEFAULT)
-_entry_any = _make_entry(ANY_RULE)
-_car_entry = _make_entry(CAR)
+_LOOP_MOVES: dict[tuple, Any] = {}
 
 
 def entry(*args):
-    """The family's entry (the arguments of `make_run`): `_car_entry` on a car world,
-    `_entry_any` for a near rule other than the defaults, else `_entry`; so a run
-    compiles only its own loop (a grid run with the defaults: no car code, no k-nearest
-    query, no scan)."""
-    if args[0] in CAR_KINDS:
-        return _car_entry(*args)
+    """The family's entry (the arguments of `make_run`; `Family.compiled_entry` has
+    written the moves' addresses into ``ip``): the entry every family shares, with the
+    loop of the run's variant (`_loop_move`) at ``ip[L_LOOP]`` and its scratch, then
+    the trace: (out, path, length, tree size, tree2 size, trace). The variants: car
+    worlds (curve costs, `car_insert`), a near rule other than the defaults
+    (`insert_any`), the defaults (`insert`); so a run compiles only its own loop (a grid
+    run with the defaults: no car code, no k-nearest query, no scan)."""
+    car = args[0] in CAR_KINDS
     ip = args[15]
-    if ip[P.rewire] != 0 or ip[P.near] != 0:
-        return _entry_any(*args)
-    return _entry(*args)
+    if car:
+        kind = CAR
+    elif ip[P.rewire] != 0 or ip[P.near] != 0:
+        kind = ANY_RULE
+    else:
+        kind = DEFAULT
+    key = (kind, args[1].flags.writeable)
+    fn = _LOOP_MOVES.get(key)
+    if fn is None:
+        from numba import typeof
+
+        # make_run's compiled signature gives the run's type (as `Family.compiled_entry`)
+        sig = tuple(typeof(a) for a in args)
+        make_run.compile(sig)
+        fn = _loop_move(kind, make_run.overloads[sig].signature.return_type)
+        _LOOP_MOVES[key] = fn
+    cap = args[17].shape[0]
+    block = np.empty(_scratch_words(cap) + 8, dtype=np.int64)
+    base = block.ctypes.data
+    base += (-base) % 64  # rec's rows two to a cache line
+    ip2 = np.empty(S_NT + 1, dtype=np.int64)
+    ip2[:S_BASE] = ip[:S_BASE]
+    ip2[L_LOOP] = fn.address
+    ip2[S_BASE] = base
+    ip2[S_NT] = 0
+    res = run_entry(*args[:15], ip2, *args[16:])
+    at = (base - block.ctypes.data) // 8 + 10 * cap
+    trace = block[at : at + 3 * (cap + 1)].view(np.float64).reshape(cap + 1, 3)
+    return (*res, trace[: ip2[S_NT]].copy())
 
 
 FAMILY = Family(
