@@ -24,6 +24,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
 
 from .._config import JIT_INLINE, JIT_INLINE_NRT, JIT_INNER, JIT_LEAF, JIT_NORC
 from .._jit import njit
@@ -37,6 +40,31 @@ NN_RIGHT = 2
 NN_LEAF = 3
 NN_COUNT = NN_LEFT  # a leaf's row: its bucket's count (= leaf_i[bucket, 0])
 NN_SPLIT = NN_LEAF  # an inner node's row: its split value (= nn_f[node, 0]), as float64 bits
+
+
+@intrinsic
+def _bits(typingctx, x):
+    """The int64 holding float64 `x`'s bits (`NN_SPLIT`; a float64 view of ``nn_i``
+    compiled numpy's view for each caller)."""
+    if not isinstance(x, types.Float):
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(64))
+
+    return types.int64(types.float64), codegen
+
+
+@intrinsic
+def _float(typingctx, b):
+    """The float64 whose bits int64 `b` holds (`_bits` undone)."""
+    if not isinstance(b, types.Integer):
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+
+    return types.float64(types.int64), codegen
 
 
 @njit(**JIT_INLINE_NRT)
@@ -162,7 +190,7 @@ def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     leaf_i[ns, 0] = cr
     nn_i[ln, NN_COUNT] = cl
     nn_i[rn, NN_COUNT] = cr
-    nn_i.view(np.float64)[node, NN_SPLIT] = split  # the bucket column is free now
+    nn_i[node, NN_SPLIT] = _bits(split)  # the bucket column is free now
 
 
 @njit(**JIT_NORC)
@@ -260,7 +288,7 @@ def nn_query_flat(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack):
     return best
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_INNER)
 def _axis_d(t, per):
     """|t| on a flat axis (per = 0), the shortest way round on a circular one."""
     u = abs(t)
@@ -269,7 +297,7 @@ def _axis_d(t, per):
     return u
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_INNER)
 def _arc_bound(qj, a, b, per):
     """Distance from qj to the interval [a, b] of an axis (circular when per > 0)."""
     if per <= 0.0:
@@ -355,7 +383,7 @@ def nn_query_wrapped(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack,
 # come back in increasing order: the order a linear scan visits them.
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_INNER)
 def _point_d2(pts, t, q, period, wrapped):
     """Squared distance from row `t` of `pts` to `q`, as `world.pdist2(period, pts[t], q)`."""
     s = 0.0
@@ -373,7 +401,7 @@ def _point_d2(pts, t, q, period, wrapped):
     return s
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_INNER)
 def _leaf_d2(leaf_p, slot, t, q, period, wrapped):
     """`_point_d2` of the t-th point of bucket `slot`."""
     s = 0.0
@@ -391,7 +419,7 @@ def _leaf_d2(leaf_p, slot, t, q, period, wrapped):
     return s
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_INNER)
 def _box_d2(nn_f, node, q, period, wrapped):
     """A lower bound of the squared distance from `q` to any point in `node`'s box."""
     d = q.shape[0]
@@ -438,15 +466,13 @@ def sort_indices(a, b, m):
         gap //= 3
 
 
-@njit(**JIT_LEAF)
-def _within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d):
+@njit(**JIT_INNER)
+def within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d):
     """`nn_within` on flat axes, its distances written out here (the same sums, in the
     same order, as `_box_d2` and `_leaf_d2`: the helpers, called per box and per point,
     were most of the query's time). A child's box is tested when its parent is taken
     off the stack; the nearer child is descended at once. Two axes (every grid) have a
-    body of their own, unrolled (`_within_2d`)."""
-    if q.shape[0] == 2:
-        return _within_2d(nn_i, nn_f, leaf_i, leaf_p, q[0], q[1], r2, stack, out, out_d)
+    body of their own, unrolled (`within_2d`), which `nn_within` calls instead."""
     d = q.shape[0]
     m = 0
     stack[0, 0] = 0.0
@@ -492,13 +518,13 @@ def _within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d):
     return m
 
 
-@njit(**JIT_LEAF)
-def _within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
-    """`_within_flat` on two axes: the same set, with the same distances (the same sums,
+@njit(**JIT_INNER)
+def within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
+    """`within_flat` on two axes: the same set, with the same distances (the same sums,
     axis 0 then axis 1), in the same order. Where the ball lies on one side of a node's
     split it goes down that side reading only the node's row of ``nn_i`` (split axis,
     value and children); only where the ball crosses the split does it read the
-    children's boxes (`_within_flat`'s test). A miss into ``nn_f`` after each row of
+    children's boxes (`within_flat`'s test). A miss into ``nn_f`` after each row of
     ``nn_i`` was a third of the query's time at 10^5 nodes, and the count of a leaf's
     bucket read from ``leaf_i`` (now in the leaf's row) another fifth. The far side of a
     split holds no point within: a point p there has |p[ax] - q[ax]| >= |split - q[ax]|
@@ -506,7 +532,6 @@ def _within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
     leaves reached are noted first (in ``stack[:, 1]``) and scanned after the descent,
     in the same order: their addresses are then all known, so their misses overlap. The
     leaf scan writes every point and counts those within (no branch on the distance)."""
-    split = nn_i.view(np.float64)
     m = 0
     n_leaves = 0  # the leaves to scan, in the order reached, in stack[:, 1]
     stack[0, 0] = 0.0
@@ -518,7 +543,7 @@ def _within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
             ax = nn_i[node, NN_AX]
             if ax < 0:
                 break
-            t = (q0 if ax == 0 else q1) - split[node, NN_SPLIT]
+            t = (q0 if ax == 0 else q1) - _float(nn_i[node, NN_SPLIT])
             if t * t > r2:  # the ball on one side: q's (points on the split go right)
                 node = nn_i[node, NN_RIGHT] if t >= 0.0 else nn_i[node, NN_LEFT]
                 continue
@@ -554,7 +579,25 @@ def _within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
     return m
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_INNER)
+def within_scan(nodes, n_nodes, q, r2, out, out_d):
+    """`nn_within` on flat axes when the index fell back to linear scans: every point
+    of the first `n_nodes` rows of `nodes` within squared distance `r2` of `q` (the
+    same sums as `_point_d2`), in index order; returns their count."""
+    m = 0
+    for i in range(n_nodes):
+        s = 0.0
+        for j in range(q.shape[0]):
+            u = nodes[i, j] - q[j]
+            s += u * u
+        if s <= r2:
+            out[m] = i
+            out_d[m] = s
+            m += 1
+    return m
+
+
+@njit(**JIT_INNER)
 def nn_within(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, stack, out, out_d):
     """`nn_radius`'s set, unordered: every point whose squared distance to `q` is at most
     `r2`, their indices in ``out[:m]`` in the order the index holds them (the linear
@@ -574,7 +617,9 @@ def nn_within(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, s
                 m += 1
         return m
     if not wrapped:
-        return _within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d)
+        if q.shape[0] == 2:
+            return within_2d(nn_i, nn_f, leaf_i, leaf_p, q[0], q[1], r2, stack, out, out_d)
+        return within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d)
     stack[0, 0] = 0.0
     top = 1
     while top > 0:
@@ -593,7 +638,7 @@ def nn_within(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, s
         slot = nn_i[node, NN_LEAF]
         for t in range(leaf_i[slot, 0]):
             dd = _leaf_d2(leaf_p, slot, t, q, period, wrapped)
-            out[m] = leaf_i[slot, 1 + t]  # counted when within (`_within_flat`)
+            out[m] = leaf_i[slot, 1 + t]  # counted when within (`within_flat`)
             out_d[m] = dd
             m += 1 if dd <= r2 else 0
     return m
@@ -613,7 +658,7 @@ def nn_radius(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, r2, period, s
     return m
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_INNER)
 def _heap_push(hi, hd, m, kk, idx, dd):
     """Offer (dd, idx) to the max-heap ``hd[:m], hi[:m]`` of the `kk` least pairs (by
     distance, then index); returns the heap's new size."""

@@ -29,7 +29,8 @@ class Family:
 
     name : registry name (``rrt``, or your own).
     description : one line.
-    loop : the numba-compiled ``loop(run)``.
+    loop : the numba-compiled ``loop(run)`` (None for a family whose own `entry`
+        compiles its loops: rrt-star).
     entry : a compiled entry point (built-in families ship one, cached on disk); left
         None, one is compiled for `loop` once per process.
     params : parameters the family adds to the common ones (step, max_iterations, ...).
@@ -52,7 +53,7 @@ class Family:
 
     name: str
     description: str
-    loop: Callable
+    loop: Callable | None
     entry: Callable | None = None
     params: tuple[Param, ...] = ()
     trees: int = 1
@@ -66,7 +67,7 @@ class Family:
     def __post_init__(self) -> None:
         from ..spaces import _is_numba_function
 
-        if not _is_numba_function(self.loop):
+        if not _is_numba_function(self.loop) and not (self.loop is None and self.entry):
             raise TypeError(f"family {self.name}: loop must be a numba.njit function")
         if self.trees not in (1, 2):
             raise ValueError(f"family {self.name}: trees must be 1 or 2, got {self.trees}")

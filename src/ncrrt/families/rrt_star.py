@@ -70,16 +70,15 @@ from numba.extending import intrinsic
 from .._config import (
     CFUNC_MOVE,
     JIT,
-    JIT_INNER,
     JIT_IR_INLINE,
-    JIT_MOVE_WORK,
     JIT_RECORD,
     JIT_RECORD_NRT,
 )
 from .._jit import njit
+from .._kernels.callee import address_call
 from .._kernels.car import car_star_costs, car_star_insert
 from .._kernels.link import deref, stable_cfunc
-from .._kernels.nn import nn_knearest, nn_within
+from .._kernels.nn import nn_knearest, nn_within, within_2d, within_flat, within_scan
 from .._kernels.run import (
     L_GOAL_FN,
     L_GOAL_KIND,
@@ -103,6 +102,8 @@ from .._kernels.world import (
     LK_NN_INSERT,
     LK_NN_WRAPPED,
     LK_TREE_ADD,
+    W_NPER,
+    W_PERIOD,
     motion_free,
     pdist2,
     publish_best,
@@ -193,21 +194,14 @@ COST_THRESHOLD = _CostThreshold(
 )
 
 
-@njit(**JIT_RECORD_NRT)
-def free_measure(world):
-    """mu(X_free): the free cells' area on a grid, the box's volume otherwise."""
-    if world.kind == WORLD_GRID:
-        free = 0
-        b = world.blocked
-        for r in range(b.shape[0]):
-            for c in range(b.shape[1]):
-                if b[r, c] == 0:
-                    free += 1
-        cell = world.wf[3]
-        return free * cell * cell
+def free_measure(kind: int, blocked: np.ndarray, wf: np.ndarray, lo, hi) -> float:
+    """mu(X_free): the free cells' area on a grid (`blocked`, cell size ``wf[3]``), the
+    box's volume (`lo`, `hi`) otherwise; the arguments as `plan` packs them."""
+    if kind == WORLD_GRID:
+        return int(np.count_nonzero(blocked == 0)) * float(wf[3]) * float(wf[3])
     v = 1.0
-    for j in range(world.lo.shape[0]):
-        v *= world.hi[j] - world.lo[j]
+    for j in range(lo.shape[0]):
+        v *= float(hi[j]) - float(lo[j])
     return v
 
 
@@ -385,35 +379,80 @@ def radius_set(tree, q, n, r2, near, near_d):
     )
 
 
-def _make_insert(general: bool):
-    """`insert` (`general` False: only the default near sets, radius from the k-d index,
-    compiled in) or `insert_any` (every rule): one body, `general` a constant of the
-    closure that numba prunes on (an inlined body with a flag argument took three times
-    as long to compile)."""
+def _make_radius(flat: bool, two: bool):
+    """`radius_set` for a run whose axes are all flat (`flat`), and two of them (`two`,
+    every grid): constants of the closure, so a run compiles only its own query
+    (`nn.within_2d`, `nn.within_flat`, or `nn.nn_within` on circular axes) and the
+    index's fallback scan. The same set, the same distances."""
 
-    @njit(**JIT_INNER)
-    def insert(
-        run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, mode, scan
-    ):
-        """One RRT* insertion into `tree` toward `target` (steps 1-4 of the module docs).
+    @njit(**JIT_IR_INLINE)
+    def radius(tree, q, n, r2, near, near_d):
+        if not flat:
+            return radius_set(tree, q, n, r2, near, near_d)
+        if tree.nn_meta[2] != 0:  # the index fell back to linear scans
+            return within_scan(tree.nodes, n, q, r2, near, near_d)
+        if two:
+            return within_2d(
+                tree.nn_i,
+                tree.nn_f,
+                tree.leaf_i,
+                tree.leaf_p,
+                q[0],
+                q[1],
+                r2,
+                tree.stack,
+                near,
+                near_d,
+            )
+        return within_flat(
+            tree.nn_i, tree.nn_f, tree.leaf_i, tree.leaf_p, q, r2, tree.stack, near, near_d
+        )
 
-        `run`: the run (world, step, scratch ``src``/``new``, goal); `rec`, `rf`: each
-        node's cost, edge length and children links (`R_COST`, ...); `stack`: int64[cap]
-        scratch for the subtree cost update;
+    return radius
+
+
+def _insert_move(kind: int, run_type, flat: bool, two: bool):
+    """The insertion of variant `kind` (DEFAULT, ANY_RULE; CAR: `_car_insert_move`) for
+    runs of numba type `run_type`, as a move: a cfunc ``insert(run handle, to_goal)``,
+    compiled once per run type (disk-cached) and called by the loop at
+    ``ip[S_INSERT]``. Its body is the cfunc's own, so numba neither copies it into the
+    loop (IR inlining copied a body this size in about 0.8 s) nor optimises it again
+    inside the loop's module (a linked function is). `kind`, `flat` and `two`
+    (`_make_radius`) are constants of the closure that numba prunes on, so a run
+    compiles only its own near-set queries (an inlined body with a flag argument took
+    three times as long to compile)."""
+    if kind == CAR:
+        return _car_insert_move(run_type)
+    general = kind == ANY_RULE
+    radius = _make_radius(flat, two) if not general else radius_set
+
+    @stable_cfunc(_INSERT_SIG, f"rrt_star_insert|{kind}|{flat:d}{two:d}|{run_type}", CFUNC_MOVE)
+    def insert_move(rh, to_goal):
+        """One RRT* insertion into ``run.tree`` toward ``run.target`` (`to_goal` 0) or
+        ``run.goal`` (1) (steps 1-4 of the module docs); returns the new node or -1.
+
+        Its scratch (`_arrays`): `rec`, `rf`: each node's cost, edge length and children
+        links (`R_COST`, ...); `stack`: int64[cap] scratch for the subtree cost update;
         `near`, `near_d`: int64[cap], float64[cap] scratch for the near set; `cand`,
         `cand_c`: the same for choose-parent's candidates and their costs (then, with
-        `stack`, `_propagate`'s lists as it rewires); `gamma`,
-        `k_rrt`: the resolved constants; `mode`: 0 radius, 1 k-nearest; `scan`: find the
-        near set by a linear scan instead of the k-d index. Returns (index of the new node
-        or -1, REACHED when it lies on `target` else ADVANCED / 0).
+        `stack`, `_propagate`'s lists as it rewires); `consts`: the resolved gamma and
+        k_rrt. ``ip[P.rewire]``: 0 radius, 1 k-nearest; ``ip[P.near]``: 1 finds the near
+        set by a linear scan instead of the k-d index.
 
         Neither step depends on the order the near set comes in, so the k-d radius query
         leaves it unsorted: choose-parent takes the least (cost, index) over free motions,
         trying candidates cheapest first and stopping at the first free one (the parent the
         index-order pass found, with fewer motion checks); rewire first keeps the near nodes
         whose cost would drop (costs only fall while it rewires, so no other can join), then
-        takes them in index order, each checked against its cost of the moment. Compiled
-        once, without reference counting. Car worlds insert by `car_insert`."""
+        takes them in index order, each checked against its cost of the moment."""
+        run = deref(rh, run_type)
+        tree = run.tree
+        rec, rf, stack, near, near_d, cand, cand_c, _, _, _, consts = _arrays(run)
+        target = run.goal if to_goal != 0 else run.target
+        gamma = consts[0]
+        k_rrt = consts[1]
+        mode = run.ip[P.rewire]
+        scan = run.ip[P.near] == 1
         world = run.world
         step = run.fp[L_STEP]
         src = run.src
@@ -425,11 +464,11 @@ def _make_insert(general: bool):
         # nearest query's answer), which lies within r_n <= step, so x_new is the target
         # itself and this set is x_new's. One descent of the index instead of two.
         fused = False
-        if mode == 0 and not scan and world.kind == WORLD_GRID and tree.period.shape[0] == 0:
+        if two and mode == 0 and not scan and world.kind == WORLD_GRID:  # `two`: flat axes
             r = gamma * (math.log(n) / n) ** (1.0 / d)
             if r > step:
                 r = step
-            m = radius_set(tree, target, n, r * r, near, near_d)
+            m = radius(tree, target, n, r * r, near, near_d)
             if m > 0:
                 b = 0
                 for a in range(1, m):
@@ -445,14 +484,14 @@ def _make_insert(general: bool):
         dd = pdist2(tree.period, src, target)
         if dd == 0.0:
             world.counts[C_EXTEND_TRAPPED] += 1
-            return -1, 0
+            return -1
         rc = steer(world, src, target, dd, step, new)
         if not motion_free(world, src, new):
             world.counts[C_EXTEND_TRAPPED] += 1
-            return -1, 0
+            return -1
         if n >= tree.nodes.shape[0]:
             world.counts[C_EXTEND_TRAPPED] += 1
-            return -1, 0
+            return -1
         if fused:
             pass  # near, near_d hold x_new's near set (x_new is the target)
         elif general:
@@ -470,7 +509,7 @@ def _make_insert(general: bool):
             r = gamma * (math.log(n) / n) ** (1.0 / d)
             if r > step:
                 r = step
-            m = radius_set(tree, new, n, r * r, near, near_d)
+            m = radius(tree, new, n, r * r, near, near_d)
         parent = x_near
         c_min = rf[x_near, R_COST] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
         # choose-parent. The candidates: near nodes cheaper than x_near (near_d[a] is
@@ -509,7 +548,6 @@ def _make_insert(general: bool):
             world.counts[C_EXTEND_REACHED] += 1
         else:
             world.counts[C_EXTEND_ADVANCED] += 1
-        flat = tree.period.shape[0] == 0
         # rewire. The candidates (their cost would drop through i), packed at the front
         w = 0
         if flat:
@@ -556,61 +594,84 @@ def _make_insert(general: bool):
                 rf[x, R_COST] = c
                 rf[x, R_ELEN] = _edge(tree, x)
                 _propagate(rec, rf, stack, cand_c, x)
-        return i, rc
+        return i
 
-    return insert
-
-
-insert = _make_insert(False)
-insert_any = _make_insert(True)
+    return insert_move
 
 
-@njit(**JIT_INNER)
-def car_insert(
-    run, tree, target, rec, rf, stack, near, near_d, cand, cand_c, gamma, k_rrt, mode, scan
-):
-    """`insert` on a car world: curve costs, steering and near sets
+def _car_insert_move(run_type):
+    """`_insert_move` on a car world: curve costs, steering and near sets
     (`ncrrt._kernels.car.car_star_insert`), over the same rows of `rec`."""
-    return car_star_insert(
-        run,
-        tree,
-        target,
-        run.fp[L_STEP],
-        rf[:, R_COST],
-        rec[:, R_FIRST],
-        rec[:, R_NEXT],
-        stack,
-        near,
-        near_d,
-        gamma,
-        k_rrt,
-        mode,
-        scan,
-    )
+
+    @stable_cfunc(_INSERT_SIG, f"rrt_star_insert|{CAR}|{run_type}", CFUNC_MOVE)
+    def car_insert_move(rh, to_goal):
+        run = deref(rh, run_type)
+        rec, rf, stack, near, near_d, _, _, _, _, _, consts = _arrays(run)
+        i, _ = car_star_insert(
+            run,
+            run.tree,
+            run.goal if to_goal != 0 else run.target,
+            run.fp[L_STEP],
+            rf[:, R_COST],
+            rec[:, R_FIRST],
+            rec[:, R_NEXT],
+            stack,
+            near,
+            near_d,
+            consts[0],
+            consts[1],
+            run.ip[P.rewire],
+            run.ip[P.near] == 1,
+        )
+        return i
+
+    return car_insert_move
 
 
-@njit(**JIT_RECORD)
-def goal_slack_of(run, kind):
+def goal_slack_of(kind: int, goal: np.ndarray, region: np.ndarray, period: np.ndarray) -> float:
     """How far from the goal point a solution may end (what `world.goal_slack` tells the
     samplers): 0 for the point, the tolerance for a ball, the farthest point of a box
-    (plus the tolerance), inf for a predicate."""
-    region = run.region
+    (plus the tolerance), inf for a predicate. `kind`: GOAL_*; `region`: the goal
+    region as `plan` packs it; `period`: the axes' periods (empty: none circular)."""
     if kind == GOAL_POINT:
         return 0.0
     if kind == GOAL_BALL:
         return math.sqrt(region[0])
     if kind != GOAL_BOX:
-        return np.inf
-    goal = run.goal
+        return math.inf
     d = goal.shape[0]
-    per = run.world.period
     s = 0.0
     for j in range(d):
-        t = max(abs(goal[j] - region[1 + j]), abs(region[1 + d + j] - goal[j]))
-        if per.shape[0] != 0 and per[j] > 0.0 and t > 0.5 * per[j]:
-            t = 0.5 * per[j]
+        t = max(
+            abs(float(goal[j]) - float(region[1 + j])),
+            abs(float(region[1 + d + j]) - float(goal[j])),
+        )
+        if period.shape[0] != 0 and period[j] > 0.0 and t > 0.5 * float(period[j]):
+            t = 0.5 * float(period[j])
         s += t * t
     return math.sqrt(s) + math.sqrt(region[0])
+
+
+def _constants(args) -> tuple[float, float, float]:
+    """The run's resolved gamma and k_rrt (0: the defaults of the module docs) and its
+    goal slack (`goal_slack_of`), from the arguments of `make_run`: computed here, in
+    Python, with the same operations in the same order as the loop computed them (the
+    same bits), so the loop compiles none of it."""
+    kind, blocked, wf, lo, hi = args[:5]
+    goal, fp, ip, region = args[8], args[14], args[15], args[27]
+    d = args[7].shape[0]
+    gamma = float(fp[P.gamma])
+    k_rrt = float(fp[P.k_rrt])
+    if gamma == 0.0:
+        mu = free_measure(kind, blocked, wf, lo, hi)
+        gamma = (
+            1.1 * (2.0 * (1.0 + 1.0 / d)) ** (1.0 / d) * (mu / unit_ball.py_func(d)) ** (1.0 / d)
+        )
+    if k_rrt == 0.0:
+        k_rrt = 1.1 * math.e * (1.0 + 1.0 / d)
+    nper = int(wf[W_NPER])
+    period = wf[W_PERIOD : W_PERIOD + nper]
+    return gamma, k_rrt, goal_slack_of(int(ip[L_GOAL_KIND]), goal, region, period)
 
 
 #: where the loop reads each parameter of the family (run.fp / run.ip slots, by name)
@@ -623,44 +684,34 @@ ANY_RULE = 1  # rewire="k" or near="scan": `insert_any`
 CAR = 2  # a car world: `car_insert`
 
 
-def _make_loop(kind: int):
-    """The loop of one variant (DEFAULT, ANY_RULE, CAR), `kind` a constant of the
-    closure that numba prunes on, so each compiles only its own insertion (a shared body
-    inlined with the insertion as an argument compiled far slower)."""
+def _loop_move(kind: int, run_type):
+    """The loop of variant `kind` (DEFAULT, ANY_RULE, CAR) for runs of numba type
+    `run_type`, as a move: a cfunc ``loop(run handle)`` compiled once per run type
+    (disk-cached), which the entry every family shares (`run.entry`) calls at
+    ``ip[L_LOOP]``, so rrt-star compiles no entry of its own; its body is the cfunc's
+    own (as `_insert_move`'s). `kind` is a constant of the closure that numba prunes
+    on (only the car variant compiles the curve costs)."""
 
-    @njit(**JIT_MOVE_WORK)
-    def loop(run, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol):
+    @stable_cfunc(LOOP_SIG, f"rrt_star_loop|{kind}|{run_type}", CFUNC_MOVE)
+    def loop_move(rh):
         """Start the time budget (`budget_start`: the loop's set-up counts), then grow
         ``run.tree`` by RRT* until a budget (or the cost threshold) ends the run; report
         in ``run.out``, write the best-cost trace to ``trace[:m]`` = (seconds since the
-        start, iteration, cost) and return m. The arrays are the scratch `entry` made
-        (`_SCRATCH`); the work of the loop's move (`_loop_move`), inlined into it."""
+        start, iteration, cost) and m to ``ip[S_NT]``. The arrays are the scratch
+        `entry` made (`_arrays`); each insertion is the move at ``ip[S_INSERT]``."""
+        run = deref(rh, run_type)
         budget_start(run)
         t0 = _now_ns(run)
+        rec, rf, stack, _, _, _, cand_c, goals, trace, sol, _ = _arrays(run)
         timed = run.fp[L_MAX_TIME] > 0.0
         world = run.world
         tree = run.tree
         goal = run.goal
         step = run.fp[L_STEP]
-        d = goal.shape[0]
         gkind = run.ip[L_GOAL_KIND]
         gfn = run.ip[L_GOAL_FN]
-        gamma = run.fp[P.gamma]
-        k_rrt = run.fp[P.k_rrt]
         threshold = run.fp[P.cost_threshold]
-        mode = run.ip[P.rewire]
-        scan = run.ip[P.near] == 1
-        if gamma == 0.0:
-            gamma = (
-                1.1
-                * (2.0 * (1.0 + 1.0 / d)) ** (1.0 / d)
-                * (free_measure(world) / unit_ball(d)) ** (1.0 / d)
-            )
-        if k_rrt == 0.0:
-            k_rrt = 1.1 * math.e * (1.0 + 1.0 / d)
         nt = 0
-        sol[0] = np.inf  # what the samplers read: (best cost, goal slack)
-        sol[1] = goal_slack_of(run, gkind)
         publish_best(world, sol)
         tree_start(run, tree, run.start)
         n = tree.meta[T_N]
@@ -710,97 +761,44 @@ def _make_loop(kind: int):
                 break
             # the target, then the goal step (no node on the goal yet, the nearest within
             # step): both at one call site
-            target = run.target
             goal_phase = False
             while True:
-                if kind == CAR:
-                    i, _ = car_insert(
-                        run,
-                        tree,
-                        target,
-                        rec,
-                        rf,
-                        stack,
-                        near,
-                        near_d,
-                        cand,
-                        cand_c,
-                        gamma,
-                        k_rrt,
-                        mode,
-                        scan,
-                    )
-                elif kind == ANY_RULE:
-                    i, _ = insert_any(
-                        run,
-                        tree,
-                        target,
-                        rec,
-                        rf,
-                        stack,
-                        near,
-                        near_d,
-                        cand,
-                        cand_c,
-                        gamma,
-                        k_rrt,
-                        mode,
-                        scan,
-                    )
-                else:
-                    i, _ = insert(
-                        run,
-                        tree,
-                        target,
-                        rec,
-                        rf,
-                        stack,
-                        near,
-                        near_d,
-                        cand,
-                        cand_c,
-                        gamma,
-                        k_rrt,
-                        mode,
-                        scan,
-                    )
+                i = _call_insert(run.ip[S_INSERT], (rh, 1 if goal_phase else 0))
                 if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
                     goals[n_goals] = i
                     n_goals += 1
                 if goal_phase or not (0.0 < tree.fmeta[0] <= step * step):
                     break
                 goal_phase = True
-                target = goal
         unpublish_best(world)
         if best_node >= 0 and status in (TIMEOUT, ABORT):
             status = EXACT_SOLUTION
         loop_end(run, status, k, best_node if status == EXACT_SOLUTION else -1, -1)
-        return nt
+        run.ip[S_NT] = nt
 
-    return loop
-
-
-loop = _make_loop(DEFAULT)
-loop_any = _make_loop(ANY_RULE)
-car_loop = _make_loop(CAR)
+    return loop_move
 
 
 # The loop's scratch: one int64 block that `entry` allocates (uninitialised: a node's
 # entries are written when it is added, and with only a time budget the capacity is
 # 10**6 nodes, whose pages are never mapped in unless written) and whose address it
-# puts in ``ip[S_BASE]``; the loop reads its arrays at these offsets (in int64 words,
-# for a tree of capacity cap). rec int64[cap, 4] first, 64-byte aligned: two rows to a
-# cache line (`R_COST`, ...), its float columns read through a float64 view of the
-# same rows; then stack, near, cand, goals (int64[cap] each), near_d, cand_c
-# (float64[cap]), the trace float64[cap + 1, 3] (at most one row per pass that inserts
-# a node, and the first) and sol float64[2] (what the samplers read: best cost, goal
-# slack). The loop writes the trace's length m to ``ip[S_NT]``.
+# puts in ``ip[S_BASE]``; the loop and the insertion read its arrays at these offsets
+# (`_arrays`, for a tree of capacity cap). rec int64[cap, 4] first, 64-byte aligned:
+# two rows to a cache line (`R_COST`, ...), its float columns read through a float64
+# view of the same rows; then stack, near, cand, goals (int64[cap] each), near_d,
+# cand_c (float64[cap]), the trace float64[cap + 1, 3] (at most one row per pass that
+# inserts a node, and the first), sol float64[2] (what the samplers read: best cost,
+# goal slack) and consts float64[2] (the resolved gamma and k_rrt, for the insertion).
+# The loop writes the trace's length m to ``ip[S_NT]``; ``ip[S_INSERT]`` is the
+# address of the variant's insertion move (`_insert_move`).
 S_BASE = max(P.rewire, P.near) + 1  # after the family's int parameters
 S_NT = S_BASE + 1
+S_INSERT = S_BASE + 2
+N_IP = S_BASE + 3
 
 
 def _scratch_words(cap: int) -> int:
-    return 10 * cap + 3 * (cap + 1) + 2
+    return 10 * cap + 3 * (cap + 1) + 4
 
 
 def _array_at(dtype, ndim: int):
@@ -844,37 +842,33 @@ _f64_1 = _array_at(types.float64, 1)
 _f64_2 = _array_at(types.float64, 2)
 
 
-def _loop_move(kind: int, run_type):
-    """The loop of variant `kind` as a move: a cfunc ``loop(run handle)`` compiled once
-    per run type (disk-cached), which the entry every family shares (`run.entry`)
-    calls at ``ip[L_LOOP]``: rrt-star compiles no entry of its own. It finds its
-    scratch at ``ip[S_BASE]`` and writes the trace's length to ``ip[S_NT]``."""
+@njit(**JIT_IR_INLINE)
+def _arrays(run):
+    """The scratch arrays at ``run.ip[S_BASE]`` (the layout above): rec, rf, stack,
+    near, near_d, cand, cand_c, goals, trace, sol, consts."""
+    cap = run.tree.nodes.shape[0]
+    base = run.ip[S_BASE]
+    at = base + 8 * 4 * cap
+    f = at + 48 * cap + 24 * (cap + 1)
+    return (
+        _i64_2(base, cap, 4),
+        _f64_2(base, cap, 4),
+        _i64_1(at, cap, 0),
+        _i64_1(at + 8 * cap, cap, 0),
+        _f64_1(at + 32 * cap, cap, 0),
+        _i64_1(at + 16 * cap, cap, 0),
+        _f64_1(at + 40 * cap, cap, 0),
+        _i64_1(at + 24 * cap, cap, 0),
+        _f64_2(at + 48 * cap, cap + 1, 3),
+        _f64_1(f, 2, 0),
+        _f64_1(f + 16, 2, 0),
+    )
 
-    @stable_cfunc(LOOP_SIG, f"rrt_star_loop|{kind}|{run_type}", CFUNC_MOVE)
-    def loop_move(rh):
-        run = deref(rh, run_type)
-        cap = run.tree.nodes.shape[0]
-        base = run.ip[S_BASE]
-        rec = _i64_2(base, cap, 4)
-        rf = _f64_2(base, cap, 4)
-        at = base + 8 * 4 * cap
-        stack = _i64_1(at, cap, 0)
-        near = _i64_1(at + 8 * cap, cap, 0)
-        cand = _i64_1(at + 16 * cap, cap, 0)
-        goals = _i64_1(at + 24 * cap, cap, 0)
-        near_d = _f64_1(at + 32 * cap, cap, 0)
-        cand_c = _f64_1(at + 40 * cap, cap, 0)
-        trace = _f64_2(at + 48 * cap, cap + 1, 3)
-        sol = _f64_1(at + 48 * cap + 24 * (cap + 1), 2, 0)
-        if kind == CAR:
-            nt = car_loop(run, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
-        elif kind == ANY_RULE:
-            nt = loop_any(run, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
-        else:
-            nt = loop(run, rec, rf, stack, near, near_d, cand, cand_c, goals, trace, sol)
-        run.ip[S_NT] = nt
 
-    return loop_move
+#: The insertion move: insert(run handle, to_goal) -> the new node or -1, toward
+#: ``run.target`` (to_goal 0) or ``run.goal`` (1).
+_INSERT_SIG = types.int64(types.int64, types.int64)
+_call_insert = address_call(_INSERT_SIG)
 
 
 _LOOP_MOVES: dict[tuple, Any] = {}
@@ -896,7 +890,9 @@ def entry(*args):
         kind = ANY_RULE
     else:
         kind = DEFAULT
-    key = (kind, args[1].flags.writeable)
+    flat = args[2][W_NPER] == 0  # no circular axis
+    two = flat and args[7].shape[0] == 2
+    key = (kind, args[1].flags.writeable, flat, two)
     fn = _LOOP_MOVES.get(key)
     if fn is None:
         from numba import typeof
@@ -904,20 +900,25 @@ def entry(*args):
         # make_run's compiled signature gives the run's type (as `Family.compiled_entry`)
         sig = tuple(typeof(a) for a in args)
         make_run.compile(sig)
-        fn = _loop_move(kind, make_run.overloads[sig].signature.return_type)
+        run_type = make_run.overloads[sig].signature.return_type
+        fn = (_loop_move(kind, run_type), _insert_move(kind, run_type, flat, two))
         _LOOP_MOVES[key] = fn
     cap = args[17].shape[0]
     block = np.empty(_scratch_words(cap) + 8, dtype=np.int64)
     base = block.ctypes.data
     base += (-base) % 64  # rec's rows two to a cache line
-    ip2 = np.empty(S_NT + 1, dtype=np.int64)
+    ip2 = np.empty(N_IP, dtype=np.int64)
     ip2[:S_BASE] = ip[:S_BASE]
-    ip2[L_LOOP] = fn.address
+    ip2[L_LOOP] = fn[0].address
     ip2[S_BASE] = base
     ip2[S_NT] = 0
+    ip2[S_INSERT] = fn[1].address
+    at = (base - block.ctypes.data) // 8 + 10 * cap  # the trace, then sol and consts
+    floats = block[at:].view(np.float64)
+    gamma, k_rrt, slack = _constants(args)
+    floats[3 * (cap + 1) : 3 * (cap + 1) + 4] = (np.inf, slack, gamma, k_rrt)
     res = run_entry(*args[:15], ip2, *args[16:])
-    at = (base - block.ctypes.data) // 8 + 10 * cap
-    trace = block[at : at + 3 * (cap + 1)].view(np.float64).reshape(cap + 1, 3)
+    trace = floats[: 3 * (cap + 1)].reshape(cap + 1, 3)
     return (*res, trace[: ip2[S_NT]].copy())
 
 
@@ -925,7 +926,7 @@ FAMILY = Family(
     "rrt-star",
     "RRT* (Karaman and Frazzoli 2011): choose-parent and rewire; anytime, runs its budget "
     "(or to a cost threshold).",
-    loop=loop,
+    loop=None,
     entry=entry,
     params=(REWIRE, GAMMA, K_RRT, NEAR, COST_THRESHOLD),
     module=__name__,
