@@ -43,6 +43,27 @@ NN_SPLIT = NN_LEAF  # an inner node's row: its split value (= nn_f[node, 0]), as
 
 
 @intrinsic
+def prefetch(typingctx, addr):
+    """Ask for the cache line holding integer address `addr` (a hint, no effect on any
+    value: LLVM's prefetch, for reading, kept in every cache level)."""
+    if not isinstance(addr, types.Integer):
+        return None
+
+    def codegen(context, builder, signature, args):
+        from numba.core import cgutils
+
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        ptr = builder.inttoptr(context.cast(builder, args[0], signature.args[0], types.int64), i8p)
+        fnty = ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0")
+        builder.call(fn, [ptr, ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
+        return context.get_dummy_value()
+
+    return types.void(addr), codegen
+
+
+@intrinsic
 def _bits(typingctx, x):
     """The int64 holding float64 `x`'s bits (`NN_SPLIT`; a float64 view of ``nn_i``
     compiled numpy's view for each caller)."""
@@ -566,6 +587,24 @@ def within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
         if node >= 0:
             stack[n_leaves, 1] = node
             n_leaves += 1
+    # every leaf's lines asked for before any is read: the scans below run longer than
+    # the processor looks ahead, so their misses did not all overlap
+    pa = leaf_p.ctypes.data
+    sa = leaf_p.strides[0]
+    pi = leaf_i.ctypes.data
+    si = leaf_i.strides[0]
+    for k in range(n_leaves):
+        node = int(stack[k, 1])
+        slot = nn_i[node, NN_LEAF]
+        c = nn_i[node, NN_COUNT]
+        a = pa + slot * sa
+        for off in range(0, 16 * c, 64):
+            prefetch(a + off)
+        prefetch(a + 16 * c - 1)
+        a = pi + slot * si
+        for off in range(8, 8 + 8 * c, 64):
+            prefetch(a + off)
+        prefetch(a + 8 * c)
     for k in range(n_leaves):  # the leaves' scans, their addresses all known by now
         node = int(stack[k, 1])
         slot = nn_i[node, NN_LEAF]

@@ -78,7 +78,14 @@ from .._jit import njit
 from .._kernels.callee import address_call
 from .._kernels.car import car_star_costs, car_star_insert
 from .._kernels.link import deref, stable_cfunc
-from .._kernels.nn import nn_knearest, nn_within, within_2d, within_flat, within_scan
+from .._kernels.nn import (
+    nn_knearest,
+    nn_within,
+    prefetch,
+    within_2d,
+    within_flat,
+    within_scan,
+)
 from .._kernels.run import (
     L_GOAL_FN,
     L_GOAL_KIND,
@@ -470,6 +477,11 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                 r = step
             m = radius(tree, target, n, r * r, near, near_d)
             if m > 0:
+                # the near nodes' rows, read by choose-parent: asked for now, so that their
+                # misses overlap the motion check below
+                ra = rec.ctypes.data
+                for a in range(m):
+                    prefetch(ra + 32 * near[a])
                 b = 0
                 for a in range(1, m):
                     if near_d[a] < near_d[b] or (near_d[a] == near_d[b] and near[a] < near[b]):
