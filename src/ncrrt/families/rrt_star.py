@@ -477,11 +477,15 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                 r = step
             m = radius(tree, target, n, r * r, near, near_d)
             if m > 0:
-                # the near nodes' rows, read by choose-parent: asked for now, so that their
-                # misses overlap the motion check below
+                # the near nodes' rows, read by choose-parent, and their points, read by
+                # its and rewire's motion checks: asked for now, so that their misses
+                # overlap the work before them (a hint: no value changes)
                 ra = rec.ctypes.data
+                pa = tree.nodes.ctypes.data
+                ps = tree.nodes.strides[0]
                 for a in range(m):
                     prefetch(ra + 32 * near[a])
+                    prefetch(pa + ps * near[a])
                 b = 0
                 for a in range(1, m):
                     if near_d[a] < near_d[b] or (near_d[a] == near_d[b] and near[a] < near[b]):
@@ -586,6 +590,9 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                     near[w] = x
                     near_d[w] = c
                     w += 1
+        ta = tree.parents.ctypes.data
+        for a in range(w):  # the candidates' parents, read as each is rewired (a hint)
+            prefetch(ta + 8 * near[a])
         for a in range(1, w):  # index order (a rewire lowers its subtree's costs)
             v = near[a]
             u = near_d[a]
