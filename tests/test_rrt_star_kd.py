@@ -143,6 +143,45 @@ def test_queries_after_the_index_fell_back_to_scans():
     assert out[:m].tolist() == sorted(ranked[:45])
 
 
+@numba.njit
+def _rrt_star_query(index, pts, n, q, r2, stack, out, out_d, which):
+    """The flat-axis queries rrt-star's insertion calls directly (`_make_radius`): the
+    fallback scan (0), two axes (1), any number (2); helpers only compiled code calls."""
+    nn_i, nn_f, leaf_i, leaf_p, _ = index
+    if which == 0:
+        return nn.within_scan(pts, n, q, r2, out, out_d)
+    if which == 1:
+        return nn.within_2d(nn_i, nn_f, leaf_i, leaf_p, q[0], q[1], r2, stack, out, out_d)
+    return nn.within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_rrt_stars_flat_queries_equal_brute_force(d):
+    """rrt-star's own radius queries on flat axes (`within_2d` on a grid's two axes,
+    `within_flat` else, `within_scan` once the index fell back to scans) find the scan's
+    set with its squared distances, bit for bit (in the index's order)."""
+    rng = np.random.default_rng(d)
+    for fallback in (False, True):
+        pts = np.floor(rng.random((300, d)) * 20.0) * 0.5  # ties and duplicates
+        if fallback:  # a bucket of 40 identical points cannot split
+            pts = np.vstack([np.ones((40, d)), pts])
+        n = len(pts)
+        index, stack = build_index(pts)
+        assert (index[4][2] != 0) == fallback
+        out = np.empty(n, dtype=np.int64)
+        out_d = np.empty(n)
+        for _ in range(40):
+            q = rng.random(d) * 10.0
+            if rng.random() < 0.3:
+                q = pts[rng.integers(n)].copy()
+            r2 = float(rng.choice([0.0, 0.25, 1.0, 4.0, 200.0]))
+            which = 0 if fallback else (1 if d == 2 else 2)
+            m = _rrt_star_query(index, pts, n, q, r2, stack, out, out_d, which)
+            got = dict(zip(out[:m].tolist(), out_d[:m].tolist(), strict=True))
+            want = {i: scan_d2(pts[i], q, ()) for i in range(n) if scan_d2(pts[i], q, ()) <= r2}
+            assert got == want
+
+
 @given(st.integers(1, 400), st.integers(1, 4), st.integers(0, 2**32), st.booleans())
 def test_index_rows_hold_the_bucket_counts_and_split_values(n, d, seed, coarse):
     """What the radius query reads from a row of nn_i: a leaf's count (NN_COUNT) is its

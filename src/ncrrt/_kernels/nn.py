@@ -28,7 +28,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-from .._config import JIT_INLINE, JIT_INLINE_NRT, JIT_INNER, JIT_LEAF, JIT_NORC
+from .._config import JIT_INLINE_NRT, JIT_INNER, JIT_IR_INLINE, JIT_LEAF, JIT_NORC
 from .._jit import njit
 from . import alloc
 
@@ -107,7 +107,7 @@ def nn_alloc(cap, d):
     return nn_i, nn_f, leaf_i, leaf_p, meta
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_IR_INLINE)
 def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     """Add point `p` with index `i`.
 

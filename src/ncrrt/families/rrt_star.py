@@ -11,11 +11,12 @@ Each iteration k = 1..K draws a target from the schedule and inserts toward it:
    query) or by a linear scan of the tree (``near="scan"``, O(n)). Both give the same
    set with the same squared distances, so the same tree for the same seed (neither
    step below depends on the order the set comes in). (The queries are kernels compiled
-   into this family's own entry, not moves by address: only this family uses them, and
-   a move would have widened the link table every family shares.) On a flat grid with
-   the k-d radius rule, the target's near set is found before step 1: when not empty it
-   holds x_near (the least (distance, index), what the nearest query returns, counted as
-   one) within r_n <= step, so x_new is the target and the set is x_new's;
+   into this family's insertion move, not moves of the link table: only this family
+   uses them, and a move would have widened the table every family shares.) On a flat
+   grid with the k-d radius rule, the target's near set is found before step 1: when
+   not empty it holds x_near (the least (distance, index), what the nearest query
+   returns, counted as one) within r_n <= step, so x_new is the target and the set is
+   x_new's;
 3. choose-parent: x_new joins the node of {x_near} + near set that gives it the least
    cost (path length from the start) over a free motion (ties: x_near, then the lower
    index); the candidates cheaper than x_near are tried cheapest first, and the first
@@ -37,9 +38,9 @@ aims with it). By default the run does not stop at its first solution: only a bu
 ``cost_threshold=inf`` therefore stops at the first solution. Its path is the best
 solution's. The clock is looked at every iteration (not every 256, as the other
 families do): an RRT* iteration can take long enough that 256 of them would overrun a
-short ``max_time``; the time budget counts from the loop's own start, its allocations
-included. Rewiring re-links nodes to later ones, so unlike the other
-families ``parents[i] < i`` does not hold; the parent links still form one tree.
+short ``max_time``; the time budget counts from the loop's own start. Rewiring re-links
+nodes to later ones, so unlike the other families ``parents[i] < i`` does not hold; the
+parent links still form one tree.
 
 gamma = 0 (default) uses 1.1 gamma*, gamma* = (2 (1 + 1/d))^(1/d) (mu(X_free) / zeta_d)^(1/d)
 (mu(X_free): the free cells' area on a grid, the box's volume for a `BoxSpace`; zeta_d the
@@ -48,12 +49,17 @@ Each node's cost, edge length and children links are one row of the loop's ``rec
 (`R_COST`, ...), not ``tree.val``. A resumed tree (``plan(resume=...)``) gets its costs
 recomputed from its parent links.
 
-Compiled variants: the family's entry (`entry`, in Python) picks one of three, each an
-entry, a loop and an insertion of its own built from one body (`_make_entry`,
-`_make_loop`, `_make_insert`): the defaults (radius rule from the k-d index), any other
-near rule (``rewire="k"``, ``near="scan"``), and car worlds (`ncrrt._kernels.car`'s
-curve costs). A first rrt-star plan on a grid with the defaults compiles neither the
-k-nearest query, the scan nor any car code.
+Compiled variants: the family's entry (`entry`, in Python) runs the entry every family
+shares (`ncrrt._kernels.run.entry`) with a loop and an insertion of its own, two moves
+(cfuncs compiled once per run type and disk-cached, `_loop_move`, `_insert_move`) whose
+addresses it puts in ``ip``, and allocates the loop's scratch (`_arrays`). It picks one
+of three variants: the defaults (radius rule from the k-d index), any other near rule
+(``rewire="k"``, ``near="scan"``), and car worlds (`ncrrt._kernels.car`'s curve costs);
+the defaults' insertion is compiled for the run's axes (`_make_radius`: two flat axes,
+every grid, query with `ncrrt._kernels.nn.within_2d`). A first rrt-star plan on a grid
+with the defaults compiles neither the k-nearest query, the scan, the circular-axis
+query nor any car code; gamma, k_rrt and the goal slack are computed in Python
+(`_constants`).
 """
 
 from __future__ import annotations
@@ -75,7 +81,7 @@ from .._config import (
     JIT_RECORD_NRT,
 )
 from .._jit import njit
-from .._kernels.callee import address_call
+from .._kernels.callee import address_call, call_scan
 from .._kernels.car import car_star_costs, car_star_insert
 from .._kernels.link import deref, stable_cfunc
 from .._kernels.nn import (
@@ -89,6 +95,7 @@ from .._kernels.nn import (
 from .._kernels.run import (
     L_GOAL_FN,
     L_GOAL_KIND,
+    L_GOAL_SCAN,
     L_LOOP,
     L_MAX_TIME,
     L_STEP,
@@ -103,7 +110,7 @@ from .._kernels.run import (
     tree_start,
 )
 from .._kernels.run import entry as run_entry
-from .._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_POINT, T_N, in_goal, nearest, tree_add
+from .._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_POINT, T_N, nearest, tree_add
 from .._kernels.world import (
     LK_NEAREST,
     LK_NN_INSERT,
@@ -536,7 +543,9 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         w = 0
         for a in range(m):
             x = near[a]
-            c = rf[x, R_COST] + math.sqrt(near_d[a])
+            e = math.sqrt(near_d[a])
+            near_d[a] = e  # |x - new| from here on: rewire adds it again (one sqrt each)
+            c = rf[x, R_COST] + e
             cand[w] = x
             cand_c[w] = c
             w += 1 if (c < c_min) & (x != x_near) else 0
@@ -567,12 +576,13 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         # rewire. The candidates (their cost would drop through i), packed at the front
         w = 0
         if flat:
-            # |new - x|^2 is near_d[a] bit for bit (a negated difference squares the
-            # same); cost[x] <= c_min gives c >= cost[x], so the one test keeps the same
-            # ones. Written whatever it says, kept by counting (as choose-parent); w <= a
+            # |new - x| is near_d[a], bit for bit (the square root choose-parent took of
+            # |x - new|^2: a negated difference squares the same); cost[x] <= c_min gives
+            # c >= cost[x], so the one test keeps the same ones. Written whatever it
+            # says, kept by counting (as choose-parent); w <= a
             for a in range(m):
                 x = near[a]
-                c = c_min + math.sqrt(near_d[a])
+                c = c_min + near_d[a]  # near_d[a]: choose-parent's sqrt
                 keep = (c < rf[x, R_COST]) & (x != parent)
                 near[w] = x
                 near_d[w] = c
@@ -693,6 +703,30 @@ def _constants(args) -> tuple[float, float, float]:
     return gamma, k_rrt, goal_slack_of(int(ip[L_GOAL_KIND]), goal, region, period)
 
 
+@njit(**JIT_IR_INLINE)
+def _in_goal(run, i):
+    """`tree.in_goal` of node `i` of ``run.tree``: the point and ball tests here, a box or
+    a predicate through the goal scan (`ncrrt._kernels.goal_scan`, at
+    ``ip[L_GOAL_SCAN]``, which runs `in_goal` itself) on node i alone; so a run toward
+    a point compiles none of the box or predicate code."""
+    kind = run.ip[L_GOAL_KIND]
+    tree = run.tree
+    if kind == GOAL_POINT:
+        return pdist2(tree.period, tree.nodes[i], run.goal) == 0.0
+    if kind == GOAL_BALL:
+        return pdist2(tree.period, tree.nodes[i], run.goal) <= run.region[0]
+    scan = (
+        run.world.wctx.ctypes.data,
+        tree.nodes.ctypes.data,
+        i,
+        i + 1,
+        run.goal.ctypes.data,
+        run.region.ctypes.data,
+        run.ip[L_GOAL_FN],
+    )
+    return call_scan(run.ip[L_GOAL_SCAN], scan) == i
+
+
 #: where the loop reads each parameter of the family (run.fp / run.ip slots, by name)
 P = loop_slots((REWIRE, GAMMA, K_RRT, NEAR, COST_THRESHOLD))
 
@@ -725,10 +759,7 @@ def _loop_move(kind: int, run_type):
         timed = run.fp[L_MAX_TIME] > 0.0
         world = run.world
         tree = run.tree
-        goal = run.goal
         step = run.fp[L_STEP]
-        gkind = run.ip[L_GOAL_KIND]
-        gfn = run.ip[L_GOAL_FN]
         threshold = run.fp[P.cost_threshold]
         nt = 0
         publish_best(world, sol)
@@ -746,7 +777,7 @@ def _loop_move(kind: int, run_type):
             car_star_costs(world, tree, rf[:, R_COST], rec[:, R_FIRST], rec[:, R_NEXT], stack)
         n_goals = 0
         for i in range(n):
-            if in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
+            if _in_goal(run, i):
                 goals[n_goals] = i
                 n_goals += 1
         best = np.inf
@@ -783,7 +814,7 @@ def _loop_move(kind: int, run_type):
             goal_phase = False
             while True:
                 i = _call_insert(run.ip[S_INSERT], (rh, 1 if goal_phase else 0))
-                if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
+                if i >= 0 and _in_goal(run, i):
                     goals[n_goals] = i
                     n_goals += 1
                 if goal_phase or not (0.0 < tree.fmeta[0] <= step * step):
