@@ -43,24 +43,39 @@ NN_SPLIT = NN_LEAF  # an inner node's row: its split value (= nn_f[node, 0]), as
 
 
 @intrinsic
-def prefetch(typingctx, addr):
-    """Ask for the cache line holding integer address `addr` (a hint, no effect on any
-    value: LLVM's prefetch, for reading, kept in every cache level)."""
-    if not isinstance(addr, types.Integer):
+def prefetch(typingctx, arr, i, off):
+    """Ask for the cache line `off` bytes past the start of row `i` of array `arr` (of
+    element i of a 1-D one): a hint, no effect on any value (LLVM's prefetch, for
+    reading, kept in every cache level). An intrinsic of the array itself, so a call
+    site compiles no address arithmetic of its own (``a.ctypes.data`` typed slowly)."""
+    if not (isinstance(arr, types.Array) and isinstance(i, types.Integer)):
+        return None
+    if not isinstance(off, types.Integer):
         return None
 
     def codegen(context, builder, signature, args):
         from numba.core import cgutils
+        from numba.np.arrayobj import make_array
 
+        i64 = ir.IntType(64)
+        ary = make_array(signature.args[0])(context, builder, value=args[0])
+        row = context.cast(builder, args[1], signature.args[1], types.int64)
+        at = context.cast(builder, args[2], signature.args[2], types.int64)
+        stride = builder.extract_value(ary.strides, 0)
+        addr = builder.add(
+            builder.ptrtoint(ary.data, i64), builder.add(builder.mul(row, stride), at)
+        )
         i8p = ir.IntType(8).as_pointer()
         i32 = ir.IntType(32)
-        ptr = builder.inttoptr(context.cast(builder, args[0], signature.args[0], types.int64), i8p)
         fnty = ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32])
         fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0")
-        builder.call(fn, [ptr, ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
+        one = ir.Constant(i32, 1)
+        builder.call(
+            fn, [builder.inttoptr(addr, i8p), ir.Constant(i32, 0), ir.Constant(i32, 3), one]
+        )
         return context.get_dummy_value()
 
-    return types.void(addr), codegen
+    return types.void(arr, i, off), codegen
 
 
 @intrinsic
@@ -589,22 +604,16 @@ def within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
             n_leaves += 1
     # every leaf's lines asked for before any is read: the scans below run longer than
     # the processor looks ahead, so their misses did not all overlap
-    pa = leaf_p.ctypes.data
-    sa = leaf_p.strides[0]
-    pi = leaf_i.ctypes.data
-    si = leaf_i.strides[0]
     for k in range(n_leaves):
         node = int(stack[k, 1])
         slot = nn_i[node, NN_LEAF]
         c = nn_i[node, NN_COUNT]
-        a = pa + slot * sa
         for off in range(0, 16 * c, 64):
-            prefetch(a + off)
-        prefetch(a + 16 * c - 1)
-        a = pi + slot * si
+            prefetch(leaf_p, slot, off)
+        prefetch(leaf_p, slot, 16 * c - 1)
         for off in range(8, 8 + 8 * c, 64):
-            prefetch(a + off)
-        prefetch(a + 8 * c)
+            prefetch(leaf_i, slot, off)
+        prefetch(leaf_i, slot, 8 * c)
     for k in range(n_leaves):  # the leaves' scans, their addresses all known by now
         node = int(stack[k, 1])
         slot = nn_i[node, NN_LEAF]

@@ -81,7 +81,7 @@ from .._config import (
     JIT_RECORD_NRT,
 )
 from .._jit import njit
-from .._kernels.callee import address_call, call_scan
+from .._kernels.callee import address_call
 from .._kernels.car import car_star_costs, car_star_insert
 from .._kernels.link import deref, stable_cfunc
 from .._kernels.nn import (
@@ -95,7 +95,6 @@ from .._kernels.nn import (
 from .._kernels.run import (
     L_GOAL_FN,
     L_GOAL_KIND,
-    L_GOAL_SCAN,
     L_LOOP,
     L_MAX_TIME,
     L_STEP,
@@ -110,7 +109,7 @@ from .._kernels.run import (
     tree_start,
 )
 from .._kernels.run import entry as run_entry
-from .._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_POINT, T_N, nearest, tree_add
+from .._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_POINT, T_N, in_goal, nearest, tree_add
 from .._kernels.world import (
     LK_NEAREST,
     LK_NN_INSERT,
@@ -487,12 +486,10 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                 # the near nodes' rows, read by choose-parent, and their points, read by
                 # its and rewire's motion checks: asked for now, so that their misses
                 # overlap the work before them (a hint: no value changes)
-                ra = rec.ctypes.data
-                pa = tree.nodes.ctypes.data
-                ps = tree.nodes.strides[0]
+                nodes = tree.nodes
                 for a in range(m):
-                    prefetch(ra + 32 * near[a])
-                    prefetch(pa + ps * near[a])
+                    prefetch(rec, near[a], 0)
+                    prefetch(nodes, near[a], 0)
                 b = 0
                 for a in range(1, m):
                     if near_d[a] < near_d[b] or (near_d[a] == near_d[b] and near[a] < near[b]):
@@ -600,9 +597,9 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                     near[w] = x
                     near_d[w] = c
                     w += 1
-        ta = tree.parents.ctypes.data
+        parents = tree.parents
         for a in range(w):  # the candidates' parents, read as each is rewired (a hint)
-            prefetch(ta + 8 * near[a])
+            prefetch(parents, near[a], 0)
         for a in range(1, w):  # index order (a rewire lowers its subtree's costs)
             v = near[a]
             u = near_d[a]
@@ -703,30 +700,6 @@ def _constants(args) -> tuple[float, float, float]:
     return gamma, k_rrt, goal_slack_of(int(ip[L_GOAL_KIND]), goal, region, period)
 
 
-@njit(**JIT_IR_INLINE)
-def _in_goal(run, i):
-    """`tree.in_goal` of node `i` of ``run.tree``: the point and ball tests here, a box or
-    a predicate through the goal scan (`ncrrt._kernels.goal_scan`, at
-    ``ip[L_GOAL_SCAN]``, which runs `in_goal` itself) on node i alone; so a run toward
-    a point compiles none of the box or predicate code."""
-    kind = run.ip[L_GOAL_KIND]
-    tree = run.tree
-    if kind == GOAL_POINT:
-        return pdist2(tree.period, tree.nodes[i], run.goal) == 0.0
-    if kind == GOAL_BALL:
-        return pdist2(tree.period, tree.nodes[i], run.goal) <= run.region[0]
-    scan = (
-        run.world.wctx.ctypes.data,
-        tree.nodes.ctypes.data,
-        i,
-        i + 1,
-        run.goal.ctypes.data,
-        run.region.ctypes.data,
-        run.ip[L_GOAL_FN],
-    )
-    return call_scan(run.ip[L_GOAL_SCAN], scan) == i
-
-
 #: where the loop reads each parameter of the family (run.fp / run.ip slots, by name)
 P = loop_slots((REWIRE, GAMMA, K_RRT, NEAR, COST_THRESHOLD))
 
@@ -759,7 +732,10 @@ def _loop_move(kind: int, run_type):
         timed = run.fp[L_MAX_TIME] > 0.0
         world = run.world
         tree = run.tree
+        goal = run.goal
         step = run.fp[L_STEP]
+        gkind = run.ip[L_GOAL_KIND]
+        gfn = run.ip[L_GOAL_FN]
         threshold = run.fp[P.cost_threshold]
         nt = 0
         publish_best(world, sol)
@@ -777,7 +753,7 @@ def _loop_move(kind: int, run_type):
             car_star_costs(world, tree, rf[:, R_COST], rec[:, R_FIRST], rec[:, R_NEXT], stack)
         n_goals = 0
         for i in range(n):
-            if _in_goal(run, i):
+            if in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
                 goals[n_goals] = i
                 n_goals += 1
         best = np.inf
@@ -814,7 +790,7 @@ def _loop_move(kind: int, run_type):
             goal_phase = False
             while True:
                 i = _call_insert(run.ip[S_INSERT], (rh, 1 if goal_phase else 0))
-                if i >= 0 and _in_goal(run, i):
+                if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
                     goals[n_goals] = i
                     n_goals += 1
                 if goal_phase or not (0.0 < tree.fmeta[0] <= step * step):
