@@ -1214,7 +1214,7 @@ def car_connect(world, tree, target, step, goal, src, new, rev):
 # rrt-star (`ncrrt.families.rrt_star`) hands its insertion here on car worlds: the same
 # four steps, with the curve cost in place of the Euclidean distance (a one-tree family:
 # the start tree's direction, cost(parent -> child)). The two entry points are called
-# only by rrt-star's car variant (its own entry and loop, `families.rrt_star._make_loop`),
+# only by rrt-star's car insertion move (`families.rrt_star._car_insert_move`),
 # so a run on any other world compiles neither.
 JIT_STAR = JIT_NORC
 
@@ -1297,7 +1297,7 @@ def car_star_costs(world, tree, cost, first, nxt, stack):
 def car_star_insert(
     run, tree, target, step, cost, first, nxt, stack, near, near_d, gamma, k_rrt, mode, scan
 ):
-    """One RRT* insertion on a car world (`ncrrt.families.rrt_star.insert`'s steps):
+    """One RRT* insertion on a car world (the steps of `ncrrt.families.rrt_star`'s insertion move):
 
     1. x_near: the node nearest `target` by the curve cost (the car nearest move); x_new
        `step` along the curve x_near -> target (REACHED when that curve is no longer),
