@@ -33,6 +33,10 @@ from .test_scen_bench import write_movingai
 
 KINDS = ("reproduce", "scen", "cspace", "rrtstar")
 
+# the databases, the pages and the browser are made once per worker: keep these tests on
+# one worker (`conftest.pytest_xdist_make_scheduler`) so they are made once per session
+pytestmark = pytest.mark.xdist_group("arena")
+
 
 def _make(kind: str, folder: Path) -> Path:
     db = folder / f"{kind}.db"

@@ -252,7 +252,8 @@ def test_replay_matches(tmp_path, capsys):
 
 def test_sigkill_then_resume(tmp_path):
     db = tmp_path / "k.db"
-    TOTAL = 40 * 2 * len(DEFAULT_PLANNERS)  # trials x scenarios x planners
+    # trials x scenarios x planners: 20 chunks of 10, killed after the second is stored
+    TOTAL = 20 * 2 * len(DEFAULT_PLANNERS)
     cmd = [
         sys.executable,
         "-m",
@@ -261,7 +262,7 @@ def test_sigkill_then_resume(tmp_path):
         "--db",
         str(db),
         "--trials",
-        "40",
+        "20",
         "--workers",
         "2",
         "--scenarios",

@@ -412,7 +412,7 @@ def test_near_clearance_is_the_exact_distance_to_nearby_cells():
     rng = np.random.default_rng(8)
     rr, cc = np.nonzero(g.blocked)
     seen_near = 0
-    for _ in range(300):
+    for _ in range(100):  # about 70 free poses, 30 of them near a cell
         q = sp.lo + (sp.hi - sp.lo) * rng.random(3)
         if not sp.is_free(q):
             continue

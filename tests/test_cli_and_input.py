@@ -228,13 +228,12 @@ def test_transparent_pixels_are_free(tmp_path):
 
 
 def test_decompression_bomb_is_refused(tmp_path):
-    Image.new("1", (20000, 20000), 1).save(tmp_path / "bomb.png")
+    # just over the default limit of 10^8 pixels (a small file: one colour compresses)
+    Image.new("1", (10001, 10000), 1).save(tmp_path / "bomb.png")
     with pytest.raises(ncrrt.InputError, match="over the limit"):
         ncrrt.load_map(tmp_path / "bomb.png")
-    assert ncrrt.load_map(tmp_path / "bomb.png", max_pixels=10**6 * 1000).blocked.shape == (
-        20000,
-        20000,
-    )
+    big = ncrrt.load_map(tmp_path / "bomb.png", max_pixels=10**8 + 10**4)
+    assert big.blocked.shape == (10000, 10001) and not big.blocked.any()
 
 
 def test_not_an_image(tmp_path):

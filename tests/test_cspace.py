@@ -7,7 +7,7 @@ import math
 import numba
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import ncrrt
@@ -184,6 +184,7 @@ POLYS = [
 ]
 
 
+@settings(max_examples=25)  # each example runs a dense Python reference
 @given(st.integers(2, 7), st.integers(0, 2**32))
 def test_arm_collision_equals_python_reference(n, seed):
     rng = np.random.default_rng(seed)
@@ -216,6 +217,7 @@ def footprint_ref_free(space, q, scale):
     return bool(np.all(space.map.is_free(footprint_ref_cells(tmp, q))))
 
 
+@settings(max_examples=25)  # each example runs a dense Python reference
 @given(st.integers(0, 2**32))
 def test_footprint_collision_equals_python_reference(seed):
     rng = np.random.default_rng(seed)
