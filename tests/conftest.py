@@ -1,4 +1,6 @@
 import os
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -45,12 +47,21 @@ def pytest_configure(config):
     from . import _warm
 
     workers = min(os.cpu_count() or 1, 4)
+    t0 = time.perf_counter()
     ncrrt.warmup(workers=workers, spaces=("grid", "arm-slot-2", "piano-door"))
+    t1 = time.perf_counter()
     n = len(_warm.GROUPS)
     with ProcessPoolExecutor(min(workers, n), mp_context=mp.get_context("spawn")) as ex:
         for i, done in enumerate(ex.map(_warm.run, range(n))):
             if done is not None:  # a warm-up that failed: the tests compile it themselves
-                print(f"conftest: warm-up group {_warm.GROUPS[i].__name__} failed: {done}")
+                name = _warm.GROUPS[i].__name__
+                print(f"conftest: warm-up {name} failed: {done}", file=sys.stderr)
+    t2 = time.perf_counter()
+    print(
+        f"conftest: compiled or loaded in {t2 - t0:.0f} s wall (ncrrt.warmup {t1 - t0:.0f} s, "
+        f"tests/_warm.py {t2 - t1:.0f} s)",
+        file=sys.stderr,
+    )
 
 
 # Scheduling only (no test depends on it): the modules that take longest run first, so

@@ -307,14 +307,8 @@ def test_sigkill_then_resume(tmp_path):
     assert total == distinct == TOTAL and nulls == 0
 
 
-def test_dask_local_cluster(tmp_path):
-    distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-    ) as cluster:
-        bench(tmp_path / "d.db", scheduler=cluster.scheduler_address, **SMALL)
-    bench(tmp_path / "l.db", workers=1, **SMALL)
-    assert rows(tmp_path / "d.db") == rows(tmp_path / "l.db")
+# dask workers give the rows one process gives: on the suite's one dask cluster, in
+# test_db.test_a_planner_registered_in_main_reaches_pool_and_dask_workers
 
 
 @pytest.mark.parametrize(

@@ -324,7 +324,7 @@ import sqlite3, sys
 import ncrrt
 from ncrrt.bench import bench, replay
 
-def main(db_pool, db_dask):
+def main(db_pool, db_dask, db_builtin):
     # registered here, not at import: a spawned worker does not run main()
     ncrrt.register_planner(
         ncrrt.Planner("my-goal-bias-2", "goal bias 0.2", goal_draw="point",
@@ -337,6 +337,8 @@ def main(db_pool, db_dask):
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
         print("dask", bench(db_dask, scheduler=cluster.scheduler_address, **kw)["added"])
+        # built-in planners on the same cluster (the test compares them to one process)
+        bench(db_builtin, scheduler=cluster.scheduler_address, **SMALL)
     for db in (db_pool, db_dask):
         con = sqlite3.connect(db)
         ids = [i for (i,) in con.execute("SELECT id FROM runs ORDER BY id")]
@@ -346,18 +348,24 @@ def main(db_pool, db_dask):
     print("replayed")
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2])
+    main(sys.argv[1], sys.argv[2], sys.argv[3])
 """
 
 
 def test_a_planner_registered_in_main_reaches_pool_and_dask_workers(tmp_path):
+    """A planner registered in the user's main module runs in pool and dask workers with
+    the same results; on the same dask cluster (one cluster for the suite), built-in
+    planners give the rows one process gives, every column but ids and timings."""
     pytest.importorskip("distributed")
+    from .test_bench import SMALL
+    from .test_bench import rows as all_rows
+
     script = tmp_path / "user_script.py"
-    script.write_text(textwrap.dedent(SCRIPT))
-    a, b = tmp_path / "pool.db", tmp_path / "dask.db"
+    script.write_text(textwrap.dedent(SCRIPT).replace("**SMALL", "**" + repr(SMALL)))
+    a, b, builtin = tmp_path / "pool.db", tmp_path / "dask.db", tmp_path / "builtin.db"
     env = {**os.environ, "PYTHONPATH": str(SRC)}
     out = subprocess.run(
-        [sys.executable, str(script), str(a), str(b)],
+        [sys.executable, str(script), str(a), str(b), str(builtin)],
         capture_output=True,
         text=True,
         timeout=300,
@@ -379,6 +387,8 @@ def test_a_planner_registered_in_main_reaches_pool_and_dask_workers(tmp_path):
         rows.append(con.execute("SELECT trial, seed, path FROM runs ORDER BY trial").fetchall())
         con.close()
     assert rows[0] == rows[1]
+    bench(tmp_path / "local.db", workers=1, **SMALL)
+    assert all_rows(builtin) == all_rows(tmp_path / "local.db")
 
 
 def test_replay_of_a_run_reads_exact_settings(one_db):
