@@ -251,35 +251,39 @@ def test_no_writable_cache_folder_still_plans_and_says_so_once(tmp_path):
     assert out.stderr.count("CacheWarning") == 1, out.stderr
 
 
-@pytest.mark.parametrize(
-    "planner, expect",
-    [
-        ("t-bool-rrt", "TypeError: sampler t-bool: the kernel returns bool"),
-        ("t-past-rrt", "IndexError"),
-        ("t-forgetful-rrt", "did not call loop_end"),
-        ("t-raises-rrt", "ValueError: my sampler broke"),
-    ],
-)
-def test_user_mistakes_get_one_clear_error(user_tmp, tmp_path, planner, expect):
+MISTAKES = {
+    "t-bool-rrt": "TypeError: sampler t-bool: the kernel returns bool",
+    "t-past-rrt": "IndexError",
+    "t-forgetful-rrt": "did not call loop_end",
+    "t-raises-rrt": "ValueError: my sampler broke",
+}
+
+
+def test_user_mistakes_get_one_clear_error(user_tmp, tmp_path):
     """A sampler returning a bool, one reading fp[3] with one declared parameter, a loop
     that never calls loop_end, and a sampler that raises: each stops with one error (the
-    raising one's own exception, once), never a flood of tracebacks on stderr."""
+    raising one's own exception, once), never a flood of tracebacks on stderr. The four
+    run one after another in one fresh process (each plan is its own run)."""
     code = textwrap.dedent(
         f"""
-        import traceback, ncrrt, usermod
+        import sys, ncrrt, usermod
         usermod.register()
-        try:
-            ncrrt.plan(ncrrt.demo_map(), (60, 250), (440, 250), planner={planner!r}, seed=0)
-        except Exception as e:
-            print("RAISED", type(e).__name__ + ": " + str(e).splitlines()[0])
-        else:
-            print("NO ERROR")
+        for planner in {list(MISTAKES)!r}:
+            try:
+                ncrrt.plan(ncrrt.demo_map(), (60, 250), (440, 250), planner=planner, seed=0)
+            except Exception as e:
+                print(planner, "RAISED", type(e).__name__ + ": " + str(e).splitlines()[0])
+            else:
+                print(planner, "NO ERROR")
+            sys.stdout.flush()
         """
     )
     out = _run(code, seeded_cache(tmp_path), user_tmp)
     assert out.returncode == 0, out.stderr[-3000:]
-    line = out.stdout.strip().splitlines()[-1]
-    assert line.startswith("RAISED") and expect in line, (line, out.stderr[-2000:])
+    lines = out.stdout.strip().splitlines()
+    assert [ln.split()[0] for ln in lines] == list(MISTAKES), out.stdout
+    for line, expect in zip(lines, MISTAKES.values(), strict=True):
+        assert line.split()[1] == "RAISED" and expect in line, (line, out.stderr[-2000:])
     assert out.stderr.count("Traceback") == 0, out.stderr[-2000:]
 
 

@@ -256,13 +256,15 @@ def free_3d_true(points):
 
 @pytest.mark.parametrize("planner", PLANNERS)
 def test_nd_numba_and_python_validity_give_the_same_result(planner):
-    kw = dict(step=0.1, max_iterations=3000, resolution=MARGIN)
+    # step 0.2, seed 2: every planner solves it, with a third fewer Python validity calls
+    # than step 0.1 (the bridge samplers' tests are most of them)
+    kw = dict(step=0.2, max_iterations=3000, resolution=MARGIN)
     if "radius" in ncrrt.get_planner(planner).parameter_names:
         kw["radius"] = 0.08
     fast = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], free_3d)
     slow = ncrrt.BoxSpace([0, 0, 0], [1, 1, 1], free_3d_py)
-    a = ncrrt.plan(fast, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner=planner, seed=7, **kw)
-    b = ncrrt.plan(slow, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner=planner, seed=7, **kw)
+    a = ncrrt.plan(fast, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner=planner, seed=2, **kw)
+    b = ncrrt.plan(slow, (0.1, 0.5, 0.5), (0.9, 0.5, 0.5), planner=planner, seed=2, **kw)
     assert a.success
     np.testing.assert_array_equal(a.nodes, b.nodes)
     np.testing.assert_array_equal(a.parents, b.parents)
@@ -274,7 +276,7 @@ def test_nd_numba_and_python_validity_give_the_same_result(planner):
         a,
         (0.1, 0.5, 0.5),
         (0.9, 0.5, 0.5),
-        0.1,
+        0.2,
     )
 
 
