@@ -33,11 +33,10 @@ def rect_map(rows, cols, rects):
 def pytest_configure(config):
     """Compile once per session. Under pytest-xdist the controller compiles (or loads from
     the disk cache) every built-in planner's code before its workers start, spread over
-    the cores with each unit in one process only (`ncrrt.warmup`), then what many test
-    files use beyond it (validity functions, goal regions: `tests/_warm.py`), each group
-    in one process, so the workers find it all on disk instead of compiling the same
-    functions at the same time. What one file alone uses it compiles itself (the car
-    files, one ``xdist_group`` on one worker)."""
+    the cores with each unit in one process only (`ncrrt.warmup`), then what the suite
+    uses beyond it (car spaces, validity functions, goal regions: `tests/_warm.py`), each
+    group in one process, so the workers find it all on disk instead of compiling the
+    same functions at the same time."""
     if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
         return
     import multiprocessing as mp

@@ -24,9 +24,6 @@ from ncrrt.errors import InputError
 from .car_check import curve_poses, footprint_hits, outline, path_problems
 from .conftest import rect_map
 
-# one worker compiles the car kernels, once (`conftest.pytest_xdist_make_scheduler`)
-pytestmark = pytest.mark.xdist_group("car")
-
 MAP = ncrrt.GridMap(rect_map(40, 60, [(28, 0, 32, 14), (28, 26, 32, 40), (10, 8, 14, 12)]))
 START = (6.0, 20.0, 0.0)
 GOAL = (54.0, 20.0, 0.0)

@@ -16,9 +16,6 @@ from ncrrt.curves import dubins_path, reeds_shepp_path
 from .car_check import path_problems
 from .test_car import GOAL, SPACES, START
 
-# one worker compiles the car kernels, once (`conftest.pytest_xdist_make_scheduler`)
-pytestmark = pytest.mark.xdist_group("car")
-
 # a goal that needs turning: facing back, above the gap's line
 TURN_GOAL = (50.0, 30.0, -math.pi)  # headings are kept in [-pi, pi)
 
