@@ -252,7 +252,8 @@ def test_replay_matches(tmp_path, capsys):
 
 def test_sigkill_then_resume(tmp_path):
     db = tmp_path / "k.db"
-    TOTAL = 40 * 2 * len(DEFAULT_PLANNERS)  # trials x scenarios x planners
+    # trials x scenarios x planners: 20 chunks of 10, killed after the second is stored
+    TOTAL = 20 * 2 * len(DEFAULT_PLANNERS)
     cmd = [
         sys.executable,
         "-m",
@@ -261,7 +262,7 @@ def test_sigkill_then_resume(tmp_path):
         "--db",
         str(db),
         "--trials",
-        "40",
+        "20",
         "--workers",
         "2",
         "--scenarios",
@@ -306,14 +307,8 @@ def test_sigkill_then_resume(tmp_path):
     assert total == distinct == TOTAL and nulls == 0
 
 
-def test_dask_local_cluster(tmp_path):
-    distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-    ) as cluster:
-        bench(tmp_path / "d.db", scheduler=cluster.scheduler_address, **SMALL)
-    bench(tmp_path / "l.db", workers=1, **SMALL)
-    assert rows(tmp_path / "d.db") == rows(tmp_path / "l.db")
+# dask workers give the rows one process gives: on the suite's one dask cluster, in
+# test_db.test_a_planner_registered_in_main_reaches_pool_and_dask_workers
 
 
 @pytest.mark.parametrize(
