@@ -35,7 +35,15 @@ JIT_IR_INLINE = {**JIT_NORC, "inline": "always"}
 # and moves that call them, where LLVM inlines what pays. numba IR inlining (as before)
 # typed and lowered each helper again in every loop that called it: every further family
 # compiled the frame's helpers anew (all built-ins, one process: about 65 -> 56 CPU-s).
-JIT_RECORD = {**JIT_NORC, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+# LLVM did not inline them on its own (a profile of demo plans found point_free, psteer,
+# motion_free, _tree_add, ... as separate calls, about 15% of the loop's samples), so they
+# carry `alwaysinline` (numba's forceinline): inlined at LLVM level, typed once.
+JIT_RECORD = {
+    **JIT_NORC,
+    "no_cpython_wrapper": True,
+    "no_cfunc_wrapper": True,
+    "forceinline": True,
+}
 
 # The work of one move, called from that move's cfunc alone: inlined into it at numba IR
 # level (one copy either way; a separate function would cost its own compile).
