@@ -32,7 +32,7 @@ JIT_INLINE = {**JIT_NORC, "no_cfunc_wrapper": True}
 JIT_IR_INLINE = {**JIT_NORC, "inline": "always"}
 # Helpers of the run's records (a World, a Tree, the Run: the moves' wrappers, what a
 # family's loop calls): compiled once each, without wrappers, and linked into the loops
-# and moves that call them, where LLVM inlines what pays. numba IR inlining (as before)
+# and moves that call them, where LLVM inlines them. numba IR inlining (as before)
 # typed and lowered each helper again in every loop that called it: every further family
 # compiled the frame's helpers anew (all built-ins, one process: about 65 -> 56 CPU-s).
 # LLVM did not inline them on its own (a profile of demo plans found point_free, psteer,
