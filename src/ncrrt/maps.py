@@ -290,11 +290,26 @@ class GridMap:
         the traversal's margin (`ncrrt._kernels.collision.touch_margin`), computed as the
         traversal computes it, so this is its verdict on a motion of length 0. A start or
         goal that touches one is refused: every motion leaving it would touch it too. A
-        point that is not finite touches the outside: (-1, -1)."""
+        point that is not finite touches the outside: (-1, -1). The grid is read-only, so
+        a point found to touch nothing stays so: those are kept (repeated plans from one
+        start and goal, a bench or a seed sweep, check each once)."""
+        x, y = float(point[0]), float(point[1])
+        free = self._narrowness.setdefault(_FREE_POINTS, {})
+        key = (x, y, self.cell_size, self.origin, id(self.blocked))
+        if key in free:
+            return None
+        cell = self._touched_cell(x, y)
+        if cell is None:
+            if len(free) >= _FREE_POINTS_MAX:
+                free.clear()
+            free[key] = True
+        return cell
+
+    def _touched_cell(self, x: float, y: float) -> tuple[int, int] | None:
         rows, cols = self.blocked.shape
         inv = 1.0 / self.cell_size
-        u = (float(point[0]) - self.origin[0]) * inv
-        v = (float(point[1]) - self.origin[1]) * inv
+        u = (x - self.origin[0]) * inv
+        v = (y - self.origin[1]) * inv
         if not (math.isfinite(u) and math.isfinite(v)):
             return -1, -1
         fu, fv = math.floor(u), math.floor(v)
@@ -361,6 +376,10 @@ class GridMap:
 
 
 _MARGIN: list = []
+
+
+_FREE_POINTS = "free points"  # the _narrowness key of the points touched_cell found free
+_FREE_POINTS_MAX = 4096
 
 
 def _touch_margin(cols: int, rows: int) -> float:

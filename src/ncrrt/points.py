@@ -14,9 +14,6 @@ from .errors import InputError
 from .maps import GridMap
 from .protocol import Space
 
-_FREE = "free points"  # GridMap's cache key of the points check_point found free
-_FREE_MAX = 4096
-
 
 def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
     """`point` as a float array, or an InputError naming `name` and what is wrong.
@@ -30,19 +27,8 @@ def check_point(name: str, point: Sequence[float], space: Space) -> np.ndarray:
             p = np.array(point, dtype=float)
         except (TypeError, ValueError):
             p = None
-        if p is not None and p.shape == (2,):
-            x, y = p.tolist()
-            # a grid's cells are read-only, so a point found free stays free: repeated
-            # plans from one start and goal (a bench, a seed sweep) check each once
-            seen = space._narrowness.setdefault(_FREE, {})
-            key = (x, y, space.cell_size, space.origin, id(space.blocked))
-            if key in seen:
-                return p
-            if space.touched_cell(p) is None:
-                if len(seen) >= _FREE_MAX:
-                    seen.clear()
-                seen[key] = True
-                return p
+        if p is not None and p.shape == (2,) and space.touched_cell(p) is None:
+            return p
     try:
         p = np.asarray(point, dtype=float).reshape(-1)
     except (TypeError, ValueError):
