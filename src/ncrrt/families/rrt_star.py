@@ -64,6 +64,7 @@ query nor any car code; gamma, k_rrt and the goal slack are computed in Python
 
 from __future__ import annotations
 
+import inspect
 import math
 import sys
 from dataclasses import dataclass
@@ -678,14 +679,19 @@ def goal_slack_of(kind: int, goal: np.ndarray, region: np.ndarray, period: np.nd
     return math.sqrt(s) + math.sqrt(region[0])
 
 
+#: the entry's arguments by name, in order: those of make_run (core's RunArgs fields)
+_ENTRY_ARGS = tuple(inspect.signature(make_run.py_func).parameters)
+
+
 def _constants(args) -> tuple[float, float, float]:
     """The run's resolved gamma and k_rrt (0: the defaults of the module docs) and its
     goal slack (`goal_slack_of`), from the arguments of `make_run`: computed here, in
     Python, with the same operations in the same order as the loop computed them (the
     same bits), so the loop compiles none of it."""
-    kind, blocked, wf, lo, hi = args[:5]
-    goal, fp, ip, region = args[8], args[14], args[15], args[27]
-    d = args[7].shape[0]
+    a = dict(zip(_ENTRY_ARGS, args, strict=True))
+    kind, blocked, wf, lo, hi = (a[k] for k in ("kind", "blocked", "wf", "lo", "hi"))
+    goal, fp, ip, region = a["goal"], a["fp"], a["ip"], a["region"]
+    d = a["start"].shape[0]
     gamma = float(fp[P.gamma])
     k_rrt = float(fp[P.k_rrt])
     if gamma == 0.0:
