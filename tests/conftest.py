@@ -89,6 +89,7 @@ def pytest_collection_modifyitems(config, items):
     items.sort(key=lambda item: rank.get(item.path.name, len(FIRST)))  # stable
 
 
+@pytest.hookimpl(optionalhook=True)  # xdist's hook: the suite also runs without it
 def pytest_xdist_make_scheduler(config, log):
     """Under xdist, hand tests out one at a time in the order above (xdist's default
     sends each worker a block of consecutive tests up front, which would give one worker
