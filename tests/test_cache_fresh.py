@@ -7,6 +7,13 @@ import os
 from ncrrt._config import fresh_cache
 
 
+def _edit(src, text):
+    """Rewrite `src` as an edit would, its mtime a second later (coarse file clocks)."""
+    src.write_text(text)
+    st = os.stat(src)
+    os.utime(src, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))
+
+
 def test_a_changed_source_drops_the_cached_code(tmp_path):
     pkg = tmp_path / "pkg"
     (pkg / "__pycache__").mkdir(parents=True)
@@ -25,9 +32,7 @@ def test_a_changed_source_drops_the_cached_code(tmp_path):
     (pkg / "plain.py").write_text("x = 2\n")
     fresh_cache(str(pkg))
     assert cached.exists()
-    src.write_text("import numba  # edited\n")
-    st = os.stat(src)
-    os.utime(src, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))
+    _edit(src, "import numba  # edited\n")
     fresh_cache(str(pkg))
     assert not cached.exists()
 
@@ -47,9 +52,7 @@ def test_a_kernel_written_with_ncrrts_njit_counts_too(tmp_path):
     cached.write_text("compiled")
     fresh_cache(str(pkg))
     assert cached.exists()
-    src.write_text("from ._jit import njit  # edited\n")
-    st = os.stat(src)
-    os.utime(src, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))
+    _edit(src, "from ._jit import njit  # edited\n")
     fresh_cache(str(pkg))
     assert not cached.exists()
 
