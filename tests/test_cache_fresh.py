@@ -120,7 +120,7 @@ def test_every_world_kind_shares_one_compiled_entry():
     import numpy as np
 
     import ncrrt
-    from ncrrt._kernels.run import entry as shared
+    from ncrrt._kernels.run import entry_kernel as shared
     from ncrrt.scenario import load_scenario
 
     entry = ncrrt.get_planner("rrt-connect").family.compiled_entry()

@@ -171,8 +171,8 @@ def test_every_builtin_space_packs_a_world():
 def test_run_args_name_every_argument_of_the_entry():
     import inspect
 
-    from ncrrt._kernels.run import make_run
+    from ncrrt._kernels.run import entry_kernel
 
-    names = list(inspect.signature(make_run.py_func).parameters)
-    assert list(_ARG_NAMES) == names
+    names = list(inspect.signature(entry_kernel.py_func).parameters)
+    assert list(_ARG_NAMES) == names[5:]  # after the records' words, block and path
     assert [f.name for f in dataclasses.fields(RunArgs)][-2:] == ["keep", "errors"]

@@ -342,8 +342,8 @@ def test_a_second_process_loads_the_compiled_loop_from_the_disk_cache(demo):
     code = (
         "import ncrrt;"
         "ncrrt.plan(ncrrt.demo_map(), (60, 250), (440, 250), seed=0);"
-        "from ncrrt._kernels.run import entry;"
-        "s = [entry.stats];"
+        "from ncrrt._kernels.run import entry_kernel;"
+        "s = [entry_kernel.stats];"
         "print(sum(sum(x.cache_hits.values()) for x in s),"
         " sum(sum(x.cache_misses.values()) for x in s))"
     )

@@ -6,7 +6,8 @@ import numpy as np
 from numba import njit
 
 import ncrrt
-from ncrrt._kernels.run import make_run
+from ncrrt._kernels.link import MOVES
+from ncrrt._kernels.run import RUN_T, entry_kernel
 from ncrrt._kernels.world import WORLD_T, X_LEN, world_from_ctx
 
 
@@ -40,5 +41,9 @@ def test_every_space_kind_packs_the_one_world_type(demo):
     ):
         r = ncrrt.plan(space, s, g, planner="rrt-basic", seed=0, max_iterations=5)
         assert r.iterations >= 0
-    types = {ov.signature.return_type.types[0] for ov in make_run.overloads.values()}
-    assert types == {WORLD_T}
+    assert RUN_T.types[RUN_T.fields.index("world")] == WORLD_T
+    # every kind passed the entry the same argument types (an array of another type
+    # would be written into the records as if it were the declared one), and every
+    # move was compiled for the one run type
+    assert len(entry_kernel.signatures) == 1, entry_kernel.signatures
+    assert {key[1] for key in MOVES._made} == {RUN_T}

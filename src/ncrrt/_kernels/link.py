@@ -138,6 +138,27 @@ def readonly(typingctx, a):
     return a.copy(readonly=True)(a), codegen
 
 
+@intrinsic
+def put_array(typingctx, words, at, a):
+    """Store array `a` at word `at` of the int64 array `words` (a record's memory, laid
+    out by `word_offsets`), as numba lays an array out; an intrinsic, so a caller
+    storing arrays of several types compiles no function per type."""
+    if not (isinstance(words, types.Array) and isinstance(a, types.Array)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        from numba.np.arrayobj import make_array
+
+        w = make_array(signature.args[0])(context, builder, value=args[0])
+        i = context.cast(builder, args[1], signature.args[1], types.intp)
+        model = context.data_model_manager[signature.args[2]]
+        dst = builder.bitcast(builder.gep(w.data, [i]), model.get_data_type().as_pointer())
+        builder.store(model.as_data(builder, args[2]), dst)
+        return context.get_dummy_value()
+
+    return types.void(words, at, a), codegen
+
+
 _VEC = types.Array(types.float64, 1, "C")
 
 
@@ -163,6 +184,31 @@ def vec(typingctx, addr, n):
         return ary._getvalue()
 
     return _VEC(types.int64, n), codegen
+
+
+def word_offsets(ty, at: int = 0, path: tuple = ()) -> tuple[dict, int]:
+    """Where each field of record type `ty` (a numba named tuple) lies in the record's
+    memory, in 8-byte words from `at`: ``{path: (word, numba type)}`` for every leaf
+    field (a nested record's fields by their path, ``("world", "blocked")``), and the
+    word after the last. Every member is 8 bytes wide (int64, uint64, float64) or an
+    array, which numba lays out as meminfo, parent, nitems, itemsize, data, shape[ndim],
+    strides[ndim]; the Python packer (`records.py`) writes records by these offsets."""
+    fields: dict = {}
+    for name, t in zip(ty.fields, ty.types, strict=True):
+        key = (*path, name)
+        if isinstance(t, types.BaseNamedTuple):
+            sub, at = word_offsets(t, at, key)
+            fields.update(sub)
+            continue
+        if isinstance(t, types.Array):
+            width = 5 + 2 * t.ndim
+        elif t in (types.int64, types.uint64, types.float64):
+            width = 1
+        else:  # pragma: no cover - a record field of another width
+            raise TypeError(f"record field {'.'.join(key)}: {t} is not 8 bytes wide")
+        fields[key] = (at, t)
+        at += width
+    return fields, at
 
 
 class MoveTable:

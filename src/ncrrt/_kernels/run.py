@@ -15,13 +15,12 @@ from numba import types
 
 from .._config import (
     CFUNC_MOVE,
-    JIT,
     JIT_INLINE,
     JIT_INNER,
     JIT_IR_INLINE,
     JIT_MOVE_WORK,
+    JIT_PY,
     JIT_RECORD,
-    JIT_RECORD_NRT,
 )
 from .._jit import njit
 from ..codes import (
@@ -34,21 +33,23 @@ from ..codes import (
     SAMPLER_EXHAUSTED,
     TIMEOUT,
 )
-from . import alloc
 from .callee import address_call, call_clock
-from .link import MOVES, deref, handle, ref_of, stable_cfunc
+from .link import MOVES, deref, handle, put_array, stable_cfunc, word_offsets
+from .nn import _bits
 from .schedule import schedule_draw
 from .tree import (
     GOAL_BALL,
     GOAL_POINT,
+    TREE_T,
     extend_to_goal,
     goal_region_check,
-    make_tree,
     scan_goal,
     tree_resume,
     tree_root,
 )
 from .world import (
+    CTX_DATA,
+    CTX_WORLD,
     LK_FRAME,
     LK_LOOP_BEGIN,
     LK_NN_INSERT,
@@ -57,9 +58,17 @@ from .world import (
     LK_TREE_ADD,
     LK_TWO_BEGIN,
     N_MOVES,
+    W_NPER,
+    W_PERIOD,
+    WORLD_T,
+    X_CAP,
     X_GOAL,
-    fill_context,
-    make_world,
+    X_INFO,
+    X_NODES,
+    X_OUT,
+    X_RNG,
+    context_table,
+    fill_from,
     pdist2,
 )
 
@@ -112,82 +121,77 @@ O_ITERATIONS = 1
 O_GOAL_NODE = 2  # index of the node on the goal in tree, or -1
 O_JOIN = 3  # two-tree families: index in tree2 of the node joined to O_GOAL_NODE
 O_STOP = 4  # STOP_*: which budget ended the run
-N_OUT = 5
+O_PATH = 5  # rows of the path the entry wrote (`path_into`)
+N_OUT = 6
 
 
-@njit(**JIT_RECORD_NRT)
-def make_run(
-    kind,
-    blocked,
-    wf,
-    lo,
-    hi,
-    check,
-    kaddr,
-    start,
-    goal,
-    sched_i,
-    sched_f,
-    sfp,
-    sip,
-    sdata,
-    fp,
-    ip,
-    rng,
-    nodes,
-    parents,
-    nodes2,
-    parents2,
-    counts,
-    flags,
-    trace_t,
-    trace_k,
-    trace_c,
-    buf_rows,
-    region,
-):
-    """Allocate a run's scratch space and index, and bundle everything into a `Run`."""
-    d = start.shape[0]
-    moves = ip[L_MOVES : L_MOVES + N_MOVES]
-    world = make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows, d, moves)
-    tree = make_tree(nodes, parents, world.period)
-    tree2 = make_tree(nodes2, parents2, world.period)
-    ctx = world.wctx  # the sampler context starts with the world's part
-    scratch = alloc.f64(3, d, np.nan)
-    info = alloc.i64(1, 2, -1)[0]
-    out = alloc.i64(1, N_OUT, 0)[0]
-    out[O_STATUS] = -1  # unset: a loop that never calls loop_end is refused by plan()
-    out[O_GOAL_NODE] = -1
-    out[O_JOIN] = -1
-    ts = alloc.i64(1, 4, 0)[0]  # (seconds, nanoseconds) scratch; deadline in ns
-    target = scratch[0]
-    fill_context(ctx, world, nodes, goal, rng, target, info)
-    return Run(
-        world,
-        tree,
-        tree2,
-        start,
-        goal,
-        rng,
-        ctx,
-        sched_i,
-        sched_f,
-        sfp,
-        sip,
-        sdata,
-        fp,
-        ip,
-        trace_t,
-        trace_k,
-        trace_c,
-        target,
-        scratch[1],
-        scratch[2],
-        info,
-        out,
-        ts,
-        region,
-    )
+def _run_type():
+    """The numba type of every `Run`: what the moves and loops are compiled for, and what
+    the Python packer lays out in memory (`records.py`)."""
+    from numba import types as nt
+
+    f8, i8, u8 = nt.float64, nt.int64, nt.uint64
+    vec, mat = (lambda t: nt.Array(t, 1, "C")), (lambda t: nt.Array(t, 2, "C"))
+    of = {
+        "world": WORLD_T, "tree": TREE_T, "tree2": TREE_T, "start": vec(f8),
+        "goal": vec(f8), "rng": vec(u8), "ctx": vec(i8), "sched_i": mat(i8),
+        "sched_f": vec(f8), "sfp": vec(f8), "sip": vec(i8), "sdata": vec(i8),
+        "fp": vec(f8), "ip": vec(i8), "trace_t": mat(f8), "trace_k": mat(i8),
+        "trace_c": mat(i8), "target": vec(f8), "new": vec(f8), "src": vec(f8),
+        "info": vec(i8), "out": vec(i8), "ts": vec(i8), "region": vec(f8),
+    }  # fmt: skip
+    return nt.NamedTuple([of[f] for f in Run._fields], Run)
+
+
+#: the numba type of every run's `Run`
+RUN_T = _run_type()
+#: where each field of a `Run` lies in its memory (`link.word_offsets`), and its size in
+#: words: the Python packer writes the records there, the entry the arrays it is given
+RUN_FIELDS, RUN_WORDS = word_offsets(RUN_T)
+
+
+def _w(*path: str) -> int:
+    return RUN_FIELDS[path][0]
+
+
+# the words the entry writes: the arrays and values plan() passes (RunArgs), and the
+# fields made from them (the grid's origin, cell size and spacing, the axis periods)
+_W_KIND, _W_BLOCKED, _W_ORG, _W_INV = (_w("world", f) for f in ("kind", "blocked", "org", "inv"))
+_W_LO, _W_HI, _W_CHECK, _W_RES = (_w("world", f) for f in ("lo", "hi", "check", "res"))
+_W_COUNTS, _W_FLAGS, _W_WF = (_w("world", f) for f in ("counts", "flags", "wf"))
+_W_PERIOD, _W_KADDR = _w("world", "period"), _w("world", "kaddr")
+_T_NODES, _T_PARENTS, _T_PERIOD = (_w("tree", f) for f in ("nodes", "parents", "period"))
+_T2_NODES, _T2_PARENTS, _T2_PERIOD = (_w("tree2", f) for f in ("nodes", "parents", "period"))
+_R_START, _R_GOAL, _R_RNG, _R_SCHED_I = (_w(f) for f in ("start", "goal", "rng", "sched_i"))
+_R_SCHED_F, _R_SFP, _R_SIP, _R_SDATA = (_w(f) for f in ("sched_f", "sfp", "sip", "sdata"))
+_R_FP, _R_IP, _R_REGION = _w("fp"), _w("ip"), _w("region")
+_R_TRACE_T, _R_TRACE_K, _R_TRACE_C = (_w(f) for f in ("trace_t", "trace_k", "trace_c"))
+#: the sampler context of a run (`world.CTX_WORLD` and the run's own slots), by word
+#: of the Run's memory: the entry fills it once its records are written
+_RUN_CTX = context_table(
+    RUN_FIELDS,
+    (
+        *((slot, ("world", f), what) for slot, f, what in CTX_WORLD),
+        (X_NODES, ("tree", "nodes"), CTX_DATA),
+        (X_CAP, ("tree", "nodes"), 0),
+        (X_GOAL, ("goal",), CTX_DATA),
+        (X_RNG, ("rng",), CTX_DATA),
+        (X_OUT, ("target",), CTX_DATA),
+        (X_INFO, ("info",), CTX_DATA),
+    ),
+)
+
+
+@njit(**JIT_RECORD)
+def _put_vec(words, o, addr, n):
+    """Write the float64[n] vector at address `addr` at word `o` of a record."""
+    words[o] = 0
+    words[o + 1] = 0
+    words[o + 2] = n
+    words[o + 3] = 8
+    words[o + 4] = addr
+    words[o + 5] = n
+    words[o + 6] = 8
 
 
 @njit(**JIT_RECORD)
@@ -296,63 +300,46 @@ def next_target(run, tree, k):
     return k, -1
 
 
-@njit(**JIT_RECORD_NRT)
-def tree_path(tree, node):
-    """The tree path from the root to `node` (start first) and its length, summed from the
-    start; an empty (0, d) path and nan for node -1."""
+@njit(**JIT_RECORD)
+def _tree_path_into(tree, node, path):
+    """Write the tree path from the root to `node` (start first) into the first rows of
+    `path`; the rows written."""
     d = tree.nodes.shape[1]
     m = 0
     i = node
     while i >= 0:
         m += 1
         i = tree.parents[i]
-    path = np.empty((m, d))
     i = node
     for r in range(m - 1, -1, -1):
         for j in range(d):
             path[r, j] = tree.nodes[i, j]
         i = tree.parents[i]
-    if m == 0:
-        return path, np.nan
+    return m
+
+
+@njit(**JIT_RECORD)
+def path_into(tree, a, tree2, b, path):
+    """Write a run's path into `path` (rows enough for both trees) and return (rows, its
+    length), the length summed from the start: root of `tree` (the start) to its node
+    `a`, then for a two-tree run node `b` of `tree2` (the same point, kept once) up to
+    the root of `tree2` (the goal). (0, nan) for a = -1; for b = -1 (one tree, or the
+    start tree reached a goal region) the tree path to `a` alone."""
+    if a < 0:
+        return 0, np.nan
+    d = tree.nodes.shape[1]
+    m = _tree_path_into(tree, a, path)
+    if b >= 0:
+        i = tree2.parents[b]
+        while i >= 0:
+            for j in range(d):
+                path[m, j] = tree2.nodes[i, j]
+            m += 1
+            i = tree2.parents[i]
     length = 0.0
     for r in range(1, m):
         length += math.sqrt(pdist2(tree.period, path[r], path[r - 1]))
-    return path, length
-
-
-@njit(**JIT_RECORD_NRT)
-def joined_path(tree, a, tree2, b):
-    """The path of a two-tree run and its length: root of `tree` (the start) to its node
-    `a`, then node `b` of `tree2` (the same point, kept once) up to the root of `tree2`
-    (the goal). An empty (0, d) path and nan for a = -1; for b = -1 (the start tree
-    reached a goal region) the tree path to `a` alone."""
-    d = tree.nodes.shape[1]
-    if a < 0:
-        return np.empty((0, d)), np.nan
-    if b < 0:
-        return tree_path(tree, a)
-    head, _ = tree_path(tree, a)
-    m2 = 0
-    i = tree2.parents[b]
-    while i >= 0:
-        m2 += 1
-        i = tree2.parents[i]
-    m1 = head.shape[0]
-    path = np.empty((m1 + m2, d))
-    for r in range(m1):
-        for j in range(d):
-            path[r, j] = head[r, j]
-    i = tree2.parents[b]
-    r = m1
-    while i >= 0:
-        for j in range(d):
-            path[r, j] = tree2.nodes[i, j]
-        r += 1
-        i = tree2.parents[i]
-    length = 0.0
-    for r in range(1, m1 + m2):
-        length += math.sqrt(pdist2(tree.period, path[r], path[r - 1]))
-    return path, length
+    return m, length
 
 
 @njit(**JIT_RECORD)
@@ -566,17 +553,103 @@ def run_loop(run):
     _call_loop(run.ip[L_LOOP], (run.world.link[LK_RUN],))
 
 
-@njit(**JIT)
-def entry(*args):
-    """The entry of every family: make_run(*args), bind, the family's loop (at
-    ``ip[L_LOOP]``), the path: (out, path, length, tree size, tree2 size). The path is
-    the tree path to the goal node, or for a two-tree run (tree2 larger than the
-    one-row stub a one-tree run gets) the joined path. One entry for both kinds, so a
-    second family compiles only its loop and moves."""
-    run = make_run(*args)
-    ref = ref_of(run)
-    run_loop(ref)
-    join = ref.out[O_JOIN] if ref.tree2.nodes.shape[0] > 1 else -1
-    path, length = joined_path(ref.tree, ref.out[O_GOAL_NODE], ref.tree2, join)
-    # `run` read last: it owns the arrays `ref` points at, alive to here
-    return run.out, path, length, run.tree.meta[0], run.tree2.meta[0]
+@njit(**JIT_PY)
+def entry_kernel(
+    words,
+    blk,
+    rel,
+    fills,
+    path,
+    kind,
+    blocked,
+    wf,
+    lo,
+    hi,
+    check,
+    kaddr,
+    start,
+    goal,
+    sched_i,
+    sched_f,
+    sfp,
+    sip,
+    sdata,
+    fp,
+    ip,
+    rng,
+    nodes,
+    parents,
+    nodes2,
+    parents2,
+    counts,
+    flags,
+    trace_t,
+    trace_k,
+    trace_c,
+    buf_rows,
+    region,
+):
+    """The compiled entry of every family. `words` is the run's records as the Python
+    packer laid them out (`records.Layout`: the arrays the run owns are in `blk`, at the
+    byte offsets `words` holds at the indices `rel`, first set to their `fills`); the
+    entry writes the arrays and values plan() passes (the rest of the arguments, named
+    as `core.RunArgs`) into it, the sampler context and the move addresses, binds the
+    records (`bind`), runs the family's loop (at ``ip[L_LOOP]``) and writes the path
+    into `path` (its rows in ``out[O_PATH]``). Returns (the path's length, the words
+    `blk` was shifted by to align its arrays, the tree sizes). Compiled without
+    reference counting, once: every family, world kind and layout calls this code."""
+    at = blk.ctypes.data
+    base = at + (-at) % 64
+    shift = (base - at) // 8
+    for i in range(rel.shape[0]):
+        words[rel[i]] += base
+    for t in range(fills.shape[0]):
+        w0 = shift + fills[t, 0]
+        for i in range(w0, w0 + fills[t, 1]):
+            blk[i] = fills[t, 2]
+    words[_W_KIND] = kind
+    put_array(words, _W_BLOCKED, blocked)
+    _put_vec(words, _W_ORG, wf.ctypes.data, 2)
+    words[_W_INV] = _bits(wf[2])
+    put_array(words, _W_LO, lo)
+    put_array(words, _W_HI, hi)
+    words[_W_CHECK] = check
+    words[_W_RES] = _bits(wf[3])
+    put_array(words, _W_COUNTS, counts)
+    put_array(words, _W_FLAGS, flags)
+    put_array(words, _W_WF, wf)
+    periods = wf.ctypes.data + 8 * W_PERIOD
+    nper = int(wf[W_NPER])
+    _put_vec(words, _W_PERIOD, periods, nper)
+    words[_W_KADDR] = kaddr
+    put_array(words, _T_NODES, nodes)
+    put_array(words, _T_PARENTS, parents)
+    _put_vec(words, _T_PERIOD, periods, nper)
+    put_array(words, _T2_NODES, nodes2)
+    put_array(words, _T2_PARENTS, parents2)
+    _put_vec(words, _T2_PERIOD, periods, nper)
+    put_array(words, _R_START, start)
+    put_array(words, _R_GOAL, goal)
+    put_array(words, _R_RNG, rng)
+    put_array(words, _R_SCHED_I, sched_i)
+    put_array(words, _R_SCHED_F, sched_f)
+    put_array(words, _R_SFP, sfp)
+    put_array(words, _R_SIP, sip)
+    put_array(words, _R_SDATA, sdata)
+    put_array(words, _R_FP, fp)
+    put_array(words, _R_IP, ip)
+    put_array(words, _R_TRACE_T, trace_t)
+    put_array(words, _R_TRACE_K, trace_k)
+    put_array(words, _R_TRACE_C, trace_c)
+    put_array(words, _R_REGION, region)
+    run = deref(words.ctypes.data, RUN_T)
+    link = run.world.link
+    for j in range(N_MOVES):
+        link[2 + j] = ip[L_MOVES + j]
+    fill_from(run.ctx, words, _RUN_CTX)
+    run_loop(run)
+    out = run.out
+    join = out[O_JOIN] if nodes2.shape[0] > 1 else -1
+    m, length = path_into(run.tree, out[O_GOAL_NODE], run.tree2, join, path)
+    out[O_PATH] = m
+    return length, shift, run.tree.meta[0], run.tree2.meta[0]

@@ -58,6 +58,23 @@ T_N = 0
 T_BEST = 1
 
 
+def _tree_type():
+    """The numba type of every `Tree` (what the Python packer lays out, `records.py`)."""
+    f8, i8 = types.float64, types.int64
+    vec, mat = (lambda t: types.Array(t, 1, "C")), (lambda t: types.Array(t, 2, "C"))
+    of = {
+        "nodes": mat(f8), "parents": vec(i8), "meta": vec(i8), "fmeta": vec(f8),
+        "nn_i": mat(i8), "nn_f": mat(f8), "leaf_i": mat(i8), "leaf_p": types.Array(f8, 3, "C"),
+        "nn_meta": vec(i8), "stack": mat(f8), "val": vec(f8), "period": vec(f8),
+        "hself": vec(i8),
+    }  # fmt: skip
+    return types.NamedTuple([of[f] for f in Tree._fields], Tree)
+
+
+#: the numba type of a run's `Tree`
+TREE_T = _tree_type()
+
+
 @njit(**JIT_RECORD_NRT)
 def make_tree(nodes, parents, period):
     """A Tree over the output arrays `nodes` and `parents`, with its index allocated, in a

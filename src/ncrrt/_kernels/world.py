@@ -32,7 +32,7 @@ from collections import namedtuple
 import numpy as np
 from numba import carray
 
-from .._config import JIT_INLINE, JIT_INNER, JIT_IR_INLINE, JIT_LEAF, JIT_RECORD, JIT_RECORD_NRT
+from .._config import JIT_INLINE, JIT_IR_INLINE, JIT_LEAF, JIT_RECORD, JIT_RECORD_NRT
 from .._jit import njit
 from ..codes import (
     ADVANCED,
@@ -48,7 +48,7 @@ from ..codes import (
 from . import alloc
 from .callee import call_kind, f64_ptr, i64_ptr, u8_ptr, u64_ptr
 from .collision import grid_motion_free, grid_point_free
-from .link import deref, readonly
+from .link import deref, handle, readonly, ref_of
 from .rng import next_below, next_double, next_normal
 
 MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE gives up
@@ -413,48 +413,52 @@ def goal_slack(world):
 
 
 # ---------------------------------------------------------------- sampler context
-@njit(**JIT_INNER)
-def fill_context(ctx, world, nodes, goal, rng, out, info):
-    """Write the addresses and sizes of the run's arrays into `ctx` (once per run)."""
-    fill_world(ctx, world)
-    ctx[X_NODES] = nodes.ctypes.data
-    ctx[X_CAP] = nodes.shape[0]
-    ctx[X_GOAL] = goal.ctypes.data
-    ctx[X_RNG] = rng.ctypes.data
-    ctx[X_OUT] = out.ctypes.data
-    ctx[X_INFO] = info.ctypes.data
+CTX_VALUE, CTX_DATA = -1, -2  # what a context slot holds of its field: the value, the address
+#: The world's part of the sampler context: (slot, World field, what of it: the value,
+#: the address of an array's data, or its shape along axis k >= 0). The one statement
+#: of the context's layout: `world_from_ctx` reads it back; `context_table` turns it
+#: into word indices of a record's memory (`link.word_offsets`) for the entries that
+#: fill a context (the run's, `run.entry_kernel`; `make_world`'s).
+CTX_WORLD = (
+    (X_KIND, "kind", CTX_VALUE), (X_D, "lo", 0), (X_ROWS, "blocked", 0), (X_COLS, "blocked", 1),
+    (X_BLOCKED, "blocked", CTX_DATA), (X_WF, "wf", CTX_DATA), (X_NWF, "wf", 0),
+    (X_POOL, "pool", CTX_DATA), (X_POOLOK, "poolok", CTX_DATA), (X_PMETA, "pmeta", CTX_DATA),
+    (X_LO, "lo", CTX_DATA), (X_HI, "hi", CTX_DATA), (X_CHECK, "check", CTX_VALUE),
+    (X_BUF, "buf", CTX_DATA), (X_BUF_ROWS, "buf", 0), (X_OKBUF, "okbuf", CTX_DATA),
+    (X_COUNTS, "counts", CTX_DATA), (X_NCOUNTS, "counts", 0), (X_FLAGS, "flags", CTX_DATA),
+    (X_VECS, "vecs", CTX_DATA), (X_SUB, "sub", CTX_DATA), (X_KADDR, "kaddr", CTX_VALUE),
+    (X_SPEC, "spec", CTX_DATA), (X_SPECOK, "specok", CTX_DATA), (X_AHEAD, "ahead", CTX_DATA),
+    (X_LINK, "link", CTX_DATA),
+)  # fmt: skip
 
 
-@njit(**JIT_INNER)
-def fill_world(ctx, world):
-    """Write the addresses and sizes of `world`'s arrays into `ctx`."""
-    d = world.lo.shape[0]
-    ctx[X_KIND] = world.kind
-    ctx[X_D] = d
-    ctx[X_ROWS] = world.blocked.shape[0]
-    ctx[X_COLS] = world.blocked.shape[1]
-    ctx[X_BLOCKED] = world.blocked.ctypes.data
-    ctx[X_WF] = world.wf.ctypes.data
-    ctx[X_NWF] = world.wf.shape[0]
-    ctx[X_POOL] = world.pool.ctypes.data
-    ctx[X_POOLOK] = world.poolok.ctypes.data
-    ctx[X_PMETA] = world.pmeta.ctypes.data
-    ctx[X_LO] = world.lo.ctypes.data
-    ctx[X_HI] = world.hi.ctypes.data
-    ctx[X_CHECK] = world.check
-    ctx[X_BUF] = world.buf.ctypes.data
-    ctx[X_BUF_ROWS] = world.buf.shape[0]
-    ctx[X_OKBUF] = world.okbuf.ctypes.data
-    ctx[X_COUNTS] = world.counts.ctypes.data
-    ctx[X_NCOUNTS] = world.counts.shape[0]
-    ctx[X_FLAGS] = world.flags.ctypes.data
-    ctx[X_VECS] = world.vecs.ctypes.data
-    ctx[X_SUB] = world.sub.ctypes.data
-    ctx[X_KADDR] = world.kaddr
-    ctx[X_SPEC] = world.spec.ctypes.data
-    ctx[X_SPECOK] = world.specok.ctypes.data
-    ctx[X_AHEAD] = world.ahead.ctypes.data
-    ctx[X_LINK] = world.link.ctypes.data
+def context_table(fields: dict, slots) -> np.ndarray:
+    """int64[n, 2] rows (context slot, word): where each slot of `slots` ((slot, field
+    path, what) as `CTX_WORLD`) finds its value in a record's memory laid out as
+    `fields` (`link.word_offsets`)."""
+    rows = []
+    for slot, path, what in slots:
+        o, _ = fields[path if isinstance(path, tuple) else (path,)]
+        rows.append((slot, o + (0 if what == CTX_VALUE else 4 if what == CTX_DATA else 5 + what)))
+    return np.array(rows, dtype=np.int64)
+
+
+def _world_words():
+    from .link import word_offsets
+
+    return word_offsets(WORLD_T)
+
+
+#: the context rows of a `World` (`make_world`), by word of the World's memory
+_WORLD_FIELDS, WORLD_WORDS = _world_words()
+_WORLD_CTX = context_table(_WORLD_FIELDS, CTX_WORLD)
+
+
+@njit(**JIT_RECORD)
+def fill_from(ctx, words, table):
+    """``ctx[slot] = words[word]`` for each row of `table` (`context_table`)."""
+    for k in range(table.shape[0]):
+        ctx[table[k, 0]] = words[table[k, 1]]
 
 
 @njit(**JIT_IR_INLINE)
@@ -485,7 +489,7 @@ def sampler_args(ctx_ptr):
 
 @njit(**JIT_IR_INLINE)
 def world_from_ctx(c):
-    """The `World` whose arrays context `c` (int64[X_LEN], `fill_world`) points at."""
+    """The `World` whose arrays context `c` (int64[X_LEN], `CTX_WORLD`) points at."""
     d = c[X_D]
     wf = carray(f64_ptr(c[X_WF]), (c[X_NWF],))
     nper = int(wf[W_NPER])
@@ -563,5 +567,5 @@ def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows,
         alloc.i64(POOL, AHEAD_COLS, 0),
         link,
     )
-    fill_world(world.wctx, world)
+    fill_from(world.wctx, carray(i64_ptr(handle(ref_of(world))), (WORLD_WORDS,)), _WORLD_CTX)
     return world

@@ -193,16 +193,11 @@ class _CompiledEntry:
         return entry(*args)
 
     def _compile(self, args, wrapped: bool, car: bool = False):
-        from numba import typeof
-
         from .._kernels.link import MOVES
-        from .._kernels.run import entry, make_run
+        from .._kernels.records import entry
+        from .._kernels.run import RUN_T
 
-        # make_run's compiled signature gives the run's type (the entry links that same
-        # compiled code; a second process loads it from the disk cache, typing nothing)
-        sig = tuple(typeof(a) for a in args)
-        make_run.compile(sig)
-        run_type = make_run.overloads[sig].signature.return_type
+        run_type = RUN_T  # every run's records have one type (the Python packer's layout)
         fam = self.family
         moves = fam.moves if fam.moves is not None else tuple(range(2, 2 + N_MOVES))
         moves = tuple(moves) + tuple(m for m in FRAME_MOVES if m not in moves)

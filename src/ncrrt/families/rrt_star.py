@@ -64,7 +64,6 @@ query nor any car code; gamma, k_rrt and the goal slack are computed in Python
 
 from __future__ import annotations
 
-import inspect
 import math
 import sys
 from dataclasses import dataclass
@@ -93,6 +92,8 @@ from .._kernels.nn import (
     within_flat,
     within_scan,
 )
+from .._kernels.records import ENTRY_ARGS
+from .._kernels.records import entry as run_entry
 from .._kernels.run import (
     L_GOAL_FN,
     L_GOAL_KIND,
@@ -101,15 +102,14 @@ from .._kernels.run import (
     L_STEP,
     LOOP_SIG,
     O_STOP,
+    RUN_T,
     STOP_TIME,
     _now_ns,
     budget_start,
     loop_end,
-    make_run,
     next_target,
     tree_start,
 )
-from .._kernels.run import entry as run_entry
 from .._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_POINT, T_N, in_goal, nearest, tree_add
 from .._kernels.world import (
     LK_NEAREST,
@@ -679,16 +679,12 @@ def goal_slack_of(kind: int, goal: np.ndarray, region: np.ndarray, period: np.nd
     return math.sqrt(s) + math.sqrt(region[0])
 
 
-#: the entry's arguments by name, in order: those of make_run (core's RunArgs fields)
-_ENTRY_ARGS = tuple(inspect.signature(make_run.py_func).parameters)
-
-
 def _constants(args) -> tuple[float, float, float]:
     """The run's resolved gamma and k_rrt (0: the defaults of the module docs) and its
-    goal slack (`goal_slack_of`), from the arguments of `make_run`: computed here, in
-    Python, with the same operations in the same order as the loop computed them (the
-    same bits), so the loop compiles none of it."""
-    a = dict(zip(_ENTRY_ARGS, args, strict=True))
+    goal slack (`goal_slack_of`), from the entry's arguments (`records.ENTRY_ARGS`):
+    computed here, in Python, with the same operations in the same order as the loop
+    computed them (the same bits), so the loop compiles none of it."""
+    a = dict(zip(ENTRY_ARGS, args, strict=True))
     kind, blocked, wf, lo, hi = (a[k] for k in ("kind", "blocked", "wf", "lo", "hi"))
     goal, fp, ip, region = a["goal"], a["fp"], a["ip"], a["region"]
     d = a["start"].shape[0]
@@ -907,7 +903,7 @@ _LOOP_MOVES: dict[tuple, Any] = {}
 
 
 def entry(*args):
-    """The family's entry (the arguments of `make_run`; `Family.compiled_entry` has
+    """The family's entry (the arguments `records.ENTRY_ARGS` names; `Family.compiled_entry` has
     written the moves' addresses into ``ip``): the entry every family shares, with the
     loop of the run's variant (`_loop_move`) at ``ip[L_LOOP]`` and its scratch, then
     the trace: (out, path, length, tree size, tree2 size, trace). The variants: car
@@ -927,13 +923,7 @@ def entry(*args):
     key = (kind, args[1].flags.writeable, flat, two)
     fn = _LOOP_MOVES.get(key)
     if fn is None:
-        from numba import typeof
-
-        # make_run's compiled signature gives the run's type (as `Family.compiled_entry`)
-        sig = tuple(typeof(a) for a in args)
-        make_run.compile(sig)
-        run_type = make_run.overloads[sig].signature.return_type
-        fn = (_loop_move(kind, run_type), _insert_move(kind, run_type, flat, two))
+        fn = (_loop_move(kind, RUN_T), _insert_move(kind, RUN_T, flat, two))
         _LOOP_MOVES[key] = fn
     cap = args[17].shape[0]
     block = np.empty(_scratch_words(cap) + 8, dtype=np.int64)
