@@ -24,8 +24,6 @@ JIT = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": Fals
 # dominated the loop's time.
 JIT_NORC = {**JIT, "_nrt": False}
 
-# Small functions on the hot path are also inlined at numba IR level.
-JIT_INLINE = {**JIT_NORC, "no_cfunc_wrapper": True}
 # Inlined at numba IR level: a function that must run in its caller's frame (`bind`), or
 # that builds arrays from addresses (which a function without reference counting may
 # not return).
@@ -51,8 +49,8 @@ JIT_MOVE_WORK = JIT_IR_INLINE
 
 # Functions that allocate (the run's records), inlined into the entry that calls them.
 JIT_INLINE_NRT = {**JIT, "no_cfunc_wrapper": True}
-# Allocating functions that return records (make_run): no CPython wrapper (boxing a Run
-# is most of its code); only compiled code calls them.
+# Allocating functions that return records built outside a run (make_world, make_tree:
+# simplify's and the tests'): no CPython wrapper; only compiled code calls them.
 JIT_RECORD_NRT = {**JIT, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 
 # Code compiled for a user's own family or sampler (a closure over it): not cacheable.
@@ -70,7 +68,9 @@ CFUNC_MOVE = {**CFUNC, "_nrt": False}
 # C wrappers numba would otherwise generate for each: less code to compile at a cold start.
 JIT_INNER = {**JIT_NORC, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 
-# Kernels called from Python alone (a grid search's entry): the CPython wrapper, no C one.
+# Kernels Python may call (an entry; a scalar helper that tests and Python callers use
+# too): the CPython wrapper, no C one, no reference counting; compiled code calls them
+# directly (LLVM inlines the small ones where it pays).
 JIT_PY = {**JIT_NORC, "no_cfunc_wrapper": True}
 
 # Leaf helpers of scalars and small arrays: compiled once each and left to LLVM to inline

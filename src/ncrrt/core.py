@@ -415,7 +415,7 @@ def _query(sp: Space, pl: Planner, start: Any, goal: Any, p: dict) -> _Query:
 @dataclass(slots=True)
 class RunArgs:
     """Everything one compiled run is given, by name, in the entries' argument order
-    (``_kernels/run.make_run``): the world, the query, the schedule, the parameters, the
+    (``_kernels/records.ENTRY_ARGS``): the world, the query, the schedule, the parameters, the
     random state, the trees, the counters, the trace and the goal region. `keep` and
     `errors` stay in Python: the callbacks the call needs alive, and where they report."""
 

@@ -8,14 +8,15 @@
   metric and steering, RANDOM_STATE, the sampler context
 - ``tree``: the `Tree` and the moves families are built from (EXTEND, goal step, CONNECT)
 - ``schedule``: which sampler gives each iteration's target
-- ``run``: the `Run` a family's loop reads, allocated once per call
+- ``run``: the `Run` a family's loop reads, laid out once per call (``records``)
 
 Codes shared with Python (status, counters, sampler outcomes) are in `ncrrt.codes`.
 Samplers live in `ncrrt.samplers`, families (the loops) in `ncrrt.families`. Every
-kernel is compiled with the options in `ncrrt._config` and cached on disk; kernels that
-allocate (`make_run`, `make_tree`, the nn index, the entries) use numba's reference
-counting, the others run without it. tests/reference.py holds the plain Python
-references they are tested against.
+kernel is compiled with the options in `ncrrt._config` and cached on disk; a run's
+records are laid out by Python (``records``), so the kernels of a run allocate nothing
+and run without numba's reference counting; those that build records outside a run
+(`make_world`, `make_tree`, the nn index: simplify's and the tests') use it.
+tests/reference.py holds the plain Python references they are tested against.
 """
 
 from __future__ import annotations

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import math
 
-from .._config import JIT_INLINE, JIT_NORC
+from .._config import JIT_NORC, JIT_PY
 from .._jit import njit
 from ..codes import C_POINT_CHECKS, WORLD_ARM
 from .collision import grid_motion_free
@@ -63,12 +63,12 @@ STEP_SAFETY = 0.999  # fraction of the clearance a certified step may use
 
 
 # ---------------------------------------------------------------- planar geometry
-@njit(**JIT_INLINE)
+@njit(**JIT_PY)
 def _orient(ax, ay, bx, by, cx, cy):
     return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_PY)
 def _on_seg(ax, ay, bx, by, px, py):
     return min(ax, bx) <= px <= max(ax, bx) and min(ay, by) <= py <= max(ay, by)
 
@@ -93,7 +93,7 @@ def seg_seg_touch(ax, ay, bx, by, cx, cy, dx, dy):
     return o4 == 0 and _on_seg(cx, cy, dx, dy, bx, by)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_PY)
 def point_seg_dist(px, py, ax, ay, bx, by):
     """Distance from point p to the closed segment a-b."""
     ux = bx - ax
@@ -198,7 +198,7 @@ def grid_seg_clearance(data, org, inv, ax, ay, bx, by):
 
 
 # ---------------------------------------------------------------- one segment of the robot
-@njit(**JIT_INLINE)
+@njit(**JIT_PY)
 def _box_gap(ax, ay, bx, by, k, data):
     """Distance between the bounding box of segment a-b and polygon box k of `data`."""
     gx = max(data[k] - max(ax, bx), 0.0, min(ax, bx) - data[k + 2])
@@ -336,7 +336,7 @@ def _interior_blocked(data, blocked, org, inv, q):
     return False
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_PY)
 def _vertex(data, i, q, c, s):
     """Footprint vertex i at configuration q (c, s = cos, sin of its heading)."""
     vx = data[HEADER + 2 * i]

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .._config import JIT_INLINE, JIT_LEAF, JIT_NORC
+from .._config import JIT_LEAF, JIT_NORC, JIT_PY
 from .._jit import njit
 
 _U11 = np.uint64(11)
@@ -20,12 +20,12 @@ _SM_M1 = np.uint64(0xBF58476D1CE4E5B9)
 _SM_M2 = np.uint64(0x94D049BB133111EB)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_PY)
 def _rotl(x, k):
     return (x << np.uint64(k)) | (x >> np.uint64(64 - k))
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_PY)
 def next_u64(s):
     """xoshiro256++: advance the four-word state `s` (uint64[4]) in place; 64 random bits."""
     s0 = s[0]
@@ -47,7 +47,7 @@ def next_u64(s):
     return result
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_PY)
 def next_double(s):
     """Uniform double in [0, 1) from state `s` (53 random bits)."""
     return (next_u64(s) >> _U11) * _DOUBLE_UNIT
@@ -88,7 +88,7 @@ def splitmix_double(st):
     return (splitmix_next(st) >> _U11) * _DOUBLE_UNIT
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_PY)
 def ball_point(st, center, radius, out):
     """A uniform point of the closed ball of `radius` around `center` into `out`, drawn
     from the SplitMix64 state `st`.

@@ -1,8 +1,10 @@
-"""A run: everything one planning call owns, allocated once by a family's entry point.
+"""A run: everything one planning call owns, and the entry every family shares.
 
-`make_run` builds the `World`, one or two `Tree`s, the sampler context and the scratch
-vectors from the arrays `plan()` passes in, so a family's loop only reads fields of the
-`Run`. The output arrays (nodes, parents, counters, trace) belong to the caller.
+A `Run` holds the `World`, one or two `Tree`s, the sampler context and the scratch
+vectors; its memory is laid out by Python (`records.py`, by `RUN_FIELDS`) and completed
+by `entry_kernel` with the arrays `plan()` passes in, so a family's loop only reads
+fields of the `Run`. The output arrays (nodes, parents, counters, trace) belong to the
+caller.
 """
 
 from __future__ import annotations
@@ -15,7 +17,6 @@ from numba import types
 
 from .._config import (
     CFUNC_MOVE,
-    JIT_INLINE,
     JIT_INNER,
     JIT_IR_INLINE,
     JIT_MOVE_WORK,
@@ -239,7 +240,7 @@ def _budget_stop(run, k):
     return why
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_PY)
 def stop_status(why):
     """The run status for a stop reason: TIMEOUT for a budget, ABORT when interrupted,
     CRASH when a Python callee failed."""
@@ -264,7 +265,7 @@ def record(run, k, slot, outcome):
     run.trace_c[i, 1] = run.info[1]
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_PY)
 def _which(run, tree):
     """A move's tree argument: 0 for ``run.tree``, 1 for ``run.tree2`` (by handle)."""
     return 0 if tree.hself[0] == run.tree.hself[0] else 1
@@ -598,7 +599,7 @@ def entry_kernel(
     into `path` (its rows in ``out[O_PATH]``). Returns (the path's length, the words
     `blk` was shifted by to align its arrays, the tree sizes). Compiled without
     reference counting, once: every family, world kind and layout calls this code."""
-    at = blk.ctypes.data
+    at = np.int64(blk.ctypes.data)  # addresses as int64 (numba adds uint64 and int64 as floats)
     base = at + (-at) % 64
     shift = (base - at) // 8
     for i in range(rel.shape[0]):
@@ -609,7 +610,8 @@ def entry_kernel(
             blk[i] = fills[t, 2]
     words[_W_KIND] = kind
     put_array(words, _W_BLOCKED, blocked)
-    _put_vec(words, _W_ORG, wf.ctypes.data, 2)
+    wfa = np.int64(wf.ctypes.data)
+    _put_vec(words, _W_ORG, wfa, 2)
     words[_W_INV] = _bits(wf[2])
     put_array(words, _W_LO, lo)
     put_array(words, _W_HI, hi)
@@ -618,7 +620,7 @@ def entry_kernel(
     put_array(words, _W_COUNTS, counts)
     put_array(words, _W_FLAGS, flags)
     put_array(words, _W_WF, wf)
-    periods = wf.ctypes.data + 8 * W_PERIOD
+    periods = wfa + 8 * W_PERIOD
     nper = int(wf[W_NPER])
     _put_vec(words, _W_PERIOD, periods, nper)
     words[_W_KADDR] = kaddr
@@ -642,7 +644,7 @@ def entry_kernel(
     put_array(words, _R_TRACE_K, trace_k)
     put_array(words, _R_TRACE_C, trace_c)
     put_array(words, _R_REGION, region)
-    run = deref(words.ctypes.data, RUN_T)
+    run = deref(np.int64(words.ctypes.data), RUN_T)
     link = run.world.link
     for j in range(N_MOVES):
         link[2 + j] = ip[L_MOVES + j]

@@ -32,7 +32,7 @@ from collections import namedtuple
 import numpy as np
 from numba import carray
 
-from .._config import JIT_INLINE, JIT_IR_INLINE, JIT_LEAF, JIT_RECORD, JIT_RECORD_NRT
+from .._config import JIT_IR_INLINE, JIT_LEAF, JIT_PY, JIT_RECORD, JIT_RECORD_NRT
 from .._jit import njit
 from ..codes import (
     ADVANCED,
@@ -220,7 +220,7 @@ def wrap_coord(x, lo, per):
     return lo + (t - per * math.floor(t / per))
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_PY)
 def arc_gap(x, lo, hi, per):
     """Distance from coordinate `x` of a circular axis of period `per` to the arc that
     runs from `lo` up to `hi` (lo <= hi; the whole circle when hi - lo >= per): 0 on it,
@@ -246,7 +246,7 @@ def wrap_point(world, p):
             p[j] = wrap_coord(p[j], world.lo[j], per[j])
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_PY)
 def pdist2(period, a, b):
     """Squared distance between `a` and `b` with the axis periods `period` (empty: flat,
     Euclidean; else per axis, 0 flat, P > 0 circular: the shortest way round)."""
@@ -271,7 +271,7 @@ def dist2(world, a, b):
     return pdist2(world.period, a, b)
 
 
-@njit(**JIT_INLINE)
+@njit(**JIT_PY)
 def psteer(period, lo, src, target, dd, step, out):
     """`steer` with the axis periods `period` and lower bounds `lo` (see `pdist2`)."""
     d = src.shape[0]

@@ -17,6 +17,7 @@ import numpy as np
 
 from .._config import CFUNC_MOVE
 from .._kernels.link import deref, stable_cfunc, stable_key
+from .._kernels.records import ENTRY_ARGS
 from .._kernels.run import L_LOOP, LOOP_SIG
 from .._kernels.world import FRAME_MOVES, LK_NN_WRAPPED, N_MOVES, W_NPER
 from ..codes import CAR_KINDS
@@ -87,8 +88,8 @@ class Family:
         return pack_values(self.params, params)
 
     def compiled_entry(self) -> Callable:
-        """The entry point plan() calls: ``entry(*args)`` (the arguments of
-        `ncrrt._kernels.run.make_run`). A family with its own `entry` calls it; every
+        """The entry point plan() calls: ``entry(*args)`` (the arguments
+        `ncrrt._kernels.records.ENTRY_ARGS` names). A family with its own `entry` calls it; every
         other runs the entry every family shares with this family's loop, compiled
         once per run type as a cfunc (`loop_address`) and cached on disk."""
         cached = _ENTRIES.get(id(self))
@@ -135,6 +136,8 @@ class Family:
 
 
 _ENTRIES: dict[int, Any] = {}
+# where the entry's arguments (`records.ENTRY_ARGS`) are that the call looks at
+_KIND, _WF, _IP = (ENTRY_ARGS.index(n) for n in ("kind", "wf", "ip"))
 _LOOPS: dict[tuple[int, Any], Any] = {}
 
 
@@ -171,28 +174,27 @@ def _loop_move(ref, run_type):
 
 
 class _CompiledEntry:
-    """The compiled call of one family: the run type of the arguments (from
-    `make_run`'s compiled signature, once per array layout), the family's loop and the
-    moves for that type, their addresses written into ``ip``, then the shared entry."""
+    """The compiled call of one family: the family's loop and the moves for the one
+    run type (`run.RUN_T`; the car moves in a car world, the wrapped-axes query where
+    axes wrap), their addresses written into ``ip``, then the shared entry."""
 
     def __init__(self, family: Family) -> None:
         self.family = family
         self._by_key: dict[tuple, tuple[Any, np.ndarray]] = {}
 
     def __call__(self, *args):
-        wrapped = args[2][W_NPER] > 0  # the world has circular axes
-        car = args[0] in CAR_KINDS  # Dubins / Reeds-Shepp: the car moves (_kernels/car.py)
-        key = (args[1].flags.writeable, wrapped, car)
+        wrapped = args[_WF][W_NPER] > 0  # the world has circular axes
+        car = args[_KIND] in CAR_KINDS  # Dubins / Reeds-Shepp: the car moves (_kernels/car.py)
+        key = (wrapped, car)
         got = self._by_key.get(key)
         if got is None:
-            got = self._compile(args, wrapped, car)
+            got = self._compile(wrapped, car)
             self._by_key[key] = got
         entry, addrs = got
-        ip = args[15]
-        ip[L_LOOP : L_LOOP + 1 + N_MOVES] = addrs
+        args[_IP][L_LOOP : L_LOOP + 1 + N_MOVES] = addrs
         return entry(*args)
 
-    def _compile(self, args, wrapped: bool, car: bool = False):
+    def _compile(self, wrapped: bool, car: bool = False):
         from .._kernels.link import MOVES
         from .._kernels.records import entry
         from .._kernels.run import RUN_T
