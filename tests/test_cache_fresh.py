@@ -130,8 +130,11 @@ def test_every_world_kind_shares_one_compiled_entry():
     box = ncrrt.BoxSpace([0, 0], [1, 1], lambda p: np.ones(len(p), bool))
     ncrrt.plan(box, (0.1, 0.1), (0.9, 0.9), planner="rrt-connect", seed=1, step=0.1)
     assert len(shared.signatures) == 1, shared.signatures
-    # one record type: no world kind is a car, and an arm's wrapped axes add a move only
-    assert {k[1] for k in entry._by_key} == {False}, entry._by_key
+    # one record type: every move was compiled for it (an arm's wrapped axes add a move)
+    from ncrrt._kernels.link import MOVES
+    from ncrrt._kernels.run import RUN_T
+
+    assert {key[1] for key in MOVES._made} == {RUN_T}, entry._by_key
 
 
 def test_a_grid_plan_toward_a_point_compiles_no_region_or_batch_code():

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from .._config import JIT_PY
+from .._config import JIT_RECORD
 from .._jit import njit
 from .._kernels.world import sampler_args
 from .base import Sampler
 
 
-@njit(**JIT_PY)
+@njit(**JIT_RECORD)  # called by its entry alone, and inlined into it
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     for j in range(goal.shape[0]):
         out[j] = goal[j]

@@ -3,14 +3,14 @@ uniform in the bounds, infeasible draws rejected and counted."""
 
 from __future__ import annotations
 
-from .._config import JIT_PY
+from .._config import JIT_RECORD
 from .._jit import njit
 from .._kernels.world import random_state, sampler_args
 from ..codes import EXHAUSTED
 from .base import Sampler
 
 
-@njit(**JIT_PY)
+@njit(**JIT_RECORD)  # called by its entry alone, and inlined into it
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     if random_state(world, rng, out):
         return 0
