@@ -627,6 +627,131 @@ def within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
     return m
 
 
+def nn_rows(cap: int) -> int:
+    """The rows of ``nn_i`` (and ``nn_f``) that `nn_alloc` makes for `cap` points (for
+    a caller that sizes scratch to the index in Python: `rows_of` on it)."""
+    return 2 * (cap // (NN_BUCKET // 4) + 2) + 1
+
+
+# A row index of the descent's own (`rows_build`, `rows_sync`, `within_2d_rows`): the
+# rows of ``nn_i`` a two-axis radius query reads, 16 bytes a node instead of the 32 of
+# ``nn_i`` and the 40 of ``nn_f``: ``rows[node] = (split value's bits, (left child << 2)
+# | split axis)`` for an inner node (its right child is left + 1, `nn_insert` makes the
+# two together), ``(0, (((bucket << 8) | count) << 2) | 3)`` for a leaf. At 10^5 points
+# the index's rows and boxes (1.3 MB) do not stay in a core's cache between two RRT*
+# insertions and the descent is a chain of misses; these rows (0.3 MB) mostly do. A
+# caller keeps them in step with the index (`rows_sync` after each insertion) and gives
+# them an address 16 bytes past a cache line's start, so that a node's two children
+# (rows 2j + 1 and 2j + 2) share one line.
+ROWS_LEAF = 3
+
+
+@njit(**JIT_INNER)
+def _row_set(rows, nn_i, node):
+    """Row `node` of `rows` from ``nn_i``'s."""
+    ax = nn_i[node, NN_AX]
+    if ax >= 0:
+        rows[node, 0] = nn_i[node, NN_SPLIT]
+        rows[node, 1] = (nn_i[node, NN_LEFT] << 2) | ax
+    else:
+        rows[node, 0] = 0
+        rows[node, 1] = (((nn_i[node, NN_LEAF] << 8) | nn_i[node, NN_COUNT]) << 2) | ROWS_LEAF
+
+
+@njit(**JIT_INNER)
+def rows_build(rows, nn_i, meta):
+    """Every node's row of `rows` from the index (``meta``: its ``nn_meta``)."""
+    for node in range(meta[0]):
+        _row_set(rows, nn_i, node)
+
+
+@njit(**JIT_INNER)
+def rows_leaf(rows, nn_i, nn_f, p0, p1):
+    """The leaf that `nn_insert` will add the two-axis point (p0, p1) to, found in
+    `rows` (in step with the index); on the way, the index's rows and boxes of every
+    node down to it are asked for (a hint: `nn_insert` reads and writes each, and the
+    radius query no longer reads them, so they are no longer in the cache)."""
+    node = 0
+    while True:
+        prefetch(nn_i, node, 0)
+        prefetch(nn_i, node, 31)
+        prefetch(nn_f, node, 0)
+        prefetch(nn_f, node, 39)
+        w = rows[node, 1]
+        tag = w & 3
+        if tag == ROWS_LEAF:
+            return node
+        left = w >> 2
+        node = left if (p0 if tag == 0 else p1) < _float(rows[node, 0]) else left + 1
+
+
+@njit(**JIT_INNER)
+def rows_sync(rows, nn_i, meta, n_before, leaf):
+    """Bring `rows` up to date after `nn_insert` added a point to node `leaf` (what
+    `rows_leaf` found), `n_before` the index's node count before (``meta[0]``): the
+    leaf's row (its count), and when the leaf split, its row and its two new leaves'
+    (rows ``nn_i`` has just written)."""
+    _row_set(rows, nn_i, leaf)
+    if meta[0] != n_before:
+        left = nn_i[leaf, NN_LEFT]
+        _row_set(rows, nn_i, left)
+        _row_set(rows, nn_i, nn_i[leaf, NN_RIGHT])
+
+
+@njit(**JIT_INNER)
+def within_2d_rows(rows, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
+    """`within_2d` from the descent's rows (`rows_build`): the same set, with the same
+    distances, in the same order. The children's boxes are not read where the ball
+    crosses a split (both children are taken): at 10^5 points they pruned about 2 of
+    the 17 children tested per query, and each test was a miss into ``nn_f``; a child
+    so taken whose points are all farther adds its leaves' points, none counted (a
+    leaf's scan keeps what is within, in the order the index holds them, so the points
+    kept and their order are `within_2d`'s)."""
+    m = 0
+    n_leaves = 0  # the leaves to scan (bucket << 8 | count), in the order reached
+    stack[0, 0] = 0.0
+    top = 1
+    while top > 0:
+        top -= 1
+        node = int(stack[top, 0])
+        while True:
+            w = rows[node, 1]
+            tag = w & 3
+            if tag == ROWS_LEAF:
+                break
+            t = (q0 if tag == 0 else q1) - _float(rows[node, 0])
+            left = w >> 2
+            if t * t > r2:  # the ball on one side: q's (points on the split go right)
+                node = left + 1 if t >= 0.0 else left
+                continue
+            stack[top, 0] = left + 1
+            top += 1
+            node = left
+        stack[n_leaves, 1] = w >> 2
+        n_leaves += 1
+    for k in range(n_leaves):  # every leaf's lines asked for first (`within_2d`)
+        v = int(stack[k, 1])
+        slot = v >> 8
+        c = v & 255
+        for off in range(0, 16 * c, 64):
+            prefetch(leaf_p, slot, off)
+        prefetch(leaf_p, slot, 16 * c - 1)
+        for off in range(8, 8 + 8 * c, 64):
+            prefetch(leaf_i, slot, off)
+        prefetch(leaf_i, slot, 8 * c)
+    for k in range(n_leaves):
+        v = int(stack[k, 1])
+        slot = v >> 8
+        for t in range(v & 255):
+            u0 = leaf_p[slot, t, 0] - q0
+            u1 = leaf_p[slot, t, 1] - q1
+            dd = u0 * u0 + u1 * u1
+            out[m] = leaf_i[slot, 1 + t]
+            out_d[m] = dd
+            m += 1 if dd <= r2 else 0
+    return m
+
+
 @njit(**JIT_INNER)
 def within_scan(nodes, n_nodes, q, r2, out, out_d):
     """`nn_within` on flat axes when the index fell back to linear scans: every point

@@ -87,9 +87,13 @@ from .._kernels.car import car_star_costs, car_star_insert
 from .._kernels.link import deref, stable_cfunc
 from .._kernels.nn import (
     nn_knearest,
+    nn_rows,
     nn_within,
     prefetch,
-    within_2d,
+    rows_build,
+    rows_leaf,
+    rows_sync,
+    within_2d_rows,
     within_flat,
     within_scan,
 )
@@ -400,24 +404,17 @@ def _make_radius(flat: bool, two: bool):
     index's fallback scan. The same set, the same distances."""
 
     @njit(**JIT_IR_INLINE)
-    def radius(tree, q, n, r2, near, near_d):
+    def radius(tree, q, n, r2, near, near_d, rows, rows_ok):
         if not flat:
             return radius_set(tree, q, n, r2, near, near_d)
         if tree.nn_meta[2] != 0:  # the index fell back to linear scans
             return within_scan(tree.nodes, n, q, r2, near, near_d)
-        if two:
-            return within_2d(
-                tree.nn_i,
-                tree.nn_f,
-                tree.leaf_i,
-                tree.leaf_p,
-                q[0],
-                q[1],
-                r2,
-                tree.stack,
-                near,
-                near_d,
-            )
+        if two:  # the descent's rows (the insertion keeps them; `rows_ok`: they fit)
+            if rows_ok:
+                return within_2d_rows(
+                    rows, tree.leaf_i, tree.leaf_p, q[0], q[1], r2, tree.stack, near, near_d
+                )
+            return within_scan(tree.nodes, n, q, r2, near, near_d)
         return within_flat(
             tree.nn_i, tree.nn_f, tree.leaf_i, tree.leaf_p, q, r2, tree.stack, near, near_d
         )
@@ -438,7 +435,8 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
     if kind == CAR:
         return _car_insert_move(run_type)
     general = kind == ANY_RULE
-    radius = _make_radius(flat, two) if not general else radius_set
+    radius = _make_radius(flat and not general, two and not general)
+    use_rows = two and not general
 
     @stable_cfunc(_INSERT_SIG, f"rrt_star_insert|{kind}|{flat:d}{two:d}|{run_type}", CFUNC_MOVE)
     def insert_move(rh, to_goal):
@@ -461,7 +459,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         takes them in index order, each checked against its cost of the moment."""
         run = deref(rh, run_type)
         tree = run.tree
-        rec, rf, stack, near, near_d, cand, cand_c, _, _, _, consts = _arrays(run)
+        rec, rf, stack, near, near_d, cand, cand_c, _, _, _, consts, ctl, rows = _arrays(run)
         target = run.goal if to_goal != 0 else run.target
         gamma = consts[0]
         k_rrt = consts[1]
@@ -473,6 +471,14 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         new = run.new
         d = target.shape[0]
         n = tree.meta[T_N]
+        # the descent's rows (`nn.within_2d_rows`), built at the first insertion (the
+        # tree's first nodes came in by `tree_start`), then kept in step with the index
+        rows_ok = False
+        if use_rows and tree.nn_meta[2] == 0 and rows.shape[0] >= tree.nn_i.shape[0]:
+            if ctl[0] != tree.nn_meta[3]:
+                rows_build(rows, tree.nn_i, tree.nn_meta)
+                ctl[0] = tree.nn_meta[3]
+            rows_ok = True
         # On a flat grid with the k-d radius rule, the near set of the target is found first:
         # when it is not empty it holds the nearest node (the least (distance, index), the
         # nearest query's answer), which lies within r_n <= step, so x_new is the target
@@ -482,7 +488,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
             r = gamma * (math.log(n) / n) ** (1.0 / d)
             if r > step:
                 r = step
-            m = radius(tree, target, n, r * r, near, near_d)
+            m = radius(tree, target, n, r * r, near, near_d, rows, rows_ok)
             if m > 0:
                 # the near nodes' rows, read by choose-parent, and their points, read by
                 # its and rewire's motion checks: asked for now, so that their misses
@@ -513,6 +519,9 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         if n >= tree.nodes.shape[0]:
             world.counts[C_EXTEND_TRAPPED] += 1
             return -1
+        leaf = 0
+        if rows_ok:  # where new goes in the index, its rows asked for (`nn.rows_leaf`)
+            leaf = rows_leaf(rows, tree.nn_i, tree.nn_f, new[0], new[1])
         if fused:
             pass  # near, near_d hold x_new's near set (x_new is the target)
         elif general:
@@ -530,7 +539,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
             r = gamma * (math.log(n) / n) ** (1.0 / d)
             if r > step:
                 r = step
-            m = radius(tree, new, n, r * r, near, near_d)
+            m = radius(tree, new, n, r * r, near, near_d, rows, rows_ok)
         parent = x_near
         c_min = rf[x_near, R_COST] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
         # choose-parent. The candidates: near nodes cheaper than x_near (near_d[a] is
@@ -562,7 +571,11 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
             w -= 1
             cand[b] = cand[w]
             cand_c[b] = cand_c[w]
+        nn_before = tree.nn_meta[0]
         i = tree_add(tree, parent, new, run.goal)
+        if rows_ok:
+            rows_sync(rows, tree.nn_i, tree.nn_meta, nn_before, leaf)
+            ctl[0] = tree.nn_meta[3]
         rf[i, R_COST] = c_min
         rf[i, R_ELEN] = _edge(tree, i)
         rec[i, R_FIRST] = -1
@@ -633,7 +646,7 @@ def _car_insert_move(run_type):
     @stable_cfunc(_INSERT_SIG, f"rrt_star_insert|{CAR}|{run_type}", CFUNC_MOVE)
     def car_insert_move(rh, to_goal):
         run = deref(rh, run_type)
-        rec, rf, stack, near, near_d, _, _, _, _, _, consts = _arrays(run)
+        rec, rf, stack, near, near_d, _, _, _, _, _, consts, _, _ = _arrays(run)
         i, _ = car_star_insert(
             run,
             run.tree,
@@ -734,7 +747,7 @@ def _loop_move(kind: int, run_type):
         run = deref(rh, run_type)
         budget_start(run)
         t0 = _now_ns(run)
-        rec, rf, stack, _, _, _, cand_c, goals, trace, sol, _ = _arrays(run)
+        rec, rf, stack, _, _, _, cand_c, goals, trace, sol, _, _, _ = _arrays(run)
         timed = run.fp[L_MAX_TIME] > 0.0
         world = run.world
         tree = run.tree
@@ -830,7 +843,7 @@ N_IP = S_BASE + 3
 
 
 def _scratch_words(cap: int) -> int:
-    return 10 * cap + 3 * (cap + 1) + 4
+    return 10 * cap + 3 * (cap + 1) + 6 + 2 * nn_rows(cap) + 10
 
 
 def _array_at(dtype, ndim: int):
@@ -877,11 +890,13 @@ _f64_2 = _array_at(types.float64, 2)
 @njit(**JIT_IR_INLINE)
 def _arrays(run):
     """The scratch arrays at ``run.ip[S_BASE]`` (the layout above): rec, rf, stack,
-    near, near_d, cand, cand_c, goals, trace, sol, consts."""
+    near, near_d, cand, cand_c, goals, trace, sol, consts, ctl, rows."""
     cap = run.tree.nodes.shape[0]
     base = run.ip[S_BASE]
     at = base + 8 * 4 * cap
     f = at + 48 * cap + 24 * (cap + 1)
+    ctl = _i64_1(f + 32, 2, 0)
+    rows_at = ((f + 48 + 63) & ~63) + 16  # a node's two children in one cache line
     return (
         _i64_2(base, cap, 4),
         _f64_2(base, cap, 4),
@@ -894,6 +909,8 @@ def _arrays(run):
         _f64_2(at + 48 * cap, cap + 1, 3),
         _f64_1(f, 2, 0),
         _f64_1(f + 16, 2, 0),
+        ctl,
+        _i64_2(rows_at, ctl[1], 2),
     )
 
 
@@ -949,6 +966,8 @@ def entry(*args):
     floats = block[at:].view(np.float64)
     gamma, k_rrt, slack = _constants(args)
     floats[3 * (cap + 1) : 3 * (cap + 1) + 4] = (np.inf, slack, gamma, k_rrt)
+    ints = block[at + 3 * (cap + 1) + 4 : at + 3 * (cap + 1) + 6]
+    ints[:] = (-1, nn_rows(cap))  # ctl: the rows not built yet; their number
     res = run_entry(*args[:15], ip2, *args[16:])
     trace = floats[: 3 * (cap + 1)].reshape(cap + 1, 3)
     return (*res, trace[: ip2[S_NT]].copy())
