@@ -182,6 +182,69 @@ def test_rrt_stars_flat_queries_equal_brute_force(d):
             assert got == want
 
 
+@numba.njit
+def _grow_with_rows(pts, rows, r2s, qs, stack, out, out_d, out2, out2_d, got):
+    """Insert `pts` one by one into a fresh index, keeping the descent's rows in step as
+    rrt-star's insertion does (`nn.rows_leaf` before `nn_insert`, `nn.rows_sync`
+    after); after each insertion, query qs[i] with radius r2s[i] by `within_2d_rows`
+    and by `within_2d`: got[i] = (count, count of the other, 1 when both give the same
+    indices and distances in the same order, 1 when the rows equal `rows_build`'s)."""
+    n = pts.shape[0]
+    nn_i, nn_f, leaf_i, leaf_p, meta = nn.nn_alloc(n + 2, 2)
+    nn.rows_build(rows, nn_i, meta)
+    fresh = np.zeros_like(rows)
+    for i in range(n):
+        leaf = nn.rows_leaf(rows, nn_i, nn_f, pts[i, 0], pts[i, 1])
+        before = meta[0]
+        nn.nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, pts[i].copy())
+        if meta[2] != 0:  # fell back to scans: rrt-star stops using the rows
+            return i
+        nn.rows_sync(rows, nn_i, meta, before, leaf)
+        q0, q1, r2 = qs[i, 0], qs[i, 1], r2s[i]
+        a = nn.within_2d_rows(rows, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d)
+        b = nn.within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out2, out2_d)
+        same = a == b
+        for k in range(min(a, b)):
+            if out[k] != out2[k] or out_d[k] != out2_d[k]:
+                same = False
+        nn.rows_build(fresh, nn_i, meta)
+        rows_same = True
+        for node in range(meta[0]):
+            if fresh[node, 0] != rows[node, 0] or fresh[node, 1] != rows[node, 1]:
+                rows_same = False
+        got[i, 0] = a
+        got[i, 1] = b
+        got[i, 2] = 1 if same else 0
+        got[i, 3] = 1 if rows_same else 0
+    return n
+
+
+@given(st.integers(1, 300), st.integers(0, 2**32), st.booleans())
+def test_descent_rows_kept_in_step_give_within_2ds_set_in_its_order(n, seed, coarse):
+    """rrt-star's radius query from the descent's rows (`nn.within_2d_rows`), the rows
+    kept in step insertion by insertion as rrt-star keeps them: after every insertion
+    the rows are those `rows_build` makes from the index, and the query finds the set of
+    `within_2d` (and of brute force) with the same distances, in the same order."""
+    rng = np.random.default_rng(seed)
+    pts, _, _, _ = random_points(rng, n, 2, False, coarse)
+    if coarse and n > 40:  # identical points: the index falls back to scans at some point
+        pts[n // 2 :] = pts[0]
+    assert nn.nn_rows(n + 2) == nn.nn_alloc(n + 2, 2)[0].shape[0]
+    rows = np.zeros((nn.nn_rows(n + 2), 2), dtype=np.int64)
+    qs = rng.random((n, 2)) * 10.0
+    qs[::3] = pts[::3]  # queries on points
+    r2s = rng.choice([0.0, 0.25, 1.0, 4.0, 200.0], size=n)
+    stack = np.empty((rows.shape[0] + 1, 2))
+    out, out_d = np.empty(n, dtype=np.int64), np.empty(n)
+    out2, out2_d = np.empty(n, dtype=np.int64), np.empty(n)
+    got = np.zeros((n, 4), dtype=np.int64)
+    done = _grow_with_rows(pts, rows, r2s, qs, stack, out, out_d, out2, out2_d, got)
+    for i in range(done):
+        want = [k for k in range(i + 1) if scan_d2(pts[k], qs[i], ()) <= r2s[i]]
+        assert got[i, 0] == got[i, 1] == len(want)
+        assert got[i, 2] == 1 and got[i, 3] == 1
+
+
 @given(st.integers(1, 400), st.integers(1, 4), st.integers(0, 2**32), st.booleans())
 def test_index_rows_hold_the_bucket_counts_and_split_values(n, d, seed, coarse):
     """What the radius query reads from a row of nn_i: a leaf's count (NN_COUNT) is its

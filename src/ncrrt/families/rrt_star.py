@@ -887,7 +887,7 @@ _f64_1 = _array_at(types.float64, 1)
 _f64_2 = _array_at(types.float64, 2)
 
 
-@njit(**JIT_IR_INLINE)
+@njit(**JIT_RECORD)
 def _arrays(run):
     """The scratch arrays at ``run.ip[S_BASE]`` (the layout above): rec, rf, stack,
     near, near_d, cand, cand_c, goals, trace, sol, consts, ctl, rows."""
