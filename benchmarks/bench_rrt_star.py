@@ -302,8 +302,9 @@ def near_cost(n: int = 100_000, queries: int = 200_000) -> None:
     and rrt-star's radius query (`nn.nn_within`, r_n at n nodes), on the k-d index of an
     rrt-basic tree of about n nodes on the open map, for `queries` uniform points; then
     the radius query followed by a read of each found node's cost in a 32-byte row per
-    node, as choose-parent and rewire read them (`families.rrt_star.R_COST`). Thread CPU
-    time, the least of 3."""
+    node, as choose-parent and rewire read them (`families.rrt_star.R_COST`); and the
+    radius query rrt-star makes on two flat axes, from the descent's rows
+    (`nn.within_2d_rows`). Thread CPU time, the least of 3."""
     from numba import njit
 
     from ncrrt._kernels import nn
@@ -314,6 +315,18 @@ def near_cost(n: int = 100_000, queries: int = 200_000) -> None:
         for k in range(qs.shape[0]):
             t += nn.nn_query_flat(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, m, qs[k], stack)
         return t
+
+    @njit(cache=False)
+    def rows_all(rows, leaf_i, leaf_p, qs, r2, stack, out, out_d):
+        found = 0
+        for k in range(qs.shape[0]):
+            q0, q1 = qs[k, 0], qs[k, 1]
+            found += nn.within_2d_rows(rows, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d)
+        return found
+
+    @njit(cache=False)
+    def build_rows(rows, nn_i, meta):
+        nn.rows_build(rows, nn_i, meta)
 
     @njit(cache=False)
     def within_all(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, m, qs, r2, stack, out, out_d, rf):
@@ -348,6 +361,8 @@ def near_cost(n: int = 100_000, queries: int = 200_000) -> None:
     for i in range(m):
         nn.nn_insert(*index, i, pts[i].copy())
     stack = np.empty((index[0].shape[0] + 1, 2))
+    rows = np.empty((index[0].shape[0], 2), dtype=np.int64)
+    build_rows(rows, index[0], index[4])
     qs = np.random.default_rng(1).random((queries, 2)) * 500
     out, out_d = np.empty(m, dtype=np.int64), np.empty(m)
     rf = np.random.default_rng(2).random((m, 4))
@@ -358,6 +373,9 @@ def near_cost(n: int = 100_000, queries: int = 200_000) -> None:
             *index, pts, m, qs, r * r, stack, out, out_d, rf[:0]
         ),
         "radius + costs": lambda: within_all(*index, pts, m, qs, r * r, stack, out, out_d, rf),
+        "radius from the descent's rows (rrt-star's)": lambda: rows_all(
+            rows, index[2], index[3], qs, r * r, stack, out, out_d
+        ),
     }
     print(f"\n## The queries alone ({m:,} nodes, open map, r = {r:.2f}, {queries:,} queries)\n")
     print("| query | us per query |")

@@ -56,7 +56,10 @@ addresses it puts in ``ip``, and allocates the loop's scratch (`_arrays`). It pi
 of three variants: the defaults (radius rule from the k-d index), any other near rule
 (``rewire="k"``, ``near="scan"``), and car worlds (`ncrrt._kernels.car`'s curve costs);
 the defaults' insertion is compiled for the run's axes (`_make_radius`: two flat axes,
-every grid, query with `ncrrt._kernels.nn.within_2d`). A first rrt-star plan on a grid
+every grid, query with `ncrrt._kernels.nn.within_2d_rows`, from a compact copy of the
+index's rows, 16 bytes a node, that the insertion keeps in step: `nn.rows_leaf` finds
+where x_new goes, and prefetches the rows `nn_insert` will read there, `nn.rows_sync`
+updates the rows it changed). A first rrt-star plan on a grid
 with the defaults compiles neither the k-nearest query, the scan, the circular-axis
 query nor any car code; gamma, k_rrt and the goal slack are computed in Python
 (`_constants`).
@@ -289,6 +292,10 @@ def _propagate(rec, rf, chain, chain_c, root):
             rf[c, R_COST] = cc
             f = rec[c, R_FIRST]
             nx = rec[c, R_NEXT]
+            # the rows read next by either list, asked for now (a hint): the other
+            # lists' steps of this round run before they are read
+            prefetch(rec, f if f >= 0 else c, 0)
+            prefetch(rec, nx if nx >= 0 else c, 0)
             if f >= 0:  # c's children: a list of their own, walked from this round on
                 chain[w] = f
                 chain_c[w] = cc
@@ -833,7 +840,10 @@ def _loop_move(kind: int, run_type):
 # view of the same rows; then stack, near, cand, goals (int64[cap] each), near_d,
 # cand_c (float64[cap]), the trace float64[cap + 1, 3] (at most one row per pass that
 # inserts a node, and the first), sol float64[2] (what the samplers read: best cost,
-# goal slack) and consts float64[2] (the resolved gamma and k_rrt, for the insertion).
+# goal slack), consts float64[2] (the resolved gamma and k_rrt, for the insertion), ctl
+# int64[2] (the index's point count when the rows below were last in step, -1: never;
+# the rows' number, `nn.nn_rows`) and the descent's rows int64[ctl[1], 2] (`nn.rows_build`),
+# 16 bytes past a cache line's start, so that a node's two children share a line.
 # The loop writes the trace's length m to ``ip[S_NT]``; ``ip[S_INSERT]`` is the
 # address of the variant's insertion move (`_insert_move`).
 S_BASE = max(P.rewire, P.near) + 1  # after the family's int parameters
