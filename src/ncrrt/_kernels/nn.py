@@ -627,10 +627,18 @@ def within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
     return m
 
 
+def nn_sizes(cap: int) -> tuple[int, int]:
+    """(rows of ``nn_i`` and ``nn_f``, leaves) of the index `nn_alloc` makes for `cap`
+    points, for Python that lays an index out or sizes scratch to it (`records.layout`,
+    `nn_rows`); tests/test_records.py checks it against `nn_alloc`."""
+    n_leaves = cap // (NN_BUCKET // 4) + 2
+    return 2 * n_leaves + 1, n_leaves
+
+
 def nn_rows(cap: int) -> int:
     """The rows of ``nn_i`` (and ``nn_f``) that `nn_alloc` makes for `cap` points (for
     a caller that sizes scratch to the index in Python: `rows_of` on it)."""
-    return 2 * (cap // (NN_BUCKET // 4) + 2) + 1
+    return nn_sizes(cap)[0]
 
 
 # A row index of the descent's own (`rows_build`, `rows_sync`, `within_2d_rows`): the

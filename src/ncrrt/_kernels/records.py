@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .nn import NN_AX, NN_BUCKET, NN_COUNT, NN_LEAF
+from .nn import NN_AX, NN_BUCKET, NN_COUNT, NN_LEAF, nn_sizes
 from .run import N_OUT, O_PATH, RUN_FIELDS, RUN_WORDS, entry_kernel
 from .world import AHEAD_COLS, N_LINK, POOL, X_LEN
 
@@ -29,12 +29,6 @@ from .world import AHEAD_COLS, N_LINK, POOL, X_LEN
 ENTRY_ARGS = tuple(inspect.signature(entry_kernel.py_func).parameters)[5:]
 _NODES, _NODES2, _BUF_ROWS = (ENTRY_ARGS.index(n) for n in ("nodes", "nodes2", "buf_rows"))
 _ALIGN = 8  # words: every owned array starts on its own 64-byte line
-
-
-def nn_sizes(cap: int) -> tuple[int, int]:
-    """(index rows, leaves) of the k-d index of a tree of `cap` nodes (`nn.nn_alloc`)."""
-    n_leaves = cap // (NN_BUCKET // 4) + 2
-    return 2 * n_leaves + 1, n_leaves
 
 
 def _owned(d: int, cap: int, cap2: int, buf_rows: int) -> list:
