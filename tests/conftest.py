@@ -32,34 +32,30 @@ def rect_map(rows, cols, rects):
 
 def pytest_configure(config):
     """Compile once per session. Under pytest-xdist the controller compiles (or loads from
-    the disk cache) every built-in planner's code before its workers start, spread over
-    the cores with each unit in one process only (`ncrrt.warmup`), then what the suite
-    uses beyond it (car spaces, validity functions, goal regions: `tests/_warm.py`), each
-    group in one process, so the workers find it all on disk instead of compiling the
+    the disk cache) every built-in planner's code (`ncrrt.warmup`'s tasks) and what the
+    suite uses beyond it (car spaces, validity functions, goal regions: `tests/_warm.py`)
+    before its workers start: one schedule over the cores, each unit in one process only
+    (`ncrrt.warm.run_tasks`), so the workers find it all on disk instead of compiling the
     same functions at the same time."""
     if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
         return
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor
-
-    import ncrrt
+    from ncrrt import warm
 
     from . import _warm
 
     workers = min(os.cpu_count() or 1, 4)
+    spent = {"ncrrt.warmup": 0.0, "tests/_warm.py": 0.0}
+
+    def done(name, seconds):
+        spent["tests/_warm.py" if name.startswith("tests/") else "ncrrt.warmup"] += seconds
+
     t0 = time.perf_counter()
-    ncrrt.warmup(workers=workers, spaces=("grid", "arm-slot-2", "piano-door"))
-    t1 = time.perf_counter()
-    n = len(_warm.GROUPS)
-    with ProcessPoolExecutor(min(workers, n), mp_context=mp.get_context("spawn")) as ex:
-        for i, done in enumerate(ex.map(_warm.run, range(n))):
-            if done is not None:  # a warm-up that failed: the tests compile it themselves
-                name = _warm.GROUPS[i].__name__
-                print(f"conftest: warm-up {name} failed: {done}", file=sys.stderr)
-    t2 = time.perf_counter()
+    tasks = _warm.schedule(warm.warmup_tasks(spaces=("grid", "arm-slot-2", "piano-door")))
+    warm.run_tasks(tasks, workers, done)
     print(
-        f"conftest: compiled or loaded in {t2 - t0:.0f} s wall (ncrrt.warmup {t1 - t0:.0f} s, "
-        f"tests/_warm.py {t2 - t1:.0f} s)",
+        f"conftest: compiled or loaded in {time.perf_counter() - t0:.0f} s wall on {workers} "
+        f"processes (CPU-s: ncrrt.warmup {spent['ncrrt.warmup']:.0f}, "
+        f"tests/_warm.py {spent['tests/_warm.py']:.0f})",
         file=sys.stderr,
     )
 

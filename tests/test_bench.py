@@ -328,9 +328,11 @@ def test_sigkill_then_resume(tmp_path):
         (["replay", "/no/such.db", "1"], "database not found"),
     ],
 )
-def test_bench_bad_input(tmp_path, capsys, argv, message):
+def test_bench_bad_input(tmp_path, capsys, monkeypatch, argv, message):
     if "--db" not in argv and argv[0] == "bench":
         argv = [*argv, "--db", str(tmp_path / "b.db")]
+    # nothing listens on port 1: the same refusal after 1 s of retries instead of 10
+    monkeypatch.setattr("ncrrt.bench.SCHEDULER_TIMEOUT", 1)
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1

@@ -665,6 +665,10 @@ def warm_in_parent(tasks: list[Task]) -> None:
             continue
 
 
+#: seconds `bench --scheduler` waits for the dask scheduler to answer
+SCHEDULER_TIMEOUT = 10
+
+
 def _execute(tasks: list[Task], workers: int, scheduler: str | None):
     if not tasks:
         return
@@ -672,7 +676,7 @@ def _execute(tasks: list[Task], workers: int, scheduler: str | None):
         from distributed import Client, as_completed
 
         try:
-            client = Client(scheduler, timeout=10)
+            client = Client(scheduler, timeout=SCHEDULER_TIMEOUT)
         except (OSError, ValueError, TypeError) as e:
             raise InputError(f"cannot reach the dask scheduler at {scheduler}: {e}") from None
         try:

@@ -2,20 +2,46 @@
 
 Everything a plan runs is compiled once per machine and kept in the per-user cache
 (`ncrrt._config.cache_root`), so this only saves the first plan of each planner its
-wait. Compiled units are independent (the shared entries and moves, each sampler, each
-family's loop), and no unit is ever compiled by two processes at once: this process
-compiles the shared entries, the moves and every sampler first, then the families'
-loops are shared out, each family to exactly one worker. A grid search (``lazy-theta``,
-no tree, no sampler) is compiled here too, on the grid spaces only: it cannot plan on a
-C-space, so there it is skipped.
+wait. The work is a list of `Task`\\ s, each naming the tasks it must follow: a task
+never runs beside one that would compile the same unit (numba's disk cache is shared,
+and two processes compiling one function at once both do the whole work), and tasks
+that share nothing run side by side on `workers` processes:
+
+- ``base``: the first tree planner on the first space: the shared entry, the run's
+  records and the moves, compiled once for every family;
+- ``search``: the grid searches (``lazy-theta``: no tree, no sampler), on the grid
+  spaces only (a grid search cannot plan on a C-space), beside ``base`` from the start;
+- ``spaces``: the base planner on each further space (its kind's checks and moves);
+- ``loop:FAMILY``: one planner of each further tree count, or of a family with an entry
+  of its own, on the first space (and ``loop:FAMILY@spaces`` on the others);
+- ``samplers``: every sampler of the planners (cfuncs, one process: they share the
+  world's helpers);
+- ``family:FAMILY``: the other families' loops, each family in one process.
+
+`run_tasks` runs such a list; the test suite adds its own tasks to the same list
+(tests/_warm.py), so one schedule keeps both cores busy.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
 
 __all__ = ["warmup"]
+
+
+@dataclass(frozen=True)
+class Task:
+    """One piece of warm-up work: ``fn(*args)`` returns ``[(name, cpu_seconds)]``. It
+    starts once every task named in `after` is done (a name not in the list run is
+    taken as done: what it would compile is not asked for). `fn` is a module-level
+    function (it is sent to a worker process by reference)."""
+
+    name: str
+    fn: Callable[..., list[tuple[str, float]]]
+    args: tuple = ()
+    after: tuple[str, ...] = ()
 
 
 def _plan_once(planner: str, space: str = "grid") -> None:
@@ -45,29 +71,34 @@ def _applies(planner: str, space: str) -> bool:
     return isinstance(load_scenario(space).map, GridMap)
 
 
-def _warm_family(planners: list[str]) -> list[tuple[str, float]]:
+def _plans(pairs: Sequence[tuple[str, str]]) -> list[tuple[str, float]]:
+    """Plan each (planner, space) of `pairs` once; CPU seconds per pair."""
     out = []
-    for name in planners:
+    for name, space in pairs:
         t0 = time.process_time()
-        _plan_once(name)
+        _plan_once(name, space)
         out.append((name, time.process_time() - t0))
     return out
 
 
-def warmup(
-    planners: Iterable[str] | None = None,
-    workers: int = 1,
-    spaces: Iterable[str] = ("grid",),
-    progress: Callable[[str, float], None] | None = None,
-) -> dict[str, float]:
-    """Compile (or load from the disk cache) what `planners` (default: every registered
-    planner) need on the `spaces` given ("grid": an image map; or a shipped scenario's
-    name, such as "arm-slot-2", for its space kind). Returns CPU seconds per planner
-    spent in this process (0 where everything was on disk already; the families given
-    to `workers` > 1 other processes are timed there). `progress(name, seconds)` is
-    called as each is done. What cannot apply is skipped, without an error: a grid
-    search (``lazy-theta``) is warmed on the grid spaces of `spaces` only, and left out
-    of the result when there is none."""
+def _warm_samplers(planners: Sequence[str]) -> list[tuple[str, float]]:
+    from .planners import get_planner
+
+    out = []
+    for name in planners:
+        t0 = time.process_time()
+        for sampler in get_planner(name)._samplers.values():
+            sampler.address()
+        out.append((name, time.process_time() - t0))
+    return out
+
+
+def warmup_tasks(
+    planners: Iterable[str] | None = None, spaces: Iterable[str] = ("grid",)
+) -> list[Task]:
+    """The tasks that compile what `planners` (default: every registered planner) need on
+    `spaces`, in the order they are best started (see the module's docstring). Unknown
+    planners and spaces are refused here, before anything compiles."""
     from .planners import get_planner
     from .planners import planners as registered
 
@@ -80,6 +111,130 @@ def warmup(
             from .scenario import load_scenario
 
             load_scenario(space)  # so is an unknown space
+    tasks: list[Task] = []
+    searches = [n for n in names if getattr(get_planner(n), "search", False)]
+    pairs = tuple((n, s) for n in searches for s in spaces if _applies(n, s))
+    if pairs:
+        tasks.append(Task("search", _plans, (pairs,)))
+    trees = [n for n in names if n not in searches]
+    if not trees or not spaces:
+        return tasks
+    # one planner per tree count and family with an entry of its own: the first is the
+    # base (the shared entry and moves), the others compile their loop (or entry)
+    first: list[str] = []
+    seen: set = set()
+    for name in trees:
+        fam = get_planner(name).family
+        key = (fam.trees, fam.entry is not None)
+        if key not in seen:
+            seen.add(key)
+            first.append(name)
+    head, rest = spaces[0], spaces[1:]
+    base = first[0]
+    tasks.insert(0, Task("base", _plans, (((base, head),),)))
+    if rest:
+        tasks.append(Task("spaces", _plans, (tuple((base, s) for s in rest),), ("base",)))
+    # the samplers early: the families' tasks wait on them
+    tasks.append(Task("samplers", _warm_samplers, (tuple(trees),), ("base",)))
+    loops = {}
+    for name in first[1:]:
+        loop = f"loop:{get_planner(name).family.name}"
+        loops[get_planner(name).family.name] = loop
+        tasks.append(Task(loop, _plans, (((name, head),),), ("base",)))
+        if rest:
+            on_rest = tuple((name, s) for s in rest)
+            tasks.append(Task(f"{loop}@spaces", _plans, (on_rest,), (loop, "spaces")))
+    # the other families' loops, each family in one task; after the samplers, which their
+    # plans would otherwise compile again
+    by_family: dict[str, list[str]] = {}
+    for name in trees:
+        if name not in first:
+            by_family.setdefault(get_planner(name).family.name, []).append(name)
+    for fam, group in by_family.items():
+        after = ("base", "samplers") + ((loops[fam],) if fam in loops else ())
+        tasks.append(Task(f"family:{fam}", _plans, (tuple((n, "grid") for n in group),), after))
+    return tasks
+
+
+def _order(tasks: Sequence[Task]) -> list[Task]:
+    """`tasks` in an order that runs each after what it follows (stable: the list's own
+    order where it allows); a cycle is refused."""
+    names = {t.name for t in tasks}
+    done: set[str] = set()
+    out: list[Task] = []
+    pending = list(tasks)
+    while pending:
+        ready = next(
+            (t for t in pending if all(a in done or a not in names for a in t.after)), None
+        )
+        if ready is None:
+            raise ValueError(f"warm-up tasks wait on each other: {[t.name for t in pending]}")
+        pending.remove(ready)
+        done.add(ready.name)
+        out.append(ready)
+    return out
+
+
+def _call(fn: Callable, args: tuple) -> list[tuple[str, float]]:
+    return fn(*args)
+
+
+def run_tasks(
+    tasks: Sequence[Task], workers: int = 1, done: Callable[[str, float], None] | None = None
+) -> None:
+    """Run `tasks`, each after those it follows: in this process, in order, when
+    `workers` <= 1; else on up to `workers` spawned processes, the first ready task in
+    the list's order starting whenever a process is free (so the list's order is the
+    priority). `done(name, seconds)` is called with each result as its task ends; a
+    task's exception is raised here, once the tasks running beside it have ended."""
+    ordered = _order(tasks)
+    report = done if done is not None else (lambda name, seconds: None)
+    n = min(workers, len(ordered))
+    if n <= 1:
+        for t in ordered:
+            for name, seconds in t.fn(*t.args):
+                report(name, seconds)
+        return
+    import multiprocessing as mp
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    names = {t.name for t in tasks}
+    pending = list(tasks)  # the caller's order: the priority
+    finished: set[str] = set()
+    running: dict = {}
+    ex = ProcessPoolExecutor(n, mp_context=mp.get_context("spawn"))
+    try:
+        while pending or running:
+            for t in list(pending):
+                if len(running) >= n:
+                    break
+                if all(a in finished or a not in names for a in t.after):
+                    pending.remove(t)
+                    running[ex.submit(_call, t.fn, t.args)] = t
+            ended, _ = wait(running, return_when=FIRST_COMPLETED)
+            for fut in ended:
+                t = running.pop(fut)
+                for name, seconds in fut.result():
+                    report(name, seconds)
+                finished.add(t.name)
+    finally:
+        ex.shutdown(wait=True, cancel_futures=True)
+
+
+def warmup(
+    planners: Iterable[str] | None = None,
+    workers: int = 1,
+    spaces: Iterable[str] = ("grid",),
+    progress: Callable[[str, float], None] | None = None,
+) -> dict[str, float]:
+    """Compile (or load from the disk cache) what `planners` (default: every registered
+    planner) need on the `spaces` given ("grid": an image map; or a shipped scenario's
+    name, such as "arm-slot-2", for its space kind), spread over `workers` processes
+    with no unit compiled by two at once. Returns CPU seconds per planner, in whichever
+    process they were spent (0 where everything was on disk already). `progress(name,
+    seconds)` is called as each is done. What cannot apply is skipped, without an
+    error: a grid search (``lazy-theta``) is warmed on the grid spaces of `spaces` only,
+    and left out of the result when there is none."""
     report: dict[str, float] = {}
 
     def done(name: str, seconds: float) -> None:
@@ -87,51 +242,5 @@ def warmup(
         if progress is not None:
             progress(name, seconds)
 
-    # the grid searches, here, on the spaces they plan on (no loop or sampler to share)
-    searches = [n for n in names if getattr(get_planner(n), "search", False)]
-    for name in searches:
-        for space in spaces:
-            if _applies(name, space):
-                t0 = time.process_time()
-                _plan_once(name, space)
-                done(name, time.process_time() - t0)
-    names = [n for n in names if n not in searches]
-    # the shared parts, here: one planner per tree count and family with an entry of
-    # its own, every sampler, and each space kind
-    first: list[str] = []
-    seen: set = set()
-    for name in names:
-        fam = get_planner(name).family
-        key = (fam.trees, fam.entry is not None)
-        if key not in seen:
-            seen.add(key)
-            first.append(name)
-    for name in first:
-        for space in spaces:
-            t0 = time.process_time()
-            _plan_once(name, space)
-            done(name, time.process_time() - t0)
-    for name in names:
-        t0 = time.process_time()
-        for sampler in get_planner(name)._samplers.values():
-            sampler.address()
-        done(name, time.process_time() - t0)
-    # the families' loops: each family in one process only
-    by_family: dict[str, list[str]] = {}
-    for name in names:
-        if name not in first:
-            by_family.setdefault(get_planner(name).family.name, []).append(name)
-    groups = list(by_family.values())
-    if workers <= 1 or len(groups) <= 1:
-        for group in groups:
-            for name, seconds in _warm_family(group):
-                done(name, seconds)
-        return report
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor
-
-    with ProcessPoolExecutor(min(workers, len(groups)), mp_context=mp.get_context("spawn")) as ex:
-        for result in ex.map(_warm_family, groups):
-            for name, seconds in result:
-                done(name, seconds)
+    run_tasks(warmup_tasks(planners, spaces), workers, done)
     return report
