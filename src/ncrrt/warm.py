@@ -3,9 +3,11 @@
 Everything a plan runs is compiled once per machine and kept in the per-user cache
 (`ncrrt._config.cache_root`), so this only saves the first plan of each planner its
 wait. The work is a list of `Task`\\ s, each naming the tasks it must follow: a task
-never runs beside one that would compile the same unit (numba's disk cache is shared,
-and two processes compiling one function at once both do the whole work), and tasks
-that share nothing run side by side on `workers` processes:
+never runs beside one that would compile the same unit (the disk cache is shared, and
+two processes compiling one function at once both do the whole work), and tasks that
+share nothing run side by side on `workers` processes. (This module names no compiler
+word, so that `ncrrt._config.fresh_cache` does not count it as a kernel source: an edit
+here keeps the cache.)
 
 - ``base``: the first tree planner on the first space: the shared entry, the run's
   records and the moves, compiled once for every family;
@@ -14,8 +16,8 @@ that share nothing run side by side on `workers` processes:
 - ``spaces``: the base planner on each further space (its kind's checks and moves);
 - ``loop:FAMILY``: one planner of each further tree count, or of a family with an entry
   of its own, on the first space (and ``loop:FAMILY@spaces`` on the others);
-- ``samplers``: every sampler of the planners (cfuncs, one process: they share the
-  world's helpers);
+- ``samplers``: every sampler of the planners (compiled entry points, in one process:
+  they share the world's helpers);
 - ``family:FAMILY``: the other families' loops, each family in one process.
 
 `run_tasks` runs such a list; the test suite adds its own tasks to the same list
