@@ -164,6 +164,30 @@ def test_a_new_sampler_parameter_reaches_plan_listing_and_bench():
     assert got["ncrrt"]["cluster_size"] == 7
 
 
+def _wait_until_planning(proc) -> None:
+    """Until `proc`'s plan is in its loop: the compiled entry reserves the tree (50M
+    nodes: gigabytes of address space, a jump in VmSize from about 0.5 GB) just before
+    the loop starts, so once /proc shows it, half a second more is well inside the loop.
+    Where there is no /proc, a fixed 8 s (started, compiled or loaded, planning)."""
+    import time
+    from pathlib import Path
+
+    status = Path(f"/proc/{proc.pid}/status")
+    if not status.exists():
+        time.sleep(8.0)
+        return
+    deadline = time.perf_counter() + 120
+    while proc.poll() is None and time.perf_counter() < deadline:
+        try:
+            vm = next(int(ln.split()[1]) for ln in status.open() if ln.startswith("VmSize:"))
+        except (OSError, StopIteration):
+            break
+        if vm > 4 * 2**20:  # kB: 4 GiB
+            break
+        time.sleep(0.05)
+    time.sleep(0.5)
+
+
 @pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
 def test_a_long_plan_stops_on_a_signal_within_a_second(tmp_path, sig):
     import os
@@ -197,7 +221,7 @@ def test_a_long_plan_stops_on_a_signal_within_a_second(tmp_path, sig):
     # the tree's arrays are reserved, not touched, so the memory limit may go
     env = {**os.environ, "NCRRT_MEMORY_LIMIT": "none"}
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-    time.sleep(8.0)  # started, compiled or loaded, and planning (50M iterations: minutes)
+    _wait_until_planning(proc)  # started, compiled or loaded, and planning (50M iterations)
     assert proc.poll() is None, proc.communicate()
     t0 = time.perf_counter()
     proc.send_signal(getattr(signal, sig))
