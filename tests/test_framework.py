@@ -179,7 +179,8 @@ def _wait_until_planning(proc) -> None:
     deadline = time.perf_counter() + 120
     while proc.poll() is None and time.perf_counter() < deadline:
         try:
-            vm = next(int(ln.split()[1]) for ln in status.open() if ln.startswith("VmSize:"))
+            text = status.read_text().splitlines()
+            vm = next(int(ln.split()[1]) for ln in text if ln.startswith("VmSize:"))
         except (OSError, StopIteration):
             break
         if vm > 4 * 2**20:  # kB: 4 GiB
