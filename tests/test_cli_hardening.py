@@ -698,3 +698,27 @@ def test_the_guarantees_say_what_holds_for_each_class_of_input():
     section = readme.split("## Guarantees", 1)[1].split("\n## ", 1)[0]
     for word in ("SIGHUP", "damaged", "not UTF-8", "100,000 queries", "stderr is closed"):
         assert word in section, word
+
+
+def test_what_an_interrupt_leaves_behind_stays_off_stderr():
+    """An exception C code drops after the stop signal was raised (a destructor of an
+    object the KeyboardInterrupt left half made, as llvmlite's during a compile) is not
+    printed; before any signal, such an exception reaches the usual hook."""
+    from types import SimpleNamespace
+
+    from ncrrt.cli._signals import Stopper
+
+    seen = []
+    st = Stopper()
+    st.install()
+    try:
+        st.old_hook = seen.append
+        broken = SimpleNamespace(exc_value=AttributeError("_as_parameter_"), object=None)
+        st.unraisable(broken)
+        assert seen == [broken]  # no signal yet: the usual report
+        with pytest.raises(KeyboardInterrupt):
+            st.handle(signal.SIGINT, None)
+        st.unraisable(broken)
+        assert seen == [broken]  # after the interrupt: kept off stderr
+    finally:
+        st.restore()

@@ -15,9 +15,12 @@ class Stopper:
     of `main`. A signal that arrives while Python runs a callback from C (numba's compiler
     calls some while it compiles or loads the cache) raises there, and C code drops the
     exception ("Exception ignored ..."): the unraisable hook then keeps it off stderr and
-    delivers the signal again a moment later, until it lands in ordinary code. Once the
-    command's one line is being written (`said`), signals are ignored: the exit code is
-    decided, and the line stays the only one."""
+    delivers the signal again a moment later, until it lands in ordinary code. An
+    exception that C code drops after a signal was raised (`interrupted`) is kept off
+    stderr too: it is the interrupt's consequence (a destructor of an object the
+    KeyboardInterrupt left half made, as llvmlite's while numba compiles), and the
+    command is ending with its one line. Once that line is being written (`said`),
+    signals are ignored: the exit code is decided, and the line stays the only one."""
 
     def __init__(self) -> None:
         self.old: dict = {}
@@ -25,6 +28,7 @@ class Stopper:
         self.active = False
         self.said = False
         self.pending = False
+        self.interrupted = False
         self.old_hook = None
 
     def install(self) -> None:
@@ -44,6 +48,7 @@ class Stopper:
         if not self.active or self.said:
             return
         self.signum = signum
+        self.interrupted = True
         raise KeyboardInterrupt
 
     def unraisable(self, u) -> None:
@@ -53,6 +58,8 @@ class Stopper:
 
                 self.pending = True
                 threading.Thread(target=self.again, name="ncrrt-signal", daemon=True).start()
+            return
+        if self.active and self.interrupted:  # what the interrupt left behind (above)
             return
         self.old_hook(u)
 
