@@ -11,7 +11,7 @@ status). `entry` is then one copy of the words, two allocations and one compiled
 (`run.entry_kernel`), which writes the arrays plan() passes, runs the family's loop and
 the path. Compiled code reads the records through `link.Ref` as before; what it no
 longer does is allocate them (numba typed and lowered every allocation, record and
-reference count of them: about half of a first plan's compile).
+reference count of them: about a fifth of a first plan's compile, 22.4 -> 17.4 CPU-s).
 """
 
 from __future__ import annotations

@@ -15,7 +15,11 @@ def add(sub) -> None:
     )
     wu.add_argument("--planners", metavar="NAMES", help="comma-separated planner names")
     wu.add_argument(
-        "--workers", type=count, default=1, metavar="N", help="processes for the families"
+        "--workers",
+        type=count,
+        default=1,
+        metavar="N",
+        help="processes to compile in (work that shares no compiled code runs side by side)",
     )
 
 
@@ -31,6 +35,7 @@ def run(args) -> int:
     cpu = warmup(names, workers=workers)
     print(
         f"warmup: {len(cpu)} planners ready in {time.perf_counter() - t0:.1f} s "
-        f"({sum(cpu.values()):.1f} CPU-s in this process)"
+        f"({sum(cpu.values()):.1f} CPU-s in all, over {workers} process"
+        f"{'es' if workers > 1 else ''})"
     )
     return 0
