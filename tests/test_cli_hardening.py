@@ -709,6 +709,7 @@ def test_what_an_interrupt_leaves_behind_stays_off_stderr():
     from ncrrt.cli._signals import Stopper
 
     seen = []
+    before = sys.unraisablehook
     st = Stopper()
     st.install()
     try:
@@ -722,3 +723,34 @@ def test_what_an_interrupt_leaves_behind_stays_off_stderr():
         assert seen == [broken]  # after the interrupt: kept off stderr
     finally:
         st.restore()
+        sys.unraisablehook = before
+
+
+def test_a_hook_installed_during_a_command_outlives_it():
+    """A hook put on top of the command's (ncrrt's own run hook, when the command's plan
+    imports it first) stays after the command: the compiled callees' exceptions still
+    reach their run in later plans of the same process."""
+    import sys
+
+    from ncrrt.cli._signals import Stopper
+
+    before = sys.unraisablehook
+    st = Stopper()
+    st.install()
+    seen = []
+    under = sys.unraisablehook
+
+    def top(u):
+        seen.append(u)
+        under(u)
+
+    sys.unraisablehook = top
+    try:
+        st.restore()
+        assert sys.unraisablehook is top  # not clobbered by the command's restore
+    finally:
+        sys.unraisablehook = before
+    st2 = Stopper()
+    st2.install()
+    st2.restore()
+    assert sys.unraisablehook is before  # with nothing on top, the old hook is back

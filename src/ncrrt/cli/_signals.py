@@ -83,6 +83,9 @@ class Stopper:
         if not self.active:
             return
         self.active = False
-        sys.unraisablehook = self.old_hook
+        # a hook put on top of ours meanwhile (ncrrt's own, `run_inputs.RAISED`, when the
+        # command's plan imported it first) stays: ours, inactive, passes all on
+        if sys.unraisablehook == self.unraisable:  # bound methods: equal, not identical
+            sys.unraisablehook = self.old_hook
         for sig, handler in self.old.items():
             signal.signal(sig, handler)
