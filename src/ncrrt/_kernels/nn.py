@@ -28,7 +28,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-from .._config import JIT_INLINE_NRT, JIT_INNER, JIT_IR_INLINE, JIT_LEAF, JIT_NORC
+from .._config import JIT_INLINE_NRT, JIT_INNER, JIT_IR_INLINE, JIT_LEAF, JIT_NORC, JIT_RECORD
 from .._jit import njit
 from . import alloc
 
@@ -554,6 +554,38 @@ def within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d):
     return m
 
 
+@njit(**JIT_RECORD)
+def _scan_leaves(stack, n_leaves, leaf_i, leaf_p, q0, q1, r2, out, out_d):
+    """The leaf scan of a two-axis radius query (`within_2d`, `within_2d_rows`): the
+    leaves noted in ``stack[:n_leaves, 1]`` as (bucket << 8) | count, in the order
+    reached. Every leaf's lines are asked for before any is read (the scans run longer
+    than the processor looks ahead, so their misses did not all overlap); then each
+    scan writes every point to `out` / `out_d` and counts those within squared distance
+    `r2` of (q0, q1) (no branch on the distance). Returns the count."""
+    m = 0
+    for k in range(n_leaves):
+        v = int(stack[k, 1])
+        slot = v >> 8
+        c = v & 255
+        for off in range(0, 16 * c, 64):
+            prefetch(leaf_p, slot, off)
+        prefetch(leaf_p, slot, 16 * c - 1)
+        for off in range(8, 8 + 8 * c, 64):
+            prefetch(leaf_i, slot, off)
+        prefetch(leaf_i, slot, 8 * c)
+    for k in range(n_leaves):  # the leaves' scans, their addresses all known by now
+        v = int(stack[k, 1])
+        slot = v >> 8
+        for t in range(v & 255):
+            u0 = leaf_p[slot, t, 0] - q0
+            u1 = leaf_p[slot, t, 1] - q1
+            dd = u0 * u0 + u1 * u1
+            out[m] = leaf_i[slot, 1 + t]
+            out_d[m] = dd
+            m += 1 if dd <= r2 else 0
+    return m
+
+
 @njit(**JIT_INNER)
 def within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
     """`within_flat` on two axes: the same set, with the same distances (the same sums,
@@ -566,9 +598,8 @@ def within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
     split holds no point within: a point p there has |p[ax] - q[ax]| >= |split - q[ax]|
     (rounding is monotone), so its squared distance is at least that of the split. The
     leaves reached are noted first (in ``stack[:, 1]``) and scanned after the descent,
-    in the same order: their addresses are then all known, so their misses overlap. The
-    leaf scan writes every point and counts those within (no branch on the distance)."""
-    m = 0
+    in the same order (`_scan_leaves`): their addresses are then all known, so their
+    misses overlap."""
     n_leaves = 0  # the leaves to scan, in the order reached, in stack[:, 1]
     stack[0, 0] = 0.0
     top = 1
@@ -599,32 +630,10 @@ def within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
             else:
                 node = -1
                 break
-        if node >= 0:
-            stack[n_leaves, 1] = node
+        if node >= 0:  # the leaf's bucket and count, from the row just read
+            stack[n_leaves, 1] = (nn_i[node, NN_LEAF] << 8) | nn_i[node, NN_COUNT]
             n_leaves += 1
-    # every leaf's lines asked for before any is read: the scans below run longer than
-    # the processor looks ahead, so their misses did not all overlap
-    for k in range(n_leaves):
-        node = int(stack[k, 1])
-        slot = nn_i[node, NN_LEAF]
-        c = nn_i[node, NN_COUNT]
-        for off in range(0, 16 * c, 64):
-            prefetch(leaf_p, slot, off)
-        prefetch(leaf_p, slot, 16 * c - 1)
-        for off in range(8, 8 + 8 * c, 64):
-            prefetch(leaf_i, slot, off)
-        prefetch(leaf_i, slot, 8 * c)
-    for k in range(n_leaves):  # the leaves' scans, their addresses all known by now
-        node = int(stack[k, 1])
-        slot = nn_i[node, NN_LEAF]
-        for t in range(nn_i[node, NN_COUNT]):
-            u0 = leaf_p[slot, t, 0] - q0
-            u1 = leaf_p[slot, t, 1] - q1
-            dd = u0 * u0 + u1 * u1
-            out[m] = leaf_i[slot, 1 + t]
-            out_d[m] = dd
-            m += 1 if dd <= r2 else 0
-    return m
+    return _scan_leaves(stack, n_leaves, leaf_i, leaf_p, q0, q1, r2, out, out_d)
 
 
 def nn_sizes(cap: int) -> tuple[int, int]:
@@ -715,7 +724,6 @@ def within_2d_rows(rows, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
     so taken whose points are all farther adds its leaves' points, none counted (a
     leaf's scan keeps what is within, in the order the index holds them, so the points
     kept and their order are `within_2d`'s)."""
-    m = 0
     n_leaves = 0  # the leaves to scan (bucket << 8 | count), in the order reached
     stack[0, 0] = 0.0
     top = 1
@@ -737,27 +745,7 @@ def within_2d_rows(rows, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
             node = left
         stack[n_leaves, 1] = w >> 2
         n_leaves += 1
-    for k in range(n_leaves):  # every leaf's lines asked for first (`within_2d`)
-        v = int(stack[k, 1])
-        slot = v >> 8
-        c = v & 255
-        for off in range(0, 16 * c, 64):
-            prefetch(leaf_p, slot, off)
-        prefetch(leaf_p, slot, 16 * c - 1)
-        for off in range(8, 8 + 8 * c, 64):
-            prefetch(leaf_i, slot, off)
-        prefetch(leaf_i, slot, 8 * c)
-    for k in range(n_leaves):
-        v = int(stack[k, 1])
-        slot = v >> 8
-        for t in range(v & 255):
-            u0 = leaf_p[slot, t, 0] - q0
-            u1 = leaf_p[slot, t, 1] - q1
-            dd = u0 * u0 + u1 * u1
-            out[m] = leaf_i[slot, 1 + t]
-            out_d[m] = dd
-            m += 1 if dd <= r2 else 0
-    return m
+    return _scan_leaves(stack, n_leaves, leaf_i, leaf_p, q0, q1, r2, out, out_d)
 
 
 @njit(**JIT_INNER)
