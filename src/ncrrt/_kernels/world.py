@@ -415,10 +415,11 @@ def goal_slack(world):
 # ---------------------------------------------------------------- sampler context
 CTX_VALUE, CTX_DATA = -1, -2  # what a context slot holds of its field: the value, the address
 #: The world's part of the sampler context: (slot, World field, what of it: the value,
-#: the address of an array's data, or its shape along axis k >= 0). The one statement
-#: of the context's layout: `world_from_ctx` reads it back; `context_table` turns it
-#: into word indices of a record's memory (`link.word_offsets`) for the entries that
-#: fill a context (the run's, `run.entry_kernel`; `make_world`'s).
+#: the address of an array's data, or its shape along axis k >= 0): what every entry
+#: that fills a context writes (the run's, `run.entry_kernel`; `make_world`'s), through
+#: `context_table`'s word indices of a record's memory (`link.word_offsets`).
+#: `world_from_ctx` reads the same slots back, written out by hand (a World is built
+#: field by field in compiled code).
 CTX_WORLD = (
     (X_KIND, "kind", CTX_VALUE), (X_D, "lo", 0), (X_ROWS, "blocked", 0), (X_COLS, "blocked", 1),
     (X_BLOCKED, "blocked", CTX_DATA), (X_WF, "wf", CTX_DATA), (X_NWF, "wf", 0),
