@@ -7,6 +7,7 @@ import itertools
 
 import numpy as np
 import pytest
+from numba import njit
 from numba.core.registry import cpu_target
 
 import ncrrt
@@ -14,7 +15,7 @@ from ncrrt._kernels import nn, records
 from ncrrt._kernels.link import word_offsets
 from ncrrt._kernels.run import N_OUT, O_GOAL_NODE, O_JOIN, O_STATUS, RUN_FIELDS, RUN_T
 from ncrrt._kernels.tree import TREE_T
-from ncrrt._kernels.world import WORLD_T
+from ncrrt._kernels.world import N_FLAGS, WORLD_T, world_from_ctx
 from ncrrt.simplify import _world as make_world
 
 SIZES = [(2, 3, 1, 9), (2, 1502, 1502, 129), (3, 40, 1, 200), (7, 1001, 1001, 17)]
@@ -141,3 +142,35 @@ def test_a_plan_reads_nothing_of_a_previous_runs_block():
     b = ncrrt.plan(m, (60, 250), (440, 250), planner="rrt-connect", seed=4)
     assert np.array_equal(a.nodes, b.nodes) and np.array_equal(a.nodes2, b.nodes2)
     assert a.counts == b.counts and np.array_equal(a.path, b.path)
+
+
+@njit
+def _from_ctx(c):
+    return world_from_ctx(c)
+
+
+def _where(a) -> tuple:
+    return a.__array_interface__["data"][0], a.shape, a.strides, a.dtype
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_a_world_read_back_from_its_context_is_the_world(d):
+    """`world_from_ctx` reads the context `CTX_WORLD` describes by hand: every field of
+    the World it rebuilds is the one `make_world` built (the same memory, shape, strides
+    and type for an array; the same value for a scalar), with wrapped axes and a kind's data
+    after the periods."""
+    lo = np.arange(d, dtype=np.float64)
+    wf = np.array([1.0, 2.0, 0.5, 0.25, d] + [6.0] * d + [7.0, 8.0])
+    blocked = np.zeros((3, 5), np.uint8)
+    w = make_world(
+        4, blocked, wf, lo, lo + 2, 11, 13, 9, np.zeros(18, np.int64), np.zeros(N_FLAGS, np.int64)
+    )
+    back = _from_ctx(w.wctx)
+    assert back._fields == w._fields
+    for field in w._fields:
+        a, b = getattr(w, field), getattr(back, field)
+        if isinstance(a, np.ndarray):
+            assert _where(b) == _where(a), field  # the same memory: the same values
+        else:
+            assert a == b, field
+    assert back.period.tolist() == [6.0] * d and back.blocked.shape == (3, 5)

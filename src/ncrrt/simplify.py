@@ -40,7 +40,7 @@ from ._kernels.car import P_R, car_canon, car_motion_free, car_off, car_path
 from ._kernels.curves import path_point
 from ._kernels.kinds import entry_address
 from ._kernels.rng import next_double
-from ._kernels.world import dist2, make_world, motion_free, wrap_coord, wrap_delta
+from ._kernels.world import N_FLAGS, dist2, make_world, motion_free, wrap_coord, wrap_delta
 from .errors import InputError
 from .run_inputs import as_space, resolve_seed, rng_state
 
@@ -559,7 +559,7 @@ def simplify(
     if getattr(sp, "kind", None) in codes.CAR_KINDS:  # shortcuts along curves, by cost
         return _car_simplify(sp, p, state, opts)
     counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
-    flags = np.zeros(4, dtype=np.int64)
+    flags = np.zeros(N_FLAGS, dtype=np.int64)
     errors: list[BaseException] = []
     total = float(np.sqrt((np.diff(p, axis=0) ** 2).sum(axis=1)).sum())
     world = sp.pack_world(flags, errors, step=0.0, span=total, resolution=resolution)

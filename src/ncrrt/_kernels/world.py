@@ -118,6 +118,8 @@ N_LINK = 11
 N_MOVES = N_LINK - 2
 FRAME_MOVES = (LK_FRAME,)
 F_ABORT = 0
+# a run's flags, int64[N_FLAGS]: F_ABORT here, F_STOP and F_PROGRESS (`run`), one spare
+N_FLAGS = 4
 W_NPER = 4  # wf[W_NPER]: number of periods (0 or d); wf[W_PERIOD:W_PERIOD + nper] them
 W_PERIOD = 5
 POOL = 128  # RANDOM_STATE candidates drawn and checked as one block in function worlds
@@ -419,7 +421,8 @@ CTX_VALUE, CTX_DATA = -1, -2  # what a context slot holds of its field: the valu
 #: that fills a context writes (the run's, `run.entry_kernel`; `make_world`'s), through
 #: `context_table`'s word indices of a record's memory (`link.word_offsets`).
 #: `world_from_ctx` reads the same slots back, written out by hand (a World is built
-#: field by field in compiled code).
+#: field by field in compiled code); tests/test_records.py checks that what it rebuilds
+#: is the World, field by field.
 CTX_WORLD = (
     (X_KIND, "kind", CTX_VALUE), (X_D, "lo", 0), (X_ROWS, "blocked", 0), (X_COLS, "blocked", 1),
     (X_BLOCKED, "blocked", CTX_DATA), (X_WF, "wf", CTX_DATA), (X_NWF, "wf", 0),
@@ -506,7 +509,7 @@ def world_from_ctx(c):
         carray(f64_ptr(c[X_BUF]), (c[X_BUF_ROWS], d)),
         carray(u8_ptr(c[X_OKBUF]), (c[X_BUF_ROWS],)),
         carray(i64_ptr(c[X_COUNTS]), (c[X_NCOUNTS],)),
-        carray(i64_ptr(c[X_FLAGS]), (2,)),
+        carray(i64_ptr(c[X_FLAGS]), (N_FLAGS,)),
         carray(f64_ptr(c[X_VECS]), (4, d)),
         carray(u64_ptr(c[X_SUB]), (4,)),
         wf,
