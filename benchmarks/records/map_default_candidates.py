@@ -3,6 +3,12 @@ was chosen, so none is in the library; they are kept here, registered by that sc
 so its measurements can be repeated. Compiled without the disk cache (a benchmark's
 numba cache would not notice a change in ncrrt's kernels).
 
+They are loops only, on today's kernels: each runs in the entry every family shares
+(`ncrrt._kernels.run.entry_kernel`). Ported from their own entries (gone with `make_run`)
+without a change to any loop; checked after the port: with dd_radius_steps = 1e9
+rrt-dd-connect grows rrt-connect's trees, and on a map without obstacles rrt-connect-stop
+does too (4 seeds each, nodes and iterations).
+
 ``DD_CONNECT`` (rrt-dd-connect): RRT-Connect with a dynamic domain on each tree
 (Yershova, Jaillet, Simeon and LaValle 2005, who give dynamic domains for bidirectional
 RRTs too). The rrt-connect loop (``ncrrt/families/connect.py``) with rrt-dd's sampling
@@ -58,18 +64,14 @@ from ncrrt._config import JIT_UNCACHED
 from ncrrt._kernels.run import (
     L_STEP,
     N_LOOP_F,
-    O_GOAL_NODE,
-    O_JOIN,
     STOP_NONE,
     budget_start,
     budget_stop,
-    joined_path,
+    draw_target,
     loop_end,
-    make_run,
     record,
     stop_status,
 )
-from ncrrt._kernels.schedule import draw_target
 from ncrrt._kernels.tree import T_N, connect, extend_from, nearest, tree_add, tree_root
 from ncrrt._kernels.world import X_GOAL, lerp, motion_free, pdist2, steer
 from ncrrt.codes import (
@@ -174,22 +176,11 @@ def dd_loop(run):
     loop_end(run, status, k, joint, join2)
 
 
-@njit(**JIT)
-def dd_entry(*args):
-    """make_run(*args), the loop and the joined path: (out, path, length, tree size,
-    tree2 size)."""
-    run = make_run(*args)
-    dd_loop(run)
-    path, length = joined_path(run.tree, run.out[O_GOAL_NODE], run.tree2, run.out[O_JOIN])
-    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
-
-
 DD_CONNECT = Family(
     "rrt-dd-connect",
     "RRT-Connect with a dynamic domain per node in each tree: a target farther than its "
     "nearest node's domain is rejected (Yershova et al. 2005).",
     loop=dd_loop,
-    entry=dd_entry,
     params=(DD_RADIUS_STEPS, TREE_CAPACITY),
     trees=2,
     max_nodes=max_nodes,
@@ -349,30 +340,11 @@ def loop_dd(run):
     _loop(run, True)
 
 
-@njit(**JIT)
-def entry(*args):
-    """make_run(*args), the loop and the joined path."""
-    run = make_run(*args)
-    loop(run)
-    path, length = joined_path(run.tree, run.out[O_GOAL_NODE], run.tree2, run.out[O_JOIN])
-    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
-
-
-@njit(**JIT)
-def entry_dd(*args):
-    """make_run(*args), the dd loop and the joined path."""
-    run = make_run(*args)
-    loop_dd(run)
-    path, length = joined_path(run.tree, run.out[O_GOAL_NODE], run.tree2, run.out[O_JOIN])
-    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
-
-
 CONNECT_STOP = Family(
     "rrt-connect-stop",
     "RRT-Connect whose EXTEND stops at the obstacle (the stopping configuration, LaValle "
     "2006) instead of failing.",
     loop=loop,
-    entry=entry,
     params=(TREE_CAPACITY,),
     trees=2,
     max_nodes=max_nodes,
@@ -382,7 +354,6 @@ DD_CONNECT_STOP = Family(
     "rrt-dd-connect-stop",
     "RRT-Connect with stopping EXTENDs and a dynamic domain per node (Yershova et al. 2005).",
     loop=loop_dd,
-    entry=entry_dd,
     params=(DD_RADIUS_STEPS, TREE_CAPACITY),
     trees=2,
     max_nodes=max_nodes,
@@ -472,21 +443,11 @@ def blossom_loop(run):
     loop_end(run, status, k, joint, join2)
 
 
-@njit(**JIT)
-def blossom_entry(*args):
-    """make_run(*args), the blossom loop and the joined path."""
-    run = make_run(*args)
-    blossom_loop(run)
-    path, length = joined_path(run.tree, run.out[O_GOAL_NODE], run.tree2, run.out[O_JOIN])
-    return run.out, path, length, run.tree.meta[T_N], run.tree2.meta[T_N]
-
-
 BLOSSOM_CONNECT = Family(
     "rrt-blossom-connect",
     "RRT-Connect whose q_near also blossoms: one step in each of 8 directions, kept when "
     "free and not regressing (Kalisiak and van de Panne 2006); grid maps (2-D) only.",
     loop=blossom_loop,
-    entry=blossom_entry,
     params=(TREE_CAPACITY,),
     trees=2,
     max_nodes=_blossom_nodes,
