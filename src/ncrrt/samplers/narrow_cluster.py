@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import carray, cfunc, types
 
-from .._config import CFUNC, JIT_NORC
+from .._config import CFUNC, JIT_NORC, JIT_RECORD
 from .._jit import njit
 from .._kernels.callee import address_call, call_check
 from .._kernels.rng import ball_point, next_u64
@@ -93,7 +93,7 @@ EARLY_STOP = Param(
 NARROW, MISS = 0, 1
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_NORC, forceinline=True)  # the kernel's, inlined; the tests call it too
 def cluster_infeasible(world, seed, x, radius, n, sigma, early):
     """The cluster test of Figure 5 around `x`: (infeasible count, points probed).
 
@@ -270,7 +270,7 @@ def prepare(space, params):
 P = param_slots((RADIUS, SIGMA, CLUSTER_SIZE, NARROW_ATTEMPTS, EARLY_STOP))
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_RECORD)  # called by its entry alone, and inlined into it
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     radius = fp[P.radius]
     sigma = fp[P.sigma]
