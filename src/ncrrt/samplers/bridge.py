@@ -9,7 +9,7 @@ in ``special_tried``."""
 
 from __future__ import annotations
 
-from .._config import JIT_NORC
+from .._config import JIT_RECORD
 from .._jit import njit
 from .._kernels.world import (
     gaussian_partner,
@@ -48,7 +48,7 @@ BRIDGE, MISS = 0, 1
 P = param_slots((BRIDGE_SIGMA, BRIDGE_ATTEMPTS))
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_RECORD)  # called by its entry alone, and inlined into it
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     sigma = fp[P.bridge_sigma]
     d = out.shape[0]

@@ -22,7 +22,7 @@ import weakref
 
 import numpy as np
 
-from .._config import JIT_NORC
+from .._config import JIT_RECORD
 from .._jit import njit
 from .._kernels.world import sampler_args, uniform_in_cells
 from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK, WORLD_GRID
@@ -91,7 +91,7 @@ def bridge_cells(space, reach: float) -> np.ndarray:
 P = param_slots((BRIDGE_REACH, BRIDGE_SIGMA, BRIDGE_ATTEMPTS))
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_RECORD)  # called by its entry alone, and inlined into it
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     if world.kind != WORLD_GRID:
         return bridge_test(

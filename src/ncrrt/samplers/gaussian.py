@@ -8,7 +8,7 @@ counts in ``special_tried``."""
 
 from __future__ import annotations
 
-from .._config import JIT_NORC
+from .._config import JIT_RECORD
 from .._jit import njit
 from .._kernels.world import gaussian_partner, point_free, sampler_args, uniform_in_bounds
 from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK
@@ -40,7 +40,7 @@ GAUSSIAN, MISS = 0, 1
 P = param_slots((GAUSSIAN_SIGMA, GAUSSIAN_ATTEMPTS))
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_RECORD)  # called by its entry alone, and inlined into it
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     sigma = fp[P.gaussian_sigma]
     d = out.shape[0]

@@ -10,7 +10,7 @@ for lying outside."""
 
 from __future__ import annotations
 
-from .._config import JIT_NORC
+from .._config import JIT_NORC, JIT_RECORD
 from .._jit import njit
 from .._kernels.rng import next_double
 from .._kernels.world import point_free, sampler_args, wrap_coord, wrap_delta
@@ -45,7 +45,7 @@ ZOOM, GOAL, MISS = 0, 1, 2
 P = param_slots((ZOOM_ATTEMPTS, ZOOM_GOAL_PROB))
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_RECORD)  # called by its entry alone, and inlined into it
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     d = goal.shape[0]
     info[0] = near_goal  # the node that set the zoom box

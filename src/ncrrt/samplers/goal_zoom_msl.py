@@ -11,7 +11,7 @@ whole schedule on its own)."""
 
 from __future__ import annotations
 
-from .._config import JIT_NORC
+from .._config import JIT_RECORD
 from .._jit import njit
 from .._kernels.rng import next_double
 from .._kernels.world import random_state, sampler_args, wrap_point
@@ -54,7 +54,7 @@ GOAL, ZOOM, UNIFORM = 0, 1, 2
 P = param_slots((MSL_GOAL_PROB, MSL_ZOOM_PROB, MSL_ZOOM_FACTOR))
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_RECORD)  # called by its entry alone, and inlined into it
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     d = goal.shape[0]
     info[0] = near_goal

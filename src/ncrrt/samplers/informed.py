@@ -81,7 +81,7 @@ def unit_ball_point(rng, z):
         z[j] = z[j] * f
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_NORC, forceinline=True)  # inlined into its entry; the tests call it too
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     c = best_cost(world) + goal_slack(world)
     if not c < np.inf:  # no solution yet (or an unbounded goal): RANDOM_STATE

@@ -6,7 +6,7 @@ When the map has no narrow cell the miss is counted and the target is uniform.""
 
 from __future__ import annotations
 
-from .._config import JIT_NORC
+from .._config import JIT_RECORD
 from .._jit import njit
 from .._kernels.world import sampler_args, uniform_in_cells
 from ..codes import C_NARROW_ACCEPTED, C_NARROW_MISSED, FALLBACK
@@ -17,7 +17,7 @@ from .narrow_cluster import RADIUS, SIGMA
 NARROW, MISS = 0, 1
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_RECORD)  # called by its entry alone, and inlined into it
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     if data.shape[0] == 0:
         world.counts[C_NARROW_MISSED] += 1

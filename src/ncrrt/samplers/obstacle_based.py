@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 
-from .._config import JIT_NORC
+from .._config import JIT_RECORD
 from .._jit import njit
 from .._kernels.world import (
     dist2,
@@ -54,7 +54,7 @@ OBSTACLE, MISS = 0, 1
 P = param_slots((OBSTACLE_ATTEMPTS, OBSTACLE_RESOLUTION))
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_RECORD)  # called by its entry alone, and inlined into it
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     d = out.shape[0]
     bad = world.vecs[0]
