@@ -21,8 +21,10 @@ JIT = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": Fals
 
 # Kernels that allocate nothing are compiled without numba's reference counting: every
 # array variable otherwise costs an atomic increment and decrement per use, which
-# dominated the loop's time.
-JIT_NORC = {**JIT, "_nrt": False}
+# dominated the loop's time. Nor with numba's C wrapper: nothing takes a kernel's C
+# address (the moves and entries that need one are cfuncs), and each wrapper was
+# compiled for nothing (10-20 ms a kernel).
+JIT_NORC = {**JIT, "_nrt": False, "no_cfunc_wrapper": True}
 
 # Inlined at numba IR level: a function that must run in its caller's frame (`bind`), or
 # that builds arrays from addresses (which a function without reference counting may

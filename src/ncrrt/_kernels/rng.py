@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .._config import JIT_LEAF, JIT_NORC, JIT_PY
+from .._config import JIT_LEAF, JIT_NORC, JIT_PY, JIT_RECORD
 from .._jit import njit
 
 _U11 = np.uint64(11)
@@ -20,7 +20,7 @@ _SM_M1 = np.uint64(0xBF58476D1CE4E5B9)
 _SM_M2 = np.uint64(0x94D049BB133111EB)
 
 
-@njit(**JIT_PY)
+@njit(**JIT_RECORD)  # the generator's leaves: compiled code alone calls them
 def _rotl(x, k):
     return (x << np.uint64(k)) | (x >> np.uint64(64 - k))
 
@@ -146,7 +146,7 @@ _MIX_R = np.uint64(0x4973F715)
 _XSHIFT = np.uint64(16)
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_RECORD)
 def _hashmix(value, hc):
     """(hashed value, next hash constant), both 32-bit."""
     value = (value ^ hc) & _M32
@@ -156,14 +156,14 @@ def _hashmix(value, hc):
     return value, hc
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_RECORD)
 def _mix(x, y):
     r = (_MIX_L * x - _MIX_R * y) & _M32
     r ^= r >> _XSHIFT
     return r
 
 
-@njit(**JIT_NORC)
+@njit(**JIT_PY)  # called from Python (run_inputs.rng_state), once a plan
 def seed_state(seed, out):
     """Fill `out` (uint64[4]) exactly as ``SeedSequence(seed).generate_state(4, uint64)``
     does, for 0 <= seed < 2**64 (`seed` a uint64)."""
