@@ -200,6 +200,7 @@ def test_ncrrt_without_goal_bias_never_aims_at_the_goal(demo):
     assert not np.any(r.target_kinds == "goal")
 
 
+@pytest.mark.filterwarnings("error::RuntimeWarning")  # numba's "nopython is ignored" was one
 def test_custom_target_sampler_runs_in_the_loop(demo):
     from ncrrt.kernels import FALLBACK, uniform
 

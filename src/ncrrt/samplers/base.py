@@ -161,6 +161,7 @@ def _compile_entry(kernel, n_outcomes: int):
 
     opts = {**kernel.targetoptions, "boundscheck": True}
     opts.pop("cache", None)
+    opts.pop("nopython", None)  # njit sets it (and warns that it is ignored when given)
     try:
         checked = njit(cache=True, **opts)(kernel.py_func)
     except RuntimeError:  # no file to cache it by (a function typed at the prompt)
