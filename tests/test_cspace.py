@@ -12,7 +12,20 @@ from hypothesis import strategies as st
 
 import ncrrt
 from ncrrt._kernels import nn
-from ncrrt._kernels.world import pdist2, psteer
+from ncrrt._kernels import world as W
+
+TAU = 2.0 * math.pi
+
+
+@numba.njit
+def pdist2(period, a, b):  # the kernels' own have no Python entry
+    return W.pdist2(period, a, b)
+
+
+@numba.njit
+def psteer(period, lo, src, target, dd, step, out):
+    return W.psteer(period, lo, src, target, dd, step, out)
+
 
 TAU = 2.0 * math.pi
 

@@ -248,7 +248,7 @@ def wrap_point(world, p):
             p[j] = wrap_coord(p[j], world.lo[j], per[j])
 
 
-@njit(**JIT_PY)
+@njit(**JIT_RECORD)
 def pdist2(period, a, b):
     """Squared distance between `a` and `b` with the axis periods `period` (empty: flat,
     Euclidean; else per axis, 0 flat, P > 0 circular: the shortest way round)."""
@@ -273,7 +273,7 @@ def dist2(world, a, b):
     return pdist2(world.period, a, b)
 
 
-@njit(**JIT_PY)
+@njit(**JIT_RECORD)
 def psteer(period, lo, src, target, dd, step, out):
     """`steer` with the axis periods `period` and lower bounds `lo` (see `pdist2`)."""
     d = src.shape[0]
