@@ -175,4 +175,4 @@ def test_run_args_name_every_argument_of_the_entry():
 
     names = list(inspect.signature(entry_kernel.py_func).parameters)
     assert list(_ARG_NAMES) == names[5:]  # after the records' words, block and path
-    assert [f.name for f in dataclasses.fields(RunArgs)][-2:] == ["keep", "errors"]
+    assert list(RunArgs._fields)[-2:] == ["keep", "errors"]

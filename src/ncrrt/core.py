@@ -9,13 +9,11 @@ threads and processes can plan on one shared map or space at once.
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import operator
 import time
 import weakref
 from collections.abc import Sequence
-from dataclasses import dataclass, field, fields
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -63,6 +61,7 @@ from ._kernels.schedule import (
 from ._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_FN, GOAL_POINT
 from .errors import InputError
 from .goals import Box, Disc, Predicate, ResolvedGoal, resolve_goal
+from .maps import GridMap
 from .params import OPEN_ITERATIONS
 from .planners import Planner, get_planner
 from .points import check_point, path_length
@@ -89,7 +88,7 @@ class RunControl:
     """
 
     def __init__(self) -> None:
-        self.flags = np.zeros(4, dtype=np.int64)
+        self.flags = np.zeros(_N_FLAGS, dtype=np.int64)
 
     def stop(self) -> None:
         self.flags[F_STOP] = 1
@@ -324,15 +323,14 @@ def plan(
     if pl.search:  # a complete grid search (ncrrt.gridsearch)
         extra = {"control": control, "resume": resume, "simplify": simplify}
         return pl.plan(sp, start, goal, seed, **extra, **params)
-    p, prep = _resolve(sp, pl, params)
-    prep.check(pl, sp, record_targets)  # limits.check_run: what the run may cost
-    query = _query(sp, pl, start, goal, p)
+    b = _bound(sp, pl, params, record_targets)
+    query = b.query(sp, start, goal)
     seed = resolve_seed(seed) if resume is None else resume.seed
     if resume is not None:
         _check_resume(resume, pl, sp, query.start)
-    run = pack_run(sp, pl, p, prep, query, seed, resume, control, record_targets)
-    res, elapsed = _call(pl, run)
-    result = _result(sp, pl, p, prep, query, seed, run, res, elapsed, approximate)
+    run = pack_run(sp, b, query, seed, resume, control, record_targets)
+    res, elapsed = _call(b, run)
+    result = _result(sp, b, query, seed, run, res, elapsed, approximate, record_targets)
     if simplify and result.success:
         result = _simplified(result, simplify)
     return result
@@ -371,14 +369,118 @@ def _resolve(sp: Space, pl: Planner, params: dict) -> tuple[dict, _Prepared]:
     return _prepared(pl, params)
 
 
+class _Bound:
+    """What plan() works out once for a planner, its parameters and a space, and keeps
+    for the next call with the same ones (a seed sweep, a bench, a session): the
+    resolved parameters, the packed schedule and its sampler data for the space (checked
+    by `limits.check_run`), the compiled entry, and on a grid the checked queries. It
+    does not hold the space (`_bound` keeps it by a weak reference) and is read-only
+    once built, so threads share it; everything a run writes is allocated per call
+    (`pack_run`), and a result copies what it would share (`_Query.kept`)."""
+
+    __slots__ = (
+        "__weakref__",
+        "cap",
+        "entry",
+        "family",
+        "p",
+        "pl",
+        "prep",
+        "queries",
+        "two",
+        "warm",
+        "world_kw",
+    )
+
+    def __init__(self, sp: Space, pl: Planner, params: dict, record_targets: bool) -> None:
+        p, prep = _resolve(sp, pl, params)
+        prep.check(pl, sp, record_targets)  # limits.check_run: what the run may cost
+        self.pl = pl
+        self.family = pl.family
+        self.p = p
+        self.prep = prep
+        self.cap = pl.family.capacity(p)
+        self.two = pl.family.trees == 2
+        self.world_kw = {
+            "step": p["step"],
+            "span": p["step"],
+            "resolution": p.get("resolution"),
+            "ahead": True,
+        }
+        self.entry = pl.family.compiled_entry()
+        self.warm = False  # the entry was compiled or loaded for this space's runs
+        # a grid's checks are pure functions of its read-only cells: its queries are kept
+        self.queries: dict | None = {} if isinstance(sp, GridMap) else None
+
+    def query(self, sp: Space, start: Any, goal: Any) -> _Query:
+        """The checked start and goal on `sp` (`_query`), kept on a grid for a point goal."""
+        queries = self.queries
+        if queries is None:
+            return _query(sp, self.pl, start, goal, self.p)
+        try:
+            key = (_point_key(start), _point_key(goal))
+            got = queries.get(key)
+        except TypeError:  # an unhashable coordinate: checked (and refused) as it is
+            key, got = None, None
+        if got is not None:
+            return got
+        got = _query(sp, self.pl, start, goal, self.p)
+        if key is not None and None not in key and got.resolved is None:
+            if len(queries) >= 64:
+                queries.clear()
+            got = _Query(got.start, got.goal, got.region, None, True)
+            queries[key] = got
+        return got
+
+
+def _point_key(q: Any) -> Any:
+    """A hashable stand-in for a point as the user gave it (None: not kept)."""
+    t = type(q)
+    if t is tuple:
+        return q
+    if t is list:
+        return ("list", *q)
+    if t is np.ndarray and q.ndim == 1 and q.dtype.kind in "fiu":
+        return (q.dtype.str, q.tobytes())
+    return None
+
+
+_BOUND: dict = {}
+
+
+def _bound(sp: Space, pl: Planner, params: dict, record_targets: bool) -> _Bound:
+    """The `_Bound` of this space, planner and parameters: kept (by the space's and the
+    planner's identity, checked, and the parameters' values), else built and kept."""
+    try:
+        key = (id(sp), id(pl), record_targets, *params.items())
+        got = _BOUND.get(key)
+    except TypeError:  # an unhashable value: resolved (and refused) the slow way
+        key, got = None, None
+    if got is not None:
+        ref, b = got
+        if ref() is sp and b.pl is pl:
+            return b
+    b = _Bound(sp, pl, params, record_targets)
+    if key is not None:
+        try:  # dropped with the space
+            ref = weakref.ref(sp, lambda _, key=key: _BOUND.pop(key, None))
+        except TypeError:  # a space without weak references: not kept
+            return b
+        if len(_BOUND) >= 256:
+            _BOUND.clear()
+        _BOUND[key] = (ref, b)
+    return b
+
+
 class _Query(NamedTuple):
     """A checked start and goal: the goal point, its region's kernel form (a point goal:
-    zeros), and the resolved region (None for a point)."""
+    zeros), the resolved region (None for a point), and whether later calls share it."""
 
     start: np.ndarray
     goal: np.ndarray
     region: np.ndarray
     resolved: ResolvedGoal | None
+    kept: bool = False  # shared by later calls (`_Bound.query`): a result copies it
 
 
 def _query(sp: Space, pl: Planner, start: Any, goal: Any, p: dict) -> _Query:
@@ -412,12 +514,13 @@ def _query(sp: Space, pl: Planner, start: Any, goal: Any, p: dict) -> _Query:
     return _Query(s0, g0, region, rg)
 
 
-@dataclass(slots=True)
-class RunArgs:
+class RunArgs(NamedTuple):
     """Everything one compiled run is given, by name, in the entries' argument order
     (``_kernels/records.ENTRY_ARGS``): the world, the query, the schedule, the parameters, the
     random state, the trees, the counters, the trace and the goal region. `keep` and
-    `errors` stay in Python: the callbacks the call needs alive, and where they report."""
+    `errors` stay in Python: a one-item list holding the callbacks the call needs alive
+    (emptied once it returns), and where they report. A tuple, so that packing a run is
+    one C call and its entry's arguments one slice (`args`)."""
 
     kind: int
     blocked: np.ndarray
@@ -447,12 +550,12 @@ class RunArgs:
     trace_c: np.ndarray
     buf_rows: int
     region: np.ndarray
-    keep: Any = None
-    errors: list = field(default_factory=list)
+    keep: list
+    errors: list
 
     def args(self) -> tuple:
         """The entry's arguments, in order (every field but `keep` and `errors`)."""
-        return _ARGS(self)
+        return self[:_N_ARGS]
 
     def stand_in(self) -> RunArgs:
         """The same types on a zero-iteration budget and two-row trees: what compiles (or
@@ -460,26 +563,28 @@ class RunArgs:
         ip = self.ip.copy()
         ip[L_MAX_ITER] = 0
         ip[L_RESUME] = 0  # the two-row stand-ins hold no previous tree
-        w = copy.copy(self)
-        w.ip, w.rng = ip, self.rng.copy()
-        for f in ("nodes", "parents", "nodes2", "parents2"):
-            a = getattr(self, f)
-            setattr(w, f, np.empty_like(a[:2]))
-        w.counts, w.flags = np.zeros_like(self.counts), np.zeros_like(self.flags)
-        for f in ("trace_t", "trace_k", "trace_c"):
-            setattr(w, f, getattr(self, f)[:0].copy())
-        return w
+        two = {f: np.empty_like(getattr(self, f)[:2]) for f in _TREES}
+        trace = {f: getattr(self, f)[:0].copy() for f in _TRACE}
+        return self._replace(
+            ip=ip,
+            rng=self.rng.copy(),
+            counts=np.zeros_like(self.counts),
+            flags=np.zeros_like(self.flags),
+            **two,
+            **trace,
+        )
 
 
-_ARG_NAMES = tuple(f.name for f in fields(RunArgs))[:-2]
-_ARGS = operator.attrgetter(*_ARG_NAMES)
+_ARG_NAMES = RunArgs._fields[:-2]
+_N_ARGS = len(_ARG_NAMES)
+_TREES = ("nodes", "parents", "nodes2", "parents2")
+_TRACE = ("trace_t", "trace_k", "trace_c")
+_new_run = tuple.__new__
 
 
 def pack_run(
     sp: Space,
-    pl: Planner,
-    p: dict,
-    prep: _Prepared,
+    b: _Bound,
     query: _Query,
     seed: int,
     resume: PlanResult | None,
@@ -487,26 +592,26 @@ def pack_run(
     record_targets: bool,
 ) -> RunArgs:
     """The one packer: a run's arrays from the space (its `pack_world`), the planner's
-    packed schedule and parameters, the query, the seed (or the resumed run) and the
-    budgets. `plan()` and the warm-up use it."""
-    if control is not None:
+    packed schedule and parameters (`_Bound`), the query, the seed (or the resumed run)
+    and the budgets. `plan()` and the warm-up use it. Without a `control`, the flags
+    and the counters are one zeroed buffer (`_result` reads both at once)."""
+    if control is None:
+        fc = np.zeros(_N_FLAGS + codes.N_COUNTS, dtype=np.int64)
+        flags, counts = fc[:_N_FLAGS], fc[_N_FLAGS:]
+    else:
         flags = control.flags
         flags[0] = flags[F_PROGRESS] = 0
-    else:
-        flags = np.zeros(4, dtype=np.int64)
+        counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
     errors: list[BaseException] = []
-    w = sp.pack_world(
-        flags, errors, step=p["step"], span=p["step"], resolution=p.get("resolution"), ahead=True
-    )
-    sched_i, sdata = prep.data_for(sp)
-    d = sp.dim
-    kmax = int(p["max_iterations"])
+    w = sp.pack_world(flags, errors, **b.world_kw)
+    prep = b.prep
+    d = len(query.start)
     n0 = 0 if resume is None else len(resume.nodes)
-    cap = pl.family.capacity(p) + n0
+    cap = b.cap + n0
     nodes = np.empty((cap, d))
     parents = np.empty(cap, dtype=np.int64)
     nodes2, parents2, trace_t, trace_k, trace_c = _dummies(d)
-    if pl.family.trees == 2:
+    if b.two:
         nodes2 = np.empty((cap, d))
         parents2 = np.empty(cap, dtype=np.int64)
     ip = prep.ip.copy()  # the entry writes this run's loop and move addresses into it
@@ -521,54 +626,65 @@ def pack_run(
         nodes[:n0] = resume.nodes
         parents[:n0] = resume.parents
     if record_targets:
+        kmax = int(b.p["max_iterations"])
         trace_t = np.zeros((kmax, d))
         trace_k = np.zeros((kmax, 2), dtype=np.int64)
         trace_c = np.zeros((kmax, 2), dtype=np.int64)
         ip[L_RECORD] = 1
-    return RunArgs(
-        kind=w.kind,
-        blocked=w.blocked,
-        wf=w.data,
-        lo=w.lo,
-        hi=w.hi,
-        check=w.check,
-        kaddr=entry_address(w.kind),
-        start=query.start,
-        goal=query.goal,
-        sched_i=sched_i,
-        sched_f=prep.sched_f,
-        sfp=prep.sfp,
-        sip=prep.sip,
-        sdata=sdata,
-        fp=prep.fp,
-        ip=ip,
-        rng=rng_state(seed) if resume is None else resume.rng_state.copy(),
-        nodes=nodes,
-        parents=parents,
-        nodes2=nodes2,
-        parents2=parents2,
-        counts=np.zeros(codes.N_COUNTS, dtype=np.int64),
-        flags=flags,
-        trace_t=trace_t,
-        trace_k=trace_k,
-        trace_c=trace_c,
-        buf_rows=max(w.rows, prep.scratch) + 1,
-        region=query.region,
-        keep=w.keep,
-        errors=errors,
+    sched_i, sdata = prep.data_for(sp)
+    rng = rng_state(seed) if resume is None else resume.rng_state.copy()
+    return _new_run(
+        RunArgs,
+        (
+            w.kind,
+            w.blocked,
+            w.data,
+            w.lo,
+            w.hi,
+            w.check,
+            entry_address(w.kind),
+            query.start,
+            query.goal,
+            sched_i,
+            prep.sched_f,
+            prep.sfp,
+            prep.sip,
+            sdata,
+            prep.fp,
+            ip,
+            rng,
+            nodes,
+            parents,
+            nodes2,
+            parents2,
+            counts,
+            flags,
+            trace_t,
+            trace_k,
+            trace_c,
+            max(w.rows, prep.scratch) + 1,
+            query.region,
+            [w.keep],
+            errors,
+        ),
     )
 
 
-def _call(pl: Planner, run: RunArgs) -> tuple[tuple, float]:
+_N_FLAGS = 4  # a run's flags (RunControl's): F_ABORT or F_BAD_OUTCOME at 0, F_STOP, F_PROGRESS
+
+
+def _call(b: _Bound, run: RunArgs) -> tuple[tuple, float]:
     """The family's compiled entry on `run` (compiled or loaded first, untimed), timed
     alone; an exception of a compiled callee stops the run and is raised here, once."""
-    entry = pl.family.compiled_entry()
-    # a grid's array type is in the signature; car worlds have moves of their own
-    key = (entry, run.blocked.flags.writeable, run.kind in codes.CAR_KINDS)
-    if key not in _warm:
-        entry(*run.stand_in().args())
-        _warm.add(key)
-    args = run.args()
+    entry = b.entry
+    if not b.warm:  # once per space and entry: its runs have one type
+        # a grid's array type is in the signature; car worlds have moves of their own
+        key = (entry, run.blocked.flags.writeable, run.kind in codes.CAR_KINDS)
+        if key not in _warm:
+            entry(*run.stand_in().args())
+            _warm.add(key)
+        b.warm = True
+    args = run[:_N_ARGS]
     _RAISED.run = (run.flags, run.errors)
     try:
         t0 = time.perf_counter()
@@ -576,12 +692,12 @@ def _call(pl: Planner, run: RunArgs) -> tuple[tuple, float]:
         elapsed = time.perf_counter() - t0
     finally:
         _RAISED.run = None
-    run.keep = None  # the Python callbacks live exactly as long as the compiled call
+    run.keep.clear()  # the Python callbacks live exactly as long as the compiled call
     if run.errors:
         err = run.errors[0]
         if hasattr(err, "add_note"):
             err.add_note(
-                f"ncrrt: raised inside the compiled loop of planner {pl.name}; the run "
+                f"ncrrt: raised inside the compiled loop of planner {b.pl.name}; the run "
                 f"stopped at iteration {int(res[0][O_ITERATIONS])} (status crash)"
             )
         raise err
@@ -590,28 +706,34 @@ def _call(pl: Planner, run: RunArgs) -> tuple[tuple, float]:
 
 def _result(
     sp: Space,
-    pl: Planner,
-    p: dict,
-    prep: _Prepared,
+    b: _Bound,
     query: _Query,
     seed: int,
     run: RunArgs,
     res: tuple,
     elapsed: float,
     approximate: bool,
+    record_targets: bool,
 ) -> PlanResult:
     """The `PlanResult` of a finished run: the status, the trees and the path copied out,
     the counters by name, the family's extras and the trace."""
+    pl, fam = b.pl, b.family
+    start, goal = query.start, query.goal
     out, path, length, n, n2 = res[:5]
-    outs = out.tolist()
-    status = outs[O_STATUS]
+    status, iterations, stop, goal_node = _OUTS(out.tolist())
+    fc = run.flags.base
+    if fc is not None and fc is run.counts.base:  # one buffer (`pack_run`): one read
+        fc = fc.tolist()
+        flag, counts = fc[0], fc[_N_FLAGS:]
+    else:
+        flag, counts = run.flags[0], run.counts.tolist()
     if status < 0:
         raise InputError(
-            f"planner {pl.name}: family {pl.family.name}'s loop did not call loop_end "
+            f"planner {pl.name}: family {fam.name}'s loop did not call loop_end "
             "(it reports the status, the iterations and the goal node)"
         )
-    if run.flags[0] == F_BAD_OUTCOME:
-        names = [s.name for _, s in prep.pairs if s.entry is None] or [pl.name]
+    if flag == F_BAD_OUTCOME:
+        names = [s.name for _, s in b.prep.pairs if s.entry is None] or [pl.name]
         raise InputError(
             f"planner {pl.name}: sampler {', '.join(names)} returned an outcome it does not "
             "declare (0..n-1 for its n outcomes, FALLBACK + i, or EXHAUSTED)"
@@ -619,40 +741,41 @@ def _result(
     success = status == codes.EXACT_SOLUTION
     if run.kind in codes.CAR_KINDS and len(path):  # the curves' arc length, not the chords'
         length = sp.path_length(path)
-    two = pl.family.trees == 2
-    if two and success and query.resolved is not None:
-        path = query.resolved.cut(path)  # a joined path ends where it enters the region
-        length = path_length(path, sp) if len(path) > 1 else 0.0
-    extras: dict[str, Any] = {}
-    if pl.family.anytime:  # the family's trace of best costs: (time s, iteration, cost)
-        extras["progress"] = res[5]
-    iterations = outs[O_ITERATIONS]
-    if run.ip[L_RECORD]:
-        extras.update(_trace(prep, run, iterations))
-    if two:
-        nodes2, parents2 = run.nodes2[:n2].copy(), run.parents2[:n2].copy()
+    if b.two:
+        if success and query.resolved is not None:
+            path = query.resolved.cut(path)  # a joined path ends where it enters the region
+            length = path_length(path, sp) if len(path) > 1 else 0.0
+        nodes2, parents2 = _tree(run.nodes2, run.parents2, n2)
     else:  # a one-tree run: no second tree (read-only empties, shared)
-        nodes2, parents2 = _no_tree(run.nodes.shape[1])
+        nodes2, parents2 = _no_tree(len(start))
+    nodes, parents = _tree(run.nodes, run.parents, n)
+    extras: dict[str, Any] = {}
+    if fam.anytime:  # the family's trace of best costs: (time s, iteration, cost)
+        extras["progress"] = res[5]
+    if record_targets:
+        extras.update(_trace(b.prep, run, iterations))
+    if query.kept:  # the query is shared with later calls: the result has its own
+        start, goal = start.copy(), goal.copy()
     result = PlanResult._fresh(
         success=success,
         status=_STATUS[status],
         path=path,
         length=float(length),
         iterations=iterations,
-        nodes=run.nodes[:n].copy(),
-        parents=run.parents[:n].copy(),
+        nodes=nodes,
+        parents=parents,
         nodes2=nodes2,
         parents2=parents2,
         time_s=elapsed,
-        counts=dict(zip(codes.COUNT_NAMES, run.counts.tolist(), strict=True)),
+        counts=dict(zip(codes.COUNT_NAMES, counts, strict=True)),
         seed=seed,
         planner=pl.name,
-        params=p,
-        start=query.start,
-        goal=query.goal,
-        stop_reason=None if success else _STOPS[outs[O_STOP]],
+        params=dict(b.p),
+        start=start,
+        goal=goal,
+        stop_reason=None if success else _STOPS[stop],
         space=sp,
-        goal_node=outs[O_GOAL_NODE],
+        goal_node=goal_node,
         rng_state=run.rng,
         goal_region=query.resolved,
         extras=extras,
@@ -660,6 +783,22 @@ def _result(
     if approximate and status == codes.TIMEOUT and n > 0:
         result = _approximate(result)
     return result
+
+
+_OUTS = operator.itemgetter(O_STATUS, O_ITERATIONS, O_STOP, O_GOAL_NODE)
+
+
+def _tree(nodes: np.ndarray, parents: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """A result's tree: the first `n` rows of the run's own arrays (no later call writes
+    them), as views when that keeps little unused (at most _SPARE bytes, or under half),
+    else copies, so a result never holds much more memory than its tree."""
+    cap = len(parents)
+    if 2 * n >= cap or (cap - n) * (nodes.shape[1] + 1) <= _SPARE_WORDS:
+        return nodes[:n], parents[:n]
+    return nodes[:n].copy(), parents[:n].copy()
+
+
+_SPARE_WORDS = 4096  # 32 KB
 
 
 def _no_tree(d: int) -> tuple[np.ndarray, np.ndarray]:
