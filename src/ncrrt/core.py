@@ -302,6 +302,24 @@ def plan(
         paper. A map in world units (ROS, MovingAI) supplies its
         `GridMap.suggested_params` for what is not given.
     """
+    if (
+        type(start) is tuple
+        and type(goal) is tuple
+        and control is None
+        and resume is None
+        and record_targets is False
+        and approximate is False
+        and simplify is False
+    ):  # the common call: a repeat of one planned before is packed from what it kept
+        try:
+            key = (id(space), planner, start, goal, *params.items())
+            ready = _READY.get(key)
+        except TypeError:  # an unhashable value: checked (and refused) the usual way
+            key, ready = None, None
+        if ready is not None and ready.ref() is space and ready.pl is get_planner(planner):
+            return ready.plan(seed)
+    else:
+        key = None
     if isinstance(space, Problem):
         if start is not None or goal is not None:
             raise InputError(
@@ -331,6 +349,8 @@ def plan(
     run = pack_run(sp, b, query, seed, resume, control, record_targets)
     res, elapsed = _call(b, run)
     result = _result(sp, b, query, seed, run, res, elapsed, approximate, record_targets)
+    if key is not None and query.kept and type(sp).pack_world is GridMap.pack_world:
+        _keep_ready(key, space, sp, b, query, run)
     if simplify and result.success:
         result = _simplified(result, simplify)
     return result
@@ -472,6 +492,72 @@ def _bound(sp: Space, pl: Planner, params: dict, record_targets: bool) -> _Bound
     return b
 
 
+class _Ready:
+    """A call plan() has made before on a grid, kept whole: the same space, planner,
+    start, goal (tuples) and parameters, and no control, resume, trace, approximation
+    or simplification. Everything that was checked and packed then is the same now (a
+    grid is read-only and packs one world), so a repeat allocates what the run writes
+    and calls the entry; the result is built as any other (`_result`)."""
+
+    __slots__ = ("b", "cap", "d", "head", "pl", "query", "ref", "tail")
+
+    def __init__(self, ref, sp: Space, b: _Bound, query: _Query, run: RunArgs) -> None:
+        self.ref = ref
+        self.pl = b.pl
+        self.b = b
+        self.query = query
+        self.head = run[:_I_IP]  # the world, the query, the schedule, the parameters
+        self.tail = run[_I_TRACE:_N_ARGS]  # the (empty) trace, scratch rows, the region
+        self.cap = b.cap
+        self.d = len(query.start)
+
+    def plan(self, seed: Any) -> PlanResult:
+        if type(seed) is not int or seed < 0:
+            seed = resolve_seed(seed)
+        b, cap, d = self.b, self.cap, self.d
+        fc = np.zeros(_N_FLAGS + codes.N_COUNTS, dtype=np.int64)
+        if b.two:
+            nodes2, parents2 = np.empty((cap, d)), np.empty(cap, dtype=np.int64)
+        else:
+            nodes2, parents2 = _DUMMIES[d][:2]
+        run = _new_run(
+            RunArgs,
+            (
+                *self.head,
+                b.prep.ip.copy(),
+                rng_state(seed),
+                np.empty((cap, d)),
+                np.empty(cap, dtype=np.int64),
+                nodes2,
+                parents2,
+                fc[_N_FLAGS:],
+                fc[:_N_FLAGS],
+                *self.tail,
+                [None],
+                [],
+            ),
+        )
+        res, elapsed = _call(b, run)
+        sp = self.ref()
+        return _result(sp, b, self.query, seed, run, res, elapsed, False, False)
+
+
+_READY: dict = {}
+
+
+def _keep_ready(key: tuple, space: Any, sp: Space, b: _Bound, query: _Query, run) -> None:
+    """Keep a call that `_Ready` can repeat (dropped with its space)."""
+    if space is not sp or run.keep:  # pragma: no cover - a grid is its own space
+        return
+    try:
+        ref = weakref.ref(sp, lambda _, key=key: _READY.pop(key, None))
+    except TypeError:  # pragma: no cover - a grid takes weak references
+        return
+    if len(_READY) >= 256:
+        _READY.clear()
+    _READY[key] = _Ready(ref, sp, b, query, run)
+
+
 class _Query(NamedTuple):
     """A checked start and goal: the goal point, its region's kernel form (a point goal:
     zeros), the resolved region (None for a point), and whether later calls share it."""
@@ -577,6 +663,7 @@ class RunArgs(NamedTuple):
 
 _ARG_NAMES = RunArgs._fields[:-2]
 _N_ARGS = len(_ARG_NAMES)
+_I_IP, _I_TRACE = _ARG_NAMES.index("ip"), _ARG_NAMES.index("trace_t")
 _TREES = ("nodes", "parents", "nodes2", "parents2")
 _TRACE = ("trace_t", "trace_k", "trace_c")
 _new_run = tuple.__new__
@@ -757,34 +844,45 @@ def _result(
     if query.kept:  # the query is shared with later calls: the result has its own
         start, goal = start.copy(), goal.copy()
     result = PlanResult._fresh(
-        success=success,
-        status=_STATUS[status],
-        path=path,
-        length=float(length),
-        iterations=iterations,
-        nodes=nodes,
-        parents=parents,
-        nodes2=nodes2,
-        parents2=parents2,
-        time_s=elapsed,
-        counts=dict(zip(codes.COUNT_NAMES, counts, strict=True)),
-        seed=seed,
-        planner=pl.name,
-        params=dict(b.p),
-        start=start,
-        goal=goal,
-        stop_reason=None if success else _STOPS[stop],
-        space=sp,
-        goal_node=goal_node,
-        rng_state=run.rng,
-        goal_region=query.resolved,
-        extras=extras,
+        {
+            "success": success,
+            "status": _STATUS[status],
+            "path": path,
+            "length": float(length),
+            "iterations": iterations,
+            "nodes": nodes,
+            "parents": parents,
+            "nodes2": nodes2,
+            "parents2": parents2,
+            "time_s": elapsed,
+            "counts": _counts(counts),
+            "seed": seed,
+            "planner": pl.name,
+            "params": dict(b.p),
+            "start": start,
+            "goal": goal,
+            "stop_reason": None if success else _STOPS[stop],
+            "space": sp,
+            "goal_node": goal_node,
+            "rng_state": run.rng,
+            "goal_region": query.resolved,
+            "extras": extras,
+        }
     )
     if approximate and status == codes.TIMEOUT and n > 0:
         result = _approximate(result)
     return result
 
 
+def _counts(values: list[int]) -> dict[str, int]:
+    """The counters by name (`codes.COUNT_NAMES`): a copy of a dict of those keys,
+    updated, which is quicker than building one."""
+    got = _COUNTS.copy()
+    got.update(zip(codes.COUNT_NAMES, values, strict=True))
+    return got
+
+
+_COUNTS = dict.fromkeys(codes.COUNT_NAMES, 0)
 _OUTS = operator.itemgetter(O_STATUS, O_ITERATIONS, O_STOP, O_GOAL_NODE)
 
 

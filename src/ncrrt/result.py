@@ -112,16 +112,13 @@ class PlanResult:
     _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @classmethod
-    def _fresh(cls, **values: Any) -> PlanResult:
-        """A result from plan()'s own, already checked values (every field but the
-        defaults it leaves), without the frozen dataclass's per-field ``__setattr__``:
-        what building a result cost per plan was mostly that."""
+    def _fresh(cls, values: dict[str, Any]) -> PlanResult:
+        """A result from plan()'s own, already checked values (a dict of every field but
+        the defaults it leaves; ``extras`` included), without the frozen dataclass's
+        per-field ``__setattr__`` or a keyword dict: what building a result cost per
+        plan was mostly those."""
         obj = cls.__new__(cls)
-        d = obj.__dict__
-        d.update(_DEFAULTS)
-        d.update(values)
-        d["extras"] = values.get("extras", {})
-        d["_cache"] = {}
+        object.__setattr__(obj, "__dict__", {**_DEFAULTS, **values, "_cache": {}})
         return obj
 
     def __post_init__(self) -> None:
