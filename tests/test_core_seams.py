@@ -176,3 +176,74 @@ def test_run_args_name_every_argument_of_the_entry():
     names = list(inspect.signature(entry_kernel.py_func).parameters)
     assert list(_ARG_NAMES) == names[5:]  # after the records' words, block and path
     assert list(RunArgs._fields)[-2:] == ["keep", "errors"]
+
+
+# ---------------------------------------------------------------- calls kept for repeats
+def _same_result(a, b) -> None:
+    for f in dataclasses.fields(a):
+        x, y = getattr(a, f.name), getattr(b, f.name)
+        if f.name == "time_s":
+            continue
+        if isinstance(x, np.ndarray):
+            assert x.dtype == y.dtype and x.shape == y.shape and np.array_equal(x, y), f.name
+            assert x.flags.writeable == y.flags.writeable, f.name
+        elif isinstance(x, float) and np.isnan(x):
+            assert np.isnan(y), f.name
+        else:
+            assert x == y, f.name
+
+
+def test_a_repeated_call_gives_what_a_first_call_gives_and_shares_no_memory():
+    from ncrrt import core
+
+    m = ncrrt.demo_map()
+    s, g = (60.0, 250.0), (440.0, 250.0)
+    first = ncrrt.plan(m, s, g, planner="rrt-basic", seed=4, max_iterations=300)
+    assert any(v.ref() is m for v in core._READY.values())
+    again = ncrrt.plan(m, s, g, planner="rrt-basic", seed=4, max_iterations=300)  # kept
+    slow = ncrrt.plan(m, list(s), list(g), planner="rrt-basic", seed=4, max_iterations=300)
+    for r in (again, slow):
+        _same_result(first, r)
+    for a, b in ((first, again), (again, slow), (first, slow)):
+        for f in ("path", "nodes", "parents", "start", "goal", "rng_state"):
+            assert not np.shares_memory(getattr(a, f), getattr(b, f)), f
+        assert a.params is not b.params and a.counts is not b.counts
+    again.start[0] = 0.0  # a result is the user's: changing it changes no later call
+    again.params["step"] = 1.0
+    later = ncrrt.plan(m, s, g, planner="rrt-basic", seed=4, max_iterations=300)
+    _same_result(first, later)
+
+
+def test_a_planned_result_sets_every_field_and_the_defaults():
+    r = ncrrt.plan(ncrrt.demo_map(), (60, 250), (440, 250), planner="rrt-basic", seed=2)
+    assert set(vars(r)) == {f.name for f in dataclasses.fields(r)}
+    for f in dataclasses.fields(r):
+        if f.default is not dataclasses.MISSING and f.name in (
+            "simplified_path",
+            "simplified_length",
+            "simplification_time",
+            "chosen_by",
+        ):
+            v = getattr(r, f.name)
+            assert v is f.default or (np.isnan(v) and np.isnan(f.default)), f.name
+
+
+def test_a_kept_call_goes_with_its_map_and_bad_input_is_still_refused():
+    import gc
+
+    from ncrrt import core
+
+    m = ncrrt.GridMap(np.zeros((40, 40), dtype=bool))
+    r = ncrrt.plan(m, (5.5, 5.5), (30.5, 30.5), planner="rrt-basic", seed=1, step=3.0)
+    assert r.success
+    held = [k for k in core._READY if k[0] == id(m)]
+    assert held
+    with pytest.raises(InputError, match="step"):
+        ncrrt.plan(m, (5.5, 5.5), (30.5, 30.5), planner="rrt-basic", seed=1, step=-3.0)
+    with pytest.raises(InputError, match="seed"):
+        ncrrt.plan(m, (5.5, 5.5), (30.5, 30.5), planner="rrt-basic", seed=-1, step=3.0)
+    with pytest.raises(InputError, match="outside"):
+        ncrrt.plan(m, (5.5, 5.5), (300.5, 30.5), planner="rrt-basic", seed=1, step=3.0)
+    del m, r
+    gc.collect()
+    assert not any(k in core._READY for k in held)

@@ -843,46 +843,49 @@ def _result(
         extras.update(_trace(b.prep, run, iterations))
     if query.kept:  # the query is shared with later calls: the result has its own
         start, goal = start.copy(), goal.copy()
-    result = PlanResult._fresh(
-        {
-            "success": success,
-            "status": _STATUS[status],
-            "path": path,
-            "length": float(length),
-            "iterations": iterations,
-            "nodes": nodes,
-            "parents": parents,
-            "nodes2": nodes2,
-            "parents2": parents2,
-            "time_s": elapsed,
-            "counts": _counts(counts),
-            "seed": seed,
-            "planner": pl.name,
-            "params": dict(b.p),
-            "start": start,
-            "goal": goal,
-            "stop_reason": None if success else _STOPS[stop],
-            "space": sp,
-            "goal_node": goal_node,
-            "rng_state": run.rng,
-            "goal_region": query.resolved,
-            "extras": extras,
-        }
+    result = PlanResult._of(
+        success=success,
+        status=_STATUS[status],
+        path=path,
+        length=float(length),
+        iterations=iterations,
+        nodes=nodes,
+        parents=parents,
+        nodes2=nodes2,
+        parents2=parents2,
+        time_s=elapsed,
+        counts=_counts(counts),
+        seed=seed,
+        planner=pl.name,
+        params=dict(b.p),
+        start=start,
+        goal=goal,
+        stop_reason=None if success else _STOPS[stop],
+        space=sp,
+        goal_node=goal_node,
+        rng_state=run.rng,
+        goal_region=query.resolved,
+        extras=extras,
     )
     if approximate and status == codes.TIMEOUT and n > 0:
         result = _approximate(result)
     return result
 
 
-def _counts(values: list[int]) -> dict[str, int]:
-    """The counters by name (`codes.COUNT_NAMES`): a copy of a dict of those keys,
-    updated, which is quicker than building one."""
-    got = _COUNTS.copy()
-    got.update(zip(codes.COUNT_NAMES, values, strict=True))
-    return got
+def _counts_display():
+    """`_counts(values)`: the counters by name (`codes.COUNT_NAMES`) from their values in
+    order, as one dict display written out from the names; a display builds the dict
+    in one step, where ``dict(zip(...))`` inserts key by key."""
+    names = codes.COUNT_NAMES
+    args = ", ".join(f"v{i}" for i in range(len(names)))
+    items = ", ".join(f"{name!r}: v{i}" for i, name in enumerate(names))
+    src = f"def _counts(values):\n    ({args},) = values\n    return {{{items}}}\n"
+    scope: dict = {}
+    exec(src, scope)
+    return scope["_counts"]
 
 
-_COUNTS = dict.fromkeys(codes.COUNT_NAMES, 0)
+_counts = _counts_display()
 _OUTS = operator.itemgetter(O_STATUS, O_ITERATIONS, O_STOP, O_GOAL_NODE)
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import MISSING, dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -112,13 +112,68 @@ class PlanResult:
     _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @classmethod
-    def _fresh(cls, values: dict[str, Any]) -> PlanResult:
-        """A result from plan()'s own, already checked values (a dict of every field but
-        the defaults it leaves; ``extras`` included), without the frozen dataclass's
-        per-field ``__setattr__`` or a keyword dict: what building a result cost per
-        plan was mostly those."""
+    def _of(
+        cls,
+        *,
+        success: bool,
+        status: Status,
+        path: np.ndarray,
+        length: float,
+        iterations: int,
+        nodes: np.ndarray,
+        parents: np.ndarray,
+        time_s: float,
+        counts: dict[str, int],
+        seed: int,
+        planner: str,
+        params: dict[str, Any],
+        start: np.ndarray,
+        goal: np.ndarray,
+        nodes2: np.ndarray,
+        parents2: np.ndarray,
+        stop_reason: str | None,
+        space: Any,
+        goal_node: int,
+        rng_state: np.ndarray,
+        goal_region: Any,
+        extras: dict[str, Any],
+    ) -> PlanResult:
+        """A result from plan()'s own, already checked values (the fields plan() sets;
+        the others at their defaults), as one dict: without the frozen dataclass's
+        per-field ``__setattr__``, a keyword dict or merging defaults, which is what
+        building a result cost per plan. The test suite checks that it sets every
+        field and the defaults `fields` gives."""
         obj = cls.__new__(cls)
-        object.__setattr__(obj, "__dict__", {**_DEFAULTS, **values, "_cache": {}})
+        values = {
+            "success": success,
+            "status": status,
+            "path": path,
+            "length": length,
+            "iterations": iterations,
+            "nodes": nodes,
+            "parents": parents,
+            "time_s": time_s,
+            "counts": counts,
+            "seed": seed,
+            "planner": planner,
+            "params": params,
+            "start": start,
+            "goal": goal,
+            "nodes2": nodes2,
+            "parents2": parents2,
+            "stop_reason": stop_reason,
+            "space": space,
+            "goal_node": goal_node,
+            "simplified_path": None,
+            "simplified_length": math.nan,
+            "simplification_time": math.nan,
+            "rng_state": rng_state,
+            "chosen_by": None,
+            "goal_region": goal_region,
+            "extras": extras,
+            "_cache": {},
+        }
+        object.__setattr__(obj, "__dict__", values)
         return obj
 
     def __post_init__(self) -> None:
@@ -261,7 +316,3 @@ class PlanResult:
             out["nodes2"] = self.nodes2.tolist()
             out["parents2"] = self.parents2.tolist()
         return out
-
-
-#: the plain defaults of PlanResult's fields (those with a default value, not a factory)
-_DEFAULTS = {f.name: f.default for f in fields(PlanResult) if f.default is not MISSING}
