@@ -215,17 +215,19 @@ def test_a_repeated_call_gives_what_a_first_call_gives_and_shares_no_memory():
 
 
 def test_a_planned_result_sets_every_field_and_the_defaults():
-    r = ncrrt.plan(ncrrt.demo_map(), (60, 250), (440, 250), planner="rrt-basic", seed=2)
-    assert set(vars(r)) == {f.name for f in dataclasses.fields(r)}
-    for f in dataclasses.fields(r):
-        if f.default is not dataclasses.MISSING and f.name in (
-            "simplified_path",
-            "simplified_length",
-            "simplification_time",
-            "chosen_by",
-        ):
-            v = getattr(r, f.name)
-            assert v is f.default or (np.isnan(v) and np.isnan(f.default)), f.name
+    m = ncrrt.demo_map()
+    for kw in ({}, {"planner": "rrt-connect"}, {"max_iterations": 1}):
+        kw = {"planner": "rrt-basic", **kw}
+        r = ncrrt.plan(m, (60, 250), (440, 250), seed=2, **kw)
+        got = vars(r)
+        assert set(got) == {f.name for f in dataclasses.fields(r)}
+        for f in dataclasses.fields(r):
+            if f.default is dataclasses.MISSING:  # no default: plan() sets it
+                assert got[f.name] is not None, f.name
+            elif f.name in ("simplified_path", "simplified_length", "simplification_time"):
+                v = got[f.name]
+                assert v is f.default or (np.isnan(v) and np.isnan(f.default)), f.name
+        assert got["chosen_by"] is None and got["_cache"] == {}
 
 
 def test_a_kept_call_goes_with_its_map_and_bad_input_is_still_refused():

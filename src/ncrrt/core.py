@@ -67,7 +67,7 @@ from .planners import Planner, get_planner
 from .points import check_point, path_length
 from .problem import Problem, check_goal_kind
 from .protocol import Space
-from .result import PlanResult
+from .result import _BLANK, PlanResult
 from .run_inputs import RAISED as _RAISED
 from .run_inputs import as_space, resolve_seed, rng_state
 from .samplers.base import F_BAD_OUTCOME
@@ -843,30 +843,30 @@ def _result(
         extras.update(_trace(b.prep, run, iterations))
     if query.kept:  # the query is shared with later calls: the result has its own
         start, goal = start.copy(), goal.copy()
-    result = PlanResult._of(
-        success=success,
-        status=_STATUS[status],
-        path=path,
-        length=float(length),
-        iterations=iterations,
-        nodes=nodes,
-        parents=parents,
-        nodes2=nodes2,
-        parents2=parents2,
-        time_s=elapsed,
-        counts=_counts(counts),
-        seed=seed,
-        planner=pl.name,
-        params=dict(b.p),
-        start=start,
-        goal=goal,
-        stop_reason=None if success else _STOPS[stop],
-        space=sp,
-        goal_node=goal_node,
-        rng_state=run.rng,
-        goal_region=query.resolved,
-        extras=extras,
-    )
+    v = _BLANK.copy()  # a result's fields, stored one by one (`PlanResult._fresh`)
+    v["success"] = success
+    v["status"] = _STATUS[status]
+    v["path"] = path
+    v["length"] = float(length)
+    v["iterations"] = iterations
+    v["nodes"] = nodes
+    v["parents"] = parents
+    v["nodes2"] = nodes2
+    v["parents2"] = parents2
+    v["time_s"] = elapsed
+    v["counts"] = _counts(counts)
+    v["seed"] = seed
+    v["planner"] = pl.name
+    v["params"] = dict(b.p)
+    v["start"] = start
+    v["goal"] = goal
+    v["stop_reason"] = None if success else _STOPS[stop]
+    v["space"] = sp
+    v["goal_node"] = goal_node
+    v["rng_state"] = run.rng
+    v["goal_region"] = query.resolved
+    v["extras"] = extras
+    result = PlanResult._fresh(v)
     if approximate and status == codes.TIMEOUT and n > 0:
         result = _approximate(result)
     return result

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -112,67 +112,14 @@ class PlanResult:
     _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @classmethod
-    def _of(
-        cls,
-        *,
-        success: bool,
-        status: Status,
-        path: np.ndarray,
-        length: float,
-        iterations: int,
-        nodes: np.ndarray,
-        parents: np.ndarray,
-        time_s: float,
-        counts: dict[str, int],
-        seed: int,
-        planner: str,
-        params: dict[str, Any],
-        start: np.ndarray,
-        goal: np.ndarray,
-        nodes2: np.ndarray,
-        parents2: np.ndarray,
-        stop_reason: str | None,
-        space: Any,
-        goal_node: int,
-        rng_state: np.ndarray,
-        goal_region: Any,
-        extras: dict[str, Any],
-    ) -> PlanResult:
-        """A result from plan()'s own, already checked values (the fields plan() sets;
-        the others at their defaults), as one dict: without the frozen dataclass's
-        per-field ``__setattr__``, a keyword dict or merging defaults, which is what
-        building a result cost per plan. The test suite checks that it sets every
-        field and the defaults `fields` gives."""
+    def _fresh(cls, values: dict[str, Any]) -> PlanResult:
+        """A result from plan()'s own, already checked values: `values` is a copy of
+        `_BLANK` (every field, at its default) with the fields plan() sets stored in it
+        (the test suite checks it sets them all). Without the frozen dataclass's
+        per-field ``__setattr__`` or a call by keywords, which were most of what
+        building a result cost per plan."""
+        values["_cache"] = {}
         obj = cls.__new__(cls)
-        values = {
-            "success": success,
-            "status": status,
-            "path": path,
-            "length": length,
-            "iterations": iterations,
-            "nodes": nodes,
-            "parents": parents,
-            "time_s": time_s,
-            "counts": counts,
-            "seed": seed,
-            "planner": planner,
-            "params": params,
-            "start": start,
-            "goal": goal,
-            "nodes2": nodes2,
-            "parents2": parents2,
-            "stop_reason": stop_reason,
-            "space": space,
-            "goal_node": goal_node,
-            "simplified_path": None,
-            "simplified_length": math.nan,
-            "simplification_time": math.nan,
-            "rng_state": rng_state,
-            "chosen_by": None,
-            "goal_region": goal_region,
-            "extras": extras,
-            "_cache": {},
-        }
         object.__setattr__(obj, "__dict__", values)
         return obj
 
@@ -316,3 +263,7 @@ class PlanResult:
             out["nodes2"] = self.nodes2.tolist()
             out["parents2"] = self.parents2.tolist()
         return out
+
+
+#: every field of a PlanResult at its default (None where it has none, or a factory)
+_BLANK = {f.name: None if f.default is MISSING else f.default for f in fields(PlanResult)}
