@@ -401,8 +401,10 @@ class _Bound:
     __slots__ = (
         "__weakref__",
         "cap",
+        "car",
         "entry",
         "family",
+        "no_tree",
         "p",
         "pl",
         "prep",
@@ -429,6 +431,8 @@ class _Bound:
         }
         self.entry = pl.family.compiled_entry()
         self.warm = False  # the entry was compiled or loaded for this space's runs
+        self.car = False  # a car world's (set with `warm`, from the packed world's kind)
+        self.no_tree = _no_tree(sp.dim)  # a one-tree result's second tree
         # a grid's checks are pure functions of its read-only cells: its queries are kept
         self.queries: dict | None = {} if isinstance(sp, GridMap) else None
 
@@ -766,7 +770,8 @@ def _call(b: _Bound, run: RunArgs) -> tuple[tuple, float]:
     entry = b.entry
     if not b.warm:  # once per space and entry: its runs have one type
         # a grid's array type is in the signature; car worlds have moves of their own
-        key = (entry, run.blocked.flags.writeable, run.kind in codes.CAR_KINDS)
+        b.car = run.kind in codes.CAR_KINDS
+        key = (entry, run.blocked.flags.writeable, b.car)
         if key not in _warm:
             entry(*run.stand_in().args())
             _warm.add(key)
@@ -826,7 +831,7 @@ def _result(
             "declare (0..n-1 for its n outcomes, FALLBACK + i, or EXHAUSTED)"
         )
     success = status == codes.EXACT_SOLUTION
-    if run.kind in codes.CAR_KINDS and len(path):  # the curves' arc length, not the chords'
+    if b.car and len(path):  # the curves' arc length, not the chords'
         length = sp.path_length(path)
     if b.two:
         if success and query.resolved is not None:
@@ -834,7 +839,7 @@ def _result(
             length = path_length(path, sp) if len(path) > 1 else 0.0
         nodes2, parents2 = _tree(run.nodes2, run.parents2, n2)
     else:  # a one-tree run: no second tree (read-only empties, shared)
-        nodes2, parents2 = _no_tree(len(start))
+        nodes2, parents2 = b.no_tree
     nodes, parents = _tree(run.nodes, run.parents, n)
     extras: dict[str, Any] = {}
     if fam.anytime:  # the family's trace of best costs: (time s, iteration, cost)
