@@ -193,24 +193,28 @@ def _same_result(a, b) -> None:
             assert x == y, f.name
 
 
-def test_a_repeated_call_gives_what_a_first_call_gives_and_shares_no_memory():
+@pytest.mark.parametrize("planner", ["rrt-basic", "rrt-connect"])
+def test_a_repeated_call_gives_what_a_first_call_gives_and_shares_no_memory(planner):
     from ncrrt import core
 
     m = ncrrt.demo_map()
     s, g = (60.0, 250.0), (440.0, 250.0)
-    first = ncrrt.plan(m, s, g, planner="rrt-basic", seed=4, max_iterations=300)
+    kw = {"planner": planner, "seed": 4, "max_iterations": 300}
+    first = ncrrt.plan(m, s, g, **kw)
     assert any(v.ref() is m for v in core._READY.values())
-    again = ncrrt.plan(m, s, g, planner="rrt-basic", seed=4, max_iterations=300)  # kept
-    slow = ncrrt.plan(m, list(s), list(g), planner="rrt-basic", seed=4, max_iterations=300)
+    again = ncrrt.plan(m, s, g, **kw)  # the kept call
+    slow = ncrrt.plan(m, list(s), list(g), **kw)  # lists: checked and packed again
     for r in (again, slow):
         _same_result(first, r)
+    trees = ("nodes", "parents") + (("nodes2", "parents2") if planner == "rrt-connect" else ())
     for a, b in ((first, again), (again, slow), (first, slow)):
-        for f in ("path", "nodes", "parents", "start", "goal", "rng_state"):
+        for f in ("path", "start", "goal", "rng_state", *trees):
             assert not np.shares_memory(getattr(a, f), getattr(b, f)), f
         assert a.params is not b.params and a.counts is not b.counts
+        assert a.extras is not b.extras
     again.start[0] = 0.0  # a result is the user's: changing it changes no later call
     again.params["step"] = 1.0
-    later = ncrrt.plan(m, s, g, planner="rrt-basic", seed=4, max_iterations=300)
+    later = ncrrt.plan(m, s, g, **kw)
     _same_result(first, later)
 
 

@@ -503,7 +503,7 @@ class _Ready:
     grid is read-only and packs one world), so a repeat allocates what the run writes
     and calls the entry; the result is built as any other (`_result`)."""
 
-    __slots__ = ("b", "cap", "d", "head", "pl", "query", "ref", "tail")
+    __slots__ = ("b", "cap", "head", "ip", "pl", "query", "ref", "shape", "tail", "two")
 
     def __init__(self, ref, sp: Space, b: _Bound, query: _Query, run: RunArgs) -> None:
         self.ref = ref
@@ -512,38 +512,39 @@ class _Ready:
         self.query = query
         self.head = run[:_I_IP]  # the world, the query, the schedule, the parameters
         self.tail = run[_I_TRACE:_N_ARGS]  # the (empty) trace, scratch rows, the region
+        self.ip = b.prep.ip  # copied per call: the entry writes its addresses into it
         self.cap = b.cap
-        self.d = len(query.start)
+        self.shape = (b.cap, len(query.start))
+        # a one-tree run's second tree: the shared stand-ins it never writes
+        self.two = None if b.two else (run.nodes2, run.parents2)
 
     def plan(self, seed: Any) -> PlanResult:
         if type(seed) is not int or seed < 0:
             seed = resolve_seed(seed)
-        b, cap, d = self.b, self.cap, self.d
+        cap = self.cap
         fc = np.zeros(_N_FLAGS + codes.N_COUNTS, dtype=np.int64)
-        if b.two:
-            nodes2, parents2 = np.empty((cap, d)), np.empty(cap, dtype=np.int64)
-        else:
-            nodes2, parents2 = _DUMMIES[d][:2]
+        two = self.two
+        if two is None:
+            two = (np.empty(self.shape), np.empty(cap, dtype=np.int64))
         run = _new_run(
             RunArgs,
             (
                 *self.head,
-                b.prep.ip.copy(),
+                self.ip.copy(),
                 rng_state(seed),
-                np.empty((cap, d)),
+                np.empty(self.shape),
                 np.empty(cap, dtype=np.int64),
-                nodes2,
-                parents2,
+                *two,
                 fc[_N_FLAGS:],
                 fc[:_N_FLAGS],
                 *self.tail,
-                [None],
+                [],
                 [],
             ),
         )
+        b = self.b
         res, elapsed = _call(b, run)
-        sp = self.ref()
-        return _result(sp, b, self.query, seed, run, res, elapsed, False, False)
+        return _result(self.ref(), b, self.query, seed, run, res, elapsed, False, False)
 
 
 _READY: dict = {}
