@@ -302,6 +302,14 @@ def plan(
         paper. A map in world units (ROS, MovingAI) supplies its
         `GridMap.suggested_params` for what is not given.
     """
+    if isinstance(space, Problem):
+        if start is not None or goal is not None:
+            raise InputError(
+                "a Problem holds its start and goal: plan(problem, planner=..., seed=...)"
+            )
+        space, start, goal, params = space.plan_arguments(planner, params)
+    elif start is None or goal is None:
+        raise InputError("plan needs a start and a goal: plan(space, start, goal) or plan(problem)")
     if (
         type(start) is tuple
         and type(goal) is tuple
@@ -320,14 +328,6 @@ def plan(
             return ready.plan(seed)
     else:
         key = None
-    if isinstance(space, Problem):
-        if start is not None or goal is not None:
-            raise InputError(
-                "a Problem holds its start and goal: plan(problem, planner=..., seed=...)"
-            )
-        space, start, goal, params = space.plan_arguments(planner, params)
-    elif start is None or goal is None:
-        raise InputError("plan needs a start and a goal: plan(space, start, goal) or plan(problem)")
     check_goal_kind(goal)
     _check_call_args(record_targets, control, approximate, simplify, resume)
     sp = as_space(space)
