@@ -175,4 +175,81 @@ def test_run_args_name_every_argument_of_the_entry():
 
     names = list(inspect.signature(entry_kernel.py_func).parameters)
     assert list(_ARG_NAMES) == names[5:]  # after the records' words, block and path
-    assert [f.name for f in dataclasses.fields(RunArgs)][-2:] == ["keep", "errors"]
+    assert list(RunArgs._fields)[-2:] == ["keep", "errors"]
+
+
+# ---------------------------------------------------------------- calls kept for repeats
+def _same_result(a, b) -> None:
+    for f in dataclasses.fields(a):
+        x, y = getattr(a, f.name), getattr(b, f.name)
+        if f.name == "time_s":
+            continue
+        if isinstance(x, np.ndarray):
+            assert x.dtype == y.dtype and x.shape == y.shape and np.array_equal(x, y), f.name
+            assert x.flags.writeable == y.flags.writeable, f.name
+        elif isinstance(x, float) and np.isnan(x):
+            assert np.isnan(y), f.name
+        else:
+            assert x == y, f.name
+
+
+@pytest.mark.parametrize("planner", ["rrt-basic", "rrt-connect"])
+def test_a_repeated_call_gives_what_a_first_call_gives_and_shares_no_memory(planner):
+    from ncrrt import core
+
+    m = ncrrt.demo_map()
+    s, g = (60.0, 250.0), (440.0, 250.0)
+    kw = {"planner": planner, "seed": 4, "max_iterations": 300}
+    first = ncrrt.plan(m, s, g, **kw)
+    assert any(v.ref() is m for v in core._READY.values())
+    again = ncrrt.plan(m, s, g, **kw)  # the kept call
+    slow = ncrrt.plan(m, list(s), list(g), **kw)  # lists: checked and packed again
+    for r in (again, slow):
+        _same_result(first, r)
+    trees = ("nodes", "parents") + (("nodes2", "parents2") if planner == "rrt-connect" else ())
+    for a, b in ((first, again), (again, slow), (first, slow)):
+        for f in ("path", "start", "goal", "rng_state", *trees):
+            assert not np.shares_memory(getattr(a, f), getattr(b, f)), f
+        assert a.params is not b.params and a.counts is not b.counts
+        assert a.extras is not b.extras
+    again.start[0] = 0.0  # a result is the user's: changing it changes no later call
+    again.params["step"] = 1.0
+    later = ncrrt.plan(m, s, g, **kw)
+    _same_result(first, later)
+
+
+def test_a_planned_result_sets_every_field_and_the_defaults():
+    m = ncrrt.demo_map()
+    for kw in ({}, {"planner": "rrt-connect"}, {"max_iterations": 1}):
+        kw = {"planner": "rrt-basic", **kw}
+        r = ncrrt.plan(m, (60, 250), (440, 250), seed=2, **kw)
+        got = vars(r)
+        assert set(got) == {f.name for f in dataclasses.fields(r)}
+        for f in dataclasses.fields(r):
+            if f.default is dataclasses.MISSING:  # no default: plan() sets it
+                assert got[f.name] is not None, f.name
+            elif f.name in ("simplified_path", "simplified_length", "simplification_time"):
+                v = got[f.name]
+                assert v is f.default or (np.isnan(v) and np.isnan(f.default)), f.name
+        assert got["chosen_by"] is None and got["_cache"] == {}
+
+
+def test_a_kept_call_goes_with_its_map_and_bad_input_is_still_refused():
+    import gc
+
+    from ncrrt import core
+
+    m = ncrrt.GridMap(np.zeros((40, 40), dtype=bool))
+    r = ncrrt.plan(m, (5.5, 5.5), (30.5, 30.5), planner="rrt-basic", seed=1, step=3.0)
+    assert r.success
+    held = [k for k in core._READY if k[0] == id(m)]
+    assert held
+    with pytest.raises(InputError, match="step"):
+        ncrrt.plan(m, (5.5, 5.5), (30.5, 30.5), planner="rrt-basic", seed=1, step=-3.0)
+    with pytest.raises(InputError, match="seed"):
+        ncrrt.plan(m, (5.5, 5.5), (30.5, 30.5), planner="rrt-basic", seed=-1, step=3.0)
+    with pytest.raises(InputError, match="outside"):
+        ncrrt.plan(m, (5.5, 5.5), (300.5, 30.5), planner="rrt-basic", seed=1, step=3.0)
+    del m, r
+    gc.collect()
+    assert not any(k in core._READY for k in held)

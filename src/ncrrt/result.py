@@ -112,16 +112,15 @@ class PlanResult:
     _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @classmethod
-    def _fresh(cls, **values: Any) -> PlanResult:
-        """A result from plan()'s own, already checked values (every field but the
-        defaults it leaves), without the frozen dataclass's per-field ``__setattr__``:
-        what building a result cost per plan was mostly that."""
+    def _fresh(cls, values: dict[str, Any]) -> PlanResult:
+        """A result from plan()'s own, already checked values: `values` is a copy of
+        `_BLANK` (every field, at its default) with the fields plan() sets stored in it
+        (the test suite checks it sets them all). Without the frozen dataclass's
+        per-field ``__setattr__`` or a call by keywords, which were most of what
+        building a result cost per plan."""
+        values["_cache"] = {}
         obj = cls.__new__(cls)
-        d = obj.__dict__
-        d.update(_DEFAULTS)
-        d.update(values)
-        d["extras"] = values.get("extras", {})
-        d["_cache"] = {}
+        object.__setattr__(obj, "__dict__", values)
         return obj
 
     def __post_init__(self) -> None:
@@ -266,5 +265,5 @@ class PlanResult:
         return out
 
 
-#: the plain defaults of PlanResult's fields (those with a default value, not a factory)
-_DEFAULTS = {f.name: f.default for f in fields(PlanResult) if f.default is not MISSING}
+#: every field of a PlanResult at its default (None where it has none, or a factory)
+_BLANK = {f.name: None if f.default is MISSING else f.default for f in fields(PlanResult)}
