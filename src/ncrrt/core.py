@@ -59,6 +59,7 @@ from ._kernels.schedule import (
     S_RULE,
 )
 from ._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_FN, GOAL_POINT
+from ._kernels.world import N_FLAGS
 from .errors import InputError
 from .goals import Box, Disc, Predicate, ResolvedGoal, resolve_goal
 from .maps import GridMap
@@ -762,7 +763,7 @@ def pack_run(
     )
 
 
-_N_FLAGS = 4  # a run's flags (RunControl's): F_ABORT or F_BAD_OUTCOME at 0, F_STOP, F_PROGRESS
+_N_FLAGS = N_FLAGS  # a run's flags (RunControl's): F_ABORT or F_BAD_OUTCOME, F_STOP, F_PROGRESS
 
 
 def _call(b: _Bound, run: RunArgs) -> tuple[tuple, float]:
