@@ -170,6 +170,14 @@ def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, knight, with_s
 
     `cells` holds (start col, start row, goal col, goal row). The start is listed only
     when `with_start` (it is closed first, so only the fallback parent search needs it).
+
+    The neighbours whose edge needs the exact traversal (the start's and the goal's,
+    and those two among a cell's) go into `out` as candidates, and `_keep_free` checks
+    them in their order at one call site of `collision.grid_motion_free` (walked from
+    the start's side, as always) and keeps the free ones: the same checks and the same
+    list, with one copy of the traversal in the compiled code instead of five (each
+    copy, inlined by LLVM, cost about 0.2 CPU-s to compile, in this function and again
+    in `grid_search`).
     """
     rows = blocked.shape[0]
     cols = blocked.shape[1]
@@ -178,8 +186,6 @@ def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, knight, with_s
     goal = ncell + 1
     k = 0
     if s >= ncell:  # the start or the goal: the centres around its cell it can see
-        px = sx if s == start else gx
-        py = sy if s == start else gy
         pc = cells[0] if s == start else cells[2]
         pr = cells[1] if s == start else cells[3]
         for dr in range(-1, 2):
@@ -188,24 +194,33 @@ def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, knight, with_s
                 r = pr + dr
                 if c < 0 or r < 0 or c >= cols or r >= rows or blocked[r, c] != 0:
                     continue
-                cx = org[0] + (c + 0.5) * cell
-                cy = org[1] + (r + 0.5) * cell
-                if s == start:
-                    free = grid_motion_free(blocked, org, inv, px, py, cx, cy, counts)
-                else:
-                    free = grid_motion_free(blocked, org, inv, cx, cy, px, py, counts)
-                if free:
-                    out[k] = r * cols + c
-                    k += 1
-        if (
-            s == start
-            and abs(cells[2] - pc) <= 1
-            and abs(cells[3] - pr) <= 1
-            and grid_motion_free(blocked, org, inv, sx, sy, gx, gy, counts)
-        ):
+                out[k] = r * cols + c
+                k += 1
+        if s == start and abs(cells[2] - pc) <= 1 and abs(cells[3] - pr) <= 1:
             out[k] = goal
             k += 1
-        return k
+        k0 = 0
+    else:
+        k0 = _cell_neighbours(blocked, s, knight, out)
+        k = k0
+        r = s // cols
+        c = s - r * cols
+        if abs(cells[2] - c) <= 1 and abs(cells[3] - r) <= 1:
+            out[k] = goal
+            k += 1
+        if with_start and abs(cells[0] - c) <= 1 and abs(cells[1] - r) <= 1:
+            out[k] = start
+            k += 1
+    return _keep_free(blocked, org, cell, inv, sx, sy, gx, gy, s, out, k0, k, counts)
+
+
+@njit(**JIT_INNER)
+def _cell_neighbours(blocked, s, knight, out):
+    """`neighbours` of a cell's centre `s` that need no traversal (the 8 or 16 around
+    it), into `out`; returns how many."""
+    cols = blocked.shape[1]
+    rows = blocked.shape[0]
+    k = 0
     r = s // cols
     c = s - r * cols
     for dr in range(-1, 2):
@@ -239,24 +254,33 @@ def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, knight, with_s
                     continue
             out[k] = nr * cols + nc
             k += 1
-    x = org[0] + (c + 0.5) * cell
-    y = org[1] + (r + 0.5) * cell
-    if (
-        abs(cells[2] - c) <= 1
-        and abs(cells[3] - r) <= 1
-        and grid_motion_free(blocked, org, inv, x, y, gx, gy, counts)
-    ):
-        out[k] = goal
-        k += 1
-    if (
-        with_start
-        and abs(cells[0] - c) <= 1
-        and abs(cells[1] - r) <= 1
-        and grid_motion_free(blocked, org, inv, sx, sy, x, y, counts)
-    ):
-        out[k] = start
-        k += 1
     return k
+
+
+@njit(**JIT_INNER)
+def _keep_free(blocked, org, cell, inv, sx, sy, gx, gy, s, out, k0, k, counts):
+    """`neighbours`' candidates ``out[k0:k]``: keeps, in their order, those whose edge
+    to `s` the traversal accepts, walked from the start's side (from the start, or to
+    the goal); returns the new count."""
+    cols = blocked.shape[1]
+    ncell = blocked.shape[0] * cols
+    x = _node_x(s, cols, ncell, org, cell, sx, gx)
+    y = _node_y(s, cols, ncell, org, cell, sy, gy)
+    if k == k0:
+        return k
+    w = k0
+    for j in range(k0, k):
+        n = out[j]
+        nx = _node_x(n, cols, ncell, org, cell, sx, gx)
+        ny = _node_y(n, cols, ncell, org, cell, sy, gy)
+        if n == ncell or s == ncell + 1:  # n the start, or s the goal: n -> s
+            ax, ay, bx, by = nx, ny, x, y
+        else:
+            ax, ay, bx, by = x, y, nx, ny
+        if grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
+            out[w] = n
+            w += 1
+    return w
 
 
 @njit(**JIT_PY)
