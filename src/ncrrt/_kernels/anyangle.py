@@ -172,12 +172,12 @@ def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, knight, with_s
     when `with_start` (it is closed first, so only the fallback parent search needs it).
 
     The neighbours whose edge needs the exact traversal (the start's and the goal's,
-    and those two among a cell's) go into `out` as candidates, and `_keep_free` checks
-    them in their order at one call site of `collision.grid_motion_free` (walked from
-    the start's side, as always) and keeps the free ones: the same checks and the same
-    list, with one copy of the traversal in the compiled code instead of five (each
-    copy, inlined by LLVM, cost about 0.2 CPU-s to compile, in this function and again
-    in `grid_search`).
+    and those two among a cell's) go into ``out[k0:]`` as candidates, then are checked
+    in their order at one call site of `collision.grid_motion_free` (walked from the
+    start's side, as always: start to cell, cell to goal, start to goal) and the free
+    ones kept: the same checks and the same list, with one copy of the traversal in the
+    compiled code instead of five (each copy, inlined by LLVM, was optimised again in
+    this function and in `grid_search`).
     """
     rows = blocked.shape[0]
     cols = blocked.shape[1]
@@ -201,79 +201,56 @@ def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, knight, with_s
             k += 1
         k0 = 0
     else:
-        k0 = _cell_neighbours(blocked, s, knight, out)
-        k = k0
         r = s // cols
         c = s - r * cols
+        for dr in range(-1, 2):
+            nr = r + dr
+            if nr < 0 or nr >= rows:
+                continue
+            for dc in range(-1, 2):
+                nc = c + dc
+                if (dc == 0 and dr == 0) or nc < 0 or nc >= cols or blocked[nr, nc] != 0:
+                    continue
+                if dc != 0 and dr != 0 and (blocked[r, nc] != 0 or blocked[nr, c] != 0):
+                    continue  # a diagonal move passes the corner of both side cells
+                out[k] = nr * cols + nc
+                k += 1
+        if knight:
+            for j in range(8):
+                dc = KNIGHT[j, 0]
+                dr = KNIGHT[j, 1]
+                nc = c + dc
+                nr = r + dr
+                if nc < 0 or nr < 0 or nc >= cols or nr >= rows or blocked[nr, nc] != 0:
+                    continue
+                # the two cells the move crosses between its end cells (no corner on the way)
+                if abs(dc) == 2:
+                    ac = c + (1 if dc > 0 else -1)
+                    if blocked[r, ac] != 0 or blocked[nr, ac] != 0:
+                        continue
+                else:
+                    ar = r + (1 if dr > 0 else -1)
+                    if blocked[ar, c] != 0 or blocked[ar, nc] != 0:
+                        continue
+                out[k] = nr * cols + nc
+                k += 1
+        k0 = k
         if abs(cells[2] - c) <= 1 and abs(cells[3] - r) <= 1:
             out[k] = goal
             k += 1
         if with_start and abs(cells[0] - c) <= 1 and abs(cells[1] - r) <= 1:
             out[k] = start
             k += 1
-    return _keep_free(blocked, org, cell, inv, sx, sy, gx, gy, s, out, k0, k, counts)
-
-
-@njit(**JIT_INNER)
-def _cell_neighbours(blocked, s, knight, out):
-    """`neighbours` of a cell's centre `s` that need no traversal (the 8 or 16 around
-    it), into `out`; returns how many."""
-    cols = blocked.shape[1]
-    rows = blocked.shape[0]
-    k = 0
-    r = s // cols
-    c = s - r * cols
-    for dr in range(-1, 2):
-        nr = r + dr
-        if nr < 0 or nr >= rows:
-            continue
-        for dc in range(-1, 2):
-            nc = c + dc
-            if (dc == 0 and dr == 0) or nc < 0 or nc >= cols or blocked[nr, nc] != 0:
-                continue
-            if dc != 0 and dr != 0 and (blocked[r, nc] != 0 or blocked[nr, c] != 0):
-                continue  # a diagonal move passes the corner of both side cells
-            out[k] = nr * cols + nc
-            k += 1
-    if knight:
-        for j in range(8):
-            dc = KNIGHT[j, 0]
-            dr = KNIGHT[j, 1]
-            nc = c + dc
-            nr = r + dr
-            if nc < 0 or nr < 0 or nc >= cols or nr >= rows or blocked[nr, nc] != 0:
-                continue
-            # the two cells the move crosses between its end cells (no corner on the way)
-            if abs(dc) == 2:
-                ac = c + (1 if dc > 0 else -1)
-                if blocked[r, ac] != 0 or blocked[nr, ac] != 0:
-                    continue
-            else:
-                ar = r + (1 if dr > 0 else -1)
-                if blocked[ar, c] != 0 or blocked[ar, nc] != 0:
-                    continue
-            out[k] = nr * cols + nc
-            k += 1
-    return k
-
-
-@njit(**JIT_INNER)
-def _keep_free(blocked, org, cell, inv, sx, sy, gx, gy, s, out, k0, k, counts):
-    """`neighbours`' candidates ``out[k0:k]``: keeps, in their order, those whose edge
-    to `s` the traversal accepts, walked from the start's side (from the start, or to
-    the goal); returns the new count."""
-    cols = blocked.shape[1]
-    ncell = blocked.shape[0] * cols
-    x = _node_x(s, cols, ncell, org, cell, sx, gx)
-    y = _node_y(s, cols, ncell, org, cell, sy, gy)
     if k == k0:
         return k
+    x = _node_x(s, cols, ncell, org, cell, sx, gx)
+    y = _node_y(s, cols, ncell, org, cell, sy, gy)
     w = k0
     for j in range(k0, k):
         n = out[j]
         nx = _node_x(n, cols, ncell, org, cell, sx, gx)
         ny = _node_y(n, cols, ncell, org, cell, sy, gy)
-        if n == ncell or s == ncell + 1:  # n the start, or s the goal: n -> s
+        if n == start or s == goal:  # from the start, or to the goal: n -> s
             ax, ay, bx, by = nx, ny, x, y
         else:
             ax, ay, bx, by = x, y, nx, ny
