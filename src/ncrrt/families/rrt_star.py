@@ -86,7 +86,7 @@ from .._config import (
 from .._jit import njit
 from .._kernels.callee import address_call
 from .._kernels.car import car_star_costs, car_star_insert
-from .._kernels.link import deref, stable_cfunc, vec
+from .._kernels.link import deref, stable_cfunc
 from .._kernels.nn import (
     nn_knearest,
     nn_rows,
@@ -122,7 +122,6 @@ from .._kernels.world import (
     LK_NEAREST,
     LK_NN_INSERT,
     LK_NN_WRAPPED,
-    LK_SELF,
     LK_TREE_ADD,
     W_NPER,
     W_PERIOD,
@@ -478,8 +477,6 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         src = run.src
         new = run.new
         d = target.shape[0]
-        maddr = run.ip[S_MOTION]  # the motion check (`_motion_move`)
-        wh = world.link[LK_SELF]
         n = tree.meta[T_N]
         # the descent's rows (`nn.within_2d_rows`), built at the first insertion (the
         # tree's first nodes came in by `tree_start`), then kept in step with the index
@@ -523,7 +520,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
             world.counts[C_EXTEND_TRAPPED] += 1
             return -1
         rc = steer(world, src, target, dd, step, new)
-        if _call_motion(maddr, (wh, src.ctypes.data, new.ctypes.data, d)) == 0:
+        if not motion_free(world, src, new):
             world.counts[C_EXTEND_TRAPPED] += 1
             return -1
         if n >= tree.nodes.shape[0]:
@@ -574,7 +571,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                 if cand_c[a] < cand_c[b] or (cand_c[a] == cand_c[b] and cand[a] < cand[b]):
                     b = a
             x = cand[b]
-            if _call_motion(maddr, (wh, tree.nodes[x].ctypes.data, new.ctypes.data, d)) != 0:
+            if motion_free(world, tree.nodes[x], new):
                 c_min = cand_c[b]
                 parent = x
                 break
@@ -622,7 +619,6 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                     near_d[w] = c
                     w += 1
         parents = tree.parents
-        pi = tree.nodes[i].ctypes.data
         for a in range(w):  # the candidates' parents, read as each is rewired (a hint)
             prefetch(parents, near[a], 0)
         for a in range(1, w):  # index order (a rewire lowers its subtree's costs)
@@ -638,10 +634,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         for a in range(w):
             x = near[a]
             c = near_d[a]
-            if (
-                c < rf[x, R_COST]
-                and _call_motion(maddr, (wh, pi, tree.nodes[x].ctypes.data, d)) != 0
-            ):
+            if c < rf[x, R_COST] and motion_free(world, tree.nodes[i], tree.nodes[x]):
                 _unlink(rec, x, tree.parents[x])
                 tree.parents[x] = i
                 _link(rec, x, i)
@@ -651,26 +644,6 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         return i
 
     return insert_move
-
-
-#: The motion check: motion(world handle, a, b, d) -> 1 when the motion between the
-#: float64[d] points at addresses a and b is free (`world.motion_free`), else 0.
-_MOTION_SIG = types.int64(types.int64, types.int64, types.int64, types.int64)
-_call_motion = address_call(_MOTION_SIG)
-
-
-def _motion_move(run_type):
-    """`world.motion_free` for runs of numba type `run_type`, as a move the insertion
-    calls at ``ip[S_MOTION]`` (compiled once per run type, disk-cached): one copy of the
-    motion check in the compiled code, where its three call sites in the insertion
-    (steer, choose-parent, rewire) had each inlined the exact traversal."""
-    world_t = dict(zip(run_type.fields, run_type.types, strict=True))["world"]
-
-    @stable_cfunc(_MOTION_SIG, f"rrt_star_motion|{run_type}", CFUNC_MOVE)
-    def motion_move(wh, a_p, b_p, d):
-        return 1 if motion_free(deref(wh, world_t), vec(a_p, d), vec(b_p, d)) else 0
-
-    return motion_move
 
 
 def _car_insert_move(run_type):
@@ -871,13 +844,11 @@ def _loop_move(kind: int, run_type):
 # the rows' number, `nn.nn_rows`) and the descent's rows int64[ctl[1], 2] (`nn.rows_build`),
 # 16 bytes past a cache line's start, so that a node's two children share a line.
 # The loop writes the trace's length m to ``ip[S_NT]``; ``ip[S_INSERT]`` is the
-# address of the variant's insertion move (`_insert_move`), ``ip[S_MOTION]`` that of the
-# motion check it calls (`_motion_move`; 0 on a car world).
+# address of the variant's insertion move (`_insert_move`).
 S_BASE = max(P.rewire, P.near) + 1  # after the family's int parameters
 S_NT = S_BASE + 1
 S_INSERT = S_BASE + 2
-S_MOTION = S_BASE + 3
-N_IP = S_BASE + 4
+N_IP = S_BASE + 3
 
 
 def _scratch_words(cap: int) -> int:
@@ -983,7 +954,6 @@ def entry(*args):
     fn = _LOOP_MOVES.get(key)
     if fn is None:
         fn = (_loop_move(kind, RUN_T), _insert_move(kind, RUN_T, flat, two))
-        fn += (_motion_move(RUN_T),) if kind != CAR else ()
         _LOOP_MOVES[key] = fn
     cap = args[17].shape[0]
     block = np.empty(_scratch_words(cap) + 8, dtype=np.int64)
@@ -995,7 +965,6 @@ def entry(*args):
     ip2[S_BASE] = base
     ip2[S_NT] = 0
     ip2[S_INSERT] = fn[1].address
-    ip2[S_MOTION] = fn[2].address if kind != CAR else 0
     at = (base - block.ctypes.data) // 8 + 10 * cap  # the trace, then sol and consts
     floats = block[at:].view(np.float64)
     gamma, k_rrt, slack = _constants(args)
