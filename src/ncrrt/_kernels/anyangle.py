@@ -170,6 +170,14 @@ def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, knight, with_s
 
     `cells` holds (start col, start row, goal col, goal row). The start is listed only
     when `with_start` (it is closed first, so only the fallback parent search needs it).
+
+    The neighbours whose edge needs the exact traversal (the start's and the goal's,
+    and those two among a cell's) go into ``out[k0:]`` as candidates, then are checked
+    in their order at one call site of `collision.grid_motion_free` (walked from the
+    start's side, as always: start to cell, cell to goal, start to goal) and the free
+    ones kept: the same checks and the same list, with one copy of the traversal in the
+    compiled code instead of five (each copy, inlined by LLVM, was optimised again in
+    this function and in `grid_search`).
     """
     rows = blocked.shape[0]
     cols = blocked.shape[1]
@@ -178,8 +186,6 @@ def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, knight, with_s
     goal = ncell + 1
     k = 0
     if s >= ncell:  # the start or the goal: the centres around its cell it can see
-        px = sx if s == start else gx
-        py = sy if s == start else gy
         pc = cells[0] if s == start else cells[2]
         pr = cells[1] if s == start else cells[3]
         for dr in range(-1, 2):
@@ -188,75 +194,70 @@ def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, knight, with_s
                 r = pr + dr
                 if c < 0 or r < 0 or c >= cols or r >= rows or blocked[r, c] != 0:
                     continue
-                cx = org[0] + (c + 0.5) * cell
-                cy = org[1] + (r + 0.5) * cell
-                if s == start:
-                    free = grid_motion_free(blocked, org, inv, px, py, cx, cy, counts)
-                else:
-                    free = grid_motion_free(blocked, org, inv, cx, cy, px, py, counts)
-                if free:
-                    out[k] = r * cols + c
-                    k += 1
-        if (
-            s == start
-            and abs(cells[2] - pc) <= 1
-            and abs(cells[3] - pr) <= 1
-            and grid_motion_free(blocked, org, inv, sx, sy, gx, gy, counts)
-        ):
+                out[k] = r * cols + c
+                k += 1
+        if s == start and abs(cells[2] - pc) <= 1 and abs(cells[3] - pr) <= 1:
             out[k] = goal
             k += 1
-        return k
-    r = s // cols
-    c = s - r * cols
-    for dr in range(-1, 2):
-        nr = r + dr
-        if nr < 0 or nr >= rows:
-            continue
-        for dc in range(-1, 2):
-            nc = c + dc
-            if (dc == 0 and dr == 0) or nc < 0 or nc >= cols or blocked[nr, nc] != 0:
-                continue
-            if dc != 0 and dr != 0 and (blocked[r, nc] != 0 or blocked[nr, c] != 0):
-                continue  # a diagonal move passes the corner of both side cells
-            out[k] = nr * cols + nc
-            k += 1
-    if knight:
-        for j in range(8):
-            dc = KNIGHT[j, 0]
-            dr = KNIGHT[j, 1]
-            nc = c + dc
+        k0 = 0
+    else:
+        r = s // cols
+        c = s - r * cols
+        for dr in range(-1, 2):
             nr = r + dr
-            if nc < 0 or nr < 0 or nc >= cols or nr >= rows or blocked[nr, nc] != 0:
+            if nr < 0 or nr >= rows:
                 continue
-            # the two cells the move crosses between its end cells (no corner on the way)
-            if abs(dc) == 2:
-                ac = c + (1 if dc > 0 else -1)
-                if blocked[r, ac] != 0 or blocked[nr, ac] != 0:
+            for dc in range(-1, 2):
+                nc = c + dc
+                if (dc == 0 and dr == 0) or nc < 0 or nc >= cols or blocked[nr, nc] != 0:
                     continue
-            else:
-                ar = r + (1 if dr > 0 else -1)
-                if blocked[ar, c] != 0 or blocked[ar, nc] != 0:
+                if dc != 0 and dr != 0 and (blocked[r, nc] != 0 or blocked[nr, c] != 0):
+                    continue  # a diagonal move passes the corner of both side cells
+                out[k] = nr * cols + nc
+                k += 1
+        if knight:
+            for j in range(8):
+                dc = KNIGHT[j, 0]
+                dr = KNIGHT[j, 1]
+                nc = c + dc
+                nr = r + dr
+                if nc < 0 or nr < 0 or nc >= cols or nr >= rows or blocked[nr, nc] != 0:
                     continue
-            out[k] = nr * cols + nc
+                # the two cells the move crosses between its end cells (no corner on the way)
+                if abs(dc) == 2:
+                    ac = c + (1 if dc > 0 else -1)
+                    if blocked[r, ac] != 0 or blocked[nr, ac] != 0:
+                        continue
+                else:
+                    ar = r + (1 if dr > 0 else -1)
+                    if blocked[ar, c] != 0 or blocked[ar, nc] != 0:
+                        continue
+                out[k] = nr * cols + nc
+                k += 1
+        k0 = k
+        if abs(cells[2] - c) <= 1 and abs(cells[3] - r) <= 1:
+            out[k] = goal
             k += 1
-    x = org[0] + (c + 0.5) * cell
-    y = org[1] + (r + 0.5) * cell
-    if (
-        abs(cells[2] - c) <= 1
-        and abs(cells[3] - r) <= 1
-        and grid_motion_free(blocked, org, inv, x, y, gx, gy, counts)
-    ):
-        out[k] = goal
-        k += 1
-    if (
-        with_start
-        and abs(cells[0] - c) <= 1
-        and abs(cells[1] - r) <= 1
-        and grid_motion_free(blocked, org, inv, sx, sy, x, y, counts)
-    ):
-        out[k] = start
-        k += 1
-    return k
+        if with_start and abs(cells[0] - c) <= 1 and abs(cells[1] - r) <= 1:
+            out[k] = start
+            k += 1
+    if k == k0:
+        return k
+    x = _node_x(s, cols, ncell, org, cell, sx, gx)
+    y = _node_y(s, cols, ncell, org, cell, sy, gy)
+    w = k0
+    for j in range(k0, k):
+        n = out[j]
+        nx = _node_x(n, cols, ncell, org, cell, sx, gx)
+        ny = _node_y(n, cols, ncell, org, cell, sy, gy)
+        if n == start or s == goal:  # from the start, or to the goal: n -> s
+            ax, ay, bx, by = nx, ny, x, y
+        else:
+            ax, ay, bx, by = x, y, nx, ny
+        if grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
+            out[w] = n
+            w += 1
+    return w
 
 
 @njit(**JIT_PY)

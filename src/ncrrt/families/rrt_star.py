@@ -774,50 +774,53 @@ def _loop_move(kind: int, run_type):
         if kind == CAR:  # curve costs
             car_star_costs(world, tree, rf[:, R_COST], rec[:, R_FIRST], rec[:, R_NEXT], stack)
         n_goals = 0
-        for i in range(n):
-            if in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
-                goals[n_goals] = i
-                n_goals += 1
         best = np.inf
         best_node = -1
         status = TIMEOUT
         k = 0
+        # One pass per insertion: the nodes lo..hi-1 are tested against the goal (first
+        # the tree's first nodes, then each new one), at one call site; then the goal
+        # step (no node on the goal yet, the nearest within step) after the target's
+        # insertion (phase 0), or the next iteration; the insertion, at one call site
+        lo = 0
+        hi = n
+        phase = 2  # 0: the target inserted, 1: the goal step's, 2: neither (the start)
         while True:
-            for a in range(n_goals):  # costs change as the tree is rewired
-                g = goals[a]
-                if rf[g, R_COST] < best:
-                    best = rf[g, R_COST]
-                    best_node = g
-            if best_node >= 0 and (nt == 0 or best < trace[nt - 1, 2]):
-                trace[nt, 0] = (_now_ns(run) - t0) * 1e-9
-                trace[nt, 1] = k
-                trace[nt, 2] = best
-                nt += 1
-                sol[0] = best
-            if best == 0.0:  # start == goal: nothing left to improve
-                break
-            if best < threshold:  # the cost threshold is met (OMPL's isSatisfied)
-                status = EXACT_SOLUTION
-                break
-            if timed and _now_ns(run) >= run.ts[2]:  # every iteration (module docs)
-                run.out[O_STOP] = STOP_TIME
-                status = TIMEOUT
-                break
-            k, stop = next_target(run, tree, k)
-            if stop >= 0:
-                status = stop
-                break
-            # the target, then the goal step (no node on the goal yet, the nearest within
-            # step): both at one call site
-            goal_phase = False
-            while True:
-                i = _call_insert(run.ip[S_INSERT], (rh, 1 if goal_phase else 0))
-                if i >= 0 and in_goal(world, goal, run.region, gkind, gfn, tree.nodes[i]):
-                    goals[n_goals] = i
+            for v in range(lo, hi):
+                if in_goal(world, goal, run.region, gkind, gfn, tree.nodes[v]):
+                    goals[n_goals] = v
                     n_goals += 1
-                if goal_phase or not (0.0 < tree.fmeta[0] <= step * step):
+            if phase == 0 and 0.0 < tree.fmeta[0] <= step * step:
+                phase = 1
+            else:
+                for a in range(n_goals):  # costs change as the tree is rewired
+                    g = goals[a]
+                    if rf[g, R_COST] < best:
+                        best = rf[g, R_COST]
+                        best_node = g
+                if best_node >= 0 and (nt == 0 or best < trace[nt - 1, 2]):
+                    trace[nt, 0] = (_now_ns(run) - t0) * 1e-9
+                    trace[nt, 1] = k
+                    trace[nt, 2] = best
+                    nt += 1
+                    sol[0] = best
+                if best == 0.0:  # start == goal: nothing left to improve
                     break
-                goal_phase = True
+                if best < threshold:  # the cost threshold is met (OMPL's isSatisfied)
+                    status = EXACT_SOLUTION
+                    break
+                if timed and _now_ns(run) >= run.ts[2]:  # every iteration (module docs)
+                    run.out[O_STOP] = STOP_TIME
+                    status = TIMEOUT
+                    break
+                k, stop = next_target(run, tree, k)
+                if stop >= 0:
+                    status = stop
+                    break
+                phase = 0
+            i = _call_insert(run.ip[S_INSERT], (rh, phase))
+            lo = i if i >= 0 else 0
+            hi = i + 1 if i >= 0 else 0
         unpublish_best(world)
         if best_node >= 0 and status in (TIMEOUT, ABORT):
             status = EXACT_SOLUTION
