@@ -17,53 +17,6 @@ from numba.core import types
 from numba.core.registry import CPUDispatcher
 
 
-def _fast_flags_compare() -> None:
-    """Make numba's comparison of compiler flags (`numba.core.targetconfig.TargetConfig`)
-    cheap, with the same answers.
-
-    numba keys the implementations it has typed for a call (``_get_impl``'s cache) by the
-    flags of the function being compiled. Their ``__hash__`` hashes the sorted option
-    *names*, so every flag set hashes alike, and each lookup compares the flags with
-    ``__eq__``, which builds a dict of all ~40 options on both sides: each call site
-    typed tries about ten templates, each such a lookup against every flag set seen so
-    far. Measured on this machine after a first rrt-basic plan: 0.70 of rrt-star's 8.7
-    CPU-s of compiling and 0.44 of lazy-theta's 4.9 went to these two methods (0.84 of
-    the first plan's 15.5). Here ``__eq__`` of two configs of one class compares only
-    the options either has set (any other is its default on both sides), and
-    ``__hash__`` computes its value (the same number) once per class."""
-    from numba.core import targetconfig
-
-    cls = targetconfig.TargetConfig
-    if getattr(cls, "_ncrrt_fast_compare", False):
-        return
-    slow_eq = cls.__eq__
-    slow_hash = cls.__hash__
-    hashes: dict = {}
-
-    def __eq__(self, other):
-        if type(other) is not type(self):
-            return slow_eq(self, other)
-        a = self._values
-        b = other._values
-        if a == b:
-            return True
-        return all(getattr(self, k) == getattr(other, k) for k in a.keys() | b.keys())
-
-    def __hash__(self):
-        t = type(self)
-        h = hashes.get(t)
-        if h is None:
-            h = hashes[t] = slow_hash(self)  # the sorted option names: one per class
-        return h
-
-    cls.__eq__ = __eq__
-    cls.__hash__ = __hash__
-    cls._ncrrt_fast_compare = True
-
-
-_fast_flags_compare()
-
-
 class KernelDispatcher(CPUDispatcher):
     """numba's CPU dispatcher, compiling a call from compiled code for the arguments'
     non-literal types. Its disk cache is opened on the first compile or load, not when
