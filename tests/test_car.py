@@ -107,6 +107,7 @@ def test_nearest_is_the_brute_force_scan(name, reverse):
     assert list(sp.nearest(same, queries[:5], reverse=reverse)) == [0] * 5
 
 
+@pytest.mark.xdist_group("car-box-bound")  # both cases on one worker: one compile
 @pytest.mark.parametrize("name", ["dubins", "rs-weighted"])
 def test_box_bound_holds_for_every_pose_in_the_box(name):
     """`_box_lb` (the k-d boxes' bound in `car_nearest`) is below the cost, either way,
@@ -622,6 +623,9 @@ def _goal_nearest_kept(kind, blocked, wf, lo, hi, kaddr, nodes, goal, rev):
     return out
 
 
+# one worker for the four cases: the kernel above compiles (about 8 CPU-s) in each worker
+# that runs one, and the next case starts on the other worker while the first compiles
+@pytest.mark.xdist_group("car-goal-nearest")
 @pytest.mark.parametrize("name", ["dubins", "rs-weighted"])
 @pytest.mark.parametrize("rev", [0, 1])
 def test_tree_keeps_the_node_nearest_the_goal(name, rev):

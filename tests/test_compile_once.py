@@ -222,7 +222,10 @@ def test_a_second_environment_shares_the_cache(tmp_path):
 def test_no_writable_cache_folder_still_plans_and_says_so_once(tmp_path):
     """The package folder, HOME and the cache folder cannot be written (here: each is
     under a regular file, which stops root too): import and plan work, compiled in
-    memory, and one warning says so."""
+    memory, and one warning says so. (Compiled without LLVM's optimisation passes,
+    NUMBA_OPT=0: what is checked is that nothing asks for a cache folder, which numba
+    decides before code generation; the same kernels are typed and compiled, in less
+    CPU.)"""
     pkg = tmp_path / "ro" / "src"
     shutil.copytree(SRC, pkg, ignore=shutil.ignore_patterns("__pycache__"))
     for d in [p for p in (pkg / "ncrrt").rglob("*") if p.is_dir()] + [pkg / "ncrrt"]:
@@ -235,6 +238,7 @@ def test_no_writable_cache_folder_still_plans_and_says_so_once(tmp_path):
         "NCRRT_CACHE_DIR": str(blocker / "ncrrt"),
         "NUMBA_CACHE_DIR": "",
         "PYTHONDONTWRITEBYTECODE": "1",
+        "NUMBA_OPT": "0",
     }
     code = (
         "import ncrrt\n"

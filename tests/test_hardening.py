@@ -549,6 +549,9 @@ def _start_bench(tmp_path, trials="400"):
         text=True,
         env=ENV,
         start_new_session=True,
+        # Ctrl-C as a terminal sends it: a shell that started pytest in the background
+        # leaves SIGINT ignored, and an ignored signal stays ignored (by design)
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     return p, db
 

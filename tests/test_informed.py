@@ -26,13 +26,21 @@ def _random_state(world, rng, q):
     return random_state(world, rng, q)
 
 
+# The tests that call the sampler's kernel from Python (`draws`) compile it, and the
+# World's helpers, for a World passed by value (a plan passes a reference): on one
+# worker, so that only one process compiles them
+ON_ONE_WORKER = pytest.mark.xdist_group("informed-kernel")
+
+
 def world_of(blocked, periods=()):
     """A grid World (cell size 1) with the axis periods `periods` (empty: flat)."""
     wf = np.array([0.0, 0.0, 1.0, 1.0, float(len(periods)), *periods])
     h, w = blocked.shape
+    grid = np.ascontiguousarray(blocked).view(np.uint8)
+    grid.flags.writeable = False  # read-only as a plan packs it: the World type compiled
     return make_world(
         codes.WORLD_GRID,
-        np.ascontiguousarray(blocked).view(np.uint8),
+        grid,
         wf,
         np.zeros(2),
         np.array([float(w), float(h)]),
@@ -77,6 +85,7 @@ def heuristic(p, start, goal, periods=()):
     return dist(start, p) + dist(p, goal)
 
 
+@ON_ONE_WORKER
 @given(
     st.floats(5, 95),
     st.floats(5, 95),
@@ -107,6 +116,7 @@ def test_draws_lie_in_the_spheroid_and_the_space(sx, sy, gx, gy, ratio, seed, wr
             assert heuristic(p, start, goal, periods) <= c * (1 + 1e-9)
 
 
+@ON_ONE_WORKER
 def test_before_a_solution_it_is_uniform():
     world = world_of(np.zeros((50, 50), dtype=bool))
     pts, outs = draws(world, (5.0, 5.0), (45.0, 45.0), math.inf, 50, 3)
@@ -122,6 +132,7 @@ def test_before_a_solution_it_is_uniform():
     assert set(outs.tolist()) == {UNIFORM}
 
 
+@ON_ONE_WORKER
 @pytest.mark.parametrize("c", [50.0, 70.0, 200.0])
 def test_draws_are_uniform_in_the_informed_set(c):
     """Fixed seeds: the fraction of draws in the inner quarter of the set and in each
@@ -148,6 +159,7 @@ def test_draws_are_uniform_in_the_informed_set(c):
     assert np.all(np.abs(got - want) < 4 * sd + 1e-3), (got, want)
 
 
+@ON_ONE_WORKER
 def test_a_blocked_informed_set_falls_back_to_uniform():
     blocked = np.ones((60, 60), dtype=bool)
     blocked[:, 50:] = False  # free only far from the foci's thin spheroid (x in 1.6..8.4)

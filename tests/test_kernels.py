@@ -76,9 +76,9 @@ def grid_and_segment(draw, lattice):
 
 def _kernel_free(blocked, a, b):
     counts = np.zeros(K.N_COUNTS, np.int64)
-    return bool(
-        K.grid_motion_free(blocked.view(np.uint8), np.zeros(2), 1.0, a[0], a[1], b[0], b[1], counts)
-    )
+    grid = blocked.view(np.uint8)
+    grid.flags.writeable = False  # read-only as in a plan's world: the compiled type
+    return bool(K.grid_motion_free(grid, np.zeros(2), 1.0, a[0], a[1], b[0], b[1], counts))
 
 
 @given(grid_and_segment(lattice=True))
@@ -152,9 +152,11 @@ def grid_world(blocked: np.ndarray, rows: int):
     """A World over a grid (cell size 1, origin 0) with `rows` scratch rows."""
     wf = np.array([0.0, 0.0, 1.0, 1.0, 0.0])
     h, w = blocked.shape
+    grid = blocked.view(np.uint8)
+    grid.flags.writeable = False  # read-only as a plan packs it: the World type compiled
     return make_world(
         codes.WORLD_GRID,
-        blocked.view(np.uint8),
+        grid,
         wf,
         np.zeros(2),
         np.array([float(w), float(h)]),

@@ -69,9 +69,11 @@ def test_the_world_starts_as_make_world_builds_it(size):
     owned = _owned(lay)
     lo = np.zeros(d)
     wf = np.array([0.0, 0.0, 1.0, 0.5, 0.0])
+    grid = np.zeros((2, 2), np.uint8)
+    grid.flags.writeable = False  # read-only as a plan packs it: the World type compiled
     w = make_world(
         0,
-        np.zeros((2, 2), np.uint8),
+        grid,
         wf,
         lo,
         lo + 1,

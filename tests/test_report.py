@@ -305,11 +305,13 @@ def test_a_failed_report_leaves_nothing_behind(small_db, tmp_path, monkeypatch):
     assert [p.name for p in (tmp_path / "kept").iterdir()] == ["notes.txt"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["kept"]
     monkeypatch.undo()
-    write_report(small_db, out)  # the rerun needs no --force
-    assert (out / "report.html").exists() and (out / "fig5_cluster.png").exists()
-    write_report(small_db, tmp_path / "kept")  # beside the user's file, which stays
-    assert (tmp_path / "kept" / "notes.txt").read_text() == "mine"
-    assert (tmp_path / "kept" / "report.md").exists()
+    # the rerun needs no --force, in the folder a forced run failed in, beside the
+    # user's file, which stays (the failed run into `out` left nothing: checked above)
+    kept = tmp_path / "kept"
+    write_report(small_db, kept)
+    assert (kept / "notes.txt").read_text() == "mine"
+    assert (kept / "report.md").exists() and (kept / "report.html").exists()
+    assert (kept / "fig5_cluster.png").exists()
 
 
 def test_figure5_uses_the_bench_settings(tmp_path, monkeypatch):
