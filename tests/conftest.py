@@ -37,7 +37,13 @@ def pytest_configure(config):
     before its workers start: one schedule over the cores, each unit in one process only
     (`ncrrt.warm.run_tasks`), so the workers find it all on disk instead of compiling the
     same functions at the same time."""
-    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+    if hasattr(config, "workerinput"):
+        # a worker sends its tests' `xdist_group` names only under --dist loadgroup; the
+        # scheduler below groups under the default --dist load too (-n N), so ask for them
+        # (the other schedulers ignore them)
+        config.option.loadgroup = True
+        return
+    if not getattr(config.option, "numprocesses", None):
         return
     from ncrrt import warm
 
