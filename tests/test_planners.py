@@ -103,25 +103,15 @@ def test_same_seed_same_result_and_different_seed_differs(demo):
 
 
 def test_same_seed_same_result_in_another_process(demo):
-    """A fresh process plans the same tree for the same seed, and loads the compiled
-    entry from the disk cache (the plan here wrote it, if no earlier test had): numba's
-    own counters, one hit and no miss."""
-    ours = ncrrt.plan(demo, (60, 250), (440, 250), seed=11).to_dict(tree=True)
     code = (
         "import json, ncrrt; r = ncrrt.plan(ncrrt.demo_map(), (60, 250), (440, 250), seed=11);"
-        "print(json.dumps(r.to_dict(tree=True)));"
-        "from ncrrt._kernels.run import entry_kernel;"
-        "s = [entry_kernel.stats];"
-        "print(sum(sum(x.cache_hits.values()) for x in s),"
-        " sum(sum(x.cache_misses.values()) for x in s))"
+        "print(json.dumps(r.to_dict(tree=True)))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    tree, counters = out.stdout.splitlines()[-2:]
-    theirs = json.loads(tree)
+    theirs = json.loads(out.stdout)
+    ours = ncrrt.plan(demo, (60, 250), (440, 250), seed=11).to_dict(tree=True)
     for key in ("path", "nodes", "parents", "iterations", "stats", "length"):
         assert theirs[key] == ours[key], key
-    hits, misses = map(int, counters.split())
-    assert hits >= 1 and misses == 0
 
 
 def test_goal_bias_frequency(demo):
@@ -345,3 +335,18 @@ def test_python_validity_errors_are_raised_not_swallowed():
     with pytest.raises(ncrrt.InputError, match=r"start .* obstacle"):
         ncrrt.plan(ncrrt.BoxSpace([0, 0], [1, 1], lambda p: p[:, 0] > 0.5), (0.1, 0.1), (0.9, 0.9))
     del broken
+
+
+def test_a_second_process_loads_the_compiled_loop_from_the_disk_cache(demo):
+    ncrrt.plan(demo, (60, 250), (440, 250), seed=0)  # make sure the cache is written
+    code = (
+        "import ncrrt;"
+        "ncrrt.plan(ncrrt.demo_map(), (60, 250), (440, 250), seed=0);"
+        "from ncrrt._kernels.run import entry_kernel;"
+        "s = [entry_kernel.stats];"
+        "print(sum(sum(x.cache_hits.values()) for x in s),"
+        " sum(sum(x.cache_misses.values()) for x in s))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    hits, misses = map(int, out.stdout.split())
+    assert hits >= 1 and misses == 0
