@@ -121,6 +121,23 @@ def _dummies(d: int) -> tuple:
     return got
 
 
+def _trees(cap: int, d: int, two: bool) -> tuple:
+    """A run's trees of `cap` nodes, to be written: (nodes, parents, nodes2, parents2),
+    the second tree the shared stand-in (`_dummies`) for a one-tree family."""
+    nodes = np.empty((cap, d))
+    parents = np.empty(cap, dtype=np.int64)
+    if not two:
+        return nodes, parents, *_dummies(d)[:2]
+    return nodes, parents, np.empty((cap, d)), np.empty(cap, dtype=np.int64)
+
+
+def _flags_counts() -> tuple[np.ndarray, np.ndarray]:
+    """A run's flags and counters, zeroed: views of one buffer (`_result` reads both at
+    once)."""
+    fc = np.zeros(_N_FLAGS + codes.N_COUNTS, dtype=np.int64)
+    return fc[:_N_FLAGS], fc[_N_FLAGS:]
+
+
 class _Prepared:
     """A planner's schedule packed into arrays for one set of parameters, with the
     per-space data of its samplers (weakly keyed by the space)."""
@@ -504,7 +521,7 @@ class _Ready:
     grid is read-only and packs one world), so a repeat allocates what the run writes
     and calls the entry; the result is built as any other (`_result`)."""
 
-    __slots__ = ("b", "cap", "head", "ip", "pl", "query", "ref", "shape", "tail", "two")
+    __slots__ = ("b", "cap", "d", "head", "ip", "pl", "query", "ref", "tail", "two")
 
     def __init__(self, ref, sp: Space, b: _Bound, query: _Query, run: RunArgs) -> None:
         self.ref = ref
@@ -515,29 +532,22 @@ class _Ready:
         self.tail = run[_I_TRACE:_N_ARGS]  # the (empty) trace, scratch rows, the region
         self.ip = b.prep.ip  # copied per call: the entry writes its addresses into it
         self.cap = b.cap
-        self.shape = (b.cap, len(query.start))
-        # a one-tree run's second tree: the shared stand-ins it never writes
-        self.two = None if b.two else (run.nodes2, run.parents2)
+        self.d = len(query.start)
+        self.two = b.two
 
     def plan(self, seed: Any) -> PlanResult:
         if type(seed) is not int or seed < 0:
             seed = resolve_seed(seed)
-        cap = self.cap
-        fc = np.zeros(_N_FLAGS + codes.N_COUNTS, dtype=np.int64)
-        two = self.two
-        if two is None:
-            two = (np.empty(self.shape), np.empty(cap, dtype=np.int64))
+        flags, counts = _flags_counts()
         run = _new_run(
             RunArgs,
             (
                 *self.head,
                 self.ip.copy(),
                 rng_state(seed),
-                np.empty(self.shape),
-                np.empty(cap, dtype=np.int64),
-                *two,
-                fc[_N_FLAGS:],
-                fc[:_N_FLAGS],
+                *_trees(self.cap, self.d, self.two),
+                counts,
+                flags,
                 *self.tail,
                 [],
                 [],
@@ -689,8 +699,7 @@ def pack_run(
     and the budgets. `plan()` and the warm-up use it. Without a `control`, the flags
     and the counters are one zeroed buffer (`_result` reads both at once)."""
     if control is None:
-        fc = np.zeros(_N_FLAGS + codes.N_COUNTS, dtype=np.int64)
-        flags, counts = fc[:_N_FLAGS], fc[_N_FLAGS:]
+        flags, counts = _flags_counts()
     else:
         flags = control.flags
         flags[0] = flags[F_PROGRESS] = 0
@@ -701,12 +710,8 @@ def pack_run(
     d = len(query.start)
     n0 = 0 if resume is None else len(resume.nodes)
     cap = b.cap + n0
-    nodes = np.empty((cap, d))
-    parents = np.empty(cap, dtype=np.int64)
-    nodes2, parents2, trace_t, trace_k, trace_c = _dummies(d)
-    if b.two:
-        nodes2 = np.empty((cap, d))
-        parents2 = np.empty(cap, dtype=np.int64)
+    nodes, parents, nodes2, parents2 = _trees(cap, d, b.two)
+    trace_t, trace_k, trace_c = _dummies(d)[2:]
     ip = prep.ip.copy()  # the entry writes this run's loop and move addresses into it
     rg = query.resolved
     if rg is not None:
