@@ -735,7 +735,8 @@ def test_cli_plan_scen_query_and_info(tmp_path, capsys):
     assert "path found" in out and "clearance" in out
     assert main(["info", str(p)]) == 0
     out = capsys.readouterr().out
-    assert "6 x 4 cells of 1 cells" in out and "1 component(s) (4-connected)" in out
+    assert f"{p}: 6 x 4 cells, origin (0, 0)" in out and "cells of" not in out
+    assert "1 component(s) (4-connected)" in out
     assert "free: 83.3%" in out and f"default planner: {GRID_SAMPLER}, then lazy-theta" in out
     b = write_map(tmp_path, ["..@...", "..@...", "@@@...", "......"], name="b.map")
     assert main(["info", str(b), "--json"]) == 0

@@ -35,9 +35,15 @@ def run(args) -> int:
     w, h = info["cols"] * info["cell_size"], info["rows"] * info["cell_size"]
     ox, oy = info["origin"]
     sug = ", ".join(f"{k} {v:g}" for k, v in info["suggested_params"].items())
+    if u == "cells":  # a map without world units (MovingAI, an image without a scale)
+        size = f"{info['cols']} x {info['rows']} cells"
+    else:
+        size = (
+            f"{info['cols']} x {info['rows']} cells of {info['cell_size']:g} {u} "
+            f"({w:g} x {h:g} {u})"
+        )
     print(
-        f"{info['source']}: {info['cols']} x {info['rows']} cells of {info['cell_size']:g} "
-        f"{u} ({w:g} x {h:g} {u}), origin ({ox:g}, {oy:g}), y {'up' if info['y_up'] else 'down'}"
+        f"{info['source']}: {size}, origin ({ox:g}, {oy:g}), y {'up' if info['y_up'] else 'down'}"
     )
     if info["robot_radius"]:
         print(f"inflated by a robot radius of {info['robot_radius']:g} {u}")
