@@ -136,8 +136,9 @@ def test_bad_input_is_one_clear_line_and_exit_2(capsys, argv, message):
 
 
 def test_bad_input_from_a_real_process_has_no_traceback():
+    """Through ``python -m ncrrt`` (the package's __main__), which runs the command."""
     p = subprocess.run(
-        [sys.executable, "-m", "ncrrt.cli", "plan", "--start", "1000,1"],
+        [sys.executable, "-m", "ncrrt", "plan", "--start", "1000,1"],
         capture_output=True,
         text=True,
     )
