@@ -67,8 +67,9 @@ from .params import OPEN_ITERATIONS
 from .planners import Planner, get_planner
 from .points import check_point, path_length
 from .problem import Problem, check_goal_kind
-from .protocol import Space
-from .result import _BLANK, PlanResult
+from .protocol import Space, on_space_changed
+from .result import PlanResult
+from .result import planned as _planned
 from .run_inputs import RAISED as _RAISED
 from .run_inputs import as_space, resolve_seed, rng_state
 from .samplers.base import F_BAD_OUTCOME
@@ -134,7 +135,7 @@ def _trees(cap: int, d: int, two: bool) -> tuple:
 def _flags_counts() -> tuple[np.ndarray, np.ndarray]:
     """A run's flags and counters, zeroed: views of one buffer (`_result` reads both at
     once)."""
-    fc = np.zeros(_N_FLAGS + codes.N_COUNTS, dtype=np.int64)
+    fc = np.zeros(_N_FC, dtype=np.int64)
     return fc[:_N_FLAGS], fc[_N_FLAGS:]
 
 
@@ -462,7 +463,7 @@ class _Bound:
         try:
             key = (_point_key(start), _point_key(goal))
             got = queries.get(key)
-        except TypeError:  # an unhashable coordinate: checked (and refused) as it is
+        except (TypeError, ValueError):  # unhashable, or no truth value: checked as it is
             key, got = None, None
         if got is not None:
             return got
@@ -478,10 +479,8 @@ class _Bound:
 def _point_key(q: Any) -> Any:
     """A hashable stand-in for a point as the user gave it (None: not kept)."""
     t = type(q)
-    if t is tuple:
-        return q
-    if t is list:
-        return ("list", *q)
+    if t is tuple or t is list:  # -0.0 == 0.0 in a tuple: a zero coordinate is not kept
+        return None if 0.0 in q else q if t is tuple else ("list", *q)
     if t is np.ndarray and q.ndim == 1 and q.dtype.kind in "fiu":
         return (q.dtype.str, q.tobytes())
     return None
@@ -521,7 +520,7 @@ class _Ready:
     grid is read-only and packs one world), so a repeat allocates what the run writes
     and calls the entry; the result is built as any other (`_result`)."""
 
-    __slots__ = ("b", "cap", "d", "head", "ip", "pl", "query", "ref", "tail", "two")
+    __slots__ = ("b", "head", "ip", "pl", "query", "ref", "shape", "tail", "two")
 
     def __init__(self, ref, sp: Space, b: _Bound, query: _Query, run: RunArgs) -> None:
         self.ref = ref
@@ -531,28 +530,34 @@ class _Ready:
         self.head = run[:_I_IP]  # the world, the query, the schedule, the parameters
         self.tail = run[_I_TRACE:_N_ARGS]  # the (empty) trace, scratch rows, the region
         self.ip = b.prep.ip  # copied per call: the entry writes its addresses into it
-        self.cap = b.cap
-        self.d = len(query.start)
-        self.two = b.two
+        self.shape = run.nodes.shape  # (capacity, dimension)
+        self.two = None if b.two else run[_I_NODES2 : _I_NODES2 + 2]  # the shared stand-ins
 
     def plan(self, seed: Any) -> PlanResult:
+        """The run for `seed`: what `pack_run` allocates (`_trees`, `_flags_counts`, the
+        random state, a copy of ``ip``), written out here, then `_call` and `_result`."""
         if type(seed) is not int or seed < 0:
             seed = resolve_seed(seed)
-        flags, counts = _flags_counts()
-        run = _new_run(
-            RunArgs,
-            (
-                *self.head,
-                self.ip.copy(),
-                rng_state(seed),
-                *_trees(self.cap, self.d, self.two),
-                counts,
-                flags,
-                *self.tail,
-                [],
-                [],
-            ),
+        fc = np.zeros(_N_FC, dtype=np.int64)
+        shape = self.shape
+        nodes, parents = np.empty(shape), np.empty(shape[0], dtype=np.int64)
+        two = self.two
+        if two is None:
+            two = (np.empty(shape), np.empty(shape[0], dtype=np.int64))
+        args = (
+            *self.head,
+            self.ip.copy(),
+            rng_state(seed),
+            nodes,
+            parents,
+            *two,
+            fc[_N_FLAGS:],
+            fc[:_N_FLAGS],
+            *self.tail,
+            [],
+            [],
         )
+        run = _new_run(RunArgs, args)
         b = self.b
         res, elapsed = _call(b, run)
         return _result(self.ref(), b, self.query, seed, run, res, elapsed, False, False)
@@ -565,6 +570,8 @@ def _keep_ready(key: tuple, space: Any, sp: Space, b: _Bound, query: _Query, run
     """Keep a call that `_Ready` can repeat (dropped with its space)."""
     if space is not sp or run.keep:  # pragma: no cover - a grid is its own space
         return
+    if 0.0 in key[2] or 0.0 in key[3]:  # -0.0 == 0.0 in the key: the start and goal as
+        return  # given (a -0.0 root) are kept only where no coordinate is zero
     try:
         ref = weakref.ref(sp, lambda _, key=key: _READY.pop(key, None))
     except TypeError:  # pragma: no cover - a grid takes weak references
@@ -572,6 +579,19 @@ def _keep_ready(key: tuple, space: Any, sp: Space, b: _Bound, query: _Query, run
     if len(_READY) >= 256:
         _READY.clear()
     _READY[key] = _Ready(ref, sp, b, query, run)
+
+
+@on_space_changed
+def _forget(space: Any) -> None:
+    """Drop what plan() kept for `space` (`protocol.space_changed`): its kept calls,
+    its `_Bound`s (and their checked queries), its sampler data and checks."""
+    i = id(space)
+    for kept in (_READY, _BOUND):
+        for key in [k for k in list(kept) if k[0] == i]:
+            kept.pop(key, None)
+    for got in list(_PREPARED.values()):
+        got[2].data.pop(space, None)
+        got[2].checked.pop(space, None)
 
 
 class _Query(NamedTuple):
@@ -680,6 +700,7 @@ class RunArgs(NamedTuple):
 _ARG_NAMES = RunArgs._fields[:-2]
 _N_ARGS = len(_ARG_NAMES)
 _I_IP, _I_TRACE = _ARG_NAMES.index("ip"), _ARG_NAMES.index("trace_t")
+_I_NODES2 = _ARG_NAMES.index("nodes2")
 _TREES = ("nodes", "parents", "nodes2", "parents2")
 _TRACE = ("trace_t", "trace_k", "trace_c")
 _new_run = tuple.__new__
@@ -768,6 +789,7 @@ def pack_run(
     )
 
 
+_N_FC = N_FLAGS + codes.N_COUNTS  # a run's flags and counters, one buffer (`_flags_counts`)
 _N_FLAGS = N_FLAGS  # a run's flags (RunControl's): F_ABORT or F_BAD_OUTCOME, F_STOP, F_PROGRESS
 
 
@@ -855,49 +877,35 @@ def _result(
         extras.update(_trace(b.prep, run, iterations))
     if query.kept:  # the query is shared with later calls: the result has its own
         start, goal = start.copy(), goal.copy()
-    v = _BLANK.copy()  # a result's fields, stored one by one (`PlanResult._fresh`)
-    v["success"] = success
-    v["status"] = _STATUS[status]
-    v["path"] = path
-    v["length"] = float(length)
-    v["iterations"] = iterations
-    v["nodes"] = nodes
-    v["parents"] = parents
-    v["nodes2"] = nodes2
-    v["parents2"] = parents2
-    v["time_s"] = elapsed
-    v["counts"] = _counts(counts)
-    v["seed"] = seed
-    v["planner"] = pl.name
-    v["params"] = dict(b.p)
-    v["start"] = start
-    v["goal"] = goal
-    v["stop_reason"] = None if success else _STOPS[stop]
-    v["space"] = sp
-    v["goal_node"] = goal_node
-    v["rng_state"] = run.rng
-    v["goal_region"] = query.resolved
-    v["extras"] = extras
-    result = PlanResult._fresh(v)
+    result = _planned(
+        success,
+        _STATUS[status],
+        path,
+        float(length),
+        iterations,
+        nodes,
+        parents,
+        nodes2,
+        parents2,
+        elapsed,
+        counts,
+        seed,
+        pl.name,
+        dict(b.p),
+        start,
+        goal,
+        None if success else _STOPS[stop],
+        sp,
+        goal_node,
+        run.rng,
+        query.resolved,
+        extras,
+    )
     if approximate and status == codes.TIMEOUT and n > 0:
         result = _approximate(result)
     return result
 
 
-def _counts_display():
-    """`_counts(values)`: the counters by name (`codes.COUNT_NAMES`) from their values in
-    order, as one dict display written out from the names; a display builds the dict
-    in one step, where ``dict(zip(...))`` inserts key by key."""
-    names = codes.COUNT_NAMES
-    args = ", ".join(f"v{i}" for i in range(len(names)))
-    items = ", ".join(f"{name!r}: v{i}" for i, name in enumerate(names))
-    src = f"def _counts(values):\n    ({args},) = values\n    return {{{items}}}\n"
-    scope: dict = {}
-    exec(src, scope)
-    return scope["_counts"]
-
-
-_counts = _counts_display()
 _OUTS = operator.itemgetter(O_STATUS, O_ITERATIONS, O_STOP, O_GOAL_NODE)
 
 

@@ -15,11 +15,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .errors import InputError
+from .protocol import space_changed
 
 #: Images with more pixels than this are refused (decompression bombs); pass
 #: ``max_pixels`` to `load_map` to raise the limit deliberately.
@@ -49,6 +51,11 @@ class GridMap:
     _narrowness: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self) -> None:
+        self._check_fields()
+
+    def _check_fields(self) -> None:
+        """What the constructor checks and makes of `blocked`, `cell_size` and `origin`
+        (stored with ``object.__setattr__``: `__setattr__` calls this)."""
         b = np.asarray(self.blocked)
         if b.ndim != 2 or b.shape[0] < 1 or b.shape[1] < 1:
             raise InputError(f"a map must be a non-empty 2-D array, got shape {b.shape}")
@@ -62,13 +69,32 @@ class GridMap:
         # using it: the map keeps its own copy and leaves the caller's flags alone
         b = b.copy() if b.flags.writeable else np.ascontiguousarray(b)
         b.setflags(write=False)
-        self.blocked = b
+        object.__setattr__(self, "blocked", b)
         if not (math.isfinite(self.cell_size) and self.cell_size > 0):
             raise InputError(f"cell_size must be a positive number, got {self.cell_size}")
         ox, oy = (float(v) for v in self.origin)
         if not (math.isfinite(ox) and math.isfinite(oy)):
             raise InputError(f"origin must be finite, got {self.origin}")
-        self.origin = (ox, oy)
+        object.__setattr__(self, "origin", (ox, oy))
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        """A field reassigned on a built map (``m.origin = (5, 5)``) is checked as the
+        constructor checks it, and what was worked out from the map goes: its own caches
+        (the packed world, the suggested step, the narrowness tables) and every call
+        plan() kept for it (`protocol.space_changed`), so the next plan sees the new map."""
+        built = "_narrowness" in self.__dict__
+        old = self.__dict__.get(name)
+        object.__setattr__(self, name, value)
+        if not built or name == "_narrowness":  # the constructor's own stores
+            return
+        if name in ("blocked", "cell_size", "origin"):
+            try:
+                self._check_fields()
+            except InputError:
+                object.__setattr__(self, name, old)  # refused: the map stays as it was
+                raise
+        object.__setattr__(self, "_narrowness", {})
+        space_changed(self)
 
     # ---- geometry
     @property

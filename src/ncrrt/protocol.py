@@ -92,3 +92,21 @@ class Space(Protocol):
         (None: the space's own), `ahead` whether motions may be checked ahead in
         batches (a run's EXTEND)."""
         ...
+
+
+#: what keeps work per space (plan()'s kept calls), told when a space changes
+_ON_CHANGE: list = []
+
+
+def on_space_changed(forget: Any) -> Any:
+    """Register `forget(space)`, called by `space_changed`: a module that keeps work per
+    space (``core``: the checked queries, packed schedules and kept calls) drops it."""
+    _ON_CHANGE.append(forget)
+    return forget
+
+
+def space_changed(space: Any) -> None:
+    """Say that `space` was changed in place (a `GridMap` field reassigned): everything
+    kept for it is dropped, so the next call checks and packs it anew."""
+    for forget in _ON_CHANGE:
+        forget(space)

@@ -111,18 +111,6 @@ class PlanResult:
     #: values computed on first use (clearance, the node nearest the goal)
     _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 
-    @classmethod
-    def _fresh(cls, values: dict[str, Any]) -> PlanResult:
-        """A result from plan()'s own, already checked values: `values` is a copy of
-        `_BLANK` (every field, at its default) with the fields plan() sets stored in it
-        (the test suite checks it sets them all). Without the frozen dataclass's
-        per-field ``__setattr__`` or a call by keywords, which were most of what
-        building a result cost per plan."""
-        values["_cache"] = {}
-        obj = cls.__new__(cls)
-        object.__setattr__(obj, "__dict__", values)
-        return obj
-
     def __post_init__(self) -> None:
         if not isinstance(self.status, Status):  # a label or a number
             st = Status.from_label(self.status) if isinstance(self.status, str) else None
@@ -267,3 +255,69 @@ class PlanResult:
 
 #: every field of a PlanResult at its default (None where it has none, or a factory)
 _BLANK = {f.name: None if f.default is MISSING else f.default for f in fields(PlanResult)}
+
+#: the fields plan() sets on every result, in `planned`'s argument order (`counts` given
+#: as the counters' values in `codes.COUNT_NAMES` order)
+PLANNED = (
+    "success",
+    "status",
+    "path",
+    "length",
+    "iterations",
+    "nodes",
+    "parents",
+    "nodes2",
+    "parents2",
+    "time_s",
+    "counts",
+    "seed",
+    "planner",
+    "params",
+    "start",
+    "goal",
+    "stop_reason",
+    "space",
+    "goal_node",
+    "rng_state",
+    "goal_region",
+    "extras",
+)
+
+
+def _planned_builder():
+    """`planned(*values)`: a `PlanResult` from plan()'s own, already checked values (the
+    fields `PLANNED` names, positionally), every other field at its default and a fresh
+    ``_cache``. Written out from the field names as one dict display stored as the frozen
+    dataclass's ``__dict__``: no per-field ``__setattr__``, no keyword call, and the
+    counters' dict built in the same step (`planned` is what building a result costs
+    per plan, so it is one function)."""
+    from .codes import COUNT_NAMES
+
+    scope: dict[str, Any] = {"_new": object.__new__, "_set": object.__setattr__}
+    scope["_cls"] = PlanResult
+    cs = [f"c{i}" for i in range(len(COUNT_NAMES))]
+    items = []
+    for f in fields(PlanResult):
+        if f.name == "counts":
+            inner = ", ".join(f"{n!r}: {c}" for n, c in zip(COUNT_NAMES, cs, strict=True))
+            items.append(f"'counts': {{{inner}}}")
+        elif f.name in PLANNED:
+            items.append(f"{f.name!r}: {f.name}")
+        elif f.name == "_cache":
+            items.append("'_cache': {}")
+        else:  # a default (a number or None): a name in the scope, not a literal
+            scope[f"_d_{f.name}"] = _BLANK[f.name]
+            items.append(f"{f.name!r}: _d_{f.name}")
+    body = ", ".join(items)
+    src = (
+        f"def planned({', '.join(PLANNED)}):\n"
+        f"    ({', '.join(cs)},) = counts\n"
+        "    obj = _new(_cls)\n"
+        f"    _set(obj, '__dict__', {{{body}}})\n"
+        "    return obj\n"
+    )
+    exec(src, scope)
+    return scope["planned"]
+
+
+planned = _planned_builder()
