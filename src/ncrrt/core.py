@@ -339,7 +339,11 @@ def plan(
         and simplify is False
     ):  # the common call: a repeat of one planned before is packed from what it kept
         try:
-            key = (id(space), planner, start, goal, *params.items())
+            key = (
+                (id(space), planner, start, goal, *params.items())
+                if params
+                else (id(space), planner, start, goal)
+            )
             ready = _READY.get(key)
         except TypeError:  # an unhashable value: checked (and refused) the usual way
             key, ready = None, None
@@ -535,7 +539,8 @@ class _Ready:
 
     def plan(self, seed: Any) -> PlanResult:
         """The run for `seed`: what `pack_run` allocates (`_trees`, `_flags_counts`, the
-        random state, a copy of ``ip``), written out here, then `_call` and `_result`."""
+        random state, a copy of ``ip``), written out here, then the timed call
+        (`_timed`; the entry was warmed by the first call) and `_result`."""
         if type(seed) is not int or seed < 0:
             seed = resolve_seed(seed)
         fc = np.zeros(_N_FC, dtype=np.int64)
@@ -544,25 +549,30 @@ class _Ready:
         two = self.two
         if two is None:
             two = (np.empty(shape), np.empty(shape[0], dtype=np.int64))
-        args = (
-            *self.head,
-            self.ip.copy(),
-            rng_state(seed),
-            nodes,
-            parents,
-            *two,
-            fc[_N_FLAGS:],
-            fc[:_N_FLAGS],
-            *self.tail,
-            [],
-            [],
+        flags = fc[:_N_FLAGS]
+        errors: list[BaseException] = []
+        run = _new_run(
+            RunArgs,
+            (
+                *self.head,
+                self.ip.copy(),
+                rng_state(seed),
+                nodes,
+                parents,
+                *two,
+                fc[_N_FLAGS:],
+                flags,
+                *self.tail,
+                _NO_KEEP,
+                errors,
+            ),
         )
-        run = _new_run(RunArgs, args)
         b = self.b
-        res, elapsed = _call(b, run)
+        res, elapsed = _timed(b, run[:_N_ARGS], flags, errors)
         return _result(self.ref(), b, self.query, seed, run, res, elapsed, False, False)
 
 
+_NO_KEEP: list = []  # a kept call's: no callbacks to keep alive (never appended to)
 _READY: dict = {}
 
 
@@ -796,26 +806,32 @@ _N_FLAGS = N_FLAGS  # a run's flags (RunControl's): F_ABORT or F_BAD_OUTCOME, F_
 def _call(b: _Bound, run: RunArgs) -> tuple[tuple, float]:
     """The family's compiled entry on `run` (compiled or loaded first, untimed), timed
     alone; an exception of a compiled callee stops the run and is raised here, once."""
-    entry = b.entry
     if not b.warm:  # once per space and entry: its runs have one type
         # a grid's array type is in the signature; car worlds have moves of their own
         b.car = run.kind in codes.CAR_KINDS
-        key = (entry, run.blocked.flags.writeable, b.car)
+        key = (b.entry, run.blocked.flags.writeable, b.car)
         if key not in _warm:
-            entry(*run.stand_in().args())
+            b.entry(*run.stand_in().args())
             _warm.add(key)
         b.warm = True
-    args = run[:_N_ARGS]
-    _RAISED.run = (run.flags, run.errors)
+    try:
+        return _timed(b, run[:_N_ARGS], run.flags, run.errors)
+    finally:
+        run.keep.clear()  # the Python callbacks live exactly as long as the compiled call
+
+
+def _timed(b: _Bound, args: tuple, flags: np.ndarray, errors: list) -> tuple[tuple, float]:
+    """The entry on `args`, timed alone: (what it returns, seconds). A compiled callee's
+    exception reported into `errors` (`run_inputs.RAISED`) is raised here, once."""
+    _RAISED.run = (flags, errors)
     try:
         t0 = time.perf_counter()
-        res = entry(*args)
+        res = b.entry(*args)
         elapsed = time.perf_counter() - t0
     finally:
         _RAISED.run = None
-    run.keep.clear()  # the Python callbacks live exactly as long as the compiled call
-    if run.errors:
-        err = run.errors[0]
+    if errors:
+        err = errors[0]
         if hasattr(err, "add_note"):
             err.add_note(
                 f"ncrrt: raised inside the compiled loop of planner {b.pl.name}; the run "

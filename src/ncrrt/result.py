@@ -287,36 +287,30 @@ PLANNED = (
 def _planned_builder():
     """`planned(*values)`: a `PlanResult` from plan()'s own, already checked values (the
     fields `PLANNED` names, positionally), every other field at its default and a fresh
-    ``_cache``. Written out from the field names as one dict display stored as the frozen
-    dataclass's ``__dict__``: no per-field ``__setattr__``, no keyword call, and the
-    counters' dict built in the same step (`planned` is what building a result costs
-    per plan, so it is one function)."""
+    ``_cache``, stored as the frozen dataclass's ``__dict__`` (no per-field
+    ``__setattr__``, no keyword call), the counters' dict built in the same call.
+    Written out from the names: a copy of `_BLANK` and one store per field, which is
+    faster than one display of every field (CPython splits a display of more than 16
+    items into a display and updates)."""
     from .codes import COUNT_NAMES
 
     scope: dict[str, Any] = {"_new": object.__new__, "_set": object.__setattr__}
-    scope["_cls"] = PlanResult
+    scope.update(_cls=PlanResult, _blank=_BLANK)
     cs = [f"c{i}" for i in range(len(COUNT_NAMES))]
-    items = []
-    for f in fields(PlanResult):
-        if f.name == "counts":
-            inner = ", ".join(f"{n!r}: {c}" for n, c in zip(COUNT_NAMES, cs, strict=True))
-            items.append(f"'counts': {{{inner}}}")
-        elif f.name in PLANNED:
-            items.append(f"{f.name!r}: {f.name}")
-        elif f.name == "_cache":
-            items.append("'_cache': {}")
-        else:  # a default (a number or None): a name in the scope, not a literal
-            scope[f"_d_{f.name}"] = _BLANK[f.name]
-            items.append(f"{f.name!r}: _d_{f.name}")
-    body = ", ".join(items)
-    src = (
-        f"def planned({', '.join(PLANNED)}):\n"
-        f"    ({', '.join(cs)},) = counts\n"
-        "    obj = _new(_cls)\n"
-        f"    _set(obj, '__dict__', {{{body}}})\n"
-        "    return obj\n"
-    )
-    exec(src, scope)
+    head = ", ".join(f"{n!r}: {c}" for n, c in zip(COUNT_NAMES[:16], cs, strict=False))
+    lines = [
+        f"def planned({', '.join(PLANNED)}):",
+        f"    ({', '.join(cs)},) = counts",
+        f"    counts = {{{head}}}",
+        *(f"    counts[{n!r}] = {c}" for n, c in zip(COUNT_NAMES[16:], cs[16:], strict=True)),
+        "    v = _blank.copy()",
+        *(f"    v[{f!r}] = {f}" for f in PLANNED),
+        "    v['_cache'] = {}",
+        "    obj = _new(_cls)",
+        "    _set(obj, '__dict__', v)",
+        "    return obj",
+    ]
+    exec("\n".join(lines) + "\n", scope)
     return scope["planned"]
 
 
