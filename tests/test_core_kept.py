@@ -80,3 +80,91 @@ def test_a_bad_field_is_refused_and_the_map_stays_as_it_was():
     assert m.origin == (1.0, 2.0)
     r = ncrrt.plan(m, (6.5, 7.5), (31.5, 32.5), **KW)
     _same_run(r, ncrrt.plan(_open_map(origin=(1.0, 2.0)), (6.5, 7.5), (31.5, 32.5), **KW))
+
+
+# ---------------------------------------------------------------- the other fixed worlds
+_NUMBA: dict = {}
+
+
+def _numba_fns():
+    """The compiled validity functions, made once (each new one compiles)."""
+    if not _NUMBA:
+        from numba import njit
+
+        @njit(cache=False)
+        def free(p):
+            return not (4.0 <= p[0] <= 6.0 and p[1] <= 7.0)
+
+        @njit(cache=False)
+        def wall(p):
+            return not (4.0 <= p[0] <= 6.0)  # a wall across the box: no path
+
+        _NUMBA.update(free=free, wall=wall)
+    return _NUMBA
+
+
+def _box_numba(fn: str = "free") -> ncrrt.BoxSpace:
+    return ncrrt.BoxSpace([0.0, 0.0], [10.0, 10.0], is_free_fn=_numba_fns()[fn])
+
+
+def _space(kind: str):
+    if kind == "box-numba":
+        return _NUMBA.setdefault("box", _box_numba()), (1.0, 1.0), (9.0, 1.0), {"step": 0.5}
+    sc = ncrrt.load_scenario({"arm": "arm-slot-2", "footprint": "piano-door"}[kind])
+    return sc.map, sc.start, sc.goal, {}
+
+
+@pytest.mark.parametrize("kind", ["box-numba", "arm", "footprint"])
+def test_a_fixed_world_keeps_its_call_and_gives_the_first_calls_result(kind):
+    from ncrrt.protocol import fixed_world
+
+    sp, s, g, kw = _space(kind)
+    kw = {"planner": "rrt-basic", "seed": 5, "max_iterations": 150, **kw}
+    s, g = tuple(map(float, s)), tuple(map(float, g))
+    assert fixed_world(sp)
+    first = ncrrt.plan(sp, s, g, **kw)
+    assert any(k[0] == id(sp) for k in core._READY)
+    again = ncrrt.plan(sp, s, g, **kw)  # the kept call
+    slow = ncrrt.plan(sp, list(s), list(g), **kw)  # lists: not the kept call
+    for r in (again, slow):
+        _same_run(first, r)
+        assert np.array_equal(r.start, first.start) and np.array_equal(r.goal, first.goal)
+    assert not np.shares_memory(first.nodes, again.nodes)
+    assert not np.shares_memory(first.start, again.start)
+
+
+def test_a_python_validity_function_is_never_kept():
+    calls = []
+
+    def free(p):
+        calls.append(1)
+        return np.ones(len(p), dtype=bool)
+
+    box = ncrrt.BoxSpace([0.0, 0.0], [10.0, 10.0], is_free_fn=free)
+    from ncrrt.protocol import fixed_world
+
+    assert not fixed_world(box) and fixed_world(_space("box-numba")[0])
+    for _ in range(2):
+        r = ncrrt.plan(box, (1.0, 1.0), (9.0, 9.0), planner="rrt-basic", seed=0, step=0.5)
+        assert r.success
+    assert not any(k[0] == id(box) for k in core._READY)
+
+
+def test_a_box_field_reassigned_after_a_plan_is_planned_anew():
+    box = _box_numba()
+    s, g = (1.0, 1.0), (9.0, 1.0)
+    kw = {"planner": "rrt-basic", "seed": 2, "step": 0.5, "max_iterations": 300}
+    for _ in range(2):
+        assert ncrrt.plan(box, s, g, **kw).success
+    box.is_free_fn = _numba_fns()["wall"]
+    assert not any(k[0] == id(box) for k in core._READY)
+    r = ncrrt.plan(box, s, g, **kw)
+    _same_run(r, ncrrt.plan(_box_numba("wall"), s, g, **kw))
+    assert not r.success
+    with pytest.raises(InputError, match="resolution"):
+        box.resolution = -1.0
+    assert box.resolution > 0
+    box.hi = [20.0, 10.0]  # checked and stored as the constructor stores them
+    assert isinstance(box.hi, np.ndarray) and box.hi.tolist() == [20.0, 10.0]
+    with pytest.raises(InputError, match="outside"):
+        ncrrt.plan(box, (1.0, 1.0), (9.0, 15.0), **kw)

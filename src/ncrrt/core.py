@@ -62,12 +62,11 @@ from ._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_FN, GOAL_POINT
 from ._kernels.world import N_FLAGS
 from .errors import InputError
 from .goals import Box, Disc, Predicate, ResolvedGoal, resolve_goal
-from .maps import GridMap
 from .params import OPEN_ITERATIONS
 from .planners import Planner, get_planner
 from .points import check_point, path_length
 from .problem import Problem, check_goal_kind
-from .protocol import Space, on_space_changed
+from .protocol import Space, fixed_world, on_space_changed
 from .result import PlanResult
 from .result import planned as _planned
 from .run_inputs import RAISED as _RAISED
@@ -372,7 +371,7 @@ def plan(
     run = pack_run(sp, b, query, seed, resume, control, record_targets)
     res, elapsed = _call(b, run)
     result = _result(sp, b, query, seed, run, res, elapsed, approximate, record_targets)
-    if key is not None and query.kept and type(sp).pack_world is GridMap.pack_world:
+    if key is not None and query.kept:  # a fixed world's query (`_Bound.query`)
         _keep_ready(key, space, sp, b, query, run)
     if simplify and result.success:
         result = _simplified(result, simplify)
@@ -456,8 +455,9 @@ class _Bound:
         self.warm = False  # the entry was compiled or loaded for this space's runs
         self.car = False  # a car world's (set with `warm`, from the packed world's kind)
         self.no_tree = _no_tree(sp.dim)  # a one-tree result's second tree
-        # a grid's checks are pure functions of its read-only cells: its queries are kept
-        self.queries: dict | None = {} if isinstance(sp, GridMap) else None
+        # a fixed world's checks are pure functions of what it was built with (a grid's
+        # read-only cells): its queries are kept (`protocol.Space.fixed_world`)
+        self.queries: dict | None = {} if fixed_world(sp) else None
 
     def query(self, sp: Space, start: Any, goal: Any) -> _Query:
         """The checked start and goal on `sp` (`_query`), kept on a grid for a point goal."""
@@ -518,11 +518,13 @@ def _bound(sp: Space, pl: Planner, params: dict, record_targets: bool) -> _Bound
 
 
 class _Ready:
-    """A call plan() has made before on a grid, kept whole: the same space, planner,
-    start, goal (tuples) and parameters, and no control, resume, trace, approximation
-    or simplification. Everything that was checked and packed then is the same now (a
-    grid is read-only and packs one world), so a repeat allocates what the run writes
-    and calls the entry; the result is built as any other (`_result`)."""
+    """A call plan() has made before on a fixed world (`protocol.Space.fixed_world`: a
+    grid, an arm, a footprint, a box with compiled checks), kept whole: the same space,
+    planner, start, goal (tuples) and parameters, and no control, resume, trace,
+    approximation or simplification. Everything that was checked and packed then is the
+    same now (the world packs the same arrays, calling no Python), so a repeat allocates
+    what the run writes and calls the entry; the result is built as any other
+    (`_result`)."""
 
     __slots__ = ("b", "head", "ip", "pl", "query", "ref", "shape", "tail", "two")
 
@@ -578,13 +580,13 @@ _READY: dict = {}
 
 def _keep_ready(key: tuple, space: Any, sp: Space, b: _Bound, query: _Query, run) -> None:
     """Keep a call that `_Ready` can repeat (dropped with its space)."""
-    if space is not sp or run.keep:  # pragma: no cover - a grid is its own space
+    if space is not sp:  # a map given as an array or a path: packed anew each time
         return
     if 0.0 in key[2] or 0.0 in key[3]:  # -0.0 == 0.0 in the key: the start and goal as
         return  # given (a -0.0 root) are kept only where no coordinate is zero
     try:
         ref = weakref.ref(sp, lambda _, key=key: _READY.pop(key, None))
-    except TypeError:  # pragma: no cover - a grid takes weak references
+    except TypeError:  # a space without weak references: not kept
         return
     if len(_READY) >= 256:
         _READY.clear()

@@ -101,6 +101,7 @@ class _CSpace:
     discs: list[DiscObstacle]
     min_clearance: float
     suggested: dict  # parameters a scenario suggests (its iteration budget, ...)
+    fixed_world = True  # exact collision data fixed when built (`protocol.Space`)
 
     @property
     def dim(self) -> int:

@@ -49,6 +49,9 @@ class GridMap:
     robot_radius: float = 0.0
     base: GridMap | None = field(default=None, repr=False)
     _narrowness: dict = field(default_factory=dict, init=False, repr=False)
+    #: its checks and packed world are pure functions of its fields (`protocol.Space`);
+    #: a field reassigned drops what was kept (`__setattr__`)
+    fixed_world = True
 
     def __post_init__(self) -> None:
         self._check_fields()

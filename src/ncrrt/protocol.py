@@ -50,6 +50,13 @@ class Space(Protocol):
     dim : the number of coordinates; lo, hi : the bounds (arrays of `dim`).
     A space with wrapped axes (angles) also has ``wrap`` (per axis), ``period`` and
     ``canonical(points)`` (into [lo, hi)); `plan()` then keeps every node canonical.
+
+    A space may also say ``fixed_world = True`` (`fixed_world`): its checks of a point
+    (`contains`, `is_free`) are pure functions of what it was built with, and `pack_world`
+    packs the same world for the same arguments, calling no Python code (what it keeps
+    alive, the space owns). plan() then keeps the checked start and goal and the packed
+    run for repeated calls (a seed sweep) and only allocates what a run writes. A space
+    changed in place after that must say so (`space_changed`); `GridMap` does.
     """
 
     dim: int
@@ -92,6 +99,11 @@ class Space(Protocol):
         (None: the space's own), `ahead` whether motions may be checked ahead in
         batches (a run's EXTEND)."""
         ...
+
+
+def fixed_world(space: Any) -> bool:
+    """Whether `space` says its checks and its packed world are fixed (`Space`)."""
+    return getattr(space, "fixed_world", False) is True
 
 
 #: what keeps work per space (plan()'s kept calls), told when a space changes

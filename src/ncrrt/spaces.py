@@ -44,10 +44,12 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from .errors import InputError
+from .protocol import space_changed
 
 #: Default motion-check spacing, as a fraction of the box's longest side, chosen by the
 #: criterion of benchmarks/bench_box_resolution.py: no candidate kept the share of paths
@@ -183,6 +185,27 @@ class BoxSpace:
         self.wrap = tuple(wrap)
         self.period = np.where(np.array(wrap, dtype=bool), hi - lo, 0.0)
 
+    def __setattr__(self, name: str, value: Any) -> None:
+        """A field reassigned on a built box (``box.is_free_fn = f``) is checked as the
+        constructor checks it, and what was worked out from the box goes: its compiled
+        wrappers and every call plan() kept for it (`protocol.space_changed`)."""
+        d = self.__dict__
+        old = d.get(name)
+        object.__setattr__(self, name, value)
+        if "period" not in d or d.get("_checking") or name.startswith("_"):
+            return  # the constructor's own stores, or a cache
+        object.__setattr__(self, "_checking", True)
+        try:
+            self.__post_init__()
+        except InputError:
+            object.__setattr__(self, name, old)  # refused: the box stays as it was
+            raise
+        finally:
+            object.__setattr__(self, "_checking", False)
+        object.__setattr__(self, "_compiled", None)
+        object.__setattr__(self, "_compiled_motion", None)
+        space_changed(self)
+
     def _periods(self) -> list[float]:
         """[nper, period..., motion address] as `plan` packs them into the world's wf
         (nper = 0 for a flat space, else d)."""
@@ -219,6 +242,13 @@ class BoxSpace:
     def compiled(self) -> bool:
         """True when the validity function runs inside the compiled loop."""
         return self.is_free_fn is None or _is_numba_function(self.is_free_fn)
+
+    @property
+    def fixed_world(self) -> bool:
+        """True when the validity and motion functions are compiled (or absent): the
+        checks are then pure and the packed world calls no Python (`protocol.Space`)."""
+        fn = self.motion_free_fn
+        return self.compiled and (fn is None or _is_numba_function(fn))
 
     def describe_bounds(self) -> str:
         return " x ".join(f"[{a:g}, {b:g}]" for a, b in zip(self.lo, self.hi, strict=True))
