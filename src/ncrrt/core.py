@@ -347,7 +347,7 @@ def plan(
         except TypeError:  # an unhashable value: checked (and refused) the usual way
             key, ready = None, None
         if ready is not None and ready.ref() is space and ready.pl is get_planner(planner):
-            return ready.plan(seed)
+            return ready.plan(space, seed)
     else:
         key = None
     check_goal_kind(goal)
@@ -539,10 +539,11 @@ class _Ready:
         self.shape = run.nodes.shape  # (capacity, dimension)
         self.two = None if b.two else run[_I_NODES2 : _I_NODES2 + 2]  # the shared stand-ins
 
-    def plan(self, seed: Any) -> PlanResult:
-        """The run for `seed`: what `pack_run` allocates (`_trees`, `_flags_counts`, the
-        random state, a copy of ``ip``), written out here, then the timed call
-        (`_timed`; the entry was warmed by the first call) and `_result`."""
+    def plan(self, sp: Space, seed: Any) -> PlanResult:
+        """The run for `seed` on `sp` (the kept space, ``self.ref()``): what `pack_run`
+        allocates (`_trees`, `_flags_counts`, the random state, a copy of ``ip``),
+        written out here, then the timed call (`_timed`; the entry was warmed by the
+        first call) and `_result`."""
         if type(seed) is not int or seed < 0:
             seed = resolve_seed(seed)
         fc = np.zeros(_N_FC, dtype=np.int64)
@@ -571,7 +572,7 @@ class _Ready:
         )
         b = self.b
         res, elapsed = _timed(b, run[:_N_ARGS], flags, errors)
-        return _result(self.ref(), b, self.query, seed, run, res, elapsed, False, False)
+        return _result(sp, b, self.query, seed, run, res, elapsed, False, False)
 
 
 _NO_KEEP: list = []  # a kept call's: no callbacks to keep alive (never appended to)
