@@ -62,13 +62,13 @@ from ._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_FN, GOAL_POINT
 from ._kernels.world import N_FLAGS
 from .errors import InputError
 from .goals import Box, Disc, Predicate, ResolvedGoal, resolve_goal
-from .maps import GridMap
 from .params import OPEN_ITERATIONS
 from .planners import Planner, get_planner
 from .points import check_point, path_length
 from .problem import Problem, check_goal_kind
-from .protocol import Space
-from .result import _BLANK, PlanResult
+from .protocol import Space, fixed_world, on_space_changed
+from .result import PlanResult
+from .result import planned as _planned
 from .run_inputs import RAISED as _RAISED
 from .run_inputs import as_space, resolve_seed, rng_state
 from .samplers.base import F_BAD_OUTCOME
@@ -134,7 +134,7 @@ def _trees(cap: int, d: int, two: bool) -> tuple:
 def _flags_counts() -> tuple[np.ndarray, np.ndarray]:
     """A run's flags and counters, zeroed: views of one buffer (`_result` reads both at
     once)."""
-    fc = np.zeros(_N_FLAGS + codes.N_COUNTS, dtype=np.int64)
+    fc = np.zeros(_N_FC, dtype=np.int64)
     return fc[:_N_FLAGS], fc[_N_FLAGS:]
 
 
@@ -338,12 +338,16 @@ def plan(
         and simplify is False
     ):  # the common call: a repeat of one planned before is packed from what it kept
         try:
-            key = (id(space), planner, start, goal, *params.items())
+            key = (
+                (id(space), planner, start, goal, *params.items())
+                if params
+                else (id(space), planner, start, goal)
+            )
             ready = _READY.get(key)
         except TypeError:  # an unhashable value: checked (and refused) the usual way
             key, ready = None, None
         if ready is not None and ready.ref() is space and ready.pl is get_planner(planner):
-            return ready.plan(seed)
+            return ready.plan(space, seed)
     else:
         key = None
     check_goal_kind(goal)
@@ -367,7 +371,7 @@ def plan(
     run = pack_run(sp, b, query, seed, resume, control, record_targets)
     res, elapsed = _call(b, run)
     result = _result(sp, b, query, seed, run, res, elapsed, approximate, record_targets)
-    if key is not None and query.kept and type(sp).pack_world is GridMap.pack_world:
+    if key is not None and query.kept:  # a fixed world's query (`_Bound.query`)
         _keep_ready(key, space, sp, b, query, run)
     if simplify and result.success:
         result = _simplified(result, simplify)
@@ -451,8 +455,9 @@ class _Bound:
         self.warm = False  # the entry was compiled or loaded for this space's runs
         self.car = False  # a car world's (set with `warm`, from the packed world's kind)
         self.no_tree = _no_tree(sp.dim)  # a one-tree result's second tree
-        # a grid's checks are pure functions of its read-only cells: its queries are kept
-        self.queries: dict | None = {} if isinstance(sp, GridMap) else None
+        # a fixed world's checks are pure functions of what it was built with (a grid's
+        # read-only cells): its queries are kept (`protocol.Space.fixed_world`)
+        self.queries: dict | None = {} if fixed_world(sp) else None
 
     def query(self, sp: Space, start: Any, goal: Any) -> _Query:
         """The checked start and goal on `sp` (`_query`), kept on a grid for a point goal."""
@@ -462,7 +467,7 @@ class _Bound:
         try:
             key = (_point_key(start), _point_key(goal))
             got = queries.get(key)
-        except TypeError:  # an unhashable coordinate: checked (and refused) as it is
+        except (TypeError, ValueError):  # unhashable, or no truth value: checked as it is
             key, got = None, None
         if got is not None:
             return got
@@ -478,10 +483,8 @@ class _Bound:
 def _point_key(q: Any) -> Any:
     """A hashable stand-in for a point as the user gave it (None: not kept)."""
     t = type(q)
-    if t is tuple:
-        return q
-    if t is list:
-        return ("list", *q)
+    if t is tuple or t is list:  # -0.0 == 0.0 in a tuple: a zero coordinate is not kept
+        return None if 0.0 in q else q if t is tuple else ("list", *q)
     if t is np.ndarray and q.ndim == 1 and q.dtype.kind in "fiu":
         return (q.dtype.str, q.tobytes())
     return None
@@ -515,13 +518,15 @@ def _bound(sp: Space, pl: Planner, params: dict, record_targets: bool) -> _Bound
 
 
 class _Ready:
-    """A call plan() has made before on a grid, kept whole: the same space, planner,
-    start, goal (tuples) and parameters, and no control, resume, trace, approximation
-    or simplification. Everything that was checked and packed then is the same now (a
-    grid is read-only and packs one world), so a repeat allocates what the run writes
-    and calls the entry; the result is built as any other (`_result`)."""
+    """A call plan() has made before on a fixed world (`protocol.Space.fixed_world`: a
+    grid, an arm, a footprint, a box with compiled checks), kept whole: the same space,
+    planner, start, goal (tuples) and parameters, and no control, resume, trace,
+    approximation or simplification. Everything that was checked and packed then is the
+    same now (the world packs the same arrays, calling no Python), so a repeat allocates
+    what the run writes and calls the entry; the result is built as any other
+    (`_result`)."""
 
-    __slots__ = ("b", "cap", "d", "head", "ip", "pl", "query", "ref", "tail", "two")
+    __slots__ = ("b", "head", "ip", "pl", "query", "ref", "shape", "tail", "two")
 
     def __init__(self, ref, sp: Space, b: _Bound, query: _Query, run: RunArgs) -> None:
         self.ref = ref
@@ -531,47 +536,75 @@ class _Ready:
         self.head = run[:_I_IP]  # the world, the query, the schedule, the parameters
         self.tail = run[_I_TRACE:_N_ARGS]  # the (empty) trace, scratch rows, the region
         self.ip = b.prep.ip  # copied per call: the entry writes its addresses into it
-        self.cap = b.cap
-        self.d = len(query.start)
-        self.two = b.two
+        self.shape = run.nodes.shape  # (capacity, dimension)
+        self.two = None if b.two else run[_I_NODES2 : _I_NODES2 + 2]  # the shared stand-ins
 
-    def plan(self, seed: Any) -> PlanResult:
+    def plan(self, sp: Space, seed: Any) -> PlanResult:
+        """The run for `seed` on `sp` (the kept space, ``self.ref()``): what `pack_run`
+        allocates (`_trees`, `_flags_counts`, the random state, a copy of ``ip``),
+        written out here, then the timed call (`_timed`; the entry was warmed by the
+        first call) and `_result`."""
         if type(seed) is not int or seed < 0:
             seed = resolve_seed(seed)
-        flags, counts = _flags_counts()
+        fc = np.zeros(_N_FC, dtype=np.int64)
+        shape = self.shape
+        nodes, parents = np.empty(shape), np.empty(shape[0], dtype=np.int64)
+        two = self.two
+        if two is None:
+            two = (np.empty(shape), np.empty(shape[0], dtype=np.int64))
+        flags = fc[:_N_FLAGS]
+        errors: list[BaseException] = []
         run = _new_run(
             RunArgs,
             (
                 *self.head,
                 self.ip.copy(),
                 rng_state(seed),
-                *_trees(self.cap, self.d, self.two),
-                counts,
+                nodes,
+                parents,
+                *two,
+                fc[_N_FLAGS:],
                 flags,
                 *self.tail,
-                [],
-                [],
+                _NO_KEEP,
+                errors,
             ),
         )
         b = self.b
-        res, elapsed = _call(b, run)
-        return _result(self.ref(), b, self.query, seed, run, res, elapsed, False, False)
+        res, elapsed = _timed(b, run[:_N_ARGS], flags, errors)
+        return _result(sp, b, self.query, seed, run, res, elapsed, False, False)
 
 
+_NO_KEEP: list = []  # a kept call's: no callbacks to keep alive (never appended to)
 _READY: dict = {}
 
 
 def _keep_ready(key: tuple, space: Any, sp: Space, b: _Bound, query: _Query, run) -> None:
     """Keep a call that `_Ready` can repeat (dropped with its space)."""
-    if space is not sp or run.keep:  # pragma: no cover - a grid is its own space
+    if space is not sp:  # a map given as an array or a path: packed anew each time
         return
+    if 0.0 in key[2] or 0.0 in key[3]:  # -0.0 == 0.0 in the key: the start and goal as
+        return  # given (a -0.0 root) are kept only where no coordinate is zero
     try:
         ref = weakref.ref(sp, lambda _, key=key: _READY.pop(key, None))
-    except TypeError:  # pragma: no cover - a grid takes weak references
+    except TypeError:  # a space without weak references: not kept
         return
     if len(_READY) >= 256:
         _READY.clear()
     _READY[key] = _Ready(ref, sp, b, query, run)
+
+
+@on_space_changed
+def _forget(space: Any) -> None:
+    """Drop what plan() kept for `space` (`protocol.space_changed`): its kept calls,
+    its `_Bound`s (and their checked queries), its sampler data and checks."""
+    i = id(space)
+    for kept in (_READY, _BOUND):
+        for key in [k for k in list(kept) if k[0] == i]:
+            kept.pop(key, None)
+    for got in list(_PREPARED.values()):
+        got[2].data.pop(space, None)
+        got[2].checked.pop(space, None)
 
 
 class _Query(NamedTuple):
@@ -680,6 +713,7 @@ class RunArgs(NamedTuple):
 _ARG_NAMES = RunArgs._fields[:-2]
 _N_ARGS = len(_ARG_NAMES)
 _I_IP, _I_TRACE = _ARG_NAMES.index("ip"), _ARG_NAMES.index("trace_t")
+_I_NODES2 = _ARG_NAMES.index("nodes2")
 _TREES = ("nodes", "parents", "nodes2", "parents2")
 _TRACE = ("trace_t", "trace_k", "trace_c")
 _new_run = tuple.__new__
@@ -768,32 +802,39 @@ def pack_run(
     )
 
 
+_N_FC = N_FLAGS + codes.N_COUNTS  # a run's flags and counters, one buffer (`_flags_counts`)
 _N_FLAGS = N_FLAGS  # a run's flags (RunControl's): F_ABORT or F_BAD_OUTCOME, F_STOP, F_PROGRESS
 
 
 def _call(b: _Bound, run: RunArgs) -> tuple[tuple, float]:
     """The family's compiled entry on `run` (compiled or loaded first, untimed), timed
     alone; an exception of a compiled callee stops the run and is raised here, once."""
-    entry = b.entry
     if not b.warm:  # once per space and entry: its runs have one type
         # a grid's array type is in the signature; car worlds have moves of their own
         b.car = run.kind in codes.CAR_KINDS
-        key = (entry, run.blocked.flags.writeable, b.car)
+        key = (b.entry, run.blocked.flags.writeable, b.car)
         if key not in _warm:
-            entry(*run.stand_in().args())
+            b.entry(*run.stand_in().args())
             _warm.add(key)
         b.warm = True
-    args = run[:_N_ARGS]
-    _RAISED.run = (run.flags, run.errors)
+    try:
+        return _timed(b, run[:_N_ARGS], run.flags, run.errors)
+    finally:
+        run.keep.clear()  # the Python callbacks live exactly as long as the compiled call
+
+
+def _timed(b: _Bound, args: tuple, flags: np.ndarray, errors: list) -> tuple[tuple, float]:
+    """The entry on `args`, timed alone: (what it returns, seconds). A compiled callee's
+    exception reported into `errors` (`run_inputs.RAISED`) is raised here, once."""
+    _RAISED.run = (flags, errors)
     try:
         t0 = time.perf_counter()
-        res = entry(*args)
+        res = b.entry(*args)
         elapsed = time.perf_counter() - t0
     finally:
         _RAISED.run = None
-    run.keep.clear()  # the Python callbacks live exactly as long as the compiled call
-    if run.errors:
-        err = run.errors[0]
+    if errors:
+        err = errors[0]
         if hasattr(err, "add_note"):
             err.add_note(
                 f"ncrrt: raised inside the compiled loop of planner {b.pl.name}; the run "
@@ -855,49 +896,35 @@ def _result(
         extras.update(_trace(b.prep, run, iterations))
     if query.kept:  # the query is shared with later calls: the result has its own
         start, goal = start.copy(), goal.copy()
-    v = _BLANK.copy()  # a result's fields, stored one by one (`PlanResult._fresh`)
-    v["success"] = success
-    v["status"] = _STATUS[status]
-    v["path"] = path
-    v["length"] = float(length)
-    v["iterations"] = iterations
-    v["nodes"] = nodes
-    v["parents"] = parents
-    v["nodes2"] = nodes2
-    v["parents2"] = parents2
-    v["time_s"] = elapsed
-    v["counts"] = _counts(counts)
-    v["seed"] = seed
-    v["planner"] = pl.name
-    v["params"] = dict(b.p)
-    v["start"] = start
-    v["goal"] = goal
-    v["stop_reason"] = None if success else _STOPS[stop]
-    v["space"] = sp
-    v["goal_node"] = goal_node
-    v["rng_state"] = run.rng
-    v["goal_region"] = query.resolved
-    v["extras"] = extras
-    result = PlanResult._fresh(v)
+    result = _planned(
+        success,
+        _STATUS[status],
+        path,
+        float(length),
+        iterations,
+        nodes,
+        parents,
+        nodes2,
+        parents2,
+        elapsed,
+        counts,
+        seed,
+        pl.name,
+        dict(b.p),
+        start,
+        goal,
+        None if success else _STOPS[stop],
+        sp,
+        goal_node,
+        run.rng,
+        query.resolved,
+        extras,
+    )
     if approximate and status == codes.TIMEOUT and n > 0:
         result = _approximate(result)
     return result
 
 
-def _counts_display():
-    """`_counts(values)`: the counters by name (`codes.COUNT_NAMES`) from their values in
-    order, as one dict display written out from the names; a display builds the dict
-    in one step, where ``dict(zip(...))`` inserts key by key."""
-    names = codes.COUNT_NAMES
-    args = ", ".join(f"v{i}" for i in range(len(names)))
-    items = ", ".join(f"{name!r}: v{i}" for i, name in enumerate(names))
-    src = f"def _counts(values):\n    ({args},) = values\n    return {{{items}}}\n"
-    scope: dict = {}
-    exec(src, scope)
-    return scope["_counts"]
-
-
-_counts = _counts_display()
 _OUTS = operator.itemgetter(O_STATUS, O_ITERATIONS, O_STOP, O_GOAL_NODE)
 
 
