@@ -14,6 +14,7 @@ from numba import njit
 
 import ncrrt
 from ncrrt._kernels.car import car_fix, car_tree_add
+from ncrrt._kernels.link import ref_of
 from ncrrt._kernels.tree import make_tree
 from ncrrt._kernels.world import make_world
 from ncrrt.car import DubinsSpace, ReedsSheppSpace
@@ -125,7 +126,9 @@ def test_box_bound_holds_for_every_pose_in_the_box(name):
         t0 = rng.uniform(-math.pi, math.pi)
         t1 = min(math.pi, t0 + rng.uniform(0, 3))
         box = np.array([[0.0, lo[0], lo[1], t0, hi[0], hi[1], t1]])
-        b = _box_lb(box, 0, lbf, r, q, math.cos(q[2]), math.sin(q[2]))
+        # the cut given, as `car_nearest` calls it (its default, inf: no cut): the
+        # compiled copy the product uses
+        b = _box_lb(box, 0, lbf, r, q, math.cos(q[2]), math.sin(q[2]), math.inf)
         pts = np.column_stack([rng.uniform(lo[0], hi[0], 20), rng.uniform(lo[1], hi[1], 20)])
         pts = np.column_stack([pts, rng.uniform(t0, t1, 20)])
         pts[0] = (lo[0], lo[1], t0)  # a corner
@@ -611,13 +614,16 @@ def _goal_nearest_kept(kind, blocked, wf, lo, hi, kaddr, nodes, goal, rev):
     for j in range(3):
         tree.nodes[0, j] = nodes[0, j]
     tree.meta[0] = 1
-    car_fix(world, tree, rev, goal)
+    # the moves as a plan calls them, the records by reference: the product's compiled
+    # copies (from the disk cache), not ones for records by value that only this test uses
+    tref = ref_of(tree)
+    car_fix(ref_of(world), tref, rev, goal)
     wa = np.int64(world.wctx.ctypes.data)
     out = np.empty((cap, 2))
     out[0, 0] = tree.meta[1]
     out[0, 1] = tree.fmeta[0]
     for i in range(1, cap):
-        car_tree_add(tree, 0, nodes[i], goal, wa)
+        car_tree_add(tref, 0, nodes[i], goal, wa)
         out[i, 0] = tree.meta[1]
         out[i, 1] = tree.fmeta[0]
     return out

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 import ncrrt
 from ncrrt import codes
+from ncrrt._kernels.link import ref_of
 from ncrrt._kernels.world import X_BEST, random_state
 from ncrrt.samplers.informed import INFORMED, MISS, UNIFORM, kernel
 from ncrrt.simplify import _world as make_world  # a World from Python
@@ -22,13 +23,21 @@ from .test_kernels import SLIT_GOAL, SLIT_START, slit_map
 
 @numba.njit
 def _random_state(world, rng, q):
-    """`world.random_state`, a helper only compiled code calls, called from here."""
-    return random_state(world, rng, q)
+    """`world.random_state`, a helper only compiled code calls, called from here as a
+    plan calls it: the World by reference (the product's compiled copy, from the disk
+    cache, instead of one for a World by value that only the tests would use)."""
+    return random_state(ref_of(world), rng, q)
 
 
-# The tests that call the sampler's kernel from Python (`draws`) compile it, and the
-# World's helpers, for a World passed by value (a plan passes a reference): on one
-# worker, so that only one process compiles them
+@numba.njit
+def _kernel(k, world, nodes, goal, rng, fp, ip, data, out, info):
+    """The sampler's kernel called as its entry calls it in a plan: the World by
+    reference (so the product's compiled kernel is the one tested)."""
+    return kernel(k, ref_of(world), nodes, goal, 0, rng, fp, ip, data, out, info)
+
+
+# The tests that call the sampler's kernel from Python (`draws`) compile the two small
+# wrappers above: on one worker, so that only one process compiles them
 ON_ONE_WORKER = pytest.mark.xdist_group("informed-kernel")
 
 
@@ -65,7 +74,7 @@ def draws(world, start, goal, best, n, seed, attempts=1000, slack=0.0):
     pts, outs = np.empty((n, 2)), np.empty(n, dtype=np.int64)
     for i in range(n):
         out = np.empty(2)
-        outs[i] = kernel(i + 1, world, nodes, g, 0, rng, fp, ip, data, out, info)
+        outs[i] = _kernel(i + 1, world, nodes, g, rng, fp, ip, data, out, info)
         pts[i] = out
     world.wctx[X_BEST] = 0
     del sol

@@ -6,11 +6,13 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from numba import njit
 
 import ncrrt
 from ncrrt import _kernels as K
 from ncrrt import codes
 from ncrrt._kernels import nn
+from ncrrt._kernels.link import ref_of
 from ncrrt.core import rng_state
 from ncrrt.samplers.narrow_cluster import cluster_infeasible
 from ncrrt.simplify import _world as make_world  # a World from Python
@@ -168,6 +170,13 @@ def grid_world(blocked: np.ndarray, rows: int):
     )
 
 
+@njit
+def _cluster_infeasible(world, seed, x, lam, n, sigma, early):
+    """`cluster_infeasible` as the samplers call it in a plan: the World by reference
+    (the product's compiled copy, from the disk cache, not one for a World by value)."""
+    return cluster_infeasible(ref_of(world), seed, x, lam, n, sigma, early)
+
+
 @given(st.integers(1, 40), st.floats(0, 0.99), st.integers(0, 2**32))
 def test_early_stopping_cluster_test_gives_the_full_verdict(n, sigma, seed):
     rng = np.random.default_rng(seed)
@@ -176,7 +185,7 @@ def test_early_stopping_cluster_test_gives_the_full_verdict(n, sigma, seed):
     out = []
     for early in (True, False):
         world = grid_world(blocked, n + 1)
-        bad, probed = cluster_infeasible(world, np.uint64(seed), x, 4.0, n, sigma, early)
+        bad, probed = _cluster_infeasible(world, np.uint64(seed), x, 4.0, n, sigma, early)
         out.append((bad > sigma * n, bad, probed))
     assert out[0][0] == out[1][0]
     assert out[1][2] == n and out[0][2] <= n

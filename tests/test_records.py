@@ -164,6 +164,7 @@ def test_a_world_read_back_from_its_context_is_the_world(d):
     lo = np.arange(d, dtype=np.float64)
     wf = np.array([1.0, 2.0, 0.5, 0.25, d] + [6.0] * d + [7.0, 8.0])
     blocked = np.zeros((3, 5), np.uint8)
+    blocked.flags.writeable = False  # read-only as a plan packs it: the World type compiled
     w = make_world(
         4, blocked, wf, lo, lo + 2, 11, 13, 9, np.zeros(18, np.int64), np.zeros(N_FLAGS, np.int64)
     )
