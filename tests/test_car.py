@@ -629,8 +629,9 @@ def _goal_nearest_kept(kind, blocked, wf, lo, hi, kaddr, nodes, goal, rev):
     return out
 
 
-# one worker for the four cases: the kernel above compiles (about 8 CPU-s) in each worker
-# that runs one, and the next case starts on the other worker while the first compiles
+# one worker for the four cases: the kernel above compiles (it links the moves' cached
+# copies) in each worker that runs one, and the next case starts on the other worker
+# while the first compiles
 @pytest.mark.xdist_group("car-goal-nearest")
 @pytest.mark.parametrize("name", ["dubins", "rs-weighted"])
 @pytest.mark.parametrize("rev", [0, 1])
