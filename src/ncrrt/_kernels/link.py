@@ -32,15 +32,21 @@ class Ref(types.Type):
     time). Records are read-only: fields are never assigned (their arrays are written)."""
 
     def __init__(self, inner) -> None:
+        import hashlib
+
         self.inner = inner
-        super().__init__(name=f"Ref({inner})")
+        # a short name: numba spells a type's name into every mangled symbol that takes
+        # it, and a record's full text is kilobytes (the Run's about 1.5 k characters);
+        # the digest of that text keeps names of different record types apart
+        digest = hashlib.sha256(str(inner).encode()).hexdigest()[:16]
+        super().__init__(name=f"Ref({getattr(inner, 'instance_class', inner).__name__}:{digest})")
 
     @property
     def key(self):
         return self.inner
 
     @property
-    def dtype(self):  # what models.PointerModel points at
+    def dtype(self):  # the record it points at
         return self.inner
 
 
@@ -49,7 +55,12 @@ def _register_ref() -> None:
     from numba.core.typing.templates import AttributeTemplate
     from numba.extending import infer_getattr, lower_getattr_generic, models, register_model
 
-    register_model(Ref)(models.PointerModel)
+    # An opaque byte pointer, not a pointer to the record's LLVM struct: numba spells a
+    # struct type out in full wherever it is used (each field's getelementptr, each
+    # signature), and the Run's struct is about 3.5 k characters of IR text, parsed and
+    # uniqued again in every function that reads a field. A field is loaded at its byte
+    # offset instead (the same address, so the same machine code).
+    register_model(Ref)(models.OpaqueModel)
 
     @infer_getattr
     class _RefAttributes(AttributeTemplate):
@@ -67,11 +78,26 @@ def _register_ref() -> None:
         inner = ty.inner
         i = inner.fields.index(attr)
         field = inner.types[i]
-        ptr = builder.gep(value, [ir.Constant(ir.IntType(32), 0), ir.Constant(ir.IntType(32), i)])
+        ptr = builder.gep(value, [ir.Constant(ir.IntType(64), _field_offset(context, inner, i))])
         if isinstance(field, types.BaseNamedTuple):
             return ptr
-        val = context.data_model_manager[field].load_from_data_pointer(builder, ptr)
+        model = context.data_model_manager[field]
+        ptr = builder.bitcast(ptr, model.get_data_type().as_pointer())
+        val = model.load_from_data_pointer(builder, ptr)
         return imputils.impl_ret_borrowed(context, builder, field, val)
+
+
+_OFFSETS: dict = {}
+
+
+def _field_offset(context, inner, i: int) -> int:
+    """Byte offset of field `i` in record type `inner`'s data, as numba lays it out."""
+    key = (inner, i)
+    off = _OFFSETS.get(key)
+    if off is None:
+        struct = context.data_model_manager[inner].get_data_type()
+        off = _OFFSETS[key] = struct.get_element_offset(context.target_data, i)
+    return off
 
 
 _register_ref()
@@ -89,7 +115,7 @@ def ref_of(typingctx, value):
         model = context.data_model_manager[signature.args[0]]
         slot = cgutils.alloca_once(builder, model.get_data_type())
         builder.store(model.as_data(builder, args[0]), slot)
-        return slot
+        return builder.bitcast(slot, ir.IntType(8).as_pointer())
 
     return Ref(value)(value), codegen
 
@@ -116,8 +142,7 @@ def deref(typingctx, addr, tyref):
         return None
 
     def codegen(context, builder, signature, args):
-        model = context.data_model_manager[ty]
-        return builder.inttoptr(args[0], model.get_data_type().as_pointer())
+        return builder.inttoptr(args[0], ir.IntType(8).as_pointer())
 
     return Ref(ty)(types.int64, tyref), codegen
 

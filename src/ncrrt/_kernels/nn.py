@@ -28,7 +28,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-from .._config import JIT_INLINE_NRT, JIT_INNER, JIT_IR_INLINE, JIT_LEAF, JIT_NORC, JIT_RECORD
+from .._config import JIT_INLINE_NRT, JIT_INNER, JIT_LEAF, JIT_NORC, JIT_RECORD
 from .._jit import njit
 from . import alloc
 
@@ -122,7 +122,7 @@ def nn_alloc(cap, d):
     return nn_i, nn_f, leaf_i, leaf_p, meta
 
 
-@njit(**JIT_IR_INLINE)
+@njit(**JIT_INNER)
 def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     """Add point `p` with index `i`.
 

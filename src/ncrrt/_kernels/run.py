@@ -41,6 +41,7 @@ from .schedule import schedule_draw
 from .tree import (
     GOAL_BALL,
     GOAL_POINT,
+    T_BEST,
     TREE_T,
     extend_to_goal,
     goal_region_check,
@@ -51,6 +52,7 @@ from .tree import (
 from .world import (
     CTX_DATA,
     CTX_WORLD,
+    LK_COLD,
     LK_FRAME,
     LK_LOOP_BEGIN,
     LK_NN_INSERT,
@@ -253,9 +255,18 @@ def stop_status(why):
 
 @njit(**JIT_RECORD)
 def record(run, k, slot, outcome):
-    """Keep iteration `k`'s target, (slot, outcome) and sampler info in the trace."""
+    """Keep iteration `k`'s target, (slot, outcome) and sampler info in the trace (with
+    ``ip[L_RECORD]``; the cold move's `_record`)."""
     if run.ip[L_RECORD] == 0:
         return
+    link = run.world.link
+    _call_cold(
+        link[LK_COLD], (link[LK_RUN], CO_RECORD, k, (slot << _OUTCOME_BITS) | (outcome + 1))
+    )
+
+
+@njit(**JIT_MOVE_WORK)
+def _record(run, k, slot, outcome):
     i = k - 1
     for j in range(run.target.shape[0]):
         run.trace_t[i, j] = run.target[j]
@@ -348,8 +359,9 @@ def tree_start(run, tree, root):
     """Root `tree` at `root`, or, when ``run.ip[L_RESUME]`` > 0, take the previous run's
     tree the caller wrote into its arrays (continue solving)."""
     n0 = run.ip[L_RESUME]
-    if n0 > 0:
-        tree_resume(tree, n0, run.goal)
+    if n0 > 0:  # in the cold move: a fresh run compiles none of it
+        link = run.world.link
+        _call_cold(link[LK_COLD], (link[LK_RUN], CO_RESUME, _which(run, tree), n0))
     else:
         tree_root(tree, root, run.goal)
 
@@ -378,6 +390,17 @@ def reach_goal_check(run, tree):
 
 @njit(**JIT_MOVE_WORK)
 def _reach_goal_check(run, tree):
+    if run.ip[L_GOAL_KIND] == GOAL_POINT:  # `goal_region_check` of a point goal
+        if tree.fmeta[0] == 0.0:
+            return tree.meta[T_BEST], False
+        return -1, tree.fmeta[0] <= run.fp[L_STEP] * run.fp[L_STEP]
+    link = run.world.link  # a goal region: in the cold move
+    r = _call_cold(link[LK_COLD], (link[LK_RUN], CO_GOAL_CHECK, _which(run, tree), 0))
+    return r // 2 - 1, (r & 1) == 1
+
+
+@njit(**JIT_MOVE_WORK)
+def _goal_region(run, tree):
     return goal_region_check(
         run.world,
         tree,
@@ -396,9 +419,15 @@ def goal_node_in_tree(run, tree):
     the goal point, the nearest one for a ball, the first by index for a box or a
     predicate. Families call it before the first iteration (start == goal, a start inside
     the goal region, a resumed tree that reached it)."""
+    if run.ip[L_GOAL_KIND] == GOAL_POINT:
+        return tree.meta[T_BEST] if tree.fmeta[0] == 0.0 else -1
+    link = run.world.link  # a goal region: in the cold move
+    return _call_cold(link[LK_COLD], (link[LK_RUN], CO_GOAL_IN_TREE, _which(run, tree), 0))
+
+
+@njit(**JIT_MOVE_WORK)
+def _goal_node_in_region(run, tree):
     kind = run.ip[L_GOAL_KIND]
-    if kind == GOAL_POINT:
-        return tree.meta[1] if tree.fmeta[0] == 0.0 else -1
     if kind == GOAL_BALL:
         return tree.meta[1] if tree.fmeta[0] <= run.region[0] else -1
     fn = run.ip[L_GOAL_FN]
@@ -502,6 +531,39 @@ def _frame_move(run_type):
     return frame_move
 
 
+#: The cold move: cold(run handle, op, a, b) -> int64, what only some runs ask for (CO_*
+#: ops: a resumed tree's start, tree a, b nodes; the trace of iteration a, b its slot and
+#: outcome packed as a draw's; a goal region's check and its node already in tree a),
+#: compiled (or loaded) only for runs that need it (`families.base`), so that a first
+#: plan toward a point compiles none of it.
+_COLD_SIG = types.int64(types.int64, types.int64, types.int64, types.int64)
+_call_cold = address_call(_COLD_SIG)
+CO_RESUME = 0
+CO_RECORD = 1
+CO_GOAL_IN_TREE = 2
+CO_GOAL_CHECK = 3
+
+
+def _cold_move(run_type):
+    @stable_cfunc(_COLD_SIG, "_cold_move|" + str(run_type), CFUNC_MOVE)
+    def cold_move(rh, op, a, b):
+        run = deref(rh, run_type)
+        if op == CO_RECORD:
+            _record(run, a, b >> _OUTCOME_BITS, (b & ((1 << _OUTCOME_BITS) - 1)) - 1)
+            return 0
+        tree = run.tree if a == 0 else run.tree2
+        if op == CO_RESUME:
+            tree_resume(tree, b, run.goal)
+            return 0
+        if op == CO_GOAL_IN_TREE:
+            return _goal_node_in_region(run, tree)
+        node, go = _goal_region(run, tree)
+        return (node + 1) * 2 + (1 if go else 0)
+
+    return cold_move
+
+
+MOVES.register(LK_COLD, _cold_move)
 MOVES.register(LK_LOOP_BEGIN, _loop_begin_move)
 MOVES.register(LK_FRAME, _frame_move)
 MOVES.register(LK_TWO_BEGIN, _two_tree_begin_move)

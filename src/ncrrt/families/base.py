@@ -18,8 +18,8 @@ import numpy as np
 from .._config import CFUNC_MOVE
 from .._kernels.link import deref, stable_cfunc, stable_key
 from .._kernels.records import ENTRY_ARGS
-from .._kernels.run import L_LOOP, LOOP_SIG
-from .._kernels.world import FRAME_MOVES, LK_NN_WRAPPED, N_MOVES, W_NPER
+from .._kernels.run import L_GOAL_KIND, L_LOOP, L_RECORD, L_RESUME, LOOP_SIG
+from .._kernels.world import FRAME_MOVES, LK_COLD, LK_NN_WRAPPED, N_MOVES, W_NPER
 from ..codes import CAR_KINDS
 from ..params import Param, pack_values, param_slots
 
@@ -185,16 +185,19 @@ class _CompiledEntry:
     def __call__(self, *args):
         wrapped = args[_WF][W_NPER] > 0  # the world has circular axes
         car = args[_KIND] in CAR_KINDS  # Dubins / Reeds-Shepp: the car moves (_kernels/car.py)
-        key = (wrapped, car)
+        ip = args[_IP]
+        # a resumed tree, the trace or a goal region: the cold move (`run._cold_move`)
+        cold = bool(ip[L_RESUME] or ip[L_RECORD] or ip[L_GOAL_KIND])
+        key = (wrapped, car, cold)
         got = self._by_key.get(key)
         if got is None:
-            got = self._compile(wrapped, car)
+            got = self._compile(wrapped, car, cold)
             self._by_key[key] = got
         entry, addrs = got
         args[_IP][L_LOOP : L_LOOP + 1 + N_MOVES] = addrs
         return entry(*args)
 
-    def _compile(self, wrapped: bool, car: bool = False):
+    def _compile(self, wrapped: bool, car: bool = False, cold: bool = False):
         from .._kernels.link import MOVES
         from .._kernels.records import entry
         from .._kernels.run import RUN_T
@@ -203,6 +206,7 @@ class _CompiledEntry:
         fam = self.family
         moves = fam.moves if fam.moves is not None else tuple(range(2, 2 + N_MOVES))
         moves = tuple(moves) + tuple(m for m in FRAME_MOVES if m not in moves)
+        moves = tuple(m for m in moves if m != LK_COLD) + ((LK_COLD,) if cold else ())
         addrs = np.zeros(1 + N_MOVES, dtype=np.int64)
         if car:
             from .._kernels.car import CAR_MOVES, CAR_SLOTS
