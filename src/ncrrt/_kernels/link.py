@@ -211,6 +211,55 @@ def vec(typingctx, addr, n):
     return _VEC(types.int64, n), codegen
 
 
+@intrinsic
+def view(typingctx, ptr, shape):
+    """``numba.carray(ptr, shape)`` as an intrinsic: the C-contiguous array of `shape` (an
+    int or a tuple of ints) at typed pointer `ptr` (`callee.f64_ptr` and its kin),
+    borrowed (no owner, as carray's). carray is an overload, typed, compiled and lowered
+    as a call of its own at every call site; this is a few stores, with no function."""
+    from numba.core.errors import TypingError
+
+    if not isinstance(ptr, types.CPointer):
+        return None
+    if isinstance(shape, types.Integer):
+        ndim = 1
+    elif isinstance(shape, types.BaseTuple) and all(
+        isinstance(t, types.Integer) for t in shape.types
+    ):
+        ndim = len(shape.types)
+    else:
+        raise TypingError(f"view: shape must be an int or a tuple of ints, got {shape}")
+    arr_t = types.Array(ptr.dtype, ndim, "C")
+
+    def codegen(context, builder, signature, args):
+        from numba.np.arrayobj import make_array, populate_array
+
+        intp = context.get_value_type(types.intp)
+        st = signature.args[1]
+        if isinstance(st, types.Integer):
+            dims = [context.cast(builder, args[1], st, types.intp)]
+        else:
+            vals = cgutils.unpack_tuple(builder, args[1], len(st.types))
+            pairs = zip(vals, st.types, strict=True)
+            dims = [context.cast(builder, v, t, types.intp) for v, t in pairs]
+        item = context.get_abi_sizeof(context.get_data_type(arr_t.dtype))
+        strides = [ir.Constant(intp, item)]
+        for n in reversed(dims[1:]):
+            strides.insert(0, builder.mul(strides[0], n))
+        ary = make_array(arr_t)(context, builder)
+        populate_array(
+            ary,
+            data=builder.bitcast(args[0], ary.data.type),
+            shape=cgutils.pack_array(builder, dims),
+            strides=cgutils.pack_array(builder, strides),
+            itemsize=ir.Constant(intp, item),
+            meminfo=None,
+        )
+        return ary._getvalue()
+
+    return arr_t(ptr, shape), codegen
+
+
 def word_offsets(ty, at: int = 0, path: tuple = ()) -> tuple[dict, int]:
     """Where each field of record type `ty` (a numba named tuple) lies in the record's
     memory, in 8-byte words from `at`: ``{path: (word, numba type)}`` for every leaf

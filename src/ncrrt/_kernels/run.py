@@ -260,9 +260,7 @@ def record(run, k, slot, outcome):
     if run.ip[L_RECORD] == 0:
         return
     link = run.world.link
-    _call_cold(
-        link[LK_COLD], (link[LK_RUN], CO_RECORD, k, (slot << _OUTCOME_BITS) | (outcome + 1))
-    )
+    _call_cold(link[LK_COLD], (link[LK_RUN], CO_RECORD, k, (slot << _OUTCOME_BITS) | (outcome + 1)))
 
 
 @njit(**JIT_MOVE_WORK)
@@ -276,7 +274,7 @@ def _record(run, k, slot, outcome):
     run.trace_c[i, 1] = run.info[1]
 
 
-@njit(**JIT_PY)
+@njit(**JIT_INNER)
 def _which(run, tree):
     """A move's tree argument: 0 for ``run.tree``, 1 for ``run.tree2`` (by handle)."""
     return 0 if tree.hself[0] == run.tree.hself[0] else 1

@@ -30,9 +30,8 @@ import math
 from collections import namedtuple
 
 import numpy as np
-from numba import carray
 
-from .._config import JIT_IR_INLINE, JIT_LEAF, JIT_PY, JIT_RECORD, JIT_RECORD_NRT
+from .._config import JIT_INNER, JIT_IR_INLINE, JIT_PY, JIT_RECORD, JIT_RECORD_NRT
 from .._jit import njit
 from ..codes import (
     ADVANCED,
@@ -48,7 +47,7 @@ from ..codes import (
 from . import alloc
 from .callee import call_kind, f64_ptr, i64_ptr, u8_ptr, u64_ptr
 from .collision import grid_motion_free, grid_point_free
-from .link import deref, handle, readonly, ref_of
+from .link import deref, handle, readonly, ref_of, view
 from .rng import next_below, next_double, next_normal
 
 MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE gives up
@@ -207,14 +206,14 @@ def motion_free(world, a, b):
 
 
 # ---------------------------------------------------------------- the space's metric
-@njit(**JIT_LEAF)
+@njit(**JIT_INNER)  # compiled code alone calls it: no Python wrapper
 def wrap_delta(t, per):
     """The difference `t` on a circle of period `per` > 0, taken the shortest way round:
     in [-per / 2, per / 2]."""
     return t - per * math.floor(t / per + 0.5)
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_INNER)  # compiled code alone calls it: no Python wrapper
 def wrap_coord(x, lo, per):
     """Coordinate `x` of a circular axis of period `per` brought into [lo, lo + per]."""
     t = x - lo
@@ -477,18 +476,18 @@ def sampler_args(ctx_ptr):
     parameters in the order it declares them; `data` is what its `prepare` computed
     (int64, maybe empty).
     """
-    c = carray(ctx_ptr, (X_LEN,))
+    c = view(ctx_ptr, (X_LEN,))
     d = c[X_D]
-    world = deref(carray(i64_ptr(c[X_LINK]), (N_LINK,))[LK_SELF], WORLD_T)
-    nodes = carray(f64_ptr(c[X_NODES]), (c[X_N], d))
+    world = deref(view(i64_ptr(c[X_LINK]), (N_LINK,))[LK_SELF], WORLD_T)
+    nodes = view(f64_ptr(c[X_NODES]), (c[X_N], d))
     near_goal = c[X_NEAR_GOAL]
-    goal = carray(f64_ptr(c[X_GOAL]), (d,))
-    rng = carray(u64_ptr(c[X_RNG]), (4,))
-    fp = carray(f64_ptr(c[X_FP]), (c[X_NFP],))
-    ip = carray(i64_ptr(c[X_IP]), (c[X_NIP],))
-    data = carray(i64_ptr(c[X_DATA]), (c[X_NDATA],))
-    out = carray(f64_ptr(c[X_OUT]), (d,))
-    info = carray(i64_ptr(c[X_INFO]), (2,))
+    goal = view(f64_ptr(c[X_GOAL]), (d,))
+    rng = view(u64_ptr(c[X_RNG]), (4,))
+    fp = view(f64_ptr(c[X_FP]), (c[X_NFP],))
+    ip = view(i64_ptr(c[X_IP]), (c[X_NIP],))
+    data = view(i64_ptr(c[X_DATA]), (c[X_NDATA],))
+    out = view(f64_ptr(c[X_OUT]), (d,))
+    info = view(i64_ptr(c[X_INFO]), (2,))
     return c[X_K], world, nodes, goal, near_goal, rng, fp, ip, data, out, info
 
 
@@ -496,34 +495,34 @@ def sampler_args(ctx_ptr):
 def world_from_ctx(c):
     """The `World` whose arrays context `c` (int64[X_LEN], `CTX_WORLD`) points at."""
     d = c[X_D]
-    wf = carray(f64_ptr(c[X_WF]), (c[X_NWF],))
+    wf = view(f64_ptr(c[X_WF]), (c[X_NWF],))
     nper = int(wf[W_NPER])
     world = World(
         c[X_KIND],
-        readonly(carray(u8_ptr(c[X_BLOCKED]), (c[X_ROWS], c[X_COLS]))),
+        readonly(view(u8_ptr(c[X_BLOCKED]), (c[X_ROWS], c[X_COLS]))),
         wf[0:2],
         wf[2],
-        carray(f64_ptr(c[X_LO]), (d,)),
-        carray(f64_ptr(c[X_HI]), (d,)),
+        view(f64_ptr(c[X_LO]), (d,)),
+        view(f64_ptr(c[X_HI]), (d,)),
         c[X_CHECK],
         wf[3],
-        carray(f64_ptr(c[X_BUF]), (c[X_BUF_ROWS], d)),
-        carray(u8_ptr(c[X_OKBUF]), (c[X_BUF_ROWS],)),
-        carray(i64_ptr(c[X_COUNTS]), (c[X_NCOUNTS],)),
-        carray(i64_ptr(c[X_FLAGS]), (N_FLAGS,)),
-        carray(f64_ptr(c[X_VECS]), (4, d)),
-        carray(u64_ptr(c[X_SUB]), (4,)),
+        view(f64_ptr(c[X_BUF]), (c[X_BUF_ROWS], d)),
+        view(u8_ptr(c[X_OKBUF]), (c[X_BUF_ROWS],)),
+        view(i64_ptr(c[X_COUNTS]), (c[X_NCOUNTS],)),
+        view(i64_ptr(c[X_FLAGS]), (N_FLAGS,)),
+        view(f64_ptr(c[X_VECS]), (4, d)),
+        view(u64_ptr(c[X_SUB]), (4,)),
         wf,
         wf[W_PERIOD : W_PERIOD + nper],
-        carray(f64_ptr(c[X_POOL]), (POOL, d)),
-        carray(u8_ptr(c[X_POOLOK]), (POOL,)),
-        carray(i64_ptr(c[X_PMETA]), (2,)),
+        view(f64_ptr(c[X_POOL]), (POOL, d)),
+        view(u8_ptr(c[X_POOLOK]), (POOL,)),
+        view(i64_ptr(c[X_PMETA]), (2,)),
         c[X_KADDR],
         c,
-        carray(f64_ptr(c[X_SPEC]), (POOL, 2 * d)),
-        carray(u8_ptr(c[X_SPECOK]), (POOL,)),
-        carray(i64_ptr(c[X_AHEAD]), (POOL, AHEAD_COLS)),
-        carray(i64_ptr(c[X_LINK]), (N_LINK,)),
+        view(f64_ptr(c[X_SPEC]), (POOL, 2 * d)),
+        view(u8_ptr(c[X_SPECOK]), (POOL,)),
+        view(i64_ptr(c[X_AHEAD]), (POOL, AHEAD_COLS)),
+        view(i64_ptr(c[X_LINK]), (N_LINK,)),
     )
     return world
 
@@ -572,5 +571,5 @@ def make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows,
         alloc.i64(POOL, AHEAD_COLS, 0),
         link,
     )
-    fill_from(world.wctx, carray(i64_ptr(handle(ref_of(world))), (WORLD_WORDS,)), _WORLD_CTX)
+    fill_from(world.wctx, view(i64_ptr(handle(ref_of(world))), (WORLD_WORDS,)), _WORLD_CTX)
     return world
