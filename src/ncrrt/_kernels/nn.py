@@ -122,7 +122,7 @@ def nn_alloc(cap, d):
     return nn_i, nn_f, leaf_i, leaf_p, meta
 
 
-@njit(**JIT_INNER)
+@njit(**JIT_NORC)  # compiled once (not IR-inlined into its move); the tests call it
 def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     """Add point `p` with index `i`.
 
