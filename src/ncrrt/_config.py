@@ -45,12 +45,9 @@ JIT_RECORD = {
     "forceinline": True,
 }
 
-# The work of one move, called from that move's cfunc alone: compiled once as a function
-# of its own and inlined into the move by LLVM (`JIT_RECORD`), not copied into it at numba
-# IR level: numba's IR inlining deep-copies and re-types the callee, which cost more than
-# the separate compile (the first plan's Python calls while compiling, counted by
-# cProfile: 28.6 -> 26.6 million).
-JIT_MOVE_WORK = JIT_RECORD
+# The work of one move, called from that move's cfunc alone: inlined into it at numba IR
+# level (one copy either way; a separate function would cost its own compile).
+JIT_MOVE_WORK = JIT_IR_INLINE
 
 # Functions that allocate (the run's records), inlined into the entry that calls them.
 JIT_INLINE_NRT = {**JIT, "no_cfunc_wrapper": True}
