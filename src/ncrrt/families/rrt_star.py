@@ -38,7 +38,10 @@ aims with it). By default the run does not stop at its first solution: only a bu
 ``cost_threshold=inf`` therefore stops at the first solution. Its path is the best
 solution's. The clock is looked at every iteration (not every 256, as the other
 families do): an RRT* iteration can take long enough that 256 of them would overrun a
-short ``max_time``; the time budget counts from the loop's own start. Rewiring re-links
+short ``max_time``. The time budget, and the trace's times, count from the start of the
+family's entry (the call `PlanResult.time_s` times), not from the loop's: the set-up
+before the loop (the records, the scratch and their first pages: about a millisecond
+with the 10**6-node capacity a time budget gets) is inside the budget. Rewiring re-links
 nodes to later ones, so unlike the other families ``parents[i] < i`` does not hold; the
 parent links still form one tree.
 
@@ -69,6 +72,7 @@ from __future__ import annotations
 
 import math
 import sys
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -102,6 +106,8 @@ from .._kernels.nn import (
 from .._kernels.records import ENTRY_ARGS
 from .._kernels.records import entry as run_entry
 from .._kernels.run import (
+    L_CLOCK,
+    L_CLOCK_ID,
     L_GOAL_FN,
     L_GOAL_KIND,
     L_LOOP,
@@ -112,7 +118,6 @@ from .._kernels.run import (
     RUN_T,
     STOP_TIME,
     _now_ns,
-    budget_start,
     loop_end,
     next_target,
     tree_start,
@@ -742,14 +747,18 @@ def _loop_move(kind: int, run_type):
 
     @stable_cfunc(LOOP_SIG, f"rrt_star_loop|{kind}|{run_type}", CFUNC_MOVE)
     def loop_move(rh):
-        """Start the time budget (`budget_start`: the loop's set-up counts), then grow
+        """Set the deadline (from the call's start, ``ip[S_T0]``), then grow
         ``run.tree`` by RRT* until a budget (or the cost threshold) ends the run; report
         in ``run.out``, write the best-cost trace to ``trace[:m]`` = (seconds since the
         start, iteration, cost) and m to ``ip[S_NT]``. The arrays are the scratch
         `entry` made (`_arrays`); each insertion is the move at ``ip[S_INSERT]``."""
         run = deref(rh, run_type)
-        budget_start(run)
-        t0 = _now_ns(run)
+        # the clock as `entry` read it when the call began (0: no clock): the time
+        # budget and the trace's times count from there, so the set-up before this loop
+        # (the records, the scratch, their first pages) is inside the budget
+        t0 = run.ip[S_T0] if run.ip[L_CLOCK] != 0 else np.int64(0)
+        if run.fp[L_MAX_TIME] > 0.0:  # `budget_start`, from the call's start
+            run.ts[2] = t0 + np.int64(run.fp[L_MAX_TIME] * 1e9)
         rec, rf, stack, _, _, _, cand_c, goals, trace, sol, _, _, _ = _arrays(run)
         timed = run.fp[L_MAX_TIME] > 0.0
         world = run.world
@@ -848,7 +857,8 @@ def _loop_move(kind: int, run_type):
 S_BASE = max(P.rewire, P.near) + 1  # after the family's int parameters
 S_NT = S_BASE + 1
 S_INSERT = S_BASE + 2
-N_IP = S_BASE + 3
+S_T0 = S_BASE + 3  # the clock (CLOCK_MONOTONIC, ns) when `entry` was called
+N_IP = S_BASE + 4
 
 
 def _scratch_words(cap: int) -> int:
@@ -940,8 +950,9 @@ def entry(*args):
     worlds (curve costs, `car_insert`), a near rule other than the defaults
     (`insert_any`), the defaults (`insert`); so a run compiles only its own loop (a grid
     run with the defaults: no car code, no k-nearest query, no scan)."""
-    car = args[0] in CAR_KINDS
     ip = args[15]
+    t_call = time.clock_gettime_ns(int(ip[L_CLOCK_ID])) if ip[L_CLOCK] != 0 else 0
+    car = args[0] in CAR_KINDS
     if car:
         kind = CAR
     elif ip[P.rewire] != 0 or ip[P.near] != 0:
@@ -965,6 +976,7 @@ def entry(*args):
     ip2[S_BASE] = base
     ip2[S_NT] = 0
     ip2[S_INSERT] = fn[1].address
+    ip2[S_T0] = t_call
     at = (base - block.ctypes.data) // 8 + 10 * cap  # the trace, then sol and consts
     floats = block[at:].view(np.float64)
     gamma, k_rrt, slack = _constants(args)
