@@ -2,7 +2,8 @@
 
 Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
                   [--part iterations|near|anytime|all] [--seeds N] [--ompl]
-                  [--against OTHER/src]
+                  [--against OTHER/src] [--maps open scenario1 ...] [--sizes 1000 ...]
+                  [--repeats N] [--no-scan] [--uniform]
 
 1. Per iteration at 10^3, 10^4 and 10^5 nodes, on an open 500 x 500 map and on the
    paper's scenarios S1-S4: rrt-star (near sets from the k-d index, the default),
@@ -17,7 +18,13 @@ Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
    minima see the same spells of load), K the iterations that reach that tree size.
    ``--against SRC`` runs each of these runs a second time right after, with the source
    tree SRC (a worker process of this script, its own compile cache), and prints its
-   rows beside this tree's: a before/after measured in one run.
+   rows beside this tree's: a before/after measured in one run. ``--maps``, ``--sizes``,
+   ``--repeats`` and ``--no-scan`` make a smaller (or steadier) run of the same figures.
+   ``--uniform`` adds rrt-star with ``goal_bias=0``: with its default goal bias (0.1)
+   about a tenth of rrt-star's iterations aim at the sealed goal and end trapped at its
+   wall, cheap iterations rrt-basic (uniform targets only) does not have, so the
+   default's ratio is the lower of the two (a solved run also has them: once a node
+   lies on the goal point, a goal-aimed iteration ends at once).
    Times are the CPU time of the ``plan()`` call (its fixed costs cancel in the
    difference; wall time on a machine shared with other jobs swings by more than the
    differences measured). Printed: microseconds per
@@ -193,13 +200,25 @@ def timed_pair(mi, blocked, start, goal, planner, k_hi, k_lo, kw, repeats, again
     return {side: tuple(v) for side, v in best.items()}
 
 
-def per_iteration(quick: bool, against_src: str | None = None) -> None:
-    repeats = 5 if quick else 9
+def per_iteration(
+    quick: bool,
+    against_src: str | None = None,
+    only_maps: list[str] | None = None,
+    sizes: tuple[int, ...] = SIZES,
+    scan: bool = True,
+    uniform: bool = False,
+    repeats: int | None = None,
+) -> None:
+    fixed = repeats
+    repeats = repeats or (5 if quick else 9)
     variants = [
         ("rrt-basic", "rrt-basic", {}),
         ("rrt-star (kd)", "rrt-star", {"near": "kd"}),
-        ("rrt-star (scan)", "rrt-star", {"near": "scan"}),
     ]
+    if uniform:  # rrt-star's targets as rrt-basic's: no goal bias
+        variants.append(("rrt-star (kd, goal_bias 0)", "rrt-star", {"goal_bias": 0.0}))
+    if scan:
+        variants.append(("rrt-star (scan)", "rrt-star", {"near": "scan"}))
     against = Against(against_src) if against_src else None
     sides = ("this", "against") if against else ("this",)
     print("## Per iteration (us), marginal over the growth from N/2 to N nodes\n")
@@ -209,21 +228,23 @@ def per_iteration(quick: bool, against_src: str | None = None) -> None:
             f"Each run alternated with the same run of the source tree {against_src} "
             "(rows marked 'against'; its own rrt-basic for its ratios).\n"
         )
-    head = " | ".join(f"{n:,} nodes" for n in SIZES)
-    print(f"| map | planner | {head} | growth 10^3 -> 10^5 | vs rrt-basic at each size |")
-    print("|---|---|" + "---|" * len(SIZES) + "---|---|")
+    head = " | ".join(f"{n:,} nodes" for n in sizes)
+    print(f"| map | planner | {head} | growth first -> last | vs rrt-basic at each size |")
+    print("|---|---|" + "---|" * len(sizes) + "---|---|")
     ks: dict[tuple, int] = {}
     for mi, (name, blocked, start, goal) in enumerate(maps()):
+        if only_maps and name not in only_maps:
+            continue
         base: dict[str, dict[int, float]] = {}
         for label, planner, kw in variants:
             cells: dict[str, list[str]] = {side: [] for side in sides}
             us: dict[str, dict[int, float]] = {side: {} for side in sides}
-            for n in SIZES:
+            for n in sizes:
                 if label.endswith("(scan)") and quick and n > 10_000:
                     for side in sides:
                         cells[side].append("-")
                     continue
-                reps = repeats if n < 100_000 or not quick else 3
+                reps = repeats if n < 100_000 or not quick or fixed else 3
                 # kd and scan grow the same tree: their iteration counts are shared
                 for size in (n, n // 2):
                     if (name, planner, size) not in ks:
@@ -240,9 +261,9 @@ def per_iteration(quick: bool, against_src: str | None = None) -> None:
                 base = us
             for side in sides:
                 u, b = us[side], base.get(side, {})
-                growth = f"{u[SIZES[-1]] / u[SIZES[0]]:.2f}x" if SIZES[-1] in u else "-"
+                growth = f"{u[sizes[-1]] / u[sizes[0]]:.2f}x" if sizes[-1] in u else "-"
                 ratios = ", ".join(
-                    f"{u[n] / b[n]:.1f}x" for n in SIZES if n in u and n in b and b[n] > 0
+                    f"{u[n] / b[n]:.1f}x" for n in sizes if n in u and n in b and b[n] > 0
                 )
                 tag = label if side == "this" else f"{label}, against"
                 print(f"| {name} | {tag} | {' | '.join(cells[side])} | {growth} | {ratios} |")
@@ -252,7 +273,8 @@ def per_iteration(quick: bool, against_src: str | None = None) -> None:
         f"\nlog(10^5) / log(10^3) = {math.log(1e5) / math.log(1e3):.2f}: a cost growing "
         "logarithmically with the nodes grows about this much; linearly, 100x."
     )
-    work(ks)
+    if tuple(sizes) == SIZES and not only_maps:
+        work(ks)
 
 
 def near_radius(blocked: np.ndarray, n: int, step: float = 20.0) -> float:
@@ -646,6 +668,17 @@ def main() -> None:
         help="iterations part: alternate every run with the same run of another source "
         "tree (its src folder), and print its rows too",
     )
+    ap.add_argument("--maps", nargs="+", default=None, help="iterations part: only these maps")
+    ap.add_argument(
+        "--sizes", type=int, nargs="+", default=list(SIZES), help="iterations part: tree sizes"
+    )
+    ap.add_argument("--no-scan", action="store_true", help="iterations part: not the scan")
+    ap.add_argument("--repeats", type=int, default=None, help="iterations part: runs per figure")
+    ap.add_argument(
+        "--uniform",
+        action="store_true",
+        help="iterations part: also rrt-star with goal_bias 0 (rrt-basic's targets)",
+    )
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.worker:
@@ -656,7 +689,7 @@ def main() -> None:
     ncrrt.plan(np.zeros((8, 8), dtype=bool), (1, 1), (6, 6), planner="rrt-star", seed=0)
     ncrrt.plan(np.zeros((8, 8), dtype=bool), (1, 1), (6, 6), planner="rrt-basic", seed=0)
     if a.part in ("iterations", "all"):
-        per_iteration(quick, a.against)
+        per_iteration(quick, a.against, a.maps, tuple(a.sizes), not a.no_scan, a.uniform, a.repeats)
     if a.part in ("near", "all"):
         near_cost()
     if a.part in ("budget", "all"):
