@@ -245,13 +245,15 @@ def per_iteration(
                         cells[side].append("-")
                     continue
                 reps = repeats if n < 100_000 or not quick or fixed else 3
-                # kd and scan grow the same tree: their iteration counts are shared
+                # kd and scan grow the same tree: their iteration counts are shared (not
+                # with another goal bias: another tree)
+                tag = ("goal_bias", kw["goal_bias"]) if "goal_bias" in kw else ()
                 for size in (n, n // 2):
-                    if (name, planner, size) not in ks:
-                        ks[name, planner, size] = iterations_for(
+                    if (name, planner, size, *tag) not in ks:
+                        ks[name, planner, size, *tag] = iterations_for(
                             blocked, start, goal, planner, size, kw
                         )
-                k_hi, k_lo = ks[name, planner, n], ks[name, planner, n // 2]
+                k_hi, k_lo = ks[name, planner, n, *tag], ks[name, planner, n // 2, *tag]
                 got = timed_pair(mi, blocked, start, goal, planner, k_hi, k_lo, kw, reps, against)
                 for side, (t_hi, t_lo, n_hi) in got.items():
                     v = 1e6 * (t_hi - t_lo) / max(k_hi - k_lo, 1)

@@ -498,3 +498,24 @@ def test_time_budget_stops_rrt_star(demo):
     r = ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=0, max_time=0.05)
     assert r.success  # the demo is solved well within 0.05 s; then it improves
     assert r.iterations < 10**6
+
+
+def test_time_budget_counts_from_the_entrys_start(demo, monkeypatch):
+    """max_time counts from the start of rrt-star's entry (what PlanResult.time_s times),
+    not from its loop's: set-up that outlasts the budget leaves the loop no iteration.
+    (The set-up is made to last 0.2 s with a 0.05 s budget: no timing is asserted.)"""
+    import importlib
+    import time
+
+    star = importlib.import_module("ncrrt.families.rrt_star")
+    ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=0, max_iterations=5)
+    slow = star._constants
+
+    def constants(args):
+        time.sleep(0.2)
+        return slow(args)
+
+    monkeypatch.setattr(star, "_constants", constants)
+    r = ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=0, max_time=0.05)
+    assert r.iterations == 0 and r.stop_reason == "time" and not r.success
+    assert len(r.nodes) == 1 and r.time_s >= 0.2

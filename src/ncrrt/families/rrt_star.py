@@ -110,6 +110,7 @@ from .._kernels.run import (
     L_CLOCK_ID,
     L_GOAL_FN,
     L_GOAL_KIND,
+    L_GOAL_SCAN,
     L_LOOP,
     L_MAX_TIME,
     L_STEP,
@@ -122,7 +123,15 @@ from .._kernels.run import (
     next_target,
     tree_start,
 )
-from .._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_POINT, T_N, in_goal, nearest, tree_add
+from .._kernels.tree import (
+    GOAL_BALL,
+    GOAL_BOX,
+    GOAL_POINT,
+    T_N,
+    nearest,
+    scan_goal,
+    tree_add,
+)
 from .._kernels.world import (
     LK_NEAREST,
     LK_NN_INSERT,
@@ -794,11 +803,27 @@ def _loop_move(kind: int, run_type):
         lo = 0
         hi = n
         phase = 2  # 0: the target inserted, 1: the goal step's, 2: neither (the start)
+        # the goal test (`tree.in_goal`'s): a point or a ball here; a box or a predicate
+        # by the goal scan (`tree.scan_goal`, which the frame's goal step compiles for
+        # every family), from node lo on, its finds below hi kept
+        near_goal = (gkind == GOAL_POINT) | (gkind == GOAL_BALL)
+        lim = run.region[0] if gkind == GOAL_BALL else 0.0
+        scan = run.ip[L_GOAL_SCAN]
         while True:
-            for v in range(lo, hi):
-                if in_goal(world, goal, run.region, gkind, gfn, tree.nodes[v]):
+            if near_goal:
+                for v in range(lo, hi):
+                    if pdist2(tree.period, tree.nodes[v], goal) <= lim:
+                        goals[n_goals] = v
+                        n_goals += 1
+            else:
+                v = lo
+                while v < hi:
+                    v = scan_goal(world, tree, v, goal, run.region, gfn, scan)
+                    if v < 0 or v >= hi:
+                        break
                     goals[n_goals] = v
                     n_goals += 1
+                    v += 1
             if phase == 0 and 0.0 < tree.fmeta[0] <= step * step:
                 phase = 1
             else:
