@@ -664,22 +664,9 @@ ROWS_LEAF = 3
 
 
 @njit(**JIT_INNER)
-def _row_set(rows, nn_i, node):
-    """Row `node` of `rows` from ``nn_i``'s."""
-    ax = nn_i[node, NN_AX]
-    if ax >= 0:
-        rows[node, 0] = nn_i[node, NN_SPLIT]
-        rows[node, 1] = (nn_i[node, NN_LEFT] << 2) | ax
-    else:
-        rows[node, 0] = 0
-        rows[node, 1] = (((nn_i[node, NN_LEAF] << 8) | nn_i[node, NN_COUNT]) << 2) | ROWS_LEAF
-
-
-@njit(**JIT_INNER)
 def rows_build(rows, nn_i, meta):
     """Every node's row of `rows` from the index (``meta``: its ``nn_meta``)."""
-    for node in range(meta[0]):
-        _row_set(rows, nn_i, node)
+    rows_sync(rows, nn_i, meta, 0, -1)
 
 
 @njit(**JIT_INNER)
@@ -707,12 +694,21 @@ def rows_sync(rows, nn_i, meta, n_before, leaf):
     """Bring `rows` up to date after `nn_insert` added a point to node `leaf` (what
     `rows_leaf` found), `n_before` the index's node count before (``meta[0]``): the
     leaf's row (its count), and when the leaf split, its row and its two new leaves'
-    (rows ``nn_i`` has just written)."""
-    _row_set(rows, nn_i, leaf)
-    if meta[0] != n_before:
-        left = nn_i[leaf, NN_LEFT]
-        _row_set(rows, nn_i, left)
-        _row_set(rows, nn_i, nn_i[leaf, NN_RIGHT])
+    (rows ``nn_i`` has just written; the left one's index, then the next). `leaf` < 0:
+    every node's row (`rows_build`). One body for both, so that a caller compiles one
+    function: each row from ``nn_i``'s."""
+    lo, hi = (0, meta[0]) if leaf < 0 else (leaf, leaf + 1)
+    own = hi - lo
+    extra = 2 if leaf >= 0 and meta[0] != n_before else 0
+    for k in range(own + extra):
+        node = lo + k if k < own else nn_i[leaf, NN_LEFT] + (k - own)
+        ax = nn_i[node, NN_AX]
+        if ax >= 0:
+            rows[node, 0] = nn_i[node, NN_SPLIT]
+            rows[node, 1] = (nn_i[node, NN_LEFT] << 2) | ax
+        else:
+            rows[node, 0] = 0
+            rows[node, 1] = (((nn_i[node, NN_LEAF] << 8) | nn_i[node, NN_COUNT]) << 2) | ROWS_LEAF
 
 
 @njit(**JIT_INNER)

@@ -96,7 +96,6 @@ from .._kernels.nn import (
     nn_rows,
     nn_within,
     prefetch,
-    rows_build,
     rows_leaf,
     rows_sync,
     within_2d_rows,
@@ -497,7 +496,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         rows_ok = False
         if use_rows and tree.nn_meta[2] == 0 and rows.shape[0] >= tree.nn_i.shape[0]:
             if ctl[0] != tree.nn_meta[3]:
-                rows_build(rows, tree.nn_i, tree.nn_meta)
+                rows_sync(rows, tree.nn_i, tree.nn_meta, 0, -1)  # `nn.rows_build`'s
                 ctl[0] = tree.nn_meta[3]
             rows_ok = True
         # On a flat grid with the k-d radius rule, the near set of the target is found first:
