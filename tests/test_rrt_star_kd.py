@@ -495,8 +495,11 @@ def test_cost_threshold_on_the_command_line(capsys):
 
 
 def test_time_budget_stops_rrt_star(demo):
-    r = ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=0, max_time=0.05)
-    assert r.success  # the demo is solved well within 0.05 s; then it improves
+    # the demo is solved in a few milliseconds, then improved until the budget ends the
+    # run (0.3 s: room for a machine so loaded that the call gets a tenth of a core; the
+    # budget now counts the entry's set-up too)
+    r = ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=0, max_time=0.3)
+    assert r.success
     assert r.iterations < 10**6
 
 
