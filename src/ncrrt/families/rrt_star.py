@@ -39,9 +39,11 @@ aims with it). By default the run does not stop at its first solution: only a bu
 solution's. The clock is looked at every iteration (not every 256, as the other
 families do): an RRT* iteration can take long enough that 256 of them would overrun a
 short ``max_time``. The time budget, and the trace's times, count from the start of the
-family's entry (the call `PlanResult.time_s` times), not from the loop's: the set-up
-before the loop (the records, the scratch and their first pages: about a millisecond
-with the 10**6-node capacity a time budget gets) is inside the budget. Rewiring re-links
+run's set-up in the family's entry (within the call `PlanResult.time_s` times), not from
+the loop's: the set-up before the loop (the records, the scratch and their first pages:
+about a millisecond with the 10**6-node capacity a time budget gets) is inside the
+budget; compiling or loading the variant's moves (a first call the warm-up did not
+cover) is not. Rewiring re-links
 nodes to later ones, so unlike the other families ``parents[i] < i`` does not hold; the
 parent links still form one tree.
 
@@ -761,7 +763,7 @@ def _loop_move(kind: int, run_type):
         start, iteration, cost) and m to ``ip[S_NT]``. The arrays are the scratch
         `entry` made (`_arrays`); each insertion is the move at ``ip[S_INSERT]``."""
         run = deref(rh, run_type)
-        # the clock as `entry` read it when the call began (0: no clock): the time
+        # the clock as `entry` read it when the run's set-up began (0: no clock): the time
         # budget and the trace's times count from there, so the set-up before this loop
         # (the records, the scratch, their first pages) is inside the budget
         t0 = run.ip[S_T0] if run.ip[L_CLOCK] != 0 else np.int64(0)
@@ -881,7 +883,7 @@ def _loop_move(kind: int, run_type):
 S_BASE = max(P.rewire, P.near) + 1  # after the family's int parameters
 S_NT = S_BASE + 1
 S_INSERT = S_BASE + 2
-S_T0 = S_BASE + 3  # the clock (CLOCK_MONOTONIC, ns) when `entry` was called
+S_T0 = S_BASE + 3  # the clock (CLOCK_MONOTONIC, ns) when `entry` began the run's set-up
 N_IP = S_BASE + 4
 
 
@@ -975,7 +977,6 @@ def entry(*args):
     (`insert_any`), the defaults (`insert`); so a run compiles only its own loop (a grid
     run with the defaults: no car code, no k-nearest query, no scan)."""
     ip = args[15]
-    t_call = time.clock_gettime_ns(int(ip[L_CLOCK_ID])) if ip[L_CLOCK] != 0 else 0
     car = args[0] in CAR_KINDS
     if car:
         kind = CAR
@@ -990,6 +991,9 @@ def entry(*args):
     if fn is None:
         fn = (_loop_move(kind, RUN_T), _insert_move(kind, RUN_T, flat, two))
         _LOOP_MOVES[key] = fn
+    # the budget's start: after the moves are compiled or loaded (a first call of a
+    # variant the warm-up did not make), before the set-up of the run
+    t_call = time.clock_gettime_ns(int(ip[L_CLOCK_ID])) if ip[L_CLOCK] != 0 else 0
     cap = args[17].shape[0]
     block = np.empty(_scratch_words(cap) + 8, dtype=np.int64)
     base = block.ctypes.data
