@@ -495,6 +495,30 @@ def test_cost_threshold_on_the_command_line(capsys):
 
 
 def test_time_budget_stops_rrt_star(demo):
-    r = ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=0, max_time=0.05)
-    assert r.success  # the demo is solved well within 0.05 s; then it improves
+    # the demo is solved in a few milliseconds, then improved until the budget ends the
+    # run (0.3 s: room for a machine so loaded that the call gets a tenth of a core; the
+    # budget now counts the entry's set-up too)
+    r = ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=0, max_time=0.3)
+    assert r.success
     assert r.iterations < 10**6
+
+
+def test_time_budget_counts_from_the_entrys_start(demo, monkeypatch):
+    """max_time counts from the start of rrt-star's entry (what PlanResult.time_s times),
+    not from its loop's: set-up that outlasts the budget leaves the loop no iteration.
+    (The set-up is made to last 0.2 s with a 0.05 s budget: no timing is asserted.)"""
+    import importlib
+    import time
+
+    star = importlib.import_module("ncrrt.families.rrt_star")
+    ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=0, max_iterations=5)
+    slow = star._constants
+
+    def constants(args):
+        time.sleep(0.2)
+        return slow(args)
+
+    monkeypatch.setattr(star, "_constants", constants)
+    r = ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=0, max_time=0.05)
+    assert r.iterations == 0 and r.stop_reason == "time" and not r.success
+    assert len(r.nodes) == 1 and r.time_s >= 0.2

@@ -38,7 +38,12 @@ aims with it). By default the run does not stop at its first solution: only a bu
 ``cost_threshold=inf`` therefore stops at the first solution. Its path is the best
 solution's. The clock is looked at every iteration (not every 256, as the other
 families do): an RRT* iteration can take long enough that 256 of them would overrun a
-short ``max_time``; the time budget counts from the loop's own start. Rewiring re-links
+short ``max_time``. The time budget, and the trace's times, count from the start of the
+run's set-up in the family's entry (within the call `PlanResult.time_s` times), not from
+the loop's: the set-up before the loop (the records, the scratch and their first pages:
+about a millisecond with the 10**6-node capacity a time budget gets) is inside the
+budget; compiling or loading the variant's moves (a first call the warm-up did not
+cover) is not. Rewiring re-links
 nodes to later ones, so unlike the other families ``parents[i] < i`` does not hold; the
 parent links still form one tree.
 
@@ -69,6 +74,7 @@ from __future__ import annotations
 
 import math
 import sys
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -92,7 +98,6 @@ from .._kernels.nn import (
     nn_rows,
     nn_within,
     prefetch,
-    rows_build,
     rows_leaf,
     rows_sync,
     within_2d_rows,
@@ -102,8 +107,11 @@ from .._kernels.nn import (
 from .._kernels.records import ENTRY_ARGS
 from .._kernels.records import entry as run_entry
 from .._kernels.run import (
+    L_CLOCK,
+    L_CLOCK_ID,
     L_GOAL_FN,
     L_GOAL_KIND,
+    L_GOAL_SCAN,
     L_LOOP,
     L_MAX_TIME,
     L_STEP,
@@ -112,12 +120,19 @@ from .._kernels.run import (
     RUN_T,
     STOP_TIME,
     _now_ns,
-    budget_start,
     loop_end,
     next_target,
     tree_start,
 )
-from .._kernels.tree import GOAL_BALL, GOAL_BOX, GOAL_POINT, T_N, in_goal, nearest, tree_add
+from .._kernels.tree import (
+    GOAL_BALL,
+    GOAL_BOX,
+    GOAL_POINT,
+    T_N,
+    nearest,
+    scan_goal,
+    tree_add,
+)
 from .._kernels.world import (
     LK_NEAREST,
     LK_NN_INSERT,
@@ -483,7 +498,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         rows_ok = False
         if use_rows and tree.nn_meta[2] == 0 and rows.shape[0] >= tree.nn_i.shape[0]:
             if ctl[0] != tree.nn_meta[3]:
-                rows_build(rows, tree.nn_i, tree.nn_meta)
+                rows_sync(rows, tree.nn_i, tree.nn_meta, 0, -1)  # `nn.rows_build`'s
                 ctl[0] = tree.nn_meta[3]
             rows_ok = True
         # On a flat grid with the k-d radius rule, the near set of the target is found first:
@@ -742,14 +757,18 @@ def _loop_move(kind: int, run_type):
 
     @stable_cfunc(LOOP_SIG, f"rrt_star_loop|{kind}|{run_type}", CFUNC_MOVE)
     def loop_move(rh):
-        """Start the time budget (`budget_start`: the loop's set-up counts), then grow
+        """Set the deadline (from the call's start, ``ip[S_T0]``), then grow
         ``run.tree`` by RRT* until a budget (or the cost threshold) ends the run; report
         in ``run.out``, write the best-cost trace to ``trace[:m]`` = (seconds since the
         start, iteration, cost) and m to ``ip[S_NT]``. The arrays are the scratch
         `entry` made (`_arrays`); each insertion is the move at ``ip[S_INSERT]``."""
         run = deref(rh, run_type)
-        budget_start(run)
-        t0 = _now_ns(run)
+        # the clock as `entry` read it when the run's set-up began (0: no clock): the time
+        # budget and the trace's times count from there, so the set-up before this loop
+        # (the records, the scratch, their first pages) is inside the budget
+        t0 = run.ip[S_T0] if run.ip[L_CLOCK] != 0 else np.int64(0)
+        if run.fp[L_MAX_TIME] > 0.0:  # `budget_start`, from the call's start
+            run.ts[2] = t0 + np.int64(run.fp[L_MAX_TIME] * 1e9)
         rec, rf, stack, _, _, _, cand_c, goals, trace, sol, _, _, _ = _arrays(run)
         timed = run.fp[L_MAX_TIME] > 0.0
         world = run.world
@@ -785,11 +804,27 @@ def _loop_move(kind: int, run_type):
         lo = 0
         hi = n
         phase = 2  # 0: the target inserted, 1: the goal step's, 2: neither (the start)
+        # the goal test (`tree.in_goal`'s): a point or a ball here; a box or a predicate
+        # by the goal scan (`tree.scan_goal`, which the frame's goal step compiles for
+        # every family), from node lo on, its finds below hi kept
+        near_goal = (gkind == GOAL_POINT) | (gkind == GOAL_BALL)
+        lim = run.region[0] if gkind == GOAL_BALL else 0.0
+        scan = run.ip[L_GOAL_SCAN]
         while True:
-            for v in range(lo, hi):
-                if in_goal(world, goal, run.region, gkind, gfn, tree.nodes[v]):
+            if near_goal:
+                for v in range(lo, hi):
+                    if pdist2(tree.period, tree.nodes[v], goal) <= lim:
+                        goals[n_goals] = v
+                        n_goals += 1
+            else:
+                v = lo
+                while v < hi:
+                    v = scan_goal(world, tree, v, goal, run.region, gfn, scan)
+                    if v < 0 or v >= hi:
+                        break
                     goals[n_goals] = v
                     n_goals += 1
+                    v += 1
             if phase == 0 and 0.0 < tree.fmeta[0] <= step * step:
                 phase = 1
             else:
@@ -848,7 +883,8 @@ def _loop_move(kind: int, run_type):
 S_BASE = max(P.rewire, P.near) + 1  # after the family's int parameters
 S_NT = S_BASE + 1
 S_INSERT = S_BASE + 2
-N_IP = S_BASE + 3
+S_T0 = S_BASE + 3  # the clock (CLOCK_MONOTONIC, ns) when `entry` began the run's set-up
+N_IP = S_BASE + 4
 
 
 def _scratch_words(cap: int) -> int:
@@ -940,8 +976,8 @@ def entry(*args):
     worlds (curve costs, `car_insert`), a near rule other than the defaults
     (`insert_any`), the defaults (`insert`); so a run compiles only its own loop (a grid
     run with the defaults: no car code, no k-nearest query, no scan)."""
-    car = args[0] in CAR_KINDS
     ip = args[15]
+    car = args[0] in CAR_KINDS
     if car:
         kind = CAR
     elif ip[P.rewire] != 0 or ip[P.near] != 0:
@@ -955,6 +991,9 @@ def entry(*args):
     if fn is None:
         fn = (_loop_move(kind, RUN_T), _insert_move(kind, RUN_T, flat, two))
         _LOOP_MOVES[key] = fn
+    # the budget's start: after the moves are compiled or loaded (a first call of a
+    # variant the warm-up did not make), before the set-up of the run
+    t_call = time.clock_gettime_ns(int(ip[L_CLOCK_ID])) if ip[L_CLOCK] != 0 else 0
     cap = args[17].shape[0]
     block = np.empty(_scratch_words(cap) + 8, dtype=np.int64)
     base = block.ctypes.data
@@ -965,6 +1004,7 @@ def entry(*args):
     ip2[S_BASE] = base
     ip2[S_NT] = 0
     ip2[S_INSERT] = fn[1].address
+    ip2[S_T0] = t_call
     at = (base - block.ctypes.data) // 8 + 10 * cap  # the trace, then sol and consts
     floats = block[at:].view(np.float64)
     gamma, k_rrt, slack = _constants(args)
