@@ -68,6 +68,34 @@ def test_a_map_field_reassigned_after_a_plan_is_planned_anew():
     assert not r.success and np.all(r.nodes[:, 0] < 18.0)
 
 
+def test_what_other_modules_keep_per_map_goes_with_a_reassigned_field():
+    """The suggested step, the bridge cells and the reference lengths are worked out
+    from a map's cell size and origin and kept beside it: a reassigned field drops them
+    (`protocol.forget_on_change`), so each answers for the map as it is now."""
+    from ncrrt import defaults, gridsearch
+    from ncrrt.samplers import bridge_map
+
+    m = _open_map()
+    s, g = (3.5, 3.5), (35.5, 35.5)
+    step, cells = defaults.grid_step(m), bridge_map.bridge_cells(m, 3.0)
+    ref = gridsearch.reference_length(m, s, g)
+    m.cell_size = 2.0  # the same cells, twice as large
+    fresh = ncrrt.GridMap(m.blocked, cell_size=2.0)
+    assert defaults.grid_step(m) == defaults.grid_step(fresh) != step
+    got = bridge_map.bridge_cells(m, 3.0)
+    assert np.array_equal(got, bridge_map.bridge_cells(fresh, 3.0))
+    assert not np.array_equal(got, cells)  # a reach of 1.5 cells now, not 3
+    m.origin = (100.0, 100.0)
+    s2, g2 = (103.5, 103.5), (135.5, 135.5)  # world units now; the old query is off the map
+    assert gridsearch.reference_length(m, s, g) is None
+    assert gridsearch.reference_length(m, s2, g2) == pytest.approx(
+        gridsearch.reference_length(
+            ncrrt.GridMap(m.blocked, cell_size=2.0, origin=(100.0, 100.0)), s2, g2
+        )
+    )
+    assert ref is not None
+
+
 def test_a_bad_field_is_refused_and_the_map_stays_as_it_was():
     m = _open_map()
     ncrrt.plan(m, (5.5, 5.5), (30.5, 30.5), **KW)

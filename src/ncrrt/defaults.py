@@ -66,6 +66,8 @@ import weakref
 from collections.abc import Callable
 from typing import Any
 
+from .protocol import forget_on_change
+
 #: Seconds of planning the default may take when no budget is given.
 DEFAULT_MAX_TIME = 1.0
 #: The sampling planner of the default on grid maps, and its iterations before the
@@ -81,6 +83,7 @@ BOX_PLANNER = "rrt-connect"
 NAMED_BUDGETS = ("max_iterations", "max_checks")
 
 _STEPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+forget_on_change(_STEPS)  # a map changed in place
 
 
 def grid_step(grid_map: Any) -> float:

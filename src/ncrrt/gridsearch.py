@@ -57,6 +57,7 @@ from ._kernels.callee import clock_address
 from .codes import C_CELLS_CHECKED, COUNT_NAMES, N_COUNTS
 from .errors import InputError
 from .maps import GridMap
+from .protocol import forget_on_change
 from .result import PlanResult
 
 REASON_FOUND = "path found"
@@ -157,6 +158,7 @@ def reference_length(
 
 
 _REFERENCES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+forget_on_change(_LABELS, _REFERENCES)  # a map changed in place
 
 
 def octile_path(

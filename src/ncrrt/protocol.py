@@ -11,6 +11,7 @@ and numbers the world record is built from, named.
 
 from __future__ import annotations
 
+import contextlib
 from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
@@ -115,6 +116,19 @@ def on_space_changed(forget: Any) -> Any:
     space (``core``: the checked queries, packed schedules and kept calls) drops it."""
     _ON_CHANGE.append(forget)
     return forget
+
+
+def forget_on_change(*kept: Any) -> None:
+    """Register the dictionaries `kept` (keyed by space, usually weak-keyed) to lose
+    their entry for a space when it changes (`space_changed`): what a module worked out
+    from a map and keeps beside it."""
+
+    def forget(space: Any) -> None:
+        for table in kept:
+            with contextlib.suppress(TypeError):  # not weakly referable: never kept
+                table.pop(space, None)
+
+    on_space_changed(forget)
 
 
 def space_changed(space: Any) -> None:

@@ -27,6 +27,7 @@ from .._jit import njit
 from .._kernels.world import sampler_args, uniform_in_cells
 from ..codes import C_SPECIAL_ACCEPTED, C_SPECIAL_MISSED, C_SPECIAL_TRIED, FALLBACK, WORLD_GRID
 from ..params import Param, param_slots
+from ..protocol import forget_on_change
 from .base import Sampler
 from .bridge import BRIDGE_ATTEMPTS, BRIDGE_SIGMA
 from .bridge import kernel as bridge_test
@@ -44,6 +45,7 @@ BRIDGE_REACH = Param(
 BRIDGE, MISS = 0, 1
 
 _CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+forget_on_change(_CACHE)  # a map changed in place: its bridge cells go
 
 
 def offsets(reach_cells: float) -> np.ndarray:
