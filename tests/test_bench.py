@@ -393,3 +393,22 @@ def test_scenarios_command_and_plan_on_a_scenario(tmp_path, capsys):
     d = json.loads(capsys.readouterr().out)
     assert d["start"] == [60.0, 40.0] and d["goal"] == [440.0, 40.0]
     assert main(["plan", "x.png", "--scenario", "scenario2"]) == 2
+
+
+def test_stopping_the_pool_joins_its_manager_thread():
+    """`bench._stop` (Ctrl-C, SIGTERM, a worker lost) ends the workers and waits for the
+    pool's manager thread: left running, it can close its wake-up pipe while the
+    interpreter's exit hook writes to it, and a "Bad file descriptor" traceback follows
+    the one line the user gets (seen in CI)."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    from ncrrt.bench import _stop
+
+    ex = ProcessPoolExecutor(1, mp_context=mp.get_context("spawn"))
+    ex.submit(time.sleep, 30)  # a chunk in flight
+    manager, workers = ex._executor_manager_thread, list(ex._processes.values())
+    assert manager is not None and manager.is_alive() and workers
+    _stop(ex)
+    assert not manager.is_alive()
+    assert not any(w.is_alive() for w in workers)  # the chunk was ended, not waited for

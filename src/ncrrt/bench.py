@@ -794,11 +794,12 @@ def _stop(ex) -> None:
             proc.terminate()
     for proc in procs:
         proc.join(5)
-    ex.shutdown(wait=False, cancel_futures=True)
-    # let the pool's manager thread finish closing its wake-up pipe now: left running, it
-    # can close that pipe just as the interpreter's exit hook writes to it, and Python then
-    # prints an "Exception ignored ... Bad file descriptor" traceback after our one line
+    # the pool's manager thread (taken before shutdown, which drops the reference) is let
+    # finish closing its wake-up pipe now: left running, it can close that pipe just as
+    # the interpreter's exit hook writes to it, and Python then prints an "Exception
+    # ignored ... Bad file descriptor" traceback after our one line
     manager = getattr(ex, "_executor_manager_thread", None)
+    ex.shutdown(wait=False, cancel_futures=True)
     if manager is not None:
         manager.join(5)
 
