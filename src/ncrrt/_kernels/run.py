@@ -45,6 +45,7 @@ from .tree import (
     TREE_T,
     extend_to_goal,
     goal_region_check,
+    goal_step_test,
     scan_goal,
     tree_resume,
     tree_root,
@@ -389,9 +390,7 @@ def reach_goal_check(run, tree):
 @njit(**JIT_MOVE_WORK)
 def _reach_goal_check(run, tree):
     if run.ip[L_GOAL_KIND] == GOAL_POINT:  # `goal_region_check` of a point goal
-        if tree.fmeta[0] == 0.0:
-            return tree.meta[T_BEST], False
-        return -1, tree.fmeta[0] <= run.fp[L_STEP] * run.fp[L_STEP]
+        return goal_step_test(tree, run.fp[L_STEP])
     link = run.world.link  # a goal region: in the cold move
     r = _call_cold(link[LK_COLD], (link[LK_RUN], CO_GOAL_CHECK, _which(run, tree), 0))
     return r // 2 - 1, (r & 1) == 1

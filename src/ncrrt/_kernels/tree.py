@@ -244,6 +244,14 @@ def goal_region_check(world, tree, goal, region, kind, fn, scan, step):
         if i >= 0:
             tree.meta[T_CHECKED] = i + 1
             return i, False
+    return goal_step_test(tree, step)
+
+
+@njit(**JIT_RECORD)
+def goal_step_test(tree, step):
+    """`goal_step`'s test without its EXTEND, for a loop that makes that EXTEND itself:
+    (the node on the goal point, False) when one is; (-1, True) when the node nearest
+    the goal (``tree.meta[T_BEST]``) is within `step`; else (-1, False)."""
     if tree.fmeta[0] == 0.0:
         return tree.meta[T_BEST], False
     return -1, tree.fmeta[0] <= step * step

@@ -194,7 +194,7 @@ class _CompiledEntry:
             got = self._compile(wrapped, car, cold)
             self._by_key[key] = got
         entry, addrs = got
-        args[_IP][L_LOOP : L_LOOP + 1 + N_MOVES] = addrs
+        ip[L_LOOP : L_LOOP + 1 + N_MOVES] = addrs
         return entry(*args)
 
     def _compile(self, wrapped: bool, car: bool = False, cold: bool = False):
