@@ -89,7 +89,7 @@ class RunControl:
     """
 
     def __init__(self) -> None:
-        self.flags = np.zeros(_N_FLAGS, dtype=np.int64)
+        self.flags = np.zeros(N_FLAGS, dtype=np.int64)
 
     def stop(self) -> None:
         self.flags[F_STOP] = 1
@@ -135,7 +135,7 @@ def _flags_counts() -> tuple[np.ndarray, np.ndarray]:
     """A run's flags and counters, zeroed: views of one buffer (`_result` reads both at
     once)."""
     fc = np.zeros(_N_FC, dtype=np.int64)
-    return fc[:_N_FLAGS], fc[_N_FLAGS:]
+    return fc[:N_FLAGS], fc[N_FLAGS:]
 
 
 class _Prepared:
@@ -526,7 +526,7 @@ class _Ready:
     what the run writes and calls the entry; the result is built as any other
     (`_result`)."""
 
-    __slots__ = ("b", "head", "ip", "pl", "query", "ref", "shape", "tail", "two")
+    __slots__ = ("b", "head", "ip", "pl", "query", "ref", "shape", "tail")
 
     def __init__(self, ref, sp: Space, b: _Bound, query: _Query, run: RunArgs) -> None:
         self.ref = ref
@@ -537,22 +537,15 @@ class _Ready:
         self.tail = run[_I_TRACE:_N_ARGS]  # the (empty) trace, scratch rows, the region
         self.ip = b.prep.ip  # copied per call: the entry writes its addresses into it
         self.shape = run.nodes.shape  # (capacity, dimension)
-        self.two = None if b.two else run[_I_NODES2 : _I_NODES2 + 2]  # the shared stand-ins
 
     def plan(self, sp: Space, seed: Any) -> PlanResult:
         """The run for `seed` on `sp` (the kept space, ``self.ref()``): what `pack_run`
-        allocates (`_trees`, `_flags_counts`, the random state, a copy of ``ip``),
-        written out here, then the timed call (`_timed`; the entry was warmed by the
-        first call) and `_result`."""
+        allocates (`_trees`, `_flags_counts`, the random state, a copy of ``ip``), then
+        the timed call (`_timed`; the entry was warmed by the first call) and `_result`."""
         if type(seed) is not int or seed < 0:
             seed = resolve_seed(seed)
-        fc = np.zeros(_N_FC, dtype=np.int64)
-        shape = self.shape
-        nodes, parents = np.empty(shape), np.empty(shape[0], dtype=np.int64)
-        two = self.two
-        if two is None:
-            two = (np.empty(shape), np.empty(shape[0], dtype=np.int64))
-        flags = fc[:_N_FLAGS]
+        b = self.b
+        flags, counts = _flags_counts()
         errors: list[BaseException] = []
         run = _new_run(
             RunArgs,
@@ -560,17 +553,14 @@ class _Ready:
                 *self.head,
                 self.ip.copy(),
                 rng_state(seed),
-                nodes,
-                parents,
-                *two,
-                fc[_N_FLAGS:],
+                *_trees(*self.shape, b.two),
+                counts,
                 flags,
                 *self.tail,
                 _NO_KEEP,
                 errors,
             ),
         )
-        b = self.b
         res, elapsed = _timed(b, run[:_N_ARGS], flags, errors)
         return _result(sp, b, self.query, seed, run, res, elapsed, False, False)
 
@@ -583,8 +573,8 @@ def _keep_ready(key: tuple, space: Any, sp: Space, b: _Bound, query: _Query, run
     """Keep a call that `_Ready` can repeat (dropped with its space)."""
     if space is not sp:  # a map given as an array or a path: packed anew each time
         return
-    if 0.0 in key[2] or 0.0 in key[3]:  # -0.0 == 0.0 in the key: the start and goal as
-        return  # given (a -0.0 root) are kept only where no coordinate is zero
+    # (a start or goal with a zero coordinate never gets here: its query is not kept,
+    # `_point_key`, as -0.0 == 0.0 in a key)
     try:
         ref = weakref.ref(sp, lambda _, key=key: _READY.pop(key, None))
     except TypeError:  # a space without weak references: not kept
@@ -713,7 +703,6 @@ class RunArgs(NamedTuple):
 _ARG_NAMES = RunArgs._fields[:-2]
 _N_ARGS = len(_ARG_NAMES)
 _I_IP, _I_TRACE = _ARG_NAMES.index("ip"), _ARG_NAMES.index("trace_t")
-_I_NODES2 = _ARG_NAMES.index("nodes2")
 _TREES = ("nodes", "parents", "nodes2", "parents2")
 _TRACE = ("trace_t", "trace_k", "trace_c")
 _new_run = tuple.__new__
@@ -803,7 +792,6 @@ def pack_run(
 
 
 _N_FC = N_FLAGS + codes.N_COUNTS  # a run's flags and counters, one buffer (`_flags_counts`)
-_N_FLAGS = N_FLAGS  # a run's flags (RunControl's): F_ABORT or F_BAD_OUTCOME, F_STOP, F_PROGRESS
 
 
 def _call(b: _Bound, run: RunArgs) -> tuple[tuple, float]:
@@ -864,7 +852,7 @@ def _result(
     fc = run.flags.base
     if fc is not None and fc is run.counts.base:  # one buffer (`pack_run`): one read
         fc = fc.tolist()
-        flag, counts = fc[0], fc[_N_FLAGS:]
+        flag, counts = fc[0], fc[N_FLAGS:]
     else:
         flag, counts = run.flags[0], run.counts.tolist()
     if status < 0:
