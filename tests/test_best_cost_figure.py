@@ -2,6 +2,7 @@
 ``progress`` table read back per run, the median and its 95% interval, the figure."""
 
 import math
+import sqlite3
 
 import numpy as np
 
@@ -40,13 +41,11 @@ def test_best_cost_band_is_the_median_and_its_order_statistics():
 
 
 def test_a_small_anytime_bench_gets_its_best_cost_figure(tmp_path):
+    # an iteration budget, so that every run finds its path whatever the machine's load
+    # (at 2000 iterations all three trials of both planners do on scenario2); the time
+    # budget's own tests are tests/test_max_time*.py and benchmarks/bench_max_time.py
     db = tmp_path / "a.db"
-    budget = [
-        "rrt-star.max_time=0.05",
-        "rrt-star.max_iterations=1000000",
-        "informed-rrt-star.max_time=0.05",
-        "informed-rrt-star.max_iterations=1000000",
-    ]
+    budget = ["rrt-star.max_iterations=2000", "informed-rrt-star.max_iterations=2000"]
     bench(
         db,
         scenarios=["scenario2"],
@@ -58,12 +57,19 @@ def test_a_small_anytime_bench_gets_its_best_cost_figure(tmp_path):
     )
     curves = progress_curves(db, "bench")
     assert set(curves) == {("scenario2", "rrt-star"), ("scenario2", "informed-rrt-star")}
-    for traces in curves.values():
+    times = dict(
+        ((p, t), s)
+        for p, t, s in sqlite3.connect(db).execute(
+            "SELECT plannerConfigs.name, trial, time FROM runs JOIN plannerConfigs "
+            "ON runs.plannerid = plannerConfigs.id"
+        )
+    )
+    for (_, planner), traces in curves.items():
         assert len(traces) == 3
-        for tr in traces:
-            if len(tr):  # improvements only: time rises, cost falls
-                assert (np.diff(tr[:, 0]) >= 0).all() and (np.diff(tr[:, 1]) < 0).all()
-                assert tr[-1, 0] <= 0.05 * 1.5
+        for trial, tr in enumerate(traces):
+            assert len(tr)  # improvements only: time rises, cost falls, within the run
+            assert (np.diff(tr[:, 0]) >= 0).all() and (np.diff(tr[:, 1]) < 0).all()
+            assert tr[0, 0] >= 0 and tr[-1, 0] <= times[planner, trial]
     (fig,) = best_cost_figures(db, "bench")
     assert fig.file == "fig_best_cost_scenario2.png"
     out = write_report(db, tmp_path / "rep")

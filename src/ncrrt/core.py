@@ -18,7 +18,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import codes, limits
+from . import _scratch, codes, limits
 from ._kernels.callee import clock_address
 from ._kernels.goal_scan import scan_address
 from ._kernels.kinds import entry_address
@@ -124,11 +124,11 @@ def _dummies(d: int) -> tuple:
 def _trees(cap: int, d: int, two: bool) -> tuple:
     """A run's trees of `cap` nodes, to be written: (nodes, parents, nodes2, parents2),
     the second tree the shared stand-in (`_dummies`) for a one-tree family."""
-    nodes = np.empty((cap, d))
-    parents = np.empty(cap, dtype=np.int64)
+    nodes = _scratch.empty((cap, d))
+    parents = _scratch.empty(cap, np.int64)
     if not two:
         return nodes, parents, *_dummies(d)[:2]
-    return nodes, parents, np.empty((cap, d)), np.empty(cap, dtype=np.int64)
+    return nodes, parents, _scratch.empty((cap, d)), _scratch.empty(cap, np.int64)
 
 
 def _flags_counts() -> tuple[np.ndarray, np.ndarray]:
@@ -748,9 +748,9 @@ def pack_run(
         parents[:n0] = resume.parents
     if record_targets:
         kmax = int(b.p["max_iterations"])
-        trace_t = np.zeros((kmax, d))
-        trace_k = np.zeros((kmax, 2), dtype=np.int64)
-        trace_c = np.zeros((kmax, 2), dtype=np.int64)
+        trace_t = _scratch.zeros((kmax, d))
+        trace_k = _scratch.zeros((kmax, 2), np.int64)
+        trace_c = _scratch.zeros((kmax, 2), np.int64)
         ip[L_RECORD] = 1
     sched_i, sdata = prep.data_for(sp)
     rng = rng_state(seed) if resume is None else resume.rng_state.copy()

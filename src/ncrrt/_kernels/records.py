@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _scratch
 from .nn import NN_AX, NN_BUCKET, NN_COUNT, NN_LEAF, nn_sizes
 from .run import N_OUT, O_PATH, RUN_FIELDS, RUN_WORDS, entry_kernel
 from .world import AHEAD_COLS, N_LINK, POOL, X_LEN
@@ -155,8 +156,8 @@ def entry(*args):
             _LAYOUTS.clear()
         lay = _LAYOUTS[key] = layout(*key)
     words = lay.words.copy()
-    blk = np.empty(lay.blk_words, dtype=np.int64)
-    path = np.empty((lay.path_rows, d))
+    blk = _scratch.empty(lay.blk_words, np.int64)  # no huge pages: `ncrrt._scratch`
+    path = _scratch.empty((lay.path_rows, d))
     length, shift, n, n2 = entry_kernel(words, blk, lay.rel, lay.fills, path, *args)
     out = blk[shift + lay.out_at : shift + lay.out_at + N_OUT]
     return out, path[: out[O_PATH]].copy(), length, n, n2

@@ -82,6 +82,7 @@ import numpy as np
 from numba import types
 from numba.extending import intrinsic
 
+from .. import _scratch
 from .._config import (
     CFUNC_MOVE,
     JIT,
@@ -995,7 +996,7 @@ def entry(*args):
     # variant the warm-up did not make), before the set-up of the run
     t_call = time.clock_gettime_ns(int(ip[L_CLOCK_ID])) if ip[L_CLOCK] != 0 else 0
     cap = args[17].shape[0]
-    block = np.empty(_scratch_words(cap) + 8, dtype=np.int64)
+    block = _scratch.empty(_scratch_words(cap) + 8, np.int64)  # no huge pages
     base = block.ctypes.data
     base += (-base) % 64  # rec's rows two to a cache line
     ip2 = np.empty(N_IP, dtype=np.int64)
