@@ -16,29 +16,34 @@ as before."""
 
 from __future__ import annotations
 
+import math
 import mmap
 
 import numpy as np
 
 #: numpy's threshold for huge pages (``alloc.c``): arrays of at least 4 MiB
 HUGE = 1 << 22
+#: 8-byte elements below `HUGE`: a caller that knows its arrays are smaller (`SMALL`
+#: elements of float64 or int64) calls `np.empty` itself, half a microsecond less a call
+SMALL = HUGE // 8
+_SMALL = {np.float64: SMALL, np.int64: SMALL}
 
 
 def empty(shape: int | tuple[int, ...], dtype: type = np.float64) -> np.ndarray:
     """An array of `shape` and `dtype` to be written before it is read (zeroed when it
     is large: anonymous memory), on ordinary pages."""
-    dt = np.dtype(dtype)
-    n = int(np.prod(shape, dtype=np.int64))
-    size = n * dt.itemsize
+    n = shape if type(shape) is int else math.prod(shape)  # not np.prod: 1-3 us a call
+    if n < _SMALL.get(dtype, 0):  # the common case: under a microsecond in all
+        return np.empty(shape, dtype=dtype)
+    size = n * np.dtype(dtype).itemsize
     if size < HUGE:
-        return np.empty(shape, dtype=dt)
-    buf = mmap.mmap(-1, size)
-    return np.frombuffer(buf, dtype=dt, count=n).reshape(shape)
+        return np.empty(shape, dtype=dtype)
+    return np.frombuffer(mmap.mmap(-1, size), dtype=dtype, count=n).reshape(shape)
 
 
 def zeros(shape: int | tuple[int, ...], dtype: type = np.float64) -> np.ndarray:
     """`empty`, zeroed: a large one is zero as anonymous memory is."""
-    dt = np.dtype(dtype)
-    if int(np.prod(shape, dtype=np.int64)) * dt.itemsize < HUGE:
-        return np.zeros(shape, dtype=dt)
-    return empty(shape, dt)
+    n = shape if type(shape) is int else math.prod(shape)
+    if n * np.dtype(dtype).itemsize < HUGE:
+        return np.zeros(shape, dtype=dtype)
+    return empty(shape, dtype)

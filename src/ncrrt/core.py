@@ -124,11 +124,12 @@ def _dummies(d: int) -> tuple:
 def _trees(cap: int, d: int, two: bool) -> tuple:
     """A run's trees of `cap` nodes, to be written: (nodes, parents, nodes2, parents2),
     the second tree the shared stand-in (`_dummies`) for a one-tree family."""
-    nodes = _scratch.empty((cap, d))
-    parents = _scratch.empty(cap, np.int64)
+    new = np.empty if cap * d < _scratch.SMALL else _scratch.empty  # no huge pages
+    nodes = new((cap, d))
+    parents = new(cap, np.int64)
     if not two:
         return nodes, parents, *_dummies(d)[:2]
-    return nodes, parents, _scratch.empty((cap, d)), _scratch.empty(cap, np.int64)
+    return nodes, parents, new((cap, d)), new(cap, np.int64)
 
 
 def _flags_counts() -> tuple[np.ndarray, np.ndarray]:

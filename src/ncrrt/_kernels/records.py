@@ -156,8 +156,9 @@ def entry(*args):
             _LAYOUTS.clear()
         lay = _LAYOUTS[key] = layout(*key)
     words = lay.words.copy()
-    blk = _scratch.empty(lay.blk_words, np.int64)  # no huge pages: `ncrrt._scratch`
-    path = _scratch.empty((lay.path_rows, d))
+    new = np.empty if lay.blk_words < _scratch.SMALL else _scratch.empty  # no huge pages
+    blk = new(lay.blk_words, np.int64)
+    path = new((lay.path_rows, d))  # smaller than the block
     length, shift, n, n2 = entry_kernel(words, blk, lay.rel, lay.fills, path, *args)
     out = blk[shift + lay.out_at : shift + lay.out_at + N_OUT]
     return out, path[: out[O_PATH]].copy(), length, n, n2
