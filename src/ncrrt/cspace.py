@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -37,6 +38,7 @@ from .errors import InputError
 from .formats import load_map
 from .goals import Disc as GoalDisc
 from .maps import GridMap, _only
+from .protocol import on_space_changed, space_changed
 
 TWO_PI = 2.0 * math.pi
 FIELD_WINDOW = 16  # cells searched around each cell for the grid clearance field
@@ -89,6 +91,16 @@ def _polygon(p: Any, what: str) -> np.ndarray:
     return a
 
 
+#: the C-spaces built on each grid map, made anew when it changes (`_CSpace._grid_changed`)
+_ON_GRID: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+@on_space_changed
+def _rebuild_on(space: Any) -> None:
+    for cs in list(_ON_GRID.get(space, ())):
+        cs._grid_changed()
+
+
 class _CSpace:
     """What ArmSpace and FootprintSpace share: bounds, periods, the packed world, checks."""
 
@@ -102,6 +114,53 @@ class _CSpace:
     min_clearance: float
     suggested: dict  # parameters a scenario suggests (its iteration budget, ...)
     fixed_world = True  # exact collision data fixed when built (`protocol.Space`)
+    _args: tuple  # what the constructor was given, checked: `_grid_changed` builds anew
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        """A built space's collision data is packed when it is built, so its fields are
+        fixed then: reassigning one (``arm.discs = ...``) would leave a stale world, and is
+        refused (build a new space). `suggested` stays free (a scenario's budget). Its
+        grid map may change (a `GridMap` field reassigned): the space is built anew on
+        it (`_grid_changed`)."""
+        if "_wf" in self.__dict__ and name[0] != "_" and name != "suggested":
+            kind = type(self).__name__
+            raise AttributeError(
+                f"{kind}.{name} is fixed when the space is built (its collision data is "
+                f"packed then): build a new {kind}"
+            )
+        object.__setattr__(self, name, value)
+
+    def _built(self, *args: Any) -> None:
+        """The constructor's last step: its checked arguments kept (`_grid_changed`),
+        the obstacles made immutable, then the world packed (`_pack`, by the caller)."""
+        object.__setattr__(self, "_args", args)
+        self.polygons = tuple(self.polygons)
+        self.discs = tuple(self.discs)
+        for a in self.polygons:
+            a.setflags(write=False)
+        if self.grid is not None:
+            _ON_GRID.setdefault(self.grid, weakref.WeakSet()).add(self)
+
+    def __setstate__(self, state: dict) -> None:
+        """Unpickled (a bench worker's copy): built on its grid map as the original."""
+        self.__dict__.update(state)
+        if self.grid is not None:
+            _ON_GRID.setdefault(self.grid, weakref.WeakSet()).add(self)
+
+    def _grid_changed(self) -> None:
+        """Its grid map changed in place: everything worked out from it (bounds, the
+        clearance field, the packed world) is made anew by the constructor on the same
+        arguments, and what plan() kept for this space is dropped."""
+        args, kw = self._args_of()
+        old = dict(self.__dict__)
+        self.__dict__.clear()
+        try:
+            type(self).__init__(self, *args, **kw)
+        except BaseException:
+            self.__dict__.update(old)
+            raise
+        self.suggested = old["suggested"]
+        space_changed(self)
 
     @property
     def dim(self) -> int:
@@ -371,6 +430,7 @@ class ArmSpace(_CSpace):
         if not 0 <= self.route_joint <= n:
             raise InputError(f"route_joint must be 0..{n}, got {route_joint}")
         self.kind, self.suggested = WORLD_ARM, {}
+        lengths.setflags(write=False)  # packed into the world: fixed as the rest
         self.links = lengths
         self.base = (bx, by)
         self.lo, self.hi, self.period = lo, hi, per
@@ -378,7 +438,16 @@ class ArmSpace(_CSpace):
         reach = float(lengths.sum())
         self.min_clearance = 1e-6 * reach if min_clearance is None else float(min_clearance)
         coeff = np.cumsum(lengths[::-1])[::-1]  # R_j: the reach beyond joint j
+        obst = (*self.polygons, *self.discs, *([self.grid] if self.grid is not None else []))
+        self._built(lengths, (bx, by), joints, obst, min_clearance, route_joint)
         self._pack(np.concatenate([lengths, coeff]), n, (bx, by))
+
+    def _args_of(self) -> tuple[tuple, dict]:
+        links, base, joints, obstacles, min_clearance, route_joint = self._args
+        return (links, base, joints, obstacles), {
+            "min_clearance": min_clearance,
+            "route_joint": route_joint,
+        }
 
     def __repr__(self) -> str:
         return (
@@ -439,7 +508,13 @@ class FootprintSpace(_CSpace):
         diag = math.hypot(*(g.hi - g.lo))
         self.min_clearance = 1e-6 * diag if min_clearance is None else float(min_clearance)
         self.radius = float(np.max(np.hypot(fp[:, 0], fp[:, 1])))
+        fp.setflags(write=False)
+        self._built(g, fp, min_clearance)
         self._pack(fp.ravel().copy(), len(fp), rfp=self.radius)
+
+    def _args_of(self) -> tuple[tuple, dict]:
+        g, fp, min_clearance = self._args
+        return (g, fp), {"min_clearance": min_clearance}
 
     def __repr__(self) -> str:
         return f"FootprintSpace({self.map!r}, footprint of {len(self.footprint)} vertices)"
