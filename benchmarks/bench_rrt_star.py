@@ -11,11 +11,14 @@ Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
    --quick, it is O(n) per iteration) and rrt-basic. So that every planner grows a tree
    that large, the goal is sealed in a blocked square (half-width 25 cells, a 3 x 3 free
    pocket around the goal): no run succeeds and each runs its whole budget; the rest of
-   the map is the scenario's. The figure at N nodes is the marginal cost of the
-   iterations that grow the tree from N/2 to N nodes: (t(K_N) - t(K_N/2)) / (K_N - K_N/2),
-   each t the least of `repeats` runs of the same seed (the first K_N/2 iterations of
-   the longer run are the shorter run; the runs of K_N and K_N/2 alternate, so both
-   minima see the same spells of load), K the iterations that reach that tree size.
+   the map is the scenario's. Every planner runs the same iterations: K_N, those after
+   which rrt-basic's tree holds N nodes (rrt-star's holds about a tenth fewer: see
+   ``--uniform``), seed 0. The figure at N nodes is the marginal cost of the iterations
+   from K_N/2 to K_N: the median over rounds of (t(K_N) - t(K_N/2)) / (K_N - K_N/2) (the
+   first K_N/2 iterations of the longer run are the shorter run). A round runs every
+   planner with K_N, then every planner with K_N/2, one after the other, so all see the
+   same spells of load; `repeats` rounds at 10^4 nodes and above, 10x as many at 10^3
+   (there a run is a millisecond, and its fixed costs and the load swing by as much).
    ``--against SRC`` runs each of these runs a second time right after, with the source
    tree SRC (a worker process of this script, its own compile cache), and prints its
    rows beside this tree's: a before/after measured in one run. ``--maps``, ``--sizes``,
@@ -56,7 +59,7 @@ Run by hand:  python benchmarks/bench_rrt_star.py [--quick (default) | --full]
    benchmarks/bench_maps.py, random queries planned with the library's defaults, each
    solved path smoothed and re-checked exactly, as in 4.
 
---quick: repeats 5 (3 at 10^5 nodes), 5 seeds; --full: repeats 9, the scan up to 10^5
+--quick: repeats 5, 5 seeds; --full: repeats 9, the scan up to 10^5
 nodes, 20 seeds. The machine's load shows in every figure: compare ratios measured in
 one run, not figures of different runs.
 """
@@ -169,35 +172,35 @@ def worker() -> None:
         print(json.dumps([t, len(r.nodes)]), flush=True)
 
 
-def timed_pair(mi, blocked, start, goal, planner, k_hi, k_lo, kw, repeats, against):
-    """Least CPU seconds of this thread over `repeats` identical runs of k_hi and of k_lo
-    iterations (CPU time, not wall time: on a shared machine a run is descheduled at
-    random; the least, since other jobs only ever add to it, through the caches they
-    share), their runs alternated (hi, lo, hi, ...) so
-    that both minima see the same spells of load; with `against`, each of its runs right
-    after this process's same run. Returns {side: (t_hi, t_lo, tree size at k_hi)}, side
-    "this" and, with `against`, "against"."""
-    best = {"this": [math.inf, math.inf, 0]}
+def timed_runs(mi, blocked, start, goal, variants, k_hi, k_lo, repeats, against):
+    """CPU seconds of this thread (CPU time, not wall time: on a shared machine a run is
+    descheduled at random) of `repeats` rounds; each round runs every variant (label,
+    planner, params) with k_hi and then k_lo iterations, the variants one after the
+    other (rrt-basic, rrt-star, ... hi, then the same lo), so that every planner's runs
+    see the same spells of load; with `against`, each run of its own right after this
+    process's same run. Returns {side: {label: ([t_hi - t_lo of each round], tree size
+    at k_hi)}}, side "this" and, with `against`, "against"."""
+    sides = ("this", "against") if against is not None else ("this",)
+    out = {side: {label: ([], 0) for label, _, _ in variants} for side in sides}
     if against is not None:
-        best["against"] = [math.inf, math.inf, 0]
-        against.run(mi, planner, 10, kw)  # compiles the variant there
+        for _, planner, kw in variants:
+            against.run(mi, planner, 10, kw)  # compiles the variant there
     for _ in range(repeats):
+        t: dict = {}
         for slot, k in ((0, k_hi), (1, k_lo)):
-            t0 = time.thread_time()
-            r = run(blocked, start, goal, planner, k, **kw)
-            t = time.thread_time() - t0
-            assert not r.success  # the goal is sealed
-            b = best["this"]
-            b[slot] = min(b[slot], t)
-            if slot == 0:
-                b[2] = len(r.nodes)
-            if against is not None:
-                t, nodes = against.run(mi, planner, k, kw)
-                b = best["against"]
-                b[slot] = min(b[slot], t)
-                if slot == 0:
-                    b[2] = nodes
-    return {side: tuple(v) for side, v in best.items()}
+            for label, planner, kw in variants:
+                t0 = time.thread_time()
+                r = run(blocked, start, goal, planner, k, **kw)
+                t[("this", label, slot)] = (time.thread_time() - t0, len(r.nodes))
+                assert not r.success  # the goal is sealed
+                if against is not None:
+                    t[("against", label, slot)] = against.run(mi, planner, k, kw)
+        for side in sides:
+            for label, _, _ in variants:
+                (hi, n_hi), (lo, _) = t[side, label, 0], t[side, label, 1]
+                out[side][label][0].append(hi - lo)
+                out[side][label] = (out[side][label][0], n_hi)
+    return out
 
 
 def per_iteration(
@@ -209,7 +212,6 @@ def per_iteration(
     uniform: bool = False,
     repeats: int | None = None,
 ) -> None:
-    fixed = repeats
     repeats = repeats or (5 if quick else 9)
     variants = [
         ("rrt-basic", "rrt-basic", {}),
@@ -217,12 +219,19 @@ def per_iteration(
     ]
     if uniform:  # rrt-star's targets as rrt-basic's: no goal bias
         variants.append(("rrt-star (kd, goal_bias 0)", "rrt-star", {"goal_bias": 0.0}))
-    if scan:
-        variants.append(("rrt-star (scan)", "rrt-star", {"near": "scan"}))
+    scan_v = ("rrt-star (scan)", "rrt-star", {"near": "scan"})
     against = Against(against_src) if against_src else None
     sides = ("this", "against") if against else ("this",)
     print("## Per iteration (us), marginal over the growth from N/2 to N nodes\n")
-    print("Goal sealed in (no run succeeds); rrt-star with its defaults (rewire='radius').\n")
+    print(
+        "Goal sealed in (no run succeeds); rrt-star with its defaults (rewire='radius'). "
+        "Every planner runs the same iterations (those after which rrt-basic's tree holds "
+        "N/2 and N nodes; n: the tree's size after them), seed 0; the figure is the median "
+        "over rounds of (t(K_N) - t(K_N/2)) / (K_N - K_N/2), every planner's runs "
+        "alternated in each round. Rounds at N nodes: "
+        + ", ".join(f"{_rounds(repeats, n):,} at {n:,}" for n in sizes)
+        + ".\n"
+    )
     if against:
         print(
             f"Each run alternated with the same run of the source tree {against_src} "
@@ -235,40 +244,42 @@ def per_iteration(
     for mi, (name, blocked, start, goal) in enumerate(maps()):
         if only_maps and name not in only_maps:
             continue
-        base: dict[str, dict[int, float]] = {}
-        for label, planner, kw in variants:
-            cells: dict[str, list[str]] = {side: [] for side in sides}
-            us: dict[str, dict[int, float]] = {side: {} for side in sides}
-            for n in sizes:
-                if label.endswith("(scan)") and quick and n > 10_000:
-                    for side in sides:
-                        cells[side].append("-")
-                    continue
-                reps = repeats if n < 100_000 or not quick or fixed else 3
-                # kd and scan grow the same tree: their iteration counts are shared (not
-                # with another goal bias: another tree)
-                tag = ("goal_bias", kw["goal_bias"]) if "goal_bias" in kw else ()
-                for size in (n, n // 2):
-                    if (name, planner, size, *tag) not in ks:
-                        ks[name, planner, size, *tag] = iterations_for(
-                            blocked, start, goal, planner, size, kw
-                        )
-                k_hi, k_lo = ks[name, planner, n, *tag], ks[name, planner, n // 2, *tag]
-                got = timed_pair(mi, blocked, start, goal, planner, k_hi, k_lo, kw, reps, against)
-                for side, (t_hi, t_lo, n_hi) in got.items():
-                    v = 1e6 * (t_hi - t_lo) / max(k_hi - k_lo, 1)
-                    us[side][n] = v
-                    cells[side].append(f"{v:.2f} (n={n_hi:,})")
-            if planner == "rrt-basic":
-                base = us
+        cells = {side: {v[0]: [] for v in (*variants, scan_v)} for side in sides}
+        us = {side: {v[0]: {} for v in (*variants, scan_v)} for side in sides}
+        for n in sizes:
+            for size in (n, n // 2):
+                if (name, size) not in ks:
+                    ks[name, size] = iterations_for(blocked, start, goal, "rrt-basic", size, {})
+            k_hi, k_lo = ks[name, n], ks[name, n // 2]
+            vs = list(variants)
+            if scan and not (quick and n > 10_000):
+                vs.append(scan_v)
+            got = timed_runs(mi, blocked, start, goal, vs, k_hi, k_lo, _rounds(repeats, n), against)
             for side in sides:
-                u, b = us[side], base.get(side, {})
-                growth = f"{u[sizes[-1]] / u[sizes[0]]:.2f}x" if sizes[-1] in u else "-"
+                for label, _, _ in (*variants, scan_v):
+                    if label not in got[side]:
+                        cells[side][label].append("-")
+                        continue
+                    d, n_hi = got[side][label]
+                    v = 1e6 * statistics.median(d) / max(k_hi - k_lo, 1)
+                    us[side][label][n] = v
+                    cells[side][label].append(f"{v:.2f} (n={n_hi:,})")
+        for label, _, _ in (*variants, scan_v):
+            for side in sides:
+                u, b = us[side][label], us[side]["rrt-basic"]
+                if not u:
+                    continue
+                growth = (
+                    f"{u[sizes[-1]] / u[sizes[0]]:.2f}x"
+                    if sizes[-1] in u and sizes[0] in u
+                    else "-"
+                )
                 ratios = ", ".join(
                     f"{u[n] / b[n]:.1f}x" for n in sizes if n in u and n in b and b[n] > 0
                 )
                 tag = label if side == "this" else f"{label}, against"
-                print(f"| {name} | {tag} | {' | '.join(cells[side])} | {growth} | {ratios} |")
+                row = " | ".join(cells[side][label])
+                print(f"| {name} | {tag} | {row} | {growth} | {ratios} |", flush=True)
     if against:
         against.close()
     print(
@@ -277,6 +288,13 @@ def per_iteration(
     )
     if tuple(sizes) == SIZES and not only_maps:
         work(ks)
+
+
+def _rounds(repeats: int, n: int) -> int:
+    """Rounds at N nodes: `repeats` at 10^4 nodes and above, more below (a round at 10^3
+    nodes times about 500 iterations, a millisecond, where the run's fixed costs and the
+    machine's load swing by as much), up to 10x."""
+    return repeats * min(10, max(1, 10_000 // n))
 
 
 def near_radius(blocked: np.ndarray, n: int, step: float = 20.0) -> float:
@@ -303,7 +321,7 @@ def work(ks: dict) -> None:
     for name, blocked, start, goal in maps():
         rows: dict[str, list[str]] = {"motion checks": [], "cells traversed": [], "near set": []}
         for n in SIZES:
-            k_hi, k_lo = ks[name, "rrt-star", n], ks[name, "rrt-star", n // 2]
+            k_hi, k_lo = ks[name, n], ks[name, n // 2]
             hi = run(blocked, start, goal, "rrt-star", k_hi)
             lo = run(blocked, start, goal, "rrt-star", k_lo)
             dk = max(k_hi - k_lo, 1)

@@ -891,72 +891,87 @@ def _scratch_words(cap: int) -> int:
     return 10 * cap + 3 * (cap + 1) + 6 + 2 * nn_rows(cap) + 10
 
 
-def _array_at(dtype, ndim: int):
-    """An intrinsic ``at(addr, rows, cols)``: the C-contiguous `dtype` array of shape
-    (rows, cols) (ndim 2) or (rows,) (ndim 1: cols unused) at integer address `addr`,
-    borrowed (no owner, no reference count), as `link.vec` makes a vector."""
-    aty = types.Array(dtype, ndim, "C")
+_I64_1 = types.Array(types.int64, 1, "C")
+_I64_2 = types.Array(types.int64, 2, "C")
+_F64_1 = types.Array(types.float64, 1, "C")
+_F64_2 = types.Array(types.float64, 2, "C")
+#: the scratch arrays (`_arrays`), in order, laid out as above: (numba type, where it
+#: starts: (anchor, bytes per node of capacity, bytes), shape); the anchors: "base"
+#: (rec's start), "at" (base + 32 cap), "f" (at + 48 cap + 24 (cap + 1): sol), "rows"
+#: (16 bytes past the cache line after ctl); a shape's "cap", "cap+1" and "ctl[1]"
+#: (the rows' number, read from ctl) are the run's
+_SCRATCH = (
+    (_I64_2, ("base", 0, 0), ("cap", 4)),  # rec
+    (_F64_2, ("base", 0, 0), ("cap", 4)),  # rf
+    (_I64_1, ("at", 0, 0), ("cap",)),  # stack
+    (_I64_1, ("at", 8, 0), ("cap",)),  # near
+    (_F64_1, ("at", 32, 0), ("cap",)),  # near_d
+    (_I64_1, ("at", 16, 0), ("cap",)),  # cand
+    (_F64_1, ("at", 40, 0), ("cap",)),  # cand_c
+    (_I64_1, ("at", 24, 0), ("cap",)),  # goals
+    (_F64_2, ("at", 48, 0), ("cap+1", 3)),  # trace
+    (_F64_1, ("f", 0, 0), (2,)),  # sol
+    (_F64_1, ("f", 0, 16), (2,)),  # consts
+    (_I64_1, ("f", 0, 32), (2,)),  # ctl
+    (_I64_2, ("rows", 0, 0), ("ctl[1]", 2)),  # rows
+)
 
-    @intrinsic
-    def at(typingctx, addr, rows, cols):
-        def codegen(context, builder, signature, args):
-            from numba.core import cgutils
-            from numba.np.arrayobj import make_array, populate_array
 
+@intrinsic
+def _scratch(typingctx, base, cap):
+    """The scratch arrays at integer address `base` for a tree of capacity `cap`
+    (`_SCRATCH`), borrowed (no owner, no reference count), as `link.vec` makes a
+    vector: one intrinsic for all thirteen (an intrinsic call per array cost 0.35 s of
+    lowering at a first rrt-star plan, this one 0.05 s)."""
+    if not (isinstance(base, types.Integer) and isinstance(cap, types.Integer)):
+        return None
+    tup = types.Tuple([t for t, _, _ in _SCRATCH])
+
+    def codegen(context, builder, signature, args):
+        from llvmlite import ir as llir
+        from numba.core import cgutils
+        from numba.np.arrayobj import make_array, populate_array
+
+        i64 = llir.IntType(64)
+
+        def k(v):
+            return llir.Constant(i64, v)
+
+        c = context.cast(builder, args[1], signature.args[1], types.int64)
+        anchor = {"base": context.cast(builder, args[0], signature.args[0], types.int64)}
+        anchor["at"] = builder.add(anchor["base"], builder.mul(c, k(32)))
+        f = builder.add(builder.mul(c, k(48 + 24)), k(24))
+        anchor["f"] = f = builder.add(anchor["at"], f)
+        ctl1 = builder.load(builder.inttoptr(builder.add(f, k(40)), i64.as_pointer()))
+        anchor["rows"] = builder.add(builder.and_(builder.add(f, k(48 + 63)), k(~63)), k(16))
+        dims = {"cap": c, "cap+1": builder.add(c, k(1)), "ctl[1]": ctl1}
+        out = []
+        for aty, (at, per_node, off), shape in _SCRATCH:
+            addr = builder.add(anchor[at], builder.add(builder.mul(c, k(per_node)), k(off)))
+            dt = context.get_data_type(aty.dtype)
+            item = k(context.get_abi_sizeof(dt))
+            shp = [dims[d] if isinstance(d, str) else k(d) for d in shape]
+            strides = [item] if len(shp) == 1 else [builder.mul(shp[1], item), item]
             ary = make_array(aty)(context, builder)
-            item = context.get_abi_sizeof(context.get_data_type(dtype))
-            dptr = builder.inttoptr(args[0], context.get_data_type(dtype).as_pointer())
-            r = context.cast(builder, args[1], signature.args[1], types.intp)
-            c = context.cast(builder, args[2], signature.args[2], types.intp)
-            shape = [r] if ndim == 1 else [r, c]
-            isz = context.get_constant(types.intp, item)
-            strides = [isz] if ndim == 1 else [builder.mul(c, isz), isz]
             populate_array(
                 ary,
-                data=dptr,
-                shape=cgutils.pack_array(builder, shape),
+                data=builder.inttoptr(addr, dt.as_pointer()),
+                shape=cgutils.pack_array(builder, shp),
                 strides=cgutils.pack_array(builder, strides),
-                itemsize=isz,
+                itemsize=item,
                 meminfo=None,
             )
-            return ary._getvalue()
+            out.append(ary._getvalue())
+        return context.make_tuple(builder, signature.return_type, out)
 
-        return aty(types.int64, types.int64, types.int64), codegen
-
-    return at
-
-
-_i64_1 = _array_at(types.int64, 1)
-_i64_2 = _array_at(types.int64, 2)
-_f64_1 = _array_at(types.float64, 1)
-_f64_2 = _array_at(types.float64, 2)
+    return tup(types.int64, types.int64), codegen
 
 
 @njit(**JIT_RECORD)
 def _arrays(run):
     """The scratch arrays at ``run.ip[S_BASE]`` (the layout above): rec, rf, stack,
     near, near_d, cand, cand_c, goals, trace, sol, consts, ctl, rows."""
-    cap = run.tree.nodes.shape[0]
-    base = run.ip[S_BASE]
-    at = base + 8 * 4 * cap
-    f = at + 48 * cap + 24 * (cap + 1)
-    ctl = _i64_1(f + 32, 2, 0)
-    rows_at = ((f + 48 + 63) & ~63) + 16  # a node's two children in one cache line
-    return (
-        _i64_2(base, cap, 4),
-        _f64_2(base, cap, 4),
-        _i64_1(at, cap, 0),
-        _i64_1(at + 8 * cap, cap, 0),
-        _f64_1(at + 32 * cap, cap, 0),
-        _i64_1(at + 16 * cap, cap, 0),
-        _f64_1(at + 40 * cap, cap, 0),
-        _i64_1(at + 24 * cap, cap, 0),
-        _f64_2(at + 48 * cap, cap + 1, 3),
-        _f64_1(f, 2, 0),
-        _f64_1(f + 16, 2, 0),
-        ctl,
-        _i64_2(rows_at, ctl[1], 2),
-    )
+    return _scratch(run.ip[S_BASE], run.tree.nodes.shape[0])
 
 
 #: The insertion move: insert(run handle, to_goal) -> the new node or -1, toward
