@@ -108,7 +108,7 @@ from .nn import (
     NN_LEFT,
     NN_RIGHT,
     _arc_bound,
-    nn_insert,
+    _nn_insert,
     nn_knearest,
     nn_radius,
 )
@@ -892,7 +892,7 @@ def car_tree_add(tree, parent, p, goal, wctx_addr):
         tree.nodes[i, j] = p[j]
     tree.parents[i] = parent
     t = tree
-    nn_insert(t.nn_i, t.nn_f, t.leaf_i, t.leaf_p, t.nn_meta, i, p)
+    _nn_insert(t.nn_i, t.nn_f, t.leaf_i, t.leaf_p, t.nn_meta, i, p)
     tree.meta[0] = i + 1
     blk = _block(wctx_addr)
     # a node the lower bound shows no nearer the goal than the best is not costed
@@ -1616,7 +1616,7 @@ def py_nearest(kind, blocked, wf, lo, hi, kaddr, nodes, queries, rev):
         for j in range(3):
             tree.nodes[i, j] = nodes[i, j]
         t = tree
-        nn_insert(t.nn_i, t.nn_f, t.leaf_i, t.leaf_p, t.nn_meta, i, nodes[i])
+        _nn_insert(t.nn_i, t.nn_f, t.leaf_i, t.leaf_p, t.nn_meta, i, nodes[i])
     tree.meta[0] = cap
     out = np.empty(queries.shape[0], dtype=np.int64)
     for k in range(queries.shape[0]):

@@ -10,13 +10,26 @@ follow the same rule.
 
 Every float-to-index conversion happens only after the float is known to lie inside the
 grid, so no coordinate, however large or NaN, can produce an index outside it.
+
+Minima, maxima and conversions are written out (``b if b < a else a`` is Python's
+``min(a, b)`` exactly, `np.int64` is ``int``): numba resolves each builtin ``min``,
+``max`` and ``int`` call against all their overloads and compiles a unit for each
+argument types and compiler flags, about 0.5 CPU-s of a first plan.
+
+The checks compiled code calls are `_grid_point_free`, `_grid_motion_free` and
+`_touch_margin`; `grid_point_free`, `grid_motion_free` and `touch_margin` call them for
+Python (and for compiled callers not moved to them). numba compiles a CPython wrapper for
+every kernel Python may call, also where only compiled code calls it: about 0.1 CPU-s a
+kernel, in a first plan that Python never calls.
 """
 
 from __future__ import annotations
 
 import math
 
-from .._config import JIT_INNER, JIT_LEAF, JIT_NORC
+import numpy as np
+
+from .._config import JIT_INNER, JIT_LEAF, JIT_NORC, JIT_RECORD
 from .._jit import njit
 from ..codes import C_CELLS_CHECKED
 
@@ -30,14 +43,32 @@ EDGE_EPS = 1e-9
 TOUCH_REL = 2.0**-46
 
 
+@njit(**JIT_INNER)
+def _touch_margin(cols, rows):
+    """The margin (cells) within which a motion touches a cell on a cols x rows grid."""
+    return EDGE_EPS + TOUCH_REL * (rows if rows > cols else cols)  # max(cols, rows)
+
+
 @njit(**JIT_LEAF)
 def touch_margin(cols, rows):
-    """The margin (cells) within which a motion touches a cell on a cols x rows grid."""
-    return EDGE_EPS + TOUCH_REL * max(cols, rows)
+    """`_touch_margin`, for Python (see the module docs)."""
+    return _touch_margin(cols, rows)
 
 
 @njit(**JIT_LEAF)
 def grid_point_free(blocked, org, inv, x, y):
+    """`_grid_point_free`, for Python (see the module docs)."""
+    return _grid_point_free(blocked, org, inv, x, y)
+
+
+@njit(**JIT_NORC)
+def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
+    """`_grid_motion_free`, for Python (see the module docs)."""
+    return _grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts)
+
+
+@njit(**JIT_INNER)
+def _grid_point_free(blocked, org, inv, x, y):
     """True when (x, y) lies in a free cell of `blocked` (uint8[rows, cols], 1 = obstacle)
     with origin `org` and inverse cell size `inv` (the half-open cell it floors to)."""
     u = (x - org[0]) * inv
@@ -45,18 +76,18 @@ def grid_point_free(blocked, org, inv, x, y):
     # compared as floats first: also rejects NaN and values that would overflow an int
     if not (u >= 0.0 and v >= 0.0 and u < blocked.shape[1] and v < blocked.shape[0]):
         return False
-    return blocked[int(v), int(u)] == 0
+    return blocked[np.int64(v), np.int64(u)] == 0
 
 
-@njit(**JIT_NORC)
-def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
+@njit(**JIT_INNER)
+def _grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
     """True when the segment a-b touches no blocked cell (closed squares) and stays off
     the grid's edge: the corner rule of SPEC section 1.
 
-    `blocked`, `org`, `inv` as in `grid_point_free`; (ax, ay) and (bx, by) the ends (a
+    `blocked`, `org`, `inv` as in `_grid_point_free`; (ax, ay) and (bx, by) the ends (a
     zero-length motion is the point check of the same rule); `counts` the run's counters
     (cells checked are added). A cell counts as touched when the segment comes within
-    `touch_margin` of it along both axes, so a segment through a corner touches the four
+    `_touch_margin` of it along both axes, so a segment through a corner touches the four
     cells that meet there, one along a grid line the cells on both sides, and rounding
     never lets a touching segment through.
 
@@ -72,7 +103,7 @@ def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
     y1 = (by - org[1]) * inv
     W = blocked.shape[1]
     H = blocked.shape[0]
-    e = touch_margin(W, H)
+    e = _touch_margin(W, H)
     # both ends off the grid's edge, compared as floats before any int conversion (NaN
     # fails); the segment lies between them, so it stays off the edge too
     if not (x0 > e and y0 > e and x0 < W - e and y0 < H - e):
@@ -80,7 +111,7 @@ def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
     if not (x1 > e and y1 > e and x1 < W - e and y1 < H - e):
         return False
     counts[C_CELLS_CHECKED] += 1
-    if blocked[int(y1), int(x1)] != 0:  # the end cell: the commonest refusal, at once
+    if blocked[np.int64(y1), np.int64(x1)] != 0:  # the end cell: the commonest refusal, at once
         return False
     # steep: bands of columns, each a run of rows. (`steep` a variable, not a literal
     # True / False: numba would compile the walk once for each literal.)
@@ -90,6 +121,13 @@ def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
     return _bands_free(blocked, x0, y0, x1, y1, e, W, H, steep, counts)
 
 
+@njit(**JIT_RECORD)
+def _clamp(t, hi):
+    """``min(max(t, 0), hi)`` for integers."""
+    a = 0 if t < 0 else t
+    return hi if hi < a else a
+
+
 @njit(**JIT_INNER)
 def _bands_free(blocked, u0, v0, u1, v1, e, nu, nv, transposed, counts):
     """`grid_motion_free`'s walk, with v the axis across the bands (|v1 - v0| <= |u1 -
@@ -97,16 +135,16 @@ def _bands_free(blocked, u0, v0, u1, v1, e, nu, nv, transposed, counts):
     `transposed`. `nu`, `nv`: the grid's cells along u and v."""
     du = u1 - u0
     dv = v1 - v0
-    ulo = min(u0, u1)
-    uhi = max(u0, u1)
+    ulo = u1 if u1 < u0 else u0  # min(u0, u1), as Python's min (see the module docs)
+    uhi = u1 if u1 > u0 else u0
     if dv >= 0.0:
         vlo, vhi, sv = v0, v1, 1
     else:
         vlo, vhi, sv = v1, v0, -1
     # the bands lie inside the grid as the ends lie more than e inside it; the clamps
     # only guard against rounding there
-    blo = max(int(math.ceil(vlo - 1.0 - e)), 0)
-    bhi = min(int(math.floor(vhi + e)), nv - 1)
+    blo = _clamp(math.ceil(vlo - 1.0 - e), nv - 1)
+    bhi = _clamp(math.floor(vhi + e), nv - 1)
     flat = not abs(dv) > 1e-200 * abs(du)  # dv is 0 (or u per v would overflow)
     k = 0.0 if flat else du / dv
     su = 1 if du >= 0.0 else -1
@@ -119,10 +157,12 @@ def _bands_free(blocked, u0, v0, u1, v1, e, nu, nv, transposed, counts):
         else:  # where its line meets v = b - e and v = b + 1 + e, within its ends
             pa = u0 + (b - e - v0) * k
             pb = u0 + (b + 1.0 + e - v0) * k
-            ua = max(min(pa, pb), ulo)
-            ub = min(max(pa, pb), uhi)
-        clo = max(int(math.ceil(ua - 1.0 - e)), 0)
-        chi = min(int(math.floor(ub + e)), nu - 1)
+            mn = pb if pb < pa else pa
+            mx = pb if pb > pa else pa
+            ua = ulo if ulo > mn else mn  # max(min(pa, pb), ulo)
+            ub = uhi if uhi < mx else mx  # min(max(pa, pb), uhi)
+        clo = _clamp(math.ceil(ua - 1.0 - e), nu - 1)
+        chi = _clamp(math.floor(ub + e), nu - 1)
         c = clo if su > 0 else chi
         n = chi - clo + 1
         if transposed:  # two loops: the test stays out of the inner one

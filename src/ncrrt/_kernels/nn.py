@@ -122,14 +122,39 @@ def nn_alloc(cap, d):
     return nn_i, nn_f, leaf_i, leaf_p, meta
 
 
-@njit(**JIT_NORC)  # compiled once (not IR-inlined into its move); the tests call it
+@njit(**JIT_RECORD)
+def _gap(lo, q, hi):
+    """``max(lo - q, 0.0, q - hi)`` (the distance from `q` to [lo, hi] along an axis), as
+    Python's max computes it, NaN included: numba's builtin max is resolved against every
+    overload of max at each call site and compiles one unit per argument types and
+    compiler flags (a first plan compiled seven such units, about 0.5 CPU-s with their
+    typing); this helper is typed once and inlined by LLVM."""
+    m = lo - q
+    m = 0.0 if m < 0.0 else m
+    u = q - hi
+    return u if u > m else m
+
+
+@njit(**JIT_NORC)
 def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
+    """`_nn_insert`, for Python (the tests): compiled code calls `_nn_insert`, which has
+    no CPython wrapper (numba compiles one for every kernel Python may call, about 0.15
+    CPU-s here, also where compiled code alone calls it)."""
+    _nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p)
+
+
+@njit(**JIT_INNER)  # compiled once (not IR-inlined into its move)
+def _nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     """Add point `p` with index `i`.
 
     Every node keeps the bounding box of its points, so queries far from the tree prune
     whole subtrees. A full bucket splits at the mean of its axis of largest spread, in
     place (no allocation). A bucket of identical points cannot split; the index then
     falls back to linear scans (meta[2]).
+
+    The boxes grow by ``v if v < lo else lo`` (and ``>`` for hi): Python's ``min(lo, v)``
+    and ``max(hi, v)`` exactly, without numba's builtins, each of which is resolved
+    against every overload of min / max and compiles a unit of its own (see `_gap`).
     """
     if meta[2] != 0:
         return
@@ -140,8 +165,10 @@ def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     meta[3] += 1
     while nn_i[node, NN_AX] >= 0:
         for j in range(d):
-            nn_f[node, 1 + j] = min(nn_f[node, 1 + j], p[j])
-            nn_f[node, 1 + d + j] = max(nn_f[node, 1 + d + j], p[j])
+            lo = nn_f[node, 1 + j]
+            hi = nn_f[node, 1 + d + j]
+            nn_f[node, 1 + j] = p[j] if p[j] < lo else lo
+            nn_f[node, 1 + d + j] = p[j] if p[j] > hi else hi
         if p[nn_i[node, NN_AX]] < nn_f[node, 0]:
             node = nn_i[node, NN_LEFT]
         else:
@@ -154,8 +181,10 @@ def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
             nn_f[node, 1 + d + j] = p[j]
     else:
         for j in range(d):
-            nn_f[node, 1 + j] = min(nn_f[node, 1 + j], p[j])
-            nn_f[node, 1 + d + j] = max(nn_f[node, 1 + d + j], p[j])
+            lo = nn_f[node, 1 + j]
+            hi = nn_f[node, 1 + d + j]
+            nn_f[node, 1 + j] = p[j] if p[j] < lo else lo
+            nn_f[node, 1 + d + j] = p[j] if p[j] > hi else hi
     if c < B:
         leaf_i[slot, 1 + c] = i
         for j in range(d):
@@ -220,8 +249,10 @@ def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
                 nn_f[tgt, 1 + j] = x
                 nn_f[tgt, 1 + d + j] = x
             else:
-                nn_f[tgt, 1 + j] = min(nn_f[tgt, 1 + j], x)
-                nn_f[tgt, 1 + d + j] = max(nn_f[tgt, 1 + d + j], x)
+                lo = nn_f[tgt, 1 + j]
+                hi = nn_f[tgt, 1 + d + j]
+                nn_f[tgt, 1 + j] = x if x < lo else lo
+                nn_f[tgt, 1 + d + j] = x if x > hi else hi
     leaf_i[slot, 0] = cl
     leaf_i[ns, 0] = cr
     nn_i[ln, NN_COUNT] = cl
@@ -264,7 +295,7 @@ def nn_query_flat(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack):
         top -= 1
         if stack[top, 1] > bestd:
             continue
-        node = int(stack[top, 0])
+        node = np.int64(stack[top, 0])  # int(): a unit of its own
         while nn_i[node, NN_AX] >= 0:
             a = nn_i[node, NN_LEFT]
             b = nn_i[node, NN_RIGHT]
@@ -273,20 +304,20 @@ def nn_query_flat(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack):
             if d <= 3:
                 for j in range(d):
                     qj = q[j]
-                    ta = max(nn_f[a, 1 + j] - qj, 0.0, qj - nn_f[a, 1 + d + j])
-                    tb = max(nn_f[b, 1 + j] - qj, 0.0, qj - nn_f[b, 1 + d + j])
+                    ta = _gap(nn_f[a, 1 + j], qj, nn_f[a, 1 + d + j])
+                    tb = _gap(nn_f[b, 1 + j], qj, nn_f[b, 1 + d + j])
                     da += ta * ta
                     db += tb * tb
             else:  # a bound past the best prunes its child whatever its exact value
                 for j in range(d):
                     qj = q[j]
-                    ta = max(nn_f[a, 1 + j] - qj, 0.0, qj - nn_f[a, 1 + d + j])
+                    ta = _gap(nn_f[a, 1 + j], qj, nn_f[a, 1 + d + j])
                     da += ta * ta
                     if da > bestd:
                         break
                 for j in range(d):
                     qj = q[j]
-                    tb = max(nn_f[b, 1 + j] - qj, 0.0, qj - nn_f[b, 1 + d + j])
+                    tb = _gap(nn_f[b, 1 + j], qj, nn_f[b, 1 + d + j])
                     db += tb * tb
                     if db > bestd:
                         break

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .._config import JIT_LEAF, JIT_NORC, JIT_PY, JIT_RECORD
+from .._config import JIT_INNER, JIT_LEAF, JIT_NORC, JIT_PY, JIT_RECORD
 from .._jit import njit
 
 _U11 = np.uint64(11)
@@ -25,9 +25,11 @@ def _rotl(x, k):
     return (x << np.uint64(k)) | (x >> np.uint64(64 - k))
 
 
-@njit(**JIT_PY)
-def next_u64(s):
-    """xoshiro256++: advance the four-word state `s` (uint64[4]) in place; 64 random bits."""
+@njit(**JIT_INNER)
+def _next_u64(s):
+    """xoshiro256++: advance the four-word state `s` (uint64[4]) in place; 64 random bits.
+    Compiled code calls this; Python `next_u64` (numba gives a kernel Python may call a
+    CPython wrapper, compiled for nothing where compiled code alone calls it)."""
     s0 = s[0]
     s1 = s[1]
     s2 = s[2]
@@ -47,10 +49,23 @@ def next_u64(s):
     return result
 
 
+@njit(**JIT_INNER)
+def _next_double(s):
+    """Uniform double in [0, 1) from state `s` (53 random bits); compiled code calls
+    this, Python `next_double`."""
+    return (_next_u64(s) >> _U11) * _DOUBLE_UNIT
+
+
+@njit(**JIT_PY)
+def next_u64(s):
+    """`_next_u64`, for Python (and compiled callers that have not moved to it)."""
+    return _next_u64(s)
+
+
 @njit(**JIT_PY)
 def next_double(s):
-    """Uniform double in [0, 1) from state `s` (53 random bits)."""
-    return (next_u64(s) >> _U11) * _DOUBLE_UNIT
+    """`_next_double`, for Python (and compiled callers that have not moved to it)."""
+    return _next_double(s)
 
 
 @njit(**JIT_NORC)
@@ -59,7 +74,7 @@ def next_below(s, n):
     un = np.uint64(n)
     limit = np.uint64(0xFFFFFFFFFFFFFFFF) - (np.uint64(0xFFFFFFFFFFFFFFFF) % un)
     while True:
-        x = next_u64(s)
+        x = _next_u64(s)
         if x < limit:
             return np.int64(x % un)
 
@@ -67,8 +82,8 @@ def next_below(s, n):
 @njit(**JIT_LEAF)
 def next_normal(s):
     """A standard normal draw from state `s` (Box-Muller, one of the pair; two doubles)."""
-    u1 = 1.0 - next_double(s)  # (0, 1]
-    u2 = next_double(s)
+    u1 = 1.0 - _next_double(s)  # (0, 1]
+    u2 = _next_double(s)
     return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
 
 

@@ -243,15 +243,22 @@ def _budget_stop(run, k):
     return why
 
 
-@njit(**JIT_PY)
-def stop_status(why):
+@njit(**JIT_INNER)
+def _stop_status(why):
     """The run status for a stop reason: TIMEOUT for a budget, ABORT when interrupted,
-    CRASH when a Python callee failed."""
+    CRASH when a Python callee failed. Compiled code calls this; Python and users'
+    families `stop_status` (no CPython wrapper compiled where nothing needs it)."""
     if why == STOP_INTERRUPTED:
         return ABORT
     if why == STOP_CRASH:
         return CRASH
     return TIMEOUT
+
+
+@njit(**JIT_PY)
+def stop_status(why):
+    """`_stop_status`, for Python and users' families (`ncrrt.kernels`)."""
+    return _stop_status(why)
 
 
 @njit(**JIT_RECORD)
@@ -302,7 +309,7 @@ def next_target(run, tree, k):
     here instead: a budget (`budget_stop`) or an exhausted sampler."""
     why = budget_stop(run, k)
     if why != STOP_NONE:
-        return k, stop_status(why)
+        return k, _stop_status(why)
     k += 1
     slot, outcome = draw_target(run, tree, k)
     if outcome == EXHAUSTED:
@@ -680,7 +687,7 @@ def entry_kernel(
     put_array(words, _W_FLAGS, flags)
     put_array(words, _W_WF, wf)
     periods = wfa + 8 * W_PERIOD
-    nper = int(wf[W_NPER])
+    nper = np.int64(wf[W_NPER])  # int(): a unit of its own (collision.py)
     _put_vec(words, _W_PERIOD, periods, nper)
     words[_W_KADDR] = kaddr
     put_array(words, _T_NODES, nodes)

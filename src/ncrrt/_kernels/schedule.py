@@ -13,7 +13,7 @@ from .._config import JIT_INNER, JIT_MOVE_WORK
 from .._jit import njit
 from ..codes import EXHAUSTED, FALLBACK
 from .callee import call_sampler
-from .rng import next_double
+from .rng import _next_double
 from .world import (
     X_DATA,
     X_FP,
@@ -81,7 +81,7 @@ def schedule_draw(run, tree, k):
             take = e > 0 and k % e == 0
         elif rule == RULE_PROB:
             p = run.sched_f[slot]
-            take = p > 0.0 and next_double(run.rng) < p
+            take = p > 0.0 and _next_double(run.rng) < p
         else:
             take = True
         if not take:

@@ -26,7 +26,7 @@ from ..codes import (
 from . import alloc
 from .callee import address_call, call_check, call_scan
 from .link import MOVES, deref, stable_cfunc, vec
-from .nn import nn_alloc, nn_insert, nn_query_flat, nn_query_wrapped
+from .nn import _nn_insert, nn_alloc, nn_query_flat, nn_query_wrapped
 from .world import (
     LK_CONNECT,
     LK_EXTEND,
@@ -422,7 +422,7 @@ def _nn_insert_move(run_type):
     def nn_insert_move(th, i, p_p):
         t = deref(th, tree_t)
         p = vec(p_p, t.nodes.shape[1])
-        nn_insert(t.nn_i, t.nn_f, t.leaf_i, t.leaf_p, t.nn_meta, i, p)
+        _nn_insert(t.nn_i, t.nn_f, t.leaf_i, t.leaf_p, t.nn_meta, i, p)
         return 0
 
     return nn_insert_move

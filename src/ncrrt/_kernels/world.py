@@ -46,9 +46,9 @@ from ..codes import (
 )
 from . import alloc
 from .callee import call_kind, f64_ptr, i64_ptr, u8_ptr, u64_ptr
-from .collision import grid_motion_free, grid_point_free
+from .collision import _grid_motion_free, _grid_point_free
 from .link import deref, handle, readonly, ref_of, view
-from .rng import next_below, next_double, next_normal
+from .rng import _next_double, next_below, next_normal
 
 MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE gives up
 
@@ -184,7 +184,7 @@ def point_free(world, p):
     only when a run uses them."""
     world.counts[C_POINT_CHECKS] += 1
     if world.kind == WORLD_GRID:
-        return grid_point_free(world.blocked, world.org, world.inv, p[0], p[1])
+        return _grid_point_free(world.blocked, world.org, world.inv, p[0], p[1])
     if world.period.shape[0] != 0:
         wrap_point(world, p)
     return call_kind(world.kaddr, world.wctx.ctypes.data, OP_POINT, p.ctypes.data, 0) != 0
@@ -199,7 +199,9 @@ def motion_free(world, a, b):
     counts = world.counts
     counts[C_MOTION_CHECKS] += 1
     if world.kind == WORLD_GRID:
-        return grid_motion_free(world.blocked, world.org, world.inv, a[0], a[1], b[0], b[1], counts)
+        return _grid_motion_free(
+            world.blocked, world.org, world.inv, a[0], a[1], b[0], b[1], counts
+        )
     return (
         call_kind(world.kaddr, world.wctx.ctypes.data, OP_MOTION, a.ctypes.data, b.ctypes.data) != 0
     )
@@ -332,7 +334,7 @@ def uniform_in_bounds(world, s, out):
     lo = world.lo
     hi = world.hi
     for j in range(lo.shape[0]):
-        out[j] = lo[j] + (hi[j] - lo[j]) * next_double(s)
+        out[j] = lo[j] + (hi[j] - lo[j]) * _next_double(s)
 
 
 @njit(**JIT_RECORD)
@@ -344,8 +346,8 @@ def uniform_in_cells(world, cells, s, out):
     r = idx // ncols
     c = idx - r * ncols
     cell = 1.0 / world.inv
-    out[0] = world.org[0] + (c + next_double(s)) * cell
-    out[1] = world.org[1] + (r + next_double(s)) * cell
+    out[0] = world.org[0] + (c + _next_double(s)) * cell
+    out[1] = world.org[1] + (r + _next_double(s)) * cell
     return idx
 
 

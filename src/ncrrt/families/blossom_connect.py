@@ -52,10 +52,10 @@ from .._kernels.run import (
     L_GOAL_KIND,
     L_STEP,
     STOP_NONE,
+    _stop_status,
     budget_stop,
     draw_target,
     record,
-    stop_status,
     two_tree_end,
 )
 from .._kernels.tree import GOAL_POINT, T_N, connect, extend_from, nearest, tree_add
@@ -164,7 +164,7 @@ def loop(run):
     while joint < 0:
         why = budget_stop(run, k)
         if why != STOP_NONE:
-            status = stop_status(why)
+            status = _stop_status(why)
             break
         k += 1
         odd = k % 2 == 1  # odd iterations extend the start tree

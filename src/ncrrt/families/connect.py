@@ -65,11 +65,11 @@ from .._kernels.run import (
     L_STEP,
     N_LOOP_F,
     STOP_NONE,
+    _stop_status,
     budget_stop,
     draw_target,
     goal_node_in_tree,
     record,
-    stop_status,
     two_tree_begin,
     two_tree_end,
 )
@@ -238,7 +238,7 @@ def loop(run):
     while joint < 0:
         why = budget_stop(run, k)
         if why != STOP_NONE:
-            status = stop_status(why)
+            status = _stop_status(why)
             break
         k += 1
         odd = k % 2 == 1  # odd iterations extend the start tree
