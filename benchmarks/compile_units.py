@@ -12,7 +12,13 @@ linked: its callees' code included) and its name and argument types. Units are n
 dispatchers (numba's ``numba:compile`` event) and cfuncs (the moves and sampler entries,
 which numba compiles without that event: timed here around `CFunc._compile_uncached`).
 The header gives the process's CPU since ncrrt was imported and the sum over units; the
-rest is Python, numba's set-up and saving to the disk cache. CPU figures on a shared
+rest is Python, numba's set-up and saving to the disk cache. A second header line splits
+the process's LLVM work, timed around llvmlite's calls themselves (the per-unit LLVM
+column counts numba's LLVM lock only, which misses part of it): machine code emission
+(`finalize_object`, once per library, its linked callees' code included), module and
+function pass pipelines and IR parsing, and how many libraries and IR characters went
+through the module passes. Column `w` marks units compiled with numba's CPython wrapper
+(what Python calls: only the entries need one). CPU figures on a shared
 machine swing +-20%: compare units and sizes, and whole processes alternated
 (`bench_cold.py`), not single totals.
 """
@@ -65,6 +71,37 @@ def main(argv: list[str]) -> None:
             if stack and not llvm_at:
                 stack[-1][2] += t
 
+    import collections
+
+    from llvmlite.binding import newpassmanagers
+    from numba.core import codegen
+
+    llvm_parts: collections.Counter = collections.Counter()
+
+    def clocked(cls, name, part):
+        plain_fn = getattr(cls, name)
+
+        def run(self, *a, **k):
+            t0 = time.process_time()
+            try:
+                return plain_fn(self, *a, **k)
+            finally:
+                llvm_parts[part] += time.process_time() - t0
+
+        setattr(cls, name, run)
+
+    clocked(codegen.JitEngine, "finalize_object", "emit")
+    clocked(newpassmanagers.ModulePassManager, "run", "module passes")
+    clocked(newpassmanagers.FunctionPassManager, "run", "function passes")
+    sizes: list[int] = []
+    optimise = codegen.CPUCodeLibrary._optimize_final_module
+
+    def counted(self):
+        sizes.append(len(str(self._final_module)))
+        return optimise(self)
+
+    codegen.CPUCodeLibrary._optimize_final_module = counted
+
     ev.register("numba:compile", Compiles())
     ev.register("numba:llvm_lock", Llvm())
     plain = ccallback.CFunc._compile_uncached
@@ -95,15 +132,24 @@ def main(argv: list[str]) -> None:
         else:
             cres = unit.overloads.get(targs)
         size = len(cres.library.get_llvm_str()) if cres is not None else -1
-        out.append((excl, llvm, incl, n, size, name, args))
+        opts = getattr(unit, "targetoptions", None)
+        wrapped = opts is not None and not opts.get("no_cpython_wrapper", False)
+        out.append((excl, llvm, incl, n, size, name, args, wrapped))
     out.sort(reverse=True)
     print(
         f"# CPU since import {total:.2f} s; {len(out)} units; exclusive sum "
         f"{sum(o[0] for o in out):.2f} s, of it LLVM {sum(o[1] for o in out):.2f} s"
     )
-    print("#   excl    llvm    incl  n   IR(k)  unit  argument types")
-    for excl, llvm, incl, n, size, name, args in out:
-        print(f"{excl:8.3f} {llvm:7.3f} {incl:7.3f} {n:2d} {size // 1000:7d}  {name}  {args[:120]}")
+    parts = ", ".join(f"{k} {v:.2f}" for k, v in llvm_parts.most_common())
+    print(
+        f"# LLVM {sum(llvm_parts.values()):.2f} s ({parts}); {len(sizes)} libraries, "
+        f"{sum(sizes) // 1000} k IR characters into module passes"
+    )
+    print("#   excl    llvm    incl  n   IR(k) w  unit  argument types")
+    for excl, llvm, incl, n, size, name, args, wrapped in out:
+        w = "w" if wrapped else " "
+        head = f"{excl:8.3f} {llvm:7.3f} {incl:7.3f} {n:2d} {size // 1000:7d} {w}"
+        print(f"{head}  {name}  {args[:120]}")
 
 
 if __name__ == "__main__":
