@@ -13,7 +13,7 @@ from ncrrt import _kernels as K
 from ncrrt import codes
 from ncrrt._kernels import nn
 from ncrrt._kernels.link import ref_of
-from ncrrt.core import rng_state
+from ncrrt.run_inputs import rng_state
 from ncrrt.samplers.narrow_cluster import cluster_infeasible
 from ncrrt.simplify import _world as make_world  # a World from Python
 
@@ -214,6 +214,35 @@ def test_seed_kernel_on_edge_seeds():
     np.testing.assert_array_equal(
         rng_state(big), np.random.SeedSequence(big).generate_state(4, dtype=np.uint64)
     )
+
+
+def test_a_plan_seeded_in_its_entry_runs_as_one_seeded_in_python(monkeypatch):
+    """plan() passes a seed below 2**64 to the compiled entry, which makes the state
+    (``ip[L_SEED]``); the same runs with the state made in Python are identical."""
+    import ncrrt
+    from ncrrt import core
+
+    sc = ncrrt.load_scenario("scenario1")
+    seeds = (0, 1, 2**32, 2**64 - 1, 2**64 + 7)
+    runs = {}
+    for where in ("entry", "python"):
+        if where == "python":
+            monkeypatch.setattr(core, "seed_words", lambda s: (rng_state(s), 0))
+        for seed in seeds:
+            for planner in ("rrt-basic", "rrt-connect"):
+                r = ncrrt.plan(sc.map, sc.start, sc.goal, planner=planner, seed=seed)
+                r2 = ncrrt.plan(sc.map, sc.start, sc.goal, planner=planner, seed=seed)  # kept
+                for x in (r, r2):
+                    runs.setdefault((seed, planner), []).append(
+                        (
+                            x.iterations,
+                            x.nodes.tobytes(),
+                            x.parents.tobytes(),
+                            x.rng_state.tobytes(),
+                        )
+                    )
+    for got in runs.values():
+        assert len(got) == 4 and len(set(got)) == 1
 
 
 def test_narrowness_map_matches_brute_force():

@@ -35,6 +35,7 @@ from ._kernels.run import (
     L_MAX_TIME,
     L_RECORD,
     L_RESUME,
+    L_SEED,
     L_STEP,
     N_LOOP_F,
     N_LOOP_I,
@@ -70,7 +71,7 @@ from .protocol import Space, fixed_world, on_space_changed
 from .result import PlanResult
 from .result import planned as _planned
 from .run_inputs import RAISED as _RAISED
-from .run_inputs import as_space, resolve_seed, rng_state
+from .run_inputs import as_space, resolve_seed, seed_words
 from .samplers.base import F_BAD_OUTCOME
 
 _warm: set = set()
@@ -548,12 +549,14 @@ class _Ready:
         b = self.b
         flags, counts = _flags_counts()
         errors: list[BaseException] = []
+        ip = self.ip.copy()
+        rng, ip[L_SEED] = seed_words(seed)
         run = _new_run(
             RunArgs,
             (
                 *self.head,
-                self.ip.copy(),
-                rng_state(seed),
+                ip,
+                rng,
                 *_trees(*self.shape, b.two),
                 counts,
                 flags,
@@ -754,7 +757,10 @@ def pack_run(
         trace_c = _scratch.zeros((kmax, 2), np.int64)
         ip[L_RECORD] = 1
     sched_i, sdata = prep.data_for(sp)
-    rng = rng_state(seed) if resume is None else resume.rng_state.copy()
+    if resume is None:
+        rng, ip[L_SEED] = seed_words(seed)
+    else:
+        rng = resume.rng_state.copy()
     return _new_run(
         RunArgs,
         (

@@ -44,6 +44,17 @@ def resolve_seed(seed: Any) -> int:
     return int(seed)
 
 
+def seed_words(seed: int) -> tuple[np.ndarray, int]:
+    """A run's random state as its entry takes it, with the value of its ``ip[L_SEED]``:
+    for a seed below 2**64 the seed in word 0 and 1 (the compiled entry makes the state,
+    exactly as `rng_state`: no call of its own), else `rng_state`'s words and 0."""
+    if seed < _U64:
+        st = np.empty(4, dtype=np.uint64)
+        st[0] = seed
+        return st, 1
+    return rng_state(seed), 0
+
+
 def rng_state(seed: int) -> np.ndarray:
     """The run's four-word xoshiro256++ state for `seed`: numpy's
     ``SeedSequence(seed).generate_state(4, uint64)`` (a kernel for seeds below 2**64)."""

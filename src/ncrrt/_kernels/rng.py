@@ -178,8 +178,8 @@ def _mix(x, y):
     return r
 
 
-@njit(**JIT_PY)  # called from Python (run_inputs.rng_state), once a plan
-def seed_state(seed, out):
+@njit(**JIT_INNER)  # the run's entry calls it (`run.entry_kernel`, ``ip[L_SEED]``)
+def _seed_state(seed, out):
     """Fill `out` (uint64[4]) exactly as ``SeedSequence(seed).generate_state(4, uint64)``
     does, for 0 <= seed < 2**64 (`seed` a uint64)."""
     ent0 = seed & _M32
@@ -232,3 +232,9 @@ def seed_state(seed, out):
             anyset = True
     if not anyset:  # pragma: no cover - the all-zero state is xoshiro's one invalid state
         out[0] = np.uint64(1)
+
+
+@njit(**JIT_PY)  # Python's (run_inputs.rng_state: simplify(), the tests)
+def seed_state(seed, out):
+    """`_seed_state`, for Python."""
+    _seed_state(seed, out)

@@ -37,6 +37,7 @@ from ..codes import (
 from .callee import address_call, call_clock
 from .link import MOVES, deref, handle, put_array, stable_cfunc, word_offsets
 from .nn import _bits
+from .rng import _seed_state
 from .schedule import schedule_draw
 from .tree import (
     GOAL_BALL,
@@ -101,8 +102,9 @@ L_GOAL_KIND = 5  # ip: GOAL_* of tree.py (0: the exact goal point)
 L_GOAL_FN = 6  # ip: address of a goal predicate (GOAL_FN)
 L_RESUME = 7  # ip: nodes of a previous run's tree already in nodes/parents (0: none)
 L_GOAL_SCAN = 8  # ip: address of the goal scan (GOAL_BOX, GOAL_FN; `goal_scan.py`)
-L_LOOP = 9  # ip: address of the family's loop (`families.base.Family.loop_address`)
-L_MOVES = 10  # ip: the N_MOVES move addresses (`link.MOVES`), in the world's LK_* order
+L_SEED = 9  # ip: 1: rng holds the seed in rng[0], the entry makes the state (`seed_words`)
+L_LOOP = 10  # ip: address of the family's loop (`families.base.Family.loop_address`)
+L_MOVES = 11  # ip: the N_MOVES move addresses (`link.MOVES`), in the world's LK_* order
 N_LOOP_F = 2
 N_LOOP_I = L_MOVES + N_MOVES
 # a family's own parameters follow the loop's, in the order the family declares them
@@ -698,6 +700,8 @@ def entry_kernel(
     _put_vec(words, _T2_PERIOD, periods, nper)
     put_array(words, _R_START, start)
     put_array(words, _R_GOAL, goal)
+    if ip[L_SEED] != 0:  # the state from the seed here, not in a call of its own
+        _seed_state(rng[0], rng)
     put_array(words, _R_RNG, rng)
     put_array(words, _R_SCHED_I, sched_i)
     put_array(words, _R_SCHED_F, sched_f)
