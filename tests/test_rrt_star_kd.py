@@ -33,6 +33,30 @@ def scan_d2(p, q, period):
     return s
 
 
+def scan_d2_all(pts, q, period):
+    """`scan_d2` of every row of `pts` at once: the same float64 operations in the same
+    order (axis by axis, the sum from 0.0), so the same bits
+    (`test_scan_d2_all_is_scan_d2_row_by_row`)."""
+    s = np.zeros(len(pts))
+    for j in range(len(q)):
+        t = np.asarray(pts, dtype=float)[:, j] - float(q[j])
+        if len(period) and period[j] > 0:
+            t = t - period[j] * np.floor(t / period[j] + 0.5)
+        s = s + t * t
+    return s
+
+
+def geometric_d2_all(pts, q, period):
+    """`geometric_d2` of every row of `pts` at once (the least over the axis' images)."""
+    s = np.zeros(len(pts))
+    for j in range(len(q)):
+        t = np.abs(pts[:, j] - q[j])
+        if len(period) and period[j] > 0:
+            t = np.min([np.abs(pts[:, j] - q[j] + k * period[j]) for k in (-2, -1, 0, 1, 2)], 0)
+        s = s + t * t
+    return s
+
+
 def geometric_d2(p, q, period):
     """The squared distance by its definition: the least over the axis' images."""
     s = 0.0
@@ -87,16 +111,17 @@ def test_radius_query_equals_brute_force(n, d, seed, wrapped, coarse):
         r = float(rng.choice([0.0, 0.3, 1.0, 2.5, 6.0, 40.0]))
         r2 = r * r
         m = nn.nn_radius(*index, pts, n, q, r2, period, stack, out, out_d)
-        want = [i for i in range(n) if scan_d2(pts[i], q, period) <= r2]
+        d2 = scan_d2_all(pts, q, period)
+        want = [i for i in range(n) if d2[i] <= r2]
         assert out[:m].tolist() == want  # the scan's set, in the scan's (index) order
-        assert out_d[:m].tolist() == [scan_d2(pts[i], q, period) for i in want]  # bit for bit
+        assert out_d[:m].tolist() == [d2[i] for i in want]  # bit for bit
         got = set(want)
+        g = geometric_d2_all(pts, q, period)
         for i in range(n):  # and what it means geometrically
-            g = geometric_d2(pts[i], q, period)
-            if g < r2 - 1e-9:
+            if g[i] < r2 - 1e-9:
                 assert i in got
             if i in got:
-                assert g <= r2 + 1e-9
+                assert g[i] <= r2 + 1e-9
 
 
 @given(
@@ -118,13 +143,33 @@ def test_k_nearest_query_equals_brute_force(n, d, seed, wrapped, coarse):
         out = np.empty(kk, dtype=np.int64)
         out_d = np.empty(kk)
         m = nn.nn_knearest(*index, pts, n, q, kk, period, stack, out, out_d)
-        ranked = sorted(range(n), key=lambda i: (scan_d2(pts[i], q, period), i))
+        d2 = scan_d2_all(pts, q, period)
+        ranked = sorted(range(n), key=lambda i: (d2[i], i))
         assert m == min(kk, n)
         assert out[:m].tolist() == sorted(ranked[:kk])  # ties: the lower index
-        assert out_d[:m].tolist() == [scan_d2(pts[i], q, period) for i in out[:m]]
-        far = max(geometric_d2(pts[i], q, period) for i in out[:m])
+        assert out_d[:m].tolist() == [d2[i] for i in out[:m]]
+        g = geometric_d2_all(pts, q, period)
+        far = max(g[i] for i in out[:m])
         for i in set(range(n)) - set(out[:m].tolist()):
-            assert geometric_d2(pts[i], q, period) >= far - 1e-9
+            assert g[i] >= far - 1e-9
+
+
+@given(
+    st.integers(1, 50),
+    st.integers(1, 6),
+    st.integers(0, 2**32),
+    st.booleans(),
+    st.booleans(),
+)
+def test_scan_d2_all_is_scan_d2_row_by_row(n, d, seed, wrapped, coarse):
+    """The vectorised references the query tests use are the plain ones, bit for bit
+    (the geometric one too)."""
+    rng = np.random.default_rng(seed)
+    pts, lo, hi, period = random_points(rng, n, d, wrapped, coarse)
+    for q in (lo + (hi - lo) * rng.random(d), pts[rng.integers(n)].copy()):
+        assert scan_d2_all(pts, q, period).tolist() == [scan_d2(p, q, period) for p in pts]
+        want = [geometric_d2(p, q, period) for p in pts]
+        assert geometric_d2_all(pts, q, period).tolist() == want
 
 
 def test_queries_after_the_index_fell_back_to_scans():
@@ -178,7 +223,8 @@ def test_rrt_stars_flat_queries_equal_brute_force(d):
             which = 0 if fallback else (1 if d == 2 else 2)
             m = _rrt_star_query(index, pts, n, q, r2, stack, out, out_d, which)
             got = dict(zip(out[:m].tolist(), out_d[:m].tolist(), strict=True))
-            want = {i: scan_d2(pts[i], q, ()) for i in range(n) if scan_d2(pts[i], q, ()) <= r2}
+            d2 = scan_d2_all(pts, q, ())
+            want = {i: d2[i] for i in range(n) if d2[i] <= r2}
             assert got == want
 
 
@@ -240,7 +286,7 @@ def test_descent_rows_kept_in_step_give_within_2ds_set_in_its_order(n, seed, coa
     got = np.zeros((n, 4), dtype=np.int64)
     done = _grow_with_rows(pts, rows, r2s, qs, stack, out, out_d, out2, out2_d, got)
     for i in range(done):
-        want = [k for k in range(i + 1) if scan_d2(pts[k], qs[i], ()) <= r2s[i]]
+        want = np.flatnonzero(scan_d2_all(pts[: i + 1], qs[i], ()) <= r2s[i])
         assert got[i, 0] == got[i, 1] == len(want)
         assert got[i, 2] == 1 and got[i, 3] == 1
 
