@@ -259,13 +259,21 @@ def test_grid_cell_size_limits():
 
 
 def test_plan_refuses_before_allocating(demo):
-    # 10**8 iterations would allocate about 20 GB: refused at once, through plan()
-    t = time.perf_counter()
-    with pytest.raises(InputError, match="of memory"):
-        ncrrt.core.plan(demo, (60, 250), (440, 250), max_iterations=10**8)
-    with pytest.raises(InputError, match="narrowness map"):
-        ncrrt.core.plan(demo, (60, 250), (440, 250), "ncrrt", radius=20_000, narrow_test="map")
-    assert time.perf_counter() - t < 5
+    # 10**8 iterations would allocate about 20 GB: refused at once, through plan() (numpy
+    # reports its allocations to tracemalloc, touched or not: the peak is what was asked)
+    import tracemalloc
+
+    ncrrt.core.plan(demo, (60, 250), (440, 250), max_iterations=10)  # loaded beforehand
+    tracemalloc.start()
+    try:
+        with pytest.raises(InputError, match="of memory"):
+            ncrrt.core.plan(demo, (60, 250), (440, 250), max_iterations=10**8)
+        with pytest.raises(InputError, match="narrowness map"):
+            ncrrt.core.plan(demo, (60, 250), (440, 250), "ncrrt", radius=20_000, narrow_test="map")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 256 * 2**20, peak
 
 
 NCRRT = ["plan", "--planner", "ncrrt"]  # the paper's planner, whose parameters these are

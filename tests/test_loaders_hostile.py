@@ -245,15 +245,22 @@ def png(width: int, height: int, mode_bytes: bytes = b"\x08\x00", idat: bytes = 
     return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", idat) + chunk(b"IEND", b"")
 
 
-def test_bomb_header_is_refused_before_decoding(tmp_path):
+def test_bomb_header_is_refused_before_decoding(tmp_path, monkeypatch):
     # a 100000 x 100000 PNG header and no pixels: refused from the header, at no cost
+    # (Pillow's decoding is made to fail: a refusal after it would name that failure)
+    from PIL import ImageFile
+
     (tmp_path / "bomb.png").write_bytes(png(100_000, 100_000, idat=zlib.compress(b"")))
-    t = time.perf_counter()
-    with pytest.raises(ncrrt.InputError, match="over the limit of 100,000,000"):
-        ncrrt.load_map(tmp_path / "bomb.png")
-    with pytest.raises(ncrrt.InputError, match="over the limit of 99,999"):
-        ncrrt.load_map(tmp_path / "bomb.png", max_pixels=99_999)
-    assert time.perf_counter() - t < 2
+    with monkeypatch.context() as mp:
+
+        def no_decoding(self):
+            raise OSError("the pixels were decoded")
+
+        mp.setattr(ImageFile.ImageFile, "load", no_decoding)
+        with pytest.raises(ncrrt.InputError, match="over the limit of 100,000,000"):
+            ncrrt.load_map(tmp_path / "bomb.png")
+        with pytest.raises(ncrrt.InputError, match="over the limit of 99,999"):
+            ncrrt.load_map(tmp_path / "bomb.png", max_pixels=99_999)
     # within the limit, a header that promises more than the file holds is damaged
     (tmp_path / "short.png").write_bytes(png(300, 300))
     with pytest.raises(ncrrt.InputError, match="cannot read map image"):
