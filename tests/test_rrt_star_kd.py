@@ -542,11 +542,20 @@ def test_cost_threshold_on_the_command_line(capsys):
 
 def test_time_budget_stops_rrt_star(demo):
     # the demo is solved in a few milliseconds, then improved until the budget ends the
-    # run (0.3 s: room for a machine so loaded that the call gets a tenth of a core; the
-    # budget now counts the entry's set-up too)
+    # run; how far it got depends on the machine's load, what it grew does not: the tree
+    # of a run given exactly its iterations, with a path once it had the iterations the
+    # first solution takes (the budget's overshoot: benchmarks/bench_max_time.py)
     r = ncrrt.plan(demo, (60, 250), (440, 250), planner="rrt-star", seed=0, max_time=0.3)
-    assert r.success
-    assert r.iterations < 10**6
+    assert 0 < r.iterations < 10**6
+    cut = ncrrt.plan(
+        demo, (60, 250), (440, 250), planner="rrt-star", seed=0, max_iterations=r.iterations
+    )
+    np.testing.assert_array_equal(r.parents, cut.parents)
+    np.testing.assert_array_equal(r.nodes, cut.nodes)
+    first = ncrrt.plan(
+        demo, (60, 250), (440, 250), planner="rrt-star", seed=0, cost_threshold=math.inf
+    )
+    assert first.success and r.success == (r.iterations >= first.iterations)
 
 
 def test_time_budget_counts_from_the_entrys_start(demo, monkeypatch):
