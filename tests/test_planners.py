@@ -241,18 +241,20 @@ def free_3d(q):
     return True
 
 
+# free_3d's boxes as (box, 1, axis) arrays: a Python validity function is called for
+# every check (about 190k calls in a bridge sampler's test), so each is a few numpy calls
+LO, HI = BOXES[:, None, :3], BOXES[:, None, 3:]
+LO_GROWN, HI_GROWN = LO - MARGIN, HI + MARGIN
+
+
 def free_3d_py(points):
-    out = np.ones(len(points), dtype=bool)
-    for b in BOXES:
-        out &= ~np.all((points >= b[:3] - MARGIN) & (points <= b[3:] + MARGIN), axis=1)
-    return out
+    """free_3d in numpy: outside every box grown by MARGIN (the same float64 bounds)."""
+    return ~((points >= LO_GROWN) & (points <= HI_GROWN)).all(axis=2).any(axis=0)
 
 
 def free_3d_true(points):
-    out = np.ones(len(points), dtype=bool)
-    for b in BOXES:
-        out &= ~np.all((points >= b[:3]) & (points <= b[3:]), axis=1)
-    return out
+    """Outside every box, not grown."""
+    return ~((points >= LO) & (points <= HI)).all(axis=2).any(axis=0)
 
 
 @pytest.mark.parametrize("planner", PLANNERS)
