@@ -118,15 +118,29 @@ def test_deeply_nested_yaml_is_refused(tmp_path, text):
 
 def test_the_largest_yaml_allowed_is_parsed_in_seconds(tmp_path):
     # short items are the slowest to parse per byte (pure-Python PyYAML): the size cap
-    # keeps the worst file under the cap within a few seconds
+    # keeps the worst file under the cap within a few seconds. The work is counted, not
+    # timed (a loaded machine took 14.5 s wall for 1.2 CPU-s): the load makes 3.8 million
+    # Python calls (PyYAML 6), linear in the file's size; 8 million: about 2.5 CPU-s here
+    import sys
+
     Image.fromarray(np.full((3, 3), 254, np.uint8)).save(tmp_path / "m.pgm")
     head = "image: m.pgm\nresolution: 1\norigin: [0, 0]\nx: ["
     n = (limits.MAX_YAML_BYTES - len(head) - 3) // 2
     (tmp_path / "x.yaml").write_text(head + "1," * n + "1]\n")
     assert (tmp_path / "x.yaml").stat().st_size <= limits.MAX_YAML_BYTES
-    t = time.perf_counter()
-    assert ncrrt.load_map(tmp_path / "x.yaml").blocked.shape == (3, 3)
-    assert time.perf_counter() - t < 10
+    calls = 0
+
+    def count(frame, event, arg):
+        nonlocal calls
+        calls += event == "call"
+
+    sys.setprofile(count)
+    try:
+        m = ncrrt.load_map(tmp_path / "x.yaml")
+    finally:
+        sys.setprofile(None)
+    assert m.blocked.shape == (3, 3)
+    assert calls < 8_000_000, calls
 
 
 def test_long_values_in_map_and_scen_files_are_shown_short(tmp_path):
