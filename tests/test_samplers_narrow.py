@@ -124,7 +124,18 @@ def test_bridge_map_targets_lie_in_bridge_cells():
 def test_bridge_map_runs_the_bridge_test_on_spaces_without_a_grid():
     blocked = slit_map()
     grid = ncrrt.GridMap(blocked)
-    space = ncrrt.BoxSpace([0, 0], [60, 60], lambda p: grid.is_free(p))
+    # the grid's is_free as one lookup (the space calls it about 170k times, for points
+    # within its bounds): a row and a column of outside cells past the map's edges
+    free = np.zeros((61, 61), dtype=bool)
+    free[:60, :60] = ~blocked
+
+    def is_free(p):
+        return free[np.floor(p[:, 1]).astype(np.int64), np.floor(p[:, 0]).astype(np.int64)]
+
+    pts = np.random.default_rng(0).random((20000, 2)) * 60.0
+    pts = np.vstack([pts, np.floor(pts[:2000]), [[0, 0], [60, 60], [60, 0], [0, 60]]])
+    np.testing.assert_array_equal(is_free(pts), grid.is_free(pts))
+    space = ncrrt.BoxSpace([0, 0], [60, 60], is_free)
     kw = dict(step=0.5, max_iterations=200, record_targets=True, bridge_sigma=3.0, goal_bias=0.0)
     a = ncrrt.plan(space, SLIT_START, SLIT_GOAL, planner="ncrrt-bridge", seed=4, **kw)
     b = ncrrt.plan(space, SLIT_START, SLIT_GOAL, planner="bridge-rrt", seed=4, alpha=2, **kw)
