@@ -23,18 +23,16 @@ import numpy as np
 
 #: numpy's threshold for huge pages (``alloc.c``): arrays of at least 4 MiB
 HUGE = 1 << 22
-#: 8-byte elements below `HUGE`: a caller that knows its arrays are smaller (`SMALL`
-#: elements of float64 or int64) calls `np.empty` itself, half a microsecond less a call
-SMALL = HUGE // 8
-_SMALL = {np.float64: SMALL, np.int64: SMALL}
+
+
+def _items(shape: int | tuple[int, ...]) -> int:
+    return shape if type(shape) is int else math.prod(shape)  # not np.prod: 1-3 us a call
 
 
 def empty(shape: int | tuple[int, ...], dtype: type = np.float64) -> np.ndarray:
     """An array of `shape` and `dtype` to be written before it is read (zeroed when it
     is large: anonymous memory), on ordinary pages."""
-    n = shape if type(shape) is int else math.prod(shape)  # not np.prod: 1-3 us a call
-    if n < _SMALL.get(dtype, 0):  # the common case: under a microsecond in all
-        return np.empty(shape, dtype=dtype)
+    n = _items(shape)
     size = n * np.dtype(dtype).itemsize
     if size < HUGE:
         return np.empty(shape, dtype=dtype)
@@ -43,7 +41,13 @@ def empty(shape: int | tuple[int, ...], dtype: type = np.float64) -> np.ndarray:
 
 def zeros(shape: int | tuple[int, ...], dtype: type = np.float64) -> np.ndarray:
     """`empty`, zeroed: a large one is zero as anonymous memory is."""
-    n = shape if type(shape) is int else math.prod(shape)
-    if n * np.dtype(dtype).itemsize < HUGE:
+    if _items(shape) * np.dtype(dtype).itemsize < HUGE:
         return np.zeros(shape, dtype=dtype)
     return empty(shape, dtype)
+
+
+def allocator(items: int):
+    """`np.empty` for arrays whose largest has `items` 8-byte elements below `HUGE`,
+    else `empty`: chosen once for a run's arrays (the common small run then pays no
+    size test per array)."""
+    return np.empty if items * 8 < HUGE else empty

@@ -125,7 +125,7 @@ def _dummies(d: int) -> tuple:
 def _trees(cap: int, d: int, two: bool) -> tuple:
     """A run's trees of `cap` nodes, to be written: (nodes, parents, nodes2, parents2),
     the second tree the shared stand-in (`_dummies`) for a one-tree family."""
-    new = np.empty if cap * d < _scratch.SMALL else _scratch.empty  # no huge pages
+    new = _scratch.allocator(cap * d)  # no huge pages for large trees
     nodes = new((cap, d))
     parents = new(cap, np.int64)
     if not two:

@@ -156,7 +156,7 @@ def entry(*args):
             _LAYOUTS.clear()
         lay = _LAYOUTS[key] = layout(*key)
     words = lay.words.copy()
-    new = np.empty if lay.blk_words < _scratch.SMALL else _scratch.empty  # no huge pages
+    new = _scratch.allocator(lay.blk_words)  # no huge pages for large runs
     blk = new(lay.blk_words, np.int64)
     path = new((lay.path_rows, d))  # smaller than the block
     length, shift, n, n2 = entry_kernel(words, blk, lay.rel, lay.fills, path, *args)

@@ -82,7 +82,7 @@ import numpy as np
 from numba import types
 from numba.extending import intrinsic
 
-from .. import _scratch as pages  # (`_scratch` here is the loop's intrinsic)
+from .. import _scratch
 from .._config import (
     CFUNC_MOVE,
     JIT,
@@ -919,7 +919,7 @@ _SCRATCH = (
 
 
 @intrinsic
-def _scratch(typingctx, base, cap):
+def _scratch_at(typingctx, base, cap):
     """The scratch arrays at integer address `base` for a tree of capacity `cap`
     (`_SCRATCH`), borrowed (no owner, no reference count), as `link.vec` makes a
     vector: one intrinsic for all thirteen (an intrinsic call per array cost 0.35 s of
@@ -972,7 +972,7 @@ def _scratch(typingctx, base, cap):
 def _arrays(run):
     """The scratch arrays at ``run.ip[S_BASE]`` (the layout above): rec, rf, stack,
     near, near_d, cand, cand_c, goals, trace, sol, consts, ctl, rows."""
-    return _scratch(run.ip[S_BASE], run.tree.nodes.shape[0])
+    return _scratch_at(run.ip[S_BASE], run.tree.nodes.shape[0])
 
 
 #: The insertion move: insert(run handle, to_goal) -> the new node or -1, toward
@@ -1011,7 +1011,7 @@ def entry(*args):
     # variant the warm-up did not make), before the set-up of the run
     t_call = time.clock_gettime_ns(int(ip[L_CLOCK_ID])) if ip[L_CLOCK] != 0 else 0
     cap = args[17].shape[0]
-    block = pages.empty(_scratch_words(cap) + 8, np.int64)  # no huge pages
+    block = _scratch.empty(_scratch_words(cap) + 8, np.int64)  # no huge pages
     base = block.ctypes.data
     base += (-base) % 64  # rec's rows two to a cache line
     ip2 = np.empty(N_IP, dtype=np.int64)
