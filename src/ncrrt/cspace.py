@@ -114,7 +114,7 @@ class _CSpace:
     min_clearance: float
     suggested: dict  # parameters a scenario suggests (its iteration budget, ...)
     fixed_world = True  # exact collision data fixed when built (`protocol.Space`)
-    _args: tuple  # what the constructor was given, checked: `_grid_changed` builds anew
+    _args: tuple  # (args, kwargs) the constructor was given, checked: `_grid_changed`
 
     def __setattr__(self, name: str, value: Any) -> None:
         """A built space's collision data is packed when it is built, so its fields are
@@ -130,28 +130,31 @@ class _CSpace:
             )
         object.__setattr__(self, name, value)
 
-    def _built(self, *args: Any) -> None:
-        """The constructor's last step: its checked arguments kept (`_grid_changed`),
-        the obstacles made immutable, then the world packed (`_pack`, by the caller)."""
-        object.__setattr__(self, "_args", args)
+    def _built(self, args: tuple, kwargs: dict) -> None:
+        """The constructor's last step before packing the world (`_pack`, by the caller):
+        its checked arguments kept (`_grid_changed`), the obstacles made immutable."""
+        self._args = (args, kwargs)
         self.polygons = tuple(self.polygons)
         self.discs = tuple(self.discs)
         for a in self.polygons:
             a.setflags(write=False)
+        self._follow_grid()
+
+    def _follow_grid(self) -> None:
+        """Be built anew when the grid map it is built on changes (`_rebuild_on`)."""
         if self.grid is not None:
             _ON_GRID.setdefault(self.grid, weakref.WeakSet()).add(self)
 
     def __setstate__(self, state: dict) -> None:
         """Unpickled (a bench worker's copy): built on its grid map as the original."""
         self.__dict__.update(state)
-        if self.grid is not None:
-            _ON_GRID.setdefault(self.grid, weakref.WeakSet()).add(self)
+        self._follow_grid()
 
     def _grid_changed(self) -> None:
         """Its grid map changed in place: everything worked out from it (bounds, the
         clearance field, the packed world) is made anew by the constructor on the same
         arguments, and what plan() kept for this space is dropped."""
-        args, kw = self._args_of()
+        args, kw = self._args
         old = dict(self.__dict__)
         self.__dict__.clear()
         try:
@@ -439,15 +442,9 @@ class ArmSpace(_CSpace):
         self.min_clearance = 1e-6 * reach if min_clearance is None else float(min_clearance)
         coeff = np.cumsum(lengths[::-1])[::-1]  # R_j: the reach beyond joint j
         obst = (*self.polygons, *self.discs, *([self.grid] if self.grid is not None else []))
-        self._built(lengths, (bx, by), joints, obst, min_clearance, route_joint)
+        kw = {"min_clearance": min_clearance, "route_joint": route_joint}
+        self._built((lengths, (bx, by), joints, obst), kw)
         self._pack(np.concatenate([lengths, coeff]), n, (bx, by))
-
-    def _args_of(self) -> tuple[tuple, dict]:
-        links, base, joints, obstacles, min_clearance, route_joint = self._args
-        return (links, base, joints, obstacles), {
-            "min_clearance": min_clearance,
-            "route_joint": route_joint,
-        }
 
     def __repr__(self) -> str:
         return (
@@ -509,12 +506,8 @@ class FootprintSpace(_CSpace):
         self.min_clearance = 1e-6 * diag if min_clearance is None else float(min_clearance)
         self.radius = float(np.max(np.hypot(fp[:, 0], fp[:, 1])))
         fp.setflags(write=False)
-        self._built(g, fp, min_clearance)
+        self._built((g, fp), {"min_clearance": min_clearance})
         self._pack(fp.ravel().copy(), len(fp), rfp=self.radius)
-
-    def _args_of(self) -> tuple[tuple, dict]:
-        g, fp, min_clearance = self._args
-        return (g, fp), {"min_clearance": min_clearance}
 
     def __repr__(self) -> str:
         return f"FootprintSpace({self.map!r}, footprint of {len(self.footprint)} vertices)"
