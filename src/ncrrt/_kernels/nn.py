@@ -135,6 +135,17 @@ def _gap(lo, q, hi):
     return u if u > m else m
 
 
+@njit(**JIT_RECORD)
+def _grow(nn_f, node, d, j, x):
+    """Node `node`'s box grown to hold `x` along axis `j`: ``min(lo, x)`` and
+    ``max(hi, x)`` as Python computes them (``x if x < lo else lo``), written out as
+    `_gap` is."""
+    lo = nn_f[node, 1 + j]
+    hi = nn_f[node, 1 + d + j]
+    nn_f[node, 1 + j] = x if x < lo else lo
+    nn_f[node, 1 + d + j] = x if x > hi else hi
+
+
 @njit(**JIT_NORC)
 def nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     """`_nn_insert`, for Python (the tests): compiled code calls `_nn_insert`, which has
@@ -152,9 +163,9 @@ def _nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     place (no allocation). A bucket of identical points cannot split; the index then
     falls back to linear scans (meta[2]).
 
-    The boxes grow by ``v if v < lo else lo`` (and ``>`` for hi): Python's ``min(lo, v)``
-    and ``max(hi, v)`` exactly, without numba's builtins, each of which is resolved
-    against every overload of min / max and compiles a unit of its own (see `_gap`).
+    The boxes grow by `_grow`: Python's ``min(lo, v)`` and ``max(hi, v)`` exactly,
+    without numba's builtins, each of which is resolved against every overload of min /
+    max and compiles a unit of its own (see `_gap`).
     """
     if meta[2] != 0:
         return
@@ -165,10 +176,7 @@ def _nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     meta[3] += 1
     while nn_i[node, NN_AX] >= 0:
         for j in range(d):
-            lo = nn_f[node, 1 + j]
-            hi = nn_f[node, 1 + d + j]
-            nn_f[node, 1 + j] = p[j] if p[j] < lo else lo
-            nn_f[node, 1 + d + j] = p[j] if p[j] > hi else hi
+            _grow(nn_f, node, d, j, p[j])
         if p[nn_i[node, NN_AX]] < nn_f[node, 0]:
             node = nn_i[node, NN_LEFT]
         else:
@@ -181,10 +189,7 @@ def _nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
             nn_f[node, 1 + d + j] = p[j]
     else:
         for j in range(d):
-            lo = nn_f[node, 1 + j]
-            hi = nn_f[node, 1 + d + j]
-            nn_f[node, 1 + j] = p[j] if p[j] < lo else lo
-            nn_f[node, 1 + d + j] = p[j] if p[j] > hi else hi
+            _grow(nn_f, node, d, j, p[j])
     if c < B:
         leaf_i[slot, 1 + c] = i
         for j in range(d):
@@ -249,10 +254,7 @@ def _nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
                 nn_f[tgt, 1 + j] = x
                 nn_f[tgt, 1 + d + j] = x
             else:
-                lo = nn_f[tgt, 1 + j]
-                hi = nn_f[tgt, 1 + d + j]
-                nn_f[tgt, 1 + j] = x if x < lo else lo
-                nn_f[tgt, 1 + d + j] = x if x > hi else hi
+                _grow(nn_f, tgt, d, j, x)
     leaf_i[slot, 0] = cl
     leaf_i[ns, 0] = cr
     nn_i[ln, NN_COUNT] = cl
