@@ -57,7 +57,8 @@ class Space(Protocol):
     packs the same world for the same arguments, calling no Python code (what it keeps
     alive, the space owns). plan() then keeps the checked start and goal and the packed
     run for repeated calls (a seed sweep) and only allocates what a run writes. A space
-    changed in place after that must say so (`space_changed`); `GridMap` does.
+    changed in place after that must say so (`space_changed`); `GridMap` and `BoxSpace`
+    do, and a C-space built on a grid map is built anew when that map changes.
     """
 
     dim: int
@@ -132,7 +133,8 @@ def forget_on_change(*kept: Any) -> None:
 
 
 def space_changed(space: Any) -> None:
-    """Say that `space` was changed in place (a `GridMap` field reassigned): everything
-    kept for it is dropped, so the next call checks and packs it anew."""
+    """Say that `space` was changed in place (a `GridMap` or `BoxSpace` field reassigned,
+    a C-space built anew on its changed grid map): everything kept for it is dropped, so
+    the next call checks and packs it anew."""
     for forget in _ON_CHANGE:
         forget(space)
