@@ -41,6 +41,39 @@ def test_arrays_have_their_shape_and_type_and_zeros_are_zero(shape, dtype):
     assert (a == 3).all()
 
 
+def _perms(a: np.ndarray) -> str:
+    """The permissions of the mapping holding `a`'s middle byte ('rw-p': private)."""
+    at = a.ctypes.data + a.nbytes // 2
+    for line in SMAPS.read_text().splitlines():
+        m = re.match(r"^([0-9a-f]+)-([0-9a-f]+) (\S+) ", line)
+        if m and int(m[1], 16) <= at < int(m[2], 16):
+            return m[3]
+    raise AssertionError("no mapping holds the array")
+
+
+@pytest.mark.skipif(not SMAPS.exists(), reason="needs Linux's /proc/self/smaps")
+def test_large_arrays_are_private_memory():
+    # mmap's default is a shared mapping: a forked child (a bench worker) would write
+    # into the parent's pages, and unmapping costs about 3x a private one's
+    big = _scratch.empty((1 << 20, 2))
+    big[len(big) // 2] = 1.0
+    assert _perms(big) == "rw-p"
+    assert _scratch.lazy(big) and _scratch.lazy(big[10:20]) and not _scratch.lazy(np.empty(9))
+
+
+def test_a_large_runs_tree_is_a_view_of_its_lazy_arrays():
+    # a result's tree of a run sized for 10**6 nodes is a view, not a copy: the pages of
+    # the rows never written hold no memory, and a copy would cost its pages' first touches
+    import ncrrt
+
+    p = ncrrt.Problem.from_scenario("scenario1")
+    r = ncrrt.plan(p, planner="rrt-basic", seed=1, max_iterations=10**6, max_time=0.05)
+    assert len(r.nodes) < 5 * 10**5
+    assert _scratch.lazy(r.nodes) and _scratch.lazy(r.parents)
+    small = ncrrt.plan(p, planner="rrt-basic", seed=1, max_iterations=5000)  # not lazy
+    assert small.nodes.base is None or len(small.nodes) * 2 >= 5000
+
+
 @pytest.mark.skipif(not SMAPS.exists(), reason="needs Linux's /proc/self/smaps")
 def test_large_arrays_do_not_ask_for_huge_pages():
     big = _scratch.empty((1 << 20, 2))  # 16 MiB

@@ -10,9 +10,11 @@ their first iterations (0-3 iterations in the budget, up to 28 ms wall), and the
 ran about 30% fewer iterations than with ``max_iterations=10**4``; with these arrays the
 same runs took 10.2-10.4 ms with the iterations of the small budget.
 
-`empty` gives such arrays from an anonymous ``mmap`` (ordinary pages, zero-filled by the
-kernel as they are first touched, freed when the array is); smaller ones come from numpy
-as before."""
+`empty` gives such arrays from a private anonymous ``mmap`` (ordinary pages, zero-filled
+by the kernel as they are first touched, freed when the array is); smaller ones come
+from numpy as before. Freeing costs per page written, after a run's deadline: a shared
+mapping (mmap's default) cost about 3x a private one's to unmap here (20 MiB written:
+17-20 ms against 6 ms), 0.3 ms of a 0.05 s rrt-star run's."""
 
 from __future__ import annotations
 
@@ -21,6 +23,9 @@ import mmap
 
 import numpy as np
 
+#: private anonymous memory, as malloc's (mmap's default, MAP_SHARED, is shared memory:
+#: a forked child would write the parent's pages, and unmapping costs about 3x more)
+_PRIVATE = mmap.MAP_PRIVATE | mmap.MAP_ANONYMOUS
 #: numpy's threshold for huge pages (``alloc.c``): arrays of at least 4 MiB
 HUGE = 1 << 22
 
@@ -36,7 +41,9 @@ def empty(shape: int | tuple[int, ...], dtype: type = np.float64) -> np.ndarray:
     size = n * np.dtype(dtype).itemsize
     if size < HUGE:
         return np.empty(shape, dtype=dtype)
-    return np.frombuffer(mmap.mmap(-1, size), dtype=dtype, count=n).reshape(shape)
+    mm = mmap.mmap(-1, size, flags=_PRIVATE)
+    a = np.frombuffer(mm, dtype=dtype, count=n)
+    return a.reshape(shape)
 
 
 def zeros(shape: int | tuple[int, ...], dtype: type = np.float64) -> np.ndarray:
@@ -44,6 +51,16 @@ def zeros(shape: int | tuple[int, ...], dtype: type = np.float64) -> np.ndarray:
     if _items(shape) * np.dtype(dtype).itemsize < HUGE:
         return np.zeros(shape, dtype=dtype)
     return empty(shape, dtype)
+
+
+def lazy(a: np.ndarray) -> bool:
+    """Whether `a` lies in a mapping of `empty`'s, where pages never written hold no
+    memory (so a view of its first rows holds about what a copy of them would)."""
+    while isinstance(a, np.ndarray):
+        a = a.base
+    if isinstance(a, memoryview):  # np.frombuffer's base
+        a = a.obj
+    return isinstance(a, mmap.mmap)
 
 
 def allocator(items: int):

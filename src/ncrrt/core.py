@@ -14,6 +14,7 @@ import operator
 import time
 import weakref
 from collections.abc import Sequence
+from functools import partial
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -37,6 +38,7 @@ from ._kernels.run import (
     L_RESUME,
     L_SEED,
     L_STEP,
+    L_T0,
     N_LOOP_F,
     N_LOOP_I,
     O_GOAL_NODE,
@@ -76,6 +78,15 @@ from .samplers.base import F_BAD_OUTCOME
 
 _warm: set = set()
 _CLOCK = clock_address()
+
+
+# the clock the compiled loop reads (CLOCK_MONOTONIC, ns): a run's time budget counts from
+# this reading in the packer (`L_T0`), so packing and the entry's set-up are inside it
+def _no_clock() -> int:  # pragma: no cover - platform (max_time is then refused)
+    return 0
+
+
+_clock_ns = partial(time.clock_gettime_ns, _CLOCK[1]) if _CLOCK[0] else _no_clock
 _STOPS = (None, "iterations", "collision_checks", "time", "interrupted", "crash")
 _STATUS = {int(s): s for s in codes.Status}
 _REGIONS: dict = {}
@@ -85,7 +96,7 @@ class RunControl:
     """Watch and stop a running `plan` from another thread.
 
     Pass it as ``plan(..., control=c)`` (the CLI runs the plan in a thread and calls
-    ``c.stop()`` on Ctrl-C): the loop looks at the stop flag every 256 iterations and
+    ``c.stop()`` on Ctrl-C): the loop looks at the stop flag every 64 iterations and
     ends with status "interrupted"; ``c.iterations`` is the iteration it last reported.
     """
 
@@ -547,9 +558,11 @@ class _Ready:
         if type(seed) is not int or seed < 0:
             seed = resolve_seed(seed)
         b = self.b
+        t0 = _clock_ns()  # the time budget's start (`pack_run`)
         flags, counts = _flags_counts()
         errors: list[BaseException] = []
         ip = self.ip.copy()
+        ip[L_T0] = t0
         rng, ip[L_SEED] = seed_words(seed)
         run = _new_run(
             RunArgs,
@@ -724,7 +737,9 @@ def pack_run(
     """The one packer: a run's arrays from the space (its `pack_world`), the planner's
     packed schedule and parameters (`_Bound`), the query, the seed (or the resumed run)
     and the budgets. `plan()` and the warm-up use it. Without a `control`, the flags
-    and the counters are one zeroed buffer (`_result` reads both at once)."""
+    and the counters are one zeroed buffer (`_result` reads both at once). The time
+    budget counts from here (``ip[L_T0]``)."""
+    t0 = _clock_ns()
     if control is None:
         flags, counts = _flags_counts()
     else:
@@ -740,6 +755,7 @@ def pack_run(
     nodes, parents, nodes2, parents2 = _trees(cap, d, b.two)
     trace_t, trace_k, trace_c = _dummies(d)[2:]
     ip = prep.ip.copy()  # the entry writes this run's loop and move addresses into it
+    ip[L_T0] = t0
     rg = query.resolved
     if rg is not None:
         ip[L_GOAL_KIND] = rg.kind
@@ -811,6 +827,7 @@ def _call(b: _Bound, run: RunArgs) -> tuple[tuple, float]:
         if key not in _warm:
             b.entry(*run.stand_in().args())
             _warm.add(key)
+            run.ip[L_T0] = _clock_ns()  # the budget starts after the compile (or load)
         b.warm = True
     try:
         return _timed(b, run[:_N_ARGS], run.flags, run.errors)
@@ -925,10 +942,16 @@ _OUTS = operator.itemgetter(O_STATUS, O_ITERATIONS, O_STOP, O_GOAL_NODE)
 
 def _tree(nodes: np.ndarray, parents: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     """A result's tree: the first `n` rows of the run's own arrays (no later call writes
-    them), as views when that keeps little unused (at most _SPARE bytes, or under half),
-    else copies, so a result never holds much more memory than its tree."""
+    them), as views when that keeps little unused (at most _SPARE bytes, or under half,
+    or in `_scratch` mappings, whose unwritten pages hold no memory), else copies, so a
+    result never holds much more memory than its tree. (A copy of a large tree costs
+    the caller its new pages' first touches: 1.4 ms of a 0.5 s rrt-star run's.)"""
     cap = len(parents)
-    if 2 * n >= cap or (cap - n) * (nodes.shape[1] + 1) <= _SPARE_WORDS:
+    if (
+        2 * n >= cap
+        or (cap - n) * (nodes.shape[1] + 1) <= _SPARE_WORDS
+        or (_scratch.lazy(nodes) and _scratch.lazy(parents))
+    ):
         return nodes[:n], parents[:n]
     return nodes[:n].copy(), parents[:n].copy()
 

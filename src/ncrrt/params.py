@@ -245,8 +245,9 @@ MAX_TIME = Param(
     0.0,
     float,
     "-",
-    "Planning-time budget in seconds (looked at every 256 iterations); 0 for none. Without "
-    "an explicit max_iterations the iteration budget is then 10**6.",
+    "Planning-time budget in seconds, counted from plan()'s packing of the run (looked at "
+    "every 64 iterations); 0 for none. Without an explicit max_iterations the iteration "
+    "budget is then 10**6.",
     low=0.0,
     high=1e7,
 )

@@ -105,15 +105,18 @@ L_GOAL_SCAN = 8  # ip: address of the goal scan (GOAL_BOX, GOAL_FN; `goal_scan.p
 L_SEED = 9  # ip: 1: rng holds the seed in rng[0], the entry makes the state (`seed_words`)
 L_LOOP = 10  # ip: address of the family's loop (`families.base.Family.loop_address`)
 L_MOVES = 11  # ip: the N_MOVES move addresses (`link.MOVES`), in the world's LK_* order
+# ip: the clock (CLOCK_MONOTONIC, ns) when plan() began packing the run: the time budget
+# counts from there (0: from `budget_start`, as for a run whose loop was compiled in the call)
+L_T0 = L_MOVES + N_MOVES
 N_LOOP_F = 2
-N_LOOP_I = L_MOVES + N_MOVES
+N_LOOP_I = L_T0 + 1
 # a family's own parameters follow the loop's, in the order the family declares them
 # (`Family.pack`): its float ones at fp[N_LOOP_F + i], its int and bool ones at
 # ip[N_LOOP_I + i]
 # flags shared with the caller (int64[4]); the loop reads and writes them while it runs
 F_STOP = 1  # set by the caller (Ctrl-C): stop at the next check
 F_PROGRESS = 2  # the loop writes the iteration it is at, every CHECK_EVERY iterations
-CHECK_EVERY = 256  # iterations between looks at the clock and the stop flag
+CHECK_EVERY = 64  # iterations between looks at the clock and the stop flag
 # why a loop stopped (budget_stop), kept in out[O_STOP]
 STOP_NONE = 0
 STOP_ITERATIONS = 1
@@ -210,9 +213,13 @@ def _now_ns(run):
 
 @njit(**JIT_RECORD)
 def budget_start(run):
-    """Note the start time; call once before a family's first iteration."""
+    """Set the deadline: `max_time` from plan()'s start (``ip[L_T0]``), or from now when
+    that is unset; call once before a family's first iteration."""
     if run.fp[L_MAX_TIME] > 0.0:
-        run.ts[2] = _now_ns(run) + np.int64(run.fp[L_MAX_TIME] * 1e9)
+        t0 = run.ip[L_T0]
+        if t0 <= 0:
+            t0 = _now_ns(run)
+        run.ts[2] = t0 + np.int64(run.fp[L_MAX_TIME] * 1e9)
 
 
 @njit(**JIT_RECORD)

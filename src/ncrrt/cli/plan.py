@@ -224,7 +224,7 @@ def _print(args, space, result) -> None:
 
 def interruptible(run):
     """`run(control)` in a worker thread, so Ctrl-C (or SIGTERM) in the main thread stops
-    the compiled loop at its next check (every 256 iterations) instead of being ignored
+    the compiled loop at its next check (every 64 iterations) instead of being ignored
     until it ends; on a terminal, a plan that takes over a second shows its iterations."""
     import threading
     import time

@@ -18,7 +18,7 @@ import numpy as np
 from .._config import CFUNC_MOVE
 from .._kernels.link import deref, stable_cfunc, stable_key
 from .._kernels.records import ENTRY_ARGS
-from .._kernels.run import L_GOAL_KIND, L_LOOP, L_RECORD, L_RESUME, LOOP_SIG
+from .._kernels.run import L_GOAL_KIND, L_LOOP, L_RECORD, L_RESUME, L_T0, LOOP_SIG
 from .._kernels.world import FRAME_MOVES, LK_COLD, LK_NN_WRAPPED, N_MOVES, W_NPER
 from ..codes import CAR_KINDS
 from ..params import Param, pack_values, param_slots
@@ -193,6 +193,7 @@ class _CompiledEntry:
         if got is None:
             got = self._compile(wrapped, car, cold)
             self._by_key[key] = got
+            ip[L_T0] = 0  # compiled (or loaded) in this call: the budget starts in the loop
         entry, addrs = got
         ip[L_LOOP : L_LOOP + 1 + N_MOVES] = addrs
         return entry(*args)

@@ -36,14 +36,13 @@ aims with it). By default the run does not stop at its first solution: only a bu
 (start == goal: 0 iterations, one node). With ``cost_threshold`` c > 0 (OMPL's
 ``setCostThreshold``) it also ends, successfully, as soon as its best cost is below c;
 ``cost_threshold=inf`` therefore stops at the first solution. Its path is the best
-solution's. The clock is looked at every iteration (not every 256, as the other
-families do): an RRT* iteration can take long enough that 256 of them would overrun a
-short ``max_time``. The time budget, and the trace's times, count from the start of the
-run's set-up in the family's entry (within the call `PlanResult.time_s` times), not from
-the loop's: the set-up before the loop (the records, the scratch and their first pages:
-about a millisecond with the 10**6-node capacity a time budget gets) is inside the
-budget; compiling or loading the variant's moves (a first call the warm-up did not
-cover) is not. Rewiring re-links
+solution's. The clock is looked at every iteration (not every 64, as the other
+families do): an RRT* iteration can take long enough that 64 of them would overrun a
+short ``max_time``. The time budget, and the trace's times, count from plan()'s packing
+of the run (``ip[L_T0]``, as every family's), not from the loop's: the set-up before the
+loop (the records, the scratch and their first pages) is inside the budget; compiling
+or loading the variant's moves (a first call the warm-up did not cover) is not: the
+budget then starts in this entry. Rewiring re-links
 nodes to later ones, so unlike the other families ``parents[i] < i`` does not hold; the
 parent links still form one tree.
 
@@ -116,6 +115,7 @@ from .._kernels.run import (
     L_LOOP,
     L_MAX_TIME,
     L_STEP,
+    L_T0,
     LOOP_SIG,
     O_STOP,
     RUN_T,
@@ -764,7 +764,7 @@ def _loop_move(kind: int, run_type):
         start, iteration, cost) and m to ``ip[S_NT]``. The arrays are the scratch
         `entry` made (`_arrays`); each insertion is the move at ``ip[S_INSERT]``."""
         run = deref(rh, run_type)
-        # the clock as `entry` read it when the run's set-up began (0: no clock): the time
+        # the budget's start as `entry` set it (plan()'s packing, 0: no clock): the time
         # budget and the trace's times count from there, so the set-up before this loop
         # (the records, the scratch, their first pages) is inside the budget
         t0 = run.ip[S_T0] if run.ip[L_CLOCK] != 0 else np.int64(0)
@@ -884,7 +884,7 @@ def _loop_move(kind: int, run_type):
 S_BASE = max(P.rewire, P.near) + 1  # after the family's int parameters
 S_NT = S_BASE + 1
 S_INSERT = S_BASE + 2
-S_T0 = S_BASE + 3  # the clock (CLOCK_MONOTONIC, ns) when `entry` began the run's set-up
+S_T0 = S_BASE + 3  # the budget's start (CLOCK_MONOTONIC, ns): `L_T0`, or `entry`'s clock
 N_IP = S_BASE + 4
 
 
@@ -1004,12 +1004,13 @@ def entry(*args):
     two = flat and args[7].shape[0] == 2
     key = (kind, args[1].flags.writeable, flat, two)
     fn = _LOOP_MOVES.get(key)
+    t_call = ip[L_T0]  # the budget's start: plan()'s packing of the run (`core.pack_run`)
     if fn is None:
         fn = (_loop_move(kind, RUN_T), _insert_move(kind, RUN_T, flat, two))
         _LOOP_MOVES[key] = fn
-    # the budget's start: after the moves are compiled or loaded (a first call of a
-    # variant the warm-up did not make), before the set-up of the run
-    t_call = time.clock_gettime_ns(int(ip[L_CLOCK_ID])) if ip[L_CLOCK] != 0 else 0
+        t_call = 0  # unless the moves were compiled or loaded in this call
+    if t_call <= 0:  # then from now, before the set-up of the run
+        t_call = time.clock_gettime_ns(int(ip[L_CLOCK_ID])) if ip[L_CLOCK] != 0 else 0
     cap = args[17].shape[0]
     block = _scratch.empty(_scratch_words(cap) + 8, np.int64)  # no huge pages
     base = block.ctypes.data
