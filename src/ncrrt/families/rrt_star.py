@@ -72,6 +72,7 @@ query nor any car code; gamma, k_rrt and the goal slack are computed in Python
 
 from __future__ import annotations
 
+import gc
 import math
 import sys
 import time
@@ -1005,7 +1006,13 @@ def entry(*args):
     key = (kind, args[1].flags.writeable, flat, two)
     fn = _LOOP_MOVES.get(key)
     if fn is None:
-        fn = (_loop_move(kind, RUN_T), _insert_move(kind, RUN_T, flat, two))
+        gc_was = gc.isenabled()
+        gc.disable()
+        try:
+            fn = (_loop_move(kind, RUN_T), _insert_move(kind, RUN_T, flat, two))
+        finally:
+            if gc_was:
+                gc.enable()
         _LOOP_MOVES[key] = fn
     # the budget's start: after the moves are compiled or loaded (a first call of a
     # variant the warm-up did not make), before the set-up of the run
