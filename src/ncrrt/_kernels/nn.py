@@ -41,6 +41,14 @@ NN_LEAF = 3
 NN_COUNT = NN_LEFT  # a leaf's row: its bucket's count (= leaf_i[bucket, 0])
 NN_SPLIT = NN_LEAF  # an inner node's row: its split value (= nn_f[node, 0]), as float64 bits
 
+#: int64 0 and 1, to start counters from: numba types a counter started from the literal
+#: 0 as ``Literal[int](0)`` in its first pass of type inference and widens it to int64 in
+#: a second, then needs a third to see nothing change (each pass types every statement
+#: of the function again); started from these it is int64 from the first pass, and two
+#: passes do (rrt-star's insertion move: 3 -> 2, its loop 4 -> 2)
+I0 = np.int64(0)
+I1 = np.int64(1)
+
 
 @intrinsic
 def prefetch(typingctx, arr, i, off):
@@ -543,9 +551,9 @@ def within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d):
     off the stack; the nearer child is descended at once. Two axes (every grid) have a
     body of their own, unrolled (`within_2d`), which `nn_within` calls instead."""
     d = q.shape[0]
-    m = 0
+    m = I0
     stack[0, 0] = 0.0
-    top = 1
+    top = I1
     while top > 0:
         top -= 1
         node = int(stack[top, 0])
@@ -595,7 +603,7 @@ def _scan_leaves(stack, n_leaves, leaf_i, leaf_p, q0, q1, r2, out, out_d):
     than the processor looks ahead, so their misses did not all overlap); then each
     scan writes every point to `out` / `out_d` and counts those within squared distance
     `r2` of (q0, q1) (no branch on the distance). Returns the count."""
-    m = 0
+    m = I0
     for k in range(n_leaves):
         v = int(stack[k, 1])
         slot = v >> 8
@@ -633,9 +641,9 @@ def within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
     leaves reached are noted first (in ``stack[:, 1]``) and scanned after the descent,
     in the same order (`_scan_leaves`): their addresses are then all known, so their
     misses overlap."""
-    n_leaves = 0  # the leaves to scan, in the order reached, in stack[:, 1]
+    n_leaves = I0  # the leaves to scan, in the order reached, in stack[:, 1]
     stack[0, 0] = 0.0
-    top = 1
+    top = I1
     while top > 0:
         top -= 1
         node = int(stack[top, 0])
@@ -708,7 +716,7 @@ def rows_leaf(rows, nn_i, nn_f, p0, p1):
     `rows` (in step with the index); on the way, the index's rows and boxes of every
     node down to it are asked for (a hint: `nn_insert` reads and writes each, and the
     radius query no longer reads them, so they are no longer in the cache)."""
-    node = 0
+    node = I0
     while True:
         prefetch(nn_i, node, 0)
         prefetch(nn_i, node, 31)
@@ -753,9 +761,9 @@ def within_2d_rows(rows, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
     so taken whose points are all farther adds its leaves' points, none counted (a
     leaf's scan keeps what is within, in the order the index holds them, so the points
     kept and their order are `within_2d`'s)."""
-    n_leaves = 0  # the leaves to scan (bucket << 8 | count), in the order reached
+    n_leaves = I0  # the leaves to scan (bucket << 8 | count), in the order reached
     stack[0, 0] = 0.0
-    top = 1
+    top = I1
     while top > 0:
         top -= 1
         node = int(stack[top, 0])
@@ -782,7 +790,7 @@ def within_scan(nodes, n_nodes, q, r2, out, out_d):
     """`nn_within` on flat axes when the index fell back to linear scans: every point
     of the first `n_nodes` rows of `nodes` within squared distance `r2` of `q` (the
     same sums as `_point_d2`), in index order; returns their count."""
-    m = 0
+    m = I0
     for i in range(n_nodes):
         s = 0.0
         for j in range(q.shape[0]):

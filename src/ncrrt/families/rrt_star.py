@@ -96,6 +96,8 @@ from .._kernels.callee import address_call
 from .._kernels.car import car_star_costs, car_star_insert
 from .._kernels.link import deref, stable_cfunc
 from .._kernels.nn import (
+    I0,
+    I1,
     nn_knearest,
     nn_rows,
     nn_within,
@@ -300,9 +302,9 @@ def _propagate(rec, rf, chain, chain_c, root):
         return
     chain[0] = first
     chain_c[0] = rf[root, R_COST]
-    w = 1
+    w = I1  # int64 from the first pass of type inference (`nn.I0`)
     while w > 0:
-        k = 0
+        k = I0
         while k < w:
             c = chain[k]
             cc = chain_c[k] + rf[c, R_ELEN]
@@ -521,7 +523,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                 for a in range(m):
                     prefetch(rec, near[a], 0)
                     prefetch(nodes, near[a], 0)
-                b = 0
+                b = I0  # int64 from the first pass of type inference (`nn.I0`)
                 for a in range(1, m):
                     if near_d[a] < near_d[b] or (near_d[a] == near_d[b] and near[a] < near[b]):
                         b = a
@@ -571,7 +573,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         # (cost[x] >= c_min gives c >= c_min: the one test keeps the same ones). Written
         # whatever the test says and kept by counting: a branch on the costs here is
         # mispredicted often, and the costs' loads then wait for one another
-        w = 0
+        w = I0
         for a in range(m):
             x = near[a]
             e = math.sqrt(near_d[a])
@@ -583,7 +585,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         # cheapest first (ties: the lower index, as the index-order pass kept the first);
         # x_near wins only when every cheaper one is blocked, as there
         while w > 0:
-            b = 0
+            b = I0
             for a in range(1, w):
                 if cand_c[a] < cand_c[b] or (cand_c[a] == cand_c[b] and cand[a] < cand[b]):
                     b = a
@@ -609,7 +611,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         else:
             world.counts[C_EXTEND_ADVANCED] += 1
         # rewire. The candidates (their cost would drop through i), packed at the front
-        w = 0
+        w = I0
         if flat:
             # |new - x| is near_d[a], bit for bit (the square root choose-parent took of
             # |x - new|^2: a negated difference squares the same); cost[x] <= c_min gives
@@ -780,7 +782,7 @@ def _loop_move(kind: int, run_type):
         gkind = run.ip[L_GOAL_KIND]
         gfn = run.ip[L_GOAL_FN]
         threshold = run.fp[P.cost_threshold]
-        nt = 0
+        nt = I0  # counters int64 from the first pass of type inference (`nn.I0`)
         publish_best(world, sol)
         tree_start(run, tree, run.start)
         n = tree.meta[T_N]
@@ -794,18 +796,18 @@ def _loop_move(kind: int, run_type):
         _propagate(rec, rf, stack, cand_c, 0)
         if kind == CAR:  # curve costs
             car_star_costs(world, tree, rf[:, R_COST], rec[:, R_FIRST], rec[:, R_NEXT], stack)
-        n_goals = 0
+        n_goals = I0
         best = np.inf
-        best_node = -1
+        best_node = I0 - 1
         status = TIMEOUT
-        k = 0
+        k = I0
         # One pass per insertion: the nodes lo..hi-1 are tested against the goal (first
         # the tree's first nodes, then each new one), at one call site; then the goal
         # step (no node on the goal yet, the nearest within step) after the target's
         # insertion (phase 0), or the next iteration; the insertion, at one call site
-        lo = 0
+        lo = I0
         hi = n
-        phase = 2  # 0: the target inserted, 1: the goal step's, 2: neither (the start)
+        phase = I0 + 2  # 0: the target inserted, 1: the goal step's, 2: neither (the start)
         # the goal test (`tree.in_goal`'s): a point or a ball here; a box or a predicate
         # by the goal scan (`tree.scan_goal`, which the frame's goal step compiles for
         # every family), from node lo on, its finds below hi kept
