@@ -605,7 +605,7 @@ def _scan_leaves(stack, n_leaves, leaf_i, leaf_p, q0, q1, r2, out, out_d):
     `r2` of (q0, q1) (no branch on the distance). Returns the count."""
     m = I0
     for k in range(n_leaves):
-        v = int(stack[k, 1])
+        v = _bits(stack[k, 1])
         slot = v >> 8
         c = v & 255
         for off in range(0, 16 * c, 64):
@@ -615,7 +615,7 @@ def _scan_leaves(stack, n_leaves, leaf_i, leaf_p, q0, q1, r2, out, out_d):
             prefetch(leaf_i, slot, off)
         prefetch(leaf_i, slot, 8 * c)
     for k in range(n_leaves):  # the leaves' scans, their addresses all known by now
-        v = int(stack[k, 1])
+        v = _bits(stack[k, 1])
         slot = v >> 8
         for t in range(v & 255):
             u0 = leaf_p[slot, t, 0] - q0
@@ -646,7 +646,7 @@ def within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
     top = I1
     while top > 0:
         top -= 1
-        node = int(stack[top, 0])
+        node = _bits(stack[top, 0])
         while True:
             ax = nn_i[node, NN_AX]
             if ax < 0:
@@ -663,7 +663,7 @@ def within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
             tb1 = max(nn_f[b, 2] - q1, 0.0, q1 - nn_f[b, 4])
             in_b = tb0 * tb0 + tb1 * tb1 <= r2
             if ta0 * ta0 + ta1 * ta1 <= r2:
-                stack[top, 0] = b
+                stack[top, 0] = _float(b)
                 top += 1 if in_b else 0
                 node = a
             elif in_b:
@@ -672,7 +672,7 @@ def within_2d(nn_i, nn_f, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
                 node = -1
                 break
         if node >= 0:  # the leaf's bucket and count, from the row just read
-            stack[n_leaves, 1] = (nn_i[node, NN_LEAF] << 8) | nn_i[node, NN_COUNT]
+            stack[n_leaves, 1] = _float((nn_i[node, NN_LEAF] << 8) | nn_i[node, NN_COUNT])
             n_leaves += 1
     return _scan_leaves(stack, n_leaves, leaf_i, leaf_p, q0, q1, r2, out, out_d)
 
@@ -766,7 +766,7 @@ def within_2d_rows(rows, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
     top = I1
     while top > 0:
         top -= 1
-        node = int(stack[top, 0])
+        node = _bits(stack[top, 0])
         while True:
             w = rows[node, 1]
             tag = w & 3
@@ -777,10 +777,10 @@ def within_2d_rows(rows, leaf_i, leaf_p, q0, q1, r2, stack, out, out_d):
             if t * t > r2:  # the ball on one side: q's (points on the split go right)
                 node = left + 1 if t >= 0.0 else left
                 continue
-            stack[top, 0] = left + 1
+            stack[top, 0] = _float(left + 1)
             top += 1
             node = left
-        stack[n_leaves, 1] = w >> 2
+        stack[n_leaves, 1] = _float(w >> 2)
         n_leaves += 1
     return _scan_leaves(stack, n_leaves, leaf_i, leaf_p, q0, q1, r2, out, out_d)
 

@@ -433,13 +433,13 @@ def _make_radius(flat: bool, two: bool):
     def radius(tree, q, n, r2, near, near_d, rows, rows_ok):
         if not flat:
             return radius_set(tree, q, n, r2, near, near_d)
-        if tree.nn_meta[2] != 0:  # the index fell back to linear scans
-            return within_scan(tree.nodes, n, q, r2, near, near_d)
-        if two:  # the descent's rows (the insertion keeps them; `rows_ok`: they fit)
-            if rows_ok:
+        if two:  # the descent's rows, kept by the insertion (`rows_ok`: they fit, and the
+            if rows_ok:  # index has not fallen back to linear scans)
                 return within_2d_rows(
                     rows, tree.leaf_i, tree.leaf_p, q[0], q[1], r2, tree.stack, near, near_d
                 )
+            return within_scan(tree.nodes, n, q, r2, near, near_d)
+        if tree.nn_meta[2] != 0:  # the index fell back to linear scans
             return within_scan(tree.nodes, n, q, r2, near, near_d)
         return within_flat(
             tree.nn_i, tree.nn_f, tree.leaf_i, tree.leaf_p, q, r2, tree.stack, near, near_d
@@ -861,7 +861,7 @@ def _loop_move(kind: int, run_type):
             lo = i if i >= 0 else 0
             hi = i + 1 if i >= 0 else 0
         unpublish_best(world)
-        if best_node >= 0 and status in (TIMEOUT, ABORT):
+        if best_node >= 0 and ((status == TIMEOUT) | (status == ABORT)):  # no `in`: a unit
             status = EXACT_SOLUTION
         loop_end(run, status, k, best_node if status == EXACT_SOLUTION else -1, -1)
         run.ip[S_NT] = nt
