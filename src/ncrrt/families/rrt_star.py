@@ -328,7 +328,7 @@ def _propagate(rec, rf, chain, chain_c, root):
                 chain_c[k] = chain_c[w]
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_IR_INLINE)
 def _edge(tree, v):
     """|v - parent v|, as the cost update has always computed it (bit for bit)."""
     return math.sqrt(pdist2(tree.period, tree.nodes[tree.parents[v]], tree.nodes[v]))
@@ -971,7 +971,7 @@ def _scratch_at(typingctx, base, cap):
     return tup(types.int64, types.int64), codegen
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_IR_INLINE)
 def _arrays(run):
     """The scratch arrays at ``run.ip[S_BASE]`` (the layout above): rec, rf, stack,
     near, near_d, cand, cand_c, goals, trace, sol, consts, ctl, rows."""
