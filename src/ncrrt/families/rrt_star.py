@@ -328,6 +328,17 @@ def _propagate(rec, rf, chain, chain_c, root):
                 chain_c[k] = chain_c[w]
 
 
+@njit(**JIT_RECORD)
+def _sq2(period, a, b):
+    """`pdist2` on two flat axes, unrolled (`period` empty): the same sum, bit for bit
+    (pdist2's 0 + t0^2 is t0^2, a square is never -0). The insertion of a run on two flat
+    axes (every grid) measures with it: pdist2's loop over the axes, vectorised by LLVM
+    for any number of them, was a large share of the move's code."""
+    t0 = a[0] - b[0]
+    t1 = a[1] - b[1]
+    return t0 * t0 + t1 * t1
+
+
 @njit(**JIT_IR_INLINE)
 def _edge(tree, v):
     """|v - parent v|, as the cost update has always computed it (bit for bit)."""
@@ -463,6 +474,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
     general = kind == ANY_RULE
     radius = _make_radius(flat and not general, two and not general)
     use_rows = two and not general
+    d2 = _sq2 if two else pdist2  # the squared distance (the same bits either way)
 
     @stable_cfunc(_INSERT_SIG, f"rrt_star_insert|{kind}|{flat:d}{two:d}|{run_type}", CFUNC_MOVE)
     def insert_move(rh, to_goal):
@@ -534,7 +546,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
             x_near = nearest(world, tree, target)
         for j in range(d):
             src[j] = tree.nodes[x_near, j]
-        dd = pdist2(tree.period, src, target)
+        dd = d2(tree.period, src, target)
         if dd == 0.0:
             world.counts[C_EXTEND_TRAPPED] += 1
             return -1
@@ -567,7 +579,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                 r = step
             m = radius(tree, new, n, r * r, near, near_d, rows, rows_ok)
         parent = x_near
-        c_min = rf[x_near, R_COST] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
+        c_min = rf[x_near, R_COST] + math.sqrt(d2(tree.period, tree.nodes[x_near], new))
         # choose-parent. The candidates: near nodes cheaper than x_near (near_d[a] is
         # pdist2(period, nodes[x], new), bit for bit), in cand, with their costs in cand_c
         # (cost[x] >= c_min gives c >= c_min: the one test keeps the same ones). Written
@@ -603,7 +615,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
             rows_sync(rows, tree.nn_i, tree.nn_meta, nn_before, leaf)
             ctl[0] = tree.nn_meta[3]
         rf[i, R_COST] = c_min
-        rf[i, R_ELEN] = _edge(tree, i)
+        rf[i, R_ELEN] = math.sqrt(d2(tree.period, tree.nodes[parent], new))  # `_edge`'s
         rec[i, R_FIRST] = -1
         _link(rec, i, parent)
         if rc == REACHED:
@@ -658,7 +670,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                 tree.parents[x] = i
                 _link(rec, x, i)
                 rf[x, R_COST] = c
-                rf[x, R_ELEN] = _edge(tree, x)
+                rf[x, R_ELEN] = math.sqrt(d2(tree.period, tree.nodes[i], tree.nodes[x]))  # `_edge`'s
                 _propagate(rec, rf, stack, cand_c, x)
         return i
 
