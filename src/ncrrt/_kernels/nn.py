@@ -28,7 +28,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-from .._config import JIT_INLINE_NRT, JIT_INNER, JIT_LEAF, JIT_NORC, JIT_RECORD
+from .._config import JIT_INLINE_NRT, JIT_INNER, JIT_IR_INLINE, JIT_LEAF, JIT_NORC, JIT_RECORD
 from .._jit import njit
 from . import alloc
 
@@ -595,7 +595,7 @@ def within_flat(nn_i, nn_f, leaf_i, leaf_p, q, r2, stack, out, out_d):
     return m
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_IR_INLINE)
 def _scan_leaves(stack, n_leaves, leaf_i, leaf_p, q0, q1, r2, out, out_d):
     """The leaf scan of a two-axis radius query (`within_2d`, `within_2d_rows`): the
     leaves noted in ``stack[:n_leaves, 1]`` as (bucket << 8) | count, in the order
