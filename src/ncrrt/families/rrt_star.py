@@ -670,7 +670,8 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                 tree.parents[x] = i
                 _link(rec, x, i)
                 rf[x, R_COST] = c
-                rf[x, R_ELEN] = math.sqrt(d2(tree.period, tree.nodes[i], tree.nodes[x]))  # `_edge`'s
+                # `_edge`'s length, from x's new parent i
+                rf[x, R_ELEN] = math.sqrt(d2(tree.period, tree.nodes[i], tree.nodes[x]))
                 _propagate(rec, rf, stack, cand_c, x)
         return i
 
