@@ -1021,6 +1021,11 @@ def entry(*args):
     key = (kind, args[1].flags.writeable, flat, two)
     fn = _LOOP_MOVES.get(key)
     if fn is None:
+        # compiled (or loaded) with Python's cyclic GC off: numba's compiler makes
+        # cyclic garbage all the time, and each full collection walks every object of
+        # the process, numba's own (hundreds of thousands after a first plan) among
+        # them: 0.3-0.5 CPU-s of this variant's compile after rrt-basic's. What it
+        # leaves is collected as usual once the GC is back on.
         gc_was = gc.isenabled()
         gc.disable()
         try:
