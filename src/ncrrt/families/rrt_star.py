@@ -783,7 +783,7 @@ def _loop_move(kind: int, run_type):
         # the clock as `entry` read it when the run's set-up began (0: no clock): the time
         # budget and the trace's times count from there, so the set-up before this loop
         # (the records, the scratch, their first pages) is inside the budget
-        t0 = run.ip[S_T0] if run.ip[L_CLOCK] != 0 else np.int64(0)
+        t0 = run.ip[S_T0]
         if run.fp[L_MAX_TIME] > 0.0:  # `budget_start`, from the call's start
             run.ts[2] = t0 + np.int64(run.fp[L_MAX_TIME] * 1e9)
         rec, rf, stack, _, _, _, cand_c, goals, trace, sol, _, _, _ = _arrays(run)
