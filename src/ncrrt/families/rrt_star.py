@@ -71,6 +71,7 @@ query nor any car code; gamma, k_rrt and the goal slack are computed in Python
 
 from __future__ import annotations
 
+import gc
 import math
 import sys
 import time
@@ -94,6 +95,8 @@ from .._kernels.callee import address_call
 from .._kernels.car import car_star_costs, car_star_insert
 from .._kernels.link import deref, stable_cfunc
 from .._kernels.nn import (
+    I0,
+    I1,
     nn_knearest,
     nn_rows,
     nn_within,
@@ -299,9 +302,9 @@ def _propagate(rec, rf, chain, chain_c, root):
         return
     chain[0] = first
     chain_c[0] = rf[root, R_COST]
-    w = 1
+    w = I1  # int64 from the first pass of type inference (`nn.I0`)
     while w > 0:
-        k = 0
+        k = I0
         while k < w:
             c = chain[k]
             cc = chain_c[k] + rf[c, R_ELEN]
@@ -326,6 +329,17 @@ def _propagate(rec, rf, chain, chain_c, root):
 
 
 @njit(**JIT_RECORD)
+def _sq2(period, a, b):
+    """`pdist2` on two flat axes, unrolled (`period` empty): the same sum, bit for bit
+    (pdist2's 0 + t0^2 is t0^2, a square is never -0). The insertion of a run on two flat
+    axes (every grid) measures with it: pdist2's loop over the axes, vectorised by LLVM
+    for any number of them, was a large share of the move's code."""
+    t0 = a[0] - b[0]
+    t1 = a[1] - b[1]
+    return t0 * t0 + t1 * t1
+
+
+@njit(**JIT_IR_INLINE)
 def _edge(tree, v):
     """|v - parent v|, as the cost update has always computed it (bit for bit)."""
     return math.sqrt(pdist2(tree.period, tree.nodes[tree.parents[v]], tree.nodes[v]))
@@ -430,13 +444,13 @@ def _make_radius(flat: bool, two: bool):
     def radius(tree, q, n, r2, near, near_d, rows, rows_ok):
         if not flat:
             return radius_set(tree, q, n, r2, near, near_d)
-        if tree.nn_meta[2] != 0:  # the index fell back to linear scans
-            return within_scan(tree.nodes, n, q, r2, near, near_d)
-        if two:  # the descent's rows (the insertion keeps them; `rows_ok`: they fit)
-            if rows_ok:
+        if two:  # the descent's rows, kept by the insertion (`rows_ok`: they fit, and the
+            if rows_ok:  # index has not fallen back to linear scans)
                 return within_2d_rows(
                     rows, tree.leaf_i, tree.leaf_p, q[0], q[1], r2, tree.stack, near, near_d
                 )
+            return within_scan(tree.nodes, n, q, r2, near, near_d)
+        if tree.nn_meta[2] != 0:  # the index fell back to linear scans
             return within_scan(tree.nodes, n, q, r2, near, near_d)
         return within_flat(
             tree.nn_i, tree.nn_f, tree.leaf_i, tree.leaf_p, q, r2, tree.stack, near, near_d
@@ -460,6 +474,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
     general = kind == ANY_RULE
     radius = _make_radius(flat and not general, two and not general)
     use_rows = two and not general
+    d2 = _sq2 if two else pdist2  # the squared distance (the same bits either way)
 
     @stable_cfunc(_INSERT_SIG, f"rrt_star_insert|{kind}|{flat:d}{two:d}|{run_type}", CFUNC_MOVE)
     def insert_move(rh, to_goal):
@@ -520,7 +535,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                 for a in range(m):
                     prefetch(rec, near[a], 0)
                     prefetch(nodes, near[a], 0)
-                b = 0
+                b = I0  # int64 from the first pass of type inference (`nn.I0`)
                 for a in range(1, m):
                     if near_d[a] < near_d[b] or (near_d[a] == near_d[b] and near[a] < near[b]):
                         b = a
@@ -531,7 +546,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
             x_near = nearest(world, tree, target)
         for j in range(d):
             src[j] = tree.nodes[x_near, j]
-        dd = pdist2(tree.period, src, target)
+        dd = d2(tree.period, src, target)
         if dd == 0.0:
             world.counts[C_EXTEND_TRAPPED] += 1
             return -1
@@ -564,13 +579,13 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                 r = step
             m = radius(tree, new, n, r * r, near, near_d, rows, rows_ok)
         parent = x_near
-        c_min = rf[x_near, R_COST] + math.sqrt(pdist2(tree.period, tree.nodes[x_near], new))
+        c_min = rf[x_near, R_COST] + math.sqrt(d2(tree.period, tree.nodes[x_near], new))
         # choose-parent. The candidates: near nodes cheaper than x_near (near_d[a] is
         # pdist2(period, nodes[x], new), bit for bit), in cand, with their costs in cand_c
         # (cost[x] >= c_min gives c >= c_min: the one test keeps the same ones). Written
         # whatever the test says and kept by counting: a branch on the costs here is
         # mispredicted often, and the costs' loads then wait for one another
-        w = 0
+        w = I0
         for a in range(m):
             x = near[a]
             e = math.sqrt(near_d[a])
@@ -582,7 +597,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         # cheapest first (ties: the lower index, as the index-order pass kept the first);
         # x_near wins only when every cheaper one is blocked, as there
         while w > 0:
-            b = 0
+            b = I0
             for a in range(1, w):
                 if cand_c[a] < cand_c[b] or (cand_c[a] == cand_c[b] and cand[a] < cand[b]):
                     b = a
@@ -600,7 +615,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
             rows_sync(rows, tree.nn_i, tree.nn_meta, nn_before, leaf)
             ctl[0] = tree.nn_meta[3]
         rf[i, R_COST] = c_min
-        rf[i, R_ELEN] = _edge(tree, i)
+        rf[i, R_ELEN] = math.sqrt(d2(tree.period, tree.nodes[parent], new))  # `_edge`'s
         rec[i, R_FIRST] = -1
         _link(rec, i, parent)
         if rc == REACHED:
@@ -608,7 +623,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         else:
             world.counts[C_EXTEND_ADVANCED] += 1
         # rewire. The candidates (their cost would drop through i), packed at the front
-        w = 0
+        w = I0
         if flat:
             # |new - x| is near_d[a], bit for bit (the square root choose-parent took of
             # |x - new|^2: a negated difference squares the same); cost[x] <= c_min gives
@@ -655,7 +670,8 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                 tree.parents[x] = i
                 _link(rec, x, i)
                 rf[x, R_COST] = c
-                rf[x, R_ELEN] = _edge(tree, x)
+                # `_edge`'s length, from x's new parent i
+                rf[x, R_ELEN] = math.sqrt(d2(tree.period, tree.nodes[i], tree.nodes[x]))
                 _propagate(rec, rf, stack, cand_c, x)
         return i
 
@@ -767,7 +783,7 @@ def _loop_move(kind: int, run_type):
         # the budget's start as `entry` set it (plan()'s packing, 0: no clock): the time
         # budget and the trace's times count from there, so the set-up before this loop
         # (the records, the scratch, their first pages) is inside the budget
-        t0 = run.ip[S_T0] if run.ip[L_CLOCK] != 0 else np.int64(0)
+        t0 = run.ip[S_T0]
         if run.fp[L_MAX_TIME] > 0.0:  # `budget_start`, from the call's start
             run.ts[2] = t0 + np.int64(run.fp[L_MAX_TIME] * 1e9)
         rec, rf, stack, _, _, _, cand_c, goals, trace, sol, _, _, _ = _arrays(run)
@@ -779,7 +795,7 @@ def _loop_move(kind: int, run_type):
         gkind = run.ip[L_GOAL_KIND]
         gfn = run.ip[L_GOAL_FN]
         threshold = run.fp[P.cost_threshold]
-        nt = 0
+        nt = I0  # counters int64 from the first pass of type inference (`nn.I0`)
         publish_best(world, sol)
         tree_start(run, tree, run.start)
         n = tree.meta[T_N]
@@ -793,18 +809,18 @@ def _loop_move(kind: int, run_type):
         _propagate(rec, rf, stack, cand_c, 0)
         if kind == CAR:  # curve costs
             car_star_costs(world, tree, rf[:, R_COST], rec[:, R_FIRST], rec[:, R_NEXT], stack)
-        n_goals = 0
+        n_goals = I0
         best = np.inf
-        best_node = -1
+        best_node = I0 - 1
         status = TIMEOUT
-        k = 0
+        k = I0
         # One pass per insertion: the nodes lo..hi-1 are tested against the goal (first
         # the tree's first nodes, then each new one), at one call site; then the goal
         # step (no node on the goal yet, the nearest within step) after the target's
         # insertion (phase 0), or the next iteration; the insertion, at one call site
-        lo = 0
+        lo = I0
         hi = n
-        phase = 2  # 0: the target inserted, 1: the goal step's, 2: neither (the start)
+        phase = I0 + 2  # 0: the target inserted, 1: the goal step's, 2: neither (the start)
         # the goal test (`tree.in_goal`'s): a point or a ball here; a box or a predicate
         # by the goal scan (`tree.scan_goal`, which the frame's goal step compiles for
         # every family), from node lo on, its finds below hi kept
@@ -858,7 +874,7 @@ def _loop_move(kind: int, run_type):
             lo = i if i >= 0 else 0
             hi = i + 1 if i >= 0 else 0
         unpublish_best(world)
-        if best_node >= 0 and status in (TIMEOUT, ABORT):
+        if best_node >= 0 and ((status == TIMEOUT) | (status == ABORT)):  # no `in`: a unit
             status = EXACT_SOLUTION
         loop_end(run, status, k, best_node if status == EXACT_SOLUTION else -1, -1)
         run.ip[S_NT] = nt
@@ -968,7 +984,7 @@ def _scratch_at(typingctx, base, cap):
     return tup(types.int64, types.int64), codegen
 
 
-@njit(**JIT_RECORD)
+@njit(**JIT_IR_INLINE)
 def _arrays(run):
     """The scratch arrays at ``run.ip[S_BASE]`` (the layout above): rec, rf, stack,
     near, near_d, cand, cand_c, goals, trace, sol, consts, ctl, rows."""
@@ -1006,7 +1022,18 @@ def entry(*args):
     fn = _LOOP_MOVES.get(key)
     t_call = ip[L_T0]  # the budget's start: plan()'s packing of the run (`core.pack_run`)
     if fn is None:
-        fn = (_loop_move(kind, RUN_T), _insert_move(kind, RUN_T, flat, two))
+        # compiled (or loaded) with Python's cyclic GC off: numba's compiler makes
+        # cyclic garbage all the time, and each full collection walks every object of
+        # the process, numba's own (hundreds of thousands after a first plan) among
+        # them: 0.3-0.5 CPU-s of this variant's compile after rrt-basic's. What it
+        # leaves is collected as usual once the GC is back on.
+        gc_was = gc.isenabled()
+        gc.disable()
+        try:
+            fn = (_loop_move(kind, RUN_T), _insert_move(kind, RUN_T, flat, two))
+        finally:
+            if gc_was:
+                gc.enable()
         _LOOP_MOVES[key] = fn
         t_call = 0  # unless the moves were compiled or loaded in this call
     if t_call <= 0:  # then from now, before the set-up of the run
