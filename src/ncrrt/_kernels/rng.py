@@ -159,66 +159,43 @@ _MULT_B = np.uint64(0x58F38DED)
 _MIX_L = np.uint64(0xCA01F9DD)
 _MIX_R = np.uint64(0x4973F715)
 _XSHIFT = np.uint64(16)
-
-
-@njit(**JIT_RECORD)
-def _hashmix(value, hc):
-    """(hashed value, next hash constant), both 32-bit."""
-    value = (value ^ hc) & _M32
-    hc = (hc * _MULT_A) & _M32
-    value = (value * hc) & _M32
-    value ^= value >> _XSHIFT
-    return value, hc
-
-
-@njit(**JIT_RECORD)
-def _mix(x, y):
-    r = (_MIX_L * x - _MIX_R * y) & _M32
-    r ^= r >> _XSHIFT
-    return r
+_U32 = np.uint64(32)
+_ZERO = np.uint64(0)
 
 
 @njit(**JIT_INNER)  # the run's entry calls it (`run.entry_kernel`, ``ip[L_SEED]``)
 def _seed_state(seed, out):
     """Fill `out` (uint64[4]) exactly as ``SeedSequence(seed).generate_state(4, uint64)``
-    does, for 0 <= seed < 2**64 (`seed` a uint64)."""
-    ent0 = seed & _M32
-    ent1 = seed >> np.uint64(32)
-    two = ent1 != 0
+    does, for 0 <= seed < 2**64 (`seed` a uint64). The pool is kept in `out`; written as
+    loops, one hash and one mix, so that it types few statements (a first plan compiles
+    it)."""
     hc = _INIT_A
-    p0, hc = _hashmix(ent0, hc)
-    p1, hc = _hashmix(ent1 if two else np.uint64(0), hc)
-    p2, hc = _hashmix(np.uint64(0), hc)
-    p3, hc = _hashmix(np.uint64(0), hc)
-    # every source word mixed into every other destination, in order
-    h, hc = _hashmix(p0, hc)
-    p1 = _mix(p1, h)
-    h, hc = _hashmix(p0, hc)
-    p2 = _mix(p2, h)
-    h, hc = _hashmix(p0, hc)
-    p3 = _mix(p3, h)
-    h, hc = _hashmix(p1, hc)
-    p0 = _mix(p0, h)
-    h, hc = _hashmix(p1, hc)
-    p2 = _mix(p2, h)
-    h, hc = _hashmix(p1, hc)
-    p3 = _mix(p3, h)
-    h, hc = _hashmix(p2, hc)
-    p0 = _mix(p0, h)
-    h, hc = _hashmix(p2, hc)
-    p1 = _mix(p1, h)
-    h, hc = _hashmix(p2, hc)
-    p3 = _mix(p3, h)
-    h, hc = _hashmix(p3, hc)
-    p0 = _mix(p0, h)
-    h, hc = _hashmix(p3, hc)
-    p1 = _mix(p1, h)
-    h, hc = _hashmix(p3, hc)
-    p2 = _mix(p2, h)
+    for step in range(16):  # the 4 entropy words hashed into the pool, then 12 mixes
+        if step < 4:
+            dst = step
+            v = (seed & _M32) if step == 0 else ((seed >> _U32) if step == 1 else _ZERO)
+        else:  # every source word into every other destination, in order
+            src = (step - 4) // 3
+            dst = (step - 4) % 3
+            if dst >= src:
+                dst += 1
+            v = out[src]
+        v = (v ^ hc) & _M32  # hashmix
+        hc = (hc * _MULT_A) & _M32
+        v = (v * hc) & _M32
+        v ^= v >> _XSHIFT
+        if step >= 4:  # mix
+            v = (_MIX_L * out[dst] - _MIX_R * v) & _M32
+            v ^= v >> _XSHIFT
+        out[dst] = v
+    p0 = out[0]
+    p1 = out[1]
+    p2 = out[2]
+    p3 = out[3]
     hb = _INIT_B
     anyset = False
     for i in range(4):
-        w = np.uint64(0)
+        w = _ZERO
         for half in range(2):
             j = 2 * i + half
             v = p0 if j % 4 == 0 else (p1 if j % 4 == 1 else (p2 if j % 4 == 2 else p3))
