@@ -11,7 +11,9 @@ the kernels are compiled in memory for each process, and ncrrt says so once.
 
 from __future__ import annotations
 
+import gc
 import os
+import threading
 import warnings
 
 # cache=True writes compiled machine code next to the module (or to NUMBA_CACHE_DIR), so
@@ -78,6 +80,42 @@ JIT_PY = {**JIT_NORC, "no_cfunc_wrapper": True}
 # Leaf helpers of scalars and small arrays: compiled once each and left to LLVM to inline
 # (numba IR inlining copies the callee's IR at every call site, a large share of compile).
 JIT_LEAF = {**JIT_NORC}
+
+
+class GcPause:
+    """Python's cyclic garbage collector paused while numba compiles (``with compiling:``
+    around a compile that a first plan reaches, `compiling` this class's one instance),
+    and restored as it was once the outermost such block ends (threads share one count).
+
+    numba's front end allocates millions of objects while it types and lowers, and the
+    collector scans every tracked object of the older generations each time they fill
+    (numba's registries, types and the compiled units kept): about 0.85 of a first plan's
+    9 CPU-s went to collections (`gc.callbacks`), which free almost nothing while a
+    compile runs. The garbage of one compile is collected by the first collection after
+    it (a first plan peaks about 50 MB higher)."""
+
+    __slots__ = ()
+    _lock = threading.Lock()
+    _depth = 0
+    _was_enabled = False
+
+    def __enter__(self) -> None:
+        cls = type(self)
+        with cls._lock:
+            if cls._depth == 0:
+                cls._was_enabled = gc.isenabled()
+                gc.disable()
+            cls._depth += 1
+
+    def __exit__(self, *exc) -> None:
+        cls = type(self)
+        with cls._lock:
+            cls._depth -= 1
+            if cls._depth == 0 and cls._was_enabled:
+                gc.enable()
+
+
+compiling = GcPause()
 
 
 class CacheWarning(UserWarning):

@@ -418,6 +418,8 @@ def stable_cfunc(sig, key: str, options: dict):
     from numba.core import sigutils
     from numba.core.ccallback import CFunc
 
+    from .._config import compiling
+
     opts = dict(options)
     cache = opts.pop("cache", False)
 
@@ -432,7 +434,8 @@ def stable_cfunc(sig, key: str, options: dict):
                 return (sig, codegen.magic_tuple(), (code, named))
 
             res._cache._index_key = index_key
-        res.compile()
+        with compiling:  # or loads it from the disk cache
+            res.compile()
         return res
 
     return wrap

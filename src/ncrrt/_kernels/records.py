@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _scratch
+from .._config import compiling
 from .nn import NN_AX, NN_BUCKET, NN_COUNT, NN_LEAF, nn_sizes
 from .run import N_OUT, O_PATH, RUN_FIELDS, RUN_WORDS, entry_kernel
 from .world import AHEAD_COLS, N_LINK, POOL, X_LEN
@@ -159,6 +160,10 @@ def entry(*args):
     new = _scratch.allocator(lay.blk_words)  # no huge pages for large runs
     blk = new(lay.blk_words, np.int64)
     path = new((lay.path_rows, d))  # smaller than the block
-    length, shift, n, n2 = entry_kernel(words, blk, lay.rel, lay.fills, path, *args)
+    if entry_kernel.overloads:
+        length, shift, n, n2 = entry_kernel(words, blk, lay.rel, lay.fills, path, *args)
+    else:  # the first call in this process compiles the entry (or loads it)
+        with compiling:
+            length, shift, n, n2 = entry_kernel(words, blk, lay.rel, lay.fills, path, *args)
     out = blk[shift + lay.out_at : shift + lay.out_at + N_OUT]
     return out, path[: out[O_PATH]].copy(), length, n, n2

@@ -87,15 +87,18 @@ class Sampler:
         key = self.entry if self.entry is not None else self.kernel
         got = _ENTRIES.get(id(key))
         if got is None or got[0] is not key:
-            if self.entry is not None:
-                from numba import cfunc
+            from .._config import compiling
 
-                from .._config import CFUNC
-                from .._kernels.callee import SAMPLER_SIG
+            with compiling:  # or loaded from the disk cache
+                if self.entry is not None:
+                    from numba import cfunc
 
-                compiled = cfunc(SAMPLER_SIG, **CFUNC)(self.entry)
-            else:
-                compiled = _compile_user_entry(self)
+                    from .._config import CFUNC
+                    from .._kernels.callee import SAMPLER_SIG
+
+                    compiled = cfunc(SAMPLER_SIG, **CFUNC)(self.entry)
+                else:
+                    compiled = _compile_user_entry(self)
             got = (key, compiled, address_of(compiled))
             _ENTRIES[id(key)] = got
         return got[2]
