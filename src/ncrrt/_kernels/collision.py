@@ -11,10 +11,12 @@ follow the same rule.
 Every float-to-index conversion happens only after the float is known to lie inside the
 grid, so no coordinate, however large or NaN, can produce an index outside it.
 
-Minima, maxima and conversions are written out (``b if b < a else a`` is Python's
-``min(a, b)`` exactly, `np.int64` is ``int``): numba resolves each builtin ``min``,
-``max`` and ``int`` call against all their overloads and compiles a unit for each
-argument types and compiler flags, about 0.5 CPU-s of a first plan.
+Minima, maxima and conversions are written out (``lt_pick(b, a, b, a)``, that is
+``b if b < a else a``, is Python's ``min(a, b)`` exactly, `np.int64` is ``int``): numba
+resolves each builtin ``min``, ``max`` and ``int`` call against all their overloads and
+compiles a unit for each argument types and compiler flags, about 0.5 CPU-s of a first
+plan; and it types a conditional expression about 8 times as dearly as the same choice
+through `ncrrt._kernels.pick` (a select, the same values).
 
 The checks compiled code calls are `_grid_point_free`, `_grid_motion_free` and
 `_touch_margin`; `grid_point_free`, `grid_motion_free` and `touch_margin` call them for
@@ -32,6 +34,7 @@ import numpy as np
 from .._config import JIT_INNER, JIT_LEAF, JIT_NORC, JIT_RECORD
 from .._jit import njit
 from ..codes import C_CELLS_CHECKED
+from .pick import fabs, lt_pick, pick
 
 #: A motion that comes within ``touch_margin(cols, rows)`` cells of a blocked cell or of
 #: the grid's edge, along both axes at once (the larger of the two axis gaps is at most
@@ -46,7 +49,7 @@ TOUCH_REL = 2.0**-46
 @njit(**JIT_INNER)
 def _touch_margin(cols, rows):
     """The margin (cells) within which a motion touches a cell on a cols x rows grid."""
-    return EDGE_EPS + TOUCH_REL * (rows if rows > cols else cols)  # max(cols, rows)
+    return EDGE_EPS + TOUCH_REL * lt_pick(cols, rows, rows, cols)  # max(cols, rows)
 
 
 @njit(**JIT_LEAF)
@@ -115,7 +118,7 @@ def _grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
         return False
     # steep: bands of columns, each a run of rows. (`steep` a variable, not a literal
     # True / False: numba would compile the walk once for each literal.)
-    steep = abs(y1 - y0) > abs(x1 - x0)
+    steep = fabs(y1 - y0) > fabs(x1 - x0)
     if steep:
         return _bands_free(blocked, y0, x0, y1, x1, e, H, W, steep, counts)
     return _bands_free(blocked, x0, y0, x1, y1, e, W, H, steep, counts)
@@ -124,8 +127,8 @@ def _grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
 @njit(**JIT_RECORD)
 def _clamp(t, hi):
     """``min(max(t, 0), hi)`` for integers."""
-    a = 0 if t < 0 else t
-    return hi if hi < a else a
+    a = lt_pick(t, 0, 0, t)
+    return lt_pick(hi, a, hi, a)
 
 
 @njit(**JIT_INNER)
@@ -135,35 +138,33 @@ def _bands_free(blocked, u0, v0, u1, v1, e, nu, nv, transposed, counts):
     `transposed`. `nu`, `nv`: the grid's cells along u and v."""
     du = u1 - u0
     dv = v1 - v0
-    ulo = u1 if u1 < u0 else u0  # min(u0, u1), as Python's min (see the module docs)
-    uhi = u1 if u1 > u0 else u0
-    if dv >= 0.0:
-        vlo, vhi, sv = v0, v1, 1
-    else:
-        vlo, vhi, sv = v1, v0, -1
+    ulo = lt_pick(u1, u0, u1, u0)  # min(u0, u1), as Python's min (see the module docs)
+    uhi = lt_pick(u0, u1, u1, u0)
+    up = dv >= 0.0
+    vlo = pick(up, v0, v1)
+    vhi = pick(up, v1, v0)
+    sv = pick(up, 1, -1)
     # the bands lie inside the grid as the ends lie more than e inside it; the clamps
     # only guard against rounding there
     blo = _clamp(math.ceil(vlo - 1.0 - e), nv - 1)
     bhi = _clamp(math.floor(vhi + e), nv - 1)
-    flat = not abs(dv) > 1e-200 * abs(du)  # dv is 0 (or u per v would overflow)
-    k = 0.0 if flat else du / dv
-    su = 1 if du >= 0.0 else -1
-    b = blo if sv > 0 else bhi
+    flat = not fabs(dv) > 1e-200 * fabs(du)  # dv is 0 (or u per v would overflow)
+    k = pick(flat, 0.0, du / dv)  # (numpy's error model: no exception for dv = 0)
+    su = pick(du >= 0.0, 1, -1)
+    b = pick(up, blo, bhi)  # sv > 0
     checked = 0
     for _ in range(bhi - blo + 1):
-        if flat:  # the whole segment lies in every band it meets
-            ua = ulo
-            ub = uhi
-        else:  # where its line meets v = b - e and v = b + 1 + e, within its ends
-            pa = u0 + (b - e - v0) * k
-            pb = u0 + (b + 1.0 + e - v0) * k
-            mn = pb if pb < pa else pa
-            mx = pb if pb > pa else pa
-            ua = ulo if ulo > mn else mn  # max(min(pa, pb), ulo)
-            ub = uhi if uhi < mx else mx  # min(max(pa, pb), uhi)
+        # where its line meets v = b - e and v = b + 1 + e, within its ends; a flat
+        # segment lies in every band it meets, whole
+        pa = u0 + (b - e - v0) * k
+        pb = u0 + (b + 1.0 + e - v0) * k
+        mn = lt_pick(pb, pa, pb, pa)
+        mx = lt_pick(pa, pb, pb, pa)
+        ua = pick(flat, ulo, lt_pick(mn, ulo, ulo, mn))  # max(min(pa, pb), ulo)
+        ub = pick(flat, uhi, lt_pick(uhi, mx, uhi, mx))  # min(max(pa, pb), uhi)
         clo = _clamp(math.ceil(ua - 1.0 - e), nu - 1)
         chi = _clamp(math.floor(ub + e), nu - 1)
-        c = clo if su > 0 else chi
+        c = pick(su > 0, clo, chi)
         n = chi - clo + 1
         if transposed:  # two loops: the test stays out of the inner one
             for j in range(n):

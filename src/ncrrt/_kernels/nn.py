@@ -31,6 +31,7 @@ from numba.extending import intrinsic
 from .._config import JIT_INLINE_NRT, JIT_INNER, JIT_LEAF, JIT_NORC, JIT_RECORD
 from .._jit import njit
 from . import alloc
+from .pick import lt_pick, pick
 
 NN_BUCKET = 16  # points per leaf
 
@@ -128,22 +129,23 @@ def _gap(lo, q, hi):
     Python's max computes it, NaN included: numba's builtin max is resolved against every
     overload of max at each call site and compiles one unit per argument types and
     compiler flags (a first plan compiled seven such units, about 0.5 CPU-s with their
-    typing); this helper is typed once and inlined by LLVM."""
+    typing); this helper is typed once and inlined by LLVM. Its choices are selects
+    (`ncrrt._kernels.pick`), which numba types far more cheaply than branches."""
     m = lo - q
-    m = 0.0 if m < 0.0 else m
+    m = lt_pick(m, 0.0, 0.0, m)
     u = q - hi
-    return u if u > m else m
+    return lt_pick(m, u, u, m)
 
 
 @njit(**JIT_RECORD)
 def _grow(nn_f, node, d, j, x):
     """Node `node`'s box grown to hold `x` along axis `j`: ``min(lo, x)`` and
-    ``max(hi, x)`` as Python computes them (``x if x < lo else lo``), written out as
-    `_gap` is."""
+    ``max(hi, x)`` as Python computes them (``x if x < lo else lo``, as `lt_pick`),
+    written out as `_gap` is."""
     lo = nn_f[node, 1 + j]
     hi = nn_f[node, 1 + d + j]
-    nn_f[node, 1 + j] = x if x < lo else lo
-    nn_f[node, 1 + d + j] = x if x > hi else hi
+    nn_f[node, 1 + j] = lt_pick(x, lo, x, lo)
+    nn_f[node, 1 + d + j] = lt_pick(hi, x, x, hi)
 
 
 @njit(**JIT_NORC)
@@ -177,10 +179,9 @@ def _nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     while nn_i[node, NN_AX] >= 0:
         for j in range(d):
             _grow(nn_f, node, d, j, p[j])
-        if p[nn_i[node, NN_AX]] < nn_f[node, 0]:
-            node = nn_i[node, NN_LEFT]
-        else:
-            node = nn_i[node, NN_RIGHT]
+        node = lt_pick(
+            p[nn_i[node, NN_AX]], nn_f[node, 0], nn_i[node, NN_LEFT], nn_i[node, NN_RIGHT]
+        )
     slot = nn_i[node, NN_LEAF]
     c = leaf_i[slot, 0]
     if c == 0 or first:
@@ -203,9 +204,9 @@ def _nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     spread = -1.0
     for j in range(d):
         w = nn_f[node, 1 + d + j] - nn_f[node, 1 + j]
-        if w > spread:
-            spread = w
-            ax = j
+        wider = spread < w
+        ax = pick(wider, j, ax)
+        spread = pick(wider, w, spread)
     if not (spread > 0.0) or ns >= leaf_i.shape[0] or nl + 2 > nn_i.shape[0]:
         meta[2] = 1
         return
@@ -236,16 +237,12 @@ def _nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
         else:
             idx = i
             v = p[ax]
-        if v < split:
-            dst = slot
-            k = cl
-            cl += 1
-            tgt = ln
-        else:
-            dst = ns
-            k = cr
-            cr += 1
-            tgt = rn
+        left = v < split
+        dst = pick(left, slot, ns)
+        k = pick(left, cl, cr)
+        tgt = pick(left, ln, rn)
+        cl += pick(left, 1, 0)
+        cr += pick(left, 0, 1)
         leaf_i[dst, 1 + k] = idx
         for j in range(d):
             x = leaf_p[slot, t, j] if t < c else p[j]
@@ -323,9 +320,13 @@ def nn_query_flat(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack):
                     db += tb * tb
                     if db > bestd:
                         break
-            if db < da:
-                a, b = b, a
-                da, db = db, da
+            swap = db < da  # the nearer child first
+            t = pick(swap, b, a)
+            b = pick(swap, a, b)
+            a = t
+            u = pick(swap, db, da)
+            db = pick(swap, da, db)
+            da = u
             if db <= bestd:
                 stack[top, 0] = b
                 stack[top, 1] = db
@@ -412,9 +413,13 @@ def nn_query_wrapped(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack,
                 tb = _arc_bound(q[j], nn_f[b, 1 + j], nn_f[b, 1 + d + j], period[j])
                 da += ta * ta
                 db += tb * tb
-            if db < da:
-                a, b = b, a
-                da, db = db, da
+            swap = db < da  # the nearer child first
+            t = pick(swap, b, a)
+            b = pick(swap, a, b)
+            a = t
+            u = pick(swap, db, da)
+            db = pick(swap, da, db)
+            da = u
             if db <= bestd:
                 stack[top, 0] = b
                 stack[top, 1] = db
@@ -922,9 +927,13 @@ def nn_knearest(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, kk, period,
             b = nn_i[node, NN_RIGHT]
             da = _box_d2(nn_f, a, q, period, wrapped)
             db = _box_d2(nn_f, b, q, period, wrapped)
-            if db < da:
-                a, b = b, a
-                da, db = db, da
+            swap = db < da  # the nearer child first
+            t = pick(swap, b, a)
+            b = pick(swap, a, b)
+            a = t
+            u = pick(swap, db, da)
+            db = pick(swap, da, db)
+            da = u
             if m < kk or db <= out_d[0]:
                 stack[top, 0] = b
                 stack[top, 1] = db

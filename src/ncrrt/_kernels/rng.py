@@ -12,6 +12,7 @@ import numpy as np
 
 from .._config import JIT_INNER, JIT_LEAF, JIT_NORC, JIT_PY, JIT_RECORD
 from .._jit import njit
+from .pick import pick
 
 _U11 = np.uint64(11)
 _DOUBLE_UNIT = 1.0 / 9007199254740992.0  # 2**-53
@@ -173,12 +174,11 @@ def _seed_state(seed, out):
     for step in range(16):  # the 4 entropy words hashed into the pool, then 12 mixes
         if step < 4:
             dst = step
-            v = (seed & _M32) if step == 0 else ((seed >> _U32) if step == 1 else _ZERO)
+            v = pick(step == 0, seed & _M32, pick(step == 1, seed >> _U32, _ZERO))
         else:  # every source word into every other destination, in order
             src = (step - 4) // 3
             dst = (step - 4) % 3
-            if dst >= src:
-                dst += 1
+            dst += pick(dst >= src, 1, 0)
             v = out[src]
         v = (v ^ hc) & _M32  # hashmix
         hc = (hc * _MULT_A) & _M32
@@ -198,7 +198,8 @@ def _seed_state(seed, out):
         w = _ZERO
         for half in range(2):
             j = 2 * i + half
-            v = p0 if j % 4 == 0 else (p1 if j % 4 == 1 else (p2 if j % 4 == 2 else p3))
+            m = j % 4
+            v = pick(m == 0, p0, pick(m == 1, p1, pick(m == 2, p2, p3)))
             v = (v ^ hb) & _M32
             hb = (hb * _MULT_B) & _M32
             v = (v * hb) & _M32

@@ -37,6 +37,7 @@ from ..codes import (
 from .callee import address_call, call_clock
 from .link import MOVES, deref, handle, put_array, stable_cfunc, word_offsets
 from .nn import _bits
+from .pick import pick
 from .rng import _seed_state
 from .schedule import schedule_draw
 from .tree import (
@@ -287,7 +288,7 @@ def _record(run, k, slot, outcome):
 @njit(**JIT_INNER)
 def _which(run, tree):
     """A move's tree argument: 0 for ``run.tree``, 1 for ``run.tree2`` (by handle)."""
-    return 0 if tree.hself[0] == run.tree.hself[0] else 1
+    return pick(tree.hself[0] == run.tree.hself[0], 0, 1)
 
 
 @njit(**JIT_RECORD)
@@ -426,7 +427,7 @@ def goal_node_in_tree(run, tree):
     predicate. Families call it before the first iteration (start == goal, a start inside
     the goal region, a resumed tree that reached it)."""
     if run.ip[L_GOAL_KIND] == GOAL_POINT:
-        return tree.meta[T_BEST] if tree.fmeta[0] == 0.0 else -1
+        return pick(tree.fmeta[0] == 0.0, tree.meta[T_BEST], -1)
     link = run.world.link  # a goal region: in the cold move
     return _call_cold(link[LK_COLD], (link[LK_RUN], CO_GOAL_IN_TREE, _which(run, tree), 0))
 
@@ -445,7 +446,7 @@ def _loop_begin(run, tree):
     tree_start(run, tree, run.start)
     budget_start(run)
     goal_node = goal_node_in_tree(run, tree)
-    return (EXACT_SOLUTION if goal_node >= 0 else TIMEOUT), goal_node
+    return pick(goal_node >= 0, EXACT_SOLUTION, TIMEOUT), goal_node
 
 
 @njit(**JIT_MOVE_WORK)
@@ -506,7 +507,7 @@ def _loop_begin_move(run_type):
     @stable_cfunc(_BEGIN_SIG, "_loop_begin_move|" + str(run_type), CFUNC_MOVE)
     def loop_begin_move(rh, which):
         run = deref(rh, run_type)
-        status, node = _loop_begin(run, run.tree if which == 0 else run.tree2)
+        status, node = _loop_begin(run, pick(which == 0, run.tree, run.tree2))
         return (node + 1) * 16 + status
 
     return loop_begin_move
@@ -527,12 +528,12 @@ def _frame_move(run_type):
         run = deref(rh, run_type)
         if op == FR_BUDGET:
             return _budget_stop(run, a)
-        tree = run.tree if a == 0 else run.tree2
+        tree = pick(a == 0, run.tree, run.tree2)
         if op == FR_DRAW:
             slot, outcome = schedule_draw(run, tree, b)
             return (slot << _OUTCOME_BITS) | (outcome + 1)
         node, go = _reach_goal_check(run, tree)
-        return (node + 1) * 2 + (1 if go else 0)
+        return (node + 1) * 2 + pick(go, 1, 0)
 
     return frame_move
 
@@ -557,14 +558,14 @@ def _cold_move(run_type):
         if op == CO_RECORD:
             _record(run, a, b >> _OUTCOME_BITS, (b & ((1 << _OUTCOME_BITS) - 1)) - 1)
             return 0
-        tree = run.tree if a == 0 else run.tree2
+        tree = pick(a == 0, run.tree, run.tree2)
         if op == CO_RESUME:
             tree_resume(tree, b, run.goal)
             return 0
         if op == CO_GOAL_IN_TREE:
             return _goal_node_in_region(run, tree)
         node, go = _goal_region(run, tree)
-        return (node + 1) * 2 + (1 if go else 0)
+        return (node + 1) * 2 + pick(go, 1, 0)
 
     return cold_move
 
@@ -721,7 +722,7 @@ def entry_kernel(
     fill_from(run.ctx, words, _RUN_CTX)
     run_loop(run)
     out = run.out
-    join = out[O_JOIN] if nodes2.shape[0] > 1 else -1
+    join = pick(nodes2.shape[0] > 1, out[O_JOIN], -1)
     m, length = path_into(run.tree, out[O_GOAL_NODE], run.tree2, join, path)
     out[O_PATH] = m
     return length, shift, run.tree.meta[0], run.tree2.meta[0]

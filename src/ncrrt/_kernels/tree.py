@@ -27,6 +27,7 @@ from . import alloc
 from .callee import address_call, call_check, call_scan
 from .link import MOVES, deref, stable_cfunc, vec
 from .nn import _nn_insert, nn_alloc, nn_query_flat, nn_query_wrapped
+from .pick import pick
 from .world import (
     LK_CONNECT,
     LK_EXTEND,
@@ -114,9 +115,9 @@ def _tree_add(tree, parent, p, goal):
     tree_nn_insert(tree, i, p)
     tree.meta[T_N] = i + 1
     gd = pdist2(tree.period, p, goal)
-    if gd < tree.fmeta[0]:
-        tree.fmeta[0] = gd
-        tree.meta[T_BEST] = i
+    nearer = gd < tree.fmeta[0]
+    tree.meta[T_BEST] = pick(nearer, i, tree.meta[T_BEST])
+    tree.fmeta[0] = pick(nearer, gd, tree.fmeta[0])
     return i
 
 
@@ -155,10 +156,7 @@ def _extend_from(world, tree, near, target, step, goal, src, new):
     if i < 0:  # the tree is full
         world.counts[C_EXTEND_TRAPPED] += 1
         return TRAPPED, -1
-    if rc == REACHED:
-        world.counts[C_EXTEND_REACHED] += 1
-    else:
-        world.counts[C_EXTEND_ADVANCED] += 1
+    world.counts[pick(rc == REACHED, C_EXTEND_REACHED, C_EXTEND_ADVANCED)] += 1
     return rc, i
 
 

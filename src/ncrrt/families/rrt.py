@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from .._config import JIT_INNER
 from .._jit import njit
+from .._kernels.pick import pick
 from .._kernels.run import (
     L_STEP,
     loop_begin,
@@ -45,7 +46,7 @@ def loop(run):
         while True:
             rc, i = extend_from(world, tree, near, target, step, goal, run.src, run.new)
             if goal_phase:
-                goal_node = i if rc == REACHED else -1
+                goal_node = pick(rc == REACHED, i, -1)
                 break
             goal_node, goal_phase = reach_goal_check(run, tree)
             if not goal_phase:
