@@ -179,9 +179,10 @@ def _nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     while nn_i[node, NN_AX] >= 0:
         for j in range(d):
             _grow(nn_f, node, d, j, p[j])
-        node = lt_pick(
-            p[nn_i[node, NN_AX]], nn_f[node, 0], nn_i[node, NN_LEFT], nn_i[node, NN_RIGHT]
-        )
+        if p[nn_i[node, NN_AX]] < nn_f[node, 0]:  # a branch, as in the query
+            node = nn_i[node, NN_LEFT]
+        else:
+            node = nn_i[node, NN_RIGHT]
     slot = nn_i[node, NN_LEAF]
     c = leaf_i[slot, 0]
     if c == 0 or first:
@@ -320,13 +321,9 @@ def nn_query_flat(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack):
                     db += tb * tb
                     if db > bestd:
                         break
-            swap = db < da  # the nearer child first
-            t = pick(swap, b, a)
-            b = pick(swap, a, b)
-            a = t
-            u = pick(swap, db, da)
-            db = pick(swap, da, db)
-            da = u
+            if db < da:  # a branch: a select here puts the child's choice before
+                a, b = b, a  # the next load and slows the query (bench_speed_ab)
+                da, db = db, da
             if db <= bestd:
                 stack[top, 0] = b
                 stack[top, 1] = db
@@ -413,13 +410,9 @@ def nn_query_wrapped(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack,
                 tb = _arc_bound(q[j], nn_f[b, 1 + j], nn_f[b, 1 + d + j], period[j])
                 da += ta * ta
                 db += tb * tb
-            swap = db < da  # the nearer child first
-            t = pick(swap, b, a)
-            b = pick(swap, a, b)
-            a = t
-            u = pick(swap, db, da)
-            db = pick(swap, da, db)
-            da = u
+            if db < da:  # a branch: a select here puts the child's choice before
+                a, b = b, a  # the next load and slows the query (bench_speed_ab)
+                da, db = db, da
             if db <= bestd:
                 stack[top, 0] = b
                 stack[top, 1] = db
@@ -927,13 +920,9 @@ def nn_knearest(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, kk, period,
             b = nn_i[node, NN_RIGHT]
             da = _box_d2(nn_f, a, q, period, wrapped)
             db = _box_d2(nn_f, b, q, period, wrapped)
-            swap = db < da  # the nearer child first
-            t = pick(swap, b, a)
-            b = pick(swap, a, b)
-            a = t
-            u = pick(swap, db, da)
-            db = pick(swap, da, db)
-            da = u
+            if db < da:  # a branch: a select here puts the child's choice before
+                a, b = b, a  # the next load and slows the query (bench_speed_ab)
+                da, db = db, da
             if m < kk or db <= out_d[0]:
                 stack[top, 0] = b
                 stack[top, 1] = db
