@@ -38,7 +38,7 @@ import numpy as np
 from .._config import JIT_INNER, JIT_PY
 from .._jit import njit
 from .callee import call_clock
-from .collision import grid_motion_free
+from .collision import _grid_motion_free
 
 #: The 16-connected moves beyond the 8 neighbours, (dc, dr).
 KNIGHT = np.array([(2, 1), (1, 2), (-1, 2), (-2, 1), (-2, -1), (-1, -2), (1, -2), (2, -1)])
@@ -254,7 +254,7 @@ def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, knight, with_s
             ax, ay, bx, by = nx, ny, x, y
         else:
             ax, ay, bx, by = x, y, nx, ny
-        if grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
+        if _grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
             out[w] = n
             w += 1
     return w
@@ -313,7 +313,7 @@ def grid_search(
     expanded = 0
     found = False
     why = STOP_DONE
-    if any_angle and grid_motion_free(blocked, org, inv, sx, sy, gx, gy, counts):
+    if any_angle and _grid_motion_free(blocked, org, inv, sx, sy, gx, gy, counts):
         parent[goal] = start
         g[goal] = _dist(sx, sy, gx, gy)
         found = True
@@ -333,7 +333,7 @@ def grid_search(
             px = _node_x(p, cols, ncell, org, cell, sx, gx)
             py = _node_y(p, cols, ncell, org, cell, sy, gy)
             verified[s] = 1
-            if not grid_motion_free(blocked, org, inv, px, py, x, y, counts):
+            if not _grid_motion_free(blocked, org, inv, px, py, x, y, counts):
                 best = math.inf
                 bp = -1
                 k = neighbours(

@@ -85,7 +85,7 @@ from ..codes import (
     WORLD_FOOTPRINT,
 )
 from .callee import KIND_SIG, call_kind, f64_ptr
-from .collision import touch_margin
+from .collision import _touch_margin
 from .cspace import (
     H_GRID,
     H_MAXSTEPS,
@@ -498,7 +498,7 @@ def car_hits(data, blocked, org, inv, q, counts):
         return robot_hits(WORLD_FOOTPRINT, data, blocked, org, inv, q, counts)
     rows = blocked.shape[0]
     cols = blocked.shape[1]
-    e = touch_margin(cols, rows)
+    e = _touch_margin(cols, rows)
     c = math.cos(q[2])
     s = math.sin(q[2])
     counts[C_CELLS_CHECKED] += 1

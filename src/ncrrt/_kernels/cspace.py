@@ -38,7 +38,7 @@ import math
 from .._config import JIT_NORC, JIT_PY
 from .._jit import njit
 from ..codes import C_POINT_CHECKS, WORLD_ARM
-from .collision import grid_motion_free
+from .collision import _grid_motion_free
 
 H_N = 0  # links (arm) or footprint vertices
 H_BX = 1  # arm base
@@ -230,7 +230,7 @@ def _seg_hits(data, blocked, org, inv, ax, ay, bx, by, counts):
         if point_seg_dist(data[k], data[k + 1], ax, ay, bx, by) <= data[k + 2]:
             return True
     if data[H_GRID] != 0.0:
-        if not grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
+        if not _grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
             return True
     return False
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from .._config import JIT_NORC, JIT_RECORD
 from .._jit import njit
-from .._kernels.rng import next_double
+from .._kernels.rng import _next_double
 from .._kernels.world import point_free, sampler_args, wrap_coord, wrap_delta
 from ..codes import C_SAMPLES_DRAWN, C_SAMPLES_REJECTED, C_ZOOM_REDRAWS, FALLBACK
 from ..limits import MAX_ATTEMPTS
@@ -49,7 +49,7 @@ P = param_slots((ZOOM_ATTEMPTS, ZOOM_GOAL_PROB))
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     d = goal.shape[0]
     info[0] = near_goal  # the node that set the zoom box
-    if fp[P.zoom_goal_prob] > 0.0 and next_double(rng) < fp[P.zoom_goal_prob]:
+    if fp[P.zoom_goal_prob] > 0.0 and _next_double(rng) < fp[P.zoom_goal_prob]:
         for j in range(d):
             out[j] = goal[j]
         return GOAL
@@ -61,7 +61,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     for _ in range(ip[P.zoom_attempts]):
         inside = True
         for j in range(d):
-            out[j] = goal[j] - h + 2.0 * h * next_double(rng)
+            out[j] = goal[j] - h + 2.0 * h * _next_double(rng)
             if per.shape[0] != 0 and per[j] > 0.0:
                 out[j] = wrap_coord(out[j], lo[j], per[j])
             elif not (out[j] >= lo[j] and out[j] <= hi[j]):

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from .._config import JIT_RECORD
 from .._jit import njit
-from .._kernels.rng import next_double
+from .._kernels.rng import _next_double
 from .._kernels.world import random_state, sampler_args, wrap_point
 from ..codes import EXHAUSTED
 from ..params import Param, param_slots
@@ -58,7 +58,7 @@ P = param_slots((MSL_GOAL_PROB, MSL_ZOOM_PROB, MSL_ZOOM_FACTOR))
 def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     d = goal.shape[0]
     info[0] = near_goal
-    rv = next_double(rng)
+    rv = _next_double(rng)
     if rv < fp[P.msl_goal_prob]:
         for j in range(d):
             out[j] = goal[j]
@@ -66,7 +66,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     if rv < fp[P.msl_goal_prob] + fp[P.msl_zoom_prob]:
         h = zoom_half_width(world.period, goal, nodes, near_goal)  # shortest way round
         for j in range(d):
-            r = next_double(rng)
+            r = _next_double(rng)
             out[j] = world.lo[j] + goal[j] - h + 2.0 * r * fp[P.msl_zoom_factor] * h
         wrap_point(world, out)  # wrapped axes: back into range (flat: no-op)
         return ZOOM

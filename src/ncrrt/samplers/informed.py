@@ -36,7 +36,7 @@ import numpy as np
 
 from .._config import JIT_NORC
 from .._jit import njit
-from .._kernels.rng import next_double, next_normal
+from .._kernels.rng import _next_double, next_normal
 from .._kernels.world import (
     best_cost,
     goal_slack,
@@ -76,7 +76,7 @@ def unit_ball_point(rng, z):
         for j in range(d):
             z[j] = next_normal(rng)
             s += z[j] * z[j]
-    f = math.pow(next_double(rng), 1.0 / d) / math.sqrt(s)
+    f = math.pow(_next_double(rng), 1.0 / d) / math.sqrt(s)
     for j in range(d):
         z[j] = z[j] * f
 

@@ -22,7 +22,7 @@ from numba import carray, cfunc, types
 from .._config import CFUNC, JIT_NORC, JIT_RECORD
 from .._jit import njit
 from .._kernels.callee import address_call, call_check
-from .._kernels.rng import ball_point, next_u64
+from .._kernels.rng import _next_u64, ball_point
 from .._kernels.world import (
     X_LEN,
     point_free,
@@ -182,7 +182,7 @@ def clusters_ahead(world, rng, seed, x, radius, n, sigma, early, left):
         if ok[j] == 0:  # a blocked candidate: random_state passes over it
             j += 1
             continue
-        sj = next_u64(rng)
+        sj = _next_u64(rng)
         ahead[j, 0] = 2  # in this call
         ahead[j, 1] = np.int64(sj)
         sub[0] = sj
@@ -281,7 +281,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     for _ in range(ip[P.narrow_attempts]):
         if not random_state(world, rng, out):
             return EXHAUSTED
-        seed = next_u64(rng)
+        seed = _next_u64(rng)
         counts[C_NARROW_TRIED] += 1
         if world.kind == WORLD_FN_BATCH:
             _call_ahead(
