@@ -71,7 +71,6 @@ query nor any car code; gamma, k_rrt and the goal slack are computed in Python
 
 from __future__ import annotations
 
-import gc
 import math
 import sys
 import time
@@ -1021,19 +1020,8 @@ def entry(*args):
     key = (kind, args[1].flags.writeable, flat, two)
     fn = _LOOP_MOVES.get(key)
     t_call = ip[L_T0]  # the budget's start: plan()'s packing of the run (`core.pack_run`)
-    if fn is None:
-        # compiled (or loaded) with Python's cyclic GC off: numba's compiler makes
-        # cyclic garbage all the time, and each full collection walks every object of
-        # the process, numba's own (hundreds of thousands after a first plan) among
-        # them: 0.3-0.5 CPU-s of this variant's compile after rrt-basic's. What it
-        # leaves is collected as usual once the GC is back on.
-        gc_was = gc.isenabled()
-        gc.disable()
-        try:
-            fn = (_loop_move(kind, RUN_T), _insert_move(kind, RUN_T, flat, two))
-        finally:
-            if gc_was:
-                gc.enable()
+    if fn is None:  # compiled (or loaded) with the cyclic GC paused (`stable_cfunc`)
+        fn = (_loop_move(kind, RUN_T), _insert_move(kind, RUN_T, flat, two))
         _LOOP_MOVES[key] = fn
         t_call = 0  # unless the moves were compiled or loaded in this call
     if t_call <= 0:  # then from now, before the set-up of the run
