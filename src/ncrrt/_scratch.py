@@ -41,9 +41,7 @@ def empty(shape: int | tuple[int, ...], dtype: type = np.float64) -> np.ndarray:
     size = n * np.dtype(dtype).itemsize
     if size < HUGE:
         return np.empty(shape, dtype=dtype)
-    mm = mmap.mmap(-1, size, flags=_PRIVATE)
-    a = np.frombuffer(mm, dtype=dtype, count=n)
-    return a.reshape(shape)
+    return np.frombuffer(mmap.mmap(-1, size, flags=_PRIVATE), dtype=dtype, count=n).reshape(shape)
 
 
 def zeros(shape: int | tuple[int, ...], dtype: type = np.float64) -> np.ndarray:

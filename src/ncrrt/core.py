@@ -80,12 +80,12 @@ _warm: set = set()
 _CLOCK = clock_address()
 
 
-# the clock the compiled loop reads (CLOCK_MONOTONIC, ns): a run's time budget counts from
-# this reading in the packer (`L_T0`), so packing and the entry's set-up are inside it
 def _no_clock() -> int:  # pragma: no cover - platform (max_time is then refused)
     return 0
 
 
+# the clock the compiled loop reads (CLOCK_MONOTONIC, ns): a run's time budget counts from
+# this reading in the packer (`L_T0`), so packing and the entry's set-up are inside it
 _clock_ns = partial(time.clock_gettime_ns, _CLOCK[1]) if _CLOCK[0] else _no_clock
 _STOPS = (None, "iterations", "collision_checks", "time", "interrupted", "crash")
 _STATUS = {int(s): s for s in codes.Status}
