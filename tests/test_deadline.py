@@ -49,3 +49,15 @@ def test_a_loop_compiled_or_loaded_in_the_call_starts_the_budget_in_the_loop(
     # cache), and starts the budget then: the run gets its 0.2 s, not the packer's 0
     r = ncrrt.plan(grid, list(START), list(GOAL), planner=planner, seed=1, max_time=0.2)
     assert r.stop_reason == "time" and r.iterations > 0 and r.time_s >= 0.2
+
+
+@pytest.mark.parametrize("planner", ["rrt-star", "informed-rrt-star"])
+def test_the_best_cost_trace_counts_from_the_call_as_time_s_does(planner, packed_long_ago):
+    # the budget counts from the packing (5 s ago here), the trace from the compiled
+    # call's start, the origin of ``time_s``: no improvement is stamped after the run
+    grid = ncrrt.GridMap(np.zeros((60, 60), bool))
+    ncrrt.plan(grid, (5.0, 5.0), (55.0, 55.0), planner=planner, seed=0, max_iterations=10)
+    r = ncrrt.plan(grid, (5.0, 5.0), (55.0, 55.0), planner=planner, seed=1, max_iterations=600)
+    tr = r.progress
+    assert r.success and len(tr) > 1
+    assert tr[0, 0] >= 0.0 and tr[-1, 0] <= r.time_s

@@ -71,7 +71,9 @@ class PlanResult:
     extras : what only some runs give, by name (also readable as attributes):
 
         - ``progress``: an anytime family's (rrt-star) best cost over the run: rows
-          (seconds since the start, iteration, cost), one per improvement (`best_cost`);
+          (seconds since the start of the compiled call, the origin of ``time_s``, so
+          never later than ``time_s``; iteration; cost), one per improvement
+          (`best_cost`);
         - ``targets``, ``target_kinds``, ``target_slots``, ``cluster``: the per-iteration
           trace (``record_targets=True``): the target, its kind (the outcome name its
           sampler declared: "uniform", "goal", "zoom", "narrow", "narrow_miss", ...), the

@@ -38,11 +38,12 @@ aims with it). By default the run does not stop at its first solution: only a bu
 ``cost_threshold=inf`` therefore stops at the first solution. Its path is the best
 solution's. The clock is looked at every iteration (not every 64, as the other
 families do): an RRT* iteration can take long enough that 64 of them would overrun a
-short ``max_time``. The time budget, and the trace's times, count from plan()'s packing
-of the run (``ip[L_T0]``, as every family's), not from the loop's: the set-up before the
-loop (the records, the scratch and their first pages) is inside the budget; compiling
-or loading the variant's moves (a first call the warm-up did not cover) is not: the
-budget then starts in this entry. Rewiring re-links
+short ``max_time``. The time budget counts from plan()'s packing of the run
+(``ip[L_T0]``, as every family's), not from the loop's: the set-up before the loop (the
+records, the scratch and their first pages) is inside the budget; compiling or loading
+the variant's moves (a first call the warm-up did not cover) is not: the budget then
+starts in this entry. The trace's times count from this entry's start, the origin of
+the result's ``time_s``, so that no improvement is later than ``time_s``. Rewiring re-links
 nodes to later ones, so unlike the other families ``parents[i] < i`` does not hold; the
 parent links still form one tree.
 
@@ -776,15 +777,16 @@ def _loop_move(kind: int, run_type):
         """Set the deadline (from the call's start, ``ip[S_T0]``), then grow
         ``run.tree`` by RRT* until a budget (or the cost threshold) ends the run; report
         in ``run.out``, write the best-cost trace to ``trace[:m]`` = (seconds since the
-        start, iteration, cost) and m to ``ip[S_NT]``. The arrays are the scratch
-        `entry` made (`_arrays`); each insertion is the move at ``ip[S_INSERT]``."""
+        entry's start ``ip[S_TRACE0]``, iteration, cost) and m to ``ip[S_NT]``. The
+        arrays are the scratch `entry` made (`_arrays`); each insertion is the move at
+        ``ip[S_INSERT]``."""
         run = deref(rh, run_type)
-        # the budget's start as `entry` set it (plan()'s packing, 0: no clock): the time
-        # budget and the trace's times count from there, so the set-up before this loop
-        # (the records, the scratch, their first pages) is inside the budget
-        t0 = run.ip[S_T0]
+        # the budget's start as `entry` set it (plan()'s packing, 0: no clock), so the
+        # set-up before this loop (the records, the scratch, their first pages) is inside
+        # the budget; the trace's times count from the entry's start, as ``time_s`` does
         if run.fp[L_MAX_TIME] > 0.0:  # `budget_start`, from the call's start
-            run.ts[2] = t0 + np.int64(run.fp[L_MAX_TIME] * 1e9)
+            run.ts[2] = run.ip[S_T0] + np.int64(run.fp[L_MAX_TIME] * 1e9)
+        t0 = run.ip[S_TRACE0]
         rec, rf, stack, _, _, _, cand_c, goals, trace, sol, _, _, _ = _arrays(run)
         timed = run.fp[L_MAX_TIME] > 0.0
         world = run.world
@@ -900,7 +902,8 @@ S_BASE = max(P.rewire, P.near) + 1  # after the family's int parameters
 S_NT = S_BASE + 1
 S_INSERT = S_BASE + 2
 S_T0 = S_BASE + 3  # the budget's start (CLOCK_MONOTONIC, ns): `L_T0`, or `entry`'s clock
-N_IP = S_BASE + 4
+S_TRACE0 = S_BASE + 4  # the trace's origin: `entry`'s clock at its start (``time_s``'s)
+N_IP = S_BASE + 5
 
 
 def _scratch_words(cap: int) -> int:
@@ -1024,8 +1027,10 @@ def entry(*args):
         fn = (_loop_move(kind, RUN_T), _insert_move(kind, RUN_T, flat, two))
         _LOOP_MOVES[key] = fn
         t_call = 0  # unless the moves were compiled or loaded in this call
-    if t_call <= 0:  # then from now, before the set-up of the run
-        t_call = time.clock_gettime_ns(int(ip[L_CLOCK_ID])) if ip[L_CLOCK] != 0 else 0
+    # now, before the set-up of the run: the trace's origin (inside ``time_s``'s span)
+    t_now = time.clock_gettime_ns(int(ip[L_CLOCK_ID])) if ip[L_CLOCK] != 0 else 0
+    if t_call <= 0:  # and the budget's, when plan() did not set it
+        t_call = t_now
     cap = args[17].shape[0]
     block = _scratch.empty(_scratch_words(cap) + 8, np.int64)  # no huge pages
     base = block.ctypes.data
@@ -1037,6 +1042,7 @@ def entry(*args):
     ip2[S_NT] = 0
     ip2[S_INSERT] = fn[1].address
     ip2[S_T0] = t_call
+    ip2[S_TRACE0] = t_now
     at = (base - block.ctypes.data) // 8 + 10 * cap  # the trace, then sol and consts
     floats = block[at:].view(np.float64)
     gamma, k_rrt, slack = _constants(args)
