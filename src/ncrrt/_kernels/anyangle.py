@@ -39,6 +39,7 @@ from .._config import JIT_INNER, JIT_PY
 from .._jit import njit
 from .callee import call_clock
 from .collision import _grid_motion_free
+from .pick import I0, I1, IM1
 
 #: The 16-connected moves beyond the 8 neighbours, (dc, dr).
 KNIGHT = np.array([(2, 1), (1, 2), (-1, 2), (-2, 1), (-2, -1), (-1, -2), (1, -2), (2, -1)])
@@ -184,7 +185,7 @@ def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, knight, with_s
     ncell = rows * cols
     start = ncell
     goal = ncell + 1
-    k = 0
+    k = I0  # int64 from the first pass of type inference (`pick.I0`)
     if s >= ncell:  # the start or the goal: the centres around its cell it can see
         pc = cells[0] if s == start else cells[2]
         pr = cells[1] if s == start else cells[3]
@@ -199,7 +200,7 @@ def neighbours(blocked, org, cell, inv, sx, sy, gx, gy, cells, s, knight, with_s
         if s == start and abs(cells[2] - pc) <= 1 and abs(cells[3] - pr) <= 1:
             out[k] = goal
             k += 1
-        k0 = 0
+        k0 = I0
     else:
         r = s // cols
         c = s - r * cols
@@ -310,7 +311,7 @@ def grid_search(
     start = ncell
     goal = ncell + 1
     size = 0
-    expanded = 0
+    expanded = I0  # int64 from the first pass of type inference (`pick.I0`)
     found = False
     why = STOP_DONE
     if any_angle and _grid_motion_free(blocked, org, inv, sx, sy, gx, gy, counts):
@@ -335,7 +336,7 @@ def grid_search(
             verified[s] = 1
             if not _grid_motion_free(blocked, org, inv, px, py, x, y, counts):
                 best = math.inf
-                bp = -1
+                bp = IM1
                 k = neighbours(
                     blocked, org, cell, inv, sx, sy, gx, gy, cells, s, any_angle, True, nbr, counts
                 )
@@ -405,7 +406,7 @@ def grid_search(
 @njit(**JIT_PY)
 def path_length(parent, goal, start):
     """Vertices on the chain of `parent` from `goal` back to `start`, both included."""
-    m = 1
+    m = I1  # int64 from the first pass of type inference (`pick.I0`)
     n = goal
     while n != start:
         n = parent[n]

@@ -31,7 +31,7 @@ from numba.extending import intrinsic
 from .._config import JIT_INLINE_NRT, JIT_INNER, JIT_IR_INLINE, JIT_LEAF, JIT_NORC, JIT_RECORD
 from .._jit import njit
 from . import alloc
-from .pick import lt_pick, pick
+from .pick import I0, I1, IM1, lt_pick, pick
 
 NN_BUCKET = 16  # points per leaf
 
@@ -41,14 +41,6 @@ NN_RIGHT = 2
 NN_LEAF = 3
 NN_COUNT = NN_LEFT  # a leaf's row: its bucket's count (= leaf_i[bucket, 0])
 NN_SPLIT = NN_LEAF  # an inner node's row: its split value (= nn_f[node, 0]), as float64 bits
-
-#: int64 0 and 1, to start counters from: numba types a counter started from the literal
-#: 0 as ``Literal[int](0)`` in its first pass of type inference and widens it to int64 in
-#: a second, then needs a third to see nothing change (each pass types every statement
-#: of the function again); started from these it is int64 from the first pass, and two
-#: passes do (rrt-star's insertion move: 3 -> 2, its loop 4 -> 2)
-I0 = np.int64(0)
-I1 = np.int64(1)
 
 
 @intrinsic
@@ -181,7 +173,7 @@ def _nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
         return
     d = p.shape[0]
     B = leaf_p.shape[1]
-    node = 0
+    node = I0  # int64 from the first pass of type inference (`pick.I0`)
     first = meta[3] == 0
     meta[3] += 1
     while nn_i[node, NN_AX] >= 0:
@@ -209,7 +201,7 @@ def _nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
         return
     nl = meta[0]
     ns = meta[1]
-    ax = 0
+    ax = I0
     spread = -1.0
     for j in range(d):
         w = nn_f[node, 1 + d + j] - nn_f[node, 1 + j]
@@ -237,8 +229,8 @@ def _nn_insert(nn_i, nn_f, leaf_i, leaf_p, meta, i, p):
     nn_i[ln, NN_LEAF] = slot
     nn_i[rn, NN_AX] = -1
     nn_i[rn, NN_LEAF] = ns
-    cl = 0
-    cr = 0
+    cl = I0
+    cr = I0
     for t in range(c + 1):  # in place: entry t is read before entry cl <= t is written
         if t < c:
             idx = leaf_i[slot, 1 + t]
@@ -284,7 +276,7 @@ def nn_query(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack, period)
 def nn_query_flat(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack):
     """`nn_query` in a flat space (no circular axes)."""
     d = q.shape[0]
-    best = -1
+    best = IM1  # int64 from the first pass of type inference (`pick.I0`)
     bestd = np.inf
     if meta[2] != 0:
         for i in range(n_nodes):
@@ -298,7 +290,7 @@ def nn_query_flat(nn_i, nn_f, leaf_i, leaf_p, meta, nodes, n_nodes, q, stack):
         return best
     stack[0, 0] = 0.0
     stack[0, 1] = 0.0
-    top = 1
+    top = I1
     while top > 0:
         top -= 1
         if stack[top, 1] > bestd:

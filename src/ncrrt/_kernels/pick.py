@@ -14,10 +14,25 @@ Python).
 
 from __future__ import annotations
 
+import numpy as np
 from llvmlite import ir
 from numba import types
 from numba.core.errors import TypingError
 from numba.extending import intrinsic
+
+#: int64 0, 1 and -1, to start counters and indices from: numba types a variable started
+#: from the literal 0 as ``Literal[int](0)`` in its first pass of type inference and
+#: widens it to int64 in a second, then needs a third to see nothing change (each pass
+#: types every statement of the function again); started from these it is int64 from the
+#: first pass, and two passes do (rrt-star's insertion move: 3 -> 2, its loop 4 -> 2; a
+#: first plan's nearest query 5 -> 2)
+I0 = np.int64(0)
+I1 = np.int64(1)
+IM1 = np.int64(-1)
+#: False and True as a plain ``bool``, for the same reason (``False`` is typed
+#: ``Literal[bool](False)`` first)
+NO = np.False_
+YES = np.True_
 
 
 def _scalar(t):

@@ -12,7 +12,7 @@ import numpy as np
 
 from .._config import JIT_INNER, JIT_LEAF, JIT_NORC, JIT_PY, JIT_RECORD
 from .._jit import njit
-from .pick import pick
+from .pick import I0, pick
 
 _U11 = np.uint64(11)
 _DOUBLE_UNIT = 1.0 / 9007199254740992.0  # 2**-53
@@ -126,7 +126,7 @@ def ball_point(st, center, radius, out):
             out[j] = center[j] + radius * out[j]
         return
     ss = 0.0
-    j = 0
+    j = I0  # int64 from the first pass of type inference (`pick.I0`)
     while j < d:
         u1 = 1.0 - splitmix_double(st)  # (0, 1]
         u2 = splitmix_double(st)
@@ -193,7 +193,7 @@ def _seed_state(seed, out):
     p2 = out[2]
     p3 = out[3]
     hb = _INIT_B
-    anyset = False
+    anyset = _ZERO  # the words or-ed: a uint64 from the first pass of type inference
     for i in range(4):
         w = _ZERO
         for half in range(2):
@@ -206,9 +206,8 @@ def _seed_state(seed, out):
             v ^= v >> _XSHIFT
             w |= v << np.uint64(32 * half)
         out[i] = w
-        if w != 0:
-            anyset = True
-    if not anyset:  # pragma: no cover - the all-zero state is xoshiro's one invalid state
+        anyset |= w
+    if anyset == 0:  # pragma: no cover - the all-zero state is xoshiro's one invalid state
         out[0] = np.uint64(1)
 
 

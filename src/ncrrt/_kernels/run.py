@@ -37,7 +37,7 @@ from ..codes import (
 from .callee import address_call, call_clock
 from .link import MOVES, deref, handle, put_array, stable_cfunc, word_offsets
 from .nn import _bits
-from .pick import pick
+from .pick import I0, pick
 from .rng import _seed_state
 from .schedule import schedule_draw
 from .tree import (
@@ -333,7 +333,7 @@ def _tree_path_into(tree, node, path):
     """Write the tree path from the root to `node` (start first) into the first rows of
     `path`; the rows written."""
     d = tree.nodes.shape[1]
-    m = 0
+    m = I0  # int64 from the first pass of type inference (`pick.I0`)
     i = node
     while i >= 0:
         m += 1

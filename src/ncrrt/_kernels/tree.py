@@ -27,7 +27,7 @@ from . import alloc
 from .callee import address_call, call_check, call_scan
 from .link import MOVES, deref, stable_cfunc, vec
 from .nn import _nn_insert, nn_alloc, nn_query_flat, nn_query_wrapped
-from .pick import pick
+from .pick import IM1, pick
 from .world import (
     LK_CONNECT,
     LK_EXTEND,
@@ -311,7 +311,7 @@ def _connect(world, tree, target, step, goal, src, new):
     near = nearest(world, tree, target)
     if pdist2(tree.period, tree.nodes[near], target) == 0.0:
         return REACHED, near
-    last = -1
+    last = IM1  # int64 from the first pass of type inference (`pick.I0`)
     while True:
         rc, i = extend_from(world, tree, near, target, step, goal, src, new)
         if rc == REACHED:

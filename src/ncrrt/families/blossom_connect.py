@@ -48,6 +48,7 @@ import math
 
 from .._config import JIT_INNER, JIT_RECORD
 from .._jit import njit
+from .._kernels.pick import I0, YES
 from .._kernels.run import (
     L_GOAL_KIND,
     L_STEP,
@@ -109,7 +110,7 @@ def _blossom(world, tree, near, step, goal, src, p, u):
             u[r // 2] = 1.0 if r % 2 == 0 else -1.0
             norm2 = 1.0
         f = step / math.sqrt(norm2)
-        inside = True
+        inside = YES  # a bool from the first pass (`pick.YES`)
         for j in range(d):
             src[j] = tree.nodes[near, j]
             p[j] = src[j] + f * u[j]
@@ -160,7 +161,7 @@ def loop(run):
     each other, blossoming each EXTENDed node; report as rrt-connect's loop does."""
     status, joint, join2 = two_tree_region_begin(run)
     region = run.ip[L_GOAL_KIND] != GOAL_POINT
-    k = 0
+    k = I0  # int64 from the first pass of type inference (`pick.I0`)
     while joint < 0:
         why = budget_stop(run, k)
         if why != STOP_NONE:

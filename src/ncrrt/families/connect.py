@@ -58,6 +58,7 @@ from dataclasses import dataclass
 
 from .._config import JIT_INNER, JIT_RECORD
 from .._jit import njit
+from .._kernels.pick import I0
 from .._kernels.run import (
     L_GOAL_FN,
     L_GOAL_KIND,
@@ -234,7 +235,7 @@ def loop(run):
     Odd iterations extend the start tree."""
     status, joint, join2 = two_tree_region_begin(run)
     region = run.ip[L_GOAL_KIND] != GOAL_POINT
-    k = 0
+    k = I0  # int64 from the first pass of type inference (`pick.I0`)
     while joint < 0:
         why = budget_stop(run, k)
         if why != STOP_NONE:

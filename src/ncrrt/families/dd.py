@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from .._config import JIT_INNER
 from .._jit import njit
+from .._kernels.pick import I0
 from .._kernels.run import (
     L_STEP,
     loop_begin,
@@ -74,7 +75,7 @@ def loop(run):
     cap = tree.nodes.shape[0]
     status, goal_node = loop_begin(run, tree)  # start == goal, or the start in the region
     r2[0] = inf
-    k = 0
+    k = I0  # int64 from the first pass of type inference (`pick.I0`)
     target = run.target
     while goal_node < 0:
         k, stop = next_target(run, tree, k)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from .._config import JIT_INNER
 from .._jit import njit
-from .._kernels.pick import pick
+from .._kernels.pick import I0, NO, pick
 from .._kernels.run import (
     L_STEP,
     loop_begin,
@@ -32,7 +32,7 @@ def loop(run):
     step = run.fp[L_STEP]
     cap = tree.nodes.shape[0]
     status, goal_node = loop_begin(run, tree)  # start == goal, or the start in the region
-    k = 0
+    k = I0  # int64 from the first pass of type inference (`pick.I0`)
     while goal_node < 0:
         k, stop = next_target(run, tree, k)
         if stop >= 0:
@@ -42,7 +42,7 @@ def loop(run):
         # toward x_goal runs at the same call site: one compiled copy of EXTEND
         target = run.target
         near = nearest(world, tree, target)
-        goal_phase = False
+        goal_phase = NO  # a bool from the first pass (`pick.NO`)
         while True:
             rc, i = extend_from(world, tree, near, target, step, goal, run.src, run.new)
             if goal_phase:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from .._config import JIT_NORC, JIT_RECORD
 from .._jit import njit
+from .._kernels.pick import YES
 from .._kernels.rng import _next_double
 from .._kernels.world import point_free, sampler_args, wrap_coord, wrap_delta
 from ..codes import C_SAMPLES_DRAWN, C_SAMPLES_REJECTED, C_ZOOM_REDRAWS, FALLBACK
@@ -59,7 +60,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     hi = world.hi
     counts = world.counts
     for _ in range(ip[P.zoom_attempts]):
-        inside = True
+        inside = YES  # a bool from the first pass (`pick.YES`)
         for j in range(d):
             out[j] = goal[j] - h + 2.0 * h * _next_double(rng)
             if per.shape[0] != 0 and per[j] > 0.0:

@@ -22,6 +22,7 @@ from numba import carray, cfunc, types
 from .._config import CFUNC, JIT_NORC, JIT_RECORD
 from .._jit import njit
 from .._kernels.callee import address_call, call_check
+from .._kernels.pick import I0
 from .._kernels.rng import _next_u64, ball_point
 from .._kernels.world import (
     X_LEN,
@@ -107,8 +108,8 @@ def cluster_infeasible(world, seed, x, radius, n, sigma, early):
     sub[0] = seed
     bound = sigma * n
     cbuf = world.buf
-    bad = 0
-    probed = 0
+    bad = I0  # int64 from the first pass of type inference (`pick.I0`)
+    probed = I0
     p = cbuf[0]
     for i in range(n):
         ball_point(sub, x, radius, p)

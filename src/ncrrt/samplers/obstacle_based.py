@@ -16,6 +16,7 @@ import math
 
 from .._config import JIT_RECORD
 from .._jit import njit
+from .._kernels.pick import I0
 from .._kernels.world import (
     dist2,
     lerp,
@@ -87,7 +88,7 @@ def kernel(k, world, nodes, goal, near_goal, rng, fp, ip, data, out, info):
     n = int(math.ceil(math.sqrt(length) / (fp[P.obstacle_resolution] * math.sqrt(ext))))
     for j in range(d):
         out[j] = good[j]
-    last = 0
+    last = I0  # int64 from the first pass of type inference (`pick.I0`)
     p = world.vecs[2]
     for i in range(1, n):
         lerp(world, good, bad, i / n, p)
