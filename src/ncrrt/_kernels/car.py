@@ -63,11 +63,11 @@ import math
 
 import numpy as np
 from llvmlite import ir
-from numba import carray, cfunc, types
+from numba import carray, types
 from numba.extending import intrinsic
 
 from .._config import CFUNC, CFUNC_MOVE, JIT, JIT_IR_INLINE, JIT_NORC, JIT_RECORD
-from .._jit import njit
+from .._jit import cfunc, njit
 from ..codes import (
     ADVANCED,
     C_CELLS_CHECKED,

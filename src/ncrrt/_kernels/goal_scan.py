@@ -8,9 +8,10 @@ the first time such a run asks for its address; the loops call it by that addres
 
 from __future__ import annotations
 
-from numba import carray, cfunc
+from numba import carray
 
 from .._config import CFUNC
+from .._jit import cfunc
 from .callee import SCAN_SIG
 from .tree import GOAL_BOX, GOAL_FN, in_goal
 from .world import X_LEN, world_from_ctx

@@ -14,10 +14,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import carray, cfunc
+from numba import carray
 
 from .._config import CFUNC, JIT, JIT_NORC
-from .._jit import njit
+from .._jit import cfunc, njit
 from ..codes import (
     C_POINT_CHECKS,
     C_SAMPLES_DRAWN,

@@ -419,12 +419,14 @@ def stable_cfunc(sig, key: str, options: dict):
     from numba.core.ccallback import CFunc
 
     from .._config import compiling
+    from .._jit import fast_flags
 
     opts = dict(options)
     cache = opts.pop("cache", False)
 
     def wrap(func):
         res = CFunc(func, sigutils.normalize_signature(sig), locals={}, options=opts)
+        fast_flags(res._compiler)
         if cache:
             res.enable_caching()
             code = hashlib.sha256(func.__code__.co_code).hexdigest()

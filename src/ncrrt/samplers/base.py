@@ -91,9 +91,8 @@ class Sampler:
 
             with compiling:  # or loaded from the disk cache
                 if self.entry is not None:
-                    from numba import cfunc
-
                     from .._config import CFUNC
+                    from .._jit import cfunc
                     from .._kernels.callee import SAMPLER_SIG
 
                     compiled = cfunc(SAMPLER_SIG, **CFUNC)(self.entry)

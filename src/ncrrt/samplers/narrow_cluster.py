@@ -17,10 +17,10 @@ one call per cluster; it also gets the clusters of the next candidates, checked 
 from __future__ import annotations
 
 import numpy as np
-from numba import carray, cfunc, types
+from numba import carray, types
 
 from .._config import CFUNC, JIT_NORC, JIT_RECORD
-from .._jit import njit
+from .._jit import cfunc, njit
 from .._kernels.callee import address_call, call_check
 from .._kernels.pick import I0
 from .._kernels.rng import _next_u64, ball_point
