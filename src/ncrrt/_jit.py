@@ -13,7 +13,8 @@ argument type. Users' kernels keep numba's own `numba.njit`.
 
 from __future__ import annotations
 
-from numba.core import compiler, types
+from numba.core import caching, codegen, compiler, types
+from numba.core.compiler_lock import global_compiler_lock
 from numba.core.cpu_options import FastMathOptions
 from numba.core.registry import CPUDispatcher
 
@@ -85,8 +86,11 @@ class KernelDispatcher(CPUDispatcher):
     def compile(self, sig):
         if self._cache_pending:
             self._cache_pending = False
-            super().enable_caching()
+            self._open_cache()
         return super().compile(sig)
+
+    def _open_cache(self):
+        super().enable_caching()
 
     def get_call_template(self, args, kws):
         args = tuple(types.unliteral(a) for a in args)
@@ -94,10 +98,128 @@ class KernelDispatcher(CPUDispatcher):
         return super().get_call_template(args, kws)
 
 
+class _HelperLibrary(codegen.JITCodeLibrary):
+    """The code library of a helper without a CPython wrapper, made machine code only if
+    something asks for an address in it.
+
+    Compiled code calls a helper by linking the helper's optimised IR into its own
+    library (numba's ``add_linking_library``), where LLVM inlines it: the helper's own
+    machine code is never run. numba still emits it for every library it finalises
+    (a first plan: 59 libraries, 1.4 CPU-s of machine code, 50 of them helpers' at about
+    0.75). This library is optimised as numba's, and emitted on the first address asked
+    of it (`get_pointer_to_function` of a function it defines, its object code). It is
+    disk-cached as its optimised bitcode (numba's own ``serialize_using_bitcode``), which
+    is what a caller links, and loaded back the same way (`_HelperCache`). The address of
+    its environment (numba's ``set_env``, which needs the machine code) is kept until
+    then: a helper compiled without Python objects never reads it."""
+
+    _emitted = False
+
+    def __init__(self, codegen_, name):
+        super().__init__(codegen_, name)
+        self._pending_envs = {}
+
+    @property
+    def codegen(self):
+        return _DeferredEnv(self)
+
+    def _finalize_final_module(self):
+        self._finalize_dynamic_globals()  # what numba's does before it emits
+        self._verify_declare_only_symbols()
+        self._finalized = True
+
+    def _emit(self):
+        with global_compiler_lock:
+            if self._emitted:
+                return
+            self._emitted = True
+            self._dynamic_globals = []  # scanned again
+            super()._finalize_final_module()
+            names = {g.name for g in self._final_module.global_variables}
+            for name, env in self._pending_envs.items():
+                if name in names:  # else LLVM dropped it: nothing reads it
+                    self._codegen.set_env(name, env)
+            self._pending_envs.clear()
+
+    def get_pointer_to_function(self, name):
+        try:
+            fn = self._final_module.get_function(name)
+        except NameError:
+            return 0  # as numba's for a function not defined here (the CPython wrapper)
+        if fn.is_declaration:
+            return 0
+        self._emit()
+        return super().get_pointer_to_function(name)
+
+    def serialize_using_object_code(self):
+        return self.serialize_using_bitcode()
+
+    def _get_compiled_object(self):
+        self._emit()
+        return super()._get_compiled_object()
+
+
+class _DeferredEnv:
+    """A `_HelperLibrary`'s codegen as numba's lowering and cache see it: its
+    ``set_env`` waits for the library's machine code."""
+
+    __slots__ = ("_lib",)
+
+    def __init__(self, lib):
+        self._lib = lib
+
+    def set_env(self, env_name, env):
+        lib = self._lib
+        if lib._emitted:
+            lib._codegen.set_env(env_name, env)
+        else:
+            lib._pending_envs[env_name] = env
+
+    def __getattr__(self, name):
+        return getattr(self._lib._codegen, name)
+
+
+class _HelperCompiler(compiler.Compiler):
+    """numba's pipeline, lowering into a `_HelperLibrary` (a documented seam: the
+    dispatcher's ``pipeline_class``)."""
+
+    def compile_extra(self, func):
+        lib = _HelperLibrary(self.state.targetctx.codegen(), func.__qualname__)
+        lib.enable_object_caching()  # as numba's lowering does for the library it makes
+        self.state.library = lib
+        return super().compile_extra(func)
+
+
+class _HelperCacheImpl(caching.CompileResultCacheImpl):
+    def rebuild(self, target_context, payload):
+        if payload[0][1] != "bitcode":  # pragma: no cover - written before this class
+            return super().rebuild(target_context, payload)
+        cg = target_context.codegen()
+        with global_compiler_lock:  # numba unserialises through the codegen's class
+            plain = cg._library_class
+            cg._library_class = _HelperLibrary
+            try:
+                return super().rebuild(target_context, payload)
+            finally:
+                cg._library_class = plain
+
+
+class _HelperCache(caching.FunctionCache):
+    """numba's disk cache of a function, loading a helper into a `_HelperLibrary`."""
+
+    _impl_class = _HelperCacheImpl
+
+
 class InnerDispatcher(KernelDispatcher):
-    """A kernel compiled without numba's CPython wrapper (only compiled code calls it): a
-    call from Python is refused with a clear error, where numba would jump into code that
-    is not there and crash the interpreter."""
+    """A kernel compiled without numba's CPython wrapper (only compiled code calls it),
+    into a `_HelperLibrary`: a call from Python is refused with a clear error, where
+    numba would jump into code that is not there and crash the interpreter."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, pipeline_class=_HelperCompiler, **kwargs)
+
+    def _open_cache(self):
+        self._cache = _HelperCache(self.py_func)
 
     def __call__(self, *args, **kws):
         raise TypeError(
