@@ -46,18 +46,30 @@ class Task:
     after: tuple[str, ...] = ()
 
 
-def _plan_once(planner: str, space: str = "grid") -> None:
+def _plan_once(planner: str, space: str = "grid", region: bool = False) -> None:
+    """Plan once on `space`; with `region`, once more toward a small box around the goal:
+    the part of a run that only goal regions, resumed trees and the trace use (one
+    compiled move for every family, about half a CPU-second), which a first plan toward
+    a goal region would otherwise compile."""
+    import numpy as np
+
     from .core import plan
+    from .goals import Box
 
     if space == "grid":
         from .demo import demo_map
 
-        plan(demo_map(), (60.0, 250.0), (440.0, 250.0), planner=planner, seed=0, max_iterations=2)
-        return
-    from .scenario import load_scenario
+        where = (demo_map(), (60.0, 250.0), (440.0, 250.0))
+    else:
+        from .scenario import load_scenario
 
-    sc = load_scenario(space)
-    plan(sc.map, sc.start, sc.goal, planner=planner, seed=0, max_iterations=2)
+        sc = load_scenario(space)
+        where = (sc.map, sc.start, sc.goal)
+    plan(*where, planner=planner, seed=0, max_iterations=2)
+    if region:
+        g = np.asarray(where[2], dtype=float)
+        box = Box(g - 1e-6, g + 1e-6, point=g)
+        plan(where[0], where[1], box, planner=planner, seed=0, max_iterations=2)
 
 
 def _applies(planner: str, space: str) -> bool:
@@ -73,12 +85,12 @@ def _applies(planner: str, space: str) -> bool:
     return isinstance(load_scenario(space).map, GridMap)
 
 
-def _plans(pairs: Sequence[tuple[str, str]]) -> list[tuple[str, float]]:
-    """Plan each (planner, space) of `pairs` once; CPU seconds per pair."""
+def _plans(pairs: Sequence[tuple[str, str]], region: bool = False) -> list[tuple[str, float]]:
+    """Plan each (planner, space) of `pairs` once (`_plan_once`); CPU seconds per pair."""
     out = []
     for name, space in pairs:
         t0 = time.process_time()
-        _plan_once(name, space)
+        _plan_once(name, space, region)
         out.append((name, time.process_time() - t0))
     return out
 
@@ -133,7 +145,7 @@ def warmup_tasks(
             first.append(name)
     head, rest = spaces[0], spaces[1:]
     base = first[0]
-    tasks.insert(0, Task("base", _plans, (((base, head),),)))
+    tasks.insert(0, Task("base", _plans, (((base, head),), True)))
     if rest:
         tasks.append(Task("spaces", _plans, (tuple((base, s) for s in rest),), ("base",)))
     # the samplers early: the families' tasks wait on them
