@@ -4,13 +4,20 @@ helpers without a CPython wrapper made machine code only when asked."""
 from __future__ import annotations
 
 import itertools
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 from numba.core import compiler
 from numba.core.registry import cpu_target
 
+import ncrrt
 from ncrrt._jit import _Flags, _HelperCacheImpl, _HelperLibrary, njit
+
+SRC = str(Path(ncrrt.__file__).resolve().parents[1])
 
 _OPTIONS = [
     {},
@@ -88,3 +95,45 @@ def test_helper_library_emitted_only_when_asked():
 def test_helper_refuses_python_calls():
     with pytest.raises(TypeError, match="without a Python entry"):
         _twice(1.0)
+
+
+_PLAIN = """
+import numpy as np
+import ncrrt
+from ncrrt import _jit
+assert not _jit.SEAMS
+@_jit.njit(no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def twice(x):
+    return 2.0 * x
+@_jit.njit(_nrt=False)
+def caller(a):
+    s = 0.0
+    for i in range(a.shape[0]):
+        s += twice(a[i])
+    return s
+assert caller(np.arange(4.0)) == 12.0
+(cres,) = twice.overloads.values()
+assert type(cres.library) is not _jit._HelperLibrary
+r = ncrrt.plan(ncrrt.GridMap(np.zeros((40, 40), bool)), (3.0, 3.0), (36.0, 30.0),
+               planner="rrt-basic", seed=5)
+print(r.iterations, len(r.nodes), float(r.nodes.sum()))
+"""
+
+
+def test_numbas_own_classes_where_the_seams_do_not_apply(tmp_path):
+    # NCRRT_NUMBA_SEAMS=0 stands for a numba series the seams were not written for
+    # (`_jit.SEAMS`): ncrrt then compiles with numba's classes, on this session's
+    # cache (helpers stored as bitcode load into numba's own libraries), same trees
+    env = {**os.environ, "NCRRT_NUMBA_SEAMS": "0", "PYTHONPATH": SRC}
+    out = subprocess.run(
+        [sys.executable, "-c", _PLAIN], env=env, capture_output=True, text=True, timeout=600
+    )
+    assert out.returncode == 0, out.stderr[-3000:]
+    r = ncrrt.plan(
+        ncrrt.GridMap(np.zeros((40, 40), bool)),
+        (3.0, 3.0),
+        (36.0, 30.0),
+        planner="rrt-basic",
+        seed=5,
+    )
+    assert out.stdout.split() == [str(r.iterations), str(len(r.nodes)), str(float(r.nodes.sum()))]

@@ -9,14 +9,48 @@ kernels never need a literal argument (none uses ``numba.literally``; a constant
 reaches a callee is folded by LLVM once the callee is inlined), so their dispatcher
 drops the literal part of every argument type before compiling: one specialization per
 argument type. Users' kernels keep numba's own `numba.njit`.
+
+Two of the seams below (`_Flags`, `_HelperLibrary`) lean on numba's internals, which
+change between releases: they are used only on the numba series they were written and
+tested against (`SEAMS`), else ncrrt compiles with numba's own classes, as fast as
+numba makes it and with the same results. ``NCRRT_NUMBA_SEAMS=0`` switches them off.
 """
 
 from __future__ import annotations
 
+import os
+
+import numba
 from numba.core import caching, codegen, compiler, types
 from numba.core.compiler_lock import global_compiler_lock
 from numba.core.cpu_options import FastMathOptions
 from numba.core.registry import CPUDispatcher
+
+#: The numba series whose internals `_Flags` and `_HelperLibrary` were written for.
+TESTED_NUMBA = (0, 68)
+
+
+def _seams_apply() -> bool:
+    if os.environ.get("NCRRT_NUMBA_SEAMS", "1") == "0":
+        return False
+    try:
+        series = tuple(int(p) for p in numba.__version__.split(".")[:2])
+    except ValueError:
+        return False
+    return series == TESTED_NUMBA and all(
+        hasattr(c, a)
+        for c, a in (
+            (compiler.Flags, "_values"),
+            (codegen.JITCodeLibrary, "_finalize_final_module"),
+            (codegen.JITCodeLibrary, "_finalize_dynamic_globals"),
+            (codegen.JITCodeLibrary, "_verify_declare_only_symbols"),
+            (caching.FunctionCache, "_impl_class"),
+        )
+    )
+
+
+#: Whether ncrrt's dispatchers use `_Flags` and `_HelperLibrary` (see the module docs).
+SEAMS = _seams_apply()
 
 _FLAG_HASHES: dict = {}  # `_Flags`' hashes, by their set options
 
@@ -62,7 +96,10 @@ class _Flags(compiler.Flags):
 
 
 def fast_flags(comp) -> None:
-    """Compile with `_Flags`: `comp` is a numba dispatcher's or cfunc's ``_compiler``."""
+    """Compile with `_Flags`: `comp` is a numba dispatcher's or cfunc's ``_compiler``
+    (numba's own flags where the seams do not apply: `SEAMS`)."""
+    if not SEAMS:
+        return
     plain = comp._customize_flags
     comp._customize_flags = lambda flags: _Flags(plain(flags))
 
@@ -216,10 +253,15 @@ class InnerDispatcher(KernelDispatcher):
     numba would jump into code that is not there and crash the interpreter."""
 
     def __init__(self, *args, **kwargs):
-        super().__init__(*args, pipeline_class=_HelperCompiler, **kwargs)
+        if SEAMS:
+            kwargs["pipeline_class"] = _HelperCompiler
+        super().__init__(*args, **kwargs)
 
     def _open_cache(self):
-        self._cache = _HelperCache(self.py_func)
+        if SEAMS:
+            self._cache = _HelperCache(self.py_func)
+        else:
+            super()._open_cache()
 
     def __call__(self, *args, **kws):
         raise TypeError(
