@@ -240,17 +240,18 @@ class GridMap:
 
     def pack_world(self, flags, errors, *, step, span, resolution=None, ahead=False):
         """The compiled world of this grid (`ncrrt.protocol.Space`): the grid as
-        read-only uint8, origin and cell size; motions are checked cell by cell, so the
-        scratch rows do not depend on their length. Kept per map and cell size."""
+        read-only uint8, origin and cell size, then its clearance field
+        (`ncrrt._kernels.collision.field_words`, which the motion check certifies short
+        motions with); motions are checked cell by cell, so the scratch rows do not depend
+        on their length. Kept per map and cell size."""
         key = ("world", self.cell_size, self.origin)
         got = self._narrowness.get(key)
         if got is None:  # the pack itself is kept: every field is read-only or a number
             from .codes import WORLD_GRID
             from .protocol import WorldPack
 
-            data = np.array(
-                [self.origin[0], self.origin[1], 1.0 / self.cell_size, self.cell_size, 0.0]
-            )
+            head = [self.origin[0], self.origin[1], 1.0 / self.cell_size, self.cell_size, 0.0]
+            data = np.concatenate((head, _field_words(self.blocked)))
             blocked = self.blocked.view(np.uint8)
             blocked.flags.writeable = False  # every world's grid is read-only: one type
             got = WorldPack(WORLD_GRID, blocked, data, self.lo, self.hi, 0, 2)
@@ -409,6 +410,33 @@ _MARGIN: list = []
 
 _FREE_POINTS = "free points"  # the _narrowness key of the points touched_cell found free
 _FREE_POINTS_MAX = 4096
+
+
+#: clearance fields by grid content (`_field_words`), the latest last
+_FIELDS: dict = {}
+_FIELDS_MAX = 4
+
+
+def _field_words(blocked: np.ndarray) -> np.ndarray:
+    """`ncrrt._kernels.collision.field_words(blocked)`, kept for the last few grids by
+    content: plan() called with the same array again builds a new GridMap each time,
+    and a field costs about 10 ms on a 500 x 500 grid, where the rest of such a call
+    costs 0.3 ms. A crc32 of the cells finds it (about 0.05 ms there); the cells are
+    compared before one is used."""
+    import zlib
+
+    from ._kernels.collision import field_words
+
+    b = np.ascontiguousarray(blocked, dtype=bool)
+    key = (b.shape, zlib.crc32(b.view(np.uint8)))
+    got = _FIELDS.pop(key, None)
+    if got is None or not np.array_equal(got[0], b):
+        got = (b.copy(), field_words(b))
+        got[1].flags.writeable = False
+    _FIELDS[key] = got
+    while len(_FIELDS) > _FIELDS_MAX:
+        del _FIELDS[next(iter(_FIELDS))]
+    return got[1]
 
 
 def _touch_margin(cols: int, rows: int) -> float:

@@ -18,11 +18,19 @@ compiles a unit for each argument types and compiler flags, about 0.5 CPU-s of a
 plan; and it types a conditional expression about 8 times as dearly as the same choice
 through `ncrrt._kernels.pick` (a select, the same values).
 
-The checks compiled code calls are `_grid_point_free`, `_grid_motion_free` and
-`_touch_margin`; `grid_point_free`, `grid_motion_free` and `touch_margin` call them for
-Python (and for compiled callers not moved to them). numba compiles a CPython wrapper for
-every kernel Python may call, also where only compiled code calls it: about 0.1 CPU-s a
-kernel, in a first plan that Python never calls.
+A grid world also carries a clearance field (`clearance_field`, packed into the tail of
+``World.wf`` by `field_words`): per cell, how many cells away the nearest blocked cell or
+the outside of the grid lies, in the chessboard metric. The runs' motion check
+(`_grid_motion_field`, what ``world.motion_free`` calls on a grid) accepts a motion short
+enough for its end cell's clearance at once, without the walk, and gives the walk's
+answer for every motion (the bound is proved in its docs).
+
+The checks compiled code calls are `_grid_point_free`, `_grid_motion_free`,
+`_grid_motion_field` and `_touch_margin`; `grid_point_free`, `grid_motion_free`,
+`grid_motion_field` and `touch_margin` call them for Python (and for compiled callers not
+moved to them). numba compiles a CPython wrapper for every kernel Python may call, also
+where only compiled code calls it: about 0.1 CPU-s a kernel, in a first plan that Python
+never calls.
 """
 
 from __future__ import annotations
@@ -34,6 +42,8 @@ import numpy as np
 from .._config import JIT_INNER, JIT_LEAF, JIT_NORC, JIT_RECORD
 from .._jit import njit
 from ..codes import C_CELLS_CHECKED
+from .callee import u8_ptr
+from .link import view
 from .pick import fabs, lt_pick, pick
 
 #: A motion that comes within ``touch_margin(cols, rows)`` cells of a blocked cell or of
@@ -44,6 +54,53 @@ from .pick import fabs, lt_pick, pick
 #: accepted, and an accepted one keeps a clearance of more than EDGE_EPS cells.
 EDGE_EPS = 1e-9
 TOUCH_REL = 2.0**-46
+
+#: The clearance field in a grid world's ``wf`` (`field_words`): after the grid's five
+#: words (origin x, origin y, inverse cell size, spacing, 0 periods) the word FIELD_TAG,
+#: then from word FIELD_AT the field's rows x cols bytes, row-major, eight to a word. A
+#: grid world without it (a ``wf`` of another length or without the tag) is walked.
+FIELD_AT = 6
+FIELD_TAG = -8191.5
+#: The largest clearance the field holds (cells): a cell farther from every blocked cell
+#: holds FIELD_CAP, a lower bound, which only costs certificates of motions longer than
+#: about FIELD_CAP - 2 cells (the default step on a pixel map is 20). Each unit is one
+#: pass of `clearance_field` over the grid.
+FIELD_CAP = 32
+
+
+def clearance_field(blocked: np.ndarray, cap: int = FIELD_CAP) -> np.ndarray:
+    """uint8[rows, cols]: per cell (c, r) of `blocked` (bool, True = obstacle) the least
+    chessboard index distance max(|i - c|, |j - r|) to a blocked cell (i, j), the cells
+    outside the grid counted as blocked, clipped to `cap`: 0 exactly on blocked cells, at
+    least 1 on free ones. Numpy only (scipy.ndimage's chessboard transform gives the same
+    values but costs its import, 0.2 CPU-s, in a first plan): one 3 x 3 dilation of the
+    blocked cells per unit, stopped when every cell is reached."""
+    rows, cols = blocked.shape
+    k = np.zeros((rows, cols), dtype=np.uint8)
+    near = np.pad(np.asarray(blocked, dtype=bool), 1, constant_values=True)
+    t = np.empty_like(near)
+    for _ in range(cap):
+        free = ~near[1:-1, 1:-1]  # not within the distance reached so far
+        if not free.any():
+            break
+        k += free
+        np.copyto(t, near)  # near grown by one cell along rows, then along columns
+        t[:, 1:] |= near[:, :-1]
+        t[:, :-1] |= near[:, 1:]
+        np.copyto(near, t)
+        near[1:, :] |= t[:-1, :]
+        near[:-1, :] |= t[1:, :]
+    return k
+
+
+def field_words(blocked: np.ndarray) -> np.ndarray:
+    """float64[1 + ceil(rows cols / 8)]: FIELD_TAG, then `clearance_field(blocked)`'s
+    bytes (row-major, zero-padded to whole words): the tail a grid's ``wf`` carries."""
+    field = clearance_field(blocked)
+    out = np.zeros(1 + (field.size + 7) // 8)
+    out[0] = FIELD_TAG
+    out[1:].view(np.uint8)[: field.size] = field.ravel()
+    return out
 
 
 @njit(**JIT_INNER)
@@ -68,6 +125,12 @@ def grid_point_free(blocked, org, inv, x, y):
 def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
     """`_grid_motion_free`, for Python (see the module docs)."""
     return _grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts)
+
+
+@njit(**JIT_NORC)
+def grid_motion_field(blocked, wf, org, inv, ax, ay, bx, by, counts):
+    """`_grid_motion_field`, for Python (the tests; see the module docs)."""
+    return _grid_motion_field(blocked, wf, org, inv, ax, ay, bx, by, counts)
 
 
 @njit(**JIT_INNER)
@@ -119,6 +182,56 @@ def _grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
     # steep: bands of columns, each a run of rows. (`steep` a variable, not a literal
     # True / False: numba would compile the walk once for each literal.)
     steep = fabs(y1 - y0) > fabs(x1 - x0)
+    if steep:
+        return _bands_free(blocked, y0, x0, y1, x1, e, H, W, steep, counts)
+    return _bands_free(blocked, x0, y0, x1, y1, e, W, H, steep, counts)
+
+
+@njit(**JIT_INNER)
+def _grid_motion_field(blocked, wf, org, inv, ax, ay, bx, by, counts):
+    """`_grid_motion_free` of the segment a-b, the same answer for every motion, with the
+    grid world's clearance field (``wf``'s tail, `FIELD_AT`; walked alone without one):
+    when the end cell's clearance K is 0 the end is blocked; when L + 1 + 2e < K, L =
+    max(|x1 - x0|, |y1 - y0|) in cells, the motion is free without the walk; else walked.
+
+    The bound. Let b = (x1, y1) lie in cell (c, r) (c <= x1 < c + 1), and (i, j) be a
+    blocked cell, or one outside the grid, so max(|i - c|, |j - r|) >= K. Each point q of
+    the segment has |q_x - x1| <= L and |q_y - y1| <= L. If i > c, the square [i, i + 1]
+    lies i - q_x >= i - x1 - L > (i - c) - 1 - L to the right of q; if i < c, q_x - (i +
+    1) >= x1 - L - i - 1 >= (c - i) - 1 - L to its left; so along the axis where the
+    index distance is at least K, q lies more than K - 1 - L > 2e from the cell's square.
+    The walk checks only cells that come within e of the segment along both axes (the
+    band test of `_grid_motion_free`'s docs), give or take its rounding, which the second
+    e covers (`touch_margin`: TOUCH_REL per cell of the larger side bounds it): it meets
+    no blocked cell and returns True. The ends' tests against the grid's edge come first,
+    as there, so a motion they refuse is refused here too; a blocked end cell is refused
+    by both (K = 0). The cells-checked counter then counts the end cell alone (1), where
+    the walk would have counted every cell it looked at: the only difference."""
+    x0 = (ax - org[0]) * inv
+    y0 = (ay - org[1]) * inv
+    x1 = (bx - org[0]) * inv
+    y1 = (by - org[1]) * inv
+    W = blocked.shape[1]
+    H = blocked.shape[0]
+    e = _touch_margin(W, H)
+    # as `_grid_motion_free`: both ends off the grid's edge, as floats first (NaN fails)
+    if not (x0 > e and y0 > e and x0 < W - e and y0 < H - e):
+        return False
+    if not (x1 > e and y1 > e and x1 < W - e and y1 < H - e):
+        return False
+    counts[C_CELLS_CHECKED] += 1
+    adx = fabs(x1 - x0)
+    ady = fabs(y1 - y0)
+    cell = np.int64(y1) * W + np.int64(x1)
+    if wf.shape[0] == FIELD_AT + (W * H + 7) // 8 and wf[FIELD_AT - 1] == FIELD_TAG:
+        k = view(u8_ptr(np.int64(wf.ctypes.data) + 8 * FIELD_AT), W * H)[cell]
+        if k == 0:  # the end cell is blocked
+            return False
+        if lt_pick(adx, ady, ady, adx) + 1.0 + 2.0 * e < k:  # max(adx, ady): the bound
+            return True
+    elif blocked[np.int64(y1), np.int64(x1)] != 0:
+        return False
+    steep = ady > adx  # a variable, as in `_grid_motion_free`
     if steep:
         return _bands_free(blocked, y0, x0, y1, x1, e, H, W, steep, counts)
     return _bands_free(blocked, x0, y0, x1, y1, e, W, H, steep, counts)

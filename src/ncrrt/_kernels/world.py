@@ -46,7 +46,7 @@ from ..codes import (
 )
 from . import alloc
 from .callee import call_kind, f64_ptr, i64_ptr, u8_ptr, u64_ptr
-from .collision import _grid_motion_free, _grid_point_free
+from .collision import _grid_motion_field, _grid_point_free
 from .link import deref, handle, readonly, ref_of, view
 from .rng import _next_double, next_below, next_normal
 
@@ -192,15 +192,16 @@ def point_free(world, p):
 
 @njit(**JIT_RECORD)
 def motion_free(world, a, b):
-    """True when the motion a-b is valid: exact traversal on grids; the certified
+    """True when the motion a-b is valid: exact traversal on grids (certified at once by
+    the clearance field when short enough: `collision._grid_motion_field`); the certified
     clearance rule for arms and footprints (`ncrrt._kernels.cspace`); points at spacing
     <= world.res otherwise (`ncrrt._kernels.kinds.fn_motion_free`), or the user's own
     ``motion_free(a, b)``."""
     counts = world.counts
     counts[C_MOTION_CHECKS] += 1
     if world.kind == WORLD_GRID:
-        return _grid_motion_free(
-            world.blocked, world.org, world.inv, a[0], a[1], b[0], b[1], counts
+        return _grid_motion_field(  # with the grid's clearance field, when wf holds one
+            world.blocked, world.wf, world.org, world.inv, a[0], a[1], b[0], b[1], counts
         )
     return (
         call_kind(world.kaddr, world.wctx.ctypes.data, OP_MOTION, a.ctypes.data, b.ctypes.data) != 0
