@@ -306,11 +306,14 @@ def near_radius(blocked: np.ndarray, n: int, step: float = 20.0) -> float:
 
 def work(ks: dict) -> None:
     """What an rrt-star iteration must do beside rrt-basic's, at the sizes timed above
-    (the same iteration counts): motion checks and cells traversed per iteration over
+    (the same iteration counts): motion checks and cells read per iteration over
     the growth from N/2 to N nodes (counters of the two runs), and the near set's mean
     size at N nodes: the tree's nodes within r_N of 2000 uniform free points (scipy's
     k-d tree on the run's nodes; the near set of a target, which choose-parent and
-    rewire read one by one). rrt-basic does one motion check and one nearest query."""
+    rewire read one by one). rrt-basic does one motion check and one nearest query.
+    Cells read (the ``cells_checked`` counter): the end cell of every motion checked,
+    and the cells its walk looked at when the grid's clearance field did not certify it
+    at once (`ncrrt._kernels.collision._grid_motion_field`)."""
     from scipy.spatial import cKDTree
 
     print("\n## Work per iteration, rrt-star (marginal over N/2 -> N nodes)\n")
@@ -319,7 +322,7 @@ def work(ks: dict) -> None:
     print("|---|---|" + "---|" * len(SIZES))
     rng = np.random.default_rng(0)
     for name, blocked, start, goal in maps():
-        rows: dict[str, list[str]] = {"motion checks": [], "cells traversed": [], "near set": []}
+        rows: dict[str, list[str]] = {"motion checks": [], "cells read": [], "near set": []}
         for n in SIZES:
             k_hi, k_lo = ks[name, n], ks[name, n // 2]
             hi = run(blocked, start, goal, "rrt-star", k_hi)
@@ -327,7 +330,7 @@ def work(ks: dict) -> None:
             dk = max(k_hi - k_lo, 1)
             for key, label in (
                 ("motion_checks", "motion checks"),
-                ("cells_checked", "cells traversed"),
+                ("cells_checked", "cells read"),
             ):
                 rows[label].append(f"{(hi.counts[key] - lo.counts[key]) / dk:.2f}")
             free = np.argwhere(~blocked)[:, ::-1]  # (col, row) of the free cells

@@ -412,22 +412,28 @@ _FREE_POINTS = "free points"  # the _narrowness key of the points touched_cell f
 _FREE_POINTS_MAX = 4096
 
 
-#: clearance fields by grid content (`_field_words`), the latest last
+#: clearance fields by grid content (`_field_words`), the latest last: at most
+#: _FIELDS_MAX grids of at most _FIELDS_CELLS cells each (two bytes a cell kept)
 _FIELDS: dict = {}
 _FIELDS_MAX = 4
+_FIELDS_CELLS = 1 << 22
 
 
 def _field_words(blocked: np.ndarray) -> np.ndarray:
     """`ncrrt._kernels.collision.field_words(blocked)`, kept for the last few grids by
     content: plan() called with the same array again builds a new GridMap each time,
-    and a field costs about 10 ms on a 500 x 500 grid, where the rest of such a call
-    costs 0.3 ms. A crc32 of the cells finds it (about 0.05 ms there); the cells are
-    compared before one is used."""
+    and a field costs about 10 ms on a 500 x 500 grid (up to 40 ns a cell), where the
+    rest of such a call costs 0.3 ms. A crc32 of the cells finds it (about 0.05 ms
+    there); the cells are compared before one is used."""
     import zlib
 
     from ._kernels.collision import field_words
 
     b = np.ascontiguousarray(blocked, dtype=bool)
+    if b.size > _FIELDS_CELLS:  # a large map is a GridMap kept by its caller, mostly
+        words = field_words(b)
+        words.flags.writeable = False
+        return words
     key = (b.shape, zlib.crc32(b.view(np.uint8)))
     got = _FIELDS.pop(key, None)
     if got is None or not np.array_equal(got[0], b):
