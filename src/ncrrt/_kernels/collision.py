@@ -22,8 +22,8 @@ A grid world also carries a clearance field (`clearance_field`, packed into the 
 ``World.wf`` by `field_words`): per cell, how many cells away the nearest blocked cell or
 the outside of the grid lies, in the chessboard metric. The runs' motion check
 (`_grid_motion_field`, what ``world.motion_free`` calls on a grid) accepts a motion short
-enough for its end cell's clearance at once, without the walk, and gives the walk's
-answer for every motion (the bound is proved in its docs).
+enough for the clearance of its end cell, or of its start cell, at once, without the
+walk, and gives the walk's answer for every motion (the bound is proved in its docs).
 
 The checks compiled code calls are `_grid_point_free`, `_grid_motion_free`,
 `_grid_motion_field` and `_touch_margin`; `grid_point_free`, `grid_motion_free`,
@@ -192,21 +192,27 @@ def _grid_motion_field(blocked, wf, org, inv, ax, ay, bx, by, counts):
     """`_grid_motion_free` of the segment a-b, the same answer for every motion, with the
     grid world's clearance field (``wf``'s tail, `FIELD_AT`; walked alone without one):
     when the end cell's clearance K is 0 the end is blocked; when L + 1 + 2e < K, L =
-    max(|x1 - x0|, |y1 - y0|) in cells, the motion is free without the walk; else walked.
+    max(|x1 - x0|, |y1 - y0|) in cells, or L + 1 + 2e below the start cell's clearance,
+    the motion is free without the walk; else walked. (The start cell is read second: in
+    rewire the start is the new node, whose cell is in cache; the end cell is the
+    commonest refusal. With both ends, in-process A/B on a 500 x 500 map, RRT* per
+    iteration took 0.85-1.01x of the end cell alone at 10^3 and 10^4 nodes.)
 
-    The bound. Let b = (x1, y1) lie in cell (c, r) (c <= x1 < c + 1), and (i, j) be a
-    blocked cell, or one outside the grid, so max(|i - c|, |j - r|) >= K. Each point q of
-    the segment has |q_x - x1| <= L and |q_y - y1| <= L. If i > c, the square [i, i + 1]
-    lies i - q_x >= i - x1 - L > (i - c) - 1 - L to the right of q; if i < c, q_x - (i +
-    1) >= x1 - L - i - 1 >= (c - i) - 1 - L to its left; so along the axis where the
+    The bound, for either end. Let p = (x1, y1), or (x0, y0), lie in cell (c, r) (c <= p_x
+    < c + 1), of clearance K, and (i, j) be a blocked cell, or one outside the grid, so
+    max(|i - c|, |j - r|) >= K. Each point q of the segment has |q_x - p_x| <= L and |q_y -
+    p_y| <= L. If i > c, the square [i, i + 1] lies i - q_x >= i - p_x - L > (i - c) - 1 -
+    L to the right of q; if i < c, q_x - (i + 1) >= p_x - L - i - 1 >= (c - i) - 1 - L to
+    its left; so along the axis where the
     index distance is at least K, q lies more than K - 1 - L > 2e from the cell's square.
     The walk checks only cells that come within e of the segment along both axes (the
     band test of `_grid_motion_free`'s docs), give or take its rounding, which the second
     e covers (`touch_margin`: TOUCH_REL per cell of the larger side bounds it): it meets
     no blocked cell and returns True. The ends' tests against the grid's edge come first,
     as there, so a motion they refuse is refused here too; a blocked end cell is refused
-    by both (K = 0). The cells-checked counter then counts the end cell alone (1), where
-    the walk would have counted every cell it looked at: the only difference."""
+    by both (K = 0). The cells-checked counter then counts the end cell alone (1, also
+    when the start cell's clearance gave the bound), where the walk would have counted
+    every cell it looked at: the only difference."""
     x0 = (ax - org[0]) * inv
     y0 = (ay - org[1]) * inv
     x1 = (bx - org[0]) * inv
@@ -224,10 +230,14 @@ def _grid_motion_field(blocked, wf, org, inv, ax, ay, bx, by, counts):
     ady = fabs(y1 - y0)
     cell = np.int64(y1) * W + np.int64(x1)
     if wf.shape[0] == FIELD_AT + (W * H + 7) // 8 and wf[FIELD_AT - 1] == FIELD_TAG:
-        k = view(u8_ptr(np.int64(wf.ctypes.data) + 8 * FIELD_AT), W * H)[cell]
+        field = view(u8_ptr(np.int64(wf.ctypes.data) + 8 * FIELD_AT), W * H)
+        k = field[cell]
         if k == 0:  # the end cell is blocked
             return False
-        if lt_pick(adx, ady, ady, adx) + 1.0 + 2.0 * e < k:  # max(adx, ady): the bound
+        reach = lt_pick(adx, ady, ady, adx) + 1.0 + 2.0 * e  # max(adx, ady) + 1 + 2e
+        if reach < k:  # the bound, from the end cell
+            return True
+        if reach < field[np.int64(y0) * W + np.int64(x0)]:  # from the start cell
             return True
     elif blocked[np.int64(y1), np.int64(x1)] != 0:
         return False
