@@ -44,7 +44,7 @@ from .._jit import njit
 from ..codes import C_CELLS_CHECKED
 from .callee import u8_ptr
 from .link import view
-from .pick import fabs, lt_pick, pick
+from .pick import I0, fabs, lt_pick, pick
 
 #: A motion that comes within ``touch_margin(cols, rows)`` cells of a blocked cell or of
 #: the grid's edge, along both axes at once (the larger of the two axis gaps is at most
@@ -275,7 +275,7 @@ def _bands_free(blocked, u0, v0, u1, v1, e, nu, nv, transposed, counts):
     k = pick(flat, 0.0, du / dv)  # (numpy's error model: no exception for dv = 0)
     su = pick(du >= 0.0, 1, -1)
     b = pick(up, blo, bhi)  # sv > 0
-    checked = 0
+    checked = I0  # int64 from the first pass of type inference (`pick.I0`)
     for _ in range(bhi - blo + 1):
         # where its line meets v = b - e and v = b + 1 + e, within its ends; a flat
         # segment lies in every band it meets, whole
