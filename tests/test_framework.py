@@ -221,13 +221,28 @@ def test_a_long_plan_stops_on_a_signal_within_a_second(tmp_path, sig):
     ]
     # the tree's arrays are reserved, not touched, so the memory limit may go
     env = {**os.environ, "NCRRT_MEMORY_LIMIT": "none"}
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-    _wait_until_planning(proc)  # started, compiled or loaded, and planning (50M iterations)
-    assert proc.poll() is None, proc.communicate()
-    t0 = time.perf_counter()
-    proc.send_signal(getattr(signal, sig))
-    _, err = proc.communicate(timeout=30)
-    waited = time.perf_counter() - t0
+    # SIGINT at its default in the child, as a shell's foreground command has it: a suite
+    # started in the background (`pytest &`) ignores SIGINT, the child would inherit
+    # that, and the CLI keeps an inherited ignore (as under nohup)
+    proc = subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    try:
+        _wait_until_planning(proc)  # started, compiled or loaded, and planning (50M iterations)
+        assert proc.poll() is None, proc.communicate()
+        t0 = time.perf_counter()
+        proc.send_signal(getattr(signal, sig))
+        _, err = proc.communicate(timeout=30)
+        waited = time.perf_counter() - t0
+    finally:  # a child that did not stop must not go on planning its 50M iterations
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
     assert proc.returncode == 130, err
     assert waited < 20.0  # a hang check; the latency is measured in benchmarks/
     assert err.strip().splitlines() == ["ncrrt plan: interrupted"]
