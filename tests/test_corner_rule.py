@@ -221,6 +221,29 @@ def test_the_reference_restates_the_kernels_margin():
         assert ref.touch_margin(cols, rows) == collision.touch_margin(cols, rows)
 
 
+# a coordinate: on the quarter-cell lattice (edges, corners), any float, or just off
+# a grid line (within a margin of it); the margin: none, the traversal's, any, a Fraction
+coords = st.one_of(
+    st.integers(-8, 48).map(lambda q: q / 4),
+    st.floats(-2, 12, allow_nan=False),
+    st.tuples(st.integers(-1, 11), st.sampled_from([-1e-9, -2e-12, 2e-12, 1e-9])).map(sum),
+)
+margins = st.one_of(
+    st.sampled_from([0, ref.touch_margin(15, 15), ref.touch_margin(10**6, 3), 0.5]),
+    st.floats(0, 1, allow_nan=False),
+    st.fractions(0, 1, max_denominator=1000),
+)
+
+
+@given(st.tuples(coords, coords), st.tuples(coords, coords), margins)
+def test_the_integer_segment_cells_are_the_fractions_ones(a, b, margin):
+    """`reference.segment_cells` (integers, which the tests use) gives the cells of its
+    definition, `segment_cells_fractions`, both ways along the segment."""
+    want = ref.segment_cells_fractions(a, b, margin)
+    assert ref.segment_cells(a, b, margin) == want
+    assert ref.segment_cells(b, a, margin) == want
+
+
 @given(lattice_cases())
 def test_traversal_is_the_corner_rule_on_lattice_segments(case):
     blocked, a, b = case
