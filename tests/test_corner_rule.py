@@ -59,8 +59,10 @@ def slab_free(blocked, a, b) -> bool:
     if not all(0 <= F(p[0]) <= cols and 0 <= F(p[1]) <= rows for p in (a, b)):
         return False  # an end outside the map
     pad = _padded(blocked)
-    for r in range(math.floor(min(a[1], b[1])) - 1, math.floor(max(a[1], b[1])) + 1):
-        for c in range(math.floor(min(a[0], b[0])) - 1, math.floor(max(a[0], b[0])) + 1):
+    # every square that meets the segment's bounding box: [r, r + 1] meets [y0, y1]
+    # when r + 1 >= y0 and r <= y1 (no other square can meet the segment)
+    for r in range(math.ceil(min(a[1], b[1])) - 1, math.floor(max(a[1], b[1])) + 1):
+        for c in range(math.ceil(min(a[0], b[0])) - 1, math.floor(max(a[0], b[0])) + 1):
             if pad[r + 1, c + 1] and _meets_square(a, b, c, r):
                 return False
     return True
