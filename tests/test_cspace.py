@@ -41,6 +41,20 @@ def brute_d2(a, b, period):
     return s
 
 
+def brute_d2_all(pts, q, period):
+    """brute_d2(p, q, period) for every row p of `pts`: the same float64 operations in
+    the same order, axis by axis (held equal bit for bit below)."""
+    s = np.zeros(len(pts))
+    for j in range(pts.shape[1]):
+        t = np.abs(pts[:, j] - q[j])
+        if period[j] > 0:
+            t = np.min(
+                [np.abs(pts[:, j] - q[j] + k * period[j]) for k in (-2, -1, 0, 1, 2)], axis=0
+            )
+        s += t * t
+    return s
+
+
 def random_space(rng, d):
     period = np.where(rng.random(d) < 0.6, TAU, 0.0)
     lo = np.where(period > 0, -math.pi, 0.0)
@@ -90,10 +104,22 @@ def test_wrapped_nearest_neighbour_equals_brute_force(n, d, seed, coarse):
     for _ in range(20):
         q = lo + (hi - lo) * rng.random(d)
         got = nn.nn_query(*index, pts, n, q, stack, period)
-        dd = [brute_d2(p, q, period) for p in pts]
-        best = min(dd)
+        dd = brute_d2_all(pts, q, period)
+        best = dd.min()
         assert dd[got] == pytest.approx(best, abs=1e-12)
-        assert got == min(i for i, v in enumerate(dd) if v <= best + 1e-12)
+        assert got == np.flatnonzero(dd <= best + 1e-12)[0]
+
+
+@given(st.integers(1, 50), st.integers(1, 7), st.integers(0, 2**32), st.booleans())
+def test_the_vectorised_brute_force_distance_is_the_plain_one(n, d, seed, coarse):
+    rng = np.random.default_rng(seed)
+    lo, hi, period = random_space(rng, d)
+    pts = lo + (hi - lo) * rng.random((n, d))
+    q = lo + (hi - lo) * rng.random(d)
+    if coarse:  # on the lattice of the ties above, and the query on a point
+        pts = lo + np.floor((pts - lo) / 0.5) * 0.5
+        q = pts[rng.integers(n)]
+    assert brute_d2_all(pts, q, period).tolist() == [brute_d2(p, q, period) for p in pts]
 
 
 def test_boxspace_plans_across_the_wrap():
