@@ -96,7 +96,21 @@ def test_a_copied_space_is_built_on_its_own_copy_of_the_map():
     m = _corridor(True)
     sp = ncrrt.FootprintSpace(m, (4.0, 2.0))
     for twin in (pickle.loads(pickle.dumps(sp)), copy.deepcopy(sp)):
+        # its arrays read-only as the original's (numpy unpickles them writable, and a
+        # writable grid is another compiled world type: a bench worker compiled anew)
+        flags = {k: v.flags.writeable for k, v in vars(twin).items() if isinstance(v, np.ndarray)}
+        assert flags == {
+            k: v.flags.writeable for k, v in vars(sp).items() if isinstance(v, np.ndarray)
+        }
+        assert not flags["_blocked"] and not flags["footprint"]
         assert twin.is_free((30.0, 20.0, 0.0))
         twin.map.blocked = _corridor(False).blocked
         assert not twin.is_free((30.0, 20.0, 0.0))
         assert sp.is_free((30.0, 20.0, 0.0))  # the original and its map untouched
+
+
+def test_a_copied_arm_keeps_its_arrays_read_only():
+    sp = ncrrt.Problem.from_scenario("arm-slot-2").space
+    for twin in (pickle.loads(pickle.dumps(sp)), copy.deepcopy(sp)):
+        assert not twin._blocked.flags.writeable and not twin.links.flags.writeable
+        assert not any(a.flags.writeable for a in twin.polygons)

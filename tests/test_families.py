@@ -1,6 +1,7 @@
 """The rrt-connect and rrt-dd families: paths, trees, budgets and edge cases."""
 
 import math
+import time
 
 import numpy as np
 import pytest
@@ -164,8 +165,11 @@ def test_budgets_stop_connect():
     r = ncrrt.plan(blocked, (8, 30), (52, 30), max_checks=500, **kw)
     checks = r.counts["point_checks"] + r.counts["motion_checks"]
     assert r.stop_reason == "collision_checks" and 500 <= checks < 500 + 200
+    t0 = time.perf_counter()
     r = ncrrt.plan(blocked, (8, 30), (52, 30), max_time=0.05, **kw)
-    assert r.stop_reason == "time" and 0.05 <= r.time_s < 2.0
+    # the budget counts from plan()'s packing of the run, time_s from the compiled call
+    # after it: the whole call, not time_s, holds the 0.05 s (tests/test_deadline.py)
+    assert r.stop_reason == "time" and time.perf_counter() - t0 >= 0.05 and r.time_s < 2.0
     c = RunControl()
     c.stop()
     r = ncrrt.plan(blocked, (8, 30), (52, 30), control=c, **kw)

@@ -146,8 +146,16 @@ class _CSpace:
             _ON_GRID.setdefault(self.grid, weakref.WeakSet()).add(self)
 
     def __setstate__(self, state: dict) -> None:
-        """Unpickled (a bench worker's copy): built on its grid map as the original."""
+        """Unpickled or deep-copied (a bench worker's copy): built on its grid map as the
+        original, and its arrays read-only again, as the constructor left them (numpy
+        unpickles arrays writable: a writable grid is another compiled world type, and a
+        worker's first plan compiled the entry and 18 functions more for it)."""
         self.__dict__.update(state)
+        for name in ("_blocked", "links", "footprint", "polygons"):
+            value = self.__dict__.get(name)
+            for a in value if isinstance(value, tuple) else (value,):
+                if isinstance(a, np.ndarray):
+                    a.setflags(write=False)
         self._follow_grid()
 
     def _grid_changed(self) -> None:
