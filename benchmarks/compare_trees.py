@@ -126,12 +126,12 @@ def main() -> None:
     old, new = got
     keys = sorted(set(old) & set(new))
     differ = [k for k in keys if _differs(old[k], new[k])]
-    errors = sum(1 for k in keys if isinstance(new[k], str))
+    refused = sum(1 for k in keys if isinstance(new[k], str) and new[k] == old[k])
     only = len(set(old) ^ set(new))
     print(
-        f"{len(keys)} runs in both ({args.seeds} seeds); {len(differ)} differ; {errors} of "
-        f"them refused by both or the new; {only} runs only in one (a world kind or a "
-        "planner the other lacks)"
+        f"{len(keys)} runs in both ({args.seeds} seeds); {len(differ)} differ; {refused} "
+        f"(not among those) refused by both alike; {only} runs only in one (a world kind "
+        "or a planner the other lacks)"
     )
     for k in differ:
         print(f"  {k}: {old.get(k)} -> {new.get(k)}")
