@@ -115,7 +115,7 @@ REACHED = 2
 # ---------------------------------------------------------------- counters
 C_POINT_CHECKS = 0
 C_MOTION_CHECKS = 1
-C_CELLS_CHECKED = 2
+C_CELLS_CHECKED = 2  # grid cells motion checks read (1 for a motion the clearance field certifies)
 C_SAMPLES_DRAWN = 3
 C_SAMPLES_REJECTED = 4
 C_NARROW_TRIED = 5
