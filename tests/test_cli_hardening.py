@@ -754,3 +754,30 @@ def test_a_hook_installed_during_a_command_outlives_it():
     st2.install()
     st2.restore()
     assert sys.unraisablehook is before  # with nothing on top, the old hook is back
+
+
+def test_an_error_after_a_signal_is_the_interrupt(monkeypatch, capsys):
+    # a signal dropped inside numba's compiler or cache loader (a callback from C) can
+    # leave a half-made library whose next use raises something else before the signal
+    # is delivered again: the command still ends as interrupted, 130 and one line
+    import ncrrt.cli as cli_mod
+
+    seen = []
+
+    class Seen(cli_mod.Stopper):
+        def install(self):
+            seen.append(self)
+            super().install()
+
+    def interrupted_then_broken(args):
+        seen[-1].interrupted = True  # as `Stopper.handle` marks a signal
+        raise RuntimeError("no compiled object yet for <Library 'entry_kernel'>")
+
+    monkeypatch.setattr(cli_mod, "Stopper", Seen)
+    monkeypatch.setattr(cli_mod, "_run", interrupted_then_broken)
+    assert main(["planners"]) == 130
+    assert capsys.readouterr().err.strip() == "ncrrt planners: interrupted"
+    # without a signal the same error is an internal error, as before
+    monkeypatch.setattr(cli_mod, "_run", lambda args: (_ for _ in ()).throw(RuntimeError("x")))
+    assert main(["planners"]) == 4
+    assert "internal error: RuntimeError: x" in capsys.readouterr().err

@@ -135,7 +135,12 @@ def _main(args, stopper: Stopper) -> int:
             os.dup2(devnull, sys.stdout.fileno())
         return 0
     except (Exception, KeyboardInterrupt) as e:
-        code, line = _classify(e, args.command)
+        # after a signal, any exception ends the command as interrupted: a signal that
+        # landed in a callback numba's compiler or cache loader runs from C is dropped
+        # there (`Stopper`), and what it was building can be left half made, so that
+        # its next use fails with another exception ("no compiled object yet ...")
+        # before the signal is delivered again
+        code, line = _classify(KeyboardInterrupt() if stopper.interrupted else e, args.command)
         if debug and sys.stderr is not None:
             with suppress(OSError, ValueError, AttributeError):
                 traceback.print_exception(e)
