@@ -1,4 +1,5 @@
 import os
+import signal
 import sys
 import time
 
@@ -20,6 +21,14 @@ def demo():
     import ncrrt
 
     return ncrrt.demo_map()
+
+
+def sigint_at_default():
+    """A signal test's child `preexec_fn`: SIGINT at its default, as a terminal's
+    foreground command has it. A suite started in the background (`pytest &`) ignores
+    SIGINT, a child would inherit that, and the CLI keeps an inherited ignore (as under
+    nohup), so a Ctrl-C test would wait for nothing."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def rect_map(rows, cols, rects):

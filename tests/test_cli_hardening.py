@@ -27,6 +27,8 @@ from ncrrt.cli import main
 from ncrrt.errors import InputError
 from ncrrt.scenario import CSPACE, SHIPPED, load_scenario
 
+from .conftest import sigint_at_default
+
 SRC = str(Path(ncrrt.__file__).resolve().parent.parent)
 ENV = {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", "")}
 SCENARIO1_PNG = Path(ncrrt.__file__).parent / "scenarios" / "scenario1.png"
@@ -254,7 +256,7 @@ def test_a_signal_at_the_first_instant_of_main_is_130_and_one_line(sig):
         text=True,
         timeout=60,
         env=ENV,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        preexec_fn=sigint_at_default,
     )
     assert p.returncode == 130, p.stderr
     assert p.stderr.strip() == "ncrrt: interrupted"
@@ -290,7 +292,7 @@ def test_a_signal_during_a_command_is_130_and_one_line(walled_goal, sig, delay):
         stderr=subprocess.PIPE,
         text=True,
         env=ENV,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        preexec_fn=sigint_at_default,
     )
     try:
         assert p.stdout.readline() == "imported\n"
@@ -333,7 +335,7 @@ def test_a_signal_while_ncrrt_imports_is_130_and_one_line(sig):
         text=True,
         timeout=60,
         env=ENV,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        preexec_fn=sigint_at_default,
     )
     assert (p.returncode, p.stderr, p.stdout) == (130, "ncrrt: interrupted\n", "")
 
@@ -361,7 +363,7 @@ def test_the_console_script_is_130_from_its_first_instant(walled_goal, sig, dela
         stderr=subprocess.PIPE,
         text=True,
         env=ENV,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        preexec_fn=sigint_at_default,
     )
     try:
         t0 = time.perf_counter()
@@ -428,7 +430,7 @@ def test_a_signal_dropped_by_a_c_callback_still_ends_the_command(sig):
         text=True,
         timeout=60,
         env=ENV,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        preexec_fn=sigint_at_default,
     )
     assert p.returncode == 130, p.stderr
     assert p.stderr.strip() == "ncrrt planners: interrupted"
@@ -462,7 +464,7 @@ def test_ctrl_c_while_the_workers_start_is_not_lost(tmp_path):
         text=True,
         timeout=120,
         env=ENV,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        preexec_fn=sigint_at_default,
     )
     assert p.returncode == 130, p.stdout + p.stderr
     assert one_line(p.stderr) and "interrupted" in p.stderr

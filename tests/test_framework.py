@@ -10,6 +10,8 @@ import pytest
 import ncrrt
 from ncrrt.core import RunControl
 
+from .conftest import sigint_at_default
+
 
 def test_a_node_on_the_goal_succeeds_at_once(demo):
     # a goal-biased EXTEND can put a node exactly on x_goal; that is a success
@@ -221,16 +223,13 @@ def test_a_long_plan_stops_on_a_signal_within_a_second(tmp_path, sig):
     ]
     # the tree's arrays are reserved, not touched, so the memory limit may go
     env = {**os.environ, "NCRRT_MEMORY_LIMIT": "none"}
-    # SIGINT at its default in the child, as a shell's foreground command has it: a suite
-    # started in the background (`pytest &`) ignores SIGINT, the child would inherit
-    # that, and the CLI keeps an inherited ignore (as under nohup)
     proc = subprocess.Popen(
         cmd,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         env=env,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        preexec_fn=sigint_at_default,
     )
     try:
         _wait_until_planning(proc)  # started, compiled or loaded, and planning (50M iterations)

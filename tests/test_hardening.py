@@ -23,6 +23,8 @@ from ncrrt import limits
 from ncrrt.cli import main
 from ncrrt.errors import EnvironmentProblem, InputError
 
+from .conftest import sigint_at_default
+
 SRC = str(Path(ncrrt.__file__).resolve().parent.parent)
 ENV = {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", "")}
 SMALL_BENCH = ["--scenarios", "scenario1", "--planners", "rrt-goal-bias"]
@@ -557,9 +559,7 @@ def _start_bench(tmp_path, trials="400"):
         text=True,
         env=ENV,
         start_new_session=True,
-        # Ctrl-C as a terminal sends it: a shell that started pytest in the background
-        # leaves SIGINT ignored, and an ignored signal stays ignored (by design)
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        preexec_fn=sigint_at_default,  # Ctrl-C as a terminal sends it
     )
     return p, db
 
