@@ -62,10 +62,22 @@ def _both(grid, wf, a, b):
     return walk, int(cw[C.C_CELLS_CHECKED]), field, int(cf[C.C_CELLS_CHECKED])
 
 
+def _known(grid, wf, a, b):
+    """The field check given both ends' clearances (`cell_clearance`, as RRT* keeps one
+    per node): (answer, cells counted)."""
+    org = np.zeros(2)
+    ka = int(C.cell_clearance(grid, wf, org, 1.0, a[0], a[1]))
+    kb = int(C.cell_clearance(grid, wf, org, 1.0, b[0], b[1]))
+    ck = np.zeros(K.N_COUNTS, np.int64)
+    got = bool(C.grid_motion_field(grid, wf, org, 1.0, a[0], a[1], b[0], b[1], ck, ka, kb))
+    return got, int(ck[C.C_CELLS_CHECKED])
+
+
 def _check(grid, wf, a, b):
     walk, n_walk, field, n_field = _both(grid, wf, a, b)
     assert walk == field, (a, b)
     assert n_field in (n_walk, 1)  # the walk's count, or the end cell alone (certified)
+    assert _known(grid, wf, a, b) == (field, n_field), (a, b)  # the same, not read again
     return n_field < n_walk
 
 
@@ -171,3 +183,56 @@ def test_a_plan_packs_the_field_kept_by_the_grids_content():
     edges = [(r.nodes[r.parents[i]], r.nodes[i]) for i in range(1, len(r.nodes))]
     certified = sum(_check(grid, wf, a, b) for a, b in edges)
     assert certified > len(r.nodes) // 2
+
+
+@settings(max_examples=100, deadline=None)
+@given(grids(3, 30), st.data())
+def test_cell_clearance_is_the_fields_value_at_the_points_cell(blocked, data):
+    """`cell_clearance`: the field's value of the cell a point floors to, and -1 for a
+    point not more than e inside the grid (the motion checks refuse it first) or a world
+    without the field."""
+    grid, wf = _world(blocked)
+    rows, cols = blocked.shape
+    e = C.EDGE_EPS + C.TOUCH_REL * max(rows, cols)
+    field = C.clearance_field(blocked)
+    org = np.zeros(2)
+    for _ in range(20):
+        x = data.draw(st.floats(-1.0, cols + 1.0, allow_nan=False))
+        y = data.draw(st.floats(-1.0, rows + 1.0, allow_nan=False))
+        inside = e < x < cols - e and e < y < rows - e
+        want = int(field[int(y), int(x)]) if inside else -1
+        assert C.cell_clearance(grid, wf, org, 1.0, x, y) == want, (x, y)
+        assert C.cell_clearance(grid, wf[:5], org, 1.0, x, y) == -1  # no field
+
+
+@pytest.mark.parametrize("rewire", ["radius", "k"])
+def test_rrt_stars_kept_clearances_grow_the_reference_tree(rewire):
+    """rrt-star keeps each node's cell clearance for its motion checks (its insertion
+    reads no node's cell in the field): on cluttered grids, where many motions are
+    refused and many certified from either end, its tree is the plain-Python RRT*'s
+    (tests/reference.py, which walks every motion exactly), seed for seed."""
+    from . import reference as ref
+
+    rng = np.random.default_rng(11)
+    pl = ncrrt.get_planner("rrt-star")
+    for trial in range(3):
+        blocked = rng.random((60, 70)) < 0.15
+        free = np.argwhere(~blocked)
+        (r0, c0), (r1, c1) = free[rng.choice(len(free), 2, replace=False)]
+        start, goal = (c0 + 0.5, r0 + 0.5), (c1 + 0.5, r1 + 0.5)
+        r = ncrrt.plan(
+            blocked,
+            start,
+            goal,
+            planner=pl,
+            seed=trial,
+            step=8.0,
+            max_iterations=400,
+            rewire=rewire,
+            record_targets=True,
+        )
+        got = ref.reference_plan(blocked, start, goal, pl, trial, r.params)
+        assert (r.iterations, r.success) == (got[2], got[3])
+        np.testing.assert_array_equal(r.parents, got[1])
+        np.testing.assert_allclose(r.nodes, got[0], rtol=0, atol=1e-9)
+        assert r.counts["extend_trapped"] > 20  # refused motions were exercised

@@ -39,12 +39,12 @@ import math
 
 import numpy as np
 
-from .._config import JIT_INNER, JIT_LEAF, JIT_NORC, JIT_RECORD
+from .._config import JIT_INNER, JIT_IR_INLINE, JIT_LEAF, JIT_NORC, JIT_RECORD
 from .._jit import njit
 from ..codes import C_CELLS_CHECKED
 from .callee import u8_ptr
 from .link import view
-from .pick import I0, fabs, lt_pick, pick
+from .pick import I0, IM1, fabs, lt_pick, pick
 
 #: A motion that comes within ``touch_margin(cols, rows)`` cells of a blocked cell or of
 #: the grid's edge, along both axes at once (the larger of the two axis gaps is at most
@@ -128,9 +128,15 @@ def grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
 
 
 @njit(**JIT_NORC)
-def grid_motion_field(blocked, wf, org, inv, ax, ay, bx, by, counts):
+def grid_motion_field(blocked, wf, org, inv, ax, ay, bx, by, counts, ka=-1, kb=-1):
     """`_grid_motion_field`, for Python (the tests; see the module docs)."""
-    return _grid_motion_field(blocked, wf, org, inv, ax, ay, bx, by, counts)
+    return _grid_motion_field(blocked, wf, org, inv, ax, ay, bx, by, ka, kb, counts)
+
+
+@njit(**JIT_NORC)
+def cell_clearance(blocked, wf, org, inv, x, y):
+    """`_cell_clearance` from the field in `wf`, for Python (the tests)."""
+    return _cell_clearance(blocked, _field_view(blocked, wf), org, inv, x, y)
 
 
 @njit(**JIT_INNER)
@@ -188,12 +194,15 @@ def _grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
 
 
 @njit(**JIT_INNER)
-def _grid_motion_field(blocked, wf, org, inv, ax, ay, bx, by, counts):
+def _grid_motion_field(blocked, wf, org, inv, ax, ay, bx, by, ka, kb, counts):
     """`_grid_motion_free` of the segment a-b, the same answer for every motion, with the
     grid world's clearance field (``wf``'s tail, `FIELD_AT`; walked alone without one):
     when the end cell's clearance K is 0 the end is blocked; when L + 1 + 2e < K, L =
     max(|x1 - x0|, |y1 - y0|) in cells, or L + 1 + 2e below the start cell's clearance,
-    the motion is free without the walk; else walked. (The start cell is read second: in
+    the motion is free without the walk; else walked. `ka`, `kb`: the clearance of a's
+    and b's cells when the caller knows them (`_cell_clearance` of the same point, as
+    RRT* keeps one per tree node), else -1, and the field is read for them; the same
+    answer, the same counts. (The start cell is read second: in
     rewire the start is the new node, whose cell is in cache; the end cell is the
     commonest refusal. With both ends, in-process A/B on a 500 x 500 map, RRT* per
     iteration took 0.85-1.01x of the end cell alone at 10^3 and 10^4 nodes.)
@@ -229,15 +238,20 @@ def _grid_motion_field(blocked, wf, org, inv, ax, ay, bx, by, counts):
     adx = fabs(x1 - x0)
     ady = fabs(y1 - y0)
     cell = np.int64(y1) * W + np.int64(x1)
-    if wf.shape[0] == FIELD_AT + (W * H + 7) // 8 and wf[FIELD_AT - 1] == FIELD_TAG:
-        field = view(u8_ptr(np.int64(wf.ctypes.data) + 8 * FIELD_AT), W * H)
-        k = field[cell]
+    field = _field_view(blocked, wf)
+    if field.shape[0] != 0:
+        k = kb
+        if k < 0:  # (a statement, not a select: a known clearance reads no cell)
+            k = np.int64(field[cell])
         if k == 0:  # the end cell is blocked
             return False
         reach = lt_pick(adx, ady, ady, adx) + 1.0 + 2.0 * e  # max(adx, ady) + 1 + 2e
         if reach < k:  # the bound, from the end cell
             return True
-        if reach < field[np.int64(y0) * W + np.int64(x0)]:  # from the start cell
+        k = ka
+        if k < 0:
+            k = np.int64(field[np.int64(y0) * W + np.int64(x0)])
+        if reach < k:  # from the start cell
             return True
     elif blocked[np.int64(y1), np.int64(x1)] != 0:
         return False
@@ -245,6 +259,40 @@ def _grid_motion_field(blocked, wf, org, inv, ax, ay, bx, by, counts):
     if steep:
         return _bands_free(blocked, y0, x0, y1, x1, e, H, W, steep, counts)
     return _bands_free(blocked, x0, y0, x1, y1, e, W, H, steep, counts)
+
+
+@njit(**JIT_IR_INLINE)  # a view it makes: returned by IR inlining only (no NRT)
+def _field_view(blocked, wf):
+    """The clearance field in a grid world's ``wf`` (`field_words`) as uint8[rows cols],
+    row-major; empty when wf holds none."""
+    n = blocked.shape[0] * blocked.shape[1]
+    has = wf.shape[0] == FIELD_AT + (n + 7) // 8 and wf[FIELD_AT - 1] == FIELD_TAG
+    return view(u8_ptr(np.int64(wf.ctypes.data) + 8 * FIELD_AT), pick(has, n, I0))
+
+
+@njit(**JIT_RECORD)
+def _field_cell(blocked, field, org, inv, x, y):
+    """The cell of `field` (`_field_view`) that point (x, y) lies in, or -1 when the
+    field is empty or the point is not more than `_touch_margin` inside the grid (every
+    motion check refuses such an end before it reads a cell)."""
+    W = blocked.shape[1]
+    H = blocked.shape[0]
+    e = _touch_margin(W, H)
+    u = (x - org[0]) * inv
+    v = (y - org[1]) * inv
+    if field.shape[0] == 0 or not (u > e and v > e and u < W - e and v < H - e):
+        return IM1
+    return np.int64(v) * W + np.int64(u)
+
+
+@njit(**JIT_RECORD)
+def _cell_clearance(blocked, field, org, inv, x, y):
+    """The clearance of the cell point (x, y) lies in, from `field` (`_field_view`), or
+    -1 where `_field_cell` gives none: what `_grid_motion_field` takes as `ka`, `kb`."""
+    c = _field_cell(blocked, field, org, inv, x, y)
+    if c < 0:
+        return IM1
+    return np.int64(field[c])
 
 
 @njit(**JIT_RECORD)

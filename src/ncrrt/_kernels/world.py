@@ -48,6 +48,7 @@ from . import alloc
 from .callee import call_kind, f64_ptr, i64_ptr, u8_ptr, u64_ptr
 from .collision import _grid_motion_field, _grid_point_free
 from .link import deref, handle, readonly, ref_of, view
+from .pick import IM1
 from .rng import _next_double, next_below, next_normal
 
 MAX_REJECTIONS = 10_000_000  # consecutive infeasible draws before RANDOM_STATE gives up
@@ -197,11 +198,19 @@ def motion_free(world, a, b):
     clearance rule for arms and footprints (`ncrrt._kernels.cspace`); points at spacing
     <= world.res otherwise (`ncrrt._kernels.kinds.fn_motion_free`), or the user's own
     ``motion_free(a, b)``."""
+    return motion_free_known(world, a, b, IM1, IM1)
+
+
+@njit(**JIT_RECORD)
+def motion_free_known(world, a, b, ka, kb):
+    """`motion_free`, with the clearances of a's and b's cells on a grid when the caller
+    knows them (`collision._cell_clearance` of the same points), else -1: the same answer
+    and counts; a known one is not read from the field again."""
     counts = world.counts
     counts[C_MOTION_CHECKS] += 1
     if world.kind == WORLD_GRID:
         return _grid_motion_field(  # with the grid's clearance field, when wf holds one
-            world.blocked, world.wf, world.org, world.inv, a[0], a[1], b[0], b[1], counts
+            world.blocked, world.wf, world.org, world.inv, a[0], a[1], b[0], b[1], ka, kb, counts
         )
     return (
         call_kind(world.kaddr, world.wctx.ctypes.data, OP_MOTION, a.ctypes.data, b.ctypes.data) != 0

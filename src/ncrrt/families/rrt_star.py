@@ -93,6 +93,7 @@ from .._config import (
 from .._jit import njit
 from .._kernels.callee import address_call
 from .._kernels.car import car_star_costs, car_star_insert
+from .._kernels.collision import _cell_clearance, _field_cell, _field_view
 from .._kernels.link import deref, stable_cfunc
 from .._kernels.nn import (
     I0,
@@ -107,6 +108,7 @@ from .._kernels.nn import (
     within_flat,
     within_scan,
 )
+from .._kernels.pick import IM1, pick
 from .._kernels.records import ENTRY_ARGS
 from .._kernels.records import entry as run_entry
 from .._kernels.run import (
@@ -144,7 +146,7 @@ from .._kernels.world import (
     LK_TREE_ADD,
     W_NPER,
     W_PERIOD,
-    motion_free,
+    motion_free_known,
     pdist2,
     publish_best,
     steer,
@@ -313,19 +315,24 @@ def _propagate(rec, rf, chain, chain_c, root):
             nx = rec[c, R_NEXT]
             # the rows read next by either list, asked for now (a hint): the other
             # lists' steps of this round run before they are read
-            prefetch(rec, f if f >= 0 else c, 0)
-            prefetch(rec, nx if nx >= 0 else c, 0)
-            if f >= 0:  # c's children: a list of their own, walked from this round on
-                chain[w] = f
-                chain_c[w] = cc
-                w += 1
-            if nx >= 0:
-                chain[k] = nx
-                k += 1
-            else:  # this list is done: the last one takes its place
-                w -= 1
-                chain[k] = chain[w]
-                chain_c[k] = chain_c[w]
+            has_f = f >= 0
+            has_nx = nx >= 0
+            prefetch(rec, pick(has_f, f, c), 0)
+            prefetch(rec, pick(has_nx, nx, c), 0)
+            # Without a branch on the data (whether a node has children, or a next
+            # sibling, is a coin toss in a tree; each was a mispredicted branch): c's
+            # children, a list of their own walked from this round on, written and
+            # counted when there are any; then the list goes on with c's next sibling,
+            # or when it is done the last list takes its place
+            chain[w] = f
+            chain_c[w] = cc
+            w += pick(has_f, I1, I0)
+            w -= pick(has_nx, I0, I1)
+            last = chain[w]
+            last_c = chain_c[w]
+            chain[k] = pick(has_nx, nx, last)
+            chain_c[k] = pick(has_nx, chain_c[k], last_c)
+            k += pick(has_nx, I1, I0)
 
 
 @njit(**JIT_RECORD)
@@ -343,6 +350,15 @@ def _sq2(period, a, b):
 def _edge(tree, v):
     """|v - parent v|, as the cost update has always computed it (bit for bit)."""
     return math.sqrt(pdist2(tree.period, tree.nodes[tree.parents[v]], tree.nodes[v]))
+
+
+@njit(**JIT_RECORD)
+def _clr(clr, x, known):
+    """Node x's cell's clearance from `clr` when `known`, else -1 (`motion_free_known`)."""
+    k = IM1
+    if known:
+        k = np.int64(clr[x])
+    return k
 
 
 @njit(**JIT_RECORD_NRT)
@@ -497,7 +513,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         takes them in index order, each checked against its cost of the moment."""
         run = deref(rh, run_type)
         tree = run.tree
-        rec, rf, stack, near, near_d, cand, cand_c, _, _, _, consts, ctl, rows = _arrays(run)
+        rec, rf, stack, near, near_d, cand, cand_c, _, _, _, consts, ctl, clr, rows = _arrays(run)
         target = run.goal if to_goal != 0 else run.target
         gamma = consts[0]
         k_rrt = consts[1]
@@ -511,6 +527,11 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         n = tree.meta[T_N]
         # the descent's rows (`nn.within_2d_rows`), built at the first insertion (the
         # tree's first nodes came in by `tree_start`), then kept in step with the index
+        # on a grid with a clearance field (`collision._field_view`), each node's
+        # clearance is kept in clr, so that its motion checks need not read its cell in
+        # the field (a cache miss at every size); -1s where there is none
+        field = _field_view(world.blocked, world.wf)
+        known = (world.kind == WORLD_GRID) & (field.shape[0] != 0)
         rows_ok = False
         if use_rows and tree.nn_meta[2] == 0 and rows.shape[0] >= tree.nn_i.shape[0]:
             if ctl[0] != tree.nn_meta[3]:
@@ -526,6 +547,10 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
             r = gamma * (math.log(n) / n) ** (1.0 / d)
             if r > step:
                 r = step
+            if known:  # the target's cell, read by its motion check (x_new is the target)
+                cell = _field_cell(world.blocked, field, world.org, world.inv, target[0], target[1])
+                if cell >= 0:
+                    prefetch(field, cell, 0)
             m = radius(tree, target, n, r * r, near, near_d, rows, rows_ok)
             if m > 0:
                 # the near nodes' rows, read by choose-parent, and their points, read by
@@ -535,11 +560,15 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                 for a in range(m):
                     prefetch(rec, near[a], 0)
                     prefetch(nodes, near[a], 0)
-                b = I0  # int64 from the first pass of type inference (`nn.I0`)
+                # the least (distance, index), kept in registers (a new least is rare:
+                # the branch is predicted; a select on every node waited on the last)
+                x_near = near[0]
+                bd = near_d[0]
                 for a in range(1, m):
-                    if near_d[a] < near_d[b] or (near_d[a] == near_d[b] and near[a] < near[b]):
-                        b = a
-                x_near = near[b]
+                    da = near_d[a]
+                    if da < bd or (da == bd and near[a] < x_near):
+                        x_near = near[a]
+                        bd = da
                 world.counts[C_NN_QUERIES] += 1  # as the nearest query counts itself
                 fused = True
         if not fused:
@@ -551,7 +580,10 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
             world.counts[C_EXTEND_TRAPPED] += 1
             return -1
         rc = steer(world, src, target, dd, step, new)
-        if not motion_free(world, src, new):
+        k_new = IM1  # new's clearance (-1: none known)
+        if known:
+            k_new = _cell_clearance(world.blocked, field, world.org, world.inv, new[0], new[1])
+        if not motion_free_known(world, src, new, _clr(clr, x_near, known), k_new):
             world.counts[C_EXTEND_TRAPPED] += 1
             return -1
         if n >= tree.nodes.shape[0]:
@@ -602,7 +634,7 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
                 if cand_c[a] < cand_c[b] or (cand_c[a] == cand_c[b] and cand[a] < cand[b]):
                     b = a
             x = cand[b]
-            if motion_free(world, tree.nodes[x], new):
+            if motion_free_known(world, tree.nodes[x], new, _clr(clr, x, known), k_new):
                 c_min = cand_c[b]
                 parent = x
                 break
@@ -616,6 +648,8 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
             ctl[0] = tree.nn_meta[3]
         rf[i, R_COST] = c_min
         rf[i, R_ELEN] = math.sqrt(d2(tree.period, tree.nodes[parent], new))  # `_edge`'s
+        if known:  # (new lies inside the grid, as its motion check has just shown)
+            clr[i] = np.uint8(k_new)
         rec[i, R_FIRST] = -1
         _link(rec, i, parent)
         if rc == REACHED:
@@ -665,7 +699,9 @@ def _insert_move(kind: int, run_type, flat: bool, two: bool):
         for a in range(w):
             x = near[a]
             c = near_d[a]
-            if c < rf[x, R_COST] and motion_free(world, tree.nodes[i], tree.nodes[x]):
+            if c < rf[x, R_COST] and motion_free_known(
+                world, tree.nodes[i], tree.nodes[x], k_new, _clr(clr, x, known)
+            ):
                 _unlink(rec, x, tree.parents[x])
                 tree.parents[x] = i
                 _link(rec, x, i)
@@ -685,7 +721,7 @@ def _car_insert_move(run_type):
     @stable_cfunc(_INSERT_SIG, f"rrt_star_insert|{CAR}|{run_type}", CFUNC_MOVE)
     def car_insert_move(rh, to_goal):
         run = deref(rh, run_type)
-        rec, rf, stack, near, near_d, _, _, _, _, _, consts, _, _ = _arrays(run)
+        rec, rf, stack, near, near_d, _, _, _, _, _, consts, _, _, _ = _arrays(run)
         i, _ = car_star_insert(
             run,
             run.tree,
@@ -787,7 +823,7 @@ def _loop_move(kind: int, run_type):
         if run.fp[L_MAX_TIME] > 0.0:  # `budget_start`, from the call's start
             run.ts[2] = run.ip[S_T0] + np.int64(run.fp[L_MAX_TIME] * 1e9)
         t0 = run.ip[S_TRACE0]
-        rec, rf, stack, _, _, _, cand_c, goals, trace, sol, _, _, _ = _arrays(run)
+        rec, rf, stack, _, _, _, cand_c, goals, trace, sol, _, _, clr, _ = _arrays(run)
         timed = run.fp[L_MAX_TIME] > 0.0
         world = run.world
         tree = run.tree
@@ -808,6 +844,12 @@ def _loop_move(kind: int, run_type):
         for i in range(1, n):
             rf[i, R_ELEN] = _edge(tree, i)
         _propagate(rec, rf, stack, cand_c, 0)
+        field = _field_view(world.blocked, world.wf)
+        if (world.kind == WORLD_GRID) & (field.shape[0] != 0):  # the nodes' clearances
+            for i in range(n):  # (0 for a node outside: no motion to or from it is free)
+                x, y = tree.nodes[i, 0], tree.nodes[i, 1]
+                k = _cell_clearance(world.blocked, field, world.org, world.inv, x, y)
+                clr[i] = np.uint8(pick(k < 0, I0, k))
         if kind == CAR:  # curve costs
             car_star_costs(world, tree, rf[:, R_COST], rec[:, R_FIRST], rec[:, R_NEXT], stack)
         n_goals = I0
@@ -894,7 +936,9 @@ def _loop_move(kind: int, run_type):
 # inserts a node, and the first), sol float64[2] (what the samplers read: best cost,
 # goal slack), consts float64[2] (the resolved gamma and k_rrt, for the insertion), ctl
 # int64[2] (the index's point count when the rows below were last in step, -1: never;
-# the rows' number, `nn.nn_rows`) and the descent's rows int64[ctl[1], 2] (`nn.rows_build`),
+# the rows' number, `nn.nn_rows`), clr uint8[cap] (on a grid with a clearance field,
+# each node's cell's clearance, `collision._cell_clearance`: its motion checks read it
+# here, not in the field) and the descent's rows int64[ctl[1], 2] (`nn.rows_build`),
 # 16 bytes past a cache line's start, so that a node's two children share a line.
 # The loop writes the trace's length m to ``ip[S_NT]``; ``ip[S_INSERT]`` is the
 # address of the variant's insertion move (`_insert_move`).
@@ -907,17 +951,18 @@ N_IP = S_BASE + 5
 
 
 def _scratch_words(cap: int) -> int:
-    return 10 * cap + 3 * (cap + 1) + 6 + 2 * nn_rows(cap) + 10
+    return 10 * cap + 3 * (cap + 1) + 6 + (cap + 7) // 8 + 2 * nn_rows(cap) + 10
 
 
 _I64_1 = types.Array(types.int64, 1, "C")
 _I64_2 = types.Array(types.int64, 2, "C")
 _F64_1 = types.Array(types.float64, 1, "C")
 _F64_2 = types.Array(types.float64, 2, "C")
+_U8_1 = types.Array(types.uint8, 1, "C")
 #: the scratch arrays (`_arrays`), in order, laid out as above: (numba type, where it
 #: starts: (anchor, bytes per node of capacity, bytes), shape); the anchors: "base"
 #: (rec's start), "at" (base + 32 cap), "f" (at + 48 cap + 24 (cap + 1): sol), "rows"
-#: (16 bytes past the cache line after ctl); a shape's "cap", "cap+1" and "ctl[1]"
+#: (16 bytes past the cache line after clr); a shape's "cap", "cap+1" and "ctl[1]"
 #: (the rows' number, read from ctl) are the run's
 _SCRATCH = (
     (_I64_2, ("base", 0, 0), ("cap", 4)),  # rec
@@ -932,6 +977,7 @@ _SCRATCH = (
     (_F64_1, ("f", 0, 0), (2,)),  # sol
     (_F64_1, ("f", 0, 16), (2,)),  # consts
     (_I64_1, ("f", 0, 32), (2,)),  # ctl
+    (_U8_1, ("f", 0, 48), ("cap",)),  # clr
     (_I64_2, ("rows", 0, 0), ("ctl[1]", 2)),  # rows
 )
 
@@ -940,7 +986,7 @@ _SCRATCH = (
 def _scratch_at(typingctx, base, cap):
     """The scratch arrays at integer address `base` for a tree of capacity `cap`
     (`_SCRATCH`), borrowed (no owner, no reference count), as `link.vec` makes a
-    vector: one intrinsic for all thirteen (an intrinsic call per array cost 0.35 s of
+    vector: one intrinsic for all fourteen (an intrinsic call per array cost 0.35 s of
     lowering at a first rrt-star plan, this one 0.05 s)."""
     if not (isinstance(base, types.Integer) and isinstance(cap, types.Integer)):
         return None
@@ -962,7 +1008,8 @@ def _scratch_at(typingctx, base, cap):
         f = builder.add(builder.mul(c, k(48 + 24)), k(24))
         anchor["f"] = f = builder.add(anchor["at"], f)
         ctl1 = builder.load(builder.inttoptr(builder.add(f, k(40)), i64.as_pointer()))
-        anchor["rows"] = builder.add(builder.and_(builder.add(f, k(48 + 63)), k(~63)), k(16))
+        clr_end = builder.add(f, builder.add(c, k(48 + 63)))
+        anchor["rows"] = builder.add(builder.and_(clr_end, k(~63)), k(16))
         dims = {"cap": c, "cap+1": builder.add(c, k(1)), "ctl[1]": ctl1}
         out = []
         for aty, (at, per_node, off), shape in _SCRATCH:
@@ -989,7 +1036,7 @@ def _scratch_at(typingctx, base, cap):
 @njit(**JIT_IR_INLINE)
 def _arrays(run):
     """The scratch arrays at ``run.ip[S_BASE]`` (the layout above): rec, rf, stack,
-    near, near_d, cand, cand_c, goals, trace, sol, consts, ctl, rows."""
+    near, near_d, cand, cand_c, goals, trace, sol, consts, ctl, clr, rows."""
     return _scratch_at(run.ip[S_BASE], run.tree.nodes.shape[0])
 
 
