@@ -783,3 +783,107 @@ def test_an_error_after_a_signal_is_the_interrupt(monkeypatch, capsys):
     monkeypatch.setattr(cli_mod, "_run", lambda args: (_ for _ in ()).throw(RuntimeError("x")))
     assert main(["planners"]) == 4
     assert "internal error: RuntimeError: x" in capsys.readouterr().err
+
+
+def test_a_signal_while_kernels_compile_is_raised_as_the_compile_ends():
+    """A stop signal while the main thread compiles or loads kernels (inside
+    `ncrrt._config.compiling`) does not raise there: numba runs Python callbacks from
+    LLVM's C code then, and C drops an exception raised in one, leaving a half-made
+    library. It is raised as the outermost block ends, once; outside a block at once."""
+    from ncrrt._config import compiling
+    from ncrrt.cli._signals import Stopper
+
+    st = Stopper()
+    st.install()
+    steps = []
+    try:
+        with pytest.raises(KeyboardInterrupt), compiling:
+            with compiling:
+                st.handle(signal.SIGTERM, None)  # held: the compile goes on
+                steps.append("inner")
+            steps.append("outer")  # not raised by the inner block's end
+        assert steps == ["inner", "outer"] and not compiling.busy()
+        with compiling:
+            pass  # the held signal was raised once: a later block ends quietly
+        with pytest.raises(KeyboardInterrupt):
+            st.handle(signal.SIGTERM, None)  # no compile: at once
+        st.at_once = lambda: steps.append("at once")
+        with pytest.raises(KeyboardInterrupt), compiling:
+            st.handle(signal.SIGINT, None)
+            steps.append("compiled")
+        assert steps[2:] == ["at once", "compiled"]  # the script's exit runs at once
+    finally:
+        st.restore()
+
+
+def test_a_signal_as_the_first_handler_goes_in_is_the_commands(monkeypatch):
+    """A signal the instant `install` has put its first handler in place raises (it
+    ended in nothing when the stopper became active after its handlers)."""
+    from ncrrt.cli._signals import Stopper
+
+    st = Stopper()
+    real = signal.signal
+    raised = []
+
+    def first(sig, handler):
+        old = real(sig, handler)
+        if not raised:
+            try:
+                handler(sig, None)  # the signal arrives right now
+            except KeyboardInterrupt:
+                raised.append(sig)
+            else:
+                raised.append(None)
+        return old
+
+    monkeypatch.setattr(signal, "signal", first)
+    st.install()
+    st.restore()
+    assert raised == [signal.SIGINT]
+
+
+_IN_NUMBAS_CALLBACK = """
+import os, signal, sys
+import ncrrt.cli as c
+from numba.core.registry import cpu_target
+
+engine = cpu_target.target_context.codegen()._engine._ee
+seen = {{"sent": False, "whole": False}}
+
+def sending(real):
+    def hook(*a):  # LLVM's C code calls it as it compiles a library or loads one
+        if not seen["sent"]:
+            seen["sent"] = True
+            os.kill(os.getpid(), signal.{sig})
+            for _ in range(1000):  # the handler runs here if it may raise here
+                pass
+            seen["whole"] = True
+        return real(*a)
+    return hook
+
+engine._object_cache_notify = sending(engine._object_cache_notify)
+engine._object_cache_getbuffer = sending(engine._object_cache_getbuffer)
+code = c.main(sys.argv[1:])
+print(seen["sent"], seen["whole"])
+sys.exit(code)
+"""
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_a_signal_inside_numbas_callback_from_llvm_leaves_it_whole(walled_goal, sig):
+    """The flake of the signal tests, made certain: a signal as LLVM calls numba back
+    (an object compiled, or asked for from the disk cache) is held until the compile or
+    load ends, so the callback finishes (before, the KeyboardInterrupt raised in it was
+    dropped by C and left the library half made: exit 4, or SIGSEGV at exit)."""
+    argv = [walled_goal, "--start", "5,5", "--goal", "50,50", "--planner", "rrt-basic"]
+    argv += ["--iterations", 1_000_000, "--max-time", 60]
+    p = subprocess.run(
+        [sys.executable, "-c", _IN_NUMBAS_CALLBACK.format(sig=sig), "plan", *map(str, argv)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=ENV,
+        preexec_fn=sigint_at_default,
+    )
+    assert (p.returncode, p.stderr) == (130, "ncrrt plan: interrupted\n"), p.stderr
+    assert p.stdout == "True True\n"  # sent from the callback, which then ran to its end

@@ -92,16 +92,29 @@ class GcPause:
     (numba's registries, types and the compiled units kept): about 0.85 of a first plan's
     9 CPU-s went to collections (`gc.callbacks`), which free almost nothing while a
     compile runs. The garbage of one compile is collected by the first collection after
-    it (a first plan peaks about 50 MB higher)."""
+    it (a first plan peaks about 50 MB higher).
+
+    The blocks are also where a stop signal must not raise (`ncrrt.cli._signals`): numba
+    runs Python callbacks from LLVM's C code as it compiles or loads, and C drops an
+    exception raised in one, leaving a half-made library (its next use fails, or the
+    process crashes as it exits). So the main thread's own depth is kept too (`busy`),
+    and a function given to `at_end` while it is inside runs as its outermost block
+    ends (the command line's stopper raises the held KeyboardInterrupt there)."""
 
     __slots__ = ()
     _lock = threading.Lock()
     _depth = 0
     _was_enabled = False
+    _main_depth = 0  # the main thread's blocks (signals are handled there only)
+    _at_end = None
 
     def __enter__(self) -> None:
         cls = type(self)
         with cls._lock:
+            # the main thread's count first and last: a stop signal handled in between
+            # is held (`busy`), so none raises with the counts half changed
+            if threading.current_thread() is threading.main_thread():
+                cls._main_depth += 1
             if cls._depth == 0:
                 cls._was_enabled = gc.isenabled()
                 gc.disable()
@@ -109,10 +122,26 @@ class GcPause:
 
     def __exit__(self, *exc) -> None:
         cls = type(self)
+        then = None
         with cls._lock:
             cls._depth -= 1
             if cls._depth == 0 and cls._was_enabled:
                 gc.enable()
+            if threading.current_thread() is threading.main_thread():
+                cls._main_depth -= 1
+                if cls._main_depth == 0:
+                    then, cls._at_end = cls._at_end, None
+        if then is not None:
+            then()  # may raise (a held KeyboardInterrupt): the block's work is whole
+
+    def busy(self) -> bool:
+        """Whether the main thread is inside a block."""
+        return type(self)._main_depth > 0
+
+    def at_end(self, fn) -> None:
+        """Call `fn` once the main thread's outermost block ends (None: forget it). Only
+        for the main thread, while it is inside a block (`busy`)."""
+        type(self)._at_end = fn
 
 
 compiling = GcPause()

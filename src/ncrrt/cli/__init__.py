@@ -98,15 +98,23 @@ def _build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line on `argv` (default: sys.argv[1:]); returns the exit code."""
+    """Run the command line on `argv` (default: sys.argv[1:]); returns the exit code.
+
+    Without `argv` (the ``ncrrt`` script, ``python -m ncrrt``) the process ends with the
+    command, so a signal while kernels compile or load ends it at once, with its line
+    (`_exit_interrupted`); called with `argv` (tests, scripts), such a signal is raised
+    as that compile or load ends (`Stopper`)."""
     stopper = Stopper()
-    stopper.install()  # first: a signal at any later instant is one line
     command = None
     try:
+        stopper.install()  # first: a signal at any later instant is one line
+        script = argv is None
         argv = join_points(sys.argv[1:] if argv is None else list(argv))
         parser = _build_parser()
         args = parser.parse_args(argv)
         command = args.command
+        if script:
+            stopper.at_once = lambda: _exit_interrupted(stopper, args.command)
         if args.command is None:
             stopper.said = True
             say(
@@ -114,12 +122,19 @@ def main(argv: Sequence[str] | None = None) -> int:
                 "(`ncrrt --help` describes them)"
             )
             return EXIT_BAD_INPUT
-        return _main(args, stopper)
+        code = _main(args, stopper)
+        # the exit code is decided: later signals are ignored (one that the handler met
+        # as `restore` begins, in the finally below, would escape `main`)
+        stopper.said = True
+        return code
     except KeyboardInterrupt:  # before the command ran, or while its error was classified
         if not stopper.said:
             stopper.said = True
             say(f"ncrrt{' ' + command if command else ''}: interrupted")
         return EXIT_INTERRUPTED
+    except BaseException:  # SystemExit (--help, --version, a usage error)
+        stopper.said = True
+        raise
     finally:
         stopper.restore()
 
@@ -147,6 +162,27 @@ def _main(args, stopper: Stopper) -> int:
         stopper.said = True
         say(line)
         return code
+
+
+def _exit_interrupted(stopper: Stopper, command: str) -> None:
+    """End the process now as an interrupted `command`: its one line, exit 130. For a
+    signal held while a compile or load runs in the ``ncrrt`` script's process: nothing
+    of the command's is half written then (a plan has printed nothing; `bench` keeps
+    whole chunks in transactions, as after SIGKILL), and a first compile can take a
+    minute."""
+    stopper.said = True
+    line = _classify(KeyboardInterrupt(), command)[1]
+    # this runs in a signal handler: a flush it interrupted (its stream's lock held, a
+    # reentrant call) must not stop the line, so the line goes to the descriptor
+    for stream in (sys.stdout, sys.stderr):
+        with suppress(Exception):
+            stream.flush()
+    try:
+        os.write(sys.stderr.fileno(), f"{line}\n".encode())
+    except Exception:  # no descriptor (None, closed, a file-like object)
+        with suppress(Exception):
+            say(line)
+    os._exit(EXIT_INTERRUPTED)
 
 
 def _one_line(e: BaseException) -> str:
