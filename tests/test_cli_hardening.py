@@ -887,3 +887,26 @@ def test_a_signal_inside_numbas_callback_from_llvm_leaves_it_whole(walled_goal, 
     )
     assert (p.returncode, p.stderr) == (130, "ncrrt plan: interrupted\n"), p.stderr
     assert p.stdout == "True True\n"  # sent from the callback, which then ran to its end
+
+
+def test_a_signal_in_a_destructor_is_delivered_again_later():
+    """A signal handled in a destructor (llvmlite's free LLVM objects, then mark them
+    freed) does not raise there, where it would be dropped and leave the object half
+    closed: it is delivered again a moment later, in ordinary code."""
+    from ncrrt.cli._signals import Stopper
+
+    st = Stopper()
+    steps = []
+    st.later = lambda: steps.append("again later")  # no thread sending a real signal
+
+    class Held:
+        def __del__(self):
+            st.handle(signal.SIGTERM, sys._getframe())
+            steps.append("whole")  # reached: the destructor was not cut short
+
+    st.install()
+    try:
+        Held()  # its destructor runs at once (the last reference is gone)
+        assert steps == ["again later", "whole"]
+    finally:
+        st.restore()
