@@ -789,7 +789,8 @@ def test_a_signal_while_kernels_compile_is_raised_as_the_compile_ends():
     """A stop signal while the main thread compiles or loads kernels (inside
     `ncrrt._config.compiling`) does not raise there: numba runs Python callbacks from
     LLVM's C code then, and C drops an exception raised in one, leaving a half-made
-    library. It is raised as the outermost block ends, once; outside a block at once."""
+    library. It is raised as the outermost block ends, once; outside a block, or a
+    second signal while one is held, at once."""
     from ncrrt._config import compiling
     from ncrrt.cli._signals import Stopper
 
@@ -812,6 +813,13 @@ def test_a_signal_while_kernels_compile_is_raised_as_the_compile_ends():
             st.handle(signal.SIGINT, None)
             steps.append("compiled")
         assert steps[2:] == ["at once", "compiled"]  # the script's exit runs at once
+        st.at_once = None
+        with pytest.raises(KeyboardInterrupt), compiling:
+            st.handle(signal.SIGINT, None)
+            steps.append("held")
+            st.handle(signal.SIGINT, None)  # a second one: the user insists
+            steps.append("not reached")
+        assert steps[4:] == ["held"]
     finally:
         st.restore()
 

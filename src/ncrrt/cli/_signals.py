@@ -39,10 +39,11 @@ class Stopper:
     - While the main thread compiles or loads kernels (inside `ncrrt._config.compiling`)
       a signal is held, and raised as the outermost such block ends: numba runs Python
       callbacks from LLVM's C code there, and C drops an exception raised in one,
-      leaving a library half made (its next use failed with "no compiled object yet", or
-      the process crashed as it exited). When `at_once` is set (the ``ncrrt`` script,
-      whose process ends with the command) it runs instead, at once: it writes the line
-      and ends the process, so a long first compile is not waited for.
+      leaving a library half made (its next use failed with "no compiled object yet",
+      or crashed the process). When `at_once` is set (the ``ncrrt`` script, whose
+      process ends with the command) it runs instead, at once: it writes the line and
+      ends the process, so a long first compile is not waited for. A second signal
+      while one is held raises at once (a compile that hangs can still be stopped).
     - In a destructor or in llvmlite's bindings (`_in_teardown`) it is delivered again
       a moment later.
     - A signal that still arrives while Python runs a callback from C (another library's)
@@ -64,6 +65,7 @@ class Stopper:
         self.interrupted = False
         self.old_hook = None
         self.at_once = None  # called for a signal held by a compile, if set
+        self.held = False  # a signal is held until the compile ends
         import threading
 
         self.lock = threading.Lock()  # `again`'s check and its signal, against `restore`
@@ -89,11 +91,13 @@ class Stopper:
         self.signum = signum
         self.interrupted = True
         compiling = _compiling()
-        if compiling is not None and compiling.busy():
+        if compiling is not None and compiling.busy() and not self.held:
+            self.held = True
             if self.at_once is not None:
                 self.at_once()
             compiling.at_end(self.deliver)
             return
+        # a second signal while one is held (a compile that does not end) raises now
         if _in_teardown(frame):
             self.later()
             return
@@ -101,6 +105,7 @@ class Stopper:
 
     def deliver(self) -> None:
         """The held signal, as a compile or load ends (`compiling.at_end`)."""
+        self.held = False
         if self.active and not self.said:
             raise KeyboardInterrupt
 
