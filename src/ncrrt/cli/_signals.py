@@ -23,7 +23,8 @@ def _in_teardown(frame) -> bool:
     llvmlite's bindings (its callbacks from LLVM, and its wrappers that free LLVM objects
     and then mark them freed)."""
     llvmlite = sys.modules.get("llvmlite")
-    where = os.path.dirname(getattr(llvmlite, "__file__", None) or "") or None
+    where = os.path.dirname(getattr(llvmlite, "__file__", None) or "")
+    where = where + os.sep if where else None
     while frame is not None:
         code = frame.f_code
         if code.co_name == "__del__" or (where and code.co_filename.startswith(where)):
