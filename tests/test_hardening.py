@@ -471,11 +471,14 @@ def _limited(cmd, kib, timeout=240):
     )
 
 
-def test_full_disk_for_bench_is_exit_3_and_keeps_what_was_stored(tmp_path):
+def test_full_disk_for_bench_is_exit_3_and_keeps_what_was_stored(tmp_path, capsys):
     db = tmp_path / "full.db"
     argv = ["bench", "--db", str(db), "--trials", "400", "--workers", "1", *SMALL_BENCH]
-    warm = ncrrt_cli("bench", "--db", str(tmp_path / "w.db"), "--trials", "1", *SMALL_BENCH)
-    assert warm.returncode == 0, warm.stderr  # compiled code cached before the limit
+    # compiled code cached on disk before the limit: here, in-process (the same disk
+    # cache; a process of its own would cost an import of numba and ncrrt for nothing)
+    warm = ["bench", "--db", str(tmp_path / "w.db"), "--trials", "1", "--workers", "1"]
+    code, _, err = cli(capsys, *warm, *SMALL_BENCH)
+    assert code == 0, err
     p = _limited(argv, 96)
     assert p.returncode == 3, (p.returncode, p.stderr[-2000:])
     assert one_line(p.stderr) and "cannot write database" in p.stderr
@@ -485,9 +488,11 @@ def test_full_disk_for_bench_is_exit_3_and_keeps_what_was_stored(tmp_path):
     assert 0 < n < 400 and n % 10 == 0  # whole chunks, readable after the failure
 
 
-def test_full_disk_for_plot_is_exit_3_and_leaves_no_file(tmp_path):
-    warm = ncrrt_cli("plan", "--iterations", "300", "--plot", str(tmp_path / "w.png"))
-    assert warm.returncode in (0, 1), warm.stderr  # caches filled before the limit
+def test_full_disk_for_plot_is_exit_3_and_leaves_no_file(tmp_path, capsys):
+    # caches filled before the limit (compiled code, matplotlib's fonts), in-process: the
+    # same caches on disk as a process of its own would fill
+    code, _, err = cli(capsys, "plan", "--iterations", "300", "--plot", str(tmp_path / "w.png"))
+    assert code in (0, 1), err
     (tmp_path / "w.png").unlink()
     plot = tmp_path / "p.png"
     p = _limited(["plan", "--iterations", "300", "--plot", str(plot)], 4)
