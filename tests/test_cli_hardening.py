@@ -918,3 +918,29 @@ def test_a_signal_in_a_destructor_is_delivered_again_later():
         assert steps == ["again later", "whole"]
     finally:
         st.restore()
+
+
+def test_a_kernel_compiled_from_python_compiles_inside_compiling(monkeypatch):
+    """A kernel that Python calls first (not from a plan's compile block, as the bench's
+    path checks call `maps.motion_free`) compiles inside `_config.compiling`, where a
+    stop signal is held to the block's end."""
+    from numba.core.registry import CPUDispatcher
+
+    from ncrrt import _jit
+    from ncrrt._config import compiling
+
+    seen = []
+    orig = CPUDispatcher.compile
+
+    def spy(self, sig):
+        seen.append(compiling.busy())
+        return orig(self, sig)
+
+    monkeypatch.setattr(CPUDispatcher, "compile", spy)
+
+    @_jit.njit
+    def plus_one(x):
+        return x + 1
+
+    assert plus_one(41) == 42
+    assert seen and all(seen) and not compiling.busy()

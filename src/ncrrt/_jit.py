@@ -121,10 +121,17 @@ class KernelDispatcher(CPUDispatcher):
         self._cache_pending = True
 
     def compile(self, sig):
-        if self._cache_pending:
-            self._cache_pending = False
-            self._open_cache()
-        return super().compile(sig)
+        """numba's compile (or load from the disk cache), inside `_config.compiling`:
+        the cyclic GC paused and a stop signal held to the block's end (a kernel Python
+        calls first, as `ncrrt.bench`'s path checks do, compiles outside any plan's
+        block)."""
+        from ._config import compiling
+
+        with compiling:
+            if self._cache_pending:
+                self._cache_pending = False
+                self._open_cache()
+            return super().compile(sig)
 
     def _open_cache(self):
         super().enable_caching()
