@@ -352,15 +352,33 @@ class BoxSpace:
         return address_of(cb), cb
 
 
+#: `_always_free`'s checks by their bounds' bytes, the last few (each a compile of about
+#: 0.2 CPU-s: a script or a test suite makes many boxes with the same bounds)
+_ALWAYS_FREE: dict = {}
+_ALWAYS_FREE_MAX = 32
+
+
 def _always_free(lo: np.ndarray, hi: np.ndarray):
     """Every point of the box is free; points outside it are not (a motion toward a
-    target outside the box, e.g. MSL's unclipped zoom box, must stop at its edge)."""
+    target outside the box, e.g. MSL's unclipped zoom box, must stop at its edge). The
+    check is compiled once per bounds (kept for the last `_ALWAYS_FREE_MAX`)."""
+    lo = np.array(lo, dtype=np.float64)
+    hi = np.array(hi, dtype=np.float64)
+    key = (lo.shape, lo.tobytes(), hi.tobytes())
+    got = _ALWAYS_FREE.pop(key, None)
+    if got is None:
+        got = _box_check(lo, hi)
+    _ALWAYS_FREE[key] = got  # the most recent last
+    while len(_ALWAYS_FREE) > _ALWAYS_FREE_MAX:
+        del _ALWAYS_FREE[next(iter(_ALWAYS_FREE))]
+    return got
+
+
+def _box_check(lo: np.ndarray, hi: np.ndarray):
+    """`_always_free`'s check, compiled for the bounds `lo`, `hi` (its own copies)."""
     from numba import carray, cfunc
 
     from ._kernels.callee import CHECK_SIG, address_of
-
-    lo = lo.copy()
-    hi = hi.copy()
 
     @cfunc(CHECK_SIG)
     def check(points, m, d, out):
