@@ -167,30 +167,10 @@ def _grid_motion_free(blocked, org, inv, ax, ay, bx, by, counts):
     shallow segment, columns for a steep one), from a's band to b's: in the band of cells
     [b, b+1] along that axis, the part of the segment within [b - e, b + 1 + e] spans an
     interval along the other axis, and the cells of the band whose widened span
-    [c - e, c + 1 + e] meets it are checked, from a's side.
+    [c - e, c + 1 + e] meets it are checked, from a's side. (`_grid_motion_field` with no
+    field, here an empty world tail: the one body of the edge tests and the walk.)
     """
-    x0 = (ax - org[0]) * inv
-    y0 = (ay - org[1]) * inv
-    x1 = (bx - org[0]) * inv
-    y1 = (by - org[1]) * inv
-    W = blocked.shape[1]
-    H = blocked.shape[0]
-    e = _touch_margin(W, H)
-    # both ends off the grid's edge, compared as floats before any int conversion (NaN
-    # fails); the segment lies between them, so it stays off the edge too
-    if not (x0 > e and y0 > e and x0 < W - e and y0 < H - e):
-        return False
-    if not (x1 > e and y1 > e and x1 < W - e and y1 < H - e):
-        return False
-    counts[C_CELLS_CHECKED] += 1
-    if blocked[np.int64(y1), np.int64(x1)] != 0:  # the end cell: the commonest refusal, at once
-        return False
-    # steep: bands of columns, each a run of rows. (`steep` a variable, not a literal
-    # True / False: numba would compile the walk once for each literal.)
-    steep = fabs(y1 - y0) > fabs(x1 - x0)
-    if steep:
-        return _bands_free(blocked, y0, x0, y1, x1, e, H, W, steep, counts)
-    return _bands_free(blocked, x0, y0, x1, y1, e, W, H, steep, counts)
+    return _grid_motion_field(blocked, org[:0], org, inv, ax, ay, bx, by, IM1, IM1, counts)
 
 
 @njit(**JIT_INNER)
@@ -229,7 +209,8 @@ def _grid_motion_field(blocked, wf, org, inv, ax, ay, bx, by, ka, kb, counts):
     W = blocked.shape[1]
     H = blocked.shape[0]
     e = _touch_margin(W, H)
-    # as `_grid_motion_free`: both ends off the grid's edge, as floats first (NaN fails)
+    # both ends off the grid's edge, compared as floats before any int conversion (NaN
+    # fails); the segment lies between them, so it stays off the edge too
     if not (x0 > e and y0 > e and x0 < W - e and y0 < H - e):
         return False
     if not (x1 > e and y1 > e and x1 < W - e and y1 < H - e):
@@ -253,9 +234,11 @@ def _grid_motion_field(blocked, wf, org, inv, ax, ay, bx, by, ka, kb, counts):
             k = np.int64(field[np.int64(y0) * W + np.int64(x0)])
         if reach < k:  # from the start cell
             return True
-    elif blocked[np.int64(y1), np.int64(x1)] != 0:
+    elif blocked[np.int64(y1), np.int64(x1)] != 0:  # the end cell: the commonest refusal
         return False
-    steep = ady > adx  # a variable, as in `_grid_motion_free`
+    # steep: bands of columns, each a run of rows. (`steep` a variable, not a literal
+    # True / False: numba would compile the walk once for each literal.)
+    steep = ady > adx
     if steep:
         return _bands_free(blocked, y0, x0, y1, x1, e, H, W, steep, counts)
     return _bands_free(blocked, x0, y0, x1, y1, e, W, H, steep, counts)
