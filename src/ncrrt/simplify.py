@@ -32,15 +32,41 @@ import math
 from typing import Any
 
 import numpy as np
+from numba import carray
 
 from . import codes
-from ._config import JIT, JIT_LEAF
-from ._jit import njit
-from ._kernels.car import P_R, car_canon, car_motion_free, car_off, car_path
+from ._config import CFUNC, JIT, JIT_INNER, JIT_RECORD_NRT
+from ._jit import cfunc, njit
+from ._kernels.callee import KIND_SIG, call_kind, f64_ptr
+from ._kernels.car import (
+    B_A,
+    B_B,
+    B_RES,
+    B_REV,
+    B_W,
+    BLK,
+    OP_CAR_COST,
+    P_R,
+    car_canon,
+    car_off,
+)
+from ._kernels.collision import _grid_motion_field
 from ._kernels.curves import path_point
 from ._kernels.kinds import entry_address
-from ._kernels.rng import next_double
-from ._kernels.world import N_FLAGS, dist2, make_world, motion_free, wrap_coord, wrap_delta
+from ._kernels.pick import IM1
+from ._kernels.rng import _next_double
+from ._kernels.world import (
+    N_FLAGS,
+    OP_MOTION,
+    X_LEN,
+    dist2,
+    make_world,
+    world_data,
+    world_from_ctx,
+    wrap_coord,
+    wrap_delta,
+)
+from .codes import C_MOTION_CHECKS, WORLD_GRID
 from .errors import InputError
 from .run_inputs import as_space, resolve_seed, rng_state
 
@@ -48,23 +74,66 @@ __all__ = ["simplify"]
 
 MAX_ROUNDS = 5  # rounds of `shortcuts` attempts plus vertex reduction, while it helps
 
+# Every motion check goes through the world kind's entry by its address (`_free`): a
+# grid's is `_grid_entry` below, compiled once, every other kind's is the one the
+# planners call (`ncrrt._kernels.kinds`, the cars' `ncrrt._kernels.car`), so no copy of
+# a motion check is compiled into the simplifier's kernels (inlined at each of their
+# call sites, the checks were most of a first simplify's compile). The helpers have no
+# Python or C wrappers (only the two kernels are called from Python).
 
-@njit(**JIT)
-def _world(kind, blocked, wf, lo, hi, check, kaddr, buf_rows, counts, flags):
-    """A `World` for motion checks outside a run: `kind`, `blocked`, `wf`, `lo`, `hi`,
-    `check` as `plan` packs them (grid, validity function, arm or footprint; wrapped
-    axes from the periods in `wf`)."""
-    return make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows, lo.shape[0])
+
+def _grid_entry(wctx, op, a, b):
+    """A grid world's OP_MOTION (`ncrrt._kernels.kinds`' entries' signature): the check
+    `motion_free` makes inline on a grid (the clearance field, then the walk), its
+    counters too."""
+    w = world_from_ctx(carray(wctx, (X_LEN,)))
+    pa = carray(f64_ptr(a), (2,))
+    pb = carray(f64_ptr(b), (2,))
+    free = _grid_motion_field(
+        w.blocked, w.wf, w.org, w.inv, pa[0], pa[1], pb[0], pb[1], IM1, IM1, w.counts
+    )
+    return 1 if free else 0
 
 
-@njit(**JIT)
+_GRID_ENTRY: list = []
+
+
+def _entry_address(kind: int) -> int:
+    """The address of the entry `_free` calls for world kind `kind`, compiled (or loaded
+    from the disk cache) on first use."""
+    if kind != WORLD_GRID:
+        return entry_address(kind)
+    if not _GRID_ENTRY:
+        _GRID_ENTRY.append(cfunc(KIND_SIG, **CFUNC)(_grid_entry))
+    return int(_GRID_ENTRY[0].address)
+
+
+@njit(**JIT_INNER)
+def _free(world, a, b):
+    """`motion_free(world, a, b)` (one motion check counted) through the entry at
+    ``world.kaddr`` (`_entry_address`)."""
+    world.counts[C_MOTION_CHECKS] += 1
+    wctx = world.wctx.ctypes.data
+    return call_kind(world.kaddr, wctx, OP_MOTION, a.ctypes.data, b.ctypes.data) != 0
+
+
+@njit(**JIT_INNER)
+def _set_row(dst, r, src):
+    """``dst[r] = src`` element by element: numba's slice assignment from an array
+    compiles its message for mismatched shapes (str, repr, unicode: about 3 CPU-s of
+    a first simplify)."""
+    for k in range(src.shape[0]):
+        dst[r, k] = src[k]
+
+
+@njit(**JIT_INNER)
 def _seg_len(world, a, b):
     """The space's distance between points `a` and `b` (Euclidean; the shortest way
     round on wrapped axes)."""
     return math.sqrt(dist2(world, a, b))
 
 
-@njit(**JIT)
+@njit(**JIT_INNER)
 def _lerp(world, a, b, t, out):
     """The point a fraction `t` of the way from `a` to `b` into `out` (the shortest way
     round on wrapped axes, wrapped into range)."""
@@ -76,7 +145,7 @@ def _lerp(world, a, b, t, out):
             out[k] = a[k] + (b[k] - a[k]) * t
 
 
-@njit(**JIT)
+@njit(**JIT_INNER)
 def _average(world, a, b, c, out):
     """(a + 2 b + c) / 4 into `out`; on wrapped axes taken about `b` the shortest way
     round, wrapped into range."""
@@ -89,7 +158,7 @@ def _average(world, a, b, c, out):
             out[k] = 0.25 * (a[k] + 2.0 * b[k] + c[k])
 
 
-@njit(**JIT)
+@njit(**JIT_RECORD_NRT)
 def _reduce(world, p):
     """Vertex reduction: from each kept vertex, the farthest later vertex a free motion
     reaches (tried from the end backward); the kept vertices of `p` (m, d)."""
@@ -99,14 +168,14 @@ def _reduce(world, p):
     i = 0
     while i < m - 1:
         j = m - 1
-        while j > i + 1 and not motion_free(world, p[i], p[j]):
+        while j > i + 1 and not _free(world, p[i], p[j]):
             j -= 1
         keep[j] = True
         i = j
     return p[keep].copy()
 
 
-@njit(**JIT)
+@njit(**JIT_INNER)
 def _path_length(world, p):
     """Sum of the segment lengths of path `p` (m, d)."""
     s = 0.0
@@ -115,15 +184,15 @@ def _path_length(world, p):
     return s
 
 
-@njit(**JIT_LEAF)
+@njit(**JIT_INNER)
 def _cuts(cum, rng):
     """A shortcut's two cut points, drawn from random state `rng` uniformly by arc length
     along a path whose cumulative lengths are `cum` (m >= 3 vertices): (i, j, s1, s2),
     s1 <= s2 the arc lengths and i <= j the segments they fall in."""
     m = cum.shape[0]
     total = cum[m - 1]
-    s1 = next_double(rng) * total
-    s2 = next_double(rng) * total
+    s1 = _next_double(rng) * total
+    s2 = _next_double(rng) * total
     if s2 < s1:
         s1, s2 = s2, s1
     i = 0
@@ -135,7 +204,7 @@ def _cuts(cum, rng):
     return i, j, s1, s2
 
 
-@njit(**JIT)
+@njit(**JIT_RECORD_NRT)
 def _spliced(p, i, a, skip_a, b, skip_b, j):
     """Path `p` with its segments i..j replaced by the shortcut through `a` and `b`:
     p[:i + 1], a (unless `skip_a`: it is p[i]), b (unless `skip_b`: it is p[j + 1]),
@@ -145,21 +214,21 @@ def _spliced(p, i, a, skip_a, b, skip_b, j):
     out = np.empty((n_new, p.shape[1]))
     r = 0
     for t in range(i + 1):
-        out[r] = p[t]
+        _set_row(out, r, p[t])
         r += 1
     if not skip_a:
-        out[r] = a
+        _set_row(out, r, a)
         r += 1
     if not skip_b:
-        out[r] = b
+        _set_row(out, r, b)
         r += 1
     for t in range(j + 1, m):
-        out[r] = p[t]
+        _set_row(out, r, p[t])
         r += 1
     return out
 
 
-@njit(**JIT)
+@njit(**JIT_RECORD_NRT)
 def _shortcut(world, p, rng, attempts):
     """`attempts` random shortcuts of path `p` (m, d) in `world`, the two points drawn
     from random state `rng` (uint64[4]); returns the new path."""
@@ -185,11 +254,11 @@ def _shortcut(world, p, rng, attempts):
         if _seg_len(world, a, b) >= (s2 - s1) * (1.0 - 1e-12):
             continue
         # the new motions: p[i] -> a -> b -> p[j + 1]
-        if not motion_free(world, p[i], a):
+        if not _free(world, p[i], a):
             continue
-        if not motion_free(world, a, b):
+        if not _free(world, a, b):
             continue
-        if not motion_free(world, b, p[j + 1]):
+        if not _free(world, b, p[j + 1]):
             continue
         skip_a = ti == 0.0
         skip_b = tj == 1.0
@@ -197,7 +266,7 @@ def _shortcut(world, p, rng, attempts):
     return p
 
 
-@njit(**JIT)
+@njit(**JIT_RECORD_NRT)
 def _smooth(world, p, rounds):
     """`rounds` of subdivision and averaging of the interior vertices of path `p` (m, d)
     in `world` (every new motion checked); returns the new path."""
@@ -208,23 +277,23 @@ def _smooth(world, p, rounds):
         q = np.empty((2 * m - 1, d))
         r = 0
         for i in range(m - 1):
-            q[r] = p[i]
+            _set_row(q, r, p[i])
             r += 1
             if world.period.shape[0] == 0:
                 for k in range(d):
                     t[k] = 0.5 * (p[i, k] + p[i + 1, k])
             else:
                 _lerp(world, p[i], p[i + 1], 0.5, t)
-            if motion_free(world, p[i], t) and motion_free(world, t, p[i + 1]):
-                q[r] = t
+            if _free(world, p[i], t) and _free(world, t, p[i + 1]):
+                _set_row(q, r, t)
                 r += 1
-        q[r] = p[m - 1]
+        _set_row(q, r, p[m - 1])
         r += 1
         p = q[:r].copy()
         for i in range(1, p.shape[0] - 1):
             _average(world, p[i - 1], p[i], p[i + 1], t)
-            if motion_free(world, p[i - 1], t) and motion_free(world, t, p[i + 1]):
-                p[i] = t
+            if _free(world, p[i - 1], t) and _free(world, t, p[i + 1]):
+                _set_row(p, i, t)
     return p
 
 
@@ -246,10 +315,13 @@ def simplify_kernel(
     reduce,
     rounds,
 ):
-    """Simplify `path` (m, d) in the world given as in `_world`: vertex reduction when
-    `reduce`, `attempts` random shortcuts drawn from `rng` (uint64[4]), `rounds` smoothing
-    rounds (0: none). `counts` (int64[N_COUNTS]) gets the checks made."""
-    world = _world(kind, blocked, wf, lo, hi, check, kaddr, buf_rows, counts, flags)
+    """Simplify `path` (m, d) in the world `kind`, `blocked`, `wf`, `lo`, `hi`, `check`
+    as `plan` packs them (grid, validity function, arm or footprint; wrapped axes from
+    the periods in `wf`), `kaddr` its entry (`_entry_address`): vertex reduction when
+    `reduce`, `attempts` random shortcuts drawn from `rng` (uint64[4]), `rounds`
+    smoothing rounds (0: none). `counts` (int64[N_COUNTS]) gets the checks made."""
+    d = lo.shape[0]
+    world = make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows, d)
     p = path.copy()
     if p.shape[0] < 3:
         return p
@@ -275,47 +347,74 @@ def simplify_kernel(
 # `car_motion_free`) and cost less than the curves they replace (the space's metric:
 # forward length + reverse_cost x reverse length + cusp_penalty x cusps), and smoothing
 # splits each curve at its middle and moves a vertex only when that lowers the cost.
+# Both come from the car worlds' entry (its OP_CAR_COST and OP_MOTION), which the car's
+# planners compile: the curve of a -> b into `blk` (float64[BLK]), its cost, length and
+# segments at B_RES and B_W.., by `_curve`.
 
 
-@njit(**JIT)
-def _car_cost(data, a, b):
+@njit(**JIT_INNER)
+def _curve(world, blk, a, b):
+    """The car's curve from pose a to pose b into `blk` (the entry's OP_CAR_COST)."""
+    for k in range(3):
+        blk[B_A + k] = a[k]
+        blk[B_B + k] = b[k]
+    blk[B_REV] = 0.0
+    call_kind(world.kaddr, world.wctx.ctypes.data, OP_CAR_COST, blk.ctypes.data, 0)
+
+
+@njit(**JIT_INNER)
+def _car_cost(world, blk, a, b):
     """The cost of the car's curve from pose a to pose b (the space's metric)."""
-    return car_path(data, a[0], a[1], a[2], b[0], b[1], b[2])[7]
+    _curve(world, blk, a, b)
+    return blk[B_RES]
 
 
-@njit(**JIT)
-def _car_len(data, a, b):
+@njit(**JIT_INNER)
+def _car_len(world, blk, a, b):
     """The arc length of the car's curve from pose a to pose b."""
-    return car_path(data, a[0], a[1], a[2], b[0], b[1], b[2])[6]
+    _curve(world, blk, a, b)
+    return blk[B_W + 6]
 
 
-@njit(**JIT)
-def _car_at(data, lo, a, b, s, out):
+@njit(**JIT_INNER)
+def _car_free(world, a, b):
+    """The certified check of the car's curve from pose a to pose b (the entry's
+    OP_MOTION; not counted as a motion check, as the planners' car moves count)."""
+    wctx = world.wctx.ctypes.data
+    return call_kind(world.kaddr, wctx, OP_MOTION, a.ctypes.data, b.ctypes.data) != 0
+
+
+@njit(**JIT_INNER)
+def _car_at(world, blk, a, b, s, out):
     """The pose at arc length `s` along the curve a -> b into `out` (heading in range)."""
-    w, l0, l1, l2, l3, l4, length, _ = car_path(data, a[0], a[1], a[2], b[0], b[1], b[2])
+    _curve(world, blk, a, b)
+    length = blk[B_W + 6]
+    data = world_data(world)
     r = data[car_off(data) + P_R]
+    w = np.int64(blk[B_W])
+    l0, l1, l2, l3, l4 = blk[B_W + 1], blk[B_W + 2], blk[B_W + 3], blk[B_W + 4], blk[B_W + 5]
     x, y, th, _ = path_point(a[0], a[1], a[2], r, w, l0, l1, l2, l3, l4, min(s, length))
     out[0] = x
     out[1] = y
-    out[2] = car_canon(th, lo[2])
+    out[2] = car_canon(th, world.lo[2])
 
 
-@njit(**JIT)
-def _car_reduce(data, blocked, org, inv, lo, hi, p, q, counts):
+@njit(**JIT_RECORD_NRT)
+def _car_reduce(world, blk, p):
     """Vertex reduction along curves: from each kept vertex, the farthest later vertex
     whose curve from it is free and costs no more than the curves it replaces."""
     m = p.shape[0]
     cum = np.zeros(m)  # the path's cost up to each vertex
     for t in range(1, m):
-        cum[t] = cum[t - 1] + _car_cost(data, p[t - 1], p[t])
+        cum[t] = cum[t - 1] + _car_cost(world, blk, p[t - 1], p[t])
     keep = np.zeros(m, dtype=np.bool_)
     keep[0] = True
     i = 0
     while i < m - 1:
         j = m - 1
         while j > i + 1:
-            cheaper = _car_cost(data, p[i], p[j]) <= cum[j] - cum[i]
-            if cheaper and car_motion_free(data, blocked, org, inv, lo, hi, p[i], p[j], q, counts):
+            cheaper = _car_cost(world, blk, p[i], p[j]) <= cum[j] - cum[i]
+            if cheaper and _car_free(world, p[i], p[j]):
                 break
             j -= 1
         keep[j] = True
@@ -323,16 +422,16 @@ def _car_reduce(data, blocked, org, inv, lo, hi, p, q, counts):
     return p[keep].copy()
 
 
-@njit(**JIT)
-def _car_total(data, p):
+@njit(**JIT_INNER)
+def _car_total(world, blk, p):
     s = 0.0
     for i in range(1, p.shape[0]):
-        s += _car_cost(data, p[i - 1], p[i])
+        s += _car_cost(world, blk, p[i - 1], p[i])
     return s
 
 
-@njit(**JIT)
-def _car_shortcut(data, blocked, org, inv, lo, hi, p, rng, attempts, q, counts):
+@njit(**JIT_RECORD_NRT)
+def _car_shortcut(world, blk, p, rng, attempts):
     """`attempts` random shortcuts along the curves of `p`: two points drawn by arc
     length, the curve between them kept when it and the two curves joining it to the
     path are free and cost less than the part of the path they replace."""
@@ -344,59 +443,61 @@ def _car_shortcut(data, blocked, org, inv, lo, hi, p, rng, attempts, q, counts):
             break
         cum = np.zeros(m)
         for i in range(1, m):
-            cum[i] = cum[i - 1] + _car_len(data, p[i - 1], p[i])
+            cum[i] = cum[i - 1] + _car_len(world, blk, p[i - 1], p[i])
         i, j, s1, s2 = _cuts(cum, rng)
         if i == j:
             continue
         skip_a = s1 - cum[i] <= 0.0
         skip_b = s2 >= cum[j + 1]
-        _car_at(data, lo, p[i], p[i + 1], s1 - cum[i], a)
-        _car_at(data, lo, p[j], p[j + 1], s2 - cum[j], b)
-        if skip_a:
-            a[:] = p[i]
-        if skip_b:
-            b[:] = p[j + 1]
+        _car_at(world, blk, p[i], p[i + 1], s1 - cum[i], a)
+        _car_at(world, blk, p[j], p[j + 1], s2 - cum[j], b)
+        for k in range(3):
+            if skip_a:
+                a[k] = p[i, k]
+            if skip_b:
+                b[k] = p[j + 1, k]
         old = 0.0
         for t in range(i, j + 1):
-            old += _car_cost(data, p[t], p[t + 1])
-        new = _car_cost(data, a, b)
+            old += _car_cost(world, blk, p[t], p[t + 1])
+        new = _car_cost(world, blk, a, b)
         if not skip_a:
-            new += _car_cost(data, p[i], a)
+            new += _car_cost(world, blk, p[i], a)
         if not skip_b:
-            new += _car_cost(data, b, p[j + 1])
+            new += _car_cost(world, blk, b, p[j + 1])
         if new >= old * (1.0 - 1e-12):
             continue
-        if not skip_a and not car_motion_free(data, blocked, org, inv, lo, hi, p[i], a, q, counts):
+        if not skip_a and not _car_free(world, p[i], a):
             continue
-        if not car_motion_free(data, blocked, org, inv, lo, hi, a, b, q, counts):
+        if not _car_free(world, a, b):
             continue
-        if not skip_b and not car_motion_free(
-            data, blocked, org, inv, lo, hi, b, p[j + 1], q, counts
-        ):
+        if not skip_b and not _car_free(world, b, p[j + 1]):
             continue
         p = _spliced(p, i, a, skip_a, b, skip_b, j)
     return p
 
 
-@njit(**JIT)
-def _car_smooth(data, blocked, org, inv, lo, hi, period, p, rounds, q, counts):
+@njit(**JIT_RECORD_NRT)
+def _car_smooth(world, blk, p, rounds):
     """`rounds` of: split each curve at its middle (the halves are the same curve), then
     move each interior vertex to (a + 2 b + c) / 4 of its neighbours (headings the
     shortest way round) when both new curves are free and cost less."""
+    lo = world.lo
+    period = world.hi[2] - lo[2]
     t = np.empty(3)
     for _ in range(rounds):
         m = p.shape[0]
         out = np.empty((2 * m - 1, 3))
         r = 0
         for i in range(m - 1):
-            out[r] = p[i]
+            _set_row(out, r, p[i])
             r += 1
-            _car_at(data, lo, p[i], p[i + 1], 0.5 * _car_len(data, p[i], p[i + 1]), t)
-            old = _car_cost(data, p[i], p[i + 1])
-            if _car_cost(data, p[i], t) + _car_cost(data, t, p[i + 1]) <= old * (1.0 + 1e-12):
-                out[r] = t
+            _car_at(world, blk, p[i], p[i + 1], 0.5 * _car_len(world, blk, p[i], p[i + 1]), t)
+            old = _car_cost(world, blk, p[i], p[i + 1])
+            half = _car_cost(world, blk, p[i], t) + _car_cost(world, blk, t, p[i + 1])
+            if half <= old * (1.0 + 1e-12):
+                _set_row(out, r, t)
                 r += 1
-        out[r] = p[m - 1]
+        _set_row(out, r, p[m - 1])
         r += 1
         p = out[:r].copy()
         for i in range(1, p.shape[0] - 1):
@@ -408,46 +509,37 @@ def _car_smooth(data, blocked, org, inv, lo, hi, period, p, rounds, q, counts):
                     t[k] = wrap_coord(p[i, k] + 0.25 * u, lo[2], period)
                 else:
                     t[k] = 0.25 * (p[i - 1, k] + 2.0 * p[i, k] + p[i + 1, k])
-            old = _car_cost(data, p[i - 1], p[i]) + _car_cost(data, p[i], p[i + 1])
-            if _car_cost(data, p[i - 1], t) + _car_cost(data, t, p[i + 1]) >= old:
+            old = _car_cost(world, blk, p[i - 1], p[i]) + _car_cost(world, blk, p[i], p[i + 1])
+            if _car_cost(world, blk, p[i - 1], t) + _car_cost(world, blk, t, p[i + 1]) >= old:
                 continue
-            free = car_motion_free(data, blocked, org, inv, lo, hi, p[i - 1], t, q, counts)
-            if free and car_motion_free(data, blocked, org, inv, lo, hi, t, p[i + 1], q, counts):
-                p[i] = t
+            if _car_free(world, p[i - 1], t) and _car_free(world, t, p[i + 1]):
+                _set_row(p, i, t)
     return p
 
 
 @njit(**JIT)
 def car_simplify_kernel(
-    data, blocked, org, inv, lo, hi, path, rng, attempts, reduce, rounds, counts
+    kind, blocked, wf, lo, hi, kaddr, buf_rows, counts, flags, path, rng, attempts, reduce, rounds
 ):
-    """`simplify_kernel` for a car space's path (m, 3): the same three moves on curves
-    (the comment above)."""
-    q = np.empty(3)
+    """`simplify_kernel` for a car space's path (m, 3), its world packed the same way:
+    the same three moves on curves (the comment above)."""
+    world = make_world(kind, blocked, wf, lo, hi, 0, kaddr, counts, flags, buf_rows, 3)
+    blk = np.zeros(BLK)
     p = path.copy()
     if p.shape[0] < 3:
         return p
     if reduce:
-        p = _car_reduce(data, blocked, org, inv, lo, hi, p, q, counts)
+        p = _car_reduce(world, blk, p)
     for _ in range(MAX_ROUNDS):
-        before = _car_total(data, p)
-        p = _car_shortcut(data, blocked, org, inv, lo, hi, p, rng, attempts, q, counts)
+        before = _car_total(world, blk, p)
+        p = _car_shortcut(world, blk, p, rng, attempts)
         if reduce:
-            p = _car_reduce(data, blocked, org, inv, lo, hi, p, q, counts)
-        if not _car_total(data, p) < before * (1.0 - 1e-9) or attempts == 0:
+            p = _car_reduce(world, blk, p)
+        if not _car_total(world, blk, p) < before * (1.0 - 1e-9) or attempts == 0:
             break
     if rounds > 0:
-        p = _car_smooth(data, blocked, org, inv, lo, hi, hi[2] - lo[2], p, rounds, q, counts)
+        p = _car_smooth(world, blk, p, rounds)
     return p
-
-
-def _car_simplify(sp: Any, p: np.ndarray, state: np.ndarray, opts: tuple) -> np.ndarray:
-    """`simplify` on a car space (the comment above)."""
-    counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
-    p = np.ascontiguousarray(sp.canonical(p), dtype=float)
-    return car_simplify_kernel(
-        sp._data, sp._blocked, sp._org, sp._inv, sp.lo, sp.hi, p, state, *opts, counts
-    )
 
 
 #: simplify's options, as ``plan(simplify={...})`` may give them.
@@ -556,32 +648,26 @@ def simplify(
         return p.copy()
     opts = (int(shortcuts), bool(vertex_reduction), int(smooth_rounds) if smooth else 0)
     state = rng_state(resolve_seed(seed))
-    if getattr(sp, "kind", None) in codes.CAR_KINDS:  # shortcuts along curves, by cost
-        return _car_simplify(sp, p, state, opts)
+    car = getattr(sp, "kind", None) in codes.CAR_KINDS  # shortcuts along curves, by cost
+    if car:
+        p = np.ascontiguousarray(sp.canonical(p), dtype=float)
     counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
     flags = np.zeros(N_FLAGS, dtype=np.int64)
     errors: list[BaseException] = []
     total = float(np.sqrt((np.diff(p, axis=0) ** 2).sum(axis=1)).sum())
     world = sp.pack_world(flags, errors, step=0.0, span=total, resolution=resolution)
+    head = (world.kind, world.blocked, world.data, world.lo, world.hi)
+    kaddr = _entry_address(world.kind)
     from .run_inputs import RAISED
 
     RAISED.run = (flags, errors)  # an exception of a compiled callee: kept, then raised
     try:
-        out = simplify_kernel(
-            world.kind,
-            world.blocked,
-            world.data,
-            world.lo,
-            world.hi,
-            world.check,
-            entry_address(world.kind),
-            world.rows + 1,
-            counts,
-            flags,
-            p,
-            state,
-            *opts,
-        )
+        if car:
+            out = car_simplify_kernel(*head, kaddr, world.rows + 1, counts, flags, p, state, *opts)
+        else:
+            out = simplify_kernel(
+                *head, world.check, kaddr, world.rows + 1, counts, flags, p, state, *opts
+            )
     finally:
         RAISED.run = None
     del world  # its callbacks live exactly as long as the compiled call
