@@ -19,6 +19,7 @@ time. Prints ``N outputs, K differ`` and the first differences.
 from __future__ import annotations
 
 import argparse
+import ctypes
 import hashlib
 import math
 import os
@@ -162,13 +163,22 @@ def _child(out: str, seeds: int) -> None:
     handed: list[np.ndarray] = []
 
     def capture(kernel):
+        """`kernel`, keeping a copy of the counters it was handed after each call: an
+        int64[N_COUNTS] argument, or the one a world context argument points at."""
+        from ncrrt._kernels import world as w
+
         def call(*args):
             got = kernel(*args)
-            handed.extend(
-                a.copy()
-                for a in args
-                if isinstance(a, np.ndarray) and a.dtype == np.int64 and a.shape == (codes.N_COUNTS,)
-            )
+            at: dict[int, int] = {}
+            for a in args:
+                if isinstance(a, np.ndarray) and a.dtype == np.int64:
+                    if a.shape == (codes.N_COUNTS,):
+                        at.setdefault(a.ctypes.data, a.shape[0])
+                    elif a.shape == (w.X_LEN,) and a[w.X_NCOUNTS] == codes.N_COUNTS:
+                        at.setdefault(int(a[w.X_COUNTS]), int(a[w.X_NCOUNTS]))
+            for addr, n in at.items():
+                ptr = ctypes.cast(addr, ctypes.POINTER(ctypes.c_int64))
+                handed.append(np.ctypeslib.as_array(ptr, (n,)).copy())
             return got
 
         return call
@@ -236,7 +246,8 @@ def main() -> None:
             with open(out, "rb") as f:
                 got.append(pickle.load(f))
     old, new = got
-    differ = [a[0] for a, b in zip(old, new) if a[0] != b[0] or _digest(a[1]) != _digest(b[1])]
+    pairs = zip(old, new, strict=False)
+    differ = [a[0] for a, b in pairs if a[0] != b[0] or _digest(a[1]) != _digest(b[1])]
     if len(old) != len(new):
         differ.append(f"lengths {len(old)} != {len(new)}")
     paths = sum(1 for name, _ in old if name.endswith(" raw"))

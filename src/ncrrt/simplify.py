@@ -56,12 +56,19 @@ from ._kernels.kinds import entry_address
 from ._kernels.pick import IM1
 from ._kernels.rng import _next_double
 from ._kernels.world import (
+    AHEAD_COLS,
+    CTX_DATA,
+    CTX_VALUE,
+    CTX_WORLD,
     N_FLAGS,
+    N_LINK,
     OP_MOTION,
+    POOL,
+    W_NPER,
+    W_PERIOD,
+    X_KADDR,
     X_LEN,
-    dist2,
-    make_world,
-    world_data,
+    pdist2,
     world_from_ctx,
     wrap_coord,
     wrap_delta,
@@ -78,8 +85,11 @@ MAX_ROUNDS = 5  # rounds of `shortcuts` attempts plus vertex reduction, while it
 # grid's is `_grid_entry` below, compiled once, every other kind's is the one the
 # planners call (`ncrrt._kernels.kinds`, the cars' `ncrrt._kernels.car`), so no copy of
 # a motion check is compiled into the simplifier's kernels (inlined at each of their
-# call sites, the checks were most of a first simplify's compile). The helpers have no
-# Python or C wrappers (only the two kernels are called from Python).
+# call sites, the checks were most of a first simplify's compile). The entry rebuilds
+# the world from its context `ctx` (int64[X_LEN], `world.CTX_WORLD`), which `_context`
+# lays out in Python: the kernels build no `World` (its 25 arrays were part of every
+# helper's arguments). The helpers have no Python or C wrappers (only the two kernels
+# are called from Python).
 
 
 def _grid_entry(wctx, op, a, b):
@@ -108,13 +118,54 @@ def _entry_address(kind: int) -> int:
     return int(_GRID_ENTRY[0].address)
 
 
+def _context(world: Any, kaddr: int, counts: np.ndarray, flags: np.ndarray) -> tuple:
+    """The context of packed world `world` (a `WorldPack`) with entry `kaddr`, the
+    counters `counts` and flags `flags`: int64[X_LEN], each slot of `CTX_WORLD` set
+    from the World `make_world` would build (its scratch arrays made here, as it makes
+    them); and those arrays, which must live as long as the compiled call."""
+    d = world.lo.shape[0]
+    rows = world.rows + 1  # motion-check scratch rows (the longest motion's)
+    f8, u8, i8 = np.float64, np.uint8, np.int64
+    fields = {
+        "kind": world.kind,
+        "check": world.check,
+        "kaddr": kaddr,
+        "blocked": world.blocked,
+        "wf": world.data,
+        "lo": world.lo,
+        "hi": world.hi,
+        "counts": counts,
+        "flags": flags,
+        "buf": np.full((rows, d), np.nan),
+        "okbuf": np.zeros(rows, u8),
+        "vecs": np.full((4, d), np.nan),
+        "sub": np.zeros(4, np.uint64),
+        "pool": np.full((POOL, d), np.nan),
+        "poolok": np.zeros(POOL, u8),
+        "pmeta": np.zeros(2, i8),
+        "spec": np.zeros((POOL, 2 * d), f8),
+        "specok": np.full(POOL, 2, u8),
+        "ahead": np.zeros((POOL, AHEAD_COLS), i8),
+        "link": np.zeros(N_LINK, i8),
+    }
+    ctx = np.zeros(X_LEN, i8)
+    for slot, name, what in CTX_WORLD:
+        v = fields[name]
+        if what == CTX_VALUE:
+            ctx[slot] = v
+        else:
+            if not v.flags.c_contiguous:  # pragma: no cover - every space packs them so
+                raise AssertionError(name)
+            ctx[slot] = v.ctypes.data if what == CTX_DATA else v.shape[what]
+    return ctx, fields
+
+
 @njit(**JIT_INNER)
-def _free(world, a, b):
-    """`motion_free(world, a, b)` (one motion check counted) through the entry at
-    ``world.kaddr`` (`_entry_address`)."""
-    world.counts[C_MOTION_CHECKS] += 1
-    wctx = world.wctx.ctypes.data
-    return call_kind(world.kaddr, wctx, OP_MOTION, a.ctypes.data, b.ctypes.data) != 0
+def _free(ctx, counts, a, b):
+    """`motion_free(world, a, b)` of the world of context `ctx` (one motion check
+    counted in `counts`), through its entry (`_entry_address`)."""
+    counts[C_MOTION_CHECKS] += 1
+    return call_kind(ctx[X_KADDR], ctx.ctypes.data, OP_MOTION, a.ctypes.data, b.ctypes.data) != 0
 
 
 @njit(**JIT_INNER)
@@ -127,39 +178,38 @@ def _set_row(dst, r, src):
 
 
 @njit(**JIT_INNER)
-def _seg_len(world, a, b):
+def _seg_len(per, a, b):
     """The space's distance between points `a` and `b` (Euclidean; the shortest way
-    round on wrapped axes)."""
-    return math.sqrt(dist2(world, a, b))
+    round on wrapped axes: `per` the axes' periods, empty when none wraps)."""
+    return math.sqrt(pdist2(per, a, b))
 
 
 @njit(**JIT_INNER)
-def _lerp(world, a, b, t, out):
+def _lerp(per, lo, a, b, t, out):
     """The point a fraction `t` of the way from `a` to `b` into `out` (the shortest way
-    round on wrapped axes, wrapped into range)."""
-    per = world.period
+    round on wrapped axes, wrapped into range: `per` and `lo` the axes' periods and
+    lower bounds)."""
     for k in range(a.shape[0]):
         if per.shape[0] != 0 and per[k] > 0.0:
-            out[k] = wrap_coord(a[k] + wrap_delta(b[k] - a[k], per[k]) * t, world.lo[k], per[k])
+            out[k] = wrap_coord(a[k] + wrap_delta(b[k] - a[k], per[k]) * t, lo[k], per[k])
         else:
             out[k] = a[k] + (b[k] - a[k]) * t
 
 
 @njit(**JIT_INNER)
-def _average(world, a, b, c, out):
+def _average(per, lo, a, b, c, out):
     """(a + 2 b + c) / 4 into `out`; on wrapped axes taken about `b` the shortest way
     round, wrapped into range."""
-    per = world.period
     for k in range(b.shape[0]):
         if per.shape[0] != 0 and per[k] > 0.0:
             u = wrap_delta(a[k] - b[k], per[k]) + wrap_delta(c[k] - b[k], per[k])
-            out[k] = wrap_coord(b[k] + 0.25 * u, world.lo[k], per[k])
+            out[k] = wrap_coord(b[k] + 0.25 * u, lo[k], per[k])
         else:
             out[k] = 0.25 * (a[k] + 2.0 * b[k] + c[k])
 
 
 @njit(**JIT_RECORD_NRT)
-def _reduce(world, p):
+def _reduce(ctx, counts, p):
     """Vertex reduction: from each kept vertex, the farthest later vertex a free motion
     reaches (tried from the end backward); the kept vertices of `p` (m, d)."""
     m = p.shape[0]
@@ -168,7 +218,7 @@ def _reduce(world, p):
     i = 0
     while i < m - 1:
         j = m - 1
-        while j > i + 1 and not _free(world, p[i], p[j]):
+        while j > i + 1 and not _free(ctx, counts, p[i], p[j]):
             j -= 1
         keep[j] = True
         i = j
@@ -176,11 +226,11 @@ def _reduce(world, p):
 
 
 @njit(**JIT_INNER)
-def _path_length(world, p):
+def _path_length(per, p):
     """Sum of the segment lengths of path `p` (m, d)."""
     s = 0.0
     for i in range(1, p.shape[0]):
-        s += _seg_len(world, p[i - 1], p[i])
+        s += _seg_len(per, p[i - 1], p[i])
     return s
 
 
@@ -229,9 +279,9 @@ def _spliced(p, i, a, skip_a, b, skip_b, j):
 
 
 @njit(**JIT_RECORD_NRT)
-def _shortcut(world, p, rng, attempts):
-    """`attempts` random shortcuts of path `p` (m, d) in `world`, the two points drawn
-    from random state `rng` (uint64[4]); returns the new path."""
+def _shortcut(ctx, counts, per, lo, p, rng, attempts):
+    """`attempts` random shortcuts of path `p` (m, d) in the world of `ctx`, the two
+    points drawn from random state `rng` (uint64[4]); returns the new path."""
     d = p.shape[1]
     a = np.empty(d)
     b = np.empty(d)
@@ -241,7 +291,7 @@ def _shortcut(world, p, rng, attempts):
             break
         cum = np.zeros(m)
         for i in range(1, m):
-            cum[i] = cum[i - 1] + _seg_len(world, p[i - 1], p[i])
+            cum[i] = cum[i - 1] + _seg_len(per, p[i - 1], p[i])
         i, j, s1, s2 = _cuts(cum, rng)
         if i == j:
             continue
@@ -249,16 +299,16 @@ def _shortcut(world, p, rng, attempts):
         lj = cum[j + 1] - cum[j]
         ti = (s1 - cum[i]) / li if li > 0.0 else 0.0
         tj = (s2 - cum[j]) / lj if lj > 0.0 else 0.0
-        _lerp(world, p[i], p[i + 1], ti, a)
-        _lerp(world, p[j], p[j + 1], tj, b)
-        if _seg_len(world, a, b) >= (s2 - s1) * (1.0 - 1e-12):
+        _lerp(per, lo, p[i], p[i + 1], ti, a)
+        _lerp(per, lo, p[j], p[j + 1], tj, b)
+        if _seg_len(per, a, b) >= (s2 - s1) * (1.0 - 1e-12):
             continue
         # the new motions: p[i] -> a -> b -> p[j + 1]
-        if not _free(world, p[i], a):
+        if not _free(ctx, counts, p[i], a):
             continue
-        if not _free(world, a, b):
+        if not _free(ctx, counts, a, b):
             continue
-        if not _free(world, b, p[j + 1]):
+        if not _free(ctx, counts, b, p[j + 1]):
             continue
         skip_a = ti == 0.0
         skip_b = tj == 1.0
@@ -267,9 +317,9 @@ def _shortcut(world, p, rng, attempts):
 
 
 @njit(**JIT_RECORD_NRT)
-def _smooth(world, p, rounds):
+def _smooth(ctx, counts, per, lo, p, rounds):
     """`rounds` of subdivision and averaging of the interior vertices of path `p` (m, d)
-    in `world` (every new motion checked); returns the new path."""
+    in the world of `ctx` (every new motion checked); returns the new path."""
     d = p.shape[1]
     t = np.empty(d)
     for _ in range(rounds):
@@ -279,63 +329,45 @@ def _smooth(world, p, rounds):
         for i in range(m - 1):
             _set_row(q, r, p[i])
             r += 1
-            if world.period.shape[0] == 0:
+            if per.shape[0] == 0:
                 for k in range(d):
                     t[k] = 0.5 * (p[i, k] + p[i + 1, k])
             else:
-                _lerp(world, p[i], p[i + 1], 0.5, t)
-            if _free(world, p[i], t) and _free(world, t, p[i + 1]):
+                _lerp(per, lo, p[i], p[i + 1], 0.5, t)
+            if _free(ctx, counts, p[i], t) and _free(ctx, counts, t, p[i + 1]):
                 _set_row(q, r, t)
                 r += 1
         _set_row(q, r, p[m - 1])
         r += 1
         p = q[:r].copy()
         for i in range(1, p.shape[0] - 1):
-            _average(world, p[i - 1], p[i], p[i + 1], t)
-            if _free(world, p[i - 1], t) and _free(world, t, p[i + 1]):
+            _average(per, lo, p[i - 1], p[i], p[i + 1], t)
+            if _free(ctx, counts, p[i - 1], t) and _free(ctx, counts, t, p[i + 1]):
                 _set_row(p, i, t)
     return p
 
 
 @njit(**JIT)
-def simplify_kernel(
-    kind,
-    blocked,
-    wf,
-    lo,
-    hi,
-    check,
-    kaddr,
-    buf_rows,
-    counts,
-    flags,
-    path,
-    rng,
-    attempts,
-    reduce,
-    rounds,
-):
-    """Simplify `path` (m, d) in the world `kind`, `blocked`, `wf`, `lo`, `hi`, `check`
-    as `plan` packs them (grid, validity function, arm or footprint; wrapped axes from
-    the periods in `wf`), `kaddr` its entry (`_entry_address`): vertex reduction when
+def simplify_kernel(ctx, counts, per, lo, path, rng, attempts, reduce, rounds):
+    """Simplify `path` (m, d) in the world of context `ctx` (`_context`), `per` and `lo`
+    its axes' periods (empty when none wraps) and lower bounds: vertex reduction when
     `reduce`, `attempts` random shortcuts drawn from `rng` (uint64[4]), `rounds`
-    smoothing rounds (0: none). `counts` (int64[N_COUNTS]) gets the checks made."""
-    d = lo.shape[0]
-    world = make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows, d)
+    smoothing rounds (0: none). `counts` (int64[N_COUNTS], the context's) gets the
+    checks made."""
     p = path.copy()
     if p.shape[0] < 3:
         return p
     if reduce:
-        p = _reduce(world, p)
+        p = _reduce(ctx, counts, p)
     for _ in range(MAX_ROUNDS):  # shortcut and reduce again while the path shortens
-        before = _path_length(world, p)
-        p = _shortcut(world, p, rng, attempts)
+        before = _path_length(per, p)
+        p = _shortcut(ctx, counts, per, lo, p, rng, attempts)
         if reduce:
-            p = _reduce(world, p)
-        if not _path_length(world, p) < before * (1.0 - 1e-9) or attempts == 0:
+            p = _reduce(ctx, counts, p)
+        if not _path_length(per, p) < before * (1.0 - 1e-9) or attempts == 0:
             break
     if rounds > 0:
-        p = _smooth(world, p, rounds)
+        p = _smooth(ctx, counts, per, lo, p, rounds)
     return p
 
 
@@ -353,68 +385,66 @@ def simplify_kernel(
 
 
 @njit(**JIT_INNER)
-def _curve(world, blk, a, b):
+def _curve(ctx, blk, a, b):
     """The car's curve from pose a to pose b into `blk` (the entry's OP_CAR_COST)."""
     for k in range(3):
         blk[B_A + k] = a[k]
         blk[B_B + k] = b[k]
     blk[B_REV] = 0.0
-    call_kind(world.kaddr, world.wctx.ctypes.data, OP_CAR_COST, blk.ctypes.data, 0)
+    call_kind(ctx[X_KADDR], ctx.ctypes.data, OP_CAR_COST, blk.ctypes.data, 0)
 
 
 @njit(**JIT_INNER)
-def _car_cost(world, blk, a, b):
+def _car_cost(ctx, blk, a, b):
     """The cost of the car's curve from pose a to pose b (the space's metric)."""
-    _curve(world, blk, a, b)
+    _curve(ctx, blk, a, b)
     return blk[B_RES]
 
 
 @njit(**JIT_INNER)
-def _car_len(world, blk, a, b):
+def _car_len(ctx, blk, a, b):
     """The arc length of the car's curve from pose a to pose b."""
-    _curve(world, blk, a, b)
+    _curve(ctx, blk, a, b)
     return blk[B_W + 6]
 
 
 @njit(**JIT_INNER)
-def _car_free(world, a, b):
+def _car_free(ctx, a, b):
     """The certified check of the car's curve from pose a to pose b (the entry's
     OP_MOTION; not counted as a motion check, as the planners' car moves count)."""
-    wctx = world.wctx.ctypes.data
-    return call_kind(world.kaddr, wctx, OP_MOTION, a.ctypes.data, b.ctypes.data) != 0
+    return call_kind(ctx[X_KADDR], ctx.ctypes.data, OP_MOTION, a.ctypes.data, b.ctypes.data) != 0
 
 
 @njit(**JIT_INNER)
-def _car_at(world, blk, a, b, s, out):
-    """The pose at arc length `s` along the curve a -> b into `out` (heading in range)."""
-    _curve(world, blk, a, b)
+def _car_at(ctx, blk, radius, th_lo, a, b, s, out):
+    """The pose at arc length `s` along the curve a -> b into `out` (heading in range
+    from `th_lo`; `radius` the turning radius)."""
+    _curve(ctx, blk, a, b)
     length = blk[B_W + 6]
-    data = world_data(world)
-    r = data[car_off(data) + P_R]
     w = np.int64(blk[B_W])
     l0, l1, l2, l3, l4 = blk[B_W + 1], blk[B_W + 2], blk[B_W + 3], blk[B_W + 4], blk[B_W + 5]
-    x, y, th, _ = path_point(a[0], a[1], a[2], r, w, l0, l1, l2, l3, l4, min(s, length))
+    x, y, th, _ = path_point(a[0], a[1], a[2], radius, w, l0, l1, l2, l3, l4, min(s, length))
     out[0] = x
     out[1] = y
-    out[2] = car_canon(th, world.lo[2])
+    out[2] = car_canon(th, th_lo)
 
 
 @njit(**JIT_RECORD_NRT)
-def _car_reduce(world, blk, p):
+def _car_reduce(ctx, blk, p):
     """Vertex reduction along curves: from each kept vertex, the farthest later vertex
     whose curve from it is free and costs no more than the curves it replaces."""
     m = p.shape[0]
     cum = np.zeros(m)  # the path's cost up to each vertex
     for t in range(1, m):
-        cum[t] = cum[t - 1] + _car_cost(world, blk, p[t - 1], p[t])
+        cum[t] = cum[t - 1] + _car_cost(ctx, blk, p[t - 1], p[t])
     keep = np.zeros(m, dtype=np.bool_)
     keep[0] = True
     i = 0
     while i < m - 1:
         j = m - 1
         while j > i + 1:
-            cheaper = _car_cost(world, blk, p[i], p[j]) <= cum[j] - cum[i]
-            if cheaper and _car_free(world, p[i], p[j]):
+            cheaper = _car_cost(ctx, blk, p[i], p[j]) <= cum[j] - cum[i]
+            if cheaper and _car_free(ctx, p[i], p[j]):
                 break
             j -= 1
         keep[j] = True
@@ -423,15 +453,15 @@ def _car_reduce(world, blk, p):
 
 
 @njit(**JIT_INNER)
-def _car_total(world, blk, p):
+def _car_total(ctx, blk, p):
     s = 0.0
     for i in range(1, p.shape[0]):
-        s += _car_cost(world, blk, p[i - 1], p[i])
+        s += _car_cost(ctx, blk, p[i - 1], p[i])
     return s
 
 
 @njit(**JIT_RECORD_NRT)
-def _car_shortcut(world, blk, p, rng, attempts):
+def _car_shortcut(ctx, blk, radius, th_lo, p, rng, attempts):
     """`attempts` random shortcuts along the curves of `p`: two points drawn by arc
     length, the curve between them kept when it and the two curves joining it to the
     path are free and cost less than the part of the path they replace."""
@@ -443,14 +473,14 @@ def _car_shortcut(world, blk, p, rng, attempts):
             break
         cum = np.zeros(m)
         for i in range(1, m):
-            cum[i] = cum[i - 1] + _car_len(world, blk, p[i - 1], p[i])
+            cum[i] = cum[i - 1] + _car_len(ctx, blk, p[i - 1], p[i])
         i, j, s1, s2 = _cuts(cum, rng)
         if i == j:
             continue
         skip_a = s1 - cum[i] <= 0.0
         skip_b = s2 >= cum[j + 1]
-        _car_at(world, blk, p[i], p[i + 1], s1 - cum[i], a)
-        _car_at(world, blk, p[j], p[j + 1], s2 - cum[j], b)
+        _car_at(ctx, blk, radius, th_lo, p[i], p[i + 1], s1 - cum[i], a)
+        _car_at(ctx, blk, radius, th_lo, p[j], p[j + 1], s2 - cum[j], b)
         for k in range(3):
             if skip_a:
                 a[k] = p[i, k]
@@ -458,31 +488,29 @@ def _car_shortcut(world, blk, p, rng, attempts):
                 b[k] = p[j + 1, k]
         old = 0.0
         for t in range(i, j + 1):
-            old += _car_cost(world, blk, p[t], p[t + 1])
-        new = _car_cost(world, blk, a, b)
+            old += _car_cost(ctx, blk, p[t], p[t + 1])
+        new = _car_cost(ctx, blk, a, b)
         if not skip_a:
-            new += _car_cost(world, blk, p[i], a)
+            new += _car_cost(ctx, blk, p[i], a)
         if not skip_b:
-            new += _car_cost(world, blk, b, p[j + 1])
+            new += _car_cost(ctx, blk, b, p[j + 1])
         if new >= old * (1.0 - 1e-12):
             continue
-        if not skip_a and not _car_free(world, p[i], a):
+        if not skip_a and not _car_free(ctx, p[i], a):
             continue
-        if not _car_free(world, a, b):
+        if not _car_free(ctx, a, b):
             continue
-        if not skip_b and not _car_free(world, b, p[j + 1]):
+        if not skip_b and not _car_free(ctx, b, p[j + 1]):
             continue
         p = _spliced(p, i, a, skip_a, b, skip_b, j)
     return p
 
 
 @njit(**JIT_RECORD_NRT)
-def _car_smooth(world, blk, p, rounds):
+def _car_smooth(ctx, blk, radius, th_lo, period, p, rounds):
     """`rounds` of: split each curve at its middle (the halves are the same curve), then
     move each interior vertex to (a + 2 b + c) / 4 of its neighbours (headings the
-    shortest way round) when both new curves are free and cost less."""
-    lo = world.lo
-    period = world.hi[2] - lo[2]
+    shortest way round, `period` apart) when both new curves are free and cost less."""
     t = np.empty(3)
     for _ in range(rounds):
         m = p.shape[0]
@@ -491,9 +519,11 @@ def _car_smooth(world, blk, p, rounds):
         for i in range(m - 1):
             _set_row(out, r, p[i])
             r += 1
-            _car_at(world, blk, p[i], p[i + 1], 0.5 * _car_len(world, blk, p[i], p[i + 1]), t)
-            old = _car_cost(world, blk, p[i], p[i + 1])
-            half = _car_cost(world, blk, p[i], t) + _car_cost(world, blk, t, p[i + 1])
+            _car_at(
+                ctx, blk, radius, th_lo, p[i], p[i + 1], 0.5 * _car_len(ctx, blk, p[i], p[i + 1]), t
+            )
+            old = _car_cost(ctx, blk, p[i], p[i + 1])
+            half = _car_cost(ctx, blk, p[i], t) + _car_cost(ctx, blk, t, p[i + 1])
             if half <= old * (1.0 + 1e-12):
                 _set_row(out, r, t)
                 r += 1
@@ -506,39 +536,39 @@ def _car_smooth(world, blk, p, rounds):
                     u = wrap_delta(p[i - 1, k] - p[i, k], period) + wrap_delta(
                         p[i + 1, k] - p[i, k], period
                     )
-                    t[k] = wrap_coord(p[i, k] + 0.25 * u, lo[2], period)
+                    t[k] = wrap_coord(p[i, k] + 0.25 * u, th_lo, period)
                 else:
                     t[k] = 0.25 * (p[i - 1, k] + 2.0 * p[i, k] + p[i + 1, k])
-            old = _car_cost(world, blk, p[i - 1], p[i]) + _car_cost(world, blk, p[i], p[i + 1])
-            if _car_cost(world, blk, p[i - 1], t) + _car_cost(world, blk, t, p[i + 1]) >= old:
+            old = _car_cost(ctx, blk, p[i - 1], p[i]) + _car_cost(ctx, blk, p[i], p[i + 1])
+            if _car_cost(ctx, blk, p[i - 1], t) + _car_cost(ctx, blk, t, p[i + 1]) >= old:
                 continue
-            if _car_free(world, p[i - 1], t) and _car_free(world, t, p[i + 1]):
+            if _car_free(ctx, p[i - 1], t) and _car_free(ctx, t, p[i + 1]):
                 _set_row(p, i, t)
     return p
 
 
 @njit(**JIT)
-def car_simplify_kernel(
-    kind, blocked, wf, lo, hi, kaddr, buf_rows, counts, flags, path, rng, attempts, reduce, rounds
-):
-    """`simplify_kernel` for a car space's path (m, 3), its world packed the same way:
-    the same three moves on curves (the comment above)."""
-    world = make_world(kind, blocked, wf, lo, hi, 0, kaddr, counts, flags, buf_rows, 3)
+def car_simplify_kernel(ctx, data, lo, hi, path, rng, attempts, reduce, rounds):
+    """`simplify_kernel` for a car space's path (m, 3), `data` the car world's data
+    (`world_data`), `lo` and `hi` its bounds: the same three moves on curves (the
+    comment above)."""
     blk = np.zeros(BLK)
+    radius = data[car_off(data) + P_R]
+    th_lo = lo[2]
     p = path.copy()
     if p.shape[0] < 3:
         return p
     if reduce:
-        p = _car_reduce(world, blk, p)
+        p = _car_reduce(ctx, blk, p)
     for _ in range(MAX_ROUNDS):
-        before = _car_total(world, blk, p)
-        p = _car_shortcut(world, blk, p, rng, attempts)
+        before = _car_total(ctx, blk, p)
+        p = _car_shortcut(ctx, blk, radius, th_lo, p, rng, attempts)
         if reduce:
-            p = _car_reduce(world, blk, p)
-        if not _car_total(world, blk, p) < before * (1.0 - 1e-9) or attempts == 0:
+            p = _car_reduce(ctx, blk, p)
+        if not _car_total(ctx, blk, p) < before * (1.0 - 1e-9) or attempts == 0:
             break
     if rounds > 0:
-        p = _car_smooth(world, blk, p, rounds)
+        p = _car_smooth(ctx, blk, radius, th_lo, hi[2] - lo[2], p, rounds)
     return p
 
 
@@ -656,21 +686,20 @@ def simplify(
     errors: list[BaseException] = []
     total = float(np.sqrt((np.diff(p, axis=0) ** 2).sum(axis=1)).sum())
     world = sp.pack_world(flags, errors, step=0.0, span=total, resolution=resolution)
-    head = (world.kind, world.blocked, world.data, world.lo, world.hi)
-    kaddr = _entry_address(world.kind)
+    ctx, keep = _context(world, _entry_address(world.kind), counts, flags)
     from .run_inputs import RAISED
 
     RAISED.run = (flags, errors)  # an exception of a compiled callee: kept, then raised
     try:
         if car:
-            out = car_simplify_kernel(*head, kaddr, world.rows + 1, counts, flags, p, state, *opts)
+            data = world.data[W_PERIOD + int(world.data[W_NPER]) :]  # `world_data`
+            out = car_simplify_kernel(ctx, data, world.lo, world.hi, p, state, *opts)
         else:
-            out = simplify_kernel(
-                *head, world.check, kaddr, world.rows + 1, counts, flags, p, state, *opts
-            )
+            per = world.data[W_PERIOD : W_PERIOD + int(world.data[W_NPER])]
+            out = simplify_kernel(ctx, counts, per, world.lo, p, state, *opts)
     finally:
         RAISED.run = None
-    del world  # its callbacks live exactly as long as the compiled call
+    del world, keep  # its callbacks and arrays live exactly as long as the compiled call
     if errors:
         raise errors[0]
     return out
