@@ -68,6 +68,7 @@ from ._kernels.world import (
     W_PERIOD,
     X_KADDR,
     X_LEN,
+    make_world,
     pdist2,
     world_from_ctx,
     wrap_coord,
@@ -118,6 +119,13 @@ def _entry_address(kind: int) -> int:
     return int(_GRID_ENTRY[0].address)
 
 
+@njit(**JIT)
+def _world(kind, blocked, wf, lo, hi, check, kaddr, buf_rows, counts, flags):
+    """The `World` compiled code builds outside a run (`make_world`), for Python: the
+    tests' worlds, and what `_context` lays out (tests/test_simplify_context.py)."""
+    return make_world(kind, blocked, wf, lo, hi, check, kaddr, counts, flags, buf_rows, lo.shape[0])
+
+
 def _context(world: Any, kaddr: int, counts: np.ndarray, flags: np.ndarray) -> tuple:
     """The context of packed world `world` (a `WorldPack`) with entry `kaddr`, the
     counters `counts` and flags `flags`: int64[X_LEN], each slot of `CTX_WORLD` set
@@ -136,11 +144,11 @@ def _context(world: Any, kaddr: int, counts: np.ndarray, flags: np.ndarray) -> t
         "hi": world.hi,
         "counts": counts,
         "flags": flags,
-        "buf": np.full((rows, d), np.nan),
+        "buf": np.empty((rows, d)),  # uninitialised, as there
         "okbuf": np.zeros(rows, u8),
-        "vecs": np.full((4, d), np.nan),
+        "vecs": np.empty((4, d)),
         "sub": np.zeros(4, np.uint64),
-        "pool": np.full((POOL, d), np.nan),
+        "pool": np.empty((POOL, d)),
         "poolok": np.zeros(POOL, u8),
         "pmeta": np.zeros(2, i8),
         "spec": np.zeros((POOL, 2 * d), f8),
