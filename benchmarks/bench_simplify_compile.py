@@ -4,6 +4,7 @@ Run by hand from the repository's root:
 
     python benchmarks/bench_simplify_compile.py [--repeats 3] [--src PATH ...]
     python benchmarks/bench_simplify_compile.py --units grid|car [--src PATH]
+    python benchmarks/bench_simplify_compile.py --suite [--repeats 3] [--src PATH ...]
 
 Two cases, each in a fresh process with an empty cache (new NCRRT_CACHE_DIR and
 NUMBA_CACHE_DIR): grid, a first ``simplify(result, smooth=True)`` of an rrt-basic path on
@@ -13,6 +14,11 @@ the demo map (what the suite's warm-up task "grid-simplify" runs); car, a first
 (user + sys) of the simplify calls alone. Each case then runs again in a second process
 on the cache the first left (what loading costs). With several `--src` folders the
 cases are alternated (the order reversed every other round), medians of `--repeats`.
+
+`--suite` runs the test suite's warm-up tasks "grid-simplify" and "car-simplify"
+(`tests/_warm.py` beside each `--src`) as the suite's session start does, in one fresh
+process on an empty cache, after every task they follow (in the schedule's order, one
+at a time here): the CPU seconds of each of the two, medians of `--repeats`.
 
 `--units` lists the units the first simplify compiles (numba's ``numba:compile``
 events; cfuncs timed around `CFunc._compile_uncached`): exclusive CPU seconds
@@ -93,6 +99,39 @@ for name, (s, n) in sorted(rows.items(), key=lambda kv: -kv[1][0]):
 """
 
 
+_SUITE = r"""
+import sys
+sys.path.insert(0, sys.argv[1])  # the checkout: its tests/_warm.py
+from ncrrt import warm
+from tests import _warm
+
+tasks = _warm.schedule(warm.warmup_tasks(spaces=("grid", "arm-slot-2", "piano-door")))
+names = {t.name: t for t in tasks}
+want = {"tests:grid-simplify", "tests:car-simplify"}
+need, todo = set(), list(want)
+while todo:  # the tasks these follow, and theirs
+    n = todo.pop()
+    if n in names and n not in need:
+        need.add(n)
+        todo.extend(names[n].after)
+for t in warm._order([t for t in tasks if t.name in need]):
+    got = sum(s for _, s in t.fn(*t.args))
+    if t.name in want:
+        print(t.name, f"{got:.3f}")
+"""
+
+
+def _suite(src: str, cache: str) -> dict[str, float]:
+    env = dict(os.environ, PYTHONPATH=os.path.abspath(src), PYTHONDONTWRITEBYTECODE="1")
+    env["NCRRT_CACHE_DIR"] = cache
+    env["NUMBA_CACHE_DIR"] = os.path.join(cache, "numba")
+    root = os.path.dirname(os.path.abspath(src))
+    out = subprocess.run(
+        [sys.executable, "-c", _SUITE, root], env=env, check=True, capture_output=True, text=True
+    ).stdout
+    return {line.split()[0]: float(line.split()[1]) for line in out.splitlines()}
+
+
 def _run(src: str, case: str, cache: str, units: bool = False) -> list[str]:
     env = dict(os.environ, PYTHONPATH=os.path.abspath(src), PYTHONDONTWRITEBYTECODE="1")
     env["NCRRT_CACHE_DIR"] = cache
@@ -112,7 +151,22 @@ def main() -> None:
     ap.add_argument("--src", nargs="+", default=[os.path.join(HERE, os.pardir, "src")])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--units", choices=("grid", "car"))
+    ap.add_argument("--suite", action="store_true")
     args = ap.parse_args()
+    if args.suite:
+        runs: dict[tuple, list[float]] = {}
+        for r in range(args.repeats):
+            for src in list(args.src) if r % 2 == 0 else list(reversed(args.src)):
+                with tempfile.TemporaryDirectory() as cache:
+                    got = _suite(src, cache)
+                for name, v in got.items():
+                    runs.setdefault((name, src), []).append(v)
+                print(f"# round {r}: {src}: {got}", flush=True)
+        print("task                  median CPU-s  runs  src")
+        for (name, src), v in runs.items():
+            each = " ".join(f"{x:.3f}" for x in v)
+            print(f"{name:20s}  {statistics.median(v):12.3f}  {each}  {src}")
+        return
     if args.units:
         with tempfile.TemporaryDirectory() as cache:
             lines = _run(args.src[0], args.units, cache, units=True)

@@ -37,9 +37,9 @@ from typing import Any
 import numpy as np
 
 from . import codes
-from ._config import JIT
+from ._config import JIT_PY
 from ._jit import njit
-from ._kernels.collision import grid_motion_free
+from ._kernels.collision import _grid_motion_free
 from .errors import InputError
 from .run_inputs import as_space
 
@@ -82,15 +82,15 @@ class SmoothedPath:
     time_s: float = 0.0
 
 
-@njit(**JIT)
-def _grid_segments_free(blocked, org, inv, pts, counts):
-    """Per segment of `pts` (m, 2): the grid's exact cell traversal accepts it."""
-    out = np.empty(pts.shape[0] - 1, dtype=np.bool_)
+@njit(**JIT_PY)
+def _grid_segments_free(blocked, org, inv, pts, counts, out):
+    """Per segment of `pts` (m, 2) into `out` (bool[m - 1]): the grid's exact cell
+    traversal accepts it (`_grid_motion_free`, its compiled body: no Python wrapper of
+    it compiled)."""
     for i in range(pts.shape[0] - 1):
-        out[i] = grid_motion_free(
+        out[i] = _grid_motion_free(
             blocked, org, inv, pts[i, 0], pts[i, 1], pts[i + 1, 0], pts[i + 1, 1], counts
         )
-    return out
 
 
 def _fit(q: np.ndarray):
@@ -197,7 +197,9 @@ def smooth_path(
         checks += len(points) - 1
         if grid is not None:
             counts = np.zeros(codes.N_COUNTS, dtype=np.int64)
-            return _grid_segments_free(grid[0], grid[1], grid[2], points, counts)
+            out = np.empty(len(points) - 1, dtype=np.bool_)
+            _grid_segments_free(grid[0], grid[1], grid[2], points, counts, out)
+            return out
         return np.array(
             [bool(sp.motion_free(points[i], points[i + 1])) for i in range(len(points) - 1)]
         )
