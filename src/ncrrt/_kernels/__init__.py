@@ -15,7 +15,8 @@ Samplers live in `ncrrt.samplers`, families (the loops) in `ncrrt.families`. Eve
 kernel is compiled with the options in `ncrrt._config` and cached on disk; a run's
 records are laid out by Python (``records``), so the kernels of a run allocate nothing
 and run without numba's reference counting; those that build records outside a run
-(`make_world`, `make_tree`, the nn index: simplify's and the tests') use it.
+(`make_world`, `make_tree`, the nn index: the tests' and a car space's nearest
+queries from Python) use it.
 tests/reference.py holds the plain Python references they are tested against.
 """
 
