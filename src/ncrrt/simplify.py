@@ -56,14 +56,11 @@ from ._kernels.kinds import entry_address
 from ._kernels.pick import IM1
 from ._kernels.rng import _next_double
 from ._kernels.world import (
-    AHEAD_COLS,
     CTX_DATA,
     CTX_VALUE,
     CTX_WORLD,
     N_FLAGS,
-    N_LINK,
     OP_MOTION,
-    POOL,
     W_NPER,
     W_PERIOD,
     X_KADDR,
@@ -71,6 +68,7 @@ from ._kernels.world import (
     make_world,
     pdist2,
     world_from_ctx,
+    world_scratch,
     wrap_coord,
     wrap_delta,
 )
@@ -131,9 +129,6 @@ def _context(world: Any, kaddr: int, counts: np.ndarray, flags: np.ndarray) -> t
     counters `counts` and flags `flags`: int64[X_LEN], each slot of `CTX_WORLD` set
     from the World `make_world` would build (its scratch arrays made here, as it makes
     them); and those arrays, which must live as long as the compiled call."""
-    d = world.lo.shape[0]
-    rows = world.rows + 1  # motion-check scratch rows (the longest motion's)
-    f8, u8, i8 = np.float64, np.uint8, np.int64
     fields = {
         "kind": world.kind,
         "check": world.check,
@@ -144,19 +139,11 @@ def _context(world: Any, kaddr: int, counts: np.ndarray, flags: np.ndarray) -> t
         "hi": world.hi,
         "counts": counts,
         "flags": flags,
-        "buf": np.empty((rows, d)),  # uninitialised, as there
-        "okbuf": np.zeros(rows, u8),
-        "vecs": np.empty((4, d)),
-        "sub": np.zeros(4, np.uint64),
-        "pool": np.empty((POOL, d)),
-        "poolok": np.zeros(POOL, u8),
-        "pmeta": np.zeros(2, i8),
-        "spec": np.zeros((POOL, 2 * d), f8),
-        "specok": np.full(POOL, 2, u8),
-        "ahead": np.zeros((POOL, AHEAD_COLS), i8),
-        "link": np.zeros(N_LINK, i8),
     }
-    ctx = np.zeros(X_LEN, i8)
+    # motion-check scratch rows: the longest motion's
+    for name, dt, shape, fill in world_scratch(world.lo.shape[0], world.rows + 1):
+        fields[name] = np.empty(shape, dt) if fill is None else np.full(shape, fill, dt)
+    ctx = np.zeros(X_LEN, np.int64)
     for slot, name, what in CTX_WORLD:
         v = fields[name]
         if what == CTX_VALUE:

@@ -25,7 +25,7 @@ from .. import _scratch
 from .._config import compiling
 from .nn import NN_AX, NN_BUCKET, NN_COUNT, NN_LEAF, nn_sizes
 from .run import N_OUT, O_PATH, RUN_FIELDS, RUN_WORDS, entry_kernel
-from .world import AHEAD_COLS, N_LINK, POOL, X_LEN
+from .world import X_LEN, world_scratch
 
 #: the entry's arguments by name, in order (`core.RunArgs`' fields)
 ENTRY_ARGS = tuple(inspect.signature(entry_kernel.py_func).parameters)[5:]
@@ -37,22 +37,14 @@ def _owned(d: int, cap: int, cap2: int, buf_rows: int) -> list:
     """Every array the run owns: (field paths sharing it, dtype, shape, fill), fill a
     value for every element, None for none (uninitialised, as the kernels expect), or a
     list of (element, value) set in an uninitialised array."""
-    f8, i8, u8, u64 = np.float64, np.int64, np.uint8, np.uint64
+    f8, i8 = np.float64, np.int64
     w = "world"
     arrays = [
-        ([(w, "buf")], f8, (buf_rows, d), None),
-        ([(w, "okbuf")], u8, (buf_rows,), 0),
-        ([(w, "vecs")], f8, (4, d), None),
-        ([(w, "sub")], u64, (4,), 0),
-        ([(w, "pool")], f8, (POOL, d), None),
-        ([(w, "poolok")], u8, (POOL,), 0),
-        ([(w, "pmeta")], i8, (2,), 0),
-        ([(w, "wctx"), ("ctx",)], i8, (X_LEN,), 0),
-        ([(w, "spec")], f8, (POOL, 2 * d), 0),
-        ([(w, "specok")], u8, (POOL,), 2),
-        ([(w, "ahead")], i8, (POOL, AHEAD_COLS), 0),
-        ([(w, "link")], i8, (N_LINK,), 0),
+        ([(w, name)], dt, shape, fill) for name, dt, shape, fill in world_scratch(d, buf_rows)
     ]
+    # the world's context, the run's sampler context too, after pmeta (the order the
+    # records have always had)
+    arrays.insert(7, ([(w, "wctx"), ("ctx",)], i8, (X_LEN,), 0))
     for t, c in (("tree", cap), ("tree2", cap2)):
         n_nn, n_leaves = nn_sizes(c)
         root = [(NN_AX, -1), (NN_LEAF, 0), (NN_COUNT, 0)]

@@ -171,6 +171,28 @@ X_BEST = 41  # address of a float64[2] an anytime family keeps up to date (`publ
 X_LEN = 42
 AHEAD_COLS = 7
 
+
+def world_scratch(d: int, buf_rows: int) -> list:
+    """The scratch arrays a World owns (the field docs above), for Python that lays a
+    World out (`records._owned`, a run's; `simplify._context`, outside a run): (field,
+    dtype, shape, fill), fill a value for every element or None for none (uninitialised,
+    as the kernels expect). ``wctx`` is not among them: its owner places it."""
+    f8, i8, u8 = np.float64, np.int64, np.uint8
+    return [
+        ("buf", f8, (buf_rows, d), None),
+        ("okbuf", u8, (buf_rows,), 0),
+        ("vecs", f8, (4, d), None),
+        ("sub", np.uint64, (4,), 0),
+        ("pool", f8, (POOL, d), None),
+        ("poolok", u8, (POOL,), 0),
+        ("pmeta", i8, (2,), 0),
+        ("spec", f8, (POOL, 2 * d), 0),
+        ("specok", u8, (POOL,), 2),
+        ("ahead", i8, (POOL, AHEAD_COLS), 0),
+        ("link", i8, (N_LINK,), 0),
+    ]
+
+
 # what a world kind's entry is asked (`ncrrt._kernels.kinds`)
 OP_POINT = 0  # point_free(a)
 OP_MOTION = 1  # motion_free(a, b)
