@@ -46,13 +46,16 @@ def _cases(seeds: int):
     import ncrrt
     from ncrrt.car import DubinsSpace, ReedsSheppSpace
 
-    for name in ("scenario1", "scenario2", "scenario3", "scenario4"):
-        sc = ncrrt.load_scenario(name)
-        for planner in ("rrt-basic", "ncrrt"):
-            for seed in range(seeds):
-                r = ncrrt.plan(sc.map, sc.start, sc.goal, planner=planner, seed=seed)
-                if r.success:
-                    yield f"{name}/{planner}/{seed}", sc.map, r.path
+    def shipped(names, planners):  # the shipped scenarios' own maps and queries
+        for name in names:
+            sc = ncrrt.load_scenario(name)
+            for planner in planners:
+                for seed in range(seeds):
+                    r = ncrrt.plan(sc.map, sc.start, sc.goal, planner=planner, seed=seed)
+                    if r.success:
+                        yield f"{name}/{planner}/{seed}", sc.map, r.path
+
+    yield from shipped(("scenario1", "scenario2", "scenario3", "scenario4"), ("rrt-basic", "ncrrt"))
     for seed in range(4 * seeds):  # random grids, as test_ompl_parity's
         rng = np.random.default_rng(seed)
         rows, cols = rng.integers(8, 21, 2)
@@ -121,12 +124,7 @@ def _cases(seeds: int):
                 if r.success:
                     yield f"{name}/{planner}/{seed}", sp, r.path
 
-    for name in ("arm-slot-2", "arm-gap-7", "piano-door"):
-        sc = ncrrt.load_scenario(name)
-        for seed in range(seeds):
-            r = ncrrt.plan(sc.map, sc.start, sc.goal, planner="rrt-connect", seed=seed)
-            if r.success:
-                yield f"{name}/{seed}", sc.map, r.path
+    yield from shipped(("arm-slot-2", "arm-gap-7", "piano-door"), ("rrt-connect",))
 
     b = np.zeros((40, 60), dtype=bool)
     b[0:14, 28:32] = b[26:40, 28:32] = True
@@ -144,12 +142,9 @@ def _cases(seeds: int):
                     r = ncrrt.plan(sp, s, g, planner=planner, seed=seed, step=4.0)
                     if r.success:
                         yield f"{name}/{k}/{planner}/{seed}", sp, r.path
-    for name in ("car-aisle-uturn", "car-doorway-turn", "car-parallel-park"):
-        sc = ncrrt.load_scenario(name)
-        for seed in range(seeds):
-            r = ncrrt.plan(sc.map, sc.start, sc.goal, planner="rrt-connect", seed=seed)
-            if r.success:
-                yield f"{name}/{seed}", sc.map, r.path
+    yield from shipped(
+        ("car-aisle-uturn", "car-doorway-turn", "car-parallel-park"), ("rrt-connect",)
+    )
 
 
 def _child(out: str, seeds: int) -> None:
